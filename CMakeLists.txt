@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.25)
+project(electrodem VERSION 0.1.0 LANGUAGES CXX)
+
+option(ELECTRODEM_BUILD_TESTS "Build the GoogleTest suite" OFF)
+option(ELECTRODEM_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" OFF)
+option(ELECTRODEM_WERROR "Treat warnings as errors" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Warnings travel through an interface target so every project target gets the same set.
+add_library(electrodem_warnings INTERFACE)
+target_compile_options(electrodem_warnings INTERFACE -Wall -Wextra -Wpedantic
+                       $<$<BOOL:${ELECTRODEM_WERROR}>:-Werror>)
+
+# The core: physics, solver, interaction lists. No I/O, no third-party dependency.
+add_library(electrodem_core
+  src/core/species.cpp
+  src/core/particles.cpp
+  src/core/force_field.cpp
+  src/core/pair_history.cpp
+  src/core/neighbor_list.cpp
+  src/core/implicit_staggered.cpp
+  src/core/velocity_verlet.cpp
+  src/core/system.cpp
+)
+add_library(electrodem::core ALIAS electrodem_core)
+target_include_directories(electrodem_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(electrodem_core PRIVATE electrodem_warnings)
+
+if(ELECTRODEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(ELECTRODEM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

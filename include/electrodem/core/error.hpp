@@ -1,0 +1,38 @@
+#pragma once
+// Exceptions of the core library. Messages name the offending quantity and value and say
+// what is accepted, so a thin layer above can report them without extra context.
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace electrodem {
+
+/// A bad argument or parameter handed to the library (negative radius, phi outside [0,1], ...).
+class InvalidArgument : public std::invalid_argument {
+public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// The solver could not continue (time step fell below its floor, non-finite state).
+class SolverError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+namespace detail {
+template <class... Parts>
+std::string concat(const Parts&... parts) {
+  std::ostringstream os;
+  os.precision(17);
+  (os << ... << parts);
+  return os.str();
+}
+} // namespace detail
+
+/// Throws InvalidArgument("<what> must be <accepted>, got <value>") unless ok.
+template <class T>
+void require(bool ok, const char* what, const T& value, const char* accepted) {
+  if (!ok) throw InvalidArgument(detail::concat(what, " must be ", accepted, ", got ", value));
+}
+
+} // namespace electrodem

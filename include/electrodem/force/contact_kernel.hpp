@@ -1,0 +1,81 @@
+#pragma once
+// One contact, all contact laws combined: normal repulsion, dissipation, friction and bond
+// (MODEL.md §3-§4, §7). The caller supplies the geometry seen from i; the result is the force
+// on i and the moments on both partners. Templated on the normal and friction laws so the
+// inner loop has no indirect calls (the law is chosen once per particle by std::visit).
+#include "electrodem/core/vec3.hpp"
+#include "electrodem/force/models/bond.hpp"
+#include "electrodem/force/models/dissipation.hpp"
+#include "electrodem/force/models/friction.hpp"
+#include "electrodem/force/models/normal_contact.hpp"
+#include "electrodem/force/pair_history.hpp"
+#include "electrodem/geometry/contact_geometry.hpp"
+#include "electrodem/state/species.hpp"
+
+namespace electrodem {
+
+struct ContactInput {
+  Vec3 vi, wi; ///< velocity and spin of i
+  Vec3 vj, wj; ///< of the partner (zero for a wall)
+  double kp;   ///< K_p,ij
+  double rStar;
+  double dt;
+  EvalPoint at;
+};
+
+struct ContactOutput {
+  Vec3 force;   ///< on i (the partner receives -force)
+  Vec3 momentI; ///< on i
+  Vec3 momentJ; ///< on the partner
+  Vec3 spring;  ///< tangential displacement to store on acceptance
+  double normalRepulsion = 0.0;
+};
+
+template <class Normal, class Friction>
+ContactOutput contactForce(const Normal& normal, const Friction& friction,
+                           const DissipationLaw& dissipation, const BondLaw& bond,
+                           const ContactGeometry& g, const PairParams& p,
+                           const ContactHistory* history, const ContactInput& in) {
+  ContactOutput out;
+  const Vec3& n = g.n;
+  // (2.3): normal repulsion pushes i away from j.
+  const double fn = normal.repulsion({g.delta, g.eps, g.area, in.kp, p.pp, in.rStar, p.youngsStar});
+  out.normalRepulsion = fn;
+  out.force = -fn * n;
+
+  // §2: contact-point velocities include spin; dv is j's contact point relative to i's.
+  const Vec3 vci = in.vi + cross(in.wi, g.li * n);
+  const Vec3 vcj = in.vj + cross(in.wj, -g.lj * n);
+  const Vec3 dv = vcj - vci;
+  const Vec3 dvt = tangential(dv, n);
+
+  // (2.7) and variants. Only the contact-point form contributes a tangential moment.
+  const Vec3 fd = dissipation.force(dv, in.vj - in.vi, n, g.area, p.damping);
+  Vec3 ftan; // tangential forces acting at the contact point
+  if (dissipation.producesMoment()) {
+    out.force += dot(fd, n) * n;
+    ftan = tangential(fd, n);
+  } else {
+    out.force += fd;
+  }
+
+  // (2.8)-(2.11), |F^n| being the repulsion alone (§12.5).
+  const FrictionOutput ff = friction.force({dvt, n, g.area, fn, in.dt, p.kf, p.muS, p.muD, p.kt,
+                                            history ? history->spring : Vec3{}, in.at});
+  ftan += ff.force;
+  out.spring = ff.spring;
+
+  // (2.12)-(2.13): bond forces while bonded; friction keeps acting (§12.6).
+  if (history && history->bonded) {
+    out.force += bond.adhesion(g.eps, g.area, p.knb, p.pb) * n;
+    ftan += bond.tangential(dvt, g.area, in.dt, p.ktb);
+  }
+
+  out.force += ftan;
+  // §3: M_i += (L_i n) x F_t; j receives -F_t at lever -L_j n, so M_j = (L_j n) x F_t.
+  out.momentI = cross(g.li * n, ftan);
+  out.momentJ = cross(g.lj * n, ftan);
+  return out;
+}
+
+} // namespace electrodem

@@ -1,0 +1,76 @@
+#pragma once
+// Evaluates the total force and moment on one particle from the current state (MODEL.md §1,
+// (2.1)). Per-particle evaluation is what the staggered Gauss-Seidel sweep needs (§9, §12.1).
+#include "electrodem/force/force_model.hpp"
+#include "electrodem/force/pair_history.hpp"
+#include "electrodem/neighbor/neighbor_list.hpp"
+#include "electrodem/state/particles.hpp"
+#include "electrodem/state/species.hpp"
+
+#include <vector>
+
+namespace electrodem {
+
+struct ParticleForce {
+  Vec3 force;
+  Vec3 moment;
+};
+
+/// The two interaction lists: contacts (range R_i + R_j) and near field (range r_c).
+class Interactions {
+public:
+  Interactions() = default;
+  Interactions(const ForceModel& m, NeighborSettings settings);
+  /// Rebuilds whichever list is stale (see NeighborList::update).
+  void update(const ParticleStore& s);
+  const NeighborList& contacts() const { return contacts_; }
+  const NeighborList& nearField() const { return nearField_; }
+  bool nearFieldAllPairs() const { return nearFieldAllPairs_; }
+
+private:
+  NeighborList contacts_, nearField_;
+  bool useNearFieldList_ = false, nearFieldAllPairs_ = false;
+};
+
+class ForceField {
+public:
+  ForceField(ForceModel model, SpeciesTable species);
+
+  /// Derives the per-particle data the laws read (K_p,i from temperature, near-field
+  /// measures). Call after particles or temperatures change.
+  void prepare(const ParticleStore& s);
+
+  /// Force and moment on particle i; dt is the current attempt's step (stick law, §12.3).
+  ParticleForce forceOn(std::size_t i, const ParticleStore& s, const Interactions& lists,
+                        const PairHistory& history, double dt, EvalPoint at) const;
+
+  /// Updates bond and spring history on an accepted state (§12.4).
+  void commitHistory(const ParticleStore& s, const Interactions& lists, PairHistory& history,
+                     double dt) const;
+
+  const ForceModel& model() const { return model_; }
+  const SpeciesTable& species() const { return species_; }
+  /// K_p,i of particle i after thermal softening (4.1).
+  double particleStiffness(std::size_t i) const { return kp_[i]; }
+  double wallStiffness(std::size_t w) const { return kpWall_[w]; }
+  /// Number of particles the derived data was prepared for.
+  std::size_t preparedCount() const { return prepared_; }
+
+private:
+  template <class Normal, class Friction>
+  void addContacts(std::size_t i, const Normal& normal, const Friction& friction,
+                   const ParticleStore& s, const Interactions& lists, const PairHistory& h,
+                   double dt, EvalPoint at, ParticleForce& out) const;
+  void addNearField(std::size_t i, const ParticleStore& s, const Interactions& lists,
+                    ParticleForce& out) const;
+  template <class Normal, class Friction>
+  void commitWith(const Normal& normal, const Friction& friction, const ParticleStore& s,
+                  const Interactions& lists, PairHistory& history, double dt) const;
+
+  ForceModel model_;
+  SpeciesTable species_;
+  std::vector<double> kp_, kpWall_, nfMeasure_;
+  std::size_t prepared_ = 0;
+};
+
+} // namespace electrodem

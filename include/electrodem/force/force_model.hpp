@@ -1,0 +1,44 @@
+#pragma once
+// The choice of force laws and their global parameters: what a scenario selects.
+#include "electrodem/force/models/bond.hpp"
+#include "electrodem/force/models/dissipation.hpp"
+#include "electrodem/force/models/drag.hpp"
+#include "electrodem/force/models/friction.hpp"
+#include "electrodem/force/models/gravity.hpp"
+#include "electrodem/force/models/lorentz.hpp"
+#include "electrodem/force/models/near_field.hpp"
+#include "electrodem/force/models/normal_contact.hpp"
+#include "electrodem/force/models/thermal.hpp"
+#include "electrodem/geometry/contact_geometry.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace electrodem {
+
+/// A plane wall or substrate (MODEL.md §7, §12.14): contact, dissipation, friction and
+/// bonding only, with its own species (stiffness etc.) and temperature.
+struct Wall {
+  Plane plane;
+  std::uint32_t species = 0;
+  double temperature = 300.0;
+};
+
+struct ForceModel {
+  bool contacts = true; ///< particle-particle contacts (and bonds)
+  NormalLaw normal = ZohdiPowerLaw{};
+  DissipationLaw dissipation;
+  FrictionLaw friction = RegularizedStickSlip{};
+  BondLaw bond;
+  ThermalSoftening thermal;
+  NearFieldLaw nearField;
+  LorentzLaw lorentz;
+  DragLaw drag; ///< chow by default (MODEL.md §6)
+  GravityLaw gravity;
+  std::vector<Wall> walls;
+};
+
+/// Throws InvalidArgument naming the bad parameter (negative coefficient, non-unit normal...).
+void validate(const ForceModel& m, std::size_t speciesCount);
+
+} // namespace electrodem

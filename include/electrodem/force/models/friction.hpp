@@ -1,0 +1,79 @@
+#pragma once
+// Tangential friction laws (MODEL.md §3, paper (2.8)-(2.11); §12.5-§12.7).
+// dvt is the tangential contact-point relative velocity v^c_j,t - v^c_i,t; the force returned
+// acts on i. fn is the normal repulsion (2.3) alone (§12.5).
+#include "electrodem/core/vec3.hpp"
+
+#include <variant>
+
+namespace electrodem {
+
+/// Where a force is evaluated: at the start-of-step state L, or at a trial state L+1.
+/// Only laws with history (the Cundall-Strack spring) tell the two apart.
+enum class EvalPoint { Start, Trial };
+
+/// What a friction law may read about one contact.
+struct FrictionInput {
+  Vec3 dvt;    ///< tangential contact-point relative velocity
+  Vec3 n;      ///< unit normal i -> j
+  double area; ///< contact area
+  double fn;   ///< normal repulsion |F^n|
+  double dt;   ///< current step size (the stick force is a one-step spring)
+  double kf, muS, muD, kt;
+  Vec3 spring; ///< stored tangential displacement (history), zero if none
+  EvalPoint at;
+};
+
+struct FrictionOutput {
+  Vec3 force;
+  Vec3 spring; ///< displacement to store if this state is accepted
+};
+
+/// The paper's regularized stick/slip law:
+///   stick  if K_f |dv_t| A dt < mu_s |F^n|:  F = K_f |dv_t| A dt tau
+///   slip   otherwise:                        F = mu_d |F^n| tau,  tau = dv_t / |dv_t|
+struct RegularizedStickSlip {
+  static constexpr bool kNeedsHistory = false;
+  FrictionOutput force(const FrictionInput& in) const {
+    const double speed = norm(in.dvt);
+    if (speed == 0.0) return {};
+    const double stick = in.kf * speed * in.area * in.dt;
+    if (stick < in.muS * in.fn) return {(in.kf * in.area * in.dt) * in.dvt, {}};
+    return {(in.muD * in.fn / speed) * in.dvt, {}};
+  }
+};
+
+/// Cundall-Strack tangential spring with history (§12.7 alternative): the stored tangential
+/// displacement xi is rotated into the current tangent plane, advanced by dv_t dt at a trial
+/// state, and F = k_t xi is capped by the Coulomb limit: if |F| > mu_s |F^n|, F is scaled to
+/// mu_d |F^n| and xi to F / k_t (the spring slips).
+struct CundallStrack {
+  static constexpr bool kNeedsHistory = true;
+  FrictionOutput force(const FrictionInput& in) const {
+    Vec3 xi = in.spring;
+    const double len = norm(xi);
+    if (len > 0.0) {
+      xi = tangential(xi, in.n);
+      const double lt = norm(xi);
+      xi = lt > 0.0 ? xi * (len / lt) : Vec3{};
+    }
+    if (in.at == EvalPoint::Trial) xi += in.dt * in.dvt;
+    Vec3 f = in.kt * xi;
+    const double fmag = norm(f);
+    if (fmag > in.muS * in.fn && fmag > 0.0) {
+      f *= in.muD * in.fn / fmag;
+      xi = f / in.kt;
+    }
+    return {f, xi};
+  }
+};
+
+/// Frictionless contacts.
+struct NoFriction {
+  static constexpr bool kNeedsHistory = false;
+  FrictionOutput force(const FrictionInput&) const { return {}; }
+};
+
+using FrictionLaw = std::variant<RegularizedStickSlip, CundallStrack, NoFriction>;
+
+} // namespace electrodem

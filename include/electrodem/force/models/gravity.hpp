@@ -1,0 +1,12 @@
+#pragma once
+// Gravity, m_i g (MODEL.md §1, (2.1)).
+#include "electrodem/core/vec3.hpp"
+
+namespace electrodem {
+
+struct GravityLaw {
+  Vec3 g; ///< [m/s^2]; the paper's examples use (-9.81, 0, 0)
+  Vec3 force(double mass) const { return mass * g; }
+};
+
+} // namespace electrodem

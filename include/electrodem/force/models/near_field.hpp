@@ -1,0 +1,48 @@
+#pragma once
+// Near-field ionization interaction (MODEL.md §5, paper (2.15)).
+//   F^nf_ij = (alpha1_ij d^-beta1 - alpha2_ij d^-beta2) n_ij
+// positive along n_ij = attraction of i towards j.
+#include "electrodem/force/models/power.hpp"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace electrodem {
+
+/// Which particle measure s enters alpha_ij = abar s_i s_j c_i c_j.
+enum class NearFieldBasis { Charge, SurfaceArea, Volume, Mass };
+
+struct NearFieldLaw {
+  bool enabled = false;
+  NearFieldBasis basis = NearFieldBasis::Mass; ///< the paper's examples (MODEL.md §5)
+  double abar1 = 0.5, beta1 = 1.0;  ///< attraction
+  double abar2 = 0.01, beta2 = 2.0; ///< repulsion
+  /// Centre-distance cut-off ("radius of influence", Remark 3); infinity means all pairs.
+  double cutoff = std::numeric_limits<double>::infinity();
+
+  bool allPairs() const { return !std::isfinite(cutoff); }
+
+  /// The measure s_i of one particle for the chosen basis.
+  double measure(double radius, double mass, double charge) const {
+    switch (basis) {
+    case NearFieldBasis::Charge: return charge;
+    case NearFieldBasis::SurfaceArea: return 4.0 * std::numbers::pi * radius * radius;
+    case NearFieldBasis::Volume: return (4.0 / 3.0) * std::numbers::pi * radius * radius * radius;
+    case NearFieldBasis::Mass: return mass;
+    }
+    return 0.0;
+  }
+
+  /// Signed force magnitude along n_ij for a pair whose signed measures are
+  /// si = s_i c_i and sj = s_j c_j: alpha_k = abar_k si sj.
+  double magnitude(double d, double si, double sj) const {
+    const double ss = si * sj;
+    return abar1 * ss * powExponent(1.0 / d, beta1) - abar2 * ss * powExponent(1.0 / d, beta2);
+  }
+
+  /// The distance where the force changes sign: d* = (alpha2/alpha1)^(1/(beta2-beta1)).
+  double signChangeDistance() const { return std::pow(abar2 / abar1, 1.0 / (beta2 - beta1)); }
+};
+
+} // namespace electrodem

@@ -1,0 +1,64 @@
+#pragma once
+// Persistent per-contact state (bond flag, tangential spring) keyed by particle pair or by
+// particle-wall pair. It lives apart from the interaction lists, so it survives rebuilds.
+#include "electrodem/core/vec3.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <unordered_map>
+
+namespace electrodem {
+
+struct ContactHistory {
+  bool bonded = false;
+  Vec3 spring; ///< Cundall-Strack tangential displacement
+};
+
+class PairHistory {
+public:
+  /// Key of the unordered pair {i, j}.
+  static std::uint64_t pairKey(std::size_t i, std::size_t j) {
+    const auto a = static_cast<std::uint64_t>(i < j ? i : j);
+    const auto b = static_cast<std::uint64_t>(i < j ? j : i);
+    return (a << 32) | b;
+  }
+  static std::uint64_t wallKey(std::size_t i, std::size_t wall) {
+    return (static_cast<std::uint64_t>(i) << 32) | static_cast<std::uint64_t>(wall);
+  }
+
+  const ContactHistory* findPair(std::size_t i, std::size_t j) const {
+    return find(pairs_, pairKey(i, j));
+  }
+  const ContactHistory* findWall(std::size_t i, std::size_t wall) const {
+    return find(walls_, wallKey(i, wall));
+  }
+  ContactHistory& pair(std::size_t i, std::size_t j) { return pairs_[pairKey(i, j)]; }
+  ContactHistory& wall(std::size_t i, std::size_t w) { return walls_[wallKey(i, w)]; }
+  void erasePair(std::size_t i, std::size_t j) { pairs_.erase(pairKey(i, j)); }
+  void eraseWall(std::size_t i, std::size_t w) { walls_.erase(wallKey(i, w)); }
+
+  bool empty() const { return pairs_.empty() && walls_.empty(); }
+  std::size_t pairCount() const { return pairs_.size(); }
+  std::size_t wallCount() const { return walls_.size(); }
+  std::size_t bondCount() const;
+  void clear() {
+    pairs_.clear();
+    walls_.clear();
+  }
+
+  using Map = std::unordered_map<std::uint64_t, ContactHistory>;
+  Map& pairs() { return pairs_; }
+  Map& walls() { return walls_; }
+  const Map& pairs() const { return pairs_; }
+  const Map& walls() const { return walls_; }
+
+private:
+  static const ContactHistory* find(const Map& m, std::uint64_t k) {
+    if (m.empty()) return nullptr;
+    auto it = m.find(k);
+    return it == m.end() ? nullptr : &it->second;
+  }
+  Map pairs_, walls_;
+};
+
+} // namespace electrodem

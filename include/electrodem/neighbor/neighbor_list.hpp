@@ -1,0 +1,70 @@
+#pragma once
+// Interaction lists (paper Remark 3, MODEL.md §9): full per-particle neighbour lists in CSR
+// form, built by cell binning (O(N)) or by the O(N^2) brute-force oracle, with a Verlet skin.
+// The list owns its rebuild rule: it rebuilds when any particle has moved more than half the
+// skin since the last build, so no pair within range is ever missed.
+#include "electrodem/core/vec3.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace electrodem {
+
+class ParticleStore;
+
+/// Which pairs a list must contain: those with d < radiusFactor (R_i + R_j) + fixed.
+/// Contacts: (1, 0). Near field with centre-distance cut-off r_c: (0, r_c).
+struct CutoffRule {
+  double radiusFactor = 1.0;
+  double fixed = 0.0;
+  double range(double ri, double rj) const { return radiusFactor * (ri + rj) + fixed; }
+};
+
+enum class NeighborMethod { CellList, BruteForce };
+
+struct NeighborSettings {
+  NeighborMethod method = NeighborMethod::CellList;
+  /// Verlet skin [m]; <= 0 chooses 0.5 * the smallest radius at the first build.
+  double skin = 0.0;
+};
+
+struct NeighborStats {
+  std::size_t builds = 0;
+  std::size_t pairs = 0; ///< directed entries in the current list (each pair twice)
+};
+
+class NeighborList {
+public:
+  NeighborList() = default;
+  NeighborList(CutoffRule rule, NeighborSettings settings);
+
+  /// Rebuilds if the list is stale (never built, particle count changed, or some particle
+  /// moved more than skin/2 since the last build). Returns true when it rebuilt.
+  bool update(const ParticleStore& s);
+  /// Rebuilds unconditionally.
+  void build(const ParticleStore& s);
+
+  std::span<const std::uint32_t> neighbors(std::size_t i) const {
+    return {indices_.data() + offsets_[i], indices_.data() + offsets_[i + 1]};
+  }
+  double skin() const { return skin_; }
+  const CutoffRule& rule() const { return rule_; }
+  const NeighborStats& stats() const { return stats_; }
+
+private:
+  void buildBrute(const ParticleStore& s);
+  void buildCells(const ParticleStore& s);
+
+  CutoffRule rule_;
+  NeighborSettings settings_;
+  double skin_ = 0.0;
+  std::vector<std::uint32_t> offsets_{0}, indices_;
+  std::vector<Vec3> reference_; ///< positions at the last build
+  NeighborStats stats_;
+  // Scratch of the cell build, kept to avoid reallocation.
+  std::vector<std::uint32_t> cellStart_, cellOf_, sorted_;
+};
+
+} // namespace electrodem

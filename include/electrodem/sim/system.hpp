@@ -1,0 +1,50 @@
+#pragma once
+// The simulated system: particles, force field, interaction lists, contact history, time.
+#include "electrodem/force/force_field.hpp"
+
+#include <vector>
+
+namespace electrodem {
+
+class System {
+public:
+  System(ParticleStore particles, SpeciesTable species, ForceModel model,
+         NeighborSettings neighbors = {});
+
+  ParticleStore& particles() { return particles_; }
+  const ParticleStore& particles() const { return particles_; }
+  const ForceField& forceField() const { return forces_; }
+  const Interactions& interactions() const { return lists_; }
+  PairHistory& history() { return history_; }
+  const PairHistory& history() const { return history_; }
+  double time() const { return time_; }
+  void setTime(double t) { time_ = t; }
+
+  /// Call after changing particle data other than the integrated state (temperatures,
+  /// charges, adding particles): re-derives per-particle law data.
+  void refresh();
+  /// refresh() if particles were added since the last one (integrators call this per step).
+  void ensurePrepared() {
+    if (forces_.preparedCount() != particles_.size()) refresh();
+  }
+  /// Brings the interaction lists up to date with the current positions.
+  void updateLists() { lists_.update(particles_); }
+  /// Force and moment on particle i at the current state (lists must be up to date).
+  ParticleForce forceOn(std::size_t i, double dt, EvalPoint at) const {
+    return forces_.forceOn(i, particles_, lists_, history_, dt, at);
+  }
+  /// Forces and moments on all particles; updates the lists first.
+  void computeForces(double dt, EvalPoint at, std::vector<Vec3>& force,
+                     std::vector<Vec3>& moment);
+  /// Records bonds and springs of the current (accepted) state.
+  void commitHistory(double dt) { forces_.commitHistory(particles_, lists_, history_, dt); }
+
+private:
+  ParticleStore particles_;
+  ForceField forces_;
+  Interactions lists_;
+  PairHistory history_;
+  double time_ = 0.0;
+};
+
+} // namespace electrodem

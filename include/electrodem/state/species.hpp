@@ -1,0 +1,67 @@
+#pragma once
+// Species (materials) and the rule that combines two species into pair parameters.
+// MODEL.md §3, §4, §8, §10; paper Sec. 2.1-2.2, Sec. 4.
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace electrodem {
+
+/// Material parameters of one species. Defaults are the paper's Example values (MODEL.md §10).
+struct Species {
+  std::string name = "default";
+  double density = 2000.0;  ///< rho [kg/m^3]
+  double kp0 = 1.0e7;       ///< contact stiffness K_p0 before thermal softening (2.3), (4.1)
+  double pp = 2.0;          ///< contact exponent p_p (2.3)
+  double damping = 1.0e5;   ///< dissipation coefficient c (2.7)
+  double kf = 1.0e7;        ///< stick stiffness K_f (2.8)
+  double muS = 0.4;         ///< static friction coefficient (2.9)
+  double muD = 0.3;         ///< dynamic friction coefficient (2.10)
+  double knb = 1.0e6;       ///< bond normal stiffness K_nb (2.12); printed "10%", MODEL.md §10
+  double pb = 2.0;          ///< bond exponent p_b (2.12)
+  double ktb = 1.0e3;       ///< tangential bond stiffness K_tb (2.13)
+  double youngs = 1.0e7;    ///< Young's modulus E, used only by the Hertz law [Pa]
+  double poisson = 0.3;     ///< Poisson ratio nu, used only by the Hertz law
+  double kt = 1.0e5;        ///< Cundall-Strack tangential spring stiffness [N/m] (§12.7)
+};
+
+/// Parameters of one species pair, as the force laws read them.
+struct PairParams {
+  double pp, damping, kf, muS, muD, knb, pb, ktb, kt;
+  double youngsStar; ///< effective modulus E* of the Hertz law
+};
+
+/// The species table and its pair matrix.
+///
+/// Combination rule (documented in docs/model.md): every pair parameter is the arithmetic
+/// mean of the two species' values, as the paper does for K_p (4.2), except E* of the Hertz
+/// law, 1/E* = (1-nu_a^2)/E_a + (1-nu_b^2)/E_b. setPair() overrides a pair explicitly.
+/// The contact stiffness K_p,ij is not in the matrix: it is per particle (temperature, §8).
+class SpeciesTable {
+public:
+  /// Adds a species after validating it; returns its id.
+  std::size_t add(const Species& s);
+  /// Overrides the combined parameters of the pair (a, b) (symmetric).
+  void setPair(std::size_t a, std::size_t b, const PairParams& p);
+
+  std::size_t size() const { return species_.size(); }
+  const Species& operator[](std::size_t id) const { return species_.at(id); }
+  const PairParams& pair(std::size_t a, std::size_t b) const {
+    return pairs_[a * species_.size() + b];
+  }
+  /// Combination rule applied to two species (without overrides).
+  static PairParams combine(const Species& a, const Species& b);
+
+private:
+  void rebuild();
+  std::vector<Species> species_;
+  std::vector<PairParams> pairs_;
+  struct Override {
+    std::size_t a, b;
+    PairParams p;
+  };
+  std::vector<Override> overrides_;
+};
+
+} // namespace electrodem

@@ -1,0 +1,272 @@
+#include "electrodem/force/force_field.hpp"
+
+#include "electrodem/core/error.hpp"
+#include "electrodem/force/contact_kernel.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace electrodem {
+
+// ---------------------------------------------------------------- validation
+
+void validate(const ForceModel& m, std::size_t speciesCount) {
+  auto finiteVec = [](const Vec3& v, const char* what) {
+    if (!isFinite(v))
+      throw InvalidArgument(
+          detail::concat(what, " must be finite, got (", v.x, ", ", v.y, ", ", v.z, ")"));
+  };
+  finiteVec(m.gravity.g, "gravity");
+  finiteVec(m.lorentz.electric, "electric field E");
+  finiteVec(m.lorentz.magnetic, "magnetic field B");
+  require(m.bond.epsCrit >= 0.0 && std::isfinite(m.bond.epsCrit), "bond critical strain eps_crit",
+          m.bond.epsCrit, "finite and >= 0");
+  const auto& th = m.thermal;
+  require(th.thetaStar > 0.0 && std::isfinite(th.thetaStar), "thermal Theta*", th.thetaStar,
+          "finite and > 0 [K]");
+  require(std::isfinite(th.a), "thermal softening rate a", th.a, "finite");
+  require(th.kLim >= 0.0 && std::isfinite(th.kLim), "thermal K_lim", th.kLim, "finite and >= 0");
+  const auto& nf = m.nearField;
+  if (nf.enabled) {
+    require(std::isfinite(nf.abar1), "near-field abar1", nf.abar1, "finite");
+    require(std::isfinite(nf.abar2), "near-field abar2", nf.abar2, "finite");
+    require(std::isfinite(nf.beta1) && nf.beta1 > 0.0, "near-field beta1", nf.beta1,
+            "finite and > 0");
+    require(std::isfinite(nf.beta2) && nf.beta2 > 0.0, "near-field beta2", nf.beta2,
+            "finite and > 0");
+    require(nf.cutoff > 0.0, "near-field cutoff", nf.cutoff, "> 0 (infinity for all pairs)");
+  }
+  const auto& dr = m.drag;
+  if (dr.model != DragModel::None) {
+    require(dr.rhoGas >= 0.0 && std::isfinite(dr.rhoGas), "drag gas density rho_g", dr.rhoGas,
+            "finite and >= 0");
+    require(dr.muGas > 0.0 && std::isfinite(dr.muGas), "drag gas viscosity mu_g", dr.muGas,
+            "finite and > 0");
+    finiteVec(dr.gasVelocity, "drag gas velocity");
+  }
+  const auto& reg = m.lorentz.region;
+  if (reg.kind == FieldRegion::Kind::HalfSpace) {
+    finiteVec(reg.normal, "field region normal");
+    require(std::isfinite(reg.offset), "field region offset", reg.offset, "finite");
+  }
+  for (std::size_t w = 0; w < m.walls.size(); ++w) {
+    const Wall& wall = m.walls[w];
+    const std::string name = "wall " + std::to_string(w);
+    finiteVec(wall.plane.point, (name + " point").c_str());
+    const double len = norm(wall.plane.normal);
+    require(std::abs(len - 1.0) < 1e-9, (name + " normal length").c_str(), len,
+            "1 (a unit vector)");
+    require(wall.species < speciesCount, (name + " species").c_str(), wall.species,
+            "an existing species id");
+    require(wall.temperature > 0.0 && std::isfinite(wall.temperature),
+            (name + " temperature").c_str(), wall.temperature, "finite and > 0 [K]");
+  }
+}
+
+// ---------------------------------------------------------------- interaction lists
+
+Interactions::Interactions(const ForceModel& m, NeighborSettings settings)
+    : contacts_(CutoffRule{1.0, 0.0}, settings) {
+  if (m.nearField.enabled) {
+    nearFieldAllPairs_ = m.nearField.allPairs();
+    useNearFieldList_ = !nearFieldAllPairs_;
+    if (useNearFieldList_) nearField_ = NeighborList(CutoffRule{0.0, m.nearField.cutoff}, settings);
+  }
+}
+
+void Interactions::update(const ParticleStore& s) {
+  contacts_.update(s);
+  if (useNearFieldList_) nearField_.update(s);
+}
+
+// ---------------------------------------------------------------- force field
+
+ForceField::ForceField(ForceModel model, SpeciesTable species)
+    : model_(std::move(model)), species_(std::move(species)) {
+  require(species_.size() > 0, "species table size", species_.size(), "at least one species");
+  validate(model_, species_.size());
+}
+
+void ForceField::prepare(const ParticleStore& s) {
+  const std::size_t n = s.size();
+  kp_.resize(n);
+  nfMeasure_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    // (4.1): per-particle stiffness from the particle's temperature.
+    kp_[i] = model_.thermal.stiffness(species_[s.species(i)].kp0, s.temperature(i));
+    // (2.15): alpha_ij = abar s_i s_j c_i c_j; store s_i c_i.
+    nfMeasure_[i] = model_.nearField.measure(s.radius(i), s.mass(i), s.charge(i)) * s.sign(i);
+  }
+  kpWall_.resize(model_.walls.size());
+  for (std::size_t w = 0; w < model_.walls.size(); ++w) {
+    const Wall& wall = model_.walls[w];
+    kpWall_[w] = model_.thermal.stiffness(species_[wall.species].kp0, wall.temperature);
+  }
+  prepared_ = n;
+}
+
+template <class Normal, class Friction>
+void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction& friction,
+                             const ParticleStore& s, const Interactions& lists,
+                             const PairHistory& h, double dt, EvalPoint at,
+                             ParticleForce& out) const {
+  const bool useHistory = !h.empty();
+  if (model_.contacts) {
+    for (const std::uint32_t j : lists.contacts().neighbors(i)) {
+      // Evaluate every pair in canonical order (a < b) and negate for the other side, so the
+      // force on j is bitwise the opposite of the force on i.
+      const std::size_t a = i < j ? i : j, b = i < j ? j : i;
+      const ContactGeometry g =
+          pairGeometry(s.position(a), s.radius(a), s.position(b), s.radius(b));
+      if (!g.touching) continue;
+      const PairParams& p = species_.pair(s.species(a), s.species(b));
+      const double ra = s.radius(a), rb = s.radius(b);
+      const ContactInput in{s.velocity(a), s.angularVelocity(a),
+                            s.velocity(b), s.angularVelocity(b),
+                            0.5 * (kp_[a] + kp_[b]), // (4.2)
+                            ra * rb / (ra + rb),     dt, at};
+      const ContactHistory* hist = useHistory ? h.findPair(a, b) : nullptr;
+      const ContactOutput c = contactForce(normal, friction, model_.dissipation, model_.bond, g,
+                                           p, hist, in);
+      if (a == i) {
+        out.force += c.force;
+        out.moment += c.momentI;
+      } else {
+        out.force -= c.force;
+        out.moment += c.momentJ;
+      }
+    }
+  }
+  // §7: walls as partners of infinite radius and zero velocity.
+  for (std::size_t w = 0; w < model_.walls.size(); ++w) {
+    const Wall& wall = model_.walls[w];
+    const ContactGeometry g = planeGeometry(s.position(i), s.radius(i), wall.plane);
+    if (!g.touching) continue;
+    const PairParams& p = species_.pair(s.species(i), wall.species);
+    const ContactInput in{s.velocity(i), s.angularVelocity(i), {}, {},
+                          0.5 * (kp_[i] + kpWall_[w]), s.radius(i), dt, at};
+    const ContactHistory* hist = useHistory ? h.findWall(i, w) : nullptr;
+    const ContactOutput c =
+        contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in);
+    out.force += c.force;
+    out.moment += c.momentI;
+  }
+}
+
+void ForceField::addNearField(std::size_t i, const ParticleStore& s, const Interactions& lists,
+                              ParticleForce& out) const {
+  const NearFieldLaw& nf = model_.nearField;
+  const double cutoff2 = nf.cutoff * nf.cutoff;
+  auto pair = [&](std::size_t j) {
+    const std::size_t a = i < j ? i : j, b = i < j ? j : i;
+    const Vec3 dr = s.position(b) - s.position(a);
+    const double d2 = norm2(dr);
+    if (d2 >= cutoff2 || d2 == 0.0) return; // coincident centres: no direction, no force
+    const double d = std::sqrt(d2);
+    // (2.15): positive magnitude attracts a towards b.
+    const Vec3 f = (nf.magnitude(d, nfMeasure_[a], nfMeasure_[b]) / d) * dr;
+    if (a == i) out.force += f;
+    else out.force -= f;
+  };
+  if (lists.nearFieldAllPairs()) {
+    for (std::size_t j = 0; j < s.size(); ++j)
+      if (j != i) pair(j);
+  } else {
+    for (const std::uint32_t j : lists.nearField().neighbors(i)) pair(j);
+  }
+}
+
+ParticleForce ForceField::forceOn(std::size_t i, const ParticleStore& s,
+                                  const Interactions& lists, const PairHistory& h, double dt,
+                                  EvalPoint at) const {
+  ParticleForce out;
+  const Vec3& r = s.position(i);
+  const Vec3& v = s.velocity(i);
+  out.force = model_.gravity.force(s.mass(i));
+  out.force += model_.lorentz.force(s.charge(i), r, v); // (2.14), external part
+  out.force += model_.drag.force(s.radius(i), v);       // (2.16)
+  std::visit([&](const auto& normal, const auto& friction) {
+    addContacts(i, normal, friction, s, lists, h, dt, at, out);
+  }, model_.normal, model_.friction);
+  if (model_.nearField.enabled) addNearField(i, s, lists, out);
+  return out;
+}
+
+template <class Normal, class Friction>
+void ForceField::commitWith(const Normal& normal, const Friction& friction,
+                            const ParticleStore& s, const Interactions& lists,
+                            PairHistory& history, double dt) const {
+  const bool springs = Friction::kNeedsHistory;
+  const bool bonds = model_.bond.enabled;
+  if (!springs && !bonds) return;
+  // Forget the contacts that have separated (a bond breaks when delta <= 0, §4).
+  std::erase_if(history.pairs(), [&](const auto& kv) {
+    const auto a = static_cast<std::size_t>(kv.first >> 32);
+    const auto b = static_cast<std::size_t>(kv.first & 0xffffffffu);
+    if (a >= s.size() || b >= s.size()) return true;
+    return !pairGeometry(s.position(a), s.radius(a), s.position(b), s.radius(b)).touching;
+  });
+  std::erase_if(history.walls(), [&](const auto& kv) {
+    const auto i = static_cast<std::size_t>(kv.first >> 32);
+    const auto w = static_cast<std::size_t>(kv.first & 0xffffffffu);
+    if (i >= s.size() || w >= model_.walls.size()) return true;
+    return !planeGeometry(s.position(i), s.radius(i), model_.walls[w].plane).touching;
+  });
+  // Make bonds (eps > eps_crit) and advance springs of the contacts of the accepted state.
+  auto record = [&](ContactHistory* existing, auto&& create, const ContactGeometry& g,
+                    const PairParams& p, const ContactInput& in) {
+    const bool bondNow = model_.bond.activates(g.eps) || (existing && existing->bonded);
+    if (!springs && !bondNow) return;
+    ContactHistory& slot = existing ? *existing : create();
+    slot.bonded = bondNow;
+    if (springs) {
+      slot.spring =
+          contactForce(normal, friction, model_.dissipation, model_.bond, g, p, &slot, in).spring;
+    }
+  };
+  auto findMutable = [](PairHistory::Map& m, std::uint64_t k) -> ContactHistory* {
+    auto it = m.find(k);
+    return it == m.end() ? nullptr : &it->second;
+  };
+  for (std::size_t a = 0; a < s.size(); ++a) {
+    if (model_.contacts) {
+      for (const std::uint32_t b : lists.contacts().neighbors(a)) {
+        if (b <= a) continue;
+        const ContactGeometry g =
+            pairGeometry(s.position(a), s.radius(a), s.position(b), s.radius(b));
+        if (!g.touching) continue;
+        const PairParams& p = species_.pair(s.species(a), s.species(b));
+        const double ra = s.radius(a), rb = s.radius(b);
+        const ContactInput in{s.velocity(a),
+                              s.angularVelocity(a),
+                              s.velocity(b),
+                              s.angularVelocity(b),
+                              0.5 * (kp_[a] + kp_[b]),
+                              ra * rb / (ra + rb),
+                              dt,
+                              EvalPoint::Trial};
+        record(findMutable(history.pairs(), PairHistory::pairKey(a, b)),
+               [&]() -> ContactHistory& { return history.pair(a, b); }, g, p, in);
+      }
+    }
+    for (std::size_t w = 0; w < model_.walls.size(); ++w) {
+      const Wall& wall = model_.walls[w];
+      const ContactGeometry g = planeGeometry(s.position(a), s.radius(a), wall.plane);
+      if (!g.touching) continue;
+      const PairParams& p = species_.pair(s.species(a), wall.species);
+      const ContactInput in{s.velocity(a), s.angularVelocity(a), {}, {},
+                            0.5 * (kp_[a] + kpWall_[w]), s.radius(a), dt, EvalPoint::Trial};
+      record(findMutable(history.walls(), PairHistory::wallKey(a, w)),
+             [&]() -> ContactHistory& { return history.wall(a, w); }, g, p, in);
+    }
+  }
+}
+
+void ForceField::commitHistory(const ParticleStore& s, const Interactions& lists,
+                               PairHistory& history, double dt) const {
+  std::visit([&](const auto& normal, const auto& friction) {
+    commitWith(normal, friction, s, lists, history, dt);
+  }, model_.normal, model_.friction);
+}
+
+} // namespace electrodem

@@ -1,0 +1,164 @@
+#include "electrodem/integrate/implicit_staggered.hpp"
+
+#include "electrodem/core/error.hpp"
+#include "electrodem/sim/system.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace electrodem {
+
+// ---------------------------------------------------------------- step-size controller
+
+void validate(const StepControlParams& p) {
+  require(std::isfinite(p.tol) && p.tol > 0.0, "tolerance TOL", p.tol, "finite and > 0");
+  require(p.maxSweeps >= 1, "maximum sweeps K_d", p.maxSweeps, ">= 1");
+  require(std::isfinite(p.order) && p.order > 0.0, "error order p", p.order, "finite and > 0");
+  require(std::isfinite(p.dtInitial) && p.dtInitial > 0.0, "initial step dt_0", p.dtInitial,
+          "finite and > 0");
+  require(std::isfinite(p.dtMax) && p.dtMax >= p.dtInitial, "maximum step dt_max", p.dtMax,
+          detail::concat("finite and >= dt_0 = ", p.dtInitial).c_str());
+  require(std::isfinite(p.dtMin) && p.dtMin > 0.0 && p.dtMin <= p.dtInitial, "step floor dt_min",
+          p.dtMin, detail::concat("finite, > 0 and <= dt_0 = ", p.dtInitial).c_str());
+  require(p.growthCap > 1.0, "step growth cap", p.growthCap, "> 1 (infinity for none)");
+  require(p.fallbackReduction > 0.0 && p.fallbackReduction < 1.0, "fallback reduction",
+          p.fallbackReduction, "in (0, 1)");
+}
+
+StepController::StepController(StepControlParams p) : p_(p) { validate(p_); }
+
+double StepController::lambda(double w0, double wK, int K) const {
+  // (C.5) with w_0 the first sweep's error; w_0 = w_1 = 1 with the initial iterate r^L (§12.2).
+  if (!(wK > 0.0)) return std::numeric_limits<double>::infinity();
+  const double ref = w0 > 0.0 ? w0 : 1.0;
+  return std::pow(p_.tol / ref, 1.0 / (p_.order * p_.maxSweeps)) /
+         std::pow(wK / ref, 1.0 / (p_.order * K));
+}
+
+SweepDecision StepController::decide(double wK, int K) const {
+  if (wK / p_.tol <= 1.0 && K <= p_.maxSweeps) return SweepDecision::Accept; // Z_K <= 1
+  if (K < p_.maxSweeps) return SweepDecision::Continue;
+  return SweepDecision::Restart;
+}
+
+double StepController::grow(double dt, double lambda) const {
+  double next = std::isfinite(lambda) ? lambda * dt : p_.dtMax;
+  next = std::min(next, p_.growthCap * dt);
+  return std::min(next, p_.dtMax);
+}
+
+double StepController::shrink(double dt, double lambda, double wK, double time) const {
+  // (C.5) gives a reduction when K = K_d and Z_K > 1; guard the cases it cannot.
+  const double factor =
+      (std::isfinite(lambda) && lambda > 0.0 && lambda < 1.0) ? lambda : p_.fallbackReduction;
+  const double next = factor * dt;
+  if (next < p_.dtMin)
+    throw SolverError(detail::concat(
+        "time step collapsed at t = ", time, ": dt would fall to ", next, " below the floor dt_min = ",
+        p_.dtMin, " (fixed-point error w_K = ", wK, " after K_d = ", p_.maxSweeps,
+        " sweeps, TOL = ", p_.tol, "); the contact stiffness or the fields are too large for ",
+        "the fixed-point iteration to contract"));
+  return next;
+}
+
+// ---------------------------------------------------------------- implicit phi-scheme
+
+void validate(const ImplicitParams& p) {
+  require(std::isfinite(p.phi) && p.phi >= 0.0 && p.phi <= 1.0, "phi", p.phi, "in [0, 1]");
+  validate(p.control);
+}
+
+ImplicitStaggered::ImplicitStaggered(ImplicitParams p)
+    : p_(p), controller_((validate(p), p.control)), dt_(p.control.dtInitial) {}
+
+void ImplicitStaggered::saveStartState(const System& sys) {
+  const auto& s = sys.particles();
+  r0_.assign(s.positions().begin(), s.positions().end());
+  v0_.assign(s.velocities().begin(), s.velocities().end());
+  w0_.assign(s.angularVelocities().begin(), s.angularVelocities().end());
+}
+
+void ImplicitStaggered::restoreStartState(System& sys) const {
+  auto& s = sys.particles();
+  std::copy(r0_.begin(), r0_.end(), s.positions().begin());
+  std::copy(v0_.begin(), v0_.end(), s.velocities().begin());
+  std::copy(w0_.begin(), w0_.end(), s.angularVelocities().begin());
+}
+
+void ImplicitStaggered::startForces(System& sys, double dt) {
+  // F^L with the dt of this attempt (the stick law contains dt, §12.3).
+  sys.computeForces(dt, EvalPoint::Start, f0_, m0_);
+}
+
+double ImplicitStaggered::sweep(System& sys, double dt) {
+  auto& s = sys.particles();
+  const double phi = p_.phi;
+  double changed = 0.0, moved = 0.0;
+  sys.updateLists(); // positions moved in the previous sweep: keep the lists valid
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    // §12.1: particle i's force from its own previous iterate and the others' latest.
+    const ParticleForce f = sys.forceOn(i, dt, EvalPoint::Trial);
+    const Vec3 v = v0_[i] + (dt / s.mass(i)) * (phi * f.force + (1.0 - phi) * f0_[i]); // (3.1)
+    const Vec3 r = r0_[i] + dt * (phi * v + (1.0 - phi) * v0_[i]);                     // (3.2)
+    const Vec3 w = w0_[i] + (dt / s.inertia(i)) * (phi * f.moment + (1.0 - phi) * m0_[i]);
+    changed += norm(r - s.position(i));
+    moved += norm(r - r0_[i]);
+    s.position(i) = r;
+    s.velocity(i) = v;
+    s.angularVelocity(i) = w;
+  }
+  if (!std::isfinite(changed) || !std::isfinite(moved))
+    throw SolverError(detail::concat("non-finite state at t = ", sys.time(), " with dt = ", dt,
+                                     ": a force evaluated to NaN or infinity"));
+  // (3.5), guarded: nothing moved and nothing changed counts as converged.
+  if (moved == 0.0) return changed == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
+  return changed / moved;
+}
+
+StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
+  const double t0 = sys.time();
+  const double remaining = tLimit - t0;
+  require(remaining > 0.0, "time limit minus current time", remaining, "> 0");
+  sys.ensurePrepared();
+  saveStartState(sys);
+  StepRecord rec;
+  for (;;) {
+    // §12.10: shorten the step to land exactly on tLimit.
+    const bool shortened = dt_ >= remaining;
+    const double dt = shortened ? remaining : dt_;
+    startForces(sys, dt);
+    double w0 = 0.0, wK = 0.0;
+    SweepDecision decision = SweepDecision::Continue;
+    int K = 0;
+    while (decision == SweepDecision::Continue) {
+      ++K;
+      wK = sweep(sys, dt);
+      if (K == 1) w0 = wK;
+      decision = controller_.decide(wK, K);
+    }
+    const double lambda = controller_.lambda(w0, wK, K);
+    if (decision == SweepDecision::Accept) {
+      sys.setTime(shortened ? tLimit : t0 + dt);
+      sys.updateLists();
+      sys.commitHistory(dt);
+      // A step shortened only to land on tLimit says little about the proper size: keep the
+      // previous proposal unless (C.5) asks for a reduction.
+      const double proposal = controller_.grow(dt, lambda);
+      dt_ = (shortened && lambda >= 1.0) ? std::max(dt_, proposal) : proposal;
+      rec.t = sys.time();
+      rec.dt = dt;
+      rec.sweeps = K;
+      rec.error = wK;
+      rec.kineticTranslational = translationalKineticEnergy(sys.particles());
+      rec.kineticRotational = rotationalKineticEnergy(sys.particles());
+      rec.nextDt = dt_;
+      return rec;
+    }
+    // Restart from t with a smaller step.
+    restoreStartState(sys);
+    dt_ = controller_.shrink(dt, lambda, wK, t0);
+    rec.restarts += 1;
+  }
+}
+
+} // namespace electrodem

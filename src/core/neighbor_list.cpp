@@ -1,0 +1,139 @@
+#include "electrodem/neighbor/neighbor_list.hpp"
+
+#include "electrodem/core/error.hpp"
+#include "electrodem/state/particles.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace electrodem {
+
+NeighborList::NeighborList(CutoffRule rule, NeighborSettings settings)
+    : rule_(rule), settings_(settings) {
+  require(std::isfinite(rule.fixed) && rule.fixed >= 0.0, "neighbour cut-off", rule.fixed,
+          "finite and >= 0");
+  require(std::isfinite(settings.skin), "neighbour skin", settings.skin,
+          "finite (<= 0 chooses half the smallest radius)");
+}
+
+bool NeighborList::update(const ParticleStore& s) {
+  bool stale = reference_.size() != s.size();
+  if (!stale) {
+    // Rebuild rule: any displacement above skin/2 could bring an unlisted pair into range.
+    const double limit2 = 0.25 * skin_ * skin_;
+    const auto pos = s.positions();
+    for (std::size_t i = 0; i < pos.size() && !stale; ++i)
+      stale = norm2(pos[i] - reference_[i]) > limit2;
+  }
+  if (stale) build(s);
+  return stale;
+}
+
+void NeighborList::build(const ParticleStore& s) {
+  const std::size_t n = s.size();
+  require(n < std::numeric_limits<std::uint32_t>::max(), "particle count", n, "< 2^32 - 1");
+  if (reference_.empty() || skin_ <= 0.0) {
+    skin_ = settings_.skin;
+    if (skin_ <= 0.0) {
+      double rmin = std::numeric_limits<double>::infinity();
+      for (double r : s.radii()) rmin = std::min(rmin, r);
+      skin_ = n > 0 ? 0.5 * rmin : 0.0;
+    }
+  }
+  if (settings_.method == NeighborMethod::BruteForce) buildBrute(s);
+  else buildCells(s);
+  reference_.assign(s.positions().begin(), s.positions().end());
+  stats_.builds += 1;
+  stats_.pairs = indices_.size();
+}
+
+void NeighborList::buildBrute(const ParticleStore& s) {
+  const std::size_t n = s.size();
+  offsets_.assign(n + 1, 0);
+  indices_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const double range = rule_.range(s.radius(i), s.radius(j)) + skin_;
+      if (norm2(s.position(j) - s.position(i)) < range * range)
+        indices_.push_back(static_cast<std::uint32_t>(j));
+    }
+    offsets_[i + 1] = static_cast<std::uint32_t>(indices_.size());
+  }
+}
+
+void NeighborList::buildCells(const ParticleStore& s) {
+  const std::size_t n = s.size();
+  offsets_.assign(n + 1, 0);
+  indices_.clear();
+  if (n == 0) return;
+  // Cell edge >= the largest pair range + skin, so every partner lies in the 27 cells around
+  // a particle's own cell, whatever the size ratio (polydisperse-safe).
+  double rmax = 0.0;
+  Vec3 lo = s.position(0), hi = s.position(0);
+  for (std::size_t i = 0; i < n; ++i) {
+    rmax = std::max(rmax, s.radius(i));
+    const Vec3& r = s.position(i);
+    lo = {std::min(lo.x, r.x), std::min(lo.y, r.y), std::min(lo.z, r.z)};
+    hi = {std::max(hi.x, r.x), std::max(hi.y, r.y), std::max(hi.z, r.z)};
+  }
+  double cell = rule_.range(rmax, rmax) + skin_;
+  const Vec3 extent = hi - lo;
+  // Keep the grid at most ~2 cells per particle: a particle far from the rest would otherwise
+  // blow up memory. Larger cells only cost time, never correctness.
+  const double maxCells = 2.0 * static_cast<double>(n) + 27.0;
+  auto cellsFor = [&](double c) {
+    return std::array<double, 3>{std::floor(extent.x / c) + 1, std::floor(extent.y / c) + 1,
+                                 std::floor(extent.z / c) + 1};
+  };
+  auto dims = cellsFor(cell);
+  while (dims[0] * dims[1] * dims[2] > maxCells) {
+    cell *= 1.5;
+    dims = cellsFor(cell);
+  }
+  const auto nx = static_cast<std::size_t>(dims[0]), ny = static_cast<std::size_t>(dims[1]),
+             nz = static_cast<std::size_t>(dims[2]);
+  const double inv = 1.0 / cell;
+  auto coord = [&](double x, double x0, std::size_t nmax) {
+    const auto c = static_cast<std::size_t>(std::max(0.0, (x - x0) * inv));
+    return std::min(c, nmax - 1);
+  };
+  // Counting sort of the particles by cell.
+  cellOf_.resize(n);
+  cellStart_.assign(nx * ny * nz + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& r = s.position(i);
+    const std::size_t c =
+        (coord(r.z, lo.z, nz) * ny + coord(r.y, lo.y, ny)) * nx + coord(r.x, lo.x, nx);
+    cellOf_[i] = static_cast<std::uint32_t>(c);
+    cellStart_[c + 1] += 1;
+  }
+  for (std::size_t c = 0; c + 1 < cellStart_.size(); ++c) cellStart_[c + 1] += cellStart_[c];
+  sorted_.resize(n);
+  {
+    std::vector<std::uint32_t> fill(cellStart_.begin(), cellStart_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) sorted_[fill[cellOf_[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t c = cellOf_[i];
+    const std::size_t cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
+    const Vec3& ri = s.position(i);
+    const double rad = s.radius(i);
+    for (std::size_t z = cz > 0 ? cz - 1 : 0; z <= std::min(cz + 1, nz - 1); ++z)
+      for (std::size_t y = cy > 0 ? cy - 1 : 0; y <= std::min(cy + 1, ny - 1); ++y)
+        for (std::size_t x = cx > 0 ? cx - 1 : 0; x <= std::min(cx + 1, nx - 1); ++x) {
+          const std::size_t cc = (z * ny + y) * nx + x;
+          for (std::size_t k = cellStart_[cc]; k < cellStart_[cc + 1]; ++k) {
+            const std::uint32_t j = sorted_[k];
+            if (j == i) continue;
+            const double range = rule_.range(rad, s.radius(j)) + skin_;
+            if (norm2(s.position(j) - ri) < range * range) indices_.push_back(j);
+          }
+        }
+    offsets_[i + 1] = static_cast<std::uint32_t>(indices_.size());
+  }
+}
+
+} // namespace electrodem

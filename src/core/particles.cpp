@@ -1,0 +1,120 @@
+#include "electrodem/state/particles.hpp"
+
+#include "electrodem/core/error.hpp"
+#include "electrodem/state/species.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+namespace electrodem {
+
+namespace {
+std::string label(std::size_t i, const char* what) {
+  return "particle " + std::to_string(i) + ": " + what;
+}
+void requireFiniteVec(const Vec3& v, std::size_t i, const char* what) {
+  if (!isFinite(v))
+    throw InvalidArgument(detail::concat(label(i, what), " must be finite, got (", v.x, ", ",
+                                         v.y, ", ", v.z, ")"));
+}
+} // namespace
+
+std::size_t ParticleStore::add(const ParticleSpec& p, const SpeciesTable& species) {
+  const std::size_t i = size();
+  require(std::isfinite(p.radius) && p.radius > 0.0, label(i, "radius").c_str(), p.radius,
+          "finite and > 0");
+  require(p.species < species.size(), label(i, "species").c_str(), p.species,
+          "an existing species id");
+  require(p.sign == 1 || p.sign == -1, label(i, "sign").c_str(), p.sign, "+1 or -1");
+  require(std::isfinite(p.charge), label(i, "charge").c_str(), p.charge, "finite");
+  require(std::isfinite(p.temperature) && p.temperature > 0.0, label(i, "temperature").c_str(),
+          p.temperature, "finite and > 0 [K]");
+  require(std::isfinite(p.mass) && p.mass >= 0.0, label(i, "mass").c_str(), p.mass,
+          "finite and > 0 (or 0 to derive it from the density)");
+  requireFiniteVec(p.position, i, "position");
+  requireFiniteVec(p.velocity, i, "velocity");
+  requireFiniteVec(p.angularVelocity, i, "angular velocity");
+
+  // MODEL.md §1: m = rho (4/3) pi R^3, I = (2/5) m R^2.
+  const double m = p.mass > 0.0 ? p.mass
+                                : species[p.species].density * (4.0 / 3.0) * std::numbers::pi *
+                                      p.radius * p.radius * p.radius;
+  require(m > 0.0 && std::isfinite(m), label(i, "mass").c_str(), m, "finite and > 0");
+
+  position_.push_back(p.position);
+  velocity_.push_back(p.velocity);
+  angularVelocity_.push_back(p.angularVelocity);
+  radius_.push_back(p.radius);
+  mass_.push_back(m);
+  inertia_.push_back(0.4 * m * p.radius * p.radius);
+  charge_.push_back(p.charge);
+  temperature_.push_back(p.temperature);
+  sign_.push_back(static_cast<std::int8_t>(p.sign));
+  species_.push_back(p.species);
+  return i;
+}
+
+void ParticleStore::reserve(std::size_t n) {
+  position_.reserve(n);
+  velocity_.reserve(n);
+  angularVelocity_.reserve(n);
+  radius_.reserve(n);
+  mass_.reserve(n);
+  inertia_.reserve(n);
+  charge_.reserve(n);
+  temperature_.reserve(n);
+  sign_.reserve(n);
+  species_.reserve(n);
+}
+
+void ParticleStore::setCharge(std::size_t i, double q) {
+  require(std::isfinite(q), label(i, "charge").c_str(), q, "finite");
+  charge_.at(i) = q;
+}
+
+void ParticleStore::setTemperature(std::size_t i, double theta) {
+  require(std::isfinite(theta) && theta > 0.0, label(i, "temperature").c_str(), theta,
+          "finite and > 0 [K]");
+  temperature_.at(i) = theta;
+}
+
+void assignCharges(ParticleStore& s, ChargeRule rule, double qbar) {
+  require(std::isfinite(qbar), "charge density qbar", qbar, "finite");
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const double r = s.radius(i);
+    switch (rule) {
+    case ChargeRule::PerParticle: s.setCharge(i, qbar); break;
+    case ChargeRule::PerUnitMass: s.setCharge(i, qbar * s.mass(i)); break;
+    case ChargeRule::PerUnitArea: s.setCharge(i, qbar * 4.0 * std::numbers::pi * r * r); break;
+    }
+  }
+}
+
+double translationalKineticEnergy(const ParticleStore& s) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i) e += 0.5 * s.mass(i) * norm2(s.velocity(i));
+  return e;
+}
+
+double rotationalKineticEnergy(const ParticleStore& s) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    e += 0.5 * s.inertia(i) * norm2(s.angularVelocity(i));
+  return e;
+}
+
+Vec3 linearMomentum(const ParticleStore& s) {
+  Vec3 p;
+  for (std::size_t i = 0; i < s.size(); ++i) p += s.mass(i) * s.velocity(i);
+  return p;
+}
+
+Vec3 angularMomentum(const ParticleStore& s) {
+  Vec3 l;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    l += cross(s.position(i), s.mass(i) * s.velocity(i)) + s.inertia(i) * s.angularVelocity(i);
+  return l;
+}
+
+} // namespace electrodem

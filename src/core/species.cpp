@@ -1,0 +1,68 @@
+#include "electrodem/state/species.hpp"
+
+#include "electrodem/core/error.hpp"
+
+#include <cmath>
+
+namespace electrodem {
+
+namespace {
+void requireNonNegative(double v, const std::string& species, const char* key) {
+  require(std::isfinite(v) && v >= 0.0, ("species '" + species + "': " + key).c_str(), v,
+          "finite and >= 0");
+}
+} // namespace
+
+std::size_t SpeciesTable::add(const Species& s) {
+  require(std::isfinite(s.density) && s.density > 0.0,
+          ("species '" + s.name + "': density").c_str(), s.density, "finite and > 0");
+  require(std::isfinite(s.pp) && s.pp > 0.0, ("species '" + s.name + "': pp").c_str(), s.pp,
+          "finite and > 0");
+  require(std::isfinite(s.pb) && s.pb > 0.0, ("species '" + s.name + "': pb").c_str(), s.pb,
+          "finite and > 0");
+  require(std::isfinite(s.poisson) && s.poisson > -1.0 && s.poisson < 0.5,
+          ("species '" + s.name + "': poisson").c_str(), s.poisson, "in (-1, 0.5)");
+  requireNonNegative(s.kp0, s.name, "kp0");
+  requireNonNegative(s.damping, s.name, "damping");
+  requireNonNegative(s.kf, s.name, "kf");
+  requireNonNegative(s.muS, s.name, "mu_s");
+  requireNonNegative(s.muD, s.name, "mu_d");
+  requireNonNegative(s.knb, s.name, "knb");
+  requireNonNegative(s.ktb, s.name, "ktb");
+  requireNonNegative(s.kt, s.name, "kt");
+  require(std::isfinite(s.youngs) && s.youngs > 0.0,
+          ("species '" + s.name + "': youngs").c_str(), s.youngs, "finite and > 0");
+  species_.push_back(s);
+  rebuild();
+  return species_.size() - 1;
+}
+
+void SpeciesTable::setPair(std::size_t a, std::size_t b, const PairParams& p) {
+  require(a < species_.size() && b < species_.size(), "species pair index", std::max(a, b),
+          "an existing species id");
+  overrides_.push_back({a, b, p});
+  rebuild();
+}
+
+PairParams SpeciesTable::combine(const Species& a, const Species& b) {
+  auto mean = [](double x, double y) { return 0.5 * (x + y); };
+  const double invE =
+      (1.0 - a.poisson * a.poisson) / a.youngs + (1.0 - b.poisson * b.poisson) / b.youngs;
+  return PairParams{mean(a.pp, b.pp),   mean(a.damping, b.damping), mean(a.kf, b.kf),
+                    mean(a.muS, b.muS), mean(a.muD, b.muD),         mean(a.knb, b.knb),
+                    mean(a.pb, b.pb),   mean(a.ktb, b.ktb),         mean(a.kt, b.kt),
+                    1.0 / invE};
+}
+
+void SpeciesTable::rebuild() {
+  const std::size_t n = species_.size();
+  pairs_.resize(n * n);
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = 0; b < n; ++b) pairs_[a * n + b] = combine(species_[a], species_[b]);
+  for (const auto& o : overrides_) {
+    pairs_[o.a * n + o.b] = o.p;
+    pairs_[o.b * n + o.a] = o.p;
+  }
+}
+
+} // namespace electrodem

@@ -1,0 +1,52 @@
+#include "electrodem/sim/system.hpp"
+
+#include "electrodem/core/error.hpp"
+#include "electrodem/sim/run.hpp"
+
+#include <cmath>
+
+namespace electrodem {
+
+System::System(ParticleStore particles, SpeciesTable species, ForceModel model,
+               NeighborSettings neighbors)
+    : particles_(std::move(particles)), forces_(model, std::move(species)),
+      lists_(model, neighbors) {
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    require(particles_.species(i) < forces_.species().size(),
+            ("particle " + std::to_string(i) + ": species").c_str(), particles_.species(i),
+            "an id of the system's species table");
+  refresh();
+}
+
+void System::refresh() {
+  forces_.prepare(particles_);
+  lists_.update(particles_);
+}
+
+void System::computeForces(double dt, EvalPoint at, std::vector<Vec3>& force,
+                           std::vector<Vec3>& moment) {
+  updateLists();
+  const std::size_t n = particles_.size();
+  force.resize(n);
+  moment.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const ParticleForce f = forceOn(i, dt, at);
+    force[i] = f.force;
+    moment[i] = f.moment;
+  }
+}
+
+std::size_t advanceTo(System& sys, Integrator& integrator, double tEnd,
+                      const StepObserver& observer) {
+  require(std::isfinite(tEnd) && tEnd >= sys.time(), "end time", tEnd,
+          detail::concat("finite and >= the current time ", sys.time()).c_str());
+  std::size_t steps = 0;
+  while (sys.time() < tEnd) {
+    const StepRecord rec = integrator.step(sys, tEnd);
+    ++steps;
+    if (observer) observer(sys, rec);
+  }
+  return steps;
+}
+
+} // namespace electrodem
