@@ -121,13 +121,17 @@ void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction
       if (!g.touching) continue;
       const PairParams& p = species_.pair(s.species(a), s.species(b));
       const double ra = s.radius(a), rb = s.radius(b);
-      const ContactInput in{s.velocity(a), s.angularVelocity(a),
-                            s.velocity(b), s.angularVelocity(b),
+      const ContactInput in{s.velocity(a),
+                            s.angularVelocity(a),
+                            s.velocity(b),
+                            s.angularVelocity(b),
                             0.5 * (kp_[a] + kp_[b]), // (4.2)
-                            ra * rb / (ra + rb),     dt, at};
+                            ra * rb / (ra + rb),
+                            dt,
+                            at};
       const ContactHistory* hist = useHistory ? h.findPair(a, b) : nullptr;
-      const ContactOutput c = contactForce(normal, friction, model_.dissipation, model_.bond, g,
-                                           p, hist, in);
+      const ContactOutput c =
+          contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in);
       if (a == i) {
         out.force += c.force;
         out.moment += c.momentI;
@@ -143,8 +147,14 @@ void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction
     const ContactGeometry g = planeGeometry(s.position(i), s.radius(i), wall.plane);
     if (!g.touching) continue;
     const PairParams& p = species_.pair(s.species(i), wall.species);
-    const ContactInput in{s.velocity(i), s.angularVelocity(i), {}, {},
-                          0.5 * (kp_[i] + kpWall_[w]), s.radius(i), dt, at};
+    const ContactInput in{s.velocity(i),
+                          s.angularVelocity(i),
+                          {},
+                          {},
+                          0.5 * (kp_[i] + kpWall_[w]),
+                          s.radius(i),
+                          dt,
+                          at};
     const ContactHistory* hist = useHistory ? h.findWall(i, w) : nullptr;
     const ContactOutput c =
         contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in);
@@ -165,8 +175,10 @@ void ForceField::addNearField(std::size_t i, const ParticleStore& s, const Inter
     const double d = std::sqrt(d2);
     // (2.15): positive magnitude attracts a towards b.
     const Vec3 f = (nf.magnitude(d, nfMeasure_[a], nfMeasure_[b]) / d) * dr;
-    if (a == i) out.force += f;
-    else out.force -= f;
+    if (a == i)
+      out.force += f;
+    else
+      out.force -= f;
   };
   if (lists.nearFieldAllPairs()) {
     for (std::size_t j = 0; j < s.size(); ++j)
@@ -176,26 +188,26 @@ void ForceField::addNearField(std::size_t i, const ParticleStore& s, const Inter
   }
 }
 
-ParticleForce ForceField::forceOn(std::size_t i, const ParticleStore& s,
-                                  const Interactions& lists, const PairHistory& h, double dt,
-                                  EvalPoint at) const {
+ParticleForce ForceField::forceOn(std::size_t i, const ParticleStore& s, const Interactions& lists,
+                                  const PairHistory& h, double dt, EvalPoint at) const {
   ParticleForce out;
   const Vec3& r = s.position(i);
   const Vec3& v = s.velocity(i);
   out.force = model_.gravity.force(s.mass(i));
   out.force += model_.lorentz.force(s.charge(i), r, v); // (2.14), external part
   out.force += model_.drag.force(s.radius(i), v);       // (2.16)
-  std::visit([&](const auto& normal, const auto& friction) {
-    addContacts(i, normal, friction, s, lists, h, dt, at, out);
-  }, model_.normal, model_.friction);
+  std::visit(
+      [&](const auto& normal, const auto& friction) {
+        addContacts(i, normal, friction, s, lists, h, dt, at, out);
+      },
+      model_.normal, model_.friction);
   if (model_.nearField.enabled) addNearField(i, s, lists, out);
   return out;
 }
 
 template <class Normal, class Friction>
-void ForceField::commitWith(const Normal& normal, const Friction& friction,
-                            const ParticleStore& s, const Interactions& lists,
-                            PairHistory& history, double dt) const {
+void ForceField::commitWith(const Normal& normal, const Friction& friction, const ParticleStore& s,
+                            const Interactions& lists, PairHistory& history, double dt) const {
   const bool springs = Friction::kNeedsHistory;
   const bool bonds = model_.bond.enabled;
   if (!springs && !bonds) return;
@@ -245,8 +257,9 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction,
                               ra * rb / (ra + rb),
                               dt,
                               EvalPoint::Trial};
-        record(findMutable(history.pairs(), PairHistory::pairKey(a, b)),
-               [&]() -> ContactHistory& { return history.pair(a, b); }, g, p, in);
+        record(
+            findMutable(history.pairs(), PairHistory::pairKey(a, b)),
+            [&]() -> ContactHistory& { return history.pair(a, b); }, g, p, in);
       }
     }
     for (std::size_t w = 0; w < model_.walls.size(); ++w) {
@@ -254,19 +267,26 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction,
       const ContactGeometry g = planeGeometry(s.position(a), s.radius(a), wall.plane);
       if (!g.touching) continue;
       const PairParams& p = species_.pair(s.species(a), wall.species);
-      const ContactInput in{s.velocity(a), s.angularVelocity(a), {}, {},
-                            0.5 * (kp_[a] + kpWall_[w]), s.radius(a), dt, EvalPoint::Trial};
-      record(findMutable(history.walls(), PairHistory::wallKey(a, w)),
-             [&]() -> ContactHistory& { return history.wall(a, w); }, g, p, in);
+      const ContactInput in{s.velocity(a),
+                            s.angularVelocity(a),
+                            {},
+                            {},
+                            0.5 * (kp_[a] + kpWall_[w]),
+                            s.radius(a),
+                            dt,
+                            EvalPoint::Trial};
+      record(
+          findMutable(history.walls(), PairHistory::wallKey(a, w)),
+          [&]() -> ContactHistory& { return history.wall(a, w); }, g, p, in);
     }
   }
 }
 
 void ForceField::commitHistory(const ParticleStore& s, const Interactions& lists,
                                PairHistory& history, double dt) const {
-  std::visit([&](const auto& normal, const auto& friction) {
-    commitWith(normal, friction, s, lists, history, dt);
-  }, model_.normal, model_.friction);
+  std::visit([&](const auto& normal,
+                 const auto& friction) { commitWith(normal, friction, s, lists, history, dt); },
+             model_.normal, model_.friction);
 }
 
 } // namespace electrodem

@@ -25,7 +25,9 @@ void validate(const StepControlParams& p) {
           p.fallbackReduction, "in (0, 1)");
 }
 
-StepController::StepController(StepControlParams p) : p_(p) { validate(p_); }
+StepController::StepController(StepControlParams p) : p_(p) {
+  validate(p_);
+}
 
 double StepController::lambda(double w0, double wK, int K) const {
   // (C.5) with w_0 the first sweep's error; w_0 = w_1 = 1 with the initial iterate r^L (§12.2).
@@ -53,11 +55,12 @@ double StepController::shrink(double dt, double lambda, double wK, double time) 
       (std::isfinite(lambda) && lambda > 0.0 && lambda < 1.0) ? lambda : p_.fallbackReduction;
   const double next = factor * dt;
   if (next < p_.dtMin)
-    throw SolverError(detail::concat(
-        "time step collapsed at t = ", time, ": dt would fall to ", next, " below the floor dt_min = ",
-        p_.dtMin, " (fixed-point error w_K = ", wK, " after K_d = ", p_.maxSweeps,
-        " sweeps, TOL = ", p_.tol, "); the contact stiffness or the fields are too large for ",
-        "the fixed-point iteration to contract"));
+    throw SolverError(detail::concat("time step collapsed at t = ", time, ": dt would fall to ",
+                                     next, " below the floor dt_min = ", p_.dtMin,
+                                     " (fixed-point error w_K = ", wK,
+                                     " after K_d = ", p_.maxSweeps, " sweeps, TOL = ", p_.tol,
+                                     "); the contact stiffness or the fields are too large for ",
+                                     "the fixed-point iteration to contract"));
   return next;
 }
 

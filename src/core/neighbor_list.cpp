@@ -42,8 +42,10 @@ void NeighborList::build(const ParticleStore& s) {
       skin_ = n > 0 ? 0.5 * rmin : 0.0;
     }
   }
-  if (settings_.method == NeighborMethod::BruteForce) buildBrute(s);
-  else buildCells(s);
+  if (settings_.method == NeighborMethod::BruteForce)
+    buildBrute(s);
+  else
+    buildCells(s);
   reference_.assign(s.positions().begin(), s.positions().end());
   stats_.builds += 1;
   stats_.pairs = indices_.size();

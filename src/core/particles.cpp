@@ -15,8 +15,8 @@ std::string label(std::size_t i, const char* what) {
 }
 void requireFiniteVec(const Vec3& v, std::size_t i, const char* what) {
   if (!isFinite(v))
-    throw InvalidArgument(detail::concat(label(i, what), " must be finite, got (", v.x, ", ",
-                                         v.y, ", ", v.z, ")"));
+    throw InvalidArgument(
+        detail::concat(label(i, what), " must be finite, got (", v.x, ", ", v.y, ", ", v.z, ")"));
 }
 } // namespace
 
@@ -84,9 +84,15 @@ void assignCharges(ParticleStore& s, ChargeRule rule, double qbar) {
   for (std::size_t i = 0; i < s.size(); ++i) {
     const double r = s.radius(i);
     switch (rule) {
-    case ChargeRule::PerParticle: s.setCharge(i, qbar); break;
-    case ChargeRule::PerUnitMass: s.setCharge(i, qbar * s.mass(i)); break;
-    case ChargeRule::PerUnitArea: s.setCharge(i, qbar * 4.0 * std::numbers::pi * r * r); break;
+    case ChargeRule::PerParticle:
+      s.setCharge(i, qbar);
+      break;
+    case ChargeRule::PerUnitMass:
+      s.setCharge(i, qbar * s.mass(i));
+      break;
+    case ChargeRule::PerUnitArea:
+      s.setCharge(i, qbar * 4.0 * std::numbers::pi * r * r);
+      break;
     }
   }
 }
@@ -99,8 +105,7 @@ double translationalKineticEnergy(const ParticleStore& s) {
 
 double rotationalKineticEnergy(const ParticleStore& s) {
   double e = 0.0;
-  for (std::size_t i = 0; i < s.size(); ++i)
-    e += 0.5 * s.inertia(i) * norm2(s.angularVelocity(i));
+  for (std::size_t i = 0; i < s.size(); ++i) e += 0.5 * s.inertia(i) * norm2(s.angularVelocity(i));
   return e;
 }
 

@@ -30,8 +30,8 @@ std::size_t SpeciesTable::add(const Species& s) {
   requireNonNegative(s.knb, s.name, "knb");
   requireNonNegative(s.ktb, s.name, "ktb");
   requireNonNegative(s.kt, s.name, "kt");
-  require(std::isfinite(s.youngs) && s.youngs > 0.0,
-          ("species '" + s.name + "': youngs").c_str(), s.youngs, "finite and > 0");
+  require(std::isfinite(s.youngs) && s.youngs > 0.0, ("species '" + s.name + "': youngs").c_str(),
+          s.youngs, "finite and > 0");
   species_.push_back(s);
   rebuild();
   return species_.size() - 1;

@@ -34,8 +34,8 @@ StepRecord VelocityVerlet::step(System& sys, double tLimit) {
     s.velocity(i) += (h / s.mass(i)) * f_[i];
     s.angularVelocity(i) += (h / s.inertia(i)) * m_[i];
     if (!isFinite(s.velocity(i)) || !isFinite(s.position(i)))
-      throw SolverError(detail::concat("non-finite state of particle ", i, " at t = ", t0,
-                                       " with dt = ", dt));
+      throw SolverError(
+          detail::concat("non-finite state of particle ", i, " at t = ", t0, " with dt = ", dt));
   }
   haveForces_ = true;
   sys.setTime(shortened ? tLimit : t0 + dt);

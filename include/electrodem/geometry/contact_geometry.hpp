@@ -11,8 +11,8 @@ namespace electrodem {
 
 /// Geometry of one contact as seen from particle i.
 struct ContactGeometry {
-  Vec3 n;         ///< unit normal from i towards the partner (zero when coincident)
-  double d = 0;   ///< centre distance (distance to the plane for walls)
+  Vec3 n;           ///< unit normal from i towards the partner (zero when coincident)
+  double d = 0;     ///< centre distance (distance to the plane for walls)
   double delta = 0; ///< overlap R_i + R_j - d (R_i - d for a plane); contact when > 0
   double eps = 0;   ///< strain-like overlap delta / (R_i + R_j) (delta / R_i for a plane) (2.4)
   double area = 0;  ///< contact area A_ij (A.1), 0 when not touching

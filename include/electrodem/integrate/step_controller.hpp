@@ -8,12 +8,12 @@
 namespace electrodem {
 
 struct StepControlParams {
-  double tol = 1.0e-5;      ///< TOL (printed "1075": read as 1e-5)
-  int maxSweeps = 10;       ///< K_d
-  double order = 2.0;       ///< p in (C.5): 2 for second-order problems
-  double dtInitial = 2.5e-6;///< dt_0 [s]
-  double dtMax = 2.5e-4;    ///< dt_max [s]
-  double dtMin = 1.0e-14;   ///< floor: below it the run stops with SolverError
+  double tol = 1.0e-5;       ///< TOL (printed "1075": read as 1e-5)
+  int maxSweeps = 10;        ///< K_d
+  double order = 2.0;        ///< p in (C.5): 2 for second-order problems
+  double dtInitial = 2.5e-6; ///< dt_0 [s]
+  double dtMax = 2.5e-4;     ///< dt_max [s]
+  double dtMin = 1.0e-14;    ///< floor: below it the run stops with SolverError
   /// Optional cap on dt_new / dt per accepted step (§12.13); infinity = the paper's rule.
   double growthCap = std::numeric_limits<double>::infinity();
   /// Factor used when (C.5) cannot give a reduction (non-finite or >= 1) on restart.

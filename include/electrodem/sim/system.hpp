@@ -34,8 +34,7 @@ public:
     return forces_.forceOn(i, particles_, lists_, history_, dt, at);
   }
   /// Forces and moments on all particles; updates the lists first.
-  void computeForces(double dt, EvalPoint at, std::vector<Vec3>& force,
-                     std::vector<Vec3>& moment);
+  void computeForces(double dt, EvalPoint at, std::vector<Vec3>& force, std::vector<Vec3>& moment);
   /// Records bonds and springs of the current (accepted) state.
   void commitHistory(double dt) { forces_.commitHistory(particles_, lists_, history_, dt); }
 

@@ -18,10 +18,10 @@ struct ParticleSpec {
   Vec3 angularVelocity;
   double radius = 0.0;
   std::uint32_t species = 0;
-  double charge = 0.0;       ///< q_i [C]; see assignCharges() for per-mass / per-area rules
-  int sign = +1;             ///< c_i = +1 or -1 (2.15)
-  double temperature = 300.0;///< Theta_i [K] (4.1)
-  double mass = 0.0;         ///< 0: derive m = rho (4/3) pi R^3 from the species density
+  double charge = 0.0;        ///< q_i [C]; see assignCharges() for per-mass / per-area rules
+  int sign = +1;              ///< c_i = +1 or -1 (2.15)
+  double temperature = 300.0; ///< Theta_i [K] (4.1)
+  double mass = 0.0;          ///< 0: derive m = rho (4/3) pi R^3 from the species density
 };
 
 /// Particle state in structure-of-arrays form, double precision.

@@ -11,19 +11,19 @@ namespace electrodem {
 /// Material parameters of one species. Defaults are the paper's Example values (MODEL.md §10).
 struct Species {
   std::string name = "default";
-  double density = 2000.0;  ///< rho [kg/m^3]
-  double kp0 = 1.0e7;       ///< contact stiffness K_p0 before thermal softening (2.3), (4.1)
-  double pp = 2.0;          ///< contact exponent p_p (2.3)
-  double damping = 1.0e5;   ///< dissipation coefficient c (2.7)
-  double kf = 1.0e7;        ///< stick stiffness K_f (2.8)
-  double muS = 0.4;         ///< static friction coefficient (2.9)
-  double muD = 0.3;         ///< dynamic friction coefficient (2.10)
-  double knb = 1.0e6;       ///< bond normal stiffness K_nb (2.12); printed "10%", MODEL.md §10
-  double pb = 2.0;          ///< bond exponent p_b (2.12)
-  double ktb = 1.0e3;       ///< tangential bond stiffness K_tb (2.13)
-  double youngs = 1.0e7;    ///< Young's modulus E, used only by the Hertz law [Pa]
-  double poisson = 0.3;     ///< Poisson ratio nu, used only by the Hertz law
-  double kt = 1.0e5;        ///< Cundall-Strack tangential spring stiffness [N/m] (§12.7)
+  double density = 2000.0; ///< rho [kg/m^3]
+  double kp0 = 1.0e7;      ///< contact stiffness K_p0 before thermal softening (2.3), (4.1)
+  double pp = 2.0;         ///< contact exponent p_p (2.3)
+  double damping = 1.0e5;  ///< dissipation coefficient c (2.7)
+  double kf = 1.0e7;       ///< stick stiffness K_f (2.8)
+  double muS = 0.4;        ///< static friction coefficient (2.9)
+  double muD = 0.3;        ///< dynamic friction coefficient (2.10)
+  double knb = 1.0e6;      ///< bond normal stiffness K_nb (2.12); printed "10%", MODEL.md §10
+  double pb = 2.0;         ///< bond exponent p_b (2.12)
+  double ktb = 1.0e3;      ///< tangential bond stiffness K_tb (2.13)
+  double youngs = 1.0e7;   ///< Young's modulus E, used only by the Hertz law [Pa]
+  double poisson = 0.3;    ///< Poisson ratio nu, used only by the Hertz law
+  double kt = 1.0e5;       ///< Cundall-Strack tangential spring stiffness [N/m] (§12.7)
 };
 
 /// Parameters of one species pair, as the force laws read them.

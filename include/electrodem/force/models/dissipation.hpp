@@ -20,11 +20,16 @@ struct DissipationLaw {
   Vec3 force(const Vec3& dvContact, const Vec3& dvCentre, const Vec3& n, double area,
              double c) const {
     switch (mode) {
-    case DissipationMode::ContactPoint: return c * area * dvContact;
-    case DissipationMode::Centre: return c * area * dvCentre;
-    case DissipationMode::Normal: return (c * area * dot(dvContact, n)) * n;
-    case DissipationMode::LinearDashpot: return (c * dot(dvContact, n)) * n;
-    case DissipationMode::None: break;
+    case DissipationMode::ContactPoint:
+      return c * area * dvContact;
+    case DissipationMode::Centre:
+      return c * area * dvCentre;
+    case DissipationMode::Normal:
+      return (c * area * dot(dvContact, n)) * n;
+    case DissipationMode::LinearDashpot:
+      return (c * dot(dvContact, n)) * n;
+    case DissipationMode::None:
+      break;
     }
     return {};
   }

@@ -28,8 +28,10 @@ struct DragLaw {
   Vec3 force(double radius, const Vec3& v) const {
     const Vec3 u = gasVelocity - v;
     switch (model) {
-    case DragModel::None: return {};
-    case DragModel::Stokes: return (6.0 * std::numbers::pi * muGas * radius) * u; // (B.2)
+    case DragModel::None:
+      return {};
+    case DragModel::Stokes:
+      return (6.0 * std::numbers::pi * muGas * radius) * u; // (B.2)
     case DragModel::Chow: {
       const double speed = norm(u);
       const double re = 2.0 * radius * rhoGas * speed / muGas;

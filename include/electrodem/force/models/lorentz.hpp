@@ -11,7 +11,7 @@ struct FieldRegion {
   Kind kind = Kind::Everywhere;
   Vec3 normal{1.0, 0.0, 0.0}; ///< HalfSpace: active where dot(normal, r) < offset
   double offset = 0.0;
-  Vec3 lo, hi;                ///< Box: active where lo <= r < hi componentwise
+  Vec3 lo, hi; ///< Box: active where lo <= r < hi componentwise
 
   static FieldRegion everywhere() { return {}; }
   /// The paper's "E acts only where x < x0".
@@ -31,8 +31,10 @@ struct FieldRegion {
 
   bool contains(const Vec3& r) const {
     switch (kind) {
-    case Kind::Everywhere: return true;
-    case Kind::HalfSpace: return dot(normal, r) < offset;
+    case Kind::Everywhere:
+      return true;
+    case Kind::HalfSpace:
+      return dot(normal, r) < offset;
     case Kind::Box:
       return r.x >= lo.x && r.x < hi.x && r.y >= lo.y && r.y < hi.y && r.z >= lo.z && r.z < hi.z;
     }

@@ -16,8 +16,8 @@ enum class NearFieldBasis { Charge, SurfaceArea, Volume, Mass };
 struct NearFieldLaw {
   bool enabled = false;
   NearFieldBasis basis = NearFieldBasis::Mass; ///< the paper's examples (MODEL.md §5)
-  double abar1 = 0.5, beta1 = 1.0;  ///< attraction
-  double abar2 = 0.01, beta2 = 2.0; ///< repulsion
+  double abar1 = 0.5, beta1 = 1.0;             ///< attraction
+  double abar2 = 0.01, beta2 = 2.0;            ///< repulsion
   /// Centre-distance cut-off ("radius of influence", Remark 3); infinity means all pairs.
   double cutoff = std::numeric_limits<double>::infinity();
 
@@ -26,10 +26,14 @@ struct NearFieldLaw {
   /// The measure s_i of one particle for the chosen basis.
   double measure(double radius, double mass, double charge) const {
     switch (basis) {
-    case NearFieldBasis::Charge: return charge;
-    case NearFieldBasis::SurfaceArea: return 4.0 * std::numbers::pi * radius * radius;
-    case NearFieldBasis::Volume: return (4.0 / 3.0) * std::numbers::pi * radius * radius * radius;
-    case NearFieldBasis::Mass: return mass;
+    case NearFieldBasis::Charge:
+      return charge;
+    case NearFieldBasis::SurfaceArea:
+      return 4.0 * std::numbers::pi * radius * radius;
+    case NearFieldBasis::Volume:
+      return (4.0 / 3.0) * std::numbers::pi * radius * radius * radius;
+    case NearFieldBasis::Mass:
+      return mass;
     }
     return 0.0;
   }

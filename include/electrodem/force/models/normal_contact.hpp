@@ -10,12 +10,12 @@ namespace electrodem {
 
 /// What a normal law may read about one contact.
 struct NormalInput {
-  double delta; ///< overlap [m]
-  double eps;   ///< strain-like overlap (2.4)
-  double area;  ///< contact area A_ij (A.1)
-  double kp;    ///< K_p,ij after thermal softening (4.1)-(4.2)
-  double pp;    ///< exponent p_p
-  double rStar; ///< effective radius R_i R_j / (R_i + R_j) (R_i for a plane)
+  double delta;      ///< overlap [m]
+  double eps;        ///< strain-like overlap (2.4)
+  double area;       ///< contact area A_ij (A.1)
+  double kp;         ///< K_p,ij after thermal softening (4.1)-(4.2)
+  double pp;         ///< exponent p_p
+  double rStar;      ///< effective radius R_i R_j / (R_i + R_j) (R_i for a plane)
   double youngsStar; ///< effective modulus E*
 };
 
