@@ -1,16 +1,20 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# electrodem_test(NAME LABEL sources...): one executable per file group, discovered into ctest
-# with a label (unit | physics) so `ctest -L physics` runs the closed-form physics checks.
-function(electrodem_test name label)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE electrodem::core GTest::gtest_main electrodem_warnings)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+# One executable per test file (a file that fails to compile breaks only itself), discovered
+# into ctest with the folder's name as label: `ctest -L unit`, `ctest -L physics`.
+function(electrodem_test_folder folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  foreach(src IN LISTS sources)
+    get_filename_component(stem ${src} NAME_WE)
+    set(target ${folder}_${stem})
+    add_executable(${target} ${src})
+    target_link_libraries(${target} PRIVATE electrodem::core GTest::gtest_main electrodem_warnings)
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    gtest_discover_tests(${target} TEST_PREFIX "${folder}." PROPERTIES LABELS ${folder}
+                         DISCOVERY_TIMEOUT 60)
+  endforeach()
 endfunction()
 
-file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
-file(GLOB physics_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp)
-electrodem_test(electrodem_unit_tests unit ${unit_sources})
-electrodem_test(electrodem_physics_tests physics ${physics_sources})
+electrodem_test_folder(unit)
+electrodem_test_folder(physics)
