@@ -79,6 +79,12 @@ void Interactions::update(const ParticleStore& s) {
   if (useNearFieldList_) nearField_.update(s);
 }
 
+void Interactions::updateAfterMove(const ParticleStore& s, std::size_t i) {
+  const Vec3& r = s.position(i);
+  if (contacts_.movedTooFar(i, r)) contacts_.build(s);
+  if (useNearFieldList_ && nearField_.movedTooFar(i, r)) nearField_.build(s);
+}
+
 // ---------------------------------------------------------------- force field
 
 ForceField::ForceField(ForceModel model, SpeciesTable species)

@@ -109,6 +109,7 @@ double ImplicitStaggered::sweep(System& sys, double dt) {
     s.position(i) = r;
     s.velocity(i) = v;
     s.angularVelocity(i) = w;
+    sys.updateListsAfterMove(i); // the next particle's force must see every contact
   }
   if (!std::isfinite(changed) || !std::isfinite(moved))
     throw SolverError(detail::concat("non-finite state at t = ", sys.time(), " with dt = ", dt,

@@ -23,6 +23,9 @@ public:
   Interactions(const ForceModel& m, NeighborSettings settings);
   /// Rebuilds whichever list is stale (see NeighborList::update).
   void update(const ParticleStore& s);
+  /// Rebuilds the lists if particle i alone has moved too far: lets a Gauss-Seidel sweep keep
+  /// the lists valid after every single-particle update, not only between sweeps.
+  void updateAfterMove(const ParticleStore& s, std::size_t i);
   const NeighborList& contacts() const { return contacts_; }
   const NeighborList& nearField() const { return nearField_; }
   bool nearFieldAllPairs() const { return nearFieldAllPairs_; }

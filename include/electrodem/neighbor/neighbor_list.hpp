@@ -45,6 +45,11 @@ public:
   bool update(const ParticleStore& s);
   /// Rebuilds unconditionally.
   void build(const ParticleStore& s);
+  /// True when particle i, now at r, has moved more than skin/2 since the last build (or the
+  /// list was never built for it): the list may then miss a pair of i.
+  bool movedTooFar(std::size_t i, const Vec3& r) const {
+    return i >= reference_.size() || norm2(r - reference_[i]) > 0.25 * skin_ * skin_;
+  }
 
   std::span<const std::uint32_t> neighbors(std::size_t i) const {
     return {indices_.data() + offsets_[i], indices_.data() + offsets_[i + 1]};

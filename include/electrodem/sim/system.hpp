@@ -29,6 +29,8 @@ public:
   }
   /// Brings the interaction lists up to date with the current positions.
   void updateLists() { lists_.update(particles_); }
+  /// Keeps the lists valid after particle i alone was moved (see Interactions).
+  void updateListsAfterMove(std::size_t i) { lists_.updateAfterMove(particles_, i); }
   /// Force and moment on particle i at the current state (lists must be up to date).
   ParticleForce forceOn(std::size_t i, double dt, EvalPoint at) const {
     return forces_.forceOn(i, particles_, lists_, history_, dt, at);
