@@ -10,28 +10,28 @@
 namespace electrodem {
 
 namespace {
-std::string label(std::size_t i, const char* what) {
-  return "particle " + std::to_string(i) + ": " + what;
+// Checks for particle i; the message (with the particle's index) is built only on failure.
+template <class T>
+void requireAt(bool ok, std::size_t i, const char* what, const T& value, const char* accepted) {
+  if (!ok) require(false, ("particle " + std::to_string(i) + ": " + what).c_str(), value, accepted);
 }
 void requireFiniteVec(const Vec3& v, std::size_t i, const char* what) {
   if (!isFinite(v))
-    throw InvalidArgument(
-        detail::concat(label(i, what), " must be finite, got (", v.x, ", ", v.y, ", ", v.z, ")"));
+    throw InvalidArgument(detail::concat("particle ", i, ": ", what, " must be finite, got (", v.x,
+                                         ", ", v.y, ", ", v.z, ")"));
 }
 } // namespace
 
 std::size_t ParticleStore::add(const ParticleSpec& p, const SpeciesTable& species) {
   const std::size_t i = size();
-  require(std::isfinite(p.radius) && p.radius > 0.0, label(i, "radius").c_str(), p.radius,
-          "finite and > 0");
-  require(p.species < species.size(), label(i, "species").c_str(), p.species,
-          "an existing species id");
-  require(p.sign == 1 || p.sign == -1, label(i, "sign").c_str(), p.sign, "+1 or -1");
-  require(std::isfinite(p.charge), label(i, "charge").c_str(), p.charge, "finite");
-  require(std::isfinite(p.temperature) && p.temperature > 0.0, label(i, "temperature").c_str(),
-          p.temperature, "finite and > 0 [K]");
-  require(std::isfinite(p.mass) && p.mass >= 0.0, label(i, "mass").c_str(), p.mass,
-          "finite and > 0 (or 0 to derive it from the density)");
+  requireAt(std::isfinite(p.radius) && p.radius > 0.0, i, "radius", p.radius, "finite and > 0");
+  requireAt(p.species < species.size(), i, "species", p.species, "an existing species id");
+  requireAt(p.sign == 1 || p.sign == -1, i, "sign", p.sign, "+1 or -1");
+  requireAt(std::isfinite(p.charge), i, "charge", p.charge, "finite");
+  requireAt(std::isfinite(p.temperature) && p.temperature > 0.0, i, "temperature", p.temperature,
+            "finite and > 0 [K]");
+  requireAt(std::isfinite(p.mass) && p.mass >= 0.0, i, "mass", p.mass,
+            "finite and > 0 (or 0 to derive it from the density)");
   requireFiniteVec(p.position, i, "position");
   requireFiniteVec(p.velocity, i, "velocity");
   requireFiniteVec(p.angularVelocity, i, "angular velocity");
@@ -40,7 +40,7 @@ std::size_t ParticleStore::add(const ParticleSpec& p, const SpeciesTable& specie
   const double m = p.mass > 0.0 ? p.mass
                                 : species[p.species].density * (4.0 / 3.0) * std::numbers::pi *
                                       p.radius * p.radius * p.radius;
-  require(m > 0.0 && std::isfinite(m), label(i, "mass").c_str(), m, "finite and > 0");
+  requireAt(m > 0.0 && std::isfinite(m), i, "mass", m, "finite and > 0");
 
   position_.push_back(p.position);
   velocity_.push_back(p.velocity);
@@ -69,13 +69,12 @@ void ParticleStore::reserve(std::size_t n) {
 }
 
 void ParticleStore::setCharge(std::size_t i, double q) {
-  require(std::isfinite(q), label(i, "charge").c_str(), q, "finite");
+  requireAt(std::isfinite(q), i, "charge", q, "finite");
   charge_.at(i) = q;
 }
 
 void ParticleStore::setTemperature(std::size_t i, double theta) {
-  require(std::isfinite(theta) && theta > 0.0, label(i, "temperature").c_str(), theta,
-          "finite and > 0 [K]");
+  requireAt(std::isfinite(theta) && theta > 0.0, i, "temperature", theta, "finite and > 0 [K]");
   temperature_.at(i) = theta;
 }
 

@@ -1,9 +1,11 @@
 #pragma once
 // Exceptions of the core library. Messages name the offending quantity and value and say
 // what is accepted, so a thin layer above can report them without extra context.
+#include <charconv>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace electrodem {
 
@@ -20,11 +22,22 @@ public:
 };
 
 namespace detail {
+/// Floating-point values are written in the shortest form that reads back to the same value
+/// ("-0.3", "1e-06"), so a message shows the number the user typed, not 0.29999999999999999.
+template <class T>
+void put(std::ostringstream& os, const T& part) {
+  if constexpr (std::is_floating_point_v<T>) {
+    char buf[64];
+    const auto res = std::to_chars(buf, buf + sizeof buf, part);
+    os.write(buf, res.ptr - buf);
+  } else {
+    os << part;
+  }
+}
 template <class... Parts>
 std::string concat(const Parts&... parts) {
   std::ostringstream os;
-  os.precision(17);
-  (os << ... << parts);
+  (put(os, parts), ...);
   return os.str();
 }
 } // namespace detail

@@ -46,7 +46,11 @@ struct NearFieldLaw {
   }
 
   /// The distance where the force changes sign: d* = (alpha2/alpha1)^(1/(beta2-beta1)).
-  double signChangeDistance() const { return std::pow(abar2 / abar1, 1.0 / (beta2 - beta1)); }
+  /// With beta1 == beta2 the sign never changes with d: returns NaN.
+  double signChangeDistance() const {
+    if (beta1 == beta2) return std::numeric_limits<double>::quiet_NaN();
+    return std::pow(abar2 / abar1, 1.0 / (beta2 - beta1));
+  }
 };
 
 } // namespace electrodem
