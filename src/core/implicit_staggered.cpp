@@ -55,12 +55,14 @@ double StepController::shrink(double dt, double lambda, double wK, double time) 
       (std::isfinite(lambda) && lambda > 0.0 && lambda < 1.0) ? lambda : p_.fallbackReduction;
   const double next = factor * dt;
   if (next < p_.dtMin)
-    throw SolverError(detail::concat("time step collapsed at t = ", time, ": dt would fall to ",
-                                     next, " below the floor dt_min = ", p_.dtMin,
-                                     " (fixed-point error w_K = ", wK,
-                                     " after K_d = ", p_.maxSweeps, " sweeps, TOL = ", p_.tol,
-                                     "); the contact stiffness or the fields are too large for ",
-                                     "the fixed-point iteration to contract"));
+    throw SolverError(
+        detail::concat("time step collapsed at t = ", time, ": dt would fall to ", next,
+                       " below the floor dt_min = ", p_.dtMin, " (fixed-point error w_K = ", wK,
+                       " after K_d = ", p_.maxSweeps, " sweeps, TOL = ", p_.tol,
+                       std::isfinite(wK) ? "); the contact stiffness or the fields are too "
+                                           "large for the fixed-point iteration to contract"
+                                         : "); the sweeps diverged to a non-finite state: a "
+                                           "force is NaN or infinite, or far too stiff"));
   return next;
 }
 
@@ -104,6 +106,10 @@ double ImplicitStaggered::sweep(System& sys, double dt) {
     const Vec3 v = v0_[i] + (dt / s.mass(i)) * (phi * f.force + (1.0 - phi) * f0_[i]); // (3.1)
     const Vec3 r = r0_[i] + dt * (phi * v + (1.0 - phi) * v0_[i]);                     // (3.2)
     const Vec3 w = w0_[i] + (dt / s.inertia(i)) * (phi * f.moment + (1.0 - phi) * m0_[i]);
+    // Diverged to overflow or NaN: stop before the non-finite state reaches the lists (a cell
+    // build cannot bin it); step() restores the start state and restarts with a smaller dt.
+    if (!isFinite(r) || !isFinite(v) || !isFinite(w))
+      return std::numeric_limits<double>::infinity();
     changed += norm(r - s.position(i));
     moved += norm(r - r0_[i]);
     s.position(i) = r;
@@ -111,9 +117,11 @@ double ImplicitStaggered::sweep(System& sys, double dt) {
     s.angularVelocity(i) = w;
     sys.updateListsAfterMove(i); // the next particle's force must see every contact
   }
+  // A sweep that diverged to overflow (too large a dt for the stiffness) is a failed attempt,
+  // not a dead end: report it as an infinite error so that step() restarts with a smaller dt
+  // (and the dt floor, not this sweep, decides when to give up).
   if (!std::isfinite(changed) || !std::isfinite(moved))
-    throw SolverError(detail::concat("non-finite state at t = ", sys.time(), " with dt = ", dt,
-                                     ": a force evaluated to NaN or infinity"));
+    return std::numeric_limits<double>::infinity();
   // (3.5), guarded: nothing moved and nothing changed counts as converged.
   if (moved == 0.0) return changed == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
   return changed / moved;
@@ -138,7 +146,9 @@ StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
       ++K;
       wK = sweep(sys, dt);
       if (K == 1) w0 = wK;
-      decision = controller_.decide(wK, K);
+      // Non-finite error: the state is no longer usable; restart at once (shrink() then falls
+      // back to fallbackReduction since (C.5) gives no finite factor).
+      decision = std::isfinite(wK) ? controller_.decide(wK, K) : SweepDecision::Restart;
     }
     const double lambda = controller_.lambda(w0, wK, K);
     if (decision == SweepDecision::Accept) {

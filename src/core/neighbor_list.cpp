@@ -34,6 +34,12 @@ bool NeighborList::update(const ParticleStore& s) {
 void NeighborList::build(const ParticleStore& s) {
   const std::size_t n = s.size();
   require(n < std::numeric_limits<std::uint32_t>::max(), "particle count", n, "< 2^32 - 1");
+  // A non-finite position cannot be binned (and would make the grid unbounded).
+  for (std::size_t i = 0; i < n; ++i)
+    if (!isFinite(s.position(i)))
+      throw SolverError(detail::concat("particle ", i, " has a non-finite position (",
+                                       s.position(i).x, ", ", s.position(i).y, ", ",
+                                       s.position(i).z, "): cannot build the interaction list"));
   if (reference_.empty() || skin_ <= 0.0) {
     skin_ = settings_.skin;
     if (skin_ <= 0.0) {
