@@ -111,6 +111,32 @@ void ForceField::prepare(const ParticleStore& s) {
   prepared_ = n;
 }
 
+ContactInput ForceField::pairInput(const ParticleStore& s, std::size_t a, std::size_t b, double dt,
+                                   EvalPoint at) const {
+  const double ra = s.radius(a), rb = s.radius(b);
+  return {s.velocity(a),
+          s.angularVelocity(a),
+          s.velocity(b),
+          s.angularVelocity(b),
+          0.5 * (kp_[a] + kp_[b]), // K_p,ij (4.2)
+          ra * rb / (ra + rb),
+          dt,
+          at};
+}
+
+ContactInput ForceField::wallInput(const ParticleStore& s, std::size_t i, std::size_t w, double dt,
+                                   EvalPoint at) const {
+  // §7: the wall is a partner of infinite radius (R* = R_i) and zero velocity.
+  return {s.velocity(i),
+          s.angularVelocity(i),
+          {},
+          {},
+          0.5 * (kp_[i] + kpWall_[w]),
+          s.radius(i),
+          dt,
+          at};
+}
+
 template <class Normal, class Friction>
 void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction& friction,
                              const ParticleStore& s, const Interactions& lists,
@@ -126,15 +152,7 @@ void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction
           pairGeometry(s.position(a), s.radius(a), s.position(b), s.radius(b));
       if (!g.touching) continue;
       const PairParams& p = species_.pair(s.species(a), s.species(b));
-      const double ra = s.radius(a), rb = s.radius(b);
-      const ContactInput in{s.velocity(a),
-                            s.angularVelocity(a),
-                            s.velocity(b),
-                            s.angularVelocity(b),
-                            0.5 * (kp_[a] + kp_[b]), // (4.2)
-                            ra * rb / (ra + rb),
-                            dt,
-                            at};
+      const ContactInput in = pairInput(s, a, b, dt, at);
       const ContactHistory* hist = useHistory ? h.findPair(a, b) : nullptr;
       const ContactOutput c =
           contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in);
@@ -153,14 +171,7 @@ void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction
     const ContactGeometry g = planeGeometry(s.position(i), s.radius(i), wall.plane);
     if (!g.touching) continue;
     const PairParams& p = species_.pair(s.species(i), wall.species);
-    const ContactInput in{s.velocity(i),
-                          s.angularVelocity(i),
-                          {},
-                          {},
-                          0.5 * (kp_[i] + kpWall_[w]),
-                          s.radius(i),
-                          dt,
-                          at};
+    const ContactInput in = wallInput(s, i, w, dt, at);
     const ContactHistory* hist = useHistory ? h.findWall(i, w) : nullptr;
     const ContactOutput c =
         contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in);
@@ -254,15 +265,7 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
             pairGeometry(s.position(a), s.radius(a), s.position(b), s.radius(b));
         if (!g.touching) continue;
         const PairParams& p = species_.pair(s.species(a), s.species(b));
-        const double ra = s.radius(a), rb = s.radius(b);
-        const ContactInput in{s.velocity(a),
-                              s.angularVelocity(a),
-                              s.velocity(b),
-                              s.angularVelocity(b),
-                              0.5 * (kp_[a] + kp_[b]),
-                              ra * rb / (ra + rb),
-                              dt,
-                              EvalPoint::Trial};
+        const ContactInput in = pairInput(s, a, b, dt, EvalPoint::Trial);
         record(
             findMutable(history.pairs(), PairHistory::pairKey(a, b)),
             [&]() -> ContactHistory& { return history.pair(a, b); }, g, p, in);
@@ -273,14 +276,7 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
       const ContactGeometry g = planeGeometry(s.position(a), s.radius(a), wall.plane);
       if (!g.touching) continue;
       const PairParams& p = species_.pair(s.species(a), wall.species);
-      const ContactInput in{s.velocity(a),
-                            s.angularVelocity(a),
-                            {},
-                            {},
-                            0.5 * (kp_[a] + kpWall_[w]),
-                            s.radius(a),
-                            dt,
-                            EvalPoint::Trial};
+      const ContactInput in = wallInput(s, a, w, dt, EvalPoint::Trial);
       record(
           findMutable(history.walls(), PairHistory::wallKey(a, w)),
           [&]() -> ContactHistory& { return history.wall(a, w); }, g, p, in);

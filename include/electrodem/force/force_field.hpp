@@ -1,6 +1,7 @@
 #pragma once
 // Evaluates the total force and moment on one particle from the current state (MODEL.md §1,
 // (2.1)). Per-particle evaluation is what the staggered Gauss-Seidel sweep needs (§9, §12.1).
+#include "electrodem/force/contact_kernel.hpp"
 #include "electrodem/force/force_model.hpp"
 #include "electrodem/force/pair_history.hpp"
 #include "electrodem/neighbor/neighbor_list.hpp"
@@ -60,6 +61,11 @@ public:
   std::size_t preparedCount() const { return prepared_; }
 
 private:
+  /// Kinematics and stiffness of the pair (a, b), seen from a, and of particle i on wall w.
+  ContactInput pairInput(const ParticleStore& s, std::size_t a, std::size_t b, double dt,
+                         EvalPoint at) const;
+  ContactInput wallInput(const ParticleStore& s, std::size_t i, std::size_t w, double dt,
+                         EvalPoint at) const;
   template <class Normal, class Friction>
   void addContacts(std::size_t i, const Normal& normal, const Friction& friction,
                    const ParticleStore& s, const Interactions& lists, const PairHistory& h,
