@@ -23,6 +23,8 @@ void validate(const StepControlParams& p) {
   require(p.growthCap > 1.0, "step growth cap", p.growthCap, "> 1 (infinity for none)");
   require(p.fallbackReduction > 0.0 && p.fallbackReduction < 1.0, "fallback reduction",
           p.fallbackReduction, "in (0, 1)");
+  require(p.maxRestartFactor > 0.0 && p.maxRestartFactor <= 1.0, "maximum restart factor",
+          p.maxRestartFactor, "in (0, 1] (1 = the paper's rule)");
 }
 
 StepController::StepController(StepControlParams p) : p_(p) {
@@ -51,8 +53,9 @@ double StepController::grow(double dt, double lambda) const {
 
 double StepController::shrink(double dt, double lambda, double wK, double time) const {
   // (C.5) gives a reduction when K = K_d and Z_K > 1; guard the cases it cannot.
-  const double factor =
-      (std::isfinite(lambda) && lambda > 0.0 && lambda < 1.0) ? lambda : p_.fallbackReduction;
+  const double factor = std::min(
+      (std::isfinite(lambda) && lambda > 0.0 && lambda < 1.0) ? lambda : p_.fallbackReduction,
+      p_.maxRestartFactor);
   const double next = factor * dt;
   if (next < p_.dtMin)
     throw SolverError(

@@ -18,6 +18,10 @@ struct StepControlParams {
   double growthCap = std::numeric_limits<double>::infinity();
   /// Factor used when (C.5) cannot give a reduction (non-finite or >= 1) on restart.
   double fallbackReduction = 0.5;
+  /// Optional: a restart shrinks dt by at least this factor. (C.5) alone gives only
+  /// (TOL/w_Kd)^(1/(p K_d)), about 0.97 when w_Kd = 2 TOL, so a step whose error stalls just
+  /// above TOL (e.g. at a stick/slip switch) can restart many times. 1 = the paper's rule.
+  double maxRestartFactor = 1.0;
 };
 
 /// Throws InvalidArgument naming the bad value (tol <= 0, K_d < 1, dt_max < dt_0, ...).
