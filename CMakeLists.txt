@@ -25,10 +25,16 @@ add_library(electrodem_core
   src/core/implicit_staggered.cpp
   src/core/velocity_verlet.cpp
   src/core/system.cpp
+  src/core/rsa_packing.cpp
 )
 add_library(electrodem::core ALIAS electrodem_core)
 target_include_directories(electrodem_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(electrodem_core PRIVATE electrodem_warnings)
+
+option(ELECTRODEM_BUILD_APPS "Build the example programs" ON)
+if(ELECTRODEM_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
 
 if(ELECTRODEM_BUILD_TESTS)
   enable_testing()

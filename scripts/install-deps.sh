@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   clang-format
+  gnuplot-nox
 )
 
 missing=()

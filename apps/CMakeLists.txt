@@ -1,0 +1,2 @@
+add_executable(electrodem_example4 example4/main.cpp)
+target_link_libraries(electrodem_example4 PRIVATE electrodem::core electrodem_warnings)
