@@ -35,6 +35,8 @@ void validate(const ForceModel& m, std::size_t speciesCount) {
     require(std::isfinite(nf.beta2) && nf.beta2 > 0.0, "near-field beta2", nf.beta2,
             "finite and > 0");
     require(nf.cutoff > 0.0, "near-field cutoff", nf.cutoff, "> 0 (infinity for all pairs)");
+    require(std::isfinite(nf.taper) && nf.taper >= 0.0 && nf.taper <= 1.0, "near-field taper",
+            nf.taper, "in [0, 1] (a fraction of the cut-off; 0 = sharp)");
   }
   const auto& dr = m.drag;
   if (dr.model != DragModel::None) {
@@ -184,6 +186,7 @@ void ForceField::addNearField(std::size_t i, const ParticleStore& s, const Inter
                               ParticleForce& out) const {
   const NearFieldLaw& nf = model_.nearField;
   const double cutoff2 = nf.cutoff * nf.cutoff;
+  const bool tapered = nf.taper > 0.0 && !nf.allPairs();
   auto pair = [&](std::size_t j) {
     const std::size_t a = i < j ? i : j, b = i < j ? j : i;
     const Vec3 dr = s.position(b) - s.position(a);
@@ -191,7 +194,9 @@ void ForceField::addNearField(std::size_t i, const ParticleStore& s, const Inter
     if (d2 >= cutoff2 || d2 == 0.0) return; // coincident centres: no direction, no force
     const double d = std::sqrt(d2);
     // (2.15): positive magnitude attracts a towards b.
-    const Vec3 f = (nf.magnitude(d, nfMeasure_[a], nfMeasure_[b]) / d) * dr;
+    double mag = nf.magnitude(d, nfMeasure_[a], nfMeasure_[b]);
+    if (tapered) mag *= nf.switching(d);
+    const Vec3 f = (mag / d) * dr;
     if (a == i)
       out.force += f;
     else

@@ -291,3 +291,22 @@ TEST(NearFieldCutoff, ThirdParticleOnlySeesPartnersWithinRange) {
   const Vec3 total = f0 + f1 + forceOn(with, 2).force;
   EXPECT_LE(norm(total), kRoundOff * (norm(f0) + norm(f1)));
 }
+
+TEST(NearFieldCutoff, TaperScalesTheForceBySwitchingFunction) {
+  const double rc = 1.0;
+  PairSetup all;
+  all.law = lawWith(0.5, 1.0, 0.3, 2.0);
+  PairSetup tapered = all;
+  tapered.law.cutoff = rc;
+  tapered.law.taper = 0.2; // smooth switch-off between 0.8 and 1.0
+  for (const double d : {0.5, 0.8, 0.85, 0.9, 0.99}) {
+    const System a = makePair(all, d), t = makePair(tapered, d);
+    const Vec3 fa = forceOn(a, 0).force, ft = forceOn(t, 0).force;
+    const double s = tapered.law.switching(d);
+    // One extra multiplication by S: round-off as for the untapered force.
+    EXPECT_LE(norm(ft - s * fa), kRoundOff * norm(fa)) << "d = " << d;
+    // Still equal and opposite.
+    EXPECT_EQ(forceOn(t, 1).force, -ft);
+  }
+  EXPECT_EQ(norm(forceOn(makePair(tapered, 1.0001), 0).force), 0.0);
+}

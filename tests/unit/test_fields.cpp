@@ -283,3 +283,30 @@ TEST(NearField, DefaultsAreThePapersAndAllPairs) {
   cut.cutoff = 0.5;
   EXPECT_FALSE(cut.allPairs());
 }
+
+// The optional taper of the near-field cut-off: S = 1 inside (1 - taper) r_c, 0 beyond r_c,
+// smoothstep between; continuous with zero slope at both ends (what removes the force jump).
+TEST(NearFieldTaper, SwitchingIsSmoothAndBounded) {
+  NearFieldLaw nf;
+  nf.cutoff = 2.0;
+  EXPECT_EQ(nf.switching(1.999), 1.0); // sharp by default
+  EXPECT_EQ(nf.switching(2.0), 0.0);
+  nf.taper = 0.25; // switch-off between 1.5 and 2.0
+  EXPECT_EQ(nf.switching(1.5), 1.0);
+  EXPECT_EQ(nf.switching(1.0), 1.0);
+  EXPECT_EQ(nf.switching(2.0), 0.0);
+  EXPECT_DOUBLE_EQ(nf.switching(1.75), 0.5); // smoothstep midpoint
+  // Slopes vanish at both ends: near an end S deviates by 3 (h/w)^2 (w = taper r_c = 0.5),
+  // so the one-sided difference quotient is 3 h / w^2 -> 0, not an O(1) jump. Relative 1e-4
+  // covers the cubic term 2 (h/w)^3 and the cancellation in 1 - S.
+  const double h = 1e-6, w = 0.5, slope = 3.0 * h / (w * w);
+  EXPECT_NEAR((1.0 - nf.switching(1.5 + h)) / h, slope, 1e-4 * slope);
+  EXPECT_NEAR(nf.switching(2.0 - h) / h, slope, 1e-4 * slope);
+  double prev = 1.0;
+  for (double d = 1.5; d <= 2.0; d += 0.01) {
+    const double s = nf.switching(d);
+    EXPECT_LE(s, prev);
+    EXPECT_GE(s, 0.0);
+    prev = s;
+  }
+}

@@ -20,8 +20,23 @@ struct NearFieldLaw {
   double abar2 = 0.01, beta2 = 2.0;            ///< repulsion
   /// Centre-distance cut-off ("radius of influence", Remark 3); infinity means all pairs.
   double cutoff = std::numeric_limits<double>::infinity();
+  /// Optional smooth switch-off over the outer fraction `taper` of the cut-off: the force is
+  /// multiplied by S = u^2 (3 - 2u), u = (r_c - d) / (taper r_c), for d > (1 - taper) r_c.
+  /// 0 = the sharp cut-off. A sharp cut-off makes the force jump when a pair crosses r_c,
+  /// which can stall the fixed-point sweeps (the error then plateaus above TOL).
+  double taper = 0.0;
 
   bool allPairs() const { return !std::isfinite(cutoff); }
+
+  /// The switching factor S(d) in [0, 1] (1 inside the untapered range).
+  double switching(double d) const {
+    if (taper <= 0.0 || !std::isfinite(cutoff)) return d < cutoff ? 1.0 : 0.0;
+    if (d >= cutoff) return 0.0;
+    const double inner = (1.0 - taper) * cutoff;
+    if (d <= inner) return 1.0;
+    const double u = (cutoff - d) / (taper * cutoff);
+    return u * u * (3.0 - 2.0 * u);
+  }
 
   /// The measure s_i of one particle for the chosen basis.
   double measure(double radius, double mass, double charge) const {
