@@ -41,12 +41,16 @@ struct Options {
   std::uint64_t seed = 1;
   // MODEL.md §5: the paper never gives the radius of influence; 0.5 m is provisional.
   double nearFieldCutoff = 0.5;
+  // Smooth switch-off over the outer 10% of the cut-off: the sharp cut-off's force jump stalls
+  // the fixed-point sweeps (thousands of restarts); 0 = sharp. Provisional, like the cut-off.
+  double nearFieldTaper = 0.1;
   double particlesScale = 1.0;
   bool box = false;
   std::size_t maxAttempts = 100000;
   double skin = 0.0;
   double progressSeconds = 15.0;
   std::string friction = "stick-slip"; // the paper's regularized law (MODEL.md §3)
+  double maxRestartFactor = 1.0;       // 1: the paper's (C.5) restart rule alone
 };
 
 struct UsageError {
@@ -71,6 +75,9 @@ Options (each takes a value, as "--opt value" or "--opt=value"):
                           for all pairs (default 0.5). PROVISIONAL: the paper gives no value
                           (MODEL.md §5); its calibration against the paper's figures is a
                           later issue
+  --nearfield-taper F     switch the near field off smoothly over the outer fraction F of
+                          the cut-off, F in [0, 1] (default 0.1; 0 = sharp cut-off, whose
+                          force jump stalls the fixed-point sweeps). PROVISIONAL as above
   --out DIR               output folder (default out/example4)
   --t-end T               simulated duration in s (default 1.0)
   --frames N              frame intervals: frames at t = k T / N, k = 0..N (default 7)
@@ -80,6 +87,8 @@ Options (each takes a value, as "--opt value" or "--opt=value"):
   --rsa-attempts N        RSA attempts per sphere (default 100000)
   --skin S                Verlet skin in m, 0 = half the smallest radius (default 0)
   --friction LAW          stick-slip (the paper's, default), cundall-strack or none
+  --max-restart-factor F  a restart shrinks dt by at least this factor, in (0, 1]
+                          (default 1: the paper's (C.5) rule alone)
   --progress-seconds S    wall seconds between progress lines, 0 = none (default 15)
   --help                  this text
 
@@ -181,6 +190,12 @@ Options parseArgs(int argc, char** argv, bool& help) {
       if (value != "stick-slip" && value != "cundall-strack" && value != "none")
         badValue(arg, value, "stick-slip, cundall-strack or none");
       o.friction = value;
+    } else if (arg == "--nearfield-taper") {
+      o.nearFieldTaper = parseDouble(arg, value, "a fraction of the cut-off in [0, 1]",
+                                     [](double v) { return v >= 0.0 && v <= 1.0; });
+    } else if (arg == "--max-restart-factor") {
+      o.maxRestartFactor = parseDouble(arg, value, "a factor in (0, 1] (1 = the paper's rule)",
+                                       [](double v) { return v > 0.0 && v <= 1.0; });
     } else if (arg == "--progress-seconds") {
       o.progressSeconds = parseDouble(arg, value, "a finite number of seconds >= 0",
                                       [](double v) { return std::isfinite(v) && v >= 0.0; });
@@ -250,6 +265,7 @@ ForceModel makeModel(const Scenario& sc, const Options& o) {
     m.nearField.abar2 = 0.01;
     m.nearField.beta2 = 2.0;
     m.nearField.cutoff = o.nearFieldCutoff;
+    m.nearField.taper = o.nearFieldTaper;
   }
   if (o.friction == "cundall-strack") m.friction = CundallStrack{};
   if (o.friction == "none") m.friction = NoFriction{};
@@ -402,8 +418,9 @@ int run(const Options& o) {
          << " functionalizing, RSA in the " << (o.box ? "8 x 2 x 2 box" : "cylinder R 1, L 8")
          << ", seed " << o.seed << "\n";
   if (o.friction != "stick-slip") config << "friction: " << o.friction << "\n";
+  if (o.maxRestartFactor < 1.0) config << "max restart factor: " << o.maxRestartFactor << "\n";
   if (sc.nearField)
-    config << "near-field cut-off: " << cutoffText
+    config << "near-field cut-off: " << cutoffText << ", taper " << o.nearFieldTaper
            << " (PROVISIONAL: not given by the paper, MODEL.md §5; calibration is a later issue)\n";
   config << "t_end " << o.tEnd << " s, " << o.frames + 1 << " frames, output " << out.string()
          << "\n";
@@ -436,6 +453,7 @@ int run(const Options& o) {
   System sys(std::move(ps), species, makeModel(sc, o),
              NeighborSettings{NeighborMethod::CellList, o.skin});
   ImplicitParams ip; // phi = 0.5 and the paper's dt_0, dt_max, TOL, K_d (MODEL.md §9)
+  ip.control.maxRestartFactor = o.maxRestartFactor;
   ImplicitStaggered integ(ip);
   const auto tSetup = clock::now();
 
