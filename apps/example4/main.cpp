@@ -50,7 +50,9 @@ struct Options {
   double skin = 0.0;
   double progressSeconds = 15.0;
   std::string friction = "stick-slip"; // the paper's regularized law (MODEL.md §3)
-  double maxRestartFactor = 1.0;       // 1: the paper's (C.5) restart rule alone
+  // A restart shrinks dt by at least 10%: (C.5) alone shrinks by ~0.99998 per restart here
+  // and Example 4 then needs ~44,000 restarts (BENCHMARKS.md). 1 = the paper's rule alone.
+  double maxRestartFactor = 0.9;
 };
 
 struct UsageError {
@@ -88,7 +90,8 @@ Options (each takes a value, as "--opt value" or "--opt=value"):
   --skin S                Verlet skin in m, 0 = half the smallest radius (default 0)
   --friction LAW          stick-slip (the paper's, default), cundall-strack or none
   --max-restart-factor F  a restart shrinks dt by at least this factor, in (0, 1]
-                          (default 1: the paper's (C.5) rule alone)
+                          (default 0.9; 1 = the paper's (C.5) rule alone, which here
+                          shrinks dt by ~0.99998 per restart and needs ~10x the time)
   --progress-seconds S    wall seconds between progress lines, 0 = none (default 15)
   --help                  this text
 
@@ -418,7 +421,8 @@ int run(const Options& o) {
          << " functionalizing, RSA in the " << (o.box ? "8 x 2 x 2 box" : "cylinder R 1, L 8")
          << ", seed " << o.seed << "\n";
   if (o.friction != "stick-slip") config << "friction: " << o.friction << "\n";
-  if (o.maxRestartFactor < 1.0) config << "max restart factor: " << o.maxRestartFactor << "\n";
+  config << "max restart factor: " << o.maxRestartFactor
+         << (o.maxRestartFactor < 1.0 ? " (the paper's rule is 1)" : " (the paper's rule)") << "\n";
   if (sc.nearField)
     config << "near-field cut-off: " << cutoffText << ", taper " << o.nearFieldTaper
            << " (PROVISIONAL: not given by the paper, MODEL.md §5; calibration is a later issue)\n";
