@@ -32,6 +32,7 @@
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/integrate/velocity_verlet.hpp"
 #include "electrodem/sim/run.hpp"
+#include "support/random.hpp"
 
 #include <gtest/gtest.h>
 
@@ -48,19 +49,7 @@ namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-/// splitmix64: a portable, fully specified generator (the standard distributions are not).
-struct Rng {
-  std::uint64_t s;
-  double uniform() { // [0, 1)
-    std::uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    z ^= z >> 31;
-    return static_cast<double>(z >> 11) * 0x1.0p-53;
-  }
-  double uniform(double a, double b) { return a + (b - a) * uniform(); }
-  Vec3 inBox(double h) { return {uniform(-h, h), uniform(-h, h), uniform(-h, h)}; }
-};
+using electrodem::test_support::Rng;
 
 struct Scene {
   SpeciesTable species;

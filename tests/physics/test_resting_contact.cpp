@@ -9,6 +9,7 @@
 // errors left are the undamped remainder of the transient and round-off.
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/sim/run.hpp"
+#include "support/substrate_equilibrium.hpp"
 
 #include <gtest/gtest.h>
 
@@ -61,20 +62,11 @@ Settled settle(const NormalLaw& law, double tEnd) {
   return out;
 }
 
-// Substrate contact (§7): eps = delta / R, A = pi (R^2 - (R - delta)^2).
 double substrateArea(double delta) {
-  return std::numbers::pi * (kR * kR - (kR - delta) * (kR - delta));
+  return test_support::substrateArea(kR, delta);
 }
-
-// K eps^2 A(eps) = m g solved by bisection on (0, R): the left side rises monotonically from 0.
 double zohdiEquilibrium(double kp, double mg) {
-  double lo = 0.0, hi = kR;
-  for (int it = 0; it < 200 && hi - lo > 1e-17; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    const double eps = mid / kR;
-    (kp * eps * eps * substrateArea(mid) > mg ? hi : lo) = mid;
-  }
-  return 0.5 * (lo + hi);
+  return test_support::zohdiEquilibrium(kR, kp, mg);
 }
 
 // Tolerance on the overlap. Transient: near equilibrium the vertical motion is a damped

@@ -17,6 +17,7 @@
 // means v_y = L w_z, which gives v = v0 / (1 + I / (m L^2)) = v0 / (1 + 2 R^2 / (5 L^2)).
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/sim/run.hpp"
+#include "support/substrate_equilibrium.hpp"
 
 #include <gtest/gtest.h>
 
@@ -33,17 +34,10 @@ constexpr double kG = 9.81;
 constexpr double kV0 = 5.0; // fast enough that the contact starts in the slip branch of (2.9)
 
 double substrateArea(double delta) {
-  return std::numbers::pi * (kR * kR - (kR - delta) * (kR - delta));
+  return test_support::substrateArea(kR, delta);
 }
-
 double zohdiEquilibrium(double kp, double mg) {
-  double lo = 0.0, hi = kR;
-  for (int it = 0; it < 200 && hi - lo > 1e-17; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    const double eps = mid / kR;
-    (kp * eps * eps * substrateArea(mid) > mg ? hi : lo) = mid;
-  }
-  return 0.5 * (lo + hi);
+  return test_support::zohdiEquilibrium(kR, kp, mg);
 }
 
 struct Slide {

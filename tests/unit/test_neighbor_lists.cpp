@@ -13,6 +13,7 @@
 #include "electrodem/integrate/velocity_verlet.hpp"
 #include "electrodem/neighbor/neighbor_list.hpp"
 #include "electrodem/sim/run.hpp"
+#include "support/random.hpp"
 
 #include <gtest/gtest.h>
 
@@ -34,19 +35,7 @@ namespace {
 
 constexpr double kForceRel = 1e-12;
 
-/// splitmix64: portable and fully specified (the standard distributions are not).
-struct Rng {
-  std::uint64_t s;
-  double uniform() {
-    std::uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    z ^= z >> 31;
-    return static_cast<double>(z >> 11) * 0x1.0p-53;
-  }
-  double uniform(double a, double b) { return a + (b - a) * uniform(); }
-  Vec3 inBox(double h) { return {uniform(-h, h), uniform(-h, h), uniform(-h, h)}; }
-};
+using electrodem::test_support::Rng;
 
 /// A random polydisperse configuration.
 struct ConfigSpec {
