@@ -26,10 +26,22 @@ add_library(electrodem_core
   src/core/velocity_verlet.cpp
   src/core/system.cpp
   src/core/rsa_packing.cpp
+  src/core/observables.cpp
 )
 add_library(electrodem::core ALIAS electrodem_core)
 target_include_directories(electrodem_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(electrodem_core PRIVATE electrodem_warnings)
+
+# The I/O layer on top of the core: scenario files (TOML) and output files.
+find_package(tomlplusplus REQUIRED)
+add_library(electrodem_io
+  src/io/scenario.cpp
+  src/io/output.cpp
+)
+add_library(electrodem::io ALIAS electrodem_io)
+target_include_directories(electrodem_io PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(electrodem_io PUBLIC electrodem::core PRIVATE tomlplusplus::tomlplusplus
+                      electrodem_warnings)
 
 option(ELECTRODEM_BUILD_APPS "Build the example programs" ON)
 if(ELECTRODEM_BUILD_APPS)

@@ -8,6 +8,7 @@ packages=(
   build-essential cmake ninja-build
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  libtomlplusplus-dev libcli11-dev
   clang-format
   gnuplot-nox
 )

@@ -1,0 +1,2 @@
+#pragma once
+// Scenario files (TOML): parse, validate, derive, echo. (Stub; see issue #3.)

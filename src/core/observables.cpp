@@ -1,0 +1,1 @@
+#include "electrodem/sim/observables.hpp"

@@ -1,0 +1,1 @@
+#include "electrodem/io/output.hpp"
