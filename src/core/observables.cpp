@@ -1,1 +1,144 @@
 #include "electrodem/sim/observables.hpp"
+
+#include "electrodem/geometry/contact_geometry.hpp"
+#include "electrodem/sim/system.hpp"
+
+#include <algorithm>
+#include <numeric>
+#include <optional>
+
+namespace electrodem {
+
+namespace {
+
+/// Union-find with path halving and union by size.
+class DisjointSets {
+public:
+  explicit DisjointSets(std::size_t n) : parent_(n), size_(n, 1) {
+    std::iota(parent_.begin(), parent_.end(), std::size_t{0});
+  }
+  std::size_t find(std::size_t i) {
+    while (parent_[i] != i) {
+      parent_[i] = parent_[parent_[i]];
+      i = parent_[i];
+    }
+    return i;
+  }
+  void unite(std::size_t a, std::size_t b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return;
+    if (size_[a] < size_[b]) std::swap(a, b);
+    parent_[b] = a;
+    size_[a] += size_[b];
+  }
+
+private:
+  std::vector<std::size_t> parent_, size_;
+};
+
+/// True when the list covers every pair with d < R_i + R_j at the current positions.
+bool listIsCurrent(const NeighborList& list, const ParticleStore& s) {
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (list.movedTooFar(i, s.position(i))) return false;
+  return true;
+}
+
+} // namespace
+
+StateAnalysis analyze(const System& sys) {
+  const ParticleStore& s = sys.particles();
+  const std::size_t n = s.size();
+  StateAnalysis a;
+  Observables& obs = a.summary;
+  a.contactCount.assign(n, 0);
+  a.bondCount.assign(n, 0);
+  DisjointSets sets(n);
+
+  // Particle-particle contacts from the contact list (range R_i + R_j plus skin).
+  const NeighborList* list = &sys.interactions().contacts();
+  std::optional<NeighborList> own;
+  if (n > 0 && !listIsCurrent(*list, s)) {
+    own.emplace(CutoffRule{1.0, 0.0}, NeighborSettings{});
+    own->build(s);
+    list = &*own;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    for (const std::uint32_t j : list->neighbors(i)) {
+      if (j <= i) continue;
+      const ContactGeometry g =
+          pairGeometry(s.position(i), s.radius(i), s.position(j), s.radius(j));
+      if (!(g.delta > 0.0)) continue;
+      ++obs.contacts;
+      ++a.contactCount[i];
+      ++a.contactCount[j];
+      obs.largestEps = std::max(obs.largestEps, g.eps);
+      sets.unite(i, j);
+    }
+  }
+
+  // Walls.
+  const auto& walls = sys.forceField().model().walls;
+  for (std::size_t i = 0; i < n; ++i) {
+    bool onWall = false;
+    for (const Wall& w : walls) {
+      const ContactGeometry g = planeGeometry(s.position(i), s.radius(i), w.plane);
+      if (!(g.delta > 0.0)) continue;
+      ++obs.wallContacts;
+      ++a.contactCount[i];
+      obs.largestEps = std::max(obs.largestEps, g.eps);
+      onWall = true;
+    }
+    if (onWall) ++obs.substrateContacts;
+  }
+
+  // Bonds from the history.
+  const PairHistory& h = sys.history();
+  for (const auto& [key, entry] : h.pairs()) {
+    if (!entry.bonded) continue;
+    const auto i = static_cast<std::size_t>(key >> 32);
+    const auto j = static_cast<std::size_t>(key & 0xffffffffu);
+    if (i >= n || j >= n) continue;
+    ++obs.bonds;
+    ++a.bondCount[i];
+    ++a.bondCount[j];
+    sets.unite(i, j);
+  }
+  for (const auto& [key, entry] : h.walls()) {
+    if (!entry.bonded) continue;
+    const auto i = static_cast<std::size_t>(key >> 32);
+    if (i >= n) continue;
+    ++obs.bonds;
+    ++a.bondCount[i];
+  }
+
+  // Label clusters in order of their lowest particle index.
+  constexpr auto kUnset = static_cast<std::uint32_t>(-1);
+  std::vector<std::uint32_t> rootLabel(n, kUnset);
+  a.clusters.id.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t r = sets.find(i);
+    if (rootLabel[r] == kUnset) {
+      rootLabel[r] = static_cast<std::uint32_t>(a.clusters.sizes.size());
+      a.clusters.sizes.push_back(0);
+    }
+    a.clusters.id[i] = rootLabel[r];
+    ++a.clusters.sizes[rootLabel[r]];
+  }
+  obs.clusters = a.clusters.sizes.size();
+  for (const std::size_t sz : a.clusters.sizes) {
+    if (sz >= kBigCluster) ++obs.clustersAtLeast20;
+    obs.largestCluster = std::max(obs.largestCluster, sz);
+  }
+  return a;
+}
+
+Observables observe(const System& sys) {
+  return analyze(sys).summary;
+}
+
+ClusterInfo clusterIds(const System& sys) {
+  return std::move(analyze(sys).clusters);
+}
+
+} // namespace electrodem

@@ -1,1 +1,418 @@
 #include "electrodem/io/output.hpp"
+
+#include "electrodem/sim/system.hpp"
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fcntl.h>
+#include <stdexcept>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace electrodem {
+
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------- atomic write
+
+namespace {
+
+[[noreturn]] void fail(const char* what, const fs::path& path, int err) {
+  throw std::runtime_error(std::string(what) + " '" + path.string() + "': " + std::strerror(err));
+}
+
+} // namespace
+
+void writeFileAtomically(const fs::path& path, std::string_view content) {
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::string name = ".";
+  name += path.filename().string();
+  name += ".tmp.XXXXXX";
+  std::string tmpl = (dir / name).string();
+  const int fd = ::mkstemp(tmpl.data());
+  if (fd < 0) fail("cannot create a temporary file to write", path, errno);
+  const fs::path tmp(tmpl);
+  auto abandon = [&](const char* what, int err) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    fail(what, path, err);
+  };
+  if (::fchmod(fd, 0644) != 0) abandon("cannot set the mode of the temporary file for", errno);
+  const char* p = content.data();
+  std::size_t left = content.size();
+  while (left > 0) {
+    const ssize_t w = ::write(fd, p, left);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      abandon("cannot write", errno);
+    }
+    p += w;
+    left -= static_cast<std::size_t>(w);
+  }
+  if (::fsync(fd) != 0) abandon("cannot flush", errno);
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    fail("cannot close the temporary file for", path, err);
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    fail("cannot rename the temporary file onto", path, err);
+  }
+}
+
+// ---------------------------------------------------------------- formatting helpers
+
+std::string formatNumber(double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+namespace {
+
+void putNumber(std::string& out, double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, res.ptr);
+}
+
+template <class Int>
+void putInt(std::string& out, Int v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, res.ptr);
+}
+
+std::string xmlEscape(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  for (const char c : s) {
+    switch (c) {
+    case '&':
+      out += "&amp;";
+      break;
+    case '<':
+      out += "&lt;";
+      break;
+    case '>':
+      out += "&gt;";
+      break;
+    case '"':
+      out += "&quot;";
+      break;
+    case '\'':
+      out += "&apos;";
+      break;
+    default:
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::string jsonString(std::string_view s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    switch (c) {
+    case '"':
+      out += "\\\"";
+      break;
+    case '\\':
+      out += "\\\\";
+      break;
+    case '\n':
+      out += "\\n";
+      break;
+    case '\r':
+      out += "\\r";
+      break;
+    case '\t':
+      out += "\\t";
+      break;
+    default:
+      if (static_cast<unsigned char>(c) < 0x20) {
+        char buf[8];
+        std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
+        out += buf;
+      } else {
+        out += c;
+      }
+    }
+  }
+  return out + "\"";
+}
+
+std::string jsonNumber(double v) {
+  return std::isfinite(v) ? formatNumber(v) : "null";
+}
+
+} // namespace
+
+// ---------------------------------------------------------------- time series
+
+TimeSeriesWriter::TimeSeriesWriter(fs::path path, double autoFlushSeconds)
+    : path_(std::move(path)), autoFlush_(autoFlushSeconds),
+      lastFlush_(std::chrono::steady_clock::now()) {
+  content_.append(header());
+  content_ += '\n';
+}
+
+TimeSeriesWriter::~TimeSeriesWriter() {
+  try {
+    flush();
+  } catch (...) { // NOLINT(bugprone-empty-catch): a destructor must not throw
+  }
+}
+
+std::string_view TimeSeriesWriter::header() {
+  return "step,t,dt,sweeps,error,restarts,ke_translational,ke_rotational,contacts,bonds,"
+         "clusters,substrate_contacts,largest_eps,clusters_ge20";
+}
+
+std::string TimeSeriesWriter::row(std::size_t step, const StepRecord& rec, const Observables& obs) {
+  std::string r;
+  r.reserve(160);
+  putInt(r, step);
+  r += ',';
+  putNumber(r, rec.t);
+  r += ',';
+  putNumber(r, rec.dt);
+  r += ',';
+  putInt(r, rec.sweeps);
+  r += ',';
+  putNumber(r, rec.error);
+  r += ',';
+  putInt(r, rec.restarts);
+  r += ',';
+  putNumber(r, rec.kineticTranslational);
+  r += ',';
+  putNumber(r, rec.kineticRotational);
+  r += ',';
+  putInt(r, obs.contacts);
+  r += ',';
+  putInt(r, obs.bonds);
+  r += ',';
+  putInt(r, obs.clusters);
+  r += ',';
+  putInt(r, obs.substrateContacts);
+  r += ',';
+  putNumber(r, obs.largestEps);
+  r += ',';
+  putInt(r, obs.clustersAtLeast20);
+  return r;
+}
+
+void TimeSeriesWriter::append(std::size_t step, const StepRecord& rec, const Observables& obs) {
+  content_ += row(step, rec, obs);
+  content_ += '\n';
+  ++rows_;
+  dirty_ = true;
+  if (std::chrono::steady_clock::now() - lastFlush_ >= autoFlush_) flush();
+}
+
+void TimeSeriesWriter::flush() {
+  if (!dirty_) return;
+  writeFileAtomically(path_, content_);
+  dirty_ = false;
+  lastFlush_ = std::chrono::steady_clock::now();
+}
+
+// ---------------------------------------------------------------- VTK
+
+namespace {
+
+void openArray(std::string& out, const char* type, const char* name, int components) {
+  out += "        <DataArray type=\"";
+  out += type;
+  out += "\" Name=\"";
+  out += name;
+  out += "\" NumberOfComponents=\"";
+  putInt(out, components);
+  out += "\" format=\"ascii\">\n";
+}
+
+void closeArray(std::string& out) {
+  out += "\n        </DataArray>\n";
+}
+
+template <class Get>
+void scalarArray(std::string& out, const char* type, const char* name, std::size_t n, Get get) {
+  openArray(out, type, name, 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i) out += ' ';
+    if constexpr (std::is_floating_point_v<decltype(get(i))>)
+      putNumber(out, get(i));
+    else
+      putInt(out, get(i));
+  }
+  closeArray(out);
+}
+
+void vectorArray(std::string& out, const char* name, std::span<const Vec3> v) {
+  openArray(out, "Float64", name, 3);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i) out += ' ';
+    putNumber(out, v[i].x);
+    out += ' ';
+    putNumber(out, v[i].y);
+    out += ' ';
+    putNumber(out, v[i].z);
+  }
+  closeArray(out);
+}
+
+} // namespace
+
+std::string vtpFrame(const System& sys, const StateAnalysis& a) {
+  const ParticleStore& s = sys.particles();
+  const std::size_t n = s.size();
+  auto perParticle = [n](const auto& v, const char* what) {
+    if (v.size() != n)
+      throw std::invalid_argument(std::string("vtpFrame: ") + what + " has " +
+                                  std::to_string(v.size()) + " entries for " + std::to_string(n) +
+                                  " particles");
+  };
+  perParticle(a.contactCount, "contact count");
+  perParticle(a.bondCount, "bond count");
+  perParticle(a.clusters.id, "cluster id");
+
+  std::string out;
+  out.reserve(256 + n * 220);
+  out += "<?xml version=\"1.0\"?>\n"
+         "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" "
+         "header_type=\"UInt64\">\n"
+         "  <PolyData>\n"
+         "    <FieldData>\n"
+         "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
+         "format=\"ascii\">";
+  putNumber(out, sys.time());
+  out += "</DataArray>\n    </FieldData>\n    <Piece NumberOfPoints=\"";
+  putInt(out, n);
+  out += "\" NumberOfVerts=\"";
+  putInt(out, n);
+  out += "\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
+
+  out += "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
+  scalarArray(out, "Float64", "radius", n, [&](std::size_t i) { return s.radius(i); });
+  scalarArray(out, "UInt32", "species", n, [&](std::size_t i) { return s.species(i); });
+  vectorArray(out, "velocity", s.velocities());
+  vectorArray(out, "angular_velocity", s.angularVelocities());
+  scalarArray(out, "Float64", "charge", n, [&](std::size_t i) { return s.charge(i); });
+  scalarArray(out, "UInt32", "contacts", n, [&](std::size_t i) { return a.contactCount[i]; });
+  scalarArray(out, "UInt32", "bonds", n, [&](std::size_t i) { return a.bondCount[i]; });
+  scalarArray(out, "UInt32", "cluster_id", n, [&](std::size_t i) { return a.clusters.id[i]; });
+  out += "      </PointData>\n      <Points>\n";
+  vectorArray(out, "Points", s.positions());
+  out += "      </Points>\n      <Verts>\n";
+  scalarArray(out, "Int64", "connectivity", n, [](std::size_t i) { return std::int64_t(i); });
+  scalarArray(out, "Int64", "offsets", n, [](std::size_t i) { return std::int64_t(i + 1); });
+  out += "      </Verts>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
+  return out;
+}
+
+std::string vtpFrame(const System& sys) {
+  return vtpFrame(sys, analyze(sys));
+}
+
+std::string pvdCollection(const std::vector<std::pair<double, std::string>>& frames) {
+  std::string out = "<?xml version=\"1.0\"?>\n"
+                    "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+                    "  <Collection>\n";
+  for (const auto& [t, file] : frames) {
+    out += "    <DataSet timestep=\"";
+    putNumber(out, t);
+    out += "\" group=\"\" part=\"0\" file=\"";
+    out += xmlEscape(file);
+    out += "\"/>\n";
+  }
+  out += "  </Collection>\n</VTKFile>\n";
+  return out;
+}
+
+std::string frameFileName(std::size_t index) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "frame_%04zu.vtp", index);
+  return buf;
+}
+
+FrameSeriesWriter::FrameSeriesWriter(fs::path outDir) : dir_(std::move(outDir)) {
+  std::error_code ec;
+  fs::create_directories(dir_ / "frames", ec);
+  if (ec)
+    throw std::runtime_error("cannot create directory '" + (dir_ / "frames").string() +
+                             "': " + ec.message());
+}
+
+fs::path FrameSeriesWriter::write(const System& sys, const StateAnalysis& analysis) {
+  const std::string rel = "frames/" + frameFileName(frames_.size());
+  const fs::path file = dir_ / rel;
+  writeFileAtomically(file, vtpFrame(sys, analysis));
+  frames_.emplace_back(sys.time(), rel);
+  writeFileAtomically(dir_ / "frames.pvd", pvdCollection(frames_));
+  return file;
+}
+
+// ---------------------------------------------------------------- final state, run record
+
+std::string finalCsv(const ParticleStore& s) {
+  std::string out = "id,species,radius,x,y,z,vx,vy,vz,wx,wy,wz\n";
+  out.reserve(out.size() + s.size() * 260);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    putInt(out, i);
+    out += ',';
+    putInt(out, s.species(i));
+    out += ',';
+    putNumber(out, s.radius(i));
+    for (const Vec3* v : {&s.position(i), &s.velocity(i), &s.angularVelocity(i)}) {
+      out += ',';
+      putNumber(out, v->x);
+      out += ',';
+      putNumber(out, v->y);
+      out += ',';
+      putNumber(out, v->z);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+std::string formatUtc(std::chrono::system_clock::time_point t) {
+  const std::time_t tt = std::chrono::system_clock::to_time_t(t);
+  std::tm tm{};
+  ::gmtime_r(&tt, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string runJson(const RunInfo& r) {
+  std::string out = "{\n";
+  auto field = [&](const char* key, const std::string& value, bool last = false) {
+    out += "  \"";
+    out += key;
+    out += "\": ";
+    out += value;
+    out += last ? "\n" : ",\n";
+  };
+  field("version", jsonString(r.version));
+  field("git_commit", jsonString(r.gitCommit));
+  field("scenario", jsonString(r.scenario));
+  field("start_time", jsonString(formatUtc(r.start)));
+  field("wall_time_s", jsonNumber(r.wallSeconds));
+  field("simulated_time_s", jsonNumber(r.simulatedTime));
+  field("steps", std::to_string(r.steps));
+  field("restarts", std::to_string(r.restarts));
+  field("exit_code", std::to_string(r.exitCode));
+  field("exit_status", jsonString(r.exitStatus));
+  field("message", jsonString(r.message), true);
+  out += "}\n";
+  return out;
+}
+
+} // namespace electrodem

@@ -1,2 +1,126 @@
 #pragma once
-// Output files: atomic writes, time series, VTK frames, final state. (Stub; see issue #3.)
+// Output files (issue #3 "Outputs"): atomic writes, the time series, VTK frames and their
+// ParaView collection, the final state and the run record. Formatting functions return the
+// file content as a string; only writeFileAtomically and the writers touch the disk.
+#include "electrodem/integrate/step_record.hpp"
+#include "electrodem/sim/observables.hpp"
+
+#include <chrono>
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace electrodem {
+
+class System;
+class ParticleStore;
+
+/// Writes content to path atomically: a temporary file in the same directory is written,
+/// flushed to disk (fsync) and renamed over path, so a reader or a crash sees either the old
+/// file or the complete new one, never a half-written one. The file gets mode 0644.
+/// Throws std::runtime_error naming the path and the system error text; the temporary file
+/// is removed on failure and the target is left untouched. The directory must exist.
+void writeFileAtomically(const std::filesystem::path& path, std::string_view content);
+
+/// Shortest decimal that reads back to the same double (std::to_chars); "nan"/"inf" as is.
+std::string formatNumber(double v);
+
+/// timeseries.csv: one row per accepted step.
+///
+/// Columns (header row first): step, t, dt, sweeps, error, restarts, ke_translational,
+/// ke_rotational, contacts, bonds, clusters, substrate_contacts, largest_eps, clusters_ge20.
+/// contacts are particle-particle contacts; bonds count particle-particle and particle-wall
+/// bonds; substrate_contacts are particles touching any wall (see Observables).
+///
+/// Atomicity: rows accumulate in memory and flush() rewrites the whole file with
+/// writeFileAtomically. append() flushes by itself when autoFlushSeconds of wall time have
+/// passed since the last flush (0: every row), so after a crash the file holds every row up
+/// to the last flush, complete, and the cost of rewriting is bounded by the flush interval.
+/// Call flush() at output points and at the end; the destructor flushes too (errors there
+/// are swallowed).
+class TimeSeriesWriter {
+public:
+  explicit TimeSeriesWriter(std::filesystem::path path, double autoFlushSeconds = 2.0);
+  ~TimeSeriesWriter();
+  TimeSeriesWriter(const TimeSeriesWriter&) = delete;
+  TimeSeriesWriter& operator=(const TimeSeriesWriter&) = delete;
+
+  /// The header line, without the newline.
+  static std::string_view header();
+  /// Formats one row (no newline).
+  static std::string row(std::size_t step, const StepRecord& rec, const Observables& obs);
+
+  void append(std::size_t step, const StepRecord& rec, const Observables& obs);
+  /// Rewrites the file with every row so far (no-op when nothing changed since the last one).
+  void flush();
+  std::size_t rows() const { return rows_; }
+  const std::filesystem::path& path() const { return path_; }
+
+private:
+  std::filesystem::path path_;
+  std::string content_;
+  std::size_t rows_ = 0;
+  bool dirty_ = true;
+  std::chrono::duration<double> autoFlush_;
+  std::chrono::steady_clock::time_point lastFlush_;
+};
+
+/// One frame as ASCII VTK XML PolyData (.vtp): a point and a vertex cell per particle, field
+/// data TimeValue = sys.time(), and point data radius, species, velocity (3), angular_velocity
+/// (3), charge, contacts, bonds, cluster_id (per-particle counts and ids from the analysis).
+std::string vtpFrame(const System& sys, const StateAnalysis& analysis);
+/// Same, computing the analysis.
+std::string vtpFrame(const System& sys);
+
+/// ParaView collection (.pvd) listing (time, file) pairs; file names are written as given
+/// (relative to the .pvd file) and XML-escaped.
+std::string pvdCollection(const std::vector<std::pair<double, std::string>>& frames);
+
+/// "frame_NNNN.vtp" (at least four digits).
+std::string frameFileName(std::size_t index);
+
+/// Writes frames/frame_NNNN.vtp and rewrites frames.pvd under a directory at each call, both
+/// atomically. Creates the frames/ folder.
+class FrameSeriesWriter {
+public:
+  explicit FrameSeriesWriter(std::filesystem::path outDir);
+  /// Writes the next frame at sys.time(); returns its path.
+  std::filesystem::path write(const System& sys, const StateAnalysis& analysis);
+  std::size_t frames() const { return frames_.size(); }
+
+private:
+  std::filesystem::path dir_;
+  std::vector<std::pair<double, std::string>> frames_;
+};
+
+/// final.csv: header id,species,radius,x,y,z,vx,vy,vz,wx,wy,wz and one row per particle,
+/// numbers in shortest round-trip form (reading them back gives the same doubles).
+std::string finalCsv(const ParticleStore& particles);
+
+/// What run.json records.
+struct RunInfo {
+  std::string version;   ///< library version, e.g. "0.1.0"
+  std::string gitCommit; ///< commit hash as passed in ("unknown" when not known)
+  std::string scenario;  ///< scenario name or path
+  std::chrono::system_clock::time_point start;
+  double wallSeconds = 0.0;
+  double simulatedTime = 0.0;
+  std::size_t steps = 0;
+  std::size_t restarts = 0;
+  int exitCode = 0;       ///< process exit code (0, 2, 3, 130)
+  std::string exitStatus; ///< "success", "bad input", "numerical failure", "interrupted"
+  std::string message;    ///< error message, empty on success
+};
+
+/// run.json: {"version", "git_commit", "scenario", "start_time" (ISO 8601 UTC),
+/// "wall_time_s", "simulated_time_s", "steps", "restarts", "exit_code", "exit_status",
+/// "message"}, strings JSON-escaped.
+std::string runJson(const RunInfo& info);
+
+/// ISO 8601 UTC with seconds, e.g. "2026-12-14T04:41:28Z".
+std::string formatUtc(std::chrono::system_clock::time_point t);
+
+} // namespace electrodem

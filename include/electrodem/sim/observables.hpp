@@ -1,3 +1,55 @@
 #pragma once
-// Observables of a state: contacts, bonds, clusters, substrate contacts, largest overlap.
-// (Stub; see issue #3.)
+// Observables of a state: contacts, bonds, clusters, substrate contacts, largest overlap
+// (issue #3, timeseries.csv and the VTK point data). Pure computation, no I/O.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace electrodem {
+
+class System;
+
+/// Summary of one state.
+///
+/// A contact is a pair with overlap delta > 0 (MODEL.md §2; a plane for walls, §7). A cluster
+/// is a connected group of particles linked by particle-particle contacts or by bonds in the
+/// contact history (bonded pairs count even if momentarily apart); an isolated particle is a
+/// cluster of one. Walls do not join clusters.
+struct Observables {
+  std::size_t contacts = 0;          ///< touching particle-particle pairs
+  std::size_t wallContacts = 0;      ///< touching particle-wall pairs
+  std::size_t bonds = 0;             ///< bonded entries in the history (pairs and walls)
+  std::size_t clusters = 0;          ///< connected groups, singletons included
+  std::size_t clustersAtLeast20 = 0; ///< clusters with >= kBigCluster particles
+  std::size_t largestCluster = 0;    ///< particles in the largest cluster (0 when empty)
+  std::size_t substrateContacts = 0; ///< particles touching at least one wall
+  double largestEps = 0.0;           ///< max eps (2.4) over touching pairs and walls; 0 if none
+};
+
+/// Size from which a cluster counts in Observables::clustersAtLeast20 (issue #3 calibration).
+inline constexpr std::size_t kBigCluster = 20;
+
+/// Cluster labels: id[i] in [0, sizes.size()), numbered in order of the lowest particle
+/// index of each cluster (particle 0 is in cluster 0); sizes[c] particles in cluster c.
+struct ClusterInfo {
+  std::vector<std::uint32_t> id;
+  std::vector<std::size_t> sizes;
+};
+
+/// Everything the outputs need from one state, computed in one pass.
+struct StateAnalysis {
+  Observables summary;
+  ClusterInfo clusters;
+  std::vector<std::uint32_t> contactCount; ///< per particle: touching particles + walls
+  std::vector<std::uint32_t> bondCount;    ///< per particle: bonded particles + walls
+};
+
+/// Full analysis. Uses the system's contact list when it is current for the present positions
+/// and otherwise builds a private one, so it is exact whatever the list state.
+StateAnalysis analyze(const System& sys);
+/// analyze(sys).summary.
+Observables observe(const System& sys);
+/// analyze(sys).clusters.
+ClusterInfo clusterIds(const System& sys);
+
+} // namespace electrodem

@@ -1,0 +1,140 @@
+// Unit tests of the state observables (issue #3): contacts, bonds, clusters, wall contacts,
+// largest overlap, on hand-built configurations.
+#include "electrodem/sim/observables.hpp"
+#include "electrodem/sim/system.hpp"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+using namespace electrodem;
+
+namespace {
+
+constexpr double kR = 0.05;
+
+/// Particles of radius kR at the given positions; optional wall z = 0 with normal +z.
+System makeSystem(const std::vector<Vec3>& positions, bool wall = false) {
+  SpeciesTable sp;
+  sp.add(Species{});
+  ParticleStore ps;
+  for (const Vec3& r : positions) ps.add({r, {}, {}, kR}, sp);
+  ForceModel m;
+  if (wall) m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}}});
+  return System(std::move(ps), sp, m);
+}
+
+TEST(Observables, EmptySystem) {
+  SpeciesTable sp;
+  sp.add(Species{});
+  System sys(ParticleStore{}, sp, ForceModel{});
+  const Observables o = observe(sys);
+  EXPECT_EQ(o.contacts, 0u);
+  EXPECT_EQ(o.clusters, 0u);
+  EXPECT_EQ(o.largestCluster, 0u);
+  EXPECT_EQ(o.largestEps, 0.0);
+  EXPECT_TRUE(clusterIds(sys).id.empty());
+}
+
+TEST(Observables, IsolatedParticlesAreSingletonClusters) {
+  System sys = makeSystem({{0, 0, 1}, {1, 0, 1}, {0, 1, 1}});
+  const Observables o = observe(sys);
+  EXPECT_EQ(o.contacts, 0u);
+  EXPECT_EQ(o.bonds, 0u);
+  EXPECT_EQ(o.clusters, 3u);
+  EXPECT_EQ(o.largestCluster, 1u);
+  EXPECT_EQ(o.substrateContacts, 0u);
+  EXPECT_EQ(o.largestEps, 0.0);
+  const ClusterInfo c = clusterIds(sys);
+  EXPECT_EQ(c.id, (std::vector<std::uint32_t>{0, 1, 2}));
+  EXPECT_EQ(c.sizes, (std::vector<std::size_t>{1, 1, 1}));
+}
+
+TEST(Observables, TwoTouchingOneCluster) {
+  // Centre distance 0.09 < 2R = 0.1: delta = 0.01, eps = 0.1.
+  System sys = makeSystem({{0, 0, 1}, {0.09, 0, 1}, {5, 5, 5}});
+  const StateAnalysis a = analyze(sys);
+  EXPECT_EQ(a.summary.contacts, 1u);
+  EXPECT_EQ(a.summary.clusters, 2u);
+  EXPECT_EQ(a.summary.largestCluster, 2u);
+  EXPECT_NEAR(a.summary.largestEps, 0.1, 1e-12);
+  EXPECT_EQ(a.clusters.id, (std::vector<std::uint32_t>{0, 0, 1}));
+  EXPECT_EQ(a.contactCount, (std::vector<std::uint32_t>{1, 1, 0}));
+}
+
+TEST(Observables, JustApartIsNoContact) {
+  System sys = makeSystem({{0, 0, 1}, {0.1000001, 0, 1}});
+  const Observables o = observe(sys);
+  EXPECT_EQ(o.contacts, 0u);
+  EXPECT_EQ(o.clusters, 2u);
+}
+
+TEST(Observables, ChainOfThreeIsOneCluster) {
+  // 0-1 and 1-2 touch, 0-2 do not (distance 0.18): one cluster through particle 1.
+  System sys = makeSystem({{0, 0, 1}, {0.09, 0, 1}, {0.18, 0, 1}, {3, 0, 1}});
+  const StateAnalysis a = analyze(sys);
+  EXPECT_EQ(a.summary.contacts, 2u);
+  EXPECT_EQ(a.summary.clusters, 2u);
+  EXPECT_EQ(a.summary.largestCluster, 3u);
+  EXPECT_EQ(a.clusters.id, (std::vector<std::uint32_t>{0, 0, 0, 1}));
+  EXPECT_EQ(a.clusters.sizes, (std::vector<std::size_t>{3, 1}));
+  EXPECT_EQ(a.contactCount, (std::vector<std::uint32_t>{1, 2, 1, 0}));
+}
+
+TEST(Observables, ClusterIdsFollowLowestIndex) {
+  // Particle 0 and 2 touch, 1 is alone: ids 0, 1, 0.
+  System sys = makeSystem({{0, 0, 1}, {2, 0, 1}, {0.09, 0, 1}});
+  EXPECT_EQ(clusterIds(sys).id, (std::vector<std::uint32_t>{0, 1, 0}));
+}
+
+TEST(Observables, BondJoinsSeparatedParticles) {
+  System sys = makeSystem({{0, 0, 1}, {1, 0, 1}, {2, 0, 1}});
+  sys.history().pair(0, 1).bonded = true;
+  sys.history().pair(1, 2).bonded = false; // history without a bond does not join
+  const StateAnalysis a = analyze(sys);
+  EXPECT_EQ(a.summary.contacts, 0u);
+  EXPECT_EQ(a.summary.bonds, 1u);
+  EXPECT_EQ(a.summary.clusters, 2u);
+  EXPECT_EQ(a.clusters.id, (std::vector<std::uint32_t>{0, 0, 1}));
+  EXPECT_EQ(a.bondCount, (std::vector<std::uint32_t>{1, 1, 0}));
+}
+
+TEST(Observables, WallContactAndEps) {
+  // Particle 0 at height 0.04 (delta 0.01, eps 0.2), particle 1 at 0.049 (eps 0.02),
+  // particle 2 well above. Walls do not merge clusters.
+  System sys = makeSystem({{0, 0, 0.04}, {1, 0, 0.049}, {2, 0, 1}}, true);
+  sys.history().wall(1, 0).bonded = true;
+  const StateAnalysis a = analyze(sys);
+  EXPECT_EQ(a.summary.substrateContacts, 2u);
+  EXPECT_EQ(a.summary.wallContacts, 2u);
+  EXPECT_EQ(a.summary.contacts, 0u);
+  EXPECT_EQ(a.summary.clusters, 3u);
+  EXPECT_EQ(a.summary.bonds, 1u);
+  EXPECT_NEAR(a.summary.largestEps, 0.2, 1e-12);
+  EXPECT_EQ(a.contactCount, (std::vector<std::uint32_t>{1, 1, 0}));
+  EXPECT_EQ(a.bondCount, (std::vector<std::uint32_t>{0, 1, 0}));
+}
+
+TEST(Observables, BigClusterCount) {
+  // A straight chain of 25 touching particles and a chain of 19: one cluster of >= 20.
+  std::vector<Vec3> r;
+  for (int k = 0; k < 25; ++k) r.push_back({0.09 * k, 0, 1});
+  for (int k = 0; k < 19; ++k) r.push_back({0.09 * k, 3, 1});
+  System sys = makeSystem(r);
+  const Observables o = observe(sys);
+  EXPECT_EQ(o.clusters, 2u);
+  EXPECT_EQ(o.clustersAtLeast20, 1u);
+  EXPECT_EQ(o.largestCluster, 25u);
+  EXPECT_EQ(o.contacts, 24u + 18u);
+}
+
+TEST(Observables, StaleListIsNotTrusted) {
+  // Move a particle into contact without updating the lists: the analysis must see it.
+  System sys = makeSystem({{0, 0, 1}, {2, 0, 1}});
+  sys.particles().position(1) = {0.09, 0, 1};
+  const Observables o = observe(sys);
+  EXPECT_EQ(o.contacts, 1u);
+  EXPECT_EQ(o.clusters, 1u);
+}
+
+} // namespace
