@@ -19,3 +19,15 @@ endfunction()
 
 electrodem_test_folder(unit)
 electrodem_test_folder(physics)
+
+# Every shipped scenario through the CLI, shortened (label cli).
+if(TARGET electrodem)
+  file(GLOB scenario_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.toml)
+  foreach(scn IN LISTS scenario_files)
+    get_filename_component(stem ${scn} NAME_WE)
+    add_test(NAME cli.${stem}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_scenario.sh $<TARGET_FILE:electrodem>
+                     ${scn} ${CMAKE_CURRENT_BINARY_DIR}/cli/${stem} 0.003)
+    set_tests_properties(cli.${stem} PROPERTIES LABELS cli TIMEOUT 300)
+  endforeach()
+endif()

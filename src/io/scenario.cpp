@@ -1,1 +1,1052 @@
+// Scenario files (TOML): parse, validate, derive, echo. Keys: docs/scenario.md.
 #include "electrodem/io/scenario.hpp"
+
+#include "electrodem/integrate/velocity_verlet.hpp"
+#include "electrodem/packing/rsa_packing.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <utility>
+
+namespace electrodem::io {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// ------------------------------------------------------------------ enum names
+
+template <class E>
+using Names = std::vector<std::pair<std::string_view, E>>;
+
+const Names<ChargeRule> kChargeRules{{"per_particle", ChargeRule::PerParticle},
+                                     {"per_unit_mass", ChargeRule::PerUnitMass},
+                                     {"per_unit_area", ChargeRule::PerUnitArea}};
+const Names<int> kNormalLaws{{"zohdi_power", 0}, {"hertz", 1}, {"hooke", 2}};
+const Names<int> kFrictionLaws{{"stick_slip", 0}, {"cundall_strack", 1}, {"none", 2}};
+const Names<DissipationMode> kDissipation{{"contact_point", DissipationMode::ContactPoint},
+                                          {"centre", DissipationMode::Centre},
+                                          {"normal", DissipationMode::Normal},
+                                          {"linear_dashpot", DissipationMode::LinearDashpot},
+                                          {"none", DissipationMode::None}};
+const Names<NearFieldBasis> kBases{{"charge", NearFieldBasis::Charge},
+                                   {"surface_area", NearFieldBasis::SurfaceArea},
+                                   {"volume", NearFieldBasis::Volume},
+                                   {"mass", NearFieldBasis::Mass}};
+const Names<FieldRegion::Kind> kFieldRegions{{"everywhere", FieldRegion::Kind::Everywhere},
+                                             {"below_x", FieldRegion::Kind::HalfSpace},
+                                             {"box", FieldRegion::Kind::Box}};
+const Names<DragModel> kDragModels{
+    {"chow", DragModel::Chow}, {"stokes", DragModel::Stokes}, {"none", DragModel::None}};
+const Names<NeighborMethod> kNeighborMethods{{"cell_list", NeighborMethod::CellList},
+                                             {"brute_force", NeighborMethod::BruteForce}};
+const Names<int> kSchemes{{"implicit", 1}, {"verlet", 0}};
+const Names<int> kRsaRegions{{"cylinder", 0}, {"box", 1}};
+
+template <class E>
+std::string nameOf(const Names<E>& names, E v) {
+  for (const auto& [n, e] : names)
+    if (e == v) return std::string(n);
+  return "?";
+}
+
+template <class E>
+std::string listOf(const Names<E>& names) {
+  std::string s = "one of";
+  for (std::size_t k = 0; k < names.size(); ++k)
+    s += (k == 0 ? " \"" : ", \"") + std::string(names[k].first) + "\"";
+  return s;
+}
+
+// ------------------------------------------------------------------ errors
+
+std::string render(const toml::node& n) {
+  std::ostringstream os;
+  n.visit([&](const auto& v) { os << v; });
+  return os.str();
+}
+
+[[noreturn]] void fail(const std::string& file, const toml::source_region& src,
+                       const std::string& key, const std::string& problem,
+                       const std::string& got = {}, const std::string& accepted = {}) {
+  // A node made by --set carries the path "--set"; report that instead of the file.
+  std::string where = src.path && !src.path->empty() ? *src.path : file;
+  std::string msg = where;
+  if (src.begin.line > 0) msg += ":" + std::to_string(src.begin.line);
+  msg += ": " + key + ": " + problem;
+  if (!got.empty()) msg += "; got " + got;
+  if (!accepted.empty()) msg += "; accepted: " + accepted;
+  throw ScenarioError(msg);
+}
+
+// ------------------------------------------------------------------ reader
+
+/// Reads one table: every key read is marked, finish() rejects the keys nobody read.
+class Reader {
+public:
+  Reader(const toml::table& t, std::string path, const std::string& file)
+      : t_(t), path_(std::move(path)), file_(file) {}
+
+  std::string key(std::string_view k) const {
+    return path_.empty() ? std::string(k) : path_ + "." + std::string(k);
+  }
+  const std::string& path() const { return path_; }
+  const std::string& file() const { return file_; }
+  const toml::source_region& source() const { return t_.source(); }
+  int line() const { return static_cast<int>(t_.source().begin.line); }
+
+  const toml::node* get(std::string_view k) {
+    seen_.insert(std::string(k));
+    return t_.get(k);
+  }
+  bool has(std::string_view k) const { return t_.contains(k); }
+
+  [[noreturn]] void missing(std::string_view k, const std::string& accepted) const {
+    fail(file_, t_.source(), key(k), "missing required key", {}, accepted);
+  }
+  [[noreturn]] void bad(const toml::node& n, std::string_view k, const std::string& problem,
+                        const std::string& accepted) const {
+    fail(file_, n.source(), key(k), problem, render(n), accepted);
+  }
+
+  using Check = std::function<bool(double)>;
+
+  double number(std::string_view k, std::optional<double> def, const Check& ok,
+                const std::string& accepted) {
+    const toml::node* n = get(k);
+    if (!n) {
+      if (!def) missing(k, "a number, " + accepted);
+      return *def;
+    }
+    return numberOf(*n, key(k), ok, accepted);
+  }
+  double numberOf(const toml::node& n, const std::string& fullKey, const Check& ok,
+                  const std::string& accepted) const {
+    double v = 0.0;
+    if (auto i = n.as_integer())
+      v = static_cast<double>(i->get());
+    else if (auto f = n.as_floating_point())
+      v = f->get();
+    else
+      fail(file_, n.source(), fullKey, "wrong type (expected a number)", render(n), accepted);
+    if (std::isnan(v) || !ok(v))
+      fail(file_, n.source(), fullKey, "value out of range", render(n), accepted);
+    return v;
+  }
+
+  std::int64_t integer(std::string_view k, std::optional<std::int64_t> def, std::int64_t lo,
+                       std::int64_t hi) {
+    const std::string accepted =
+        "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    const toml::node* n = get(k);
+    if (!n) {
+      if (!def) missing(k, accepted);
+      return *def;
+    }
+    auto i = n->as_integer();
+    if (!i) bad(*n, k, "wrong type (expected an integer)", accepted);
+    if (i->get() < lo || i->get() > hi) bad(*n, k, "value out of range", accepted);
+    return i->get();
+  }
+
+  bool boolean(std::string_view k, bool def) {
+    const toml::node* n = get(k);
+    if (!n) return def;
+    auto b = n->as_boolean();
+    if (!b) bad(*n, k, "wrong type (expected a boolean)", "true or false");
+    return b->get();
+  }
+
+  std::string string(std::string_view k, std::optional<std::string> def,
+                     const std::string& accepted = "a non-empty string") {
+    const toml::node* n = get(k);
+    if (!n) {
+      if (!def) missing(k, accepted);
+      return *def;
+    }
+    auto s = n->as_string();
+    if (!s) bad(*n, k, "wrong type (expected a string)", accepted);
+    if (s->get().empty()) bad(*n, k, "value out of range", accepted);
+    return s->get();
+  }
+
+  template <class E>
+  E choice(std::string_view k, E def, const Names<E>& names) {
+    const toml::node* n = get(k);
+    if (!n) return def;
+    auto s = n->as_string();
+    if (!s) bad(*n, k, "wrong type (expected a string)", listOf(names));
+    for (const auto& [name, e] : names)
+      if (name == s->get()) return e;
+    bad(*n, k, "unknown value", listOf(names));
+  }
+
+  Vec3 vec(std::string_view k, std::optional<Vec3> def, const std::string& accepted = "finite") {
+    const toml::node* n = get(k);
+    if (!n) {
+      if (!def) missing(k, "an array of 3 numbers, " + accepted);
+      return *def;
+    }
+    auto a = n->as_array();
+    const std::string acc = "an array of 3 numbers, " + accepted;
+    if (!a) bad(*n, k, "wrong type (expected an array of 3 numbers)", acc);
+    if (a->size() != 3) bad(*n, k, "wrong length (expected 3 numbers)", acc);
+    double c[3];
+    for (std::size_t d = 0; d < 3; ++d)
+      c[d] = numberOf(
+          *a->get(d), key(k) + "[" + std::to_string(d) + "]",
+          [](double v) { return std::isfinite(v); }, "a finite number");
+    return {c[0], c[1], c[2]};
+  }
+
+  /// A sub-table (absent: an empty one, so defaults apply).
+  const toml::table& table(std::string_view k) {
+    static const toml::table kEmpty;
+    const toml::node* n = get(k);
+    if (!n) return kEmpty;
+    auto t = n->as_table();
+    if (!t) bad(*n, k, "wrong type (expected a table)", "a table [" + key(k) + "]");
+    return *t;
+  }
+  /// An array of tables (absent: empty).
+  std::vector<const toml::table*> tables(std::string_view k) {
+    std::vector<const toml::table*> out;
+    const toml::node* n = get(k);
+    if (!n) return out;
+    auto a = n->as_array();
+    const std::string acc = "an array of tables [[" + key(k) + "]]";
+    if (!a) bad(*n, k, "wrong type (expected an array of tables)", acc);
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      auto t = a->get(i)->as_table();
+      if (!t) bad(*a->get(i), k, "wrong type (expected an array of tables)", acc);
+      out.push_back(t);
+    }
+    return out;
+  }
+
+  /// Rejects keys nobody read.
+  void finish() const {
+    for (const auto& [k, n] : t_)
+      if (!seen_.count(std::string(k.str())))
+        fail(file_, n.source(), key(k.str()), "unknown key", render(n),
+             "see docs/scenario.md for the keys of " + (path_.empty() ? "the top level" : path_));
+  }
+
+private:
+  const toml::table& t_;
+  std::string path_;
+  const std::string& file_;
+  std::set<std::string> seen_;
+};
+
+const Reader::Check positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+const Reader::Check nonNegative = [](double v) { return std::isfinite(v) && v >= 0.0; };
+const Reader::Check finite = [](double v) { return std::isfinite(v); };
+
+std::string indexed(const std::string& k, std::size_t i) {
+  return k + "[" + std::to_string(i) + "]";
+}
+
+/// Calls f; a core InvalidArgument becomes a ScenarioError located at the reader's table.
+template <class F>
+void coreCheck(const Reader& r, const std::string& key, F&& f) {
+  try {
+    f();
+  } catch (const ScenarioError&) {
+    throw;
+  } catch (const InvalidArgument& e) {
+    fail(r.file(), r.source(), key, e.what());
+  }
+}
+
+// ------------------------------------------------------------------ sections
+
+void readScenario(Reader& top, Scenario& s) {
+  Reader r(top.table("scenario"), "scenario", top.file());
+  if (!top.has("scenario")) top.missing("scenario", "a table [scenario] with at least name");
+  s.name = r.string("name", std::nullopt, "a non-empty string (names the output folder)");
+  s.duration = r.number("duration", 1.0, positive, "finite and > 0 [s]");
+  s.outputInterval = r.number("output_interval", s.duration / 7.0, positive,
+                              "finite and > 0 [s] (default duration / 7: the paper's 8 frames)");
+  const std::int64_t seed = r.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max());
+  s.seed = static_cast<std::uint64_t>(seed);
+  r.finish();
+}
+
+void readSpecies(Reader& top, Scenario& s) {
+  const auto list = top.tables("species");
+  if (list.empty()) top.missing("species", "at least one [[species]] table with a name");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    Reader r(*list[i], indexed("species", i), top.file());
+    Species sp;
+    sp.name = r.string("name", std::nullopt);
+    for (const Species& o : s.species)
+      if (o.name == sp.name)
+        r.bad(*r.get("name"), "name", "duplicate species name", "a name not used before");
+    sp.density = r.number("density", sp.density, positive, "finite and > 0 [kg/m^3]");
+    sp.kp0 = r.number("kp0", sp.kp0, nonNegative, "finite and >= 0 [N/m^2]");
+    sp.pp = r.number("pp", sp.pp, positive, "finite and > 0");
+    sp.damping = r.number("damping", sp.damping, nonNegative, "finite and >= 0 [N s/m^3]");
+    sp.kf = r.number("kf", sp.kf, nonNegative, "finite and >= 0 [N/m^3]");
+    sp.muS = r.number("mu_s", sp.muS, nonNegative, "finite and >= 0");
+    sp.muD = r.number("mu_d", sp.muD, nonNegative, "finite and >= 0");
+    sp.knb = r.number("knb", sp.knb, nonNegative, "finite and >= 0 [N/m^2]");
+    sp.pb = r.number("pb", sp.pb, positive, "finite and > 0");
+    sp.ktb = r.number("ktb", sp.ktb, nonNegative, "finite and >= 0 [N/m^3]");
+    sp.youngs = r.number("youngs", sp.youngs, positive, "finite and > 0 [Pa]");
+    sp.poisson = r.number(
+        "poisson", sp.poisson, [](double v) { return v > -1.0 && v < 0.5; }, "in (-1, 0.5)");
+    sp.kt = r.number("kt", sp.kt, nonNegative, "finite and >= 0 [N/m]");
+    r.finish();
+    coreCheck(r, r.path(), [&] {
+      SpeciesTable t;
+      t.add(sp);
+    });
+    s.species.push_back(sp);
+  }
+}
+
+void requireSpecies(const Reader& r, const Scenario& s, const std::string& name,
+                    const toml::node* n, std::string_view k) {
+  for (const Species& sp : s.species)
+    if (sp.name == name) return;
+  std::string acc = "the name of a [[species]]:";
+  for (const Species& sp : s.species) acc += " \"" + sp.name + "\"";
+  r.bad(*n, k, "unknown species", acc);
+}
+
+void readParticles(Reader& top, Scenario& s) {
+  Reader r(top.table("particles"), "particles", top.file());
+  const auto rsa = r.tables("rsa");
+  for (std::size_t i = 0; i < rsa.size(); ++i) {
+    Reader q(*rsa[i], indexed("particles.rsa", i), top.file());
+    RsaSource src;
+    src.line = q.line();
+    src.region = nameOf(kRsaRegions, q.choice("region", 0, kRsaRegions));
+    if (src.region == "cylinder") {
+      src.centre = q.vec("centre", src.centre);
+      src.radius = q.number("radius", src.radius, positive, "finite and > 0 [m]");
+      src.length = q.number("length", src.length, positive, "finite and > 0 [m] (along x)");
+    } else {
+      src.lo = q.vec("lo", std::nullopt);
+      src.hi = q.vec("hi", std::nullopt, "finite, each component > lo's");
+      if (!(src.hi.x > src.lo.x && src.hi.y > src.lo.y && src.hi.z > src.lo.z))
+        q.bad(*q.get("hi"), "hi", "value out of range", "each component > lo's");
+    }
+    const auto members = q.tables("members");
+    if (members.empty())
+      q.missing("members", "an array of tables {species, count, radius}, at least one");
+    for (std::size_t m = 0; m < members.size(); ++m) {
+      Reader mr(*members[m], indexed(q.path() + ".members", m), top.file());
+      RsaMember mem;
+      mem.species = mr.string("species", std::nullopt);
+      requireSpecies(mr, s, mem.species, mr.get("species"), "species");
+      mem.count = static_cast<std::size_t>(mr.integer("count", std::nullopt, 0, 100000000));
+      mem.radius = mr.number("radius", std::nullopt, positive, "finite and > 0 [m]");
+      mr.finish();
+      src.members.push_back(mem);
+    }
+    src.maxAttempts = static_cast<std::size_t>(q.integer("max_attempts", 100000, 1, 1000000000));
+    src.velocity = q.vec("velocity", src.velocity);
+    q.finish();
+    s.rsa.push_back(src);
+  }
+  const auto inl = r.tables("inline");
+  for (std::size_t i = 0; i < inl.size(); ++i) {
+    Reader q(*inl[i], indexed("particles.inline", i), top.file());
+    InlineParticle p;
+    p.line = q.line();
+    p.position = q.vec("position", std::nullopt);
+    p.velocity = q.vec("velocity", Vec3{});
+    p.angularVelocity = q.vec("angular_velocity", Vec3{});
+    p.radius = q.number("radius", std::nullopt, positive, "finite and > 0 [m]");
+    p.species = q.string("species", std::nullopt);
+    requireSpecies(q, s, p.species, q.get("species"), "species");
+    p.sign = static_cast<int>(q.integer("sign", 1, -1, 1));
+    if (p.sign == 0) q.bad(*q.get("sign"), "sign", "value out of range", "+1 or -1");
+    p.temperature = q.number("temperature", s.particleTemperature, positive, "finite and > 0 [K]");
+    q.finish();
+    s.inlineParticles.push_back(p);
+  }
+  if (r.has("csv")) {
+    // Made absolute here (relative to the scenario file's folder), so the resolved scenario
+    // names the file that was used wherever the resolved copy is written.
+    const std::filesystem::path p(r.string("csv", std::nullopt, "a path to a CSV file"));
+    s.csvPath = p.is_absolute()
+                    ? p.string()
+                    : std::filesystem::absolute(std::filesystem::path(top.file()).parent_path() / p)
+                          .lexically_normal()
+                          .string();
+  }
+  r.finish();
+  if (s.rsa.empty() && s.inlineParticles.empty() && s.csvPath.empty())
+    fail(top.file(), top.source(), "particles", "no particle source", {},
+         "at least one of [[particles.rsa]], [[particles.inline]], particles.csv");
+}
+
+void readCharge(Reader& top, Scenario& s) {
+  Reader r(top.table("charge"), "charge", top.file());
+  s.chargeRule = r.choice("rule", s.chargeRule, kChargeRules);
+  s.qbar = r.number("qbar", s.qbar, finite, "finite [C, C/kg or C/m^2 by rule]");
+  r.finish();
+}
+
+void readWalls(Reader& top, Scenario& s) {
+  const auto list = top.tables("walls");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    Reader r(*list[i], indexed("walls", i), top.file());
+    WallSpec w;
+    w.point = r.vec("point", w.point);
+    w.normal = r.vec("normal", w.normal, "finite and not zero (normalized on use)");
+    if (norm(w.normal) == 0.0)
+      r.bad(*r.get("normal"), "normal", "value out of range", "a non-zero vector");
+    // Normalized once: a normal already of unit length (a resolved file) is kept bit for bit.
+    if (std::abs(norm(w.normal) - 1.0) > 1e-12) w.normal = w.normal / norm(w.normal);
+    w.species = r.string("species", std::nullopt);
+    requireSpecies(r, s, w.species, r.get("species"), "species");
+    w.temperature = r.number("temperature", w.temperature, positive, "finite and > 0 [K]");
+    r.finish();
+    s.walls.push_back(w);
+  }
+}
+
+void readModel(Reader& top, Scenario& s) {
+  ForceModel& m = s.model;
+  {
+    Reader r(top.table("contact"), "contact", top.file());
+    m.contacts = r.boolean("particle_contacts", m.contacts);
+    const int normal = r.choice("normal", static_cast<int>(m.normal.index()), kNormalLaws);
+    m.normal = normal == 0 ? NormalLaw{ZohdiPowerLaw{}}
+                           : (normal == 1 ? NormalLaw{HertzLaw{}} : NormalLaw{HookeLaw{}});
+    m.dissipation.mode = r.choice("dissipation", m.dissipation.mode, kDissipation);
+    const int fr = r.choice("friction", static_cast<int>(m.friction.index()), kFrictionLaws);
+    m.friction = fr == 0 ? FrictionLaw{RegularizedStickSlip{}}
+                         : (fr == 1 ? FrictionLaw{CundallStrack{}} : FrictionLaw{NoFriction{}});
+    r.finish();
+  }
+  {
+    Reader r(top.table("bond"), "bond", top.file());
+    m.bond.enabled = r.boolean("enabled", m.bond.enabled);
+    m.bond.epsCrit = r.number("eps_crit", m.bond.epsCrit, nonNegative, "finite and >= 0");
+    r.finish();
+  }
+  {
+    Reader r(top.table("thermal"), "thermal", top.file());
+    m.thermal.enabled = r.boolean("enabled", m.thermal.enabled);
+    m.thermal.a = r.number("a", m.thermal.a, finite, "finite");
+    m.thermal.thetaStar =
+        r.number("theta_star", m.thermal.thetaStar, positive, "finite and > 0 [K]");
+    m.thermal.kLim = r.number("k_lim", m.thermal.kLim, nonNegative, "finite and >= 0 [N/m^2]");
+    s.particleTemperature =
+        r.number("temperature", s.particleTemperature, positive, "finite and > 0 [K]");
+    r.finish();
+  }
+  {
+    Reader r(top.table("near_field"), "near_field", top.file());
+    auto& nf = m.nearField;
+    nf.enabled = r.boolean("enabled", false);
+    nf.basis = r.choice("basis", nf.basis, kBases);
+    nf.abar1 = r.number("abar1", nf.abar1, finite, "finite");
+    nf.beta1 = r.number("beta1", nf.beta1, positive, "finite and > 0");
+    nf.abar2 = r.number("abar2", nf.abar2, finite, "finite");
+    nf.beta2 = r.number("beta2", nf.beta2, positive, "finite and > 0");
+    const std::string acc = "a centre distance > 0 [m] or \"all_pairs\"";
+    nf.cutoff = 0.5; // PROVISIONAL default (MODEL.md §5; calibrated in docs/calibration.md)
+    if (const toml::node* n = r.get("cutoff")) {
+      if (auto str = n->as_string()) {
+        if (str->get() != "all_pairs") r.bad(*n, "cutoff", "unknown value", acc);
+        nf.cutoff = kInf;
+      } else {
+        nf.cutoff = r.numberOf(*n, r.key("cutoff"), positive, acc);
+      }
+    }
+    nf.taper = r.number(
+        "taper", 0.1, [](double v) { return v >= 0.0 && v <= 1.0; },
+        "in [0, 1] (fraction of the cut-off; 0 = sharp)");
+    r.finish();
+  }
+  {
+    Reader r(top.table("electric"), "electric", top.file());
+    auto& lz = m.lorentz;
+    lz.electric = r.vec("E", Vec3{});
+    lz.magnetic = r.vec("B", Vec3{});
+    const auto kind = r.choice("region", FieldRegion::Kind::Everywhere, kFieldRegions);
+    if (kind == FieldRegion::Kind::HalfSpace)
+      lz.region = FieldRegion::belowX(r.number("x0", std::nullopt, finite, "finite [m]"));
+    else if (kind == FieldRegion::Kind::Box) {
+      const Vec3 lo = r.vec("lo", std::nullopt);
+      const Vec3 hi = r.vec("hi", std::nullopt, "finite, each component > lo's");
+      if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
+        r.bad(*r.get("hi"), "hi", "value out of range", "each component > lo's");
+      lz.region = FieldRegion::box(lo, hi);
+    } else {
+      lz.region = FieldRegion::everywhere();
+    }
+    r.finish();
+  }
+  {
+    Reader r(top.table("drag"), "drag", top.file());
+    m.drag.model = r.choice("model", m.drag.model, kDragModels);
+    m.drag.rhoGas = r.number("rho_gas", m.drag.rhoGas, nonNegative, "finite and >= 0 [kg/m^3]");
+    m.drag.muGas = r.number("mu_gas", m.drag.muGas, positive, "finite and > 0 [Pa s]");
+    m.drag.gasVelocity = r.vec("gas_velocity", Vec3{});
+    r.finish();
+  }
+  {
+    Reader r(top.table("gravity"), "gravity", top.file());
+    m.gravity.g = r.vec("g", Vec3{-9.81, 0.0, 0.0});
+    r.finish();
+  }
+  coreCheck(top, "model", [&] { validate(m, s.species.size()); });
+}
+
+void readIntegrator(Reader& top, Scenario& s) {
+  Reader r(top.table("integrator"), "integrator", top.file());
+  s.implicit = r.choice("scheme", 1, kSchemes) == 1;
+  if (s.implicit) {
+    auto& ip = s.implicitParams;
+    auto& c = ip.control;
+    ip.phi = r.number(
+        "phi", ip.phi, [](double v) { return v >= 0.0 && v <= 1.0; }, "in [0, 1]");
+    c.dtInitial = r.number("dt0", c.dtInitial, positive, "finite and > 0 [s]");
+    c.dtMax = r.number(
+        "dt_max", c.dtMax, [&](double v) { return std::isfinite(v) && v >= c.dtInitial; },
+        "finite and >= dt0 [s]");
+    c.dtMin = r.number(
+        "dt_min", c.dtMin, [&](double v) { return v > 0.0 && v <= c.dtInitial; },
+        "> 0 and <= dt0 [s]");
+    c.tol = r.number("tol", c.tol, positive, "finite and > 0");
+    c.maxSweeps = static_cast<int>(r.integer("max_sweeps", c.maxSweeps, 1, 100000));
+    c.order = r.number("order", c.order, positive, "finite and > 0 (p of (C.5))");
+    c.growthCap = r.number(
+        "growth_cap", c.growthCap, [](double v) { return v > 1.0; },
+        "> 1, or inf for none (the paper's rule)");
+    c.fallbackReduction = r.number(
+        "fallback_reduction", c.fallbackReduction, [](double v) { return v > 0.0 && v < 1.0; },
+        "in (0, 1)");
+    c.maxRestartFactor = r.number(
+        "max_restart_factor", c.maxRestartFactor, [](double v) { return v > 0.0 && v <= 1.0; },
+        "in (0, 1] (1 = the paper's rule)");
+    coreCheck(r, "integrator", [&] { validate(ip); });
+  } else {
+    s.verletDt = r.number("dt", std::nullopt, positive, "finite and > 0 [s]");
+  }
+  r.finish();
+}
+
+void readNeighbors(Reader& top, Scenario& s) {
+  Reader r(top.table("neighbors"), "neighbors", top.file());
+  s.neighbors.method = r.choice("method", s.neighbors.method, kNeighborMethods);
+  s.neighbors.skin =
+      r.number("skin", s.neighbors.skin, nonNegative, "finite and >= 0 [m] (0 = automatic)");
+  r.finish();
+}
+
+Scenario fromTable(const toml::table& root, const std::string& file) {
+  Scenario s;
+  s.fileName = file;
+  Reader top(root, "", file);
+  readScenario(top, s);
+  readSpecies(top, s);
+  readModel(top, s); // before particles: [thermal].temperature is the particles' default
+  readParticles(top, s);
+  readCharge(top, s);
+  readWalls(top, s);
+  readIntegrator(top, s);
+  readNeighbors(top, s);
+  top.finish();
+  return s;
+}
+
+// ------------------------------------------------------------------ overrides
+
+/// Splits "a.b[1].c" / "a.b.1.c" into segments; numbers are array indices.
+std::vector<std::string> splitPath(const std::string& path) {
+  std::vector<std::string> seg;
+  std::string cur;
+  for (char c : path) {
+    if (c == '.' || c == '[' || c == ']') {
+      if (!cur.empty()) seg.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (!cur.empty()) seg.push_back(cur);
+  return seg;
+}
+
+bool isIndex(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+void applyOverride(toml::table& root, const std::string& text) {
+  const auto eq = text.find('=');
+  auto badSet = [&](const std::string& problem, const std::string& accepted) {
+    throw ScenarioError("--set " + text + ": " + problem + "; accepted: " + accepted);
+  };
+  if (eq == std::string::npos || eq == 0) badSet("no key", "key.path=value");
+  std::string keyPath = text.substr(0, eq);
+  while (!keyPath.empty() && keyPath.back() == ' ') keyPath.pop_back();
+  const std::string valueText = text.substr(eq + 1);
+  const auto seg = splitPath(keyPath);
+  if (seg.empty() || isIndex(seg.back())) badSet("bad key path", "key.path=value");
+
+  // The value as TOML; a bare word is a string (--set contact.friction=none). The value's
+  // source path is "--set", so an error in it names the override, not the file.
+  toml::table parsed;
+  const std::string doc = "v = " + valueText;
+  bool ok = false;
+  try {
+    parsed = toml::parse(std::string_view(doc), std::string_view("--set"));
+    ok = parsed.size() == 1 && parsed.contains("v");
+  } catch (const toml::parse_error&) {
+  }
+  if (!ok) {
+    std::string v = valueText;
+    while (!v.empty() && v.front() == ' ') v.erase(v.begin());
+    while (!v.empty() && v.back() == ' ') v.pop_back();
+    if (v.empty()) badSet("no value", "key.path=value with a TOML value");
+    const std::string quoted = "v = '" + v + "'";
+    try {
+      parsed = toml::parse(std::string_view(quoted), std::string_view("--set"));
+    } catch (const toml::parse_error&) {
+      badSet("value is not TOML", "a TOML value (number, string, boolean, array)");
+    }
+  }
+
+  toml::node* cur = &root;
+  for (std::size_t k = 0; k + 1 < seg.size(); ++k) {
+    const std::string& s = seg[k];
+    if (isIndex(s)) {
+      auto a = cur->as_array();
+      const std::size_t i = std::stoul(s);
+      if (!a) badSet("index " + s + " applied to a non-array", "an index into an array of tables");
+      if (i >= a->size())
+        badSet("index " + s + " out of range", "0 to " + std::to_string(a->size() - 1));
+      cur = a->get(i);
+    } else {
+      auto t = cur->as_table();
+      if (!t) badSet("'" + s + "' is not in a table", "a path of tables");
+      if (!t->contains(s)) {
+        if (k + 1 < seg.size() && isIndex(seg[k + 1]))
+          badSet("no array '" + s + "'", "an existing array of tables");
+        t->insert(s, toml::table{});
+      }
+      toml::node* next = t->get(s);
+      // An array of tables addressed without an index: the only element if there is one.
+      if (auto a = next->as_array(); a && !(k + 1 < seg.size() && isIndex(seg[k + 1]))) {
+        if (a->size() != 1)
+          badSet("'" + s + "' has " + std::to_string(a->size()) + " entries",
+                 "an index: " + s + "[i]");
+        next = a->get(0);
+      }
+      cur = next;
+    }
+  }
+  auto t = cur->as_table();
+  if (!t) badSet("parent of '" + seg.back() + "' is not a table", "a path of tables");
+  if (auto a = t->get_as<toml::array>(seg.back()); a && a->is_array_of_tables())
+    badSet("cannot replace an array of tables", "a key inside one entry");
+  parsed.get("v")->visit([&](auto& n) { t->insert_or_assign(seg.back(), std::move(n)); });
+}
+
+// ------------------------------------------------------------------ echo
+
+/// Writes TOML by hand: sections in the documented order, numbers in the shortest form that
+/// reads back to the same double.
+struct TomlWriter {
+  std::ostringstream out;
+
+  static std::string num(double v) {
+    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    char buf[64];
+    const auto res = std::to_chars(buf, buf + sizeof buf, v);
+    std::string s(buf, res.ptr);
+    if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+    return s;
+  }
+  static std::string quote(const std::string& v) {
+    std::string q = "\"";
+    for (char c : v) {
+      if (c == '"' || c == '\\') {
+        q += '\\';
+        q += c;
+      } else if (static_cast<unsigned char>(c) < 0x20) {
+        char b[8];
+        std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned>(c));
+        q += b;
+      } else {
+        q += c;
+      }
+    }
+    return q + "\"";
+  }
+  void section(const char* header) { out << "\n" << header << "\n"; }
+  void kv(const char* k, double v) { out << k << " = " << num(v) << "\n"; }
+  void kv(const char* k, const std::string& v) { out << k << " = " << quote(v) << "\n"; }
+  void kv(const char* k, const Vec3& v) {
+    out << k << " = [" << num(v.x) << ", " << num(v.y) << ", " << num(v.z) << "]\n";
+  }
+  void kvInt(const char* k, std::int64_t v) { out << k << " = " << v << "\n"; }
+  void kvBool(const char* k, bool v) { out << k << " = " << (v ? "true" : "false") << "\n"; }
+};
+
+} // namespace
+
+Scenario parseScenario(std::string_view text, std::string_view fileName,
+                       std::span<const std::string> overrides) {
+  const std::string file(fileName);
+  toml::table root;
+  try {
+    root = toml::parse(text, fileName);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw ScenarioError(file + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
+                        ": TOML syntax error: " + std::string(e.description()));
+  }
+  for (const std::string& o : overrides) applyOverride(root, o);
+  return fromTable(root, file);
+}
+
+Scenario loadScenario(const std::string& path, std::span<const std::string> overrides) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw ScenarioError(path + ": cannot open the scenario file");
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return parseScenario(ss.str(), path, overrides);
+}
+
+std::string resolvedToml(const Scenario& s) {
+  TomlWriter w;
+  w.out << "# Resolved scenario: every parameter as used, defaults filled in (docs/scenario.md).\n";
+  w.section("[scenario]");
+  w.kv("name", s.name);
+  w.kv("duration", s.duration);
+  w.kv("output_interval", s.outputInterval);
+  w.kvInt("seed", static_cast<std::int64_t>(s.seed));
+  for (const Species& sp : s.species) {
+    w.section("[[species]]");
+    w.kv("name", sp.name);
+    w.kv("density", sp.density);
+    w.kv("kp0", sp.kp0);
+    w.kv("pp", sp.pp);
+    w.kv("damping", sp.damping);
+    w.kv("kf", sp.kf);
+    w.kv("mu_s", sp.muS);
+    w.kv("mu_d", sp.muD);
+    w.kv("knb", sp.knb);
+    w.kv("pb", sp.pb);
+    w.kv("ktb", sp.ktb);
+    w.kv("youngs", sp.youngs);
+    w.kv("poisson", sp.poisson);
+    w.kv("kt", sp.kt);
+  }
+  if (!s.csvPath.empty()) {
+    w.section("[particles]");
+    w.kv("csv", s.csvPath);
+  }
+  for (const RsaSource& r : s.rsa) {
+    w.section("[[particles.rsa]]");
+    w.kv("region", r.region);
+    if (r.region == "cylinder") {
+      w.kv("centre", r.centre);
+      w.kv("radius", r.radius);
+      w.kv("length", r.length);
+    } else {
+      w.kv("lo", r.lo);
+      w.kv("hi", r.hi);
+    }
+    w.kvInt("max_attempts", static_cast<std::int64_t>(r.maxAttempts));
+    w.kv("velocity", r.velocity);
+    w.out << "members = [\n";
+    for (const RsaMember& m : r.members)
+      w.out << "  { species = " << TomlWriter::quote(m.species) << ", count = " << m.count
+            << ", radius = " << TomlWriter::num(m.radius) << " },\n";
+    w.out << "]\n";
+  }
+  for (const InlineParticle& p : s.inlineParticles) {
+    w.section("[[particles.inline]]");
+    w.kv("position", p.position);
+    w.kv("velocity", p.velocity);
+    w.kv("angular_velocity", p.angularVelocity);
+    w.kv("radius", p.radius);
+    w.kv("species", p.species);
+    w.kvInt("sign", p.sign);
+    w.kv("temperature", p.temperature);
+  }
+  w.section("[charge]");
+  w.kv("rule", nameOf(kChargeRules, s.chargeRule));
+  w.kv("qbar", s.qbar);
+  for (const WallSpec& wl : s.walls) {
+    w.section("[[walls]]");
+    w.kv("point", wl.point);
+    w.kv("normal", wl.normal);
+    w.kv("species", wl.species);
+    w.kv("temperature", wl.temperature);
+  }
+  const ForceModel& m = s.model;
+  w.section("[contact]");
+  w.kvBool("particle_contacts", m.contacts);
+  w.kv("normal", nameOf(kNormalLaws, static_cast<int>(m.normal.index())));
+  w.kv("dissipation", nameOf(kDissipation, m.dissipation.mode));
+  w.kv("friction", nameOf(kFrictionLaws, static_cast<int>(m.friction.index())));
+  w.section("[bond]");
+  w.kvBool("enabled", m.bond.enabled);
+  w.kv("eps_crit", m.bond.epsCrit);
+  w.section("[thermal]");
+  w.kvBool("enabled", m.thermal.enabled);
+  w.kv("a", m.thermal.a);
+  w.kv("theta_star", m.thermal.thetaStar);
+  w.kv("k_lim", m.thermal.kLim);
+  w.kv("temperature", s.particleTemperature);
+  const auto& nf = m.nearField;
+  w.section("[near_field]");
+  w.kvBool("enabled", nf.enabled);
+  w.kv("basis", nameOf(kBases, nf.basis));
+  w.kv("abar1", nf.abar1);
+  w.kv("beta1", nf.beta1);
+  w.kv("abar2", nf.abar2);
+  w.kv("beta2", nf.beta2);
+  if (nf.allPairs())
+    w.kv("cutoff", std::string("all_pairs"));
+  else
+    w.kv("cutoff", nf.cutoff);
+  w.kv("taper", nf.taper);
+  const auto& lz = m.lorentz;
+  w.section("[electric]");
+  w.kv("E", lz.electric);
+  w.kv("B", lz.magnetic);
+  w.kv("region", nameOf(kFieldRegions, lz.region.kind));
+  if (lz.region.kind == FieldRegion::Kind::HalfSpace) w.kv("x0", lz.region.offset);
+  if (lz.region.kind == FieldRegion::Kind::Box) {
+    w.kv("lo", lz.region.lo);
+    w.kv("hi", lz.region.hi);
+  }
+  w.section("[drag]");
+  w.kv("model", nameOf(kDragModels, m.drag.model));
+  w.kv("rho_gas", m.drag.rhoGas);
+  w.kv("mu_gas", m.drag.muGas);
+  w.kv("gas_velocity", m.drag.gasVelocity);
+  w.section("[gravity]");
+  w.kv("g", m.gravity.g);
+  w.section("[integrator]");
+  if (s.implicit) {
+    const auto& ip = s.implicitParams;
+    const auto& c = ip.control;
+    w.kv("scheme", std::string("implicit"));
+    w.kv("phi", ip.phi);
+    w.kv("dt0", c.dtInitial);
+    w.kv("dt_max", c.dtMax);
+    w.kv("dt_min", c.dtMin);
+    w.kv("tol", c.tol);
+    w.kvInt("max_sweeps", c.maxSweeps);
+    w.kv("order", c.order);
+    w.kv("growth_cap", c.growthCap);
+    w.kv("fallback_reduction", c.fallbackReduction);
+    w.kv("max_restart_factor", c.maxRestartFactor);
+  } else {
+    w.kv("scheme", std::string("verlet"));
+    w.kv("dt", s.verletDt);
+  }
+  w.section("[neighbors]");
+  w.kv("method", nameOf(kNeighborMethods, s.neighbors.method));
+  w.kv("skin", s.neighbors.skin);
+  return w.out.str();
+}
+
+// ------------------------------------------------------------------ build
+
+namespace {
+
+std::uint32_t speciesId(const Scenario& s, const std::string& name) {
+  for (std::size_t k = 0; k < s.species.size(); ++k)
+    if (s.species[k].name == name) return static_cast<std::uint32_t>(k);
+  throw ScenarioError(s.fileName + ": unknown species \"" + name + "\"");
+}
+
+std::vector<std::string> splitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else if (c != ' ' && c != '\t' && c != '\r') {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+void readCsv(const Scenario& s, BuiltScenario& b) {
+  const std::filesystem::path p(s.csvPath);
+  std::ifstream f(p);
+  if (!f) throw ScenarioError(s.fileName + ": particles.csv: cannot open \"" + p.string() + "\"");
+  const std::string where = p.string();
+  std::string line;
+  std::vector<std::string> header;
+  int lineNo = 0;
+  static const std::vector<std::string> kColumns{"x",  "y",    "z",          "radius", "species",
+                                                 "vx", "vy",   "vz",         "wx",     "wy",
+                                                 "wz", "sign", "temperature"};
+  std::map<std::string, std::size_t> col;
+  while (std::getline(f, line)) {
+    ++lineNo;
+    if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos)
+      continue;
+    auto cells = splitCsv(line);
+    if (col.empty()) {
+      for (std::size_t k = 0; k < cells.size(); ++k) {
+        if (std::find(kColumns.begin(), kColumns.end(), cells[k]) == kColumns.end())
+          throw ScenarioError(where + ":" + std::to_string(lineNo) + ": unknown column \"" +
+                              cells[k] +
+                              "\"; accepted: x, y, z, radius, species (required), vx, "
+                              "vy, vz, wx, wy, wz, sign, temperature");
+        col[cells[k]] = k;
+      }
+      for (const char* req : {"x", "y", "z", "radius", "species"})
+        if (!col.count(req))
+          throw ScenarioError(where + ":" + std::to_string(lineNo) + ": missing column \"" + req +
+                              "\" in the header");
+      continue;
+    }
+    if (cells.size() != col.size())
+      throw ScenarioError(
+          where + ":" + std::to_string(lineNo) + ": " + std::to_string(cells.size()) +
+          " cells; accepted: " + std::to_string(col.size()) + " (one per header column)");
+    auto num = [&](const char* name, double def) {
+      auto it = col.find(name);
+      if (it == col.end()) return def;
+      const std::string& c = cells[it->second];
+      double v = 0.0;
+      const auto [end, ec] = std::from_chars(c.data(), c.data() + c.size(), v);
+      if (c.empty() || ec != std::errc{} || end != c.data() + c.size() || !std::isfinite(v))
+        throw ScenarioError(where + ":" + std::to_string(lineNo) + ": column " + name +
+                            ": not a finite number; got \"" + c + "\"");
+      return v;
+    };
+    ParticleSpec ps;
+    ps.position = {num("x", 0), num("y", 0), num("z", 0)};
+    ps.velocity = {num("vx", 0), num("vy", 0), num("vz", 0)};
+    ps.angularVelocity = {num("wx", 0), num("wy", 0), num("wz", 0)};
+    ps.radius = num("radius", 0);
+    ps.sign = static_cast<int>(num("sign", 1));
+    ps.temperature = num("temperature", s.particleTemperature);
+    const std::string& sp = cells[col["species"]];
+    bool found = false;
+    for (std::size_t k = 0; k < s.species.size(); ++k)
+      if (s.species[k].name == sp) {
+        ps.species = static_cast<std::uint32_t>(k);
+        found = true;
+      }
+    if (!found)
+      throw ScenarioError(where + ":" + std::to_string(lineNo) +
+                          ": column species: unknown "
+                          "species; got \"" +
+                          sp + "\"; accepted: a [[species]] name");
+    try {
+      b.particles.add(ps, b.species);
+    } catch (const InvalidArgument& e) {
+      throw ScenarioError(where + ":" + std::to_string(lineNo) + ": " + e.what());
+    }
+  }
+  if (col.empty()) throw ScenarioError(where + ": empty CSV (a header row is required)");
+}
+
+} // namespace
+
+std::unique_ptr<Integrator> BuiltScenario::makeIntegrator() const {
+  if (implicit) return std::make_unique<ImplicitStaggered>(implicitParams);
+  return std::make_unique<VelocityVerlet>(verletDt);
+}
+
+BuiltScenario build(const Scenario& s) {
+  BuiltScenario b;
+  b.name = s.name;
+  for (const Species& sp : s.species) b.species.add(sp);
+  b.model = s.model;
+  b.model.walls.clear();
+  for (const WallSpec& w : s.walls)
+    b.model.walls.push_back(Wall{Plane{w.point, w.normal}, speciesId(s, w.species), w.temperature});
+  b.neighbors = s.neighbors;
+  b.implicit = s.implicit;
+  b.implicitParams = s.implicitParams;
+  b.verletDt = s.verletDt;
+  b.duration = s.duration;
+  b.outputInterval = s.outputInterval;
+
+  for (std::size_t k = 0; k < s.rsa.size(); ++k) {
+    const RsaSource& r = s.rsa[k];
+    const std::string where =
+        s.fileName + ":" + std::to_string(r.line) + ": particles.rsa[" + std::to_string(k) + "]: ";
+    std::vector<double> radii;
+    std::vector<std::uint32_t> ids;
+    for (const RsaMember& m : r.members) {
+      radii.insert(radii.end(), m.count, m.radius);
+      ids.insert(ids.end(), m.count, speciesId(s, m.species));
+    }
+    PackingRegion region = r.region == "cylinder"
+                               ? PackingRegion::cylinderX(r.centre, r.radius, r.length)
+                               : PackingRegion::box(0.5 * (r.lo + r.hi), r.hi - r.lo);
+    RsaResult res;
+    try {
+      res = rsaPack(radii, region, RsaParams{s.seed + k, r.maxAttempts});
+    } catch (const InvalidArgument& e) {
+      throw ScenarioError(where + e.what());
+    }
+    b.rsaVolumeFractions.push_back(res.volumeFraction);
+    for (std::size_t i = 0; i < radii.size(); ++i) {
+      ParticleSpec p;
+      p.position = res.centres[i];
+      p.velocity = r.velocity;
+      p.radius = radii[i];
+      p.species = ids[i];
+      p.temperature = s.particleTemperature;
+      b.particles.add(p, b.species);
+    }
+  }
+  if (!s.csvPath.empty()) readCsv(s, b);
+  for (std::size_t k = 0; k < s.inlineParticles.size(); ++k) {
+    const InlineParticle& q = s.inlineParticles[k];
+    ParticleSpec p;
+    p.position = q.position;
+    p.velocity = q.velocity;
+    p.angularVelocity = q.angularVelocity;
+    p.radius = q.radius;
+    p.species = speciesId(s, q.species);
+    p.sign = q.sign;
+    p.temperature = q.temperature;
+    try {
+      b.particles.add(p, b.species);
+    } catch (const InvalidArgument& e) {
+      throw ScenarioError(s.fileName + ":" + std::to_string(q.line) + ": particles.inline[" +
+                          std::to_string(k) + "]: " + e.what());
+    }
+  }
+  if (b.particles.size() == 0)
+    throw ScenarioError(s.fileName + ": particles: the sources give no particle; accepted: at "
+                                     "least one particle");
+  assignCharges(b.particles, s.chargeRule, s.qbar);
+  try {
+    validate(b.model, b.species.size());
+  } catch (const InvalidArgument& e) {
+    throw ScenarioError(s.fileName + ": walls: " + e.what());
+  }
+  return b;
+}
+
+} // namespace electrodem::io

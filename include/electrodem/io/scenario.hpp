@@ -1,2 +1,139 @@
 #pragma once
-// Scenario files (TOML): parse, validate, derive, echo. (Stub; see issue #3.)
+// Scenario files (TOML): parse, validate, derive, echo (issue #3; keys in docs/scenario.md).
+//
+// parseScenario() reads every key into a Scenario with the defaults filled in (the paper's
+// values, MODEL.md §10). Unknown keys at any level, wrong types, missing required keys,
+// out-of-range values and bad enum strings throw ScenarioError naming the file, the line,
+// the key, the bad value and what is accepted. resolvedToml() writes the Scenario back with
+// every parameter as used; parsing that text gives the same Scenario. build() makes what a
+// run needs (species, particles, force model, integrator settings).
+#include "electrodem/core/error.hpp"
+#include "electrodem/core/vec3.hpp"
+#include "electrodem/force/force_model.hpp"
+#include "electrodem/integrate/implicit_staggered.hpp"
+#include "electrodem/integrate/integrator.hpp"
+#include "electrodem/neighbor/neighbor_list.hpp"
+#include "electrodem/state/particles.hpp"
+#include "electrodem/state/species.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace electrodem::io {
+
+/// A bad scenario: "<file>:<line>: <key>: <problem>; got <value>; accepted: <range>".
+class ScenarioError : public InvalidArgument {
+public:
+  using InvalidArgument::InvalidArgument;
+};
+
+/// One entry of [[particles.rsa]].members.
+struct RsaMember {
+  std::string species;
+  std::size_t count = 0;
+  double radius = 0.0;
+};
+
+/// [[particles.rsa]]: random sequential addition in a cylinder (axis x) or a box.
+struct RsaSource {
+  std::string region = "cylinder"; ///< "cylinder" or "box"
+  Vec3 centre{3.5, 0.0, 0.0};      ///< cylinder
+  double radius = 1.0;             ///< cylinder
+  double length = 8.0;             ///< cylinder, along x
+  Vec3 lo, hi;                     ///< box corners
+  std::vector<RsaMember> members;
+  std::size_t maxAttempts = 100000; ///< candidate positions per sphere
+  Vec3 velocity{-1.0, 0.0, 0.0};
+  int line = 0; ///< source line, for build-time errors
+};
+
+/// One entry of [[particles.inline]].
+struct InlineParticle {
+  Vec3 position, velocity, angularVelocity;
+  double radius = 0.0;
+  std::string species;
+  int sign = +1;
+  double temperature = 300.0; ///< default: [thermal].temperature
+  int line = 0;
+};
+
+struct WallSpec {
+  Vec3 point{-2.0, 0.0, 0.0};
+  Vec3 normal{1.0, 0.0, 0.0};
+  std::string species;
+  double temperature = 300.0;
+};
+
+/// Everything a scenario file says, defaults filled in.
+struct Scenario {
+  std::string fileName; ///< as given to parseScenario (messages, relative CSV paths)
+  // [scenario]
+  std::string name;
+  double duration = 1.0;
+  double outputInterval = 1.0 / 7.0;
+  std::uint64_t seed = 1;
+  // [[species]]
+  std::vector<Species> species;
+  // [particles]
+  std::vector<RsaSource> rsa;
+  std::vector<InlineParticle> inlineParticles;
+  std::string csvPath; ///< empty: none
+  // [charge]
+  ChargeRule chargeRule = ChargeRule::PerUnitArea;
+  double qbar = 100.0;
+  // [[walls]]
+  std::vector<WallSpec> walls;
+  // [contact] [bond] [thermal] [near_field] [electric] [drag] [gravity]; walls empty here
+  ForceModel model;
+  double particleTemperature = 300.0; ///< [thermal].temperature
+  // [integrator]
+  bool implicit = true;
+  ImplicitParams implicitParams;
+  double verletDt = 1.0e-5;
+  // [neighbors]
+  NeighborSettings neighbors;
+};
+
+/// Parses and validates scenario text. fileName is used in messages (and to resolve a
+/// relative particles.csv path at build()). overrides are "key.path=value" strings (the
+/// CLI's --set), applied to the TOML before validation and checked like the file: the value
+/// is parsed as TOML (a bare word is taken as a string); arrays of tables are indexed as
+/// "species[1].density" or "species.1.density".
+Scenario parseScenario(std::string_view text, std::string_view fileName,
+                       std::span<const std::string> overrides = {});
+/// Reads the file and parses it. Throws ScenarioError when it cannot be read.
+Scenario loadScenario(const std::string& path, std::span<const std::string> overrides = {});
+
+/// Every parameter as used, defaults filled in, as TOML; parseScenario() of it gives back
+/// the same Scenario (and the same resolvedToml()).
+std::string resolvedToml(const Scenario& s);
+
+/// What a run needs.
+struct BuiltScenario {
+  std::string name;
+  SpeciesTable species;
+  ParticleStore particles;
+  ForceModel model; ///< walls included
+  NeighborSettings neighbors;
+  bool implicit = true;
+  ImplicitParams implicitParams;
+  double verletDt = 0.0;
+  double duration = 0.0;
+  double outputInterval = 0.0;
+  std::vector<double> rsaVolumeFractions; ///< one per [[particles.rsa]]
+
+  /// ImplicitStaggered or VelocityVerlet as the scenario says.
+  std::unique_ptr<Integrator> makeIntegrator() const;
+};
+
+/// Packs and assembles the particles (RSA, CSV, inline; in that order), assigns charges.
+/// Throws ScenarioError (e.g. RSA could not place every sphere: count placed and packing
+/// fraction reached; a bad CSV row: file and line).
+BuiltScenario build(const Scenario& s);
+
+} // namespace electrodem::io

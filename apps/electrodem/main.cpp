@@ -1,0 +1,189 @@
+// electrodem: the command-line front end. Thin: it parses the command line, reports progress
+// and maps failures to exit codes; the scenario layer reads and validates, the output layer
+// writes, the core simulates.
+#include "electrodem/core/error.hpp"
+#include "electrodem/io/output.hpp"
+#include "electrodem/io/scenario.hpp"
+#include "electrodem/sim/observables.hpp"
+#include "electrodem/sim/run.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace electrodem;
+
+namespace {
+
+constexpr int kOk = 0, kBadInput = 2, kNumerical = 3, kInterrupted = 130;
+
+std::atomic<bool> gInterrupted{false};
+extern "C" void onSignal(int) {
+  gInterrupted = true;
+}
+struct Interrupted {};
+
+struct RunOptions {
+  std::string scenario, out;
+  std::vector<std::string> overrides;
+  bool quiet = false;
+};
+
+/// The live progress line on stderr (only when stderr is a terminal).
+class Progress {
+public:
+  Progress(bool enabled, double duration) : enabled_(enabled), duration_(duration) {}
+  void update(const StepRecord& rec, double wall) {
+    if (!enabled_ || wall - last_ < 0.25) return;
+    last_ = wall;
+    const double frac = duration_ > 0 ? rec.t / duration_ : 1.0;
+    const double eta = frac > 0 ? wall * (1.0 - frac) / frac : 0.0;
+    std::fprintf(stderr, "\r  t = %.5g s (%5.1f%%)  dt %.3g  K %d  wall %.1f s  ETA %.0f s   ",
+                 rec.t, 100.0 * frac, rec.dt, rec.sweeps, wall, eta);
+  }
+  void done() {
+    if (enabled_) std::fputc('\n', stderr);
+  }
+
+private:
+  bool enabled_;
+  double duration_, last_ = -1.0;
+};
+
+int check(const RunOptions& o) {
+  const io::Scenario sc = io::loadScenario(o.scenario, o.overrides);
+  const io::BuiltScenario b = io::build(sc);
+  std::cout << o.scenario << ": valid (" << b.particles.size() << " particles, " << b.species.size()
+            << " species, duration " << b.duration << " s)\n";
+  return kOk;
+}
+
+int run(const RunOptions& o) {
+  const auto start = std::chrono::system_clock::now();
+  const auto t0 = std::chrono::steady_clock::now();
+  auto wall = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  // Bad input (exit 2) is found here, before anything is written.
+  const io::Scenario sc = io::loadScenario(o.scenario, o.overrides);
+  io::BuiltScenario b = io::build(sc);
+  const fs::path out = o.out.empty() ? fs::path("out") / b.name : fs::path(o.out);
+  fs::create_directories(out);
+  writeFileAtomically(out / "scenario.resolved.toml", io::resolvedToml(sc));
+
+  RunInfo info;
+  info.version = ELECTRODEM_VERSION;
+  info.gitCommit = ELECTRODEM_GIT_COMMIT;
+  info.scenario = o.scenario;
+  info.start = start;
+  System sys(std::move(b.particles), b.species, b.model, b.neighbors);
+  std::unique_ptr<Integrator> integ = b.makeIntegrator();
+  TimeSeriesWriter series(out / "timeseries.csv");
+  FrameSeriesWriter frames(out);
+  Progress progress(!o.quiet && isatty(STDERR_FILENO), b.duration);
+  bool warnedEps = false;
+  std::size_t steps = 0, restarts = 0;
+  auto finish = [&](int code, const std::string& status, const std::string& message) {
+    progress.done();
+    series.flush();
+    info.wallSeconds = wall();
+    info.simulatedTime = sys.time();
+    info.steps = steps;
+    info.restarts = restarts;
+    info.exitCode = code;
+    info.exitStatus = status;
+    info.message = message;
+    writeFileAtomically(out / "final.csv", finalCsv(sys.particles()));
+    writeFileAtomically(out / "run.json", runJson(info));
+    return code;
+  };
+  const StepObserver observer = [&](const System& s, const StepRecord& rec) {
+    ++steps;
+    restarts += static_cast<std::size_t>(rec.restarts);
+    const Observables obs = observe(s);
+    series.append(steps, rec, obs);
+    if (obs.largestEps > 0.5 && !warnedEps) {
+      warnedEps = true;
+      std::fprintf(stderr,
+                   "\nwarning: largest overlap eps = %.3g > 0.5 at t = %.6g s: particles "
+                   "interpenetrate, the contact law is being overwhelmed\n",
+                   obs.largestEps, rec.t);
+    }
+    progress.update(rec, wall());
+    if (gInterrupted) throw Interrupted{};
+  };
+  try {
+    frames.write(sys, analyze(sys));
+    for (std::size_t k = 1; sys.time() < b.duration; ++k) {
+      const double target = std::min(static_cast<double>(k) * b.outputInterval, b.duration);
+      advanceTo(sys, *integ, target, observer);
+      frames.write(sys, analyze(sys));
+      series.flush();
+    }
+  } catch (const SolverError& e) {
+    std::cerr << "\nelectrodem: numerical failure: " << e.what() << "\n";
+    return finish(kNumerical, "numerical failure", e.what());
+  } catch (const Interrupted&) {
+    std::cerr << "\nelectrodem: interrupted at t = " << sys.time() << " s; outputs kept\n";
+    return finish(kInterrupted, "interrupted", "interrupted by signal");
+  }
+  const int code = finish(kOk, "success", "");
+  std::cout << b.name << ": t = " << sys.time() << " s, " << steps << " steps, " << restarts
+            << " restarts, final dt " << integ->currentDt() << " s, " << frames.frames()
+            << " frames, wall " << info.wallSeconds << " s -> " << out.string() << "\n";
+  return code;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"electrodem: discrete element simulation of electrically driven deposition of "
+               "ionized polydisperse powders (Zohdi, J. Comput. Phys. 340, 2017)"};
+  app.set_version_flag("--version", std::string("electrodem ") + ELECTRODEM_VERSION);
+  app.require_subcommand(1);
+  RunOptions o;
+  CLI::App* runCmd = app.add_subcommand("run", "run a scenario");
+  runCmd->add_option("scenario", o.scenario, "scenario file (TOML)")->required();
+  runCmd->add_option("--out", o.out, "output folder (default out/<scenario name>)");
+  runCmd->add_option("--set", o.overrides,
+                     "override a key, checked like the file: --set integrator.tol=1e-6");
+  runCmd->add_flag("-q,--quiet", o.quiet, "no progress line");
+  CLI::App* checkCmd = app.add_subcommand("check", "validate a scenario without running it");
+  checkCmd->add_option("scenario", o.scenario, "scenario file (TOML)")->required();
+  checkCmd->add_option("--set", o.overrides, "override a key (repeatable)");
+  app.footer("Examples:\n"
+             "  electrodem run scenarios/example4_field_ionization.toml\n"
+             "  electrodem run scenarios/quickstart.toml --set scenario.duration=0.05\n"
+             "  electrodem check scenarios/example3_ionization.toml\n"
+             "Exit codes: 0 success, 2 bad input, 3 numerical failure, 130 interrupted.\n"
+             "Scenario keys: docs/scenario.md.");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kOk : kBadInput;
+  }
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  try {
+    return checkCmd->parsed() ? check(o) : run(o);
+  } catch (const InvalidArgument& e) { // ScenarioError and bad parameters: nothing ran
+    std::cerr << "electrodem: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "electrodem: " << e.what() << "\n";
+    return kNumerical;
+  }
+}

@@ -1,0 +1,323 @@
+// Scenario files: every class of bad input, round trip, shipped scenarios, overrides.
+#include "electrodem/io/scenario.hpp"
+
+#include "electrodem/packing/rsa_packing.hpp"
+#include "electrodem/sim/run.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <string>
+#include <vector>
+
+using namespace electrodem;
+using namespace electrodem::io;
+
+namespace {
+
+const std::string kMinimal = R"(
+[scenario]
+name = "t"
+duration = 0.01
+
+[[species]]
+name = "a"
+
+[[particles.inline]]
+position = [0.0, 0.0, 0.0]
+radius = 0.1
+species = "a"
+)";
+
+/// The ScenarioError message of parsing text (fails the test when it parses).
+std::string errorOf(const std::string& text, std::vector<std::string> overrides = {}) {
+  try {
+    parseScenario(text, "in.toml", overrides);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no ScenarioError for:\n" << text;
+  return {};
+}
+
+void expectHas(const std::string& msg, std::initializer_list<const char*> parts) {
+  for (const char* p : parts)
+    EXPECT_NE(msg.find(p), std::string::npos) << msg << "\n  lacks: " << p;
+}
+
+std::filesystem::path scenariosDir() {
+  return std::filesystem::path(__FILE__).parent_path() / ".." / ".." / "scenarios";
+}
+
+} // namespace
+
+TEST(Scenario, MinimalParsesWithPaperDefaults) {
+  const Scenario s = parseScenario(kMinimal, "in.toml");
+  EXPECT_EQ(s.name, "t");
+  EXPECT_DOUBLE_EQ(s.duration, 0.01);
+  EXPECT_DOUBLE_EQ(s.outputInterval, 0.01 / 7.0);
+  ASSERT_EQ(s.species.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.species[0].kp0, 1e7);
+  EXPECT_DOUBLE_EQ(s.model.gravity.g.x, -9.81);
+  EXPECT_DOUBLE_EQ(s.implicitParams.control.dtMax, 2.5e-4);
+  EXPECT_EQ(s.chargeRule, ChargeRule::PerUnitArea);
+  EXPECT_DOUBLE_EQ(s.qbar, 100.0);
+  EXPECT_FALSE(s.model.nearField.enabled);
+}
+
+TEST(Scenario, UnknownKeyIsAnError) {
+  expectHas(errorOf(kMinimal + "\n[gravity]\ng = [0.0, 0.0, 0.0]\ngg = 1\n"),
+            {"in.toml:16", "gravity.gg", "unknown key", "got 1"});
+  expectHas(errorOf(kMinimal + "\n[bogus]\nx = 1\n"), {"in.toml:", "bogus", "unknown key"});
+  // Nested: inside an array of tables, and inside an inline table.
+  const std::string t = kMinimal + "colour = \"red\"\n";
+  expectHas(errorOf(t), {"particles.inline[0].colour", "unknown key"});
+}
+
+TEST(Scenario, WrongTypeIsAnError) {
+  expectHas(errorOf(kMinimal + "\n[integrator]\ntol = \"small\"\n"),
+            {"in.toml:15", "integrator.tol", "wrong type", "'small'", "finite and > 0"});
+  expectHas(errorOf(kMinimal + "\n[gravity]\ng = [1.0, 2.0]\n"), {"gravity.g", "3 numbers"});
+  expectHas(errorOf(kMinimal + "\n[bond]\nenabled = 1\n"), {"bond.enabled", "wrong type"});
+}
+
+TEST(Scenario, MissingRequiredKeyIsAnError) {
+  expectHas(errorOf("[scenario]\nduration = 1.0\n[[species]]\nname = \"a\"\n"),
+            {"in.toml:1", "scenario.name", "missing required key"});
+  expectHas(errorOf(kMinimal + "\n[integrator]\nscheme = \"verlet\"\n"),
+            {"integrator.dt", "missing required key", "> 0"});
+  std::string noRadius = kMinimal;
+  noRadius.replace(noRadius.find("radius = 0.1\n"), 13, "");
+  expectHas(errorOf(noRadius), {"particles.inline[0].radius", "missing required key"});
+}
+
+TEST(Scenario, OutOfRangeIsAnError) {
+  expectHas(errorOf(kMinimal + "\n[integrator]\nphi = 1.5\n"),
+            {"in.toml:15", "integrator.phi", "out of range", "got 1.5", "in [0, 1]"});
+  std::string neg = kMinimal;
+  neg.replace(neg.find("name = \"a\""), 10, "name = \"a\"\ndensity = -5.0");
+  expectHas(errorOf(neg), {"in.toml:8", "species[0].density", "got -5.0", "> 0"});
+  expectHas(errorOf(kMinimal + "\n[near_field]\ncutoff = 0\n"), {"near_field.cutoff", "all_pairs"});
+}
+
+TEST(Scenario, BadEnumStringIsAnError) {
+  expectHas(errorOf(kMinimal + "\n[contact]\nfriction = \"sticky\"\n"),
+            {"in.toml:15", "contact.friction", "unknown value", "'sticky'", "\"stick_slip\"",
+             "\"cundall_strack\"", "\"none\""});
+  std::string sp = kMinimal;
+  sp.replace(sp.find("species = \"a\""), 13, "species = \"b\"");
+  expectHas(errorOf(sp), {"particles.inline[0].species", "unknown species", "\"a\""});
+}
+
+TEST(Scenario, SyntaxErrorNamesTheLine) {
+  expectHas(errorOf("[scenario]\nname = \"x\"\nduration = = 1\n"), {"in.toml:3", "syntax error"});
+}
+
+TEST(Scenario, CoreValidationIsTranslated) {
+  // dt_max < dt0 is caught with the file, line and key.
+  expectHas(errorOf(kMinimal + "\n[integrator]\ndt0 = 1e-3\n"),
+            {"in.toml:14", "integrator", "dt_max", "got 0.00025", ">= dt_0"});
+}
+
+TEST(Scenario, ResolvedTomlRoundTrips) {
+  for (const auto& entry : std::filesystem::directory_iterator(scenariosDir())) {
+    SCOPED_TRACE(entry.path().string());
+    const Scenario s = loadScenario(entry.path().string());
+    const std::string once = resolvedToml(s);
+    const Scenario again = parseScenario(once, "resolved.toml");
+    EXPECT_EQ(resolvedToml(again), once);
+  }
+  const Scenario m = parseScenario(kMinimal + "\n[near_field]\ncutoff = \"all_pairs\"\n"
+                                              "[integrator]\ngrowth_cap = 2.0\n"
+                                              "[[walls]]\nnormal = [1.0, 1.0, 0.3]\n"
+                                              "species = \"a\"\n",
+                                   "in.toml");
+  const std::string once = resolvedToml(m);
+  EXPECT_EQ(resolvedToml(parseScenario(once, "r.toml")), once);
+  EXPECT_TRUE(parseScenario(once, "r.toml").model.nearField.allPairs());
+}
+
+TEST(Scenario, EveryShippedScenarioParsesAndBuilds) {
+  const std::vector<std::string> expected{"example1_no_field_no_ionization.toml",
+                                          "example2_field.toml",
+                                          "example3_ionization.toml",
+                                          "example4_field_ionization.toml",
+                                          "example4_monodisperse.toml",
+                                          "quickstart.toml"};
+  for (const std::string& f : expected) {
+    SCOPED_TRACE(f);
+    const auto path = scenariosDir() / f;
+    ASSERT_TRUE(std::filesystem::exists(path));
+    const Scenario s = loadScenario(path.string());
+    const BuiltScenario b = build(s);
+    EXPECT_GT(b.particles.size(), 0u);
+    EXPECT_EQ(b.model.walls.size(), 1u);
+    EXPECT_EQ(b.name + ".toml", f);
+    EXPECT_NE(b.makeIntegrator(), nullptr);
+  }
+}
+
+TEST(Scenario, Example4MatchesTheApp) {
+  const Scenario s = loadScenario((scenariosDir() / "example4_field_ionization.toml").string());
+  EXPECT_TRUE(s.model.nearField.enabled);
+  EXPECT_EQ(s.model.nearField.basis, NearFieldBasis::Mass);
+  EXPECT_DOUBLE_EQ(s.model.nearField.cutoff, 0.5);
+  EXPECT_DOUBLE_EQ(s.model.nearField.taper, 0.1);
+  EXPECT_DOUBLE_EQ(s.implicitParams.control.maxRestartFactor, 0.9);
+  EXPECT_DOUBLE_EQ(s.model.lorentz.electric.x, -100.0);
+  EXPECT_EQ(s.model.lorentz.region.kind, FieldRegion::Kind::HalfSpace);
+  EXPECT_DOUBLE_EQ(s.model.lorentz.region.offset, 2.0);
+  ASSERT_EQ(s.rsa.size(), 1u);
+  EXPECT_EQ(s.rsa[0].members[0].count + s.rsa[0].members[1].count, 2000u);
+}
+
+TEST(Scenario, QuickstartRunsAFewSteps) {
+  const Scenario s = loadScenario((scenariosDir() / "quickstart.toml").string());
+  BuiltScenario b = build(s);
+  System sys(std::move(b.particles), b.species, b.model, b.neighbors);
+  auto integ = b.makeIntegrator();
+  EXPECT_GT(advanceTo(sys, *integ, 0.001), 0u);
+  EXPECT_DOUBLE_EQ(sys.time(), 0.001);
+}
+
+TEST(Scenario, OverrideAppliesAndIsValidated) {
+  const std::vector<std::string> ok{"integrator.phi=0.75", "contact.friction=none",
+                                    "species[0].density=3000", "near_field.cutoff=\"all_pairs\""};
+  const Scenario s = parseScenario(kMinimal, "in.toml", ok);
+  EXPECT_DOUBLE_EQ(s.implicitParams.phi, 0.75);
+  EXPECT_EQ(s.model.friction.index(), 2u);
+  EXPECT_DOUBLE_EQ(s.species[0].density, 3000.0);
+  EXPECT_TRUE(s.model.nearField.allPairs());
+  // Checked like the file: range, enum, unknown key, and the message names --set.
+  expectHas(errorOf(kMinimal, {"integrator.phi=2"}), {"--set", "integrator.phi", "in [0, 1]"});
+  expectHas(errorOf(kMinimal, {"contact.friction=sticky"}), {"--set", "unknown value"});
+  expectHas(errorOf(kMinimal, {"integrator.bogus=1"}),
+            {"--set", "integrator.bogus", "unknown key"});
+  expectHas(errorOf(kMinimal, {"species[3].density=1"}), {"--set", "out of range"});
+  expectHas(errorOf(kMinimal, {"noequals"}), {"--set", "key.path=value"});
+  expectHas(errorOf(kMinimal, {"integrator.phi=\"half\""}), {"--set", "wrong type"});
+  // Index forms, and a single-entry array of tables addressed without an index.
+  const std::vector<std::string> forms{"species.0.kp0=2e7", "particles.inline.radius=0.2",
+                                       "drag.model=none"};
+  const Scenario f = parseScenario(kMinimal, "in.toml", forms);
+  EXPECT_DOUBLE_EQ(f.species[0].kp0, 2e7);
+  EXPECT_DOUBLE_EQ(f.inlineParticles[0].radius, 0.2);
+  EXPECT_EQ(f.model.drag.model, DragModel::None);
+}
+
+TEST(Scenario, RsaBudgetExhaustedIsReported) {
+  const std::string t = R"(
+[scenario]
+name = "full"
+[[species]]
+name = "a"
+[[particles.rsa]]
+region = "box"
+lo = [0.0, 0.0, 0.0]
+hi = [1.0, 1.0, 1.0]
+max_attempts = 50
+members = [{ species = "a", count = 2000, radius = 0.1 }]
+)";
+  const Scenario s = parseScenario(t, "full.toml");
+  try {
+    build(s);
+    ADD_FAILURE() << "packing 2000 spheres of R 0.1 in a unit box cannot succeed";
+  } catch (const ScenarioError& e) {
+    expectHas(e.what(), {"full.toml:6", "particles.rsa[0]"});
+  }
+}
+
+TEST(Scenario, CsvParticles) {
+  const auto dir = std::filesystem::temp_directory_path() / "electrodem_test_scenario_csv";
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir / "p.csv");
+    f << "# comment\nx,y,z,radius,species,vx\n0,0,0,0.1,a,-1\n1,0,0,0.2,a,0\n";
+  }
+  const std::string t = R"(
+[scenario]
+name = "csv"
+[[species]]
+name = "a"
+[particles]
+csv = "p.csv"
+)";
+  const Scenario s = parseScenario(t, (dir / "s.toml").string());
+  const BuiltScenario b = build(s);
+  // The resolved copy names the CSV by its absolute path: it builds from anywhere.
+  const std::string resolved = resolvedToml(s);
+  EXPECT_EQ(resolvedToml(parseScenario(resolved, "elsewhere.toml")), resolved);
+  EXPECT_EQ(build(parseScenario(resolved, "elsewhere.toml")).particles.size(), 2u);
+  ASSERT_EQ(b.particles.size(), 2u);
+  EXPECT_DOUBLE_EQ(b.particles.velocity(0).x, -1.0);
+  EXPECT_DOUBLE_EQ(b.particles.radius(1), 0.2);
+  {
+    std::ofstream f(dir / "p.csv");
+    f << "x,y,z,radius,species\n0,0,0,abc,a\n";
+  }
+  try {
+    build(s);
+    ADD_FAILURE() << "bad CSV cell accepted";
+  } catch (const ScenarioError& e) {
+    expectHas(e.what(), {"p.csv:2", "radius", "abc"});
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Scenario, Example4BuildsThePaperSetup) {
+  const Scenario s = loadScenario((scenariosDir() / "example4_field_ionization.toml").string());
+  const BuiltScenario b = build(s);
+  ASSERT_EQ(b.particles.size(), 2000u);
+  std::size_t large = 0;
+  for (std::size_t i = 0; i < b.particles.size(); ++i) {
+    const double r = b.particles.radius(i);
+    if (b.particles.species(i) == 1) ++large;
+    EXPECT_NEAR(b.particles.charge(i), 100.0 * 4.0 * std::numbers::pi * r * r, 1e-12);
+    EXPECT_EQ(b.particles.velocity(i), (Vec3{-1.0, 0.0, 0.0}));
+  }
+  EXPECT_EQ(large, 100u);
+  // Same packing as apps/example4 (binder radii first, seed 1).
+  std::vector<double> radii(1900, 0.05);
+  radii.insert(radii.end(), 100, 0.2);
+  const RsaResult pack =
+      rsaPack(radii, PackingRegion::cylinderX({3.5, 0.0, 0.0}, 1.0, 8.0), {1, 100000});
+  for (std::size_t i = 0; i < radii.size(); ++i)
+    ASSERT_EQ(b.particles.position(i), pack.centres[i]);
+  EXPECT_EQ(b.model.walls[0].species, 2u);
+  EXPECT_DOUBLE_EQ(b.model.walls[0].plane.point.x, -2.0);
+}
+
+TEST(Scenario, KeysOfAnotherOptionAreUnknown) {
+  expectHas(errorOf(kMinimal + "\n[electric]\nx0 = 2.0\n"),
+            {"in.toml:15", "electric.x0", "unknown key"});
+  expectHas(errorOf(kMinimal + "\n[integrator]\nscheme = \"verlet\"\ndt = 1e-5\nphi = 0.5\n"),
+            {"integrator.phi", "unknown key"});
+  expectHas(errorOf(kMinimal + "[[species]]\nname = \"a\"\n"), {"species[1].name", "duplicate"});
+}
+
+TEST(Scenario, ExamplesSwitchFieldAndNearFieldAsThePaper) {
+  struct Case {
+    const char* file;
+    bool field, nearField;
+    std::size_t binder, functionalizing;
+  };
+  for (const Case& c : {Case{"example1_no_field_no_ionization.toml", false, false, 1900, 100},
+                        Case{"example2_field.toml", true, false, 1900, 100},
+                        Case{"example3_ionization.toml", false, true, 1900, 100},
+                        Case{"example4_field_ionization.toml", true, true, 1900, 100},
+                        Case{"example4_monodisperse.toml", true, true, 2000, 0}}) {
+    SCOPED_TRACE(c.file);
+    const Scenario s = loadScenario((scenariosDir() / c.file).string());
+    EXPECT_EQ(s.model.lorentz.active(), c.field);
+    EXPECT_EQ(s.model.nearField.enabled, c.nearField);
+    std::size_t binder = 0, func = 0;
+    for (const RsaMember& m : s.rsa.at(0).members)
+      (m.species == "binder" ? binder : func) += m.count;
+    EXPECT_EQ(binder, c.binder);
+    EXPECT_EQ(func, c.functionalizing);
+    EXPECT_DOUBLE_EQ(s.implicitParams.control.maxRestartFactor, 0.9);
+    EXPECT_DOUBLE_EQ(s.duration, 1.0);
+  }
+}
