@@ -43,6 +43,15 @@ target_include_directories(electrodem_io PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(electrodem_io PUBLIC electrodem::core PRIVATE tomlplusplus::tomlplusplus
                       electrodem_warnings)
 
+# Pictures (Cairo): frames of shaded spheres and montages, on top of the core.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+add_library(electrodem_render src/render/frame_render.cpp)
+add_library(electrodem::render ALIAS electrodem_render)
+target_include_directories(electrodem_render PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(electrodem_render PUBLIC electrodem::core PRIVATE PkgConfig::CAIRO
+                      electrodem_warnings)
+
 option(ELECTRODEM_BUILD_APPS "Build the example programs" ON)
 if(ELECTRODEM_BUILD_APPS)
   add_subdirectory(apps)

@@ -9,7 +9,7 @@ function(electrodem_test_folder folder)
     get_filename_component(stem ${src} NAME_WE)
     set(target ${folder}_${stem})
     add_executable(${target} ${src})
-    target_link_libraries(${target} PRIVATE electrodem::core electrodem::io GTest::gtest_main
+    target_link_libraries(${target} PRIVATE electrodem::core electrodem::io electrodem::render GTest::gtest_main
                           electrodem_warnings)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     gtest_discover_tests(${target} TEST_PREFIX "${folder}." PROPERTIES LABELS ${folder}

@@ -1,0 +1,2 @@
+#pragma once
+// Pictures of a run (Cairo). (Stub; see issue #3.)

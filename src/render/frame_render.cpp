@@ -1,0 +1,1 @@
+#include "electrodem/render/frame_render.hpp"
