@@ -10,6 +10,7 @@ if(NOT electrodem_git_commit)
   set(electrodem_git_commit "unknown")
 endif()
 add_executable(electrodem electrodem/main.cpp)
-target_link_libraries(electrodem PRIVATE electrodem::io CLI11::CLI11 electrodem_warnings)
+target_link_libraries(electrodem PRIVATE electrodem::io electrodem::render CLI11::CLI11
+                      electrodem_warnings)
 target_compile_definitions(electrodem PRIVATE ELECTRODEM_VERSION="${PROJECT_VERSION}"
                            ELECTRODEM_GIT_COMMIT="${electrodem_git_commit}")

@@ -1,28 +1,33 @@
 #!/usr/bin/env bash
-# The README's main job: installs the dependencies, builds electrodem_example4 in Release,
-# runs the paper's Example 4 (MODEL.md §10) and renders its pictures with gnuplot.
-# Writes to out/example4 (override with --out DIR or OUT_DIR): frame_NNN.csv and .png at
-# t = 0, 1/7, ..., 1 s, frames.csv, steps.csv (every accepted step), dt.png (like the paper's
-# Fig. 13), summary.txt.
-# Extra arguments go to the program, e.g. scripts/run.sh --example 3 --nearfield-cutoff 1.0
-# (see scripts/run.sh --help).
+# The README's main job: installs the dependencies, builds Release, runs the paper's Example 4
+# (scenarios/example4_field_ionization.toml, MODEL.md §10) with the electrodem CLI and plots
+# its time series. Writes to out/example4_field_ionization (or --out DIR): frames/ (VTP +
+# PNG per frame), frames.pvd (ParaView), montage.png, timeseries.csv, timestep.png (like the
+# paper's Fig. 13), energy.png, final.csv, scenario.resolved.toml, run.json.
+# Extra arguments go to `electrodem run`, e.g. scripts/run.sh --set scenario.duration=0.3
+# or another scenario: SCENARIO=scenarios/example3_ionization.toml scripts/run.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 cmake --preset release
-cmake --build --preset release --target electrodem_example4
-out="${OUT_DIR:-out/example4}"
-# The program takes the last --out it is given; render the same folder.
+cmake --build --preset release --target electrodem
+scenario="${SCENARIO:-scenarios/example4_field_ionization.toml}"
+name="$(basename "$scenario" .toml)"
+out="out/$name"
 prev=""
-for a in "$@"; do
+for a in "$@"; do # the CLI takes the last --out it is given; plot the same folder
   case "$a" in --out=*) out="${a#--out=}" ;; esac
   if [ "$prev" = "--out" ]; then out="$a"; fi
   prev="$a"
 done
 status=0
-build/release/apps/electrodem_example4 --out "$out" "$@" || status=$?
-# 0: done; 1: the run failed but kept the frames written so far (render those too);
-# 2: bad command line (nothing was run). --help prints and writes nothing.
-case " $* " in *" --help "*) exit "$status" ;; esac
-if [ "$status" -ne 2 ] && [ -f "$out/frames.csv" ]; then scripts/render_frames.sh "$out"; fi
+build/release/apps/electrodem run "$scenario" --out "$out" "$@" || status=$?
+# 0 done; 3 numerical failure and 130 interrupted keep what was written: plot that too;
+# 2 bad input: nothing ran.
+if [ "$status" -ne 2 ] && [ -s "$out/timeseries.csv" ]; then
+  gnuplot -e "infile='$out/timeseries.csv'; outdir='$out'; label='$name'" scripts/plot_timeseries.gp
+  echo "montage:         $out/montage.png"
+  echo "ParaView series: $out/frames.pvd"
+  echo "time step, energy: $out/timestep.png, $out/energy.png"
+fi
 exit "$status"

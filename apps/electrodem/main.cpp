@@ -4,6 +4,7 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/scenario.hpp"
+#include "electrodem/render/frame_render.hpp"
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/sim/run.hpp"
 
@@ -92,6 +93,19 @@ int run(const RunOptions& o) {
   std::unique_ptr<Integrator> integ = b.makeIntegrator();
   TimeSeriesWriter series(out / "timeseries.csv");
   FrameSeriesWriter frames(out);
+  // Pictures: one fixed camera for the whole run, fitted to the initial state.
+  const render::Camera camera = render::fitCamera(sys.particles(), sys.forceField().model().walls);
+  std::vector<fs::path> pictures;
+  std::vector<double> pictureTimes;
+  auto writeFrame = [&] {
+    const fs::path vtp = frames.write(sys, analyze(sys));
+    fs::path png = vtp;
+    png.replace_extension(".png");
+    render::writeFramePng(sys.particles(), sys.forceField().model().walls, camera, sys.time(),
+                          b.name, png);
+    pictures.push_back(png);
+    pictureTimes.push_back(sys.time());
+  };
   Progress progress(!o.quiet && isatty(STDERR_FILENO), b.duration);
   bool warnedEps = false;
   std::size_t steps = 0, restarts = 0;
@@ -106,6 +120,8 @@ int run(const RunOptions& o) {
     info.exitStatus = status;
     info.message = message;
     writeFileAtomically(out / "final.csv", finalCsv(sys.particles()));
+    if (!pictures.empty())
+      render::writeMontage(pictures, pictureTimes, out / "montage.png", 4, 0.5);
     writeFileAtomically(out / "run.json", runJson(info));
     return code;
   };
@@ -125,11 +141,11 @@ int run(const RunOptions& o) {
     if (gInterrupted) throw Interrupted{};
   };
   try {
-    frames.write(sys, analyze(sys));
+    writeFrame();
     for (std::size_t k = 1; sys.time() < b.duration; ++k) {
       const double target = std::min(static_cast<double>(k) * b.outputInterval, b.duration);
       advanceTo(sys, *integ, target, observer);
-      frames.write(sys, analyze(sys));
+      writeFrame();
       series.flush();
     }
   } catch (const SolverError& e) {

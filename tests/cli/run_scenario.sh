@@ -7,7 +7,8 @@ bin="$1" scenario="$2" out="$3" duration="$4"
 rm -rf "$out"
 "$bin" check "$scenario"
 "$bin" run "$scenario" --out "$out/a" --set "scenario.duration=$duration" -q
-for f in timeseries.csv final.csv run.json scenario.resolved.toml frames.pvd frames/frame_0000.vtp; do
+for f in timeseries.csv final.csv run.json scenario.resolved.toml frames.pvd frames/frame_0000.vtp \
+         frames/frame_0000.png montage.png; do
   [ -s "$out/a/$f" ] || { echo "missing or empty output: $out/a/$f"; exit 1; }
 done
 # timeseries.csv: a header and at least one row, every row with the header's column count.
