@@ -116,7 +116,13 @@ std::string xmlEscape(std::string_view s) {
   return out;
 }
 
-std::string jsonString(std::string_view s) {
+std::string jsonNumber(double v) {
+  return std::isfinite(v) ? formatNumber(v) : "null";
+}
+
+} // namespace
+
+std::string quotedString(std::string_view s) {
   std::string out = "\"";
   for (const char c : s) {
     switch (c) {
@@ -147,12 +153,6 @@ std::string jsonString(std::string_view s) {
   }
   return out + "\"";
 }
-
-std::string jsonNumber(double v) {
-  return std::isfinite(v) ? formatNumber(v) : "null";
-}
-
-} // namespace
 
 // ---------------------------------------------------------------- time series
 
@@ -400,17 +400,17 @@ std::string runJson(const RunInfo& r) {
     out += value;
     out += last ? "\n" : ",\n";
   };
-  field("version", jsonString(r.version));
-  field("git_commit", jsonString(r.gitCommit));
-  field("scenario", jsonString(r.scenario));
-  field("start_time", jsonString(formatUtc(r.start)));
+  field("version", quotedString(r.version));
+  field("git_commit", quotedString(r.gitCommit));
+  field("scenario", quotedString(r.scenario));
+  field("start_time", quotedString(formatUtc(r.start)));
   field("wall_time_s", jsonNumber(r.wallSeconds));
   field("simulated_time_s", jsonNumber(r.simulatedTime));
   field("steps", std::to_string(r.steps));
   field("restarts", std::to_string(r.restarts));
   field("exit_code", std::to_string(r.exitCode));
-  field("exit_status", jsonString(r.exitStatus));
-  field("message", jsonString(r.message), true);
+  field("exit_status", quotedString(r.exitStatus));
+  field("message", quotedString(r.message), true);
   out += "}\n";
   return out;
 }

@@ -1,5 +1,6 @@
 // Scenario files (TOML): parse, validate, derive, echo. Keys: docs/scenario.md.
 #include "electrodem/io/scenario.hpp"
+#include "electrodem/io/output.hpp"
 
 #include "electrodem/integrate/velocity_verlet.hpp"
 #include "electrodem/packing/rsa_packing.hpp"
@@ -678,22 +679,7 @@ struct TomlWriter {
     if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
     return s;
   }
-  static std::string quote(const std::string& v) {
-    std::string q = "\"";
-    for (char c : v) {
-      if (c == '"' || c == '\\') {
-        q += '\\';
-        q += c;
-      } else if (static_cast<unsigned char>(c) < 0x20) {
-        char b[8];
-        std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned>(c));
-        q += b;
-      } else {
-        q += c;
-      }
-    }
-    return q + "\"";
-  }
+  static std::string quote(const std::string& v) { return quotedString(v); }
   void section(const char* header) { out << "\n" << header << "\n"; }
   void kv(const char* k, double v) { out << k << " = " << num(v) << "\n"; }
   void kv(const char* k, const std::string& v) { out << k << " = " << quote(v) << "\n"; }

@@ -28,6 +28,10 @@ void writeFileAtomically(const std::filesystem::path& path, std::string_view con
 /// Shortest decimal that reads back to the same double (std::to_chars); "nan"/"inf" as is.
 std::string formatNumber(double v);
 
+/// s in double quotes with ", \ and control characters escaped: valid as a JSON string and
+/// as a TOML basic string alike (run.json, scenario.resolved.toml).
+std::string quotedString(std::string_view s);
+
 /// timeseries.csv: one row per accepted step.
 ///
 /// Columns (header row first): step, t, dt, sweeps, error, restarts, ke_translational,
