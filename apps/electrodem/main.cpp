@@ -133,7 +133,7 @@ int run(const RunOptions& o) {
     if (obs.largestEps > 0.5 && !warnedEps) {
       warnedEps = true;
       std::fprintf(stderr,
-                   "\nwarning: largest overlap eps = %.3g > 0.5 at t = %.6g s: particles "
+                   "\nwarning: largest overlap eps = %.6g exceeds 0.5 at t = %.6g s: particles "
                    "interpenetrate, the contact law is being overwhelmed\n",
                    obs.largestEps, rec.t);
     }
