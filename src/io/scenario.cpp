@@ -3,6 +3,7 @@
 #include "electrodem/io/output.hpp"
 
 #include "electrodem/integrate/velocity_verlet.hpp"
+#include "electrodem/neighbor/neighbor_list.hpp"
 #include "electrodem/packing/rsa_packing.hpp"
 
 #include <toml++/toml.h>
@@ -391,6 +392,7 @@ void readParticles(Reader& top, Scenario& s) {
                           .lexically_normal()
                           .string();
   }
+  s.allowOverlap = r.boolean("allow_overlap", s.allowOverlap);
   r.finish();
   if (s.rsa.empty() && s.inlineParticles.empty() && s.csvPath.empty())
     fail(top.file(), top.source(), "particles", "no particle source", {},
@@ -409,6 +411,7 @@ void readWalls(Reader& top, Scenario& s) {
   for (std::size_t i = 0; i < list.size(); ++i) {
     Reader r(*list[i], indexed("walls", i), top.file());
     WallSpec w;
+    w.line = r.line();
     w.point = r.vec("point", w.point);
     w.normal = r.vec("normal", w.normal, "finite and not zero (normalized on use)");
     if (norm(w.normal) == 0.0)
@@ -740,10 +743,9 @@ std::string resolvedToml(const Scenario& s) {
     w.kv("poisson", sp.poisson);
     w.kv("kt", sp.kt);
   }
-  if (!s.csvPath.empty()) {
-    w.section("[particles]");
-    w.kv("csv", s.csvPath);
-  }
+  w.section("[particles]");
+  w.kvBool("allow_overlap", s.allowOverlap);
+  if (!s.csvPath.empty()) w.kv("csv", s.csvPath);
   for (const RsaSource& r : s.rsa) {
     w.section("[[particles.rsa]]");
     w.kv("region", r.region);
@@ -953,6 +955,61 @@ void readCsv(const Scenario& s, BuiltScenario& b) {
   if (col.empty()) throw ScenarioError(where + ": empty CSV (a header row is required)");
 }
 
+/// Particles [previous end, end) came from source `label`.
+struct SourceRange {
+  std::size_t end;
+  std::string label;
+};
+
+std::string sourceOf(const std::vector<SourceRange>& sources, std::size_t i) {
+  std::size_t begin = 0;
+  for (const SourceRange& r : sources) {
+    if (i < r.end)
+      return r.end - begin == 1 ? r.label : r.label + " particle " + std::to_string(i - begin);
+    begin = r.end;
+  }
+  return "particle " + std::to_string(i);
+}
+
+/// Initial overlaps are almost always a mistake (two sources filling the same space, a CSV
+/// in other units) and start the run with a violent, unphysical push; reject them unless
+/// particles.allow_overlap says otherwise. The relative slack 1e-9 lets exactly touching
+/// particles (lattices written with rounded coordinates) through.
+void checkNoInitialOverlap(const Scenario& s, const BuiltScenario& b,
+                           const std::vector<SourceRange>& sources) {
+  constexpr double kSlack = 1e-9;
+  const ParticleStore& p = b.particles;
+  auto fmt = [](double v) { return detail::concat(v); };
+  NeighborList list(CutoffRule{1.0, 0.0}, NeighborSettings{});
+  list.build(p);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::uint32_t j : list.neighbors(i)) {
+      if (j <= i) continue;
+      const double sum = p.radius(i) + p.radius(j);
+      const double d = norm(p.positions()[j] - p.positions()[i]);
+      if (d < sum * (1.0 - kSlack))
+        throw ScenarioError(
+            s.fileName + ": particles: " + sourceOf(sources, i) + " and " + sourceOf(sources, j) +
+            " overlap by " + fmt(sum - d) + " m (centre distance " + fmt(d) + " m, radii sum " +
+            fmt(sum) +
+            " m); accepted: non-overlapping particles, or particles.allow_overlap = true");
+    }
+  for (std::size_t w = 0; w < s.walls.size(); ++w) {
+    const Plane& pl = b.model.walls[w].plane;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double d = dot(p.positions()[i] - pl.point, pl.normal);
+      if (d < p.radius(i) * (1.0 - kSlack))
+        throw ScenarioError(s.fileName + ":" + std::to_string(s.walls[w].line) + ": walls[" +
+                            std::to_string(w) + "]: " + sourceOf(sources, i) +
+                            (d < 0 ? " lies behind the wall" : " overlaps the wall") +
+                            " (signed centre distance " + fmt(d) + " m, radius " +
+                            fmt(p.radius(i)) +
+                            " m); accepted: particles on the wall's normal side, at least one "
+                            "radius away, or particles.allow_overlap = true");
+    }
+  }
+}
+
 } // namespace
 
 std::unique_ptr<Integrator> BuiltScenario::makeIntegrator() const {
@@ -975,6 +1032,7 @@ BuiltScenario build(const Scenario& s) {
   b.duration = s.duration;
   b.outputInterval = s.outputInterval;
 
+  std::vector<SourceRange> sources;
   for (std::size_t k = 0; k < s.rsa.size(); ++k) {
     const RsaSource& r = s.rsa[k];
     const std::string where =
@@ -995,6 +1053,8 @@ BuiltScenario build(const Scenario& s) {
       throw ScenarioError(where + e.what());
     }
     b.rsaVolumeFractions.push_back(res.volumeFraction);
+    sources.push_back(
+        {b.particles.size() + radii.size(), "particles.rsa[" + std::to_string(k) + "]"});
     for (std::size_t i = 0; i < radii.size(); ++i) {
       ParticleSpec p;
       p.position = res.centres[i];
@@ -1005,7 +1065,10 @@ BuiltScenario build(const Scenario& s) {
       b.particles.add(p, b.species);
     }
   }
-  if (!s.csvPath.empty()) readCsv(s, b);
+  if (!s.csvPath.empty()) {
+    readCsv(s, b);
+    sources.push_back({b.particles.size(), "particles.csv"});
+  }
   for (std::size_t k = 0; k < s.inlineParticles.size(); ++k) {
     const InlineParticle& q = s.inlineParticles[k];
     ParticleSpec p;
@@ -1022,6 +1085,7 @@ BuiltScenario build(const Scenario& s) {
       throw ScenarioError(s.fileName + ":" + std::to_string(q.line) + ": particles.inline[" +
                           std::to_string(k) + "]: " + e.what());
     }
+    sources.push_back({b.particles.size(), "particles.inline[" + std::to_string(k) + "]"});
   }
   if (b.particles.size() == 0)
     throw ScenarioError(s.fileName + ": particles: the sources give no particle; accepted: at "
@@ -1032,6 +1096,7 @@ BuiltScenario build(const Scenario& s) {
   } catch (const InvalidArgument& e) {
     throw ScenarioError(s.fileName + ": walls: " + e.what());
   }
+  if (!s.allowOverlap) checkNoInitialOverlap(s, b, sources);
   return b;
 }
 

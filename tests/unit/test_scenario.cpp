@@ -321,3 +321,48 @@ TEST(Scenario, ExamplesSwitchFieldAndNearFieldAsThePaper) {
     EXPECT_DOUBLE_EQ(s.duration, 1.0);
   }
 }
+
+// Two sources filling the same space, or a particle through a wall, is a mistake the run
+// must not start with: the error names both sources (or the wall's line) and the way out.
+TEST(Scenario, InitialOverlapsAreRejectedUnlessAllowed) {
+  const std::string pair = kMinimal + R"(
+[[particles.inline]]
+position = [0.15, 0.0, 0.0]
+radius = 0.1
+species = "a"
+)";
+  const Scenario s = parseScenario(pair, "in.toml");
+  try {
+    build(s);
+    ADD_FAILURE() << "overlapping inline particles accepted";
+  } catch (const ScenarioError& e) {
+    expectHas(e.what(), {"in.toml", "particles.inline[0]", "particles.inline[1]", "overlap by",
+                         "allow_overlap"});
+  }
+  EXPECT_EQ(
+      build(parseScenario(pair, "in.toml", {{"particles.allow_overlap=true"}})).particles.size(),
+      2u);
+  // Exactly touching (d = R_i + R_j) is not an overlap.
+  EXPECT_EQ(build(parseScenario(pair, "in.toml", {{"particles.inline.1.position=[0.2, 0, 0]"}}))
+                .particles.size(),
+            2u);
+
+  const std::string wall = kMinimal + R"(
+[[walls]]
+point = [-0.05, 0.0, 0.0]
+normal = [1.0, 0.0, 0.0]
+species = "a"
+)";
+  try {
+    build(parseScenario(wall, "in.toml"));
+    ADD_FAILURE() << "a particle overlapping the wall accepted";
+  } catch (const ScenarioError& e) {
+    expectHas(e.what(), {"in.toml:14", "walls[0]", "overlaps the wall", "allow_overlap"});
+  }
+  try {
+    build(parseScenario(wall, "in.toml", {{"walls.point=[1, 0, 0]"}}));
+    ADD_FAILURE() << "a particle behind the wall accepted";
+  } catch (const ScenarioError& e) {
+    expectHas(e.what(), {"behind the wall"});
+  }
+}

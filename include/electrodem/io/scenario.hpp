@@ -67,6 +67,7 @@ struct WallSpec {
   Vec3 normal{1.0, 0.0, 0.0};
   std::string species;
   double temperature = 300.0;
+  int line = 0; ///< of the [[walls]] table (messages)
 };
 
 /// Everything a scenario file says, defaults filled in.
@@ -83,6 +84,9 @@ struct Scenario {
   std::vector<RsaSource> rsa;
   std::vector<InlineParticle> inlineParticles;
   std::string csvPath; ///< empty: none
+  /// particles.allow_overlap: accept initial particle-particle or particle-wall overlaps
+  /// (pre-compressed states); false rejects them with the two sources named.
+  bool allowOverlap = false;
   // [charge]
   ChargeRule chargeRule = ChargeRule::PerUnitArea;
   double qbar = 100.0;
