@@ -329,6 +329,65 @@ void requireSpecies(const Reader& r, const Scenario& s, const std::string& name,
   r.bad(*n, k, "unknown species", acc);
 }
 
+/// The pair parameters a [[species_pairs]] table may set, with their ranges.
+struct PairKey {
+  const char* key;
+  double PairParams::*member;
+  bool positiveOnly;
+  const char* unit;
+};
+constexpr PairKey kPairKeys[] = {
+    {"pp", &PairParams::pp, true, ""},
+    {"damping", &PairParams::damping, false, " [N s/m^3]"},
+    {"kf", &PairParams::kf, false, " [N/m^3]"},
+    {"mu_s", &PairParams::muS, false, ""},
+    {"mu_d", &PairParams::muD, false, ""},
+    {"knb", &PairParams::knb, false, " [N/m^2]"},
+    {"pb", &PairParams::pb, true, ""},
+    {"ktb", &PairParams::ktb, false, " [N/m^3]"},
+    {"kt", &PairParams::kt, false, " [N/m]"},
+    {"youngs_star", &PairParams::youngsStar, true, " [Pa]"},
+};
+
+std::size_t speciesIndex(const Scenario& s, const std::string& name) {
+  for (std::size_t k = 0; k < s.species.size(); ++k)
+    if (s.species[k].name == name) return k;
+  return s.species.size();
+}
+
+void readSpeciesPairs(Reader& top, Scenario& s) {
+  const auto list = top.tables("species_pairs");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    Reader r(*list[i], indexed("species_pairs", i), top.file());
+    SpeciesPairSpec ps;
+    ps.line = r.line();
+    const std::string acc = "an array of two [[species]] names, e.g. [\"binder\", \"substrate\"]";
+    const toml::node* n = r.get("between");
+    if (!n) r.missing("between", acc);
+    const toml::array* arr = n->as_array();
+    if (!arr || arr->size() != 2 || !arr->get(0)->is_string() || !arr->get(1)->is_string())
+      r.bad(*n, "between", "wrong type", acc);
+    ps.a = arr->get(0)->as_string()->get();
+    ps.b = arr->get(1)->as_string()->get();
+    requireSpecies(r, s, ps.a, n, "between");
+    requireSpecies(r, s, ps.b, n, "between");
+    for (const SpeciesPairSpec& o : s.speciesPairs)
+      if ((o.a == ps.a && o.b == ps.b) || (o.a == ps.b && o.b == ps.a))
+        r.bad(*n, "between", "pair given twice", "each pair at most once");
+    ps.params =
+        SpeciesTable::combine(s.species[speciesIndex(s, ps.a)], s.species[speciesIndex(s, ps.b)]);
+    for (const PairKey& k : kPairKeys) {
+      double& v = ps.params.*k.member;
+      if (k.positiveOnly)
+        v = r.number(k.key, v, positive, std::string("finite and > 0") + k.unit);
+      else
+        v = r.number(k.key, v, nonNegative, std::string("finite and >= 0") + k.unit);
+    }
+    r.finish();
+    s.speciesPairs.push_back(ps);
+  }
+}
+
 void readParticles(Reader& top, Scenario& s) {
   Reader r(top.table("particles"), "particles", top.file());
   const auto rsa = r.tables("rsa");
@@ -564,6 +623,7 @@ Scenario fromTable(const toml::table& root, const std::string& file) {
   Reader top(root, "", file);
   readScenario(top, s);
   readSpecies(top, s);
+  readSpeciesPairs(top, s);
   readModel(top, s); // before particles: [thermal].temperature is the particles' default
   readParticles(top, s);
   readCharge(top, s);
@@ -742,6 +802,11 @@ std::string resolvedToml(const Scenario& s) {
     w.kv("youngs", sp.youngs);
     w.kv("poisson", sp.poisson);
     w.kv("kt", sp.kt);
+  }
+  for (const SpeciesPairSpec& ps : s.speciesPairs) {
+    w.section("[[species_pairs]]");
+    w.out << "between = [" << TomlWriter::quote(ps.a) << ", " << TomlWriter::quote(ps.b) << "]\n";
+    for (const PairKey& k : kPairKeys) w.kv(k.key, ps.params.*k.member);
   }
   w.section("[particles]");
   w.kvBool("allow_overlap", s.allowOverlap);
@@ -1021,6 +1086,8 @@ BuiltScenario build(const Scenario& s) {
   BuiltScenario b;
   b.name = s.name;
   for (const Species& sp : s.species) b.species.add(sp);
+  for (const SpeciesPairSpec& ps : s.speciesPairs)
+    b.species.setPair(speciesIndex(s, ps.a), speciesIndex(s, ps.b), ps.params);
   b.model = s.model;
   b.model.walls.clear();
   for (const WallSpec& w : s.walls)

@@ -366,3 +366,34 @@ species = "a"
     expectHas(e.what(), {"behind the wall"});
   }
 }
+
+// [[species_pairs]] replaces the combination rule for one pair, in either order; keys it does
+// not give keep the combined value; the override survives the resolved round trip.
+TEST(Scenario, SpeciesPairOverride) {
+  const std::string t = kMinimal + R"(
+[[species]]
+name = "b"
+mu_s = 0.6
+
+[[species_pairs]]
+between = ["b", "a"]
+mu_s = 0.1
+damping = 0.0
+)";
+  const Scenario s = parseScenario(t, "in.toml");
+  const BuiltScenario b = build(s);
+  EXPECT_DOUBLE_EQ(b.species.pair(0, 1).muS, 0.1);
+  EXPECT_DOUBLE_EQ(b.species.pair(1, 0).muS, 0.1);
+  EXPECT_DOUBLE_EQ(b.species.pair(0, 1).damping, 0.0);
+  EXPECT_DOUBLE_EQ(b.species.pair(0, 1).muD, 0.3); // combined: mean of the defaults
+  EXPECT_DOUBLE_EQ(b.species.pair(1, 1).muS, 0.6); // other pairs keep the rule
+  EXPECT_DOUBLE_EQ(b.species.pair(0, 0).muS, 0.4);
+  const std::string resolved = resolvedToml(s);
+  EXPECT_EQ(resolvedToml(parseScenario(resolved, "r.toml")), resolved);
+
+  expectHas(errorOf(t, {{"species_pairs.between=[\"a\", \"c\"]"}}), {"between", "unknown species"});
+  expectHas(errorOf(t, {{"species_pairs.mu_s=-1"}}), {"species_pairs", "mu_s", "out of range"});
+  expectHas(errorOf(t, {{"species_pairs.between=\"a\""}}), {"between", "two [[species]] names"});
+  expectHas(errorOf(t, {{"species_pairs.friction=1"}}), {"friction"});
+  expectHas(errorOf(t + "[[species_pairs]]\nbetween = [\"a\", \"b\"]\n"), {"pair given twice"});
+}

@@ -70,6 +70,15 @@ struct WallSpec {
   int line = 0; ///< of the [[walls]] table (messages)
 };
 
+/// [[species_pairs]]: explicit parameters of one species pair, replacing the combination
+/// rule's values (SpeciesTable::setPair). `params` holds the combined values with the keys
+/// the file gives written over them.
+struct SpeciesPairSpec {
+  std::string a, b;
+  PairParams params{};
+  int line = 0;
+};
+
 /// Everything a scenario file says, defaults filled in.
 struct Scenario {
   std::string fileName; ///< as given to parseScenario (messages, relative CSV paths)
@@ -80,6 +89,7 @@ struct Scenario {
   std::uint64_t seed = 1;
   // [[species]]
   std::vector<Species> species;
+  std::vector<SpeciesPairSpec> speciesPairs;
   // [particles]
   std::vector<RsaSource> rsa;
   std::vector<InlineParticle> inlineParticles;
