@@ -12,13 +12,16 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -37,7 +40,7 @@ extern "C" void onSignal(int) {
 struct Interrupted {};
 
 struct RunOptions {
-  std::string scenario, out;
+  std::string scenario, out, log;
   std::vector<std::string> overrides;
   bool quiet = false;
 };
@@ -63,6 +66,31 @@ private:
   double duration_, last_ = -1.0;
 };
 
+/// --log FILE: a plain-text record of the run (a line per frame, warnings, the summary or
+/// failure), flushed line by line so a killed run keeps everything up to its last line.
+class LogFile {
+public:
+  explicit LogFile(const std::string& path) {
+    if (path.empty()) return;
+    f_ = std::fopen(path.c_str(), "w");
+    if (!f_)
+      throw InvalidArgument("--log " + path + ": cannot open for writing: " + std::strerror(errno));
+  }
+  ~LogFile() {
+    if (f_) std::fclose(f_);
+  }
+  LogFile(const LogFile&) = delete;
+  LogFile& operator=(const LogFile&) = delete;
+  void line(const std::string& text, double wall) {
+    if (!f_) return;
+    std::fprintf(f_, "[%9.2f s] %s\n", wall, text.c_str());
+    std::fflush(f_);
+  }
+
+private:
+  std::FILE* f_ = nullptr;
+};
+
 int check(const RunOptions& o) {
   const io::Scenario sc = io::loadScenario(o.scenario, o.overrides);
   const io::BuiltScenario b = io::build(sc);
@@ -81,7 +109,11 @@ int run(const RunOptions& o) {
   const io::Scenario sc = io::loadScenario(o.scenario, o.overrides);
   io::BuiltScenario b = io::build(sc);
   const fs::path out = o.out.empty() ? fs::path("out") / b.name : fs::path(o.out);
+  LogFile log(o.log); // an unwritable log is bad input: found before anything is written
   fs::create_directories(out);
+  log.line("electrodem " + std::string(ELECTRODEM_VERSION) + " run " + o.scenario + " -> " +
+               out.string() + " (" + std::to_string(b.particles.size()) + " particles)",
+           wall());
   writeFileAtomically(out / "scenario.resolved.toml", io::resolvedToml(sc));
 
   RunInfo info;
@@ -109,6 +141,7 @@ int run(const RunOptions& o) {
   Progress progress(!o.quiet && isatty(STDERR_FILENO), b.duration);
   bool warnedEps = false;
   std::size_t steps = 0, restarts = 0;
+  double lastDt = 0.0;
   auto finish = [&](int code, const std::string& status, const std::string& message) {
     progress.done();
     series.flush();
@@ -132,11 +165,15 @@ int run(const RunOptions& o) {
     series.append(steps, rec, obs);
     if (obs.largestEps > 0.5 && !warnedEps) {
       warnedEps = true;
-      std::fprintf(stderr,
-                   "\nwarning: largest overlap eps = %.6g exceeds 0.5 at t = %.6g s: particles "
-                   "interpenetrate, the contact law is being overwhelmed\n",
-                   obs.largestEps, rec.t);
+      char msg[200];
+      std::snprintf(msg, sizeof msg,
+                    "warning: largest overlap eps = %.6g exceeds 0.5 at t = %.6g s: particles "
+                    "interpenetrate, the contact law is being overwhelmed",
+                    obs.largestEps, rec.t);
+      std::fprintf(stderr, "\n%s\n", msg);
+      log.line(msg, wall());
     }
+    lastDt = rec.dt;
     progress.update(rec, wall());
     if (gInterrupted) throw Interrupted{};
   };
@@ -147,18 +184,27 @@ int run(const RunOptions& o) {
       advanceTo(sys, *integ, target, observer);
       writeFrame();
       series.flush();
+      char msg[160];
+      std::snprintf(msg, sizeof msg, "frame %zu: t = %.6g s, %zu steps, %zu restarts, dt %.3g s",
+                    frames.frames() - 1, sys.time(), steps, restarts, lastDt);
+      log.line(msg, wall());
     }
   } catch (const SolverError& e) {
     std::cerr << "\nelectrodem: numerical failure: " << e.what() << "\n";
+    log.line(std::string("numerical failure: ") + e.what(), wall());
     return finish(kNumerical, "numerical failure", e.what());
   } catch (const Interrupted&) {
     std::cerr << "\nelectrodem: interrupted at t = " << sys.time() << " s; outputs kept\n";
+    log.line("interrupted at t = " + std::to_string(sys.time()) + " s; outputs kept", wall());
     return finish(kInterrupted, "interrupted", "interrupted by signal");
   }
   const int code = finish(kOk, "success", "");
-  std::cout << b.name << ": t = " << sys.time() << " s, " << steps << " steps, " << restarts
-            << " restarts, final dt " << integ->currentDt() << " s, " << frames.frames()
-            << " frames, wall " << info.wallSeconds << " s -> " << out.string() << "\n";
+  std::ostringstream summary;
+  summary << b.name << ": t = " << sys.time() << " s, " << steps << " steps, " << restarts
+          << " restarts, final dt " << integ->currentDt() << " s, " << frames.frames()
+          << " frames, wall " << info.wallSeconds << " s -> " << out.string();
+  std::cout << summary.str() << "\n";
+  log.line(summary.str(), wall());
   return code;
 }
 
@@ -176,6 +222,8 @@ int main(int argc, char** argv) {
   runCmd->add_option("--set", o.overrides,
                      "override a key, checked like the file: --set integrator.tol=1e-6");
   runCmd->add_flag("-q,--quiet", o.quiet, "no progress line");
+  runCmd->add_option("--log", o.log,
+                     "also write a plain-text log (a line per frame, warnings, summary) to FILE");
   CLI::App* checkCmd = app.add_subcommand("check", "validate a scenario without running it");
   checkCmd->add_option("scenario", o.scenario, "scenario file (TOML)")->required();
   checkCmd->add_option("--set", o.overrides, "override a key (repeatable)");

@@ -4,9 +4,12 @@
 # Usage: run_scenario.sh ELECTRODEM_BINARY SCENARIO OUT_DIR DURATION
 set -euo pipefail
 bin="$1" scenario="$2" out="$3" duration="$4"
-rm -rf "$out"
+rm -rf "$out" && mkdir -p "$out"
 "$bin" check "$scenario"
-"$bin" run "$scenario" --out "$out/a" --set "scenario.duration=$duration" -q
+"$bin" run "$scenario" --out "$out/a" --set "scenario.duration=$duration" -q --log "$out/run.log"
+# The log names the run, has a line per frame and ends with the summary.
+grep -q "frame 1: t = " "$out/run.log" || { echo "run.log lacks frame lines"; exit 1; }
+tail -n 1 "$out/run.log" | grep -q " steps, .* restarts, final dt" || { echo "run.log lacks the summary"; exit 1; }
 for f in timeseries.csv final.csv run.json scenario.resolved.toml frames.pvd frames/frame_0000.vtp \
          frames/frame_0000.png montage.png; do
   [ -s "$out/a/$f" ] || { echo "missing or empty output: $out/a/$f"; exit 1; }
