@@ -1,6 +1,3 @@
-add_executable(electrodem_example4 example4/main.cpp)
-target_link_libraries(electrodem_example4 PRIVATE electrodem::core electrodem_warnings)
-
 # The command-line front end (issue #3).
 find_package(CLI11 REQUIRED)
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}

@@ -278,7 +278,7 @@ TEST(Scenario, Example4BuildsThePaperSetup) {
     EXPECT_EQ(b.particles.velocity(i), (Vec3{-1.0, 0.0, 0.0}));
   }
   EXPECT_EQ(large, 100u);
-  // Same packing as apps/example4 (binder radii first, seed 1).
+  // The paper's packing (rsaPack places the largest first), seed 1.
   std::vector<double> radii(1900, 0.05);
   radii.insert(radii.end(), 100, 0.2);
   const RsaResult pack =
