@@ -30,7 +30,10 @@ add_library(electrodem_core
 )
 add_library(electrodem::core ALIAS electrodem_core)
 target_include_directories(electrodem_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(electrodem_core PRIVATE electrodem_warnings)
+# Threads (issue #4): force evaluation, list builds and Jacobi sweeps; OMP_NUM_THREADS picks
+# the count. Results do not depend on it (each particle's sum runs in a fixed order).
+find_package(OpenMP REQUIRED)
+target_link_libraries(electrodem_core PUBLIC OpenMP::OpenMP_CXX PRIVATE electrodem_warnings)
 
 # The I/O layer on top of the core: scenario files (TOML) and output files.
 find_package(tomlplusplus REQUIRED)

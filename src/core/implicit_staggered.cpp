@@ -99,6 +99,39 @@ void ImplicitStaggered::startForces(System& sys, double dt) {
 }
 
 double ImplicitStaggered::sweep(System& sys, double dt) {
+  return p_.ordering == SweepOrdering::Jacobi ? sweepJacobi(sys, dt) : sweepGaussSeidel(sys, dt);
+}
+
+double ImplicitStaggered::sweepJacobi(System& sys, double dt) {
+  auto& s = sys.particles();
+  const double phi = p_.phi;
+  const std::size_t n = s.size();
+  sys.computeForces(dt, EvalPoint::Trial, fk_, mk_); // all from the previous iterate (parallel)
+  // The updates are independent; the error sums run serially in index order so that w_K does
+  // not depend on the thread count.
+  double changed = 0.0, moved = 0.0;
+  bool finite = true;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 v = v0_[i] + (dt / s.mass(i)) * (phi * fk_[i] + (1.0 - phi) * f0_[i]); // (3.1)
+    const Vec3 r = r0_[i] + dt * (phi * v + (1.0 - phi) * v0_[i]);                    // (3.2)
+    const Vec3 w = w0_[i] + (dt / s.inertia(i)) * (phi * mk_[i] + (1.0 - phi) * m0_[i]);
+    if (!isFinite(r) || !isFinite(v) || !isFinite(w)) {
+      finite = false;
+      break;
+    }
+    changed += norm(r - s.position(i));
+    moved += norm(r - r0_[i]);
+    s.position(i) = r;
+    s.velocity(i) = v;
+    s.angularVelocity(i) = w;
+  }
+  if (!finite || !std::isfinite(changed) || !std::isfinite(moved))
+    return std::numeric_limits<double>::infinity();
+  if (moved == 0.0) return changed == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
+  return changed / moved;
+}
+
+double ImplicitStaggered::sweepGaussSeidel(System& sys, double dt) {
   auto& s = sys.particles();
   const double phi = p_.phi;
   double changed = 0.0, moved = 0.0;

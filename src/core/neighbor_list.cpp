@@ -8,6 +8,8 @@
 #include <cmath>
 #include <limits>
 
+#include <omp.h>
+
 namespace electrodem {
 
 NeighborList::NeighborList(CutoffRule rule, NeighborSettings settings)
@@ -124,23 +126,44 @@ void NeighborList::buildCells(const ParticleStore& s) {
     std::vector<std::uint32_t> fill(cellStart_.begin(), cellStart_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) sorted_[fill[cellOf_[i]]++] = static_cast<std::uint32_t>(i);
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t c = cellOf_[i];
-    const std::size_t cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
-    const Vec3& ri = s.position(i);
-    const double rad = s.radius(i);
-    for (std::size_t z = cz > 0 ? cz - 1 : 0; z <= std::min(cz + 1, nz - 1); ++z)
-      for (std::size_t y = cy > 0 ? cy - 1 : 0; y <= std::min(cy + 1, ny - 1); ++y)
-        for (std::size_t x = cx > 0 ? cx - 1 : 0; x <= std::min(cx + 1, nx - 1); ++x) {
-          const std::size_t cc = (z * ny + y) * nx + x;
-          for (std::size_t k = cellStart_[cc]; k < cellStart_[cc + 1]; ++k) {
-            const std::uint32_t j = sorted_[k];
-            if (j == i) continue;
-            const double range = rule_.range(rad, s.radius(j)) + skin_;
-            if (norm2(s.position(j) - ri) < range * range) indices_.push_back(j);
+  // Threads scan contiguous particle ranges into their own buffers, which are then joined in
+  // range order: the list (and each particle's neighbour order) is the same for any thread
+  // count.
+  const int threads = omp_get_max_threads();
+  threadBuffers_.resize(static_cast<std::size_t>(threads));
+  for (auto& b : threadBuffers_) b.clear(); // fewer threads may run than asked for
+#pragma omp parallel num_threads(threads)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t begin = n * t / nt, end = n * (t + 1) / nt;
+    std::vector<std::uint32_t>& buf = threadBuffers_[t];
+    for (std::size_t i = begin; i < end; ++i) {
+      const std::size_t c = cellOf_[i];
+      const std::size_t cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
+      const Vec3& ri = s.position(i);
+      const double rad = s.radius(i);
+      const std::size_t before = buf.size();
+      for (std::size_t z = cz > 0 ? cz - 1 : 0; z <= std::min(cz + 1, nz - 1); ++z)
+        for (std::size_t y = cy > 0 ? cy - 1 : 0; y <= std::min(cy + 1, ny - 1); ++y)
+          for (std::size_t x = cx > 0 ? cx - 1 : 0; x <= std::min(cx + 1, nx - 1); ++x) {
+            const std::size_t cc = (z * ny + y) * nx + x;
+            for (std::size_t k = cellStart_[cc]; k < cellStart_[cc + 1]; ++k) {
+              const std::uint32_t j = sorted_[k];
+              if (j == i) continue;
+              const double range = rule_.range(rad, s.radius(j)) + skin_;
+              if (norm2(s.position(j) - ri) < range * range) buf.push_back(j);
+            }
           }
-        }
-    offsets_[i + 1] = static_cast<std::uint32_t>(indices_.size());
+      offsets_[i + 1] = static_cast<std::uint32_t>(buf.size() - before); // a count for now
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
+  indices_.resize(offsets_[n]);
+  std::size_t at = 0;
+  for (std::size_t t = 0; t < static_cast<std::size_t>(threads); ++t) {
+    std::copy(threadBuffers_[t].begin(), threadBuffers_[t].end(), indices_.begin() + at);
+    at += threadBuffers_[t].size();
   }
 }
 

@@ -55,6 +55,8 @@ const Names<DragModel> kDragModels{
 const Names<NeighborMethod> kNeighborMethods{{"cell_list", NeighborMethod::CellList},
                                              {"brute_force", NeighborMethod::BruteForce}};
 const Names<int> kSchemes{{"implicit", 1}, {"verlet", 0}};
+const Names<SweepOrdering> kOrderings{{"gauss_seidel", SweepOrdering::GaussSeidel},
+                                      {"jacobi", SweepOrdering::Jacobi}};
 const Names<int> kRsaRegions{{"cylinder", 0}, {"box", 1}};
 
 template <class E>
@@ -583,6 +585,7 @@ void readIntegrator(Reader& top, Scenario& s) {
     auto& c = ip.control;
     ip.phi = r.number(
         "phi", ip.phi, [](double v) { return v >= 0.0 && v <= 1.0; }, "in [0, 1]");
+    ip.ordering = r.choice("ordering", ip.ordering, kOrderings);
     c.dtInitial = r.number("dt0", c.dtInitial, positive, "finite and > 0 [s]");
     c.dtMax = r.number(
         "dt_max", c.dtMax, [&](double v) { return std::isfinite(v) && v >= c.dtInitial; },
@@ -901,6 +904,7 @@ std::string resolvedToml(const Scenario& s) {
     const auto& c = ip.control;
     w.kv("scheme", std::string("implicit"));
     w.kv("phi", ip.phi);
+    w.kv("ordering", nameOf(kOrderings, ip.ordering));
     w.kv("dt0", c.dtInitial);
     w.kv("dt_max", c.dtMax);
     w.kv("dt_min", c.dtMin);

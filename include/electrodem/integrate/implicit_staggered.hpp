@@ -9,8 +9,19 @@
 
 namespace electrodem {
 
+/// Order of the particle updates within one fixed-point sweep (issue #4).
+enum class SweepOrdering {
+  /// The paper's staggered scheme (§12.1): particles in index order, each seeing the others'
+  /// latest iterate. Sequential.
+  GaussSeidel,
+  /// Every particle from the previous sweep's iterate: parallel (OpenMP) and thread-count
+  /// independent; the same fixed point, usually reached in more sweeps.
+  Jacobi
+};
+
 struct ImplicitParams {
   double phi = 0.5; ///< 0 explicit, 0.5 trapezoidal, 1 backward Euler
+  SweepOrdering ordering = SweepOrdering::GaussSeidel;
   StepControlParams control;
 };
 
@@ -28,13 +39,16 @@ private:
   void saveStartState(const System& sys);
   void restoreStartState(System& sys) const;
   void startForces(System& sys, double dt);
-  /// One Gauss-Seidel sweep; returns the error w_K of (3.5).
+  /// One sweep in the chosen ordering; returns the error w_K of (3.5).
   double sweep(System& sys, double dt);
+  double sweepGaussSeidel(System& sys, double dt);
+  double sweepJacobi(System& sys, double dt);
 
   ImplicitParams p_;
   StepController controller_;
   double dt_;
   std::vector<Vec3> r0_, v0_, w0_, f0_, m0_; ///< state and forces at the start of the step
+  std::vector<Vec3> fk_, mk_;                ///< Jacobi: forces at the previous iterate
 };
 
 } // namespace electrodem

@@ -70,6 +70,7 @@ private:
   NeighborStats stats_;
   // Scratch of the cell build, kept to avoid reallocation.
   std::vector<std::uint32_t> cellStart_, cellOf_, sorted_;
+  std::vector<std::vector<std::uint32_t>> threadBuffers_; ///< per-thread scan output (kept)
 };
 
 } // namespace electrodem

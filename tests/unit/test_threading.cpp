@@ -1,0 +1,134 @@
+// Threads (issue #4) must not change results: force evaluation, list builds and Jacobi sweeps
+// give bitwise the same state for 1 and 2 threads, and the Jacobi ordering reaches the
+// Gauss-Seidel fixed point within the solver tolerance.
+#include "electrodem/integrate/implicit_staggered.hpp"
+#include "electrodem/packing/rsa_packing.hpp"
+#include "electrodem/sim/run.hpp"
+#include "electrodem/sim/system.hpp"
+
+#include <gtest/gtest.h>
+
+#include <omp.h>
+
+#include <vector>
+
+using namespace electrodem;
+
+namespace {
+
+/// 400 particles packed by RSA, then squeezed by 10% so that many contacts exist, with the
+/// near field (cut-off 0.3 m), the field and gravity on: every force law path runs.
+System makeSystem(bool moving = true) {
+  SpeciesTable sp;
+  Species binder;
+  binder.name = "binder";
+  Species large;
+  large.name = "large";
+  large.density = 5000.0;
+  sp.add(binder);
+  sp.add(large);
+  std::vector<double> radii(380, 0.05);
+  radii.insert(radii.end(), 20, 0.1);
+  const RsaResult pack =
+      rsaPack(radii, PackingRegion::box({0, 0, 0}, {1.0, 1.0, 1.0}), {7, 100000});
+  ParticleStore ps;
+  for (std::size_t i = 0; i < radii.size(); ++i) {
+    ParticleSpec p;
+    p.position = 0.9 * pack.centres[i];
+    if (moving) p.velocity = {-1.0, 0.1 * static_cast<double>(i % 3), 0.0};
+    p.radius = radii[i];
+    p.species = radii[i] > 0.06 ? 1 : 0;
+    ps.add(p, sp);
+  }
+  assignCharges(ps, ChargeRule::PerUnitArea, 100.0);
+  ForceModel m;
+  m.gravity.g = {-9.81, 0, 0};
+  m.lorentz.electric = {-100, 0, 0};
+  m.nearField.enabled = true;
+  m.nearField.cutoff = 0.3;
+  m.nearField.taper = 0.1;
+  return System(std::move(ps), sp, m);
+}
+
+struct ThreadCount {
+  explicit ThreadCount(int n) : saved(omp_get_max_threads()) { omp_set_num_threads(n); }
+  ~ThreadCount() { omp_set_num_threads(saved); }
+  int saved;
+};
+
+std::vector<Vec3> positionsAfterSteps(SweepOrdering ordering, int threads, int steps) {
+  ThreadCount tc(threads);
+  System sys = makeSystem();
+  ImplicitParams p;
+  p.ordering = ordering;
+  ImplicitStaggered integ(p);
+  for (int k = 0; k < steps; ++k) integ.step(sys, 1.0);
+  const auto pos = sys.particles().positions();
+  return {pos.begin(), pos.end()};
+}
+
+} // namespace
+
+TEST(Threading, ForcesAndListsDoNotDependOnThreadCount) {
+  std::vector<Vec3> f1, m1, f2, m2;
+  std::size_t pairs1 = 0, pairs2 = 0;
+  {
+    ThreadCount tc(1);
+    System sys = makeSystem();
+    sys.computeForces(1e-4, EvalPoint::Trial, f1, m1);
+    pairs1 = sys.interactions().contacts().stats().pairs;
+  }
+  {
+    ThreadCount tc(2);
+    System sys = makeSystem();
+    sys.computeForces(1e-4, EvalPoint::Trial, f2, m2);
+    pairs2 = sys.interactions().contacts().stats().pairs;
+    // The list itself: same neighbours in the same order for every particle.
+    ThreadCount one(1);
+    NeighborList serial(CutoffRule{1.0, 0.0}, NeighborSettings{});
+    serial.build(sys.particles());
+    for (std::size_t i = 0; i < sys.particles().size(); ++i) {
+      const auto a = serial.neighbors(i), b = sys.interactions().contacts().neighbors(i);
+      ASSERT_TRUE(std::equal(a.begin(), a.end(), b.begin(), b.end())) << "particle " << i;
+    }
+  }
+  EXPECT_GT(pairs1, 400u); // the squeeze made contacts: the test exercises the contact path
+  EXPECT_EQ(pairs1, pairs2);
+  for (std::size_t i = 0; i < f1.size(); ++i) {
+    ASSERT_EQ(f1[i], f2[i]) << "particle " << i; // bitwise: each sum runs in a fixed order
+    ASSERT_EQ(m1[i], m2[i]) << "particle " << i;
+  }
+}
+
+TEST(Threading, JacobiSweepsDoNotDependOnThreadCount) {
+  const auto a = positionsAfterSteps(SweepOrdering::Jacobi, 1, 20);
+  const auto b = positionsAfterSteps(SweepOrdering::Jacobi, 2, 20);
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << "particle " << i;
+}
+
+TEST(Threading, JacobiReachesTheGaussSeidelFixedPoint) {
+  // Both orderings stop when the last sweep changed the positions by at most TOL (1e-5) of the
+  // step's displacement (3.5). For a contraction with factor q <= 1/2 the remaining error is at
+  // most q/(1-q) <= 1 times the last change, so each solution lies within TOL of the exact
+  // fixed point and the two within 2 TOL (relative to the displacement), per step. One step
+  // from rest (so that the displacement is the forces' doing, not free flight's) with the
+  // same dt = 2.5e-4 s in both.
+  ThreadCount tc(2);
+  System gs = makeSystem(false), jac = makeSystem(false);
+  const auto start = gs.particles().positions();
+  const std::vector<Vec3> r0(start.begin(), start.end());
+  ImplicitParams p;
+  p.control.dtInitial = p.control.dtMax;
+  ImplicitStaggered a(p);
+  p.ordering = SweepOrdering::Jacobi;
+  ImplicitStaggered b(p);
+  const StepRecord ra = a.step(gs, 1.0), rb = b.step(jac, 1.0);
+  ASSERT_EQ(ra.dt, rb.dt);
+  double diff = 0.0, moved = 0.0;
+  for (std::size_t i = 0; i < r0.size(); ++i) {
+    diff += norm(gs.particles().position(i) - jac.particles().position(i));
+    moved += norm(gs.particles().position(i) - r0[i]);
+  }
+  EXPECT_GT(moved, 0.0);
+  EXPECT_LE(diff, 2.0 * p.control.tol * moved) << "diff " << diff << " moved " << moved;
+}
