@@ -22,6 +22,7 @@ add_library(electrodem_core
   src/core/force_field.cpp
   src/core/pair_history.cpp
   src/core/neighbor_list.cpp
+  src/core/near_field_tree.cpp
   src/core/implicit_staggered.cpp
   src/core/velocity_verlet.cpp
   src/core/system.cpp

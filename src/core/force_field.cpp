@@ -73,7 +73,13 @@ Interactions::Interactions(const ForceModel& m, NeighborSettings settings)
     nearFieldAllPairs_ = m.nearField.allPairs();
     useNearFieldList_ = !nearFieldAllPairs_;
     if (useNearFieldList_) nearField_ = NeighborList(CutoffRule{0.0, m.nearField.cutoff}, settings);
+    useTree_ = nearFieldAllPairs_ && m.nearField.sum == NearFieldSum::Tree;
+    if (useTree_) tree_ = NearFieldTree(m.nearField.theta);
   }
+}
+
+void Interactions::updateTree(const ParticleStore& s, std::span<const double> measures) {
+  if (useTree_) tree_.build(s.positions(), measures);
 }
 
 void Interactions::update(const ParticleStore& s) {
@@ -202,7 +208,16 @@ void ForceField::addNearField(std::size_t i, const ParticleStore& s, const Inter
     else
       out.force -= f;
   };
-  if (lists.nearFieldAllPairs()) {
+  if (const NearFieldTree* tree = lists.nearFieldTree()) {
+    // A distant group acts as one particle of measure S at its centre (a monopole).
+    const Vec3& ri = s.position(i);
+    tree->visit(i, ri, pair, [&](const Vec3& c, double S) {
+      const Vec3 dr = c - ri;
+      const double d = norm(dr);
+      if (d == 0.0) return;
+      out.force += (nf.magnitude(d, nfMeasure_[i], S) / d) * dr;
+    });
+  } else if (lists.nearFieldAllPairs()) {
     for (std::size_t j = 0; j < s.size(); ++j)
       if (j != i) pair(j);
   } else {

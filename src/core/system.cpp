@@ -20,7 +20,7 @@ System::System(ParticleStore particles, SpeciesTable species, ForceModel model,
 
 void System::refresh() {
   forces_.prepare(particles_);
-  lists_.update(particles_);
+  updateLists();
 }
 
 void System::computeForces(double dt, EvalPoint at, std::vector<Vec3>& force,

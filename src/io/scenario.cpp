@@ -55,6 +55,8 @@ const Names<DragModel> kDragModels{
 const Names<NeighborMethod> kNeighborMethods{{"cell_list", NeighborMethod::CellList},
                                              {"brute_force", NeighborMethod::BruteForce}};
 const Names<int> kSchemes{{"implicit", 1}, {"verlet", 0}};
+const Names<NearFieldSum> kNearFieldSums{{"direct", NearFieldSum::Direct},
+                                         {"tree", NearFieldSum::Tree}};
 const Names<SweepOrdering> kOrderings{{"gauss_seidel", SweepOrdering::GaussSeidel},
                                       {"jacobi", SweepOrdering::Jacobi}};
 const Names<int> kRsaRegions{{"cylinder", 0}, {"box", 1}};
@@ -540,6 +542,13 @@ void readModel(Reader& top, Scenario& s) {
     nf.taper = r.number(
         "taper", 0.1, [](double v) { return v >= 0.0 && v <= 1.0; },
         "in [0, 1] (fraction of the cut-off; 0 = sharp)");
+    nf.sum = r.choice("sum", nf.sum, kNearFieldSums);
+    if (nf.sum == NearFieldSum::Tree && !nf.allPairs())
+      r.bad(*r.get("sum"), "sum", "the tree sums all pairs, but a cut-off is set",
+            "\"tree\" with cutoff = \"all_pairs\", or \"direct\"");
+    nf.theta = r.number(
+        "theta", nf.theta, [](double v) { return v >= 0.0 && v <= 1.0; },
+        "in [0, 1] (Barnes-Hut opening angle; 0 = exact)");
     r.finish();
   }
   {
@@ -881,6 +890,8 @@ std::string resolvedToml(const Scenario& s) {
   else
     w.kv("cutoff", nf.cutoff);
   w.kv("taper", nf.taper);
+  w.kv("sum", nameOf(kNearFieldSums, nf.sum));
+  w.kv("theta", nf.theta);
   const auto& lz = m.lorentz;
   w.section("[electric]");
   w.kv("E", lz.electric);

@@ -4,6 +4,7 @@
 #include "electrodem/force/contact_kernel.hpp"
 #include "electrodem/force/force_model.hpp"
 #include "electrodem/force/pair_history.hpp"
+#include "electrodem/neighbor/near_field_tree.hpp"
 #include "electrodem/neighbor/neighbor_list.hpp"
 #include "electrodem/state/particles.hpp"
 #include "electrodem/state/species.hpp"
@@ -30,10 +31,17 @@ public:
   const NeighborList& contacts() const { return contacts_; }
   const NeighborList& nearField() const { return nearField_; }
   bool nearFieldAllPairs() const { return nearFieldAllPairs_; }
+  /// The Barnes-Hut tree, when the all-pairs near field is summed by one; else null.
+  const NearFieldTree* nearFieldTree() const { return useTree_ ? &tree_ : nullptr; }
+  /// Rebuilds the tree (if used) at the current positions with the signed measures s_i c_i.
+  /// Within a Gauss-Seidel sweep the tree's groups keep the sweep's start positions while
+  /// the pairs summed directly see the latest ones; at the fixed point the two agree.
+  void updateTree(const ParticleStore& s, std::span<const double> measures);
 
 private:
   NeighborList contacts_, nearField_;
-  bool useNearFieldList_ = false, nearFieldAllPairs_ = false;
+  NearFieldTree tree_;
+  bool useNearFieldList_ = false, nearFieldAllPairs_ = false, useTree_ = false;
 };
 
 class ForceField {
@@ -57,6 +65,8 @@ public:
   /// K_p,i of particle i after thermal softening (4.1).
   double particleStiffness(std::size_t i) const { return kp_[i]; }
   double wallStiffness(std::size_t w) const { return kpWall_[w]; }
+  /// Signed near-field measures s_i c_i of (2.15), one per particle.
+  std::span<const double> nearFieldMeasures() const { return nfMeasure_; }
   /// Number of particles the derived data was prepared for.
   std::size_t preparedCount() const { return prepared_; }
 

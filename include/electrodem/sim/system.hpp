@@ -28,7 +28,10 @@ public:
     if (forces_.preparedCount() != particles_.size()) refresh();
   }
   /// Brings the interaction lists up to date with the current positions.
-  void updateLists() { lists_.update(particles_); }
+  void updateLists() {
+    lists_.update(particles_);
+    lists_.updateTree(particles_, forces_.nearFieldMeasures());
+  }
   /// Keeps the lists valid after particle i alone was moved (see Interactions).
   void updateListsAfterMove(std::size_t i) { lists_.updateAfterMove(particles_, i); }
   /// Force and moment on particle i at the current state (lists must be up to date).

@@ -13,6 +13,10 @@ namespace electrodem {
 /// Which particle measure s enters alpha_ij = abar s_i s_j c_i c_j.
 enum class NearFieldBasis { Charge, SurfaceArea, Volume, Mass };
 
+/// How the all-pairs sum is evaluated: every pair (exact, O(N^2)) or by a Barnes-Hut tree
+/// with opening angle theta (O(N log N); NearFieldTree).
+enum class NearFieldSum { Direct, Tree };
+
 struct NearFieldLaw {
   bool enabled = false;
   NearFieldBasis basis = NearFieldBasis::Mass; ///< the paper's examples (MODEL.md §5)
@@ -25,6 +29,9 @@ struct NearFieldLaw {
   /// 0 = the sharp cut-off. A sharp cut-off makes the force jump when a pair crosses r_c,
   /// which can stall the fixed-point sweeps (the error then plateaus above TOL).
   double taper = 0.0;
+  /// All pairs only: the direct sum or the tree, and the tree's opening angle.
+  NearFieldSum sum = NearFieldSum::Direct;
+  double theta = 0.5;
 
   bool allPairs() const { return !std::isfinite(cutoff); }
 

@@ -1,0 +1,83 @@
+#pragma once
+// Barnes-Hut octree for the near-field sum over all pairs (issue #4): O(N log N) instead of
+// O(N^2), with one accuracy parameter theta. The near-field force (2.15) between i and j is
+// f(d) s_i s_j along the centre line, linear in s_j, so a distant group of particles acts
+// approximately like one particle of measure S = sum s_j at the group's centre; a node is
+// accepted when size / distance < theta (theta = 0: exact, the direct sum). The centre is
+// weighted by |s_j|, which for the paper's same-sign measures is the centre of mass, where
+// the dipole term vanishes and the error falls as theta^2.
+#include "electrodem/core/vec3.hpp"
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace electrodem {
+
+class NearFieldTree {
+public:
+  struct Node {
+    Vec3 centre;                        ///< |s|-weighted centre of the node's particles
+    double measure = 0;                 ///< S = sum of the signed measures
+    double size = 0;                    ///< edge of the node's cube
+    std::uint32_t first = 0, count = 0; ///< the node's particles in order_[first, first+count)
+    std::int32_t child[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
+    bool leaf = true;
+  };
+
+  explicit NearFieldTree(double theta = 0.5, std::uint32_t leafSize = 8)
+      : theta_(theta), leafSize_(leafSize) {}
+
+  /// Builds the tree over positions with signed measures s_i c_i (allocation-free once the
+  /// capacity has grown to the particle count).
+  void build(std::span<const Vec3> positions, std::span<const double> measures);
+
+  /// Calls pair(j) for each particle j != i that must be summed directly, and
+  /// group(centre, measure) for each accepted node (which does not contain i).
+  template <class Pair, class Group>
+  void visit(std::size_t i, const Vec3& ri, Pair&& pair, Group&& group) const {
+    if (nodes_.empty()) return;
+    const double theta2 = theta_ * theta_;
+    std::array<std::int32_t, 8 * 64> stack; // depth <= 64 (build() stops there), 8 per level
+    std::size_t top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& node = nodes_[static_cast<std::size_t>(stack[--top])];
+      if (node.measure == 0.0 && node.count == 0) continue;
+      const double d2 = norm2(node.centre - ri);
+      // Accept: the node is small seen from i and i is not inside it (its own cube).
+      if (node.size * node.size < theta2 * d2 && !contains(node, i)) {
+        group(node.centre, node.measure);
+        continue;
+      }
+      if (node.leaf) {
+        for (std::uint32_t k = node.first; k < node.first + node.count; ++k)
+          if (order_[k] != i) pair(order_[k]);
+        continue;
+      }
+      for (std::int32_t c : node.child)
+        if (c >= 0) stack[top++] = c;
+    }
+  }
+
+  double theta() const { return theta_; }
+  std::size_t nodeCount() const { return nodes_.size(); }
+
+private:
+  bool contains(const Node& node, std::size_t i) const {
+    return slot_[i] >= node.first && slot_[i] < node.first + node.count;
+  }
+  std::int32_t buildNode(std::uint32_t first, std::uint32_t count, const Vec3& lo, double size,
+                         int depth);
+
+  double theta_;
+  std::uint32_t leafSize_;
+  std::vector<Node> nodes_;
+  std::vector<std::uint32_t> order_, slot_, scratch_; ///< particle order, its inverse
+  std::span<const Vec3> pos_;
+  std::span<const double> s_;
+};
+
+} // namespace electrodem

@@ -1,0 +1,108 @@
+// The Barnes-Hut near-field sum (issue #4) against the direct all-pairs sum: exact at
+// theta = 0, and a monopole error that falls as theta^2 (the centre of mass kills the dipole).
+#include "electrodem/neighbor/near_field_tree.hpp"
+#include "electrodem/sim/system.hpp"
+
+#include "support/random.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+using namespace electrodem;
+
+namespace {
+
+/// Near-field forces only (no contacts, walls, gravity, drag): the paper's mass-based law over
+/// all pairs, on n particles scattered in a column like the examples' (radius 1, length 8).
+std::vector<Vec3> nearFieldForces(std::size_t n, NearFieldSum sum, double theta,
+                                  bool mixedSigns = false) {
+  SpeciesTable sp;
+  sp.add(Species{});
+  test_support::Rng rng{11};
+  ParticleStore ps;
+  for (std::size_t i = 0; i < n; ++i) {
+    ParticleSpec p;
+    double y, z;
+    do {
+      y = rng.uniform(-1, 1);
+      z = rng.uniform(-1, 1);
+    } while (y * y + z * z > 1.0);
+    p.position = {rng.uniform(-0.5, 7.5), y, z};
+    p.radius = i % 20 == 0 ? 0.2 : 0.05;
+    p.sign = mixedSigns && i % 3 == 0 ? -1 : 1;
+    ps.add(p, sp);
+  }
+  ForceModel m;
+  m.contacts = false;
+  m.drag.model = DragModel::None;
+  m.nearField.enabled = true;
+  m.nearField.sum = sum;
+  m.nearField.theta = theta;
+  System sys(std::move(ps), sp, m);
+  std::vector<Vec3> f, mom;
+  sys.computeForces(1e-4, EvalPoint::Trial, f, mom);
+  return f;
+}
+
+double relativeRms(const std::vector<Vec3>& approx, const std::vector<Vec3>& exact) {
+  double num = 0.0, den = 0.0;
+  for (std::size_t i = 0; i < exact.size(); ++i) {
+    num += norm2(approx[i] - exact[i]);
+    den += norm2(exact[i]);
+  }
+  return std::sqrt(num / den);
+}
+
+} // namespace
+
+TEST(NearFieldTree, ThetaZeroIsTheDirectSum) {
+  // theta = 0 opens every node: the same pairs as the direct sum, in another order, so they
+  // agree to rounding (a few ulps of the largest terms, 1e-12 relative is generous).
+  const auto exact = nearFieldForces(600, NearFieldSum::Direct, 0.0);
+  const auto tree = nearFieldForces(600, NearFieldSum::Tree, 0.0);
+  EXPECT_LT(relativeRms(tree, exact), 1e-12);
+}
+
+TEST(NearFieldTree, MonopoleErrorFallsAsThetaSquared) {
+  const auto exact = nearFieldForces(2000, NearFieldSum::Direct, 0.0);
+  const double e50 = relativeRms(nearFieldForces(2000, NearFieldSum::Tree, 0.5), exact);
+  const double e25 = relativeRms(nearFieldForces(2000, NearFieldSum::Tree, 0.25), exact);
+  // The leading error of a monopole about the centre of mass is the quadrupole term, relative
+  // size ~ (h/D)^2 < theta^2: halving theta divides it by about 4. Allow 2.5 (the number of
+  // accepted nodes changes discretely with theta).
+  EXPECT_LT(e50, 0.5 * 0.5);
+  EXPECT_GT(e50, 0.0);
+  EXPECT_LT(e25, e50 / 2.5) << "theta 0.5: " << e50 << ", theta 0.25: " << e25;
+}
+
+TEST(NearFieldTree, MixedSignsConvergeToo) {
+  // With both signs c_i the |s|-weighted centre leaves a dipole term: error ~ theta, not
+  // theta^2, but it still vanishes as theta -> 0.
+  const auto exact = nearFieldForces(1000, NearFieldSum::Direct, 0.0, true);
+  const double e50 = relativeRms(nearFieldForces(1000, NearFieldSum::Tree, 0.5, true), exact);
+  const double e12 = relativeRms(nearFieldForces(1000, NearFieldSum::Tree, 0.125, true), exact);
+  EXPECT_LT(e12, e50 / 2.0) << e50 << " " << e12;
+}
+
+TEST(NearFieldTree, EveryParticleIsSummedOnceAtThetaZero) {
+  // Unit measures and a counting "force": pair() and group() together see every other
+  // particle exactly once.
+  test_support::Rng rng{3};
+  std::vector<Vec3> pos(300);
+  for (Vec3& r : pos) r = rng.inBox(1.0);
+  pos[7] = pos[8]; // coincident particles must not break the build
+  const std::vector<double> s(pos.size(), 1.0);
+  for (double theta : {0.0, 0.7}) {
+    NearFieldTree tree(theta, 4);
+    tree.build(pos, s);
+    for (std::size_t i = 0; i < pos.size(); ++i) {
+      double seen = 0.0;
+      tree.visit(
+          i, pos[i], [&](std::size_t j) { seen += j == i ? 1e9 : 1.0; },
+          [&](const Vec3&, double S) { seen += S; });
+      ASSERT_EQ(seen, static_cast<double>(pos.size() - 1)) << "theta " << theta << " i " << i;
+    }
+  }
+}
