@@ -129,7 +129,11 @@ ContactInput ForceField::pairInput(const ParticleStore& s, std::size_t a, std::s
           0.5 * (kp_[a] + kp_[b]), // K_p,ij (4.2)
           ra * rb / (ra + rb),
           dt,
-          at};
+          at,
+          s.mass(a) * s.mass(b) / (s.mass(a) + s.mass(b)),
+          ra,
+          rb,
+          false};
 }
 
 ContactInput ForceField::wallInput(const ParticleStore& s, std::size_t i, std::size_t w, double dt,
@@ -142,7 +146,11 @@ ContactInput ForceField::wallInput(const ParticleStore& s, std::size_t i, std::s
           0.5 * (kp_[i] + kpWall_[w]),
           s.radius(i),
           dt,
-          at};
+          at,
+          s.mass(i),
+          s.radius(i),
+          0.0,
+          true};
 }
 
 template <class Normal, class Friction>

@@ -1,6 +1,7 @@
 #include "electrodem/state/species.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/force/models/dissipation.hpp"
 
 #include <cmath>
 
@@ -32,6 +33,8 @@ std::size_t SpeciesTable::add(const Species& s) {
   requireNonNegative(s.kt, s.name, "kt");
   require(std::isfinite(s.youngs) && s.youngs > 0.0, ("species '" + s.name + "': youngs").c_str(),
           s.youngs, "finite and > 0");
+  require(std::isfinite(s.restitution) && s.restitution > 0.0 && s.restitution <= 1.0,
+          ("species '" + s.name + "': restitution").c_str(), s.restitution, "in (0, 1]");
   species_.push_back(s);
   rebuild();
   return species_.size() - 1;
@@ -48,10 +51,16 @@ PairParams SpeciesTable::combine(const Species& a, const Species& b) {
   auto mean = [](double x, double y) { return 0.5 * (x + y); };
   const double invE =
       (1.0 - a.poisson * a.poisson) / a.youngs + (1.0 - b.poisson * b.poisson) / b.youngs;
-  return PairParams{mean(a.pp, b.pp),   mean(a.damping, b.damping), mean(a.kf, b.kf),
-                    mean(a.muS, b.muS), mean(a.muD, b.muD),         mean(a.knb, b.knb),
-                    mean(a.pb, b.pb),   mean(a.ktb, b.ktb),         mean(a.kt, b.kt),
-                    1.0 / invE};
+  PairParams p{mean(a.pp, b.pp),   mean(a.damping, b.damping), mean(a.kf, b.kf),
+               mean(a.muS, b.muS), mean(a.muD, b.muD),         mean(a.knb, b.knb),
+               mean(a.pb, b.pb),   mean(a.ktb, b.ktb),         mean(a.kt, b.kt),
+               1.0 / invE};
+  const double invG = 2.0 * (2.0 - a.poisson) * (1.0 + a.poisson) / a.youngs +
+                      2.0 * (2.0 - b.poisson) * (1.0 + b.poisson) / b.youngs;
+  p.shearStar = 1.0 / invG;
+  p.restitution = mean(a.restitution, b.restitution);
+  p.tsujiAlpha = tsujiAlpha(p.restitution);
+  return p;
 }
 
 void SpeciesTable::rebuild() {
@@ -63,6 +72,7 @@ void SpeciesTable::rebuild() {
     pairs_[o.a * n + o.b] = o.p;
     pairs_[o.b * n + o.a] = o.p;
   }
+  for (PairParams& p : pairs_) p.tsujiAlpha = tsujiAlpha(p.restitution);
 }
 
 } // namespace electrodem

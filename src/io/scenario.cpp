@@ -37,12 +37,14 @@ const Names<ChargeRule> kChargeRules{{"per_particle", ChargeRule::PerParticle},
                                      {"per_unit_mass", ChargeRule::PerUnitMass},
                                      {"per_unit_area", ChargeRule::PerUnitArea}};
 const Names<int> kNormalLaws{{"zohdi_power", 0}, {"hertz", 1}, {"hooke", 2}};
-const Names<int> kFrictionLaws{{"stick_slip", 0}, {"cundall_strack", 1}, {"none", 2}};
+const Names<int> kFrictionLaws{
+    {"stick_slip", 0}, {"cundall_strack", 1}, {"none", 2}, {"mindlin", 3}};
 const Names<DissipationMode> kDissipation{{"contact_point", DissipationMode::ContactPoint},
                                           {"centre", DissipationMode::Centre},
                                           {"normal", DissipationMode::Normal},
                                           {"linear_dashpot", DissipationMode::LinearDashpot},
-                                          {"none", DissipationMode::None}};
+                                          {"none", DissipationMode::None},
+                                          {"tsuji", DissipationMode::Tsuji}};
 const Names<NearFieldBasis> kBases{{"charge", NearFieldBasis::Charge},
                                    {"surface_area", NearFieldBasis::SurfaceArea},
                                    {"volume", NearFieldBasis::Volume},
@@ -315,6 +317,9 @@ void readSpecies(Reader& top, Scenario& s) {
     sp.poisson = r.number(
         "poisson", sp.poisson, [](double v) { return v > -1.0 && v < 0.5; }, "in (-1, 0.5)");
     sp.kt = r.number("kt", sp.kt, nonNegative, "finite and >= 0 [N/m]");
+    sp.restitution = r.number(
+        "restitution", sp.restitution, [](double v) { return v > 0.0 && v <= 1.0; },
+        "in (0, 1] (used by the tsuji dissipation)");
     r.finish();
     coreCheck(r, r.path(), [&] {
       SpeciesTable t;
@@ -351,6 +356,8 @@ constexpr PairKey kPairKeys[] = {
     {"ktb", &PairParams::ktb, false, " [N/m^3]"},
     {"kt", &PairParams::kt, false, " [N/m]"},
     {"youngs_star", &PairParams::youngsStar, true, " [Pa]"},
+    {"shear_star", &PairParams::shearStar, true, " [Pa]"},
+    {"restitution", &PairParams::restitution, true, " and <= 1"},
 };
 
 std::size_t speciesIndex(const Scenario& s, const std::string& name) {
@@ -387,6 +394,8 @@ void readSpeciesPairs(Reader& top, Scenario& s) {
       else
         v = r.number(k.key, v, nonNegative, std::string("finite and >= 0") + k.unit);
     }
+    if (ps.params.restitution > 1.0)
+      r.bad(*r.get("restitution"), "restitution", "value out of range", "in (0, 1]");
     r.finish();
     s.speciesPairs.push_back(ps);
   }
@@ -499,8 +508,13 @@ void readModel(Reader& top, Scenario& s) {
                            : (normal == 1 ? NormalLaw{HertzLaw{}} : NormalLaw{HookeLaw{}});
     m.dissipation.mode = r.choice("dissipation", m.dissipation.mode, kDissipation);
     const int fr = r.choice("friction", static_cast<int>(m.friction.index()), kFrictionLaws);
-    m.friction = fr == 0 ? FrictionLaw{RegularizedStickSlip{}}
-                         : (fr == 1 ? FrictionLaw{CundallStrack{}} : FrictionLaw{NoFriction{}});
+    m.friction = fr == 0   ? FrictionLaw{RegularizedStickSlip{}}
+                 : fr == 1 ? FrictionLaw{CundallStrack{}}
+                 : fr == 2 ? FrictionLaw{NoFriction{}}
+                           : FrictionLaw{MindlinFriction{}};
+    if (auto* mindlin = std::get_if<MindlinFriction>(&m.friction))
+      mindlin->dampingRatio = r.number("mindlin_damping", mindlin->dampingRatio, nonNegative,
+                                       "finite and >= 0 (eta_t / eta_n)");
     r.finish();
   }
   {
@@ -814,6 +828,7 @@ std::string resolvedToml(const Scenario& s) {
     w.kv("youngs", sp.youngs);
     w.kv("poisson", sp.poisson);
     w.kv("kt", sp.kt);
+    w.kv("restitution", sp.restitution);
   }
   for (const SpeciesPairSpec& ps : s.speciesPairs) {
     w.section("[[species_pairs]]");
@@ -868,6 +883,8 @@ std::string resolvedToml(const Scenario& s) {
   w.kv("normal", nameOf(kNormalLaws, static_cast<int>(m.normal.index())));
   w.kv("dissipation", nameOf(kDissipation, m.dissipation.mode));
   w.kv("friction", nameOf(kFrictionLaws, static_cast<int>(m.friction.index())));
+  if (const auto* mindlin = std::get_if<MindlinFriction>(&m.friction))
+    w.kv("mindlin_damping", mindlin->dampingRatio);
   w.section("[bond]");
   w.kvBool("enabled", m.bond.enabled);
   w.kv("eps_crit", m.bond.epsCrit);

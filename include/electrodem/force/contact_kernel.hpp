@@ -21,6 +21,23 @@ struct ContactInput {
   double rStar;
   double dt;
   EvalPoint at;
+  double mEff = 0.0; ///< effective mass m_i m_j / (m_i + m_j) (m_i for a wall); Tsuji damping
+  double ri = 0.0, rj = 0.0; ///< radii (rj = 0 for a wall); read only with LAMMPS lever arms
+  bool wall = false;         ///< the partner is a wall
+};
+
+/// Whether a friction law evaluates contact kinematics with LAMMPS' lever arms instead of the
+/// contact-plane ones (A.1): contact-point velocity from R_i w_i + R_j w_j, moments with lever
+/// R - delta/2 for pairs (pair_granular.cpp) and R for walls (fix_wall_gran.cpp).
+template <class Friction>
+concept UsesLammpsLevers = requires {
+  requires Friction::kLammpsLevers;
+};
+
+/// Whether a friction law reads the normal damping and contact radius (the Mindlin law).
+template <class Friction>
+concept NeedsNormalDamping = requires {
+  requires Friction::kNeedsNormalDamping;
 };
 
 struct ContactOutput {
@@ -44,13 +61,24 @@ ContactOutput contactForce(const Normal& normal, const Friction& friction,
   out.force = -fn * n;
 
   // §2: contact-point velocities include spin; dv is j's contact point relative to i's.
-  const Vec3 vci = in.vi + cross(in.wi, g.li * n);
-  const Vec3 vcj = in.vj + cross(in.wj, -g.lj * n);
+  double levI = g.li, levJ = g.lj, torI = g.li, torJ = g.lj;
+  if constexpr (UsesLammpsLevers<Friction>) {
+    levI = in.ri;
+    levJ = in.wall ? 0.0 : in.rj;
+    torI = in.wall ? in.ri : in.ri - 0.5 * g.delta;
+    torJ = in.wall ? 0.0 : in.rj - 0.5 * g.delta;
+  }
+  const Vec3 vci = in.vi + cross(in.wi, levI * n);
+  const Vec3 vcj = in.vj + cross(in.wj, -levJ * n);
   const Vec3 dv = vcj - vci;
   const Vec3 dvt = tangential(dv, n);
 
   // (2.7) and variants. Only the contact-point form contributes a tangential moment.
-  const Vec3 fd = dissipation.force(dv, in.vj - in.vi, n, g.area, p.damping);
+  // Tsuji: eta_n from the secant stiffness |F^n| / delta (LAMMPS' knfac).
+  const bool tsuji = dissipation.mode == DissipationMode::Tsuji;
+  const double etaN =
+      tsuji && g.delta > 0.0 ? tsujiDampingCoefficient(p.tsujiAlpha, in.mEff, fn / g.delta) : 0.0;
+  const Vec3 fd = dissipation.force(dv, in.vj - in.vi, n, g.area, p.damping, etaN);
   Vec3 ftan; // tangential forces acting at the contact point
   if (dissipation.producesMoment()) {
     out.force += dot(fd, n) * n;
@@ -60,8 +88,17 @@ ContactOutput contactForce(const Normal& normal, const Friction& friction,
   }
 
   // (2.8)-(2.11), |F^n| being the repulsion alone (§12.5).
-  const FrictionOutput ff = friction.force({dvt, n, g.area, fn, in.dt, p.kf, p.muS, p.muD, p.kt,
-                                            history ? history->spring : Vec3{}, in.at});
+  FrictionInput fin{dvt,  n,     g.area, fn,   in.dt,
+                    p.kf, p.muS, p.muD,  p.kt, history ? history->spring : Vec3{},
+                    in.at};
+  if constexpr (NeedsNormalDamping<Friction>) {
+    // LAMMPS: Fncrit = |Fne + Fdamp|, damp_tangential = x_gamma * eta_n, a = sqrt(R* delta).
+    fin.etaN = dissipation.normalCoefficient(g.area, p.damping, etaN);
+    fin.fnTotal = fn - dot(fd, n);
+    fin.contactRadius = std::sqrt(in.rStar * g.delta);
+    fin.shearStar = p.shearStar;
+  }
+  const FrictionOutput ff = friction.force(fin);
   ftan += ff.force;
   out.spring = ff.spring;
 
@@ -73,8 +110,8 @@ ContactOutput contactForce(const Normal& normal, const Friction& friction,
 
   out.force += ftan;
   // §3: M_i += (L_i n) x F_t; j receives -F_t at lever -L_j n, so M_j = (L_j n) x F_t.
-  out.momentI = cross(g.li * n, ftan);
-  out.momentJ = cross(g.lj * n, ftan);
+  out.momentI = cross(torI * n, ftan);
+  out.momentJ = cross(torJ * n, ftan);
   return out;
 }
 

@@ -24,19 +24,28 @@ struct Species {
   double youngs = 1.0e7;   ///< Young's modulus E, used only by the Hertz law [Pa]
   double poisson = 0.3;    ///< Poisson ratio nu, used only by the Hertz law
   double kt = 1.0e5;       ///< Cundall-Strack tangential spring stiffness [N/m] (§12.7)
+  /// Restitution coefficient e, used only by the "tsuji" damping (nominal: see docs).
+  double restitution = 0.5;
 };
 
 /// Parameters of one species pair, as the force laws read them.
 struct PairParams {
   double pp, damping, kf, muS, muD, knb, pb, ktb, kt;
   double youngsStar; ///< effective modulus E* of the Hertz law
+  /// Effective shear modulus G* of the Mindlin friction, 1/G* = sum 2(2-nu)(1+nu)/E [Pa].
+  double shearStar = 0.0;
+  double restitution = 0.5; ///< restitution e of the Tsuji damping (mean of the two species)
+  /// Derived, not a key: Tsuji's alpha(e) (see tsujiAlpha()); SpeciesTable keeps it in step.
+  double tsujiAlpha = 0.0;
 };
 
 /// The species table and its pair matrix.
 ///
 /// Combination rule (documented in docs/model.md): every pair parameter is the arithmetic
 /// mean of the two species' values, as the paper does for K_p (4.2), except E* of the Hertz
-/// law, 1/E* = (1-nu_a^2)/E_a + (1-nu_b^2)/E_b. setPair() overrides a pair explicitly.
+/// law, 1/E* = (1-nu_a^2)/E_a + (1-nu_b^2)/E_b, and G* of the Mindlin friction,
+/// 1/G* = 2(2-nu_a)(1+nu_a)/E_a + 2(2-nu_b)(1+nu_b)/E_b (LAMMPS' mix_stiffnessE/G).
+/// setPair() overrides a pair explicitly; tsujiAlpha is always derived from restitution.
 /// The contact stiffness K_p,ij is not in the matrix: it is per particle (temperature, §8).
 class SpeciesTable {
 public:

@@ -2,6 +2,8 @@
 // Contact dissipation F^d_ij = c dv A_ij (MODEL.md §3, paper (2.7)) and its variants.
 #include "electrodem/core/vec3.hpp"
 
+#include <cmath>
+
 namespace electrodem {
 
 enum class DissipationMode {
@@ -9,16 +11,33 @@ enum class DissipationMode {
   Centre,        ///< the paper's literal form: dv = v_j - v_i, NO moment (MODEL.md §3)
   Normal,        ///< normal component only: c A (dv.n) n
   LinearDashpot, ///< c (dv.n) n without the area: the dashpot of a Hooke spring-dashpot
-  None
+  None,
+  Tsuji ///< eta_n (dv.n) n, eta_n = alpha(e) sqrt(m_eff k_n): LAMMPS `damping tsuji`
 };
+
+/// Tsuji et al. (1992) fit of the damping prefactor alpha to the restitution e, as LAMMPS'
+/// pair_style granular uses it: alpha = 1.2728 - 4.2783 e + 11.087 e^2 - 22.348 e^3
+/// + 27.467 e^4 - 18.022 e^5 + 4.8218 e^6 (alpha(1) ~ 3e-4, not exactly 0).
+inline double tsujiAlpha(double e) {
+  return 1.2728 - 4.2783 * e + 11.087 * e * e - 22.348 * e * e * e + 27.467 * e * e * e * e -
+         18.022 * e * e * e * e * e + 4.8218 * e * e * e * e * e * e;
+}
+
+/// Tsuji's normal damping coefficient eta_n = alpha sqrt(m_eff k_n) [N s/m], where k_n is the
+/// secant stiffness |F^n| / delta at the contact: (4/3) E* a for Hertz (a = sqrt(R* delta)),
+/// the spring constant for Hooke. LAMMPS: damp_normal = sqrt(meff*knfac), knfac = E*a.
+inline double tsujiDampingCoefficient(double alpha, double mEff, double secantStiffness) {
+  return alpha * std::sqrt(mEff * secantStiffness);
+}
 
 /// The dissipative force on i. dvContact: contact-point relative velocity (j minus i);
 /// dvCentre: centre relative velocity; n: unit normal i -> j; c: coefficient.
 struct DissipationLaw {
   DissipationMode mode = DissipationMode::ContactPoint;
 
-  Vec3 force(const Vec3& dvContact, const Vec3& dvCentre, const Vec3& n, double area,
-             double c) const {
+  /// etaN: the Tsuji coefficient tsujiDampingCoefficient(), read only by the Tsuji mode.
+  Vec3 force(const Vec3& dvContact, const Vec3& dvCentre, const Vec3& n, double area, double c,
+             double etaN = 0.0) const {
     switch (mode) {
     case DissipationMode::ContactPoint:
       return c * area * dvContact;
@@ -28,10 +47,29 @@ struct DissipationLaw {
       return (c * area * dot(dvContact, n)) * n;
     case DissipationMode::LinearDashpot:
       return (c * dot(dvContact, n)) * n;
+    case DissipationMode::Tsuji:
+      return (etaN * dot(dvContact, n)) * n;
     case DissipationMode::None:
       break;
     }
     return {};
+  }
+  /// The normal damping coefficient eta_n with F^d.n = eta_n (dv.n) (0 without damping); the
+  /// Mindlin friction scales its tangential damping from it, as LAMMPS does.
+  double normalCoefficient(double area, double c, double etaN) const {
+    switch (mode) {
+    case DissipationMode::ContactPoint:
+    case DissipationMode::Centre:
+    case DissipationMode::Normal:
+      return c * area;
+    case DissipationMode::LinearDashpot:
+      return c;
+    case DissipationMode::Tsuji:
+      return etaN;
+    case DissipationMode::None:
+      break;
+    }
+    return 0.0;
   }
   /// Only the contact-point form acts at the contact point; the others act at the centres.
   bool producesMoment() const { return mode == DissipationMode::ContactPoint; }

@@ -4,6 +4,7 @@
 // acts on i. fn is the normal repulsion (2.3) alone (§12.5).
 #include "electrodem/core/vec3.hpp"
 
+#include <cmath>
 #include <variant>
 
 namespace electrodem {
@@ -22,6 +23,11 @@ struct FrictionInput {
   double kf, muS, muD, kt;
   Vec3 spring; ///< stored tangential displacement (history), zero if none
   EvalPoint at;
+  // Read only by the Mindlin law (filled when Friction::kNeedsNormalDamping):
+  double fnTotal = 0.0;       ///< repulsion plus normal damping |F^n| - eta_n (dv.n), signed
+  double contactRadius = 0.0; ///< Hertz contact radius a = sqrt(R* delta)
+  double shearStar = 0.0;     ///< effective shear modulus G*
+  double etaN = 0.0;          ///< normal damping coefficient eta_n
 };
 
 struct FrictionOutput {
@@ -68,12 +74,54 @@ struct CundallStrack {
   }
 };
 
+/// Mindlin tangential spring with history and viscous damping, as LAMMPS' pair_style granular
+/// `tangential mindlin NULL x_gamma mu` (pair_granular.cpp, 29 Sep 2021):
+///   k_t = 8 G* a, eta_t = x_gamma eta_n; xi is rotated into the tangent plane (only when
+///   |xi.n| k_t > 1e-10 mu |F_n,tot|, as LAMMPS) keeping its length, advanced by dv_t dt at a
+///   trial state; F = k_t xi + eta_t dv_t; if |F| > mu |F_n,tot| (elastic plus damping normal
+///   force), F is scaled to mu |F_n,tot| and xi = (F - eta_t dv_t) / k_t.
+/// In electrodem's convention (dv = j minus i, force on i) xi = -history_LAMMPS. Uses mu_s.
+/// With this law the kernel also takes LAMMPS' lever arms (contact-point velocity from the
+/// radii, moment lever R - delta/2, R at walls) in place of the contact-plane ones (A.1).
+struct MindlinFriction {
+  static constexpr bool kNeedsHistory = true;
+  static constexpr bool kNeedsNormalDamping = true;
+  /// LAMMPS' lever arms: see UsesLammpsLevers (contact_kernel.hpp).
+  static constexpr bool kLammpsLevers = true;
+  double dampingRatio = 1.0; ///< x_gamma,t: eta_t = x_gamma eta_n
+  FrictionOutput force(const FrictionInput& in) const {
+    const double kt = 8.0 * in.shearStar * in.contactRadius;
+    const double etaT = dampingRatio * in.etaN;
+    const double fsCrit = in.muS * std::abs(in.fnTotal);
+    Vec3 xi = in.spring;
+    const double rsht = dot(xi, in.n);
+    if (std::abs(rsht) * kt > 1e-10 * fsCrit) {
+      const double len = norm(xi);
+      xi -= rsht * in.n;
+      const double lt = norm(xi);
+      xi *= lt > 0.0 ? len / lt : 0.0;
+    }
+    if (in.at == EvalPoint::Trial) xi += in.dt * in.dvt;
+    Vec3 f = kt * xi + etaT * in.dvt;
+    const double fs = norm(f);
+    if (fs > fsCrit) {
+      if (norm2(xi) != 0.0 && kt > 0.0) {
+        f *= fsCrit / fs;
+        xi = (f - etaT * in.dvt) / kt;
+      } else {
+        f = Vec3{};
+      }
+    }
+    return {f, xi};
+  }
+};
+
 /// Frictionless contacts.
 struct NoFriction {
   static constexpr bool kNeedsHistory = false;
   FrictionOutput force(const FrictionInput&) const { return {}; }
 };
 
-using FrictionLaw = std::variant<RegularizedStickSlip, CundallStrack, NoFriction>;
+using FrictionLaw = std::variant<RegularizedStickSlip, CundallStrack, NoFriction, MindlinFriction>;
 
 } // namespace electrodem

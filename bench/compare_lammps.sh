@@ -1,0 +1,142 @@
+#!/usr/bin/env bash
+# electrodem vs LAMMPS on the same granular workload (GitHub issue 4, deliverable 2): a charged
+# deposition like the paper's Example 2 (bench/scenarios/lammps_deposition.toml and
+# bench/lammps/in.deposition: Hertz E = 5e10, nu = 0.3, Tsuji damping with nominal e = 0.5,
+# Mindlin friction mu = 0.4, wall at x = -2, E field for x < 2 on q = 100 C/kg m, gravity,
+# velocity Verlet dt = 1e-5 s), N = 2000 and N = 32000 (cylinder radius 4 instead of 1).
+#
+# Steps: install LAMMPS if missing; build electrodem (Release); make one packing per N with
+# electrodem's RSA and give it to both codes; check the physics (centre of mass before the
+# first contact to 1e-6, kinetic energy at 10 times); then time both codes alternately and
+# print a markdown table.
+#
+# Parameters (environment):
+#   RUNS=3            timed runs per code and configuration
+#   STEPS=2000        steps of each timed run (the issue's table: STEPS=100000 for N=2000)
+#   STEPS_BIG=2000    steps of the N = 32000 runs (the issue: 2000)
+#   CHECK_STEPS=2000  steps of the physics check (N = 2000); 0 skips the check
+#   SIZES="2000 32000"
+#   PARALLEL="1 2"    electrodem OMP_NUM_THREADS / LAMMPS MPI ranks
+#   ELECTRODEM=path   use this electrodem binary instead of building build/release
+#   OUT=out/compare_lammps
+# Quick check: RUNS=1 SIZES=2000 bench/compare_lammps.sh. Full table:
+#   STEPS=100000 STEPS_BIG=2000 CHECK_STEPS=100000 bench/compare_lammps.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+RUNS=${RUNS:-3}
+STEPS=${STEPS:-2000}
+STEPS_BIG=${STEPS_BIG:-2000}
+CHECK_STEPS=${CHECK_STEPS:-2000}
+SIZES=${SIZES:-2000 32000}
+PARALLEL=${PARALLEL:-1 2}
+OUT=${OUT:-out/compare_lammps}
+DT=1e-5
+TOOLS="python3 $ROOT/bench/lammps/lmp_tools.py"
+mkdir -p "$OUT"
+OUT=$(cd "$OUT" && pwd)
+
+# ---------------------------------------------------------------- tools
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+if ! command -v lmp >/dev/null 2>&1 || ! command -v mpirun >/dev/null 2>&1; then
+  $SUDO apt-get update
+  $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y lammps openmpi-bin
+fi
+if [ ! -x /usr/bin/time ]; then
+  $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y time
+fi
+MPIRUN=(mpirun -np)
+[ "$(id -u)" -eq 0 ] && MPIRUN=(mpirun --allow-run-as-root -np)
+
+if [ -z "${ELECTRODEM:-}" ]; then
+  cmake --preset release >/dev/null
+  cmake --build build/release -j"$(nproc)" --target electrodem
+  ELECTRODEM=$ROOT/build/release/apps/electrodem
+fi
+echo "electrodem: $ELECTRODEM"
+echo "LAMMPS: $(lmp -h | sed -n 's/.*Simulator - \(.*\)$/\1/p' | head -1)"
+
+# ---------------------------------------------------------------- packings
+pack() { # N -> $OUT/pack_N/{particles.csv,data.lmp}
+  local n=$1 d=$OUT/pack_$1
+  local toml=$ROOT/bench/scenarios/lammps_deposition_pack.toml
+  mkdir -p "$d"
+  if [ "$n" = 32000 ]; then # 16 x the particles in 16 x the cross-section (radius 4)
+    sed -e 's/^radius = 1.0$/radius = 4.0/' -e 's/count = 1900,/count = 30400,/' \
+      -e 's/count = 100,/count = 1600,/' "$toml" >"$d/pack.toml"
+    toml=$d/pack.toml
+  elif [ "$n" != 2000 ]; then
+    echo "N=$n: only 2000 and 32000 are defined" >&2
+    exit 2
+  fi
+  if [ ! -f "$d/data.lmp" ]; then
+    "$ELECTRODEM" run "$toml" --out "$d/rsa" -q
+    $TOOLS convert "$d/rsa/final.csv" "$d/particles.csv" "$d/data.lmp"
+  fi
+}
+
+electrodem_cmd() { # N STEPS THREADS OUTDIR [output_interval] -> CMD array
+  local n=$1 steps=$2 threads=$3 dir=$4 every=${5:-}
+  local dur
+  dur=$(python3 -c "print(repr($steps * $DT))")
+  [ -n "$every" ] || every=$dur
+  CMD=(env OMP_NUM_THREADS="$threads" "$ELECTRODEM" run "$ROOT/bench/scenarios/lammps_deposition.toml"
+       --out "$dir" -q --set "particles.csv=\"$OUT/pack_$n/particles.csv\""
+       --set "scenario.duration=$dur" --set "scenario.output_interval=$every")
+}
+
+lammps_cmd() { # N STEPS RANKS LOG [thermo] -> CMD array
+  local n=$1 steps=$2 ranks=$3 log=$4 thermo=${5:-$(($2 / 10))}
+  CMD=(env OMP_NUM_THREADS=1 "${MPIRUN[@]}" "$ranks" --bind-to none lmp
+       -in "$ROOT/bench/lammps/in.deposition" -log none -screen "$log"
+       -var data "$OUT/pack_$n/data.lmp" -var steps "$steps" -var thermo "$thermo")
+}
+
+for n in $SIZES; do pack "$n"; done
+
+# ---------------------------------------------------------------- physics check
+if [ "$CHECK_STEPS" -gt 0 ]; then
+  pack 2000
+  echo
+  echo "## Physics check (N = 2000, $CHECK_STEPS steps, 1 thread / 1 rank)"
+  every=$((CHECK_STEPS / 20)) # COM samples: 20 frames / thermo lines
+  electrodem_cmd 2000 "$CHECK_STEPS" 1 "$OUT/check_electrodem" "$(python3 -c "print(repr($every * $DT))")"
+  "${CMD[@]}"
+  lammps_cmd 2000 "$CHECK_STEPS" 1 "$OUT/check_lammps.log" "$every"
+  "${CMD[@]}" >/dev/null
+  $TOOLS check "$OUT/check_electrodem" "$OUT/check_lammps.log" "$OUT/pack_2000/particles.csv" \
+    "$CHECK_STEPS" || echo "WARNING: physics check failed (timings follow anyway)"
+fi
+
+# ---------------------------------------------------------------- timings
+RES=$OUT/results.tsv
+: >"$RES"
+timed() { # CODE N STEPS PAR: runs CMD under /usr/bin/time, appends a line to $RES
+  local t0 t1 rss
+  t0=$(date +%s.%N)
+  /usr/bin/time -v -o "$OUT/time.txt" "${CMD[@]}" >/dev/null
+  t1=$(date +%s.%N)
+  rss=$(sed -n 's/.*Maximum resident set size (kbytes): //p' "$OUT/time.txt")
+  printf '%s %s %s %s %s %s\n' "$1" "$2" "$3" "$4" "$(python3 -c "print($t1 - $t0)")" "$rss" >>"$RES"
+}
+for n in $SIZES; do
+  steps=$STEPS
+  [ "$n" = 2000 ] || steps=$STEPS_BIG
+  for par in $PARALLEL; do
+    for ((r = 1; r <= RUNS; ++r)); do # alternate the two codes
+      echo "timing run $r/$RUNS: N=$n steps=$steps threads/ranks=$par"
+      electrodem_cmd "$n" "$steps" "$par" "$OUT/time_electrodem"
+      timed electrodem "$n" "$steps" "$par"
+      lammps_cmd "$n" "$steps" "$par" "$OUT/time_lammps.log"
+      timed lammps "$n" "$steps" "$par"
+    done
+  done
+done
+
+echo
+echo "## Timings ($(nproc) cores; wall time of the whole process: start-up, I/O and, for"
+echo "electrodem, the per-step observables and frames at t = 0 and the end; peak RSS of the"
+echo "largest process, i.e. per rank for LAMMPS with 2 ranks)"
+echo
+$TOOLS table "$RES"
