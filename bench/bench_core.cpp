@@ -9,7 +9,10 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
+
+#include <unistd.h>
 
 using namespace electrodem;
 
@@ -77,26 +80,61 @@ BENCHMARK(BM_ListBuild)
     ->Args({2000, 1})
     ->Args({8000, 0})
     ->Args({8000, 1})
+    ->Args({32000, 0})
+    ->Args({256000, 0})
     ->Unit(benchmark::kMillisecond);
 
 void BM_ImplicitStep(benchmark::State& state) {
   System sys = makeSystem(static_cast<std::size_t>(state.range(0)), 0.3, NeighborMethod::CellList);
   ImplicitParams p;
+  p.ordering = state.range(1) == 0 ? SweepOrdering::GaussSeidel : SweepOrdering::Jacobi;
   p.control.dtInitial = 1e-5;
   p.control.dtMax = 1e-5; // fixed step: the benchmark measures sweeps, not the controller
   ImplicitStaggered integ(p);
   int sweeps = 0;
   for (auto _ : state) sweeps += integ.step(sys, sys.time() + 1.0).sweeps;
   state.counters["sweeps/step"] = benchmark::Counter(sweeps, benchmark::Counter::kAvgIterations);
+  // Per sweep and particle: each step is K sweeps plus one start-of-step force evaluation.
+  state.counters["ns/particle/sweep"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * state.range(0) * 1e-9 *
+          (static_cast<double>(sweeps) / static_cast<double>(state.iterations()) + 1.0),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_ImplicitStep)->Arg(2000)->Unit(benchmark::kMillisecond);
+// Second argument: 0 Gauss-Seidel (sequential), 1 Jacobi (threads).
+BENCHMARK(BM_ImplicitStep)->ArgsProduct({{2000, 32000}, {0, 1}})->Unit(benchmark::kMillisecond);
 
+/// Resident memory of this process [bytes] (Linux /proc/self/statm).
+double residentBytes() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0.0;
+  long pages = 0, resident = 0;
+  const int got = std::fscanf(f, "%ld %ld", &pages, &resident);
+  std::fclose(f);
+  return got == 2 ? static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE))
+                  : 0.0;
+}
+
+// Scaling (issue #4): explicit steps with the cut-off near field, N = 2k ... 1M; memory per
+// particle as resident memory growth over the interaction lists' share.
 void BM_VerletStep(benchmark::State& state) {
+  const double before = residentBytes();
   System sys = makeSystem(static_cast<std::size_t>(state.range(0)), 0.3, NeighborMethod::CellList);
   VelocityVerlet integ(1e-5);
+  integ.step(sys, sys.time() + 1.0); // lists built, forces cached
   for (auto _ : state) integ.step(sys, sys.time() + 1.0);
+  const double n = static_cast<double>(state.range(0));
+  const double listBytes = 4.0 * static_cast<double>(sys.interactions().contacts().stats().pairs +
+                                                     sys.interactions().nearField().stats().pairs);
+  state.counters["particle_steps/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * n, benchmark::Counter::kIsRate);
+  state.counters["bytes/particle"] = (residentBytes() - before - listBytes) / n;
+  state.counters["list_bytes/particle"] = listBytes / n;
 }
-BENCHMARK(BM_VerletStep)->Arg(2000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VerletStep)
+    ->RangeMultiplier(4)
+    ->Range(2000, 512000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMillisecond);
 
 } // namespace
 

@@ -15,7 +15,10 @@ StepRecord VelocityVerlet::step(System& sys, double tLimit) {
   const double t0 = sys.time();
   const double remaining = tLimit - t0;
   require(remaining > 0.0, "time limit minus current time", remaining, "> 0");
-  const bool shortened = dt_ >= remaining;
+  // Land on tLimit: a remainder within 1e-9 dt of dt is taken in this step (slightly longer or
+  // shorter than dt), not left over as a sliver step of a few ulps that accumulated t + dt
+  // rounding would otherwise produce before every output time.
+  const bool shortened = dt_ * (1.0 + 1e-9) >= remaining;
   const double dt = shortened ? remaining : dt_;
   sys.ensurePrepared();
   auto& s = sys.particles();
@@ -30,6 +33,10 @@ StepRecord VelocityVerlet::step(System& sys, double tLimit) {
     s.position(i) += dt * s.velocity(i);
   }
   sys.computeForces(dt, EvalPoint::Trial, f_, m_);
+  // Store the springs and bonds of exactly this force evaluation (velocities at n + 1/2), as
+  // LAMMPS does: storing after the second half-kick would advance the springs with v(n+1),
+  // which the force just computed never saw.
+  sys.commitHistory(dt);
   for (std::size_t i = 0; i < s.size(); ++i) {
     s.velocity(i) += (h / s.mass(i)) * f_[i];
     s.angularVelocity(i) += (h / s.inertia(i)) * m_[i];
@@ -39,7 +46,6 @@ StepRecord VelocityVerlet::step(System& sys, double tLimit) {
   }
   haveForces_ = true;
   sys.setTime(shortened ? tLimit : t0 + dt);
-  sys.commitHistory(dt);
   StepRecord rec;
   rec.t = sys.time();
   rec.dt = dt;
