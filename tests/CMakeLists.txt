@@ -22,6 +22,10 @@ electrodem_test_folder(physics)
 
 # Every shipped scenario through the CLI, shortened (label cli).
 if(TARGET electrodem)
+  add_test(NAME cli.options
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/options.sh $<TARGET_FILE:electrodem>
+                   ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/options)
+  set_tests_properties(cli.options PROPERTIES LABELS cli)
   file(GLOB scenario_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.toml)
   foreach(scn IN LISTS scenario_files)
     get_filename_component(stem ${scn} NAME_WE)

@@ -43,6 +43,7 @@ struct RunOptions {
   std::string scenario, out, log;
   std::vector<std::string> overrides;
   bool quiet = false;
+  std::size_t seriesEvery = 1; ///< --series-every: observe and write every N-th step
 };
 
 /// The live progress line on stderr (only when stderr is a terminal).
@@ -161,6 +162,10 @@ int run(const RunOptions& o) {
   const StepObserver observer = [&](const System& s, const StepRecord& rec) {
     ++steps;
     restarts += static_cast<std::size_t>(rec.restarts);
+    lastDt = rec.dt;
+    progress.update(rec, wall());
+    if (gInterrupted) throw Interrupted{};
+    if (steps % o.seriesEvery != 0) return; // the observables cost a contact pass
     const Observables obs = observe(s);
     series.append(steps, rec, obs);
     if (obs.largestEps > 0.5 && !warnedEps) {
@@ -173,9 +178,6 @@ int run(const RunOptions& o) {
       std::fprintf(stderr, "\n%s\n", msg);
       log.line(msg, wall());
     }
-    lastDt = rec.dt;
-    progress.update(rec, wall());
-    if (gInterrupted) throw Interrupted{};
   };
   try {
     writeFrame();
@@ -222,6 +224,18 @@ int main(int argc, char** argv) {
   runCmd->add_option("--set", o.overrides,
                      "override a key, checked like the file: --set integrator.tol=1e-6");
   runCmd->add_flag("-q,--quiet", o.quiet, "no progress line");
+  runCmd
+      ->add_option("--series-every", o.seriesEvery,
+                   "write a timeseries.csv row (and check the overlap) every N-th step only; "
+                   "observables cost a contact pass per step (default 1: every step)")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            const bool digits = !v.empty() && v.size() < 19 &&
+                                v.find_first_not_of("0123456789") == std::string::npos;
+            return digits && std::stoull(v) >= 1 ? std::string()
+                                                 : "got " + v + "; accepted: an integer >= 1";
+          },
+          "INT>=1"));
   runCmd->add_option("--log", o.log,
                      "also write a plain-text log (a line per frame, warnings, summary) to FILE");
   CLI::App* checkCmd = app.add_subcommand("check", "validate a scenario without running it");

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# ctest driver (label cli): command-line options beyond the scenario runs.
+# Usage: options.sh ELECTRODEM_BINARY SCENARIOS_DIR OUT_DIR
+set -euo pipefail
+bin="$1" scenarios="$2" out="$3"
+rm -rf "$out" && mkdir -p "$out"
+fail() { echo "FAIL: $*"; exit 1; }
+
+# --series-every 10: 200 steps of 2.5e-4 s give 20 rows plus the header.
+"$bin" run "$scenarios/quickstart.toml" --set scenario.duration=0.05 --set integrator.dt0=2.5e-4 \
+  --series-every 10 --out "$out/every" -q >/dev/null
+rows=$(($(wc -l <"$out/every/timeseries.csv") - 1))
+steps=$(sed -n 's/.*"steps": \([0-9]*\).*/\1/p' "$out/every/run.json")
+[ "$rows" -eq $((steps / 10)) ] || fail "--series-every 10: $rows rows for $steps steps"
+
+# Bad option values are bad input (exit 2) with a message naming the option.
+for bad in 0 -3 x; do
+  set +e
+  msg=$("$bin" run "$scenarios/quickstart.toml" --series-every "$bad" --out "$out/bad" 2>&1)
+  rc=$?
+  set -e
+  [ "$rc" -eq 2 ] || fail "--series-every $bad: exit $rc, expected 2"
+  grep -q -- "--series-every" <<<"$msg" || fail "--series-every $bad: message lacks the option: $msg"
+done
+# An unwritable log is found before anything is written.
+set +e
+msg=$("$bin" run "$scenarios/quickstart.toml" --log "$out/no/such/dir/run.log" --out "$out/nolog" 2>&1)
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || fail "--log in a missing folder: exit $rc, expected 2"
+grep -q "no/such/dir/run.log" <<<"$msg" || fail "--log message lacks the path: $msg"
+[ ! -e "$out/nolog" ] || fail "--log failure left an output folder behind"
+echo ok
