@@ -1,0 +1,81 @@
+// Cost of each force law on its own (issue #4): ns per pair for the contact laws (geometry
+// plus every contact term, as one force evaluation does it) and for the near-field law.
+#include "electrodem/force/contact_kernel.hpp"
+#include "electrodem/force/models/near_field.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+using namespace electrodem;
+
+namespace {
+
+struct PairSample {
+  Vec3 ri, rj, vi, vj, wi, wj;
+};
+
+/// 1024 touching pairs of R = 0.05 spheres with random overlaps (eps up to 0.2), velocities and
+/// spins: the branches (stick/slip, bonded or not) vary from pair to pair as in a real run.
+std::vector<PairSample> samples() {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), gap(0.08, 0.1);
+  std::vector<PairSample> out(1024);
+  for (PairSample& p : out) {
+    Vec3 n{u(rng), u(rng), u(rng)};
+    n = n / norm(n);
+    p.ri = {u(rng), u(rng), u(rng)};
+    p.rj = p.ri + gap(rng) * n;
+    p.vi = {u(rng), u(rng), u(rng)};
+    p.vj = {u(rng), u(rng), u(rng)};
+    p.wi = {10 * u(rng), 10 * u(rng), 10 * u(rng)};
+    p.wj = {10 * u(rng), 10 * u(rng), 10 * u(rng)};
+  }
+  return out;
+}
+
+template <class Normal, class Friction>
+void BM_ContactLaw(benchmark::State& state, Normal normal, Friction friction) {
+  const auto pairs = samples();
+  SpeciesTable sp;
+  sp.add(Species{});
+  const PairParams& pp = sp.pair(0, 0);
+  DissipationLaw dissipation;
+  BondLaw bond;
+  ContactHistory bonded;
+  bonded.bonded = true;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const PairSample& p = pairs[k++ & 1023];
+    const ContactGeometry g = pairGeometry(p.ri, 0.05, p.rj, 0.05);
+    const ContactInput in{p.vi, p.wi, p.vj, p.wj, 1e7, 0.025, 1e-4, EvalPoint::Trial};
+    const ContactOutput c =
+        contactForce(normal, friction, dissipation, bond, g, pp, (k & 1) ? &bonded : nullptr, in);
+    benchmark::DoNotOptimize(c);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK_CAPTURE(BM_ContactLaw, zohdi_stick_slip, ZohdiPowerLaw{}, RegularizedStickSlip{});
+BENCHMARK_CAPTURE(BM_ContactLaw, hertz_cundall_strack, HertzLaw{}, CundallStrack{});
+BENCHMARK_CAPTURE(BM_ContactLaw, hooke_frictionless, HookeLaw{}, NoFriction{});
+
+void BM_NearFieldLaw(benchmark::State& state) {
+  const auto pairs = samples();
+  NearFieldLaw nf;
+  nf.enabled = true;
+  nf.cutoff = 0.5;
+  nf.taper = 0.1;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const PairSample& p = pairs[k++ & 1023];
+    const Vec3 dr = 4.0 * (p.rj - p.ri); // d in 0.3 ... 0.4: inside the cut-off
+    const double d = norm(dr);
+    const Vec3 f = (nf.magnitude(d, 1.0, 2.0) * nf.switching(d) / d) * dr;
+    benchmark::DoNotOptimize(f);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_NearFieldLaw);
+
+} // namespace
