@@ -127,6 +127,7 @@ for n in $SIZES; do
     for ((r = 1; r <= RUNS; ++r)); do # alternate the two codes
       echo "timing run $r/$RUNS: N=$n steps=$steps threads/ranks=$par"
       electrodem_cmd "$n" "$steps" "$par" "$OUT/time_electrodem"
+      CMD+=(--series-every $((steps / 10))) # like LAMMPS' thermo output every steps/10
       timed electrodem "$n" "$steps" "$par"
       lammps_cmd "$n" "$steps" "$par" "$OUT/time_lammps.log"
       timed lammps "$n" "$steps" "$par"
@@ -136,7 +137,7 @@ done
 
 echo
 echo "## Timings ($(nproc) cores; wall time of the whole process: start-up, I/O and, for"
-echo "electrodem, the per-step observables and frames at t = 0 and the end; peak RSS of the"
+echo "electrodem, observables every steps/10 and frames at t = 0 and the end; peak RSS of the"
 echo "largest process, i.e. per rank for LAMMPS with 2 ranks)"
 echo
 $TOOLS table "$RES"
