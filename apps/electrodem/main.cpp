@@ -31,11 +31,13 @@ using namespace electrodem;
 
 namespace {
 
-constexpr int kOk = 0, kBadInput = 2, kNumerical = 3, kInterrupted = 130;
+constexpr int kOk = 0, kBadInput = 2, kNumerical = 3;
 
-std::atomic<bool> gInterrupted{false};
-extern "C" void onSignal(int) {
-  gInterrupted = true;
+// The signal that asked us to stop (0: none); the run finishes its step, writes its outputs
+// and exits 128 + signal (130 for SIGINT, 143 for SIGTERM), the shell convention.
+std::atomic<int> gInterrupted{0};
+extern "C" void onSignal(int sig) {
+  gInterrupted = sig;
 }
 struct Interrupted {};
 
@@ -198,7 +200,8 @@ int run(const RunOptions& o) {
   } catch (const Interrupted&) {
     std::cerr << "\nelectrodem: interrupted at t = " << sys.time() << " s; outputs kept\n";
     log.line("interrupted at t = " + std::to_string(sys.time()) + " s; outputs kept", wall());
-    return finish(kInterrupted, "interrupted", "interrupted by signal");
+    const int sig = gInterrupted;
+    return finish(128 + sig, "interrupted", sig == SIGTERM ? "SIGTERM" : "SIGINT");
   }
   const int code = finish(kOk, "success", "");
   std::ostringstream summary;
@@ -241,12 +244,14 @@ int main(int argc, char** argv) {
   CLI::App* checkCmd = app.add_subcommand("check", "validate a scenario without running it");
   checkCmd->add_option("scenario", o.scenario, "scenario file (TOML)")->required();
   checkCmd->add_option("--set", o.overrides, "override a key (repeatable)");
-  app.footer("Examples:\n"
-             "  electrodem run scenarios/example4_field_ionization.toml\n"
-             "  electrodem run scenarios/quickstart.toml --set scenario.duration=0.05\n"
-             "  electrodem check scenarios/example3_ionization.toml\n"
-             "Exit codes: 0 success, 2 bad input, 3 numerical failure, 130 interrupted.\n"
-             "Scenario keys: docs/scenario.md.");
+  app.footer(
+      "Examples:\n"
+      "  electrodem run scenarios/example4_field_ionization.toml\n"
+      "  electrodem run scenarios/quickstart.toml --set scenario.duration=0.05\n"
+      "  electrodem check scenarios/example3_ionization.toml\n"
+      "Exit codes: 0 success, 2 bad input, 3 numerical failure, 130 (SIGINT) or 143 (SIGTERM)\n"
+      "interrupted (outputs so far are kept).\n"
+      "Scenario keys: docs/scenario.md.");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -30,4 +30,26 @@ set -e
 [ "$rc" -eq 2 ] || fail "--log in a missing folder: exit $rc, expected 2"
 grep -q "no/such/dir/run.log" <<<"$msg" || fail "--log message lacks the path: $msg"
 [ ! -e "$out/nolog" ] || fail "--log failure left an output folder behind"
+
+# SIGINT / SIGTERM: the running step finishes, the outputs so far are written, exit 128+signal.
+for sig in INT TERM; do
+  d="$out/sig$sig"
+  "$bin" run "$scenarios/example4_field_ionization.toml" --out "$d" -q >/dev/null 2>&1 &
+  pid=$!
+  for _ in $(seq 1 300); do # wait (up to 30 s) until steps are being written
+    [ -s "$d/timeseries.csv" ] && [ "$(wc -l <"$d/timeseries.csv")" -gt 2 ] && break
+    sleep 0.1
+  done
+  kill -s "$sig" "$pid"
+  set +e
+  wait "$pid"
+  rc=$?
+  set -e
+  want=130
+  [ "$sig" = TERM ] && want=143
+  [ "$rc" -eq "$want" ] || fail "SIG$sig: exit $rc, expected $want"
+  grep -q '"exit_status": "interrupted"' "$d/run.json" || fail "SIG$sig: run.json does not say interrupted"
+  [ -s "$d/final.csv" ] || fail "SIG$sig: no final.csv"
+  ls "$d" | grep -q '\.tmp' && fail "SIG$sig: a temporary file was left behind"
+done
 echo ok
