@@ -16,5 +16,5 @@ set title "Near field over all pairs: time per force evaluation"
 set ylabel "seconds"
 plot dir."/tree.dat" using ($2==0.25?$1:1/0):3 with linespoints lw 2 title "direct sum", \
      "" using ($2==0.25?$1:1/0):4 with linespoints lw 2 title "tree, theta 0.25", \
-     "" using ($2==0.35?$1:1/0):4 with linespoints lw 2 title "tree, theta 0.35", \
-     "" using ($2==0.5?$1:1/0):4 with linespoints lw 2 title "tree, theta 0.5"
+     "" using ($2==0.5?$1:1/0):4 with linespoints lw 2 title "tree, theta 0.5", \
+     "" using ($2==0.7?$1:1/0):4 with linespoints lw 2 title "tree, theta 0.7"

@@ -219,11 +219,10 @@ void ForceField::addNearField(std::size_t i, const ParticleStore& s, const Inter
   if (const NearFieldTree* tree = lists.nearFieldTree()) {
     // A distant group acts as one particle of measure S at its centre (a monopole).
     const Vec3& ri = s.position(i);
-    tree->visit(i, ri, pair, [&](const Vec3& c, double S) {
-      const Vec3 dr = c - ri;
-      const double d = norm(dr);
-      if (d == 0.0) return;
-      out.force += (nf.magnitude(d, nfMeasure_[i], S) / d) * dr;
+    tree->visit(i, ri, pair, [&](const NearFieldTree::Node& node) {
+      const Vec3 x = node.centre - ri;
+      if (norm2(x) == 0.0) return;
+      out.force += nf.groupForce(x, nfMeasure_[i], node.measure, node.dipole, node.quad);
     });
   } else if (lists.nearFieldAllPairs()) {
     for (std::size_t j = 0; j < s.size(); ++j)

@@ -52,10 +52,26 @@ std::int32_t NearFieldTree::buildNode(std::uint32_t first, std::uint32_t count, 
   } else { // all measures zero: any point will do, the node exerts no force
     c = lo + Vec3{0.5 * size, 0.5 * size, 0.5 * size};
   }
+  Vec3 D;
+  std::array<double, 6> Q{};
+  for (std::uint32_t k = first; k < first + count; ++k) {
+    const std::uint32_t j = order_[k];
+    const Vec3 y = pos_[j] - c;
+    const double sj = s_[j];
+    D += sj * y;
+    Q[0] += sj * y.x * y.x;
+    Q[1] += sj * y.y * y.y;
+    Q[2] += sj * y.z * y.z;
+    Q[3] += sj * y.x * y.y;
+    Q[4] += sj * y.x * y.z;
+    Q[5] += sj * y.y * y.z;
+  }
   {
     Node& node = nodes_[static_cast<std::size_t>(id)];
     node.centre = c;
     node.measure = S;
+    node.dipole = D;
+    node.quad = Q;
     node.size = size;
     node.first = first;
     node.count = count;

@@ -1,5 +1,5 @@
 // The Barnes-Hut near-field sum (issue #4) against the direct all-pairs sum: exact at
-// theta = 0, and a monopole error that falls as theta^2 (the centre of mass kills the dipole).
+// theta = 0, and with moments to the quadrupole an error that falls as theta^3.
 #include "electrodem/neighbor/near_field_tree.hpp"
 #include "electrodem/sim/system.hpp"
 
@@ -65,25 +65,25 @@ TEST(NearFieldTree, ThetaZeroIsTheDirectSum) {
   EXPECT_LT(relativeRms(tree, exact), 1e-12);
 }
 
-TEST(NearFieldTree, MonopoleErrorFallsAsThetaSquared) {
+TEST(NearFieldTree, QuadrupoleErrorFallsAsThetaCubed) {
   const auto exact = nearFieldForces(2000, NearFieldSum::Direct, 0.0);
   const double e50 = relativeRms(nearFieldForces(2000, NearFieldSum::Tree, 0.5), exact);
   const double e25 = relativeRms(nearFieldForces(2000, NearFieldSum::Tree, 0.25), exact);
-  // The leading error of a monopole about the centre of mass is the quadrupole term, relative
-  // size ~ (h/D)^2 < theta^2: halving theta divides it by about 4. Allow 2.5 (the number of
-  // accepted nodes changes discretely with theta).
-  EXPECT_LT(e50, 0.5 * 0.5);
+  // Moments up to the quadrupole make the expansion exact to second order in h/D; the first
+  // neglected (octupole) term has relative size ~ (h/D)^3 < theta^3, so halving theta divides
+  // the error by about 8. Allow 5 (the set of accepted nodes changes discretely with theta).
+  EXPECT_LT(e50, 0.5 * 0.5 * 0.5);
   EXPECT_GT(e50, 0.0);
-  EXPECT_LT(e25, e50 / 2.5) << "theta 0.5: " << e50 << ", theta 0.25: " << e25;
+  EXPECT_LT(e25, e50 / 5.0) << "theta 0.5: " << e50 << ", theta 0.25: " << e25;
 }
 
 TEST(NearFieldTree, MixedSignsConvergeToo) {
-  // With both signs c_i the |s|-weighted centre leaves a dipole term: error ~ theta, not
-  // theta^2, but it still vanishes as theta -> 0.
+  // With both signs c_i the |s|-weighted centre leaves a dipole moment, which the expansion
+  // carries; the error still falls at least as theta^2 (x16 for theta / 4).
   const auto exact = nearFieldForces(1000, NearFieldSum::Direct, 0.0, true);
   const double e50 = relativeRms(nearFieldForces(1000, NearFieldSum::Tree, 0.5, true), exact);
   const double e12 = relativeRms(nearFieldForces(1000, NearFieldSum::Tree, 0.125, true), exact);
-  EXPECT_LT(e12, e50 / 2.0) << e50 << " " << e12;
+  EXPECT_LT(e12, e50 / 16.0) << e50 << " " << e12;
 }
 
 TEST(NearFieldTree, EveryParticleIsSummedOnceAtThetaZero) {
@@ -101,7 +101,7 @@ TEST(NearFieldTree, EveryParticleIsSummedOnceAtThetaZero) {
       double seen = 0.0;
       tree.visit(
           i, pos[i], [&](std::size_t j) { seen += j == i ? 1e9 : 1.0; },
-          [&](const Vec3&, double S) { seen += S; });
+          [&](const NearFieldTree::Node& node) { seen += node.measure; });
       ASSERT_EQ(seen, static_cast<double>(pos.size() - 1)) << "theta " << theta << " i " << i;
     }
   }

@@ -1,11 +1,13 @@
 #pragma once
 // Barnes-Hut octree for the near-field sum over all pairs (issue #4): O(N log N) instead of
 // O(N^2), with one accuracy parameter theta. The near-field force (2.15) between i and j is
-// f(d) s_i s_j along the centre line, linear in s_j, so a distant group of particles acts
-// approximately like one particle of measure S = sum s_j at the group's centre; a node is
-// accepted when size / distance < theta (theta = 0: exact, the direct sum). The centre is
-// weighted by |s_j|, which for the paper's same-sign measures is the centre of mass, where
-// the dipole term vanishes and the error falls as theta^2.
+// f(d) s_i s_j along the centre line, linear in s_j, so a distant group of particles is
+// replaced by its multipole moments about the group's centre c: the measure S = sum s_j, the
+// dipole D = sum s_j y_j and the quadrupole Q = sum s_j y_j y_j^T (y_j = r_j - c), which
+// NearFieldLaw::groupForce turns into the Taylor expansion of the pair force to second
+// order. A node is accepted when size / distance < theta (theta = 0: exact, the direct sum).
+// The centre is weighted by |s_j|: for the paper's same-sign measures it is the centre of
+// mass, D vanishes and the error falls as theta^3 (theta^2 with mixed signs).
 #include "electrodem/core/vec3.hpp"
 
 #include <array>
@@ -21,6 +23,8 @@ public:
   struct Node {
     Vec3 centre;                        ///< |s|-weighted centre of the node's particles
     double measure = 0;                 ///< S = sum of the signed measures
+    Vec3 dipole;                  ///< D = sum s_j (r_j - c)
+    std::array<double, 6> quad{}; ///< Q = sum s_j y y^T: xx, yy, zz, xy, xz, yz
     double size = 0;                    ///< edge of the node's cube
     std::uint32_t first = 0, count = 0; ///< the node's particles in order_[first, first+count)
     std::int32_t child[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
@@ -34,8 +38,8 @@ public:
   /// capacity has grown to the particle count).
   void build(std::span<const Vec3> positions, std::span<const double> measures);
 
-  /// Calls pair(j) for each particle j != i that must be summed directly, and
-  /// group(centre, measure) for each accepted node (which does not contain i).
+  /// Calls pair(j) for each particle j != i that must be summed directly, and group(node)
+  /// for each accepted node (which does not contain i).
   template <class Pair, class Group>
   void visit(std::size_t i, const Vec3& ri, Pair&& pair, Group&& group) const {
     if (nodes_.empty()) return;
@@ -49,7 +53,7 @@ public:
       const double d2 = norm2(node.centre - ri);
       // Accept: the node is small seen from i and i is not inside it (its own cube).
       if (node.size * node.size < theta2 * d2 && !contains(node, i)) {
-        group(node.centre, node.measure);
+        group(node);
         continue;
       }
       if (node.leaf) {

@@ -2,8 +2,10 @@
 // Near-field ionization interaction (MODEL.md §5, paper (2.15)).
 //   F^nf_ij = (alpha1_ij d^-beta1 - alpha2_ij d^-beta2) n_ij
 // positive along n_ij = attraction of i towards j.
+#include "electrodem/core/vec3.hpp"
 #include "electrodem/force/models/power.hpp"
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -65,6 +67,30 @@ struct NearFieldLaw {
   double magnitude(double d, double si, double sj) const {
     const double ss = si * sj;
     return abar1 * ss * powExponent(1.0 / d, beta1) - abar2 * ss * powExponent(1.0 / d, beta2);
+  }
+
+  /// Force on a particle of signed measure si from a group with moments (S, D, Q) about a
+  /// centre at x from the particle (x = c - r_i): the Taylor expansion to second order of
+  /// sum_j si s_j K(x + y_j), K(x) = h(|x|) x, h(d) = magnitude(d, 1, 1) / d:
+  ///   si [S h x + h D + A (x.D) x + A Q x + (A tr Q / 2) x + (B x.Q.x / 2) x],
+  /// A = h'/d, B = (h'' - h'/d) / d^2. Q is symmetric, given as xx, yy, zz, xy, xz, yz.
+  Vec3 groupForce(const Vec3& x, double si, double S, const Vec3& D,
+                  const std::array<double, 6>& Q) const {
+    const double d2 = norm2(x);
+    const double d = std::sqrt(d2), inv = 1.0 / d;
+    const double p1 = powExponent(inv, beta1), p2 = powExponent(inv, beta2);
+    // h = a1 d^-(b1+1) - a2 d^-(b2+1) and its derivatives.
+    const double h = (abar1 * p1 - abar2 * p2) * inv;
+    const double h1 = (-(beta1 + 1.0) * abar1 * p1 + (beta2 + 1.0) * abar2 * p2) * inv * inv;
+    const double h2 =
+        ((beta1 + 1.0) * (beta1 + 2.0) * abar1 * p1 - (beta2 + 1.0) * (beta2 + 2.0) * abar2 * p2) *
+        inv * inv * inv;
+    const double A = h1 * inv, B = (h2 - h1 * inv) * inv * inv;
+    const Vec3 Qx{Q[0] * x.x + Q[3] * x.y + Q[4] * x.z, Q[3] * x.x + Q[1] * x.y + Q[5] * x.z,
+                  Q[4] * x.x + Q[5] * x.y + Q[2] * x.z};
+    const double trQ = Q[0] + Q[1] + Q[2], xQx = dot(x, Qx);
+    const double along = S * h + A * dot(x, D) + 0.5 * A * trQ + 0.5 * B * xQx;
+    return si * (along * x + h * D + A * Qx);
   }
 
   /// The distance where the force changes sign: d* = (alpha2/alpha1)^(1/(beta2-beta1)).
