@@ -28,6 +28,7 @@ add_library(electrodem_core
   src/core/system.cpp
   src/core/rsa_packing.cpp
   src/core/observables.cpp
+  src/core/snapshot.cpp
 )
 add_library(electrodem::core ALIAS electrodem_core)
 target_include_directories(electrodem_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
@@ -41,6 +42,7 @@ find_package(tomlplusplus REQUIRED)
 add_library(electrodem_io
   src/io/scenario.cpp
   src/io/output.cpp
+  src/io/checkpoint.cpp
 )
 add_library(electrodem::io ALIAS electrodem_io)
 target_include_directories(electrodem_io PUBLIC ${PROJECT_SOURCE_DIR}/include)

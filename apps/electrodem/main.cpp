@@ -2,25 +2,30 @@
 // and maps failures to exit codes; the scenario layer reads and validates, the output layer
 // writes, the core simulates.
 #include "electrodem/core/error.hpp"
+#include "electrodem/io/checkpoint.hpp"
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/render/frame_render.hpp"
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/sim/run.hpp"
+#include "electrodem/sim/snapshot.hpp"
 
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <unistd.h>
@@ -45,8 +50,96 @@ struct RunOptions {
   std::string scenario, out, log;
   std::vector<std::string> overrides;
   bool quiet = false;
-  std::size_t seriesEvery = 1; ///< --series-every: observe and write every N-th step
+  std::size_t seriesEvery =
+      0; ///< --series-every: observe and write every N-th step (0: not given, 1)
+  std::string checkpointEvery; ///< --checkpoint-every as given ("": none)
+  std::string resume;          ///< --resume DIR
 };
+
+/// --checkpoint-every: simulated seconds ("0.05s", "0.05") or wall minutes ("10min").
+struct CheckpointEvery {
+  double simSeconds = 0.0, wallSeconds = 0.0; ///< both 0: no periodic checkpoints
+};
+
+/// Parses a --checkpoint-every value; returns an error text (empty on success).
+std::string parseCheckpointEvery(const std::string& given, CheckpointEvery* out) {
+  std::string v = given;
+  double scale = 1.0;
+  bool wallClock = false;
+  if (v.size() > 3 && v.ends_with("min")) {
+    v.resize(v.size() - 3);
+    wallClock = true;
+    scale = 60.0;
+  } else if (v.size() > 1 && v.ends_with("s")) {
+    v.pop_back();
+  }
+  double x = 0.0;
+  const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+  if (v.empty() || ec != std::errc() || end != v.data() + v.size() || !std::isfinite(x) || x <= 0.0)
+    return "got " + given +
+           "; accepted: a duration > 0 in simulated seconds (0.05s or 0.05) or wall minutes "
+           "(10min)";
+  if (out) {
+    *out = {};
+    (wallClock ? out->wallSeconds : out->simSeconds) = x * scale;
+  }
+  return {};
+}
+
+constexpr const char* kCheckpointPrefix = "checkpoint_";
+constexpr const char* kCheckpointSuffix = ".edc";
+
+/// The checkpoint files in dir, oldest first (names carry the zero-padded step count).
+std::vector<fs::path> checkpointFiles(const fs::path& dir) {
+  std::vector<fs::path> files;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return files;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file() && name.starts_with(kCheckpointPrefix) &&
+        name.ends_with(kCheckpointSuffix))
+      files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+std::string readText(const fs::path& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InvalidArgument(what + ": cannot read " + path.string());
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  return buf.str();
+}
+
+/// The newest valid checkpoint under out/checkpoints; a corrupt newer one is reported, renamed
+/// to *.corrupt (so it is neither pruned in place of a good one nor tried again) and the
+/// older one used.
+Checkpoint loadNewestCheckpoint(const fs::path& out, fs::path& used) {
+  const fs::path dir = out / "checkpoints";
+  const std::vector<fs::path> files = checkpointFiles(dir);
+  if (files.empty())
+    throw CheckpointError("--resume " + out.string() + ": no checkpoint in " + dir.string() +
+                          " (files " + kCheckpointPrefix + "*" + kCheckpointSuffix + ")");
+  std::string last;
+  for (auto it = files.rbegin(); it != files.rend(); ++it) {
+    try {
+      Checkpoint c = readCheckpoint(*it);
+      for (auto bad = files.rbegin(); bad != it; ++bad) {
+        std::error_code ec;
+        fs::rename(*bad, fs::path(bad->string() + ".corrupt"), ec);
+      }
+      used = *it;
+      return c;
+    } catch (const CheckpointError& e) {
+      last = e.what();
+      std::cerr << "electrodem: warning: " << last
+                << (std::next(it) != files.rend() ? "; falling back to the older checkpoint\n"
+                                                  : "\n");
+    }
+  }
+  throw CheckpointError("--resume " + out.string() + ": no valid checkpoint (" + last + ")");
+}
 
 /// The live progress line on stderr (only when stderr is a terminal).
 class Progress {
@@ -73,9 +166,9 @@ private:
 /// failure), flushed line by line so a killed run keeps everything up to its last line.
 class LogFile {
 public:
-  explicit LogFile(const std::string& path) {
+  LogFile(const std::string& path, bool append) {
     if (path.empty()) return;
-    f_ = std::fopen(path.c_str(), "w");
+    f_ = std::fopen(path.c_str(), append ? "a" : "w");
     if (!f_)
       throw InvalidArgument("--log " + path + ": cannot open for writing: " + std::strerror(errno));
   }
@@ -105,33 +198,114 @@ int check(const RunOptions& o) {
 int run(const RunOptions& o) {
   const auto start = std::chrono::system_clock::now();
   const auto t0 = std::chrono::steady_clock::now();
-  auto wall = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-  // Bad input (exit 2) is found here, before anything is written.
-  const io::Scenario sc = io::loadScenario(o.scenario, o.overrides);
+  const bool resuming = !o.resume.empty();
+  if (resuming && (!o.scenario.empty() || !o.overrides.empty() || !o.out.empty()))
+    throw InvalidArgument("--resume DIR continues the run in DIR with DIR/scenario.resolved.toml: "
+                          "give no scenario file, --set or --out with it");
+  if (!resuming && o.scenario.empty())
+    throw InvalidArgument("run: give a scenario file, or --resume DIR");
+  // Bad input (exit 2) is found here, before anything is written: the scenario and, on
+  // --resume, the checkpoint and the files it continues.
+  fs::path out = o.resume;
+  std::optional<Checkpoint> ck;
+  fs::path ckFile;
+  std::string resolvedText, seriesText;
+  if (resuming) {
+    resolvedText = readText(out / "scenario.resolved.toml", "--resume " + out.string());
+    ck = loadNewestCheckpoint(out, ckFile);
+    if (ck->run.scenarioHash != fnv1a64(resolvedText))
+      throw CheckpointError("checkpoint " + ckFile.string() + ": written for another " +
+                            (out / "scenario.resolved.toml").string() +
+                            " (its hash differs: the file was changed)");
+    const fs::path seriesPath = out / "timeseries.csv";
+    seriesText = readText(seriesPath, "checkpoint " + ckFile.string());
+    if (seriesText.size() < ck->run.seriesBytes ||
+        fnv1a64(std::string_view(seriesText).substr(0, ck->run.seriesBytes)) != ck->run.seriesHash)
+      throw CheckpointError("checkpoint " + ckFile.string() + ": " + seriesPath.string() +
+                            " does not begin with the " + std::to_string(ck->run.seriesBytes) +
+                            " bytes the checkpoint saw (the file was changed or truncated)");
+    seriesText.resize(ck->run.seriesBytes);
+    if (ck->run.frames.empty())
+      throw CheckpointError("checkpoint " + ckFile.string() + ": lists no frame (not even t = 0)");
+    if (o.seriesEvery != 0 && o.seriesEvery != ck->run.seriesEvery)
+      throw InvalidArgument("--series-every " + std::to_string(o.seriesEvery) + ": the run in " +
+                            out.string() + " uses --series-every " +
+                            std::to_string(ck->run.seriesEvery) + "; give that or none");
+  }
+  const io::Scenario sc = resuming ? io::loadScenario((out / "scenario.resolved.toml").string(), {})
+                                   : io::loadScenario(o.scenario, o.overrides);
   io::BuiltScenario b = io::build(sc);
-  const fs::path out = o.out.empty() ? fs::path("out") / b.name : fs::path(o.out);
-  LogFile log(o.log); // an unwritable log is bad input: found before anything is written
+  if (!resuming) out = o.out.empty() ? fs::path("out") / b.name : fs::path(o.out);
+  const std::size_t seriesEvery =
+      ck ? ck->run.seriesEvery : std::max<std::size_t>(o.seriesEvery, 1);
+  const std::string ckSpec = !o.checkpointEvery.empty() ? o.checkpointEvery
+                             : ck                       ? ck->run.checkpointEvery
+                                                        : std::string();
+  CheckpointEvery every;
+  if (!ckSpec.empty()) {
+    const std::string err = parseCheckpointEvery(ckSpec, &every);
+    if (!err.empty()) throw InvalidArgument("--checkpoint-every: " + err);
+  }
+  const double wallBefore = ck ? ck->run.wallSeconds : 0.0;
+  auto wall = [&] {
+    return wallBefore +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  LogFile log(o.log, resuming); // an unwritable log is bad input: found before anything is written
   fs::create_directories(out);
-  log.line("electrodem " + std::string(ELECTRODEM_VERSION) + " run " + o.scenario + " -> " +
-               out.string() + " (" + std::to_string(b.particles.size()) + " particles)",
-           wall());
-  writeFileAtomically(out / "scenario.resolved.toml", io::resolvedToml(sc));
+  if (resuming) {
+    log.line("electrodem " + std::string(ELECTRODEM_VERSION) + " run --resume " + out.string() +
+                 " from " + ckFile.filename().string() + " at t = " + formatNumber(ck->state.time) +
+                 " s",
+             wall());
+  } else {
+    log.line("electrodem " + std::string(ELECTRODEM_VERSION) + " run " + o.scenario + " -> " +
+                 out.string() + " (" + std::to_string(b.particles.size()) + " particles)",
+             wall());
+    resolvedText = io::resolvedToml(sc);
+    writeFileAtomically(out / "scenario.resolved.toml", resolvedText);
+  }
+  const std::uint64_t scenarioHash = fnv1a64(resolvedText);
 
   RunInfo info;
   info.version = ELECTRODEM_VERSION;
   info.gitCommit = ELECTRODEM_GIT_COMMIT;
-  info.scenario = o.scenario;
-  info.start = start;
+  info.scenario = ck ? ck->run.scenario : o.scenario;
+  info.start = ck ? std::chrono::system_clock::from_time_t(
+                        static_cast<std::time_t>(ck->run.startUnixSeconds))
+                  : start;
   System sys(std::move(b.particles), b.species, b.model, b.neighbors);
   std::unique_ptr<Integrator> integ = b.makeIntegrator();
-  TimeSeriesWriter series(out / "timeseries.csv");
-  FrameSeriesWriter frames(out);
   // Pictures: one fixed camera for the whole run, fitted to the initial state.
   const render::Camera camera = render::fitCamera(sys.particles(), sys.forceField().model().walls);
+  if (ck) {
+    try {
+      restore(ck->state, sys, *integ);
+    } catch (const InvalidArgument& e) {
+      throw CheckpointError("checkpoint " + ckFile.string() + ": " + e.what());
+    }
+    if (!o.quiet)
+      std::cerr << "electrodem: resuming " << out.string() << " from " << ckFile.filename().string()
+                << " at t = " << sys.time() << " s (" << ck->run.steps << " steps)\n";
+  }
+  TimeSeriesWriter series(out / "timeseries.csv");
+  FrameSeriesWriter frames(out);
   std::vector<fs::path> pictures;
   std::vector<double> pictureTimes;
+  bool warnedEps = false;
+  std::size_t steps = 0, restarts = 0;
+  if (ck) {
+    series.resume(std::move(seriesText), ck->run.seriesRows);
+    series.flush(); // rows the interrupted run wrote after the checkpoint are gone
+    frames.resume(ck->run.frames);
+    for (const auto& [t, file] : ck->run.frames) {
+      pictures.push_back((out / file).replace_extension(".png"));
+      pictureTimes.push_back(t);
+    }
+    warnedEps = ck->run.warnedEps;
+    steps = ck->run.steps;
+    restarts = ck->run.restarts;
+  }
   auto writeFrame = [&] {
     const fs::path vtp = frames.write(sys, analyze(sys));
     fs::path png = vtp;
@@ -141,9 +315,45 @@ int run(const RunOptions& o) {
     pictures.push_back(png);
     pictureTimes.push_back(sys.time());
   };
+  // Checkpoints: the complete state after an accepted step, the last two kept.
+  const fs::path ckDir = out / "checkpoints";
+  auto nextCheckpointTime = [&](double t) {
+    double next = (std::floor(t / every.simSeconds) + 1.0) * every.simSeconds;
+    if (next <= t) next += every.simSeconds;
+    return next;
+  };
+  double nextCkTime = every.simSeconds > 0 ? nextCheckpointTime(sys.time()) : 0.0;
+  double lastCkWall = wall();
+  auto writeCheckpointNow = [&] {
+    series.flush();
+    Checkpoint c;
+    c.run.scenario = info.scenario;
+    c.run.scenarioHash = scenarioHash;
+    c.run.startUnixSeconds =
+        static_cast<std::int64_t>(std::chrono::system_clock::to_time_t(info.start));
+    c.run.wallSeconds = wall();
+    c.run.steps = steps;
+    c.run.restarts = restarts;
+    c.run.seriesEvery = seriesEvery;
+    c.run.checkpointEvery = ckSpec;
+    c.run.warnedEps = warnedEps;
+    c.run.seriesBytes = series.content().size();
+    c.run.seriesRows = series.rows();
+    c.run.seriesHash = fnv1a64(series.content());
+    c.run.frames = frames.entries();
+    c.state = capture(sys, *integ);
+    fs::create_directories(ckDir);
+    char name[64];
+    std::snprintf(name, sizeof name, "%s%012zu%s", kCheckpointPrefix, steps, kCheckpointSuffix);
+    const fs::path file = ckDir / name;
+    writeCheckpoint(file, c);
+    const std::vector<fs::path> all = checkpointFiles(ckDir);
+    for (std::size_t i = 0; i + 2 < all.size(); ++i) fs::remove(all[i]);
+    lastCkWall = wall();
+    if (every.simSeconds > 0) nextCkTime = nextCheckpointTime(sys.time());
+    return file;
+  };
   Progress progress(!o.quiet && isatty(STDERR_FILENO), b.duration);
-  bool warnedEps = false;
-  std::size_t steps = 0, restarts = 0;
   double lastDt = 0.0;
   auto finish = [&](int code, const std::string& status, const std::string& message) {
     progress.done();
@@ -166,24 +376,42 @@ int run(const RunOptions& o) {
     restarts += static_cast<std::size_t>(rec.restarts);
     lastDt = rec.dt;
     progress.update(rec, wall());
+    if (steps % seriesEvery == 0) { // the observables cost a contact pass
+      const Observables obs = observe(s);
+      series.append(steps, rec, obs);
+      if (obs.largestEps > 0.5 && !warnedEps) {
+        warnedEps = true;
+        char msg[200];
+        std::snprintf(msg, sizeof msg,
+                      "warning: largest overlap eps = %.6g exceeds 0.5 at t = %.6g s: particles "
+                      "interpenetrate, the contact law is being overwhelmed",
+                      obs.largestEps, rec.t);
+        std::fprintf(stderr, "\n%s\n", msg);
+        log.line(msg, wall());
+      }
+    }
+    // After the step's row, so that a checkpoint holds it and the resumed run does not.
     if (gInterrupted) throw Interrupted{};
-    if (steps % o.seriesEvery != 0) return; // the observables cost a contact pass
-    const Observables obs = observe(s);
-    series.append(steps, rec, obs);
-    if (obs.largestEps > 0.5 && !warnedEps) {
-      warnedEps = true;
-      char msg[200];
-      std::snprintf(msg, sizeof msg,
-                    "warning: largest overlap eps = %.6g exceeds 0.5 at t = %.6g s: particles "
-                    "interpenetrate, the contact law is being overwhelmed",
-                    obs.largestEps, rec.t);
-      std::fprintf(stderr, "\n%s\n", msg);
-      log.line(msg, wall());
+    if ((every.simSeconds > 0 && s.time() >= nextCkTime) ||
+        (every.wallSeconds > 0 && wall() - lastCkWall >= every.wallSeconds)) {
+      try {
+        const fs::path file = writeCheckpointNow();
+        log.line("checkpoint " + file.filename().string() + " at t = " + formatNumber(s.time()) +
+                     " s",
+                 wall());
+      } catch (const std::exception& e) { // a failed checkpoint need not end the run
+        lastCkWall = wall();
+        if (every.simSeconds > 0) nextCkTime = nextCheckpointTime(s.time());
+        std::cerr << "\nelectrodem: warning: checkpoint not written: " << e.what() << "\n";
+        log.line(std::string("warning: checkpoint not written: ") + e.what(), wall());
+      }
     }
   };
   try {
-    writeFrame();
-    for (std::size_t k = 1; sys.time() < b.duration; ++k) {
+    if (frames.frames() == 0) writeFrame();
+    // Until the frame at the end time is written (a resumed run may stand at the end time
+    // with that frame still to write).
+    for (std::size_t k = frames.frames(); frames.entries().back().first < b.duration; ++k) {
       const double target = std::min(static_cast<double>(k) * b.outputInterval, b.duration);
       advanceTo(sys, *integ, target, observer);
       writeFrame();
@@ -198,8 +426,16 @@ int run(const RunOptions& o) {
     log.line(std::string("numerical failure: ") + e.what(), wall());
     return finish(kNumerical, "numerical failure", e.what());
   } catch (const Interrupted&) {
-    std::cerr << "\nelectrodem: interrupted at t = " << sys.time() << " s; outputs kept\n";
-    log.line("interrupted at t = " + std::to_string(sys.time()) + " s; outputs kept", wall());
+    std::string kept = "outputs kept";
+    try {
+      const fs::path file = writeCheckpointNow();
+      kept += " and checkpoint " + file.string() +
+              " written; resume with: electrodem run --resume " + out.string();
+    } catch (const std::exception& e) {
+      kept += "; writing the checkpoint failed: " + std::string(e.what());
+    }
+    std::cerr << "\nelectrodem: interrupted at t = " << sys.time() << " s; " << kept << "\n";
+    log.line("interrupted at t = " + formatNumber(sys.time()) + " s; " + kept, wall());
     const int sig = gInterrupted;
     return finish(128 + sig, "interrupted", sig == SIGTERM ? "SIGTERM" : "SIGINT");
   }
@@ -222,7 +458,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   RunOptions o;
   CLI::App* runCmd = app.add_subcommand("run", "run a scenario");
-  runCmd->add_option("scenario", o.scenario, "scenario file (TOML)")->required();
+  runCmd->add_option("scenario", o.scenario, "scenario file (TOML); none with --resume");
   runCmd->add_option("--out", o.out, "output folder (default out/<scenario name>)");
   runCmd->add_option("--set", o.overrides,
                      "override a key, checked like the file: --set integrator.tol=1e-6");
@@ -241,6 +477,16 @@ int main(int argc, char** argv) {
           "INT>=1"));
   runCmd->add_option("--log", o.log,
                      "also write a plain-text log (a line per frame, warnings, summary) to FILE");
+  runCmd
+      ->add_option("--checkpoint-every", o.checkpointEvery,
+                   "write a checkpoint of the complete state into OUT/checkpoints (the last two "
+                   "kept) every X of simulated time (0.05s, or a bare number: seconds) or wall "
+                   "time (10min); SIGINT/SIGTERM always write one")
+      ->check(CLI::Validator([](std::string& v) { return parseCheckpointEvery(v, nullptr); },
+                             "DURATION"));
+  runCmd->add_option("--resume", o.resume,
+                     "continue the run in its output folder DIR from its newest valid checkpoint "
+                     "(the final state is the same, bit for bit, as without the interruption)");
   CLI::App* checkCmd = app.add_subcommand("check", "validate a scenario without running it");
   checkCmd->add_option("scenario", o.scenario, "scenario file (TOML)")->required();
   checkCmd->add_option("--set", o.overrides, "override a key (repeatable)");
@@ -249,8 +495,11 @@ int main(int argc, char** argv) {
       "  electrodem run scenarios/example4_field_ionization.toml\n"
       "  electrodem run scenarios/quickstart.toml --set scenario.duration=0.05\n"
       "  electrodem check scenarios/example3_ionization.toml\n"
+      "  electrodem run scenarios/quickstart.toml --checkpoint-every 0.05s --out out/q\n"
+      "  electrodem run --resume out/q\n"
       "Exit codes: 0 success, 2 bad input, 3 numerical failure, 130 (SIGINT) or 143 (SIGTERM)\n"
-      "interrupted (outputs so far are kept).\n"
+      "interrupted (outputs so far and a checkpoint are kept; continue with --resume DIR).\n"
+      "Checkpoints: docs/checkpoint.md.\n"
       "Scenario keys: docs/scenario.md.");
   try {
     app.parse(argc, argv);

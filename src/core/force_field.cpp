@@ -87,6 +87,12 @@ void Interactions::update(const ParticleStore& s) {
   if (useNearFieldList_) nearField_.update(s);
 }
 
+void Interactions::restore(const ParticleStore& s, const NeighborListState& contacts,
+                           const NeighborListState& nearField) {
+  contacts_.restore(s, contacts);
+  if (useNearFieldList_) nearField_.restore(s, nearField);
+}
+
 void Interactions::updateAfterMove(const ParticleStore& s, std::size_t i) {
   const Vec3& r = s.position(i);
   if (contacts_.movedTooFar(i, r)) contacts_.build(s);

@@ -79,6 +79,11 @@ void validate(const ImplicitParams& p) {
 ImplicitStaggered::ImplicitStaggered(ImplicitParams p)
     : p_(p), controller_((validate(p), p.control)), dt_(p.control.dtInitial) {}
 
+void ImplicitStaggered::restore(const IntegratorState& st) {
+  require(std::isfinite(st.dt) && st.dt > 0.0, "restored step size dt", st.dt, "finite and > 0");
+  dt_ = st.dt;
+}
+
 void ImplicitStaggered::saveStartState(const System& sys) {
   const auto& s = sys.particles();
   r0_.assign(s.positions().begin(), s.positions().end());

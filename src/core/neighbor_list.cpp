@@ -59,6 +59,19 @@ void NeighborList::build(const ParticleStore& s) {
   stats_.pairs = indices_.size();
 }
 
+void NeighborList::restore(const ParticleStore& s, const NeighborListState& st) {
+  if (st.reference.empty()) return;
+  require(st.reference.size() == s.size(), "neighbour list reference position count",
+          st.reference.size(), detail::concat("the particle count ", s.size()).c_str());
+  require(std::isfinite(st.skin) && st.skin > 0.0, "neighbour list skin", st.skin,
+          "finite and > 0");
+  ParticleStore at = s;
+  std::copy(st.reference.begin(), st.reference.end(), at.positions().begin());
+  reference_ = st.reference; // non-empty, so build() keeps skin_
+  skin_ = st.skin;
+  build(at);
+}
+
 void NeighborList::buildBrute(const ParticleStore& s) {
   const std::size_t n = s.size();
   offsets_.assign(n + 1, 0);

@@ -11,6 +11,28 @@ VelocityVerlet::VelocityVerlet(double dt) : dt_(dt) {
   require(std::isfinite(dt) && dt > 0.0, "velocity Verlet step dt", dt, "finite and > 0");
 }
 
+IntegratorState VelocityVerlet::state() const {
+  IntegratorState st;
+  st.dt = dt_;
+  if (haveForces_) {
+    st.force = f_;
+    st.moment = m_;
+    st.forceDt = forcesDt_;
+  }
+  return st;
+}
+
+void VelocityVerlet::restore(const IntegratorState& st) {
+  require(std::isfinite(st.dt) && st.dt > 0.0, "restored step size dt", st.dt, "finite and > 0");
+  require(st.force.size() == st.moment.size(), "restored cached moment count", st.moment.size(),
+          detail::concat("the cached force count ", st.force.size()).c_str());
+  dt_ = st.dt;
+  f_ = st.force;
+  m_ = st.moment;
+  forcesDt_ = st.forceDt;
+  haveForces_ = !f_.empty();
+}
+
 StepRecord VelocityVerlet::step(System& sys, double tLimit) {
   const double t0 = sys.time();
   const double remaining = tLimit - t0;

@@ -216,6 +216,12 @@ void TimeSeriesWriter::append(std::size_t step, const StepRecord& rec, const Obs
   if (std::chrono::steady_clock::now() - lastFlush_ >= autoFlush_) flush();
 }
 
+void TimeSeriesWriter::resume(std::string content, std::size_t rows) {
+  content_ = std::move(content);
+  rows_ = rows;
+  dirty_ = true;
+}
+
 void TimeSeriesWriter::flush() {
   if (!dirty_) return;
   writeFileAtomically(path_, content_);

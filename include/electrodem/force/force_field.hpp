@@ -28,6 +28,9 @@ public:
   /// Rebuilds the lists if particle i alone has moved too far: lets a Gauss-Seidel sweep keep
   /// the lists valid after every single-particle update, not only between sweeps.
   void updateAfterMove(const ParticleStore& s, std::size_t i);
+  /// Rebuilds both lists as their builds described by the states did (NeighborList::restore).
+  void restore(const ParticleStore& s, const NeighborListState& contacts,
+               const NeighborListState& nearField);
   const NeighborList& contacts() const { return contacts_; }
   const NeighborList& nearField() const { return nearField_; }
   bool nearFieldAllPairs() const { return nearFieldAllPairs_; }

@@ -32,6 +32,8 @@ public:
   explicit ImplicitStaggered(ImplicitParams p);
   StepRecord step(System& sys, double tLimit) override;
   double currentDt() const override { return dt_; }
+  IntegratorState state() const override { return {dt_, {}, {}, 0.0}; }
+  void restore(const IntegratorState& st) override;
   const ImplicitParams& params() const { return p_; }
 
 private:

@@ -1,11 +1,24 @@
 #pragma once
 // Integrators advance a System by one accepted step, never past a time limit (so output
 // times and the end time are hit exactly, §12.10).
+#include "electrodem/core/vec3.hpp"
 #include "electrodem/integrate/step_record.hpp"
+
+#include <vector>
 
 namespace electrodem {
 
 class System;
+
+/// What an integrator carries from one step to the next, for checkpoints: with it restored
+/// (and the System's state), the next step gives the same bits as without the interruption.
+struct IntegratorState {
+  double dt = 0.0; ///< currentDt()
+  /// Forces and moments cached from the end of the last step (velocity Verlet; empty when
+  /// none are cached), and the step size they were computed with.
+  std::vector<Vec3> force, moment;
+  double forceDt = 0.0;
+};
 
 class Integrator {
 public:
@@ -14,6 +27,11 @@ public:
   virtual StepRecord step(System& sys, double tLimit) = 0;
   /// Step size the next step will try (before shortening to tLimit).
   virtual double currentDt() const = 0;
+  /// The state carried between steps (see IntegratorState).
+  virtual IntegratorState state() const = 0;
+  /// Restores a state from state() of an integrator built with the same parameters. Throws
+  /// InvalidArgument for a step size that is not finite and > 0.
+  virtual void restore(const IntegratorState& st) = 0;
 };
 
 } // namespace electrodem

@@ -13,6 +13,10 @@ public:
   explicit VelocityVerlet(double dt);
   StepRecord step(System& sys, double tLimit) override;
   double currentDt() const override { return dt_; }
+  /// The cached forces are part of the state: recomputing them after a restore would see
+  /// v(n+1) and the committed history instead of v(n+1/2) and the history before the commit.
+  IntegratorState state() const override;
+  void restore(const IntegratorState& st) override;
 
 private:
   double dt_;

@@ -62,6 +62,11 @@ public:
   void flush();
   std::size_t rows() const { return rows_; }
   const std::filesystem::path& path() const { return path_; }
+  /// The file's content as of the next flush (header and rows).
+  std::string_view content() const { return content_; }
+  /// Continues a series (checkpoint resume): content (header and rows) replaces what the
+  /// writer holds and is written at the next flush.
+  void resume(std::string content, std::size_t rows);
 
 private:
   std::filesystem::path path_;
@@ -94,6 +99,10 @@ public:
   /// Writes the next frame at sys.time(); returns its path.
   std::filesystem::path write(const System& sys, const StateAnalysis& analysis);
   std::size_t frames() const { return frames_.size(); }
+  /// The (time, file) pairs written so far, files relative to the output folder.
+  const std::vector<std::pair<double, std::string>>& entries() const { return frames_; }
+  /// Continues a series (checkpoint resume): the next frame gets index frames.size().
+  void resume(std::vector<std::pair<double, std::string>> frames) { frames_ = std::move(frames); }
 
 private:
   std::filesystem::path dir_;

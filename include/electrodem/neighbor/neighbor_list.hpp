@@ -30,6 +30,11 @@ struct NeighborSettings {
   double skin = 0.0;
 };
 
+struct NeighborListState {
+  double skin = 0.0;
+  std::vector<Vec3> reference; ///< positions at the last build (empty: never built)
+};
+
 struct NeighborStats {
   std::size_t builds = 0;
   std::size_t pairs = 0; ///< directed entries in the current list (each pair twice)
@@ -45,6 +50,13 @@ public:
   bool update(const ParticleStore& s);
   /// Rebuilds unconditionally.
   void build(const ParticleStore& s);
+  /// What determines the list: the positions and skin of the last build (checkpoints).
+  NeighborListState state() const { return {skin_, reference_}; }
+  /// Rebuilds as the build that state() describes did: the list, neighbour order included,
+  /// is then the same. s gives the radii; its positions are not used. A state with no
+  /// positions (never built) leaves the list as it is. Throws InvalidArgument when the
+  /// sizes differ or the skin is not finite and > 0.
+  void restore(const ParticleStore& s, const NeighborListState& st);
   /// True when particle i, now at r, has moved more than skin/2 since the last build (or the
   /// list was never built for it): the list may then miss a pair of i.
   bool movedTooFar(std::size_t i, const Vec3& r) const {

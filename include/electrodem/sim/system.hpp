@@ -32,6 +32,12 @@ public:
     lists_.update(particles_);
     lists_.updateTree(particles_, forces_.nearFieldMeasures());
   }
+  /// Rebuilds the interaction lists as the builds the states describe did (checkpoints) and
+  /// the tree at the current positions.
+  void restoreLists(const NeighborListState& contacts, const NeighborListState& nearField) {
+    lists_.restore(particles_, contacts, nearField);
+    lists_.updateTree(particles_, forces_.nearFieldMeasures());
+  }
   /// Keeps the lists valid after particle i alone was moved (see Interactions).
   void updateListsAfterMove(std::size_t i) { lists_.updateAfterMove(particles_, i); }
   /// Force and moment on particle i at the current state (lists must be up to date).

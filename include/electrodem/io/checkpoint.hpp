@@ -1,0 +1,59 @@
+#pragma once
+// Checkpoint files (issue #5): the snapshot of the core plus the command line's output state,
+// in a versioned binary format with a checksum. Format: docs/checkpoint.md.
+#include "electrodem/core/error.hpp"
+#include "electrodem/sim/snapshot.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace electrodem {
+
+/// A checkpoint that cannot be used (unreadable, truncated, corrupt, another format version,
+/// another scenario). The message names the file and what is wrong. Bad input: exit 2.
+class CheckpointError : public InvalidArgument {
+public:
+  using InvalidArgument::InvalidArgument;
+};
+
+/// 64-bit FNV-1a of bytes.
+std::uint64_t fnv1a64(std::string_view bytes);
+
+/// The output state of a run (what the command line needs to continue its files).
+struct RunProgress {
+  std::string scenario;           ///< scenario as given on the first command line
+  std::uint64_t scenarioHash = 0; ///< fnv1a64 of scenario.resolved.toml's text
+  std::int64_t startUnixSeconds = 0;
+  double wallSeconds = 0.0; ///< wall time of the run so far, over all its parts
+  std::uint64_t steps = 0, restarts = 0;
+  std::uint64_t seriesEvery = 1; ///< --series-every
+  std::string checkpointEvery;   ///< --checkpoint-every as given ("" when none)
+  bool warnedEps = false;
+  std::uint64_t seriesBytes = 0; ///< length of timeseries.csv at the checkpoint
+  std::uint64_t seriesRows = 0;
+  std::uint64_t seriesHash = 0;                       ///< fnv1a64 of those bytes
+  std::vector<std::pair<double, std::string>> frames; ///< (time, file) written so far
+};
+
+struct Checkpoint {
+  RunProgress run;
+  Snapshot state;
+};
+
+inline constexpr std::uint32_t kCheckpointVersion = 1;
+
+/// The file content: header (magic, version, payload length, checksum) and payload.
+std::string encodeCheckpoint(const Checkpoint& c);
+/// Decodes file content; throws CheckpointError naming `name` and the problem.
+Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name);
+
+/// Writes atomically (writeFileAtomically).
+void writeCheckpoint(const std::filesystem::path& path, const Checkpoint& c);
+/// Reads and decodes; throws CheckpointError.
+Checkpoint readCheckpoint(const std::filesystem::path& path);
+
+} // namespace electrodem

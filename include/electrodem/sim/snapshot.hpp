@@ -1,0 +1,43 @@
+#pragma once
+// The complete dynamic state of a run, as plain data (issue #5, checkpoints): what must be
+// saved, beyond the scenario, for a continuation that gives the same bits as a run that was
+// never interrupted. The core only captures and restores it; the file format is in the io
+// layer (electrodem/io/checkpoint.hpp).
+#include "electrodem/core/vec3.hpp"
+#include "electrodem/integrate/integrator.hpp"
+#include "electrodem/neighbor/neighbor_list.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace electrodem {
+
+class System;
+
+/// One PairHistory entry: key as PairHistory::pairKey / wallKey.
+struct HistoryEntry {
+  std::uint64_t key = 0;
+  bool bonded = false;
+  Vec3 spring;
+};
+
+struct Snapshot {
+  double time = 0.0;
+  std::vector<Vec3> positions, velocities, angularVelocities;
+  /// The contact history, sorted by key (so equal states give equal files).
+  std::vector<HistoryEntry> pairs, walls;
+  /// The interaction lists: forces are summed in list order, which depends on the positions
+  /// at the last build, so the lists are rebuilt at those positions.
+  NeighborListState contacts, nearField;
+  IntegratorState integrator;
+};
+
+/// The state of sys and integ now (between steps).
+Snapshot capture(const System& sys, const Integrator& integ);
+
+/// Puts a captured state into sys (built from the same scenario: radii, masses, charges and
+/// the force model are not part of a snapshot) and integ (built with the same parameters).
+/// Throws InvalidArgument when the particle counts differ or a value is unusable.
+void restore(const Snapshot& snap, System& sys, Integrator& integ);
+
+} // namespace electrodem

@@ -1,0 +1,262 @@
+// Unit tests of checkpoints (issue #5): the core snapshot continues a run bit for bit, and
+// the file format round-trips and refuses truncated, corrupt and foreign files.
+#include "electrodem/integrate/implicit_staggered.hpp"
+#include "electrodem/integrate/velocity_verlet.hpp"
+#include "electrodem/io/checkpoint.hpp"
+#include "electrodem/sim/run.hpp"
+#include "electrodem/sim/snapshot.hpp"
+#include "electrodem/sim/system.hpp"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <unistd.h>
+
+using namespace electrodem;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Three particles: 0 and 1 overlap enough to bond, 2 presses into the wall z = 0 and
+/// slides; Cundall-Strack friction keeps springs in the history.
+System sampleSystem() {
+  SpeciesTable sp;
+  sp.add(Species{});
+  ParticleStore ps;
+  ps.add({{0.1, 1.0 / 3.0, 1.0}, {0.01, -0.02, 0.0}, {0.0, 3.0, -1.0 / 7.0}, 0.05, 0}, sp);
+  ps.add({{0.1 + 0.088, 1.0 / 3.0, 1.0}, {}, {1.0, 0.0, 0.0}, 0.05, 0}, sp);
+  ps.add({{3.0, 2.0, 0.045}, {0.3, 0.2, -0.1}, {}, 0.05, 0}, sp);
+  ForceModel m;
+  m.friction = CundallStrack{};
+  m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}}});
+  return System(std::move(ps), sp, m);
+}
+
+bool sameBits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+
+void expectSameState(const System& a, const System& b) {
+  ASSERT_EQ(a.particles().size(), b.particles().size());
+  EXPECT_TRUE(sameBits(a.time(), b.time()));
+  for (std::size_t i = 0; i < a.particles().size(); ++i) {
+    const Vec3 ra = a.particles().position(i), rb = b.particles().position(i);
+    const Vec3 va = a.particles().velocity(i), vb = b.particles().velocity(i);
+    const Vec3 wa = a.particles().angularVelocity(i), wb = b.particles().angularVelocity(i);
+    for (auto [x, y] : {std::pair{ra.x, rb.x},
+                        {ra.y, rb.y},
+                        {ra.z, rb.z},
+                        {va.x, vb.x},
+                        {va.y, vb.y},
+                        {va.z, vb.z},
+                        {wa.x, wb.x},
+                        {wa.y, wb.y},
+                        {wa.z, wb.z}})
+      EXPECT_TRUE(sameBits(x, y)) << "particle " << i << ": " << x << " vs " << y;
+  }
+  EXPECT_EQ(a.history().pairCount(), b.history().pairCount());
+  EXPECT_EQ(a.history().wallCount(), b.history().wallCount());
+}
+
+Checkpoint sampleCheckpoint() {
+  System sys = sampleSystem();
+  VelocityVerlet vv(1e-5);
+  advanceTo(sys, vv, 2e-4);
+  Checkpoint c;
+  c.run.scenario = "scenarios/quickstart.toml";
+  c.run.scenarioHash = fnv1a64("[scenario]\n");
+  c.run.startUnixSeconds = 1'800'000'000;
+  c.run.wallSeconds = 12.5;
+  c.run.steps = 20;
+  c.run.restarts = 3;
+  c.run.seriesEvery = 2;
+  c.run.checkpointEvery = "10min";
+  c.run.warnedEps = true;
+  c.run.seriesBytes = 1234;
+  c.run.seriesRows = 10;
+  c.run.seriesHash = 42;
+  c.run.frames = {{0.0, "frames/frame_0000.vtp"}, {1e-4, "frames/frame_0001.vtp"}};
+  c.state = capture(sys, vv);
+  return c;
+}
+
+void expectSameVecs(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_TRUE(sameBits(a[i].x, b[i].x) && sameBits(a[i].y, b[i].y) && sameBits(a[i].z, b[i].z));
+  }
+}
+
+/// Decoding must throw CheckpointError whose message contains every part.
+void expectRefused(std::string_view bytes, std::initializer_list<std::string> parts) {
+  try {
+    decodeCheckpoint(bytes, "ck.edc");
+    ADD_FAILURE() << "accepted";
+  } catch (const CheckpointError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("ck.edc"), std::string::npos) << msg;
+    for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << msg;
+  }
+}
+
+} // namespace
+
+// ------------------------------------------------------------ core snapshot
+
+template <class MakeIntegrator>
+void expectBitwiseContinuation(MakeIntegrator make) {
+  System a = sampleSystem();
+  std::unique_ptr<Integrator> ia = make();
+  advanceTo(a, *ia, 3e-4);
+  // One step not shortened to a time limit: velocity Verlet then holds cached forces that
+  // a recomputation would not reproduce (it would see v(n+1) instead of v(n+1/2)).
+  ia->step(a, 1.0);
+  ASSERT_GT(a.history().pairCount() + a.history().wallCount(), 0u) << "no contact history";
+  const Snapshot snap = capture(a, *ia);
+  System b = sampleSystem(); // as a resumed run: built afresh, then restored
+  std::unique_ptr<Integrator> ib = make();
+  restore(snap, b, *ib);
+  expectSameState(a, b);
+  EXPECT_TRUE(sameBits(ia->currentDt(), ib->currentDt()));
+  advanceTo(a, *ia, 8e-4);
+  advanceTo(b, *ib, 8e-4);
+  expectSameState(a, b);
+}
+
+TEST(Snapshot, VelocityVerletContinuesBitForBit) {
+  expectBitwiseContinuation([] { return std::make_unique<VelocityVerlet>(1e-5); });
+}
+
+TEST(Snapshot, ImplicitContinuesBitForBit) {
+  expectBitwiseContinuation([] {
+    ImplicitParams p;
+    p.control.dtInitial = 1e-6;
+    p.control.dtMax = 2e-5;
+    return std::make_unique<ImplicitStaggered>(p);
+  });
+}
+
+TEST(Snapshot, CaptureSortsHistoryAndRecordsLists) {
+  const Checkpoint c = sampleCheckpoint();
+  for (std::size_t k = 1; k < c.state.pairs.size(); ++k)
+    EXPECT_LT(c.state.pairs[k - 1].key, c.state.pairs[k].key);
+  EXPECT_EQ(c.state.contacts.reference.size(), 3u);
+  EXPECT_GT(c.state.contacts.skin, 0.0);
+  EXPECT_EQ(c.state.integrator.force.size(), 3u); // velocity Verlet caches its forces
+}
+
+TEST(Snapshot, RefusesAnotherParticleCount) {
+  Snapshot snap = sampleCheckpoint().state;
+  snap.positions.pop_back();
+  System sys = sampleSystem();
+  VelocityVerlet vv(1e-5);
+  EXPECT_THROW(restore(snap, sys, vv), InvalidArgument);
+}
+
+// ------------------------------------------------------------ file format
+
+TEST(CheckpointFile, Fnv1a64KnownValues) {
+  EXPECT_EQ(fnv1a64(""), 0xcbf29ce484222325ull);
+  EXPECT_EQ(fnv1a64("a"), 0xaf63dc4c8601ec8cull);
+  EXPECT_EQ(fnv1a64("foobar"), 0x85944171f73967e8ull);
+}
+
+TEST(CheckpointFile, RoundTrip) {
+  const Checkpoint c = sampleCheckpoint();
+  const std::string bytes = encodeCheckpoint(c);
+  EXPECT_EQ(bytes.substr(0, 8), "EDEMCKPT");
+  const Checkpoint d = decodeCheckpoint(bytes, "ck.edc");
+  EXPECT_EQ(d.run.scenario, c.run.scenario);
+  EXPECT_EQ(d.run.scenarioHash, c.run.scenarioHash);
+  EXPECT_EQ(d.run.startUnixSeconds, c.run.startUnixSeconds);
+  EXPECT_TRUE(sameBits(d.run.wallSeconds, c.run.wallSeconds));
+  EXPECT_EQ(d.run.steps, c.run.steps);
+  EXPECT_EQ(d.run.restarts, c.run.restarts);
+  EXPECT_EQ(d.run.seriesEvery, c.run.seriesEvery);
+  EXPECT_EQ(d.run.checkpointEvery, c.run.checkpointEvery);
+  EXPECT_EQ(d.run.warnedEps, c.run.warnedEps);
+  EXPECT_EQ(d.run.seriesBytes, c.run.seriesBytes);
+  EXPECT_EQ(d.run.seriesRows, c.run.seriesRows);
+  EXPECT_EQ(d.run.seriesHash, c.run.seriesHash);
+  EXPECT_EQ(d.run.frames, c.run.frames);
+  EXPECT_TRUE(sameBits(d.state.time, c.state.time));
+  expectSameVecs(d.state.positions, c.state.positions);
+  expectSameVecs(d.state.velocities, c.state.velocities);
+  expectSameVecs(d.state.angularVelocities, c.state.angularVelocities);
+  ASSERT_EQ(d.state.pairs.size(), c.state.pairs.size());
+  ASSERT_EQ(d.state.walls.size(), c.state.walls.size());
+  ASSERT_GT(c.state.pairs.size() + c.state.walls.size(), 0u);
+  for (std::size_t k = 0; k < c.state.pairs.size(); ++k) {
+    EXPECT_EQ(d.state.pairs[k].key, c.state.pairs[k].key);
+    EXPECT_EQ(d.state.pairs[k].bonded, c.state.pairs[k].bonded);
+    expectSameVecs({d.state.pairs[k].spring}, {c.state.pairs[k].spring});
+  }
+  for (std::size_t k = 0; k < c.state.walls.size(); ++k) {
+    EXPECT_EQ(d.state.walls[k].key, c.state.walls[k].key);
+    expectSameVecs({d.state.walls[k].spring}, {c.state.walls[k].spring});
+  }
+  EXPECT_TRUE(sameBits(d.state.contacts.skin, c.state.contacts.skin));
+  expectSameVecs(d.state.contacts.reference, c.state.contacts.reference);
+  expectSameVecs(d.state.nearField.reference, c.state.nearField.reference);
+  EXPECT_TRUE(sameBits(d.state.integrator.dt, c.state.integrator.dt));
+  EXPECT_TRUE(sameBits(d.state.integrator.forceDt, c.state.integrator.forceDt));
+  expectSameVecs(d.state.integrator.force, c.state.integrator.force);
+  expectSameVecs(d.state.integrator.moment, c.state.integrator.moment);
+  EXPECT_EQ(encodeCheckpoint(d), bytes); // and encoding is deterministic
+}
+
+TEST(CheckpointFile, TruncatedFileIsRefused) {
+  const std::string bytes = encodeCheckpoint(sampleCheckpoint());
+  expectRefused(bytes.substr(0, bytes.size() - 1), {"truncated"});
+  expectRefused(bytes.substr(0, 20), {"truncated"});
+  expectRefused(bytes.substr(0, 5), {"truncated"});
+  expectRefused("", {"truncated"});
+}
+
+TEST(CheckpointFile, FlippedByteIsRefused) {
+  const std::string good = encodeCheckpoint(sampleCheckpoint());
+  // Every byte of the payload, and of the checksum, is covered by the checksum.
+  for (std::size_t at : {std::size_t{20}, std::size_t{28}, good.size() / 2, good.size() - 1}) {
+    std::string bad = good;
+    bad[at] = static_cast<char>(bad[at] ^ 0x10);
+    expectRefused(bad, {"checksum"});
+  }
+}
+
+TEST(CheckpointFile, WrongMagicIsRefused) {
+  std::string bad = encodeCheckpoint(sampleCheckpoint());
+  bad[2] = 'X';
+  expectRefused(bad, {"magic"});
+  expectRefused("# Resolved scenario\n[scenario]\nname = \"x\"\n", {"magic"});
+}
+
+TEST(CheckpointFile, WrongVersionIsRefused) {
+  std::string bad = encodeCheckpoint(sampleCheckpoint());
+  bad[8] = static_cast<char>(kCheckpointVersion + 1); // little-endian u32 after the magic
+  expectRefused(bad, {"version " + std::to_string(kCheckpointVersion + 1),
+                      "version " + std::to_string(kCheckpointVersion)});
+}
+
+TEST(CheckpointFile, WriteAndReadBackNameTheFile) {
+  std::string tmpl = (fs::temp_directory_path() / "electrodem_ckpt_XXXXXX").string();
+  ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
+  const fs::path dir = tmpl;
+  const fs::path file = dir / "checkpoint_000000000020.edc";
+  const Checkpoint c = sampleCheckpoint();
+  writeCheckpoint(file, c);
+  EXPECT_EQ(readCheckpoint(file).run.steps, c.run.steps);
+  fs::resize_file(file, fs::file_size(file) - 10);
+  try {
+    readCheckpoint(file);
+    ADD_FAILURE() << "accepted a truncated file";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(readCheckpoint(dir / "missing.edc"), CheckpointError);
+  fs::remove_all(dir);
+}
