@@ -6,6 +6,8 @@
 #include <cmath>
 #include <string>
 
+#include <omp.h>
+
 namespace electrodem {
 
 // ---------------------------------------------------------------- validation
@@ -275,46 +277,58 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
     return !planeGeometry(s.position(i), s.radius(i), model_.walls[w].plane).touching;
   });
   // Make bonds (eps > eps_crit) and advance springs of the contacts of the accepted state.
-  auto record = [&](ContactHistory* existing, auto&& create, const ContactGeometry& g,
-                    const PairParams& p, const ContactInput& in) {
+  // Threads compute the new entries from the (read-only) map into their own buffers; the map
+  // is written afterwards. Each entry depends on its contact alone, so the result does not
+  // depend on the thread count.
+  const PairHistory& frozen = history;
+  auto update = [&](const ContactHistory* existing, std::uint64_t key, bool wall,
+                    const ContactGeometry& g, const PairParams& p, const ContactInput& in,
+                    std::vector<HistoryUpdate>& out) {
     const bool bondNow = model_.bond.activates(g.eps) || (existing && existing->bonded);
     if (!springs && !bondNow) return;
-    ContactHistory& slot = existing ? *existing : create();
+    ContactHistory slot = existing ? *existing : ContactHistory{};
     slot.bonded = bondNow;
     if (springs) {
       slot.spring =
           contactForce(normal, friction, model_.dissipation, model_.bond, g, p, &slot, in).spring;
     }
+    out.push_back({key, wall, slot});
   };
-  auto findMutable = [](PairHistory::Map& m, std::uint64_t k) -> ContactHistory* {
-    auto it = m.find(k);
-    return it == m.end() ? nullptr : &it->second;
-  };
-  for (std::size_t a = 0; a < s.size(); ++a) {
-    if (model_.contacts) {
-      for (const std::uint32_t b : lists.contacts().neighbors(a)) {
-        if (b <= a) continue;
-        const ContactGeometry g =
-            pairGeometry(s.position(a), s.radius(a), s.position(b), s.radius(b));
+  const int threads = omp_get_max_threads();
+  commitBuffers_.resize(static_cast<std::size_t>(threads));
+  for (auto& b : commitBuffers_) b.clear();
+  const auto n = static_cast<std::ptrdiff_t>(s.size());
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<HistoryUpdate>& out =
+        commitBuffers_[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t ai = 0; ai < n; ++ai) {
+      const auto a = static_cast<std::size_t>(ai);
+      if (model_.contacts) {
+        for (const std::uint32_t b : lists.contacts().neighbors(a)) {
+          if (b <= a) continue;
+          const ContactGeometry g =
+              pairGeometry(s.position(a), s.radius(a), s.position(b), s.radius(b));
+          if (!g.touching) continue;
+          const PairParams& p = species_.pair(s.species(a), s.species(b));
+          const ContactInput in = pairInput(s, a, b, dt, EvalPoint::Trial);
+          update(frozen.findPair(a, b), PairHistory::pairKey(a, b), false, g, p, in, out);
+        }
+      }
+      for (std::size_t w = 0; w < model_.walls.size(); ++w) {
+        const Wall& wall = model_.walls[w];
+        const ContactGeometry g = planeGeometry(s.position(a), s.radius(a), wall.plane);
         if (!g.touching) continue;
-        const PairParams& p = species_.pair(s.species(a), s.species(b));
-        const ContactInput in = pairInput(s, a, b, dt, EvalPoint::Trial);
-        record(
-            findMutable(history.pairs(), PairHistory::pairKey(a, b)),
-            [&]() -> ContactHistory& { return history.pair(a, b); }, g, p, in);
+        const PairParams& p = species_.pair(s.species(a), wall.species);
+        const ContactInput in = wallInput(s, a, w, dt, EvalPoint::Trial);
+        update(frozen.findWall(a, w), PairHistory::wallKey(a, w), true, g, p, in, out);
       }
     }
-    for (std::size_t w = 0; w < model_.walls.size(); ++w) {
-      const Wall& wall = model_.walls[w];
-      const ContactGeometry g = planeGeometry(s.position(a), s.radius(a), wall.plane);
-      if (!g.touching) continue;
-      const PairParams& p = species_.pair(s.species(a), wall.species);
-      const ContactInput in = wallInput(s, a, w, dt, EvalPoint::Trial);
-      record(
-          findMutable(history.walls(), PairHistory::wallKey(a, w)),
-          [&]() -> ContactHistory& { return history.wall(a, w); }, g, p, in);
-    }
   }
+  for (const auto& buf : commitBuffers_)
+    for (const HistoryUpdate& u : buf)
+      (u.wall ? history.walls() : history.pairs())[u.key] = u.entry;
 }
 
 void ForceField::commitHistory(const ParticleStore& s, const Interactions& lists,

@@ -89,6 +89,14 @@ private:
   void commitWith(const Normal& normal, const Friction& friction, const ParticleStore& s,
                   const Interactions& lists, PairHistory& history, double dt) const;
 
+  /// A contact's new history entry, computed in parallel by commitWith, then stored.
+  struct HistoryUpdate {
+    std::uint64_t key;
+    bool wall;
+    ContactHistory entry;
+  };
+  mutable std::vector<std::vector<HistoryUpdate>> commitBuffers_; ///< per thread (kept)
+
   ForceModel model_;
   SpeciesTable species_;
   std::vector<double> kp_, kpWall_, nfMeasure_;
