@@ -51,7 +51,7 @@ MPIRUN=(mpirun -np)
 
 if [ -z "${ELECTRODEM:-}" ]; then
   cmake --preset release >/dev/null
-  cmake --build build/release -j"$(nproc)" --target electrodem
+  cmake --build build/release -j"$(nproc)" --target electrodem >&2
   ELECTRODEM=$ROOT/build/release/apps/electrodem
 fi
 echo "electrodem: $ELECTRODEM"
@@ -71,7 +71,7 @@ pack() { # N -> $OUT/pack_N/{particles.csv,data.lmp}
     exit 2
   fi
   if [ ! -f "$d/data.lmp" ]; then
-    "$ELECTRODEM" run "$toml" --out "$d/rsa" -q
+    "$ELECTRODEM" run "$toml" --out "$d/rsa" -q >&2
     $TOOLS convert "$d/rsa/final.csv" "$d/particles.csv" "$d/data.lmp"
   fi
 }
@@ -102,7 +102,7 @@ if [ "$CHECK_STEPS" -gt 0 ]; then
   echo "## Physics check (N = 2000, $CHECK_STEPS steps, 1 thread / 1 rank)"
   every=$((CHECK_STEPS / 20)) # COM samples: 20 frames / thermo lines
   electrodem_cmd 2000 "$CHECK_STEPS" 1 "$OUT/check_electrodem" "$(python3 -c "print(repr($every * $DT))")"
-  "${CMD[@]}"
+  "${CMD[@]}" >&2
   lammps_cmd 2000 "$CHECK_STEPS" 1 "$OUT/check_lammps.log" "$every"
   "${CMD[@]}" >/dev/null
   $TOOLS check "$OUT/check_electrodem" "$OUT/check_lammps.log" "$OUT/pack_2000/particles.csv" \
@@ -125,7 +125,7 @@ for n in $SIZES; do
   [ "$n" = 2000 ] || steps=$STEPS_BIG
   for par in $PARALLEL; do
     for ((r = 1; r <= RUNS; ++r)); do # alternate the two codes
-      echo "timing run $r/$RUNS: N=$n steps=$steps threads/ranks=$par"
+      echo "timing run $r/$RUNS: N=$n steps=$steps threads/ranks=$par" >&2
       electrodem_cmd "$n" "$steps" "$par" "$OUT/time_electrodem"
       CMD+=(--series-every $((steps / 10))) # like LAMMPS' thermo output every steps/10
       timed electrodem "$n" "$steps" "$par"

@@ -143,9 +143,11 @@ struct ImplicitRun {
   double worstP = 0, worstTolP = 0, worstL = 0, worstResidual = 0, worstIdent = 0, maxN3 = 0;
 };
 
-ImplicitRun runImplicit(double tol, double tEnd) {
+ImplicitRun runImplicit(double tol, double tEnd,
+                        SweepOrdering ordering = SweepOrdering::GaussSeidel) {
   Scene su = makeScene();
   ImplicitParams ip;
+  ip.ordering = ordering;
   ip.phi = 0.5; // the identity for L above is written for phi = 1/2 (the paper's value)
   ip.control.tol = tol;
   const double phi = ip.phi;
@@ -288,6 +290,20 @@ TEST(Conservation, ImplicitMomentumErrorScalesWithTolerance) {
   EXPECT_LE(tight.worstL, 1.0);
   EXPECT_GT(loose.dP, 0.0);
   EXPECT_LT(tight.dP, 1e-2 * loose.dP);
+}
+
+TEST(Conservation, JacobiSweepsConserveMomentumToRoundOff) {
+  // With the Jacobi ordering every sweep evaluates all forces at one state, so the pair forces
+  // cancel exactly (canonical pair order: bitwise opposite) and sum_i m_i (v^{K} - v^L) =
+  // dt (phi sum F^K + (1 - phi) sum F^L) is the external impulse whatever the residual:
+  // momentum changes by round-off only, at any TOL (unlike Gauss-Seidel, whose drift is the
+  // residual's, the test above). Round-off per step: each m v and force sum rounds by ~eps of
+  // its magnitude, so over the run |dP| <= ~(steps + N) eps (impulse + sum m|v|); 1e-10 of
+  // the impulse is far above that (~1e-13) and far below the TOL-level drift (~1e-5).
+  const ImplicitRun r = runImplicit(1e-5, 0.1, SweepOrdering::Jacobi);
+  expectMeaningful(r.maxTouching, r.maxBonds);
+  EXPECT_GT(r.impulse, 0.0);
+  EXPECT_LT(r.dP, 1e-10 * r.impulse) << "dP " << r.dP << ", impulse " << r.impulse;
 }
 
 TEST(Conservation, VelocityVerletToRoundOff) {
