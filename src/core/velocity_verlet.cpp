@@ -37,10 +37,10 @@ StepRecord VelocityVerlet::step(System& sys, double tLimit) {
   const double t0 = sys.time();
   const double remaining = tLimit - t0;
   require(remaining > 0.0, "time limit minus current time", remaining, "> 0");
-  // Land on tLimit: a remainder within 1e-9 dt of dt is taken in this step (slightly longer or
+  // Land on tLimit: a remainder within 1e-6 dt of dt is taken in this step (slightly longer or
   // shorter than dt), not left over as a sliver step of a few ulps that accumulated t + dt
-  // rounding would otherwise produce before every output time.
-  const bool shortened = dt_ * (1.0 + 1e-9) >= remaining;
+  // rounding (~1e-8 dt after thousands of steps) would otherwise leave before an output time.
+  const bool shortened = dt_ * (1.0 + 1e-6) >= remaining;
   const double dt = shortened ? remaining : dt_;
   sys.ensurePrepared();
   auto& s = sys.particles();
