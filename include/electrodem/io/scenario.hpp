@@ -107,13 +107,7 @@ struct Scenario {
   double particleTemperature = 300.0; ///< [thermal].temperature
   // [integrator]
   bool implicit = true;
-  /// Scenario files default to the Jacobi ordering: on Example 4 it needs fewer sweeps, no
-  /// restarts and runs on threads (BENCHMARKS.md); `ordering = "gauss_seidel"` is the paper's.
-  ImplicitParams implicitParams = [] {
-    ImplicitParams p;
-    p.ordering = SweepOrdering::Jacobi;
-    return p;
-  }();
+  ImplicitParams implicitParams; ///< the paper's Gauss-Seidel ordering by default (BENCHMARKS.md)
   double verletDt = 1.0e-5;
   // [neighbors]
   NeighborSettings neighbors;
