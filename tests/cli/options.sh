@@ -31,6 +31,15 @@ set -e
 grep -q "no/such/dir/run.log" <<<"$msg" || fail "--log message lacks the path: $msg"
 [ ! -e "$out/nolog" ] || fail "--log failure left an output folder behind"
 
+# Determinism: the same scenario and seed give identical outputs, run to run.
+for k in 1 2; do
+  "$bin" run "$scenarios/example4_field_ionization.toml" --set scenario.duration=0.01 \
+    --out "$out/det$k" -q >/dev/null 2>&1
+done
+for f in final.csv timeseries.csv frames/frame_0007.vtp; do
+  cmp "$out/det1/$f" "$out/det2/$f" || fail "two identical runs differ in $f"
+done
+
 # SIGINT / SIGTERM: the running step finishes, the outputs so far are written, exit 128+signal.
 for sig in INT TERM; do
   d="$out/sig$sig"
