@@ -177,7 +177,7 @@ StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
   StepRecord rec;
   for (;;) {
     // §12.10: shorten the step to land exactly on tLimit.
-    const bool shortened = dt_ * (1.0 + 1e-6) >= remaining; // no sliver steps (VelocityVerlet)
+    const bool shortened = landsOnLimit(dt_, remaining);
     const double dt = shortened ? remaining : dt_;
     startForces(sys, dt);
     double w0 = 0.0, wK = 0.0;

@@ -37,10 +37,7 @@ StepRecord VelocityVerlet::step(System& sys, double tLimit) {
   const double t0 = sys.time();
   const double remaining = tLimit - t0;
   require(remaining > 0.0, "time limit minus current time", remaining, "> 0");
-  // Land on tLimit: a remainder within 1e-6 dt of dt is taken in this step (slightly longer or
-  // shorter than dt), not left over as a sliver step of a few ulps that accumulated t + dt
-  // rounding (~1e-8 dt after thousands of steps) would otherwise leave before an output time.
-  const bool shortened = dt_ * (1.0 + 1e-6) >= remaining;
+  const bool shortened = landsOnLimit(dt_, remaining);
   const double dt = shortened ? remaining : dt_;
   sys.ensurePrepared();
   auto& s = sys.particles();

@@ -10,6 +10,13 @@ namespace electrodem {
 
 class System;
 
+/// Whether a step of size dt should end exactly on the time limit, `remaining` ahead: also
+/// when dt falls short of it by up to 1e-6 dt, so that the rounding accumulated in t + dt
+/// (~1e-8 dt after thousands of steps) never leaves a sliver step before an output time.
+inline bool landsOnLimit(double dt, double remaining) {
+  return dt * (1.0 + 1e-6) >= remaining;
+}
+
 /// What an integrator carries from one step to the next, for checkpoints: with it restored
 /// (and the System's state), the next step gives the same bits as without the interruption.
 struct IntegratorState {
