@@ -21,6 +21,7 @@ add_library(electrodem_core
   src/core/particles.cpp
   src/core/force_field.cpp
   src/core/pair_history.cpp
+  src/core/history_slots.cpp
   src/core/neighbor_list.cpp
   src/core/near_field_tree.cpp
   src/core/implicit_staggered.cpp

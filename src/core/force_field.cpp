@@ -164,11 +164,16 @@ ContactInput ForceField::wallInput(const ParticleStore& s, std::size_t i, std::s
 template <class Normal, class Friction>
 void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction& friction,
                              const ParticleStore& s, const Interactions& lists,
-                             const PairHistory& h, double dt, EvalPoint at,
-                             ParticleForce& out) const {
+                             const PairHistory& h, const HistorySlots* slots, double dt,
+                             EvalPoint at, ParticleForce& out) const {
   const bool useHistory = !h.empty();
   if (model_.contacts) {
-    for (const std::uint32_t j : lists.contacts().neighbors(i)) {
+    const auto neighbors = lists.contacts().neighbors(i);
+    const std::span<const ContactHistory* const> cached =
+        slots && useHistory ? slots->of(lists.contacts(), i)
+                            : std::span<const ContactHistory* const>{};
+    for (std::size_t k = 0; k < neighbors.size(); ++k) {
+      const std::uint32_t j = neighbors[k];
       // Evaluate every pair in canonical order (a < b) and negate for the other side, so the
       // force on j is bitwise the opposite of the force on i.
       const std::size_t a = i < j ? i : j, b = i < j ? j : i;
@@ -177,7 +182,9 @@ void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction
       if (!g.touching) continue;
       const PairParams& p = species_.pair(s.species(a), s.species(b));
       const ContactInput in = pairInput(s, a, b, dt, at);
-      const ContactHistory* hist = useHistory ? h.findPair(a, b) : nullptr;
+      const ContactHistory* hist = !useHistory       ? nullptr
+                                   : !cached.empty() ? cached[k]
+                                                     : h.findPair(a, b);
       const ContactOutput c =
           contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in);
       if (a == i) {
@@ -203,6 +210,47 @@ void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction
     out.moment += c.momentI;
   }
 }
+
+namespace {
+
+/// The (2.15) magnitude with the paper's exponents (beta1 = 1, beta2 = 2) in closed form:
+/// the same operations as NearFieldLaw::magnitude takes for them, without its branches, so
+/// the list loop below compiles to straight-line code.
+struct PaperExponents {
+  double abar1, abar2;
+  double operator()(double d, double ss) const {
+    const double inv = 1.0 / d;
+    return abar1 * ss * inv - abar2 * ss * (inv * inv);
+  }
+};
+struct AnyExponents {
+  const NearFieldLaw* law;
+  double operator()(double d, double ss) const { return law->magnitude(d, ss, 1.0); }
+};
+
+/// Sum over a neighbour list of the pair forces (2.15) on the particle at ri of signed
+/// measure si. dr = r_j - r_i is exactly -(r_i - r_j) and si s_j = s_j si, so the force on i
+/// from j is bitwise the opposite of the force on j from i: no canonical pair order needed.
+template <class Magnitude>
+Vec3 nearFieldListSum(const Vec3& ri, double si, std::span<const std::uint32_t> neighbors,
+                      std::span<const Vec3> pos, std::span<const double> measure,
+                      const NearFieldLaw& nf, const Magnitude& magnitude, Vec3 acc) {
+  const double cutoff2 = nf.cutoff * nf.cutoff;
+  const bool tapered = nf.taper > 0.0;
+  const double inner = (1.0 - nf.taper) * nf.cutoff;
+  for (const std::uint32_t j : neighbors) {
+    const Vec3 dr = pos[j] - ri;
+    const double d2 = norm2(dr);
+    if (d2 >= cutoff2 || d2 == 0.0) continue; // coincident centres: no direction, no force
+    const double d = std::sqrt(d2);
+    double mag = magnitude(d, si * measure[j]); // > 0 attracts i towards j
+    if (tapered && d > inner) mag *= nf.switching(d);
+    acc += (mag / d) * dr;
+  }
+  return acc;
+}
+
+} // namespace
 
 void ForceField::addNearField(std::size_t i, const ParticleStore& s, const Interactions& lists,
                               ParticleForce& out) const {
@@ -235,13 +283,19 @@ void ForceField::addNearField(std::size_t i, const ParticleStore& s, const Inter
   } else if (lists.nearFieldAllPairs()) {
     for (std::size_t j = 0; j < s.size(); ++j)
       if (j != i) pair(j);
+  } else if (nf.beta1 == 1.0 && nf.beta2 == 2.0) {
+    out.force = nearFieldListSum(s.position(i), nfMeasure_[i], lists.nearField().neighbors(i),
+                                 s.positions(), nfMeasure_, nf, PaperExponents{nf.abar1, nf.abar2},
+                                 out.force);
   } else {
-    for (const std::uint32_t j : lists.nearField().neighbors(i)) pair(j);
+    out.force = nearFieldListSum(s.position(i), nfMeasure_[i], lists.nearField().neighbors(i),
+                                 s.positions(), nfMeasure_, nf, AnyExponents{&nf}, out.force);
   }
 }
 
 ParticleForce ForceField::forceOn(std::size_t i, const ParticleStore& s, const Interactions& lists,
-                                  const PairHistory& h, double dt, EvalPoint at) const {
+                                  const PairHistory& h, double dt, EvalPoint at,
+                                  const HistorySlots* slots) const {
   ParticleForce out;
   const Vec3& r = s.position(i);
   const Vec3& v = s.velocity(i);
@@ -250,7 +304,7 @@ ParticleForce ForceField::forceOn(std::size_t i, const ParticleStore& s, const I
   out.force += model_.drag.force(s.radius(i), v);       // (2.16)
   std::visit(
       [&](const auto& normal, const auto& friction) {
-        addContacts(i, normal, friction, s, lists, h, dt, at, out);
+        addContacts(i, normal, friction, s, lists, h, slots, dt, at, out);
       },
       model_.normal, model_.friction);
   if (model_.nearField.enabled) addNearField(i, s, lists, out);

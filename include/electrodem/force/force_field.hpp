@@ -3,6 +3,7 @@
 // (2.1)). Per-particle evaluation is what the staggered Gauss-Seidel sweep needs (§9, §12.1).
 #include "electrodem/force/contact_kernel.hpp"
 #include "electrodem/force/force_model.hpp"
+#include "electrodem/force/history_slots.hpp"
 #include "electrodem/force/pair_history.hpp"
 #include "electrodem/neighbor/near_field_tree.hpp"
 #include "electrodem/neighbor/neighbor_list.hpp"
@@ -56,8 +57,11 @@ public:
   void prepare(const ParticleStore& s);
 
   /// Force and moment on particle i; dt is the current attempt's step (stick law, §12.3).
+  /// slots, when given, must be current for lists.contacts() and history: the pairs'
+  /// history is then read from it instead of looked up.
   ParticleForce forceOn(std::size_t i, const ParticleStore& s, const Interactions& lists,
-                        const PairHistory& history, double dt, EvalPoint at) const;
+                        const PairHistory& history, double dt, EvalPoint at,
+                        const HistorySlots* slots = nullptr) const;
 
   /// Updates bond and spring history on an accepted state (§12.4).
   void commitHistory(const ParticleStore& s, const Interactions& lists, PairHistory& history,
@@ -82,7 +86,8 @@ private:
   template <class Normal, class Friction>
   void addContacts(std::size_t i, const Normal& normal, const Friction& friction,
                    const ParticleStore& s, const Interactions& lists, const PairHistory& h,
-                   double dt, EvalPoint at, ParticleForce& out) const;
+                   const HistorySlots* slots, double dt, EvalPoint at,
+                   ParticleForce& out) const;
   void addNearField(std::size_t i, const ParticleStore& s, const Interactions& lists,
                     ParticleForce& out) const;
   template <class Normal, class Friction>

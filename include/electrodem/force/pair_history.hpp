@@ -32,25 +32,48 @@ public:
   const ContactHistory* findWall(std::size_t i, std::size_t wall) const {
     return find(walls_, wallKey(i, wall));
   }
-  ContactHistory& pair(std::size_t i, std::size_t j) { return pairs_[pairKey(i, j)]; }
-  ContactHistory& wall(std::size_t i, std::size_t w) { return walls_[wallKey(i, w)]; }
-  void erasePair(std::size_t i, std::size_t j) { pairs_.erase(pairKey(i, j)); }
-  void eraseWall(std::size_t i, std::size_t w) { walls_.erase(wallKey(i, w)); }
+  ContactHistory& pair(std::size_t i, std::size_t j) {
+    ++version_;
+    return pairs_[pairKey(i, j)];
+  }
+  ContactHistory& wall(std::size_t i, std::size_t w) {
+    ++version_;
+    return walls_[wallKey(i, w)];
+  }
+  void erasePair(std::size_t i, std::size_t j) {
+    ++version_;
+    pairs_.erase(pairKey(i, j));
+  }
+  void eraseWall(std::size_t i, std::size_t w) {
+    ++version_;
+    walls_.erase(wallKey(i, w));
+  }
 
   bool empty() const { return pairs_.empty() && walls_.empty(); }
   std::size_t pairCount() const { return pairs_.size(); }
   std::size_t wallCount() const { return walls_.size(); }
   std::size_t bondCount() const;
   void clear() {
+    ++version_;
     pairs_.clear();
     walls_.clear();
   }
 
   using Map = std::unordered_map<std::uint64_t, ContactHistory>;
-  Map& pairs() { return pairs_; }
-  Map& walls() { return walls_; }
+  Map& pairs() {
+    ++version_;
+    return pairs_;
+  }
+  Map& walls() {
+    ++version_;
+    return walls_;
+  }
   const Map& pairs() const { return pairs_; }
   const Map& walls() const { return walls_; }
+  /// Counts the non-const accesses (any of which may insert or erase entries): a cache of
+  /// entry pointers (HistorySlots) taken at one version is valid while it is unchanged.
+  /// Pointers into the maps themselves survive inserts and rehashing, not erasure.
+  std::uint64_t version() const { return version_; }
 
 private:
   static const ContactHistory* find(const Map& m, std::uint64_t k) {
@@ -59,6 +82,7 @@ private:
     return it == m.end() ? nullptr : &it->second;
   }
   Map pairs_, walls_;
+  std::uint64_t version_ = 0;
 };
 
 } // namespace electrodem

@@ -21,8 +21,8 @@ enum class SweepOrdering {
 
 struct ImplicitParams {
   double phi = 0.5; ///< 0 explicit, 0.5 trapezoidal, 1 backward Euler
-  /// The paper's Gauss-Seidel here; scenario files default to Jacobi (measured faster,
-  /// BENCHMARKS.md).
+  /// The paper's Gauss-Seidel, also the scenario default (measured faster over the whole of
+  /// Example 4, BENCHMARKS.md).
   SweepOrdering ordering = SweepOrdering::GaussSeidel;
   StepControlParams control;
 };

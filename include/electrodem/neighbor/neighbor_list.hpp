@@ -66,6 +66,10 @@ public:
   std::span<const std::uint32_t> neighbors(std::size_t i) const {
     return {indices_.data() + offsets_[i], indices_.data() + offsets_[i + 1]};
   }
+  /// Index of particle i's first entry in the list's flat entry array (entries of i are
+  /// entryBegin(i) ... entryBegin(i + 1) - 1), for data kept per entry (HistorySlots).
+  std::size_t entryBegin(std::size_t i) const { return offsets_[i]; }
+  std::size_t entryCount() const { return indices_.size(); }
   double skin() const { return skin_; }
   const CutoffRule& rule() const { return rule_; }
   const NeighborStats& stats() const { return stats_; }

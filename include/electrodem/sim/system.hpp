@@ -31,29 +31,45 @@ public:
   void updateLists() {
     lists_.update(particles_);
     lists_.updateTree(particles_, forces_.nearFieldMeasures());
+    refreshSlots();
   }
   /// Rebuilds the interaction lists as the builds the states describe did (checkpoints) and
   /// the tree at the current positions.
   void restoreLists(const NeighborListState& contacts, const NeighborListState& nearField) {
     lists_.restore(particles_, contacts, nearField);
     lists_.updateTree(particles_, forces_.nearFieldMeasures());
+    refreshSlots();
   }
   /// Keeps the lists valid after particle i alone was moved (see Interactions).
-  void updateListsAfterMove(std::size_t i) { lists_.updateAfterMove(particles_, i); }
+  void updateListsAfterMove(std::size_t i) {
+    lists_.updateAfterMove(particles_, i);
+    refreshSlots();
+  }
   /// Force and moment on particle i at the current state (lists must be up to date).
   ParticleForce forceOn(std::size_t i, double dt, EvalPoint at) const {
-    return forces_.forceOn(i, particles_, lists_, history_, dt, at);
+    return forces_.forceOn(i, particles_, lists_, history_, dt, at,
+                           slots_.current(lists_.contacts(), history_) ? &slots_ : nullptr);
   }
   /// Forces and moments on all particles; updates the lists first.
   void computeForces(double dt, EvalPoint at, std::vector<Vec3>& force, std::vector<Vec3>& moment);
   /// Records bonds and springs of the current (accepted) state.
-  void commitHistory(double dt) { forces_.commitHistory(particles_, lists_, history_, dt); }
+  void commitHistory(double dt) {
+    forces_.commitHistory(particles_, lists_, history_, dt);
+    refreshSlots();
+  }
 
 private:
+  /// Re-takes the history lookups of the contact list if it or the history changed.
+  void refreshSlots() {
+    if (!slots_.current(lists_.contacts(), history_))
+      slots_.refresh(lists_.contacts(), history_, particles_.size());
+  }
+
   ParticleStore particles_;
   ForceField forces_;
   Interactions lists_;
   PairHistory history_;
+  HistorySlots slots_; ///< history lookups of the contact list's entries
   double time_ = 0.0;
 };
 
