@@ -6,6 +6,10 @@
 #include <cmath>
 #include <string>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <omp.h>
 
 namespace electrodem {
@@ -213,39 +217,104 @@ void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction
 
 namespace {
 
-/// The (2.15) magnitude with the paper's exponents (beta1 = 1, beta2 = 2) in closed form:
-/// the same operations as NearFieldLaw::magnitude takes for them, without its branches, so
-/// the list loop below compiles to straight-line code.
+/// The (2.15) magnitude divided by d, from d and inv = 1 / d, for the paper's exponents
+/// (beta1 = 1, beta2 = 2) in closed form: ss (abar1 - abar2 / d) / d^2. Without the general
+/// law's branches and with one division per pair, the list loop below is straight-line code.
 struct PaperExponents {
   double abar1, abar2;
-  double operator()(double d, double ss) const {
-    const double inv = 1.0 / d;
-    return abar1 * ss * inv - abar2 * ss * (inv * inv);
+  double operator()(double, double inv, double ss) const {
+    return ss * (abar1 - abar2 * inv) * (inv * inv);
   }
+#if defined(__SSE2__)
+  __m128d operator()(__m128d, __m128d inv, __m128d ss) const {
+    const __m128d bracket = _mm_sub_pd(_mm_set1_pd(abar1), _mm_mul_pd(_mm_set1_pd(abar2), inv));
+    return _mm_mul_pd(_mm_mul_pd(ss, bracket), _mm_mul_pd(inv, inv));
+  }
+#endif
 };
 struct AnyExponents {
   const NearFieldLaw* law;
-  double operator()(double d, double ss) const { return law->magnitude(d, ss, 1.0); }
+  double operator()(double d, double inv, double ss) const {
+    return law->magnitude(d, ss, 1.0) * inv;
+  }
+#if defined(__SSE2__)
+  __m128d operator()(__m128d d, __m128d inv, __m128d ss) const { // std::pow has no packed form
+    double dd[2], ii[2], s2[2];
+    _mm_storeu_pd(dd, d);
+    _mm_storeu_pd(ii, inv);
+    _mm_storeu_pd(s2, ss);
+    return _mm_set_pd((*this)(dd[1], ii[1], s2[1]), (*this)(dd[0], ii[0], s2[0]));
+  }
+#endif
 };
 
 /// Sum over a neighbour list of the pair forces (2.15) on the particle at ri of signed
 /// measure si. dr = r_j - r_i is exactly -(r_i - r_j) and si s_j = s_j si, so the force on i
 /// from j is bitwise the opposite of the force on j from i: no canonical pair order needed.
-template <class Magnitude>
+/// The taper is S = u^2 (3 - 2u), u = (r_c - d) / (taper r_c), as NearFieldLaw::switching.
+template <class MagnitudeOverD>
 Vec3 nearFieldListSum(const Vec3& ri, double si, std::span<const std::uint32_t> neighbors,
                       std::span<const Vec3> pos, std::span<const double> measure,
-                      const NearFieldLaw& nf, const Magnitude& magnitude, Vec3 acc) {
+                      const NearFieldLaw& nf, const MagnitudeOverD& magnitudeOverD, Vec3 acc) {
   const double cutoff2 = nf.cutoff * nf.cutoff;
   const bool tapered = nf.taper > 0.0;
   const double inner = (1.0 - nf.taper) * nf.cutoff;
-  for (const std::uint32_t j : neighbors) {
+  const double invWidth = tapered ? 1.0 / (nf.taper * nf.cutoff) : 0.0;
+  std::size_t k = 0;
+#if defined(__SSE2__)
+  // Two pairs at a time in SSE2 lanes (baseline x86-64): the square root and the division
+  // dominate, and their packed forms cost about as much as one scalar (BENCHMARKS.md). Lanes
+  // out of range get d^2 = 1 and a zero force. Lane sums are added at the end (a fixed
+  // order: the result depends on the list alone).
+  const __m128d xi = _mm_set1_pd(ri.x), yi = _mm_set1_pd(ri.y), zi = _mm_set1_pd(ri.z);
+  const __m128d c2 = _mm_set1_pd(cutoff2), zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
+  const __m128d vsi = _mm_set1_pd(si), vinner = _mm_set1_pd(inner), vcut = _mm_set1_pd(nf.cutoff),
+                vw = _mm_set1_pd(invWidth), three = _mm_set1_pd(3.0), two = _mm_set1_pd(2.0);
+  __m128d ax = zero, ay = zero, az = zero;
+  for (; k + 2 <= neighbors.size(); k += 2) {
+    const Vec3& p0 = pos[neighbors[k]];
+    const Vec3& p1 = pos[neighbors[k + 1]];
+    const __m128d dx = _mm_sub_pd(_mm_set_pd(p1.x, p0.x), xi);
+    const __m128d dy = _mm_sub_pd(_mm_set_pd(p1.y, p0.y), yi);
+    const __m128d dz = _mm_sub_pd(_mm_set_pd(p1.z, p0.z), zi);
+    const __m128d d2 =
+        _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
+    const __m128d in = _mm_and_pd(_mm_cmplt_pd(d2, c2), _mm_cmpneq_pd(d2, zero));
+    if (_mm_movemask_pd(in) == 0) continue;
+    const __m128d d = _mm_sqrt_pd(_mm_or_pd(_mm_and_pd(in, d2), _mm_andnot_pd(in, one)));
+    const __m128d inv = _mm_div_pd(one, d);
+    const __m128d ss =
+        _mm_mul_pd(vsi, _mm_set_pd(measure[neighbors[k + 1]], measure[neighbors[k]]));
+    __m128d f = magnitudeOverD(d, inv, ss);
+    if (tapered) {
+      const __m128d u = _mm_mul_pd(_mm_sub_pd(vcut, d), vw);
+      const __m128d sw = _mm_mul_pd(_mm_mul_pd(u, u), _mm_sub_pd(three, _mm_mul_pd(two, u)));
+      const __m128d outer = _mm_cmpgt_pd(d, vinner);
+      f = _mm_mul_pd(f, _mm_or_pd(_mm_and_pd(outer, sw), _mm_andnot_pd(outer, one)));
+    }
+    f = _mm_and_pd(in, f);
+    ax = _mm_add_pd(ax, _mm_mul_pd(f, dx));
+    ay = _mm_add_pd(ay, _mm_mul_pd(f, dy));
+    az = _mm_add_pd(az, _mm_mul_pd(f, dz));
+  }
+  double lx[2], ly[2], lz[2];
+  _mm_storeu_pd(lx, ax);
+  _mm_storeu_pd(ly, ay);
+  _mm_storeu_pd(lz, az);
+  acc += Vec3{lx[0] + lx[1], ly[0] + ly[1], lz[0] + lz[1]};
+#endif
+  for (; k < neighbors.size(); ++k) {
+    const std::uint32_t j = neighbors[k];
     const Vec3 dr = pos[j] - ri;
     const double d2 = norm2(dr);
     if (d2 >= cutoff2 || d2 == 0.0) continue; // coincident centres: no direction, no force
-    const double d = std::sqrt(d2);
-    double mag = magnitude(d, si * measure[j]); // > 0 attracts i towards j
-    if (tapered && d > inner) mag *= nf.switching(d);
-    acc += (mag / d) * dr;
+    const double d = std::sqrt(d2), inv = 1.0 / d;
+    double f = magnitudeOverD(d, inv, si * measure[j]); // > 0 attracts i towards j
+    if (tapered && d > inner) {
+      const double u = (nf.cutoff - d) * invWidth;
+      f *= u * u * (3.0 - 2.0 * u);
+    }
+    acc += f * dr;
   }
   return acc;
 }
