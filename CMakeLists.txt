@@ -29,6 +29,7 @@ add_library(electrodem_core
   src/core/rsa_packing.cpp
   src/core/observables.cpp
   src/core/snapshot.cpp
+  src/core/diagnose.cpp
 )
 add_library(electrodem::core ALIAS electrodem_core)
 target_include_directories(electrodem_core PUBLIC ${PROJECT_SOURCE_DIR}/include)

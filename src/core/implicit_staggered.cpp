@@ -59,13 +59,14 @@ double StepController::shrink(double dt, double lambda, double wK, double time) 
   const double next = factor * dt;
   if (next < p_.dtMin)
     throw SolverError(
-        detail::concat("time step collapsed at t = ", time, ": dt would fall to ", next,
-                       " below the floor dt_min = ", p_.dtMin, " (fixed-point error w_K = ", wK,
+        detail::concat("time step collapsed at t = ", time, " s: dt would fall to ", next,
+                       " s below the floor dt_min = ", p_.dtMin, " s (fixed-point error w_K = ", wK,
                        " after K_d = ", p_.maxSweeps, " sweeps, TOL = ", p_.tol,
                        std::isfinite(wK) ? "); the contact stiffness or the fields are too "
                                            "large for the fixed-point iteration to contract"
                                          : "); the sweeps diverged to a non-finite state: a "
-                                           "force is NaN or infinite, or far too stiff"));
+                                           "force is NaN or infinite, or far too stiff"),
+        std::isfinite(wK) ? FailureKind::StepFloor : FailureKind::Diverged);
   return next;
 }
 

@@ -23,7 +23,9 @@ void NearFieldTree::build(std::span<const Vec3> positions, std::span<const doubl
   if (n == 0) return;
   Vec3 lo = positions[0], hi = positions[0];
   for (const Vec3& r : positions) {
-    if (!isFinite(r)) throw SolverError("near-field tree: a particle has a non-finite position");
+    if (!isFinite(r))
+      throw SolverError("near-field tree: a particle has a non-finite position",
+                        FailureKind::NonFinite);
     lo = {std::min(lo.x, r.x), std::min(lo.y, r.y), std::min(lo.z, r.z)};
     hi = {std::max(hi.x, r.x), std::max(hi.y, r.y), std::max(hi.z, r.z)};
   }

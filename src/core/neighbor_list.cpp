@@ -41,7 +41,8 @@ void NeighborList::build(const ParticleStore& s) {
     if (!isFinite(s.position(i)))
       throw SolverError(detail::concat("particle ", i, " has a non-finite position (",
                                        s.position(i).x, ", ", s.position(i).y, ", ",
-                                       s.position(i).z, "): cannot build the interaction list"));
+                                       s.position(i).z, "): cannot build the interaction list"),
+                        FailureKind::NonFinite);
   if (reference_.empty() || skin_ <= 0.0) {
     skin_ = settings_.skin;
     if (skin_ <= 0.0) {

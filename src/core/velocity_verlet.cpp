@@ -61,7 +61,8 @@ StepRecord VelocityVerlet::step(System& sys, double tLimit) {
     s.angularVelocity(i) += (h / s.inertia(i)) * m_[i];
     if (!isFinite(s.velocity(i)) || !isFinite(s.position(i)))
       throw SolverError(
-          detail::concat("non-finite state of particle ", i, " at t = ", t0, " with dt = ", dt));
+          detail::concat("non-finite state of particle ", i, " at t = ", t0, " with dt = ", dt),
+          FailureKind::NonFinite);
   }
   haveForces_ = true;
   sys.setTime(shortened ? tLimit : t0 + dt);

@@ -15,8 +15,30 @@ public:
   using std::invalid_argument::invalid_argument;
 };
 
+/// What kind of numerical failure a SolverError reports (the run layer's diagnosis,
+/// electrodem/sim/diagnose.hpp, composes its likely-cause sentence from it).
+enum class FailureKind {
+  Unspecified,
+  StepFloor,  ///< the step size would fall below its floor (the sweeps did not contract)
+  Diverged,   ///< the sweeps diverged to a non-finite iterate down to the step floor
+  NonFinite,  ///< NaN or Inf in the state
+  LeftDomain, ///< a particle left the bounding box the scenario states ([domain])
+};
+
 /// The solver could not continue (time step fell below its floor, non-finite state).
 class SolverError : public std::runtime_error {
+public:
+  explicit SolverError(const std::string& what, FailureKind kind = FailureKind::Unspecified)
+      : std::runtime_error(what), kind_(kind) {}
+  FailureKind kind() const { return kind_; }
+
+private:
+  FailureKind kind_;
+};
+
+/// An output file or folder could not be written (disk full, file size limit, folder gone or
+/// not writable). The message names the path and the system's reason.
+class OutputError : public std::runtime_error {
 public:
   using std::runtime_error::runtime_error;
 };

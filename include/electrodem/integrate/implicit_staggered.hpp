@@ -36,6 +36,7 @@ public:
   double currentDt() const override { return dt_; }
   IntegratorState state() const override { return {dt_, {}, {}, 0.0}; }
   void restore(const IntegratorState& st) override;
+  bool keepsStateOnFailure() const override { return true; } ///< a failed attempt is undone
   const ImplicitParams& params() const { return p_; }
 
 private:

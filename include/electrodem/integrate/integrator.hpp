@@ -39,6 +39,10 @@ public:
   /// Restores a state from state() of an integrator built with the same parameters. Throws
   /// InvalidArgument for a step size that is not finite and > 0.
   virtual void restore(const IntegratorState& st) = 0;
+  /// Whether, when step() throws SolverError, the System and the integrator still hold the
+  /// state of the last accepted step (the implicit scheme restores it before giving up;
+  /// velocity Verlet updates in place, so a caller that needs that state keeps a copy).
+  virtual bool keepsStateOnFailure() const { return false; }
 };
 
 } // namespace electrodem

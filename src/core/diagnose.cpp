@@ -1,0 +1,245 @@
+#include "electrodem/sim/diagnose.hpp"
+
+#include "electrodem/sim/system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <unordered_map>
+
+namespace electrodem {
+
+namespace {
+
+/// Six significant digits: a report is read, not parsed (final.csv has the exact values).
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string vec(const Vec3& v) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.6g, %.6g, %.6g)", v.x, v.y, v.z);
+  return buf;
+}
+
+std::string percent(double fraction) {
+  const double p = 100.0 * fraction;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, p >= 10.0 ? "%.0f%%" : "%.2g%%", p);
+  return buf;
+}
+
+std::string describe(const Overlap& o) {
+  if (o.isWall())
+    return detail::concat("particle ", o.i, " penetrates wall ", o.wall, " by ",
+                          percent(o.fraction), " of its radius");
+  return detail::concat("particles ", o.i, " and ", o.j, " overlap by ", percent(o.fraction),
+                        " of the smaller radius");
+}
+
+/// Keeps the k deepest overlaps, deepest first.
+void keepDeepest(std::vector<Overlap>& top, const Overlap& o, std::size_t k = 3) {
+  if (top.size() == k && o.fraction <= top.back().fraction) return;
+  const auto at = std::find_if(top.begin(), top.end(),
+                               [&](const Overlap& t) { return o.fraction > t.fraction; });
+  top.insert(at, o);
+  if (top.size() > k) top.pop_back();
+}
+
+struct CellKey {
+  std::int64_t x, y, z;
+  bool operator==(const CellKey&) const = default;
+};
+struct CellHash {
+  std::size_t operator()(const CellKey& c) const {
+    std::uint64_t h = 1469598103934665603ull;
+    for (const std::int64_t v : {c.x, c.y, c.z})
+      h = (h ^ static_cast<std::uint64_t>(v)) * 1099511628211ull;
+    return static_cast<std::size_t>(h);
+  }
+};
+
+/// Particle-particle overlaps by binning into cells of the largest diameter (so only the 27
+/// cells around a particle can hold a partner): O(N), and independent of the interaction
+/// lists, which a failed step may have left built at trial positions.
+void particleOverlaps(const ParticleStore& s, std::vector<Overlap>& top) {
+  const std::size_t n = s.size();
+  double rmax = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (std::isfinite(s.radius(i))) rmax = std::max(rmax, s.radius(i));
+  if (!(rmax > 0.0)) return;
+  const double h = 2.0 * rmax;
+  constexpr double kFar = 1e15; // cell indices beyond this do not fit an int64 comfortably
+  std::unordered_map<CellKey, std::vector<std::size_t>, CellHash> cells;
+  std::vector<std::optional<CellKey>> keyOf(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 c = s.position(i) / h;
+    if (!isFinite(c) || std::abs(c.x) > kFar || std::abs(c.y) > kFar || std::abs(c.z) > kFar)
+      continue;
+    const CellKey k{static_cast<std::int64_t>(std::floor(c.x)),
+                    static_cast<std::int64_t>(std::floor(c.y)),
+                    static_cast<std::int64_t>(std::floor(c.z))};
+    keyOf[i] = k;
+    cells[k].push_back(i);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!keyOf[i]) continue;
+    const CellKey k = *keyOf[i];
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy)
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          const auto it = cells.find({k.x + dx, k.y + dy, k.z + dz});
+          if (it == cells.end()) continue;
+          for (const std::size_t j : it->second) {
+            if (j <= i) continue;
+            const double d = norm(s.position(i) - s.position(j));
+            const double overlap = s.radius(i) + s.radius(j) - d;
+            if (overlap > 0.0)
+              keepDeepest(top, {i, j, 0, overlap / std::min(s.radius(i), s.radius(j))});
+          }
+        }
+  }
+}
+
+void wallOverlaps(const System& sys, std::vector<Overlap>& top) {
+  const ParticleStore& s = sys.particles();
+  const auto& walls = sys.forceField().model().walls;
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    const Vec3 nrm = walls[w].plane.normal / norm(walls[w].plane.normal);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const double gap = dot(s.position(i) - walls[w].plane.point, nrm);
+      const double overlap = s.radius(i) - gap;
+      if (std::isfinite(overlap) && overlap > 0.0)
+        keepDeepest(top, {i, Overlap::wallNone, w, overlap / s.radius(i)});
+    }
+  }
+}
+
+std::string idList(const std::vector<NonFiniteParticle>& v, std::size_t shown = 5) {
+  std::string out;
+  for (std::size_t k = 0; k < v.size() && k < shown; ++k) {
+    if (k > 0) out += k + 1 == v.size() ? " and " : ", ";
+    out += detail::concat(v[k].id, " (", v[k].quantities, ")");
+  }
+  if (v.size() > shown) out += detail::concat(" and ", v.size() - shown, " more");
+  return out;
+}
+
+} // namespace
+
+std::optional<std::size_t> firstOutside(const ParticleStore& particles, const DomainBox& box) {
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    if (!box.contains(particles.position(i))) return i;
+  return std::nullopt;
+}
+
+void checkDomain(const System& sys, const DomainBox& box) {
+  const auto i = firstOutside(sys.particles(), box);
+  if (!i) return;
+  const ParticleStore& s = sys.particles();
+  throw SolverError(detail::concat("particle ", *i, " left the domain lo = ", vec(box.lo),
+                                   ", hi = ", vec(box.hi), " at t = ", num(sys.time()),
+                                   " s: position ", vec(s.position(*i)), " m, velocity ",
+                                   vec(s.velocity(*i)), " m/s"),
+                    FailureKind::LeftDomain);
+}
+
+Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain) {
+  Diagnosis d;
+  d.time = sys.time();
+  const ParticleStore& s = sys.particles();
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    std::string q;
+    auto add = [&](bool bad, const char* what) {
+      if (!bad) return;
+      if (!q.empty()) q += ", ";
+      q += what;
+    };
+    add(!isFinite(s.position(i)), "position");
+    add(!isFinite(s.velocity(i)), "velocity");
+    add(!isFinite(s.angularVelocity(i)), "angular velocity");
+    if (!q.empty()) d.nonFinite.push_back({i, q});
+    const double speed = norm(s.velocity(i));
+    if (std::isfinite(speed) && (!d.fastest || speed > d.fastestSpeed)) {
+      d.fastest = i;
+      d.fastestSpeed = speed;
+    }
+  }
+  if (domain) d.outside = firstOutside(s, *domain);
+  particleOverlaps(s, d.overlaps);
+  wallOverlaps(sys, d.overlaps);
+  if (kind == FailureKind::Unspecified) {
+    if (!d.nonFinite.empty())
+      kind = FailureKind::NonFinite;
+    else if (d.outside)
+      kind = FailureKind::LeftDomain;
+  }
+  d.kind = kind;
+
+  // What the state shows.
+  std::vector<std::string> parts;
+  if (!d.nonFinite.empty())
+    parts.push_back(detail::concat(d.nonFinite.size() == 1 ? "particle " : "particles ",
+                                   idList(d.nonFinite), d.nonFinite.size() == 1 ? " is" : " are",
+                                   " not finite"));
+  if (d.outside && kind != FailureKind::LeftDomain)
+    parts.push_back(detail::concat("particle ", *d.outside, " is outside the domain at ",
+                                   vec(s.position(*d.outside)), " m"));
+  for (const Overlap& o : d.overlaps) parts.push_back(describe(o));
+  if (d.overlaps.empty()) parts.push_back("no particle touches another or a wall");
+  if (d.fastest)
+    parts.push_back(detail::concat("the fastest particle, ", *d.fastest, ", moves at ",
+                                   num(d.fastestSpeed), " m/s"));
+  for (std::size_t k = 0; k < parts.size(); ++k) d.findings += (k ? "; " : "") + parts[k];
+
+  // The likely cause.
+  const Overlap* deepest = d.overlaps.empty() ? nullptr : &d.overlaps.front();
+  const bool deep = deepest && deepest->fraction >= 0.25;
+  switch (kind) {
+  case FailureKind::StepFloor:
+  case FailureKind::Diverged:
+    if (deep)
+      d.cause = "the deepest contact (" + describe(*deepest) +
+                ") makes the force change too fast for the sweeps to converge at any step above "
+                "the floor: the contact stiffness or the field strength may be too high for this "
+                "scenario.";
+    else if (deepest)
+      d.cause = "the contacts (deepest: " + describe(*deepest) +
+                ") are too stiff for the fixed-point sweeps to contract at a step above the "
+                "floor: the contact stiffness (kp0, kf, damping) or the field strength may be "
+                "too high for this scenario, or integrator.dt_min too large.";
+    else
+      d.cause = "with no contact, the near-field or field forces (near_field.abar1/abar2, "
+                "electric.E) may be too strong for the sweeps to contract, or integrator.tol too "
+                "small or integrator.dt_min too large.";
+    break;
+  case FailureKind::NonFinite:
+    d.cause = "a force became NaN or infinite: a parameter may be extreme for this scenario "
+              "(field strength, charge, contact stiffness), two particle centres may (nearly) "
+              "coincide, or the step may be far too large for the contact stiffness "
+              "(integrator.dt with the verlet scheme).";
+    break;
+  case FailureKind::LeftDomain:
+    d.cause = deep
+                  ? "a particle was ejected by an unphysically large force (" + describe(*deepest) +
+                        "): the contact stiffness or the field strength may be too high for "
+                        "this scenario, or the step too large."
+                  : "the particle's motion is not contained by the walls and fields, or "
+                    "[domain] is too small for this scenario.";
+    break;
+  case FailureKind::Unspecified:
+    d.cause = "see the solver's message above.";
+    break;
+  }
+  return d;
+}
+
+std::string failureReport(const Diagnosis& d, const std::string& solverMessage) {
+  return solverMessage + ". At t = " + num(d.time) + " s " + d.findings +
+         ". Likely cause: " + d.cause;
+}
+
+} // namespace electrodem
