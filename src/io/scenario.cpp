@@ -643,6 +643,18 @@ void readNeighbors(Reader& top, Scenario& s) {
   r.finish();
 }
 
+void readDomain(Reader& top, Scenario& s) {
+  if (!top.has("domain")) return;
+  Reader r(top.table("domain"), "domain", top.file());
+  const Vec3 lo = r.vec("lo", std::nullopt);
+  const Vec3 hi = r.vec("hi", std::nullopt, "finite, each component > lo's");
+  if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
+    r.bad(*r.get("hi"), "hi", "value out of range", "each component > lo's");
+  s.domain = DomainBox{lo, hi};
+  s.domainLine = r.line();
+  r.finish();
+}
+
 Scenario fromTable(const toml::table& root, const std::string& file) {
   Scenario s;
   s.fileName = file;
@@ -656,6 +668,7 @@ Scenario fromTable(const toml::table& root, const std::string& file) {
   readWalls(top, s);
   readIntegrator(top, s);
   readNeighbors(top, s);
+  readDomain(top, s);
   top.finish();
   return s;
 }
@@ -949,6 +962,11 @@ std::string resolvedToml(const Scenario& s) {
   w.section("[neighbors]");
   w.kv("method", nameOf(kNeighborMethods, s.neighbors.method));
   w.kv("skin", s.neighbors.skin);
+  if (s.domain) {
+    w.section("[domain]");
+    w.kv("lo", s.domain->lo);
+    w.kv("hi", s.domain->hi);
+  }
   return w.out.str();
 }
 
@@ -1196,6 +1214,16 @@ BuiltScenario build(const Scenario& s) {
     throw ScenarioError(s.fileName + ": walls: " + e.what());
   }
   if (!s.allowOverlap) checkNoInitialOverlap(s, b, sources);
+  b.domain = s.domain;
+  if (b.domain)
+    if (const auto i = firstOutside(b.particles, *b.domain)) {
+      const Vec3 r = b.particles.position(*i);
+      throw ScenarioError(s.fileName + ":" + std::to_string(s.domainLine) +
+                          ": domain: " + sourceOf(sources, *i) + " at (" + TomlWriter::num(r.x) +
+                          ", " + TomlWriter::num(r.y) + ", " + TomlWriter::num(r.z) +
+                          ") starts outside the domain; accepted: every particle centre in "
+                          "[lo, hi]");
+    }
   return b;
 }
 

@@ -13,12 +13,14 @@
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/integrate/integrator.hpp"
 #include "electrodem/neighbor/neighbor_list.hpp"
+#include "electrodem/sim/diagnose.hpp"
 #include "electrodem/state/particles.hpp"
 #include "electrodem/state/species.hpp"
 
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -111,6 +113,9 @@ struct Scenario {
   double verletDt = 1.0e-5;
   // [neighbors]
   NeighborSettings neighbors;
+  // [domain]: the box every particle centre must stay in (none: no bound)
+  std::optional<DomainBox> domain;
+  int domainLine = 0; ///< of the [domain] table (build-time messages)
 };
 
 /// Parses and validates scenario text. fileName is used in messages (and to resolve a
@@ -140,6 +145,7 @@ struct BuiltScenario {
   double duration = 0.0;
   double outputInterval = 0.0;
   std::vector<double> rsaVolumeFractions; ///< one per [[particles.rsa]]
+  std::optional<DomainBox> domain;        ///< [domain] (none: no bound)
 
   /// ImplicitStaggered or VelocityVerlet as the scenario says.
   std::unique_ptr<Integrator> makeIntegrator() const;
