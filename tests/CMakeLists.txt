@@ -30,6 +30,10 @@ if(TARGET electrodem)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/checkpoint.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/checkpoint)
   set_tests_properties(cli.checkpoint PROPERTIES LABELS cli TIMEOUT 300)
+  add_test(NAME cli.failures
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/failures.sh $<TARGET_FILE:electrodem>
+                   ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/failures)
+  set_tests_properties(cli.failures PROPERTIES LABELS cli TIMEOUT 300)
   file(GLOB scenario_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.toml)
   foreach(scn IN LISTS scenario_files)
     get_filename_component(stem ${scn} NAME_WE)

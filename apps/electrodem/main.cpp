@@ -6,6 +6,7 @@
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/render/frame_render.hpp"
+#include "electrodem/sim/diagnose.hpp"
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/sim/run.hpp"
 #include "electrodem/sim/snapshot.hpp"
@@ -36,7 +37,7 @@ using namespace electrodem;
 
 namespace {
 
-constexpr int kOk = 0, kBadInput = 2, kNumerical = 3;
+constexpr int kOk = 0, kBadInput = 2, kNumerical = 3, kOutputError = 4;
 
 // The signal that asked us to stop (0: none); the run finishes its step, writes its outputs
 // and exits 128 + signal (130 for SIGINT, 143 for SIGTERM), the shell convention.
@@ -166,7 +167,7 @@ private:
 /// failure), flushed line by line so a killed run keeps everything up to its last line.
 class LogFile {
 public:
-  LogFile(const std::string& path, bool append) {
+  LogFile(const std::string& path, bool append) : path_(path) {
     if (path.empty()) return;
     f_ = std::fopen(path.c_str(), append ? "a" : "w");
     if (!f_)
@@ -177,15 +178,45 @@ public:
   }
   LogFile(const LogFile&) = delete;
   LogFile& operator=(const LogFile&) = delete;
+  /// Throws OutputError naming the file when the line cannot be written (disk full), once:
+  /// later lines are dropped so that the failure report itself is not lost to it.
   void line(const std::string& text, double wall) {
-    if (!f_) return;
-    std::fprintf(f_, "[%9.2f s] %s\n", wall, text.c_str());
-    std::fflush(f_);
+    if (!f_ || failed_) return;
+    errno = 0;
+    if (std::fprintf(f_, "[%9.2f s] %s\n", wall, text.c_str()) < 0 || std::fflush(f_) != 0) {
+      failed_ = true;
+      throw OutputError("cannot write the log '" + path_ +
+                        "': " + std::strerror(errno != 0 ? errno : EIO));
+    }
   }
 
 private:
   std::FILE* f_ = nullptr;
+  std::string path_;
+  bool failed_ = false;
 };
+
+/// Bad input (exit 2) found before the run starts: the output folder cannot be created (a
+/// path beneath a regular file, say), is not a folder, or cannot be written.
+void prepareOutputFolder(const fs::path& out, const std::string& option) {
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+    throw InvalidArgument(option + " " + out.string() + ": exists and is not a folder");
+  fs::create_directories(out, ec);
+  if (ec)
+    throw InvalidArgument(option + " " + out.string() +
+                          ": cannot create the output folder: " + ec.message());
+  if (!fs::is_directory(out, ec))
+    throw InvalidArgument(option + " " + out.string() + ": exists and is not a folder");
+  const fs::path probe = out / ".electrodem-write-test";
+  try {
+    writeFileAtomically(probe, "electrodem\n");
+  } catch (const OutputError& e) {
+    throw InvalidArgument(option + " " + out.string() +
+                          ": the output folder cannot be written: " + e.what());
+  }
+  fs::remove(probe, ec);
+}
 
 int check(const RunOptions& o) {
   const io::Scenario sc = io::loadScenario(o.scenario, o.overrides);
@@ -252,7 +283,7 @@ int run(const RunOptions& o) {
            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   LogFile log(o.log, resuming); // an unwritable log is bad input: found before anything is written
-  fs::create_directories(out);
+  prepareOutputFolder(out, resuming ? "--resume" : o.out.empty() ? "output folder" : "--out");
   if (resuming) {
     log.line("electrodem " + std::string(ELECTRODEM_VERSION) + " run --resume " + out.string() +
                  " from " + ckFile.filename().string() + " at t = " + formatNumber(ck->state.time) +
@@ -353,11 +384,17 @@ int run(const RunOptions& o) {
     if (every.simSeconds > 0) nextCkTime = nextCheckpointTime(sys.time());
     return file;
   };
+  // A failure report keeps the last accepted state. The implicit scheme undoes a failed attempt
+  // itself; velocity Verlet updates in place, and a particle leaving the [domain] is found
+  // only after its step was accepted: for those the state is copied after every accepted
+  // step (a capture per step; the implicit runs without a domain pay nothing).
+  const DomainBox* domain = b.domain ? &*b.domain : nullptr;
+  std::optional<Snapshot> lastGood;
+  if (domain || !integ->keepsStateOnFailure()) lastGood = capture(sys, *integ);
+  if (domain) checkDomain(sys, *domain); // a resumed state (build() checked the initial one)
   Progress progress(!o.quiet && isatty(STDERR_FILENO), b.duration);
   double lastDt = 0.0;
-  auto finish = [&](int code, const std::string& status, const std::string& message) {
-    progress.done();
-    series.flush();
+  auto record = [&](int code, const std::string& status, const std::string& message) {
     info.wallSeconds = wall();
     info.simulatedTime = sys.time();
     info.steps = steps;
@@ -365,13 +402,43 @@ int run(const RunOptions& o) {
     info.exitCode = code;
     info.exitStatus = status;
     info.message = message;
+  };
+  auto finish = [&](int code, const std::string& status, const std::string& message) {
+    progress.done();
+    series.flush();
+    record(code, status, message);
     writeFileAtomically(out / "final.csv", finalCsv(sys.particles()));
     if (!pictures.empty())
       render::writeMontage(pictures, pictureTimes, out / "montage.png", 4, 0.5);
     writeFileAtomically(out / "run.json", runJson(info));
     return code;
   };
+  // An output file could not be written (disk full, file size limit): stop, say which file,
+  // and write what still can be written (each file is whole or absent: no partial files).
+  auto outputFailure = [&](const std::string& what) {
+    progress.done();
+    const std::string msg = what + "; the run stopped at t = " + formatNumber(sys.time()) +
+                            " s; the files in " + out.string() +
+                            " are complete (each is written whole or not at all)";
+    std::cerr << "\nelectrodem: output error: " << msg << "\n";
+    record(kOutputError, "output error", msg);
+    // Each on its own: one that does not fit does not keep the others from being tried.
+    auto attempt = [&](auto&& write) {
+      try {
+        write();
+      } catch (const std::exception& again) {
+        std::cerr << "electrodem: output error: " << again.what() << "\n";
+      }
+    };
+    attempt([&] { log.line("output error: " + msg, wall()); });
+    attempt([&] { writeFileAtomically(out / "final.csv", finalCsv(sys.particles())); });
+    attempt([&] { writeFileAtomically(out / "run.json", runJson(info)); });
+    return kOutputError;
+  };
   const StepObserver observer = [&](const System& s, const StepRecord& rec) {
+    // Before the step is counted: the last good state, its checkpoint and its series row
+    // are those of the previous step.
+    if (domain) checkDomain(s, *domain);
     ++steps;
     restarts += static_cast<std::size_t>(rec.restarts);
     lastDt = rec.dt;
@@ -406,6 +473,7 @@ int run(const RunOptions& o) {
         log.line(std::string("warning: checkpoint not written: ") + e.what(), wall());
       }
     }
+    if (lastGood) *lastGood = capture(s, *integ);
   };
   try {
     if (frames.frames() == 0) writeFrame();
@@ -422,9 +490,40 @@ int run(const RunOptions& o) {
       log.line(msg, wall());
     }
   } catch (const SolverError& e) {
-    std::cerr << "\nelectrodem: numerical failure: " << e.what() << "\n";
-    log.line(std::string("numerical failure: ") + e.what(), wall());
-    return finish(kNumerical, "numerical failure", e.what());
+    // What the state shows where the failure left it, then back to the last accepted state
+    // for the checkpoint, the frame and final.csv.
+    const Diagnosis d = diagnose(sys, e.kind(), domain);
+    std::string report = failureReport(d, e.what());
+    if (lastGood) restore(*lastGood, sys, *integ);
+    char tGood[32];
+    std::snprintf(tGood, sizeof tGood, "%.6g", sys.time());
+    report += std::string("\nKept the last accepted state, t = ") + tGood + " s:";
+    std::string ckFileName;
+    try { // the checkpoint before the frame: its frame list is the run's regular one
+      ckFileName = writeCheckpointNow().string();
+    } catch (const std::exception& ce) {
+      report += std::string(" (no checkpoint: ") + ce.what() + ")";
+    }
+    try {
+      if (frames.entries().back().first < sys.time()) writeFrame();
+      report += " frame " + (out / frames.entries().back().second).string();
+    } catch (const std::exception& fe) {
+      report += std::string(" (no frame: ") + fe.what() + ")";
+    }
+    if (!ckFileName.empty()) report += ", checkpoint " + ckFileName;
+    report += ", " + (out / "final.csv").string() + " and " + (out / "run.json").string() + ".";
+    if (!ckFileName.empty())
+      report += " electrodem run --resume " + out.string() +
+                " would continue from that checkpoint with the same scenario and most likely "
+                "fail the same way: change the scenario and run it again.";
+    progress.done();
+    std::cerr << "\nelectrodem: numerical failure: " << report << "\n";
+    log.line("numerical failure: " + report, wall());
+    return finish(kNumerical, "numerical failure", report);
+  } catch (const OutputError& e) {
+    return outputFailure(e.what());
+  } catch (const fs::filesystem_error& e) {
+    return outputFailure(e.what());
   } catch (const Interrupted&) {
     std::string kept = "outputs kept";
     try {
@@ -439,7 +538,12 @@ int run(const RunOptions& o) {
     const int sig = gInterrupted;
     return finish(128 + sig, "interrupted", sig == SIGTERM ? "SIGTERM" : "SIGINT");
   }
-  const int code = finish(kOk, "success", "");
+  int code = kOk;
+  try {
+    code = finish(kOk, "success", "");
+  } catch (const OutputError& e) {
+    return outputFailure(e.what());
+  }
   std::ostringstream summary;
   summary << b.name << ": t = " << sys.time() << " s, " << steps << " steps, " << restarts
           << " restarts, final dt " << integ->currentDt() << " s, " << frames.frames()
@@ -497,8 +601,13 @@ int main(int argc, char** argv) {
       "  electrodem check scenarios/example3_ionization.toml\n"
       "  electrodem run scenarios/quickstart.toml --checkpoint-every 0.05s --out out/q\n"
       "  electrodem run --resume out/q\n"
-      "Exit codes: 0 success, 2 bad input, 3 numerical failure, 130 (SIGINT) or 143 (SIGTERM)\n"
-      "interrupted (outputs so far and a checkpoint are kept; continue with --resume DIR).\n"
+      "Exit codes: 0 success, 2 bad input (also an output folder that cannot be created or\n"
+      "written), 3 numerical failure (NaN/Inf, dt below integrator.dt_min, a particle leaving\n"
+      "[domain]; the message names the time, the particles and the likely cause, and the last\n"
+      "accepted state is kept as a frame and a checkpoint), 4 output error during the run (disk\n"
+      "full, file size limit: the message names the file; no partial files are left),\n"
+      "130 (SIGINT) or 143 (SIGTERM) interrupted (outputs so far and a checkpoint are kept;\n"
+      "continue with --resume DIR). Failures: docs/failures.md.\n"
       "Checkpoints: docs/checkpoint.md.\n"
       "Scenario keys: docs/scenario.md.");
   try {
@@ -514,6 +623,12 @@ int main(int argc, char** argv) {
   } catch (const InvalidArgument& e) { // ScenarioError and bad parameters: nothing ran
     std::cerr << "electrodem: " << e.what() << "\n";
     return kBadInput;
+  } catch (const OutputError& e) {
+    std::cerr << "electrodem: output error: " << e.what() << "\n";
+    return kOutputError;
+  } catch (const fs::filesystem_error& e) {
+    std::cerr << "electrodem: output error: " << e.what() << "\n";
+    return kOutputError;
   } catch (const std::exception& e) {
     std::cerr << "electrodem: " << e.what() << "\n";
     return kNumerical;

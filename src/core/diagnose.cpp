@@ -62,10 +62,28 @@ struct CellHash {
   }
 };
 
+void keepSoonest(std::optional<Approach>& best, const Approach& a) {
+  if (std::isfinite(a.timeToContact) && (!best || a.timeToContact < best->timeToContact)) best = a;
+}
+
+/// Closing pair: gap > 0 between surfaces, closing speed -(dv . n) > 0 along the centre line.
+void approach(std::optional<Approach>& best, std::size_t i, std::size_t j, double gap,
+              double closing) {
+  if (gap > 0.0 && closing > 0.0) keepSoonest(best, {i, j, 0, gap / closing, closing});
+}
+
+std::string describe(const Approach& a) {
+  const std::string who = a.isWall() ? detail::concat("particle ", a.i, " and wall ", a.wall)
+                                     : detail::concat("particles ", a.i, " and ", a.j);
+  return who + " would touch in " + num(a.timeToContact) + " s, closing at " + num(a.closingSpeed) +
+         " m/s";
+}
+
 /// Particle-particle overlaps by binning into cells of the largest diameter (so only the 27
 /// cells around a particle can hold a partner): O(N), and independent of the interaction
 /// lists, which a failed step may have left built at trial positions.
-void particleOverlaps(const ParticleStore& s, std::vector<Overlap>& top) {
+void particleOverlaps(const ParticleStore& s, std::vector<Overlap>& top,
+                      std::optional<Approach>& next) {
   const std::size_t n = s.size();
   double rmax = 0.0;
   for (std::size_t i = 0; i < n; ++i)
@@ -95,16 +113,19 @@ void particleOverlaps(const ParticleStore& s, std::vector<Overlap>& top) {
           if (it == cells.end()) continue;
           for (const std::size_t j : it->second) {
             if (j <= i) continue;
-            const double d = norm(s.position(i) - s.position(j));
+            const Vec3 dr = s.position(j) - s.position(i);
+            const double d = norm(dr);
             const double overlap = s.radius(i) + s.radius(j) - d;
             if (overlap > 0.0)
               keepDeepest(top, {i, j, 0, overlap / std::min(s.radius(i), s.radius(j))});
+            else if (d > 0.0)
+              approach(next, i, j, -overlap, -dot(s.velocity(j) - s.velocity(i), dr) / d);
           }
         }
   }
 }
 
-void wallOverlaps(const System& sys, std::vector<Overlap>& top) {
+void wallOverlaps(const System& sys, std::vector<Overlap>& top, std::optional<Approach>& next) {
   const ParticleStore& s = sys.particles();
   const auto& walls = sys.forceField().model().walls;
   for (std::size_t w = 0; w < walls.size(); ++w) {
@@ -114,6 +135,9 @@ void wallOverlaps(const System& sys, std::vector<Overlap>& top) {
       const double overlap = s.radius(i) - gap;
       if (std::isfinite(overlap) && overlap > 0.0)
         keepDeepest(top, {i, Overlap::wallNone, w, overlap / s.radius(i)});
+      else if (std::isfinite(overlap) && isFinite(s.velocity(i)))
+        if (const double closing = -dot(s.velocity(i), nrm); closing > 0.0)
+          keepSoonest(next, {i, Overlap::wallNone, w, -overlap / closing, closing});
     }
   }
 }
@@ -169,8 +193,8 @@ Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain)
     }
   }
   if (domain) d.outside = firstOutside(s, *domain);
-  particleOverlaps(s, d.overlaps);
-  wallOverlaps(sys, d.overlaps);
+  particleOverlaps(s, d.overlaps, d.nextContact);
+  wallOverlaps(sys, d.overlaps, d.nextContact);
   if (kind == FailureKind::Unspecified) {
     if (!d.nonFinite.empty())
       kind = FailureKind::NonFinite;
@@ -190,6 +214,7 @@ Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain)
                                    vec(s.position(*d.outside)), " m"));
   for (const Overlap& o : d.overlaps) parts.push_back(describe(o));
   if (d.overlaps.empty()) parts.push_back("no particle touches another or a wall");
+  if (d.nextContact) parts.push_back(describe(*d.nextContact));
   if (d.fastest)
     parts.push_back(detail::concat("the fastest particle, ", *d.fastest, ", moves at ",
                                    num(d.fastestSpeed), " m/s"));
@@ -211,6 +236,11 @@ Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain)
                 ") are too stiff for the fixed-point sweeps to contract at a step above the "
                 "floor: the contact stiffness (kp0, kf, damping) or the field strength may be "
                 "too high for this scenario, or integrator.dt_min too large.";
+    else if (d.nextContact)
+      d.cause = "the contact about to form (" + describe(*d.nextContact) +
+                ") is too stiff for the fixed-point sweeps at any step above the floor: the "
+                "contact stiffness or the field strength may be too high for this scenario, or "
+                "integrator.dt_min too large.";
     else
       d.cause = "with no contact, the near-field or field forces (near_field.abar1/abar2, "
                 "electric.E) may be too strong for the sweeps to contract, or integrator.tol too "

@@ -1,5 +1,6 @@
 #include "electrodem/io/output.hpp"
 
+#include "electrodem/core/error.hpp"
 #include "electrodem/sim/system.hpp"
 
 #include <cerrno>
@@ -22,7 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 
 [[noreturn]] void fail(const char* what, const fs::path& path, int err) {
-  throw std::runtime_error(std::string(what) + " '" + path.string() + "': " + std::strerror(err));
+  throw OutputError(std::string(what) + " '" + path.string() + "': " + std::strerror(err));
 }
 
 } // namespace
@@ -351,8 +352,8 @@ FrameSeriesWriter::FrameSeriesWriter(fs::path outDir) : dir_(std::move(outDir)) 
   std::error_code ec;
   fs::create_directories(dir_ / "frames", ec);
   if (ec)
-    throw std::runtime_error("cannot create directory '" + (dir_ / "frames").string() +
-                             "': " + ec.message());
+    throw OutputError("cannot create directory '" + (dir_ / "frames").string() +
+                      "': " + ec.message());
 }
 
 fs::path FrameSeriesWriter::write(const System& sys, const StateAnalysis& analysis) {

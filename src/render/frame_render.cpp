@@ -1,9 +1,12 @@
 // Pictures of a run (Cairo). See include/electrodem/render/frame_render.hpp.
 #include "electrodem/render/frame_render.hpp"
 
+#include "electrodem/core/error.hpp"
+
 #include <cairo.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -47,18 +50,21 @@ SurfacePtr loadPng(const std::filesystem::path& p) {
 void writeAtomically(cairo_surface_t* surface, const std::filesystem::path& out) {
   std::filesystem::path tmp = out;
   tmp += ".tmp";
+  errno = 0;
   const cairo_status_t st = cairo_surface_write_to_png(surface, tmp.c_str());
   if (st != CAIRO_STATUS_SUCCESS) {
+    const int err = errno; // Cairo's status does not say why a write failed (ENOSPC, EFBIG)
     std::error_code ec;
     std::filesystem::remove(tmp, ec);
-    fail("cannot write PNG", out, st);
+    throw OutputError("cannot write PNG '" + out.string() + "': " + cairo_status_to_string(st) +
+                      (err != 0 ? std::string(" (") + std::strerror(err) + ")" : std::string()));
   }
   std::error_code ec;
   std::filesystem::rename(tmp, out, ec);
   if (ec) {
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
-    throw std::runtime_error("cannot write PNG '" + out.string() + "': " + ec.message());
+    throw OutputError("cannot write PNG '" + out.string() + "': " + ec.message());
   }
 }
 

@@ -397,3 +397,50 @@ damping = 0.0
   expectHas(errorOf(t, {{"species_pairs.friction=1"}}), {"friction"});
   expectHas(errorOf(t + "[[species_pairs]]\nbetween = [\"a\", \"b\"]\n"), {"pair given twice"});
 }
+
+// [domain]: optional, both corners required, hi > lo, round-trips, and a particle starting
+// outside it is bad input naming its source.
+TEST(Scenario, DomainBox) {
+  EXPECT_FALSE(parseScenario(kMinimal, "in.toml").domain); // default: none
+  const std::string withDomain = kMinimal + "\n[domain]\nlo = [-1, -2, -3]\nhi = [1.5, 2, 3]\n";
+  const Scenario s = parseScenario(withDomain, "in.toml");
+  ASSERT_TRUE(s.domain);
+  EXPECT_EQ(s.domain->lo.y, -2.0);
+  EXPECT_EQ(s.domain->hi.x, 1.5);
+  const std::string once = resolvedToml(s);
+  EXPECT_NE(once.find("[domain]\nlo = [-1.0, -2.0, -3.0]\nhi = [1.5, 2.0, 3.0]"), std::string::npos)
+      << once;
+  const Scenario again = parseScenario(once, "resolved.toml");
+  ASSERT_TRUE(again.domain);
+  EXPECT_EQ(again.domain->lo.z, -3.0);
+  EXPECT_EQ(resolvedToml(again), once);
+  EXPECT_EQ(resolvedToml(parseScenario(kMinimal, "in.toml")).find("[domain]"), std::string::npos);
+  ASSERT_TRUE(build(s).domain);
+
+  expectHas(errorOf(kMinimal + "\n[domain]\nlo = [-1, -1, -1]\n"),
+            {"in.toml:", "domain.hi", "missing required key", "accepted"});
+  expectHas(
+      errorOf(kMinimal + "\n[domain]\nlo = [-1, -1, -1]\nhi = [1, -1, 1]\n"),
+      {"in.toml:", "domain.hi", "value out of range", "got [ 1, -1, 1 ]", "each component > lo's"});
+  expectHas(errorOf(kMinimal + "\n[domain]\nlo = [-1, -1, -1]\nhi = [1, 1]\n"),
+            {"domain.hi", "wrong length"});
+  expectHas(errorOf(kMinimal + "\n[domain]\nlo = [-1, -1, -1]\nhi = [1, 1, 1]\nmax = 3\n"),
+            {"domain.max", "unknown key"});
+  expectHas(errorOf(kMinimal, {"domain.lo=[0, 0, 0]"}), {"domain.hi", "missing required key"});
+  // Set from the command line like any other key.
+  const Scenario set =
+      parseScenario(kMinimal, "in.toml",
+                    std::vector<std::string>{"domain.lo=[-1, -1, -1]", "domain.hi=[1, 1, 1]"});
+  ASSERT_TRUE(set.domain);
+  EXPECT_EQ(set.domain->hi.z, 1.0);
+
+  // The particle at the origin starts outside [0.5, 1]^3.
+  const Scenario outside =
+      parseScenario(kMinimal + "\n[domain]\nlo = [0.5, 0.5, 0.5]\nhi = [1, 1, 1]\n", "in.toml");
+  try {
+    build(outside);
+    FAIL() << "no ScenarioError";
+  } catch (const ScenarioError& e) {
+    expectHas(e.what(), {"in.toml:", "domain: particles.inline[0]", "outside the domain"});
+  }
+}

@@ -21,7 +21,8 @@ class ParticleStore;
 /// Writes content to path atomically: a temporary file in the same directory is written,
 /// flushed to disk (fsync) and renamed over path, so a reader or a crash sees either the old
 /// file or the complete new one, never a half-written one. The file gets mode 0644.
-/// Throws std::runtime_error naming the path and the system error text; the temporary file
+/// Throws OutputError (electrodem/core/error.hpp) naming the path and the system error text
+/// (ENOSPC, EFBIG, EACCES, ... on create, write, fsync, close or rename); the temporary file
 /// is removed on failure and the target is left untouched. The directory must exist.
 void writeFileAtomically(const std::filesystem::path& path, std::string_view content);
 
@@ -123,8 +124,8 @@ struct RunInfo {
   double simulatedTime = 0.0;
   std::size_t steps = 0;
   std::size_t restarts = 0;
-  int exitCode = 0;       ///< process exit code (0, 2, 3, 130)
-  std::string exitStatus; ///< "success", "bad input", "numerical failure", "interrupted"
+  int exitCode = 0;       ///< process exit code (0, 2, 3, 4, 130, 143)
+  std::string exitStatus; ///< "success", "numerical failure", "output error", "interrupted"
   std::string message;    ///< error message, empty on success
 };
 

@@ -46,11 +46,22 @@ struct Overlap {
   bool isWall() const { return j == wallNone; }
 };
 
+/// The pair (j == Overlap::wallNone: particle i and wall `wall`) that, not yet touching, would
+/// touch first at the current velocities: a failed step's trial positions are undone, so the
+/// contact that made it fail shows here, not among the overlaps.
+struct Approach {
+  std::size_t i = 0, j = Overlap::wallNone, wall = 0;
+  double timeToContact = 0.0; ///< gap / closing speed [s]
+  double closingSpeed = 0.0;  ///< [m/s]
+  bool isWall() const { return j == Overlap::wallNone; }
+};
+
 struct Diagnosis {
   FailureKind kind = FailureKind::Unspecified;
   double time = 0.0;
   std::vector<NonFiniteParticle> nonFinite; ///< every particle with a NaN or Inf, by id
   std::vector<Overlap> overlaps;            ///< the deepest (up to 3), deepest first
+  std::optional<Approach> nextContact;      ///< the soonest contact to form (within 2 R_max)
   std::optional<std::size_t> fastest;       ///< the particle with the largest finite speed
   double fastestSpeed = 0.0;
   std::optional<std::size_t> outside; ///< first particle outside the domain (when one given)
