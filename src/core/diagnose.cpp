@@ -209,7 +209,7 @@ Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain)
     parts.push_back(detail::concat(d.nonFinite.size() == 1 ? "particle " : "particles ",
                                    idList(d.nonFinite), d.nonFinite.size() == 1 ? " is" : " are",
                                    " not finite"));
-  if (d.outside && kind != FailureKind::LeftDomain)
+  if (d.outside && kind != FailureKind::LeftDomain && isFinite(s.position(*d.outside)))
     parts.push_back(detail::concat("particle ", *d.outside, " is outside the domain at ",
                                    vec(s.position(*d.outside)), " m"));
   for (const Overlap& o : d.overlaps) parts.push_back(describe(o));
