@@ -505,7 +505,7 @@ int run(const RunOptions& o) {
       report += std::string(" (no checkpoint: ") + ce.what() + ")";
     }
     try {
-      if (frames.entries().back().first < sys.time()) writeFrame();
+      if (frames.entries().empty() || frames.entries().back().first < sys.time()) writeFrame();
       report += " frame " + (out / frames.entries().back().second).string();
     } catch (const std::exception& fe) {
       report += std::string(" (no frame: ") + fe.what() + ")";
@@ -518,7 +518,11 @@ int run(const RunOptions& o) {
                 "fail the same way: change the scenario and run it again.";
     progress.done();
     std::cerr << "\nelectrodem: numerical failure: " << report << "\n";
-    log.line("numerical failure: " + report, wall());
+    try { // a log that cannot take the report does not change what failed
+      log.line("numerical failure: " + report, wall());
+    } catch (const OutputError& le) {
+      std::cerr << "electrodem: warning: " << le.what() << "\n";
+    }
     return finish(kNumerical, "numerical failure", report);
   } catch (const OutputError& e) {
     return outputFailure(e.what());
