@@ -384,13 +384,25 @@ int run(const RunOptions& o) {
     if (every.simSeconds > 0) nextCkTime = nextCheckpointTime(sys.time());
     return file;
   };
-  // A failure report keeps the last accepted state. The implicit scheme undoes a failed attempt
-  // itself; velocity Verlet updates in place, and a particle leaving the [domain] is found
-  // only after its step was accepted: for those the state is copied after every accepted
-  // step (a capture per step; the implicit runs without a domain pay nothing).
+  // A failure report keeps a good state. The implicit scheme undoes a failed attempt itself,
+  // so its state at a failure is the last accepted one; velocity Verlet updates in place, and
+  // a particle leaving the [domain] is found only after its step was accepted: for those a
+  // copy of the state (with the run's counters and the length of the series) is taken every
+  // kKeepEvery accepted steps, so that the copy costs a small fraction of the steps (a capture
+  // copies the state and sorts the contact history).
+  constexpr std::size_t kKeepEvery = 50;
   const DomainBox* domain = b.domain ? &*b.domain : nullptr;
-  std::optional<Snapshot> lastGood;
-  if (domain || !integ->keepsStateOnFailure()) lastGood = capture(sys, *integ);
+  struct Kept {
+    Snapshot state;
+    std::size_t steps, restarts, seriesBytes, seriesRows;
+    bool warnedEps;
+  };
+  std::optional<Kept> lastGood;
+  auto keep = [&](const System& s) {
+    lastGood = Kept{capture(s, *integ),      steps,         restarts,
+                    series.content().size(), series.rows(), warnedEps};
+  };
+  if (domain || !integ->keepsStateOnFailure()) keep(sys);
   if (domain) checkDomain(sys, *domain); // a resumed state (build() checked the initial one)
   Progress progress(!o.quiet && isatty(STDERR_FILENO), b.duration);
   double lastDt = 0.0;
@@ -473,7 +485,7 @@ int run(const RunOptions& o) {
         log.line(std::string("warning: checkpoint not written: ") + e.what(), wall());
       }
     }
-    if (lastGood) *lastGood = capture(s, *integ);
+    if (lastGood && steps % kKeepEvery == 0) keep(s);
   };
   try {
     if (frames.frames() == 0) writeFrame();
@@ -483,6 +495,7 @@ int run(const RunOptions& o) {
       const double target = std::min(static_cast<double>(k) * b.outputInterval, b.duration);
       advanceTo(sys, *integ, target, observer);
       writeFrame();
+      if (lastGood) keep(sys); // never older than the last frame
       series.flush();
       char msg[160];
       std::snprintf(msg, sizeof msg, "frame %zu: t = %.6g s, %zu steps, %zu restarts, dt %.3g s",
@@ -490,14 +503,25 @@ int run(const RunOptions& o) {
       log.line(msg, wall());
     }
   } catch (const SolverError& e) {
-    // What the state shows where the failure left it, then back to the last accepted state
+    // What the state shows where the failure left it, then back to the kept state
     // for the checkpoint, the frame and final.csv.
     const Diagnosis d = diagnose(sys, e.kind(), domain);
     std::string report = failureReport(d, e.what());
-    if (lastGood) restore(*lastGood, sys, *integ);
+    if (lastGood) { // back to the kept state, its counters and its rows of the series
+      restore(lastGood->state, sys, *integ);
+      steps = lastGood->steps;
+      restarts = lastGood->restarts;
+      warnedEps = lastGood->warnedEps;
+      series.resume(std::string(series.content().substr(0, lastGood->seriesBytes)),
+                    lastGood->seriesRows);
+    }
     char tGood[32];
     std::snprintf(tGood, sizeof tGood, "%.6g", sys.time());
-    report += std::string("\nKept the last accepted state, t = ") + tGood + " s:";
+    report +=
+        std::string(lastGood ? "\nKept the last saved good state (saved every " +
+                                   std::to_string(kKeepEvery) + " steps and at each frame), t = "
+                             : "\nKept the last accepted state, t = ") +
+        tGood + " s:";
     std::string ckFileName;
     try { // the checkpoint before the frame: its frame list is the run's regular one
       ckFileName = writeCheckpointNow().string();

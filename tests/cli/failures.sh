@@ -28,7 +28,7 @@ has() { grep -qF -- "$2" <<<"$msg" || fail "$1: the message lacks '$2': $msg"; }
 # fails on again with exit 3, not 2), final.csv without NaN/Inf, run.json saying so.
 kept() {
   local dir="$1" what="$2" frame ck again
-  frame=$(sed -n 's/.*Kept the last accepted state, t = [^:]*: frame \([^ ,]*\).*/\1/p' <<<"$msg")
+  frame=$(sed -n 's/.*Kept the last [^,]*state[^,]*, t = [^:]*: frame \([^ ,]*\).*/\1/p' <<<"$msg")
   [ -n "$frame" ] || fail "$what: the message names no frame: $msg"
   [ -s "$frame" ] && grep -q '</VTKFile>' "$frame" || fail "$what: frame $frame missing or incomplete"
   grep -qF "$(basename "$frame")" "$dir/frames.pvd" || fail "$what: frames.pvd does not list $frame"
@@ -41,7 +41,7 @@ kept() {
   grep -q '"exit_status": "numerical failure"' "$dir/run.json" || fail "$what: run.json status"
   # The frame is the state of final.csv: the same time as the last accepted one.
   local tmsg tframe
-  tmsg=$(sed -n 's/.*Kept the last accepted state, t = \([^ ]*\) s.*/\1/p' <<<"$msg")
+  tmsg=$(sed -n 's/.*Kept the last [^,]*state[^,]*, t = \([^ ]*\) s.*/\1/p' <<<"$msg")
   tframe=$(sed -n 's/.*Name="TimeValue"[^>]*>\([^<]*\)<.*/\1/p' "$frame")
   awk -v a="$tmsg" -v b="$tframe" 'BEGIN { d = a - b; exit !(d * d <= 1e-12 * (a * a + 1e-30)) }' ||
     fail "$what: frame time $tframe is not the kept state's t = $tmsg"
