@@ -5,6 +5,12 @@
 # Mindlin friction mu = 0.4, wall at x = -2, E field for x < 2 on q = 100 C/kg m, gravity,
 # velocity Verlet dt = 1e-5 s), N = 2000 and N = 32000 (cylinder radius 4 instead of 1).
 #
+# A second workload adds the paper's near-field law (2.15), F = m_i m_j (0.5/d - 0.01/d^2)
+# attractive, at N = 2000 with centre-distance cut-offs 0.5 m and 1.0 m and over all pairs
+# (LAMMPS: pair_style hybrid/overlay granular table, one table per type pair; electrodem: its
+# near-field law with a sharp cut-off, and over all pairs both the direct sum and the tree,
+# theta = 0.5).
+#
 # Steps: install LAMMPS if missing; build electrodem (Release); make one packing per N with
 # electrodem's RSA and give it to both codes; check the physics (centre of mass before the
 # first contact to 1e-6, kinetic energy at 10 times); then time both codes alternately and
@@ -17,6 +23,9 @@
 #   CHECK_STEPS=2000  steps of the physics check (N = 2000); 0 skips the check
 #   SIZES="2000 32000"
 #   PARALLEL="1 2"    electrodem OMP_NUM_THREADS / LAMMPS MPI ranks
+#   NF_CUTOFFS="0.5 1.0 all"  near-field workload cut-offs ("" skips it)
+#   NF_STEPS=2000     steps of each timed near-field run (N = 2000)
+#   NF_CHECK_STEPS=2000  steps of the near-field physics check (cut-off 0.5 m; 0 skips it)
 #   ELECTRODEM=path   use this electrodem binary instead of building build/release
 #   OUT=out/compare_lammps
 # Quick check: RUNS=1 SIZES=2000 bench/compare_lammps.sh. Full table:
@@ -31,6 +40,10 @@ CHECK_STEPS=${CHECK_STEPS:-2000}
 SIZES=${SIZES:-2000 32000}
 PARALLEL=${PARALLEL:-1 2}
 OUT=${OUT:-out/compare_lammps}
+NF_CUTOFFS=${NF_CUTOFFS-0.5 1.0 all}
+NF_STEPS=${NF_STEPS:-2000}
+NF_CHECK_STEPS=${NF_CHECK_STEPS:-2000}
+NF_ALL_RC=12.0 # LAMMPS cut-off standing for "all pairs": beyond every distance of the run
 DT=1e-5
 TOOLS="python3 $ROOT/bench/lammps/lmp_tools.py"
 mkdir -p "$OUT"
@@ -76,6 +89,11 @@ pack() { # N -> $OUT/pack_N/{particles.csv,data.lmp}
   fi
 }
 
+# Workload settings (set by the sections below): extra --set options for electrodem, the
+# pair file and variables for LAMMPS.
+E_EXTRA=()
+L_EXTRA=(-var pairs "$ROOT/bench/lammps/pair.granular")
+
 electrodem_cmd() { # N STEPS THREADS OUTDIR [output_interval] -> CMD array
   local n=$1 steps=$2 threads=$3 dir=$4 every=${5:-}
   local dur
@@ -83,14 +101,32 @@ electrodem_cmd() { # N STEPS THREADS OUTDIR [output_interval] -> CMD array
   [ -n "$every" ] || every=$dur
   CMD=(env OMP_NUM_THREADS="$threads" "$ELECTRODEM" run "$ROOT/bench/scenarios/lammps_deposition.toml"
        --out "$dir" -q --set "particles.csv=\"$OUT/pack_$n/particles.csv\""
-       --set "scenario.duration=$dur" --set "scenario.output_interval=$every")
+       --set "scenario.duration=$dur" --set "scenario.output_interval=$every" "${E_EXTRA[@]}")
 }
 
 lammps_cmd() { # N STEPS RANKS LOG [thermo] -> CMD array
   local n=$1 steps=$2 ranks=$3 log=$4 thermo=${5:-$(($2 / 10))}
   CMD=(env OMP_NUM_THREADS=1 "${MPIRUN[@]}" "$ranks" --bind-to none lmp
        -in "$ROOT/bench/lammps/in.deposition" -log none -screen "$log"
-       -var data "$OUT/pack_$n/data.lmp" -var steps "$steps" -var thermo "$thermo")
+       -var data "$OUT/pack_$n/data.lmp" -var steps "$steps" -var thermo "$thermo" "${L_EXTRA[@]}")
+}
+
+nearfield() { # CUTOFF [VARIANT] -> E_EXTRA and L_EXTRA for the near-field workload
+  local rc=$1 variant=${2:-direct} lrc=$1
+  E_EXTRA=(--set near_field.enabled=true --set near_field.taper=0.0)
+  if [ "$rc" = all ]; then
+    E_EXTRA+=(--set 'near_field.cutoff="all_pairs"' --set "near_field.sum=$variant")
+    lrc=$NF_ALL_RC
+  else
+    E_EXTRA+=(--set "near_field.cutoff=$rc")
+  fi
+  [ -f "$OUT/nf_$lrc.table" ] || $TOOLS nftable "$OUT/nf_$lrc.table" "$lrc"
+  L_EXTRA=(-var pairs "$ROOT/bench/lammps/pair.nearfield" -var nftable "$OUT/nf_$lrc.table"
+           -var rc "$lrc")
+}
+plain() {
+  E_EXTRA=()
+  L_EXTRA=(-var pairs "$ROOT/bench/lammps/pair.granular")
 }
 
 for n in $SIZES; do pack "$n"; done
@@ -109,16 +145,31 @@ if [ "$CHECK_STEPS" -gt 0 ]; then
     "$CHECK_STEPS" || echo "WARNING: physics check failed (timings follow anyway)"
 fi
 
+if [ -n "$NF_CUTOFFS" ] && [ "$NF_CHECK_STEPS" -gt 0 ]; then
+  pack 2000
+  echo
+  echo "## Physics check, near-field workload (cut-off 0.5 m, N = 2000, $NF_CHECK_STEPS steps)"
+  nearfield 0.5
+  every=$((NF_CHECK_STEPS / 20))
+  electrodem_cmd 2000 "$NF_CHECK_STEPS" 1 "$OUT/check_nf_electrodem" "$(python3 -c "print(repr($every * $DT))")"
+  "${CMD[@]}" >&2
+  lammps_cmd 2000 "$NF_CHECK_STEPS" 1 "$OUT/check_nf_lammps.log" "$every"
+  "${CMD[@]}" >/dev/null
+  $TOOLS check "$OUT/check_nf_electrodem" "$OUT/check_nf_lammps.log" "$OUT/pack_2000/particles.csv" \
+    "$NF_CHECK_STEPS" || echo "WARNING: near-field physics check failed (timings follow anyway)"
+  plain
+fi
+
 # ---------------------------------------------------------------- timings
 RES=$OUT/results.tsv
 : >"$RES"
-timed() { # CODE N STEPS PAR: runs CMD under /usr/bin/time, appends a line to $RES
+timed() { # CODE WORKLOAD N STEPS PAR: runs CMD under /usr/bin/time, appends a line to $RES
   local t0 t1 rss
   t0=$(date +%s.%N)
   /usr/bin/time -v -o "$OUT/time.txt" "${CMD[@]}" >/dev/null
   t1=$(date +%s.%N)
   rss=$(sed -n 's/.*Maximum resident set size (kbytes): //p' "$OUT/time.txt")
-  printf '%s %s %s %s %s %s\n' "$1" "$2" "$3" "$4" "$(python3 -c "print($t1 - $t0)")" "$rss" >>"$RES"
+  printf '%s %s %s %s %s %s %s\n' "$1" "$2" "$3" "$4" "$5" "$(python3 -c "print($t1 - $t0)")" "$rss" >>"$RES"
 }
 for n in $SIZES; do
   steps=$STEPS
@@ -128,12 +179,32 @@ for n in $SIZES; do
       echo "timing run $r/$RUNS: N=$n steps=$steps threads/ranks=$par" >&2
       electrodem_cmd "$n" "$steps" "$par" "$OUT/time_electrodem"
       CMD+=(--series-every $((steps / 10))) # like LAMMPS' thermo output every steps/10
-      timed electrodem "$n" "$steps" "$par"
+      timed electrodem deposition "$n" "$steps" "$par"
       lammps_cmd "$n" "$steps" "$par" "$OUT/time_lammps.log"
-      timed lammps "$n" "$steps" "$par"
+      timed lammps deposition "$n" "$steps" "$par"
     done
   done
 done
+for rc in $NF_CUTOFFS; do
+  variants=direct
+  [ "$rc" = all ] && variants="direct tree"
+  for par in $PARALLEL; do
+    for ((r = 1; r <= RUNS; ++r)); do
+      echo "timing run $r/$RUNS: near field $rc, N=2000 steps=$NF_STEPS threads/ranks=$par" >&2
+      for v in $variants; do
+        nearfield "$rc" "$v"
+        electrodem_cmd 2000 "$NF_STEPS" "$par" "$OUT/time_electrodem"
+        CMD+=(--series-every $((NF_STEPS / 10)))
+        w=nearfield_$rc
+        [ "$v" = tree ] && w=nearfield_$rc@tree
+        timed electrodem "$w" 2000 "$NF_STEPS" "$par"
+      done
+      lammps_cmd 2000 "$NF_STEPS" "$par" "$OUT/time_lammps.log"
+      timed lammps "nearfield_$rc" 2000 "$NF_STEPS" "$par"
+    done
+  done
+done
+plain
 
 echo
 echo "## Timings ($(nproc) cores; wall time of the whole process: start-up, I/O and, for"

@@ -4,6 +4,8 @@
   convert FINAL_CSV OUT_CSV OUT_DATA   electrodem final.csv -> electrodem particles.csv and a
                                        LAMMPS data file (atom_style hybrid sphere charge)
   check E_DIR LMP_LOG CSV STEPS        physics agreement before timing (exit 1 on failure)
+  nftable OUT RC                       LAMMPS pair_style table file of the paper's near-field
+                                       law (2.15) for the two types, cut-off RC
   table RESULTS_TSV                    markdown timing table
 """
 import math
@@ -166,23 +168,49 @@ def check(e_dir, lmp_log, csv, steps):
     return 0 if ok else 1
 
 
+# Near field of the workload: the paper's (2.15) with the mass basis, abar1 = 0.5, beta1 = 1,
+# abar2 = 0.01, beta2 = 2, F = m_i m_j (0.5 / d - 0.01 / d^2) attractive. LAMMPS' table force
+# is positive when repulsive, so F_table = -F; E_table = -int F from d to RC (0 at RC).
+NF_RADIUS = {0: 0.05, 1: 0.2}  # one radius per type in the workload
+NF_POINTS = 20000
+NF_RMIN = 0.02  # below any centre distance of the run (smallest pair: 2 x 0.05 m touching)
+
+
+def nftable(out, rc):
+    rc = float(rc)
+    with open(out, "w") as f:
+        f.write("# near-field law (2.15) of bench/compare_lammps.sh (lmp_tools.py nftable)\n")
+        for a in (0, 1):
+            for b in (a, 1):
+                mm = mass(a, NF_RADIUS[a]) * mass(b, NF_RADIUS[b])
+                f.write("\nNF_%d_%d\nN %d R %.17g %.17g\n\n" % (a + 1, b + 1, NF_POINTS, NF_RMIN, rc))
+                for k in range(NF_POINTS):
+                    r = NF_RMIN + (rc - NF_RMIN) * k / (NF_POINTS - 1)
+                    force = -mm * (0.5 / r - 0.01 / (r * r))
+                    energy = mm * (0.5 * math.log(r / rc) + 0.01 / r - 0.01 / rc)
+                    f.write("%d %.17g %.17g %.17g\n" % (k + 1, r, energy, force))
+
+
 def table(tsv):
+    """Rows 'code workload n steps par wall rss'; an electrodem workload NAME@VARIANT is
+    compared with LAMMPS' NAME (e.g. nearfield_all@tree against nearfield_all)."""
     runs = {}
     for line in open(tsv):
-        code, n, steps, par, wall, rss = line.split()
-        runs.setdefault((code, int(n), int(steps), int(par)), []).append((float(wall), int(rss)))
+        code, work, n, steps, par, wall, rss = line.split()
+        runs.setdefault((code, work, int(n), int(steps), int(par)), []).append(
+            (float(wall), int(rss)))
     med = {k: (statistics.median(w for w, _ in v), max(r for _, r in v), len(v))
            for k, v in runs.items()}
     print("| code | workload | N | steps | threads/ranks | runs | median wall [s] | "
           "particle-steps/s | peak RSS [MiB] | electrodem/LAMMPS time |")
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for k in sorted(med, key=lambda k: (k[1], k[3], k[0])):
-        code, n, steps, par = k
+    for k in sorted(med, key=lambda k: (k[1].split("@")[0], k[2], k[4], k[0], k[1])):
+        code, work, n, steps, par = k
         wall, rss, cnt = med[k]
-        other = med.get(("lammps", n, steps, par))
+        other = med.get(("lammps", work.split("@")[0], n, steps, par))
         ratio = "%.2f" % (wall / other[0]) if code == "electrodem" and other else ""
-        print("| %s | deposition | %d | %d | %d | %d | %.3f | %.3g | %.1f | %s |" %
-              (code, n, steps, par, cnt, wall, n * steps / wall, rss / 1024.0, ratio))
+        print("| %s | %s | %d | %d | %d | %d | %.3f | %.3g | %.1f | %s |" %
+              (code, work, n, steps, par, cnt, wall, n * steps / wall, rss / 1024.0, ratio))
 
 
 if __name__ == "__main__":
@@ -191,6 +219,8 @@ if __name__ == "__main__":
         convert(*args)
     elif cmd == "check":
         sys.exit(check(*args))
+    elif cmd == "nftable":
+        nftable(*args)
     elif cmd == "table":
         table(*args)
     else:

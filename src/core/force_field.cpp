@@ -117,11 +117,13 @@ void ForceField::prepare(const ParticleStore& s) {
   const std::size_t n = s.size();
   kp_.resize(n);
   nfMeasure_.resize(n);
+  everyIndex_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     // (4.1): per-particle stiffness from the particle's temperature.
     kp_[i] = model_.thermal.stiffness(species_[s.species(i)].kp0, s.temperature(i));
     // (2.15): alpha_ij = abar s_i s_j c_i c_j; store s_i c_i.
     nfMeasure_[i] = model_.nearField.measure(s.radius(i), s.mass(i), s.charge(i)) * s.sign(i);
+    everyIndex_[i] = static_cast<std::uint32_t>(i);
   }
   kpWall_.resize(model_.walls.size());
   for (std::size_t w = 0; w < model_.walls.size(); ++w) {
@@ -257,7 +259,7 @@ Vec3 nearFieldListSum(const Vec3& ri, double si, std::span<const std::uint32_t> 
                       std::span<const Vec3> pos, std::span<const double> measure,
                       const NearFieldLaw& nf, const MagnitudeOverD& magnitudeOverD, Vec3 acc) {
   const double cutoff2 = nf.cutoff * nf.cutoff;
-  const bool tapered = nf.taper > 0.0;
+  const bool tapered = nf.taper > 0.0 && !nf.allPairs(); // all pairs: no cut-off to taper
   const double inner = (1.0 - nf.taper) * nf.cutoff;
   const double invWidth = tapered ? 1.0 / (nf.taper * nf.cutoff) : 0.0;
   std::size_t k = 0;
@@ -349,16 +351,22 @@ void ForceField::addNearField(std::size_t i, const ParticleStore& s, const Inter
       if (norm2(x) == 0.0) return;
       out.force += nf.groupForce(x, nfMeasure_[i], node.measure, node.dipole, node.quad);
     });
-  } else if (lists.nearFieldAllPairs()) {
-    for (std::size_t j = 0; j < s.size(); ++j)
-      if (j != i) pair(j);
-  } else if (nf.beta1 == 1.0 && nf.beta2 == 2.0) {
-    out.force = nearFieldListSum(s.position(i), nfMeasure_[i], lists.nearField().neighbors(i),
-                                 s.positions(), nfMeasure_, nf, PaperExponents{nf.abar1, nf.abar2},
-                                 out.force);
   } else {
-    out.force = nearFieldListSum(s.position(i), nfMeasure_[i], lists.nearField().neighbors(i),
-                                 s.positions(), nfMeasure_, nf, AnyExponents{&nf}, out.force);
+    // The list, or for all pairs every other particle (the indices below i, then above).
+    const std::span<const std::uint32_t> every(everyIndex_);
+    const bool all = lists.nearFieldAllPairs();
+    const std::span<const std::uint32_t> parts[2] = {
+        all ? every.first(i) : lists.nearField().neighbors(i),
+        all ? every.subspan(i + 1) : std::span<const std::uint32_t>{}};
+    auto sum = [&](const auto& magnitudeOverD) {
+      for (const auto& part : parts)
+        out.force = nearFieldListSum(s.position(i), nfMeasure_[i], part, s.positions(), nfMeasure_,
+                                     nf, magnitudeOverD, out.force);
+    };
+    if (nf.beta1 == 1.0 && nf.beta2 == 2.0)
+      sum(PaperExponents{nf.abar1, nf.abar2});
+    else
+      sum(AnyExponents{&nf});
   }
 }
 

@@ -105,6 +105,7 @@ private:
   ForceModel model_;
   SpeciesTable species_;
   std::vector<double> kp_, kpWall_, nfMeasure_;
+  std::vector<std::uint32_t> everyIndex_; ///< 0 ... n - 1: the all-pairs near field's "list"
   std::size_t prepared_ = 0;
 };
 
