@@ -977,11 +977,12 @@ std::vector<std::string> splitCsv(const std::string& line) {
   return out;
 }
 
-void readCsv(const Scenario& s, BuiltScenario& b) {
-  const std::filesystem::path p(s.csvPath);
-  std::ifstream f(p);
-  if (!f) throw ScenarioError(s.fileName + ": particles.csv: cannot open \"" + p.string() + "\"");
-  const std::string where = p.string();
+} // namespace
+
+void parseParticleCsv(std::string_view text, std::string_view fileName, const SpeciesTable& species,
+                      double defaultTemperature, ParticleStore& particles) {
+  const std::string where(fileName);
+  std::istringstream f{std::string(text)};
   std::string line;
   std::vector<std::string> header;
   int lineNo = 0;
@@ -1033,8 +1034,8 @@ void readCsv(const Scenario& s, BuiltScenario& b) {
     ps.temperature = num("temperature", s.particleTemperature);
     const std::string& sp = cells[col["species"]];
     bool found = false;
-    for (std::size_t k = 0; k < s.species.size(); ++k)
-      if (s.species[k].name == sp) {
+    for (std::size_t k = 0; k < species.size(); ++k)
+      if (species[k].name == sp) {
         ps.species = static_cast<std::uint32_t>(k);
         found = true;
       }
@@ -1044,12 +1045,23 @@ void readCsv(const Scenario& s, BuiltScenario& b) {
                           "species; got \"" +
                           sp + "\"; accepted: a [[species]] name");
     try {
-      b.particles.add(ps, b.species);
+      particles.add(ps, species);
     } catch (const InvalidArgument& e) {
       throw ScenarioError(where + ":" + std::to_string(lineNo) + ": " + e.what());
     }
   }
   if (col.empty()) throw ScenarioError(where + ": empty CSV (a header row is required)");
+}
+
+namespace {
+
+void readCsv(const Scenario& s, BuiltScenario& b) {
+  const std::filesystem::path p(s.csvPath);
+  std::ifstream f(p, std::ios::binary);
+  if (!f) throw ScenarioError(s.fileName + ": particles.csv: cannot open \"" + p.string() + "\"");
+  std::ostringstream text;
+  text << f.rdbuf();
+  parseParticleCsv(text.str(), p.string(), b.species, s.particleTemperature, b.particles);
 }
 
 /// Particles [previous end, end) came from source `label`.
