@@ -4,6 +4,7 @@ project(electrodem VERSION 0.1.0 LANGUAGES CXX)
 option(ELECTRODEM_BUILD_TESTS "Build the GoogleTest suite" OFF)
 option(ELECTRODEM_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" OFF)
 option(ELECTRODEM_WERROR "Treat warnings as errors" OFF)
+option(ELECTRODEM_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (clang; preset fuzz)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -39,6 +40,23 @@ target_link_libraries(electrodem_core PUBLIC OpenMP::OpenMP_CXX PRIVATE electrod
 
 # The I/O layer on top of the core: scenario files (TOML) and output files.
 find_package(tomlplusplus REQUIRED)
+if(ELECTRODEM_BUILD_FUZZ)
+  # The fuzz build compiles toml++ from its headers (TOML_HEADER_ONLY=1; its ABI namespace
+  # differs, so nothing clashes with the shared library) so that the TOML parser itself is
+  # instrumented: coverage guides the fuzzer through it and ASan/UBSan check it.
+  add_library(electrodem_toml INTERFACE)
+  get_target_property(electrodem_toml_include tomlplusplus::tomlplusplus
+                      INTERFACE_INCLUDE_DIRECTORIES)
+  target_include_directories(electrodem_toml SYSTEM INTERFACE ${electrodem_toml_include})
+  # toml++'s own debug assertions are off, as in every release build (NDEBUG): one of them
+  # (parse_key, on a NUL byte where a key starts) fires on input that its parser then
+  # rejects cleanly with a syntax error (fuzz/corpus/scenario/crash_toml_nul_key.toml).
+  # TOML_ASSERT(x) becomes (void)(x): evaluated, never aborting.
+  target_compile_definitions(electrodem_toml INTERFACE TOML_HEADER_ONLY=1 "TOML_ASSERT=(void)")
+  set(electrodem_toml_target electrodem_toml)
+else()
+  set(electrodem_toml_target tomlplusplus::tomlplusplus)
+endif()
 add_library(electrodem_io
   src/io/scenario.cpp
   src/io/output.cpp
@@ -46,7 +64,7 @@ add_library(electrodem_io
 )
 add_library(electrodem::io ALIAS electrodem_io)
 target_include_directories(electrodem_io PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(electrodem_io PUBLIC electrodem::core PRIVATE tomlplusplus::tomlplusplus
+target_link_libraries(electrodem_io PUBLIC electrodem::core PRIVATE ${electrodem_toml_target}
                       electrodem_warnings)
 
 # Pictures (Cairo): frames of shaded spheres and montages, on top of the core.
@@ -70,4 +88,8 @@ endif()
 
 if(ELECTRODEM_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(ELECTRODEM_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Fuzzes the scenario parser and the particle CSV reader with libFuzzer (issue #5,
+# docs/bad_input.md): configures and builds the fuzz preset (clang-14, ASan + UBSan), then
+# runs each target for a fixed time on a scratch copy of its seed corpus (fuzz/corpus/<name>/,
+# left unmodified). Fails on any crash, sanitizer report, timeout or unexpected exception;
+# the input that did it is left in the scratch folder's artifacts/ and its path printed.
+# Usage: scripts/fuzz.sh [seconds per target, default 60] [target ...]
+#   FUZZ_WORK=DIR   scratch folder (default build/fuzz/run; emptied first)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds="${1:-60}"
+shift || true
+targets=("$@")
+if [ ${#targets[@]} -eq 0 ]; then targets=(scenario particle_csv); fi
+
+scripts/install-deps.sh
+cmake --preset fuzz >/dev/null
+cmake --build --preset fuzz -j "$(nproc)"
+
+work="${FUZZ_WORK:-build/fuzz/run}"
+export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:allocator_may_return_null=0"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+export OMP_NUM_THREADS=1 # the fuzzed code paths are the same; spare the cores
+
+status=0
+for t in "${targets[@]}"; do
+  case "$t" in
+    scenario) max_len=8192 ;;
+    particle_csv) max_len=4096 ;;
+    *) echo "fuzz.sh: unknown target '$t' (scenario, particle_csv)" >&2; exit 2 ;;
+  esac
+  dir="$work/$t"
+  rm -rf "$dir"
+  mkdir -p "$dir/corpus" "$dir/artifacts"
+  cp fuzz/corpus/"$t"/* "$dir/corpus/"
+  echo "fuzz.sh: fuzz_$t for ${seconds}s (log: $dir/log.txt)"
+  if build/fuzz/fuzz/fuzz_"$t" -max_total_time="$seconds" -max_len="$max_len" -timeout=10 \
+       -print_final_stats=1 -artifact_prefix="$dir/artifacts/" "$dir/corpus" >"$dir/log.txt" 2>&1; then
+    grep -E "^stat::number_of_executed_units|^stat::new_units_added|^#[0-9]+ *DONE" "$dir/log.txt" || true
+  else
+    status=1
+    echo "fuzz.sh: fuzz_$t FAILED; the end of its log:" >&2
+    tail -n 40 "$dir/log.txt" >&2
+    ls "$dir/artifacts/" >&2
+  fi
+done
+exit "$status"
