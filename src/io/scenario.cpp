@@ -1002,6 +1002,12 @@ void parseParticleCsv(std::string_view text, std::string_view fileName, const Sp
                               cells[k] +
                               "\"; accepted: x, y, z, radius, species (required), vx, "
                               "vy, vz, wx, wy, wz, sign, temperature");
+        // A repeated column would leave the map with fewer entries than the header has
+        // cells, so a row with one cell per map entry passed the count check below and was
+        // then read past its end (found by fuzz/fuzz_particle_csv).
+        if (col.count(cells[k]))
+          throw ScenarioError(where + ":" + std::to_string(lineNo) + ": duplicate column \"" +
+                              cells[k] + "\"; accepted: each column at most once");
         col[cells[k]] = k;
       }
       for (const char* req : {"x", "y", "z", "radius", "species"})
