@@ -1036,8 +1036,14 @@ void parseParticleCsv(std::string_view text, std::string_view fileName, const Sp
     ps.velocity = {num("vx", 0), num("vy", 0), num("vz", 0)};
     ps.angularVelocity = {num("wx", 0), num("wy", 0), num("wz", 0)};
     ps.radius = num("radius", 0);
-    ps.sign = static_cast<int>(num("sign", 1));
-    ps.temperature = num("temperature", s.particleTemperature);
+    // Checked as a double: the cast of a value beyond int was undefined (found by
+    // fuzz/fuzz_particle_csv) and 1.5 was truncated to a valid +1.
+    const double sign = num("sign", 1);
+    if (sign != 1.0 && sign != -1.0)
+      throw ScenarioError(where + ":" + std::to_string(lineNo) + ": column sign: got " +
+                          cells[col["sign"]] + "; accepted: 1 or -1");
+    ps.sign = static_cast<int>(sign);
+    ps.temperature = num("temperature", defaultTemperature);
     const std::string& sp = cells[col["species"]];
     bool found = false;
     for (std::size_t k = 0; k < species.size(); ++k)
