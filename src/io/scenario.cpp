@@ -722,9 +722,13 @@ void applyOverride(toml::table& root, const std::string& text) {
     const std::string& s = seg[k];
     if (isIndex(s)) {
       auto a = cur->as_array();
-      const std::size_t i = std::stoul(s);
+      // from_chars, not std::stoul: an index beyond size_t made stoul throw
+      // std::out_of_range, which the CLI reported as a numerical failure (exit 3).
+      std::size_t i = 0;
+      const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), i);
+      const bool fits = ec == std::errc{} && end == s.data() + s.size();
       if (!a) badSet("index " + s + " applied to a non-array", "an index into an array of tables");
-      if (i >= a->size())
+      if (!fits || i >= a->size())
         badSet("index " + s + " out of range", "0 to " + std::to_string(a->size() - 1));
       cur = a->get(i);
     } else {
