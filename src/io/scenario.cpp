@@ -81,6 +81,28 @@ std::string listOf(const Names<E>& names) {
 // ------------------------------------------------------------------ errors
 
 std::string render(const toml::node& n) {
+  // Arrays and tables element by element, in toml++'s inline layout ("[ 1, 2 ]",
+  // "{ a = 1 }"): toml++ 3.3's formatter sizes them up by casting log10(|v|) of each float
+  // to size_t unchecked, undefined for |v| < 0.1, inf and nan (found by fuzz/fuzz_scenario:
+  // `[1e-5]` under an unknown key). Scalars are still printed by toml++.
+  if (const toml::array* a = n.as_array()) {
+    if (a->empty()) return "[]";
+    std::string out = "[ ";
+    for (std::size_t i = 0; i < a->size(); ++i) out += (i ? ", " : "") + render(*a->get(i));
+    return out + " ]";
+  }
+  if (const toml::table* t = n.as_table()) {
+    if (t->empty()) return "{}";
+    std::string out = "{ ";
+    bool first = true;
+    for (const auto& [k, v] : *t) {
+      std::ostringstream key;
+      key << k;
+      out += (first ? "" : ", ") + key.str() + " = " + render(v);
+      first = false;
+    }
+    return out + " }";
+  }
   std::ostringstream os;
   n.visit([&](const auto& v) { os << v; });
   return os.str();
