@@ -17,6 +17,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -1186,15 +1187,28 @@ BuiltScenario build(const Scenario& s) {
     const RsaSource& r = s.rsa[k];
     const std::string where =
         s.fileName + ":" + std::to_string(r.line) + ": particles.rsa[" + std::to_string(k) + "]: ";
+    // Spheres of more volume than the region cannot all fit: say so before allocating and
+    // packing (count may be 1e8 per member: that took minutes and gigabytes to fail).
+    double memberVolume = 0.0;
+    for (const RsaMember& m : r.members)
+      memberVolume += static_cast<double>(m.count) * (4.0 / 3.0) * std::numbers::pi * m.radius *
+                      m.radius * m.radius;
+    const PackingRegion region = r.region == "cylinder"
+                                     ? PackingRegion::cylinderX(r.centre, r.radius, r.length)
+                                     : PackingRegion::box(0.5 * (r.lo + r.hi), r.hi - r.lo);
+    const double regionVolume = region.volume();
+    if (memberVolume > regionVolume)
+      throw ScenarioError(where + "the members' spheres have a volume of " +
+                          detail::concat(memberVolume) + " m^3, more than the region's " +
+                          detail::concat(regionVolume) +
+                          " m^3; accepted: spheres that fit (random packing reaches about "
+                          "0.3 to 0.4 of the region's volume)");
     std::vector<double> radii;
     std::vector<std::uint32_t> ids;
     for (const RsaMember& m : r.members) {
       radii.insert(radii.end(), m.count, m.radius);
       ids.insert(ids.end(), m.count, speciesId(s, m.species));
     }
-    PackingRegion region = r.region == "cylinder"
-                               ? PackingRegion::cylinderX(r.centre, r.radius, r.length)
-                               : PackingRegion::box(0.5 * (r.lo + r.hi), r.hi - r.lo);
     RsaResult res;
     try {
       res = rsaPack(radii, region, RsaParams{s.seed + k, r.maxAttempts});
