@@ -103,7 +103,15 @@ void NeighborList::buildCells(const ParticleStore& s) {
     hi = {std::max(hi.x, r.x), std::max(hi.y, r.y), std::max(hi.z, r.z)};
   }
   double cell = rule_.range(rmax, rmax) + skin_;
-  const Vec3 extent = hi - lo;
+  // Finite positions can still span more than the largest double (x = +-1e308): hi - lo is
+  // then inf, the cell count NaN and its cast to size_t undefined (found with
+  // docs/bad_input.md's far_apart input: a bad_alloc, exit 3). Such an axis gets a single
+  // cell: correct, only slower.
+  auto span = [](double a, double b) {
+    const double e = b - a;
+    return std::isfinite(e) ? e : 0.0;
+  };
+  const Vec3 extent{span(lo.x, hi.x), span(lo.y, hi.y), span(lo.z, hi.z)};
   // Keep the grid at most ~2 cells per particle: a particle far from the rest would otherwise
   // blow up memory. Larger cells only cost time, never correctness.
   const double maxCells = 2.0 * static_cast<double>(n) + 27.0;
@@ -120,8 +128,9 @@ void NeighborList::buildCells(const ParticleStore& s) {
              nz = static_cast<std::size_t>(dims[2]);
   const double inv = 1.0 / cell;
   auto coord = [&](double x, double x0, std::size_t nmax) {
-    const auto c = static_cast<std::size_t>(std::max(0.0, (x - x0) * inv));
-    return std::min(c, nmax - 1);
+    // Compared as doubles before the cast: (x - x0) * inv may be inf or beyond size_t.
+    const double u = std::max(0.0, (x - x0) * inv);
+    return u < static_cast<double>(nmax - 1) ? static_cast<std::size_t>(u) : nmax - 1;
   };
   // Counting sort of the particles by cell.
   cellOf_.resize(n);
