@@ -66,6 +66,15 @@ add_library(electrodem::io ALIAS electrodem_io)
 target_include_directories(electrodem_io PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(electrodem_io PUBLIC electrodem::core PRIVATE ${electrodem_toml_target}
                       electrodem_warnings)
+if(ELECTRODEM_BUILD_FUZZ)
+  # toml++ 3.3 (Debian 12) reaches __builtin_unreachable() in
+  # is_non_ascii_horizontal_whitespace() for some non-ASCII characters where whitespace may
+  # follow, e.g. "0.\u0462" (upstream marzer/tomlplusplus#190 and #295, fixed by PR #305; found
+  # again by fuzz_scenario: fuzz/corpus/scenario/crash_toml_unreachable_nonascii.toml). The
+  # release build (Debian's library) reports a syntax error there. UBSan's unreachable check
+  # is off for the I/O library so fuzzing goes on past it; our code has no unreachable().
+  target_compile_options(electrodem_io PRIVATE -fno-sanitize=unreachable)
+endif()
 
 # Pictures (Cairo): frames of shaded spheres and montages, on top of the core.
 find_package(PkgConfig REQUIRED)
