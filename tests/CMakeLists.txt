@@ -30,6 +30,11 @@ if(TARGET electrodem)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/checkpoint.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/checkpoint)
   set_tests_properties(cli.checkpoint PROPERTIES LABELS cli TIMEOUT 300)
+  # Every class of bad input of docs/bad_input.md: exit 2 and a message naming the file.
+  add_test(NAME cli.bad_inputs
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:electrodem>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs ${CMAKE_CURRENT_BINARY_DIR}/cli/bad_inputs)
+  set_tests_properties(cli.bad_inputs PROPERTIES LABELS cli TIMEOUT 600)
   file(GLOB scenario_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.toml)
   foreach(scn IN LISTS scenario_files)
     get_filename_component(stem ${scn} NAME_WE)

@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# ctest driver (label cli): every class of bad input in docs/bad_input.md through the CLI.
+# Each must exit 2 (bad input): never 0, never 3 (numerical failure), never a signal or a
+# hang; its message's first line must name the file at fault (the scenario, the CSV, or the
+# --set override, which the messages name in place of the file: docs/scenario.md).
+# Usage: bad_inputs.sh ELECTRODEM_BINARY BAD_INPUTS_DIR OUT_DIR
+set -uo pipefail
+bin="$1" dir="$2" out="$3"
+rm -rf "$out" && mkdir -p "$out"
+failures=0
+
+# The base scenario is valid: the checks below can tell a rejected input from a broken CLI.
+"$bin" check "$dir/base.toml" >/dev/null || { echo "FAIL: check base.toml: exit $?"; exit 1; }
+
+# expect_bad NAME-IN-MESSAGE SUBCOMMAND FILE [ARGS...]
+expect_bad() {
+  local want="$1" cmd="$2" file="$3"
+  shift 3
+  local msg rc extra=()
+  if [ "$cmd" = run ]; then extra=(--out "$out/${file%.*}" -q); fi
+  msg=$(timeout 60 "$bin" "$cmd" "$dir/$file" "${extra[@]}" "$@" 2>&1 >/dev/null)
+  rc=$?
+  local first="${msg%%$'\n'*}"
+  if [ "$rc" -ne 2 ]; then
+    echo "FAIL: $cmd $file $*: exit $rc, expected 2; message: $first"
+    failures=$((failures + 1))
+  elif ! grep -qF -- "$want" <<<"$first"; then
+    echo "FAIL: $cmd $file $*: the message does not name '$want': $first"
+    failures=$((failures + 1))
+  else
+    echo "ok: $cmd $file $*: exit 2: $first"
+  fi
+  if [ -e "$out/${file%.*}" ]; then
+    echo "FAIL: $cmd $file $*: bad input left an output folder behind"
+    failures=$((failures + 1))
+  fi
+}
+
+for f in toml_syntax wrong_type negative_radius nan_value inf_value huge_count huge_count_float \
+  huge_count_in_range overlap_inline behind_wall empty binary_junk unknown_key \
+  unknown_key_scenario does_not_exist; do
+  expect_bad "$f.toml" check "$f.toml"
+done
+for c in missing_column non_numeric nan negative_radius unknown_species empty bad_sign; do
+  expect_bad "csv_$c.csv" check "csv_$c.toml"
+done
+# run reports the same, before it writes anything.
+for f in toml_syntax overlap_inline csv_nan; do
+  expect_bad "$f" run "$f.toml"
+done
+# Bad --set overrides: the message names the override.
+for s in "nokey" "=1" "scenario.duration" "scenario.duration=-1" "scenario.duration=abc" \
+  "scenario.duration=[1," "species[5].density=1" "species[99999999999999999999].density=1" \
+  "species=3" "scenario.nonsense=1" "particles.inline[0].radius=nan"; do
+  expect_bad "--set" check base.toml --set "$s"
+done
+
+# Accepted, not bad input: finite positions 2e308 apart (their span overflows a double).
+# This once made the cell list's grid size NaN (exit 3); it must check and run.
+for cmd in check run; do
+  timeout 120 "$bin" "$cmd" "$dir/far_apart.toml" --set scenario.duration=0.001 \
+    $([ "$cmd" = run ] && echo "--out $out/far_apart -q") >/dev/null 2>&1
+  rc=$?
+  if [ "$rc" -ne 0 ]; then
+    echo "FAIL: $cmd far_apart.toml: exit $rc, expected 0"
+    failures=$((failures + 1))
+  else
+    echo "ok: $cmd far_apart.toml: exit 0"
+  fi
+done
+
+[ "$failures" -eq 0 ] || { echo "$failures failure(s)"; exit 1; }
+echo "all bad inputs rejected with exit 2"
