@@ -104,6 +104,18 @@ std::string render(const toml::node& n) {
     }
     return out + " }";
   }
+  // Floats in the shortest form that reads back (-0.1, not toml++'s -0.10000000000000001;
+  // the rule of core/error.hpp), with ".0" kept on whole numbers so "expected an integer;
+  // got 3.0" still shows why.
+  if (const auto* f = n.as_floating_point()) {
+    const double v = f->get();
+    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    char buf[64];
+    const auto res = std::to_chars(buf, buf + sizeof buf, v);
+    std::string out(buf, res.ptr);
+    if (out.find_first_of(".eEn") == std::string::npos) out += ".0";
+    return out;
+  }
   std::ostringstream os;
   n.visit([&](const auto& v) { os << v; });
   return os.str();
@@ -710,7 +722,8 @@ void applyOverride(toml::table& root, const std::string& text) {
   auto badSet = [&](const std::string& problem, const std::string& accepted) {
     throw ScenarioError("--set " + text + ": " + problem + "; accepted: " + accepted);
   };
-  if (eq == std::string::npos || eq == 0) badSet("no key", "key.path=value");
+  if (eq == std::string::npos) badSet("no '=' (key without a value)", "key.path=value");
+  if (eq == 0) badSet("no key", "key.path=value");
   std::string keyPath = text.substr(0, eq);
   while (!keyPath.empty() && keyPath.back() == ' ') keyPath.pop_back();
   const std::string valueText = text.substr(eq + 1);

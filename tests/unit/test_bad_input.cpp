@@ -245,3 +245,31 @@ TEST(BadInput, NonAsciiAfterANumber) {
     expectHas(e.what(), {"in.toml:11:", "TOML syntax error"});
   }
 }
+
+// Found with the bad-input table: messages showed -0.10000000000000001 for -0.1, and a --set
+// without '=' said "no key".
+TEST(BadInput, MessagesShowTheNumberAsTyped) {
+  try {
+    parseScenario(kBase + "[[particles.inline]]\nposition = [0.0, 0.0, 0.0]\nradius = -0.1\n"
+                          "species = \"a\"\n",
+                  "in.toml");
+    ADD_FAILURE() << "accepted";
+  } catch (const ScenarioError& e) {
+    expectHas(e.what(), {"in.toml:10: particles.inline[0].radius: value out of range; got -0.1;"});
+  }
+  try {
+    parseScenario(kBase + "[[particles.rsa]]\nmembers = [{ species = \"a\", count = 3.0, radius = "
+                          "0.1 }]\n",
+                  "in.toml");
+    ADD_FAILURE() << "accepted";
+  } catch (const ScenarioError& e) {
+    expectHas(e.what(), {"count: wrong type (expected an integer); got 3.0;"});
+  }
+  const std::vector<std::string> o{"scenario.duration"};
+  try {
+    parseScenario(kBase, "in.toml", o);
+    ADD_FAILURE() << "accepted";
+  } catch (const ScenarioError& e) {
+    expectHas(e.what(), {"--set scenario.duration: no '='"});
+  }
+}
