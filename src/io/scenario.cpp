@@ -17,6 +17,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -81,6 +82,40 @@ std::string listOf(const Names<E>& names) {
 // ------------------------------------------------------------------ errors
 
 std::string render(const toml::node& n) {
+  // Arrays and tables element by element, in toml++'s inline layout ("[ 1, 2 ]",
+  // "{ a = 1 }"): toml++ 3.3's formatter sizes them up by casting log10(|v|) of each float
+  // to size_t unchecked, undefined for |v| < 0.1, inf and nan (found by fuzz/fuzz_scenario:
+  // `[1e-5]` under an unknown key). Scalars are still printed by toml++.
+  if (const toml::array* a = n.as_array()) {
+    if (a->empty()) return "[]";
+    std::string out = "[ ";
+    for (std::size_t i = 0; i < a->size(); ++i) out += (i ? ", " : "") + render(*a->get(i));
+    return out + " ]";
+  }
+  if (const toml::table* t = n.as_table()) {
+    if (t->empty()) return "{}";
+    std::string out = "{ ";
+    bool first = true;
+    for (const auto& [k, v] : *t) {
+      std::ostringstream key;
+      key << k;
+      out += (first ? "" : ", ") + key.str() + " = " + render(v);
+      first = false;
+    }
+    return out + " }";
+  }
+  // Floats in the shortest form that reads back (-0.1, not toml++'s -0.10000000000000001;
+  // the rule of core/error.hpp), with ".0" kept on whole numbers so "expected an integer;
+  // got 3.0" still shows why.
+  if (const auto* f = n.as_floating_point()) {
+    const double v = f->get();
+    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    char buf[64];
+    const auto res = std::to_chars(buf, buf + sizeof buf, v);
+    std::string out(buf, res.ptr);
+    if (out.find_first_of(".eEn") == std::string::npos) out += ".0";
+    return out;
+  }
   std::ostringstream os;
   n.visit([&](const auto& v) { os << v; });
   return os.str();
@@ -700,7 +735,8 @@ void applyOverride(toml::table& root, const std::string& text) {
   auto badSet = [&](const std::string& problem, const std::string& accepted) {
     throw ScenarioError("--set " + text + ": " + problem + "; accepted: " + accepted);
   };
-  if (eq == std::string::npos || eq == 0) badSet("no key", "key.path=value");
+  if (eq == std::string::npos) badSet("no '=' (key without a value)", "key.path=value");
+  if (eq == 0) badSet("no key", "key.path=value");
   std::string keyPath = text.substr(0, eq);
   while (!keyPath.empty() && keyPath.back() == ' ') keyPath.pop_back();
   const std::string valueText = text.substr(eq + 1);
@@ -735,9 +771,13 @@ void applyOverride(toml::table& root, const std::string& text) {
     const std::string& s = seg[k];
     if (isIndex(s)) {
       auto a = cur->as_array();
-      const std::size_t i = std::stoul(s);
+      // from_chars, not std::stoul: an index beyond size_t made stoul throw
+      // std::out_of_range, which the CLI reported as a numerical failure (exit 3).
+      std::size_t i = 0;
+      const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), i);
+      const bool fits = ec == std::errc{} && end == s.data() + s.size();
       if (!a) badSet("index " + s + " applied to a non-array", "an index into an array of tables");
-      if (i >= a->size())
+      if (!fits || i >= a->size())
         badSet("index " + s + " out of range", "0 to " + std::to_string(a->size() - 1));
       cur = a->get(i);
     } else {
@@ -995,11 +1035,12 @@ std::vector<std::string> splitCsv(const std::string& line) {
   return out;
 }
 
-void readCsv(const Scenario& s, BuiltScenario& b) {
-  const std::filesystem::path p(s.csvPath);
-  std::ifstream f(p);
-  if (!f) throw ScenarioError(s.fileName + ": particles.csv: cannot open \"" + p.string() + "\"");
-  const std::string where = p.string();
+} // namespace
+
+void parseParticleCsv(std::string_view text, std::string_view fileName, const SpeciesTable& species,
+                      double defaultTemperature, ParticleStore& particles) {
+  const std::string where(fileName);
+  std::istringstream f{std::string(text)};
   std::string line;
   std::vector<std::string> header;
   int lineNo = 0;
@@ -1019,6 +1060,12 @@ void readCsv(const Scenario& s, BuiltScenario& b) {
                               cells[k] +
                               "\"; accepted: x, y, z, radius, species (required), vx, "
                               "vy, vz, wx, wy, wz, sign, temperature");
+        // A repeated column would leave the map with fewer entries than the header has
+        // cells, so a row with one cell per map entry passed the count check below and was
+        // then read past its end (found by fuzz/fuzz_particle_csv).
+        if (col.count(cells[k]))
+          throw ScenarioError(where + ":" + std::to_string(lineNo) + ": duplicate column \"" +
+                              cells[k] + "\"; accepted: each column at most once");
         col[cells[k]] = k;
       }
       for (const char* req : {"x", "y", "z", "radius", "species"})
@@ -1047,12 +1094,18 @@ void readCsv(const Scenario& s, BuiltScenario& b) {
     ps.velocity = {num("vx", 0), num("vy", 0), num("vz", 0)};
     ps.angularVelocity = {num("wx", 0), num("wy", 0), num("wz", 0)};
     ps.radius = num("radius", 0);
-    ps.sign = static_cast<int>(num("sign", 1));
-    ps.temperature = num("temperature", s.particleTemperature);
+    // Checked as a double: the cast of a value beyond int was undefined (found by
+    // fuzz/fuzz_particle_csv) and 1.5 was truncated to a valid +1.
+    const double sign = num("sign", 1);
+    if (sign != 1.0 && sign != -1.0)
+      throw ScenarioError(where + ":" + std::to_string(lineNo) + ": column sign: got " +
+                          cells[col["sign"]] + "; accepted: 1 or -1");
+    ps.sign = static_cast<int>(sign);
+    ps.temperature = num("temperature", defaultTemperature);
     const std::string& sp = cells[col["species"]];
     bool found = false;
-    for (std::size_t k = 0; k < s.species.size(); ++k)
-      if (s.species[k].name == sp) {
+    for (std::size_t k = 0; k < species.size(); ++k)
+      if (species[k].name == sp) {
         ps.species = static_cast<std::uint32_t>(k);
         found = true;
       }
@@ -1062,12 +1115,23 @@ void readCsv(const Scenario& s, BuiltScenario& b) {
                           "species; got \"" +
                           sp + "\"; accepted: a [[species]] name");
     try {
-      b.particles.add(ps, b.species);
+      particles.add(ps, species);
     } catch (const InvalidArgument& e) {
       throw ScenarioError(where + ":" + std::to_string(lineNo) + ": " + e.what());
     }
   }
   if (col.empty()) throw ScenarioError(where + ": empty CSV (a header row is required)");
+}
+
+namespace {
+
+void readCsv(const Scenario& s, BuiltScenario& b) {
+  const std::filesystem::path p(s.csvPath);
+  std::ifstream f(p, std::ios::binary);
+  if (!f) throw ScenarioError(s.fileName + ": particles.csv: cannot open \"" + p.string() + "\"");
+  std::ostringstream text;
+  text << f.rdbuf();
+  parseParticleCsv(text.str(), p.string(), b.species, s.particleTemperature, b.particles);
 }
 
 /// Particles [previous end, end) came from source `label`.
@@ -1154,15 +1218,28 @@ BuiltScenario build(const Scenario& s) {
     const RsaSource& r = s.rsa[k];
     const std::string where =
         s.fileName + ":" + std::to_string(r.line) + ": particles.rsa[" + std::to_string(k) + "]: ";
+    // Spheres of more volume than the region cannot all fit: say so before allocating and
+    // packing (count may be 1e8 per member: that took minutes and gigabytes to fail).
+    double memberVolume = 0.0;
+    for (const RsaMember& m : r.members)
+      memberVolume += static_cast<double>(m.count) * (4.0 / 3.0) * std::numbers::pi * m.radius *
+                      m.radius * m.radius;
+    const PackingRegion region = r.region == "cylinder"
+                                     ? PackingRegion::cylinderX(r.centre, r.radius, r.length)
+                                     : PackingRegion::box(0.5 * (r.lo + r.hi), r.hi - r.lo);
+    const double regionVolume = region.volume();
+    if (memberVolume > regionVolume)
+      throw ScenarioError(where + "the members' spheres have a volume of " +
+                          detail::concat(memberVolume) + " m^3, more than the region's " +
+                          detail::concat(regionVolume) +
+                          " m^3; accepted: spheres that fit (random packing reaches about "
+                          "0.3 to 0.4 of the region's volume)");
     std::vector<double> radii;
     std::vector<std::uint32_t> ids;
     for (const RsaMember& m : r.members) {
       radii.insert(radii.end(), m.count, m.radius);
       ids.insert(ids.end(), m.count, speciesId(s, m.species));
     }
-    PackingRegion region = r.region == "cylinder"
-                               ? PackingRegion::cylinderX(r.centre, r.radius, r.length)
-                               : PackingRegion::box(0.5 * (r.lo + r.hi), r.hi - r.lo);
     RsaResult res;
     try {
       res = rsaPack(radii, region, RsaParams{s.seed + k, r.maxAttempts});
