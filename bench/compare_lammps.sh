@@ -24,7 +24,7 @@
 #   SIZES="2000 32000"
 #   PARALLEL="1 2"    electrodem OMP_NUM_THREADS / LAMMPS MPI ranks
 #   NF_CUTOFFS="0.5 1.0 all"  near-field workload cut-offs ("" skips it)
-#   NF_STEPS=2000     steps of each timed near-field run (N = 2000)
+#   NF_STEPS=1000     steps of each timed near-field run (N = 2000)
 #   NF_CHECK_STEPS=2000  steps of the near-field physics check (cut-off 0.5 m; 0 skips it)
 #   ELECTRODEM=path   use this electrodem binary instead of building build/release
 #   OUT=out/compare_lammps
@@ -41,7 +41,7 @@ SIZES=${SIZES:-2000 32000}
 PARALLEL=${PARALLEL:-1 2}
 OUT=${OUT:-out/compare_lammps}
 NF_CUTOFFS=${NF_CUTOFFS-0.5 1.0 all}
-NF_STEPS=${NF_STEPS:-2000}
+NF_STEPS=${NF_STEPS:-1000}
 NF_CHECK_STEPS=${NF_CHECK_STEPS:-2000}
 NF_ALL_RC=12.0 # LAMMPS cut-off standing for "all pairs": beyond every distance of the run
 DT=1e-5
