@@ -84,7 +84,7 @@ void BM_NearFieldTree(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 BENCHMARK(BM_NearFieldTree)
-    ->ArgsProduct({{2000, 8000, 32000}, {25, 50, 70}})
+    ->ArgsProduct({{2000, 8000, 32000}, {25, 50, 60, 70}})
     ->Unit(benchmark::kMillisecond);
 
 } // namespace

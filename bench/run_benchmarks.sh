@@ -6,7 +6,8 @@
 #   bench/run_benchmarks.sh            # everything (about 30 min on 2 cores)
 #   QUICK=1 LAMMPS=0 bench/run_benchmarks.sh   # a fast smoke run (small N, 1 repetition)
 #
-# Environment: REPS (repetitions, default 3), QUICK=1, LAMMPS=0/1, plus compare_lammps.sh's.
+# Environment: REPS (repetitions, default 3), QUICK=1, LAMMPS=0/1/reuse (reuse: keep the table
+# of the last comparison in OUT, if there is one), plus compare_lammps.sh's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -31,7 +32,9 @@ for t in 1 2; do
 done
 
 lammpsTable="$OUT/lammps.md"
-if [ "$LAMMPS" = 1 ]; then
+if [ "$LAMMPS" = reuse ] && [ -s "$lammpsTable" ]; then
+  echo "LAMMPS comparison: reusing $lammpsTable (LAMMPS=reuse)" >&2
+elif [ "$LAMMPS" = 1 ] || [ "$LAMMPS" = reuse ]; then
   echo "LAMMPS comparison" >&2
   OUT="$OUT/compare_lammps" bench/compare_lammps.sh >"$lammpsTable"
 else

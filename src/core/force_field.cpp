@@ -326,47 +326,29 @@ Vec3 nearFieldListSum(const Vec3& ri, double si, std::span<const std::uint32_t> 
 void ForceField::addNearField(std::size_t i, const ParticleStore& s, const Interactions& lists,
                               ParticleForce& out) const {
   const NearFieldLaw& nf = model_.nearField;
-  const double cutoff2 = nf.cutoff * nf.cutoff;
-  const bool tapered = nf.taper > 0.0 && !nf.allPairs();
-  auto pair = [&](std::size_t j) {
-    const std::size_t a = i < j ? i : j, b = i < j ? j : i;
-    const Vec3 dr = s.position(b) - s.position(a);
-    const double d2 = norm2(dr);
-    if (d2 >= cutoff2 || d2 == 0.0) return; // coincident centres: no direction, no force
-    const double d = std::sqrt(d2);
-    // (2.15): positive magnitude attracts a towards b.
-    double mag = nf.magnitude(d, nfMeasure_[a], nfMeasure_[b]);
-    if (tapered) mag *= nf.switching(d);
-    const Vec3 f = (mag / d) * dr;
-    if (a == i)
-      out.force += f;
+  // The pair sum over a set of partners (j == i among them adds nothing: zero distance).
+  auto sumOver = [&](std::span<const std::uint32_t> partners) {
+    if (nf.beta1 == 1.0 && nf.beta2 == 2.0)
+      out.force = nearFieldListSum(s.position(i), nfMeasure_[i], partners, s.positions(),
+                                   nfMeasure_, nf, PaperExponents{nf.abar1, nf.abar2}, out.force);
     else
-      out.force -= f;
+      out.force = nearFieldListSum(s.position(i), nfMeasure_[i], partners, s.positions(),
+                                   nfMeasure_, nf, AnyExponents{&nf}, out.force);
   };
   if (const NearFieldTree* tree = lists.nearFieldTree()) {
-    // A distant group acts as one particle of measure S at its centre (a monopole).
+    // Leaves near i are summed pair by pair; a distant group acts through its moments.
     const Vec3& ri = s.position(i);
-    tree->visit(i, ri, pair, [&](const NearFieldTree::Node& node) {
+    tree->visit(i, ri, sumOver, [&](const NearFieldTree::Node& node) {
       const Vec3 x = node.centre - ri;
       if (norm2(x) == 0.0) return;
       out.force += nf.groupForce(x, nfMeasure_[i], node.measure, node.dipole, node.quad);
     });
-  } else {
-    // The list, or for all pairs every other particle (the indices below i, then above).
+  } else if (lists.nearFieldAllPairs()) { // every other particle: the indices below i, above i
     const std::span<const std::uint32_t> every(everyIndex_);
-    const bool all = lists.nearFieldAllPairs();
-    const std::span<const std::uint32_t> parts[2] = {
-        all ? every.first(i) : lists.nearField().neighbors(i),
-        all ? every.subspan(i + 1) : std::span<const std::uint32_t>{}};
-    auto sum = [&](const auto& magnitudeOverD) {
-      for (const auto& part : parts)
-        out.force = nearFieldListSum(s.position(i), nfMeasure_[i], part, s.positions(), nfMeasure_,
-                                     nf, magnitudeOverD, out.force);
-    };
-    if (nf.beta1 == 1.0 && nf.beta2 == 2.0)
-      sum(PaperExponents{nf.abar1, nf.abar2});
-    else
-      sum(AnyExponents{&nf});
+    sumOver(every.first(i));
+    sumOver(every.subspan(i + 1));
+  } else {
+    sumOver(lists.nearField().neighbors(i));
   }
 }
 

@@ -87,7 +87,7 @@ TEST(NearFieldTree, MixedSignsConvergeToo) {
 }
 
 TEST(NearFieldTree, EveryParticleIsSummedOnceAtThetaZero) {
-  // Unit measures and a counting "force": pair() and group() together see every other
+  // Unit measures and a counting "force": the leaves and groups together hold every other
   // particle exactly once.
   test_support::Rng rng{3};
   std::vector<Vec3> pos(300);
@@ -100,7 +100,10 @@ TEST(NearFieldTree, EveryParticleIsSummedOnceAtThetaZero) {
     for (std::size_t i = 0; i < pos.size(); ++i) {
       double seen = 0.0;
       tree.visit(
-          i, pos[i], [&](std::size_t j) { seen += j == i ? 1e9 : 1.0; },
+          i, pos[i],
+          [&](std::span<const std::uint32_t> leaf) {
+            for (const std::uint32_t j : leaf) seen += j == i ? 0.0 : 1.0;
+          },
           [&](const NearFieldTree::Node& node) { seen += node.measure; });
       ASSERT_EQ(seen, static_cast<double>(pos.size() - 1)) << "theta " << theta << " i " << i;
     }

@@ -23,8 +23,8 @@ public:
   struct Node {
     Vec3 centre;                        ///< |s|-weighted centre of the node's particles
     double measure = 0;                 ///< S = sum of the signed measures
-    Vec3 dipole;                  ///< D = sum s_j (r_j - c)
-    std::array<double, 6> quad{}; ///< Q = sum s_j y y^T: xx, yy, zz, xy, xz, yz
+    Vec3 dipole;                        ///< D = sum s_j (r_j - c)
+    std::array<double, 6> quad{};       ///< Q = sum s_j y y^T: xx, yy, zz, xy, xz, yz
     double size = 0;                    ///< edge of the node's cube
     std::uint32_t first = 0, count = 0; ///< the node's particles in order_[first, first+count)
     std::int32_t child[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
@@ -38,10 +38,12 @@ public:
   /// capacity has grown to the particle count).
   void build(std::span<const Vec3> positions, std::span<const double> measures);
 
-  /// Calls pair(j) for each particle j != i that must be summed directly, and group(node)
-  /// for each accepted node (which does not contain i).
-  template <class Pair, class Group>
-  void visit(std::size_t i, const Vec3& ri, Pair&& pair, Group&& group) const {
+  /// Calls leaf(particles) with the particles of each leaf that must be summed directly (a
+  /// span of indices; i may be among them, and a pair law skips it by its zero distance),
+  /// and group(node) for each accepted node (which does not contain i). Every particle other
+  /// than i is reached exactly once.
+  template <class Leaf, class Group>
+  void visit(std::size_t i, const Vec3& ri, Leaf&& leaf, Group&& group) const {
     if (nodes_.empty()) return;
     const double theta2 = theta_ * theta_;
     std::array<std::int32_t, 8 * 64> stack; // depth <= 64 (build() stops there), 8 per level
@@ -57,8 +59,7 @@ public:
         continue;
       }
       if (node.leaf) {
-        for (std::uint32_t k = node.first; k < node.first + node.count; ++k)
-          if (order_[k] != i) pair(order_[k]);
+        leaf(std::span<const std::uint32_t>(order_.data() + node.first, node.count));
         continue;
       }
       for (std::int32_t c : node.child)
