@@ -112,7 +112,7 @@ void NeighborList::buildCells(const ParticleStore& s) {
     const double e = b - a;
     return std::isfinite(e) ? e : 0.0;
   };
-  const Vec3 extent{span(lo.x, hi.x), span(lo.y, hi.y), span(lo.z, hi.z)};
+  Vec3 extent{span(lo.x, hi.x), span(lo.y, hi.y), span(lo.z, hi.z)};
   // Keep the grid at most ~2 cells per particle: a particle far from the rest would otherwise
   // blow up memory. Larger cells only cost time, never correctness.
   const double maxCells = 2.0 * static_cast<double>(n) + 27.0;
@@ -121,6 +121,27 @@ void NeighborList::buildCells(const ParticleStore& s) {
                                  std::floor(extent.z / c) + 1};
   };
   auto dims = cellsFor(cell);
+  if (dims[0] * dims[1] * dims[2] > maxCells && n >= 64) {
+    // A few far particles (ejecta after an impact fly off at hundreds of m/s) would make the
+    // grid's cells huge and the scan quadratic in the bulk. Grid the central 98% on each axis
+    // instead: the rest are clamped into the border cells (coord() below). Clamping never
+    // moves two particles more than one cell apart that were within a cell's edge of each
+    // other, so no pair is lost; only the border cells grow more crowded.
+    auto central = [&](auto component, double& a, double& b) {
+      axisScratch_.resize(n);
+      for (std::size_t i = 0; i < n; ++i) axisScratch_[i] = component(s.position(i));
+      const std::size_t k = n / 100;
+      std::nth_element(axisScratch_.begin(), axisScratch_.begin() + k, axisScratch_.end());
+      a = axisScratch_[k];
+      std::nth_element(axisScratch_.begin(), axisScratch_.end() - 1 - k, axisScratch_.end());
+      b = axisScratch_[n - 1 - k];
+    };
+    central([](const Vec3& r) { return r.x; }, lo.x, hi.x);
+    central([](const Vec3& r) { return r.y; }, lo.y, hi.y);
+    central([](const Vec3& r) { return r.z; }, lo.z, hi.z);
+    extent = {span(lo.x, hi.x), span(lo.y, hi.y), span(lo.z, hi.z)};
+    dims = cellsFor(cell);
+  }
   while (dims[0] * dims[1] * dims[2] > maxCells) {
     cell *= 1.5;
     dims = cellsFor(cell);

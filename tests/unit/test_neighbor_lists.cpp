@@ -356,6 +356,35 @@ TEST(NeighborListRebuild, FarOutlierKeepsTheGridSmall) {
   EXPECT_TRUE(cells.neighbors(cfg.particles.size() - 1).empty());
 }
 
+TEST(NeighborListRebuild, EjectaOutsideTheCentralBoxKeepEveryPair) {
+  // 3% of the particles thrown far out on every side, in touching pairs and chains, as
+  // ejecta after an impact: the grid covers the central 98% per axis and clamps the rest
+  // into its border cells. Every pair must still be listed, the far ones included.
+  Config cfg = makeConfig(kConfigs[0], 400);
+  const std::size_t bulk = cfg.particles.size();
+  for (int k = 0; k < 12; ++k) {
+    const double sgn = k % 2 == 0 ? 1.0 : -1.0;
+    const Vec3 base{sgn * 50.0 * (k + 1), (k % 3) * 40.0 - 40.0, (k % 4) * 30.0 - 45.0};
+    for (int m = 0; m < 3; ++m) { // a chain of three, neighbours 0.09 apart (R = 0.05)
+      ParticleSpec p;
+      p.radius = 0.05;
+      p.position = base + Vec3{0.09 * m, 0.0, 0.0};
+      cfg.particles.add(p, cfg.species);
+    }
+  }
+  NeighborList cells(CutoffRule{1.0, 0.0}, NeighborSettings{NeighborMethod::CellList, 0.0});
+  NeighborList brute(CutoffRule{1.0, 0.0}, NeighborSettings{NeighborMethod::BruteForce, 0.0});
+  cells.build(cfg.particles);
+  brute.build(cfg.particles);
+  for (std::size_t i = 0; i < cfg.particles.size(); ++i) {
+    auto a = cells.neighbors(i), b = brute.neighbors(i);
+    EXPECT_EQ(std::set<std::uint32_t>(a.begin(), a.end()),
+              std::set<std::uint32_t>(b.begin(), b.end()))
+        << "particle " << i;
+  }
+  EXPECT_EQ(cells.neighbors(bulk + 1).size(), 2u); // the middle of the first chain
+}
+
 // ---------------------------------------------------------------- forces through the lists
 
 struct ForceCase {

@@ -86,6 +86,7 @@ private:
   NeighborStats stats_;
   // Scratch of the cell build, kept to avoid reallocation.
   std::vector<std::uint32_t> cellStart_, cellOf_, sorted_;
+  std::vector<double> axisScratch_; ///< one coordinate of every particle (outlier trimming)
   std::vector<std::vector<std::uint32_t>> threadBuffers_; ///< per-thread scan output (kept)
 };
 
