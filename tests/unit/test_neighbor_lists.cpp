@@ -335,6 +335,24 @@ TEST(NeighborListRebuild, SkinCoversEveryPairThatCanComeIntoContact) {
   EXPECT_EQ(list.neighbors(0)[0], 1u);
 }
 
+namespace {
+/// The cell list of the particles (contact rule, default skin), after checking that it holds
+/// exactly the brute-force list's pairs.
+NeighborList cellListMatchingBruteForce(const ParticleStore& particles) {
+  NeighborList cells(CutoffRule{1.0, 0.0}, NeighborSettings{NeighborMethod::CellList, 0.0});
+  NeighborList brute(CutoffRule{1.0, 0.0}, NeighborSettings{NeighborMethod::BruteForce, 0.0});
+  cells.build(particles);
+  brute.build(particles);
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    auto a = cells.neighbors(i), b = brute.neighbors(i);
+    EXPECT_EQ(std::set<std::uint32_t>(a.begin(), a.end()),
+              std::set<std::uint32_t>(b.begin(), b.end()))
+        << "particle " << i;
+  }
+  return cells;
+}
+} // namespace
+
 TEST(NeighborListRebuild, FarOutlierKeepsTheGridSmall) {
   // One particle 1e12 away: an unbounded grid would need ~1e37 cells. The cap keeps the build
   // cheap and the list exact.
@@ -343,16 +361,7 @@ TEST(NeighborListRebuild, FarOutlierKeepsTheGridSmall) {
   far.radius = 0.05;
   far.position = {1e12, -1e12, 1e12};
   cfg.particles.add(far, cfg.species);
-  NeighborList cells(CutoffRule{1.0, 0.0}, NeighborSettings{NeighborMethod::CellList, 0.0});
-  NeighborList brute(CutoffRule{1.0, 0.0}, NeighborSettings{NeighborMethod::BruteForce, 0.0});
-  cells.build(cfg.particles);
-  brute.build(cfg.particles);
-  for (std::size_t i = 0; i < cfg.particles.size(); ++i) {
-    auto a = cells.neighbors(i), b = brute.neighbors(i);
-    EXPECT_EQ(std::set<std::uint32_t>(a.begin(), a.end()),
-              std::set<std::uint32_t>(b.begin(), b.end()))
-        << "particle " << i;
-  }
+  const NeighborList cells = cellListMatchingBruteForce(cfg.particles);
   EXPECT_TRUE(cells.neighbors(cfg.particles.size() - 1).empty());
 }
 
@@ -372,16 +381,7 @@ TEST(NeighborListRebuild, EjectaOutsideTheCentralBoxKeepEveryPair) {
       cfg.particles.add(p, cfg.species);
     }
   }
-  NeighborList cells(CutoffRule{1.0, 0.0}, NeighborSettings{NeighborMethod::CellList, 0.0});
-  NeighborList brute(CutoffRule{1.0, 0.0}, NeighborSettings{NeighborMethod::BruteForce, 0.0});
-  cells.build(cfg.particles);
-  brute.build(cfg.particles);
-  for (std::size_t i = 0; i < cfg.particles.size(); ++i) {
-    auto a = cells.neighbors(i), b = brute.neighbors(i);
-    EXPECT_EQ(std::set<std::uint32_t>(a.begin(), a.end()),
-              std::set<std::uint32_t>(b.begin(), b.end()))
-        << "particle " << i;
-  }
+  const NeighborList cells = cellListMatchingBruteForce(cfg.particles);
   EXPECT_EQ(cells.neighbors(bulk + 1).size(), 2u); // the middle of the first chain
 }
 
