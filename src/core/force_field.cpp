@@ -253,7 +253,8 @@ struct AnyExponents {
 /// Sum over a neighbour list of the pair forces (2.15) on the particle at ri of signed
 /// measure si. dr = r_j - r_i is exactly -(r_i - r_j) and si s_j = s_j si, so the force on i
 /// from j is bitwise the opposite of the force on j from i: no canonical pair order needed.
-/// The taper is S = u^2 (3 - 2u), u = (r_c - d) / (taper r_c), as NearFieldLaw::switching.
+/// The taper is NearFieldLaw::smoothstep of u = (r_c - d) / (taper r_c), as ::switching
+/// (the SSE2 lanes spell the same polynomial out).
 template <class MagnitudeOverD>
 Vec3 nearFieldListSum(const Vec3& ri, double si, std::span<const std::uint32_t> neighbors,
                       std::span<const Vec3> pos, std::span<const double> measure,
@@ -312,10 +313,7 @@ Vec3 nearFieldListSum(const Vec3& ri, double si, std::span<const std::uint32_t> 
     if (d2 >= cutoff2 || d2 == 0.0) continue; // coincident centres: no direction, no force
     const double d = std::sqrt(d2), inv = 1.0 / d;
     double f = magnitudeOverD(d, inv, si * measure[j]); // > 0 attracts i towards j
-    if (tapered && d > inner) {
-      const double u = (nf.cutoff - d) * invWidth;
-      f *= u * u * (3.0 - 2.0 * u);
-    }
+    if (tapered && d > inner) f *= NearFieldLaw::smoothstep((nf.cutoff - d) * invWidth);
     acc += f * dr;
   }
   return acc;

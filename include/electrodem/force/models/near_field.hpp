@@ -43,9 +43,10 @@ struct NearFieldLaw {
     if (d >= cutoff) return 0.0;
     const double inner = (1.0 - taper) * cutoff;
     if (d <= inner) return 1.0;
-    const double u = (cutoff - d) / (taper * cutoff);
-    return u * u * (3.0 - 2.0 * u);
+    return smoothstep((cutoff - d) / (taper * cutoff));
   }
+  /// S(u) = u^2 (3 - 2u), u in [0, 1] the position in the tapered band from its outer edge.
+  static double smoothstep(double u) { return u * u * (3.0 - 2.0 * u); }
 
   /// The measure s_i of one particle for the chosen basis.
   double measure(double radius, double mass, double charge) const {
