@@ -52,6 +52,30 @@ kept() {
   [ "$rc2" -eq 3 ] || fail "$what: --resume from the kept checkpoint: exit $rc2, expected 3 (the same failure): $again"
 }
 
+# two_particles NAME DURATION OUTPUT_INTERVAL VZ: a scenario on stdout, particle 0 at rest at
+# the origin, particle 1 at z = 0.5 moving at VZ along z, no gravity (more may be appended).
+two_particles() {
+  cat <<EOF
+[scenario]
+name = "$1"
+duration = $2
+output_interval = $3
+[[species]]
+name = "binder"
+[[particles.inline]]
+position = [0.0, 0.0, 0.0]
+radius = 0.05
+species = "binder"
+[[particles.inline]]
+position = [0.0, 0.0, 0.5]
+velocity = [0.0, 0.0, $4]
+radius = 0.05
+species = "binder"
+[gravity]
+g = [0.0, 0.0, 0.0]
+EOF
+}
+
 # 1. dt below its floor: contacts 1e6 times stiffer than the paper's with the floor raised to
 #    dt0 = dt_max, so the first restart (at the first contact) is a failure.
 floor=(--set 'species.0.kp0=1e13' --set 'species.1.kp0=1e13' --set integrator.dt0=2.5e-4
@@ -68,28 +92,10 @@ kept "$out/floor" "dt floor"
 
 # 2. A particle leaving [domain]: particle 1 starts at z = 0.5 moving at +10 m/s, nothing acts
 #    on it, the box ends at z = 1: it leaves between t = 0.05 s and one step later.
-cat >"$out/escape.toml" <<'EOF'
-[scenario]
-name = "escape"
-duration = 0.2
-output_interval = 0.05
-[[species]]
-name = "binder"
-[[particles.inline]]
-position = [0.0, 0.0, 0.0]
-radius = 0.05
-species = "binder"
-[[particles.inline]]
-position = [0.0, 0.0, 0.5]
-velocity = [0.0, 0.0, 10.0]
-radius = 0.05
-species = "binder"
-[gravity]
-g = [0.0, 0.0, 0.0]
-[domain]
-lo = [-1.0, -1.0, -1.0]
-hi = [1.0, 1.0, 1.0]
-EOF
+{
+  two_particles escape 0.2 0.05 10.0
+  printf '[domain]\nlo = [-1.0, -1.0, -1.0]\nhi = [1.0, 1.0, 1.0]\n'
+} >"$out/escape.toml"
 "$bin" check "$out/escape.toml" >/dev/null
 runs "$out/escape" "$out/escape.toml"
 [ "$rc" -eq 3 ] || fail "domain: exit $rc, expected 3: $msg"
@@ -163,25 +169,7 @@ complete() { # complete DIR WHAT
   fi
 }
 # 5a. The time series (rewritten as it grows) passes 100 KiB after about 1300 steps.
-cat >"$out/drift.toml" <<'EOF'
-[scenario]
-name = "drift"
-duration = 2.0
-output_interval = 0.5
-[[species]]
-name = "binder"
-[[particles.inline]]
-position = [0.0, 0.0, 0.0]
-radius = 0.05
-species = "binder"
-[[particles.inline]]
-position = [0.0, 0.0, 0.5]
-velocity = [0.0, 0.0, 1.0]
-radius = 0.05
-species = "binder"
-[gravity]
-g = [0.0, 0.0, 0.0]
-EOF
+two_particles drift 2.0 0.5 1.0 >"$out/drift.toml"
 set +e
 msg=$(trap '' XFSZ; ulimit -f 100; "$bin" run "$out/drift.toml" --out "$out/full" -q 2>&1 >/dev/null)
 rc=$?
