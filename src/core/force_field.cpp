@@ -375,15 +375,15 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
   const bool bonds = model_.bond.enabled;
   if (!springs && !bonds) return;
   // Forget the contacts that have separated (a bond breaks when delta <= 0, §4).
-  std::erase_if(history.pairs(), [&](const auto& kv) {
-    const auto a = static_cast<std::size_t>(kv.first >> 32);
-    const auto b = static_cast<std::size_t>(kv.first & 0xffffffffu);
+  history.eraseIf(false, [&](std::uint64_t key, const ContactHistory&) {
+    const auto a = static_cast<std::size_t>(key >> 32);
+    const auto b = static_cast<std::size_t>(key & 0xffffffffu);
     if (a >= s.size() || b >= s.size()) return true;
     return !pairGeometry(s.position(a), s.radius(a), s.position(b), s.radius(b)).touching;
   });
-  std::erase_if(history.walls(), [&](const auto& kv) {
-    const auto i = static_cast<std::size_t>(kv.first >> 32);
-    const auto w = static_cast<std::size_t>(kv.first & 0xffffffffu);
+  history.eraseIf(true, [&](std::uint64_t key, const ContactHistory&) {
+    const auto i = static_cast<std::size_t>(key >> 32);
+    const auto w = static_cast<std::size_t>(key & 0xffffffffu);
     if (i >= s.size() || w >= model_.walls.size()) return true;
     return !planeGeometry(s.position(i), s.radius(i), model_.walls[w].plane).touching;
   });
@@ -439,7 +439,7 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
   }
   for (const auto& buf : commitBuffers_)
     for (const HistoryUpdate& u : buf)
-      (u.wall ? history.walls() : history.pairs())[u.key] = u.entry;
+      history.store(u.wall, u.key, u.entry); // in place: the cached lookups stay valid
 }
 
 void ForceField::commitHistory(const ParticleStore& s, const Interactions& lists,

@@ -44,6 +44,11 @@ TEST(HistorySlots, FollowsHistoryChangesAndListBuilds) {
   ASSERT_EQ(of1.size(), 2u);
   EXPECT_EQ(of1[0], h.findPair(0, 1));
   EXPECT_EQ(of1[1], nullptr);
+  // Storing into an existing entry keeps the cache valid, and it sees the new value.
+  h.store(false, PairHistory::pairKey(0, 1), ContactHistory{false, Vec3{1.0, 2.0, 3.0}});
+  ASSERT_TRUE(slots.current(list, h));
+  EXPECT_EQ(slots.of(list, 1)[0]->spring.y, 2.0);
+  EXPECT_FALSE(slots.of(list, 1)[0]->bonded);
   // A new entry and a rebuild each make the cache stale.
   h.pair(1, 2).bonded = true;
   EXPECT_FALSE(slots.current(list, h));

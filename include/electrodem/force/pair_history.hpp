@@ -70,8 +70,29 @@ public:
   }
   const Map& pairs() const { return pairs_; }
   const Map& walls() const { return walls_; }
-  /// Counts the non-const accesses (any of which may insert or erase entries): a cache of
-  /// entry pointers (HistorySlots) taken at one version is valid while it is unchanged.
+  /// Removes the pair (wall: false) or wall (true) entries for which pred(key, entry) holds;
+  /// changes version() only if one was removed.
+  template <class Pred>
+  std::size_t eraseIf(bool wall, Pred pred) {
+    const std::size_t removed = std::erase_if(
+        wall ? walls_ : pairs_, [&](const auto& kv) { return pred(kv.first, kv.second); });
+    if (removed > 0) ++version_;
+    return removed;
+  }
+  /// Sets the entry of key, in place when it exists (version() unchanged: pointers taken
+  /// before stay valid and see the new value), else inserted.
+  void store(bool wall, std::uint64_t key, const ContactHistory& entry) {
+    Map& m = wall ? walls_ : pairs_;
+    if (auto it = m.find(key); it != m.end()) {
+      it->second = entry;
+    } else {
+      m.emplace(key, entry);
+      ++version_;
+    }
+  }
+  /// Counts the accesses that may insert or erase entries (the non-const ones other than an
+  /// in-place store()): a cache of entry pointers (HistorySlots) taken at one version is
+  /// valid while it is unchanged.
   /// Pointers into the maps themselves survive inserts and rehashing, not erasure.
   std::uint64_t version() const { return version_; }
 
