@@ -63,6 +63,7 @@ add_library(electrodem_io
   src/io/scenario.cpp
   src/io/output.cpp
   src/io/checkpoint.cpp
+  src/io/output_folder.cpp
 )
 add_library(electrodem::io ALIAS electrodem_io)
 target_include_directories(electrodem_io PUBLIC ${PROJECT_SOURCE_DIR}/include)
@@ -84,8 +85,9 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 add_library(electrodem_render src/render/frame_render.cpp)
 add_library(electrodem::render ALIAS electrodem_render)
 target_include_directories(electrodem_render PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(electrodem_render PUBLIC electrodem::core PRIVATE PkgConfig::CAIRO
-                      electrodem_warnings)
+# PNGs go through the output layer's atomic writer (unique temporary names, no partial file).
+target_link_libraries(electrodem_render PUBLIC electrodem::core PRIVATE electrodem::io
+                      PkgConfig::CAIRO electrodem_warnings)
 
 option(ELECTRODEM_BUILD_APPS "Build the example programs" ON)
 if(ELECTRODEM_BUILD_APPS)

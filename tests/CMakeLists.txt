@@ -34,6 +34,12 @@ if(TARGET electrodem)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/failures.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/failures)
   set_tests_properties(cli.failures PROPERTIES LABELS cli TIMEOUT 300)
+  # Issue 10's reproductions on the CLI side: the folder lock, resume checks, signals from the
+  # first instant, SIGPIPE/SIGXFSZ, stale temporaries, honest exit codes.
+  add_test(NAME cli.hardening
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/hardening.sh $<TARGET_FILE:electrodem>
+                   ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/hardening)
+  set_tests_properties(cli.hardening PROPERTIES LABELS cli TIMEOUT 300)
   # Every class of bad input of docs/bad_input.md: exit 2 and a message naming the file.
   add_test(NAME cli.bad_inputs
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:electrodem>

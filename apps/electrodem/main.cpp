@@ -4,6 +4,7 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/io/checkpoint.hpp"
 #include "electrodem/io/output.hpp"
+#include "electrodem/io/output_folder.hpp"
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/render/frame_render.hpp"
 #include "electrodem/sim/diagnose.hpp"
@@ -25,6 +26,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -37,15 +39,48 @@ using namespace electrodem;
 
 namespace {
 
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr int kOk = 0, kBadInput = 2, kNumerical = 3, kOutputError = 4;
 
-// The signal that asked us to stop (0: none); the run finishes its step, writes its outputs
-// and exits 128 + signal (130 for SIGINT, 143 for SIGTERM), the shell convention.
+// The signal that asked us to stop (0: none). Once the run has started (gRunning), the run
+// finishes its step, writes its outputs and a checkpoint and exits 128 + signal (130 for
+// SIGINT, 143 for SIGTERM), the shell convention. Before that (parsing, a blocking read,
+// packing, list building, the output folder's checks) nothing is worth keeping: the handler
+// says so and ends the process at once, with the same code (issue 10). Temporary files a
+// write in flight leaves are removed by the next run in that folder.
 std::atomic<int> gInterrupted{0};
+std::atomic<bool> gRunning{false};
+static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_always_lock_free,
+              "the signal handler may only touch lock-free atomics");
 extern "C" void onSignal(int sig) {
+  if (!gRunning.load()) {
+    // Only async-signal-safe calls here: write(2) and _exit(2).
+    const char* msg = sig == SIGTERM
+                          ? "\nelectrodem: interrupted by SIGTERM before the run started; nothing "
+                            "was run\n"
+                          : "\nelectrodem: interrupted by SIGINT before the run started; nothing "
+                            "was run\n";
+    [[maybe_unused]] const ssize_t w = ::write(STDERR_FILENO, msg, std::strlen(msg));
+    ::_exit(128 + sig);
+  }
   gInterrupted = sig;
 }
 struct Interrupted {};
+
+/// From the first instant of the process: SIGINT and SIGTERM as above; SIGPIPE and SIGXFSZ
+/// ignored, so that a closed pipe on stderr (`2>&1 | head -1`) does not kill a run mid-way and
+/// a file size limit (`ulimit -f`) is the write error EFBIG, reported as an output error
+/// naming the file (exit 4), not a death by signal (exit 141, 153).
+void installSignalHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART; // during the run a write or fsync in flight is restarted
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+  std::signal(SIGXFSZ, SIG_IGN);
+}
 
 struct RunOptions {
   std::string scenario, out, log;
@@ -76,10 +111,14 @@ std::string parseCheckpointEvery(const std::string& given, CheckpointEvery* out)
   }
   double x = 0.0;
   const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-  if (v.empty() || ec != std::errc() || end != v.data() + v.size() || !std::isfinite(x) || x <= 0.0)
+  // Wall time below a second would checkpoint at every step; 5e-324 simulated seconds made
+  // the next checkpoint time overflow to inf (one checkpoint, then none). The simulated
+  // interval is also checked against the run's duration (kMaxCheckpoints).
+  if (v.empty() || ec != std::errc() || end != v.data() + v.size() || !std::isfinite(x) ||
+      x <= 0.0 || (wallClock && x * scale < 1.0))
     return "got " + given +
            "; accepted: a duration > 0 in simulated seconds (0.05s or 0.05) or wall minutes "
-           "(10min)";
+           "of at least 1 s (10min, 0.5min)";
   if (out) {
     *out = {};
     (wallClock ? out->wallSeconds : out->simSeconds) = x * scale;
@@ -87,19 +126,27 @@ std::string parseCheckpointEvery(const std::string& given, CheckpointEvery* out)
   return {};
 }
 
+/// At most this many periodic checkpoints over a run's duration (docs/checkpoint.md): a finer
+/// --checkpoint-every is refused as bad input rather than writing one at every step.
+constexpr std::size_t kMaxCheckpoints = 100000;
+
 constexpr const char* kCheckpointPrefix = "checkpoint_";
 constexpr const char* kCheckpointSuffix = ".edc";
 
-/// The checkpoint files in dir, oldest first (names carry the zero-padded step count).
+/// The checkpoint files in dir, oldest first (names carry the zero-padded step count). An
+/// entry whose type cannot be read (a symbolic link loop named like a checkpoint) is not a
+/// checkpoint; a folder that cannot be listed gives none.
 std::vector<fs::path> checkpointFiles(const fs::path& dir) {
   std::vector<fs::path> files;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return files;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    if (e.is_regular_file() && name.starts_with(kCheckpointPrefix) &&
-        name.ends_with(kCheckpointSuffix))
-      files.push_back(e.path());
+  fs::directory_iterator it(dir, ec);
+  for (; !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    std::error_code tec;
+    if (name.starts_with(kCheckpointPrefix) && name.ends_with(kCheckpointSuffix) &&
+        it->is_regular_file(tec))
+      files.push_back(it->path());
   }
   std::sort(files.begin(), files.end());
   return files;
@@ -196,28 +243,6 @@ private:
   bool failed_ = false;
 };
 
-/// Bad input (exit 2) found before the run starts: the output folder cannot be created (a
-/// path beneath a regular file, say), is not a folder, or cannot be written.
-void prepareOutputFolder(const fs::path& out, const std::string& option) {
-  std::error_code ec;
-  if (fs::exists(out, ec) && !fs::is_directory(out, ec))
-    throw InvalidArgument(option + " " + out.string() + ": exists and is not a folder");
-  fs::create_directories(out, ec);
-  if (ec)
-    throw InvalidArgument(option + " " + out.string() +
-                          ": cannot create the output folder: " + ec.message());
-  if (!fs::is_directory(out, ec))
-    throw InvalidArgument(option + " " + out.string() + ": exists and is not a folder");
-  const fs::path probe = out / ".electrodem-write-test";
-  try {
-    writeFileAtomically(probe, "electrodem\n");
-  } catch (const OutputError& e) {
-    throw InvalidArgument(option + " " + out.string() +
-                          ": the output folder cannot be written: " + e.what());
-  }
-  fs::remove(probe, ec);
-}
-
 int check(const RunOptions& o) {
   const io::Scenario sc = io::loadScenario(o.scenario, o.overrides);
   const io::BuiltScenario b = io::build(sc);
@@ -241,7 +266,15 @@ int run(const RunOptions& o) {
   std::optional<Checkpoint> ck;
   fs::path ckFile;
   std::string resolvedText, seriesText;
+  // The output folder's lock (issue 10), held until run() returns: taken before a --resume
+  // reads anything of the folder, and before a new run writes anything into it.
+  std::optional<OutputFolderLock> lock;
   if (resuming) {
+    std::error_code dec;
+    if (!fs::is_directory(out, dec))
+      throw InvalidArgument("--resume " + out.string() +
+                            ": not a folder; accepted: the output folder of an earlier run");
+    lock.emplace(out, "--resume");
     resolvedText = readText(out / "scenario.resolved.toml", "--resume " + out.string());
     ck = loadNewestCheckpoint(out, ckFile);
     if (ck->run.scenarioHash != fnv1a64(resolvedText))
@@ -258,6 +291,18 @@ int run(const RunOptions& o) {
     seriesText.resize(ck->run.seriesBytes);
     if (ck->run.frames.empty())
       throw CheckpointError("checkpoint " + ckFile.string() + ": lists no frame (not even t = 0)");
+    // The frames the checkpoint lists must still be there: frames.pvd would list missing
+    // files, and the montage at the end reads the pictures back.
+    for (const auto& [t, file] : ck->run.frames) {
+      for (const fs::path& f : {out / file, (out / file).replace_extension(".png")}) {
+        std::error_code fec;
+        if (!fs::is_regular_file(f, fec))
+          throw CheckpointError("checkpoint " + ckFile.string() +
+                                ": its frame at t = " + formatNumber(t) + " s, " + f.string() +
+                                ", is missing (the output folder was changed since the "
+                                "checkpoint); accepted: the folder as the run left it");
+      }
+    }
     if (o.seriesEvery != 0 && o.seriesEvery != ck->run.seriesEvery)
       throw InvalidArgument("--series-every " + std::to_string(o.seriesEvery) + ": the run in " +
                             out.string() + " uses --series-every " +
@@ -276,23 +321,50 @@ int run(const RunOptions& o) {
   if (!ckSpec.empty()) {
     const std::string err = parseCheckpointEvery(ckSpec, &every);
     if (!err.empty()) throw InvalidArgument("--checkpoint-every: " + err);
+    if (every.simSeconds > 0 &&
+        b.duration / every.simSeconds > static_cast<double>(kMaxCheckpoints))
+      throw InvalidArgument("--checkpoint-every " + ckSpec + ": gives more than " +
+                            std::to_string(kMaxCheckpoints) + " checkpoints over the duration of " +
+                            formatNumber(b.duration) + " s; accepted: at most " +
+                            std::to_string(kMaxCheckpoints) + " (an interval of at least " +
+                            formatNumber(b.duration / static_cast<double>(kMaxCheckpoints)) +
+                            " s)");
   }
   const double wallBefore = ck ? ck->run.wallSeconds : 0.0;
   auto wall = [&] {
     return wallBefore +
            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  LogFile log(o.log, resuming); // an unwritable log is bad input: found before anything is written
-  prepareOutputFolder(out, resuming ? "--resume" : o.out.empty() ? "output folder" : "--out");
-  if (resuming) {
-    log.line("electrodem " + std::string(ELECTRODEM_VERSION) + " run --resume " + out.string() +
-                 " from " + ckFile.filename().string() + " at t = " + formatNumber(ck->state.time) +
-                 " s",
+  // An unwritable log is bad input, found before anything is written: it is opened and its
+  // first line written before the output folder is created (/dev/full opens, then fails).
+  LogFile log(o.log, resuming);
+  try {
+    log.line(resuming
+                 ? "electrodem " + std::string(ELECTRODEM_VERSION) + " run --resume " +
+                       out.string() + " from " + ckFile.filename().string() +
+                       " at t = " + formatNumber(ck->state.time) + " s"
+                 : "electrodem " + std::string(ELECTRODEM_VERSION) + " run " + o.scenario + " -> " +
+                       out.string() + " (" + std::to_string(b.particles.size()) + " particles)",
              wall());
-  } else {
-    log.line("electrodem " + std::string(ELECTRODEM_VERSION) + " run " + o.scenario + " -> " +
-                 out.string() + " (" + std::to_string(b.particles.size()) + " particles)",
-             wall());
+  } catch (const OutputError& e) {
+    throw InvalidArgument("--log " + o.log + ": " + e.what());
+  }
+  const std::string folderOption = resuming        ? "--resume"
+                                   : o.out.empty() ? "output folder"
+                                                   : "--out";
+  createOutputFolder(out, folderOption);
+  if (!lock) lock.emplace(out, folderOption);
+  // Only with the lock held: a live writer's temporaries would go otherwise.
+  const std::vector<fs::path> stale = removeStaleTemporaries(out);
+  if (!stale.empty()) {
+    const std::string note = "removed " + std::to_string(stale.size()) +
+                             " temporary file(s) an interrupted run left in " + out.string() +
+                             " (e.g. " + stale.front().string() + ")";
+    if (!o.quiet) std::cerr << "electrodem: " << note << "\n";
+    log.line(note, wall());
+  }
+  checkOutputFolderWritable(out, folderOption, *lock);
+  if (!resuming) {
     resolvedText = io::resolvedToml(sc);
     writeFileAtomically(out / "scenario.resolved.toml", resolvedText);
   }
@@ -350,7 +422,8 @@ int run(const RunOptions& o) {
   const fs::path ckDir = out / "checkpoints";
   auto nextCheckpointTime = [&](double t) {
     double next = (std::floor(t / every.simSeconds) + 1.0) * every.simSeconds;
-    if (next <= t) next += every.simSeconds;
+    if (!(next > t)) next = t + every.simSeconds; // t / interval beyond a double's range
+    if (!(next > t)) next = std::nextafter(t, kInfinity);
     return next;
   };
   double nextCkTime = every.simSeconds > 0 ? nextCheckpointTime(sys.time()) : 0.0;
@@ -415,14 +488,43 @@ int run(const RunOptions& o) {
     info.exitStatus = status;
     info.message = message;
   };
-  auto finish = [&](int code, const std::string& status, const std::string& message) {
+  // The end of a run, however it ended: every file is tried on its own, so one that cannot be
+  // written (or a frame picture that cannot be read back for the montage) does not keep the
+  // others, run.json last, from being written. Such a failure turns a success into an output
+  // error (exit 4); after a numerical failure or an interruption the code stays and the
+  // message says what else went wrong.
+  auto finish = [&](int code, std::string status, std::string message) {
     progress.done();
-    series.flush();
-    record(code, status, message);
-    writeFileAtomically(out / "final.csv", finalCsv(sys.particles()));
+    std::string failed;
+    auto attempt = [&](auto&& write) {
+      try {
+        write();
+      } catch (const std::exception& e) {
+        std::cerr << "\nelectrodem: output error: " << e.what() << "\n";
+        if (failed.empty()) failed = e.what();
+      }
+    };
+    attempt([&] { series.flush(); });
+    attempt([&] { writeFileAtomically(out / "final.csv", finalCsv(sys.particles())); });
     if (!pictures.empty())
-      render::writeMontage(pictures, pictureTimes, out / "montage.png", 4, 0.5);
-    writeFileAtomically(out / "run.json", runJson(info));
+      attempt([&] { render::writeMontage(pictures, pictureTimes, out / "montage.png", 4, 0.5); });
+    if (!failed.empty()) {
+      if (code == kOk) {
+        code = kOutputError;
+        status = "output error";
+        message = failed + "; the run reached t = " + formatNumber(sys.time()) +
+                  " s; the other files in " + out.string() + " are complete";
+      } else {
+        message += " (also an output error: " + failed + ")";
+      }
+      try {
+        log.line("output error: " + failed, wall());
+      } catch (const OutputError&) { // NOLINT(bugprone-empty-catch): already reported above
+      }
+    }
+    record(code, status, message);
+    attempt([&] { writeFileAtomically(out / "run.json", runJson(info)); });
+    if (!failed.empty() && code == kOk) code = kOutputError; // run.json itself failed
     return code;
   };
   // An output file could not be written (disk full, file size limit): stop, say which file,
@@ -473,6 +575,9 @@ int run(const RunOptions& o) {
     if (gInterrupted) throw Interrupted{};
     if ((every.simSeconds > 0 && s.time() >= nextCkTime) ||
         (every.wallSeconds > 0 && wall() - lastCkWall >= every.wallSeconds)) {
+      // The series first, outside the try: a timeseries.csv that cannot be written is an
+      // output error (exit 4), not "checkpoint not written".
+      series.flush();
       try {
         const fs::path file = writeCheckpointNow();
         log.line("checkpoint " + file.filename().string() + " at t = " + formatNumber(s.time()) +
@@ -487,6 +592,7 @@ int run(const RunOptions& o) {
     }
     if (lastGood && steps % kKeepEvery == 0) keep(s);
   };
+  gRunning = true; // from here a signal ends the run after its step, with its outputs
   try {
     if (frames.frames() == 0) writeFrame();
     // Until the frame at the end time is written (a resumed run may stand at the end time
@@ -566,12 +672,8 @@ int run(const RunOptions& o) {
     const int sig = gInterrupted;
     return finish(128 + sig, "interrupted", sig == SIGTERM ? "SIGTERM" : "SIGINT");
   }
-  int code = kOk;
-  try {
-    code = finish(kOk, "success", "");
-  } catch (const OutputError& e) {
-    return outputFailure(e.what());
-  }
+  const int code = finish(kOk, "success", "");
+  if (code != kOk) return code;
   std::ostringstream summary;
   summary << b.name << ": t = " << sys.time() << " s, " << steps << " steps, " << restarts
           << " restarts, final dt " << integ->currentDt() << " s, " << frames.frames()
@@ -584,6 +686,7 @@ int run(const RunOptions& o) {
 } // namespace
 
 int main(int argc, char** argv) {
+  installSignalHandlers(); // first: parsing, a blocking read and packing can be interrupted
   CLI::App app{"electrodem: discrete element simulation of electrically driven deposition of "
                "ionized polydisperse powders (Zohdi, J. Comput. Phys. 340, 2017)"};
   app.set_version_flag("--version", std::string("electrodem ") + ELECTRODEM_VERSION);
@@ -644,8 +747,6 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? kOk : kBadInput;
   }
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
   try {
     return checkCmd->parsed() ? check(o) : run(o);
   } catch (const InvalidArgument& e) { // ScenarioError and bad parameters: nothing ran

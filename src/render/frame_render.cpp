@@ -2,11 +2,11 @@
 #include "electrodem/render/frame_render.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/io/output.hpp"
 
 #include <cairo.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -15,7 +15,6 @@
 #include <numbers>
 #include <numeric>
 #include <stdexcept>
-#include <system_error>
 
 namespace electrodem::render {
 namespace {
@@ -40,32 +39,29 @@ void check(cairo_status_t st, const std::string& what, const std::filesystem::pa
   if (st != CAIRO_STATUS_SUCCESS) fail(what, p, st);
 }
 
+/// A PNG read back (for the montage). A file that is missing or unreadable is an output
+/// folder problem (OutputError, exit 4), not a numerical one (issue 10).
 SurfacePtr loadPng(const std::filesystem::path& p) {
   SurfacePtr s(cairo_image_surface_create_from_png(p.c_str()));
-  check(cairo_surface_status(s.get()), "cannot read PNG", p);
+  const cairo_status_t st = cairo_surface_status(s.get());
+  if (st != CAIRO_STATUS_SUCCESS)
+    throw OutputError("cannot read PNG '" + p.string() + "' back: " + cairo_status_to_string(st));
   return s;
 }
 
-/// Writes the surface to a temporary file beside `out`, then renames it into place.
+/// Encodes the surface as PNG in memory and writes it with writeFileAtomically: a unique
+/// temporary name beside `out` (two writers never share one), fsync, rename; nothing partial
+/// is left when a write fails (ENOSPC, EFBIG).
 void writeAtomically(cairo_surface_t* surface, const std::filesystem::path& out) {
-  std::filesystem::path tmp = out;
-  tmp += ".tmp";
-  errno = 0;
-  const cairo_status_t st = cairo_surface_write_to_png(surface, tmp.c_str());
-  if (st != CAIRO_STATUS_SUCCESS) {
-    const int err = errno; // Cairo's status does not say why a write failed (ENOSPC, EFBIG)
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw OutputError("cannot write PNG '" + out.string() + "': " + cairo_status_to_string(st) +
-                      (err != 0 ? std::string(" (") + std::strerror(err) + ")" : std::string()));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, out, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw OutputError("cannot write PNG '" + out.string() + "': " + ec.message());
-  }
+  std::string bytes;
+  auto append = [](void* closure, const unsigned char* data, unsigned int length) {
+    static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+    return CAIRO_STATUS_SUCCESS;
+  };
+  const cairo_status_t st = cairo_surface_write_to_png_stream(surface, append, &bytes);
+  if (st != CAIRO_STATUS_SUCCESS)
+    throw OutputError("cannot encode PNG '" + out.string() + "': " + cairo_status_to_string(st));
+  writeFileAtomically(out, bytes);
 }
 
 std::array<double, 3> mix(const std::array<double, 3>& a, const std::array<double, 3>& b,

@@ -185,7 +185,7 @@ msg=$(trap '' XFSZ; ulimit -f 100; "$bin" run "$scenarios/quickstart.toml" --out
 rc=$?
 set -e
 [ "$rc" -eq 4 ] || fail "file size limit (png): exit $rc, expected 4: $msg"
-has "file size limit (png)" "output error: cannot write PNG '$out/fullpng/frames/frame_0000.png'"
+has "file size limit (png)" "output error: cannot write '$out/fullpng/frames/frame_0000.png'"
 complete "$out/fullpng" "file size limit (png)"
 [ ! -e "$out/fullpng/frames/frame_0000.png" ] || fail "file size limit (png): a partial PNG is left"
 echo ok

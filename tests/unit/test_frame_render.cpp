@@ -1,11 +1,13 @@
 // Frame pictures and montages (Cairo): sizes, colours at projected centres, painter's order,
 // atomic writes and errors.
+#include "electrodem/core/error.hpp"
 #include "electrodem/render/frame_render.hpp"
 #include "electrodem/state/species.hpp"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <iterator>
 #include <string>
 #include <unistd.h>
 
@@ -95,7 +97,8 @@ TEST_F(FrameRender, FrameHasCameraSizeAndSpeciesColoursAtCentres) {
   const fs::path png = dir / "frame_000.png";
   writeFramePng(s.store, s.walls, c, 0.125, "three particles", png);
   ASSERT_TRUE(fs::exists(png));
-  EXPECT_FALSE(fs::exists(dir / "frame_000.png.tmp"));
+  // Nothing but the picture: the temporary file (a unique name, issue 10) is renamed away.
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
   EXPECT_EQ(pngSize(png), std::make_pair(c.widthPx, c.heightPx));
 
   const auto [bu, bv] = pixel(c, s.store.position(0));
@@ -182,10 +185,10 @@ TEST_F(FrameRender, BadOutputPathThrowsNamingIt) {
   }
   EXPECT_FALSE(fs::exists(bad));
   const fs::path missing = dir / "missing.png";
-  try {
+  try { // a picture that cannot be read back is an output error (exit 4 in the CLI), issue 10
     writeMontage({missing}, {0.0}, dir / "m.png");
-    FAIL() << "expected std::runtime_error";
-  } catch (const std::runtime_error& e) {
+    FAIL() << "expected electrodem::OutputError";
+  } catch (const electrodem::OutputError& e) {
     EXPECT_NE(std::string(e.what()).find(missing.string()), std::string::npos) << e.what();
   }
   EXPECT_THROW(pngSize(missing), std::runtime_error);

@@ -1,0 +1,56 @@
+#pragma once
+// The output folder of a run (issue 10): preparing it, locking it against a second writer,
+// and removing the temporary files a killed run of this program left behind. Contract:
+// docs/failures.md ("The output folder").
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace electrodem {
+
+/// The lock file's name inside an output folder. It stays after the run (removing a lock file
+/// races with the next writer); the lock is the flock on it, not its existence.
+inline constexpr const char* kLockFileName = ".electrodem.lock";
+
+/// An exclusive advisory lock (flock) on DIR/.electrodem.lock, held from construction to
+/// destruction, so that two runs (or a run and a --resume) never write one folder. The file
+/// holds the holder's pid. The kernel releases the lock when the process ends, however it
+/// ends (kill -9 included), so a stale lock file never blocks a later run. Works on local file
+/// systems (flock on NFS depends on the server).
+class OutputFolderLock {
+public:
+  /// Takes the lock without waiting. Throws InvalidArgument (bad input, exit 2) naming the
+  /// folder and the holder's pid when another process holds it, or naming the system's reason
+  /// when the lock file cannot be created. `option` names where the folder came from in the
+  /// message ("--out", "--resume", "output folder").
+  OutputFolderLock(const std::filesystem::path& dir, const std::string& option);
+  ~OutputFolderLock();
+  OutputFolderLock(const OutputFolderLock&) = delete;
+  OutputFolderLock& operator=(const OutputFolderLock&) = delete;
+
+private:
+  int fd_ = -1;
+};
+
+/// True for a name this program gives its temporary files: writeFileAtomically's
+/// ".NAME.tmp.XXXXXX" (mkstemp's six letters or digits), the "NAME.png.tmp" of versions
+/// before issue 10, and the write test ".electrodem-write-test" with its temporaries.
+bool isOwnTemporaryName(const std::string& name);
+
+/// Removes the files with isOwnTemporaryName names directly in dir, dir/frames and
+/// dir/checkpoints (no other folder, nothing else); returns the paths removed. Call it only
+/// while holding the folder's lock: the temporaries of a live writer would go otherwise.
+std::vector<std::filesystem::path> removeStaleTemporaries(const std::filesystem::path& dir);
+
+/// Makes sure dir is a folder this run can write, before the run (bad input, exit 2, with the
+/// path and the reason, for each of): dir exists and is not a folder (a dangling symbolic link
+/// included, named as such), cannot be created, or cannot be written (a test file is written
+/// and removed); dir/frames or dir/checkpoints exists and is not a reachable folder (a symbolic
+/// link loop, a regular file). Creates dir and dir/frames. `option` as for OutputFolderLock.
+/// The write test runs only after lock (pass the folder's lock, so the test file of another
+/// writer is never touched).
+void createOutputFolder(const std::filesystem::path& dir, const std::string& option);
+void checkOutputFolderWritable(const std::filesystem::path& dir, const std::string& option,
+                               const OutputFolderLock& held);
+
+} // namespace electrodem

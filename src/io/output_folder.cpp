@@ -1,0 +1,157 @@
+#include "electrodem/io/output_folder.hpp"
+
+#include "electrodem/core/error.hpp"
+#include "electrodem/io/output.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
+#include <string_view>
+#include <sys/file.h>
+#include <unistd.h>
+
+namespace electrodem {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::string_view kWriteTest = ".electrodem-write-test";
+
+std::string reason(int err) {
+  return std::strerror(err);
+}
+
+/// A folder that must be a folder if it is there (a symbolic link to one is fine).
+void requireFolderIfPresent(const fs::path& p, const std::string& option, const fs::path& dir) {
+  std::error_code ec;
+  const fs::file_status link = fs::symlink_status(p, ec);
+  if (ec || link.type() == fs::file_type::not_found) return;
+  const fs::file_status target = fs::status(p, ec);
+  if (ec)
+    throw InvalidArgument(option + " " + dir.string() + ": " + p.string() + " cannot be reached: " +
+                          ec.message() + "; accepted: a folder (or no entry of that name)");
+  if (target.type() != fs::file_type::directory)
+    throw InvalidArgument(option + " " + dir.string() + ": " + p.string() +
+                          " exists and is not a folder; accepted: a folder (or no entry of "
+                          "that name)");
+}
+
+} // namespace
+
+OutputFolderLock::OutputFolderLock(const fs::path& dir, const std::string& option) {
+  const fs::path file = dir / kLockFileName;
+  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+  if (fd_ < 0)
+    throw InvalidArgument(option + " " + dir.string() + ": cannot create the lock file " +
+                          file.string() + ": " + reason(errno));
+  int rc;
+  do {
+    rc = ::flock(fd_, LOCK_EX | LOCK_NB);
+  } while (rc != 0 && errno == EINTR);
+  if (rc != 0) {
+    const int err = errno;
+    std::string holder;
+    if (err == EWOULDBLOCK) {
+      char buf[32] = {};
+      const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+      for (ssize_t k = 0; k < n && buf[k] >= '0' && buf[k] <= '9'; ++k) holder += buf[k];
+    }
+    ::close(fd_);
+    fd_ = -1;
+    if (err == EWOULDBLOCK)
+      throw InvalidArgument(option + " " + dir.string() +
+                            ": the output folder is in use by another electrodem run (pid " +
+                            (holder.empty() ? std::string("unknown") : holder) +
+                            "); accepted: a folder no other run writes (wait for that run, or "
+                            "give another --out)");
+    throw InvalidArgument(option + " " + dir.string() + ": cannot lock " + file.string() + ": " +
+                          reason(err));
+  }
+  // The holder's pid, for the message of a second writer; not needed for the lock itself.
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd_, 0) == 0) {
+    [[maybe_unused]] const ssize_t w = ::pwrite(fd_, pid.data(), pid.size(), 0);
+  }
+}
+
+OutputFolderLock::~OutputFolderLock() {
+  if (fd_ >= 0) ::close(fd_); // closing the last descriptor releases the flock
+}
+
+bool isOwnTemporaryName(const std::string& name) {
+  if (name.rfind(kWriteTest, 0) == 0) return true;
+  if (name.size() > 8 && name.ends_with(".png.tmp")) return true;
+  // ".NAME.tmp.XXXXXX": writeFileAtomically's mkstemp template.
+  constexpr std::string_view kMid = ".tmp.";
+  if (name.size() < 1 + 1 + kMid.size() + 6 || name[0] != '.') return false;
+  const std::size_t at = name.size() - 6 - kMid.size();
+  if (name.compare(at, kMid.size(), kMid) != 0) return false;
+  for (std::size_t k = name.size() - 6; k < name.size(); ++k) {
+    const char c = name[k];
+    const bool alnum = (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z');
+    if (!alnum) return false;
+  }
+  return true;
+}
+
+std::vector<fs::path> removeStaleTemporaries(const fs::path& dir) {
+  std::vector<fs::path> removed;
+  for (const fs::path& d : {dir, dir / "frames", dir / "checkpoints"}) {
+    std::error_code ec;
+    fs::directory_iterator it(d, ec);
+    if (ec) continue; // absent or unreadable: nothing of ours to remove there
+    for (; it != fs::directory_iterator(); it.increment(ec)) {
+      if (ec) break;
+      const std::string name = it->path().filename().string();
+      std::error_code tec;
+      // Regular files only (symlink_status: a link named like a temporary is not followed).
+      if (!isOwnTemporaryName(name) || !fs::is_regular_file(fs::symlink_status(it->path(), tec)))
+        continue;
+      if (fs::remove(it->path(), tec)) removed.push_back(it->path());
+    }
+  }
+  return removed;
+}
+
+void createOutputFolder(const fs::path& dir, const std::string& option) {
+  std::error_code ec;
+  const fs::file_status link = fs::symlink_status(dir, ec);
+  if (!ec && fs::is_symlink(link) && !fs::exists(fs::status(dir, ec))) {
+    std::error_code rec;
+    const fs::path target = fs::read_symlink(dir, rec);
+    throw InvalidArgument(option + " " + dir.string() + ": is a symbolic link to " +
+                          (rec ? std::string("an unreadable target") : target.string()) +
+                          ", which does not exist; accepted: a folder, a link to one, or a "
+                          "path that does not exist yet");
+  }
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw InvalidArgument(option + " " + dir.string() + ": exists and is not a folder");
+  fs::create_directories(dir, ec);
+  if (ec)
+    throw InvalidArgument(option + " " + dir.string() +
+                          ": cannot create the output folder: " + ec.message());
+  if (!fs::is_directory(dir, ec))
+    throw InvalidArgument(option + " " + dir.string() + ": exists and is not a folder");
+  requireFolderIfPresent(dir / "frames", option, dir);
+  requireFolderIfPresent(dir / "checkpoints", option, dir);
+}
+
+void checkOutputFolderWritable(const fs::path& dir, const std::string& option,
+                               const OutputFolderLock& /*held*/) {
+  const fs::path probe = dir / std::string(kWriteTest);
+  try {
+    writeFileAtomically(probe, "electrodem\n");
+  } catch (const OutputError& e) {
+    throw InvalidArgument(option + " " + dir.string() +
+                          ": the output folder cannot be written: " + e.what());
+  }
+  std::error_code ec;
+  fs::remove(probe, ec);
+  fs::create_directories(dir / "frames", ec);
+  if (ec)
+    throw InvalidArgument(option + " " + dir.string() + ": cannot create " +
+                          (dir / "frames").string() + ": " + ec.message());
+}
+
+} // namespace electrodem

@@ -1,0 +1,119 @@
+// Unit tests of the output folder (issue 10): the lock against a second writer, the names of
+// this program's own temporary files and their removal, the checks before the run.
+#include "electrodem/core/error.hpp"
+#include "electrodem/io/output.hpp"
+#include "electrodem/io/output_folder.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <optional>
+#include <string>
+#include <unistd.h>
+
+using namespace electrodem;
+namespace fs = std::filesystem;
+
+namespace {
+
+class OutputFolder : public ::testing::Test {
+protected:
+  void SetUp() override {
+    std::string tmpl = (fs::temp_directory_path() / "electrodem_folder_XXXXXX").string();
+    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
+    dir = tmpl;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  void touch(const fs::path& p) { std::ofstream(p) << "x"; }
+  fs::path dir;
+};
+
+std::string messageOf(const fs::path& dir) {
+  try {
+    OutputFolderLock second(dir, "--out");
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  return {};
+}
+
+} // namespace
+
+TEST_F(OutputFolder, SecondLockIsRefusedNamingFolderAndPidUntilTheFirstIsReleased) {
+  {
+    // flock belongs to the open file description: a second open in the same process
+    // conflicts as a second process would.
+    OutputFolderLock first(dir, "--out");
+    const std::string msg = messageOf(dir);
+    EXPECT_NE(msg.find(dir.string()), std::string::npos) << msg;
+    EXPECT_NE(msg.find("in use by another electrodem run (pid " + std::to_string(::getpid())),
+              std::string::npos)
+        << msg;
+  }
+  EXPECT_EQ(messageOf(dir), "") << "the lock outlived its holder";
+  EXPECT_TRUE(fs::exists(dir / kLockFileName)); // kept: removing a lock file races
+}
+
+TEST_F(OutputFolder, LockInAFolderThatIsNotThereIsBadInput) {
+  EXPECT_THROW(OutputFolderLock(dir / "absent", "--resume"), InvalidArgument);
+}
+
+TEST_F(OutputFolder, OwnTemporaryNamesAreExactlyTheWritersPatterns) {
+  // writeFileAtomically's mkstemp names, the old fixed PNG name, the write test.
+  for (const char* n : {".timeseries.csv.tmp.AbC123", ".frame_0001.vtp.tmp.x1y2z3",
+                        ".checkpoint_000000000400.edc.tmp.QQQQQQ", "frame_0000.png.tmp",
+                        ".electrodem-write-test", "..electrodem-write-test.tmp.a1b2c3"})
+    EXPECT_TRUE(isOwnTemporaryName(n)) << n;
+  for (const char* n : {"timeseries.csv", "notes.tmp", ".mine.tmp.toolong", ".x.tmp.abc-12",
+                        "timeseries.csv.tmp.AbC123", ".png.tmp", ".tmp.AbC123", "final.csv"})
+    EXPECT_FALSE(isOwnTemporaryName(n)) << n;
+}
+
+TEST_F(OutputFolder, StaleTemporariesAreRemovedInTheThreeFoldersOnly) {
+  fs::create_directories(dir / "frames");
+  fs::create_directories(dir / "checkpoints");
+  fs::create_directories(dir / "elsewhere");
+  touch(dir / ".timeseries.csv.tmp.AbC123");
+  touch(dir / "frames" / ".frame_0001.vtp.tmp.x1y2z3");
+  touch(dir / "checkpoints" / ".checkpoint_1.edc.tmp.QQQQQQ");
+  touch(dir / "elsewhere" / ".user.csv.tmp.AbC123"); // not a folder this program writes
+  touch(dir / "notes.tmp");
+  touch(dir / "final.csv");
+  fs::create_symlink(dir / "final.csv", dir / ".link.csv.tmp.ZZZZZZ"); // a link is not ours
+  EXPECT_EQ(removeStaleTemporaries(dir).size(), 3u);
+  EXPECT_FALSE(fs::exists(dir / ".timeseries.csv.tmp.AbC123"));
+  EXPECT_FALSE(fs::exists(dir / "frames" / ".frame_0001.vtp.tmp.x1y2z3"));
+  EXPECT_FALSE(fs::exists(dir / "checkpoints" / ".checkpoint_1.edc.tmp.QQQQQQ"));
+  EXPECT_TRUE(fs::exists(dir / "elsewhere" / ".user.csv.tmp.AbC123"));
+  EXPECT_TRUE(fs::exists(dir / "notes.tmp"));
+  EXPECT_TRUE(fs::exists(dir / "final.csv"));
+  EXPECT_TRUE(fs::is_symlink(dir / ".link.csv.tmp.ZZZZZZ"));
+}
+
+TEST_F(OutputFolder, CreateRefusesADanglingLinkAndAFileWhereFramesGo) {
+  fs::create_symlink(dir / "nowhere", dir / "dangling");
+  try {
+    createOutputFolder(dir / "dangling", "--out");
+    FAIL() << "a dangling link was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("which does not exist"), std::string::npos) << e.what();
+  }
+  fs::create_directories(dir / "run");
+  touch(dir / "run" / "frames");
+  EXPECT_THROW(createOutputFolder(dir / "run", "--out"), InvalidArgument);
+  createOutputFolder(dir / "new" / "run", "--out");
+  EXPECT_TRUE(fs::is_directory(dir / "new" / "run"));
+}
+
+TEST_F(OutputFolder, WritableCheckCreatesFramesAndLeavesNoTestFile) {
+  std::optional<OutputFolderLock> lock;
+  lock.emplace(dir, "--out");
+  checkOutputFolderWritable(dir, "--out", *lock);
+  EXPECT_TRUE(fs::is_directory(dir / "frames"));
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_TRUE(e.path().filename() == kLockFileName || e.path().filename() == "frames")
+        << e.path();
+}
