@@ -61,6 +61,7 @@ else()
 endif()
 add_library(electrodem_io
   src/io/scenario.cpp
+  src/io/input_file.cpp
   src/io/output.cpp
   src/io/checkpoint.cpp
 )

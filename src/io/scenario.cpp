@@ -13,7 +13,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <limits>
 #include <map>
@@ -850,11 +849,7 @@ Scenario parseScenario(std::string_view text, std::string_view fileName,
 }
 
 Scenario loadScenario(const std::string& path, std::span<const std::string> overrides) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw ScenarioError(path + ": cannot open the scenario file");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return parseScenario(ss.str(), path, overrides);
+  return parseScenario(readInputFile(path, "scenario file", kMaxScenarioBytes), path, overrides);
 }
 
 std::string resolvedToml(const Scenario& s) {
@@ -1020,19 +1015,24 @@ std::uint32_t speciesId(const Scenario& s, const std::string& name) {
   throw ScenarioError(s.fileName + ": unknown species \"" + name + "\"");
 }
 
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : line) {
-    if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else if (c != ' ' && c != '\t' && c != '\r') {
-      cur += c;
-    }
+constexpr std::string_view kBlanks = " \t\r";
+
+std::string_view trimmed(std::string_view c) {
+  const auto b = c.find_first_not_of(kBlanks);
+  if (b == std::string_view::npos) return {};
+  return c.substr(b, c.find_last_not_of(kBlanks) - b + 1);
+}
+
+/// Splits one CSV line into cells, views into the line without their leading and trailing
+/// blanks (space, tab, CR).
+void splitCsv(std::string_view line, std::vector<std::string_view>& cells) {
+  cells.clear();
+  for (;;) {
+    const auto comma = line.find(',');
+    cells.push_back(trimmed(line.substr(0, comma)));
+    if (comma == std::string_view::npos) return;
+    line.remove_prefix(comma + 1);
   }
-  out.push_back(cur);
-  return out;
 }
 
 } // namespace
@@ -1040,53 +1040,62 @@ std::vector<std::string> splitCsv(const std::string& line) {
 void parseParticleCsv(std::string_view text, std::string_view fileName, const SpeciesTable& species,
                       double defaultTemperature, ParticleStore& particles) {
   const std::string where(fileName);
-  std::istringstream f{std::string(text)};
-  std::string line;
-  std::vector<std::string> header;
+  // The text is read in place, line by line and cell by cell (views): a CSV near the size
+  // limit (kMaxCsvBytes) needs no second copy.
+  std::vector<std::string_view> header, cells;
   int lineNo = 0;
-  static const std::vector<std::string> kColumns{"x",  "y",    "z",          "radius", "species",
-                                                 "vx", "vy",   "vz",         "wx",     "wy",
-                                                 "wz", "sign", "temperature"};
-  std::map<std::string, std::size_t> col;
-  while (std::getline(f, line)) {
+  static const std::vector<std::string_view> kColumns{
+      "x",  "y",  "z",  "radius", "species", "vx",         "vy",
+      "vz", "wx", "wy", "wz",     "sign",    "temperature"};
+  std::map<std::string_view, std::size_t> col;
+  auto at = [&] { return where + ":" + std::to_string(lineNo) + ": "; };
+  // A cell with a blank inside ("1 000") was once read as 1000 (every blank was dropped).
+  auto noInnerBlank = [&](std::string_view c, const std::string& what) {
+    if (c.find_first_of(kBlanks) != std::string_view::npos)
+      throw ScenarioError(at() + what + ": a blank inside the cell; got \"" + echoed(c) +
+                          "\"; accepted: blanks only before or after a cell's text");
+  };
+  std::string_view rest = text;
+  while (!rest.empty()) {
+    const auto nl = rest.find('\n');
+    const std::string_view line = rest.substr(0, nl);
+    rest = nl == std::string_view::npos ? std::string_view{} : rest.substr(nl + 1);
     ++lineNo;
-    if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos)
+    if (line.empty() || line[0] == '#' || line.find_first_not_of(kBlanks) == std::string_view::npos)
       continue;
-    auto cells = splitCsv(line);
+    splitCsv(line, cells);
     if (col.empty()) {
       for (std::size_t k = 0; k < cells.size(); ++k) {
         if (std::find(kColumns.begin(), kColumns.end(), cells[k]) == kColumns.end())
-          throw ScenarioError(where + ":" + std::to_string(lineNo) + ": unknown column \"" +
-                              cells[k] +
+          throw ScenarioError(at() + "unknown column \"" + echoed(cells[k]) +
                               "\"; accepted: x, y, z, radius, species (required), vx, "
                               "vy, vz, wx, wy, wz, sign, temperature");
         // A repeated column would leave the map with fewer entries than the header has
         // cells, so a row with one cell per map entry passed the count check below and was
         // then read past its end (found by fuzz/fuzz_particle_csv).
         if (col.count(cells[k]))
-          throw ScenarioError(where + ":" + std::to_string(lineNo) + ": duplicate column \"" +
-                              cells[k] + "\"; accepted: each column at most once");
+          throw ScenarioError(at() + "duplicate column \"" + std::string(cells[k]) +
+                              "\"; accepted: each column at most once");
         col[cells[k]] = k;
       }
       for (const char* req : {"x", "y", "z", "radius", "species"})
         if (!col.count(req))
-          throw ScenarioError(where + ":" + std::to_string(lineNo) + ": missing column \"" + req +
-                              "\" in the header");
+          throw ScenarioError(at() + "missing column \"" + req + "\" in the header");
       continue;
     }
     if (cells.size() != col.size())
-      throw ScenarioError(
-          where + ":" + std::to_string(lineNo) + ": " + std::to_string(cells.size()) +
-          " cells; accepted: " + std::to_string(col.size()) + " (one per header column)");
+      throw ScenarioError(at() + std::to_string(cells.size()) + " cells; accepted: " +
+                          std::to_string(col.size()) + " (one per header column)");
     auto num = [&](const char* name, double def) {
       auto it = col.find(name);
       if (it == col.end()) return def;
-      const std::string& c = cells[it->second];
+      const std::string_view c = cells[it->second];
+      noInnerBlank(c, std::string("column ") + name);
       double v = 0.0;
       const auto [end, ec] = std::from_chars(c.data(), c.data() + c.size(), v);
       if (c.empty() || ec != std::errc{} || end != c.data() + c.size() || !std::isfinite(v))
-        throw ScenarioError(where + ":" + std::to_string(lineNo) + ": column " + name +
-                            ": not a finite number; got \"" + c + "\"");
+        throw ScenarioError(at() + "column " + name + ": not a finite number; got \"" + echoed(c) +
+                            "\"");
       return v;
     };
     ParticleSpec ps;
@@ -1098,26 +1107,24 @@ void parseParticleCsv(std::string_view text, std::string_view fileName, const Sp
     // fuzz/fuzz_particle_csv) and 1.5 was truncated to a valid +1.
     const double sign = num("sign", 1);
     if (sign != 1.0 && sign != -1.0)
-      throw ScenarioError(where + ":" + std::to_string(lineNo) + ": column sign: got " +
-                          cells[col["sign"]] + "; accepted: 1 or -1");
+      throw ScenarioError(at() + "column sign: got " + echoed(cells[col["sign"]]) +
+                          "; accepted: 1 or -1");
     ps.sign = static_cast<int>(sign);
     ps.temperature = num("temperature", defaultTemperature);
-    const std::string& sp = cells[col["species"]];
+    const std::string_view sp = cells[col["species"]];
     bool found = false;
-    for (std::size_t k = 0; k < species.size(); ++k)
+    for (std::size_t k = 0; k < species.size() && !found; ++k)
       if (species[k].name == sp) {
         ps.species = static_cast<std::uint32_t>(k);
         found = true;
       }
     if (!found)
-      throw ScenarioError(where + ":" + std::to_string(lineNo) +
-                          ": column species: unknown "
-                          "species; got \"" +
-                          sp + "\"; accepted: a [[species]] name");
+      throw ScenarioError(at() + "column species: unknown species; got \"" + echoed(sp) +
+                          "\"; accepted: a [[species]] name");
     try {
       particles.add(ps, species);
     } catch (const InvalidArgument& e) {
-      throw ScenarioError(where + ":" + std::to_string(lineNo) + ": " + e.what());
+      throw ScenarioError(at() + e.what());
     }
   }
   if (col.empty()) throw ScenarioError(where + ": empty CSV (a header row is required)");
@@ -1126,12 +1133,14 @@ void parseParticleCsv(std::string_view text, std::string_view fileName, const Sp
 namespace {
 
 void readCsv(const Scenario& s, BuiltScenario& b) {
-  const std::filesystem::path p(s.csvPath);
-  std::ifstream f(p, std::ios::binary);
-  if (!f) throw ScenarioError(s.fileName + ": particles.csv: cannot open \"" + p.string() + "\"");
-  std::ostringstream text;
-  text << f.rdbuf();
-  parseParticleCsv(text.str(), p.string(), b.species, s.particleTemperature, b.particles);
+  std::string text;
+  try {
+    text = readInputFile(s.csvPath, "particles.csv", kMaxCsvBytes);
+  } catch (const ScenarioError& e) {
+    throw ScenarioError(s.fileName + ": " + e.what()); // which scenario named it
+  }
+  b.inputFiles.push_back(digestOf("particles.csv", s.csvPath, text));
+  parseParticleCsv(text, s.csvPath, b.species, s.particleTemperature, b.particles);
 }
 
 /// Particles [previous end, end) came from source `label`.

@@ -12,6 +12,7 @@
 #include "electrodem/force/force_model.hpp"
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/integrate/integrator.hpp"
+#include "electrodem/io/input_file.hpp" // ScenarioError, InputFileDigest
 #include "electrodem/neighbor/neighbor_list.hpp"
 #include "electrodem/sim/diagnose.hpp"
 #include "electrodem/state/particles.hpp"
@@ -27,12 +28,6 @@
 #include <vector>
 
 namespace electrodem::io {
-
-/// A bad scenario: "<file>:<line>: <key>: <problem>; got <value>; accepted: <range>".
-class ScenarioError : public InvalidArgument {
-public:
-  using InvalidArgument::InvalidArgument;
-};
 
 /// One entry of [[particles.rsa]].members.
 struct RsaMember {
@@ -146,6 +141,9 @@ struct BuiltScenario {
   double outputInterval = 0.0;
   std::vector<double> rsaVolumeFractions; ///< one per [[particles.rsa]]
   std::optional<DomainBox> domain;        ///< [domain] (none: no bound)
+  /// Every file build() read, with a digest of exactly the bytes it used (today only
+  /// particles.csv, role "particles.csv"): a resumed run compares them (issue 10).
+  std::vector<InputFileDigest> inputFiles;
 
   /// ImplicitStaggered or VelocityVerlet as the scenario says.
   std::unique_ptr<Integrator> makeIntegrator() const;
