@@ -153,6 +153,11 @@ std::vector<fs::path> checkpointFiles(const fs::path& dir) {
 }
 
 std::string readText(const fs::path& path, const std::string& what) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) // a FIFO put there would block, /dev/zero never end
+    throw InvalidArgument(what + ": " + path.string() +
+                          (fs::exists(path, ec) ? " is not a regular file" : " is missing") +
+                          "; accepted: the file as the run wrote it");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InvalidArgument(what + ": cannot read " + path.string());
   std::ostringstream buf;
@@ -312,6 +317,37 @@ int run(const RunOptions& o) {
                                    : io::loadScenario(o.scenario, o.overrides);
   io::BuiltScenario b = io::build(sc);
   if (!resuming) out = o.out.empty() ? fs::path("out") / b.name : fs::path(o.out);
+  // The resume identity covers every file the scenario read, by content (issue 10):
+  // scenario.resolved.toml holds only their paths.
+  std::vector<InputRecord> inputs;
+  for (const io::InputFileDigest& d : b.inputFiles)
+    inputs.push_back({d.role, d.path, d.bytes, d.fnv1a64});
+  if (ck && !ck->run.inputsRecorded && !inputs.empty())
+    std::cerr << "electrodem: warning: checkpoint " << ckFile.string()
+              << " (format 1) holds no digest of " << inputs.front().role << " "
+              << inputs.front().path << ": whether it changed since the run started is not "
+              << "checked\n";
+  if (ck && ck->run.inputsRecorded) {
+    auto describe = [](const InputRecord& r) {
+      char hash[24];
+      std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(r.hash));
+      return std::to_string(r.bytes) + " bytes, FNV-1a " + hash;
+    };
+    for (const InputRecord& then : ck->run.inputs) {
+      const auto now = std::find_if(inputs.begin(), inputs.end(), [&](const InputRecord& r) {
+        return r.role == then.role && r.path == then.path;
+      });
+      if (now == inputs.end())
+        throw CheckpointError("checkpoint " + ckFile.string() + ": the run read " + then.role +
+                              " " + then.path + ", which the scenario no longer names");
+      if (!(*now == then))
+        throw CheckpointError("checkpoint " + ckFile.string() + ": " + then.role + " " + then.path +
+                              " changed since the run started (" + describe(then) + " then, " +
+                              describe(*now) +
+                              " now); accepted: the input files as the run read them (start a "
+                              "new run for the new file)");
+    }
+  }
   const std::size_t seriesEvery =
       ck ? ck->run.seriesEvery : std::max<std::size_t>(o.seriesEvery, 1);
   const std::string ckSpec = !o.checkpointEvery.empty() ? o.checkpointEvery
@@ -445,6 +481,7 @@ int run(const RunOptions& o) {
     c.run.seriesRows = series.rows();
     c.run.seriesHash = fnv1a64(series.content());
     c.run.frames = frames.entries();
+    c.run.inputs = inputs;
     c.state = capture(sys, *integ);
     fs::create_directories(ckDir);
     char name[64];
@@ -738,7 +775,8 @@ int main(int argc, char** argv) {
       "accepted state is kept as a frame and a checkpoint), 4 output error during the run (disk\n"
       "full, file size limit: the message names the file; no partial files are left),\n"
       "130 (SIGINT) or 143 (SIGTERM) interrupted (outputs so far and a checkpoint are kept;\n"
-      "continue with --resume DIR). Failures: docs/failures.md.\n"
+      "continue with --resume DIR; before the first step nothing is kept). A run locks its\n"
+      "output folder: a second writer gets exit 2. Failures: docs/failures.md.\n"
       "Checkpoints: docs/checkpoint.md.\n"
       "Scenario keys: docs/scenario.md.");
   try {

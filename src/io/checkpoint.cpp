@@ -165,6 +165,13 @@ std::string encodeCheckpoint(const Checkpoint& c) {
     p.f64(t);
     p.str(file);
   }
+  p.u64(r.inputs.size());
+  for (const InputRecord& in : r.inputs) {
+    p.str(in.role);
+    p.str(in.path);
+    p.u64(in.bytes);
+    p.u64(in.hash);
+  }
   const Snapshot& s = c.state;
   p.f64(s.time);
   p.vecs(s.positions);
@@ -197,9 +204,9 @@ Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name) {
             std::to_string(kHeaderBytes) + "-byte header");
   hr.skip(sizeof kMagic);
   const std::uint32_t version = hr.u32();
-  if (version != kCheckpointVersion)
-    hr.fail("format version " + std::to_string(version) + "; this electrodem reads version " +
-            std::to_string(kCheckpointVersion));
+  if (version != 1 && version != kCheckpointVersion)
+    hr.fail("format version " + std::to_string(version) +
+            "; this electrodem reads version 1 and version " + std::to_string(kCheckpointVersion));
   const std::uint64_t length = hr.u64();
   const std::uint64_t checksum = hr.u64();
   const std::uint64_t have = bytes.size() - kHeaderBytes;
@@ -230,6 +237,16 @@ Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name) {
   for (auto& [t, file] : r.frames) {
     t = p.f64();
     file = p.str();
+  }
+  r.inputsRecorded = version >= 2;
+  if (r.inputsRecorded) {
+    r.inputs.resize(p.count(32)); // two string lengths and two u64 at least
+    for (InputRecord& in : r.inputs) {
+      in.role = p.str();
+      in.path = p.str();
+      in.bytes = p.u64();
+      in.hash = p.u64();
+    }
   }
   Snapshot& s = c.state;
   s.time = p.f64();

@@ -95,6 +95,28 @@ expect "a frame picture deleted during the run" "$rc" 4 "$(cat msg.txt)" "pic/fr
 grep -q '"exit_code": 4' pic/run.json 2>/dev/null || fail "picture deleted: run.json lacks exit code 4"
 [ -s pic/final.csv ] || fail "picture deleted: no final.csv"
 
+# 2. The resume identity covers the content of every input file: a particles.csv changed
+# after the run started (same path, so the same scenario.resolved.toml) is refused.
+cat >csvrun.toml <<'EOF'
+[scenario]
+name = "csvrun"
+duration = 0.2
+output_interval = 0.1
+[[species]]
+name = "a"
+[particles]
+csv = "csvrun.csv"
+EOF
+printf 'x,y,z,radius,species\n0,0,0,0.1,a\n0,0.5,0,0.1,a\n' >csvrun.csv
+"$bin" run csvrun.toml -q --out csvrun --checkpoint-every 0.05s >/dev/null 2>&1
+rm -f csvrun/checkpoints/checkpoint_000000000801.edc
+printf 'x,y,z,radius,species\n0,0,0,0.1,a\n0,0.6,0,0.1,a\n' >csvrun.csv # same length
+msg=$("$bin" run --resume csvrun -q 2>&1 >/dev/null)
+expect "resume with a changed particles.csv" $? 2 "$msg" "particles.csv $out/csvrun.csv changed since the run started"
+printf 'x,y,z,radius,species\n0,0,0,0.1,a\n0,0.5,0,0.1,a\n' >csvrun.csv # as the run read it
+msg=$("$bin" run --resume csvrun -q 2>&1 >/dev/null)
+expect "resume with particles.csv as it was" $? 0 "$msg"
+
 # 6. SIGINT and SIGTERM from the first instant: during a long random packing (200000 spheres
 # near jamming: minutes) the process ends at once with 130 / 143.
 cat >pack.toml <<'EOF'

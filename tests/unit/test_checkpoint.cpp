@@ -81,6 +81,7 @@ Checkpoint sampleCheckpoint() {
   c.run.seriesRows = 10;
   c.run.seriesHash = 42;
   c.run.frames = {{0.0, "frames/frame_0000.vtp"}, {1e-4, "frames/frame_0001.vtp"}};
+  c.run.inputs = {{"particles.csv", "/data/particles.csv", 52, fnv1a64("x,y,z\n")}};
   c.state = capture(sys, vv);
   return c;
 }
@@ -184,6 +185,8 @@ TEST(CheckpointFile, RoundTrip) {
   EXPECT_EQ(d.run.seriesRows, c.run.seriesRows);
   EXPECT_EQ(d.run.seriesHash, c.run.seriesHash);
   EXPECT_EQ(d.run.frames, c.run.frames);
+  EXPECT_EQ(d.run.inputs, c.run.inputs);
+  EXPECT_TRUE(d.run.inputsRecorded);
   EXPECT_TRUE(sameBits(d.state.time, c.state.time));
   expectSameVecs(d.state.positions, c.state.positions);
   expectSameVecs(d.state.velocities, c.state.velocities);
@@ -240,6 +243,34 @@ TEST(CheckpointFile, WrongVersionIsRefused) {
   bad[8] = static_cast<char>(kCheckpointVersion + 1); // little-endian u32 after the magic
   expectRefused(bad, {"version " + std::to_string(kCheckpointVersion + 1),
                       "version " + std::to_string(kCheckpointVersion)});
+}
+
+// Format 1 (before issue 10) had no input digests: it is still read, and says so, so that a
+// resume can warn that the input files' content is not checked.
+TEST(CheckpointFile, FormatOneIsReadWithoutInputDigests) {
+  Checkpoint c = sampleCheckpoint();
+  c.run.inputs.clear();
+  const std::string v2 = encodeCheckpoint(c);
+  // The payload of format 1 is that of format 2 without the input count (8 zero bytes) after
+  // the frame list. Its offset: the header, then the run fields in their order.
+  std::size_t at =
+      28 + (8 + c.run.scenario.size()) + 6 * 8 + (8 + c.run.checkpointEvery.size()) + 1 + 3 * 8 + 8;
+  for (const auto& [t, file] : c.run.frames) at += 8 + 8 + file.size();
+  ASSERT_EQ(v2.substr(at, 8), std::string(8, '\0'));
+  std::string payload = v2.substr(28);
+  payload.erase(at - 28, 8);
+  std::string v1 = v2.substr(0, 8);
+  for (std::uint64_t v : {std::uint64_t{1}}) // u32 version 1, little-endian
+    for (int b = 0; b < 4; ++b) v1 += static_cast<char>((v >> (8 * b)) & 0xffu);
+  for (std::uint64_t v : {std::uint64_t{payload.size()}, fnv1a64(payload)})
+    for (int b = 0; b < 8; ++b) v1 += static_cast<char>((v >> (8 * b)) & 0xffu);
+  v1 += payload;
+  const Checkpoint d = decodeCheckpoint(v1, "old.edc");
+  EXPECT_FALSE(d.run.inputsRecorded);
+  EXPECT_TRUE(d.run.inputs.empty());
+  EXPECT_EQ(d.run.frames, c.run.frames);
+  EXPECT_TRUE(sameBits(d.state.time, c.state.time));
+  expectSameVecs(d.state.positions, c.state.positions);
 }
 
 TEST(CheckpointFile, WriteAndReadBackNameTheFile) {

@@ -23,6 +23,16 @@ public:
 /// 64-bit FNV-1a of bytes.
 std::uint64_t fnv1a64(std::string_view bytes);
 
+/// A file the scenario read (particles.csv), as it was read when the run started: a resume
+/// reads the file again and compares (issue 10: the resolved scenario holds only its path).
+struct InputRecord {
+  std::string role;        ///< the key that named it, e.g. "particles.csv"
+  std::string path;        ///< as used (absolute for particles.csv)
+  std::uint64_t bytes = 0; ///< its length
+  std::uint64_t hash = 0;  ///< fnv1a64 of its content
+  bool operator==(const InputRecord&) const = default;
+};
+
 /// The output state of a run (what the command line needs to continue its files).
 struct RunProgress {
   std::string scenario;           ///< scenario as given on the first command line
@@ -37,6 +47,8 @@ struct RunProgress {
   std::uint64_t seriesRows = 0;
   std::uint64_t seriesHash = 0;                       ///< fnv1a64 of those bytes
   std::vector<std::pair<double, std::string>> frames; ///< (time, file) written so far
+  std::vector<InputRecord> inputs; ///< every file the scenario read (format 2 and later)
+  bool inputsRecorded = true;      ///< false for a format-1 checkpoint (no input digests)
 };
 
 struct Checkpoint {
@@ -44,7 +56,9 @@ struct Checkpoint {
   Snapshot state;
 };
 
-inline constexpr std::uint32_t kCheckpointVersion = 1;
+/// The format written. Version 2 (issue 10) adds the input files' digests after the frames;
+/// version 1 is still read (with inputsRecorded false).
+inline constexpr std::uint32_t kCheckpointVersion = 2;
 
 /// The file content: header (magic, version, payload length, checksum) and payload.
 std::string encodeCheckpoint(const Checkpoint& c);
