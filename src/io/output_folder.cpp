@@ -63,8 +63,11 @@ OutputFolderLock::OutputFolderLock(const fs::path& dir, const std::string& optio
       throw InvalidArgument(option + " " + dir.string() +
                             ": the output folder is in use by another electrodem run (pid " +
                             (holder.empty() ? std::string("unknown") : holder) +
-                            "); accepted: a folder no other run writes (wait for that run, or "
-                            "give another --out)");
+                            "); accepted: a folder no other run writes (" +
+                            (option == "--resume" ? std::string("wait for that run to end")
+                                                  : std::string("wait for that run, or give "
+                                                                "another --out")) +
+                            ")");
     throw InvalidArgument(option + " " + dir.string() + ": cannot lock " + file.string() + ": " +
                           reason(err));
   }
