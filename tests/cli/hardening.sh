@@ -157,7 +157,9 @@ msg=$(
 )
 expect "ulimit -f 20" $? 4 "$msg" "output error" "fsize/frames/frame_0000.png" "File too large"
 no_temporaries fsize "ulimit -f 20"
-"$bin" run "$quick" --out pipe 2>&1 | head -c 1 >/dev/null
+# The reader is gone at once; quickstart's first message (an overlap warning at t = 0.11 s)
+# comes mid-run: it killed the run there before (141, no final.csv, no run.json).
+"$bin" run "$quick" --out pipe 2>&1 | true
 rc=${PIPESTATUS[0]}
 [ "$rc" -eq 0 ] || fail "stderr into a closed pipe: exit $rc, expected 0"
 grep -q '"exit_status": "success"' pipe/run.json 2>/dev/null || fail "closed pipe: run.json does not say success"
