@@ -1,12 +1,15 @@
 #include "electrodem/sim/diagnose.hpp"
 
+#include "electrodem/integrate/step_controller.hpp"
 #include "electrodem/sim/system.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <unordered_map>
+#include <utility>
 
 namespace electrodem {
 
@@ -79,11 +82,12 @@ std::string describe(const Approach& a) {
          " m/s";
 }
 
-/// Particle-particle overlaps by binning into cells of the largest diameter (so only the 27
-/// cells around a particle can hold a partner): O(N), and independent of the interaction
-/// lists, which a failed step may have left built at trial positions.
-void particleOverlaps(const ParticleStore& s, std::vector<Overlap>& top,
-                      std::optional<Approach>& next) {
+/// Calls f(i, j, dr, d) (i < j, dr = r_j - r_i, d = |dr|) for every pair of particles in
+/// neighbouring cells of side 2 R_max (so for every touching pair, and more): O(N), and
+/// independent of the interaction lists, which a failed step may have left built at trial
+/// positions.
+template <class F>
+void forEachClosePair(const ParticleStore& s, F&& f) {
   const std::size_t n = s.size();
   double rmax = 0.0;
   for (std::size_t i = 0; i < n; ++i)
@@ -114,15 +118,114 @@ void particleOverlaps(const ParticleStore& s, std::vector<Overlap>& top,
           for (const std::size_t j : it->second) {
             if (j <= i) continue;
             const Vec3 dr = s.position(j) - s.position(i);
-            const double d = norm(dr);
-            const double overlap = s.radius(i) + s.radius(j) - d;
-            if (overlap > 0.0)
-              keepDeepest(top, {i, j, 0, overlap / std::min(s.radius(i), s.radius(j))});
-            else if (d > 0.0)
-              approach(next, i, j, -overlap, -dot(s.velocity(j) - s.velocity(i), dr) / d);
+            f(i, j, dr, norm(dr));
           }
         }
   }
+}
+
+/// Particle-particle overlaps and the next contact to form, from the close pairs.
+void particleOverlaps(const ParticleStore& s, std::vector<Overlap>& top,
+                      std::optional<Approach>& next) {
+  forEachClosePair(s, [&](std::size_t i, std::size_t j, const Vec3& dr, double d) {
+    const double overlap = s.radius(i) + s.radius(j) - d;
+    if (overlap > 0.0)
+      keepDeepest(top, {i, j, 0, overlap / std::min(s.radius(i), s.radius(j))});
+    else if (d > 0.0)
+      approach(next, i, j, -overlap, -dot(s.velocity(j) - s.velocity(i), dr) / d);
+  });
+}
+
+/// |v| without overflow or underflow in the squares (|(1e300, 0, 0)| is 1e300, not inf).
+double safeNorm(const Vec3& v) {
+  const double big = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+  if (!(big > 0.0) || !std::isfinite(big)) return big; // 0, inf or NaN
+  return big * norm(Vec3{v.x / big, v.y / big, v.z / big});
+}
+
+/// The body force or field that gives a particle the most acceleration beyond what a step
+/// of `step` can carry (a step^2 > the smallest radius), non-finite ones first; none when
+/// every one is within it. Particles whose state is already non-finite are left out (the
+/// findings name them).
+std::optional<BodyForce> excessiveBodyForce(const System& sys, double step) {
+  const ParticleStore& s = sys.particles();
+  const ForceModel& m = sys.forceField().model();
+  double rmin = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (std::isfinite(s.radius(i)) && s.radius(i) > 0.0) rmin = std::min(rmin, s.radius(i));
+  if (!std::isfinite(rmin)) return std::nullopt;
+  const double limit = rmin / (step * step);
+  auto usable = [&](std::size_t i) {
+    return isFinite(s.position(i)) && isFinite(s.velocity(i)) && s.mass(i) > 0.0 &&
+           std::isfinite(s.mass(i));
+  };
+  std::optional<BodyForce> worst;
+  auto consider = [&](std::size_t i, std::size_t j, BodyForce::Source src, double force) {
+    const double a = force / s.mass(i);
+    const bool finite = std::isfinite(force) && std::isfinite(a);
+    if (finite && !(a > limit)) return;
+    if (worst && !std::isfinite(worst->acceleration)) return; // the first non-finite stays
+    if (!worst || !finite || a > worst->acceleration) worst = BodyForce{i, j, src, force, a};
+  };
+  using Source = BodyForce::Source;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!usable(i)) continue;
+    const Vec3& r = s.position(i);
+    const Vec3& v = s.velocity(i);
+    consider(i, i, Source::Gravity, safeNorm(m.gravity.force(s.mass(i))));
+    if (m.lorentz.region.contains(r) && s.charge(i) != 0.0) {
+      consider(i, i, Source::Electric, safeNorm(s.charge(i) * m.lorentz.electric));
+      consider(i, i, Source::Magnetic, safeNorm(s.charge(i) * cross(v, m.lorentz.magnetic)));
+    }
+    consider(i, i, Source::Drag, safeNorm(m.drag.force(s.radius(i), v)));
+  }
+  const auto& nf = m.nearField;
+  const auto measures = sys.forceField().nearFieldMeasures();
+  if (nf.enabled && measures.size() == s.size())
+    forEachClosePair(s, [&](std::size_t i, std::size_t j, const Vec3&, double d) {
+      if (!(d > 0.0) || !usable(i) || !usable(j) || nf.switching(d) == 0.0) return;
+      const double f = std::abs(nf.magnitude(d, measures[i], measures[j]) * nf.switching(d));
+      consider(i, j, Source::NearField, f);
+      consider(j, i, Source::NearField, f);
+    });
+  return worst;
+}
+
+/// What gives particle b.i its acceleration, with the numbers, and what to change.
+std::pair<std::string, std::string> describe(const BodyForce& b, const System& sys) {
+  const ParticleStore& s = sys.particles();
+  const ForceModel& m = sys.forceField().model();
+  const std::string on = detail::concat("particle ", b.i, " (mass ", num(s.mass(b.i)), " kg");
+  const std::string charge = detail::concat(", charge ", num(s.charge(b.i)), " C");
+  switch (b.source) {
+  case BodyForce::Source::Gravity:
+    return {"gravity g = " + vec(m.gravity.g) + " m/s^2 on " + on + ")",
+            "gravity.g or the density of the species is extreme for this scenario"};
+  case BodyForce::Source::Electric:
+    return {"the electric field E = " + vec(m.lorentz.electric) + " N/C on " + on + charge + ")",
+            "electric.E or the charges (charge.qbar, charge.rule) are extreme for this scenario"};
+  case BodyForce::Source::Magnetic:
+    return {"the magnetic field B = " + vec(m.lorentz.magnetic) + " T on " + on + charge +
+                ", speed " + num(norm(s.velocity(b.i))) + " m/s)",
+            "electric.B or the charges (charge.qbar, charge.rule) are extreme for this scenario"};
+  case BodyForce::Source::Drag:
+    return {"the gas drag on " + on + ", radius " + num(s.radius(b.i)) + " m, speed " +
+                num(norm(s.velocity(b.i))) + " m/s)",
+            "the gas (drag.rho_gas, drag.mu_gas, drag.gas_velocity) or the density of the "
+            "species is extreme for this scenario"};
+  case BodyForce::Source::NearField: {
+    const auto measures = sys.forceField().nearFieldMeasures();
+    return {detail::concat("the near field of particle ", b.j, " at a centre distance of ",
+                           num(norm(s.position(b.j) - s.position(b.i))),
+                           " m (measures s c = ", num(measures[b.i]), " and ", num(measures[b.j]),
+                           ", abar1 = ", num(m.nearField.abar1),
+                           ", abar2 = ", num(m.nearField.abar2), ") on ", on, ")"),
+            "near_field.abar1/abar2 or what near_field.basis measures (the charges: "
+            "charge.qbar; the masses: the species' density; the sizes) is extreme for this "
+            "scenario"};
+  }
+  }
+  return {};
 }
 
 void wallOverlaps(const System& sys, std::vector<Overlap>& top, std::optional<Approach>& next) {
@@ -171,7 +274,7 @@ void checkDomain(const System& sys, const DomainBox& box) {
                     FailureKind::LeftDomain);
 }
 
-Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain) {
+Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain, double dt) {
   Diagnosis d;
   d.time = sys.time();
   const ParticleStore& s = sys.particles();
@@ -193,6 +296,8 @@ Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain)
     }
   }
   if (domain) d.outside = firstOutside(s, *domain);
+  const double step = dt > 0.0 ? dt : StepControlParams{}.dtMin;
+  d.bodyForce = excessiveBodyForce(sys, step);
   particleOverlaps(s, d.overlaps, d.nextContact);
   wallOverlaps(sys, d.overlaps, d.nextContact);
   if (kind == FailureKind::Unspecified) {
@@ -218,9 +323,34 @@ Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain)
   if (d.fastest)
     parts.push_back(detail::concat("the fastest particle, ", *d.fastest, ", moves at ",
                                    num(d.fastestSpeed), " m/s"));
+  std::string bodyCause;
+  if (d.bodyForce) {
+    const BodyForce& b = *d.bodyForce;
+    const auto [what, hint] = describe(b, sys);
+    double rmin = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (s.radius(i) > 0.0) rmin = std::min(rmin, s.radius(i));
+    if (!std::isfinite(b.acceleration)) {
+      parts.insert(parts.begin(), what + " is a force that is not finite (" + num(b.force) + " N)");
+      bodyCause =
+          what + " gives a force that is not finite (" + num(b.force) + " N): " + hint + ".";
+    } else {
+      parts.insert(parts.begin(),
+                   what + " gives an acceleration of " + num(b.acceleration) + " m/s^2");
+      bodyCause = what + " gives an acceleration of " + num(b.acceleration) +
+                  " m/s^2, which moves a particle farther than the smallest radius (" + num(rmin) +
+                  " m) within a step of " + num(step) +
+                  " s (a dt^2 = " + num(b.acceleration * step * step) + " m): " + hint + ".";
+    }
+  }
   for (std::size_t k = 0; k < parts.size(); ++k) d.findings += (k ? "; " : "") + parts[k];
 
-  // The likely cause.
+  // The likely cause. A body force or field that no step can carry comes first.
+  if (!bodyCause.empty() && kind != FailureKind::Unspecified) {
+    d.cause =
+        kind == FailureKind::NonFinite ? "a force became NaN or infinite: " + bodyCause : bodyCause;
+    return d;
+  }
   const Overlap* deepest = d.overlaps.empty() ? nullptr : &d.overlaps.front();
   const bool deep = deepest && deepest->fraction >= 0.25;
   switch (kind) {

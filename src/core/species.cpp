@@ -14,7 +14,7 @@ void requireNonNegative(double v, const std::string& species, const char* key) {
 }
 } // namespace
 
-std::size_t SpeciesTable::add(const Species& s) {
+void SpeciesTable::validate(const Species& s) {
   require(std::isfinite(s.density) && s.density > 0.0,
           ("species '" + s.name + "': density").c_str(), s.density, "finite and > 0");
   require(std::isfinite(s.pp) && s.pp > 0.0, ("species '" + s.name + "': pp").c_str(), s.pp,
@@ -35,16 +35,23 @@ std::size_t SpeciesTable::add(const Species& s) {
           s.youngs, "finite and > 0");
   require(std::isfinite(s.restitution) && s.restitution > 0.0 && s.restitution <= 1.0,
           ("species '" + s.name + "': restitution").c_str(), s.restitution, "in (0, 1]");
+}
+
+std::size_t SpeciesTable::add(const Species& s) {
+  validate(s);
   species_.push_back(s);
-  rebuild();
-  return species_.size() - 1;
+  // The new row: (n, 0), ..., (n, n).
+  const std::size_t n = species_.size() - 1;
+  for (std::size_t b = 0; b <= n; ++b) pairs_.push_back(combine(species_[n], species_[b]));
+  return n;
 }
 
 void SpeciesTable::setPair(std::size_t a, std::size_t b, const PairParams& p) {
   require(a < species_.size() && b < species_.size(), "species pair index", std::max(a, b),
           "an existing species id");
-  overrides_.push_back({a, b, p});
-  rebuild();
+  PairParams& q = a >= b ? pairs_[a * (a + 1) / 2 + b] : pairs_[b * (b + 1) / 2 + a];
+  q = p;
+  q.tsujiAlpha = tsujiAlpha(p.restitution);
 }
 
 PairParams SpeciesTable::combine(const Species& a, const Species& b) {
@@ -61,18 +68,6 @@ PairParams SpeciesTable::combine(const Species& a, const Species& b) {
   p.restitution = mean(a.restitution, b.restitution);
   p.tsujiAlpha = tsujiAlpha(p.restitution);
   return p;
-}
-
-void SpeciesTable::rebuild() {
-  const std::size_t n = species_.size();
-  pairs_.resize(n * n);
-  for (std::size_t a = 0; a < n; ++a)
-    for (std::size_t b = 0; b < n; ++b) pairs_[a * n + b] = combine(species_[a], species_[b]);
-  for (const auto& o : overrides_) {
-    pairs_[o.a * n + o.b] = o.p;
-    pairs_[o.b * n + o.a] = o.p;
-  }
-  for (PairParams& p : pairs_) p.tsujiAlpha = tsujiAlpha(p.restitution);
 }
 
 } // namespace electrodem

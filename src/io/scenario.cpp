@@ -20,6 +20,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <unordered_map>
 #include <utility>
 
 namespace electrodem::io {
@@ -80,57 +81,228 @@ std::string listOf(const Names<E>& names) {
 
 // ------------------------------------------------------------------ errors
 
-std::string render(const toml::node& n) {
+/// Tables and arrays nested deeper than this are shown as "{ ... }" and "[ ... ]" in
+/// messages: a table header of 15000 dotted parts made the renderer recurse 15000 deep
+/// (a stack overflow, exit 139).
+constexpr int kMaxRenderDepth = 8;
+
+void renderTo(const toml::node& n, std::string& out, int depth) {
   // Arrays and tables element by element, in toml++'s inline layout ("[ 1, 2 ]",
   // "{ a = 1 }"): toml++ 3.3's formatter sizes them up by casting log10(|v|) of each float
   // to size_t unchecked, undefined for |v| < 0.1, inf and nan (found by fuzz/fuzz_scenario:
   // `[1e-5]` under an unknown key). Scalars are still printed by toml++.
   if (const toml::array* a = n.as_array()) {
-    if (a->empty()) return "[]";
-    std::string out = "[ ";
-    for (std::size_t i = 0; i < a->size(); ++i) out += (i ? ", " : "") + render(*a->get(i));
-    return out + " ]";
+    if (a->empty()) {
+      out += "[]";
+    } else if (depth >= kMaxRenderDepth) {
+      out += "[ ... ]";
+    } else {
+      out += "[ ";
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        if (i) out += ", ";
+        renderTo(*a->get(i), out, depth + 1);
+      }
+      out += " ]";
+    }
+    return;
   }
   if (const toml::table* t = n.as_table()) {
-    if (t->empty()) return "{}";
-    std::string out = "{ ";
-    bool first = true;
-    for (const auto& [k, v] : *t) {
-      std::ostringstream key;
-      key << k;
-      out += (first ? "" : ", ") + key.str() + " = " + render(v);
-      first = false;
+    if (t->empty()) {
+      out += "{}";
+    } else if (depth >= kMaxRenderDepth) {
+      out += "{ ... }";
+    } else {
+      out += "{ ";
+      bool first = true;
+      for (const auto& [k, v] : *t) {
+        std::ostringstream key;
+        key << k;
+        out += (first ? "" : ", ") + key.str() + " = ";
+        renderTo(v, out, depth + 1);
+        first = false;
+      }
+      out += " }";
     }
-    return out + " }";
+    return;
   }
   // Floats in the shortest form that reads back (-0.1, not toml++'s -0.10000000000000001;
   // the rule of core/error.hpp), with ".0" kept on whole numbers so "expected an integer;
   // got 3.0" still shows why.
   if (const auto* f = n.as_floating_point()) {
     const double v = f->get();
-    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    if (std::isinf(v)) {
+      out += v > 0 ? "inf" : "-inf";
+      return;
+    }
     char buf[64];
     const auto res = std::to_chars(buf, buf + sizeof buf, v);
-    std::string out(buf, res.ptr);
-    if (out.find_first_of(".eEn") == std::string::npos) out += ".0";
-    return out;
+    const std::string_view text(buf, static_cast<std::size_t>(res.ptr - buf));
+    out += text;
+    if (text.find_first_of(".eEn") == std::string_view::npos) out += ".0";
+    return;
   }
   std::ostringstream os;
   n.visit([&](const auto& v) { os << v; });
-  return os.str();
+  out += os.str();
+}
+
+/// A value as a message shows it: nesting cut at kMaxRenderDepth, the text at kMaxEchoChars
+/// (a 1e6-element array or a 10 MB string was printed whole).
+std::string render(const toml::node& n) {
+  std::string out;
+  renderTo(n, out, 0);
+  return cutForMessage(std::move(out));
+}
+
+/// The source path of what an override (--set) brings: messages name the override.
+std::string overrideSource(const std::string& text) {
+  return "--set " + echoed(text);
+}
+bool isOverrideSource(const std::string& path) {
+  return path.rfind("--set ", 0) == 0;
 }
 
 [[noreturn]] void fail(const std::string& file, const toml::source_region& src,
                        const std::string& key, const std::string& problem,
                        const std::string& got = {}, const std::string& accepted = {}) {
-  // A node made by --set carries the path "--set"; report that instead of the file.
-  std::string where = src.path && !src.path->empty() ? *src.path : file;
+  // A node made by --set carries the path "--set <override>": report that instead of the
+  // file (without a line: an override has one).
+  const std::string where = src.path && !src.path->empty() ? *src.path : file;
   std::string msg = where;
-  if (src.begin.line > 0) msg += ":" + std::to_string(src.begin.line);
+  if (src.begin.line > 0 && !isOverrideSource(where)) msg += ":" + std::to_string(src.begin.line);
   msg += ": " + key + ": " + problem;
   if (!got.empty()) msg += "; got " + got;
   if (!accepted.empty()) msg += "; accepted: " + accepted;
   throw ScenarioError(msg);
+}
+
+// ------------------------------------------------------------------ nesting
+
+/// The most parts of a dotted key or table header, and the deepest nesting of tables and
+/// arrays, that a scenario may have (docs/scenario.md).
+constexpr std::size_t kMaxKeyParts = 32;
+constexpr std::size_t kMaxNesting = 64;
+
+bool isBareKeyChar(char c) {
+  return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' ||
+         c == '-';
+}
+
+/// Refuses TOML text whose keys or nesting go deeper than kMaxKeyParts / kMaxNesting,
+/// before toml++ sees it: toml++ 3.3 recurses once per level while it parses and frees a
+/// table, so a header of 100000 dotted parts (a 200 KB file) overflowed the stack (exit
+/// 139). A light lexer: strings and comments are skipped; a key is a run of bare words,
+/// quoted strings and dots that ends in '=' (or ']' for a header). A value's run has at most
+/// one dot (a float, a time), so only keys can reach the limit. `where` names the text.
+void checkNesting(std::string_view t, const std::string& where, bool fromOverride) {
+  std::size_t line = 1, lineBegin = 0, dots = 0, runStart = 0, headerParts = 0, open = 0,
+              pending = 0;
+  bool inRun = false, lineStart = true, inHeader = false;
+  std::vector<std::size_t> stack; // what each open '{' or '[' adds to the depth
+  auto refuse = [&](const std::string& problem, std::string_view got, const std::string& acc) {
+    std::string msg = where;
+    if (!fromOverride) msg += ":" + std::to_string(line);
+    throw ScenarioError(msg + ": " + problem + "; got " + echoed(got) + "; accepted: " + acc);
+  };
+  auto depthCheck = [&](std::size_t depth, std::size_t i) {
+    if (depth > kMaxNesting)
+      refuse("tables and arrays nested " + std::to_string(depth) + " deep",
+             t.substr(lineBegin, i + 1 - lineBegin),
+             "at most " + std::to_string(kMaxNesting) + " levels (docs/scenario.md)");
+  };
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const char c = t[i];
+    if (c == '\n') {
+      ++line;
+      lineBegin = i + 1;
+      lineStart = true;
+      inRun = false;
+      pending = 0;
+      continue;
+    }
+    if (c == ' ' || c == '\t' || c == '\r') continue;
+    const bool atLineStart = lineStart;
+    lineStart = false;
+    if (c == '#') { // a comment, to the end of the line
+      const auto nl = t.find('\n', i);
+      if (nl == std::string_view::npos) break;
+      i = nl - 1;
+      continue;
+    }
+    if (c == '"' || c == '\'') {
+      const bool basic = c == '"';
+      if (t.substr(i, 3) == (basic ? "\"\"\"" : "'''")) { // multi-line: a value, never a key
+        std::size_t j = i + 3;
+        while (j < t.size() && t.substr(j, 3) != (basic ? "\"\"\"" : "'''")) {
+          if (basic && t[j] == '\\' && j + 1 < t.size() && t[j + 1] != '\n') ++j;
+          if (t[j] == '\n') {
+            ++line;
+            lineBegin = j + 1;
+          }
+          ++j;
+        }
+        // Up to two more quotes belong to the string ("""a""""" ends in a"").
+        for (int extra = 0; extra < 2 && j + 3 < t.size() && t[j + 3] == c; ++extra) ++j;
+        i = std::min(j + 2, t.size());
+        inRun = false;
+        continue;
+      }
+      if (!inRun) {
+        runStart = i;
+        dots = 0;
+      }
+      std::size_t j = i + 1;
+      while (j < t.size() && t[j] != c && t[j] != '\n') {
+        if (basic && t[j] == '\\' && j + 1 < t.size() && t[j + 1] != '\n') ++j;
+        ++j;
+      }
+      i = j < t.size() && t[j] == '\n' ? j - 1 : j; // the newline is counted above
+      inRun = true;
+      continue;
+    }
+    if (isBareKeyChar(c) || c == '.') {
+      if (!inRun) {
+        runStart = i;
+        dots = 0;
+      }
+      inRun = true;
+      if (c == '.') ++dots;
+      continue;
+    }
+    // Anything else ends the run.
+    const std::size_t parts = inRun ? dots + 1 : 0;
+    const bool closesHeader = inHeader && c == ']';
+    if ((c == '=' || closesHeader) && parts > kMaxKeyParts)
+      refuse("a key of " + std::to_string(parts) + " dotted parts",
+             t.substr(runStart, i - runStart),
+             "keys and table headers of at most " + std::to_string(kMaxKeyParts) +
+                 " parts (docs/scenario.md)");
+    if (c == '=') {
+      pending = parts;
+      depthCheck(headerParts + open + pending, i);
+    } else if (c == '[' && atLineStart && stack.empty() && !inHeader) {
+      inHeader = true; // a table header, [a.b] or [[a.b]]
+      if (i + 1 < t.size() && t[i + 1] == '[') ++i;
+    } else if (closesHeader) {
+      inHeader = false;
+      headerParts = parts;
+      open = 0;
+      if (i + 1 < t.size() && t[i + 1] == ']') ++i;
+    } else if (c == '{' || c == '[') {
+      // "a.b = {": a, then b the inline table; "[" in an array: one level more.
+      stack.push_back(std::max<std::size_t>(pending, 1));
+      open += stack.back();
+      pending = 0;
+      depthCheck(headerParts + open, i);
+    } else if ((c == '}' || c == ']') && !stack.empty()) {
+      open -= stack.back();
+      stack.pop_back();
+      pending = 0;
+    } else if (c == ',') {
+      pending = 0;
+    }
+    inRun = false;
+  }
 }
 
 // ------------------------------------------------------------------ reader
@@ -148,6 +320,12 @@ public:
   const std::string& file() const { return file_; }
   const toml::source_region& source() const { return t_.source(); }
   int line() const { return static_cast<int>(t_.source().begin.line); }
+  /// The table's line in the file; 0 when the file has no such table (absent, or made by
+  /// --set), so that a build-time message names no line of the file that is not there.
+  int fileLine() const {
+    const auto& p = t_.source().path;
+    return p && !p->empty() && !isOverrideSource(*p) ? line() : 0;
+  }
 
   const toml::node* get(std::string_view k) {
     seen_.insert(std::string(k));
@@ -315,28 +493,69 @@ void coreCheck(const Reader& r, const std::string& key, F&& f) {
 
 // ------------------------------------------------------------------ sections
 
+constexpr std::size_t kMaxNameChars = 100;
+/// The most output intervals (frames after the one at t = 0) a scenario may ask for.
+constexpr std::size_t kMaxFrames = 10000;
+
+bool isValidName(const std::string& n) {
+  auto alnum = [](char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9');
+  };
+  if (n.empty() || n.size() > kMaxNameChars || !alnum(n[0])) return false;
+  return std::all_of(n.begin(), n.end(),
+                     [&](char c) { return alnum(c) || c == '_' || c == '-' || c == '.'; });
+}
+
 void readScenario(Reader& top, Scenario& s) {
   Reader r(top.table("scenario"), "scenario", top.file());
   if (!top.has("scenario")) top.missing("scenario", "a table [scenario] with at least name");
-  s.name = r.string("name", std::nullopt, "a non-empty string (names the output folder)");
+  // The CLI writes to out/<name>: "../../x", an absolute path, "..", "." or a NUL (which cut
+  // the name) escaped out/ or named no folder of its own.
+  const std::string nameRule = "1 to " + std::to_string(kMaxNameChars) +
+                               " characters from A-Z a-z 0-9 _ - ., the first a letter or a "
+                               "digit (the name is the output folder out/<name>)";
+  s.name = r.string("name", std::nullopt, nameRule);
+  if (!isValidName(s.name)) r.bad(*r.get("name"), "name", "not a valid name", nameRule);
   s.duration = r.number("duration", 1.0, positive, "finite and > 0 [s]");
   s.outputInterval = r.number("output_interval", s.duration / 7.0, positive,
                               "finite and > 0 [s] (default duration / 7: the paper's 8 frames)");
+  // 1e-7 wrote 1e5 frames (or 1e7) without a word. The slack lets duration / kMaxFrames
+  // itself through when the division rounds up.
+  if (s.duration / s.outputInterval > static_cast<double>(kMaxFrames) * (1.0 + 1e-9))
+    r.bad(*r.get("output_interval"), "output_interval",
+          "too many frames: duration " + detail::concat(s.duration) + " s / output_interval " +
+              detail::concat(s.outputInterval) +
+              " s = " + detail::concat(s.duration / s.outputInterval) + " intervals",
+          "at most " + std::to_string(kMaxFrames) +
+              " intervals (docs/scenario.md): an interval >= " +
+              detail::concat(s.duration / static_cast<double>(kMaxFrames)) + " s");
   const std::int64_t seed = r.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max());
   s.seed = static_cast<std::uint64_t>(seed);
   r.finish();
 }
 
+/// Species name -> id: a lookup per use (particles, walls, pairs) in O(1), not a scan of the
+/// species (thousands of species made the reader quadratic).
+using SpeciesIds = std::unordered_map<std::string, std::size_t>;
+
+SpeciesIds speciesIds(const Scenario& s) {
+  SpeciesIds ids;
+  ids.reserve(s.species.size());
+  for (std::size_t k = 0; k < s.species.size(); ++k) ids.emplace(s.species[k].name, k);
+  return ids;
+}
+
 void readSpecies(Reader& top, Scenario& s) {
   const auto list = top.tables("species");
+  SpeciesIds seen;
   if (list.empty()) top.missing("species", "at least one [[species]] table with a name");
   for (std::size_t i = 0; i < list.size(); ++i) {
     Reader r(*list[i], indexed("species", i), top.file());
     Species sp;
     sp.name = r.string("name", std::nullopt);
-    for (const Species& o : s.species)
-      if (o.name == sp.name)
-        r.bad(*r.get("name"), "name", "duplicate species name", "a name not used before");
+    if (!seen.emplace(sp.name, i).second)
+      r.bad(*r.get("name"), "name", "duplicate species name",
+            "a name not used before (species[" + std::to_string(seen[sp.name]) + "] has it)");
     sp.density = r.number("density", sp.density, positive, "finite and > 0 [kg/m^3]");
     sp.kp0 = r.number("kp0", sp.kp0, nonNegative, "finite and >= 0 [N/m^2]");
     sp.pp = r.number("pp", sp.pp, positive, "finite and > 0");
@@ -355,20 +574,20 @@ void readSpecies(Reader& top, Scenario& s) {
         "restitution", sp.restitution, [](double v) { return v > 0.0 && v <= 1.0; },
         "in (0, 1] (used by the tsuji dissipation)");
     r.finish();
-    coreCheck(r, r.path(), [&] {
-      SpeciesTable t;
-      t.add(sp);
-    });
+    coreCheck(r, r.path(), [&] { SpeciesTable::validate(sp); });
     s.species.push_back(sp);
   }
 }
 
-void requireSpecies(const Reader& r, const Scenario& s, const std::string& name,
-                    const toml::node* n, std::string_view k) {
-  for (const Species& sp : s.species)
-    if (sp.name == name) return;
+void requireSpecies(const Reader& r, const Scenario& s, const SpeciesIds& ids,
+                    const std::string& name, const toml::node* n, std::string_view k) {
+  if (ids.count(name)) return;
+  constexpr std::size_t kListed = 10;
   std::string acc = "the name of a [[species]]:";
-  for (const Species& sp : s.species) acc += " \"" + sp.name + "\"";
+  for (std::size_t j = 0; j < s.species.size() && j < kListed; ++j)
+    acc += " \"" + echoed(s.species[j].name) + "\"";
+  if (s.species.size() > kListed)
+    acc += " and " + std::to_string(s.species.size() - kListed) + " more";
   r.bad(*n, k, "unknown species", acc);
 }
 
@@ -394,14 +613,9 @@ constexpr PairKey kPairKeys[] = {
     {"restitution", &PairParams::restitution, true, " and <= 1"},
 };
 
-std::size_t speciesIndex(const Scenario& s, const std::string& name) {
-  for (std::size_t k = 0; k < s.species.size(); ++k)
-    if (s.species[k].name == name) return k;
-  return s.species.size();
-}
-
-void readSpeciesPairs(Reader& top, Scenario& s) {
+void readSpeciesPairs(Reader& top, Scenario& s, const SpeciesIds& ids) {
   const auto list = top.tables("species_pairs");
+  std::set<std::pair<std::size_t, std::size_t>> given;
   for (std::size_t i = 0; i < list.size(); ++i) {
     Reader r(*list[i], indexed("species_pairs", i), top.file());
     SpeciesPairSpec ps;
@@ -414,13 +628,12 @@ void readSpeciesPairs(Reader& top, Scenario& s) {
       r.bad(*n, "between", "wrong type", acc);
     ps.a = arr->get(0)->as_string()->get();
     ps.b = arr->get(1)->as_string()->get();
-    requireSpecies(r, s, ps.a, n, "between");
-    requireSpecies(r, s, ps.b, n, "between");
-    for (const SpeciesPairSpec& o : s.speciesPairs)
-      if ((o.a == ps.a && o.b == ps.b) || (o.a == ps.b && o.b == ps.a))
-        r.bad(*n, "between", "pair given twice", "each pair at most once");
-    ps.params =
-        SpeciesTable::combine(s.species[speciesIndex(s, ps.a)], s.species[speciesIndex(s, ps.b)]);
+    requireSpecies(r, s, ids, ps.a, n, "between");
+    requireSpecies(r, s, ids, ps.b, n, "between");
+    const std::size_t a = ids.at(ps.a), b = ids.at(ps.b);
+    if (!given.emplace(std::min(a, b), std::max(a, b)).second)
+      r.bad(*n, "between", "pair given twice", "each pair at most once");
+    ps.params = SpeciesTable::combine(s.species[a], s.species[b]);
     for (const PairKey& k : kPairKeys) {
       double& v = ps.params.*k.member;
       if (k.positiveOnly)
@@ -435,7 +648,7 @@ void readSpeciesPairs(Reader& top, Scenario& s) {
   }
 }
 
-void readParticles(Reader& top, Scenario& s) {
+void readParticles(Reader& top, Scenario& s, const SpeciesIds& ids) {
   Reader r(top.table("particles"), "particles", top.file());
   const auto rsa = r.tables("rsa");
   for (std::size_t i = 0; i < rsa.size(); ++i) {
@@ -460,7 +673,7 @@ void readParticles(Reader& top, Scenario& s) {
       Reader mr(*members[m], indexed(q.path() + ".members", m), top.file());
       RsaMember mem;
       mem.species = mr.string("species", std::nullopt);
-      requireSpecies(mr, s, mem.species, mr.get("species"), "species");
+      requireSpecies(mr, s, ids, mem.species, mr.get("species"), "species");
       mem.count = static_cast<std::size_t>(mr.integer("count", std::nullopt, 0, 100000000));
       mem.radius = mr.number("radius", std::nullopt, positive, "finite and > 0 [m]");
       mr.finish();
@@ -481,7 +694,7 @@ void readParticles(Reader& top, Scenario& s) {
     p.angularVelocity = q.vec("angular_velocity", Vec3{});
     p.radius = q.number("radius", std::nullopt, positive, "finite and > 0 [m]");
     p.species = q.string("species", std::nullopt);
-    requireSpecies(q, s, p.species, q.get("species"), "species");
+    requireSpecies(q, s, ids, p.species, q.get("species"), "species");
     p.sign = static_cast<int>(q.integer("sign", 1, -1, 1));
     if (p.sign == 0) q.bad(*q.get("sign"), "sign", "value out of range", "+1 or -1");
     p.temperature = q.number("temperature", s.particleTemperature, positive, "finite and > 0 [K]");
@@ -509,10 +722,11 @@ void readCharge(Reader& top, Scenario& s) {
   Reader r(top.table("charge"), "charge", top.file());
   s.chargeRule = r.choice("rule", s.chargeRule, kChargeRules);
   s.qbar = r.number("qbar", s.qbar, finite, "finite [C, C/kg or C/m^2 by rule]");
+  s.chargeLine = r.fileLine();
   r.finish();
 }
 
-void readWalls(Reader& top, Scenario& s) {
+void readWalls(Reader& top, Scenario& s, const SpeciesIds& ids) {
   const auto list = top.tables("walls");
   for (std::size_t i = 0; i < list.size(); ++i) {
     Reader r(*list[i], indexed("walls", i), top.file());
@@ -520,12 +734,20 @@ void readWalls(Reader& top, Scenario& s) {
     w.line = r.line();
     w.point = r.vec("point", w.point);
     w.normal = r.vec("normal", w.normal, "finite and not zero (normalized on use)");
-    if (norm(w.normal) == 0.0)
-      r.bad(*r.get("normal"), "normal", "value out of range", "a non-zero vector");
+    // Scaled by its largest |component| first: norm() of [1e300, 1e300, 0] overflowed (the
+    // normal became 0, refused) and of [1e-160, 0, 0] underflowed (1.0000055664551362).
+    const double big = std::max({std::abs(w.normal.x), std::abs(w.normal.y), std::abs(w.normal.z)});
+    if (big == 0.0)
+      r.bad(*r.get("normal"), "normal", "value out of range", "3 finite numbers, not all zero");
+    // Divided component by component: Vec3's operator/ multiplies by 1 / big, which is inf
+    // for big = 5e-324.
+    const Vec3 scaled{w.normal.x / big, w.normal.y / big, w.normal.z / big};
+    const double length = norm(scaled); // in [1, sqrt(3)]
     // Normalized once: a normal already of unit length (a resolved file) is kept bit for bit.
-    if (std::abs(norm(w.normal) - 1.0) > 1e-12) w.normal = w.normal / norm(w.normal);
+    if (std::abs(length * big - 1.0) > 1e-12)
+      w.normal = Vec3{scaled.x / length, scaled.y / length, scaled.z / length};
     w.species = r.string("species", std::nullopt);
-    requireSpecies(r, s, w.species, r.get("species"), "species");
+    requireSpecies(r, s, ids, w.species, r.get("species"), "species");
     w.temperature = r.number("temperature", w.temperature, positive, "finite and > 0 [K]");
     r.finish();
     s.walls.push_back(w);
@@ -685,7 +907,7 @@ void readDomain(Reader& top, Scenario& s) {
   if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
     r.bad(*r.get("hi"), "hi", "value out of range", "each component > lo's");
   s.domain = DomainBox{lo, hi};
-  s.domainLine = r.line();
+  s.domainLine = r.fileLine();
   r.finish();
 }
 
@@ -695,11 +917,12 @@ Scenario fromTable(const toml::table& root, const std::string& file) {
   Reader top(root, "", file);
   readScenario(top, s);
   readSpecies(top, s);
-  readSpeciesPairs(top, s);
+  const SpeciesIds ids = speciesIds(s);
+  readSpeciesPairs(top, s, ids);
   readModel(top, s); // before particles: [thermal].temperature is the particles' default
-  readParticles(top, s);
+  readParticles(top, s, ids);
   readCharge(top, s);
-  readWalls(top, s);
+  readWalls(top, s, ids);
   readIntegrator(top, s);
   readNeighbors(top, s);
   readDomain(top, s);
@@ -709,57 +932,96 @@ Scenario fromTable(const toml::table& root, const std::string& file) {
 
 // ------------------------------------------------------------------ overrides
 
-/// Splits "a.b[1].c" / "a.b.1.c" into segments; numbers are array indices.
-std::vector<std::string> splitPath(const std::string& path) {
-  std::vector<std::string> seg;
-  std::string cur;
-  for (char c : path) {
-    if (c == '.' || c == '[' || c == ']') {
-      if (!cur.empty()) seg.push_back(cur);
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  if (!cur.empty()) seg.push_back(cur);
-  return seg;
-}
-
 bool isIndex(const std::string& s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
-void applyOverride(toml::table& root, const std::string& text) {
-  const auto eq = text.find('=');
-  auto badSet = [&](const std::string& problem, const std::string& accepted) {
-    throw ScenarioError("--set " + text + ": " + problem + "; accepted: " + accepted);
+const char* const kKeyPathGrammar =
+    "a key path of parts separated by '.', each a bare key [A-Za-z0-9_-]+ optionally followed "
+    "by [index], or an index (digits): species[0].density or species.0.density "
+    "(docs/scenario.md)";
+
+/// Splits a --set key path into parts by the grammar of kKeyPathGrammar ("a.b[1].c",
+/// "a.b.1.c"); parts of digits are array indices. The loose splitter before took
+/// "species[0.density" and "species]0[.density" for species[0].density. `offset` is where the
+/// path starts in the override (for the position a message names).
+std::vector<std::string> splitPath(std::string_view path, std::size_t offset,
+                                   const std::function<void(const std::string&)>& bad) {
+  std::vector<std::string> seg;
+  std::size_t i = 0;
+  auto malformed = [&](const std::string& what) {
+    bad("malformed key path at character " + std::to_string(offset + i + 1) + " (" + what + ")");
   };
+  auto charAt = [&] {
+    return i < path.size() ? "'" + echoed(path.substr(i, 1)) + "'" : std::string("the end");
+  };
+  for (;;) {
+    const std::size_t b = i;
+    while (i < path.size() && isBareKeyChar(path[i])) ++i;
+    if (i == b) malformed(charAt() + " where a key or an index must start");
+    seg.emplace_back(path.substr(b, i - b));
+    if (i < path.size() && path[i] == '[') {
+      const std::size_t d = ++i;
+      while (i < path.size() && path[i] >= '0' && path[i] <= '9') ++i;
+      if (i == d) malformed(charAt() + " where an index (digits) must follow '['");
+      if (i == path.size() || path[i] != ']')
+        malformed(charAt() + " where ']' must close the index");
+      seg.emplace_back(path.substr(d, i - d));
+      ++i;
+    }
+    if (seg.size() > kMaxKeyParts)
+      bad("a key path of more than " + std::to_string(kMaxKeyParts) +
+          " parts (a key or an index each)");
+    if (i == path.size()) return seg;
+    if (path[i] != '.') malformed(charAt() + " where '.' or the end must follow a part");
+    ++i;
+  }
+}
+
+/// A table an override creates: its source path is the override's, so a message about it
+/// (an unknown key, say) names the --set, not the scenario file.
+toml::table overrideTable(const std::string& source) {
+  toml::table doc = toml::parse(std::string_view("[t]"), std::string_view(source));
+  return std::move(*doc.get_as<toml::table>("t"));
+}
+
+void applyOverride(toml::table& root, const std::string& text) {
+  const std::string source = overrideSource(text);
+  auto badSet = [&](const std::string& problem, const std::string& accepted) {
+    throw ScenarioError(source + ": " + problem + "; accepted: " + accepted);
+  };
+  const auto eq = text.find('=');
   if (eq == std::string::npos) badSet("no '=' (key without a value)", "key.path=value");
-  if (eq == 0) badSet("no key", "key.path=value");
-  std::string keyPath = text.substr(0, eq);
-  while (!keyPath.empty() && keyPath.back() == ' ') keyPath.pop_back();
+  // Blanks around the key are dropped (--set ' scenario.duration = 0.1 ').
+  const std::string_view rawKey = std::string_view(text).substr(0, eq);
+  const auto kb = rawKey.find_first_not_of(" \t");
+  if (kb == std::string_view::npos) badSet("no key", "key.path=value");
+  const std::string_view keyPath = rawKey.substr(kb, rawKey.find_last_not_of(" \t") + 1 - kb);
   const std::string valueText = text.substr(eq + 1);
-  const auto seg = splitPath(keyPath);
-  if (seg.empty() || isIndex(seg.back())) badSet("bad key path", "key.path=value");
+  const auto seg =
+      splitPath(keyPath, kb, [&](const std::string& problem) { badSet(problem, kKeyPathGrammar); });
+  if (isIndex(seg.back()))
+    badSet("the key path ends in an index", "a path that ends in a key: species[0].density");
 
   // The value as TOML; a bare word is a string (--set contact.friction=none). The value's
-  // source path is "--set", so an error in it names the override, not the file.
+  // source path is the override's, so an error in it names the override, not the file.
   toml::table parsed;
   const std::string doc = "v = " + valueText;
+  checkNesting(doc, source, true);
   bool ok = false;
   try {
-    parsed = toml::parse(std::string_view(doc), std::string_view("--set"));
+    parsed = toml::parse(std::string_view(doc), std::string_view(source));
     ok = parsed.size() == 1 && parsed.contains("v");
   } catch (const toml::parse_error&) {
   }
   if (!ok) {
     std::string v = valueText;
-    while (!v.empty() && v.front() == ' ') v.erase(v.begin());
-    while (!v.empty() && v.back() == ' ') v.pop_back();
+    while (!v.empty() && (v.front() == ' ' || v.front() == '\t')) v.erase(v.begin());
+    while (!v.empty() && (v.back() == ' ' || v.back() == '\t')) v.pop_back();
     if (v.empty()) badSet("no value", "key.path=value with a TOML value");
     const std::string quoted = "v = '" + v + "'";
     try {
-      parsed = toml::parse(std::string_view(quoted), std::string_view("--set"));
+      parsed = toml::parse(std::string_view(quoted), std::string_view(source));
     } catch (const toml::parse_error&) {
       badSet("value is not TOML", "a TOML value (number, string, boolean, array)");
     }
@@ -775,31 +1037,35 @@ void applyOverride(toml::table& root, const std::string& text) {
       std::size_t i = 0;
       const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), i);
       const bool fits = ec == std::errc{} && end == s.data() + s.size();
-      if (!a) badSet("index " + s + " applied to a non-array", "an index into an array of tables");
+      if (!a)
+        badSet("index " + echoed(s) + " applied to a non-array",
+               "an index into an array of tables");
       if (!fits || i >= a->size())
-        badSet("index " + s + " out of range", "0 to " + std::to_string(a->size() - 1));
+        badSet("index " + echoed(s) + " out of range",
+               a->empty() ? std::string("none: the array is empty")
+                          : "0 to " + std::to_string(a->size() - 1));
       cur = a->get(i);
     } else {
       auto t = cur->as_table();
-      if (!t) badSet("'" + s + "' is not in a table", "a path of tables");
+      if (!t) badSet("'" + echoed(s) + "' is not in a table", "a path of tables");
       if (!t->contains(s)) {
         if (k + 1 < seg.size() && isIndex(seg[k + 1]))
-          badSet("no array '" + s + "'", "an existing array of tables");
-        t->insert(s, toml::table{});
+          badSet("no array '" + echoed(s) + "'", "an existing array of tables");
+        t->insert(s, overrideTable(source));
       }
       toml::node* next = t->get(s);
       // An array of tables addressed without an index: the only element if there is one.
       if (auto a = next->as_array(); a && !(k + 1 < seg.size() && isIndex(seg[k + 1]))) {
         if (a->size() != 1)
-          badSet("'" + s + "' has " + std::to_string(a->size()) + " entries",
-                 "an index: " + s + "[i]");
+          badSet("'" + echoed(s) + "' has " + std::to_string(a->size()) + " entries",
+                 "an index: " + echoed(s) + "[i]");
         next = a->get(0);
       }
       cur = next;
     }
   }
   auto t = cur->as_table();
-  if (!t) badSet("parent of '" + seg.back() + "' is not a table", "a path of tables");
+  if (!t) badSet("parent of '" + echoed(seg.back()) + "' is not a table", "a path of tables");
   if (auto a = t->get_as<toml::array>(seg.back()); a && a->is_array_of_tables())
     badSet("cannot replace an array of tables", "a key inside one entry");
   parsed.get("v")->visit([&](auto& n) { t->insert_or_assign(seg.back(), std::move(n)); });
@@ -836,6 +1102,8 @@ struct TomlWriter {
 Scenario parseScenario(std::string_view text, std::string_view fileName,
                        std::span<const std::string> overrides) {
   const std::string file(fileName);
+  text = withoutBom(text); // toml++ skips one too; the line numbers stay the same
+  checkNesting(text, file, false);
   toml::table root;
   try {
     root = toml::parse(text, fileName);
@@ -1009,10 +1277,11 @@ std::string resolvedToml(const Scenario& s) {
 
 namespace {
 
-std::uint32_t speciesId(const Scenario& s, const std::string& name) {
-  for (std::size_t k = 0; k < s.species.size(); ++k)
-    if (s.species[k].name == name) return static_cast<std::uint32_t>(k);
-  throw ScenarioError(s.fileName + ": unknown species \"" + name + "\"");
+std::uint32_t speciesId(const Scenario& s, const SpeciesIds& ids, const std::string& name) {
+  const auto it = ids.find(name);
+  if (it == ids.end())
+    throw ScenarioError(s.fileName + ": unknown species \"" + echoed(name) + "\"");
+  return static_cast<std::uint32_t>(it->second);
 }
 
 constexpr std::string_view kBlanks = " \t\r";
@@ -1055,7 +1324,7 @@ void parseParticleCsv(std::string_view text, std::string_view fileName, const Sp
       throw ScenarioError(at() + what + ": a blank inside the cell; got \"" + echoed(c) +
                           "\"; accepted: blanks only before or after a cell's text");
   };
-  std::string_view rest = text;
+  std::string_view rest = withoutBom(text); // "\ufeffx" was an unknown column
   while (!rest.empty()) {
     const auto nl = rest.find('\n');
     const std::string_view line = rest.substr(0, nl);
@@ -1208,13 +1477,23 @@ std::unique_ptr<Integrator> BuiltScenario::makeIntegrator() const {
 BuiltScenario build(const Scenario& s) {
   BuiltScenario b;
   b.name = s.name;
-  for (const Species& sp : s.species) b.species.add(sp);
-  for (const SpeciesPairSpec& ps : s.speciesPairs)
-    b.species.setPair(speciesIndex(s, ps.a), speciesIndex(s, ps.b), ps.params);
+  const SpeciesIds names = speciesIds(s);
+  b.species.reserve(s.species.size());
+  // parseScenario() checked these; a Scenario made in code may not have been.
+  for (std::size_t k = 0; k < s.species.size(); ++k) try {
+      b.species.add(s.species[k]);
+    } catch (const InvalidArgument& e) {
+      throw ScenarioError(s.fileName + ": species[" + std::to_string(k) + "]: " + e.what());
+    }
+  for (std::size_t k = 0; k < s.speciesPairs.size(); ++k) {
+    const SpeciesPairSpec& ps = s.speciesPairs[k];
+    b.species.setPair(speciesId(s, names, ps.a), speciesId(s, names, ps.b), ps.params);
+  }
   b.model = s.model;
   b.model.walls.clear();
   for (const WallSpec& w : s.walls)
-    b.model.walls.push_back(Wall{Plane{w.point, w.normal}, speciesId(s, w.species), w.temperature});
+    b.model.walls.push_back(
+        Wall{Plane{w.point, w.normal}, speciesId(s, names, w.species), w.temperature});
   b.neighbors = s.neighbors;
   b.implicit = s.implicit;
   b.implicitParams = s.implicitParams;
@@ -1247,7 +1526,7 @@ BuiltScenario build(const Scenario& s) {
     std::vector<std::uint32_t> ids;
     for (const RsaMember& m : r.members) {
       radii.insert(radii.end(), m.count, m.radius);
-      ids.insert(ids.end(), m.count, speciesId(s, m.species));
+      ids.insert(ids.end(), m.count, speciesId(s, names, m.species));
     }
     RsaResult res;
     try {
@@ -1258,14 +1537,29 @@ BuiltScenario build(const Scenario& s) {
     b.rsaVolumeFractions.push_back(res.volumeFraction);
     sources.push_back(
         {b.particles.size() + radii.size(), "particles.rsa[" + std::to_string(k) + "]"});
+    // The particles in member order: members[m] gave [memberBegin, memberBegin + count).
+    std::size_t m = 0, memberBegin = 0;
     for (std::size_t i = 0; i < radii.size(); ++i) {
+      while (i >= memberBegin + r.members[m].count) memberBegin += r.members[m++].count;
       ParticleSpec p;
       p.position = res.centres[i];
       p.velocity = r.velocity;
       p.radius = radii[i];
       p.species = ids[i];
       p.temperature = s.particleTemperature;
-      b.particles.add(p, b.species);
+      try {
+        b.particles.add(p, b.species);
+      } catch (const InvalidArgument& e) {
+        // A mass of 0 or inf from the density and the radius (density 5e-324, radius
+        // 1e-300) named only "particle 0".
+        const RsaMember& mem = r.members[m];
+        throw ScenarioError(
+            s.fileName + ":" + std::to_string(r.line) + ": particles.rsa[" + std::to_string(k) +
+            "].members[" + std::to_string(m) + "]: species \"" + echoed(mem.species) +
+            "\" (density " + detail::concat(b.species[p.species].density) + " kg/m^3), radius " +
+            detail::concat(mem.radius) + " m: " + e.what() +
+            "; accepted: a density and a radius whose sphere has a finite mass > 0");
+      }
     }
   }
   if (!s.csvPath.empty()) {
@@ -1279,7 +1573,7 @@ BuiltScenario build(const Scenario& s) {
     p.velocity = q.velocity;
     p.angularVelocity = q.angularVelocity;
     p.radius = q.radius;
-    p.species = speciesId(s, q.species);
+    p.species = speciesId(s, names, q.species);
     p.sign = q.sign;
     p.temperature = q.temperature;
     try {
@@ -1293,7 +1587,15 @@ BuiltScenario build(const Scenario& s) {
   if (b.particles.size() == 0)
     throw ScenarioError(s.fileName + ": particles: the sources give no particle; accepted: at "
                                      "least one particle");
-  assignCharges(b.particles, s.chargeRule, s.qbar);
+  try {
+    assignCharges(b.particles, s.chargeRule, s.qbar);
+  } catch (const InvalidArgument& e) {
+    // qbar times a huge mass or area: not a finite charge.
+    throw ScenarioError(s.fileName + (s.chargeLine > 0 ? ":" + std::to_string(s.chargeLine) : "") +
+                        ": charge: qbar = " + detail::concat(s.qbar) + " (rule \"" +
+                        nameOf(kChargeRules, s.chargeRule) + "\"): " + e.what() +
+                        "; accepted: a qbar that gives every particle a finite charge");
+  }
   try {
     validate(b.model, b.species.size());
   } catch (const InvalidArgument& e) {
@@ -1304,7 +1606,8 @@ BuiltScenario build(const Scenario& s) {
   if (b.domain)
     if (const auto i = firstOutside(b.particles, *b.domain)) {
       const Vec3 r = b.particles.position(*i);
-      throw ScenarioError(s.fileName + ":" + std::to_string(s.domainLine) +
+      throw ScenarioError(s.fileName +
+                          (s.domainLine > 0 ? ":" + std::to_string(s.domainLine) : "") +
                           ": domain: " + sourceOf(sources, *i) + " at (" + TomlWriter::num(r.x) +
                           ", " + TomlWriter::num(r.y) + ", " + TomlWriter::num(r.z) +
                           ") starts outside the domain; accepted: every particle centre in "

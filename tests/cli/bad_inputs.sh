@@ -27,6 +27,9 @@ expect_bad() {
   elif ! grep -qF -- "$want" <<<"$first"; then
     echo "FAIL: $cmd $file $*: the message does not name '$want': $first"
     failures=$((failures + 1))
+  elif [ "${#first}" -gt 2000 ]; then # values are cut at 200 characters (issue 10)
+    echo "FAIL: $cmd $file $*: a message of ${#first} characters: ${first:0:300}..."
+    failures=$((failures + 1))
   else
     echo "ok: $cmd $file $*: exit 2: $first"
   fi
@@ -38,12 +41,41 @@ expect_bad() {
 
 for f in toml_syntax wrong_type negative_radius nan_value inf_value huge_count huge_count_float \
   huge_count_in_range overlap_inline behind_wall empty binary_junk unknown_key \
-  unknown_key_scenario does_not_exist; do
+  unknown_key_scenario does_not_exist name_escape deep_header rsa_tiny_radius too_many_frames; do
   expect_bad "$f.toml" check "$f.toml"
 done
-for c in missing_column non_numeric nan negative_radius unknown_species empty bad_sign; do
+for c in missing_column non_numeric nan negative_radius unknown_species empty bad_sign inner_blank; do
   expect_bad "csv_$c.csv" check "csv_$c.toml"
 done
+# Issue 10: what is not a regular file is named as what it is (a directory was "empty CSV"
+# or "missing required key"; /dev/zero read until the memory ran out; a FIFO hung).
+expect_bad "csv_directory.toml: particles.csv: " check csv_directory.toml
+expect_bad "is a directory" check csv_directory.toml
+expect_bad "/dev/zero: is a character device" check csv_dev_zero.toml
+# expect_bad_path WANT PATH: check PATH (not in the bad-inputs folder).
+expect_bad_path() {
+  local msg rc first
+  msg=$(timeout 60 "$bin" check "$2" 2>&1 >/dev/null)
+  rc=$?
+  first="${msg%%$'\n'*}"
+  if [ "$rc" -ne 2 ] || ! grep -qF -- "$1" <<<"$first"; then
+    echo "FAIL: check $2: exit $rc, expected 2 and '$1'; message: ${first:0:300}"
+    failures=$((failures + 1))
+  else
+    echo "ok: check $2: exit 2: $first"
+  fi
+}
+expect_bad_path "scenario file: $dir: is a directory" "$dir"
+expect_bad_path "scenario file: /dev/zero: is a character device" /dev/zero
+mkfifo "$out/fifo.toml" && expect_bad_path "fifo.toml: is a FIFO" "$out/fifo.toml"
+# A 1e6-element array under an unknown key: the message shows its first 200 characters.
+{
+  cat "$dir/base.toml"
+  printf 'x = ['
+  for ((k = 0; k < 1000; ++k)); do printf '1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, '; done
+  printf '1]\n'
+} >"$out/long_array.toml"
+expect_bad_path "bytes in all); accepted: see docs/scenario.md" "$out/long_array.toml"
 # run reports the same, before it writes anything.
 for f in toml_syntax overlap_inline csv_nan; do
   expect_bad "$f" run "$f.toml"
@@ -51,8 +83,31 @@ done
 # Bad --set overrides: the message names the override.
 for s in "nokey" "=1" "scenario.duration" "scenario.duration=-1" "scenario.duration=abc" \
   "scenario.duration=[1," "species[5].density=1" "species[99999999999999999999].density=1" \
-  "species=3" "scenario.nonsense=1" "particles.inline[0].radius=nan"; do
+  "species=3" "scenario.nonsense=1" "particles.inline[0].radius=nan" \
+  "new_section.key=1" "species[0.density=1" "species]0[.density=1" "scenario.output_interval=1e-7" \
+  "scenario.name=../../escaped" "$(printf 'a%.0s.' {1..15000})a=1"; do
   expect_bad "--set" check base.toml --set "$s"
+done
+expect_bad "--set species[0.density=1: malformed key path at character 10" check base.toml \
+  --set "species[0.density=1"
+# A mass of 0 in a packing names the member, its species and density, and the radius.
+expect_bad "rsa_tiny_radius.toml:8: particles.rsa[0].members[0]: species \"a\" (density 2000 kg/m^3), radius 1e-300 m" \
+  check rsa_tiny_radius.toml
+# The output folder is out/<name> (without --out): a name that would leave out/ is refused,
+# by run too, before anything is written.
+expect_bad "name_escape.toml:2: scenario.name: not a valid name" run name_escape.toml
+
+# Accepted, not bad input (issue 10): blanks around a --set key, a CSV with a UTF-8 byte order
+# mark, a wall normal whose length overflows a double.
+for args in "base.toml --set ' scenario.duration = 0.1 '" csv_bom.toml wall_big_normal.toml; do
+  eval "timeout 60 \"$bin\" check \"$dir\"/$args" >/dev/null 2>&1
+  rc=$?
+  if [ "$rc" -ne 0 ]; then
+    echo "FAIL: check $args: exit $rc, expected 0"
+    failures=$((failures + 1))
+  else
+    echo "ok: check $args: exit 0"
+  fi
 done
 
 # Accepted, not bad input: finite positions 2e308 apart (their span overflows a double).

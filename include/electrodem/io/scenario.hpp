@@ -97,6 +97,7 @@ struct Scenario {
   // [charge]
   ChargeRule chargeRule = ChargeRule::PerUnitArea;
   double qbar = 100.0;
+  int chargeLine = 0; ///< of the [charge] table (build-time messages; 0: none)
   // [[walls]]
   std::vector<WallSpec> walls;
   // [contact] [bond] [thermal] [near_field] [electric] [drag] [gravity]; walls empty here

@@ -56,6 +56,17 @@ struct Approach {
   bool isWall() const { return j == Overlap::wallNone; }
 };
 
+/// The largest acceleration a body force or field gives one particle (gravity, the electric
+/// or magnetic field, gas drag, the near field of a close neighbour), when it is more than
+/// a step can carry: not finite, or a * dt^2 above the smallest radius.
+struct BodyForce {
+  std::size_t i = 0; ///< the particle
+  std::size_t j = 0; ///< the near field's partner (source == NearField)
+  enum class Source { Gravity, Electric, Magnetic, Drag, NearField } source = Source::Gravity;
+  double force = 0.0;        ///< |F| [N] (inf or NaN: not finite)
+  double acceleration = 0.0; ///< |F| / m_i [m/s^2]
+};
+
 struct Diagnosis {
   FailureKind kind = FailureKind::Unspecified;
   double time = 0.0;
@@ -65,6 +76,7 @@ struct Diagnosis {
   std::optional<std::size_t> fastest;       ///< the particle with the largest finite speed
   double fastestSpeed = 0.0;
   std::optional<std::size_t> outside; ///< first particle outside the domain (when one given)
+  std::optional<BodyForce> bodyForce; ///< a body force no step can carry (then the cause)
   /// "particles 17 and 1203 overlap by 60% of the smaller radius; the fastest, 5, moves at
   /// 3.2 m/s" (what the state shows, empty when nothing stands out).
   std::string findings;
@@ -75,7 +87,14 @@ struct Diagnosis {
 /// Looks at sys as the failure left it (or, better, at the last accepted state). kind is the
 /// SolverError's; Unspecified is classified from the state (non-finite values, a particle
 /// outside domain). Overlaps are found by binning, O(N), independent of the interaction lists.
-Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain = nullptr);
+///
+/// Body forces and fields are tested first: a non-finite one, or an acceleration a with
+/// a dt^2 above the smallest radius (dt: the step the failure was at; 0: the default step
+/// floor StepControlParams::dtMin, 1e-14 s), is named as the likely cause with its numbers (the
+/// field, the charge, the mass, the near-field measures), whatever the contacts show:
+/// E = 1e300 at t = 0 was blamed on "the contact about to form".
+Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain = nullptr,
+                   double dt = 0.0);
 
 /// "numerical failure at t = T s: <solver message>; <findings>. Likely cause: <cause>"
 std::string failureReport(const Diagnosis& d, const std::string& solverMessage);

@@ -47,30 +47,37 @@ struct PairParams {
 /// 1/G* = 2(2-nu_a)(1+nu_a)/E_a + 2(2-nu_b)(1+nu_b)/E_b (LAMMPS' mix_stiffnessE/G).
 /// setPair() overrides a pair explicitly; tsujiAlpha is always derived from restitution.
 /// The contact stiffness K_p,ij is not in the matrix: it is per particle (temperature, §8).
+///
+/// Cost: the pair matrix is symmetric and stored as its lower triangle, row by row, so add()
+/// appends one row (O(n) for the n-th species) and setPair() writes one entry (O(1)); a
+/// table of n species costs O(n^2) time and memory in all, which the dense pair matrix
+/// needs anyway. (Each add() and setPair() once recombined every pair: O(n^3) for n
+/// species, a minute for 3000.)
 class SpeciesTable {
 public:
-  /// Adds a species after validating it; returns its id.
+  /// Adds a species after validating it (validate()); returns its id.
   std::size_t add(const Species& s);
   /// Overrides the combined parameters of the pair (a, b) (symmetric).
   void setPair(std::size_t a, std::size_t b, const PairParams& p);
+  /// Room for `species` species and their pairs, so that adding them copies nothing.
+  void reserve(std::size_t species) {
+    species_.reserve(species);
+    pairs_.reserve(species * (species + 1) / 2);
+  }
+  /// Throws InvalidArgument naming the species and the bad parameter (what add() checks).
+  static void validate(const Species& s);
 
   std::size_t size() const { return species_.size(); }
   const Species& operator[](std::size_t id) const { return species_.at(id); }
   const PairParams& pair(std::size_t a, std::size_t b) const {
-    return pairs_[a * species_.size() + b];
+    return a >= b ? pairs_[a * (a + 1) / 2 + b] : pairs_[b * (b + 1) / 2 + a];
   }
   /// Combination rule applied to two species (without overrides).
   static PairParams combine(const Species& a, const Species& b);
 
 private:
-  void rebuild();
   std::vector<Species> species_;
-  std::vector<PairParams> pairs_;
-  struct Override {
-    std::size_t a, b;
-    PairParams p;
-  };
-  std::vector<Override> overrides_;
+  std::vector<PairParams> pairs_; ///< lower triangle: (a, b), a >= b, at a (a + 1) / 2 + b
 };
 
 } // namespace electrodem
