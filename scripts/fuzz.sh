@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
-# Fuzzes the scenario parser and the particle CSV reader with libFuzzer (issue #5,
-# docs/bad_input.md): configures and builds the fuzz preset (clang-14, ASan + UBSan), then
+# Fuzzes the scenario parser, the --set overrides and the particle CSV reader with libFuzzer
+# (issues #5 and 10, docs/bad_input.md): configures and builds the fuzz preset (clang-14, ASan + UBSan), then
 # runs each target for a fixed time on a scratch copy of its seed corpus (fuzz/corpus/<name>/,
 # left unmodified). Fails on any crash, sanitizer report, timeout or unexpected exception;
 # the input that did it is left in the scratch folder's artifacts/ and its path printed.
 # Usage: scripts/fuzz.sh [seconds per target, default 60] [target ...]
+#   targets: scenario, particle_csv, overrides (default: all three, one after the other)
 #   FUZZ_WORK=DIR   scratch folder (default build/fuzz/run; emptied first)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
 targets=("$@")
-if [ ${#targets[@]} -eq 0 ]; then targets=(scenario particle_csv); fi
+if [ ${#targets[@]} -eq 0 ]; then targets=(scenario particle_csv overrides); fi
 
 scripts/install-deps.sh
 cmake --preset fuzz >/dev/null
@@ -25,9 +26,12 @@ export OMP_NUM_THREADS=1 # the fuzzed code paths are the same; spare the cores
 status=0
 for t in "${targets[@]}"; do
   case "$t" in
-    scenario) max_len=8192 ;;
+    # 65536: the deep-key seeds (a table header or a --set key of 15000 dotted parts, 30 KB)
+    # fit, and inputs of that size are still cheap for the scenario reader.
+    scenario) max_len=65536 ;;
     particle_csv) max_len=4096 ;;
-    *) echo "fuzz.sh: unknown target '$t' (scenario, particle_csv)" >&2; exit 2 ;;
+    overrides) max_len=65536 ;;
+    *) echo "fuzz.sh: unknown target '$t' (scenario, particle_csv, overrides)" >&2; exit 2 ;;
   esac
   dir="$work/$t"
   rm -rf "$dir"
