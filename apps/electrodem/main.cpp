@@ -648,7 +648,7 @@ int run(const RunOptions& o) {
   } catch (const SolverError& e) {
     // What the state shows where the failure left it, then back to the kept state
     // for the checkpoint, the frame and final.csv.
-    const Diagnosis d = diagnose(sys, e.kind(), domain);
+    const Diagnosis d = diagnose(sys, e.kind(), domain, integ->currentDt());
     std::string report = failureReport(d, e.what());
     if (lastGood) { // back to the kept state, its counters and its rows of the series
       restore(lastGood->state, sys, *integ);
