@@ -389,6 +389,27 @@ TEST(ContactKernel, RollingOnASubstrateAtLeverArmLHasNoTangentialForce) {
   EXPECT_GT(skid.momentI.y, 0.0);
 }
 
+TEST(ContactKernel, SphereBehindTheWallGetsTheFrictionMomentOfItsContactPoint) {
+  // Centre a distance b behind the plane z = 0, sliding along x: the contact point is on the
+  // plane, at r + L n with L = -b and n = -e_z, i.e. b above the centre. The moment on the
+  // sphere is (L n) x F_t = (b e_z) x (F_t,x e_x) = b F_t,x e_y; a clamped L = 0 gave none.
+  const double R = 0.1, b = 0.03;
+  const ContactGeometry g = planeGeometry({0, 0, -b}, R, Plane{{0, 0, 0}, {0, 0, 1}});
+  ASSERT_TRUE(g.touching);
+  ContactInput in{};
+  in.vi = {1.0, 0, 0};
+  in.kp = 1e7;
+  in.rStar = R;
+  in.dt = 1e-4;
+  in.wall = true;
+  const ContactOutput c = contactForce(ZohdiPowerLaw{}, RegularizedStickSlip{}, DissipationLaw{},
+                                       BondLaw{}, g, pairParams(), nullptr, in);
+  ASSERT_LT(c.force.x, 0.0); // friction opposes the sliding
+  expectVecNear(c.momentI, cross(g.li * g.n, Vec3{c.force.x, c.force.y, 0.0}),
+                std::abs(c.force.x) * b * kRel);
+  EXPECT_LT(c.momentI.y, 0.5 * b * c.force.x); // clearly non-zero, of the sign above
+}
+
 TEST(ContactKernel, MomentsAreLeverArmCrossTangentialForce) {
   std::mt19937_64 rng(4242);
   const PairParams p = pairParams();

@@ -198,13 +198,16 @@ TEST(PlaneGeometry, NotTouchingAtOrAboveOneRadius) {
 TEST(PlaneGeometry, AreaHeldAtCrossSectionOnceCentrePassesPlane) {
   const Plane p{{0, 0, 0}, {1, 0, 0}};
   const double R = 0.2;
-  // Exactly at the plane and beyond: A = pi R^2, lever arm 0.
+  // Exactly at the plane and beyond: A = pi R^2; the contact point r + li n stays on the
+  // plane, so the lever arm is the signed distance x (it was clamped to 0: no friction
+  // moment behind the wall, issue 11).
   for (double x : {0.0, -1e-12, -0.1, -0.2, -0.5}) {
     const ContactGeometry g = planeGeometry({x, 0, 0}, R, p);
     expectFiniteGeometry(g);
     ASSERT_TRUE(g.touching);
     EXPECT_NEAR(g.area, kPi * R * R, kRel * kPi * R * R) << "x = " << x;
-    EXPECT_EQ(g.li, 0.0) << "x = " << x;
+    EXPECT_EQ(g.li, x) << "x = " << x;
+    EXPECT_EQ((Vec3{x, 0, 0} + g.li * g.n).x, 0.0) << "contact point off the plane, x = " << x;
   }
   // Non-decreasing and continuous as the centre approaches the plane.
   double previous = 0.0;

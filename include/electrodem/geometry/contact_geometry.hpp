@@ -16,7 +16,7 @@ struct ContactGeometry {
   double delta = 0; ///< overlap R_i + R_j - d (R_i - d for a plane); contact when > 0
   double eps = 0;   ///< strain-like overlap delta / (R_i + R_j) (delta / R_i for a plane) (2.4)
   double area = 0;  ///< contact area A_ij (A.1), 0 when not touching
-  double li = 0;    ///< lever arm: distance from centre i to the contact plane
+  double li = 0;    ///< lever arm: signed distance from centre i to the contact plane along n
   double lj = 0;    ///< lever arm of the partner (0 for a plane)
   bool touching = false; ///< delta > 0 and the normal is defined
 };
@@ -74,7 +74,8 @@ struct Plane {
 
 /// Geometry of sphere (r, R) against a plane treated as a partner of infinite radius (§7):
 /// eps = delta / R, A = pi (R^2 - (R - delta)^2), held at pi R^2 once the centre passes the
-/// plane (§12.11); the contact point lies on the plane at lever arm L = R - delta.
+/// plane (§12.11); the contact point lies on the plane at lever arm L = R - delta (negative
+/// once the centre has passed the plane: the point is still on the plane).
 inline ContactGeometry planeGeometry(const Vec3& r, double R, const Plane& p) {
   ContactGeometry g;
   g.d = dot(r - p.point, p.normal);
@@ -83,9 +84,13 @@ inline ContactGeometry planeGeometry(const Vec3& r, double R, const Plane& p) {
   g.n = -p.normal;
   if (g.delta <= 0.0) return g;
   g.touching = true;
+  // The area is held at pi R^2 once the centre passes the plane (§12.11): clamp for it only.
+  // The contact point stays on the plane, so the lever arm is the signed distance d: centre +
+  // d n' (n' = -normal) is the centre's projection onto the plane, on either side of it
+  // (issue 11: the clamped value gave a sphere behind the wall no friction moment).
   const double l = std::max(g.d, 0.0);
   g.area = std::numbers::pi * (R * R - l * l);
-  g.li = l;
+  g.li = g.d;
   g.lj = 0.0;
   return g;
 }
