@@ -597,7 +597,9 @@ int run(const RunOptions& o) {
     if (steps % seriesEvery == 0) { // the observables cost a contact pass
       const Observables obs = observe(s);
       series.append(steps, rec, obs);
-      if (obs.largestEps > 0.5 && !warnedEps) {
+      // Only overlaps a contact law acts on: with particle_contacts = false spheres pass
+      // through each other by design.
+      if (obs.largestActingEps > 0.5 && !warnedEps) {
         warnedEps = true;
         char msg[200];
         std::snprintf(msg, sizeof msg,

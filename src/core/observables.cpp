@@ -63,6 +63,7 @@ StateAnalysis analyze(const System& sys) {
     own->build(s);
     list = &*own;
   }
+  const bool contactsAct = sys.forceField().model().contacts;
   for (std::size_t i = 0; i < n; ++i) {
     for (const std::uint32_t j : list->neighbors(i)) {
       if (j <= i) continue;
@@ -73,6 +74,7 @@ StateAnalysis analyze(const System& sys) {
       ++a.contactCount[i];
       ++a.contactCount[j];
       obs.largestEps = std::max(obs.largestEps, g.eps);
+      if (contactsAct) obs.largestActingEps = std::max(obs.largestActingEps, g.eps);
       sets.unite(i, j);
     }
   }
@@ -87,6 +89,7 @@ StateAnalysis analyze(const System& sys) {
       ++obs.wallContacts;
       ++a.contactCount[i];
       obs.largestEps = std::max(obs.largestEps, g.eps);
+      obs.largestActingEps = std::max(obs.largestActingEps, g.eps);
       onWall = true;
     }
     if (onWall) ++obs.substrateContacts;

@@ -50,6 +50,24 @@ TEST(Observables, IsolatedParticlesAreSingletonClusters) {
   EXPECT_EQ(c.sizes, (std::vector<std::size_t>{1, 1, 1}));
 }
 
+TEST(Observables, OverlapsWithoutAContactLawAreNotActing) {
+  // eps = 0.6 between two particles: geometric overlap either way; it counts for the
+  // "contact law overwhelmed" warning only when particle contacts are on (issue 11).
+  const std::vector<Vec3> r{{0, 0, 1}, {0.04, 0, 1}};
+  EXPECT_NEAR(analyze(makeSystem(r)).summary.largestActingEps, 0.6, 1e-12);
+  SpeciesTable sp;
+  sp.add(Species{});
+  ParticleStore ps;
+  for (const Vec3& x : r) ps.add({x, {}, {}, kR}, sp);
+  ForceModel off;
+  off.contacts = false;
+  off.walls.push_back({Plane{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}}});
+  const System sys(std::move(ps), sp, off);
+  const Observables o = analyze(sys).summary;
+  EXPECT_NEAR(o.largestEps, 0.6, 1e-12);
+  EXPECT_EQ(o.largestActingEps, 0.0); // the wall is 1 m away
+}
+
 TEST(Observables, TwoTouchingOneCluster) {
   // Centre distance 0.09 < 2R = 0.1: delta = 0.01, eps = 0.1.
   System sys = makeSystem({{0, 0, 1}, {0.09, 0, 1}, {5, 5, 5}});

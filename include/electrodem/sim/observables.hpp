@@ -24,6 +24,9 @@ struct Observables {
   std::size_t largestCluster = 0;    ///< particles in the largest cluster (0 when empty)
   std::size_t substrateContacts = 0; ///< particles touching at least one wall
   double largestEps = 0.0;           ///< max eps (2.4) over touching pairs and walls; 0 if none
+  /// max eps over the overlaps a contact law acts on: walls, and pairs only when the model's
+  /// particle contacts are on (the "contact law is being overwhelmed" warning; issue 11)
+  double largestActingEps = 0.0;
 };
 
 /// Size from which a cluster counts in Observables::clustersAtLeast20 (issue #3 calibration).
