@@ -442,6 +442,28 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
       history.store(u.wall, u.key, u.entry); // in place: the cached lookups stay valid
 }
 
+void ForceField::bondInitialOverlaps(const ParticleStore& s, const Interactions& lists,
+                                     PairHistory& history) const {
+  if (!model_.bond.enabled) return;
+  ContactHistory bonded;
+  bonded.bonded = true;
+  for (std::size_t a = 0; a < s.size(); ++a) {
+    if (model_.contacts)
+      for (const std::uint32_t b : lists.contacts().neighbors(a)) {
+        if (b <= a) continue;
+        const ContactGeometry g =
+            pairGeometry(s.position(a), s.radius(a), s.position(b), s.radius(b));
+        if (g.touching && model_.bond.activates(g.eps))
+          history.store(false, PairHistory::pairKey(a, b), bonded);
+      }
+    for (std::size_t w = 0; w < model_.walls.size(); ++w) {
+      const ContactGeometry g = planeGeometry(s.position(a), s.radius(a), model_.walls[w].plane);
+      if (g.touching && model_.bond.activates(g.eps))
+        history.store(true, PairHistory::wallKey(a, w), bonded);
+    }
+  }
+}
+
 void ForceField::commitHistory(const ParticleStore& s, const Interactions& lists,
                                PairHistory& history, double dt) const {
   std::visit([&](const auto& normal,

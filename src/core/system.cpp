@@ -16,6 +16,9 @@ System::System(ParticleStore particles, SpeciesTable species, ForceModel model,
             ("particle " + std::to_string(i) + ": species").c_str(), particles_.species(i),
             "an id of the system's species table");
   refresh();
+  // Pairs that start above eps_crit are bonded from the first step (a checkpoint's restore
+  // replaces this history with its own).
+  forces_.bondInitialOverlaps(particles_, lists_, history_);
 }
 
 void System::refresh() {

@@ -116,7 +116,9 @@ TEST(Bonds, ActivationThresholdOnAcceptedState) {
   // moves them apart by ~F dt^2/m ~ 1e-9 m, i.e. ~1e-8 in eps, far inside the margin).
   for (const double eps : {kEpsCrit * 1.001, kEpsCrit * 0.999, 0.5 * kEpsCrit}) {
     System sys = pairAt(eps, {}, {});
-    EXPECT_FALSE(bonded(sys)) << "no bond before any accepted state";
+    // The initial state counts as accepted (issue 11): a pair that starts above eps_crit is
+    // bonded in the first step already.
+    EXPECT_EQ(bonded(sys), eps > kEpsCrit) << "before the first step, eps = " << eps;
     ImplicitStaggered integ(ImplicitParams{});
     integ.step(sys, 1.0);
     const double after = geometry(sys).eps;
@@ -168,7 +170,9 @@ TEST(Bonds, AdhesiveForceMatchesHandComputation) {
   EXPECT_EQ(f.y, 0.0);
   EXPECT_EQ(f.z, 0.0);
   // The same pair unbonded feels the repulsion alone: the difference is the adhesion.
-  const System plain = pairAt(eps, {}, {});
+  System plain = pairAt(eps, {}, {});
+  plain.history().clear(); // bonded from the start (issue 11): unbond it by hand
+  ASSERT_FALSE(bonded(plain));
   const Vec3 fp = plain.forceOn(0, kDt, EvalPoint::Trial).force;
   EXPECT_NEAR(f.x - fp.x, kKnb * g.eps * g.eps * g.area, 1e-12 * kKp * g.eps * g.eps * g.area);
 }
@@ -252,6 +256,15 @@ TEST(Bonds, WallBondActivationAndAdhesion) {
     ForceModel m = quietModel();
     m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}});
     System sys(std::move(ps), sp, m);
+    // Bonded before the first step (issue 11): at rest the force is already the bonded one,
+    // (K_p - K_nb) eps^2 A; unbonded it is K_p eps^2 A.
+    EXPECT_EQ(wallBonded(sys), eps > kEpsCrit) << "before the first step, eps = " << eps;
+    {
+      const ContactGeometry g0 = planeGeometry(sys.particles().position(0), kR, m.walls[0].plane);
+      const double k = eps > kEpsCrit ? kKp - kKnb : kKp;
+      EXPECT_NEAR(sys.forceOn(0, kDt, EvalPoint::Trial).force.x, k * g0.eps * g0.eps * g0.area,
+                  1e-12 * kKp * g0.eps * g0.eps * g0.area);
+    }
     ImplicitStaggered integ(ImplicitParams{});
     integ.step(sys, 1.0);
     EXPECT_EQ(wallBonded(sys), eps > kEpsCrit) << "eps = " << eps;

@@ -67,6 +67,7 @@ TEST(HistorySlots, SystemForcesSeeHistoryAddedAfterTheCacheWasTaken) {
   ForceModel m;
   m.bond.enabled = true;
   System sys(threeInARow(sp), sp, m);
+  sys.history().clear(); // an overlap above eps_crit starts bonded (issue 11): unbond it here
   sys.updateLists();
   const Vec3 unbonded = sys.forceOn(0, 1e-5, EvalPoint::Trial).force;
   // Bond {0, 1} behind the cache's back (through the history's API): the force changes.

@@ -121,6 +121,7 @@ TEST(Observables, WallContactAndEps) {
   // Particle 0 at height 0.04 (delta 0.01, eps 0.2), particle 1 at 0.049 (eps 0.02),
   // particle 2 well above. Walls do not merge clusters.
   System sys = makeSystem({{0, 0, 0.04}, {1, 0, 0.049}, {2, 0, 1}}, true);
+  sys.history().clear(); // eps 0.2 starts bonded (issue 11); this test sets the bonds itself
   sys.history().wall(1, 0).bonded = true;
   const StateAnalysis a = analyze(sys);
   EXPECT_EQ(a.summary.substrateContacts, 2u);

@@ -63,6 +63,12 @@ public:
                         const PairHistory& history, double dt, EvalPoint at,
                         const HistorySlots* slots = nullptr) const;
 
+  /// Bonds the contacts of the initial state whose eps is above eps_crit (springs at zero),
+  /// so that a pair that starts bonded is bonded in the first step, not only after it (§4;
+  /// issue 11). Contacts below eps_crit get no entry. No-op without bonds.
+  void bondInitialOverlaps(const ParticleStore& s, const Interactions& lists,
+                           PairHistory& history) const;
+
   /// Updates bond and spring history on an accepted state (§12.4).
   void commitHistory(const ParticleStore& s, const Interactions& lists, PairHistory& history,
                      double dt) const;
@@ -86,8 +92,7 @@ private:
   template <class Normal, class Friction>
   void addContacts(std::size_t i, const Normal& normal, const Friction& friction,
                    const ParticleStore& s, const Interactions& lists, const PairHistory& h,
-                   const HistorySlots* slots, double dt, EvalPoint at,
-                   ParticleForce& out) const;
+                   const HistorySlots* slots, double dt, EvalPoint at, ParticleForce& out) const;
   void addNearField(std::size_t i, const ParticleStore& s, const Interactions& lists,
                     ParticleForce& out) const;
   template <class Normal, class Friction>
