@@ -16,7 +16,8 @@ add_library(electrodem_warnings INTERFACE)
 target_compile_options(electrodem_warnings INTERFACE -Wall -Wextra -Wpedantic
                        $<$<BOOL:${ELECTRODEM_WERROR}>:-Werror>)
 
-# The core: physics, solver, interaction lists. No I/O, no third-party dependency.
+# The core: physics, solver, interaction lists. No I/O; its one third-party dependency is
+# Eigen (header-only), for the small least-squares solve of Anderson acceleration.
 add_library(electrodem_core
   src/core/species.cpp
   src/core/particles.cpp
@@ -26,6 +27,7 @@ add_library(electrodem_core
   src/core/neighbor_list.cpp
   src/core/near_field_tree.cpp
   src/core/implicit_staggered.cpp
+  src/core/anderson.cpp
   src/core/velocity_verlet.cpp
   src/core/system.cpp
   src/core/rsa_packing.cpp
@@ -38,7 +40,9 @@ target_include_directories(electrodem_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 # Threads (issue #4): force evaluation, list builds and Jacobi sweeps; OMP_NUM_THREADS picks
 # the count. Results do not depend on it (each particle's sum runs in a fixed order).
 find_package(OpenMP REQUIRED)
-target_link_libraries(electrodem_core PUBLIC OpenMP::OpenMP_CXX PRIVATE electrodem_warnings)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+target_link_libraries(electrodem_core PUBLIC OpenMP::OpenMP_CXX PRIVATE electrodem_warnings
+                      Eigen3::Eigen)
 
 # The I/O layer on top of the core: scenario files (TOML) and output files.
 find_package(tomlplusplus REQUIRED)

@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   libtomlplusplus-dev libcli11-dev
+  libeigen3-dev
   libcairo2-dev fonts-dejavu-core pkg-config
   clang-format
   clang-14 libclang-rt-14-dev libomp-14-dev

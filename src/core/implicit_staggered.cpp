@@ -25,6 +25,10 @@ void validate(const StepControlParams& p) {
           p.fallbackReduction, "in (0, 1)");
   require(p.maxRestartFactor > 0.0 && p.maxRestartFactor <= 1.0, "maximum restart factor",
           p.maxRestartFactor, "in (0, 1] (1 = the paper's rule)");
+  require(std::isfinite(p.piIntegral) && p.piIntegral > 0.0, "PI integral gain k_I", p.piIntegral,
+          "finite and > 0");
+  require(std::isfinite(p.piProportional) && p.piProportional >= 0.0, "PI proportional gain k_P",
+          p.piProportional, "finite and >= 0");
 }
 
 StepController::StepController(StepControlParams p) : p_(p) {
@@ -37,6 +41,20 @@ double StepController::lambda(double w0, double wK, int K) const {
   const double ref = w0 > 0.0 ? w0 : 1.0;
   return std::pow(p_.tol / ref, 1.0 / (p_.order * p_.maxSweeps)) /
          std::pow(wK / ref, 1.0 / (p_.order * K));
+}
+
+double StepController::errorEstimate(double w0, double wK, int K) const {
+  if (!(wK > 0.0)) return 0.0;
+  const double ref = w0 > 0.0 ? w0 : 1.0;
+  return std::pow(wK / ref, static_cast<double>(p_.maxSweeps) / K) * ref / p_.tol;
+}
+
+double StepController::acceptFactor(double w0, double wK, int K, double previous) const {
+  if (p_.rule == StepRule::Paper || !(previous > 0.0)) return lambda(w0, wK, K);
+  const double e = errorEstimate(w0, wK, K);
+  if (!(e > 0.0)) return std::numeric_limits<double>::infinity();
+  const double k = p_.order * p_.maxSweeps;
+  return std::pow(e, -p_.piIntegral / k) * std::pow(previous / e, p_.piProportional / k);
 }
 
 SweepDecision StepController::decide(double wK, int K) const {
@@ -74,15 +92,59 @@ double StepController::shrink(double dt, double lambda, double wK, double time) 
 
 void validate(const ImplicitParams& p) {
   require(std::isfinite(p.phi) && p.phi >= 0.0 && p.phi <= 1.0, "phi", p.phi, "in [0, 1]");
+  validate(p.anderson);
   validate(p.control);
 }
 
 ImplicitStaggered::ImplicitStaggered(ImplicitParams p)
-    : p_(p), controller_((validate(p), p.control)), dt_(p.control.dtInitial) {}
+    : p_(p), controller_((validate(p), p.control)), dt_(p.control.dtInitial), mixer_(p.anderson) {}
 
 void ImplicitStaggered::restore(const IntegratorState& st) {
   require(std::isfinite(st.dt) && st.dt > 0.0, "restored step size dt", st.dt, "finite and > 0");
+  require(std::isfinite(st.controllerMemory) && st.controllerMemory >= 0.0,
+          "restored step-controller memory", st.controllerMemory, "finite and >= 0");
   dt_ = st.dt;
+  previousError_ = st.controllerMemory;
+}
+
+void ImplicitStaggered::predict(System& sys, double dt) const {
+  auto& s = sys.particles();
+  const double phi = p_.phi;
+  const bool extrapolate =
+      p_.predictor == Predictor::Extrapolated && dtPrev_ > 0.0 && fPrev_.size() == s.size();
+  const double ratio = extrapolate ? dt / dtPrev_ : 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    // (3.1) with F^{L+1} replaced by its estimate.
+    const Vec3 f = extrapolate ? f0_[i] + (phi * ratio) * (f0_[i] - fPrev_[i]) : f0_[i];
+    const Vec3 m = extrapolate ? m0_[i] + (phi * ratio) * (m0_[i] - mPrev_[i]) : m0_[i];
+    const Vec3 v = v0_[i] + (dt / s.mass(i)) * f;
+    s.velocity(i) = v;
+    s.position(i) = r0_[i] + dt * (phi * v + (1.0 - phi) * v0_[i]); // (3.2)
+    s.angularVelocity(i) = w0_[i] + (dt / s.inertia(i)) * m;
+  }
+}
+
+void ImplicitStaggered::pack(const System& sys, std::vector<double>& x) const {
+  const auto& s = sys.particles();
+  x.resize(6 * s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const Vec3& v = s.velocity(i);
+    const Vec3 w = s.radius(i) * s.angularVelocity(i);
+    double* xi = x.data() + 6 * i;
+    xi[0] = v.x, xi[1] = v.y, xi[2] = v.z, xi[3] = w.x, xi[4] = w.y, xi[5] = w.z;
+  }
+}
+
+void ImplicitStaggered::unpack(System& sys, const std::vector<double>& x, double dt) const {
+  auto& s = sys.particles();
+  const double phi = p_.phi;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const double* xi = x.data() + 6 * i;
+    const Vec3 v{xi[0], xi[1], xi[2]};
+    s.velocity(i) = v;
+    s.position(i) = r0_[i] + dt * (phi * v + (1.0 - phi) * v0_[i]); // (3.2): r follows v
+    s.angularVelocity(i) = (1.0 / s.radius(i)) * Vec3{xi[3], xi[4], xi[5]};
+  }
 }
 
 void ImplicitStaggered::saveStartState(const System& sys) {
@@ -175,32 +237,54 @@ StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
   require(remaining > 0.0, "time limit minus current time", remaining, "> 0");
   sys.ensurePrepared();
   saveStartState(sys);
+  const bool anderson = p_.acceleration == Acceleration::Anderson;
   StepRecord rec;
   for (;;) {
     // §12.10: shorten the step to land exactly on tLimit.
     const bool shortened = landsOnLimit(dt_, remaining);
     const double dt = shortened ? remaining : dt_;
     startForces(sys, dt);
+    if (p_.predictor != Predictor::None) predict(sys, dt);
+    if (anderson) mixer_.reset(6 * sys.particles().size());
     double w0 = 0.0, wK = 0.0;
     SweepDecision decision = SweepDecision::Continue;
     int K = 0;
     while (decision == SweepDecision::Continue) {
       ++K;
+      if (anderson) pack(sys, iterate_);
       wK = sweep(sys, dt);
       if (K == 1) w0 = wK;
       // Non-finite error: the state is no longer usable; restart at once (shrink() then falls
       // back to fallbackReduction since (C.5) gives no finite factor).
       decision = std::isfinite(wK) ? controller_.decide(wK, K) : SweepDecision::Restart;
+      if (anderson && decision == SweepDecision::Continue) {
+        // The sweep took x_k to G(x_k) (the state now); start the next one from the mixed
+        // iterate instead. w_K above is the plain sweep's error of x_k, so acceptance and
+        // (C.5) judge the converged map, whatever the mixing did.
+        pack(sys, image_);
+        const AndersonMixer::Outcome o = mixer_.next(iterate_, image_);
+        if (o != AndersonMixer::Outcome::Plain) unpack(sys, iterate_, dt);
+        stats_.mixed += o == AndersonMixer::Outcome::Mixed;
+        stats_.fallbacks += o == AndersonMixer::Outcome::Fallback;
+      }
     }
-    const double lambda = controller_.lambda(w0, wK, K);
+    stats_.sweeps += K;
     if (decision == SweepDecision::Accept) {
+      if (p_.predictor == Predictor::Extrapolated) {
+        fPrev_.assign(f0_.begin(), f0_.end());
+        mPrev_.assign(m0_.begin(), m0_.end());
+        dtPrev_ = dt;
+      }
+      const double factor = controller_.acceptFactor(w0, wK, K, previousError_);
+      previousError_ = controller_.errorEstimate(w0, wK, K);
       sys.setTime(shortened ? tLimit : t0 + dt);
       sys.updateLists();
       sys.commitHistory(dt);
       // A step shortened only to land on tLimit says little about the proper size: keep the
-      // previous proposal unless (C.5) asks for a reduction.
-      const double proposal = controller_.grow(dt, lambda);
-      dt_ = (shortened && lambda >= 1.0) ? std::max(dt_, proposal) : proposal;
+      // previous proposal unless the rule asks for a reduction.
+      const double proposal = controller_.grow(dt, factor);
+      dt_ = (shortened && factor >= 1.0) ? std::max(dt_, proposal) : proposal;
+      ++stats_.steps;
       rec.t = sys.time();
       rec.dt = dt;
       rec.sweeps = K;
@@ -210,10 +294,12 @@ StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
       rec.nextDt = dt_;
       return rec;
     }
-    // Restart from t with a smaller step.
+    // Restart from t with a smaller step, by (C.5) under either rule.
     restoreStartState(sys);
-    dt_ = controller_.shrink(dt, lambda, wK, t0);
+    dt_ = controller_.shrink(dt, controller_.lambda(w0, wK, K), wK, t0);
+    previousError_ = 0.0;
     rec.restarts += 1;
+    ++stats_.restarts;
   }
 }
 

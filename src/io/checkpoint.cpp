@@ -185,6 +185,7 @@ std::string encodeCheckpoint(const Checkpoint& c) {
   p.f64(s.integrator.forceDt);
   p.vecs(s.integrator.force);
   p.vecs(s.integrator.moment);
+  p.f64(s.integrator.controllerMemory); // version 3
 
   Writer h;
   h.bytes().append(kMagic, sizeof kMagic);
@@ -204,9 +205,9 @@ Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name) {
             std::to_string(kHeaderBytes) + "-byte header");
   hr.skip(sizeof kMagic);
   const std::uint32_t version = hr.u32();
-  if (version != 1 && version != kCheckpointVersion)
-    hr.fail("format version " + std::to_string(version) +
-            "; this electrodem reads version 1 and version " + std::to_string(kCheckpointVersion));
+  if (version < 1 || version > kCheckpointVersion)
+    hr.fail("format version " + std::to_string(version) + "; this electrodem reads versions 1 to " +
+            std::to_string(kCheckpointVersion));
   const std::uint64_t length = hr.u64();
   const std::uint64_t checksum = hr.u64();
   const std::uint64_t have = bytes.size() - kHeaderBytes;
@@ -261,6 +262,9 @@ Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name) {
   s.integrator.forceDt = p.f64();
   s.integrator.force = p.vecs();
   s.integrator.moment = p.vecs();
+  // Version 3 adds the step controller's memory (the PI rule's last error estimate); older
+  // checkpoints come from runs with (C.5), which keeps none.
+  if (version >= 3) s.integrator.controllerMemory = p.f64();
   if (!p.atEnd()) p.fail("unexpected bytes after the last field (corrupt file)");
   return c;
 }

@@ -62,6 +62,12 @@ const Names<NearFieldSum> kNearFieldSums{{"direct", NearFieldSum::Direct},
                                          {"tree", NearFieldSum::Tree}};
 const Names<SweepOrdering> kOrderings{{"gauss_seidel", SweepOrdering::GaussSeidel},
                                       {"jacobi", SweepOrdering::Jacobi}};
+const Names<Acceleration> kAccelerations{{"none", Acceleration::None},
+                                         {"anderson", Acceleration::Anderson}};
+const Names<Predictor> kPredictors{{"none", Predictor::None},
+                                   {"explicit", Predictor::Explicit},
+                                   {"extrapolated", Predictor::Extrapolated}};
+const Names<StepRule> kStepRules{{"paper", StepRule::Paper}, {"pi", StepRule::PI}};
 const Names<int> kRsaRegions{{"cylinder", 0}, {"box", 1}};
 
 template <class E>
@@ -865,6 +871,19 @@ void readIntegrator(Reader& top, Scenario& s) {
     ip.phi = r.number(
         "phi", ip.phi, [](double v) { return v >= 0.0 && v <= 1.0; }, "in [0, 1]");
     ip.ordering = r.choice("ordering", ip.ordering, kOrderings);
+    ip.acceleration = r.choice("acceleration", ip.acceleration, kAccelerations);
+    auto& aa = ip.anderson;
+    aa.window = static_cast<int>(r.integer("anderson_window", aa.window, 1, 16));
+    aa.regularization = r.number("anderson_regularization", aa.regularization, nonNegative,
+                                 "finite and >= 0 (relative to |dF|^2 / m)");
+    aa.safeguard = r.boolean("anderson_safeguard", aa.safeguard);
+    aa.maxCondition = r.number(
+        "anderson_max_condition", aa.maxCondition, [](double v) { return v > 1.0; }, "> 1, or inf");
+    ip.predictor = r.choice("predictor", ip.predictor, kPredictors);
+    c.rule = r.choice("step_rule", c.rule, kStepRules);
+    c.piIntegral = r.number("pi_integral", c.piIntegral, positive, "finite and > 0 (k_I)");
+    c.piProportional =
+        r.number("pi_proportional", c.piProportional, nonNegative, "finite and >= 0 (k_P)");
     c.dtInitial = r.number("dt0", c.dtInitial, positive, "finite and > 0 [s]");
     c.dtMax = r.number(
         "dt_max", c.dtMax, [&](double v) { return std::isfinite(v) && v >= c.dtInitial; },
@@ -1249,6 +1268,15 @@ std::string resolvedToml(const Scenario& s) {
     w.kv("scheme", std::string("implicit"));
     w.kv("phi", ip.phi);
     w.kv("ordering", nameOf(kOrderings, ip.ordering));
+    w.kv("acceleration", nameOf(kAccelerations, ip.acceleration));
+    w.kvInt("anderson_window", ip.anderson.window);
+    w.kv("anderson_regularization", ip.anderson.regularization);
+    w.kvBool("anderson_safeguard", ip.anderson.safeguard);
+    w.kv("anderson_max_condition", ip.anderson.maxCondition);
+    w.kv("predictor", nameOf(kPredictors, ip.predictor));
+    w.kv("step_rule", nameOf(kStepRules, c.rule));
+    w.kv("pi_integral", c.piIntegral);
+    w.kv("pi_proportional", c.piProportional);
     w.kv("dt0", c.dtInitial);
     w.kv("dt_max", c.dtMax);
     w.kv("dt_min", c.dtMin);

@@ -142,6 +142,20 @@ TEST(Snapshot, ImplicitContinuesBitForBit) {
   });
 }
 
+// Issue 11's options carry state too: the PI rule remembers e_{n-1} (in the checkpoint), and
+// the Anderson window and the predictor are rebuilt within each step (no state to carry).
+TEST(Snapshot, ImplicitPIAndersonContinuesBitForBit) {
+  expectBitwiseContinuation([] {
+    ImplicitParams p;
+    p.control.dtInitial = 1e-6;
+    p.control.dtMax = 2e-5;
+    p.control.rule = StepRule::PI;
+    p.acceleration = Acceleration::Anderson;
+    p.predictor = Predictor::Explicit;
+    return std::make_unique<ImplicitStaggered>(p);
+  });
+}
+
 TEST(Snapshot, CaptureSortsHistoryAndRecordsLists) {
   const Checkpoint c = sampleCheckpoint();
   for (std::size_t k = 1; k < c.state.pairs.size(); ++k)
@@ -168,7 +182,8 @@ TEST(CheckpointFile, Fnv1a64KnownValues) {
 }
 
 TEST(CheckpointFile, RoundTrip) {
-  const Checkpoint c = sampleCheckpoint();
+  Checkpoint c = sampleCheckpoint();
+  c.state.integrator.controllerMemory = 0.37; // format 3: the PI rule's e_{n-1}
   const std::string bytes = encodeCheckpoint(c);
   EXPECT_EQ(bytes.substr(0, 8), "EDEMCKPT");
   const Checkpoint d = decodeCheckpoint(bytes, "ck.edc");
@@ -191,6 +206,7 @@ TEST(CheckpointFile, RoundTrip) {
   expectSameVecs(d.state.positions, c.state.positions);
   expectSameVecs(d.state.velocities, c.state.velocities);
   expectSameVecs(d.state.angularVelocities, c.state.angularVelocities);
+  EXPECT_TRUE(sameBits(d.state.integrator.controllerMemory, c.state.integrator.controllerMemory));
   ASSERT_EQ(d.state.pairs.size(), c.state.pairs.size());
   ASSERT_EQ(d.state.walls.size(), c.state.walls.size());
   ASSERT_GT(c.state.pairs.size() + c.state.walls.size(), 0u);
@@ -242,7 +258,7 @@ TEST(CheckpointFile, WrongVersionIsRefused) {
   std::string bad = encodeCheckpoint(sampleCheckpoint());
   bad[8] = static_cast<char>(kCheckpointVersion + 1); // little-endian u32 after the magic
   expectRefused(bad, {"version " + std::to_string(kCheckpointVersion + 1),
-                      "version " + std::to_string(kCheckpointVersion)});
+                      "versions 1 to " + std::to_string(kCheckpointVersion)});
 }
 
 // Format 1 (before issue 10) had no input digests: it is still read, and says so, so that a
@@ -259,6 +275,7 @@ TEST(CheckpointFile, FormatOneIsReadWithoutInputDigests) {
   ASSERT_EQ(v2.substr(at, 8), std::string(8, '\0'));
   std::string payload = v2.substr(28);
   payload.erase(at - 28, 8);
+  payload.resize(payload.size() - 8); // format 3's last field, the step controller's memory
   std::string v1 = v2.substr(0, 8);
   for (std::uint64_t v : {std::uint64_t{1}}) // u32 version 1, little-endian
     for (int b = 0; b < 4; ++b) v1 += static_cast<char>((v >> (8 * b)) & 0xffu);

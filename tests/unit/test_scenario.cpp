@@ -121,6 +121,38 @@ TEST(Scenario, CoreValidationIsTranslated) {
             {"in.toml:14", "integrator", "dt_max", "got 0.00025", ">= dt_0"});
 }
 
+// Issue 11's solver keys: read, echoed, and refused with the key and what is accepted.
+TEST(Scenario, SolverKeysAreReadEchoedAndChecked) {
+  const Scenario s = parseScenario(kMinimal + "\n[integrator]\nacceleration = \"anderson\"\n"
+                                              "anderson_window = 6\nanderson_safeguard = false\n"
+                                              "predictor = \"extrapolated\"\nstep_rule = \"pi\"\n"
+                                              "pi_integral = 0.25\n",
+                                   "in.toml");
+  const ImplicitParams& ip = s.implicitParams;
+  EXPECT_EQ(ip.acceleration, Acceleration::Anderson);
+  EXPECT_EQ(ip.anderson.window, 6);
+  EXPECT_FALSE(ip.anderson.safeguard);
+  EXPECT_EQ(ip.predictor, Predictor::Extrapolated);
+  EXPECT_EQ(ip.control.rule, StepRule::PI);
+  EXPECT_EQ(ip.control.piIntegral, 0.25);
+  const std::string once = resolvedToml(s);
+  for (const char* line :
+       {"acceleration = \"anderson\"", "anderson_window = 6", "anderson_safeguard = false",
+        "predictor = \"extrapolated\"", "step_rule = \"pi\"", "pi_integral = 0.25"})
+    EXPECT_NE(once.find(line), std::string::npos) << line << " not in\n" << once;
+  EXPECT_EQ(resolvedToml(parseScenario(once, "r.toml")), once);
+  expectHas(errorOf(kMinimal + "\n[integrator]\nacceleration = \"aitken\"\n"),
+            {"in.toml", "acceleration", "aitken", "anderson"});
+  expectHas(errorOf(kMinimal + "\n[integrator]\nanderson_window = 0\n"),
+            {"in.toml", "anderson_window", "0"});
+  expectHas(errorOf(kMinimal + "\n[integrator]\npredictor = \"taylor\"\n"),
+            {"in.toml", "predictor", "taylor", "extrapolated"});
+  expectHas(errorOf(kMinimal + "\n[integrator]\nstep_rule = \"pid\"\n"),
+            {"in.toml", "step_rule", "pid", "paper"});
+  expectHas(errorOf(kMinimal + "\n[integrator]\npi_proportional = -1\n"),
+            {"in.toml", "pi_proportional", "-1"});
+}
+
 TEST(Scenario, ResolvedTomlRoundTrips) {
   for (const auto& entry : std::filesystem::directory_iterator(scenariosDir())) {
     SCOPED_TRACE(entry.path().string());

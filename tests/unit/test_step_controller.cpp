@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 using namespace electrodem;
 
@@ -32,6 +33,40 @@ TEST(StepController, LambdaMatchesC5) {
   EXPECT_NEAR(c.lambda(1.0, 1e-5, 10), 1.0, 1e-14);
   // Nothing left to converge: unbounded growth, capped later by dt_max.
   EXPECT_TRUE(std::isinf(c.lambda(1.0, 0.0, 2)));
+}
+
+// The error estimate e of which (C.5) is the integral controller Lambda = e^(-1/(p K_d)), and
+// the PI rule on it (issue 11).
+TEST(StepController, PaperRuleIsAnIntegralControllerOnTheErrorEstimate) {
+  const StepController c(paper());
+  for (auto [w0, wk, k] : {std::tuple{1.0, 3e-4, 4}, {0.2, 1e-6, 2}, {1e-3, 5e-6, 7}}) {
+    const double e = c.errorEstimate(w0, wk, k);
+    EXPECT_NEAR(e, std::pow(wk / w0, 10.0 / k) * w0 / 1e-5, 1e-13 * e);
+    const double lambda = c.lambda(w0, wk, k);
+    EXPECT_NEAR(std::pow(e, -1.0 / 20.0), lambda, 1e-13 * lambda);
+    EXPECT_EQ(c.acceptFactor(w0, wk, k, 0.7), lambda); // the paper's rule has no memory
+  }
+}
+
+TEST(StepController, PIRuleUsesThePreviousError) {
+  StepControlParams p = paper();
+  p.rule = StepRule::PI;
+  const StepController c(p);
+  const double w0 = 1.0, wk = 3e-4;
+  const int k = 4;
+  const double e = c.errorEstimate(w0, wk, k);
+  // No previous error (first step, after a restart): (C.5).
+  EXPECT_EQ(c.acceptFactor(w0, wk, k, 0.0), c.lambda(w0, wk, k));
+  // Unchanged error: the integral part alone, e^(-k_I/(p K_d)).
+  EXPECT_NEAR(c.acceptFactor(w0, wk, k, e), std::pow(e, -0.3 / 20.0), 1e-14);
+  // A growing error brakes more than the integral part, a falling one less.
+  EXPECT_LT(c.acceptFactor(w0, wk, k, 0.5 * e), c.acceptFactor(w0, wk, k, e));
+  EXPECT_GT(c.acceptFactor(w0, wk, k, 2.0 * e), c.acceptFactor(w0, wk, k, e));
+  // k_I = 1, k_P = 0 is (C.5) again.
+  p.piIntegral = 1.0;
+  p.piProportional = 0.0;
+  const StepController i(p);
+  EXPECT_NEAR(i.acceptFactor(w0, wk, k, 0.3), c.lambda(w0, wk, k), 1e-14);
 }
 
 TEST(StepController, DecisionFollowsZk) {

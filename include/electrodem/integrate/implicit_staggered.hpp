@@ -2,6 +2,7 @@
 // The implicit phi-scheme (MODEL.md §9, paper (3.1)-(3.5)) solved by staggered Gauss-Seidel
 // fixed-point sweeps with the error-controlled adaptive step of Appendix C.
 #include "electrodem/core/vec3.hpp"
+#include "electrodem/integrate/anderson.hpp"
 #include "electrodem/integrate/integrator.hpp"
 #include "electrodem/integrate/step_controller.hpp"
 
@@ -19,12 +20,37 @@ enum class SweepOrdering {
   Jacobi
 };
 
+/// How the sweeps of one step are combined (issue 11).
+enum class Acceleration {
+  None,    ///< the paper's plain fixed-point iteration: each sweep starts from the last
+  Anderson ///< Anderson mixing of the sweep map over a window of past sweeps (anderson.hpp)
+};
+
+/// The iterate the first sweep of a step starts from.
+enum class Predictor {
+  None,     ///< the start state r^L, v^L (the paper: w_1 = 1, §12.2)
+  Explicit, ///< one explicit phi-step with F^{L+1} taken as F^L: v = v^L + dt F^L / m,
+            ///< r = r^L + dt (phi v + (1 - phi) v^L); likewise the spin
+  /// As Explicit with F^{L+1} extrapolated linearly from the start forces of this step and
+  /// the last accepted one: F^L + (dt / dt_prev) (F^L - F^{L-1}) (Explicit on a first step).
+  Extrapolated
+};
+
 struct ImplicitParams {
   double phi = 0.5; ///< 0 explicit, 0.5 trapezoidal, 1 backward Euler
   /// The paper's Gauss-Seidel, also the scenario default (measured faster over the whole of
   /// Example 4, BENCHMARKS.md).
   SweepOrdering ordering = SweepOrdering::GaussSeidel;
+  Acceleration acceleration = Acceleration::None;
+  AndersonParams anderson; ///< used with Acceleration::Anderson
+  Predictor predictor = Predictor::None;
   StepControlParams control;
+};
+
+/// Counters over the integrator's life, for run statistics and benchmarks.
+struct ImplicitStats {
+  long steps = 0, sweeps = 0, restarts = 0;
+  long mixed = 0, fallbacks = 0; ///< Anderson: mixed iterates, safeguard fall-backs
 };
 
 void validate(const ImplicitParams& p);
@@ -34,10 +60,11 @@ public:
   explicit ImplicitStaggered(ImplicitParams p);
   StepRecord step(System& sys, double tLimit) override;
   double currentDt() const override { return dt_; }
-  IntegratorState state() const override { return {dt_, {}, {}, 0.0}; }
+  IntegratorState state() const override { return {dt_, {}, {}, 0.0, previousError_}; }
   void restore(const IntegratorState& st) override;
   bool keepsStateOnFailure() const override { return true; } ///< a failed attempt is undone
   const ImplicitParams& params() const { return p_; }
+  const ImplicitStats& stats() const { return stats_; }
 
 private:
   // Phases of one attempt, each readable on its own.
@@ -48,12 +75,24 @@ private:
   double sweep(System& sys, double dt);
   double sweepGaussSeidel(System& sys, double dt);
   double sweepJacobi(System& sys, double dt);
+  /// Predictor::Explicit: sets the state to the explicit estimate from the start forces.
+  void predict(System& sys, double dt) const;
+  /// Anderson: the state as one flat vector (v_i, R_i w_i per particle: both in m/s, so the
+  /// least squares weighs spin and translation alike), and back (r from (3.2)).
+  void pack(const System& sys, std::vector<double>& x) const;
+  void unpack(System& sys, const std::vector<double>& x, double dt) const;
 
   ImplicitParams p_;
   StepController controller_;
   double dt_;
   std::vector<Vec3> r0_, v0_, w0_, f0_, m0_; ///< state and forces at the start of the step
   std::vector<Vec3> fk_, mk_;                ///< Jacobi: forces at the previous iterate
+  AndersonMixer mixer_;
+  std::vector<double> iterate_, image_; ///< Anderson: x_k and G(x_k), packed
+  double previousError_ = 0.0;          ///< e_{n-1} of the PI rule (0: none)
+  std::vector<Vec3> fPrev_, mPrev_;     ///< Extrapolated: start forces of the last step
+  double dtPrev_ = 0.0;                 ///< and its size (0: none)
+  ImplicitStats stats_;
 };
 
 } // namespace electrodem

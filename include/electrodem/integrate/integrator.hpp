@@ -25,6 +25,8 @@ struct IntegratorState {
   /// none are cached), and the step size they were computed with.
   std::vector<Vec3> force, moment;
   double forceDt = 0.0;
+  /// The step controller's memory: e_{n-1} of the PI rule (0 when none or not used).
+  double controllerMemory = 0.0;
 };
 
 class Integrator {

@@ -7,6 +7,16 @@
 
 namespace electrodem {
 
+/// How an accepted step's error sets the next step size (issue 11, deliverable 3).
+enum class StepRule {
+  /// The paper's (C.5): an integral controller on the error estimate e_n below.
+  Paper,
+  /// A proportional-integral controller on the same estimate (Gustafsson 1991):
+  ///   Lambda = e_n^(-k_I / (p K_d)) (e_{n-1} / e_n)^(k_P / (p K_d)).
+  /// k_I = 1, k_P = 0 is (C.5). Restarts shrink by (C.5) and forget e_{n-1}.
+  PI
+};
+
 struct StepControlParams {
   double tol = 1.0e-5;       ///< TOL (printed "1075": read as 1e-5)
   int maxSweeps = 10;        ///< K_d
@@ -22,6 +32,9 @@ struct StepControlParams {
   /// (TOL/w_Kd)^(1/(p K_d)), about 0.97 when w_Kd = 2 TOL, so a step whose error stalls just
   /// above TOL (e.g. at a stick/slip switch) can restart many times. 1 = the paper's rule.
   double maxRestartFactor = 1.0;
+  StepRule rule = StepRule::Paper;
+  double piIntegral = 0.3;     ///< k_I of the PI rule
+  double piProportional = 0.4; ///< k_P of the PI rule
 };
 
 /// Throws InvalidArgument naming the bad value (tol <= 0, K_d < 1, dt_max < dt_0, ...).
@@ -36,6 +49,13 @@ public:
 
   /// Lambda_K of (C.5). w0 is the first sweep's error. Returns +infinity when w_K = 0.
   double lambda(double w0, double wK, int K) const;
+  /// The error estimate (C.5) controls: e = (w_K / w_0)^(K_d / K) w_0 / TOL, the error K_d
+  /// sweeps at the observed contraction would reach, relative to TOL; (C.5) is
+  /// Lambda = e^(-1 / (p K_d)). 0 when w_K = 0.
+  double errorEstimate(double w0, double wK, int K) const;
+  /// The growth factor of an accepted step under the chosen rule; previous is e_{n-1}
+  /// (<= 0: none, e.g. the first step or after a restart, where PI acts as (C.5)).
+  double acceptFactor(double w0, double wK, int K, double previous) const;
   /// What to do after sweep K with error wK.
   SweepDecision decide(double wK, int K) const;
   /// Step size after accepting a step of size dt with factor lambda (capped by dt_max and

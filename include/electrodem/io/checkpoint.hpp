@@ -58,7 +58,7 @@ struct Checkpoint {
 
 /// The format written. Version 2 (issue 10) adds the input files' digests after the frames;
 /// version 1 is still read (with inputsRecorded false).
-inline constexpr std::uint32_t kCheckpointVersion = 2;
+inline constexpr std::uint32_t kCheckpointVersion = 3;
 
 /// The file content: header (magic, version, payload length, checksum) and payload.
 std::string encodeCheckpoint(const Checkpoint& c);

@@ -1,0 +1,69 @@
+#pragma once
+// Anderson acceleration of a fixed-point iteration x <- G(x) (issue 11): the next iterate is
+// the affine combination of the last m images G(x_j) whose residuals f_j = G(x_j) - x_j
+// combine to the smallest norm (Walker & Ni, SIAM J. Numer. Anal. 49 (2011), "type II"):
+//   gamma = argmin |f_k - dF gamma|^2 + lambda |gamma|^2,   x_{k+1} = G(x_k) - dG gamma,
+// with dF, dG the differences of consecutive residuals and images. It works on a flat vector
+// of doubles, so it knows nothing of particles: the phi-scheme packs its state into one.
+#include <cstddef>
+#include <span>
+#include <vector>
+
+namespace electrodem {
+
+struct AndersonParams {
+  /// m: the number of past differences kept (issue 11 asks for 2 to 8).
+  int window = 4;
+  /// lambda of the least-squares problem relative to |dF|_F^2 / m (Tikhonov): keeps the
+  /// mixing step bounded when two differences are nearly parallel.
+  double regularization = 1e-10;
+  /// Fall back to the plain iteration when a mixed iterate raised the residual norm.
+  bool safeguard = true;
+  /// Drop the oldest differences while the condition number of dF^T dF exceeds this.
+  double maxCondition = 1e10;
+};
+
+/// Throws InvalidArgument naming the bad value.
+void validate(const AndersonParams& p);
+
+class AndersonMixer {
+public:
+  explicit AndersonMixer(AndersonParams p = {});
+  const AndersonParams& params() const { return p_; }
+
+  /// What next() did.
+  enum class Outcome {
+    Plain,   ///< x_{k+1} = G(x_k): no differences yet (first call after reset())
+    Mixed,   ///< the Anderson combination
+    Fallback ///< the safeguard: the mixed iterate x_k raised the residual; x_{k+1} is the
+             ///< previous image G(x_{k-1}) and the window restarts
+  };
+
+  /// Starts a new solve for vectors of length n (keeps the buffers' memory).
+  void reset(std::size_t n);
+  /// Given the iterate x = x_k that was fed to the map and its image g = G(x_k), overwrites
+  /// x with the next iterate x_{k+1}.
+  Outcome next(std::span<double> x, std::span<const double> g);
+  /// Euclidean norm of the last residual G(x_k) - x_k given to next().
+  double residualNorm() const { return fNorm_; }
+  /// Differences in the window now.
+  int columns() const { return cols_; }
+  /// Counters since construction, for run statistics.
+  long fallbacks() const { return fallbacks_; }
+  long dropped() const { return dropped_; }
+
+private:
+  void dropOldest();
+  void clearWindow();
+
+  AndersonParams p_;
+  std::size_t n_ = 0;
+  int cols_ = 0;
+  std::vector<double> dF_, dG_;           ///< columns, oldest first, each of length n_
+  std::vector<double> fPrev_, gPrev_, f_; ///< f_{k-1}, G(x_{k-1}), f_k
+  double fNorm_ = 0.0, fPrevNorm_ = 0.0;
+  bool havePrev_ = false, lastMixed_ = false;
+  long fallbacks_ = 0, dropped_ = 0;
+};
+
+} // namespace electrodem
