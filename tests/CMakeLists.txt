@@ -20,6 +20,27 @@ endfunction()
 electrodem_test_folder(unit)
 electrodem_test_folder(physics)
 
+# Every physics test again under each implicit-solver option (issue 11): the same executables,
+# with ELECTRODEM_TEST_SOLVER naming the option (tests/support/solver_variant.hpp), as
+# physics[VARIANT].Suite.Test with the label solver_variants (`ctest -L solver_variants`).
+set(ELECTRODEM_SOLVER_VARIANTS paper anderson+extrapolated jacobi+anderson+explicit pi
+    CACHE STRING "implicit-solver options the physics tests also run under")
+# Only the files that build an implicit integrator through testImplicitParams() run again.
+file(GLOB physics_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp)
+foreach(src IN LISTS physics_sources)
+  file(STRINGS ${src} uses_variant REGEX "testImplicitParams\\(\\)")
+  if(NOT uses_variant)
+    continue()
+  endif()
+  get_filename_component(stem ${src} NAME_WE)
+  foreach(variant IN LISTS ELECTRODEM_SOLVER_VARIANTS)
+    gtest_discover_tests(physics_${stem} TEST_PREFIX "physics[${variant}]."
+                         PROPERTIES LABELS solver_variants
+                                    ENVIRONMENT "ELECTRODEM_TEST_SOLVER=${variant}"
+                         DISCOVERY_TIMEOUT 60)
+  endforeach()
+endforeach()
+
 # Every shipped scenario through the CLI, shortened (label cli).
 if(TARGET electrodem)
   add_test(NAME cli.options

@@ -5,6 +5,7 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/sim/run.hpp"
+#include "support/solver_variant.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,6 +15,7 @@
 #include <vector>
 
 using namespace electrodem;
+using electrodem::test_support::testImplicitParams;
 
 namespace {
 
@@ -91,7 +93,8 @@ void expectAllAcceptedWithinTolerance(const std::vector<StepRecord>& recs, doubl
 
 TEST(AdaptiveStep, SmoothProblemGrowsToDtMax) {
   System sys = smoothSystem();
-  const ImplicitParams ip; // paper values: dt_0 = 2.5e-6, dt_max = 2.5e-4, TOL = 1e-5, K_d = 10
+  const ImplicitParams ip =
+      testImplicitParams(); // paper values: dt_0 = 2.5e-6, dt_max = 2.5e-4, TOL = 1e-5, K_d = 10
   ImplicitStaggered integ(ip);
   const auto recs = runRecords(sys, integ, 0.05);
   ASSERT_GE(recs.size(), 3u);
@@ -99,8 +102,15 @@ TEST(AdaptiveStep, SmoothProblemGrowsToDtMax) {
   EXPECT_EQ(recs.front().dt, ip.control.dtInitial);
   // With w_1 = 1 (§12.2), acceptance at K = 2 with w_2 <= TOL gives
   // Lambda_2 = TOL^(1/20) / w_2^(1/4) >= 0.56 / 0.056 = 10; on this smooth problem w_2 is tiny
-  // and (C.5) takes dt to dt_max in one step (§12.13: the paper has no growth cap).
-  EXPECT_EQ(recs.front().nextDt, ip.control.dtMax);
+  // and (C.5) takes dt to dt_max in one step (§12.13: the paper has no growth cap). A predictor
+  // makes w_1 itself tiny, so (C.5) grows dt by (TOL / w_1)^(1/(p K_d)) per step instead: more
+  // steps to dt_max, but never a shrinking one.
+  std::size_t grown = 1; // steps until the proposal is dt_max
+  while (grown < recs.size() && recs[grown - 1].nextDt < ip.control.dtMax) ++grown;
+  if (ip.predictor == Predictor::None) {
+    EXPECT_EQ(recs.front().nextDt, ip.control.dtMax);
+  }
+  ASSERT_LT(grown, recs.size()) << "dt never reached dt_max";
   for (std::size_t k = 1; k < recs.size(); ++k) {
     // The last step may be shortened to land on the end time (§12.10); all others must not
     // shrink on a smooth problem.
@@ -110,13 +120,13 @@ TEST(AdaptiveStep, SmoothProblemGrowsToDtMax) {
     EXPECT_LE(recs[k].dt, ip.control.dtMax);
     EXPECT_EQ(recs[k].restarts, 0);
   }
-  // Everything after the first step runs at dt_max (the last one may be shortened to land).
-  for (std::size_t k = 1; k + 1 < recs.size(); ++k) EXPECT_EQ(recs[k].dt, ip.control.dtMax);
+  // Everything after the growth runs at dt_max (the last one may be shortened to land).
+  for (std::size_t k = grown; k + 1 < recs.size(); ++k) EXPECT_EQ(recs[k].dt, ip.control.dtMax);
 }
 
 TEST(AdaptiveStep, GrowthCapLimitsTheRatio) {
   System sys = smoothSystem();
-  ImplicitParams ip;
+  ImplicitParams ip = testImplicitParams();
   ip.control.growthCap = 2.0;
   ImplicitStaggered integ(ip);
   const auto recs = runRecords(sys, integ, 0.01);
@@ -138,7 +148,7 @@ TEST(AdaptiveStep, GrowthCapLimitsTheRatio) {
 
 TEST(AdaptiveStep, LandsExactlyOnEndAndOutputTimes) {
   System sys = smoothSystem();
-  ImplicitStaggered integ(ImplicitParams{});
+  ImplicitStaggered integ(testImplicitParams());
   // Output times that are not multiples of any step size.
   for (const double t : {0.0012345, 0.0173, 0.0173001, 0.05}) {
     double sum = sys.time();
@@ -159,12 +169,12 @@ TEST(AdaptiveStep, LandsExactlyOnEndAndOutputTimes) {
   }
   // A step shortened to land on an output time does not shrink the next proposal: dt stays at
   // dt_max on this smooth problem.
-  EXPECT_EQ(integ.currentDt(), ImplicitParams{}.control.dtMax);
+  EXPECT_EQ(integ.currentDt(), testImplicitParams().control.dtMax);
 }
 
 TEST(AdaptiveStep, StiffImpactForcesRestartsWithSmallerStep) {
   System sys = impactSystem();
-  const ImplicitParams ip;
+  const ImplicitParams ip = testImplicitParams();
   ImplicitStaggered integ(ip);
   double proposal = ip.control.dtInitial; // what the next step tries first
   int restarted = 0, restartsTotal = 0;
@@ -199,29 +209,60 @@ TEST(AdaptiveStep, StiffImpactForcesRestartsWithSmallerStep) {
   EXPECT_LT(dtMinSeen, 0.1 * ip.control.dtMax);
 }
 
-class AdaptiveStepFloor : public ::testing::TestWithParam<double> {};
+class AdaptiveStepFloor : public ::testing::TestWithParam<double> {
+protected:
+  static constexpr double kProbeEnd = 2.5e-4; ///< 100 dt_0: where a failure must show
+  /// The first step's attempt at dt_0 with a floor just under dt_0.
+  static ImplicitParams flooredParams() {
+    ImplicitParams ip = testImplicitParams();
+    ip.control.dtMin = 0.99 * ip.control.dtInitial;
+    return ip;
+  }
+  /// The smallest K_p0 = GetParam() * 10^k (k = 0 ... 6) whose first step this solver cannot
+  /// take at dt_0: from 1e13 the paper's plain sweeps stall above TOL, Anderson-accelerated
+  /// ones still converge up to about 1e15 (issue 11), and from 1e16 every solver diverges to
+  /// overflow. Fails the test when none is found.
+  static double unsolvableStiffness(double from) {
+    for (double k = from; k <= from * 1.5e6; k *= 10.0) {
+      System sys = squeezedSystem(k);
+      ImplicitStaggered integ(flooredParams());
+      try {
+        advanceTo(sys, integ, kProbeEnd);
+      } catch (const SolverError&) {
+        return k;
+      }
+    }
+    ADD_FAILURE() << "no stiffness from " << from << " up makes the first step fail";
+    return from;
+  }
+};
 
 TEST_P(AdaptiveStepFloor, StopsWithClearMessage) {
-  // Enormous stiffness (1e13 and 1e16, 1e6 and 1e9 times the paper's): the sweeps at dt_0 do not
-  // converge (1e13: they stall above TOL; 1e16: they diverge to overflow), and the first
-  // restart would take dt below a floor set just under dt_0.
-  System sys = squeezedSystem(GetParam());
-  const Vec3 r0 = sys.particles().position(0), v0 = sys.particles().velocity(0);
-  ImplicitParams ip;
-  ip.control.dtMin = 0.99 * ip.control.dtInitial;
-  ImplicitStaggered integ(ip);
+  // Enormous stiffness (1e13 and more, 1e6 times the paper's): the sweeps at dt_0 do not
+  // converge (they stall above TOL or diverge to overflow), and the first restart would take
+  // dt below a floor set just under dt_0.
+  const double kp0 = unsolvableStiffness(GetParam());
+  System sys = squeezedSystem(kp0);
+  // The last accepted state (an accelerated solver may take some steps before it fails).
+  double t0 = 0.0;
+  Vec3 r0 = sys.particles().position(0), v0 = sys.particles().velocity(0);
+  ImplicitStaggered integ(flooredParams());
   try {
-    advanceTo(sys, integ, 0.01);
+    advanceTo(sys, integ, kProbeEnd, [&](const System& s, const StepRecord&) {
+      t0 = s.time();
+      r0 = s.particles().position(0);
+      v0 = s.particles().velocity(0);
+    });
     FAIL() << "expected SolverError below the dt floor";
   } catch (const SolverError& e) {
     const std::string msg = e.what();
-    std::printf("K_p0 = %g: %s\n", GetParam(), msg.c_str());
+    std::printf("K_p0 = %g: %s\n", kp0, msg.c_str());
     EXPECT_NE(msg.find("dt_min"), std::string::npos) << msg;
     EXPECT_NE(msg.find("floor"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("t = 0"), std::string::npos) << msg; // names when it happened
+    EXPECT_NE(msg.find("at t = "), std::string::npos) << msg; // names when it happened
   }
   // The failed attempt was rolled back: the state is the start of the step, time unchanged.
-  EXPECT_EQ(sys.time(), 0.0);
+  EXPECT_EQ(sys.time(), t0);
   EXPECT_EQ(sys.particles().position(0), r0);
   EXPECT_EQ(sys.particles().velocity(0), v0);
 }
@@ -230,11 +271,13 @@ TEST_P(AdaptiveStepFloor, SameProblemIsSolvedByRestartsWithoutTheFloor) {
   // Control for the test above: with the default floor (1e-14) the same problem is solved by
   // restarts with smaller steps, so the error above really came from the floor, and a sweep
   // that diverges (even to overflow) is a failed attempt, not the end of the run.
-  System sys = squeezedSystem(GetParam());
-  const ImplicitParams ip;
+  System sys = squeezedSystem(unsolvableStiffness(GetParam()));
+  const ImplicitParams ip = testImplicitParams();
   ImplicitStaggered integ(ip);
   int restarts = 0;
-  const double tEnd = 2e-5; // several dt_0, so the first step is not shortened to land
+  // 100 dt_0: past the step at which the floor stopped the run above (an accelerated solver
+  // can take steps before the one it cannot), and the first step is not shortened to land.
+  const double tEnd = kProbeEnd;
   double dtMinSeen = ip.control.dtInitial;
   const auto n = advanceTo(sys, integ, tEnd, [&](const System& s, const StepRecord& r) {
     restarts += r.restarts;
@@ -249,6 +292,32 @@ TEST_P(AdaptiveStepFloor, SameProblemIsSolvedByRestartsWithoutTheFloor) {
   EXPECT_GT(restarts, 0);
   EXPECT_LT(dtMinSeen, ip.control.dtInitial);
   EXPECT_EQ(sys.time(), tEnd);
+}
+
+// What Anderson acceleration buys on the stiffest problems (issue 11): the squeeze at
+// K_p0 = 1e13 on which the paper's plain sweeps stall above TOL at dt_0 is solved at dt_0 with
+// the same K_d when the sweeps are mixed.
+TEST(AdaptiveStepAnderson, SolvesAtDt0ASqueezeThePlainSweepsCannot) {
+  ImplicitParams plain;
+  plain.acceleration = Acceleration::None;
+  plain.predictor = Predictor::None;
+  plain.control.dtMin = 0.99 * plain.control.dtInitial;
+  ImplicitParams mixed = plain;
+  mixed.acceleration = Acceleration::Anderson;
+  {
+    System sys = squeezedSystem(1e13);
+    ImplicitStaggered integ(plain);
+    EXPECT_THROW(advanceTo(sys, integ, 2e-5), SolverError);
+  }
+  System sys = squeezedSystem(1e13);
+  ImplicitStaggered integ(mixed);
+  int restarts = 0;
+  advanceTo(sys, integ, 2e-5, [&](const System&, const StepRecord& r) {
+    restarts += r.restarts;
+    EXPECT_LE(r.error / mixed.control.tol, 1.0);
+  });
+  EXPECT_EQ(restarts, 0);
+  EXPECT_EQ(sys.time(), 2e-5);
 }
 
 INSTANTIATE_TEST_SUITE_P(Stiffness, AdaptiveStepFloor, ::testing::Values(1e13, 1e16));

@@ -4,6 +4,7 @@
 // force K_nb eps^p_b A n (towards the partner), and breaks once delta <= 0. Walls bond alike.
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/sim/run.hpp"
+#include "support/solver_variant.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,6 +14,7 @@
 #include <vector>
 
 using namespace electrodem;
+using electrodem::test_support::testImplicitParams;
 
 namespace {
 
@@ -73,7 +75,7 @@ CollisionLog collide(double speed, double tEnd) {
   ps.add({{0.0, 0.0, 0.0}, {speed, 0.0, 0.0}, {}, kR}, sp);
   ps.add({{2 * kR + 0.005, 0.0, 0.0}, {-speed, 0.0, 0.0}, {}, kR}, sp);
   System sys(std::move(ps), sp, quietModel());
-  ImplicitStaggered integ(ImplicitParams{});
+  ImplicitStaggered integ(testImplicitParams());
   CollisionLog log;
   bool wasBonded = false, madeAlready = false;
   advanceTo(sys, integ, tEnd, [&](const System& s, const StepRecord& r) {
@@ -119,7 +121,7 @@ TEST(Bonds, ActivationThresholdOnAcceptedState) {
     // The initial state counts as accepted (issue 11): a pair that starts above eps_crit is
     // bonded in the first step already.
     EXPECT_EQ(bonded(sys), eps > kEpsCrit) << "before the first step, eps = " << eps;
-    ImplicitStaggered integ(ImplicitParams{});
+    ImplicitStaggered integ(testImplicitParams());
     integ.step(sys, 1.0);
     const double after = geometry(sys).eps;
     EXPECT_NEAR(after, eps, 1e-6);
@@ -201,7 +203,7 @@ TEST(Bonds, PersistsAcrossInteractionListRebuilds) {
   EXPECT_EQ(sys.interactions().contacts().stats().builds, builds0 + 1);
   EXPECT_TRUE(bonded(sys));
 
-  ImplicitStaggered integ(ImplicitParams{});
+  ImplicitStaggered integ(testImplicitParams());
   int steps = 0;
   advanceTo(sys, integ, 0.05, [&](const System& s, const StepRecord& r) {
     ++steps;
@@ -226,7 +228,7 @@ TEST(Bonds, SeparatingPairBreaksOnceDeltaNonPositive) {
   System sys = pairAt(0.12, {-1.0, 0.0, 0.0}, {1.0, 0.0, 0.0});
   sys.commitHistory(kDt);
   ASSERT_TRUE(bonded(sys));
-  ImplicitStaggered integ(ImplicitParams{});
+  ImplicitStaggered integ(testImplicitParams());
   bool broke = false;
   int bondedInContact = 0;
   advanceTo(sys, integ, 0.02, [&](const System& s, const StepRecord& r) {
@@ -265,7 +267,7 @@ TEST(Bonds, WallBondActivationAndAdhesion) {
       EXPECT_NEAR(sys.forceOn(0, kDt, EvalPoint::Trial).force.x, k * g0.eps * g0.eps * g0.area,
                   1e-12 * kKp * g0.eps * g0.eps * g0.area);
     }
-    ImplicitStaggered integ(ImplicitParams{});
+    ImplicitStaggered integ(testImplicitParams());
     integ.step(sys, 1.0);
     EXPECT_EQ(wallBonded(sys), eps > kEpsCrit) << "eps = " << eps;
     if (eps > kEpsCrit) {
@@ -293,7 +295,7 @@ TEST(Bonds, WallBondPersistsWhilePressedAndBreaksOnLeaving) {
   ForceModel m = quietModel();
   m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}});
   System sys(std::move(ps), sp, m);
-  ImplicitStaggered integ(ImplicitParams{});
+  ImplicitStaggered integ(testImplicitParams());
   double maxEps = 0.0;
   bool was = false, everBonded = false, broke = false;
   advanceTo(sys, integ, 0.03, [&](const System& s, const StepRecord& r) {

@@ -33,6 +33,7 @@
 #include "electrodem/integrate/velocity_verlet.hpp"
 #include "electrodem/sim/run.hpp"
 #include "support/random.hpp"
+#include "support/solver_variant.hpp"
 
 #include <gtest/gtest.h>
 
@@ -44,6 +45,7 @@
 #include <vector>
 
 using namespace electrodem;
+using electrodem::test_support::testImplicitParams;
 
 namespace {
 
@@ -146,7 +148,7 @@ struct ImplicitRun {
 ImplicitRun runImplicit(double tol, double tEnd,
                         SweepOrdering ordering = SweepOrdering::GaussSeidel) {
   Scene su = makeScene();
-  ImplicitParams ip;
+  ImplicitParams ip = testImplicitParams();
   ip.ordering = ordering;
   ip.phi = 0.5; // the identity for L above is written for phi = 1/2 (the paper's value)
   ip.control.tol = tol;

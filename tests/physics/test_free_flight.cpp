@@ -1,10 +1,12 @@
 // Physics test 1 (issue #2): a single charged particle in a uniform E field plus gravity.
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/sim/run.hpp"
+#include "support/solver_variant.hpp"
 
 #include <gtest/gtest.h>
 
 using namespace electrodem;
+using electrodem::test_support::testImplicitParams;
 
 TEST(FreeFlight, ChargedParticleMatchesClosedForm) {
   SpeciesTable sp;
@@ -18,7 +20,7 @@ TEST(FreeFlight, ChargedParticleMatchesClosedForm) {
   m.lorentz.electric = {-100.0, 20.0, 0.0};
   m.drag.model = DragModel::None;
   System sys(std::move(ps), sp, m);
-  ImplicitStaggered integ(ImplicitParams{});
+  ImplicitStaggered integ(testImplicitParams());
   advanceTo(sys, integ, 1.0);
   const auto& s = sys.particles();
   // MODEL.md §10 (4.4): constant acceleration a = qE/m + g.

@@ -2,6 +2,7 @@
 // contact law (2.3) with area (A.1), dissipation (2.7), integrated by the phi = 0.5 scheme.
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/sim/run.hpp"
+#include "support/solver_variant.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,6 +11,7 @@
 #include <numbers>
 
 using namespace electrodem;
+using electrodem::test_support::testImplicitParams;
 
 namespace {
 
@@ -55,7 +57,7 @@ Collision collide(double damping, double dt) {
   m.friction = NoFriction{}; // head-on: the tangential velocity is zero anyway
   System sys(std::move(ps), sp, m);
 
-  ImplicitParams ip;
+  ImplicitParams ip = testImplicitParams();
   ip.phi = 0.5;
   ip.control.dtInitial = dt;
   ip.control.dtMax = dt;

@@ -13,6 +13,7 @@
 // discretisation errors measured (>= 1e-6).
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/sim/run.hpp"
+#include "support/solver_variant.hpp"
 
 #include <gtest/gtest.h>
 
@@ -21,6 +22,7 @@
 #include <vector>
 
 using namespace electrodem;
+using electrodem::test_support::testImplicitParams;
 
 namespace {
 
@@ -77,7 +79,7 @@ double runError(double phi, double dt, const PhaseState& ref) {
   m.nearField.beta2 = 2.0;
   System sys(std::move(ps), sp, m);
 
-  ImplicitParams ip;
+  ImplicitParams ip = testImplicitParams();
   ip.phi = phi;
   ip.control.dtInitial = dt;
   ip.control.dtMax = dt;

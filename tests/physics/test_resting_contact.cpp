@@ -9,6 +9,7 @@
 // errors left are the undamped remainder of the transient and round-off.
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/sim/run.hpp"
+#include "support/solver_variant.hpp"
 #include "support/substrate_equilibrium.hpp"
 
 #include <gtest/gtest.h>
@@ -18,6 +19,7 @@
 #include <numbers>
 
 using namespace electrodem;
+using electrodem::test_support::testImplicitParams;
 
 namespace {
 
@@ -49,7 +51,7 @@ Settled settle(const NormalLaw& law, double tEnd) {
   m.walls.push_back(Wall{Plane{{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}, 0, 300.0});
   System sys(std::move(ps), sp, m);
 
-  ImplicitStaggered integ(ImplicitParams{}); // the paper's controller: TOL 1e-5, dt_max 2.5e-4
+  ImplicitStaggered integ(testImplicitParams()); // the paper's controller: TOL 1e-5, dt_max 2.5e-4
   advanceTo(sys, integ, tEnd);
 
   const auto& s = sys.particles();

@@ -17,6 +17,7 @@
 // means v_y = L w_z, which gives v = v0 / (1 + I / (m L^2)) = v0 / (1 + 2 R^2 / (5 L^2)).
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/sim/run.hpp"
+#include "support/solver_variant.hpp"
 #include "support/substrate_equilibrium.hpp"
 
 #include <gtest/gtest.h>
@@ -26,6 +27,7 @@
 #include <numbers>
 
 using namespace electrodem;
+using electrodem::test_support::testImplicitParams;
 
 namespace {
 
@@ -91,7 +93,7 @@ Slide slide(const StepControlParams& control, double tEnd) {
   const double inertia = 0.4 * mass * kR * kR;
   out.relaxRate = sp[0].damping * area * (1.0 / mass + lever * lever / inertia);
 
-  ImplicitParams ip;
+  ImplicitParams ip = testImplicitParams();
   ip.control = control;
   ImplicitStaggered integ(ip);
   double kePrev = out.ke0;

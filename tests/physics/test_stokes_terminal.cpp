@@ -17,6 +17,7 @@
 // ~1e-14 v_t, negligible against z^2 / (12 e) ~ 2e-6.
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/sim/run.hpp"
+#include "support/solver_variant.hpp"
 
 #include <gtest/gtest.h>
 
@@ -25,6 +26,7 @@
 #include <numbers>
 
 using namespace electrodem;
+using electrodem::test_support::testImplicitParams;
 
 namespace {
 
@@ -59,7 +61,7 @@ Fall fall(DragModel model, double radius, double density, double dt, double tEnd
   f.vt = mass * kG / zeta;
   f.reynolds = 2.0 * radius * m.drag.rhoGas * f.vt / m.drag.muGas;
 
-  ImplicitParams ip;
+  ImplicitParams ip = testImplicitParams();
   ip.control.dtInitial = dt;
   ip.control.dtMax = dt;
   ip.control.tol = 1e-12;
