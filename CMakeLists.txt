@@ -24,6 +24,7 @@ add_library(electrodem_core
   src/core/pair_history.cpp
   src/core/history_slots.cpp
   src/core/neighbor_list.cpp
+  src/core/colouring.cpp
   src/core/near_field_tree.cpp
   src/core/implicit_staggered.cpp
   src/core/velocity_verlet.cpp

@@ -5,12 +5,17 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
 #include <omp.h>
 
 namespace electrodem {
+
+namespace {
+std::atomic<std::uint64_t> nextBuildStamp{1};
+} // namespace
 
 NeighborList::NeighborList(CutoffRule rule, NeighborSettings settings)
     : rule_(rule), settings_(settings) {
@@ -58,6 +63,7 @@ void NeighborList::build(const ParticleStore& s) {
   reference_.assign(s.positions().begin(), s.positions().end());
   stats_.builds += 1;
   stats_.pairs = indices_.size();
+  stats_.stamp = nextBuildStamp.fetch_add(1, std::memory_order_relaxed);
 }
 
 void NeighborList::restore(const ParticleStore& s, const NeighborListState& st) {

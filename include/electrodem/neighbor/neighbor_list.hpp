@@ -38,6 +38,9 @@ struct NeighborListState {
 struct NeighborStats {
   std::size_t builds = 0;
   std::size_t pairs = 0; ///< directed entries in the current list (each pair twice)
+  /// Process-wide unique id of the current build (0: never built): data derived from a list
+  /// (a colouring) can tell whether it is still for this build, even across list objects.
+  std::uint64_t stamp = 0;
 };
 
 class NeighborList {
