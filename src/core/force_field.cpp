@@ -321,21 +321,21 @@ Vec3 nearFieldListSum(const Vec3& ri, double si, std::span<const std::uint32_t> 
 
 } // namespace
 
-void ForceField::addNearField(std::size_t i, const ParticleStore& s, const Interactions& lists,
+void ForceField::addNearField(std::size_t i, std::span<const Vec3> pos, const Interactions& lists,
                               ParticleForce& out) const {
   const NearFieldLaw& nf = model_.nearField;
   // The pair sum over a set of partners (j == i among them adds nothing: zero distance).
   auto sumOver = [&](std::span<const std::uint32_t> partners) {
     if (nf.beta1 == 1.0 && nf.beta2 == 2.0)
-      out.force = nearFieldListSum(s.position(i), nfMeasure_[i], partners, s.positions(),
-                                   nfMeasure_, nf, PaperExponents{nf.abar1, nf.abar2}, out.force);
+      out.force = nearFieldListSum(pos[i], nfMeasure_[i], partners, pos, nfMeasure_, nf,
+                                   PaperExponents{nf.abar1, nf.abar2}, out.force);
     else
-      out.force = nearFieldListSum(s.position(i), nfMeasure_[i], partners, s.positions(),
-                                   nfMeasure_, nf, AnyExponents{&nf}, out.force);
+      out.force = nearFieldListSum(pos[i], nfMeasure_[i], partners, pos, nfMeasure_, nf,
+                                   AnyExponents{&nf}, out.force);
   };
   if (const NearFieldTree* tree = lists.nearFieldTree()) {
     // Leaves near i are summed pair by pair; a distant group acts through its moments.
-    const Vec3& ri = s.position(i);
+    const Vec3& ri = pos[i];
     tree->visit(i, ri, sumOver, [&](const NearFieldTree::Node& node) {
       const Vec3 x = node.centre - ri;
       if (norm2(x) == 0.0) return;
@@ -352,7 +352,8 @@ void ForceField::addNearField(std::size_t i, const ParticleStore& s, const Inter
 
 ParticleForce ForceField::forceOn(std::size_t i, const ParticleStore& s, const Interactions& lists,
                                   const PairHistory& h, double dt, EvalPoint at,
-                                  const HistorySlots* slots) const {
+                                  const HistorySlots* slots,
+                                  std::span<const Vec3> nearFieldPositions) const {
   ParticleForce out;
   const Vec3& r = s.position(i);
   const Vec3& v = s.velocity(i);
@@ -364,7 +365,8 @@ ParticleForce ForceField::forceOn(std::size_t i, const ParticleStore& s, const I
         addContacts(i, normal, friction, s, lists, h, slots, dt, at, out);
       },
       model_.normal, model_.friction);
-  if (model_.nearField.enabled) addNearField(i, s, lists, out);
+  if (model_.nearField.enabled)
+    addNearField(i, nearFieldPositions.empty() ? s.positions() : nearFieldPositions, lists, out);
   return out;
 }
 

@@ -29,12 +29,19 @@ public:
   /// Rebuilds the lists if particle i alone has moved too far: lets a Gauss-Seidel sweep keep
   /// the lists valid after every single-particle update, not only between sweeps.
   void updateAfterMove(const ParticleStore& s, std::size_t i);
+  /// Whether particle i, now at r, has moved too far for the contact or the near-field list
+  /// (the test updateAfterMove rebuilds on); read-only.
+  bool movedTooFar(std::size_t i, const Vec3& r) const {
+    return contacts_.movedTooFar(i, r) || (useNearFieldList_ && nearField_.movedTooFar(i, r));
+  }
   /// Rebuilds both lists as their builds described by the states did (NeighborList::restore).
   void restore(const ParticleStore& s, const NeighborListState& contacts,
                const NeighborListState& nearField);
   const NeighborList& contacts() const { return contacts_; }
   const NeighborList& nearField() const { return nearField_; }
   bool nearFieldAllPairs() const { return nearFieldAllPairs_; }
+  /// Whether the near field is summed over nearField() (a cut-off list is in use).
+  bool usesNearFieldList() const { return useNearFieldList_; }
   /// The Barnes-Hut tree, when the all-pairs near field is summed by one; else null.
   const NearFieldTree* nearFieldTree() const { return useTree_ ? &tree_ : nullptr; }
   /// Rebuilds the tree (if used) at the current positions with the signed measures s_i c_i.
@@ -58,10 +65,13 @@ public:
 
   /// Force and moment on particle i; dt is the current attempt's step (stick law, §12.3).
   /// slots, when given, must be current for lists.contacts() and history: the pairs'
-  /// history is then read from it instead of looked up.
+  /// history is then read from it instead of looked up. nearFieldPositions, when not empty
+  /// (one per particle), are the positions the near-field sum reads instead of s's: a
+  /// coloured sweep passes a copy so that no thread reads a position another one writes.
   ParticleForce forceOn(std::size_t i, const ParticleStore& s, const Interactions& lists,
                         const PairHistory& history, double dt, EvalPoint at,
-                        const HistorySlots* slots = nullptr) const;
+                        const HistorySlots* slots = nullptr,
+                        std::span<const Vec3> nearFieldPositions = {}) const;
 
   /// Bonds the contacts of the initial state whose eps is above eps_crit (springs at zero),
   /// so that a pair that starts bonded is bonded in the first step, not only after it (§4;
@@ -93,7 +103,7 @@ private:
   void addContacts(std::size_t i, const Normal& normal, const Friction& friction,
                    const ParticleStore& s, const Interactions& lists, const PairHistory& h,
                    const HistorySlots* slots, double dt, EvalPoint at, ParticleForce& out) const;
-  void addNearField(std::size_t i, const ParticleStore& s, const Interactions& lists,
+  void addNearField(std::size_t i, std::span<const Vec3> pos, const Interactions& lists,
                     ParticleForce& out) const;
   template <class Normal, class Friction>
   void commitWith(const Normal& normal, const Friction& friction, const ParticleStore& s,

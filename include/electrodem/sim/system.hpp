@@ -45,10 +45,18 @@ public:
     lists_.updateAfterMove(particles_, i);
     refreshSlots();
   }
-  /// Force and moment on particle i at the current state (lists must be up to date).
-  ParticleForce forceOn(std::size_t i, double dt, EvalPoint at) const {
+  /// Force and moment on particle i at the current state (lists must be up to date); the
+  /// near field reads nearFieldPositions when given (ForceField::forceOn).
+  ParticleForce forceOn(std::size_t i, double dt, EvalPoint at,
+                        std::span<const Vec3> nearFieldPositions = {}) const {
     return forces_.forceOn(i, particles_, lists_, history_, dt, at,
-                           slots_.current(lists_.contacts(), history_) ? &slots_ : nullptr);
+                           slots_.current(lists_.contacts(), history_) ? &slots_ : nullptr,
+                           nearFieldPositions);
+  }
+  /// Whether particle i has moved too far for one of the lists (Interactions::movedTooFar):
+  /// read-only, so a parallel loop can ask it; updateListsAfterMove(i) then rebuilds.
+  bool listsStaleAfterMove(std::size_t i) const {
+    return lists_.movedTooFar(i, particles_.position(i));
   }
   /// Forces and moments on all particles; updates the lists first.
   void computeForces(double dt, EvalPoint at, std::vector<Vec3>& force, std::vector<Vec3>& moment);
