@@ -4,6 +4,8 @@
 #include "electrodem/sim/system.hpp"
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
 
 namespace electrodem {
@@ -105,7 +107,15 @@ void ImplicitStaggered::startForces(System& sys, double dt) {
 }
 
 double ImplicitStaggered::sweep(System& sys, double dt) {
-  return p_.ordering == SweepOrdering::Jacobi ? sweepJacobi(sys, dt) : sweepGaussSeidel(sys, dt);
+  switch (p_.ordering) {
+  case SweepOrdering::Jacobi:
+    return sweepJacobi(sys, dt);
+  case SweepOrdering::Coloured:
+    return sweepColoured(sys, dt);
+  case SweepOrdering::GaussSeidel:
+    break;
+  }
+  return sweepGaussSeidel(sys, dt);
 }
 
 double ImplicitStaggered::sweepJacobi(System& sys, double dt) {
@@ -165,6 +175,88 @@ double ImplicitStaggered::sweepGaussSeidel(System& sys, double dt) {
   if (!std::isfinite(changed) || !std::isfinite(moved))
     return std::numeric_limits<double>::infinity();
   // (3.5), guarded: nothing moved and nothing changed counts as converged.
+  if (moved == 0.0) return changed == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
+  return changed / moved;
+}
+
+void ImplicitStaggered::updateColouring(const System& sys) {
+  // The graph is the union of the lists the force reads neighbours from; an all-pairs near
+  // field would make it complete, so it is left out (sweepColoured copies the positions).
+  const Interactions& lists = sys.interactions();
+  const std::array<const NeighborList*, 2> graph{
+      &lists.contacts(), lists.usesNearFieldList() ? &lists.nearField() : nullptr};
+  if (!colouring_.current(sys.particles().size(), graph))
+    colouring_.build(sys.particles().size(), graph);
+}
+
+double ImplicitStaggered::sweepColoured(System& sys, double dt) {
+  auto& s = sys.particles();
+  const double phi = p_.phi;
+  const std::size_t n = s.size();
+  sys.updateLists(); // as Gauss-Seidel: positions moved in the previous sweep
+  updateColouring(sys);
+  // All-pairs near field: every particle reads every other one, so it reads the positions at
+  // the sweep's start (the near field alone is then Jacobi-like; same fixed point).
+  std::span<const Vec3> nearPos;
+  if (sys.interactions().nearFieldAllPairs()) {
+    rNear_.assign(s.positions().begin(), s.positions().end());
+    nearPos = rNear_;
+  }
+  done_.assign(n, 0);
+  changed_.resize(n);
+  moved_.resize(n);
+  // One pass per list build: colours in order, each colour's particles in parallel (no two
+  // share a list entry, so none reads what another writes: the result does not depend on the
+  // thread count). A particle that moved past the skin ends the pass after its colour; the
+  // lists are rebuilt and recoloured as Gauss-Seidel's updateListsAfterMove would, and the
+  // particles not yet done continue in the new colour order. Within the colour that moved too
+  // far a pair may be missed for this sweep only; the next sweep sees it.
+  for (;;) {
+    // Shared flags set by any thread; the loop's closing barrier makes them visible to all
+    // (with a reduction clause instead, GCC 12's threads left at different colours and hung).
+    std::atomic<bool> stale{false}, bad{false};
+    const std::size_t colours = colouring_.colourCount();
+#pragma omp parallel
+    for (std::size_t c = 0; c < colours; ++c) {
+      const auto members = colouring_.members(c);
+#pragma omp for schedule(static)
+      for (std::size_t k = 0; k < members.size(); ++k) {
+        const std::size_t i = members[k];
+        if (done_[i]) continue;
+        const ParticleForce f = sys.forceOn(i, dt, EvalPoint::Trial, nearPos);
+        const Vec3 v = v0_[i] + (dt / s.mass(i)) * (phi * f.force + (1.0 - phi) * f0_[i]); // (3.1)
+        const Vec3 r = r0_[i] + dt * (phi * v + (1.0 - phi) * v0_[i]);                     // (3.2)
+        const Vec3 w = w0_[i] + (dt / s.inertia(i)) * (phi * f.moment + (1.0 - phi) * m0_[i]);
+        // Non-finite: never written, so it cannot reach the lists (see sweepGaussSeidel).
+        if (!isFinite(r) || !isFinite(v) || !isFinite(w)) {
+          bad.store(true, std::memory_order_relaxed);
+          continue;
+        }
+        changed_[i] = norm(r - s.position(i));
+        moved_[i] = norm(r - r0_[i]);
+        s.position(i) = r;
+        s.velocity(i) = v;
+        s.angularVelocity(i) = w;
+        done_[i] = 1;
+        if (sys.listsStaleAfterMove(i)) stale.store(true, std::memory_order_relaxed);
+      }
+      // After the loop's barrier every thread sees the same flags: all leave together.
+      if (stale.load(std::memory_order_relaxed) || bad.load(std::memory_order_relaxed)) break;
+    }
+    if (bad) return std::numeric_limits<double>::infinity();
+    if (!stale) break;
+    ++colouredRebuilds_;
+    for (std::size_t i = 0; i < n; ++i) sys.updateListsAfterMove(i); // serial, index order
+    updateColouring(sys);
+  }
+  // (3.5) summed serially in index order: w_K does not depend on the thread count.
+  double changed = 0.0, moved = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    changed += changed_[i];
+    moved += moved_[i];
+  }
+  if (!std::isfinite(changed) || !std::isfinite(moved))
+    return std::numeric_limits<double>::infinity();
   if (moved == 0.0) return changed == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
   return changed / moved;
 }

@@ -61,7 +61,8 @@ const Names<int> kSchemes{{"implicit", 1}, {"verlet", 0}};
 const Names<NearFieldSum> kNearFieldSums{{"direct", NearFieldSum::Direct},
                                          {"tree", NearFieldSum::Tree}};
 const Names<SweepOrdering> kOrderings{{"gauss_seidel", SweepOrdering::GaussSeidel},
-                                      {"jacobi", SweepOrdering::Jacobi}};
+                                      {"jacobi", SweepOrdering::Jacobi},
+                                      {"coloured", SweepOrdering::Coloured}};
 const Names<int> kRsaRegions{{"cylinder", 0}, {"box", 1}};
 
 template <class E>

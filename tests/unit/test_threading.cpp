@@ -1,6 +1,6 @@
-// Threads (issue #4) must not change results: force evaluation, list builds and Jacobi sweeps
-// give bitwise the same state for 1 and 2 threads, and the Jacobi ordering reaches the
-// Gauss-Seidel fixed point within the solver tolerance.
+// Threads (issue #4) must not change results: force evaluation, list builds, Jacobi and
+// coloured sweeps give bitwise the same state for 1 and 2 threads, and the Jacobi and coloured
+// orderings reach the Gauss-Seidel fixed point within the solver tolerance.
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/packing/rsa_packing.hpp"
 #include "electrodem/sim/run.hpp"
@@ -10,6 +10,8 @@
 
 #include <omp.h>
 
+#include <limits>
+#include <utility>
 #include <vector>
 
 using namespace electrodem;
@@ -18,7 +20,8 @@ namespace {
 
 /// 400 particles packed by RSA, then squeezed by 10% so that many contacts exist, with the
 /// near field (cut-off 0.3 m), the field and gravity on: every force law path runs.
-System makeSystem(bool moving = true) {
+System makeSystem(bool moving = true, double nearFieldCutoff = 0.3,
+                  NearFieldSum sum = NearFieldSum::Direct) {
   SpeciesTable sp;
   Species binder;
   binder.name = "binder";
@@ -45,8 +48,9 @@ System makeSystem(bool moving = true) {
   m.gravity.g = {-9.81, 0, 0};
   m.lorentz.electric = {-100, 0, 0};
   m.nearField.enabled = true;
-  m.nearField.cutoff = 0.3;
+  m.nearField.cutoff = nearFieldCutoff; // infinity: all pairs
   m.nearField.taper = 0.1;
+  m.nearField.sum = sum;
   return System(std::move(ps), sp, m);
 }
 
@@ -65,6 +69,70 @@ std::vector<Vec3> positionsAfterSteps(SweepOrdering ordering, int threads, int s
   for (int k = 0; k < steps; ++k) integ.step(sys, 1.0);
   const auto pos = sys.particles().positions();
   return {pos.begin(), pos.end()};
+}
+
+/// Positions, velocities and spins after the steps, and the steps' records.
+struct RunState {
+  std::vector<Vec3> r, v, w;
+  std::vector<StepRecord> records;
+  std::size_t colourings = 0, rebuildsWithinSweeps = 0;
+};
+
+RunState stateAfterSteps(SweepOrdering ordering, int threads, int steps, double nearFieldCutoff,
+                         NearFieldSum sum = NearFieldSum::Direct) {
+  ThreadCount tc(threads);
+  System sys = makeSystem(true, nearFieldCutoff, sum);
+  ImplicitParams p;
+  p.ordering = ordering;
+  ImplicitStaggered integ(p);
+  RunState out;
+  for (int k = 0; k < steps; ++k) out.records.push_back(integ.step(sys, 1.0));
+  const auto& s = sys.particles();
+  out.r.assign(s.positions().begin(), s.positions().end());
+  out.v.assign(s.velocities().begin(), s.velocities().end());
+  out.w.assign(s.angularVelocities().begin(), s.angularVelocities().end());
+  out.colourings = integ.colouring().builds();
+  out.rebuildsWithinSweeps = integ.colouredRebuilds();
+  return out;
+}
+
+void expectBitwiseEqual(const RunState& a, const RunState& b) {
+  ASSERT_EQ(a.records.size(), b.records.size());
+  for (std::size_t k = 0; k < a.records.size(); ++k) {
+    ASSERT_EQ(a.records[k].dt, b.records[k].dt) << "step " << k;
+    ASSERT_EQ(a.records[k].sweeps, b.records[k].sweeps) << "step " << k;
+    ASSERT_EQ(a.records[k].error, b.records[k].error) << "step " << k;
+  }
+  for (std::size_t i = 0; i < a.r.size(); ++i) {
+    ASSERT_EQ(a.r[i], b.r[i]) << "particle " << i;
+    ASSERT_EQ(a.v[i], b.v[i]) << "particle " << i;
+    ASSERT_EQ(a.w[i], b.w[i]) << "particle " << i;
+  }
+}
+
+/// One step from rest with dt = dt_max of GaussSeidel and of `other` on the same system; the
+/// positions' difference summed over the particles, and the displacement.
+std::pair<double, double> fixedPointDifference(SweepOrdering other, double nearFieldCutoff,
+                                               double& tol) {
+  ThreadCount tc(2);
+  System gs = makeSystem(false, nearFieldCutoff), alt = makeSystem(false, nearFieldCutoff);
+  const auto start = gs.particles().positions();
+  const std::vector<Vec3> r0(start.begin(), start.end());
+  ImplicitParams p;
+  p.control.dtInitial = p.control.dtMax;
+  tol = p.control.tol;
+  ImplicitStaggered a(p);
+  p.ordering = other;
+  ImplicitStaggered b(p);
+  const StepRecord ra = a.step(gs, 1.0), rb = b.step(alt, 1.0);
+  EXPECT_EQ(ra.dt, rb.dt);
+  EXPECT_EQ(rb.restarts, 0);
+  double diff = 0.0, moved = 0.0;
+  for (std::size_t i = 0; i < r0.size(); ++i) {
+    diff += norm(gs.particles().position(i) - alt.particles().position(i));
+    moved += norm(gs.particles().position(i) - r0[i]);
+  }
+  return {diff, moved};
 }
 
 } // namespace
@@ -131,4 +199,39 @@ TEST(Threading, JacobiReachesTheGaussSeidelFixedPoint) {
   }
   EXPECT_GT(moved, 0.0);
   EXPECT_LE(diff, 2.0 * p.control.tol * moved) << "diff " << diff << " moved " << moved;
+}
+
+TEST(Threading, ColouredSweepsDoNotDependOnThreadCount) {
+  // Near-field cut-off list: colours over the union of both lists. Enough steps for the
+  // particles (1 m/s) to cross the skin, so lists are rebuilt and recoloured within sweeps.
+  const RunState a = stateAfterSteps(SweepOrdering::Coloured, 1, 60, 0.3);
+  const RunState b = stateAfterSteps(SweepOrdering::Coloured, 2, 60, 0.3);
+  EXPECT_GT(a.rebuildsWithinSweeps, 0u) << "no list rebuild within a sweep: run longer";
+  EXPECT_GT(a.colourings, a.rebuildsWithinSweeps);
+  expectBitwiseEqual(a, b);
+}
+
+TEST(Threading, ColouredAllPairsNearFieldDoesNotDependOnThreadCount) {
+  // All-pairs near field (direct and tree): colours over the contacts, near field from the
+  // positions copied at the sweep's start.
+  const double all = std::numeric_limits<double>::infinity();
+  expectBitwiseEqual(stateAfterSteps(SweepOrdering::Coloured, 1, 5, all),
+                     stateAfterSteps(SweepOrdering::Coloured, 2, 5, all));
+  expectBitwiseEqual(stateAfterSteps(SweepOrdering::Coloured, 1, 5, all, NearFieldSum::Tree),
+                     stateAfterSteps(SweepOrdering::Coloured, 2, 5, all, NearFieldSum::Tree));
+}
+
+TEST(Threading, ColouredReachesTheGaussSeidelFixedPoint) {
+  // As for Jacobi above: each ordering stops once its last sweep changed the positions by at
+  // most TOL of the step's displacement (3.5); for a contraction with factor q <= 1/2 the
+  // remaining error is at most q/(1-q) <= 1 times that change, so each solution lies within
+  // TOL of the exact fixed point and the two within 2 TOL of the displacement. Both the cut-off
+  // list (union colouring) and the all-pairs near field (contact colouring) are checked.
+  for (const double cutoff : {0.3, std::numeric_limits<double>::infinity()}) {
+    double tol = 0.0;
+    const auto [diff, moved] = fixedPointDifference(SweepOrdering::Coloured, cutoff, tol);
+    EXPECT_GT(moved, 0.0);
+    EXPECT_LE(diff, 2.0 * tol * moved)
+        << "cut-off " << cutoff << ": diff " << diff << " moved " << moved;
+  }
 }
