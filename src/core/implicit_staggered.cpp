@@ -212,9 +212,14 @@ double ImplicitStaggered::sweepColoured(System& sys, double dt) {
   // particles not yet done continue in the new colour order. Within the colour that moved too
   // far a pair may be missed for this sweep only; the next sweep sees it.
   for (;;) {
-    // Shared flags set by any thread; the loop's closing barrier makes them visible to all
-    // (with a reduction clause instead, GCC 12's threads left at different colours and hung).
-    std::atomic<bool> stale{false}, bad{false};
+    // The first colour after which the pass must stop (a particle past the skin, or a
+    // non-finite update), set by any thread. A flag would not do: a thread that has read
+    // "go on" after colour c could set it in colour c + 1 before a slower thread reads it
+    // after c, and the two would then leave at different colours and hang (seen under load).
+    // Colour c only ever writes c, and c + 1 is reached only if c did not stop.
+    constexpr std::size_t kNever = std::numeric_limits<std::size_t>::max();
+    std::atomic<std::size_t> stopAfter{kNever};
+    std::atomic<bool> bad{false};
     const std::size_t colours = colouring_.colourCount();
 #pragma omp parallel
     for (std::size_t c = 0; c < colours; ++c) {
@@ -230,6 +235,7 @@ double ImplicitStaggered::sweepColoured(System& sys, double dt) {
         // Non-finite: never written, so it cannot reach the lists (see sweepGaussSeidel).
         if (!isFinite(r) || !isFinite(v) || !isFinite(w)) {
           bad.store(true, std::memory_order_relaxed);
+          stopAfter.store(c, std::memory_order_relaxed);
           continue;
         }
         changed_[i] = norm(r - s.position(i));
@@ -238,13 +244,13 @@ double ImplicitStaggered::sweepColoured(System& sys, double dt) {
         s.velocity(i) = v;
         s.angularVelocity(i) = w;
         done_[i] = 1;
-        if (sys.listsStaleAfterMove(i)) stale.store(true, std::memory_order_relaxed);
+        if (sys.listsStaleAfterMove(i)) stopAfter.store(c, std::memory_order_relaxed);
       }
-      // After the loop's barrier every thread sees the same flags: all leave together.
-      if (stale.load(std::memory_order_relaxed) || bad.load(std::memory_order_relaxed)) break;
+      // After the loop's barrier every thread sees colour c's writes: all leave together.
+      if (stopAfter.load(std::memory_order_relaxed) <= c) break;
     }
     if (bad) return std::numeric_limits<double>::infinity();
-    if (!stale) break;
+    if (stopAfter == kNever) break;
     ++colouredRebuilds_;
     for (std::size_t i = 0; i < n; ++i) sys.updateListsAfterMove(i); // serial, index order
     updateColouring(sys);
