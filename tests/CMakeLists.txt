@@ -23,8 +23,8 @@ electrodem_test_folder(physics)
 # Every physics test again under each implicit-solver option (issue 11): the same executables,
 # with ELECTRODEM_TEST_SOLVER naming the option (tests/support/solver_variant.hpp), as
 # physics[VARIANT].Suite.Test with the label solver_variants (`ctest -L solver_variants`).
-set(ELECTRODEM_SOLVER_VARIANTS paper anderson+extrapolated jacobi+anderson+explicit pi
-    CACHE STRING "implicit-solver options the physics tests also run under")
+set(ELECTRODEM_SOLVER_VARIANTS paper anderson+extrapolated jacobi+anderson+explicit
+    coloured+anderson+extrapolated pi)
 # Only the files that build an implicit integrator through testImplicitParams() run again.
 file(GLOB physics_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp)
 foreach(src IN LISTS physics_sources)

@@ -61,7 +61,8 @@ const Names<int> kSchemes{{"implicit", 1}, {"verlet", 0}};
 const Names<NearFieldSum> kNearFieldSums{{"direct", NearFieldSum::Direct},
                                          {"tree", NearFieldSum::Tree}};
 const Names<SweepOrdering> kOrderings{{"gauss_seidel", SweepOrdering::GaussSeidel},
-                                      {"jacobi", SweepOrdering::Jacobi}};
+                                      {"jacobi", SweepOrdering::Jacobi},
+                                      {"coloured", SweepOrdering::Coloured}};
 const Names<Acceleration> kAccelerations{{"none", Acceleration::None},
                                          {"anderson", Acceleration::Anderson}};
 const Names<Predictor> kPredictors{{"none", Predictor::None},

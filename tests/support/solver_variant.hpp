@@ -36,6 +36,8 @@ inline ImplicitParams testImplicitParams() {
       p.ordering = SweepOrdering::GaussSeidel;
     } else if (o == "jacobi") {
       p.ordering = SweepOrdering::Jacobi;
+    } else if (o == "coloured") {
+      p.ordering = SweepOrdering::Coloured;
     } else if (o == "anderson") {
       p.acceleration = Acceleration::Anderson;
     } else if (o == "plain") {

@@ -5,6 +5,7 @@
 #include "electrodem/integrate/anderson.hpp"
 #include "electrodem/integrate/integrator.hpp"
 #include "electrodem/integrate/step_controller.hpp"
+#include "electrodem/neighbor/colouring.hpp"
 
 #include <vector>
 
@@ -17,7 +18,11 @@ enum class SweepOrdering {
   GaussSeidel,
   /// Every particle from the previous sweep's iterate: parallel (OpenMP) and thread-count
   /// independent; the same fixed point, usually reached in more sweeps.
-  Jacobi
+  Jacobi,
+  /// Gauss-Seidel colour by colour (Colouring): the particles of one colour share no list
+  /// entry and are updated in parallel, each seeing the latest iterate of the earlier colours.
+  /// Thread-count independent. An all-pairs near field reads the sweep's start positions.
+  Coloured
 };
 
 /// How the sweeps of one step are combined (issue 11).
@@ -65,6 +70,10 @@ public:
   bool keepsStateOnFailure() const override { return true; } ///< a failed attempt is undone
   const ImplicitParams& params() const { return p_; }
   const ImplicitStats& stats() const { return stats_; }
+  /// The coloured ordering's current colouring (empty for the others).
+  const Colouring& colouring() const { return colouring_; }
+  /// Coloured: passes cut short by a list rebuild within a sweep, since construction.
+  std::size_t colouredRebuilds() const { return colouredRebuilds_; }
 
 private:
   // Phases of one attempt, each readable on its own.
@@ -81,6 +90,9 @@ private:
   /// least squares weighs spin and translation alike), and back (r from (3.2)).
   void pack(const System& sys, std::vector<double>& x) const;
   void unpack(System& sys, const std::vector<double>& x, double dt) const;
+  double sweepColoured(System& sys, double dt);
+  /// Coloured: recolours if the lists were rebuilt since the last colouring.
+  void updateColouring(const System& sys);
 
   ImplicitParams p_;
   StepController controller_;
@@ -93,6 +105,12 @@ private:
   std::vector<Vec3> fPrev_, mPrev_;     ///< Extrapolated: start forces of the last step
   double dtPrev_ = 0.0;                 ///< and its size (0: none)
   ImplicitStats stats_;
+  // Coloured (kept between sweeps: no allocation per sweep).
+  Colouring colouring_;
+  std::vector<Vec3> rNear_;             ///< all-pairs near field: the sweep's start positions
+  std::vector<double> changed_, moved_; ///< per particle, the terms of (3.5)
+  std::size_t colouredRebuilds_ = 0;
+  std::vector<unsigned char> done_; ///< updated in this sweep
 };
 
 } // namespace electrodem
