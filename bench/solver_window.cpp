@@ -7,7 +7,7 @@
 //
 // A VARIANT is a ';'-separated list of --set overrides ("integrator.acceleration=anderson;
 // integrator.predictor=explicit"); "" is the scenario as written. Every override is checked
-// like the command line's. Prints one CSV row per variant: wall time, steps, sweeps, restarts,
+// like the command line's. WARMUP in the environment: overrides for the run to t0 only. Prints one CSV row per variant: wall time, steps, sweeps, restarts,
 // Anderson fall-backs, final dt, kinetic energy, clusters (>= 20) and the largest overlap.
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/io/scenario.hpp"
@@ -18,6 +18,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <string>
 #include <vector>
@@ -54,7 +55,10 @@ int main(int argc, char** argv) {
     std::vector<std::string> variants(argv + 4, argv + argc);
     if (variants.empty()) variants.push_back("");
 
-    const io::BuiltScenario base = io::build(io::loadScenario(path));
+    // WARMUP (environment): overrides for the run to t0, e.g. a faster solver.
+    const char* warmup = std::getenv("WARMUP");
+    const io::BuiltScenario base =
+        io::build(io::loadScenario(path, splitOverrides(warmup ? warmup : "")));
     System sys = makeSystem(base);
     std::unique_ptr<Integrator> integ = base.makeIntegrator();
     const auto startPrep = std::chrono::steady_clock::now();
@@ -65,7 +69,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "reached t0 = %g s in %.2f s\n", t0, prepSeconds);
 
     std::printf("variant,wall_s,steps,sweeps,restarts,fallbacks,final_dt,ke,clusters_ge20,"
-                "largest_eps\n");
+                "largest_eps,contact_builds,near_field_builds\n");
     for (const std::string& variant : variants) {
       const auto overrides = splitOverrides(variant);
       const io::BuiltScenario b = io::build(io::loadScenario(path, overrides));
@@ -73,6 +77,8 @@ int main(int argc, char** argv) {
       std::unique_ptr<Integrator> in = b.makeIntegrator();
       restore(snap, s, *in);
       long steps = 0, sweeps = 0, restarts = 0;
+      const std::size_t builds0 = s.interactions().contacts().stats().builds,
+                        nearBuilds0 = s.interactions().nearField().stats().builds;
       const auto start = std::chrono::steady_clock::now();
       advanceTo(s, *in, t1, [&](const System&, const StepRecord& rec) {
         ++steps;
@@ -83,11 +89,13 @@ int main(int argc, char** argv) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const auto* implicit = dynamic_cast<const ImplicitStaggered*>(in.get());
       const Observables o = observe(s);
-      std::printf("\"%s\",%.3f,%ld,%ld,%ld,%ld,%.4g,%.6g,%zu,%.4g\n", variant.c_str(), wall, steps,
+      std::printf("\"%s\",%.3f,%ld,%ld,%ld,%ld,%.4g,%.6g,%zu,%.4g,%zu,%zu\n", variant.c_str(), wall, steps,
                   sweeps, restarts, implicit ? implicit->stats().fallbacks : 0L, in->currentDt(),
                   translationalKineticEnergy(s.particles()) +
                       rotationalKineticEnergy(s.particles()),
-                  o.clustersAtLeast20, o.largestEps);
+                  o.clustersAtLeast20, o.largestEps,
+                  s.interactions().contacts().stats().builds - builds0,
+                  s.interactions().nearField().stats().builds - nearBuilds0);
       std::fflush(stdout);
     }
   } catch (const std::exception& e) {

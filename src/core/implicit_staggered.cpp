@@ -56,7 +56,11 @@ double StepController::acceptFactor(double w0, double wK, int K, double previous
   const double e = errorEstimate(w0, wK, K);
   if (!(e > 0.0)) return std::numeric_limits<double>::infinity();
   const double k = p_.order * p_.maxSweeps;
-  return std::pow(e, -p_.piIntegral / k) * std::pow(previous / e, p_.piProportional / k);
+  const double factor =
+      std::pow(e, -p_.piIntegral / k) * std::pow(previous / e, p_.piProportional / k);
+  // A step whose error estimate is within TOL (e <= 1) is never followed by a smaller one: the
+  // proportional part only smooths the growth (a fixed dt_0 = dt_max stays fixed, as (C.5)).
+  return e <= 1.0 ? std::max(factor, 1.0) : factor;
 }
 
 SweepDecision StepController::decide(double wK, int K) const {
@@ -105,11 +109,18 @@ void ImplicitStaggered::restore(const IntegratorState& st) {
   require(std::isfinite(st.dt) && st.dt > 0.0, "restored step size dt", st.dt, "finite and > 0");
   require(std::isfinite(st.controllerMemory) && st.controllerMemory >= 0.0,
           "restored step-controller memory", st.controllerMemory, "finite and >= 0");
+  require(st.force.size() == st.moment.size(), "restored predictor moment count", st.moment.size(),
+          detail::concat("the predictor force count ", st.force.size()).c_str());
+  require(std::isfinite(st.forceDt) && st.forceDt >= 0.0, "restored predictor step size",
+          st.forceDt, "finite and >= 0");
   dt_ = st.dt;
   previousError_ = st.controllerMemory;
+  fPrev_ = st.force;
+  mPrev_ = st.moment;
+  dtPrev_ = st.forceDt;
 }
 
-void ImplicitStaggered::predict(System& sys, double dt) const {
+bool ImplicitStaggered::predict(System& sys, double dt) const {
   auto& s = sys.particles();
   const double phi = p_.phi;
   const bool extrapolate =
@@ -123,7 +134,10 @@ void ImplicitStaggered::predict(System& sys, double dt) const {
     s.velocity(i) = v;
     s.position(i) = r0_[i] + dt * (phi * v + (1.0 - phi) * v0_[i]); // (3.2)
     s.angularVelocity(i) = w0_[i] + (dt / s.inertia(i)) * m;
+    if (!isFinite(s.position(i)) || !isFinite(s.velocity(i)) || !isFinite(s.angularVelocity(i)))
+      return false; // an overflowing force: let the sweeps meet it from the start state
   }
+  return true;
 }
 
 void ImplicitStaggered::pack(const System& sys, std::vector<double>& x) const {
@@ -342,7 +356,7 @@ StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
     const bool shortened = landsOnLimit(dt_, remaining);
     const double dt = shortened ? remaining : dt_;
     startForces(sys, dt);
-    if (p_.predictor != Predictor::None) predict(sys, dt);
+    if (p_.predictor != Predictor::None && !predict(sys, dt)) restoreStartState(sys);
     if (anderson) mixer_.reset(6 * sys.particles().size());
     double w0 = 0.0, wK = 0.0;
     SweepDecision decision = SweepDecision::Continue;
@@ -360,7 +374,13 @@ StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
         // iterate instead. w_K above is the plain sweep's error of x_k, so acceptance and
         // (C.5) judge the converged map, whatever the mixing did.
         pack(sys, image_);
-        const AndersonMixer::Outcome o = mixer_.next(iterate_, image_);
+        AndersonMixer::Outcome o = mixer_.next(iterate_, image_);
+        // A mixing step that overflowed (a huge weight on finite images) is not used: the
+        // sweep's own image goes on, as the plain iteration would.
+        if (o != AndersonMixer::Outcome::Plain &&
+            !std::all_of(iterate_.begin(), iterate_.end(),
+                         [](double x) { return std::isfinite(x); }))
+          o = AndersonMixer::Outcome::Plain;
         if (o != AndersonMixer::Outcome::Plain) unpack(sys, iterate_, dt);
         stats_.mixed += o == AndersonMixer::Outcome::Mixed;
         stats_.fallbacks += o == AndersonMixer::Outcome::Fallback;

@@ -138,6 +138,8 @@ TEST(AdaptiveStep, GrowthCapLimitsTheRatio) {
     EXPECT_LE(recs[k].nextDt / recs[k].dt, 2.0 * (1 + 2e-16)) << "step " << k;
     if (recs[k].nextDt == 2.0 * recs[k].dt) ++capped;
   }
+  EXPECT_GT(capped, 0) << "the cap never bound";
+  if (ip.predictor != Predictor::None) return; // Lambda >= 10 below needs w_1 = 1
   // The cap binds (Lambda >= 10 here): dt doubles from 2.5e-6 until dt_max = 100 dt_0, i.e.
   // 2.5e-6 * 2^k for k = 0..6, then 2.5e-4 from the 8th step on.
   ASSERT_GE(recs.size(), 9u);

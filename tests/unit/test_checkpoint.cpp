@@ -142,8 +142,9 @@ TEST(Snapshot, ImplicitContinuesBitForBit) {
   });
 }
 
-// Issue 11's options carry state too: the PI rule remembers e_{n-1} (in the checkpoint), and
-// the Anderson window and the predictor are rebuilt within each step (no state to carry).
+// Issue 11's options carry state too: the PI rule remembers e_{n-1} and the extrapolated
+// predictor the last step's start forces (both in the checkpoint); the Anderson window is
+// rebuilt within each step (no state to carry).
 TEST(Snapshot, ImplicitPIAndersonContinuesBitForBit) {
   expectBitwiseContinuation([] {
     ImplicitParams p;
@@ -151,7 +152,7 @@ TEST(Snapshot, ImplicitPIAndersonContinuesBitForBit) {
     p.control.dtMax = 2e-5;
     p.control.rule = StepRule::PI;
     p.acceleration = Acceleration::Anderson;
-    p.predictor = Predictor::Explicit;
+    p.predictor = Predictor::Extrapolated; // carries the last step's start forces
     return std::make_unique<ImplicitStaggered>(p);
   });
 }

@@ -60,6 +60,16 @@ struct ThreadCount {
   int saved;
 };
 
+/// The paper's plain sweeps (no mixing, no predictor) in the given ordering.
+ImplicitParams plainParams(SweepOrdering ordering) {
+  ImplicitParams p;
+  p.ordering = ordering;
+  p.acceleration = Acceleration::None;
+  p.predictor = Predictor::None;
+  return p;
+}
+
+/// With the library's defaults (Anderson mixing, extrapolated predictor) in the ordering.
 std::vector<Vec3> positionsAfterSteps(SweepOrdering ordering, int threads, int steps) {
   ThreadCount tc(threads);
   System sys = makeSystem();
@@ -82,9 +92,9 @@ RunState stateAfterSteps(SweepOrdering ordering, int threads, int steps, double 
                          NearFieldSum sum = NearFieldSum::Direct) {
   ThreadCount tc(threads);
   System sys = makeSystem(true, nearFieldCutoff, sum);
-  ImplicitParams p;
-  p.ordering = ordering;
-  ImplicitStaggered integ(p);
+  // Plain sweeps: the iterates move far enough within a step to rebuild lists mid-sweep (a
+  // predictor starts them so close to the solution that they seldom do).
+  ImplicitStaggered integ(plainParams(ordering));
   RunState out;
   for (int k = 0; k < steps; ++k) out.records.push_back(integ.step(sys, 1.0));
   const auto& s = sys.particles();
@@ -110,20 +120,20 @@ void expectBitwiseEqual(const RunState& a, const RunState& b) {
   }
 }
 
-/// One step from rest with dt = dt_max of GaussSeidel and of `other` on the same system; the
-/// positions' difference summed over the particles, and the displacement.
-std::pair<double, double> fixedPointDifference(SweepOrdering other, double nearFieldCutoff,
+/// One step from rest with dt = dt_max of the paper's plain Gauss-Seidel and of `other` on
+/// the same system; the positions' difference summed over the particles, and the displacement.
+std::pair<double, double> fixedPointDifference(ImplicitParams other, double nearFieldCutoff,
                                                double& tol) {
   ThreadCount tc(2);
   System gs = makeSystem(false, nearFieldCutoff), alt = makeSystem(false, nearFieldCutoff);
   const auto start = gs.particles().positions();
   const std::vector<Vec3> r0(start.begin(), start.end());
-  ImplicitParams p;
+  ImplicitParams p = plainParams(SweepOrdering::GaussSeidel);
   p.control.dtInitial = p.control.dtMax;
   tol = p.control.tol;
   ImplicitStaggered a(p);
-  p.ordering = other;
-  ImplicitStaggered b(p);
+  other.control = p.control;
+  ImplicitStaggered b(other);
   const StepRecord ra = a.step(gs, 1.0), rb = b.step(alt, 1.0);
   EXPECT_EQ(ra.dt, rb.dt);
   EXPECT_EQ(rb.restarts, 0);
@@ -185,7 +195,7 @@ TEST(Threading, JacobiReachesTheGaussSeidelFixedPoint) {
   System gs = makeSystem(false), jac = makeSystem(false);
   const auto start = gs.particles().positions();
   const std::vector<Vec3> r0(start.begin(), start.end());
-  ImplicitParams p;
+  ImplicitParams p = plainParams(SweepOrdering::GaussSeidel);
   p.control.dtInitial = p.control.dtMax;
   ImplicitStaggered a(p);
   p.ordering = SweepOrdering::Jacobi;
@@ -229,9 +239,37 @@ TEST(Threading, ColouredReachesTheGaussSeidelFixedPoint) {
   // list (union colouring) and the all-pairs near field (contact colouring) are checked.
   for (const double cutoff : {0.3, std::numeric_limits<double>::infinity()}) {
     double tol = 0.0;
-    const auto [diff, moved] = fixedPointDifference(SweepOrdering::Coloured, cutoff, tol);
+    const auto [diff, moved] =
+        fixedPointDifference(plainParams(SweepOrdering::Coloured), cutoff, tol);
     EXPECT_GT(moved, 0.0);
     EXPECT_LE(diff, 2.0 * tol * moved)
         << "cut-off " << cutoff << ": diff " << diff << " moved " << moved;
   }
+}
+
+// Issue 11: the accelerated solves (Anderson mixing, extrapolated predictor; the library's
+// defaults) reach the plain Gauss-Seidel fixed point in every ordering. The bound is the one
+// above: the accepted state is a plain sweep's output whose change was at most TOL of the
+// displacement, so it lies within TOL of the exact fixed point (contraction q <= 1/2), and the
+// two solutions within 2 TOL.
+TEST(Threading, AcceleratedSolvesReachThePlainGaussSeidelFixedPoint) {
+  for (const SweepOrdering o :
+       {SweepOrdering::GaussSeidel, SweepOrdering::Jacobi, SweepOrdering::Coloured})
+    for (const double cutoff : {0.3, std::numeric_limits<double>::infinity()}) {
+      ImplicitParams p;
+      p.ordering = o;
+      ASSERT_EQ(p.acceleration, Acceleration::Anderson);
+      ASSERT_EQ(p.predictor, Predictor::Extrapolated);
+      double tol = 0.0;
+      const auto [diff, moved] = fixedPointDifference(p, cutoff, tol);
+      EXPECT_GT(moved, 0.0);
+      EXPECT_LE(diff, 2.0 * tol * moved) << "ordering " << static_cast<int>(o) << ", cut-off "
+                                         << cutoff << ": diff " << diff << " moved " << moved;
+    }
+}
+
+TEST(Threading, AcceleratedColouredSweepsDoNotDependOnThreadCount) {
+  const auto a = positionsAfterSteps(SweepOrdering::Coloured, 1, 20);
+  const auto b = positionsAfterSteps(SweepOrdering::Coloured, 2, 20);
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << "particle " << i;
 }

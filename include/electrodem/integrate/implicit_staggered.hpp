@@ -43,12 +43,14 @@ enum class Predictor {
 
 struct ImplicitParams {
   double phi = 0.5; ///< 0 explicit, 0.5 trapezoidal, 1 backward Euler
-  /// The paper's Gauss-Seidel, also the scenario default (measured faster over the whole of
-  /// Example 4, BENCHMARKS.md).
-  SweepOrdering ordering = SweepOrdering::GaussSeidel;
-  Acceleration acceleration = Acceleration::None;
+  // Defaults chosen by measurement (issue 11, BENCHMARKS.md "Implicit solver"): with Anderson
+  // mixing and the extrapolated predictor Example 4 takes 2.5 sweeps per step and no restart,
+  // and Jacobi sweeps are then as fast as Gauss-Seidel on one thread and 1.3x faster on two.
+  // The paper's solver: GaussSeidel, Acceleration::None, Predictor::None.
+  SweepOrdering ordering = SweepOrdering::Jacobi;
+  Acceleration acceleration = Acceleration::Anderson;
   AndersonParams anderson; ///< used with Acceleration::Anderson
-  Predictor predictor = Predictor::None;
+  Predictor predictor = Predictor::Extrapolated;
   StepControlParams control;
 };
 
@@ -65,7 +67,8 @@ public:
   explicit ImplicitStaggered(ImplicitParams p);
   StepRecord step(System& sys, double tLimit) override;
   double currentDt() const override { return dt_; }
-  IntegratorState state() const override { return {dt_, {}, {}, 0.0, previousError_}; }
+  /// dt, the PI rule's memory and the extrapolated predictor's forces of the last step.
+  IntegratorState state() const override { return {dt_, fPrev_, mPrev_, dtPrev_, previousError_}; }
   void restore(const IntegratorState& st) override;
   bool keepsStateOnFailure() const override { return true; } ///< a failed attempt is undone
   const ImplicitParams& params() const { return p_; }
@@ -84,8 +87,9 @@ private:
   double sweep(System& sys, double dt);
   double sweepGaussSeidel(System& sys, double dt);
   double sweepJacobi(System& sys, double dt);
-  /// Predictor::Explicit: sets the state to the explicit estimate from the start forces.
-  void predict(System& sys, double dt) const;
+  /// Predictor::Explicit/Extrapolated: sets the state to the estimate from the start forces;
+  /// false (the state then partly written) when the estimate is not finite.
+  bool predict(System& sys, double dt) const;
   /// Anderson: the state as one flat vector (v_i, R_i w_i per particle: both in m/s, so the
   /// least squares weighs spin and translation alike), and back (r from (3.2)).
   void pack(const System& sys, std::vector<double>& x) const;

@@ -21,8 +21,9 @@ inline bool landsOnLimit(double dt, double remaining) {
 /// (and the System's state), the next step gives the same bits as without the interruption.
 struct IntegratorState {
   double dt = 0.0; ///< currentDt()
-  /// Forces and moments cached from the end of the last step (velocity Verlet; empty when
-  /// none are cached), and the step size they were computed with.
+  /// Forces and moments cached from the end of the last step (velocity Verlet), or the start
+  /// forces of the last step (the implicit scheme's extrapolated predictor); empty when none
+  /// are cached; and the step size they were computed with.
   std::vector<Vec3> force, moment;
   double forceDt = 0.0;
   /// The step controller's memory: e_{n-1} of the PI rule (0 when none or not used).

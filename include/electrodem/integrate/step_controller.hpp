@@ -13,7 +13,8 @@ enum class StepRule {
   Paper,
   /// A proportional-integral controller on the same estimate (Gustafsson 1991):
   ///   Lambda = e_n^(-k_I / (p K_d)) (e_{n-1} / e_n)^(k_P / (p K_d)).
-  /// k_I = 1, k_P = 0 is (C.5). Restarts shrink by (C.5) and forget e_{n-1}.
+  /// k_I = 1, k_P = 0 is (C.5). After a step with e <= 1 the factor is at least 1 (the
+  /// proportional part only smooths growth). Restarts shrink by (C.5) and forget e_{n-1}.
   PI
 };
 
