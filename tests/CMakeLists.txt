@@ -12,7 +12,11 @@ function(electrodem_test_folder folder)
     target_link_libraries(${target} PRIVATE electrodem::core electrodem::io electrodem::render GTest::gtest_main
                           electrodem_warnings)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    # One OpenMP thread per test: ctest runs tests side by side (-j), and two tests of two
+    # spinning threads each on 2 cores run 10x slower. The threading tests set their own
+    # thread counts (omp_set_num_threads), and results do not depend on the count.
     gtest_discover_tests(${target} TEST_PREFIX "${folder}." PROPERTIES LABELS ${folder}
+                         ENVIRONMENT_MODIFICATION "OMP_NUM_THREADS=set:1"
                          DISCOVERY_TIMEOUT 60)
   endforeach()
 endfunction()
@@ -37,6 +41,7 @@ foreach(src IN LISTS physics_sources)
     gtest_discover_tests(physics_${stem} TEST_PREFIX "physics[${variant}]."
                          PROPERTIES LABELS solver_variants
                                     ENVIRONMENT "ELECTRODEM_TEST_SOLVER=${variant}"
+                                    ENVIRONMENT_MODIFICATION "OMP_NUM_THREADS=set:1"
                          DISCOVERY_TIMEOUT 60)
   endforeach()
 endforeach()
