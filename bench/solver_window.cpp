@@ -7,8 +7,9 @@
 //
 // A VARIANT is a ';'-separated list of --set overrides ("integrator.acceleration=anderson;
 // integrator.predictor=explicit"); "" is the scenario as written. Every override is checked
-// like the command line's. WARMUP in the environment: overrides for the run to t0 only. Prints one CSV row per variant: wall time, steps, sweeps, restarts,
-// Anderson fall-backs, final dt, kinetic energy, clusters (>= 20) and the largest overlap.
+// like the command line's. WARMUP in the environment: overrides for the run to t0 only. Prints one
+// CSV row per variant: wall time, steps, sweeps, restarts, Anderson fall-backs, final dt, kinetic
+// energy, clusters (>= 20) and the largest overlap.
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/sim/observables.hpp"
@@ -89,13 +90,12 @@ int main(int argc, char** argv) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const auto* implicit = dynamic_cast<const ImplicitStaggered*>(in.get());
       const Observables o = observe(s);
-      std::printf("\"%s\",%.3f,%ld,%ld,%ld,%ld,%.4g,%.6g,%zu,%.4g,%zu,%zu\n", variant.c_str(), wall, steps,
-                  sweeps, restarts, implicit ? implicit->stats().fallbacks : 0L, in->currentDt(),
-                  translationalKineticEnergy(s.particles()) +
-                      rotationalKineticEnergy(s.particles()),
-                  o.clustersAtLeast20, o.largestEps,
-                  s.interactions().contacts().stats().builds - builds0,
-                  s.interactions().nearField().stats().builds - nearBuilds0);
+      std::printf(
+          "\"%s\",%.3f,%ld,%ld,%ld,%ld,%.4g,%.6g,%zu,%.4g,%zu,%zu\n", variant.c_str(), wall, steps,
+          sweeps, restarts, implicit ? implicit->stats().fallbacks : 0L, in->currentDt(),
+          translationalKineticEnergy(s.particles()) + rotationalKineticEnergy(s.particles()),
+          o.clustersAtLeast20, o.largestEps, s.interactions().contacts().stats().builds - builds0,
+          s.interactions().nearField().stats().builds - nearBuilds0);
       std::fflush(stdout);
     }
   } catch (const std::exception& e) {
