@@ -80,7 +80,6 @@ def measure(out):
     sweeps = sum(int(r["sweeps"]) for r in rows)
     final = list(csv.DictReader(open(os.path.join(out, "final.csv"))))
     com, mass = {}, {}
-    ke = 0.0
     for p in final:
         s = p["species"]
         r = float(p["radius"])
@@ -137,7 +136,7 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     threads = [int(t) for t in a.threads.split(",")]
     variants = [parse_variant(v) for v in a.variant]
-    lines, dt_rows = [], []
+    lines, dt_rows, commands = [], [], set()
     ref = None
     if a.mode == "accuracy":
         if not a.reference:
@@ -162,6 +161,7 @@ def main():
             runs = [run_one(os.path.join(a.out, f"{name}_t{t}_r{r}"), scn or a.scenario, sets, t,
                             a.fresh) for r in range(a.reps)]
             walls = [r["wall_s"] for r in runs]
+            commands.add(runs[0]["command"])
             m = runs[0]
             per = m["sweeps"] / m["steps"]
             if a.mode == "accuracy":
@@ -177,14 +177,14 @@ def main():
             if t == threads[0]:
                 dt_rows.append((name, m["dt"]))
     lines.append("")
-    lines.append("Commands: " + "; ".join(sorted({run_one(os.path.join(a.out, f"{n}_t{threads[0]}_r0"), s or a.scenario, st, threads[0], False)["command"] for n, s, st in variants})))
+    lines.append("Commands: " + "; ".join(sorted(commands)))
     text = "\n".join(lines) + "\n"
     print(text)
     with open(os.path.join(a.out, f"{a.name}.md"), "w") as f:
         f.write(text)
     dtfile = os.path.join(a.out, f"{a.name}_dt.csv")
     with open(dtfile, "w") as f:
-        for k, (name, series) in enumerate(dt_rows):
+        for name, series in dt_rows:
             f.write(f"# {name}\n")
             for t, dt in series:
                 f.write(f"{t},{dt}\n")

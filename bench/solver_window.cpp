@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
       const Observables o = observe(s);
       std::printf(
           "\"%s\",%.3f,%ld,%ld,%ld,%ld,%.4g,%.6g,%zu,%.4g,%zu,%zu\n", variant.c_str(), wall, steps,
-          sweeps, restarts, implicit ? implicit->stats().fallbacks : 0L, in->currentDt(),
+          sweeps, restarts, implicit ? implicit->andersonFallbacks() : 0L, in->currentDt(),
           translationalKineticEnergy(s.particles()) + rotationalKineticEnergy(s.particles()),
           o.clustersAtLeast20, o.largestEps, s.interactions().contacts().stats().builds - builds0,
           s.interactions().nearField().stats().builds - nearBuilds0);

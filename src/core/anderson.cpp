@@ -120,10 +120,7 @@ AndersonMixer::Outcome AndersonMixer::next(std::span<double> x, std::span<const 
     const double lambda = p_.regularization * H.trace() / m;
     H.diagonal().array() += lambda;
     gamma = H.ldlt().solve(b);
-    if (!gamma.allFinite()) {
-      clearWindow();
-      break;
-    }
+    if (!gamma.allFinite()) clearWindow();
     break;
   }
 

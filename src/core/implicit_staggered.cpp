@@ -120,22 +120,49 @@ void ImplicitStaggered::restore(const IntegratorState& st) {
   dtPrev_ = st.forceDt;
 }
 
+namespace {
+
+/// (3.5), guarded: a non-finite sum is a diverged sweep (infinite error: step() restarts
+/// with a smaller dt, and the dt floor, not the sweep, decides when to give up); nothing
+/// moved and nothing changed counts as converged.
+double sweepError(double changed, double moved) {
+  if (!std::isfinite(changed) || !std::isfinite(moved))
+    return std::numeric_limits<double>::infinity();
+  if (moved == 0.0) return changed == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
+  return changed / moved;
+}
+
+} // namespace
+
+Vec3 ImplicitStaggered::positionFrom(std::size_t i, const Vec3& v, double dt) const {
+  return r0_[i] + dt * (p_.phi * v + (1.0 - p_.phi) * v0_[i]); // (3.2)
+}
+
+ImplicitStaggered::PhiUpdate ImplicitStaggered::phiUpdate(const ParticleStore& s, std::size_t i,
+                                                          const Vec3& f, const Vec3& m,
+                                                          double dt) const {
+  const double phi = p_.phi;
+  PhiUpdate u;
+  u.v = v0_[i] + (dt / s.mass(i)) * (phi * f + (1.0 - phi) * f0_[i]); // (3.1)
+  u.r = positionFrom(i, u.v, dt);
+  u.w = w0_[i] + (dt / s.inertia(i)) * (phi * m + (1.0 - phi) * m0_[i]);
+  return u;
+}
+
 bool ImplicitStaggered::predict(System& sys, double dt) const {
   auto& s = sys.particles();
-  const double phi = p_.phi;
   const bool extrapolate =
       p_.predictor == Predictor::Extrapolated && dtPrev_ > 0.0 && fPrev_.size() == s.size();
   const double ratio = extrapolate ? dt / dtPrev_ : 0.0;
   for (std::size_t i = 0; i < s.size(); ++i) {
-    // (3.1) with F^{L+1} replaced by its estimate.
-    const Vec3 f = extrapolate ? f0_[i] + (phi * ratio) * (f0_[i] - fPrev_[i]) : f0_[i];
-    const Vec3 m = extrapolate ? m0_[i] + (phi * ratio) * (m0_[i] - mPrev_[i]) : m0_[i];
-    const Vec3 v = v0_[i] + (dt / s.mass(i)) * f;
-    s.velocity(i) = v;
-    s.position(i) = r0_[i] + dt * (phi * v + (1.0 - phi) * v0_[i]); // (3.2)
-    s.angularVelocity(i) = w0_[i] + (dt / s.inertia(i)) * m;
-    if (!isFinite(s.position(i)) || !isFinite(s.velocity(i)) || !isFinite(s.angularVelocity(i)))
-      return false; // an overflowing force: let the sweeps meet it from the start state
+    // (3.1)-(3.2) with F^{L+1} replaced by its estimate.
+    const Vec3 f = extrapolate ? f0_[i] + ratio * (f0_[i] - fPrev_[i]) : f0_[i];
+    const Vec3 m = extrapolate ? m0_[i] + ratio * (m0_[i] - mPrev_[i]) : m0_[i];
+    const PhiUpdate u = phiUpdate(s, i, f, m, dt);
+    if (!u.finite()) return false; // an overflowing force: the sweeps start from r^L instead
+    s.position(i) = u.r;
+    s.velocity(i) = u.v;
+    s.angularVelocity(i) = u.w;
   }
   return true;
 }
@@ -153,12 +180,11 @@ void ImplicitStaggered::pack(const System& sys, std::vector<double>& x) const {
 
 void ImplicitStaggered::unpack(System& sys, const std::vector<double>& x, double dt) const {
   auto& s = sys.particles();
-  const double phi = p_.phi;
   for (std::size_t i = 0; i < s.size(); ++i) {
     const double* xi = x.data() + 6 * i;
     const Vec3 v{xi[0], xi[1], xi[2]};
     s.velocity(i) = v;
-    s.position(i) = r0_[i] + dt * (phi * v + (1.0 - phi) * v0_[i]); // (3.2): r follows v
+    s.position(i) = positionFrom(i, v, dt); // r follows v
     s.angularVelocity(i) = (1.0 / s.radius(i)) * Vec3{xi[3], xi[4], xi[5]};
   }
 }
@@ -196,63 +222,42 @@ double ImplicitStaggered::sweep(System& sys, double dt) {
 
 double ImplicitStaggered::sweepJacobi(System& sys, double dt) {
   auto& s = sys.particles();
-  const double phi = p_.phi;
   const std::size_t n = s.size();
   sys.computeForces(dt, EvalPoint::Trial, fk_, mk_); // all from the previous iterate (parallel)
   // The updates are independent; the error sums run serially in index order so that w_K does
   // not depend on the thread count.
   double changed = 0.0, moved = 0.0;
-  bool finite = true;
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 v = v0_[i] + (dt / s.mass(i)) * (phi * fk_[i] + (1.0 - phi) * f0_[i]); // (3.1)
-    const Vec3 r = r0_[i] + dt * (phi * v + (1.0 - phi) * v0_[i]);                    // (3.2)
-    const Vec3 w = w0_[i] + (dt / s.inertia(i)) * (phi * mk_[i] + (1.0 - phi) * m0_[i]);
-    if (!isFinite(r) || !isFinite(v) || !isFinite(w)) {
-      finite = false;
-      break;
-    }
-    changed += norm(r - s.position(i));
-    moved += norm(r - r0_[i]);
-    s.position(i) = r;
-    s.velocity(i) = v;
-    s.angularVelocity(i) = w;
+    const PhiUpdate u = phiUpdate(s, i, fk_[i], mk_[i], dt);
+    if (!u.finite()) return std::numeric_limits<double>::infinity();
+    changed += norm(u.r - s.position(i));
+    moved += norm(u.r - r0_[i]);
+    s.position(i) = u.r;
+    s.velocity(i) = u.v;
+    s.angularVelocity(i) = u.w;
   }
-  if (!finite || !std::isfinite(changed) || !std::isfinite(moved))
-    return std::numeric_limits<double>::infinity();
-  if (moved == 0.0) return changed == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
-  return changed / moved;
+  return sweepError(changed, moved);
 }
 
 double ImplicitStaggered::sweepGaussSeidel(System& sys, double dt) {
   auto& s = sys.particles();
-  const double phi = p_.phi;
   double changed = 0.0, moved = 0.0;
   sys.updateLists(); // positions moved in the previous sweep: keep the lists valid
   for (std::size_t i = 0; i < s.size(); ++i) {
     // §12.1: particle i's force from its own previous iterate and the others' latest.
     const ParticleForce f = sys.forceOn(i, dt, EvalPoint::Trial);
-    const Vec3 v = v0_[i] + (dt / s.mass(i)) * (phi * f.force + (1.0 - phi) * f0_[i]); // (3.1)
-    const Vec3 r = r0_[i] + dt * (phi * v + (1.0 - phi) * v0_[i]);                     // (3.2)
-    const Vec3 w = w0_[i] + (dt / s.inertia(i)) * (phi * f.moment + (1.0 - phi) * m0_[i]);
+    const PhiUpdate u = phiUpdate(s, i, f.force, f.moment, dt);
     // Diverged to overflow or NaN: stop before the non-finite state reaches the lists (a cell
     // build cannot bin it); step() restores the start state and restarts with a smaller dt.
-    if (!isFinite(r) || !isFinite(v) || !isFinite(w))
-      return std::numeric_limits<double>::infinity();
-    changed += norm(r - s.position(i));
-    moved += norm(r - r0_[i]);
-    s.position(i) = r;
-    s.velocity(i) = v;
-    s.angularVelocity(i) = w;
+    if (!u.finite()) return std::numeric_limits<double>::infinity();
+    changed += norm(u.r - s.position(i));
+    moved += norm(u.r - r0_[i]);
+    s.position(i) = u.r;
+    s.velocity(i) = u.v;
+    s.angularVelocity(i) = u.w;
     sys.updateListsAfterMove(i); // the next particle's force must see every contact
   }
-  // A sweep that diverged to overflow (too large a dt for the stiffness) is a failed attempt,
-  // not a dead end: report it as an infinite error so that step() restarts with a smaller dt
-  // (and the dt floor, not this sweep, decides when to give up).
-  if (!std::isfinite(changed) || !std::isfinite(moved))
-    return std::numeric_limits<double>::infinity();
-  // (3.5), guarded: nothing moved and nothing changed counts as converged.
-  if (moved == 0.0) return changed == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
-  return changed / moved;
+  return sweepError(changed, moved);
 }
 
 void ImplicitStaggered::updateColouring(const System& sys) {
@@ -267,7 +272,6 @@ void ImplicitStaggered::updateColouring(const System& sys) {
 
 double ImplicitStaggered::sweepColoured(System& sys, double dt) {
   auto& s = sys.particles();
-  const double phi = p_.phi;
   const std::size_t n = s.size();
   sys.updateLists(); // as Gauss-Seidel: positions moved in the previous sweep
   updateColouring(sys);
@@ -305,20 +309,18 @@ double ImplicitStaggered::sweepColoured(System& sys, double dt) {
         const std::size_t i = members[k];
         if (done_[i]) continue;
         const ParticleForce f = sys.forceOn(i, dt, EvalPoint::Trial, nearPos);
-        const Vec3 v = v0_[i] + (dt / s.mass(i)) * (phi * f.force + (1.0 - phi) * f0_[i]); // (3.1)
-        const Vec3 r = r0_[i] + dt * (phi * v + (1.0 - phi) * v0_[i]);                     // (3.2)
-        const Vec3 w = w0_[i] + (dt / s.inertia(i)) * (phi * f.moment + (1.0 - phi) * m0_[i]);
+        const PhiUpdate u = phiUpdate(s, i, f.force, f.moment, dt);
         // Non-finite: never written, so it cannot reach the lists (see sweepGaussSeidel).
-        if (!isFinite(r) || !isFinite(v) || !isFinite(w)) {
+        if (!u.finite()) {
           bad.store(true, std::memory_order_relaxed);
           stopAfter.store(c, std::memory_order_relaxed);
           continue;
         }
-        changed_[i] = norm(r - s.position(i));
-        moved_[i] = norm(r - r0_[i]);
-        s.position(i) = r;
-        s.velocity(i) = v;
-        s.angularVelocity(i) = w;
+        changed_[i] = norm(u.r - s.position(i));
+        moved_[i] = norm(u.r - r0_[i]);
+        s.position(i) = u.r;
+        s.velocity(i) = u.v;
+        s.angularVelocity(i) = u.w;
         done_[i] = 1;
         if (sys.listsStaleAfterMove(i)) stopAfter.store(c, std::memory_order_relaxed);
       }
@@ -337,10 +339,7 @@ double ImplicitStaggered::sweepColoured(System& sys, double dt) {
     changed += changed_[i];
     moved += moved_[i];
   }
-  if (!std::isfinite(changed) || !std::isfinite(moved))
-    return std::numeric_limits<double>::infinity();
-  if (moved == 0.0) return changed == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
-  return changed / moved;
+  return sweepError(changed, moved);
 }
 
 StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
@@ -382,15 +381,13 @@ StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
                          [](double x) { return std::isfinite(x); }))
           o = AndersonMixer::Outcome::Plain;
         if (o != AndersonMixer::Outcome::Plain) unpack(sys, iterate_, dt);
-        stats_.mixed += o == AndersonMixer::Outcome::Mixed;
-        stats_.fallbacks += o == AndersonMixer::Outcome::Fallback;
       }
     }
-    stats_.sweeps += K;
     if (decision == SweepDecision::Accept) {
       if (p_.predictor == Predictor::Extrapolated) {
-        fPrev_.assign(f0_.begin(), f0_.end());
-        mPrev_.assign(m0_.begin(), m0_.end());
+        // The next step's startForces() overwrites f0_, m0_: keep these by swapping.
+        std::swap(fPrev_, f0_);
+        std::swap(mPrev_, m0_);
         dtPrev_ = dt;
       }
       const double factor = controller_.acceptFactor(w0, wK, K, previousError_);
@@ -402,7 +399,6 @@ StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
       // previous proposal unless the rule asks for a reduction.
       const double proposal = controller_.grow(dt, factor);
       dt_ = (shortened && factor >= 1.0) ? std::max(dt_, proposal) : proposal;
-      ++stats_.steps;
       rec.t = sys.time();
       rec.dt = dt;
       rec.sweeps = K;
@@ -417,7 +413,6 @@ StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
     dt_ = controller_.shrink(dt, controller_.lambda(w0, wK, K), wK, t0);
     previousError_ = 0.0;
     rec.restarts += 1;
-    ++stats_.restarts;
   }
 }
 

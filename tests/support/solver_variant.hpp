@@ -12,9 +12,12 @@
 // Unset or empty: the library's defaults. An unknown option fails loudly.
 #include "electrodem/integrate/implicit_staggered.hpp"
 
+#include <algorithm>
 #include <cstdlib>
+#include <iterator>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace electrodem::test_support {
 
@@ -27,33 +30,31 @@ inline ImplicitParams testImplicitParams() {
     const std::size_t end = std::min(spec.find('+', at), spec.size());
     const std::string o = spec.substr(at, end - at);
     at = end + 1;
-    if (o == "paper") {
-      p.ordering = SweepOrdering::GaussSeidel;
-      p.acceleration = Acceleration::None;
-      p.predictor = Predictor::None;
-      p.control.rule = StepRule::Paper;
-    } else if (o == "gauss_seidel") {
-      p.ordering = SweepOrdering::GaussSeidel;
-    } else if (o == "jacobi") {
-      p.ordering = SweepOrdering::Jacobi;
-    } else if (o == "coloured") {
-      p.ordering = SweepOrdering::Coloured;
-    } else if (o == "anderson") {
-      p.acceleration = Acceleration::Anderson;
-    } else if (o == "plain") {
-      p.acceleration = Acceleration::None;
-    } else if (o == "explicit") {
-      p.predictor = Predictor::Explicit;
-    } else if (o == "extrapolated") {
-      p.predictor = Predictor::Extrapolated;
-    } else if (o == "start") {
-      p.predictor = Predictor::None;
-    } else if (o == "pi") {
-      p.control.rule = StepRule::PI;
-    } else {
+    using Set = void (*)(ImplicitParams&);
+    static const std::pair<const char*, Set> kOptions[] = {
+        {"paper",
+         [](ImplicitParams& q) {
+           q.ordering = SweepOrdering::GaussSeidel;
+           q.acceleration = Acceleration::None;
+           q.predictor = Predictor::None;
+           q.control.rule = StepRule::Paper;
+         }},
+        {"gauss_seidel", [](ImplicitParams& q) { q.ordering = SweepOrdering::GaussSeidel; }},
+        {"jacobi", [](ImplicitParams& q) { q.ordering = SweepOrdering::Jacobi; }},
+        {"coloured", [](ImplicitParams& q) { q.ordering = SweepOrdering::Coloured; }},
+        {"anderson", [](ImplicitParams& q) { q.acceleration = Acceleration::Anderson; }},
+        {"plain", [](ImplicitParams& q) { q.acceleration = Acceleration::None; }},
+        {"explicit", [](ImplicitParams& q) { q.predictor = Predictor::Explicit; }},
+        {"extrapolated", [](ImplicitParams& q) { q.predictor = Predictor::Extrapolated; }},
+        {"start", [](ImplicitParams& q) { q.predictor = Predictor::None; }},
+        {"pi", [](ImplicitParams& q) { q.control.rule = StepRule::PI; }},
+    };
+    const auto* hit = std::find_if(std::begin(kOptions), std::end(kOptions),
+                                   [&](const auto& opt) { return o == opt.first; });
+    if (hit == std::end(kOptions))
       throw std::invalid_argument("ELECTRODEM_TEST_SOLVER: unknown option \"" + o + "\" in \"" +
                                   spec + "\"");
-    }
+    hit->second(p);
   }
   return p;
 }

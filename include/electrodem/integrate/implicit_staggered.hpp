@@ -11,6 +11,8 @@
 
 namespace electrodem {
 
+class ParticleStore;
+
 /// Order of the particle updates within one fixed-point sweep (issue #4).
 enum class SweepOrdering {
   /// The paper's staggered scheme (§12.1): particles in index order, each seeing the others'
@@ -54,12 +56,6 @@ struct ImplicitParams {
   StepControlParams control;
 };
 
-/// Counters over the integrator's life, for run statistics and benchmarks.
-struct ImplicitStats {
-  long steps = 0, sweeps = 0, restarts = 0;
-  long mixed = 0, fallbacks = 0; ///< Anderson: mixed iterates, safeguard fall-backs
-};
-
 void validate(const ImplicitParams& p);
 
 class ImplicitStaggered : public Integrator {
@@ -72,7 +68,8 @@ public:
   void restore(const IntegratorState& st) override;
   bool keepsStateOnFailure() const override { return true; } ///< a failed attempt is undone
   const ImplicitParams& params() const { return p_; }
-  const ImplicitStats& stats() const { return stats_; }
+  /// Anderson: safeguard fall-backs since construction (for benchmarks).
+  long andersonFallbacks() const { return mixer_.fallbacks(); }
   /// The coloured ordering's current colouring (empty for the others).
   const Colouring& colouring() const { return colouring_; }
   /// Coloured: passes cut short by a list rebuild within a sweep, since construction.
@@ -87,6 +84,15 @@ private:
   double sweep(System& sys, double dt);
   double sweepGaussSeidel(System& sys, double dt);
   double sweepJacobi(System& sys, double dt);
+  /// (3.1), (3.2) and the spin's update for particle i with F^{L+1}, M^{L+1} = f, m.
+  struct PhiUpdate {
+    Vec3 r, v, w;
+    bool finite() const { return isFinite(r) && isFinite(v) && isFinite(w); }
+  };
+  PhiUpdate phiUpdate(const ParticleStore& s, std::size_t i, const Vec3& f, const Vec3& m,
+                      double dt) const;
+  /// (3.2): r^{L+1} of particle i from v^{L+1}.
+  Vec3 positionFrom(std::size_t i, const Vec3& v, double dt) const;
   /// Predictor::Explicit/Extrapolated: sets the state to the estimate from the start forces;
   /// false (the state then partly written) when the estimate is not finite.
   bool predict(System& sys, double dt) const;
@@ -108,7 +114,6 @@ private:
   double previousError_ = 0.0;          ///< e_{n-1} of the PI rule (0: none)
   std::vector<Vec3> fPrev_, mPrev_;     ///< Extrapolated: start forces of the last step
   double dtPrev_ = 0.0;                 ///< and its size (0: none)
-  ImplicitStats stats_;
   // Coloured (kept between sweeps: no allocation per sweep).
   Colouring colouring_;
   std::vector<Vec3> rNear_;             ///< all-pairs near field: the sweep's start positions
