@@ -134,6 +134,12 @@ double sweepError(double changed, double moved) {
 
 } // namespace
 
+void ImplicitStaggered::PhiUpdate::storeInto(ParticleStore& s, std::size_t i) const {
+  s.position(i) = r;
+  s.velocity(i) = v;
+  s.angularVelocity(i) = w;
+}
+
 Vec3 ImplicitStaggered::positionFrom(std::size_t i, const Vec3& v, double dt) const {
   return r0_[i] + dt * (p_.phi * v + (1.0 - p_.phi) * v0_[i]); // (3.2)
 }
@@ -160,9 +166,7 @@ bool ImplicitStaggered::predict(System& sys, double dt) const {
     const Vec3 m = extrapolate ? m0_[i] + ratio * (m0_[i] - mPrev_[i]) : m0_[i];
     const PhiUpdate u = phiUpdate(s, i, f, m, dt);
     if (!u.finite()) return false; // an overflowing force: the sweeps start from r^L instead
-    s.position(i) = u.r;
-    s.velocity(i) = u.v;
-    s.angularVelocity(i) = u.w;
+    u.storeInto(s, i);
   }
   return true;
 }
@@ -232,9 +236,7 @@ double ImplicitStaggered::sweepJacobi(System& sys, double dt) {
     if (!u.finite()) return std::numeric_limits<double>::infinity();
     changed += norm(u.r - s.position(i));
     moved += norm(u.r - r0_[i]);
-    s.position(i) = u.r;
-    s.velocity(i) = u.v;
-    s.angularVelocity(i) = u.w;
+    u.storeInto(s, i);
   }
   return sweepError(changed, moved);
 }
@@ -252,9 +254,7 @@ double ImplicitStaggered::sweepGaussSeidel(System& sys, double dt) {
     if (!u.finite()) return std::numeric_limits<double>::infinity();
     changed += norm(u.r - s.position(i));
     moved += norm(u.r - r0_[i]);
-    s.position(i) = u.r;
-    s.velocity(i) = u.v;
-    s.angularVelocity(i) = u.w;
+    u.storeInto(s, i);
     sys.updateListsAfterMove(i); // the next particle's force must see every contact
   }
   return sweepError(changed, moved);
@@ -318,9 +318,7 @@ double ImplicitStaggered::sweepColoured(System& sys, double dt) {
         }
         changed_[i] = norm(u.r - s.position(i));
         moved_[i] = norm(u.r - r0_[i]);
-        s.position(i) = u.r;
-        s.velocity(i) = u.v;
-        s.angularVelocity(i) = u.w;
+        u.storeInto(s, i);
         done_[i] = 1;
         if (sys.listsStaleAfterMove(i)) stopAfter.store(c, std::memory_order_relaxed);
       }

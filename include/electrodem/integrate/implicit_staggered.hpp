@@ -88,6 +88,7 @@ private:
   struct PhiUpdate {
     Vec3 r, v, w;
     bool finite() const { return isFinite(r) && isFinite(v) && isFinite(w); }
+    void storeInto(ParticleStore& s, std::size_t i) const;
   };
   PhiUpdate phiUpdate(const ParticleStore& s, std::size_t i, const Vec3& f, const Vec3& m,
                       double dt) const;
