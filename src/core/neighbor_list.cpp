@@ -23,6 +23,14 @@ NeighborList::NeighborList(CutoffRule rule, NeighborSettings settings)
           "finite and >= 0");
   require(std::isfinite(settings.skin), "neighbour skin", settings.skin,
           "finite (<= 0 chooses half the smallest radius)");
+  const PeriodicBox& box = settings.periodic;
+  for (int a = 0; a < 3; ++a)
+    if (box.axes[static_cast<std::size_t>(a)]) {
+      const double lo = PeriodicBox::component(box.lo, a), hi = PeriodicBox::component(box.hi, a);
+      require(std::isfinite(lo) && std::isfinite(hi) && hi > lo,
+              detail::concat("periodic box extent along ", "xyz"[a]).c_str(), hi - lo,
+              "finite and > 0 (hi > lo)");
+    }
 }
 
 bool NeighborList::update(const ParticleStore& s) {
@@ -79,18 +87,148 @@ void NeighborList::restore(const ParticleStore& s, const NeighborListState& st) 
   build(at);
 }
 
+namespace {
+
+// Image packing of a list entry: partner index in the high 32 bits, the image's three int8
+// offsets (biased by 128) below, so sorting packed entries sorts by partner.
+std::uint64_t packEntry(std::uint32_t j, const PeriodicImage& m) {
+  return (static_cast<std::uint64_t>(j) << 32) |
+         (static_cast<std::uint64_t>(static_cast<std::uint8_t>(m.x + 128)) << 16) |
+         (static_cast<std::uint64_t>(static_cast<std::uint8_t>(m.y + 128)) << 8) |
+         static_cast<std::uint64_t>(static_cast<std::uint8_t>(m.z + 128));
+}
+PeriodicImage unpackImage(std::uint64_t e) {
+  return {static_cast<std::int8_t>(static_cast<int>((e >> 16) & 0xff) - 128),
+          static_cast<std::int8_t>(static_cast<int>((e >> 8) & 0xff) - 128),
+          static_cast<std::int8_t>(static_cast<int>(e & 0xff) - 128)};
+}
+PeriodicImage difference(const PeriodicImage& a, const PeriodicImage& b) {
+  return {static_cast<std::int8_t>(a.x - b.x), static_cast<std::int8_t>(a.y - b.y),
+          static_cast<std::int8_t>(a.z - b.z)};
+}
+
+// Cell coordinates of the sparse grid: 21 bits per axis, clamped. Clamping is monotone, so two
+// points whose coordinates differ by at most one cell edge still land at most one cell apart
+// (points beyond the range, e.g. ejecta at x = 1e300, only crowd the border cells).
+constexpr double kMaxCoord = static_cast<double>((1u << 21) - 2);
+std::uint64_t cellCoord(double x, double origin, double inv) {
+  const double u = (x - origin) * inv; // may be inf for far points: clamped below
+  return u > 0.0 ? static_cast<std::uint64_t>(std::min(u, kMaxCoord)) : 0;
+}
+std::uint64_t cellKey(std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+  return (z << 42) | (y << 21) | x;
+}
+
+} // namespace
+
 void NeighborList::buildBrute(const ParticleStore& s) {
   const std::size_t n = s.size();
+  const PeriodicBox& box = settings_.periodic;
+  const bool periodic = box.any();
+  double rmax = 0.0;
+  for (double r : s.radii()) rmax = std::max(rmax, r);
+  if (periodic)
+    for (int a = 0; a < 3; ++a)
+      if (box.axes[static_cast<std::size_t>(a)])
+        require(
+            2.0 * (rule_.range(rmax, rmax) + skin_) <= box.length(a),
+            "largest pair range plus skin", rule_.range(rmax, rmax) + skin_,
+            detail::concat("at most half the period ", box.length(a), " m along axis ", "xyz"[a])
+                .c_str());
   offsets_.assign(n + 1, 0);
   indices_.clear();
+  images_.clear();
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = 0; j < n; ++j) {
       if (j == i) continue;
+      Vec3 d = s.position(j) - s.position(i);
+      PeriodicImage m;
+      if (periodic) { // minimum image: the nearest copy of j along each periodic axis
+        auto nearest = [&](double& c, int a, std::int8_t& k) {
+          if (!box.axes[static_cast<std::size_t>(a)]) return;
+          const double l = box.length(a), q = std::round(c / l);
+          require(std::abs(q) <= 60.0, "periodic image offset of a pair", q,
+                  "at most 60 periods (a particle far outside its periodic box)");
+          k = static_cast<std::int8_t>(-q);
+          c += k * l;
+        };
+        nearest(d.x, 0, m.x);
+        nearest(d.y, 1, m.y);
+        nearest(d.z, 2, m.z);
+        d = s.position(j) + box.shift(m) - s.position(i);
+      }
       const double range = rule_.range(s.radius(i), s.radius(j)) + skin_;
-      if (norm2(s.position(j) - s.position(i)) < range * range)
+      if (norm2(d) < range * range) {
         indices_.push_back(static_cast<std::uint32_t>(j));
+        if (periodic) images_.push_back(m);
+      }
     }
     offsets_[i + 1] = static_cast<std::uint32_t>(indices_.size());
+  }
+}
+
+void NeighborList::makePoints(const ParticleStore& s, double reach) {
+  const std::size_t n = s.size();
+  const PeriodicBox& box = settings_.periodic;
+  points_.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    points_[i] = {s.position(i), static_cast<std::uint32_t>(i), {}, 0};
+  if (!box.any()) return;
+  // Each particle is wrapped into the box (for binning only: the store keeps its positions)
+  // and gets a ghost image across every periodic face it is within `reach` of, corners and
+  // edges included. A pair is then found once, between a particle and a point, and its
+  // image is the point's image minus the particle's. The same ghost list is what a domain
+  // decomposition's halo exchange would send.
+  for (int a = 0; a < 3; ++a)
+    if (box.axes[static_cast<std::size_t>(a)])
+      require(2.0 * reach <= box.length(a), "largest pair range plus skin", reach,
+              detail::concat("at most half the period ", box.length(a), " m along axis ", "xyz"[a])
+                  .c_str());
+  for (std::size_t i = 0; i < n; ++i) {
+    Point& p = points_[i];
+    double* c[3] = {&p.r.x, &p.r.y, &p.r.z};
+    std::int8_t* m[3] = {&p.image.x, &p.image.y, &p.image.z};
+    for (int a = 0; a < 3; ++a) {
+      if (!box.axes[static_cast<std::size_t>(a)]) continue;
+      const double l = box.length(a), lo = PeriodicBox::component(box.lo, a);
+      const double k = std::floor((*c[a] - lo) / l);
+      if (std::abs(k) > 60.0)
+        throw SolverError(detail::concat("particle ", i, " is ", k, " periods outside its box ",
+                                         "along the periodic axis ", "xyz"[a],
+                                         ": cannot build the interaction list"),
+                          FailureKind::NonFinite);
+      *m[a] = static_cast<std::int8_t>(-k);
+      *c[a] -= k * l;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point base = points_[i];
+    // Per axis the image offsets {0, and +-1 when near a face}.
+    int options[3][2], count[3];
+    const double c[3] = {base.r.x, base.r.y, base.r.z};
+    for (int a = 0; a < 3; ++a) {
+      count[a] = 1;
+      options[a][0] = 0;
+      if (!box.axes[static_cast<std::size_t>(a)]) continue;
+      if (c[a] - PeriodicBox::component(box.lo, a) < reach)
+        options[a][count[a]++] = 1;
+      else if (PeriodicBox::component(box.hi, a) - c[a] < reach)
+        options[a][count[a]++] = -1;
+    }
+    for (int ix = 0; ix < count[0]; ++ix)
+      for (int iy = 0; iy < count[1]; ++iy)
+        for (int iz = 0; iz < count[2]; ++iz) {
+          const PeriodicImage g{static_cast<std::int8_t>(options[0][ix]),
+                                static_cast<std::int8_t>(options[1][iy]),
+                                static_cast<std::int8_t>(options[2][iz])};
+          if (g.zero()) continue;
+          Point ghost = base;
+          ghost.r += box.shift(g);
+          ghost.image = {static_cast<std::int8_t>(base.image.x + g.x),
+                         static_cast<std::int8_t>(base.image.y + g.y),
+                         static_cast<std::int8_t>(base.image.z + g.z)};
+          points_.push_back(ghost);
+        }
   }
 }
 
@@ -98,122 +236,192 @@ void NeighborList::buildCells(const ParticleStore& s) {
   const std::size_t n = s.size();
   offsets_.assign(n + 1, 0);
   indices_.clear();
+  images_.clear();
+  stats_.ghosts = 0;
+  stats_.sizeClasses = 0;
   if (n == 0) return;
-  // Cell edge >= the largest pair range + skin, so every partner lies in the 27 cells around
-  // a particle's own cell, whatever the size ratio (polydisperse-safe).
-  double rmax = 0.0;
-  Vec3 lo = s.position(0), hi = s.position(0);
+  // Size classes by radius, powers of two above the smallest (only when the range grows with
+  // the radii; a fixed cut-off has one class).
+  double rmin = std::numeric_limits<double>::infinity(), rmax = 0.0;
+  for (double r : s.radii()) {
+    rmin = std::min(rmin, r);
+    rmax = std::max(rmax, r);
+  }
+  const int maxClasses = rule_.radiusFactor > 0.0 ? std::clamp(settings_.maxSizeClasses, 1, 8) : 1;
+  auto classOf = [&](double r) {
+    if (maxClasses == 1 || !(rmin > 0.0)) return 0;
+    const double level = std::floor(std::log2(r / rmin));
+    return static_cast<int>(std::clamp(level, 0.0, static_cast<double>(maxClasses - 1)));
+  };
+  makePoints(s, rule_.range(rmax, rmax) + skin_);
+  const std::size_t np = points_.size();
+  stats_.ghosts = np - n;
+  // Classes in use and their largest radius; each class's cells are sized for its own pairs.
+  std::array<double, 8> classMax{};
+  std::array<bool, 8> used{};
   for (std::size_t i = 0; i < n; ++i) {
-    rmax = std::max(rmax, s.radius(i));
-    const Vec3& r = s.position(i);
-    lo = {std::min(lo.x, r.x), std::min(lo.y, r.y), std::min(lo.z, r.z)};
-    hi = {std::max(hi.x, r.x), std::max(hi.y, r.y), std::max(hi.z, r.z)};
+    const int c = classOf(s.radius(i));
+    classMax[static_cast<std::size_t>(c)] =
+        std::max(classMax[static_cast<std::size_t>(c)], s.radius(i));
+    used[static_cast<std::size_t>(c)] = true;
   }
-  double cell = rule_.range(rmax, rmax) + skin_;
-  // Finite positions can still span more than the largest double (x = +-1e308): hi - lo is
-  // then inf, the cell count NaN and its cast to size_t undefined (found with
-  // docs/bad_input.md's far_apart input: a bad_alloc, exit 3). Such an axis gets a single
-  // cell: correct, only slower.
-  auto span = [](double a, double b) {
-    const double e = b - a;
-    return std::isfinite(e) ? e : 0.0;
-  };
-  Vec3 extent{span(lo.x, hi.x), span(lo.y, hi.y), span(lo.z, hi.z)};
-  // Keep the grid at most ~2 cells per particle: a particle far from the rest would otherwise
-  // blow up memory. Larger cells only cost time, never correctness.
-  const double maxCells = 2.0 * static_cast<double>(n) + 27.0;
-  auto cellsFor = [&](double c) {
-    return std::array<double, 3>{std::floor(extent.x / c) + 1, std::floor(extent.y / c) + 1,
-                                 std::floor(extent.z / c) + 1};
-  };
-  auto dims = cellsFor(cell);
-  if (dims[0] * dims[1] * dims[2] > maxCells && n >= 64) {
-    // A few far particles (ejecta after an impact fly off at hundreds of m/s) would make the
-    // grid's cells huge and the scan quadratic in the bulk. Grid the central 98% on each axis
-    // instead: the rest are clamped into the border cells (coord() below). Clamping never
-    // moves two particles more than one cell apart that were within a cell's edge of each
-    // other, so no pair is lost; only the border cells grow more crowded.
-    auto central = [&](auto component, double& a, double& b) {
-      axisScratch_.resize(n);
-      for (std::size_t i = 0; i < n; ++i) axisScratch_[i] = component(s.position(i));
-      const std::size_t k = n / 100;
-      std::nth_element(axisScratch_.begin(), axisScratch_.begin() + k, axisScratch_.end());
-      a = axisScratch_[k];
-      std::nth_element(axisScratch_.begin(), axisScratch_.end() - 1 - k, axisScratch_.end());
-      b = axisScratch_[n - 1 - k];
-    };
-    central([](const Vec3& r) { return r.x; }, lo.x, hi.x);
-    central([](const Vec3& r) { return r.y; }, lo.y, hi.y);
-    central([](const Vec3& r) { return r.z; }, lo.z, hi.z);
-    extent = {span(lo.x, hi.x), span(lo.y, hi.y), span(lo.z, hi.z)};
-    dims = cellsFor(cell);
+  std::array<std::uint8_t, 8> remap{};
+  classes_.resize(0);
+  for (int c = 0; c < maxClasses; ++c)
+    if (used[static_cast<std::size_t>(c)]) {
+      remap[static_cast<std::size_t>(c)] = static_cast<std::uint8_t>(classes_.size());
+      classes_.emplace_back();
+      SizeClass& k = classes_.back();
+      k.rmax = classMax[static_cast<std::size_t>(c)];
+      k.edge = rule_.range(k.rmax, k.rmax) + skin_;
+      k.inv = k.edge > 0.0 ? 1.0 / k.edge : 0.0;
+    }
+  stats_.sizeClasses = classes_.size();
+  Vec3 origin = points_[0].r;
+  for (Point& p : points_) {
+    p.sizeClass = remap[static_cast<std::size_t>(classOf(s.radius(p.owner)))];
+    origin = {std::min(origin.x, p.r.x), std::min(origin.y, p.r.y), std::min(origin.z, p.r.z)};
   }
-  while (dims[0] * dims[1] * dims[2] > maxCells) {
-    cell *= 1.5;
-    dims = cellsFor(cell);
+  // Sort each class's points by cell key (then id): the occupied cells, O(N) memory.
+  for (std::size_t c = 0; c < classes_.size(); ++c) {
+    SizeClass& k = classes_[c];
+    keyed_.clear();
+    for (std::size_t q = 0; q < np; ++q) {
+      const Point& p = points_[q];
+      if (p.sizeClass != c) continue;
+      keyed_.emplace_back(cellKey(cellCoord(p.r.x, origin.x, k.inv),
+                                  cellCoord(p.r.y, origin.y, k.inv),
+                                  cellCoord(p.r.z, origin.z, k.inv)),
+                          static_cast<std::uint32_t>(q));
+    }
+    std::sort(keyed_.begin(), keyed_.end());
+    k.keys.clear();
+    k.start.clear();
+    k.members.resize(keyed_.size());
+    for (std::size_t e = 0; e < keyed_.size(); ++e) {
+      if (e == 0 || keyed_[e].first != keyed_[e - 1].first) {
+        k.keys.push_back(keyed_[e].first);
+        k.start.push_back(static_cast<std::uint32_t>(e));
+      }
+      k.members[e] = keyed_[e].second;
+    }
+    k.start.push_back(static_cast<std::uint32_t>(keyed_.size()));
   }
-  const auto nx = static_cast<std::size_t>(dims[0]), ny = static_cast<std::size_t>(dims[1]),
-             nz = static_cast<std::size_t>(dims[2]);
-  const double inv = 1.0 / cell;
-  auto coord = [&](double x, double x0, std::size_t nmax) {
-    // Compared as doubles before the cast: (x - x0) * inv may be inf or beyond size_t.
-    const double u = std::max(0.0, (x - x0) * inv);
-    return u < static_cast<double>(nmax - 1) ? static_cast<std::size_t>(u) : nmax - 1;
-  };
-  // Counting sort of the particles by cell.
-  cellOf_.resize(n);
-  cellStart_.assign(nx * ny * nz + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& r = s.position(i);
-    const std::size_t c =
-        (coord(r.z, lo.z, nz) * ny + coord(r.y, lo.y, ny)) * nx + coord(r.x, lo.x, nx);
-    cellOf_[i] = static_cast<std::uint32_t>(c);
-    cellStart_[c + 1] += 1;
-  }
-  for (std::size_t c = 0; c + 1 < cellStart_.size(); ++c) cellStart_[c + 1] += cellStart_[c];
-  sorted_.resize(n);
-  {
-    std::vector<std::uint32_t> fill(cellStart_.begin(), cellStart_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) sorted_[fill[cellOf_[i]]++] = static_cast<std::uint32_t>(i);
-  }
-  // Threads scan contiguous particle ranges into their own buffers, which are then joined in
-  // range order: the list (and each particle's neighbour order) is the same for any thread
-  // count.
+  // Work items: every occupied cell of every class (cells of ghosts alone scan nothing).
+  std::vector<std::array<std::uint32_t, 2>> work; // (class, cell)
+  for (std::size_t c = 0; c < classes_.size(); ++c)
+    for (std::size_t cell = 0; cell < classes_[c].keys.size(); ++cell)
+      work.push_back({static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(cell)});
   const int threads = omp_get_max_threads();
-  threadBuffers_.resize(static_cast<std::size_t>(threads));
-  for (auto& b : threadBuffers_) b.clear(); // fewer threads may run than asked for
+  scans_.resize(static_cast<std::size_t>(threads));
+  for (auto& t : scans_) {
+    t.entries.clear();
+    t.owners.clear();
+  }
+  where_.resize(n);
+  const auto items = static_cast<std::ptrdiff_t>(work.size());
 #pragma omp parallel num_threads(threads)
   {
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t begin = n * t / nt, end = n * (t + 1) / nt;
-    std::vector<std::uint32_t>& buf = threadBuffers_[t];
-    for (std::size_t i = begin; i < end; ++i) {
-      const std::size_t c = cellOf_[i];
-      const std::size_t cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
-      const Vec3& ri = s.position(i);
-      const double rad = s.radius(i);
-      const std::size_t before = buf.size();
-      for (std::size_t z = cz > 0 ? cz - 1 : 0; z <= std::min(cz + 1, nz - 1); ++z)
-        for (std::size_t y = cy > 0 ? cy - 1 : 0; y <= std::min(cy + 1, ny - 1); ++y)
-          for (std::size_t x = cx > 0 ? cx - 1 : 0; x <= std::min(cx + 1, nx - 1); ++x) {
-            const std::size_t cc = (z * ny + y) * nx + x;
-            for (std::size_t k = cellStart_[cc]; k < cellStart_[cc + 1]; ++k) {
-              const std::uint32_t j = sorted_[k];
-              if (j == i) continue;
-              const double range = rule_.range(rad, s.radius(j)) + skin_;
-              if (norm2(s.position(j) - ri) < range * range) buf.push_back(j);
+    ThreadScan& out = scans_[static_cast<std::size_t>(omp_get_thread_num())];
+    const auto thread = static_cast<std::uint32_t>(omp_get_thread_num());
+#pragma omp for schedule(dynamic, 64)
+    for (std::ptrdiff_t w = 0; w < items; ++w) {
+      const SizeClass& ka = classes_[work[static_cast<std::size_t>(w)][0]];
+      const std::uint32_t cell = work[static_cast<std::size_t>(w)][1];
+      const std::uint32_t mBegin = ka.start[cell], mEnd = ka.start[cell + 1];
+      // The bounding box of the cell's particles (ghosts are never the scanning side).
+      Vec3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+              std::numeric_limits<double>::infinity()};
+      Vec3 hi = -lo;
+      bool anyOwner = false;
+      for (std::uint32_t m = mBegin; m < mEnd; ++m) {
+        const std::uint32_t q = ka.members[m];
+        if (q >= n) continue;
+        anyOwner = true;
+        const Vec3& r = points_[q].r;
+        lo = {std::min(lo.x, r.x), std::min(lo.y, r.y), std::min(lo.z, r.z)};
+        hi = {std::max(hi.x, r.x), std::max(hi.y, r.y), std::max(hi.z, r.z)};
+      }
+      if (!anyOwner) continue;
+      // Candidate cells of every class: those overlapping the box grown by the largest range
+      // of a pair between the two classes (a per-class-pair stencil, as LAMMPS's multi).
+      out.ranges.clear();
+      for (const SizeClass& kb : classes_) {
+        const double reach = rule_.range(ka.rmax, kb.rmax) + skin_;
+        const std::uint64_t x0 = cellCoord(lo.x - reach, origin.x, kb.inv),
+                            x1 = cellCoord(hi.x + reach, origin.x, kb.inv),
+                            y0 = cellCoord(lo.y - reach, origin.y, kb.inv),
+                            y1 = cellCoord(hi.y + reach, origin.y, kb.inv),
+                            z0 = cellCoord(lo.z - reach, origin.z, kb.inv),
+                            z1 = cellCoord(hi.z + reach, origin.z, kb.inv);
+        for (std::uint64_t z = z0; z <= z1; ++z)
+          for (std::uint64_t y = y0; y <= y1; ++y) {
+            const std::uint64_t first = cellKey(x0, y, z), last = cellKey(x1, y, z);
+            auto it = std::lower_bound(kb.keys.begin(), kb.keys.end(), first);
+            for (; it != kb.keys.end() && *it <= last; ++it) {
+              const auto c = static_cast<std::size_t>(it - kb.keys.begin());
+              out.ranges.push_back({kb.start[c], kb.start[c + 1]});
             }
           }
-      offsets_[i + 1] = static_cast<std::uint32_t>(buf.size() - before); // a count for now
+        // Remember which class the ranges index: tag by storing the class's member array
+        // through its address below (ranges are consumed per class).
+        out.ranges.push_back({std::numeric_limits<std::uint32_t>::max(), 0});
+      }
+      for (std::uint32_t m = mBegin; m < mEnd; ++m) {
+        const std::uint32_t i = ka.members[m];
+        if (i >= n) continue;
+        const Point& pi = points_[i];
+        const double ri = s.radius(i);
+        const auto begin = static_cast<std::uint32_t>(out.entries.size());
+        std::size_t cls = 0;
+        for (const auto& range : out.ranges) {
+          if (range[0] == std::numeric_limits<std::uint32_t>::max()) {
+            ++cls;
+            continue;
+          }
+          const std::vector<std::uint32_t>& members = classes_[cls].members;
+          for (std::uint32_t e = range[0]; e < range[1]; ++e) {
+            const Point& pq = points_[members[e]];
+            if (pq.owner == i) continue; // itself or its own ghost
+            const double reach = rule_.range(ri, s.radius(pq.owner)) + skin_;
+            if (norm2(pq.r - pi.r) < reach * reach)
+              out.entries.push_back(packEntry(pq.owner, difference(pq.image, pi.image)));
+          }
+        }
+        where_[i] = {thread, static_cast<std::uint32_t>(out.owners.size())};
+        out.owners.push_back({i, begin, static_cast<std::uint32_t>(out.entries.size()) - begin});
+      }
     }
   }
-  for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
-  indices_.resize(offsets_[n]);
-  std::size_t at = 0;
-  for (std::size_t t = 0; t < static_cast<std::size_t>(threads); ++t) {
-    std::copy(threadBuffers_[t].begin(), threadBuffers_[t].end(), indices_.begin() + at);
-    at += threadBuffers_[t].size();
+  assemble(n);
+}
+
+void NeighborList::assemble(std::size_t n) {
+  // Offsets in particle order; each particle's entries sorted by partner: the list does not
+  // depend on the binning, the thread count or the schedule.
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& w = where_[i];
+    offsets_[i + 1] = offsets_[i] + scans_[w[0]].owners[w[1]][2];
+  }
+  packed_.resize(offsets_[n]);
+  const auto count = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    const auto& w = where_[i];
+    const ThreadScan& t = scans_[w[0]];
+    const auto& o = t.owners[w[1]];
+    const auto first = t.entries.begin() + o[1];
+    auto dest = packed_.begin() + offsets_[i];
+    std::copy(first, first + o[2], dest);
+    std::sort(dest, dest + o[2]);
+  }
+  indices_.resize(packed_.size());
+  const bool periodic = settings_.periodic.any();
+  if (periodic) images_.resize(packed_.size());
+  for (std::size_t e = 0; e < packed_.size(); ++e) {
+    indices_[e] = static_cast<std::uint32_t>(packed_[e] >> 32);
+    if (periodic) images_[e] = unpackImage(packed_[e]);
   }
 }
 

@@ -1,13 +1,19 @@
 #pragma once
 // Interaction lists (paper Remark 3, MODEL.md §9): full per-particle neighbour lists in CSR
-// form, built by cell binning (O(N)) or by the O(N^2) brute-force oracle, with a Verlet skin.
+// form, built by sparse multi-size cell binning (O(N) memory and work wherever the particles
+// are; GitHub issue 12) or by the O(N^2) brute-force oracle, with a Verlet skin. Each
+// particle's partners are sorted by index, so both methods give the same list, entry for
+// entry, for any thread count. With periodic axes a partner across a face carries its image.
 // The list owns its rebuild rule: it rebuilds when any particle has moved more than half the
 // skin since the last build, so no pair within range is ever missed.
 #include "electrodem/core/vec3.hpp"
+#include "electrodem/geometry/periodic_box.hpp"
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace electrodem {
@@ -28,6 +34,13 @@ struct NeighborSettings {
   NeighborMethod method = NeighborMethod::CellList;
   /// Verlet skin [m]; <= 0 chooses 0.5 * the smallest radius at the first build.
   double skin = 0.0;
+  /// Periodic axes and box: pairs are found across the periodic faces (minimum image; the
+  /// largest pair range plus the skin must be at most half of each period).
+  PeriodicBox periodic{};
+  /// Size classes of the cell binning (LAMMPS's `neighbor multi`): radii are binned by powers
+  /// of two and each class gets cells sized for its own pair range, so small-small pairs do
+  /// not scan cells sized for the largest spheres. 1 = one class (a single grid).
+  int maxSizeClasses = 4;
 };
 
 struct NeighborListState {
@@ -37,7 +50,9 @@ struct NeighborListState {
 
 struct NeighborStats {
   std::size_t builds = 0;
-  std::size_t pairs = 0; ///< directed entries in the current list (each pair twice)
+  std::size_t pairs = 0;       ///< directed entries in the current list (each pair twice)
+  std::size_t ghosts = 0;      ///< periodic ghost images binned at the last build
+  std::size_t sizeClasses = 0; ///< size classes of the last cell build
   /// Process-wide unique id of the current build (0: never built): data derived from a list
   /// (a colouring) can tell whether it is still for this build, even across list objects.
   std::uint64_t stamp = 0;
@@ -69,6 +84,19 @@ public:
   std::span<const std::uint32_t> neighbors(std::size_t i) const {
     return {indices_.data() + offsets_[i], indices_.data() + offsets_[i + 1]};
   }
+  /// Whether entries carry periodic images (the settings have a periodic axis).
+  bool periodic() const { return settings_.periodic.any(); }
+  const PeriodicBox& box() const { return settings_.periodic; }
+  /// The images of particle i's entries, in list order (empty when not periodic): entry k's
+  /// partner j sits at r_j + box().shift(images(i)[k]).
+  std::span<const PeriodicImage> images(std::size_t i) const {
+    if (images_.empty()) return {};
+    return {images_.data() + offsets_[i], images_.data() + offsets_[i + 1]};
+  }
+  /// The shift to add to the partner's position for entry `entry` (zero when not periodic).
+  Vec3 partnerShift(std::size_t entry) const {
+    return images_.empty() ? Vec3{} : settings_.periodic.shift(images_[entry]);
+  }
   /// Index of particle i's first entry in the list's flat entry array (entries of i are
   /// entryBegin(i) ... entryBegin(i + 1) - 1), for data kept per entry (HistorySlots).
   std::size_t entryBegin(std::size_t i) const { return offsets_[i]; }
@@ -81,16 +109,46 @@ private:
   void buildBrute(const ParticleStore& s);
   void buildCells(const ParticleStore& s);
 
+  /// Fills points_ with the particles wrapped into the periodic box and their ghost images.
+  void makePoints(const ParticleStore& s, double reach);
+  /// Sorts each particle's entries by partner and fills indices_ (and images_).
+  void assemble(std::size_t n);
+
   CutoffRule rule_;
   NeighborSettings settings_;
   double skin_ = 0.0;
   std::vector<std::uint32_t> offsets_{0}, indices_;
-  std::vector<Vec3> reference_; ///< positions at the last build
+  std::vector<PeriodicImage> images_; ///< per entry, when periodic
+  std::vector<Vec3> reference_;       ///< positions at the last build
   NeighborStats stats_;
+
   // Scratch of the cell build, kept to avoid reallocation.
-  std::vector<std::uint32_t> cellStart_, cellOf_, sorted_;
-  std::vector<double> axisScratch_; ///< one coordinate of every particle (outlier trimming)
-  std::vector<std::vector<std::uint32_t>> threadBuffers_; ///< per-thread scan output (kept)
+  /// A binned point: a particle (wrapped into the periodic box) or one of its ghost images.
+  /// Its position is r_owner + image * period.
+  struct Point {
+    Vec3 r;
+    std::uint32_t owner;
+    PeriodicImage image;
+    std::uint8_t sizeClass;
+  };
+  struct SizeClass {
+    double rmax = 0.0, edge = 0.0, inv = 0.0;
+    std::vector<std::uint64_t> keys;    ///< occupied cells, sorted
+    std::vector<std::uint32_t> start;   ///< members_ range of cell c: start[c] ... start[c+1]
+    std::vector<std::uint32_t> members; ///< point ids, by cell then id
+  };
+  std::vector<Point> points_;
+  std::vector<SizeClass> classes_;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed_; ///< (cell key, point) to sort
+  /// Per-thread scan output: packed entries (partner, image) and (particle, begin, count).
+  struct ThreadScan {
+    std::vector<std::uint64_t> entries;
+    std::vector<std::array<std::uint32_t, 3>> owners;
+    std::vector<std::array<std::uint32_t, 2>> ranges; ///< candidate member ranges of a cell
+  };
+  std::vector<ThreadScan> scans_;
+  std::vector<std::array<std::uint32_t, 2>> where_; ///< per particle: thread, index in owners
+  std::vector<std::uint64_t> packed_;               ///< entries of all particles, CSR order
 };
 
 } // namespace electrodem
