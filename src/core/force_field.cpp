@@ -77,6 +77,12 @@ Interactions::Interactions(const ForceModel& m, NeighborSettings settings)
     : contacts_(CutoffRule{1.0, 0.0}, settings) {
   if (m.nearField.enabled) {
     nearFieldAllPairs_ = m.nearField.allPairs();
+    // An all-pairs sum has no minimum image: with periodic axes it would sum one copy of an
+    // infinite lattice, i.e. something else than the periodic system.
+    if (nearFieldAllPairs_ && settings.periodic.any())
+      throw InvalidArgument("the near field over all pairs (cut-off = infinity) cannot be used "
+                            "with periodic boundaries: give a finite cut-off of at most half "
+                            "the period");
     useNearFieldList_ = !nearFieldAllPairs_;
     if (useNearFieldList_) nearField_ = NeighborList(CutoffRule{0.0, m.nearField.cutoff}, settings);
     useTree_ = nearFieldAllPairs_ && m.nearField.sum == NearFieldSum::Tree;
@@ -174,17 +180,24 @@ void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction
                              EvalPoint at, ParticleForce& out) const {
   const bool useHistory = !h.empty();
   if (model_.contacts) {
-    const auto neighbors = lists.contacts().neighbors(i);
+    const NeighborList& list = lists.contacts();
+    const auto neighbors = list.neighbors(i);
+    const auto images = list.images(i); // empty unless periodic
     const std::span<const ContactHistory* const> cached =
-        slots && useHistory ? slots->of(lists.contacts(), i)
-                            : std::span<const ContactHistory* const>{};
+        slots && useHistory ? slots->of(list, i) : std::span<const ContactHistory* const>{};
     for (std::size_t k = 0; k < neighbors.size(); ++k) {
       const std::uint32_t j = neighbors[k];
       // Evaluate every pair in canonical order (a < b) and negate for the other side, so the
-      // force on j is bitwise the opposite of the force on i.
+      // force on j is bitwise the opposite of the force on i. Across a periodic face b is
+      // seen at r_b + S_ab from a; j's entry of i holds the negated image, so both sides
+      // compute the same S_ab exactly.
       const std::size_t a = i < j ? i : j, b = i < j ? j : i;
-      const ContactGeometry g =
-          pairGeometry(s.position(a), s.radius(a), s.position(b), s.radius(b));
+      Vec3 rb = s.position(b);
+      if (!images.empty()) {
+        const Vec3 shift = list.box().shift(images[k]);
+        rb = a == i ? rb + shift : rb - shift;
+      }
+      const ContactGeometry g = pairGeometry(s.position(a), s.radius(a), rb, s.radius(b));
       if (!g.touching) continue;
       const PairParams& p = species_.pair(s.species(a), s.species(b));
       const ContactInput in = pairInput(s, a, b, dt, at);
@@ -258,12 +271,27 @@ struct AnyExponents {
 template <class MagnitudeOverD>
 Vec3 nearFieldListSum(const Vec3& ri, double si, std::span<const std::uint32_t> neighbors,
                       std::span<const Vec3> pos, std::span<const double> measure,
-                      const NearFieldLaw& nf, const MagnitudeOverD& magnitudeOverD, Vec3 acc) {
+                      const NearFieldLaw& nf, const MagnitudeOverD& magnitudeOverD, Vec3 acc,
+                      std::span<const PeriodicImage> images = {},
+                      const PeriodicBox* box = nullptr) {
   const double cutoff2 = nf.cutoff * nf.cutoff;
   const bool tapered = nf.taper > 0.0 && !nf.allPairs(); // all pairs: no cut-off to taper
   const double inner = (1.0 - nf.taper) * nf.cutoff;
   const double invWidth = tapered ? 1.0 / (nf.taper * nf.cutoff) : 0.0;
   std::size_t k = 0;
+  if (!images.empty()) { // periodic partners: dr = (r_j - r_i) + shift, antisymmetric exactly
+    for (; k < neighbors.size(); ++k) {
+      const std::uint32_t j = neighbors[k];
+      const Vec3 dr = (pos[j] - ri) + box->shift(images[k]);
+      const double d2 = norm2(dr);
+      if (d2 >= cutoff2 || d2 == 0.0) continue;
+      const double d = std::sqrt(d2), inv = 1.0 / d;
+      double f = magnitudeOverD(d, inv, si * measure[j]);
+      if (tapered && d > inner) f *= NearFieldLaw::smoothstep((nf.cutoff - d) * invWidth);
+      acc += f * dr;
+    }
+    return acc;
+  }
 #if defined(__SSE2__)
   // Two pairs at a time in SSE2 lanes (baseline x86-64): the square root and the division
   // dominate, and their packed forms cost about as much as one scalar (BENCHMARKS.md). Lanes
@@ -325,13 +353,15 @@ void ForceField::addNearField(std::size_t i, std::span<const Vec3> pos, const In
                               ParticleForce& out) const {
   const NearFieldLaw& nf = model_.nearField;
   // The pair sum over a set of partners (j == i among them adds nothing: zero distance).
-  auto sumOver = [&](std::span<const std::uint32_t> partners) {
+  auto sumOver = [&](std::span<const std::uint32_t> partners,
+                     std::span<const PeriodicImage> images = {}) {
+    const PeriodicBox* box = &lists.nearField().box();
     if (nf.beta1 == 1.0 && nf.beta2 == 2.0)
       out.force = nearFieldListSum(pos[i], nfMeasure_[i], partners, pos, nfMeasure_, nf,
-                                   PaperExponents{nf.abar1, nf.abar2}, out.force);
+                                   PaperExponents{nf.abar1, nf.abar2}, out.force, images, box);
     else
       out.force = nearFieldListSum(pos[i], nfMeasure_[i], partners, pos, nfMeasure_, nf,
-                                   AnyExponents{&nf}, out.force);
+                                   AnyExponents{&nf}, out.force, images, box);
   };
   if (const NearFieldTree* tree = lists.nearFieldTree()) {
     // Leaves near i are summed pair by pair; a distant group acts through its moments.
@@ -346,7 +376,7 @@ void ForceField::addNearField(std::size_t i, std::span<const Vec3> pos, const In
     sumOver(every.first(i));
     sumOver(every.subspan(i + 1));
   } else {
-    sumOver(lists.nearField().neighbors(i));
+    sumOver(lists.nearField().neighbors(i), lists.nearField().images(i));
   }
 }
 
@@ -377,11 +407,14 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
   const bool bonds = model_.bond.enabled;
   if (!springs && !bonds) return;
   // Forget the contacts that have separated (a bond breaks when delta <= 0, §4).
+  const PeriodicBox& box = lists.contacts().box();
   history.eraseIf(false, [&](std::uint64_t key, const ContactHistory&) {
     const auto a = static_cast<std::size_t>(key >> 32);
     const auto b = static_cast<std::size_t>(key & 0xffffffffu);
     if (a >= s.size() || b >= s.size()) return true;
-    return !pairGeometry(s.position(a), s.radius(a), s.position(b), s.radius(b)).touching;
+    Vec3 rb = s.position(b);
+    if (box.any()) rb += box.shift(box.nearest(s.position(a), rb)); // minimum image
+    return !pairGeometry(s.position(a), s.radius(a), rb, s.radius(b)).touching;
   });
   history.eraseIf(true, [&](std::uint64_t key, const ContactHistory&) {
     const auto i = static_cast<std::size_t>(key >> 32);
@@ -419,10 +452,14 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
     for (std::ptrdiff_t ai = 0; ai < n; ++ai) {
       const auto a = static_cast<std::size_t>(ai);
       if (model_.contacts) {
-        for (const std::uint32_t b : lists.contacts().neighbors(a)) {
+        const NeighborList& list = lists.contacts();
+        const auto partners = list.neighbors(a);
+        for (std::size_t k = 0; k < partners.size(); ++k) {
+          const std::uint32_t b = partners[k];
           if (b <= a) continue;
           const ContactGeometry g =
-              pairGeometry(s.position(a), s.radius(a), s.position(b), s.radius(b));
+              pairGeometry(s.position(a), s.radius(a),
+                           s.position(b) + list.partnerShift(list.entryBegin(a) + k), s.radius(b));
           if (!g.touching) continue;
           const PairParams& p = species_.pair(s.species(a), s.species(b));
           const ContactInput in = pairInput(s, a, b, dt, EvalPoint::Trial);
@@ -451,10 +488,12 @@ void ForceField::bondInitialOverlaps(const ParticleStore& s, const Interactions&
   bonded.bonded = true;
   for (std::size_t a = 0; a < s.size(); ++a) {
     if (model_.contacts)
-      for (const std::uint32_t b : lists.contacts().neighbors(a)) {
+      for (std::size_t k = 0; k < lists.contacts().neighbors(a).size(); ++k) {
+        const std::uint32_t b = lists.contacts().neighbors(a)[k];
         if (b <= a) continue;
-        const ContactGeometry g =
-            pairGeometry(s.position(a), s.radius(a), s.position(b), s.radius(b));
+        const Vec3 rb =
+            s.position(b) + lists.contacts().partnerShift(lists.contacts().entryBegin(a) + k);
+        const ContactGeometry g = pairGeometry(s.position(a), s.radius(a), rb, s.radius(b));
         if (g.touching && model_.bond.activates(g.eps))
           history.store(false, PairHistory::pairKey(a, b), bonded);
       }

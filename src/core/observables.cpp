@@ -59,16 +59,20 @@ StateAnalysis analyze(const System& sys) {
   const NeighborList* list = &sys.interactions().contacts();
   std::optional<NeighborList> own;
   if (n > 0 && !listIsCurrent(*list, s)) {
-    own.emplace(CutoffRule{1.0, 0.0}, NeighborSettings{});
+    NeighborSettings st;
+    st.periodic = list->box();
+    own.emplace(CutoffRule{1.0, 0.0}, st);
     own->build(s);
     list = &*own;
   }
   const bool contactsAct = sys.forceField().model().contacts;
   for (std::size_t i = 0; i < n; ++i) {
-    for (const std::uint32_t j : list->neighbors(i)) {
+    const auto partners = list->neighbors(i);
+    for (std::size_t k = 0; k < partners.size(); ++k) {
+      const std::uint32_t j = partners[k];
       if (j <= i) continue;
-      const ContactGeometry g =
-          pairGeometry(s.position(i), s.radius(i), s.position(j), s.radius(j));
+      const Vec3 rj = s.position(j) + list->partnerShift(list->entryBegin(i) + k);
+      const ContactGeometry g = pairGeometry(s.position(i), s.radius(i), rj, s.radius(j));
       if (!(g.delta > 0.0)) continue;
       ++obs.contacts;
       ++a.contactCount[i];

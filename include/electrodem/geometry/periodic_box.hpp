@@ -4,6 +4,7 @@
 // entry (i -> j, image m) means the partner sits at r_j + (m_x L_x, m_y L_y, m_z L_z).
 #include "electrodem/core/vec3.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -31,6 +32,16 @@ struct PeriodicBox {
   /// is bitwise the negative of the shift of m.
   Vec3 shift(const PeriodicImage& m) const {
     return {m.x * length(0), m.y * length(1), m.z * length(2)};
+  }
+  /// The image m that brings `to` + shift(m) nearest to `from` along the periodic axes
+  /// (minimum image; unique for pairs closer than half a period).
+  PeriodicImage nearest(const Vec3& from, const Vec3& to) const {
+    auto k = [&](int a) -> std::int8_t {
+      if (!axes[static_cast<std::size_t>(a)]) return 0;
+      const double q = std::round((component(from, a) - component(to, a)) / length(a));
+      return static_cast<std::int8_t>(std::clamp(q, -127.0, 127.0));
+    };
+    return {k(0), k(1), k(2)};
   }
   static double component(const Vec3& v, int axis) {
     return axis == 0 ? v.x : axis == 1 ? v.y : v.z;
