@@ -26,6 +26,7 @@ add_library(electrodem_core
   src/core/history_slots.cpp
   src/core/neighbor_list.cpp
   src/core/colouring.cpp
+  src/core/mirror_entries.cpp
   src/core/near_field_tree.cpp
   src/core/implicit_staggered.cpp
   src/core/anderson.cpp

@@ -168,6 +168,38 @@ ContactInput ForceField::wallInput(const ParticleStore& s, std::size_t i, std::s
 }
 
 template <class Normal, class Friction>
+bool ForceField::pairContact(const Normal& normal, const Friction& friction, const ParticleStore& s,
+                             std::size_t a, std::size_t b, const ContactHistory* hist, double dt,
+                             EvalPoint at, ContactOutput& c) const {
+  const ContactGeometry g = pairGeometry(s.position(a), s.radius(a), s.position(b), s.radius(b));
+  if (!g.touching) return false;
+  const PairParams& p = species_.pair(s.species(a), s.species(b));
+  const ContactInput in = pairInput(s, a, b, dt, at);
+  c = contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in);
+  return true;
+}
+
+template <class Normal, class Friction>
+void ForceField::addWalls(std::size_t i, const Normal& normal, const Friction& friction,
+                          const ParticleStore& s, const PairHistory& h, double dt, EvalPoint at,
+                          ParticleForce& out) const {
+  // §7: walls as partners of infinite radius and zero velocity.
+  const bool useHistory = !h.empty();
+  for (std::size_t w = 0; w < model_.walls.size(); ++w) {
+    const Wall& wall = model_.walls[w];
+    const ContactGeometry g = planeGeometry(s.position(i), s.radius(i), wall.plane);
+    if (!g.touching) continue;
+    const PairParams& p = species_.pair(s.species(i), wall.species);
+    const ContactInput in = wallInput(s, i, w, dt, at);
+    const ContactHistory* hist = useHistory ? h.findWall(i, w) : nullptr;
+    const ContactOutput c =
+        contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in);
+    out.force += c.force;
+    out.moment += c.momentI;
+  }
+}
+
+template <class Normal, class Friction>
 void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction& friction,
                              const ParticleStore& s, const Interactions& lists,
                              const PairHistory& h, const HistorySlots* slots, double dt,
@@ -183,16 +215,11 @@ void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction
       // Evaluate every pair in canonical order (a < b) and negate for the other side, so the
       // force on j is bitwise the opposite of the force on i.
       const std::size_t a = i < j ? i : j, b = i < j ? j : i;
-      const ContactGeometry g =
-          pairGeometry(s.position(a), s.radius(a), s.position(b), s.radius(b));
-      if (!g.touching) continue;
-      const PairParams& p = species_.pair(s.species(a), s.species(b));
-      const ContactInput in = pairInput(s, a, b, dt, at);
       const ContactHistory* hist = !useHistory       ? nullptr
                                    : !cached.empty() ? cached[k]
                                                      : h.findPair(a, b);
-      const ContactOutput c =
-          contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in);
+      ContactOutput c;
+      if (!pairContact(normal, friction, s, a, b, hist, dt, at, c)) continue;
       if (a == i) {
         out.force += c.force;
         out.moment += c.momentI;
@@ -202,19 +229,7 @@ void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction
       }
     }
   }
-  // §7: walls as partners of infinite radius and zero velocity.
-  for (std::size_t w = 0; w < model_.walls.size(); ++w) {
-    const Wall& wall = model_.walls[w];
-    const ContactGeometry g = planeGeometry(s.position(i), s.radius(i), wall.plane);
-    if (!g.touching) continue;
-    const PairParams& p = species_.pair(s.species(i), wall.species);
-    const ContactInput in = wallInput(s, i, w, dt, at);
-    const ContactHistory* hist = useHistory ? h.findWall(i, w) : nullptr;
-    const ContactOutput c =
-        contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in);
-    out.force += c.force;
-    out.moment += c.momentI;
-  }
+  addWalls(i, normal, friction, s, h, dt, at, out);
 }
 
 namespace {
@@ -250,52 +265,83 @@ struct AnyExponents {
 #endif
 };
 
+/// The pair force (2.15) of the near field divided by d, for one pair or two in SSE2 lanes:
+/// the constants of the law and its taper, derived once per particle. The taper is
+/// NearFieldLaw::smoothstep of u = (r_c - d) / (taper r_c), as ::switching (the SSE2 lanes
+/// spell the same polynomial out). dr = r_j - r_i is exactly -(r_i - r_j) and s_i s_j =
+/// s_j s_i, so the force on i from j is bitwise the opposite of the force on j from i.
+template <class MagnitudeOverD>
+struct NearFieldPair {
+  NearFieldPair(const NearFieldLaw& nf, const MagnitudeOverD& m)
+      : magnitudeOverD(m), cutoff(nf.cutoff), cutoff2(nf.cutoff * nf.cutoff),
+        tapered(nf.taper > 0.0 && !nf.allPairs()), // all pairs: no cut-off to taper
+        inner((1.0 - nf.taper) * nf.cutoff),
+        invWidth(tapered ? 1.0 / (nf.taper * nf.cutoff) : 0.0) {}
+
+  /// f with the force f dr on i (f > 0 attracts i towards j); false out of range or for
+  /// coincident centres (no direction, no force).
+  bool scalar(const Vec3& dr, double ss, double& f) const {
+    const double d2 = norm2(dr);
+    if (d2 >= cutoff2 || d2 == 0.0) return false;
+    const double d = std::sqrt(d2), inv = 1.0 / d;
+    f = magnitudeOverD(d, inv, ss);
+    if (tapered && d > inner) f *= NearFieldLaw::smoothstep((cutoff - d) * invWidth);
+    return true;
+  }
+
+#if defined(__SSE2__)
+  /// Two pairs at a time in SSE2 lanes (baseline x86-64): the square root and the division
+  /// dominate, and their packed forms cost about as much as one scalar (BENCHMARKS.md). Lanes
+  /// out of range get d^2 = 1 and a zero force. False when both lanes are out of range.
+  bool lanes(__m128d dx, __m128d dy, __m128d dz, __m128d ss, __m128d& f) const {
+    const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
+    const __m128d d2 =
+        _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
+    const __m128d in = _mm_and_pd(_mm_cmplt_pd(d2, _mm_set1_pd(cutoff2)), _mm_cmpneq_pd(d2, zero));
+    if (_mm_movemask_pd(in) == 0) return false;
+    const __m128d d = _mm_sqrt_pd(_mm_or_pd(_mm_and_pd(in, d2), _mm_andnot_pd(in, one)));
+    const __m128d inv = _mm_div_pd(one, d);
+    f = magnitudeOverD(d, inv, ss);
+    if (tapered) {
+      const __m128d u = _mm_mul_pd(_mm_sub_pd(_mm_set1_pd(cutoff), d), _mm_set1_pd(invWidth));
+      const __m128d sw = _mm_mul_pd(_mm_mul_pd(u, u),
+                                    _mm_sub_pd(_mm_set1_pd(3.0), _mm_mul_pd(_mm_set1_pd(2.0), u)));
+      const __m128d outer = _mm_cmpgt_pd(d, _mm_set1_pd(inner));
+      f = _mm_mul_pd(f, _mm_or_pd(_mm_and_pd(outer, sw), _mm_andnot_pd(outer, one)));
+    }
+    f = _mm_and_pd(in, f);
+    return true;
+  }
+#endif
+
+  MagnitudeOverD magnitudeOverD;
+  double cutoff, cutoff2;
+  bool tapered;
+  double inner, invWidth;
+};
+
 /// Sum over a neighbour list of the pair forces (2.15) on the particle at ri of signed
-/// measure si. dr = r_j - r_i is exactly -(r_i - r_j) and si s_j = s_j si, so the force on i
-/// from j is bitwise the opposite of the force on j from i: no canonical pair order needed.
-/// The taper is NearFieldLaw::smoothstep of u = (r_c - d) / (taper r_c), as ::switching
-/// (the SSE2 lanes spell the same polynomial out).
+/// measure si, added to acc. No canonical pair order is needed (NearFieldPair).
 template <class MagnitudeOverD>
 Vec3 nearFieldListSum(const Vec3& ri, double si, std::span<const std::uint32_t> neighbors,
                       std::span<const Vec3> pos, std::span<const double> measure,
-                      const NearFieldLaw& nf, const MagnitudeOverD& magnitudeOverD, Vec3 acc) {
-  const double cutoff2 = nf.cutoff * nf.cutoff;
-  const bool tapered = nf.taper > 0.0 && !nf.allPairs(); // all pairs: no cut-off to taper
-  const double inner = (1.0 - nf.taper) * nf.cutoff;
-  const double invWidth = tapered ? 1.0 / (nf.taper * nf.cutoff) : 0.0;
+                      const NearFieldPair<MagnitudeOverD>& pair, Vec3 acc) {
   std::size_t k = 0;
 #if defined(__SSE2__)
-  // Two pairs at a time in SSE2 lanes (baseline x86-64): the square root and the division
-  // dominate, and their packed forms cost about as much as one scalar (BENCHMARKS.md). Lanes
-  // out of range get d^2 = 1 and a zero force. Lane sums are added at the end (a fixed
-  // order: the result depends on the list alone).
+  // Lane sums are added at the end (a fixed order: the result depends on the list alone).
   const __m128d xi = _mm_set1_pd(ri.x), yi = _mm_set1_pd(ri.y), zi = _mm_set1_pd(ri.z);
-  const __m128d c2 = _mm_set1_pd(cutoff2), zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
-  const __m128d vsi = _mm_set1_pd(si), vinner = _mm_set1_pd(inner), vcut = _mm_set1_pd(nf.cutoff),
-                vw = _mm_set1_pd(invWidth), three = _mm_set1_pd(3.0), two = _mm_set1_pd(2.0);
-  __m128d ax = zero, ay = zero, az = zero;
+  const __m128d vsi = _mm_set1_pd(si);
+  __m128d ax = _mm_setzero_pd(), ay = ax, az = ax;
   for (; k + 2 <= neighbors.size(); k += 2) {
     const Vec3& p0 = pos[neighbors[k]];
     const Vec3& p1 = pos[neighbors[k + 1]];
     const __m128d dx = _mm_sub_pd(_mm_set_pd(p1.x, p0.x), xi);
     const __m128d dy = _mm_sub_pd(_mm_set_pd(p1.y, p0.y), yi);
     const __m128d dz = _mm_sub_pd(_mm_set_pd(p1.z, p0.z), zi);
-    const __m128d d2 =
-        _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
-    const __m128d in = _mm_and_pd(_mm_cmplt_pd(d2, c2), _mm_cmpneq_pd(d2, zero));
-    if (_mm_movemask_pd(in) == 0) continue;
-    const __m128d d = _mm_sqrt_pd(_mm_or_pd(_mm_and_pd(in, d2), _mm_andnot_pd(in, one)));
-    const __m128d inv = _mm_div_pd(one, d);
     const __m128d ss =
         _mm_mul_pd(vsi, _mm_set_pd(measure[neighbors[k + 1]], measure[neighbors[k]]));
-    __m128d f = magnitudeOverD(d, inv, ss);
-    if (tapered) {
-      const __m128d u = _mm_mul_pd(_mm_sub_pd(vcut, d), vw);
-      const __m128d sw = _mm_mul_pd(_mm_mul_pd(u, u), _mm_sub_pd(three, _mm_mul_pd(two, u)));
-      const __m128d outer = _mm_cmpgt_pd(d, vinner);
-      f = _mm_mul_pd(f, _mm_or_pd(_mm_and_pd(outer, sw), _mm_andnot_pd(outer, one)));
-    }
-    f = _mm_and_pd(in, f);
+    __m128d f;
+    if (!pair.lanes(dx, dy, dz, ss, f)) continue;
     ax = _mm_add_pd(ax, _mm_mul_pd(f, dx));
     ay = _mm_add_pd(ay, _mm_mul_pd(f, dy));
     az = _mm_add_pd(az, _mm_mul_pd(f, dz));
@@ -309,14 +355,60 @@ Vec3 nearFieldListSum(const Vec3& ri, double si, std::span<const std::uint32_t> 
   for (; k < neighbors.size(); ++k) {
     const std::uint32_t j = neighbors[k];
     const Vec3 dr = pos[j] - ri;
-    const double d2 = norm2(dr);
-    if (d2 >= cutoff2 || d2 == 0.0) continue; // coincident centres: no direction, no force
-    const double d = std::sqrt(d2), inv = 1.0 / d;
-    double f = magnitudeOverD(d, inv, si * measure[j]); // > 0 attracts i towards j
-    if (tapered && d > inner) f *= NearFieldLaw::smoothstep((nf.cutoff - d) * invWidth);
-    acc += f * dr;
+    double f;
+    if (pair.scalar(dr, si * measure[j], f)) acc += f * dr;
   }
   return acc;
+}
+
+/// The half list's first phase for particle i: at each entry k of i whose partner j is above
+/// i, the force on i from j (zero out of range); the other entries are not written. The
+/// pairs above i are taken two at a time into SSE2 lanes in list order, whatever the order.
+template <class MagnitudeOverD>
+void nearFieldHalfRow(std::size_t i, std::span<const std::uint32_t> neighbors,
+                      std::span<const Vec3> pos, std::span<const double> measure,
+                      const NearFieldPair<MagnitudeOverD>& pair, std::span<Vec3> out) {
+  const Vec3& ri = pos[i];
+  const double si = measure[i];
+  std::size_t k = 0;
+#if defined(__SSE2__)
+  const __m128d xi = _mm_set1_pd(ri.x), yi = _mm_set1_pd(ri.y), zi = _mm_set1_pd(ri.z);
+  const __m128d vsi = _mm_set1_pd(si);
+  std::size_t next = 0; // the first entry not yet looked at
+  for (;;) {
+    std::size_t k0 = next;
+    while (k0 < neighbors.size() && neighbors[k0] <= i) ++k0;
+    std::size_t k1 = k0 + 1;
+    while (k1 < neighbors.size() && neighbors[k1] <= i) ++k1;
+    if (k1 >= neighbors.size()) {
+      k = k0; // at most one pair left: the scalar loop below
+      break;
+    }
+    next = k1 + 1;
+    const Vec3& p0 = pos[neighbors[k0]];
+    const Vec3& p1 = pos[neighbors[k1]];
+    const __m128d dx = _mm_sub_pd(_mm_set_pd(p1.x, p0.x), xi);
+    const __m128d dy = _mm_sub_pd(_mm_set_pd(p1.y, p0.y), yi);
+    const __m128d dz = _mm_sub_pd(_mm_set_pd(p1.z, p0.z), zi);
+    const __m128d ss = _mm_mul_pd(vsi, _mm_set_pd(measure[neighbors[k1]], measure[neighbors[k0]]));
+    __m128d f;
+    if (!pair.lanes(dx, dy, dz, ss, f)) f = _mm_setzero_pd();
+    const __m128d fx = _mm_mul_pd(f, dx), fy = _mm_mul_pd(f, dy), fz = _mm_mul_pd(f, dz);
+    double lx[2], ly[2], lz[2];
+    _mm_storeu_pd(lx, fx);
+    _mm_storeu_pd(ly, fy);
+    _mm_storeu_pd(lz, fz);
+    out[k0] = {lx[0], ly[0], lz[0]};
+    out[k1] = {lx[1], ly[1], lz[1]};
+  }
+#endif
+  for (; k < neighbors.size(); ++k) {
+    const std::uint32_t j = neighbors[k];
+    if (j <= i) continue;
+    const Vec3 dr = pos[j] - ri;
+    double f;
+    out[k] = pair.scalar(dr, si * measure[j], f) ? f * dr : Vec3{};
+  }
 }
 
 } // namespace
@@ -327,11 +419,12 @@ void ForceField::addNearField(std::size_t i, std::span<const Vec3> pos, const In
   // The pair sum over a set of partners (j == i among them adds nothing: zero distance).
   auto sumOver = [&](std::span<const std::uint32_t> partners) {
     if (nf.beta1 == 1.0 && nf.beta2 == 2.0)
-      out.force = nearFieldListSum(pos[i], nfMeasure_[i], partners, pos, nfMeasure_, nf,
-                                   PaperExponents{nf.abar1, nf.abar2}, out.force);
+      out.force =
+          nearFieldListSum(pos[i], nfMeasure_[i], partners, pos, nfMeasure_,
+                           NearFieldPair(nf, PaperExponents{nf.abar1, nf.abar2}), out.force);
     else
-      out.force = nearFieldListSum(pos[i], nfMeasure_[i], partners, pos, nfMeasure_, nf,
-                                   AnyExponents{&nf}, out.force);
+      out.force = nearFieldListSum(pos[i], nfMeasure_[i], partners, pos, nfMeasure_,
+                                   NearFieldPair(nf, AnyExponents{&nf}), out.force);
   };
   if (const NearFieldTree* tree = lists.nearFieldTree()) {
     // Leaves near i are summed pair by pair; a distant group acts through its moments.
@@ -350,16 +443,21 @@ void ForceField::addNearField(std::size_t i, std::span<const Vec3> pos, const In
   }
 }
 
+Vec3 ForceField::bodyForce(std::size_t i, const ParticleStore& s) const {
+  const Vec3& r = s.position(i);
+  const Vec3& v = s.velocity(i);
+  Vec3 f = model_.gravity.force(s.mass(i));
+  f += model_.lorentz.force(s.charge(i), r, v); // (2.14), external part
+  f += model_.drag.force(s.radius(i), v);       // (2.16)
+  return f;
+}
+
 ParticleForce ForceField::forceOn(std::size_t i, const ParticleStore& s, const Interactions& lists,
                                   const PairHistory& h, double dt, EvalPoint at,
                                   const HistorySlots* slots,
                                   std::span<const Vec3> nearFieldPositions) const {
   ParticleForce out;
-  const Vec3& r = s.position(i);
-  const Vec3& v = s.velocity(i);
-  out.force = model_.gravity.force(s.mass(i));
-  out.force += model_.lorentz.force(s.charge(i), r, v); // (2.14), external part
-  out.force += model_.drag.force(s.radius(i), v);       // (2.16)
+  out.force = bodyForce(i, s);
   std::visit(
       [&](const auto& normal, const auto& friction) {
         addContacts(i, normal, friction, s, lists, h, slots, dt, at, out);
@@ -368,6 +466,132 @@ ParticleForce ForceField::forceOn(std::size_t i, const ParticleStore& s, const I
   if (model_.nearField.enabled)
     addNearField(i, nearFieldPositions.empty() ? s.positions() : nearFieldPositions, lists, out);
   return out;
+}
+
+void ForceField::nearFieldHalfPairs(std::size_t i, std::span<const Vec3> pos,
+                                    const NeighborList& list) {
+  const NearFieldLaw& nf = model_.nearField;
+  const std::span<Vec3> out(nearPairs_.data() + list.entryBegin(i), list.neighbors(i).size());
+  if (nf.beta1 == 1.0 && nf.beta2 == 2.0)
+    nearFieldHalfRow(i, list.neighbors(i), pos, nfMeasure_,
+                     NearFieldPair(nf, PaperExponents{nf.abar1, nf.abar2}), out);
+  else
+    nearFieldHalfRow(i, list.neighbors(i), pos, nfMeasure_, NearFieldPair(nf, AnyExponents{&nf}),
+                     out);
+}
+
+template <class Normal, class Friction>
+void ForceField::forcesOnAllWith(const Normal& normal, const Friction& friction,
+                                 const ParticleStore& s, const Interactions& lists,
+                                 const PairHistory& h, double dt, EvalPoint at,
+                                 const HistorySlots* slots, std::vector<Vec3>& force,
+                                 std::vector<Vec3>& moment) {
+  const std::size_t n = s.size();
+  const bool halfContacts = model_.contacts && model_.contactPairs == PairEvaluation::Half;
+  const bool halfNear = model_.nearField.enabled && lists.usesNearFieldList() &&
+                        model_.nearFieldPairs == PairEvaluation::Half;
+  const NeighborList& cl = lists.contacts();
+  const NeighborList& nl = lists.nearField();
+  // The per-entry buffers and mirrors change size only with a list build.
+  if (halfContacts) {
+    contactPairs_.resize(cl.entryCount());
+    if (!contactMirror_.current(cl, n)) contactMirror_.build(cl, n);
+  }
+  if (halfNear) {
+    nearPairs_.resize(nl.entryCount());
+    if (!nearMirror_.current(nl, n)) nearMirror_.build(nl, n);
+  }
+  const bool useHistory = !h.empty();
+  const std::span<const Vec3> pos = s.positions();
+  const auto count = static_cast<std::ptrdiff_t>(n);
+  // Every entry is written by the one particle that owns it and read after the barrier
+  // between the loops; each particle's sum runs in a fixed order over its own lists, so the
+  // result does not depend on the thread count.
+#pragma omp parallel
+  {
+    // Phase 1: each pair once, at the entry of its lower particle (a = i < b = j).
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      if (halfContacts) {
+        const auto neighbors = cl.neighbors(i);
+        const std::span<const ContactHistory* const> cached =
+            slots && useHistory ? slots->of(cl, i) : std::span<const ContactHistory* const>{};
+        PairResult* row = contactPairs_.data() + cl.entryBegin(i);
+        for (std::size_t k = 0; k < neighbors.size(); ++k) {
+          const std::uint32_t j = neighbors[k];
+          if (j <= i) continue;
+          const ContactHistory* hist = !useHistory       ? nullptr
+                                       : !cached.empty() ? cached[k]
+                                                         : h.findPair(i, j);
+          ContactOutput c;
+          row[k].touching = pairContact(normal, friction, s, i, j, hist, dt, at, c);
+          if (row[k].touching) {
+            row[k].force = c.force;
+            row[k].momentI = c.momentI;
+            row[k].momentJ = c.momentJ;
+          }
+        }
+      }
+      if (halfNear) nearFieldHalfPairs(i, pos, nl);
+    }
+    // Phase 2: every particle's sum in forceOn's order, the pairs read from their entries.
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      ParticleForce out;
+      out.force = bodyForce(i, s);
+      if (halfContacts) {
+        const auto neighbors = cl.neighbors(i);
+        const auto mirror = contactMirror_.of(cl, i);
+        const PairResult* row = contactPairs_.data() + cl.entryBegin(i);
+        for (std::size_t k = 0; k < neighbors.size(); ++k) {
+          if (neighbors[k] > i) {
+            const PairResult& c = row[k];
+            if (!c.touching) continue;
+            out.force += c.force;
+            out.moment += c.momentI;
+          } else {
+            const PairResult& c = contactPairs_[mirror[k]];
+            if (!c.touching) continue;
+            out.force -= c.force;
+            out.moment += c.momentJ;
+          }
+        }
+        addWalls(i, normal, friction, s, h, dt, at, out);
+      } else {
+        addContacts(i, normal, friction, s, lists, h, slots, dt, at, out);
+      }
+      if (halfNear) {
+        const auto neighbors = nl.neighbors(i);
+        const auto mirror = nearMirror_.of(nl, i);
+        const Vec3* row = nearPairs_.data() + nl.entryBegin(i);
+        for (std::size_t k = 0; k < neighbors.size(); ++k) {
+          if (neighbors[k] > i)
+            out.force += row[k];
+          else
+            out.force -= nearPairs_[mirror[k]];
+        }
+      } else if (model_.nearField.enabled) {
+        addNearField(i, pos, lists, out);
+      }
+      force[i] = out.force;
+      moment[i] = out.moment;
+    }
+  }
+}
+
+void ForceField::forcesOnAll(const ParticleStore& s, const Interactions& lists,
+                             const PairHistory& history, double dt, EvalPoint at,
+                             const HistorySlots* slots, std::vector<Vec3>& force,
+                             std::vector<Vec3>& moment) {
+  force.resize(s.size());
+  moment.resize(s.size());
+  std::visit(
+      [&](const auto& normal, const auto& friction) {
+        forcesOnAllWith(normal, friction, s, lists, history, dt, at, slots, force, moment);
+      },
+      model_.normal, model_.friction);
 }
 
 template <class Normal, class Friction>

@@ -29,17 +29,9 @@ void System::refresh() {
 void System::computeForces(double dt, EvalPoint at, std::vector<Vec3>& force,
                            std::vector<Vec3>& moment) {
   updateLists();
-  const std::size_t n = particles_.size();
-  force.resize(n);
-  moment.resize(n);
-  // Each particle's force is a fixed-order sum over its own lists: the result is the same for
-  // every thread count.
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    const ParticleForce f = forceOn(i, dt, at);
-    force[i] = f.force;
-    moment[i] = f.moment;
-  }
+  forces_.forcesOnAll(particles_, lists_, history_, dt, at,
+                      slots_.current(lists_.contacts(), history_) ? &slots_ : nullptr, force,
+                      moment);
 }
 
 std::size_t advanceTo(System& sys, Integrator& integrator, double tEnd,

@@ -916,6 +916,12 @@ void readNeighbors(Reader& top, Scenario& s) {
   s.neighbors.method = r.choice("method", s.neighbors.method, kNeighborMethods);
   s.neighbors.skin =
       r.number("skin", s.neighbors.skin, nonNegative, "finite and >= 0 [m] (0 = automatic)");
+  // Half lists (issue 12): how an all-particle evaluation visits the pairs (PairEvaluation).
+  auto half = [&](const char* key, PairEvaluation& e) {
+    e = r.boolean(key, e == PairEvaluation::Half) ? PairEvaluation::Half : PairEvaluation::Full;
+  };
+  half("half", s.model.contactPairs);
+  half("half_near_field", s.model.nearFieldPairs);
   r.finish();
 }
 
@@ -1294,6 +1300,8 @@ std::string resolvedToml(const Scenario& s) {
   w.section("[neighbors]");
   w.kv("method", nameOf(kNeighborMethods, s.neighbors.method));
   w.kv("skin", s.neighbors.skin);
+  w.kvBool("half", s.model.contactPairs == PairEvaluation::Half);
+  w.kvBool("half_near_field", s.model.nearFieldPairs == PairEvaluation::Half);
   if (s.domain) {
     w.section("[domain]");
     w.kv("lo", s.domain->lo);

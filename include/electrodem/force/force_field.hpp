@@ -5,6 +5,7 @@
 #include "electrodem/force/force_model.hpp"
 #include "electrodem/force/history_slots.hpp"
 #include "electrodem/force/pair_history.hpp"
+#include "electrodem/neighbor/mirror_entries.hpp"
 #include "electrodem/neighbor/near_field_tree.hpp"
 #include "electrodem/neighbor/neighbor_list.hpp"
 #include "electrodem/state/particles.hpp"
@@ -73,6 +74,17 @@ public:
                         const HistorySlots* slots = nullptr,
                         std::span<const Vec3> nearFieldPositions = {}) const;
 
+  /// Forces and moments on all particles 0 ... n - 1 (arguments as forceOn's; force and moment
+  /// are resized to n). The model's contactPairs and nearFieldPairs choose how the pairs of
+  /// the lists are visited (PairEvaluation): Half evaluates each pair once, in parallel over
+  /// the lower particles, into per-entry buffers, then every particle gathers its sum in the
+  /// order forceOn adds it (body forces, contacts in list order, walls, near field), so the
+  /// contact part is bitwise forceOn's. Either way the result does not depend on the thread
+  /// count. The buffers and the lists' mirror entries are kept and rebuilt only with a list.
+  void forcesOnAll(const ParticleStore& s, const Interactions& lists, const PairHistory& history,
+                   double dt, EvalPoint at, const HistorySlots* slots, std::vector<Vec3>& force,
+                   std::vector<Vec3>& moment);
+
   /// Bonds the contacts of the initial state whose eps is above eps_crit (springs at zero),
   /// so that a pair that starts bonded is bonded in the first step, not only after it (§4;
   /// issue 11). Contacts below eps_crit get no entry. No-op without bonds.
@@ -99,6 +111,26 @@ private:
                          EvalPoint at) const;
   ContactInput wallInput(const ParticleStore& s, std::size_t i, std::size_t w, double dt,
                          EvalPoint at) const;
+  /// The body forces on i (gravity, Lorentz, drag), the start of every particle's sum.
+  Vec3 bodyForce(std::size_t i, const ParticleStore& s) const;
+  /// The contact of the pair (a, b), a < b, with its history (null: none); false when the two
+  /// do not touch. Both evaluations call this, so their pair results are the same bits.
+  template <class Normal, class Friction>
+  bool pairContact(const Normal& normal, const Friction& friction, const ParticleStore& s,
+                   std::size_t a, std::size_t b, const ContactHistory* hist, double dt,
+                   EvalPoint at, ContactOutput& c) const;
+  template <class Normal, class Friction>
+  void addWalls(std::size_t i, const Normal& normal, const Friction& friction,
+                const ParticleStore& s, const PairHistory& h, double dt, EvalPoint at,
+                ParticleForce& out) const;
+  template <class Normal, class Friction>
+  void forcesOnAllWith(const Normal& normal, const Friction& friction, const ParticleStore& s,
+                       const Interactions& lists, const PairHistory& h, double dt, EvalPoint at,
+                       const HistorySlots* slots, std::vector<Vec3>& force,
+                       std::vector<Vec3>& moment);
+  /// Half near field, first phase: the force on i from each partner j > i of i's list, at
+  /// the entry (the force on j is its negation).
+  void nearFieldHalfPairs(std::size_t i, std::span<const Vec3> pos, const NeighborList& list);
   template <class Normal, class Friction>
   void addContacts(std::size_t i, const Normal& normal, const Friction& friction,
                    const ParticleStore& s, const Interactions& lists, const PairHistory& h,
@@ -116,6 +148,15 @@ private:
     ContactHistory entry;
   };
   mutable std::vector<std::vector<HistoryUpdate>> commitBuffers_; ///< per thread (kept)
+
+  /// A contact pair's result at the entry of its lower particle (half-list evaluation).
+  struct PairResult {
+    Vec3 force, momentI, momentJ;
+    bool touching = false;
+  };
+  std::vector<PairResult> contactPairs_; ///< per contact-list entry (kept)
+  std::vector<Vec3> nearPairs_;          ///< per near-field-list entry: force on i from j
+  MirrorEntries contactMirror_, nearMirror_;
 
   ForceModel model_;
   SpeciesTable species_;

@@ -24,6 +24,13 @@ struct Wall {
   double temperature = 300.0;
 };
 
+/// How an all-particle force evaluation (ForceField::forcesOnAll, System::computeForces) visits
+/// the pairs of a list. Half: each pair once (Newton's third law), at the entry of its lower
+/// particle, and both partners gather the result; Full: every particle sums its own list
+/// (forceOn), so each pair is evaluated twice. A Gauss-Seidel or coloured sweep evaluates one
+/// particle at a time and always uses forceOn.
+enum class PairEvaluation { Half, Full };
+
 struct ForceModel {
   bool contacts = true; ///< particle-particle contacts (and bonds)
   NormalLaw normal = ZohdiPowerLaw{};
@@ -36,6 +43,12 @@ struct ForceModel {
   DragLaw drag; ///< chow by default (MODEL.md §6)
   GravityLaw gravity;
   std::vector<Wall> walls;
+  /// Contact pairs in an all-particle evaluation: Half gives forces bitwise equal to Full's.
+  PairEvaluation contactPairs = PairEvaluation::Half;
+  /// Near-field pairs of a cut-off list in an all-particle evaluation (the all-pairs and tree
+  /// sums are always per particle): Half agrees with Full to rounding (another summation
+  /// order), is antisymmetric bit for bit and independent of the thread count.
+  PairEvaluation nearFieldPairs = PairEvaluation::Half;
 };
 
 /// Throws InvalidArgument naming the bad parameter (negative coefficient, non-unit normal...).
