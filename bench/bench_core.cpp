@@ -18,7 +18,9 @@ using namespace electrodem;
 
 namespace {
 
-System makeSystem(std::size_t n, double nearFieldCutoff, NeighborMethod method) {
+System makeSystem(std::size_t n, double nearFieldCutoff, NeighborMethod method,
+                  PairEvaluation contactPairs = PairEvaluation::Half,
+                  PairEvaluation nearFieldPairs = PairEvaluation::Half) {
   SpeciesTable sp;
   Species binder;
   binder.name = "binder";
@@ -49,6 +51,8 @@ System makeSystem(std::size_t n, double nearFieldCutoff, NeighborMethod method) 
   m.lorentz.electric = {-100, 0, 0};
   m.nearField.enabled = nearFieldCutoff > 0.0;
   m.nearField.cutoff = nearFieldCutoff;
+  m.contactPairs = contactPairs;
+  m.nearFieldPairs = nearFieldPairs;
   return System(std::move(ps), sp, m, NeighborSettings{method, 0.0});
 }
 
@@ -64,6 +68,24 @@ void BM_ForceSweep(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 BENCHMARK(BM_ForceSweep)->Arg(2000)->Arg(8000)->Unit(benchmark::kMillisecond);
+
+// One all-particle evaluation (System::computeForces; the lists are current), pairs once or
+// twice (issue 12). Second argument: 0 contacts full, 1 contacts half (no near field); 2 near
+// field full, 3 near field half (cut-off 0.3 m, about 120 neighbours; contacts half).
+void BM_ComputeForces(benchmark::State& state) {
+  const auto mode = state.range(1);
+  const auto pairs = [](bool half) { return half ? PairEvaluation::Half : PairEvaluation::Full; };
+  System sys = makeSystem(static_cast<std::size_t>(state.range(0)), mode < 2 ? 0.0 : 0.3,
+                          NeighborMethod::CellList, pairs(mode != 0), pairs(mode == 3));
+  std::vector<Vec3> f, m;
+  sys.computeForces(2.5e-4, EvalPoint::Trial, f, m); // lists, mirrors and buffers built
+  for (auto _ : state) {
+    sys.computeForces(2.5e-4, EvalPoint::Trial, f, m);
+    benchmark::DoNotOptimize(f.data());
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+BENCHMARK(BM_ComputeForces)->ArgsProduct({{20000}, {0, 1, 2, 3}})->Unit(benchmark::kMillisecond);
 
 void BM_ListBuild(benchmark::State& state) {
   const auto method = state.range(1) == 0 ? NeighborMethod::CellList : NeighborMethod::BruteForce;

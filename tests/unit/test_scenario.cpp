@@ -153,20 +153,21 @@ TEST(Scenario, SolverKeysAreReadEchoedAndChecked) {
             {"in.toml", "pi_proportional", "-1"});
 }
 
-// Issue 12's half-list keys: both on by default, read, echoed, and refused when not booleans.
+// Issue 12's half-list keys: half contacts and a full near field by default, read, echoed,
+// and refused when not booleans.
 TEST(Scenario, HalfListKeysAreReadEchoedAndChecked) {
   const Scenario d = parseScenario(kMinimal, "in.toml");
   EXPECT_EQ(d.model.contactPairs, PairEvaluation::Half);
-  EXPECT_EQ(d.model.nearFieldPairs, PairEvaluation::Half);
+  EXPECT_EQ(d.model.nearFieldPairs, PairEvaluation::Full);
   const std::string defaults = resolvedToml(d);
-  for (const char* line : {"half = true", "half_near_field = true"})
+  for (const char* line : {"half = true", "half_near_field = false"})
     EXPECT_NE(defaults.find(line), std::string::npos) << line << " not in\n" << defaults;
   const Scenario s =
       parseScenario(kMinimal + "\n[neighbors]\nhalf = false\nhalf_near_field = false\n", "in.toml");
   EXPECT_EQ(s.model.contactPairs, PairEvaluation::Full);
   EXPECT_EQ(s.model.nearFieldPairs, PairEvaluation::Full);
   const std::string once = resolvedToml(s);
-  for (const char* line : {"half = false", "half_near_field = false"})
+  for (const char* line : {"half = false", "half_near_field = true"})
     EXPECT_NE(once.find(line), std::string::npos) << line << " not in\n" << once;
   EXPECT_EQ(resolvedToml(parseScenario(once, "r.toml")), once);
   EXPECT_EQ(build(s).model.contactPairs, PairEvaluation::Full);

@@ -47,8 +47,11 @@ struct ForceModel {
   PairEvaluation contactPairs = PairEvaluation::Half;
   /// Near-field pairs of a cut-off list in an all-particle evaluation (the all-pairs and tree
   /// sums are always per particle): Half agrees with Full to rounding (another summation
-  /// order), is antisymmetric bit for bit and independent of the thread count.
-  PairEvaluation nearFieldPairs = PairEvaluation::Half;
+  /// order), is antisymmetric bit for bit and independent of the thread count. Full by
+  /// default: the per-particle SSE2 sum reads only positions, while the half gather reads a
+  /// 24-byte result per entry through the mirror, out of cache for long rows; it was 1.3x
+  /// slower on 20k particles with about 120 near-field neighbours each (BM_ComputeForces).
+  PairEvaluation nearFieldPairs = PairEvaluation::Full;
 };
 
 /// Throws InvalidArgument naming the bad parameter (negative coefficient, non-unit normal...).
