@@ -163,9 +163,9 @@ TEST(Scenario, HalfListKeysAreReadEchoedAndChecked) {
   for (const char* line : {"half = true", "half_near_field = false"})
     EXPECT_NE(defaults.find(line), std::string::npos) << line << " not in\n" << defaults;
   const Scenario s =
-      parseScenario(kMinimal + "\n[neighbors]\nhalf = false\nhalf_near_field = false\n", "in.toml");
+      parseScenario(kMinimal + "\n[neighbors]\nhalf = false\nhalf_near_field = true\n", "in.toml");
   EXPECT_EQ(s.model.contactPairs, PairEvaluation::Full);
-  EXPECT_EQ(s.model.nearFieldPairs, PairEvaluation::Full);
+  EXPECT_EQ(s.model.nearFieldPairs, PairEvaluation::Half);
   const std::string once = resolvedToml(s);
   for (const char* line : {"half = false", "half_near_field = true"})
     EXPECT_NE(once.find(line), std::string::npos) << line << " not in\n" << once;
