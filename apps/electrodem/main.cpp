@@ -413,6 +413,12 @@ int run(const RunOptions& o) {
   info.start = ck ? std::chrono::system_clock::from_time_t(
                         static_cast<std::time_t>(ck->run.startUnixSeconds))
                   : start;
+  // [domain] on_exit = "remove" (issue 12): particles that leave are removed and counted, and
+  // the outputs carry ids and a lost count; a periodic axis adds the image counts. Without
+  // either, every output is what it was before.
+  const DomainBox* domain = b.domain ? &*b.domain : nullptr;
+  const bool removing = domain && domain->onExit == OnExit::Remove;
+  const bool periodic = domain && domain->anyPeriodic();
   System sys(std::move(b.particles), b.species, b.model, b.neighbors);
   std::unique_ptr<Integrator> integ = b.makeIntegrator();
   // Pictures: one fixed camera for the whole run, fitted to the initial state.
@@ -427,12 +433,16 @@ int run(const RunOptions& o) {
       std::cerr << "electrodem: resuming " << out.string() << " from " << ckFile.filename().string()
                 << " at t = " << sys.time() << " s (" << ck->run.steps << " steps)\n";
   }
-  TimeSeriesWriter series(out / "timeseries.csv");
-  FrameSeriesWriter frames(out);
+  TimeSeriesWriter series(out / "timeseries.csv", 2.0, removing);
+  FrameSeriesWriter frames(out, FrameFields{removing, periodic});
   std::vector<fs::path> pictures;
   std::vector<double> pictureTimes;
   bool warnedEps = false;
   std::size_t steps = 0, restarts = 0;
+  // Particles removed for leaving the domain, cumulative over the run's parts (as LAMMPS'
+  // thermo_modify lost ignore counts them: each particle once), and the first ones' ids.
+  std::uint64_t lost = 0;
+  std::vector<std::uint64_t> lostIds;
   if (ck) {
     series.resume(std::move(seriesText), ck->run.seriesRows);
     series.flush(); // rows the interrupted run wrote after the checkpoint are gone
@@ -444,6 +454,8 @@ int run(const RunOptions& o) {
     warnedEps = ck->run.warnedEps;
     steps = ck->run.steps;
     restarts = ck->run.restarts;
+    lost = ck->run.lost;
+    lostIds = ck->run.lostIds;
   }
   auto writeFrame = [&] {
     const fs::path vtp = frames.write(sys, analyze(sys));
@@ -482,6 +494,8 @@ int run(const RunOptions& o) {
     c.run.seriesHash = fnv1a64(series.content());
     c.run.frames = frames.entries();
     c.run.inputs = inputs;
+    c.run.lost = lost;
+    c.run.lostIds = lostIds;
     c.state = capture(sys, *integ);
     fs::create_directories(ckDir);
     char name[64];
@@ -500,20 +514,42 @@ int run(const RunOptions& o) {
   // copy of the state (with the run's counters and the length of the series) is taken every
   // kKeepEvery accepted steps, so that the copy costs a small fraction of the steps (a capture
   // copies the state and sorts the contact history).
+  // A removal takes a copy too, so that the kept state always holds the particles the System
+  // holds (restore() cannot bring removed particles back).
   constexpr std::size_t kKeepEvery = 50;
-  const DomainBox* domain = b.domain ? &*b.domain : nullptr;
   struct Kept {
     Snapshot state;
     std::size_t steps, restarts, seriesBytes, seriesRows;
     bool warnedEps;
+    std::uint64_t lost;
+    std::vector<std::uint64_t> lostIds;
   };
   std::optional<Kept> lastGood;
   auto keep = [&](const System& s) {
-    lastGood = Kept{capture(s, *integ),      steps,         restarts,
-                    series.content().size(), series.rows(), warnedEps};
+    lastGood = Kept{capture(s, *integ), steps,     restarts, series.content().size(),
+                    series.rows(),      warnedEps, lost,     lostIds};
   };
   if (domain || !integ->keepsStateOnFailure()) keep(sys);
-  if (domain) checkDomain(sys, *domain); // a resumed state (build() checked the initial one)
+  // A resumed state (build() checked the initial one; with removal nothing outside is kept).
+  if (domain && !removing) checkDomain(sys, *domain);
+  // on_exit = "remove": the particles outside after an accepted step go, counted as lost.
+  auto removeLeavers = [&] {
+    const std::vector<std::size_t> gone = allOutside(sys.particles(), *domain);
+    if (gone.empty()) return false;
+    std::string ids;
+    for (const std::size_t i : gone) {
+      const std::uint64_t id = sys.particles().id(i);
+      if (lostIds.size() < kLostIdsKept) lostIds.push_back(id);
+      if (ids.size() < 200) ids += (ids.empty() ? "" : ", ") + std::to_string(id);
+    }
+    lost += gone.size();
+    removeParticles(sys, *integ, gone);
+    log.line("t = " + formatNumber(sys.time()) + " s: removed " + std::to_string(gone.size()) +
+                 " particle(s) outside [domain] (ids " + ids + (ids.size() >= 200 ? ", ..." : "") +
+                 "), " + std::to_string(lost) + " lost in all",
+             wall());
+    return true;
+  };
   Progress progress(!o.quiet && isatty(STDERR_FILENO), b.duration);
   double lastDt = 0.0;
   auto record = [&](int code, const std::string& status, const std::string& message) {
@@ -524,6 +560,9 @@ int run(const RunOptions& o) {
     info.exitCode = code;
     info.exitStatus = status;
     info.message = message;
+    info.removal = removing;
+    info.lost = lost;
+    info.lostIds = lostIds;
   };
   // The end of a run, however it ended: every file is tried on its own, so one that cannot be
   // written (or a frame picture that cannot be read back for the montage) does not keep the
@@ -542,7 +581,7 @@ int run(const RunOptions& o) {
       }
     };
     attempt([&] { series.flush(); });
-    attempt([&] { writeFileAtomically(out / "final.csv", finalCsv(sys.particles())); });
+    attempt([&] { writeFileAtomically(out / "final.csv", finalCsv(sys.particles(), periodic)); });
     if (!pictures.empty())
       attempt([&] { render::writeMontage(pictures, pictureTimes, out / "montage.png", 4, 0.5); });
     if (!failed.empty()) {
@@ -582,21 +621,23 @@ int run(const RunOptions& o) {
       }
     };
     attempt([&] { log.line("output error: " + msg, wall()); });
-    attempt([&] { writeFileAtomically(out / "final.csv", finalCsv(sys.particles())); });
+    attempt([&] { writeFileAtomically(out / "final.csv", finalCsv(sys.particles(), periodic)); });
     attempt([&] { writeFileAtomically(out / "run.json", runJson(info)); });
     return kOutputError;
   };
   const StepObserver observer = [&](const System& s, const StepRecord& rec) {
     // Before the step is counted: the last good state, its checkpoint and its series row
-    // are those of the previous step.
-    if (domain) checkDomain(s, *domain);
+    // are those of the previous step. With removal, s is sys: the particles that left go
+    // before the step's row, which counts them.
+    const bool removed = removing && removeLeavers();
+    if (domain && !removing) checkDomain(s, *domain);
     ++steps;
     restarts += static_cast<std::size_t>(rec.restarts);
     lastDt = rec.dt;
     progress.update(rec, wall());
     if (steps % seriesEvery == 0) { // the observables cost a contact pass
       const Observables obs = observe(s);
-      series.append(steps, rec, obs);
+      series.append(steps, rec, obs, lost);
       // Only overlaps a contact law acts on: with particle_contacts = false spheres pass
       // through each other by design.
       if (obs.largestActingEps > 0.5 && !warnedEps) {
@@ -629,7 +670,7 @@ int run(const RunOptions& o) {
         log.line(std::string("warning: checkpoint not written: ") + e.what(), wall());
       }
     }
-    if (lastGood && steps % kKeepEvery == 0) keep(s);
+    if (lastGood && (removed || steps % kKeepEvery == 0)) keep(s);
   };
   gRunning = true; // from here a signal ends the run after its step, with its outputs
   try {
@@ -657,6 +698,8 @@ int run(const RunOptions& o) {
       steps = lastGood->steps;
       restarts = lastGood->restarts;
       warnedEps = lastGood->warnedEps;
+      lost = lastGood->lost;
+      lostIds = lastGood->lostIds;
       series.resume(std::string(series.content().substr(0, lastGood->seriesBytes)),
                     lastGood->seriesRows);
     }
@@ -716,7 +759,9 @@ int run(const RunOptions& o) {
   std::ostringstream summary;
   summary << b.name << ": t = " << sys.time() << " s, " << steps << " steps, " << restarts
           << " restarts, final dt " << integ->currentDt() << " s, " << frames.frames()
-          << " frames, wall " << info.wallSeconds << " s -> " << out.string();
+          << " frames, ";
+  if (removing) summary << lost << " particles lost, ";
+  summary << "wall " << info.wallSeconds << " s -> " << out.string();
   std::cout << summary.str() << "\n";
   log.line(summary.str(), wall());
   return code;

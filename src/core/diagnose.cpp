@@ -35,12 +35,14 @@ std::string percent(double fraction) {
   return buf;
 }
 
-std::string describe(const Overlap& o) {
+// Messages name particles by their persistent ids (ParticleStore::id), the Diagnosis fields
+// hold indices.
+std::string describe(const Overlap& o, const ParticleStore& s) {
   if (o.isWall())
-    return detail::concat("particle ", o.i, " penetrates wall ", o.wall, " by ",
+    return detail::concat("particle ", s.id(o.i), " penetrates wall ", o.wall, " by ",
                           percent(o.fraction), " of its radius");
-  return detail::concat("particles ", o.i, " and ", o.j, " overlap by ", percent(o.fraction),
-                        " of the smaller radius");
+  return detail::concat("particles ", s.id(o.i), " and ", s.id(o.j), " overlap by ",
+                        percent(o.fraction), " of the smaller radius");
 }
 
 /// Keeps the k deepest overlaps, deepest first.
@@ -75,9 +77,9 @@ void approach(std::optional<Approach>& best, std::size_t i, std::size_t j, doubl
   if (gap > 0.0 && closing > 0.0) keepSoonest(best, {i, j, 0, gap / closing, closing});
 }
 
-std::string describe(const Approach& a) {
-  const std::string who = a.isWall() ? detail::concat("particle ", a.i, " and wall ", a.wall)
-                                     : detail::concat("particles ", a.i, " and ", a.j);
+std::string describe(const Approach& a, const ParticleStore& s) {
+  const std::string who = a.isWall() ? detail::concat("particle ", s.id(a.i), " and wall ", a.wall)
+                                     : detail::concat("particles ", s.id(a.i), " and ", s.id(a.j));
   return who + " would touch in " + num(a.timeToContact) + " s, closing at " + num(a.closingSpeed) +
          " m/s";
 }
@@ -195,7 +197,7 @@ std::optional<BodyForce> excessiveBodyForce(const System& sys, double step) {
 std::pair<std::string, std::string> describe(const BodyForce& b, const System& sys) {
   const ParticleStore& s = sys.particles();
   const ForceModel& m = sys.forceField().model();
-  const std::string on = detail::concat("particle ", b.i, " (mass ", num(s.mass(b.i)), " kg");
+  const std::string on = detail::concat("particle ", s.id(b.i), " (mass ", num(s.mass(b.i)), " kg");
   const std::string charge = detail::concat(", charge ", num(s.charge(b.i)), " C");
   switch (b.source) {
   case BodyForce::Source::Gravity:
@@ -215,7 +217,7 @@ std::pair<std::string, std::string> describe(const BodyForce& b, const System& s
             "species is extreme for this scenario"};
   case BodyForce::Source::NearField: {
     const auto measures = sys.forceField().nearFieldMeasures();
-    return {detail::concat("the near field of particle ", b.j, " at a centre distance of ",
+    return {detail::concat("the near field of particle ", s.id(b.j), " at a centre distance of ",
                            num(norm(s.position(b.j) - s.position(b.i))),
                            " m (measures s c = ", num(measures[b.i]), " and ", num(measures[b.j]),
                            ", abar1 = ", num(m.nearField.abar1),
@@ -245,11 +247,12 @@ void wallOverlaps(const System& sys, std::vector<Overlap>& top, std::optional<Ap
   }
 }
 
-std::string idList(const std::vector<NonFiniteParticle>& v, std::size_t shown = 5) {
+std::string idList(const std::vector<NonFiniteParticle>& v, const ParticleStore& s,
+                   std::size_t shown = 5) {
   std::string out;
   for (std::size_t k = 0; k < v.size() && k < shown; ++k) {
     if (k > 0) out += k + 1 == v.size() ? " and " : ", ";
-    out += detail::concat(v[k].id, " (", v[k].quantities, ")");
+    out += detail::concat(s.id(v[k].id), " (", v[k].quantities, ")");
   }
   if (v.size() > shown) out += detail::concat(" and ", v.size() - shown, " more");
   return out;
@@ -263,11 +266,18 @@ std::optional<std::size_t> firstOutside(const ParticleStore& particles, const Do
   return std::nullopt;
 }
 
+std::vector<std::size_t> allOutside(const ParticleStore& particles, const DomainBox& box) {
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    if (!box.contains(particles.position(i))) out.push_back(i);
+  return out;
+}
+
 void checkDomain(const System& sys, const DomainBox& box) {
   const auto i = firstOutside(sys.particles(), box);
   if (!i) return;
   const ParticleStore& s = sys.particles();
-  throw SolverError(detail::concat("particle ", *i, " left the domain lo = ", vec(box.lo),
+  throw SolverError(detail::concat("particle ", s.id(*i), " left the domain lo = ", vec(box.lo),
                                    ", hi = ", vec(box.hi), " at t = ", num(sys.time()),
                                    " s: position ", vec(s.position(*i)), " m, velocity ",
                                    vec(s.velocity(*i)), " m/s"),
@@ -312,16 +322,16 @@ Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain,
   std::vector<std::string> parts;
   if (!d.nonFinite.empty())
     parts.push_back(detail::concat(d.nonFinite.size() == 1 ? "particle " : "particles ",
-                                   idList(d.nonFinite), d.nonFinite.size() == 1 ? " is" : " are",
+                                   idList(d.nonFinite, s), d.nonFinite.size() == 1 ? " is" : " are",
                                    " not finite"));
   if (d.outside && kind != FailureKind::LeftDomain && isFinite(s.position(*d.outside)))
-    parts.push_back(detail::concat("particle ", *d.outside, " is outside the domain at ",
+    parts.push_back(detail::concat("particle ", s.id(*d.outside), " is outside the domain at ",
                                    vec(s.position(*d.outside)), " m"));
-  for (const Overlap& o : d.overlaps) parts.push_back(describe(o));
+  for (const Overlap& o : d.overlaps) parts.push_back(describe(o, s));
   if (d.overlaps.empty()) parts.push_back("no particle touches another or a wall");
-  if (d.nextContact) parts.push_back(describe(*d.nextContact));
+  if (d.nextContact) parts.push_back(describe(*d.nextContact, s));
   if (d.fastest)
-    parts.push_back(detail::concat("the fastest particle, ", *d.fastest, ", moves at ",
+    parts.push_back(detail::concat("the fastest particle, ", s.id(*d.fastest), ", moves at ",
                                    num(d.fastestSpeed), " m/s"));
   std::string bodyCause;
   if (d.bodyForce) {
@@ -357,17 +367,17 @@ Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain,
   case FailureKind::StepFloor:
   case FailureKind::Diverged:
     if (deep)
-      d.cause = "the deepest contact (" + describe(*deepest) +
+      d.cause = "the deepest contact (" + describe(*deepest, s) +
                 ") makes the force change too fast for the sweeps to converge at any step above "
                 "the floor: the contact stiffness or the field strength may be too high for this "
                 "scenario.";
     else if (deepest)
-      d.cause = "the contacts (deepest: " + describe(*deepest) +
+      d.cause = "the contacts (deepest: " + describe(*deepest, s) +
                 ") are too stiff for the fixed-point sweeps to contract at a step above the "
                 "floor: the contact stiffness (kp0, kf, damping) or the field strength may be "
                 "too high for this scenario, or integrator.dt_min too large.";
     else if (d.nextContact)
-      d.cause = "the contact about to form (" + describe(*d.nextContact) +
+      d.cause = "the contact about to form (" + describe(*d.nextContact, s) +
                 ") is too stiff for the fixed-point sweeps at any step above the floor: the "
                 "contact stiffness or the field strength may be too high for this scenario, or "
                 "integrator.dt_min too large.";
@@ -383,12 +393,12 @@ Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain,
               "(integrator.dt with the verlet scheme).";
     break;
   case FailureKind::LeftDomain:
-    d.cause = deep
-                  ? "a particle was ejected by an unphysically large force (" + describe(*deepest) +
-                        "): the contact stiffness or the field strength may be too high for "
-                        "this scenario, or the step too large."
-                  : "the particle's motion is not contained by the walls and fields, or "
-                    "[domain] is too small for this scenario.";
+    d.cause = deep ? "a particle was ejected by an unphysically large force (" +
+                         describe(*deepest, s) +
+                         "): the contact stiffness or the field strength may be too high for "
+                         "this scenario, or the step too large."
+                   : "the particle's motion is not contained by the walls and fields, or "
+                     "[domain] is too small for this scenario.";
     break;
   case FailureKind::Unspecified:
     d.cause = "see the solver's message above.";

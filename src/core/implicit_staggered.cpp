@@ -120,6 +120,13 @@ void ImplicitStaggered::restore(const IntegratorState& st) {
   dtPrev_ = st.forceDt;
 }
 
+void ImplicitStaggered::particlesRemoved(std::span<const std::size_t> removed) {
+  if (removed.empty()) return;
+  eraseIndices(fPrev_, removed);
+  eraseIndices(mPrev_, removed);
+  colouring_ = Colouring{};
+}
+
 namespace {
 
 /// (3.5), guarded: a non-finite sum is a diverged sweep (infinite error: step() restarts

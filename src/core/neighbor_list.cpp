@@ -44,7 +44,7 @@ void NeighborList::build(const ParticleStore& s) {
   // A non-finite position cannot be binned (and would make the grid unbounded).
   for (std::size_t i = 0; i < n; ++i)
     if (!isFinite(s.position(i)))
-      throw SolverError(detail::concat("particle ", i, " has a non-finite position (",
+      throw SolverError(detail::concat("particle ", s.id(i), " has a non-finite position (",
                                        s.position(i).x, ", ", s.position(i).y, ", ",
                                        s.position(i).z, "): cannot build the interaction list"),
                         FailureKind::NonFinite);

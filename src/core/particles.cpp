@@ -52,6 +52,11 @@ std::size_t ParticleStore::add(const ParticleSpec& p, const SpeciesTable& specie
   temperature_.push_back(p.temperature);
   sign_.push_back(static_cast<std::int8_t>(p.sign));
   species_.push_back(p.species);
+  // A new particle gets the next id after the largest one given: its index while no
+  // particle was removed.
+  id_.push_back(id_.empty() ? 0 : id_.back() + 1);
+  image_.push_back(ImageCount{0, 0, 0});
+  idsAreIndices_ = idsAreIndices_ && id_.back() == i;
   return i;
 }
 
@@ -66,6 +71,35 @@ void ParticleStore::reserve(std::size_t n) {
   temperature_.reserve(n);
   sign_.reserve(n);
   species_.reserve(n);
+  id_.reserve(n);
+  image_.reserve(n);
+}
+
+void ParticleStore::remove(std::span<const std::size_t> removed) {
+  for (std::size_t k = 0; k < removed.size(); ++k) {
+    require(removed[k] < size(), "index of a particle to remove", removed[k],
+            detail::concat("< the particle count ", size()).c_str());
+    if (k > 0)
+      require(
+          removed[k] > removed[k - 1], "index of a particle to remove", removed[k],
+          detail::concat("> the one before it, ", removed[k - 1], " (strictly increasing indices)")
+              .c_str());
+  }
+  if (removed.empty()) return;
+  eraseIndices(position_, removed);
+  eraseIndices(velocity_, removed);
+  eraseIndices(angularVelocity_, removed);
+  eraseIndices(radius_, removed);
+  eraseIndices(mass_, removed);
+  eraseIndices(inertia_, removed);
+  eraseIndices(charge_, removed);
+  eraseIndices(temperature_, removed);
+  eraseIndices(sign_, removed);
+  eraseIndices(species_, removed);
+  eraseIndices(id_, removed);
+  eraseIndices(image_, removed);
+  // Removing the last particles only keeps ids equal to indices.
+  idsAreIndices_ = idsAreIndices_ && (id_.empty() || id_.back() == id_.size() - 1);
 }
 
 void ParticleStore::setCharge(std::size_t i, double q) {

@@ -1,6 +1,7 @@
 #include "electrodem/sim/snapshot.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/sim/run.hpp"
 #include "electrodem/sim/system.hpp"
 
 #include <algorithm>
@@ -34,6 +35,8 @@ Snapshot capture(const System& sys, const Integrator& integ) {
   snap.positions.assign(s.positions().begin(), s.positions().end());
   snap.velocities.assign(s.velocities().begin(), s.velocities().end());
   snap.angularVelocities.assign(s.angularVelocities().begin(), s.angularVelocities().end());
+  snap.ids.assign(s.ids().begin(), s.ids().end());
+  snap.images.assign(s.images().begin(), s.images().end());
   snap.pairs = sortedEntries(sys.history().pairs());
   snap.walls = sortedEntries(sys.history().walls());
   snap.contacts = sys.interactions().contacts().state();
@@ -44,6 +47,24 @@ Snapshot capture(const System& sys, const Integrator& integ) {
 
 void restore(const Snapshot& snap, System& sys, Integrator& integ) {
   ParticleStore& s = sys.particles();
+  if (!snap.ids.empty()) {
+    require(snap.images.size() == snap.ids.size(), "snapshot image count", snap.images.size(),
+            detail::concat("the snapshot's id count ", snap.ids.size()).c_str());
+    // The particles of sys the snapshot no longer holds: its ids are sys's in order, with
+    // the removed ones left out.
+    std::vector<std::size_t> gone;
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      if (k < snap.ids.size() && s.id(i) == snap.ids[k])
+        ++k;
+      else
+        gone.push_back(i);
+    }
+    require(k == snap.ids.size(), "snapshot particle id", k < snap.ids.size() ? snap.ids[k] : 0,
+            "the ids of the system's particles, in their order, some left out (a snapshot of "
+            "this scenario's run)");
+    if (!gone.empty()) removeParticles(sys, integ, gone);
+  }
   const std::size_t n = s.size();
   require(snap.positions.size() == n && snap.velocities.size() == n &&
               snap.angularVelocities.size() == n,
@@ -55,6 +76,10 @@ void restore(const Snapshot& snap, System& sys, Integrator& integ) {
   std::copy(snap.velocities.begin(), snap.velocities.end(), s.velocities().begin());
   std::copy(snap.angularVelocities.begin(), snap.angularVelocities.end(),
             s.angularVelocities().begin());
+  if (snap.images.empty())
+    std::fill(s.images().begin(), s.images().end(), ImageCount{0, 0, 0});
+  else
+    std::copy(snap.images.begin(), snap.images.end(), s.images().begin());
   sys.setTime(snap.time);
   fill(sys.history().pairs(), snap.pairs);
   fill(sys.history().walls(), snap.walls);

@@ -3,6 +3,7 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/sim/run.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace electrodem {
@@ -26,6 +27,24 @@ void System::refresh() {
   updateLists();
 }
 
+std::vector<std::size_t> System::removeParticles(std::span<const std::size_t> indices) {
+  std::vector<std::size_t> removed(indices.begin(), indices.end());
+  std::sort(removed.begin(), removed.end());
+  for (std::size_t k = 0; k < removed.size(); ++k) {
+    require(removed[k] < particles_.size(), "index of a particle to remove", removed[k],
+            detail::concat("< the particle count ", particles_.size()).c_str());
+    require(k == 0 || removed[k] != removed[k - 1], "index of a particle to remove", removed[k],
+            "each index at most once");
+  }
+  if (removed.empty()) return removed;
+  particles_.remove(removed);
+  history_.removeParticles(removed);
+  slots_.invalidate();
+  ++generation_;
+  refresh(); // the lists rebuild: the particle count changed
+  return removed;
+}
+
 void System::computeForces(double dt, EvalPoint at, std::vector<Vec3>& force,
                            std::vector<Vec3>& moment) {
   updateLists();
@@ -40,6 +59,13 @@ void System::computeForces(double dt, EvalPoint at, std::vector<Vec3>& force,
     force[i] = f.force;
     moment[i] = f.moment;
   }
+}
+
+std::vector<std::size_t> removeParticles(System& sys, Integrator& integrator,
+                                         std::span<const std::size_t> indices) {
+  std::vector<std::size_t> removed = sys.removeParticles(indices);
+  integrator.particlesRemoved(removed);
+  return removed;
 }
 
 std::size_t advanceTo(System& sys, Integrator& integrator, double tEnd,

@@ -2,6 +2,7 @@
 
 #include "electrodem/core/error.hpp"
 #include "electrodem/sim/system.hpp"
+#include "electrodem/state/particles.hpp"
 
 #include <cmath>
 
@@ -33,6 +34,12 @@ void VelocityVerlet::restore(const IntegratorState& st) {
   haveForces_ = !f_.empty();
 }
 
+void VelocityVerlet::particlesRemoved(std::span<const std::size_t> removed) {
+  if (!haveForces_) return;
+  eraseIndices(f_, removed);
+  eraseIndices(m_, removed);
+}
+
 StepRecord VelocityVerlet::step(System& sys, double tLimit) {
   const double t0 = sys.time();
   const double remaining = tLimit - t0;
@@ -60,9 +67,9 @@ StepRecord VelocityVerlet::step(System& sys, double tLimit) {
     s.velocity(i) += (h / s.mass(i)) * f_[i];
     s.angularVelocity(i) += (h / s.inertia(i)) * m_[i];
     if (!isFinite(s.velocity(i)) || !isFinite(s.position(i)))
-      throw SolverError(
-          detail::concat("non-finite state of particle ", i, " at t = ", t0, " with dt = ", dt),
-          FailureKind::NonFinite);
+      throw SolverError(detail::concat("non-finite state of particle ", s.id(i), " at t = ", t0,
+                                       " with dt = ", dt),
+                        FailureKind::NonFinite);
   }
   haveForces_ = true;
   sys.setTime(shortened ? tLimit : t0 + dt);

@@ -54,6 +54,15 @@ public:
     f64(l.skin);
     vecs(l.reference);
   }
+  void u64s(const std::vector<std::uint64_t>& v) {
+    u64(v.size());
+    for (const std::uint64_t x : v) u64(x);
+  }
+  void images(const std::vector<ImageCount>& v) {
+    u64(v.size());
+    for (const ImageCount& c : v)
+      for (const std::int32_t x : c) u32(static_cast<std::uint32_t>(x));
+  }
   std::string& bytes() { return out_; }
 
 private:
@@ -115,6 +124,17 @@ public:
     l.skin = f64();
     l.reference = vecs();
     return l;
+  }
+  std::vector<std::uint64_t> u64s() {
+    std::vector<std::uint64_t> v(count(8));
+    for (std::uint64_t& x : v) x = u64();
+    return v;
+  }
+  std::vector<ImageCount> images() {
+    std::vector<ImageCount> v(count(12));
+    for (ImageCount& c : v)
+      for (std::int32_t& x : c) x = static_cast<std::int32_t>(u32());
+    return v;
   }
   void skip(std::size_t n) { take(n); }
   bool atEnd() const { return pos_ == in_.size(); }
@@ -186,6 +206,10 @@ std::string encodeCheckpoint(const Checkpoint& c) {
   p.vecs(s.integrator.force);
   p.vecs(s.integrator.moment);
   p.f64(s.integrator.controllerMemory); // version 3
+  p.u64s(s.ids);                        // version 4
+  p.images(s.images);
+  p.u64(r.lost);
+  p.u64s(r.lostIds);
 
   Writer h;
   h.bytes().append(kMagic, sizeof kMagic);
@@ -265,6 +289,18 @@ Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name) {
   // Version 3 adds the step controller's memory (the PI rule's last error estimate); older
   // checkpoints come from runs with (C.5), which keeps none.
   if (version >= 3) s.integrator.controllerMemory = p.f64();
+  // Version 4 adds the particle ids and image counts (before: every particle of the scenario,
+  // ids = indices, images 0: restore() takes empty ids so) and the lost particles.
+  if (version >= 4) {
+    s.ids = p.u64s();
+    s.images = p.images();
+    if (s.images.size() != s.ids.size() || s.ids.size() != s.positions.size())
+      p.fail("holds " + std::to_string(s.ids.size()) + " particle ids and " +
+             std::to_string(s.images.size()) + " image counts for " +
+             std::to_string(s.positions.size()) + " particles (corrupt file)");
+    r.lost = p.u64();
+    r.lostIds = p.u64s();
+  }
   if (!p.atEnd()) p.fail("unexpected bytes after the last field (corrupt file)");
   return c;
 }

@@ -157,10 +157,10 @@ std::string quotedString(std::string_view s) {
 
 // ---------------------------------------------------------------- time series
 
-TimeSeriesWriter::TimeSeriesWriter(fs::path path, double autoFlushSeconds)
-    : path_(std::move(path)), autoFlush_(autoFlushSeconds),
+TimeSeriesWriter::TimeSeriesWriter(fs::path path, double autoFlushSeconds, bool lostColumn)
+    : path_(std::move(path)), lostColumn_(lostColumn), autoFlush_(autoFlushSeconds),
       lastFlush_(std::chrono::steady_clock::now()) {
-  content_.append(header());
+  content_.append(header(lostColumn_));
   content_ += '\n';
 }
 
@@ -171,12 +171,15 @@ TimeSeriesWriter::~TimeSeriesWriter() {
   }
 }
 
-std::string_view TimeSeriesWriter::header() {
-  return "step,t,dt,sweeps,error,restarts,ke_translational,ke_rotational,contacts,bonds,"
-         "clusters,substrate_contacts,largest_eps,clusters_ge20";
+std::string TimeSeriesWriter::header(bool lostColumn) {
+  std::string h = "step,t,dt,sweeps,error,restarts,ke_translational,ke_rotational,contacts,bonds,"
+                  "clusters,substrate_contacts,largest_eps,clusters_ge20";
+  if (lostColumn) h += ",lost"; // at the end: the other columns keep their positions
+  return h;
 }
 
-std::string TimeSeriesWriter::row(std::size_t step, const StepRecord& rec, const Observables& obs) {
+std::string TimeSeriesWriter::row(std::size_t step, const StepRecord& rec, const Observables& obs,
+                                  std::optional<std::uint64_t> lost) {
   std::string r;
   r.reserve(160);
   putInt(r, step);
@@ -206,11 +209,16 @@ std::string TimeSeriesWriter::row(std::size_t step, const StepRecord& rec, const
   putNumber(r, obs.largestEps);
   r += ',';
   putInt(r, obs.clustersAtLeast20);
+  if (lost) {
+    r += ',';
+    putInt(r, *lost);
+  }
   return r;
 }
 
-void TimeSeriesWriter::append(std::size_t step, const StepRecord& rec, const Observables& obs) {
-  content_ += row(step, rec, obs);
+void TimeSeriesWriter::append(std::size_t step, const StepRecord& rec, const Observables& obs,
+                              std::uint64_t lost) {
+  content_ += row(step, rec, obs, lostColumn_ ? std::optional<std::uint64_t>(lost) : std::nullopt);
   content_ += '\n';
   ++rows_;
   dirty_ = true;
@@ -261,6 +269,17 @@ void scalarArray(std::string& out, const char* type, const char* name, std::size
   closeArray(out);
 }
 
+void imageArray(std::string& out, std::span<const ImageCount> v) {
+  openArray(out, "Int32", "image", 3);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    for (int d = 0; d < 3; ++d) {
+      if (i || d) out += ' ';
+      putInt(out, v[i][static_cast<std::size_t>(d)]);
+    }
+  }
+  closeArray(out);
+}
+
 void vectorArray(std::string& out, const char* name, std::span<const Vec3> v) {
   openArray(out, "Float64", name, 3);
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -276,7 +295,7 @@ void vectorArray(std::string& out, const char* name, std::span<const Vec3> v) {
 
 } // namespace
 
-std::string vtpFrame(const System& sys, const StateAnalysis& a) {
+std::string vtpFrame(const System& sys, const StateAnalysis& a, FrameFields fields) {
   const ParticleStore& s = sys.particles();
   const std::size_t n = s.size();
   auto perParticle = [n](const auto& v, const char* what) {
@@ -314,6 +333,8 @@ std::string vtpFrame(const System& sys, const StateAnalysis& a) {
   scalarArray(out, "UInt32", "contacts", n, [&](std::size_t i) { return a.contactCount[i]; });
   scalarArray(out, "UInt32", "bonds", n, [&](std::size_t i) { return a.bondCount[i]; });
   scalarArray(out, "UInt32", "cluster_id", n, [&](std::size_t i) { return a.clusters.id[i]; });
+  if (fields.ids) scalarArray(out, "UInt64", "id", n, [&](std::size_t i) { return s.id(i); });
+  if (fields.images) imageArray(out, s.images());
   out += "      </PointData>\n      <Points>\n";
   vectorArray(out, "Points", s.positions());
   out += "      </Points>\n      <Verts>\n";
@@ -323,8 +344,8 @@ std::string vtpFrame(const System& sys, const StateAnalysis& a) {
   return out;
 }
 
-std::string vtpFrame(const System& sys) {
-  return vtpFrame(sys, analyze(sys));
+std::string vtpFrame(const System& sys, FrameFields fields) {
+  return vtpFrame(sys, analyze(sys), fields);
 }
 
 std::string pvdCollection(const std::vector<std::pair<double, std::string>>& frames) {
@@ -348,7 +369,8 @@ std::string frameFileName(std::size_t index) {
   return buf;
 }
 
-FrameSeriesWriter::FrameSeriesWriter(fs::path outDir) : dir_(std::move(outDir)) {
+FrameSeriesWriter::FrameSeriesWriter(fs::path outDir, FrameFields fields)
+    : dir_(std::move(outDir)), fields_(fields) {
   std::error_code ec;
   fs::create_directories(dir_ / "frames", ec);
   if (ec)
@@ -359,7 +381,7 @@ FrameSeriesWriter::FrameSeriesWriter(fs::path outDir) : dir_(std::move(outDir)) 
 fs::path FrameSeriesWriter::write(const System& sys, const StateAnalysis& analysis) {
   const std::string rel = "frames/" + frameFileName(frames_.size());
   const fs::path file = dir_ / rel;
-  writeFileAtomically(file, vtpFrame(sys, analysis));
+  writeFileAtomically(file, vtpFrame(sys, analysis, fields_));
   frames_.emplace_back(sys.time(), rel);
   writeFileAtomically(dir_ / "frames.pvd", pvdCollection(frames_));
   return file;
@@ -367,11 +389,12 @@ fs::path FrameSeriesWriter::write(const System& sys, const StateAnalysis& analys
 
 // ---------------------------------------------------------------- final state, run record
 
-std::string finalCsv(const ParticleStore& s) {
-  std::string out = "id,species,radius,x,y,z,vx,vy,vz,wx,wy,wz\n";
+std::string finalCsv(const ParticleStore& s, bool images) {
+  std::string out = images ? "id,species,radius,x,y,z,vx,vy,vz,wx,wy,wz,ix,iy,iz\n"
+                           : "id,species,radius,x,y,z,vx,vy,vz,wx,wy,wz\n";
   out.reserve(out.size() + s.size() * 260);
   for (std::size_t i = 0; i < s.size(); ++i) {
-    putInt(out, i);
+    putInt(out, s.id(i));
     out += ',';
     putInt(out, s.species(i));
     out += ',';
@@ -384,6 +407,11 @@ std::string finalCsv(const ParticleStore& s) {
       out += ',';
       putNumber(out, v->z);
     }
+    if (images)
+      for (const std::int32_t c : s.image(i)) {
+        out += ',';
+        putInt(out, c);
+      }
     out += '\n';
   }
   return out;
@@ -415,6 +443,13 @@ std::string runJson(const RunInfo& r) {
   field("simulated_time_s", jsonNumber(r.simulatedTime));
   field("steps", std::to_string(r.steps));
   field("restarts", std::to_string(r.restarts));
+  if (r.removal) {
+    field("lost", std::to_string(r.lost));
+    std::string ids = "[";
+    for (std::size_t k = 0; k < r.lostIds.size(); ++k)
+      ids += (k ? ", " : "") + std::to_string(r.lostIds[k]);
+    field("lost_ids", ids + "]");
+  }
   field("exit_code", std::to_string(r.exitCode));
   field("exit_status", quotedString(r.exitStatus));
   field("message", quotedString(r.message), true);

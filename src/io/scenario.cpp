@@ -70,6 +70,8 @@ const Names<Predictor> kPredictors{{"none", Predictor::None},
                                    {"extrapolated", Predictor::Extrapolated}};
 const Names<StepRule> kStepRules{{"paper", StepRule::Paper}, {"pi", StepRule::PI}};
 const Names<int> kRsaRegions{{"cylinder", 0}, {"box", 1}};
+const Names<OnExit> kOnExit{{"error", OnExit::Error}, {"remove", OnExit::Remove}};
+constexpr const char* kAxisNames[3] = {"x", "y", "z"};
 
 template <class E>
 std::string nameOf(const Names<E>& names, E v) {
@@ -919,6 +921,29 @@ void readNeighbors(Reader& top, Scenario& s) {
   r.finish();
 }
 
+/// [domain] periodic: distinct axis names from "x", "y", "z" (absent: none).
+std::array<bool, 3> readPeriodic(Reader& r) {
+  std::array<bool, 3> periodic{false, false, false};
+  const toml::node* n = r.get("periodic");
+  if (!n) return periodic;
+  const std::string accepted =
+      "an array of distinct axes from \"x\", \"y\", \"z\" (e.g. [\"y\", \"z\"]; [] for none)";
+  const toml::array* a = n->as_array();
+  if (!a) r.bad(*n, "periodic", "wrong type (expected an array of axis names)", accepted);
+  for (std::size_t k = 0; k < a->size(); ++k) {
+    const toml::node& e = *a->get(k);
+    const std::string key = indexed("periodic", k);
+    const auto name = e.as_string();
+    if (!name) r.bad(e, key, "wrong type (expected an axis name)", accepted);
+    const auto axis = std::find(std::begin(kAxisNames), std::end(kAxisNames), name->get());
+    if (axis == std::end(kAxisNames)) r.bad(e, key, "unknown axis", accepted);
+    const auto d = static_cast<std::size_t>(axis - std::begin(kAxisNames));
+    if (periodic[d]) r.bad(e, key, "axis given twice", accepted);
+    periodic[d] = true;
+  }
+  return periodic;
+}
+
 void readDomain(Reader& top, Scenario& s) {
   if (!top.has("domain")) return;
   Reader r(top.table("domain"), "domain", top.file());
@@ -926,7 +951,27 @@ void readDomain(Reader& top, Scenario& s) {
   const Vec3 hi = r.vec("hi", std::nullopt, "finite, each component > lo's");
   if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
     r.bad(*r.get("hi"), "hi", "value out of range", "each component > lo's");
-  s.domain = DomainBox{lo, hi};
+  DomainBox box{lo, hi};
+  box.onExit = r.choice("on_exit", box.onExit, kOnExit);
+  box.periodic = readPeriodic(r);
+  // A wall cannot cut a periodic direction: its normal must have no component along one.
+  const auto walls = top.tables("walls");
+  for (std::size_t i = 0; i < s.walls.size() && i < walls.size(); ++i) {
+    const Vec3& nrm = s.walls[i].normal;
+    const double c[3] = {nrm.x, nrm.y, nrm.z};
+    for (std::size_t d = 0; d < 3; ++d) {
+      if (!box.periodic[d] || c[d] == 0.0) continue;
+      const toml::node* given = walls[i]->get("normal");
+      fail(top.file(), given ? given->source() : walls[i]->source(),
+           indexed("walls", i) + ".normal",
+           std::string("a wall cannot cut the periodic axis ") + kAxisNames[d] +
+               " of [domain] periodic",
+           given ? render(*given) : "[1, 0, 0] (the default)",
+           std::string("a normal with no ") + kAxisNames[d] +
+               " component while that axis is periodic");
+    }
+  }
+  s.domain = box;
   s.domainLine = r.fileLine();
   r.finish();
 }
@@ -1298,6 +1343,12 @@ std::string resolvedToml(const Scenario& s) {
     w.section("[domain]");
     w.kv("lo", s.domain->lo);
     w.kv("hi", s.domain->hi);
+    w.kv("on_exit", nameOf(kOnExit, s.domain->onExit));
+    std::string axes;
+    for (std::size_t d = 0; d < 3; ++d)
+      if (s.domain->periodic[d])
+        axes += (axes.empty() ? "\"" : ", \"") + std::string(kAxisNames[d]) + "\"";
+    w.out << "periodic = [" << axes << "]\n";
   }
   return w.out.str();
 }

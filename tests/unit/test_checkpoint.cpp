@@ -86,6 +86,21 @@ Checkpoint sampleCheckpoint() {
   return c;
 }
 
+/// Bytes of the fields format 4 appends (ids, image counts, lost count, lost ids).
+std::size_t formatFourBytes(const Checkpoint& c) {
+  return 8 + 8 * c.state.ids.size() + 8 + 12 * c.state.images.size() + 8 + 8 +
+         8 * c.run.lostIds.size();
+}
+
+/// A file of format `version` with payload `payload`.
+std::string withHeader(std::uint32_t version, const std::string& payload) {
+  std::string out = "EDEMCKPT";
+  for (int b = 0; b < 4; ++b) out += static_cast<char>((version >> (8 * b)) & 0xffu);
+  for (std::uint64_t v : {std::uint64_t{payload.size()}, fnv1a64(payload)})
+    for (int b = 0; b < 8; ++b) out += static_cast<char>((v >> (8 * b)) & 0xffu);
+  return out + payload;
+}
+
 void expectSameVecs(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -184,7 +199,10 @@ TEST(CheckpointFile, Fnv1a64KnownValues) {
 
 TEST(CheckpointFile, RoundTrip) {
   Checkpoint c = sampleCheckpoint();
-  c.state.integrator.controllerMemory = 0.37; // format 3: the PI rule's e_{n-1}
+  c.state.integrator.controllerMemory = 0.37;        // format 3: the PI rule's e_{n-1}
+  c.state.images[1] = ImageCount{-3, 0, 2147483647}; // format 4: ids, images, lost
+  c.run.lost = 4;
+  c.run.lostIds = {9, 3, 5, 1};
   const std::string bytes = encodeCheckpoint(c);
   EXPECT_EQ(bytes.substr(0, 8), "EDEMCKPT");
   const Checkpoint d = decodeCheckpoint(bytes, "ck.edc");
@@ -208,6 +226,10 @@ TEST(CheckpointFile, RoundTrip) {
   expectSameVecs(d.state.velocities, c.state.velocities);
   expectSameVecs(d.state.angularVelocities, c.state.angularVelocities);
   EXPECT_TRUE(sameBits(d.state.integrator.controllerMemory, c.state.integrator.controllerMemory));
+  EXPECT_EQ(d.state.ids, (std::vector<std::uint64_t>{0, 1, 2}));
+  EXPECT_EQ(d.state.images, c.state.images);
+  EXPECT_EQ(d.run.lost, 4u);
+  EXPECT_EQ(d.run.lostIds, c.run.lostIds);
   ASSERT_EQ(d.state.pairs.size(), c.state.pairs.size());
   ASSERT_EQ(d.state.walls.size(), c.state.walls.size());
   ASSERT_GT(c.state.pairs.size() + c.state.walls.size(), 0u);
@@ -276,19 +298,49 @@ TEST(CheckpointFile, FormatOneIsReadWithoutInputDigests) {
   ASSERT_EQ(v2.substr(at, 8), std::string(8, '\0'));
   std::string payload = v2.substr(28);
   payload.erase(at - 28, 8);
-  payload.resize(payload.size() - 8); // format 3's last field, the step controller's memory
-  std::string v1 = v2.substr(0, 8);
-  for (std::uint64_t v : {std::uint64_t{1}}) // u32 version 1, little-endian
-    for (int b = 0; b < 4; ++b) v1 += static_cast<char>((v >> (8 * b)) & 0xffu);
-  for (std::uint64_t v : {std::uint64_t{payload.size()}, fnv1a64(payload)})
-    for (int b = 0; b < 8; ++b) v1 += static_cast<char>((v >> (8 * b)) & 0xffu);
-  v1 += payload;
+  // Format 4's fields and format 3's last one, the step controller's memory.
+  payload.resize(payload.size() - formatFourBytes(c) - 8);
+  const std::string v1 = withHeader(1, payload);
   const Checkpoint d = decodeCheckpoint(v1, "old.edc");
   EXPECT_FALSE(d.run.inputsRecorded);
   EXPECT_TRUE(d.run.inputs.empty());
   EXPECT_EQ(d.run.frames, c.run.frames);
   EXPECT_TRUE(sameBits(d.state.time, c.state.time));
   expectSameVecs(d.state.positions, c.state.positions);
+}
+
+// Format 3 (before issue 12) had no ids or image counts: read with none, and restored as every
+// particle of the scenario with ids = indices and images 0.
+TEST(CheckpointFile, FormatThreeIsReadWithIdsAsIndices) {
+  const Checkpoint c = sampleCheckpoint();
+  const std::string v4 = encodeCheckpoint(c);
+  std::string payload = v4.substr(28);
+  payload.resize(payload.size() - formatFourBytes(c));
+  const Checkpoint d = decodeCheckpoint(withHeader(3, payload), "v3.edc");
+  EXPECT_TRUE(d.state.ids.empty());
+  EXPECT_TRUE(d.state.images.empty());
+  EXPECT_EQ(d.run.lost, 0u);
+  EXPECT_TRUE(d.run.lostIds.empty());
+  EXPECT_TRUE(d.run.inputsRecorded);
+  System sys = sampleSystem();
+  sys.particles().image(0) = ImageCount{1, 1, 1}; // restore() sets them to 0
+  VelocityVerlet vv(1e-5);
+  restore(d.state, sys, vv);
+  ASSERT_EQ(sys.particles().size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(sys.particles().id(i), i);
+    EXPECT_EQ(sys.particles().image(i), (ImageCount{0, 0, 0}));
+  }
+  expectSameVecs({sys.particles().positions().begin(), sys.particles().positions().end()},
+                 c.state.positions);
+}
+
+// Format 4 with fewer ids than positions is corrupt.
+TEST(CheckpointFile, FormatFourIdCountMustMatch) {
+  Checkpoint c = sampleCheckpoint();
+  c.state.ids.pop_back();
+  c.state.images.pop_back();
+  expectRefused(encodeCheckpoint(c), {"2 particle ids", "for 3 particles"});
 }
 
 TEST(CheckpointFile, WriteAndReadBackNameTheFile) {

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -428,6 +429,62 @@ damping = 0.0
   expectHas(errorOf(t, {{"species_pairs.between=\"a\""}}), {"between", "two [[species]] names"});
   expectHas(errorOf(t, {{"species_pairs.friction=1"}}), {"friction"});
   expectHas(errorOf(t + "[[species_pairs]]\nbetween = [\"a\", \"b\"]\n"), {"pair given twice"});
+}
+
+// [domain] on_exit and periodic (issue 12): defaults, echo and round-trip, the errors.
+TEST(Scenario, DomainOnExitAndPeriodic) {
+  const std::string box = kMinimal + "\n[domain]\nlo = [-1, -1, -1]\nhi = [1, 1, 1]\n";
+  const Scenario plain = parseScenario(box, "in.toml");
+  ASSERT_TRUE(plain.domain);
+  EXPECT_EQ(plain.domain->onExit, OnExit::Error);
+  EXPECT_FALSE(plain.domain->anyPeriodic());
+  EXPECT_NE(resolvedToml(plain).find("on_exit = \"error\"\nperiodic = []\n"), std::string::npos)
+      << resolvedToml(plain);
+
+  const Scenario s =
+      parseScenario(box + "on_exit = \"remove\"\nperiodic = [\"z\", \"y\"]\n", "in.toml");
+  ASSERT_TRUE(s.domain);
+  EXPECT_EQ(s.domain->onExit, OnExit::Remove);
+  EXPECT_EQ(s.domain->periodic, (std::array<bool, 3>{false, true, true}));
+  const std::string once = resolvedToml(s);
+  EXPECT_NE(once.find("on_exit = \"remove\"\nperiodic = [\"y\", \"z\"]\n"), std::string::npos)
+      << once;
+  const Scenario again = parseScenario(once, "resolved.toml");
+  EXPECT_EQ(again.domain->periodic, s.domain->periodic);
+  EXPECT_EQ(resolvedToml(again), once);
+  // Periodic axes are exempt from the box test: a centre beyond hi.z is inside.
+  EXPECT_TRUE(s.domain->contains({0.0, 0.0, 5.0}));
+  EXPECT_FALSE(s.domain->contains({5.0, 0.0, 0.0}));
+  // From the command line too.
+  const Scenario set =
+      parseScenario(box, "in.toml", std::vector<std::string>{"domain.periodic=[\"x\"]"});
+  EXPECT_EQ(set.domain->periodic, (std::array<bool, 3>{true, false, false}));
+
+  expectHas(errorOf(box + "on_exit = \"wrap\"\n"),
+            {"in.toml:", "domain.on_exit", "unknown value", "got 'wrap'", "\"error\", \"remove\""});
+  expectHas(errorOf(box + "on_exit = 1\n"), {"domain.on_exit", "wrong type"});
+  expectHas(errorOf(box + "periodic = [\"y\", \"w\"]\n"),
+            {"in.toml:", "domain.periodic[1]", "unknown axis", "got 'w'",
+             "accepted: an array of distinct axes from \"x\", \"y\", \"z\""});
+  expectHas(errorOf(box + "periodic = [\"y\", \"y\"]\n"),
+            {"domain.periodic[1]", "axis given twice", "got 'y'"});
+  expectHas(errorOf(box + "periodic = \"y\"\n"),
+            {"domain.periodic", "wrong type (expected an array of axis names)", "got 'y'"});
+  expectHas(errorOf(box + "periodic = [1]\n"), {"domain.periodic[0]", "wrong type", "got 1"});
+  // Only in a [domain], which needs lo and hi.
+  expectHas(errorOf(kMinimal + "\n[domain]\nperiodic = [\"y\"]\n"),
+            {"domain.lo", "missing required key"});
+  expectHas(errorOf(kMinimal, {"domain.periodic=[\"y\"]"}), {"domain.lo", "missing required key"});
+  // A wall cannot cut a periodic axis: a normal with a component along it is refused.
+  const std::string wall =
+      "\n[[walls]]\nspecies = \"a\"\npoint = [-0.5, 0, 0]\nnormal = [1, 1, 0]\n";
+  expectHas(errorOf(box + "periodic = [\"y\"]\n" + wall),
+            {"in.toml:", "walls[0].normal", "a wall cannot cut the periodic axis y",
+             "got [ 1, 1, 0 ]", "accepted: a normal with no y"});
+  expectHas(errorOf(box + "periodic = [\"x\"]\n[[walls]]\nspecies = \"a\"\n"),
+            {"walls[0].normal", "periodic axis x", "the default"});
+  // Along the other axes a wall is fine.
+  EXPECT_NO_THROW(parseScenario(box + "periodic = [\"z\"]\n" + wall, "in.toml"));
 }
 
 // [domain]: optional, both corners required, hi > lo, round-trips, and a particle starting

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <unordered_map>
 
 namespace electrodem {
@@ -79,6 +80,11 @@ public:
     if (removed > 0) ++version_;
     return removed;
   }
+  /// Particles at `removed` (strictly increasing indices) were removed and the others
+  /// compacted in order (ParticleStore::remove): drops the entries of removed particles and
+  /// re-keys the others with the new indices (i becomes i minus the removed indices below
+  /// it), so a bond or spring stays with its two particles. Changes version().
+  void removeParticles(std::span<const std::size_t> removed);
   /// Sets the entry of key, in place when it exists (version() unchanged: pointers taken
   /// before stay valid and see the new value), else inserted.
   void store(bool wall, std::uint64_t key, const ContactHistory& entry) {

@@ -66,6 +66,9 @@ public:
   /// dt, the PI rule's memory and the extrapolated predictor's forces of the last step.
   IntegratorState state() const override { return {dt_, fPrev_, mPrev_, dtPrev_, previousError_}; }
   void restore(const IntegratorState& st) override;
+  /// Compacts the extrapolated predictor's forces of the last step and drops the colouring;
+  /// the rest (start state, Anderson window, Jacobi forces) is rebuilt at every step.
+  void particlesRemoved(std::span<const std::size_t> removed) override;
   bool keepsStateOnFailure() const override { return true; } ///< a failed attempt is undone
   const ImplicitParams& params() const { return p_; }
   /// Anderson: safeguard fall-backs since construction (for benchmarks).

@@ -4,6 +4,8 @@
 #include "electrodem/core/vec3.hpp"
 #include "electrodem/integrate/step_record.hpp"
 
+#include <cstddef>
+#include <span>
 #include <vector>
 
 namespace electrodem {
@@ -46,6 +48,13 @@ public:
   /// state of the last accepted step (the implicit scheme restores it before giving up;
   /// velocity Verlet updates in place, so a caller that needs that state keeps a copy).
   virtual bool keepsStateOnFailure() const { return false; }
+  /// Tells the integrator that the particles at `removed` (strictly increasing indices as
+  /// they were before) left the System between two steps (System::removeParticles; the free
+  /// removeParticles() of sim/run.hpp calls both). Every per-particle cache is compacted like
+  /// the store, keeping the values of the remaining particles: velocity Verlet's cached
+  /// forces then give the same bits as a run that never had the removed particles, provided
+  /// they acted on none of the others (recomputing them would see v(n+1) instead of v(n+1/2)).
+  virtual void particlesRemoved(std::span<const std::size_t> removed) = 0;
 };
 
 } // namespace electrodem

@@ -17,6 +17,8 @@ public:
   /// v(n+1) and the committed history instead of v(n+1/2) and the history before the commit.
   IntegratorState state() const override;
   void restore(const IntegratorState& st) override;
+  /// Compacts the cached forces and moments (kept: see Integrator::particlesRemoved).
+  void particlesRemoved(std::span<const std::size_t> removed) override;
 
 private:
   double dt_;

@@ -49,6 +49,10 @@ struct RunProgress {
   std::vector<std::pair<double, std::string>> frames; ///< (time, file) written so far
   std::vector<InputRecord> inputs; ///< every file the scenario read (format 2 and later)
   bool inputsRecorded = true;      ///< false for a format-1 checkpoint (no input digests)
+  /// [domain] on_exit = "remove" (format 4; 0 and none before): particles removed so far and
+  /// the ids of the first ones (at most kLostIdsKept of output.hpp).
+  std::uint64_t lost = 0;
+  std::vector<std::uint64_t> lostIds;
 };
 
 struct Checkpoint {
@@ -57,8 +61,10 @@ struct Checkpoint {
 };
 
 /// The format written. Version 2 (issue 10) adds the input files' digests after the frames;
-/// version 1 is still read (with inputsRecorded false).
-inline constexpr std::uint32_t kCheckpointVersion = 3;
+/// version 3 the step controller's memory; version 4 (issue 12) the particle ids and image
+/// counts and the lost count and ids. Versions 1 to 3 are still read (inputsRecorded false
+/// for 1; ids = indices, images 0, nothing lost for 1 to 3).
+inline constexpr std::uint32_t kCheckpointVersion = 4;
 
 /// The file content: header (magic, version, payload length, checksum) and payload.
 std::string encodeCheckpoint(const Checkpoint& c);

@@ -7,7 +7,9 @@
 
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -36,7 +38,9 @@ std::string quotedString(std::string_view s);
 /// timeseries.csv: one row per accepted step.
 ///
 /// Columns (header row first): step, t, dt, sweeps, error, restarts, ke_translational,
-/// ke_rotational, contacts, bonds, clusters, substrate_contacts, largest_eps, clusters_ge20.
+/// ke_rotational, contacts, bonds, clusters, substrate_contacts, largest_eps, clusters_ge20,
+/// and, only with a lost column ([domain] on_exit = "remove"), lost: the particles removed
+/// for leaving the domain up to that step, cumulative (LAMMPS' lost atoms).
 /// contacts are particle-particle contacts; bonds count particle-particle and particle-wall
 /// bonds; substrate_contacts are particles touching any wall (see Observables).
 ///
@@ -48,17 +52,21 @@ std::string quotedString(std::string_view s);
 /// are swallowed).
 class TimeSeriesWriter {
 public:
-  explicit TimeSeriesWriter(std::filesystem::path path, double autoFlushSeconds = 2.0);
+  explicit TimeSeriesWriter(std::filesystem::path path, double autoFlushSeconds = 2.0,
+                            bool lostColumn = false);
   ~TimeSeriesWriter();
   TimeSeriesWriter(const TimeSeriesWriter&) = delete;
   TimeSeriesWriter& operator=(const TimeSeriesWriter&) = delete;
 
-  /// The header line, without the newline.
-  static std::string_view header();
-  /// Formats one row (no newline).
-  static std::string row(std::size_t step, const StepRecord& rec, const Observables& obs);
+  /// The header line, without the newline (with the lost column at the end when asked).
+  static std::string header(bool lostColumn = false);
+  /// Formats one row (no newline); lost is written only when given.
+  static std::string row(std::size_t step, const StepRecord& rec, const Observables& obs,
+                         std::optional<std::uint64_t> lost = std::nullopt);
 
-  void append(std::size_t step, const StepRecord& rec, const Observables& obs);
+  /// Appends a row; lost goes into the lost column (ignored without one).
+  void append(std::size_t step, const StepRecord& rec, const Observables& obs,
+              std::uint64_t lost = 0);
   /// Rewrites the file with every row so far (no-op when nothing changed since the last one).
   void flush();
   std::size_t rows() const { return rows_; }
@@ -74,16 +82,25 @@ private:
   std::string content_;
   std::size_t rows_ = 0;
   bool dirty_ = true;
+  bool lostColumn_ = false;
   std::chrono::duration<double> autoFlush_;
   std::chrono::steady_clock::time_point lastFlush_;
 };
 
+/// Point data a frame carries beyond the standard set (issue 12): both off gives the frames
+/// of before, byte for byte.
+struct FrameFields {
+  bool ids = false;    ///< "id" (UInt64): the particles' persistent ids (particles can go)
+  bool images = false; ///< "image" (Int32, 3 components): periodic image counts
+};
+
 /// One frame as ASCII VTK XML PolyData (.vtp): a point and a vertex cell per particle, field
 /// data TimeValue = sys.time(), and point data radius, species, velocity (3), angular_velocity
-/// (3), charge, contacts, bonds, cluster_id (per-particle counts and ids from the analysis).
-std::string vtpFrame(const System& sys, const StateAnalysis& analysis);
+/// (3), charge, contacts, bonds, cluster_id (per-particle counts and ids from the analysis),
+/// then id and image when `fields` asks for them.
+std::string vtpFrame(const System& sys, const StateAnalysis& analysis, FrameFields fields = {});
 /// Same, computing the analysis.
-std::string vtpFrame(const System& sys);
+std::string vtpFrame(const System& sys, FrameFields fields = {});
 
 /// ParaView collection (.pvd) listing (time, file) pairs; file names are written as given
 /// (relative to the .pvd file) and XML-escaped.
@@ -96,7 +113,7 @@ std::string frameFileName(std::size_t index);
 /// atomically. Creates the frames/ folder.
 class FrameSeriesWriter {
 public:
-  explicit FrameSeriesWriter(std::filesystem::path outDir);
+  explicit FrameSeriesWriter(std::filesystem::path outDir, FrameFields fields = {});
   /// Writes the next frame at sys.time(); returns its path.
   std::filesystem::path write(const System& sys, const StateAnalysis& analysis);
   std::size_t frames() const { return frames_.size(); }
@@ -107,12 +124,16 @@ public:
 
 private:
   std::filesystem::path dir_;
+  FrameFields fields_;
   std::vector<std::pair<double, std::string>> frames_;
 };
 
 /// final.csv: header id,species,radius,x,y,z,vx,vy,vz,wx,wy,wz and one row per particle,
-/// numbers in shortest round-trip form (reading them back gives the same doubles).
-std::string finalCsv(const ParticleStore& particles);
+/// numbers in shortest round-trip form (reading them back gives the same doubles). id is the
+/// persistent id (ParticleStore::id: the index while no particle was removed). With images
+/// (a periodic [domain]) the columns ix,iy,iz follow: the image counts, so that the unwrapped
+/// position is x + ix (hi.x - lo.x), and so on; x,y,z stay the wrapped position.
+std::string finalCsv(const ParticleStore& particles, bool images = false);
 
 /// What run.json records.
 struct RunInfo {
@@ -127,11 +148,19 @@ struct RunInfo {
   int exitCode = 0;       ///< process exit code (0, 2, 3, 4, 130, 143)
   std::string exitStatus; ///< "success", "numerical failure", "output error", "interrupted"
   std::string message;    ///< error message, empty on success
+  /// [domain] on_exit = "remove": the particles removed so far and the ids of the first
+  /// ones (at most kLostIdsKept), in the order they were lost.
+  bool removal = false;
+  std::uint64_t lost = 0;
+  std::vector<std::uint64_t> lostIds;
 };
 
+/// How many ids of lost particles run.json (and a checkpoint) keeps.
+inline constexpr std::size_t kLostIdsKept = 10;
+
 /// run.json: {"version", "git_commit", "scenario", "start_time" (ISO 8601 UTC),
-/// "wall_time_s", "simulated_time_s", "steps", "restarts", "exit_code", "exit_status",
-/// "message"}, strings JSON-escaped.
+/// "wall_time_s", "simulated_time_s", "steps", "restarts", ["lost", "lost_ids" only with
+/// removal], "exit_code", "exit_status", "message"}, strings JSON-escaped.
 std::string runJson(const RunInfo& info);
 
 /// ISO 8601 UTC with seconds, e.g. "2026-12-14T04:41:28Z".

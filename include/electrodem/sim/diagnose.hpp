@@ -6,6 +6,7 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/core/vec3.hpp"
 
+#include <array>
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -16,24 +17,42 @@ namespace electrodem {
 class System;
 class ParticleStore;
 
+/// What happens to a particle whose centre leaves the domain ([domain] on_exit).
+enum class OnExit {
+  Error, ///< a numerical failure (the default)
+  Remove ///< the particle is removed after the step and counted as lost
+};
+
 /// The axis-aligned box every particle centre must stay in ([domain] of a scenario): a centre
-/// outside [lo, hi] (or non-finite) after an accepted step is a numerical failure.
+/// outside [lo, hi] (or non-finite) after an accepted step is a numerical failure, or with
+/// OnExit::Remove the particle is removed. Along a periodic axis nothing leaves: that axis is
+/// exempt from the test (the core wraps positions into the box there).
 struct DomainBox {
   Vec3 lo, hi;
+  std::array<bool, 3> periodic{false, false, false}; ///< x, y, z
+  OnExit onExit = OnExit::Error;
+  bool anyPeriodic() const { return periodic[0] || periodic[1] || periodic[2]; }
   bool contains(const Vec3& r) const {
-    return r.x >= lo.x && r.x <= hi.x && r.y >= lo.y && r.y <= hi.y && r.z >= lo.z && r.z <= hi.z;
+    const double c[3] = {r.x, r.y, r.z}, l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
+    for (int d = 0; d < 3; ++d)
+      if (!periodic[d] && !(c[d] >= l[d] && c[d] <= h[d])) return false;
+    return true;
   }
 };
 
-/// The lowest id of a particle whose centre is outside box (none: all inside).
+/// The lowest index of a particle whose centre is outside box (none: all inside).
 std::optional<std::size_t> firstOutside(const ParticleStore& particles, const DomainBox& box);
+/// The indices of every particle whose centre is outside box, increasing.
+std::vector<std::size_t> allOutside(const ParticleStore& particles, const DomainBox& box);
 
-/// Throws SolverError (FailureKind::LeftDomain) naming the first particle outside box, its
+/// Throws SolverError (FailureKind::LeftDomain) naming (by id) the first particle outside box, its
 /// position, velocity and the time; does nothing when every centre is inside.
 void checkDomain(const System& sys, const DomainBox& box);
 
+// The fields below hold particle indices (into the store as diagnosed); the texts name the
+// particles by their ids (ParticleStore::id).
 struct NonFiniteParticle {
-  std::size_t id = 0;
+  std::size_t id = 0;     ///< the particle's index
   std::string quantities; ///< "position", "velocity, angular velocity", ...
 };
 
@@ -70,7 +89,7 @@ struct BodyForce {
 struct Diagnosis {
   FailureKind kind = FailureKind::Unspecified;
   double time = 0.0;
-  std::vector<NonFiniteParticle> nonFinite; ///< every particle with a NaN or Inf, by id
+  std::vector<NonFiniteParticle> nonFinite; ///< every particle with a NaN or Inf, by index
   std::vector<Overlap> overlaps;            ///< the deepest (up to 3), deepest first
   std::optional<Approach> nextContact;      ///< the soonest contact to form (within 2 R_max)
   std::optional<std::size_t> fastest;       ///< the particle with the largest finite speed

@@ -6,6 +6,7 @@
 #include "electrodem/core/vec3.hpp"
 #include "electrodem/integrate/integrator.hpp"
 #include "electrodem/neighbor/neighbor_list.hpp"
+#include "electrodem/state/particles.hpp"
 
 #include <cstdint>
 #include <vector>
@@ -24,6 +25,10 @@ struct HistoryEntry {
 struct Snapshot {
   double time = 0.0;
   std::vector<Vec3> positions, velocities, angularVelocities;
+  /// The particles' ids and periodic image counts (issue 12). Empty ids (a checkpoint of
+  /// format 1 to 3): every particle of the scenario, ids = indices, images 0.
+  std::vector<std::uint64_t> ids;
+  std::vector<ImageCount> images;
   /// The contact history, sorted by key (so equal states give equal files).
   std::vector<HistoryEntry> pairs, walls;
   /// The interaction lists: forces are summed in list order, which depends on the positions
@@ -37,7 +42,10 @@ Snapshot capture(const System& sys, const Integrator& integ);
 
 /// Puts a captured state into sys (built from the same scenario: radii, masses, charges and
 /// the force model are not part of a snapshot) and integ (built with the same parameters).
-/// Throws InvalidArgument when the particle counts differ or a value is unusable.
+/// A snapshot taken after particles were removed holds fewer ids than sys: the particles of
+/// sys whose ids it does not hold are removed first (removeParticles of sim/run.hpp), so its
+/// ids must be those of sys in the same order with some left out. Throws InvalidArgument
+/// when they are not, when the counts differ or a value is unusable.
 void restore(const Snapshot& snap, System& sys, Integrator& integ);
 
 } // namespace electrodem

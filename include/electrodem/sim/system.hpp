@@ -2,6 +2,8 @@
 // The simulated system: particles, force field, interaction lists, contact history, time.
 #include "electrodem/force/force_field.hpp"
 
+#include <cstdint>
+#include <span>
 #include <vector>
 
 namespace electrodem {
@@ -27,6 +29,17 @@ public:
   void ensurePrepared() {
     if (forces_.preparedCount() != particles_.size()) refresh();
   }
+  /// Removes the particles at `indices` (any order; each < the particle count and given once,
+  /// else InvalidArgument) between steps: compacts every per-particle array of the store
+  /// keeping the others' order (ParticleStore::remove), re-keys the contact history and drops
+  /// the entries of removed particles (PairHistory::removeParticles), re-derives the force
+  /// field's per-particle data and rebuilds the lists. The integrator must be told too
+  /// (Integrator::particlesRemoved): removeParticles(System&, Integrator&, ...) in
+  /// sim/run.hpp does both. Returns the removed indices, sorted.
+  std::vector<std::size_t> removeParticles(std::span<const std::size_t> indices);
+  /// Counts removeParticles() calls that removed something: data kept per particle outside
+  /// the System can tell whether it is still for this particle set.
+  std::uint64_t particleGeneration() const { return generation_; }
   /// Brings the interaction lists up to date with the current positions.
   void updateLists() {
     lists_.update(particles_);
@@ -79,6 +92,7 @@ private:
   PairHistory history_;
   HistorySlots slots_; ///< history lookups of the contact list's entries
   double time_ = 0.0;
+  std::uint64_t generation_ = 0;
 };
 
 } // namespace electrodem

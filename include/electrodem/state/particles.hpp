@@ -2,6 +2,8 @@
 // Structure-of-arrays particle storage (MODEL.md §1).
 #include "electrodem/core/vec3.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -24,8 +26,32 @@ struct ParticleSpec {
   double mass = 0.0;          ///< 0: derive m = rho (4/3) pi R^3 from the species density
 };
 
+/// Periodic image counts of one particle: how many times it was wrapped across each periodic
+/// axis (+1 per wrap from hi to lo), so that r + n * (hi - lo) is its unwrapped position.
+using ImageCount = std::array<std::int32_t, 3>;
+
+/// Removes the entries at `removed` (strictly increasing indices; those >= v.size() are
+/// ignored) from v, keeping the order of the others: the compaction every per-particle array
+/// undergoes when particles are removed (ParticleStore::remove, the integrators' caches).
+template <class T>
+void eraseIndices(std::vector<T>& v, std::span<const std::size_t> removed) {
+  if (removed.empty() || removed.front() >= v.size()) return;
+  std::size_t out = removed.front(), k = 0;
+  for (std::size_t i = removed.front(); i < v.size(); ++i) {
+    if (k < removed.size() && removed[k] == i) {
+      ++k;
+      continue;
+    }
+    v[out++] = std::move(v[i]);
+  }
+  v.resize(out);
+}
+
 /// Particle state in structure-of-arrays form, double precision.
 /// Positions, velocities and spins are the integrated state; the rest is per-particle data.
+///
+/// Every particle has a persistent id (the index it got at add(), unless given) that stays
+/// with it when particles are removed: outputs report ids, never indices (issue 12).
 class ParticleStore {
 public:
   /// Validates the spec (radius > 0, mass > 0, finite state, sign = +-1, species known)
@@ -33,6 +59,10 @@ public:
   std::size_t add(const ParticleSpec& spec, const SpeciesTable& species);
   void reserve(std::size_t n);
   std::size_t size() const { return radius_.size(); }
+  /// Removes the particles at `removed` (strictly increasing indices, each < size(); else
+  /// InvalidArgument) from every array, keeping the order of the others: particle i then
+  /// moves to i minus the number of removed indices below it. Ids go with their particles.
+  void remove(std::span<const std::size_t> removed);
 
   // Integrated state.
   Vec3& position(std::size_t i) { return position_[i]; }
@@ -61,11 +91,27 @@ public:
   std::span<const double> radii() const { return radius_; }
   std::span<const double> masses() const { return mass_; }
 
+  // Bookkeeping.
+  /// The persistent id of the particle at index i (its index at add() unless removals have
+  /// happened since): what outputs and messages report.
+  std::uint64_t id(std::size_t i) const { return id_[i]; }
+  std::span<const std::uint64_t> ids() const { return id_; }
+  /// True while every id equals its index (no particle was removed).
+  bool idsAreIndices() const { return idsAreIndices_; }
+  /// Periodic image counts (all 0 unless a periodic domain wrapped the particle).
+  ImageCount& image(std::size_t i) { return image_[i]; }
+  const ImageCount& image(std::size_t i) const { return image_[i]; }
+  std::span<ImageCount> images() { return image_; }
+  std::span<const ImageCount> images() const { return image_; }
+
 private:
   std::vector<Vec3> position_, velocity_, angularVelocity_;
   std::vector<double> radius_, mass_, inertia_, charge_, temperature_;
   std::vector<std::int8_t> sign_;
   std::vector<std::uint32_t> species_;
+  std::vector<std::uint64_t> id_;
+  std::vector<ImageCount> image_;
+  bool idsAreIndices_ = true;
 };
 
 /// How q_i follows from a scalar qbar (MODEL.md §5).
