@@ -66,6 +66,11 @@ if(TARGET electrodem)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/hardening.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/hardening)
   set_tests_properties(cli.hardening PROPERTIES LABELS cli TIMEOUT 300)
+  # [domain] on_exit = "error" | "remove" and periodic (issue 12): lost particles, ids, resume.
+  add_test(NAME cli.on_exit
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/on_exit.sh $<TARGET_FILE:electrodem>
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli/on_exit)
+  set_tests_properties(cli.on_exit PROPERTIES LABELS cli TIMEOUT 300)
   # Every class of bad input of docs/bad_input.md: exit 2 and a message naming the file.
   add_test(NAME cli.bad_inputs
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:electrodem>

@@ -96,6 +96,11 @@ expect_bad "rsa_tiny_radius.toml:8: particles.rsa[0].members[0]: species \"a\" (
 # The output folder is out/<name> (without --out): a name that would leave out/ is refused,
 # by run too, before anything is written.
 expect_bad "name_escape.toml:2: scenario.name: not a valid name" run name_escape.toml
+# Issue 12: [domain] on_exit and periodic, and a wall across a periodic axis.
+expect_bad "domain_on_exit.toml:16: domain.on_exit: unknown value; got 'wrap'" check domain_on_exit.toml
+expect_bad "domain_periodic_axis.toml:16: domain.periodic[1]: unknown axis; got 'q'" check domain_periodic_axis.toml
+expect_bad "wall_cuts_periodic.toml:15: walls[0].normal: a wall cannot cut the periodic axis y" \
+  check wall_cuts_periodic.toml
 
 # Accepted, not bad input (issue 10): blanks around a --set key, a CSV with a UTF-8 byte order
 # mark, a wall normal whose length overflows a double.
