@@ -6,6 +6,7 @@
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/integrate/velocity_verlet.hpp"
 #include "electrodem/io/output.hpp"
+#include "electrodem/sim/diagnose.hpp"
 #include "electrodem/sim/run.hpp"
 #include "electrodem/sim/snapshot.hpp"
 #include "electrodem/sim/system.hpp"
@@ -13,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -304,4 +306,33 @@ TEST(RemoveParticles, TimeSeriesLostColumnAndRunJson) {
   info.lostIds = {7, 2, 11};
   const std::string json = runJson(info);
   EXPECT_NE(json.find("  \"lost\": 3,\n  \"lost_ids\": [7, 2, 11],\n"), std::string::npos) << json;
+}
+
+// Failure reports name ids: after particle 0 went, index 0 is particle 1.
+TEST(RemoveParticles, DiagnosisNamesIds) {
+  System sys = makeSystem(true);
+  VelocityVerlet vv(1e-5);
+  removeParticles(sys, vv, std::vector<std::size_t>{0});
+  sys.particles().velocity(2) = {0.0, 0.0, std::numeric_limits<double>::quiet_NaN()};
+  const Diagnosis d = diagnose(sys, FailureKind::NonFinite);
+  ASSERT_EQ(d.nonFinite.size(), 1u);
+  EXPECT_EQ(d.nonFinite[0].id, 2u); // the index
+  EXPECT_NE(d.findings.find("particle 3 (velocity) is not finite"), std::string::npos)
+      << d.findings;
+  EXPECT_NE(d.findings.find("particles 1 and 2 overlap by"), std::string::npos) << d.findings;
+  sys.particles().velocity(2) = {};
+  DomainBox box{{-1.0, -1.0, -1.0}, {2.0, 2.0, 2.0}};
+  try {
+    checkDomain(sys, box); // index 2 (id 3) is at x = 3
+    ADD_FAILURE() << "no SolverError";
+  } catch (const SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("particle 3 left the domain"), std::string::npos)
+        << e.what();
+  }
+  // Along a periodic axis nothing leaves; with x periodic, id 3 is inside.
+  box.periodic = {true, false, false};
+  EXPECT_NO_THROW(checkDomain(sys, box));
+  EXPECT_TRUE(allOutside(sys.particles(), box).empty());
+  box.periodic = {false, false, false};
+  EXPECT_EQ(allOutside(sys.particles(), box), std::vector<std::size_t>{2});
 }
