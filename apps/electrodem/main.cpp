@@ -533,8 +533,10 @@ int run(const RunOptions& o) {
   // A resumed state (build() checked the initial one; with removal nothing outside is kept).
   if (domain && !removing) checkDomain(sys, *domain);
   // on_exit = "remove": the particles outside after an accepted step go, counted as lost.
+  // A non-finite centre is not removed: it is a numerical failure (the next list build says so).
   auto removeLeavers = [&] {
-    const std::vector<std::size_t> gone = allOutside(sys.particles(), *domain);
+    std::vector<std::size_t> gone = allOutside(sys.particles(), *domain);
+    std::erase_if(gone, [&](std::size_t i) { return !isFinite(sys.particles().position(i)); });
     if (gone.empty()) return false;
     std::string ids;
     for (const std::size_t i : gone) {
