@@ -351,7 +351,7 @@ StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
   const double t0 = sys.time();
   const double remaining = tLimit - t0;
   require(remaining > 0.0, "time limit minus current time", remaining, "> 0");
-  sys.ensurePrepared();
+  sys.beginStep();
   saveStartState(sys);
   const bool anderson = p_.acceleration == Acceleration::Anderson;
   StepRecord rec;

@@ -16,6 +16,7 @@ System::System(ParticleStore particles, SpeciesTable species, ForceModel model,
     require(particles_.species(i) < forces_.species().size(),
             ("particle " + std::to_string(i) + ": species").c_str(), particles_.species(i),
             "an id of the system's species table");
+  wrapPeriodic(); // centres given outside the box along a periodic axis start wrapped
   refresh();
   // Pairs that start above eps_crit are bonded from the first step (a checkpoint's restore
   // replaces this history with its own).
@@ -43,6 +44,29 @@ std::vector<std::size_t> System::removeParticles(std::span<const std::size_t> in
   ++generation_;
   refresh(); // the lists rebuild: the particle count changed
   return removed;
+}
+
+void System::wrapPeriodic() {
+  const PeriodicBox& box = lists_.contacts().box();
+  if (!box.any()) return;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    Vec3& r = particles_.position(i);
+    double* c[3] = {&r.x, &r.y, &r.z};
+    for (int a = 0; a < 3; ++a) {
+      if (!box.axes[static_cast<std::size_t>(a)]) continue;
+      const double lo = PeriodicBox::component(box.lo, a), hi = PeriodicBox::component(box.hi, a);
+      if (*c[a] >= lo && *c[a] <= hi) continue; // a closed interval: no flip-flop at hi
+      const double l = box.length(a);
+      const double k = std::floor((*c[a] - lo) / l);
+      if (!std::isfinite(k) || std::abs(k) > 1e9)
+        throw SolverError(detail::concat("particle ", particles_.id(i), " at ", *c[a],
+                                         " along the periodic axis ", "xyz"[a],
+                                         " is beyond any image of its box"),
+                          FailureKind::NonFinite);
+      *c[a] -= k * l;
+      particles_.image(i)[static_cast<std::size_t>(a)] += static_cast<std::int32_t>(k);
+    }
+  }
 }
 
 void System::computeForces(double dt, EvalPoint at, std::vector<Vec3>& force,

@@ -46,7 +46,7 @@ StepRecord VelocityVerlet::step(System& sys, double tLimit) {
   require(remaining > 0.0, "time limit minus current time", remaining, "> 0");
   const bool shortened = landsOnLimit(dt_, remaining);
   const double dt = shortened ? remaining : dt_;
-  sys.ensurePrepared();
+  sys.beginStep();
   auto& s = sys.particles();
   if (!haveForces_ || f_.size() != s.size() || forcesDt_ != dt) {
     sys.computeForces(dt, EvalPoint::Trial, f_, m_);

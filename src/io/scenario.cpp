@@ -1516,6 +1516,43 @@ std::string sourceOf(const std::vector<SourceRange>& sources, std::size_t i) {
   return "particle " + std::to_string(i);
 }
 
+/// Along a periodic axis every pair range plus the skin must fit in half the period (a pair
+/// then has exactly one image within range, the minimum image): name the key to change here
+/// rather than fail at the first list build.
+void checkPeriodicRanges(const Scenario& s, const BuiltScenario& b) {
+  const ParticleStore& p = b.particles;
+  const PeriodicBox& box = b.neighbors.periodic;
+  double rmin = std::numeric_limits<double>::infinity(), rmax = 0.0;
+  for (double r : p.radii()) {
+    rmin = std::min(rmin, r);
+    rmax = std::max(rmax, r);
+  }
+  const double skin = s.neighbors.skin > 0.0 ? s.neighbors.skin : (p.size() > 0 ? 0.5 * rmin : 0.0);
+  const std::string where = s.fileName +
+                            (s.domainLine > 0 ? ":" + std::to_string(s.domainLine) : "") +
+                            ": domain.periodic: ";
+  auto num = [](double v) { return TomlWriter::num(v); };
+  const NearFieldLaw& nf = b.model.nearField;
+  if (nf.enabled && nf.allPairs())
+    throw ScenarioError(where + "the near field over all pairs (near_field.cutoff = " +
+                        "\"all_pairs\") has no minimum image in a periodic box; accepted: a " +
+                        "finite near_field.cutoff of at most half the period minus the skin");
+  for (int a = 0; a < 3; ++a) {
+    if (!box.axes[static_cast<std::size_t>(a)]) continue;
+    const double half = 0.5 * box.length(a);
+    const std::string axis(1, "xyz"[a]);
+    if (2.0 * rmax + skin > half)
+      throw ScenarioError(where + "the contact range 2 R_max + skin = " + num(2.0 * rmax + skin) +
+                          " m exceeds half the period along " + axis + " (" + num(half) +
+                          " m); accepted: a box at least twice that range wide along " + axis);
+    if (nf.enabled && nf.cutoff + skin > half)
+      throw ScenarioError(where + "near_field.cutoff " + num(nf.cutoff) + " m plus the skin " +
+                          num(skin) + " m exceeds half the period along " + axis + " (" +
+                          num(half) + " m); accepted: near_field.cutoff <= " + num(half - skin) +
+                          " m, or a wider box");
+  }
+}
+
 /// Initial overlaps are almost always a mistake (two sources filling the same space, a CSV
 /// in other units) and start the run with a violent, unphysical push; reject them unless
 /// particles.allow_overlap says otherwise. The relative slack 1e-9 lets exactly touching
@@ -1525,13 +1562,17 @@ void checkNoInitialOverlap(const Scenario& s, const BuiltScenario& b,
   constexpr double kSlack = 1e-9;
   const ParticleStore& p = b.particles;
   auto fmt = [](double v) { return detail::concat(v); };
-  NeighborList list(CutoffRule{1.0, 0.0}, NeighborSettings{});
+  NeighborSettings periodicOnly;
+  periodicOnly.periodic = b.neighbors.periodic; // overlaps across a periodic face count too
+  NeighborList list(CutoffRule{1.0, 0.0}, periodicOnly);
   list.build(p);
   for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::uint32_t j : list.neighbors(i)) {
+    for (std::size_t k = 0; k < list.neighbors(i).size(); ++k) {
+      const std::uint32_t j = list.neighbors(i)[k];
       if (j <= i) continue;
       const double sum = p.radius(i) + p.radius(j);
-      const double d = norm(p.positions()[j] - p.positions()[i]);
+      const Vec3 rj = p.positions()[j] + list.partnerShift(list.entryBegin(i) + k);
+      const double d = norm(rj - p.positions()[i]);
       if (d < sum * (1.0 - kSlack))
         throw ScenarioError(
             s.fileName + ": particles: " + sourceOf(sources, i) + " and " + sourceOf(sources, j) +
@@ -1583,6 +1624,11 @@ BuiltScenario build(const Scenario& s) {
     b.model.walls.push_back(
         Wall{Plane{w.point, w.normal}, speciesId(s, names, w.species), w.temperature});
   b.neighbors = s.neighbors;
+  if (s.domain && s.domain->anyPeriodic()) {
+    b.neighbors.periodic.axes = s.domain->periodic;
+    b.neighbors.periodic.lo = s.domain->lo;
+    b.neighbors.periodic.hi = s.domain->hi;
+  }
   b.implicit = s.implicit;
   b.implicitParams = s.implicitParams;
   b.verletDt = s.verletDt;
@@ -1689,6 +1735,7 @@ BuiltScenario build(const Scenario& s) {
   } catch (const InvalidArgument& e) {
     throw ScenarioError(s.fileName + ": walls: " + e.what());
   }
+  if (b.neighbors.periodic.any()) checkPeriodicRanges(s, b);
   if (!s.allowOverlap) checkNoInitialOverlap(s, b, sources);
   b.domain = s.domain;
   if (b.domain)

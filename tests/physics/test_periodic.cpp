@@ -61,7 +61,7 @@ ForceModel model(bool nearField) {
   ForceModel m;
   m.gravity.g = {0, 0, 0};
   m.drag.model = DragModel::None; // no external force: momentum is conserved
-  m.bond.enabled = true; // bonds from the initial overlaps: history across the faces too
+  m.bond.enabled = true;          // bonds from the initial overlaps: history across the faces too
   m.nearField.enabled = nearField;
   m.nearField.basis = NearFieldBasis::Mass;
   m.nearField.abar1 = 1e-3;
@@ -148,13 +148,17 @@ TEST(Periodic, MomentumIsConservedInAFullyPeriodicRun) {
   advanceTo(sys, vv, 0.02);
   const Vec3 p1 = momentum();
   EXPECT_LE(norm(p1 - p0), 1e-9 * scale);
-  // Particles crossed the faces (the run went through the periodic images).
-  std::size_t outside = 0;
+  // Particles crossed the faces (the run went through the periodic images) and were
+  // wrapped back into the box, their image counts recording the crossings.
+  std::size_t crossed = 0;
   for (std::size_t i = 0; i < sys.particles().size(); ++i) {
     const Vec3& r = sys.particles().position(i);
-    outside += std::abs(r.x) > kHalf || std::abs(r.y) > kHalf || std::abs(r.z) > kHalf;
+    const double slack = 1e-4; // wrapped at each step's start; the last step moves < 1e-5 m
+    EXPECT_LE(std::max({std::abs(r.x), std::abs(r.y), std::abs(r.z)}), kHalf + slack);
+    const auto& m = sys.particles().image(i);
+    crossed += m[0] != 0 || m[1] != 0 || m[2] != 0;
   }
-  EXPECT_GT(outside, 0u);
+  EXPECT_GT(crossed, 0u);
 }
 
 } // namespace

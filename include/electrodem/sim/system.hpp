@@ -29,6 +29,15 @@ public:
   void ensurePrepared() {
     if (forces_.preparedCount() != particles_.size()) refresh();
   }
+  /// The start of every step (integrators call it): ensurePrepared(), then particles that
+  /// crossed a periodic face are wrapped back into the box, their image counts updated. The
+  /// lists see the jump of a period and rebuild at their next update.
+  void beginStep() {
+    ensurePrepared();
+    wrapPeriodic();
+  }
+  /// Wraps centres outside [lo, hi] along the periodic axes back into the box.
+  void wrapPeriodic();
   /// Removes the particles at `indices` (any order; each < the particle count and given once,
   /// else InvalidArgument) between steps: compacts every per-particle array of the store
   /// keeping the others' order (ParticleStore::remove), re-keys the contact history and drops
