@@ -1,8 +1,12 @@
 #!/usr/bin/env python3
 """Helpers of bench/compare_lammps.sh (standard library only).
 
-  convert FINAL_CSV OUT_CSV OUT_DATA   electrodem final.csv -> electrodem particles.csv and a
-                                       LAMMPS data file (atom_style hybrid sphere charge)
+  convert FINAL_CSV OUT_CSV OUT_DATA [HALF_YZ]
+                                       electrodem final.csv -> electrodem particles.csv and a
+                                       LAMMPS data file (atom_style hybrid sphere charge); with
+                                       HALF_YZ the y-z box is [-HALF_YZ, HALF_YZ] (periodic)
+  bed N OUT_CSV OUT_DATA               a settled FCC bed of N = 4 k^3 spheres in a y-z periodic
+                                       box (prints the box's half width)
   check E_DIR LMP_LOG CSV STEPS        physics agreement before timing (exit 1 on failure)
   nftable OUT RC                       LAMMPS pair_style table file of the paper's near-field
                                        law (2.15) for the two types, cut-off RC
@@ -34,7 +38,8 @@ def read_final(path):
     return rows
 
 
-def convert(final_csv, out_csv, out_data):
+def convert(final_csv, out_csv, out_data, half_yz=None):
+    """half_yz: the y and z box is [-half_yz, half_yz] (periodic there), else shrink-wrapped."""
     rows = read_final(final_csv)
     with open(out_csv, "w") as f:
         f.write("x,y,z,radius,species,vx,vy,vz,wx,wy,wz\n")
@@ -49,8 +54,13 @@ def convert(final_csv, out_csv, out_data):
         f.write("electrodem packing %s (bench/lammps/lmp_tools.py)\n\n" % final_csv)
         f.write("%d atoms\n2 atom types\n\n" % len(rows))
         f.write("%.17g %.17g xlo xhi\n" % (min(-2.5, min(xs) - pad), max(xs) + pad))
-        f.write("%.17g %.17g ylo yhi\n" % (min(ys) - pad, max(ys) + pad))
-        f.write("%.17g %.17g zlo zhi\n\n" % (min(zs) - pad, max(zs) + pad))
+        if half_yz is not None:
+            h = float(half_yz)
+            f.write("%.17g %.17g ylo yhi\n" % (-h, h))
+            f.write("%.17g %.17g zlo zhi\n\n" % (-h, h))
+        else:
+            f.write("%.17g %.17g ylo yhi\n" % (min(ys) - pad, max(ys) + pad))
+            f.write("%.17g %.17g zlo zhi\n\n" % (min(zs) - pad, max(zs) + pad))
         f.write("Atoms # hybrid\n\n")
         for i, r in enumerate(rows):
             sp = int(r["species"])
@@ -62,6 +72,47 @@ def convert(final_csv, out_csv, out_data):
         for i, r in enumerate(rows):
             f.write("%d %s %s %s %s %s %s\n" % (i + 1, r["vx"], r["vy"], r["vz"], r["wx"], r["wy"],
                                                 r["wz"]))
+
+
+def bed(n_total, out_csv, out_data, radius=0.05, overlap=1e-5):
+    """A settled-bed workload: n_total = 4 k^3 binder spheres on an FCC lattice (k cells per
+    edge) whose neighbours overlap by `overlap` of a diameter, resting on the wall x = -2 in a
+    y-z periodic box exactly k lattice constants wide, uncharged and at rest: every particle is
+    in contact (12 neighbours inside, the wall below the first layer). The overlap is the one
+    at which a contact carries about a particle's weight (Hertz, E = 5e10: delta ~ 1e-6 m), so
+    the bed stays quasi-static over the timed steps. Prints the half width of the box."""
+    k = round((int(n_total) / 4) ** (1.0 / 3.0))
+    if 4 * k ** 3 != int(n_total):
+        sys.exit("bed: N must be 4 k^3 (e.g. 32000 = 4 * 20^3, 256000 = 4 * 40^3), got %s" % n_total)
+    a = 2.0 * math.sqrt(2.0) * radius * (1.0 - overlap)  # nearest neighbours at 2 r (1 - overlap)
+    width = k * a
+    basis = [(0.0, 0.0, 0.0), (0.0, 0.5, 0.5), (0.5, 0.0, 0.5), (0.5, 0.5, 0.0)]
+    x0 = -2.0 + radius * (1.0 - overlap)
+    rows = []
+    for i in range(k):
+        for j in range(k):
+            for l in range(k):
+                for b in basis:
+                    rows.append((x0 + (i + b[0]) * a, -0.5 * width + (j + b[1] + 0.25) * a,
+                                 -0.5 * width + (l + b[2] + 0.25) * a))
+    with open(out_csv, "w") as f:
+        f.write("x,y,z,radius,species,vx,vy,vz,wx,wy,wz\n")
+        for x, y, z in rows:
+            f.write("%.17g,%.17g,%.17g,%.17g,binder,0,0,0,0,0,0\n" % (x, y, z, radius))
+    with open(out_data, "w") as f:
+        f.write("electrodem settled bed, %d spheres (bench/lammps/lmp_tools.py bed)\n\n" % len(rows))
+        f.write("%d atoms\n2 atom types\n\n" % len(rows))
+        f.write("%.17g %.17g xlo xhi\n" % (-2.5, x0 + k * a + 1.0))
+        f.write("%.17g %.17g ylo yhi\n" % (-0.5 * width, 0.5 * width))
+        f.write("%.17g %.17g zlo zhi\n\n" % (-0.5 * width, 0.5 * width))
+        f.write("Atoms # hybrid\n\n")
+        for i, (x, y, z) in enumerate(rows):
+            f.write("%d 1 %.17g %.17g %.17g %.17g %.17g 0\n" % (i + 1, x, y, z, 2.0 * radius,
+                                                               DENSITY[0]))
+        f.write("\nVelocities\n\n")
+        for i in range(len(rows)):
+            f.write("%d 0 0 0 0 0 0\n" % (i + 1))
+    print("%.17g" % (0.5 * width))
 
 
 def lammps_thermo(log):
@@ -217,6 +268,8 @@ if __name__ == "__main__":
     cmd, args = sys.argv[1], sys.argv[2:]
     if cmd == "convert":
         convert(*args)
+    elif cmd == "bed":
+        bed(*args)
     elif cmd == "check":
         sys.exit(check(*args))
     elif cmd == "nftable":

@@ -306,6 +306,20 @@ void NeighborList::buildCells(const ParticleStore& s) {
       k.members[e] = keyed_[e].second;
     }
     k.start.push_back(static_cast<std::uint32_t>(keyed_.size()));
+    std::size_t size = 16;
+    unsigned bits = 4;
+    while (size < 2 * k.keys.size()) {
+      size *= 2;
+      ++bits;
+    }
+    k.shift = 64 - bits;
+    k.table.assign(size, {~0ull, 0u});
+    for (std::size_t cell = 0; cell < k.keys.size(); ++cell) {
+      const std::size_t mask = size - 1;
+      std::size_t h = static_cast<std::size_t>((k.keys[cell] * 0x9E3779B97F4A7C15ull) >> k.shift);
+      while (k.table[h].first != ~0ull) h = (h + 1) & mask;
+      k.table[h] = {k.keys[cell], static_cast<std::uint32_t>(cell)};
+    }
   }
   // Work items: every occupied cell of every class (cells of ghosts alone scan nothing).
   std::vector<std::array<std::uint32_t, 2>> work; // (class, cell)
@@ -356,6 +370,13 @@ void NeighborList::buildCells(const ParticleStore& s) {
                             z1 = cellCoord(hi.z + reach, origin.z, kb.inv);
         for (std::uint64_t z = z0; z <= z1; ++z)
           for (std::uint64_t y = y0; y <= y1; ++y) {
+            if (x1 - x0 < 4) { // a short row: one hash probe per cell
+              for (std::uint64_t x = x0; x <= x1; ++x) {
+                const std::uint32_t c = kb.find(cellKey(x, y, z));
+                if (c != ~0u) out.ranges.push_back({kb.start[c], kb.start[c + 1]});
+              }
+              continue;
+            }
             const std::uint64_t first = cellKey(x0, y, z), last = cellKey(x1, y, z);
             auto it = std::lower_bound(kb.keys.begin(), kb.keys.end(), first);
             for (; it != kb.keys.end() && *it <= last; ++it) {

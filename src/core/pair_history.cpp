@@ -36,7 +36,7 @@ void PairHistory::removeParticles(std::span<const std::size_t> removed) {
   }
   pairs_ = std::move(pairs);
   walls_ = std::move(walls);
-  ++version_;
+  unlogged();
 }
 
 } // namespace electrodem

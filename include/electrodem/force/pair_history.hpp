@@ -5,8 +5,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <unordered_map>
+#include <vector>
 
 namespace electrodem {
 
@@ -34,50 +36,47 @@ public:
     return find(walls_, wallKey(i, wall));
   }
   ContactHistory& pair(std::size_t i, std::size_t j) {
-    ++version_;
+    unlogged();
     return pairs_[pairKey(i, j)];
   }
-  ContactHistory& wall(std::size_t i, std::size_t w) {
-    ++version_;
-    return walls_[wallKey(i, w)];
-  }
+  ContactHistory& wall(std::size_t i, std::size_t w) { return walls_[wallKey(i, w)]; }
   void erasePair(std::size_t i, std::size_t j) {
-    ++version_;
+    unlogged();
     pairs_.erase(pairKey(i, j));
   }
-  void eraseWall(std::size_t i, std::size_t w) {
-    ++version_;
-    walls_.erase(wallKey(i, w));
-  }
+  void eraseWall(std::size_t i, std::size_t w) { walls_.erase(wallKey(i, w)); }
 
   bool empty() const { return pairs_.empty() && walls_.empty(); }
   std::size_t pairCount() const { return pairs_.size(); }
   std::size_t wallCount() const { return walls_.size(); }
   std::size_t bondCount() const;
   void clear() {
-    ++version_;
+    unlogged();
     pairs_.clear();
     walls_.clear();
   }
 
   using Map = std::unordered_map<std::uint64_t, ContactHistory>;
   Map& pairs() {
-    ++version_;
+    unlogged();
     return pairs_;
   }
-  Map& walls() {
-    ++version_;
-    return walls_;
-  }
+  Map& walls() { return walls_; }
   const Map& pairs() const { return pairs_; }
   const Map& walls() const { return walls_; }
   /// Removes the pair (wall: false) or wall (true) entries for which pred(key, entry) holds;
-  /// changes version() only if one was removed.
+  /// each removed pair is a logged change of version().
   template <class Pred>
   std::size_t eraseIf(bool wall, Pred pred) {
-    const std::size_t removed = std::erase_if(
-        wall ? walls_ : pairs_, [&](const auto& kv) { return pred(kv.first, kv.second); });
-    if (removed > 0) ++version_;
+    if (wall)
+      return std::erase_if(walls_, [&](const auto& kv) { return pred(kv.first, kv.second); });
+    erased_.clear();
+    const std::size_t removed = std::erase_if(pairs_, [&](const auto& kv) {
+      if (!pred(kv.first, kv.second)) return false;
+      erased_.push_back(kv.first);
+      return true;
+    });
+    for (const std::uint64_t key : erased_) logged(key);
     return removed;
   }
   /// Particles at `removed` (strictly increasing indices) were removed and the others
@@ -93,14 +92,21 @@ public:
       it->second = entry;
     } else {
       m.emplace(key, entry);
-      ++version_;
+      if (!wall) logged(key);
     }
   }
-  /// Counts the accesses that may insert or erase entries (the non-const ones other than an
-  /// in-place store()): a cache of entry pointers (HistorySlots) taken at one version is
-  /// valid while it is unchanged.
+  /// Counts the accesses that may insert or erase pair entries (the non-const ones other
+  /// than an in-place store(); wall entries are not cached and do not count): a cache of
+  /// pair-entry pointers (HistorySlots) taken at one version is valid while it is unchanged.
   /// Pointers into the maps themselves survive inserts and rehashing, not erasure.
   std::uint64_t version() const { return version_; }
+  /// The keys of the pairs inserted or erased since version v, one per version step, when
+  /// the log still reaches back to v (store() and eraseIf() log; the other changes and a
+  /// long log start it afresh): a cache at v then needs to look up only these pairs.
+  std::optional<std::span<const std::uint64_t>> pairChangesSince(std::uint64_t v) const {
+    if (v < logBase_ || v > version_) return std::nullopt;
+    return std::span<const std::uint64_t>(log_).subspan(static_cast<std::size_t>(v - logBase_));
+  }
 
 private:
   static const ContactHistory* find(const Map& m, std::uint64_t k) {
@@ -108,8 +114,27 @@ private:
     auto it = m.find(k);
     return it == m.end() ? nullptr : &it->second;
   }
+  /// A change that is not logged: the log starts afresh at the new version.
+  void unlogged() {
+    ++version_;
+    log_.clear();
+    logBase_ = version_;
+  }
+  /// A logged insertion or erasure of the pair `key` (log_[v - logBase_] is the change from
+  /// version v to v + 1). Past a size where a full refresh is as cheap, it starts afresh.
+  void logged(std::uint64_t key) {
+    if (log_.size() >= 4096 + pairs_.size()) {
+      unlogged();
+      return;
+    }
+    log_.push_back(key);
+    ++version_;
+  }
+
   Map pairs_, walls_;
   std::uint64_t version_ = 0;
+  std::uint64_t logBase_ = 0;
+  std::vector<std::uint64_t> log_, erased_;
 };
 
 } // namespace electrodem

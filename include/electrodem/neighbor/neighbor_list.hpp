@@ -136,6 +136,18 @@ private:
     std::vector<std::uint64_t> keys;    ///< occupied cells, sorted
     std::vector<std::uint32_t> start;   ///< members_ range of cell c: start[c] ... start[c+1]
     std::vector<std::uint32_t> members; ///< point ids, by cell then id
+    /// Open-addressing hash of the occupied cells: (key, cell index), empty key = ~0. A short
+    /// stencil row looks its cells up here, a long one bisects `keys`.
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> table;
+    unsigned shift = 64;
+    std::uint32_t find(std::uint64_t key) const {
+      const std::size_t mask = table.size() - 1;
+      for (std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift);;
+           h = (h + 1) & mask) {
+        if (table[h].first == key) return table[h].second;
+        if (table[h].first == ~0ull) return ~0u;
+      }
+    }
   };
   std::vector<Point> points_;
   std::vector<SizeClass> classes_;
