@@ -534,6 +534,7 @@ void ForceField::forcesOnAllWith(const Normal& normal, const Friction& friction,
   const bool useHistory = !h.empty();
   const std::span<const Vec3> pos = s.positions();
   const auto count = static_cast<std::ptrdiff_t>(n);
+  pairResultsKey_ = {cl.stats().stamp, h.version(), dt, halfContacts && at == EvalPoint::Trial};
   // Every entry is written by the one particle that owns it and read after the barrier
   // between the loops; each particle's sum runs in a fixed order over its own lists, so the
   // result does not depend on the thread count.
@@ -562,6 +563,7 @@ void ForceField::forcesOnAllWith(const Normal& normal, const Friction& friction,
             row[k].force = c.force;
             row[k].momentI = c.momentI;
             row[k].momentJ = c.momentJ;
+            row[k].spring = c.spring;
           }
         }
       }
@@ -628,10 +630,19 @@ void ForceField::forcesOnAll(const ParticleStore& s, const Interactions& lists,
 
 template <class Normal, class Friction>
 void ForceField::commitWith(const Normal& normal, const Friction& friction, const ParticleStore& s,
-                            const Interactions& lists, PairHistory& history, double dt) const {
+                            const Interactions& lists, PairHistory& history, double dt,
+                            bool afterForces) const {
   const bool springs = Friction::kNeedsHistory;
   const bool bonds = model_.bond.enabled;
   if (!springs && !bonds) return;
+  // The last half-list evaluation was of this very state (the caller says nothing moved;
+  // the list, the history and dt say it was this build, these springs and this step): its
+  // pair results hold the springs the evaluation below would compute again.
+  const PairResultsKey& key = pairResultsKey_;
+  const bool reuse = afterForces && springs && !bonds && key.valid &&
+                     key.listStamp == lists.contacts().stats().stamp &&
+                     key.historyVersion == history.version() && key.dt == dt &&
+                     contactPairs_.size() == lists.contacts().entryCount();
   // Forget the contacts that have separated (a bond breaks when delta <= 0, §4).
   const PeriodicBox& box = lists.contacts().box();
   history.eraseIf(false, [&](std::uint64_t key, const ContactHistory&) {
@@ -683,6 +694,15 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
         for (std::size_t k = 0; k < partners.size(); ++k) {
           const std::uint32_t b = partners[k];
           if (b <= a) continue;
+          if (reuse) {
+            const PairResult& r = contactPairs_[list.entryBegin(a) + k];
+            if (!r.touching) continue;
+            const ContactHistory* existing = frozen.findPair(a, b);
+            ContactHistory slot = existing ? *existing : ContactHistory{};
+            slot.spring = r.spring;
+            out.push_back({PairHistory::pairKey(a, b), false, slot});
+            continue;
+          }
           const ContactGeometry g =
               pairGeometry(s.position(a), s.radius(a),
                            s.position(b) + list.partnerShift(list.entryBegin(a) + k), s.radius(b));
@@ -732,10 +752,12 @@ void ForceField::bondInitialOverlaps(const ParticleStore& s, const Interactions&
 }
 
 void ForceField::commitHistory(const ParticleStore& s, const Interactions& lists,
-                               PairHistory& history, double dt) const {
-  std::visit([&](const auto& normal,
-                 const auto& friction) { commitWith(normal, friction, s, lists, history, dt); },
-             model_.normal, model_.friction);
+                               PairHistory& history, double dt, bool afterForces) const {
+  std::visit(
+      [&](const auto& normal, const auto& friction) {
+        commitWith(normal, friction, s, lists, history, dt, afterForces);
+      },
+      model_.normal, model_.friction);
 }
 
 } // namespace electrodem

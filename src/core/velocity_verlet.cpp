@@ -62,7 +62,7 @@ StepRecord VelocityVerlet::step(System& sys, double tLimit) {
   // Store the springs and bonds of exactly this force evaluation (velocities at n + 1/2), as
   // LAMMPS does: storing after the second half-kick would advance the springs with v(n+1),
   // which the force just computed never saw.
-  sys.commitHistory(dt);
+  sys.commitHistory(dt, /*afterForces=*/true); // the state computeForces just evaluated
   for (std::size_t i = 0; i < s.size(); ++i) {
     s.velocity(i) += (h / s.mass(i)) * f_[i];
     s.angularVelocity(i) += (h / s.inertia(i)) * m_[i];

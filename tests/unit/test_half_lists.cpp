@@ -35,6 +35,7 @@ struct Config {
   PairEvaluation nearField = PairEvaluation::Full;
   double nearFieldCutoff = 0.25; ///< 0: no near field
   bool bodyForces = true;        ///< gravity, field, drag and a wall
+  bool bonds = true;             ///< false: springs only (the commit reuses the pair results)
   NeighborMethod method = NeighborMethod::CellList;
   std::uint64_t seed = 1;
 };
@@ -73,6 +74,7 @@ System makeSystem(const Config& su) {
     m.friction = MindlinFriction{};
   }
   m.bond.epsCrit = 0.05;
+  m.bond.enabled = su.bonds;
   if (su.bodyForces) {
     m.gravity.g = {-9.81, 0, 0};
     m.lorentz.electric = {-100, 0, 0};
@@ -284,11 +286,12 @@ TEST(HalfLists, PairForcesConserveMomentum) {
 // field summed in full). Half and full contacts give bitwise the same trajectory; with the half
 // near field too the run does not depend on the thread count.
 TEST(HalfLists, VerletRunsBitwiseEqualWithHalfAndFullContacts) {
-  auto run = [](PairEvaluation contacts, PairEvaluation near, int threads) {
+  auto run = [](PairEvaluation contacts, PairEvaluation near, int threads, bool bonds = true) {
     ThreadCount tc(threads);
     Config su;
     su.contacts = contacts;
     su.nearField = near;
+    su.bonds = bonds;
     System sys = makeSystem(su);
     // Split the set into two clusters moving towards each other.
     auto& s = sys.particles();
@@ -314,4 +317,10 @@ TEST(HalfLists, VerletRunsBitwiseEqualWithHalfAndFullContacts) {
   const auto halfNear = run(PairEvaluation::Half, PairEvaluation::Half, 1);
   EXPECT_EQ(run(PairEvaluation::Half, PairEvaluation::Half, 2), halfNear);
   EXPECT_EQ(run(PairEvaluation::Half, PairEvaluation::Half, 4), halfNear);
+  // Without bonds the Verlet commit stores the half list's springs instead of evaluating the
+  // contacts again (ForceField::commitHistory's afterForces): the same bits as the full path.
+  const auto springsOnly = run(PairEvaluation::Full, PairEvaluation::Full, 1, false);
+  EXPECT_NE(springsOnly, full);
+  EXPECT_EQ(run(PairEvaluation::Half, PairEvaluation::Full, 1, false), springsOnly);
+  EXPECT_EQ(run(PairEvaluation::Half, PairEvaluation::Full, 2, false), springsOnly);
 }

@@ -91,9 +91,12 @@ public:
   void bondInitialOverlaps(const ParticleStore& s, const Interactions& lists,
                            PairHistory& history) const;
 
-  /// Updates bond and spring history on an accepted state (§12.4).
+  /// Updates bond and spring history on an accepted state (§12.4). afterForces: nothing has
+  /// changed since the last forcesOnAll(s, lists, history, dt, Trial), so its half-list pair
+  /// results are this state's and their springs are stored instead of evaluating every
+  /// contact again (without bonds, whose activation changes the kernel; bitwise the same).
   void commitHistory(const ParticleStore& s, const Interactions& lists, PairHistory& history,
-                     double dt) const;
+                     double dt, bool afterForces = false) const;
 
   const ForceModel& model() const { return model_; }
   const SpeciesTable& species() const { return species_; }
@@ -140,7 +143,8 @@ private:
                     ParticleForce& out) const;
   template <class Normal, class Friction>
   void commitWith(const Normal& normal, const Friction& friction, const ParticleStore& s,
-                  const Interactions& lists, PairHistory& history, double dt) const;
+                  const Interactions& lists, PairHistory& history, double dt,
+                  bool afterForces) const;
 
   /// A contact's new history entry, computed in parallel by commitWith, then stored.
   struct HistoryUpdate {
@@ -152,9 +156,16 @@ private:
 
   /// A contact pair's result at the entry of its lower particle (half-list evaluation).
   struct PairResult {
-    Vec3 force, momentI, momentJ;
+    Vec3 force, momentI, momentJ, spring;
     bool touching = false;
   };
+  /// What the pair results were computed for (commitHistory's afterForces check).
+  struct PairResultsKey {
+    std::uint64_t listStamp = 0, historyVersion = 0;
+    double dt = 0.0;
+    bool valid = false;
+  };
+  PairResultsKey pairResultsKey_;
   std::vector<PairResult> contactPairs_; ///< per contact-list entry (kept)
   std::vector<Vec3> nearPairs_;          ///< per near-field-list entry: force on i from j
   MirrorEntries contactMirror_, nearMirror_;

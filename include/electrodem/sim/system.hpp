@@ -83,8 +83,10 @@ public:
   /// Forces and moments on all particles; updates the lists first.
   void computeForces(double dt, EvalPoint at, std::vector<Vec3>& force, std::vector<Vec3>& moment);
   /// Records bonds and springs of the current (accepted) state.
-  void commitHistory(double dt) {
-    forces_.commitHistory(particles_, lists_, history_, dt);
+  /// afterForces: nothing changed since computeForces(dt, Trial), whose pair results are
+  /// then reused (ForceField::commitHistory).
+  void commitHistory(double dt, bool afterForces = false) {
+    forces_.commitHistory(particles_, lists_, history_, dt, afterForces);
     refreshSlots();
   }
 
