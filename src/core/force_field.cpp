@@ -178,6 +178,11 @@ bool ForceField::pairContact(const Normal& normal, const Friction& friction, con
                              std::size_t a, std::size_t b, const Vec3& rb,
                              const ContactHistory* hist, double dt, EvalPoint at,
                              ContactOutput& c) const {
+  // Most list entries are within the skin only: reject them before pairGeometry's square
+  // root and division. The margin keeps the decision pairGeometry's (d > R_a + R_b exactly
+  // once d^2 exceeds (R_a + R_b)^2 by more than a few roundings).
+  const double sumR = s.radius(a) + s.radius(b);
+  if (norm2(rb - s.position(a)) > sumR * sumR * (1.0 + 1e-12)) return false;
   const ContactGeometry g = pairGeometry(s.position(a), s.radius(a), rb, s.radius(b));
   if (!g.touching) return false;
   const PairParams& p = species_.pair(s.species(a), s.species(b));
@@ -631,7 +636,7 @@ void ForceField::forcesOnAll(const ParticleStore& s, const Interactions& lists,
 template <class Normal, class Friction>
 void ForceField::commitWith(const Normal& normal, const Friction& friction, const ParticleStore& s,
                             const Interactions& lists, PairHistory& history, double dt,
-                            bool afterForces) const {
+                            bool afterForces, const HistorySlots* slots) const {
   const bool springs = Friction::kNeedsHistory;
   const bool bonds = model_.bond.enabled;
   if (!springs && !bonds) return;
@@ -643,6 +648,10 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
                      key.listStamp == lists.contacts().stats().stamp &&
                      key.historyVersion == history.version() && key.dt == dt &&
                      contactPairs_.size() == lists.contacts().entryCount();
+  // The slots, when current now, stay valid for the touching pairs after the erasure below
+  // (it removes separated pairs only; the other entries do not move).
+  const HistorySlots* cached =
+      reuse && slots && slots->current(lists.contacts(), history) ? slots : nullptr;
   // Forget the contacts that have separated (a bond breaks when delta <= 0, §4).
   const PeriodicBox& box = lists.contacts().box();
   history.eraseIf(false, [&](std::uint64_t key, const ContactHistory&) {
@@ -697,7 +706,8 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
           if (reuse) {
             const PairResult& r = contactPairs_[list.entryBegin(a) + k];
             if (!r.touching) continue;
-            const ContactHistory* existing = frozen.findPair(a, b);
+            const ContactHistory* existing =
+                cached ? cached->of(list, a)[k] : frozen.findPair(a, b);
             ContactHistory slot = existing ? *existing : ContactHistory{};
             slot.spring = r.spring;
             out.push_back({PairHistory::pairKey(a, b), false, slot});
@@ -752,10 +762,11 @@ void ForceField::bondInitialOverlaps(const ParticleStore& s, const Interactions&
 }
 
 void ForceField::commitHistory(const ParticleStore& s, const Interactions& lists,
-                               PairHistory& history, double dt, bool afterForces) const {
+                               PairHistory& history, double dt, bool afterForces,
+                               const HistorySlots* slots) const {
   std::visit(
       [&](const auto& normal, const auto& friction) {
-        commitWith(normal, friction, s, lists, history, dt, afterForces);
+        commitWith(normal, friction, s, lists, history, dt, afterForces, slots);
       },
       model_.normal, model_.friction);
 }

@@ -95,8 +95,10 @@ public:
   /// changed since the last forcesOnAll(s, lists, history, dt, Trial), so its half-list pair
   /// results are this state's and their springs are stored instead of evaluating every
   /// contact again (without bonds, whose activation changes the kernel; bitwise the same).
+  /// slots: the history lookups of the contact list, used when current.
   void commitHistory(const ParticleStore& s, const Interactions& lists, PairHistory& history,
-                     double dt, bool afterForces = false) const;
+                     double dt, bool afterForces = false,
+                     const HistorySlots* slots = nullptr) const;
 
   const ForceModel& model() const { return model_; }
   const SpeciesTable& species() const { return species_; }
@@ -143,8 +145,8 @@ private:
                     ParticleForce& out) const;
   template <class Normal, class Friction>
   void commitWith(const Normal& normal, const Friction& friction, const ParticleStore& s,
-                  const Interactions& lists, PairHistory& history, double dt,
-                  bool afterForces) const;
+                  const Interactions& lists, PairHistory& history, double dt, bool afterForces,
+                  const HistorySlots* slots) const;
 
   /// A contact's new history entry, computed in parallel by commitWith, then stored.
   struct HistoryUpdate {

@@ -86,7 +86,7 @@ public:
   /// afterForces: nothing changed since computeForces(dt, Trial), whose pair results are
   /// then reused (ForceField::commitHistory).
   void commitHistory(double dt, bool afterForces = false) {
-    forces_.commitHistory(particles_, lists_, history_, dt, afterForces);
+    forces_.commitHistory(particles_, lists_, history_, dt, afterForces, &slots_);
     refreshSlots();
   }
 
