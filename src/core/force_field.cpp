@@ -652,16 +652,22 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
   // (it removes separated pairs only; the other entries do not move).
   const HistorySlots* cached =
       reuse && slots && slots->current(lists.contacts(), history) ? slots : nullptr;
-  // Forget the contacts that have separated (a bond breaks when delta <= 0, §4).
+  // Forget the contacts that have separated (a bond breaks when delta <= 0, §4). With the
+  // pair results of the same list build as the last commit, every pair entry is a list
+  // entry, and the separated ones are the entries with a slot that no longer touch: they
+  // are collected in the loop below instead of testing every entry of the map here.
+  const bool listErase = cached && lastCommitStamp_ == lists.contacts().stats().stamp;
+  lastCommitStamp_ = lists.contacts().stats().stamp;
   const PeriodicBox& box = lists.contacts().box();
-  history.eraseIf(false, [&](std::uint64_t key, const ContactHistory&) {
-    const auto a = static_cast<std::size_t>(key >> 32);
-    const auto b = static_cast<std::size_t>(key & 0xffffffffu);
-    if (a >= s.size() || b >= s.size()) return true;
-    Vec3 rb = s.position(b);
-    if (box.any()) rb += box.shift(box.nearest(s.position(a), rb)); // minimum image
-    return !pairGeometry(s.position(a), s.radius(a), rb, s.radius(b)).touching;
-  });
+  if (!listErase)
+    history.eraseIf(false, [&](std::uint64_t key, const ContactHistory&) {
+      const auto a = static_cast<std::size_t>(key >> 32);
+      const auto b = static_cast<std::size_t>(key & 0xffffffffu);
+      if (a >= s.size() || b >= s.size()) return true;
+      Vec3 rb = s.position(b);
+      if (box.any()) rb += box.shift(box.nearest(s.position(a), rb)); // minimum image
+      return !pairGeometry(s.position(a), s.radius(a), rb, s.radius(b)).touching;
+    });
   history.eraseIf(true, [&](std::uint64_t key, const ContactHistory&) {
     const auto i = static_cast<std::size_t>(key >> 32);
     const auto w = static_cast<std::size_t>(key & 0xffffffffu);
@@ -689,11 +695,15 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
   const int threads = omp_get_max_threads();
   commitBuffers_.resize(static_cast<std::size_t>(threads));
   for (auto& b : commitBuffers_) b.clear();
+  eraseBuffers_.resize(static_cast<std::size_t>(threads));
+  for (auto& b : eraseBuffers_) b.clear();
   const auto n = static_cast<std::ptrdiff_t>(s.size());
 #pragma omp parallel num_threads(threads)
   {
     std::vector<HistoryUpdate>& out =
         commitBuffers_[static_cast<std::size_t>(omp_get_thread_num())];
+    std::vector<std::uint64_t>& separated =
+        eraseBuffers_[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(static)
     for (std::ptrdiff_t ai = 0; ai < n; ++ai) {
       const auto a = static_cast<std::size_t>(ai);
@@ -705,9 +715,18 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
           if (b <= a) continue;
           if (reuse) {
             const PairResult& r = contactPairs_[list.entryBegin(a) + k];
-            if (!r.touching) continue;
             const ContactHistory* existing =
                 cached ? cached->of(list, a)[k] : frozen.findPair(a, b);
+            if (!r.touching) {
+              if (listErase && existing) separated.push_back(PairHistory::pairKey(a, b));
+              continue;
+            }
+            if (existing && cached) {
+              // In place through the slot (the map's own entry; this pair is written here
+              // only): no lookup, no insertion, and the slots stay current.
+              const_cast<ContactHistory*>(existing)->spring = r.spring;
+              continue;
+            }
             ContactHistory slot = existing ? *existing : ContactHistory{};
             slot.spring = r.spring;
             out.push_back({PairHistory::pairKey(a, b), false, slot});
@@ -732,6 +751,7 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
       }
     }
   }
+  for (const auto& buf : eraseBuffers_) history.erasePairs(buf); // separated, none written
   for (const auto& buf : commitBuffers_)
     for (const HistoryUpdate& u : buf)
       history.store(u.wall, u.key, u.entry); // in place: the cached lookups stay valid

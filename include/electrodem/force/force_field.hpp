@@ -155,6 +155,8 @@ private:
     ContactHistory entry;
   };
   mutable std::vector<std::vector<HistoryUpdate>> commitBuffers_; ///< per thread (kept)
+  mutable std::vector<std::vector<std::uint64_t>> eraseBuffers_;  ///< per thread (kept)
+  mutable std::uint64_t lastCommitStamp_ = 0; ///< contact-list build of the last commit
 
   /// A contact pair's result at the entry of its lower particle (half-list evaluation).
   struct PairResult {

@@ -45,6 +45,11 @@ public:
     pairs_.erase(pairKey(i, j));
   }
   void eraseWall(std::size_t i, std::size_t w) { walls_.erase(wallKey(i, w)); }
+  /// Erases the pair entries of these keys (logged changes, as eraseIf's).
+  void erasePairs(std::span<const std::uint64_t> keys) {
+    for (const std::uint64_t key : keys)
+      if (pairs_.erase(key) > 0) logged(key);
+  }
 
   bool empty() const { return pairs_.empty() && walls_.empty(); }
   std::size_t pairCount() const { return pairs_.size(); }
