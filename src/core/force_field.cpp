@@ -530,6 +530,7 @@ void ForceField::forcesOnAllWith(const Normal& normal, const Friction& friction,
   // The per-entry buffers and mirrors change size only with a list build.
   if (halfContacts) {
     contactPairs_.resize(cl.entryCount());
+    contactTouching_.resize(cl.entryCount());
     if (!contactMirror_.current(cl, n)) contactMirror_.build(cl, n);
   }
   if (halfNear) {
@@ -554,6 +555,7 @@ void ForceField::forcesOnAllWith(const Normal& normal, const Friction& friction,
         const std::span<const ContactHistory* const> cached =
             slots && useHistory ? slots->of(cl, i) : std::span<const ContactHistory* const>{};
         PairResult* row = contactPairs_.data() + cl.entryBegin(i);
+        std::uint8_t* touch = contactTouching_.data() + cl.entryBegin(i);
         for (std::size_t k = 0; k < neighbors.size(); ++k) {
           const std::uint32_t j = neighbors[k];
           if (j <= i) continue;
@@ -563,8 +565,8 @@ void ForceField::forcesOnAllWith(const Normal& normal, const Friction& friction,
           ContactOutput c;
           const Vec3 rj =
               cl.periodic() ? s.position(j) + cl.partnerShift(cl.entryBegin(i) + k) : s.position(j);
-          row[k].touching = pairContact(normal, friction, s, i, j, rj, hist, dt, at, c);
-          if (row[k].touching) {
+          touch[k] = pairContact(normal, friction, s, i, j, rj, hist, dt, at, c);
+          if (touch[k]) {
             row[k].force = c.force;
             row[k].momentI = c.momentI;
             row[k].momentJ = c.momentJ;
@@ -583,16 +585,17 @@ void ForceField::forcesOnAllWith(const Normal& normal, const Friction& friction,
       if (halfContacts) {
         const auto neighbors = cl.neighbors(i);
         const auto mirror = contactMirror_.of(cl, i);
-        const PairResult* row = contactPairs_.data() + cl.entryBegin(i);
+        // The touching flags are bytes apart, so the entries in skin range only cost a byte.
+        const std::size_t begin = cl.entryBegin(i);
         for (std::size_t k = 0; k < neighbors.size(); ++k) {
           if (neighbors[k] > i) {
-            const PairResult& c = row[k];
-            if (!c.touching) continue;
+            if (!contactTouching_[begin + k]) continue;
+            const PairResult& c = contactPairs_[begin + k];
             out.force += c.force;
             out.moment += c.momentI;
           } else {
+            if (!contactTouching_[mirror[k]]) continue;
             const PairResult& c = contactPairs_[mirror[k]];
-            if (!c.touching) continue;
             out.force -= c.force;
             out.moment += c.momentJ;
           }
@@ -717,7 +720,7 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
             const PairResult& r = contactPairs_[list.entryBegin(a) + k];
             const ContactHistory* existing =
                 cached ? cached->of(list, a)[k] : frozen.findPair(a, b);
-            if (!r.touching) {
+            if (!contactTouching_[list.entryBegin(a) + k]) {
               if (listErase && existing) separated.push_back(PairHistory::pairKey(a, b));
               continue;
             }

@@ -161,8 +161,8 @@ private:
   /// A contact pair's result at the entry of its lower particle (half-list evaluation).
   struct PairResult {
     Vec3 force, momentI, momentJ, spring;
-    bool touching = false;
   };
+  std::vector<std::uint8_t> contactTouching_; ///< per entry: whether its PairResult is set
   /// What the pair results were computed for (commitHistory's afterForces check).
   struct PairResultsKey {
     std::uint64_t listStamp = 0, historyVersion = 0;
