@@ -158,6 +158,65 @@ BENCHMARK(BM_VerletStep)
     ->Arg(1000000)
     ->Unit(benchmark::kMillisecond);
 
+// The settled bed of issue 12 (as bench/lammps/lmp_tools.py bed): N = 4 k^3 binder spheres
+// on an FCC lattice, neighbours overlapping by 1e-5 of a diameter, on a wall under gravity in
+// a y-z periodic box, Hertz with Tsuji damping and Mindlin friction (the LAMMPS workload's
+// laws), velocity Verlet at 1e-5 s: every particle in contact. The per-particle cost from 2k
+// to 1M is the issue's scaling target.
+System denseBed(int k) {
+  SpeciesTable sp;
+  Species binder;
+  binder.youngs = 5e10;
+  binder.poisson = 0.3;
+  binder.restitution = 0.5;
+  binder.muS = binder.muD = 0.4;
+  sp.add(binder);
+  const double r = 0.05, a = 2.0 * std::sqrt(2.0) * r * (1.0 - 1e-5), width = k * a;
+  const double basis[4][3] = {{0, 0, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5}, {0.5, 0.5, 0}};
+  ParticleStore ps;
+  ps.reserve(4 * static_cast<std::size_t>(k) * k * k);
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j)
+      for (int l = 0; l < k; ++l)
+        for (const auto& b : basis) {
+          ParticleSpec p;
+          p.radius = r;
+          p.position = {-2.0 + r * (1.0 - 1e-5) + (i + b[0]) * a,
+                        -0.5 * width + (j + b[1] + 0.25) * a, -0.5 * width + (l + b[2] + 0.25) * a};
+          ps.add(p, sp);
+        }
+  ForceModel m;
+  m.normal = HertzLaw{};
+  m.dissipation = DissipationLaw{DissipationMode::Tsuji};
+  m.friction = MindlinFriction{};
+  m.bond.enabled = false;
+  m.thermal.enabled = false;
+  m.drag.model = DragModel::None;
+  m.gravity.g = {-9.81, 0, 0};
+  m.walls.push_back(Wall{Plane{{-2.0, 0, 0}, {1, 0, 0}}, 0, 300.0});
+  NeighborSettings st;
+  st.skin = 0.05;
+  st.periodic.axes = {false, true, true};
+  st.periodic.lo = {-3.0, -0.5 * width, -0.5 * width};
+  st.periodic.hi = {1000.0, 0.5 * width, 0.5 * width};
+  return System(std::move(ps), sp, m, st);
+}
+
+void BM_DenseBedStep(benchmark::State& state) {
+  System sys = denseBed(static_cast<int>(state.range(0)));
+  VelocityVerlet integ(1e-5);
+  for (int w = 0; w < 5; ++w) integ.step(sys, sys.time() + 1.0); // lists, forces, history
+  for (auto _ : state) integ.step(sys, sys.time() + 1.0);
+  const double n = static_cast<double>(sys.particles().size());
+  state.counters["N"] = n;
+  state.counters["ns/particle_step"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * n * 1e-9,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["contacts/particle"] = static_cast<double>(sys.history().pairCount()) * 2.0 / n;
+}
+// k = 8, 20, 40, 63: N = 2048, 32000, 256000, 1000188.
+BENCHMARK(BM_DenseBedStep)->Arg(8)->Arg(20)->Arg(40)->Arg(63)->Unit(benchmark::kMillisecond);
+
 } // namespace
 
 BENCHMARK_MAIN();
