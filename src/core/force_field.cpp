@@ -349,21 +349,13 @@ Vec3 nearFieldListSum(const Vec3& ri, double si, std::span<const std::uint32_t> 
                       std::span<const PeriodicImage> images = {},
                       const PeriodicBox* box = nullptr) {
   std::size_t k = 0;
-  if (!images.empty()) { // periodic partners: dr = (r_j - r_i) + shift, antisymmetric exactly
-    for (; k < neighbors.size(); ++k) {
-      const std::uint32_t j = neighbors[k];
-      const Vec3 dr = (pos[j] - ri) + box->shift(images[k]);
-      double f;
-      if (pair.scalar(dr, si * measure[j], f)) acc += f * dr;
-    }
-    return acc;
-  }
+  const bool periodic = !images.empty(); // then the scalar loop alone, with the shifts
 #if defined(__SSE2__)
   // Lane sums are added at the end (a fixed order: the result depends on the list alone).
   const __m128d xi = _mm_set1_pd(ri.x), yi = _mm_set1_pd(ri.y), zi = _mm_set1_pd(ri.z);
   const __m128d vsi = _mm_set1_pd(si);
   __m128d ax = _mm_setzero_pd(), ay = ax, az = ax;
-  for (; k + 2 <= neighbors.size(); k += 2) {
+  for (; !periodic && k + 2 <= neighbors.size(); k += 2) {
     const Vec3& p0 = pos[neighbors[k]];
     const Vec3& p1 = pos[neighbors[k + 1]];
     const __m128d dx = _mm_sub_pd(_mm_set_pd(p1.x, p0.x), xi);
@@ -381,11 +373,12 @@ Vec3 nearFieldListSum(const Vec3& ri, double si, std::span<const std::uint32_t> 
   _mm_storeu_pd(lx, ax);
   _mm_storeu_pd(ly, ay);
   _mm_storeu_pd(lz, az);
-  acc += Vec3{lx[0] + lx[1], ly[0] + ly[1], lz[0] + lz[1]};
+  if (!periodic) acc += Vec3{lx[0] + lx[1], ly[0] + ly[1], lz[0] + lz[1]};
 #endif
   for (; k < neighbors.size(); ++k) {
     const std::uint32_t j = neighbors[k];
-    const Vec3 dr = pos[j] - ri;
+    // Across a face dr = (r_j - r_i) + shift: still exactly minus j's view of i.
+    const Vec3 dr = periodic ? (pos[j] - ri) + box->shift(images[k]) : pos[j] - ri;
     double f;
     if (pair.scalar(dr, si * measure[j], f)) acc += f * dr;
   }
@@ -717,13 +710,15 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
           const std::uint32_t b = partners[k];
           if (b <= a) continue;
           if (reuse) {
-            const PairResult& r = contactPairs_[list.entryBegin(a) + k];
-            const ContactHistory* existing =
-                cached ? cached->of(list, a)[k] : frozen.findPair(a, b);
-            if (!contactTouching_[list.entryBegin(a) + k]) {
-              if (listErase && existing) separated.push_back(PairHistory::pairKey(a, b));
+            const std::size_t e = list.entryBegin(a) + k;
+            if (!contactTouching_[e]) { // listErase implies the slots: no lookup
+              if (listErase && cached->of(list, a)[k])
+                separated.push_back(PairHistory::pairKey(a, b));
               continue;
             }
+            const PairResult& r = contactPairs_[e];
+            const ContactHistory* existing =
+                cached ? cached->of(list, a)[k] : frozen.findPair(a, b);
             if (existing && cached) {
               // In place through the slot (the map's own entry; this pair is written here
               // only): no lookup, no insertion, and the slots stay current.

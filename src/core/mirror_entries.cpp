@@ -18,14 +18,10 @@ void MirrorEntries::build(const NeighborList& list, std::size_t n) {
     const auto own = list.neighbors(i);
     std::size_t e = list.entryBegin(i);
     for (const std::uint32_t j : own) {
+      // Rows are sorted by partner (NeighborList's contract): i's entry in j's row by bisection.
       const auto row = list.neighbors(j);
-      auto at = row.end();
-      if (std::is_sorted(row.begin(), row.end())) {
-        at = std::lower_bound(row.begin(), row.end(), i);
-        if (at != row.end() && *at != i) at = row.end();
-      } else {
-        at = std::find(row.begin(), row.end(), i);
-      }
+      auto at = std::lower_bound(row.begin(), row.end(), i);
+      if (at != row.end() && *at != i) at = row.end();
       if (at == row.end()) {
         missing.store(true, std::memory_order_relaxed);
         mirror_[e++] = std::numeric_limits<std::uint32_t>::max();

@@ -121,20 +121,22 @@ std::uint64_t cellKey(std::uint64_t x, std::uint64_t y, std::uint64_t z) {
 
 } // namespace
 
+void NeighborList::requireHalfPeriod(double reach) const {
+  const PeriodicBox& box = settings_.periodic;
+  for (int a = 0; a < 3; ++a)
+    if (box.axes[static_cast<std::size_t>(a)])
+      require(2.0 * reach <= box.length(a), "largest pair range plus skin", reach,
+              detail::concat("at most half the period ", box.length(a), " m along axis ", "xyz"[a])
+                  .c_str());
+}
+
 void NeighborList::buildBrute(const ParticleStore& s) {
   const std::size_t n = s.size();
   const PeriodicBox& box = settings_.periodic;
   const bool periodic = box.any();
   double rmax = 0.0;
   for (double r : s.radii()) rmax = std::max(rmax, r);
-  if (periodic)
-    for (int a = 0; a < 3; ++a)
-      if (box.axes[static_cast<std::size_t>(a)])
-        require(
-            2.0 * (rule_.range(rmax, rmax) + skin_) <= box.length(a),
-            "largest pair range plus skin", rule_.range(rmax, rmax) + skin_,
-            detail::concat("at most half the period ", box.length(a), " m along axis ", "xyz"[a])
-                .c_str());
+  if (periodic) requireHalfPeriod(rule_.range(rmax, rmax) + skin_);
   offsets_.assign(n + 1, 0);
   indices_.clear();
   images_.clear();
@@ -144,17 +146,10 @@ void NeighborList::buildBrute(const ParticleStore& s) {
       Vec3 d = s.position(j) - s.position(i);
       PeriodicImage m;
       if (periodic) { // minimum image: the nearest copy of j along each periodic axis
-        auto nearest = [&](double& c, int a, std::int8_t& k) {
-          if (!box.axes[static_cast<std::size_t>(a)]) return;
-          const double l = box.length(a), q = std::round(c / l);
-          require(std::abs(q) <= 60.0, "periodic image offset of a pair", q,
-                  "at most 60 periods (a particle far outside its periodic box)");
-          k = static_cast<std::int8_t>(-q);
-          c += k * l;
-        };
-        nearest(d.x, 0, m.x);
-        nearest(d.y, 1, m.y);
-        nearest(d.z, 2, m.z);
+        m = box.nearest(s.position(i), s.position(j));
+        const int far = std::max({std::abs(m.x), std::abs(m.y), std::abs(m.z)});
+        require(far <= 60, "periodic image offset of a pair", far,
+                "at most 60 periods (a particle far outside its periodic box)");
         d = s.position(j) + box.shift(m) - s.position(i);
       }
       const double range = rule_.range(s.radius(i), s.radius(j)) + skin_;
@@ -179,11 +174,7 @@ void NeighborList::makePoints(const ParticleStore& s, double reach) {
   // edges included. A pair is then found once, between a particle and a point, and its
   // image is the point's image minus the particle's. The same ghost list is what a domain
   // decomposition's halo exchange would send.
-  for (int a = 0; a < 3; ++a)
-    if (box.axes[static_cast<std::size_t>(a)])
-      require(2.0 * reach <= box.length(a), "largest pair range plus skin", reach,
-              detail::concat("at most half the period ", box.length(a), " m along axis ", "xyz"[a])
-                  .c_str());
+  requireHalfPeriod(reach);
   for (std::size_t i = 0; i < n; ++i) {
     Point& p = points_[i];
     double* c[3] = {&p.r.x, &p.r.y, &p.r.z};

@@ -109,6 +109,8 @@ private:
   void buildBrute(const ParticleStore& s);
   void buildCells(const ParticleStore& s);
 
+  /// Throws InvalidArgument unless 2 reach fits in every period (one image within range).
+  void requireHalfPeriod(double reach) const;
   /// Fills points_ with the particles wrapped into the periodic box and their ghost images.
   void makePoints(const ParticleStore& s, double reach);
   /// Sorts each particle's entries by partner and fills indices_ (and images_).
