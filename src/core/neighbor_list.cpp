@@ -118,6 +118,10 @@ std::uint64_t cellCoord(double x, double origin, double inv) {
 std::uint64_t cellKey(std::uint64_t x, std::uint64_t y, std::uint64_t z) {
   return (z << 42) | (y << 21) | x;
 }
+constexpr std::uint64_t kMaxKey = (1ull << 21) - 1;
+std::uint64_t coordOf(std::uint64_t key, int axis) {
+  return (key >> (21 * axis)) & kMaxKey;
+}
 
 } // namespace
 
@@ -297,6 +301,14 @@ void NeighborList::buildCells(const ParticleStore& s) {
       k.members[e] = keyed_[e].second;
     }
     k.start.push_back(static_cast<std::uint32_t>(keyed_.size()));
+    k.lo = {kMaxKey, kMaxKey, kMaxKey};
+    k.hi = {0, 0, 0};
+    for (std::uint64_t key : k.keys)
+      for (int a = 0; a < 3; ++a) {
+        const std::uint64_t v = coordOf(key, a);
+        k.lo[static_cast<std::size_t>(a)] = std::min(k.lo[static_cast<std::size_t>(a)], v);
+        k.hi[static_cast<std::size_t>(a)] = std::max(k.hi[static_cast<std::size_t>(a)], v);
+      }
     std::size_t size = 16;
     unsigned bits = 4;
     while (size < 2 * k.keys.size()) {
@@ -353,28 +365,41 @@ void NeighborList::buildCells(const ParticleStore& s) {
       out.ranges.clear();
       for (const SizeClass& kb : classes_) {
         const double reach = rule_.range(ka.rmax, kb.rmax) + skin_;
-        const std::uint64_t x0 = cellCoord(lo.x - reach, origin.x, kb.inv),
-                            x1 = cellCoord(hi.x + reach, origin.x, kb.inv),
-                            y0 = cellCoord(lo.y - reach, origin.y, kb.inv),
-                            y1 = cellCoord(hi.y + reach, origin.y, kb.inv),
-                            z0 = cellCoord(lo.z - reach, origin.z, kb.inv),
-                            z1 = cellCoord(hi.z + reach, origin.z, kb.inv);
-        for (std::uint64_t z = z0; z <= z1; ++z)
-          for (std::uint64_t y = y0; y <= y1; ++y) {
-            if (x1 - x0 < 4) { // a short row: one hash probe per cell
-              for (std::uint64_t x = x0; x <= x1; ++x) {
-                const std::uint32_t c = kb.find(cellKey(x, y, z));
-                if (c != ~0u) out.ranges.push_back({kb.start[c], kb.start[c + 1]});
-              }
-              continue;
-            }
-            const std::uint64_t first = cellKey(x0, y, z), last = cellKey(x1, y, z);
-            auto it = std::lower_bound(kb.keys.begin(), kb.keys.end(), first);
-            for (; it != kb.keys.end() && *it <= last; ++it) {
-              const auto c = static_cast<std::size_t>(it - kb.keys.begin());
+        // The stencil, clipped to the class's occupied cells.
+        const std::uint64_t x0 = std::max(cellCoord(lo.x - reach, origin.x, kb.inv), kb.lo[0]),
+                            x1 = std::min(cellCoord(hi.x + reach, origin.x, kb.inv), kb.hi[0]),
+                            y0 = std::max(cellCoord(lo.y - reach, origin.y, kb.inv), kb.lo[1]),
+                            y1 = std::min(cellCoord(hi.y + reach, origin.y, kb.inv), kb.hi[1]),
+                            z0 = std::max(cellCoord(lo.z - reach, origin.z, kb.inv), kb.lo[2]),
+                            z1 = std::min(cellCoord(hi.z + reach, origin.z, kb.inv), kb.hi[2]);
+        const bool empty = x0 > x1 || y0 > y1 || z0 > z1;
+        // A stencil with more rows than the class has occupied cells (a huge sphere among
+        // small ones: its reach spans millions of the small class's cells) scans the occupied
+        // cells instead, so a scan never costs more than the class's cell count.
+        if (!empty && (z1 - z0 + 1) * (y1 - y0 + 1) > kb.keys.size()) {
+          for (std::size_t c = 0; c < kb.keys.size(); ++c) {
+            const std::uint64_t key = kb.keys[c], x = coordOf(key, 0), y = coordOf(key, 1),
+                                z = coordOf(key, 2);
+            if (x >= x0 && x <= x1 && y >= y0 && y <= y1 && z >= z0 && z <= z1)
               out.ranges.push_back({kb.start[c], kb.start[c + 1]});
-            }
           }
+        } else if (!empty)
+          for (std::uint64_t z = z0; z <= z1; ++z)
+            for (std::uint64_t y = y0; y <= y1; ++y) {
+              if (x1 - x0 < 4) { // a short row: one hash probe per cell
+                for (std::uint64_t x = x0; x <= x1; ++x) {
+                  const std::uint32_t c = kb.find(cellKey(x, y, z));
+                  if (c != ~0u) out.ranges.push_back({kb.start[c], kb.start[c + 1]});
+                }
+                continue;
+              }
+              const std::uint64_t first = cellKey(x0, y, z), last = cellKey(x1, y, z);
+              auto it = std::lower_bound(kb.keys.begin(), kb.keys.end(), first);
+              for (; it != kb.keys.end() && *it <= last; ++it) {
+                const auto c = static_cast<std::size_t>(it - kb.keys.begin());
+                out.ranges.push_back({kb.start[c], kb.start[c + 1]});
+              }
+            }
         // Remember which class the ranges index: tag by storing the class's member array
         // through its address below (ranges are consumed per class).
         out.ranges.push_back({std::numeric_limits<std::uint32_t>::max(), 0});

@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -175,6 +176,35 @@ TEST(SparseCellsClasses, SizeClassesFollowThePowersOfTwoOfTheRadii) {
   NeighborList cut({0.0, 0.3}, NeighborSettings{}); // a fixed range: one class
   cut.build(s);
   EXPECT_EQ(cut.stats().sizeClasses, 1u);
+}
+
+TEST(SparseCellsClasses, AHugeSphereAmongSmallOnesScansOnlyOccupiedCells) {
+  // The fuzzer's find (CI, after issue 12): a sphere of radius 5.5e58 m beside small ones.
+  // Its stencil in the small class spans the whole 2^21-per-axis grid; the build must clip it
+  // to the occupied cells instead of visiting 2^42 rows (hours). Small spheres spread over
+  // 100 m give the small class many occupied cells. The list must still be the brute-force
+  // one, and the build must take well under a second (it takes milliseconds; the unclipped
+  // stencil took more than the fuzzer's 10 s on two spheres).
+  const SpeciesTable species = oneSpecies();
+  ParticleStore s;
+  Rng rng{21};
+  for (int k = 0; k < 300; ++k) {
+    ParticleSpec p;
+    p.radius = k == 7 ? 5.5e58 : 0.05;
+    p.position = k == 7 ? Vec3{5.0, 0.0, 0.0} : rng.inBox(100.0);
+    s.add(p, species);
+  }
+  NeighborSettings brute;
+  brute.method = NeighborMethod::BruteForce;
+  NeighborList cells({1.0, 0.0}, NeighborSettings{}), oracle({1.0, 0.0}, brute);
+  const auto t0 = std::chrono::steady_clock::now();
+  cells.build(s);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  oracle.build(s);
+  expectSameList(cells, oracle, s.size());
+  EXPECT_EQ(cells.neighbors(7).size(), s.size() - 1); // the huge sphere touches everyone
+  EXPECT_LT(seconds, 1.0);
 }
 
 TEST(SparseCellsPeriodic, GhostsOnlyNearTheFaces) {

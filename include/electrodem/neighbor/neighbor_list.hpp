@@ -138,6 +138,8 @@ private:
     std::vector<std::uint64_t> keys;    ///< occupied cells, sorted
     std::vector<std::uint32_t> start;   ///< members_ range of cell c: start[c] ... start[c+1]
     std::vector<std::uint32_t> members; ///< point ids, by cell then id
+    /// Bounds of the occupied cells' coordinates (x, y, z): a stencil is clipped to them.
+    std::array<std::uint64_t, 3> lo{}, hi{};
     /// Open-addressing hash of the occupied cells: (key, cell index), empty key = ~0. A short
     /// stencil row looks its cells up here, a long one bisects `keys`.
     std::vector<std::pair<std::uint64_t, std::uint32_t>> table;
