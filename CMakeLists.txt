@@ -19,24 +19,28 @@ target_compile_options(electrodem_warnings INTERFACE -Wall -Wextra -Wpedantic
 # The core: physics, solver, interaction lists. No I/O; its one third-party dependency is
 # Eigen (header-only), for the small least-squares solve of Anderson acceleration.
 add_library(electrodem_core
-  src/core/species.cpp
-  src/core/particles.cpp
-  src/core/force_field.cpp
-  src/core/pair_history.cpp
-  src/core/history_slots.cpp
-  src/core/neighbor_list.cpp
-  src/core/colouring.cpp
-  src/core/mirror_entries.cpp
-  src/core/near_field_tree.cpp
-  src/core/implicit_staggered.cpp
-  src/core/anderson.cpp
-  src/core/velocity_verlet.cpp
-  src/core/system.cpp
-  src/core/rsa_packing.cpp
-  src/core/observables.cpp
-  src/core/snapshot.cpp
-  src/core/diagnose.cpp
-)
+  src/state/species.cpp
+  src/state/particles.cpp
+  src/force/force_model.cpp
+  src/force/force_field.cpp
+  src/force/pair_history.cpp
+  src/force/history_slots.cpp
+  src/neighbor/neighbor_list.cpp
+  src/neighbor/interactions.cpp
+  src/neighbor/colouring.cpp
+  src/neighbor/mirror_entries.cpp
+  src/neighbor/near_field_tree.cpp
+  src/integrate/step_controller.cpp
+  src/integrate/implicit_staggered.cpp
+  src/integrate/anderson.cpp
+  src/integrate/velocity_verlet.cpp
+  src/sim/system.cpp
+  src/sim/run.cpp
+  src/sim/domain.cpp
+  src/sim/observables.cpp
+  src/sim/snapshot.cpp
+  src/sim/diagnose.cpp
+  src/packing/rsa_packing.cpp)
 add_library(electrodem::core ALIAS electrodem_core)
 target_include_directories(electrodem_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 # Threads (issue #4): force evaluation, list builds and Jacobi sweeps; OMP_NUM_THREADS picks
@@ -67,6 +71,7 @@ else()
 endif()
 add_library(electrodem_io
   src/io/scenario.cpp
+  src/io/particle_csv.cpp
   src/io/input_file.cpp
   src/io/output.cpp
   src/io/checkpoint.cpp

@@ -4,6 +4,7 @@
 //
 // Findings: a crash, a sanitizer report, a hang (-timeout), or any exception other than
 // electrodem::InvalidArgument (ScenarioError derives from it).
+#include "electrodem/io/particle_csv.hpp"
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/neighbor/neighbor_list.hpp"
 

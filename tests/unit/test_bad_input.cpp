@@ -1,6 +1,7 @@
 // Bad input found by fuzzing (fuzz/, scripts/fuzz.sh) and by the bad-input table
 // (docs/bad_input.md): each input that crashed, hung or threw the wrong exception type, now
 // rejected with a ScenarioError naming the file (or accepted, where it was valid input).
+#include "electrodem/io/particle_csv.hpp"
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/neighbor/neighbor_list.hpp"
 

@@ -5,6 +5,7 @@
 #include "electrodem/force/models/dissipation.hpp"
 #include "electrodem/io/checkpoint.hpp"
 #include "electrodem/io/input_file.hpp"
+#include "electrodem/io/particle_csv.hpp"
 #include "electrodem/io/scenario.hpp"
 
 #include <gtest/gtest.h>

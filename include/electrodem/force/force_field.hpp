@@ -5,9 +5,8 @@
 #include "electrodem/force/force_model.hpp"
 #include "electrodem/force/history_slots.hpp"
 #include "electrodem/force/pair_history.hpp"
+#include "electrodem/neighbor/interactions.hpp"
 #include "electrodem/neighbor/mirror_entries.hpp"
-#include "electrodem/neighbor/near_field_tree.hpp"
-#include "electrodem/neighbor/neighbor_list.hpp"
 #include "electrodem/state/particles.hpp"
 #include "electrodem/state/species.hpp"
 
@@ -18,42 +17,6 @@ namespace electrodem {
 struct ParticleForce {
   Vec3 force;
   Vec3 moment;
-};
-
-/// The two interaction lists: contacts (range R_i + R_j) and near field (range r_c).
-class Interactions {
-public:
-  Interactions() = default;
-  Interactions(const ForceModel& m, NeighborSettings settings);
-  /// Rebuilds whichever list is stale (see NeighborList::update).
-  void update(const ParticleStore& s);
-  /// Rebuilds the lists if particle i alone has moved too far: lets a Gauss-Seidel sweep keep
-  /// the lists valid after every single-particle update, not only between sweeps.
-  void updateAfterMove(const ParticleStore& s, std::size_t i);
-  /// Whether particle i, now at r, has moved too far for the contact or the near-field list
-  /// (the test updateAfterMove rebuilds on); read-only.
-  bool movedTooFar(std::size_t i, const Vec3& r) const {
-    return contacts_.movedTooFar(i, r) || (useNearFieldList_ && nearField_.movedTooFar(i, r));
-  }
-  /// Rebuilds both lists as their builds described by the states did (NeighborList::restore).
-  void restore(const ParticleStore& s, const NeighborListState& contacts,
-               const NeighborListState& nearField);
-  const NeighborList& contacts() const { return contacts_; }
-  const NeighborList& nearField() const { return nearField_; }
-  bool nearFieldAllPairs() const { return nearFieldAllPairs_; }
-  /// Whether the near field is summed over nearField() (a cut-off list is in use).
-  bool usesNearFieldList() const { return useNearFieldList_; }
-  /// The Barnes-Hut tree, when the all-pairs near field is summed by one; else null.
-  const NearFieldTree* nearFieldTree() const { return useTree_ ? &tree_ : nullptr; }
-  /// Rebuilds the tree (if used) at the current positions with the signed measures s_i c_i.
-  /// Within a Gauss-Seidel sweep the tree's groups keep the sweep's start positions while
-  /// the pairs summed directly see the latest ones; at the fixed point the two agree.
-  void updateTree(const ParticleStore& s, std::span<const double> measures);
-
-private:
-  NeighborList contacts_, nearField_;
-  NearFieldTree tree_;
-  bool useNearFieldList_ = false, nearFieldAllPairs_ = false, useTree_ = false;
 };
 
 class ForceField {

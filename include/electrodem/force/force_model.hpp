@@ -10,19 +10,12 @@
 #include "electrodem/force/models/normal_contact.hpp"
 #include "electrodem/force/models/thermal.hpp"
 #include "electrodem/geometry/contact_geometry.hpp"
+#include "electrodem/geometry/wall.hpp"
 
 #include <cstdint>
 #include <vector>
 
 namespace electrodem {
-
-/// A plane wall or substrate (MODEL.md §7, §12.14): contact, dissipation, friction and
-/// bonding only, with its own species (stiffness etc.) and temperature.
-struct Wall {
-  Plane plane;
-  std::uint32_t species = 0;
-  double temperature = 300.0;
-};
 
 /// How an all-particle force evaluation (ForceField::forcesOnAll, System::computeForces) visits
 /// the pairs of a list. Half: each pair once (Newton's third law), at the entry of its lower

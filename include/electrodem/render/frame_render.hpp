@@ -3,7 +3,7 @@
 // substrate drawn) and a montage of frames with time labels, like the paper's Figs. 7-12
 // (MODEL.md §10, issue #3).
 #include "electrodem/core/vec3.hpp"
-#include "electrodem/force/force_model.hpp"
+#include "electrodem/geometry/wall.hpp"
 #include "electrodem/state/particles.hpp"
 
 #include <array>

@@ -5,6 +5,7 @@
 // particle, a particle outside the scenario's domain) and a likely-cause sentence. No I/O.
 #include "electrodem/core/error.hpp"
 #include "electrodem/core/vec3.hpp"
+#include "electrodem/sim/domain.hpp"
 
 #include <array>
 #include <cstddef>
@@ -16,34 +17,6 @@ namespace electrodem {
 
 class System;
 class ParticleStore;
-
-/// What happens to a particle whose centre leaves the domain ([domain] on_exit).
-enum class OnExit {
-  Error, ///< a numerical failure (the default)
-  Remove ///< the particle is removed after the step and counted as lost
-};
-
-/// The axis-aligned box every particle centre must stay in ([domain] of a scenario): a centre
-/// outside [lo, hi] (or non-finite) after an accepted step is a numerical failure, or with
-/// OnExit::Remove the particle is removed. Along a periodic axis nothing leaves: that axis is
-/// exempt from the test (the core wraps positions into the box there).
-struct DomainBox {
-  Vec3 lo, hi;
-  std::array<bool, 3> periodic{false, false, false}; ///< x, y, z
-  OnExit onExit = OnExit::Error;
-  bool anyPeriodic() const { return periodic[0] || periodic[1] || periodic[2]; }
-  bool contains(const Vec3& r) const {
-    const double c[3] = {r.x, r.y, r.z}, l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
-    for (int d = 0; d < 3; ++d)
-      if (!periodic[d] && !(c[d] >= l[d] && c[d] <= h[d])) return false;
-    return true;
-  }
-};
-
-/// The lowest index of a particle whose centre is outside box (none: all inside).
-std::optional<std::size_t> firstOutside(const ParticleStore& particles, const DomainBox& box);
-/// The indices of every particle whose centre is outside box, increasing.
-std::vector<std::size_t> allOutside(const ParticleStore& particles, const DomainBox& box);
 
 /// Throws SolverError (FailureKind::LeftDomain) naming (by id) the first particle outside box, its
 /// position, velocity and the time; does nothing when every centre is inside.

@@ -260,19 +260,6 @@ std::string idList(const std::vector<NonFiniteParticle>& v, const ParticleStore&
 
 } // namespace
 
-std::optional<std::size_t> firstOutside(const ParticleStore& particles, const DomainBox& box) {
-  for (std::size_t i = 0; i < particles.size(); ++i)
-    if (!box.contains(particles.position(i))) return i;
-  return std::nullopt;
-}
-
-std::vector<std::size_t> allOutside(const ParticleStore& particles, const DomainBox& box) {
-  std::vector<std::size_t> out;
-  for (std::size_t i = 0; i < particles.size(); ++i)
-    if (!box.contains(particles.position(i))) out.push_back(i);
-  return out;
-}
-
 void checkDomain(const System& sys, const DomainBox& box) {
   const auto i = firstOutside(sys.particles(), box);
   if (!i) return;

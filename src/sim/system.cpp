@@ -1,7 +1,6 @@
 #include "electrodem/sim/system.hpp"
 
 #include "electrodem/core/error.hpp"
-#include "electrodem/sim/run.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -75,26 +74,6 @@ void System::computeForces(double dt, EvalPoint at, std::vector<Vec3>& force,
   forces_.forcesOnAll(particles_, lists_, history_, dt, at,
                       slots_.current(lists_.contacts(), history_) ? &slots_ : nullptr, force,
                       moment);
-}
-
-std::vector<std::size_t> removeParticles(System& sys, Integrator& integrator,
-                                         std::span<const std::size_t> indices) {
-  std::vector<std::size_t> removed = sys.removeParticles(indices);
-  integrator.particlesRemoved(removed);
-  return removed;
-}
-
-std::size_t advanceTo(System& sys, Integrator& integrator, double tEnd,
-                      const StepObserver& observer) {
-  require(std::isfinite(tEnd) && tEnd >= sys.time(), "end time", tEnd,
-          detail::concat("finite and >= the current time ", sys.time()).c_str());
-  std::size_t steps = 0;
-  while (sys.time() < tEnd) {
-    const StepRecord rec = integrator.step(sys, tEnd);
-    ++steps;
-    if (observer) observer(sys, rec);
-  }
-  return steps;
 }
 
 } // namespace electrodem

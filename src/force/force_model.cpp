@@ -1,0 +1,65 @@
+#include "electrodem/force/force_model.hpp"
+
+#include "electrodem/core/error.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace electrodem {
+
+void validate(const ForceModel& m, std::size_t speciesCount) {
+  auto finiteVec = [](const Vec3& v, const char* what) {
+    if (!isFinite(v))
+      throw InvalidArgument(
+          detail::concat(what, " must be finite, got (", v.x, ", ", v.y, ", ", v.z, ")"));
+  };
+  finiteVec(m.gravity.g, "gravity");
+  finiteVec(m.lorentz.electric, "electric field E");
+  finiteVec(m.lorentz.magnetic, "magnetic field B");
+  require(m.bond.epsCrit >= 0.0 && std::isfinite(m.bond.epsCrit), "bond critical strain eps_crit",
+          m.bond.epsCrit, "finite and >= 0");
+  const auto& th = m.thermal;
+  require(th.thetaStar > 0.0 && std::isfinite(th.thetaStar), "thermal Theta*", th.thetaStar,
+          "finite and > 0 [K]");
+  require(std::isfinite(th.a), "thermal softening rate a", th.a, "finite");
+  require(th.kLim >= 0.0 && std::isfinite(th.kLim), "thermal K_lim", th.kLim, "finite and >= 0");
+  const auto& nf = m.nearField;
+  if (nf.enabled) {
+    require(std::isfinite(nf.abar1), "near-field abar1", nf.abar1, "finite");
+    require(std::isfinite(nf.abar2), "near-field abar2", nf.abar2, "finite");
+    require(std::isfinite(nf.beta1) && nf.beta1 > 0.0, "near-field beta1", nf.beta1,
+            "finite and > 0");
+    require(std::isfinite(nf.beta2) && nf.beta2 > 0.0, "near-field beta2", nf.beta2,
+            "finite and > 0");
+    require(nf.cutoff > 0.0, "near-field cutoff", nf.cutoff, "> 0 (infinity for all pairs)");
+    require(std::isfinite(nf.taper) && nf.taper >= 0.0 && nf.taper <= 1.0, "near-field taper",
+            nf.taper, "in [0, 1] (a fraction of the cut-off; 0 = sharp)");
+  }
+  const auto& dr = m.drag;
+  if (dr.model != DragModel::None) {
+    require(dr.rhoGas >= 0.0 && std::isfinite(dr.rhoGas), "drag gas density rho_g", dr.rhoGas,
+            "finite and >= 0");
+    require(dr.muGas > 0.0 && std::isfinite(dr.muGas), "drag gas viscosity mu_g", dr.muGas,
+            "finite and > 0");
+    finiteVec(dr.gasVelocity, "drag gas velocity");
+  }
+  const auto& reg = m.lorentz.region;
+  if (reg.kind == FieldRegion::Kind::HalfSpace) {
+    finiteVec(reg.normal, "field region normal");
+    require(std::isfinite(reg.offset), "field region offset", reg.offset, "finite");
+  }
+  for (std::size_t w = 0; w < m.walls.size(); ++w) {
+    const Wall& wall = m.walls[w];
+    const std::string name = "wall " + std::to_string(w);
+    finiteVec(wall.plane.point, (name + " point").c_str());
+    const double len = norm(wall.plane.normal);
+    require(std::abs(len - 1.0) < 1e-9, (name + " normal length").c_str(), len,
+            "1 (a unit vector)");
+    require(wall.species < speciesCount, (name + " species").c_str(), wall.species,
+            "an existing species id");
+    require(wall.temperature > 0.0 && std::isfinite(wall.temperature),
+            (name + " temperature").c_str(), wall.temperature, "finite and > 0 [K]");
+  }
+}
+
+} // namespace electrodem
