@@ -106,6 +106,31 @@ if(ELECTRODEM_BUILD_APPS)
   add_subdirectory(apps)
 endif()
 
+# The Python module (issue 13; python/, docs/python.md): on by default when pybind11 and a
+# Python 3 with its headers are found. Debian's /usr/bin/python3 is preferred (it has NumPy
+# and pytest from Debian's packages; a python3 earlier on PATH, e.g. pyenv's, may not):
+# -DPython3_EXECUTABLE=... picks another. Off for sanitizer and fuzz builds (the module
+# would need the sanitizer runtime preloaded into the interpreter).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+set(electrodem_python_default OFF)
+if(NOT ELECTRODEM_BUILD_FUZZ AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+  if(Python3_FOUND)
+    find_package(pybind11 CONFIG QUIET)
+    if(pybind11_FOUND)
+      set(electrodem_python_default ON)
+    endif()
+  endif()
+endif()
+option(ELECTRODEM_BUILD_PYTHON "Build the Python module (pybind11)" ${electrodem_python_default})
+if(ELECTRODEM_BUILD_PYTHON)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  add_subdirectory(python)
+endif()
+
 if(ELECTRODEM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

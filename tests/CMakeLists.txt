@@ -85,3 +85,19 @@ if(TARGET electrodem)
     set_tests_properties(cli.${stem} PROPERTIES LABELS cli TIMEOUT 300)
   endforeach()
 endif()
+
+# The Python module's pytest suite (python/tests; label python), run with the interpreter the
+# module was built for, the module's folder on PYTHONPATH and the CLI for comparisons.
+if(TARGET electrodem_python)
+  set(python_test_env "PYTHONPATH=path_list_prepend:$<TARGET_FILE_DIR:electrodem_python>"
+      "OMP_NUM_THREADS=set:1" "MPLBACKEND=set:Agg" "PYTHONDONTWRITEBYTECODE=set:1")
+  if(TARGET electrodem)
+    list(APPEND python_test_env "ELECTRODEM_CLI=set:$<TARGET_FILE:electrodem>")
+  endif()
+  add_test(NAME python.pytest
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${PROJECT_SOURCE_DIR}/python/tests
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 120
+                       ENVIRONMENT_MODIFICATION "${python_test_env}")
+endif()

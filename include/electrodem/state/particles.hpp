@@ -90,6 +90,11 @@ public:
   std::uint32_t species(std::size_t i) const { return species_[i]; }
   std::span<const double> radii() const { return radius_; }
   std::span<const double> masses() const { return mass_; }
+  std::span<const double> charges() const { return charge_; }
+  std::span<const double> temperatures() const { return temperature_; }
+  std::span<const std::int8_t> signs() const { return sign_; }
+  /// Species indices into the SpeciesTable, one per particle.
+  std::span<const std::uint32_t> speciesIndices() const { return species_; }
 
   // Bookkeeping.
   /// The persistent id of the particle at index i (its index at add() unless removals have

@@ -1,0 +1,15 @@
+# The Python module `electrodem` (issue 13, deliverable 6): python/electrodem_module.cpp, built
+# into ${PROJECT_BINARY_DIR}/python/ (PYTHONPATH=build/release/python; docs/python.md).
+pybind11_add_module(electrodem_python MODULE NO_EXTRAS electrodem_module.cpp)
+set_target_properties(electrodem_python PROPERTIES OUTPUT_NAME electrodem
+                      LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+target_link_libraries(electrodem_python PRIVATE electrodem::io electrodem_warnings)
+target_compile_definitions(electrodem_python PRIVATE ELECTRODEM_VERSION="${PROJECT_VERSION}")
+# A shared module needs position-independent code in the static libraries it links.
+# -fno-semantic-interposition keeps the inlining of -fPIE (Debian's default), so the CLI and
+# the tests run the same code as without the module.
+set_target_properties(electrodem_core electrodem_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(electrodem_core PRIVATE -fno-semantic-interposition)
+  target_compile_options(electrodem_io PRIVATE -fno-semantic-interposition)
+endif()

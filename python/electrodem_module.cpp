@@ -1,0 +1,699 @@
+// The Python module `electrodem` (issue 13, deliverable 6): scenarios from files or dicts,
+// a Simulation stepped from Python, zero-copy NumPy views of the particle store, observables,
+// and the library's exceptions as Python exceptions with the same messages. The API is
+// described in docs/python.md.
+#include "electrodem/core/error.hpp"
+#include "electrodem/integrate/integrator.hpp"
+#include "electrodem/io/output.hpp"
+#include "electrodem/io/scenario.hpp"
+#include "electrodem/sim/diagnose.hpp"
+#include "electrodem/sim/domain.hpp"
+#include "electrodem/sim/observables.hpp"
+#include "electrodem/sim/run.hpp"
+#include "electrodem/sim/system.hpp"
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace py = pybind11;
+using namespace electrodem;
+
+namespace {
+
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
+
+// ------------------------------------------------------------------ dict -> TOML text
+//
+// A scenario given as a Python dict is written as TOML text and read by io::parseScenario, so
+// that its validation and its messages are exactly those of a file. Tables become [a.b]
+// sections, lists of dicts [[a.b]] arrays of tables, everything else inline values.
+
+bool isBareKey(const std::string& k) {
+  return !k.empty() && std::all_of(k.begin(), k.end(), [](char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-';
+  });
+}
+
+/// A TOML basic string (the output layer's quoting: ", \\ and control characters escaped).
+std::string tomlString(const std::string& s) {
+  return quotedString(s);
+}
+
+std::string tomlKey(const std::string& k) {
+  return isBareKey(k) ? k : tomlString(k);
+}
+
+std::string joinPath(const std::string& prefix, const std::string& key) {
+  return prefix.empty() ? tomlKey(key) : prefix + "." + tomlKey(key);
+}
+
+bool isSequence(py::handle v) {
+  return !py::isinstance<py::str>(v) && !py::isinstance<py::bytes>(v) &&
+         (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v) ||
+          py::isinstance<py::array>(v));
+}
+
+bool isListOfDicts(py::handle v) {
+  if (!isSequence(v) || py::isinstance<py::array>(v)) return false;
+  const py::sequence seq = py::reinterpret_borrow<py::sequence>(v);
+  if (seq.size() == 0) return false;
+  for (const auto item : seq)
+    if (!py::isinstance<py::dict>(item)) return false;
+  return true;
+}
+
+std::string keyString(py::handle k, const std::string& where) {
+  if (!py::isinstance<py::str>(k))
+    throw py::type_error("scenario dict: " + (where.empty() ? std::string("a") : where) +
+                         " key is " + py::repr(k).cast<std::string>() + "; accepted: string keys");
+  return k.cast<std::string>();
+}
+
+std::string inlineValue(py::handle v, const std::string& where);
+
+std::string inlineTable(py::handle d, const std::string& where) {
+  std::string out = "{ ";
+  bool first = true;
+  for (const auto& [k, val] : py::reinterpret_borrow<py::dict>(d)) {
+    const std::string key = keyString(k, where);
+    out += (first ? "" : ", ") + tomlKey(key) + " = " + inlineValue(val, where + "." + key);
+    first = false;
+  }
+  return out + (first ? "}" : " }");
+}
+
+std::string inlineValue(py::handle v, const std::string& where) {
+  // numpy scalars: np.float64 is a float; np.bool_ and the integer types are not bool/int.
+  if (py::isinstance<py::bool_>(v) ||
+      py::type::of(v).attr("__name__").cast<std::string>() == "bool_")
+    return py::bool_(py::reinterpret_borrow<py::object>(v)) ? "true" : "false";
+  if (py::isinstance<py::float_>(v)) {
+    const double x = v.cast<double>();
+    if (std::isnan(x)) return "nan";
+    if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+    return py::repr(py::float_(x)).cast<std::string>(); // shortest round trip: 0.1, 1e-05
+  }
+  if (py::isinstance<py::int_>(v) || PyIndex_Check(v.ptr()))
+    return py::str(py::int_(py::reinterpret_borrow<py::object>(v))).cast<std::string>();
+  if (py::isinstance<py::str>(v)) return tomlString(v.cast<std::string>());
+  if (py::hasattr(v, "__float__") && !isSequence(v))
+    return inlineValue(py::float_(py::reinterpret_borrow<py::object>(v)), where);
+  if (py::isinstance<py::dict>(v)) return inlineTable(v, where);
+  if (isSequence(v)) {
+    std::string out = "[";
+    bool first = true;
+    std::size_t i = 0;
+    for (const auto item : py::reinterpret_borrow<py::iterable>(v)) {
+      out += (first ? "" : ", ") + inlineValue(item, where + "[" + std::to_string(i++) + "]");
+      first = false;
+    }
+    return out + "]";
+  }
+  throw py::type_error("scenario dict: " + where + " is " + py::repr(v).cast<std::string>() + " (" +
+                       py::type::of(v).attr("__name__").cast<std::string>() +
+                       "); accepted: a bool, int, float, str, list or dict");
+}
+
+/// Writes the table `d` at `path` (empty: the root): its plain keys, then its tables, then its
+/// arrays of tables, each under its header.
+void emitTable(py::handle d, const std::string& path, const std::string& where, bool header,
+               bool arrayElement, std::string& out) {
+  if (header) out += arrayElement ? "[[" + path + "]]\n" : "[" + path + "]\n";
+  const auto dict = py::reinterpret_borrow<py::dict>(d);
+  for (const auto& [k, v] : dict) {
+    const std::string key = keyString(k, where);
+    if (py::isinstance<py::dict>(v) || isListOfDicts(v)) continue;
+    out += tomlKey(key) + " = " + inlineValue(v, where.empty() ? key : where + "." + key) + "\n";
+  }
+  for (const auto& [k, v] : dict) {
+    const std::string key = keyString(k, where);
+    const std::string w = where.empty() ? key : where + "." + key;
+    if (py::isinstance<py::dict>(v)) {
+      out += "\n";
+      emitTable(v, joinPath(path, key), w, true, false, out);
+    }
+  }
+  for (const auto& [k, v] : dict) {
+    const std::string key = keyString(k, where);
+    const std::string w = where.empty() ? key : where + "." + key;
+    if (!isListOfDicts(v)) continue;
+    std::size_t i = 0;
+    for (const auto item : py::reinterpret_borrow<py::sequence>(v)) {
+      out += "\n";
+      emitTable(item, joinPath(path, key), w + "[" + std::to_string(i++) + "]", true, true, out);
+    }
+  }
+}
+
+std::string dictToToml(const py::dict& d) {
+  std::string out;
+  emitTable(d, "", "", false, false, out);
+  return out;
+}
+
+/// overrides: a dict {"key.path": value} (a str value is taken as --set takes its text; any
+/// other value is written as TOML) or a list of "key.path=value" strings (the CLI's --set).
+std::vector<std::string> overrideStrings(const py::object& overrides) {
+  std::vector<std::string> out;
+  if (overrides.is_none()) return out;
+  if (py::isinstance<py::dict>(overrides)) {
+    for (const auto& [k, v] : py::reinterpret_borrow<py::dict>(overrides)) {
+      const std::string key = keyString(k, "override");
+      out.push_back(key + "=" +
+                    (py::isinstance<py::str>(v) ? v.cast<std::string>() : inlineValue(v, key)));
+    }
+    return out;
+  }
+  if (py::isinstance<py::str>(overrides))
+    throw py::type_error("overrides: a dict {\"key.path\": value} or a list of \"key.path=value\" "
+                         "strings; got a single string");
+  for (const auto item : py::reinterpret_borrow<py::iterable>(overrides)) {
+    if (!py::isinstance<py::str>(item))
+      throw py::type_error("overrides: each entry of a list must be a \"key.path=value\" string, "
+                           "got " +
+                           py::repr(item).cast<std::string>());
+    out.push_back(item.cast<std::string>());
+  }
+  return out;
+}
+
+// ------------------------------------------------------------------ scenarios
+
+std::string pathString(const py::object& p) {
+  return py::str(py::module_::import("os").attr("fspath")(p)).cast<std::string>();
+}
+
+io::Scenario loadAny(const py::object& source, const py::object& overrides) {
+  const std::vector<std::string> sets = overrideStrings(overrides);
+  if (py::isinstance<py::dict>(source)) {
+    const std::string text = dictToToml(source.cast<py::dict>());
+    return io::parseScenario(text, "<dict>", sets);
+  }
+  if (py::isinstance<io::Scenario>(source)) {
+    if (!sets.empty()) // through the resolved text, so the overrides are checked as usual
+      return io::parseScenario(io::resolvedToml(source.cast<const io::Scenario&>()),
+                               source.cast<const io::Scenario&>().fileName, sets);
+    return source.cast<io::Scenario>();
+  }
+  return io::loadScenario(pathString(source), sets);
+}
+
+// ------------------------------------------------------------------ the simulation
+
+/// A callback asked to stop (returned True).
+struct StopRequested {};
+
+class Simulation {
+public:
+  explicit Simulation(const io::Scenario& sc) {
+    io::BuiltScenario b = io::build(sc);
+    name_ = b.name;
+    duration_ = b.duration;
+    outputInterval_ = b.outputInterval;
+    domain_ = b.domain;
+    implicit_ = b.implicit;
+    for (std::size_t k = 0; k < b.species.size(); ++k) speciesNames_.push_back(b.species[k].name);
+    integ_ = b.makeIntegrator();
+    sys_ = std::make_unique<System>(std::move(b.particles), b.species, b.model, b.neighbors);
+  }
+
+  System& sys() { return *sys_; }
+  const System& sys() const { return *sys_; }
+  Integrator& integ() { return *integ_; }
+  const std::string& name() const { return name_; }
+  double duration() const { return duration_; }
+  double outputInterval() const { return outputInterval_; }
+  bool implicit() const { return implicit_; }
+  const std::vector<std::string>& speciesNames() const { return speciesNames_; }
+  std::size_t steps() const { return steps_; }
+  std::size_t restarts() const { return restarts_; }
+  std::uint64_t lost() const { return lost_; }
+  std::size_t frames() const { return frames_; }
+
+  /// After every accepted step: the [domain] test (on_exit = "error" throws SolverError,
+  /// "remove" removes the particles outside), then the counters.
+  void afterStep(const StepRecord& rec) {
+    if (domain_) {
+      if (domain_->onExit == OnExit::Remove) {
+        std::vector<std::size_t> gone = allOutside(sys_->particles(), *domain_);
+        std::erase_if(gone,
+                      [&](std::size_t i) { return !isFinite(sys_->particles().position(i)); });
+        if (!gone.empty()) {
+          lost_ += gone.size();
+          removeParticles(*sys_, *integ_, gone);
+        }
+      } else {
+        checkDomain(*sys_, *domain_);
+      }
+    }
+    ++steps_;
+    restarts_ += static_cast<std::size_t>(rec.restarts);
+  }
+
+  StepRecord step(double tLimit) {
+    if (!(tLimit > sys_->time()))
+      throw InvalidArgument("step: t_limit must be > the time " + formatNumber(sys_->time()) +
+                            " s, got " + formatNumber(tLimit));
+    StepRecord rec;
+    {
+      py::gil_scoped_release release;
+      rec = integ_->step(*sys_, tLimit);
+      afterStep(rec);
+    }
+    return rec;
+  }
+
+  /// Steps to t; callback(sim, record) after each accepted step whose count is a multiple of
+  /// `every` (the GIL held then; without a callback the GIL is released and only taken to check for
+  /// Ctrl-C).
+  std::size_t advanceTo(double t, const py::object& callback, std::size_t every,
+                        const py::object& self) {
+    if (!(t >= sys_->time()))
+      throw InvalidArgument("advance_to: t must be >= the time " + formatNumber(sys_->time()) +
+                            " s, got " + formatNumber(t));
+    if (every == 0) throw InvalidArgument("advance_to: every must be >= 1, got 0");
+    const std::size_t before = steps_;
+    try {
+      if (callback.is_none()) {
+        py::gil_scoped_release release;
+        ::electrodem::advanceTo(*sys_, *integ_, t, [&](const System&, const StepRecord& rec) {
+          afterStep(rec);
+          if ((steps_ - before) % 64 == 0) {
+            py::gil_scoped_acquire acquire;
+            if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+          }
+        });
+      } else {
+        ::electrodem::advanceTo(*sys_, *integ_, t, [&](const System&, const StepRecord& rec) {
+          afterStep(rec);
+          if (steps_ % every != 0) return;
+          const py::object r = callback(self, rec);
+          if (py::isinstance<py::bool_>(r) && r.cast<bool>()) throw StopRequested{};
+        });
+      }
+    } catch (const StopRequested&) {
+    }
+    return steps_ - before;
+  }
+
+  /// Runs to `until` (default: the scenario's duration) through the frame times
+  /// k * output_interval, calling onFrame(sim, k) at each (frame 0 at the start when the
+  /// simulation stands at t = 0).
+  std::size_t run(std::optional<double> until, const py::object& onFrame, const py::object& onStep,
+                  std::size_t every, const py::object& self) {
+    const double tEnd = until ? *until : duration_;
+    if (!(tEnd >= sys_->time()))
+      throw InvalidArgument("run: until must be >= the time " + formatNumber(sys_->time()) +
+                            " s, got " + formatNumber(tEnd));
+    const std::size_t before = frames_;
+    auto frame = [&](std::size_t k) { // false: the callback asked to stop
+      ++frames_;
+      if (onFrame.is_none()) return true;
+      const py::object r = onFrame(self, k);
+      return !(py::isinstance<py::bool_>(r) && r.cast<bool>());
+    };
+    if (sys_->time() == 0.0 && frames_ == 0 && !frame(0)) return frames_ - before;
+    // The frame times as the CLI takes them: min(k * output_interval, end).
+    auto frameTime = [&](std::size_t k) {
+      return std::min(static_cast<double>(k) * outputInterval_, tEnd);
+    };
+    std::size_t k = 1;
+    while (frameTime(k) <= sys_->time() && frameTime(k) < tEnd) ++k;
+    while (sys_->time() < tEnd) {
+      const double target = frameTime(k);
+      advanceTo(target, onStep, every, self);
+      if (sys_->time() < target) break; // a step callback asked to stop
+      if (!frame(k)) break;
+      ++k;
+    }
+    return frames_ - before;
+  }
+
+  /// Steps to `until` and returns the rows of timeseries.csv (every `every`-th step) as NumPy
+  /// arrays by column.
+  py::dict timeSeries(std::optional<double> until, std::size_t every) {
+    const double tEnd = until ? *until : duration_;
+    if (!(tEnd >= sys_->time()))
+      throw InvalidArgument("time_series: until must be >= the time " + formatNumber(sys_->time()) +
+                            " s, got " + formatNumber(tEnd));
+    if (every == 0) throw InvalidArgument("time_series: every must be >= 1, got 0");
+    std::vector<std::uint64_t> step, sweeps, restarts, contacts, bonds, clusters, substrate, ge20,
+        lost;
+    std::vector<double> t, dt, error, ket, ker, eps;
+    {
+      py::gil_scoped_release release;
+      ::electrodem::advanceTo(*sys_, *integ_, tEnd, [&](const System&, const StepRecord& rec) {
+        afterStep(rec);
+        if (steps_ % every != 0) return;
+        const Observables o = observe(*sys_);
+        step.push_back(steps_);
+        t.push_back(rec.t);
+        dt.push_back(rec.dt);
+        sweeps.push_back(static_cast<std::uint64_t>(rec.sweeps));
+        error.push_back(rec.error);
+        restarts.push_back(static_cast<std::uint64_t>(rec.restarts));
+        ket.push_back(rec.kineticTranslational);
+        ker.push_back(rec.kineticRotational);
+        contacts.push_back(o.contacts);
+        bonds.push_back(o.bonds);
+        clusters.push_back(o.clusters);
+        substrate.push_back(o.substrateContacts);
+        eps.push_back(o.largestEps);
+        ge20.push_back(o.clustersAtLeast20);
+        lost.push_back(lost_);
+      });
+    }
+    py::dict d;
+    auto col = [&](const char* name, const auto& v) { d[name] = py::array(py::cast(v)); };
+    col("step", step);
+    col("t", t);
+    col("dt", dt);
+    col("sweeps", sweeps);
+    col("error", error);
+    col("restarts", restarts);
+    col("ke_translational", ket);
+    col("ke_rotational", ker);
+    col("contacts", contacts);
+    col("bonds", bonds);
+    col("clusters", clusters);
+    col("substrate_contacts", substrate);
+    col("largest_eps", eps);
+    col("clusters_ge20", ge20);
+    col("lost", lost);
+    return d;
+  }
+
+private:
+  std::unique_ptr<System> sys_;
+  std::unique_ptr<Integrator> integ_;
+  std::string name_;
+  double duration_ = 0.0, outputInterval_ = 0.0;
+  std::optional<DomainBox> domain_;
+  bool implicit_ = true;
+  std::vector<std::string> speciesNames_;
+  std::size_t steps_ = 0, restarts_ = 0, frames_ = 0;
+  std::uint64_t lost_ = 0;
+};
+
+/// A read-only NumPy view of `n` rows of `cols` values of T at `data`, rows `rowStride` bytes
+/// apart, that keeps `owner` alive.
+template <class T>
+py::array view(const T* data, std::size_t n, std::size_t cols, std::size_t rowStride,
+               py::handle owner) {
+  static T empty{};
+  const T* p = data != nullptr ? data : &empty; // an empty store: a valid pointer, no allocation
+  py::array a =
+      cols == 0
+          ? py::array(py::dtype::of<T>(), {static_cast<py::ssize_t>(n)},
+                      {static_cast<py::ssize_t>(rowStride)}, p, owner)
+          : py::array(py::dtype::of<T>(),
+                      {static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(cols)},
+                      {static_cast<py::ssize_t>(rowStride), static_cast<py::ssize_t>(sizeof(T))}, p,
+                      owner);
+  a.attr("setflags")(py::arg("write") = false);
+  return a;
+}
+
+py::array vec3View(std::span<const Vec3> v, py::handle owner) {
+  return view<double>(v.empty() ? nullptr : &v.front().x, v.size(), 3, sizeof(Vec3), owner);
+}
+template <class T>
+py::array scalarView(std::span<const T> v, py::handle owner) {
+  return view<T>(v.empty() ? nullptr : v.data(), v.size(), 0, sizeof(T), owner);
+}
+
+/// The property getters of the views: `self` is the Simulation, which the view keeps alive.
+template <std::span<const Vec3> (ParticleStore::*Get)() const>
+py::array vec3Property(const py::object& self) {
+  return vec3View((std::as_const(self.cast<Simulation&>().sys().particles()).*Get)(), self);
+}
+template <class T, std::span<const T> (ParticleStore::*Get)() const>
+py::array scalarProperty(const py::object& self) {
+  return scalarView((std::as_const(self.cast<Simulation&>().sys().particles()).*Get)(), self);
+}
+
+const char* failureKindName(FailureKind k) {
+  switch (k) {
+  case FailureKind::StepFloor:
+    return "step_floor";
+  case FailureKind::Diverged:
+    return "diverged";
+  case FailureKind::NonFinite:
+    return "non_finite";
+  case FailureKind::LeftDomain:
+    return "left_domain";
+  case FailureKind::Unspecified:
+    break;
+  }
+  return "unspecified";
+}
+
+const char* const kViewLifetime =
+    " A read-only NumPy view of the simulation's particle store (no copy): it changes as the "
+    "simulation steps, and it keeps the Simulation alive. It is valid while the particle count "
+    "stays the same: when particles are removed ([domain] on_exit = \"remove\") or added, take "
+    "a fresh view (an old one then shows stale rows). Copy it (np.array(view)) to keep values.";
+
+std::string viewDoc(const std::string& what) {
+  return what + "." + kViewLifetime;
+}
+
+} // namespace
+
+PYBIND11_MODULE(electrodem, m) {
+  m.doc() = "electrodem: discrete element simulation of electrically driven powder deposition "
+            "(Zohdi 2017). Scenarios from TOML files or dicts, a Simulation to step from Python, "
+            "zero-copy NumPy views of the particles, observables. See docs/python.md.";
+
+  // ---------------------------------------------------------------- exceptions
+  static py::exception<io::ScenarioError> scenarioError(m, "ScenarioError", PyExc_ValueError);
+  scenarioError.doc() = "A bad scenario (file, dict or override): the message is the CLI's.";
+  static py::exception<OutputError> outputError(m, "OutputError", PyExc_OSError);
+  outputError.doc() = "An output file or folder could not be written.";
+  static py::exception<SolverError> solverError(m, "SolverError", PyExc_RuntimeError);
+  solverError.doc() =
+      "The solver could not continue (step floor, divergence, non-finite state, a particle left "
+      "the [domain]); .kind names which ('step_floor', 'diverged', 'non_finite', "
+      "'left_domain', 'unspecified').";
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const SolverError& e) {
+      py::object exc = py::handle(solverError.ptr())(e.what());
+      exc.attr("kind") = failureKindName(e.kind());
+      PyErr_SetObject(solverError.ptr(), exc.ptr());
+    } catch (const io::ScenarioError& e) {
+      PyErr_SetString(scenarioError.ptr(), e.what());
+    } catch (const OutputError& e) {
+      PyErr_SetString(outputError.ptr(), e.what());
+    }
+  });
+
+  // ---------------------------------------------------------------- records
+  py::class_<StepRecord>(m, "StepRecord", "What one accepted step reports.")
+      .def_readonly("t", &StepRecord::t, "time after the step [s]")
+      .def_readonly("dt", &StepRecord::dt, "size of the accepted step [s]")
+      .def_readonly("sweeps", &StepRecord::sweeps, "fixed-point sweeps (1 for explicit)")
+      .def_readonly("error", &StepRecord::error, "final iteration error (0 for explicit)")
+      .def_readonly("restarts", &StepRecord::restarts, "rejected attempts before acceptance")
+      .def_readonly("kinetic_translational", &StepRecord::kineticTranslational, "sum m v^2 / 2 [J]")
+      .def_readonly("kinetic_rotational", &StepRecord::kineticRotational, "sum I w^2 / 2 [J]")
+      .def_readonly("next_dt", &StepRecord::nextDt, "step size proposed for the next step [s]")
+      .def("__repr__", [](const StepRecord& r) {
+        return "StepRecord(t=" + formatNumber(r.t) + ", dt=" + formatNumber(r.dt) +
+               ", sweeps=" + std::to_string(r.sweeps) + ", restarts=" + std::to_string(r.restarts) +
+               ")";
+      });
+
+  py::class_<Observables>(m, "Observables",
+                          "Summary of one state (the columns of timeseries.csv; "
+                          "sim/observables.hpp).")
+      .def_readonly("contacts", &Observables::contacts, "touching particle-particle pairs")
+      .def_readonly("wall_contacts", &Observables::wallContacts, "touching particle-wall pairs")
+      .def_readonly("bonds", &Observables::bonds, "bonded entries (pairs and walls)")
+      .def_readonly("clusters", &Observables::clusters, "connected groups, singletons included")
+      .def_readonly("clusters_ge20", &Observables::clustersAtLeast20,
+                    "clusters of at least 20 particles")
+      .def_readonly("largest_cluster", &Observables::largestCluster,
+                    "particles in the largest cluster")
+      .def_readonly("substrate_contacts", &Observables::substrateContacts,
+                    "particles touching at least one wall")
+      .def_readonly("largest_eps", &Observables::largestEps, "largest overlap eps (2.4)")
+      .def_readonly("largest_acting_eps", &Observables::largestActingEps,
+                    "largest eps a contact law acts on")
+      .def("as_dict",
+           [](const Observables& o) {
+             py::dict d;
+             d["contacts"] = o.contacts;
+             d["wall_contacts"] = o.wallContacts;
+             d["bonds"] = o.bonds;
+             d["clusters"] = o.clusters;
+             d["clusters_ge20"] = o.clustersAtLeast20;
+             d["largest_cluster"] = o.largestCluster;
+             d["substrate_contacts"] = o.substrateContacts;
+             d["largest_eps"] = o.largestEps;
+             d["largest_acting_eps"] = o.largestActingEps;
+             return d;
+           })
+      .def("__repr__", [](const Observables& o) {
+        return "Observables(contacts=" + std::to_string(o.contacts) +
+               ", wall_contacts=" + std::to_string(o.wallContacts) +
+               ", bonds=" + std::to_string(o.bonds) + ", clusters=" + std::to_string(o.clusters) +
+               ", substrate_contacts=" + std::to_string(o.substrateContacts) +
+               ", largest_eps=" + formatNumber(o.largestEps) + ")";
+      });
+
+  // ---------------------------------------------------------------- scenarios
+  py::class_<io::Scenario>(m, "Scenario",
+                           "A parsed and validated scenario (defaults filled in). Make one with "
+                           "electrodem.load(path_or_dict, overrides=...).")
+      .def_readonly("file_name", &io::Scenario::fileName, "as given ('<dict>' for a dict)")
+      .def_readonly("name", &io::Scenario::name)
+      .def_readonly("duration", &io::Scenario::duration, "[scenario] duration [s]")
+      .def_readonly("output_interval", &io::Scenario::outputInterval,
+                    "[scenario] output_interval [s]")
+      .def_readonly("seed", &io::Scenario::seed)
+      .def_property_readonly("species_names",
+                             [](const io::Scenario& s) {
+                               std::vector<std::string> n;
+                               for (const auto& sp : s.species) n.push_back(sp.name);
+                               return n;
+                             })
+      .def("resolved_toml", &io::resolvedToml,
+           "Every parameter as used, defaults filled in, as TOML (scenario.resolved.toml).")
+      .def("__repr__", [](const io::Scenario& s) {
+        return "<electrodem.Scenario '" + s.name + "' from " + s.fileName + ">";
+      });
+
+  m.def("load", &loadAny, py::arg("source"), py::arg("overrides") = py::none(),
+        "Reads a scenario: source is a path (str or os.PathLike) to a TOML file, a dict with "
+        "the file's schema (tables as dicts, [[arrays of tables]] as lists of dicts), or a "
+        "Scenario. overrides: {'key.path': value} (a str value is taken as the CLI's --set "
+        "takes its text: 'integrator.scheme': 'verlet'; other values are written as TOML) or a "
+        "list of 'key.path=value' strings. Raises ScenarioError (a ValueError) with the CLI's "
+        "message.");
+  m.def(
+      "parse",
+      [](const std::string& text, const std::string& fileName, const py::object& overrides) {
+        return io::parseScenario(text, fileName, overrideStrings(overrides));
+      },
+      py::arg("text"), py::arg("file_name") = "<string>", py::arg("overrides") = py::none(),
+      "Parses scenario TOML text; file_name is used in messages and for a relative "
+      "particles.csv path.");
+  m.def(
+      "to_toml", [](const py::dict& d) { return dictToToml(d); }, py::arg("scenario"),
+      "The TOML text load() makes of a scenario dict (and parses as '<dict>').");
+
+  // ---------------------------------------------------------------- the simulation
+  py::class_<Simulation>(m, "Simulation",
+                         "A running simulation: the scenario's particles, force model and "
+                         "integrator (io::build, System, makeIntegrator).")
+      .def(py::init([](const py::object& source, const py::object& overrides) {
+             return std::make_unique<Simulation>(loadAny(source, overrides));
+           }),
+           py::arg("scenario"), py::arg("overrides") = py::none(),
+           "scenario: a Scenario, a path or a dict (as electrodem.load). Raises ScenarioError "
+           "when it cannot be built (e.g. RSA could not place every sphere).")
+      .def("step", &Simulation::step, py::arg("t_limit") = std::numeric_limits<double>::infinity(),
+           "Advances by one accepted step, never past t_limit; returns its StepRecord. "
+           "Releases the GIL while it steps.")
+      .def(
+          "advance_to",
+          [](py::object self, double t, const py::object& callback, std::size_t every) {
+            return self.cast<Simulation&>().advanceTo(t, callback, every, self);
+          },
+          py::arg("t"), py::arg("callback") = py::none(), py::arg("every") = 1,
+          "Steps until the time is exactly t (sim/run.hpp advanceTo); returns the number of "
+          "accepted steps. callback(sim, record), when given, is called after every accepted "
+          "step whose count (sim.steps, from the simulation's first step) is a multiple of "
+          "`every`, with the GIL held; returning True stops early. Without a callback the "
+          "GIL is released while it runs (Ctrl-C is still seen every 64 steps).")
+      .def(
+          "run",
+          [](py::object self, std::optional<double> until, const py::object& onFrame,
+             const py::object& onStep, std::size_t every) {
+            return self.cast<Simulation&>().run(until, onFrame, onStep, every, self);
+          },
+          py::arg("until") = py::none(), py::arg("on_frame") = py::none(),
+          py::arg("on_step") = py::none(), py::arg("every") = 1,
+          "Runs to `until` (default: the scenario's duration) through the CLI's frame times "
+          "k * output_interval (the last one the end time). on_frame(sim, k) is called at each "
+          "frame time reached, frame 0 at the start when the simulation stands at t = 0 with no "
+          "frame yet; on_step(sim, record) after every `every`-th step as in advance_to. A "
+          "callback returning True stops. Returns the number of frames reached. Writes no "
+          "files.")
+      .def("time_series", &Simulation::timeSeries, py::arg("until") = py::none(),
+           py::arg("every") = 1,
+           "Steps to `until` (default: the scenario's duration) and returns the rows of "
+           "timeseries.csv for every `every`-th accepted step (counted from the first step of "
+           "the simulation) as a dict of NumPy arrays by column: step, t, dt, sweeps, error, "
+           "restarts, ke_translational, ke_rotational, contacts, bonds, clusters, "
+           "substrate_contacts, largest_eps, clusters_ge20, lost. Releases the GIL.")
+      .def(
+          "observe", [](const Simulation& s) { return observe(s.sys()); },
+          "Observables of the current state (contacts, bonds, clusters, substrate contacts, "
+          "largest overlap).")
+      .def_property_readonly(
+          "time", [](const Simulation& s) { return s.sys().time(); }, "simulated time [s]")
+      .def_property_readonly(
+          "dt", [](Simulation& s) { return s.integ().currentDt(); },
+          "step size the next step will try [s]")
+      .def_property_readonly("steps", &Simulation::steps, "accepted steps so far")
+      .def_property_readonly("restarts", &Simulation::restarts, "rejected attempts so far")
+      .def_property_readonly("frames", &Simulation::frames, "frames run() has reached")
+      .def_property_readonly("lost", &Simulation::lost,
+                             "particles removed for leaving the [domain] (on_exit = \"remove\")")
+      .def_property_readonly("name", &Simulation::name)
+      .def_property_readonly("duration", &Simulation::duration, "the scenario's duration [s]")
+      .def_property_readonly("output_interval", &Simulation::outputInterval, "[s]")
+      .def_property_readonly("implicit", &Simulation::implicit,
+                             "True for the implicit scheme, False for velocity Verlet")
+      .def_property_readonly("species_names", &Simulation::speciesNames,
+                             "species names; `species` holds indices into this list")
+      .def_property_readonly(
+          "particle_generation", [](const Simulation& s) { return s.sys().particleGeneration(); },
+          "counts removals: a view taken at another generation is stale")
+      .def("__len__", [](const Simulation& s) { return s.sys().particles().size(); })
+      .def_property_readonly("positions", &vec3Property<&ParticleStore::positions>,
+                             viewDoc("Particle centres, shape (N, 3), float64 [m]").c_str())
+      .def_property_readonly("velocities", &vec3Property<&ParticleStore::velocities>,
+                             viewDoc("Velocities, shape (N, 3), float64 [m/s]").c_str())
+      .def_property_readonly("spins", &vec3Property<&ParticleStore::angularVelocities>,
+                             viewDoc("Angular velocities, shape (N, 3), float64 [rad/s]").c_str())
+      .def_property_readonly("radii", &scalarProperty<double, &ParticleStore::radii>,
+                             viewDoc("Radii, shape (N,), float64 [m]").c_str())
+      .def_property_readonly("masses", &scalarProperty<double, &ParticleStore::masses>,
+                             viewDoc("Masses, shape (N,), float64 [kg]").c_str())
+      .def_property_readonly("charges", &scalarProperty<double, &ParticleStore::charges>,
+                             viewDoc("Charges q_i, shape (N,), float64 [C]").c_str())
+      .def_property_readonly("temperatures", &scalarProperty<double, &ParticleStore::temperatures>,
+                             viewDoc("Temperatures, shape (N,), float64 [K]").c_str())
+      .def_property_readonly(
+          "species", &scalarProperty<std::uint32_t, &ParticleStore::speciesIndices>,
+          viewDoc("Species indices into species_names, shape (N,), uint32").c_str())
+      .def_property_readonly(
+          "ids", &scalarProperty<std::uint64_t, &ParticleStore::ids>,
+          viewDoc("Persistent particle ids (what the outputs report), shape (N,), uint64").c_str())
+      .def("__repr__", [](const Simulation& s) {
+        return "<electrodem.Simulation '" + s.name() +
+               "': " + std::to_string(s.sys().particles().size()) +
+               " particles, t = " + formatNumber(s.sys().time()) + " s, " +
+               std::to_string(s.steps()) + " steps>";
+      });
+
+  m.attr("__version__") = ELECTRODEM_VERSION;
+}

@@ -1,0 +1,147 @@
+"""The Simulation: zero-copy views, stepping, callbacks, observables, errors."""
+import gc
+
+import numpy as np
+import pytest
+
+import electrodem as ed
+from conftest import free_particle
+
+
+def test_views_are_zero_copy_and_read_only(quickstart):
+    sim = ed.Simulation(quickstart, overrides={"scenario.duration": 0.01})
+    p = sim.positions
+    assert p.shape == (len(sim), 3) and p.dtype == np.float64
+    assert p.strides == (24, 8)
+    assert not p.flags.writeable and not p.flags.owndata
+    with pytest.raises(ValueError):
+        p[0, 0] = 1.0
+    assert np.shares_memory(p, sim.positions)
+    assert p.__array_interface__["data"][0] == sim.positions.__array_interface__["data"][0]
+    for name, dtype, shape in [("velocities", np.float64, (len(sim), 3)),
+                               ("spins", np.float64, (len(sim), 3)),
+                               ("radii", np.float64, (len(sim),)),
+                               ("masses", np.float64, (len(sim),)),
+                               ("charges", np.float64, (len(sim),)),
+                               ("temperatures", np.float64, (len(sim),)),
+                               ("species", np.uint32, (len(sim),)),
+                               ("ids", np.uint64, (len(sim),))]:
+        a = getattr(sim, name)
+        assert a.dtype == dtype and a.shape == shape and not a.flags.writeable, name
+    assert set(sim.species) == {0, 1}
+    assert sorted(set(sim.radii)) == [0.05, 0.2]
+    assert (sim.ids == np.arange(len(sim))).all()
+    assert (sim.charges > 0).all()
+    before = p.copy()
+    sim.advance_to(0.005)
+    assert not (p == before).all()  # the view sees the new state
+    assert (p == sim.positions).all()
+    # the view keeps the simulation alive
+    del sim
+    gc.collect()
+    assert np.isfinite(p).all()
+
+
+@pytest.mark.parametrize("scheme", ["verlet", "implicit"])
+def test_free_fall_matches_analytic(scheme):
+    v0 = np.array([0.3, -0.2, 0.1])
+    g = np.array([-9.81, 1.5, 0.0])
+    sim = ed.Simulation(free_particle(velocity=v0, g=g, scheme=scheme))
+    x0 = sim.positions[0].copy()
+    sim.advance_to(0.1)
+    assert sim.time == 0.1
+    t = sim.time
+    expect = x0 + v0 * t + 0.5 * g * t * t
+    # constant acceleration: both schemes integrate it exactly up to rounding
+    np.testing.assert_allclose(sim.positions[0], expect, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(sim.velocities[0], v0 + g * t, rtol=0, atol=1e-12)
+    if scheme == "verlet":
+        assert sim.steps == 100 and sim.dt == 1e-3 and not sim.implicit
+
+
+def test_step_and_t_limit():
+    sim = ed.Simulation(free_particle())
+    r = sim.step()
+    assert r.dt == 1e-3 and r.t == sim.time == 1e-3 and r.sweeps == 1
+    r = sim.step(t_limit=1.5e-3)
+    assert r.t == 1.5e-3 and sim.steps == 2
+    with pytest.raises(ValueError, match="t_limit"):
+        sim.step(t_limit=1e-3)
+
+
+def test_callbacks_called_per_step_and_per_frame():
+    sim = ed.Simulation(free_particle())
+    seen = []
+    n = sim.advance_to(0.01, callback=lambda s, rec: seen.append((s.steps, rec.t)))
+    assert n == 10 and len(seen) == 10
+    assert seen[-1] == (10, 0.01)
+    every = []
+    sim.advance_to(0.03, callback=lambda s, rec: every.append(s.steps), every=4)
+    assert every == [12, 16, 20, 24, 28]
+    # returning True stops
+    calls = []
+    sim.advance_to(0.05, callback=lambda s, rec: calls.append(1) or len(calls) == 3)
+    assert len(calls) == 3 and sim.steps == 33
+
+    sim = ed.Simulation(free_particle())  # duration 0.1, output_interval 0.02
+    frames = []
+    assert sim.run(on_frame=lambda s, k: frames.append((k, s.time))) == 6
+    assert [k for k, _ in frames] == [0, 1, 2, 3, 4, 5]
+    np.testing.assert_allclose([t for _, t in frames], [0, 0.02, 0.04, 0.06, 0.08, 0.1])
+    assert sim.time == 0.1 and sim.frames == 6
+
+    # a callback's exception arrives in Python, the state is that of the last accepted step
+    sim = ed.Simulation(free_particle())
+    def boom(s, rec):
+        if s.steps == 5:
+            raise KeyError("stop here")
+    with pytest.raises(KeyError, match="stop here"):
+        sim.advance_to(0.1, callback=boom)
+    assert sim.steps == 5 and sim.time == pytest.approx(5e-3)
+
+
+def test_observables_and_time_series():
+    # a particle pressed into a wall: one wall contact, one substrate contact
+    d = free_particle()
+    d["species"].append({"name": "wall"})
+    d["walls"] = [{"point": [0.49, 0.0, 0.0], "normal": [1.0, 0.0, 0.0], "species": "wall"}]
+    d["particles"]["inline"][0]["position"] = [0.4995, 0.0, 0.0]
+    d["particles"]["allow_overlap"] = True
+    sim = ed.Simulation(d)
+    o = sim.observe()
+    assert (o.wall_contacts, o.substrate_contacts, o.contacts, o.clusters) == (1, 1, 0, 1)
+    assert o.as_dict()["wall_contacts"] == 1
+    ts = sim.time_series(until=0.02, every=2)
+    assert list(ts["step"]) == list(range(2, 21, 2))
+    assert len(ts["t"]) == 10 and ts["t"][-1] == 0.02
+    # the overlap pushes it off the wall: it touches at first, then flies
+    assert ts["substrate_contacts"][0] == 1 and ts["substrate_contacts"][-1] == 0
+    assert (ts["sweeps"] == 1).all()
+
+
+def test_quickstart_deposits(quickstart):
+    sim = ed.Simulation(quickstart, overrides={"scenario.duration": 0.05})
+    assert sim.name == "quickstart" and len(sim) == 44
+    n = sim.run()
+    assert n == 2 and sim.time == 0.05 and sim.steps > 0
+    assert sim.observe().contacts >= 0
+
+
+def test_domain_remove_and_error():
+    # a particle flies out of the [domain]: removed and counted, or a SolverError
+    d = free_particle(velocity=(0.0, 5.0, 0.0), g=(0.0, 0.0, 0.0))
+    d["particles"]["inline"].append(
+        {"position": [0.0, 0.0, 0.0], "radius": 0.01, "species": "s"})
+    d["domain"] = {"lo": [-1.0, -1.0, -1.0], "hi": [1.0, 1.0, 1.0], "on_exit": "remove"}
+    sim = ed.Simulation(d)
+    assert len(sim) == 2 and sim.particle_generation == 0
+    sim.advance_to(0.2)
+    assert len(sim) == 1 and sim.lost == 1 and sim.particle_generation == 1
+    assert list(sim.ids) == [1]  # ids stay with their particles
+    d["domain"]["on_exit"] = "error"
+    sim = ed.Simulation(d)
+    with pytest.raises(ed.SolverError) as e:
+        sim.advance_to(0.2)
+    assert e.value.kind == "left_domain"
+    assert isinstance(e.value, RuntimeError)
+    assert "id 0" in str(e.value) or "particle 0" in str(e.value)
