@@ -145,3 +145,28 @@ def test_domain_remove_and_error():
     assert e.value.kind == "left_domain"
     assert isinstance(e.value, RuntimeError)
     assert "id 0" in str(e.value) or "particle 0" in str(e.value)
+
+
+def test_run_matches_the_cli_bit_for_bit(tmp_path, quickstart):
+    from conftest import cli
+    exe = cli()
+    if exe is None:
+        pytest.skip("ELECTRODEM_CLI not set (ctest sets it)")
+    import subprocess
+    out = tmp_path / "q"
+    r = subprocess.run([exe, "run", str(quickstart), "--set", "scenario.duration=0.05", "-q",
+                        "--out", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    final = np.loadtxt(out / "final.csv", delimiter=",", skiprows=1)
+    series = np.loadtxt(out / "timeseries.csv", delimiter=",", skiprows=1)
+    sim = ed.Simulation(quickstart, overrides={"scenario.duration": 0.05})
+    frames = []
+    sim.run(on_frame=lambda s, k: frames.append(k))
+    assert frames == [0, 1] and sim.steps == len(series)
+    # final.csv writes the shortest decimal that reads back to the same double
+    assert (final[:, 0] == sim.ids).all()
+    assert (final[:, 2] == sim.radii).all()
+    assert (final[:, 3:6] == sim.positions).all()
+    assert (final[:, 6:9] == sim.velocities).all()
+    assert (final[:, 9:12] == sim.spins).all()
+    assert sim.observe().contacts == series[-1, 8]
