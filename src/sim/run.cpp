@@ -1,9 +1,14 @@
-// Advancing a system to a given time (§12.10) and removing particles between steps.
+// Advancing a system to a given time (§12.10), removing particles between steps, and the run
+// loop (issue 13).
 #include "electrodem/sim/run.hpp"
 
 #include "electrodem/core/error.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
+#include <utility>
 
 namespace electrodem {
 
@@ -25,6 +30,149 @@ std::size_t advanceTo(System& sys, Integrator& integrator, double tEnd,
     if (observer) observer(sys, rec);
   }
   return steps;
+}
+
+namespace {
+
+/// Thrown by the step observer to leave advanceTo at a stop request.
+struct StopRequested {};
+
+} // namespace
+
+RunLoop::RunLoop(System& sys, Integrator& integrator, RunSchedule schedule, RunObservers observers,
+                 RunCounters counters, std::size_t framesWritten, double lastFrameTime)
+    : sys_(sys), integ_(integrator), schedule_(schedule), obs_(std::move(observers)),
+      counters_(std::move(counters)), frames_(framesWritten), lastFrameTime_(lastFrameTime),
+      removing_(schedule.domain && schedule.domain->onExit == OnExit::Remove),
+      wallStart_(std::chrono::steady_clock::now()) {
+  require(schedule_.seriesEvery >= 1, "the series interval (steps)", schedule_.seriesEvery, ">= 1");
+  require(std::isfinite(schedule_.duration) && schedule_.duration >= 0.0, "the duration",
+          schedule_.duration, "finite and >= 0");
+  require(std::isfinite(schedule_.outputInterval) && schedule_.outputInterval > 0.0,
+          "the output interval", schedule_.outputInterval, "finite and > 0");
+  require(std::isfinite(schedule_.checkpointSimSeconds) && schedule_.checkpointSimSeconds >= 0.0,
+          "the checkpoint interval (simulated seconds)", schedule_.checkpointSimSeconds,
+          "finite and >= 0 (0: none)");
+  require(std::isfinite(schedule_.checkpointWallSeconds) && schedule_.checkpointWallSeconds >= 0.0,
+          "the checkpoint interval (wall seconds)", schedule_.checkpointWallSeconds,
+          "finite and >= 0 (0: none)");
+  if (schedule_.checkpointSimSeconds > 0) nextCkTime_ = nextCheckpointTime(sys_.time());
+  lastCkWall_ = wall();
+  if (schedule_.domain || !integ_.keepsStateOnFailure()) keep();
+  // A resumed state (the scenario's builder checked the initial one; with removal nothing
+  // outside is kept).
+  if (schedule_.domain && !removing_) checkDomain(sys_, *schedule_.domain);
+}
+
+double RunLoop::wall() const {
+  if (obs_.wall) return obs_.wall();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart_).count();
+}
+
+double RunLoop::nextCheckpointTime(double t) const {
+  const double every = schedule_.checkpointSimSeconds;
+  double next = (std::floor(t / every) + 1.0) * every;
+  if (!(next > t)) next = t + every; // t / interval beyond a double's range
+  if (!(next > t)) next = std::nextafter(t, std::numeric_limits<double>::infinity());
+  return next;
+}
+
+void RunLoop::keep() {
+  lastGood_ = Kept{capture(sys_, integ_), counters_, obs_.mark ? obs_.mark() : 0};
+}
+
+void RunLoop::frame() {
+  if (obs_.frame) obs_.frame(sys_, frames_);
+  ++frames_;
+  lastFrameTime_ = sys_.time();
+}
+
+// on_exit = "remove": the particles outside after an accepted step go, counted as lost. A
+// non-finite centre is not removed: it is a numerical failure (the next list build says so).
+bool RunLoop::removeLeavers() {
+  std::vector<std::size_t> gone = allOutside(sys_.particles(), *schedule_.domain);
+  std::erase_if(gone, [&](std::size_t i) { return !isFinite(sys_.particles().position(i)); });
+  if (gone.empty()) return false;
+  std::vector<std::uint64_t> ids;
+  ids.reserve(gone.size());
+  for (const std::size_t i : gone) {
+    ids.push_back(sys_.particles().id(i));
+    if (counters_.lostIds.size() < kLostIdsKept) counters_.lostIds.push_back(ids.back());
+  }
+  counters_.lost += gone.size();
+  removeParticles(sys_, integ_, gone);
+  if (obs_.removed) obs_.removed(ids);
+  return true;
+}
+
+void RunLoop::afterStep(const StepRecord& rec) {
+  // Before the step is counted: the last good state, its checkpoint and its series row are
+  // those of the previous step. The particles that left go before the step's row, which
+  // counts them.
+  const bool removed = removing_ && removeLeavers();
+  if (schedule_.domain && !removing_) checkDomain(sys_, *schedule_.domain);
+  ++counters_.steps;
+  counters_.restarts += static_cast<std::size_t>(rec.restarts);
+  lastDt_ = rec.dt;
+  if (obs_.step) obs_.step(sys_, rec);
+  if (counters_.steps % schedule_.seriesEvery == 0) { // the observables cost a contact pass
+    const Observables obs = observe(sys_);
+    if (obs_.seriesRow) obs_.seriesRow(counters_.steps, rec, obs, counters_.lost);
+    ++counters_.seriesRows;
+    // Only overlaps a contact law acts on: with particle_contacts = false spheres pass
+    // through each other by design.
+    if (obs.largestActingEps > 0.5 && !counters_.warnedEps) {
+      counters_.warnedEps = true;
+      char msg[200];
+      std::snprintf(msg, sizeof msg,
+                    "warning: largest overlap eps = %.6g exceeds 0.5 at t = %.6g s: particles "
+                    "interpenetrate, the contact law is being overwhelmed",
+                    obs.largestEps, rec.t);
+      if (obs_.warning) obs_.warning(msg);
+    }
+  }
+  // After the step's row, so that a checkpoint holds it and the resumed run does not.
+  if (obs_.stopRequested && obs_.stopRequested()) throw StopRequested{};
+  const bool simDue = schedule_.checkpointSimSeconds > 0 && sys_.time() >= nextCkTime_;
+  const bool wallDue = schedule_.checkpointWallSeconds > 0 &&
+                       wall() - lastCkWall_ >= schedule_.checkpointWallSeconds;
+  if (simDue || wallDue) {
+    if (obs_.checkpoint) obs_.checkpoint(sys_);
+    lastCkWall_ = wall();
+    if (schedule_.checkpointSimSeconds > 0) nextCkTime_ = nextCheckpointTime(sys_.time());
+  }
+  if (lastGood_ && (removed || counters_.steps % kKeepEvery == 0)) keep();
+}
+
+RunLoop::Outcome RunLoop::advance() {
+  const StepObserver observer = [this](const System&, const StepRecord& rec) { afterStep(rec); };
+  try {
+    if (frames_ == 0) frame();
+    // Until the frame at the end time is written (a resumed run may stand at the end time
+    // with that frame still to write).
+    while (lastFrameTime_ < schedule_.duration) {
+      const double target =
+          std::min(static_cast<double>(frames_) * schedule_.outputInterval, schedule_.duration);
+      advanceTo(sys_, integ_, target, observer);
+      frame();
+      if (lastGood_) keep(); // never older than the last frame
+    }
+  } catch (const SolverError& e) {
+    // What the state shows where the failure left it, then back to the kept state.
+    Failure f{diagnose(sys_, e.kind(), schedule_.domain, integ_.currentDt()), {}, false};
+    f.report = failureReport(f.diagnosis, e.what());
+    if (lastGood_) { // back to the kept state, its counters and the observers' mark
+      restore(lastGood_->state, sys_, integ_);
+      counters_ = lastGood_->counters;
+      if (obs_.rewound) obs_.rewound(lastGood_->mark, counters_);
+      f.restoredKept = true;
+    }
+    failure_ = std::move(f);
+    return Outcome::Failed;
+  } catch (const StopRequested&) {
+    return Outcome::Stopped;
+  }
+  return Outcome::Finished;
 }
 
 } // namespace electrodem

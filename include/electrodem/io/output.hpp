@@ -3,6 +3,7 @@
 // ParaView collection, the final state and the run record. Formatting functions return the
 // file content as a string; only writeFileAtomically and the writers touch the disk.
 #include "electrodem/integrate/step_record.hpp"
+#include "electrodem/sim/domain.hpp"
 #include "electrodem/sim/observables.hpp"
 
 #include <chrono>
@@ -155,8 +156,7 @@ struct RunInfo {
   std::vector<std::uint64_t> lostIds;
 };
 
-/// How many ids of lost particles run.json (and a checkpoint) keeps.
-inline constexpr std::size_t kLostIdsKept = 10;
+// kLostIdsKept: electrodem/sim/domain.hpp (the run loop keeps the ids).
 
 /// run.json: {"version", "git_commit", "scenario", "start_time" (ISO 8601 UTC),
 /// "wall_time_s", "simulated_time_s", "steps", "restarts", ["lost", "lost_ids" only with

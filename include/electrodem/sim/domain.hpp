@@ -35,6 +35,10 @@ struct DomainBox {
   }
 };
 
+/// How many ids of lost particles (on_exit = "remove") a run keeps: run.json and checkpoints
+/// list the first ones.
+inline constexpr std::size_t kLostIdsKept = 10;
+
 /// The lowest index of a particle whose centre is outside box (none: all inside).
 std::optional<std::size_t> firstOutside(const ParticleStore& particles, const DomainBox& box);
 /// The indices of every particle whose centre is outside box, increasing.

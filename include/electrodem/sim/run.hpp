@@ -1,10 +1,20 @@
 #pragma once
-// Advancing a system to a given time, landing on it exactly (§12.10).
+// Advancing a system to a given time, landing on it exactly (§12.10), and the run loop that
+// every front end shares (issue 13): the stepping schedule (frames, series rows, checkpoints),
+// the [domain] checks and removal, the last good state and what a numerical failure leaves.
+// No I/O: what is written, and where, is the observers' business (electrodem/driver).
 #include "electrodem/integrate/integrator.hpp"
+#include "electrodem/sim/diagnose.hpp"
+#include "electrodem/sim/observables.hpp"
+#include "electrodem/sim/snapshot.hpp"
 #include "electrodem/sim/system.hpp"
 
+#include <chrono>
+#include <cstdint>
 #include <functional>
+#include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace electrodem {
@@ -20,5 +30,130 @@ std::vector<std::size_t> removeParticles(System& sys, Integrator& integrator,
 /// Returns the number of accepted steps.
 std::size_t advanceTo(System& sys, Integrator& integrator, double tEnd,
                       const StepObserver& observer = {});
+
+/// When a RunLoop observes what.
+struct RunSchedule {
+  double duration = 0.0;       ///< the end time [s]
+  double outputInterval = 0.0; ///< frames at t = k * outputInterval, and at duration [s]
+  std::size_t seriesEvery = 1; ///< a series row (and the overlap check) every N-th step
+  /// Periodic checkpoints: at each multiple of checkpointSimSeconds of simulated time, and/or
+  /// when checkpointWallSeconds of wall time passed since the last one (0: none).
+  double checkpointSimSeconds = 0.0, checkpointWallSeconds = 0.0;
+  const DomainBox* domain = nullptr; ///< [domain] (none: no bound); must outlive the RunLoop
+};
+
+/// The run's counters: what a checkpoint saves beside the state, and what a numerical
+/// failure rolls back to with the last good state.
+struct RunCounters {
+  std::size_t steps = 0, restarts = 0; ///< accepted steps and rejected attempts, whole run
+  std::size_t seriesRows = 0;          ///< series rows observed so far
+  bool warnedEps = false;              ///< the overlap warning was given
+  /// Particles removed for leaving the domain, cumulative over the run's parts (as LAMMPS'
+  /// thermo_modify lost ignore counts them: each particle once), and the first ones' ids
+  /// (at most kLostIdsKept of sim/domain.hpp).
+  std::uint64_t lost = 0;
+  std::vector<std::uint64_t> lostIds;
+};
+
+/// The observers of a RunLoop. Each is called at most once per step (none in the force loops);
+/// any may be empty. An exception thrown by one (an output error) ends advance() with it.
+struct RunObservers {
+  /// After every accepted step, once the counters count it (a progress line).
+  std::function<void(const System&, const StepRecord&)> step;
+  /// Every seriesEvery-th step: the step's number, record and observables, the lost count.
+  std::function<void(std::size_t step, const StepRecord&, const Observables&, std::uint64_t lost)>
+      seriesRow;
+  /// A frame is due at sys.time(): index 0 is the initial state, the last one t = duration.
+  std::function<void(const System&, std::size_t index)> frame;
+  /// A periodic checkpoint is due (after the step's series row, so that the checkpoint
+  /// holds it). Failing to write one need not end the run: the observer decides.
+  std::function<void(const System&)> checkpoint;
+  /// A warning (the largest acting overlap above 0.5), once per run.
+  std::function<void(const std::string&)> warning;
+  /// Particles left the domain and were removed (on_exit = "remove"): their ids; the
+  /// counters already count them.
+  std::function<void(std::span<const std::uint64_t> ids)> removed;
+  /// Polled after every step's series row: true stops the run there (a signal, Python's
+  /// KeyboardInterrupt); advance() returns Outcome::Stopped.
+  std::function<bool()> stopRequested;
+  /// The outputs' position to keep with the last good state (e.g. the series' length), and
+  /// the rewind to it when a failure restores that state.
+  std::function<std::size_t()> mark;
+  std::function<void(std::size_t mark, const RunCounters&)> rewound;
+  /// Wall seconds of the run so far (wall-time checkpoints); empty: since construction.
+  std::function<double()> wall;
+};
+
+/// The run loop: advances a System frame by frame to the schedule's duration, landing on
+/// every frame time, and calls the observers for frames, series rows and checkpoints.
+///
+/// The last good state: the implicit scheme undoes a failed attempt itself, so its state at
+/// a failure is the last accepted one; velocity Verlet updates in place, and a particle
+/// leaving the [domain] is found only after its step was accepted: for those a copy of the
+/// state (with the counters and the observers' mark) is kept every kKeepEvery steps, at
+/// every frame and after every removal (restore() cannot bring removed particles back), and
+/// restored on a numerical failure. A copy costs a small fraction of kKeepEvery steps (a
+/// capture copies the state and sorts the contact history).
+///
+/// After each accepted step, in this order: particles outside a removing domain go (and
+/// `removed` is called), a particle outside an erroring domain is a numerical failure, the
+/// counters count the step, `step`, the series row (every seriesEvery-th step) with the
+/// overlap warning, `stopRequested`, a due checkpoint, the kept copy.
+class RunLoop {
+public:
+  static constexpr std::size_t kKeepEvery = 50;
+  enum class Outcome { Finished, Failed, Stopped };
+  /// What a numerical failure left.
+  struct Failure {
+    Diagnosis diagnosis; ///< of the state the failure left (before the restore)
+    std::string report;  ///< failureReport(diagnosis, the solver's message)
+    bool restoredKept;   ///< the kept copy was restored (else: the last accepted state)
+  };
+
+  /// counters, framesWritten and lastFrameTime continue a resumed run (a fresh run: none
+  /// written). Takes the first kept copy (observers.mark is called) and checks a resumed
+  /// state against an erroring domain (throws SolverError, as a step would).
+  RunLoop(System& sys, Integrator& integrator, RunSchedule schedule, RunObservers observers,
+          RunCounters counters = {}, std::size_t framesWritten = 0, double lastFrameTime = 0.0);
+
+  /// Runs until the frame at the duration is written, a numerical failure (the kept state
+  /// restored, failure() says what happened) or a stop request. Exceptions of the observers
+  /// pass through.
+  Outcome advance();
+
+  const RunCounters& counters() const { return counters_; }
+  double lastDt() const { return lastDt_; } ///< the last accepted step's size (0: none yet)
+  std::size_t frames() const { return frames_; }
+  bool keepsCopies() const { return lastGood_.has_value(); }
+  const std::optional<Failure>& failure() const { return failure_; }
+  const RunSchedule& schedule() const { return schedule_; }
+
+private:
+  struct Kept {
+    Snapshot state;
+    RunCounters counters;
+    std::size_t mark;
+  };
+  void afterStep(const StepRecord& rec);
+  bool removeLeavers();
+  void keep();
+  double wall() const;
+  double nextCheckpointTime(double t) const;
+  void frame();
+
+  System& sys_;
+  Integrator& integ_;
+  RunSchedule schedule_;
+  RunObservers obs_;
+  RunCounters counters_;
+  std::size_t frames_;
+  double lastFrameTime_;
+  double lastDt_ = 0.0;
+  double nextCkTime_ = 0.0, lastCkWall_ = 0.0;
+  bool removing_ = false;
+  std::chrono::steady_clock::time_point wallStart_;
+  std::optional<Kept> lastGood_;
+  std::optional<Failure> failure_;
+};
 
 } // namespace electrodem
