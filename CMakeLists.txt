@@ -101,6 +101,23 @@ target_include_directories(electrodem_render PUBLIC ${PROJECT_SOURCE_DIR}/includ
 target_link_libraries(electrodem_render PUBLIC electrodem::core PRIVATE electrodem::io
                       PkgConfig::CAIRO electrodem_warnings)
 
+# The run driver (issue 13): a scenario run into its output folder (files, checkpoints,
+# resume, exit codes) for every front end, the CLI and the Python module; above io and render.
+execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE electrodem_git_commit OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT electrodem_git_commit)
+  set(electrodem_git_commit "unknown")
+endif()
+add_library(electrodem_driver src/driver/run_session.cpp)
+add_library(electrodem::driver ALIAS electrodem_driver)
+target_include_directories(electrodem_driver PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(electrodem_driver PUBLIC electrodem::io electrodem::render
+                      PRIVATE electrodem_warnings)
+# run.json records them; the CLI's --version shows the version (PUBLIC).
+target_compile_definitions(electrodem_driver PUBLIC ELECTRODEM_VERSION="${PROJECT_VERSION}"
+                           PRIVATE ELECTRODEM_GIT_COMMIT="${electrodem_git_commit}")
+
 option(ELECTRODEM_BUILD_APPS "Build the example programs" ON)
 if(ELECTRODEM_BUILD_APPS)
   add_subdirectory(apps)

@@ -9,7 +9,8 @@ function(electrodem_test_folder folder)
     get_filename_component(stem ${src} NAME_WE)
     set(target ${folder}_${stem})
     add_executable(${target} ${src})
-    target_link_libraries(${target} PRIVATE electrodem::core electrodem::io electrodem::render GTest::gtest_main
+    target_link_libraries(${target} PRIVATE electrodem::core electrodem::io electrodem::render
+                          electrodem::driver GTest::gtest_main
                           electrodem_warnings)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     # One OpenMP thread per test: ctest runs tests side by side (-j), and two tests of two

@@ -93,6 +93,25 @@ TEST(RunLoop, CheckpointsAreDueAtMultiplesOfTheInterval) {
   }
 }
 
+TEST(RunLoop, WallClockCheckpointsComeAfterTheirInterval) {
+  System sys = makeSystem();
+  VelocityVerlet integ(0.004);
+  RunSchedule s = schedule(0.1, 0.05);
+  s.checkpointWallSeconds = 3.0;
+  double clock = 0.0; // one "second" per step
+  std::vector<std::size_t> at;
+  RunObservers obs;
+  obs.wall = [&] { return clock; };
+  obs.step = [&](const System&, const StepRecord&) { clock += 1.0; };
+  RunLoop* loop = nullptr;
+  obs.checkpoint = [&](const System&) { at.push_back(loop->counters().steps); };
+  RunLoop run(sys, integ, s, obs);
+  loop = &run;
+  ASSERT_EQ(run.advance(), RunLoop::Outcome::Finished);
+  ASSERT_EQ(at.size(), run.counters().steps / 3);
+  for (std::size_t k = 0; k < at.size(); ++k) EXPECT_EQ(at[k], 3 * (k + 1));
+}
+
 TEST(RunLoop, AStopRequestEndsTheRunAfterTheStepsRow) {
   System sys = makeSystem();
   VelocityVerlet integ(0.004);

@@ -50,7 +50,7 @@ struct RunProgress {
   std::vector<InputRecord> inputs; ///< every file the scenario read (format 2 and later)
   bool inputsRecorded = true;      ///< false for a format-1 checkpoint (no input digests)
   /// [domain] on_exit = "remove" (format 4; 0 and none before): particles removed so far and
-  /// the ids of the first ones (at most kLostIdsKept of output.hpp).
+  /// the ids of the first ones (at most kLostIdsKept of sim/domain.hpp).
   std::uint64_t lost = 0;
   std::vector<std::uint64_t> lostIds;
 };
