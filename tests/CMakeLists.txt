@@ -72,6 +72,11 @@ if(TARGET electrodem)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/on_exit.sh $<TARGET_FILE:electrodem>
                    ${CMAKE_CURRENT_BINARY_DIR}/cli/on_exit)
   set_tests_properties(cli.on_exit PROPERTIES LABELS cli TIMEOUT 300)
+  # The run driver's outputs, byte for byte as the CLI's before it (issue 13).
+  add_test(NAME cli.byte_identical
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/byte_identical.sh $<TARGET_FILE:electrodem>
+                   ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/byte_identical)
+  set_tests_properties(cli.byte_identical PROPERTIES LABELS cli TIMEOUT 300)
   # Every class of bad input of docs/bad_input.md: exit 2 and a message naming the file.
   add_test(NAME cli.bad_inputs
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:electrodem>
