@@ -72,9 +72,11 @@ struct RunResult {
 /// Runs a request to its end. Bad input found before anything is written (the scenario, the
 /// options, a --resume that does not match its folder, an unusable log or output folder)
 /// throws InvalidArgument (CheckpointError, ScenarioError; exit 2); an output error before
-/// the run starts throws OutputError or std::filesystem::error (exit 4); a resumed state
-/// outside an erroring [domain] throws SolverError (exit 3). Everything after the run
-/// started ends in the RunResult.
+/// the run starts throws OutputError or std::filesystem::filesystem_error (exit 4); a resumed
+/// state outside an erroring [domain] throws SolverError (exit 3). Everything after the run
+/// started ends in the RunResult, but for a log that cannot take an interruption's report
+/// (OutputError, exit 4, as the CLI always had it). Messages (notes, warnings, the failure
+/// report) go to stderr as the CLI's; the hooks run on the calling thread.
 RunResult runScenario(const RunRequest& request, const RunHooks& hooks = {});
 
 /// Parses a --checkpoint-every value ("0.05s", "0.05": simulated seconds; "10min": wall
