@@ -3,13 +3,14 @@
 pybind11_add_module(electrodem_python MODULE NO_EXTRAS electrodem_module.cpp)
 set_target_properties(electrodem_python PROPERTIES OUTPUT_NAME electrodem
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
-target_link_libraries(electrodem_python PRIVATE electrodem::io electrodem_warnings)
-target_compile_definitions(electrodem_python PRIVATE ELECTRODEM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(electrodem_python PRIVATE electrodem::driver electrodem_warnings)
 # A shared module needs position-independent code in the static libraries it links.
 # -fno-semantic-interposition keeps the inlining of -fPIE (Debian's default), so the CLI and
 # the tests run the same code as without the module.
-set_target_properties(electrodem_core electrodem_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set(electrodem_python_libs electrodem_core electrodem_io electrodem_render electrodem_driver)
+set_target_properties(${electrodem_python_libs} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  target_compile_options(electrodem_core PRIVATE -fno-semantic-interposition)
-  target_compile_options(electrodem_io PRIVATE -fno-semantic-interposition)
+  foreach(lib IN LISTS electrodem_python_libs)
+    target_compile_options(${lib} PRIVATE -fno-semantic-interposition)
+  endforeach()
 endif()

@@ -3,6 +3,7 @@
 // and the library's exceptions as Python exceptions with the same messages. The API is
 // described in docs/python.md.
 #include "electrodem/core/error.hpp"
+#include "electrodem/driver/run_session.hpp"
 #include "electrodem/integrate/integrator.hpp"
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/scenario.hpp"
@@ -18,13 +19,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <optional>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -214,9 +219,17 @@ io::Scenario loadAny(const py::object& source, const py::object& overrides) {
 
 // ------------------------------------------------------------------ the simulation
 
-/// A callback asked to stop (returned True).
+/// A callback asked to stop (returned True), or step() took its step.
 struct StopRequested {};
 
+/// Whether a callback's return value asks to stop (True).
+bool asksToStop(const py::object& r) {
+  return py::isinstance<py::bool_>(r) && r.cast<bool>();
+}
+
+/// A scenario's system and integrator, advanced by the library's run loop (RunLoop of
+/// sim/run.hpp, the CLI's: the [domain] checks and removal, the last good state restored on
+/// a numerical failure, frames at k * output_interval). Writes no files.
 class Simulation {
 public:
   explicit Simulation(const io::Scenario& sc) {
@@ -239,107 +252,50 @@ public:
   double outputInterval() const { return outputInterval_; }
   bool implicit() const { return implicit_; }
   const std::vector<std::string>& speciesNames() const { return speciesNames_; }
-  std::size_t steps() const { return steps_; }
-  std::size_t restarts() const { return restarts_; }
-  std::uint64_t lost() const { return lost_; }
+  /// The run's counters, live during a run (a callback sees them counting).
+  const RunCounters& counters() const { return active_ ? active_->counters() : counters_; }
   std::size_t frames() const { return frames_; }
 
-  /// After every accepted step: the [domain] test (on_exit = "error" throws SolverError,
-  /// "remove" removes the particles outside), then the counters.
-  void afterStep(const StepRecord& rec) {
-    if (domain_) {
-      if (domain_->onExit == OnExit::Remove) {
-        std::vector<std::size_t> gone = allOutside(sys_->particles(), *domain_);
-        std::erase_if(gone,
-                      [&](std::size_t i) { return !isFinite(sys_->particles().position(i)); });
-        if (!gone.empty()) {
-          lost_ += gone.size();
-          removeParticles(*sys_, *integ_, gone);
-        }
-      } else {
-        checkDomain(*sys_, *domain_);
-      }
-    }
-    ++steps_;
-    restarts_ += static_cast<std::size_t>(rec.restarts);
-  }
-
+  /// One accepted step, never past tLimit: the run loop stopped after its first step.
   StepRecord step(double tLimit) {
-    if (!(tLimit > sys_->time()))
-      throw InvalidArgument("step: t_limit must be > the time " + formatNumber(sys_->time()) +
-                            " s, got " + formatNumber(tLimit));
+    requireAhead("step: t_limit", tLimit);
     StepRecord rec;
-    {
-      py::gil_scoped_release release;
-      rec = integ_->step(*sys_, tLimit);
-      afterStep(rec);
-    }
+    RunObservers obs;
+    obs.step = [&](const System&, const StepRecord& r) {
+      rec = r;
+      throw StopRequested{};
+    };
+    drive(std::min(tLimit, std::numeric_limits<double>::max()), kNoFrames, std::move(obs), true);
     return rec;
   }
 
   /// Steps to t; callback(sim, record) after each accepted step whose count is a multiple of
-  /// `every` (the GIL held then; without a callback the GIL is released and only taken to check for
-  /// Ctrl-C).
+  /// `every` (the GIL held then; without a callback the GIL is released and only taken to
+  /// check for Ctrl-C).
   std::size_t advanceTo(double t, const py::object& callback, std::size_t every,
                         const py::object& self) {
-    if (!(t >= sys_->time()))
-      throw InvalidArgument("advance_to: t must be >= the time " + formatNumber(sys_->time()) +
-                            " s, got " + formatNumber(t));
-    if (every == 0) throw InvalidArgument("advance_to: every must be >= 1, got 0");
-    const std::size_t before = steps_;
-    try {
-      if (callback.is_none()) {
-        py::gil_scoped_release release;
-        ::electrodem::advanceTo(*sys_, *integ_, t, [&](const System&, const StepRecord& rec) {
-          afterStep(rec);
-          if ((steps_ - before) % 64 == 0) {
-            py::gil_scoped_acquire acquire;
-            if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-          }
-        });
-      } else {
-        ::electrodem::advanceTo(*sys_, *integ_, t, [&](const System&, const StepRecord& rec) {
-          afterStep(rec);
-          if (steps_ % every != 0) return;
-          const py::object r = callback(self, rec);
-          if (py::isinstance<py::bool_>(r) && r.cast<bool>()) throw StopRequested{};
-        });
-      }
-    } catch (const StopRequested&) {
-    }
-    return steps_ - before;
+    requireNotBehind("advance_to: t", t);
+    requireEvery("advance_to", every);
+    const std::size_t before = counters().steps;
+    drive(t, kNoFrames, stepObservers(callback, every, self), callback.is_none());
+    return counters().steps - before;
   }
 
-  /// Runs to `until` (default: the scenario's duration) through the frame times
-  /// k * output_interval, calling onFrame(sim, k) at each (frame 0 at the start when the
-  /// simulation stands at t = 0).
+  /// Runs to `until` (default: the scenario's duration) through the frame times, calling
+  /// onFrame(sim, k) at each (frame 0 where the first run starts).
   std::size_t run(std::optional<double> until, const py::object& onFrame, const py::object& onStep,
                   std::size_t every, const py::object& self) {
     const double tEnd = until ? *until : duration_;
-    if (!(tEnd >= sys_->time()))
-      throw InvalidArgument("run: until must be >= the time " + formatNumber(sys_->time()) +
-                            " s, got " + formatNumber(tEnd));
+    requireNotBehind("run: until", tEnd);
+    requireEvery("run", every);
     const std::size_t before = frames_;
-    auto frame = [&](std::size_t k) { // false: the callback asked to stop
+    RunObservers obs = stepObservers(onStep, every, self);
+    obs.frame = [&](const System&, std::size_t index) {
       ++frames_;
-      if (onFrame.is_none()) return true;
-      const py::object r = onFrame(self, k);
-      return !(py::isinstance<py::bool_>(r) && r.cast<bool>());
+      lastFrameTime_ = sys_->time();
+      if (!onFrame.is_none() && asksToStop(onFrame(self, index))) throw StopRequested{};
     };
-    if (sys_->time() == 0.0 && frames_ == 0 && !frame(0)) return frames_ - before;
-    // The frame times as the CLI takes them: min(k * output_interval, end).
-    auto frameTime = [&](std::size_t k) {
-      return std::min(static_cast<double>(k) * outputInterval_, tEnd);
-    };
-    std::size_t k = 1;
-    while (frameTime(k) <= sys_->time() && frameTime(k) < tEnd) ++k;
-    while (sys_->time() < tEnd) {
-      const double target = frameTime(k);
-      advanceTo(target, onStep, every, self);
-      if (sys_->time() < target) break; // a step callback asked to stop
-      if (!frame(k)) break;
-      ++k;
-    }
+    drive(tEnd, outputInterval_, std::move(obs), onFrame.is_none() && onStep.is_none());
     return frames_ - before;
   }
 
@@ -347,36 +303,31 @@ public:
   /// arrays by column.
   py::dict timeSeries(std::optional<double> until, std::size_t every) {
     const double tEnd = until ? *until : duration_;
-    if (!(tEnd >= sys_->time()))
-      throw InvalidArgument("time_series: until must be >= the time " + formatNumber(sys_->time()) +
-                            " s, got " + formatNumber(tEnd));
-    if (every == 0) throw InvalidArgument("time_series: every must be >= 1, got 0");
+    requireNotBehind("time_series: until", tEnd);
+    requireEvery("time_series", every);
     std::vector<std::uint64_t> step, sweeps, restarts, contacts, bonds, clusters, substrate, ge20,
         lost;
     std::vector<double> t, dt, error, ket, ker, eps;
-    {
-      py::gil_scoped_release release;
-      ::electrodem::advanceTo(*sys_, *integ_, tEnd, [&](const System&, const StepRecord& rec) {
-        afterStep(rec);
-        if (steps_ % every != 0) return;
-        const Observables o = observe(*sys_);
-        step.push_back(steps_);
-        t.push_back(rec.t);
-        dt.push_back(rec.dt);
-        sweeps.push_back(static_cast<std::uint64_t>(rec.sweeps));
-        error.push_back(rec.error);
-        restarts.push_back(static_cast<std::uint64_t>(rec.restarts));
-        ket.push_back(rec.kineticTranslational);
-        ker.push_back(rec.kineticRotational);
-        contacts.push_back(o.contacts);
-        bonds.push_back(o.bonds);
-        clusters.push_back(o.clusters);
-        substrate.push_back(o.substrateContacts);
-        eps.push_back(o.largestEps);
-        ge20.push_back(o.clustersAtLeast20);
-        lost.push_back(lost_);
-      });
-    }
+    RunObservers obs;
+    obs.seriesRow = [&](std::size_t n, const StepRecord& rec, const Observables& o,
+                        std::uint64_t nLost) {
+      step.push_back(n);
+      t.push_back(rec.t);
+      dt.push_back(rec.dt);
+      sweeps.push_back(static_cast<std::uint64_t>(rec.sweeps));
+      error.push_back(rec.error);
+      restarts.push_back(static_cast<std::uint64_t>(rec.restarts));
+      ket.push_back(rec.kineticTranslational);
+      ker.push_back(rec.kineticRotational);
+      contacts.push_back(o.contacts);
+      bonds.push_back(o.bonds);
+      clusters.push_back(o.clusters);
+      substrate.push_back(o.substrateContacts);
+      eps.push_back(o.largestEps);
+      ge20.push_back(o.clustersAtLeast20);
+      lost.push_back(nLost);
+    };
+    drive(tEnd, kNoFrames, std::move(obs), true, every);
     py::dict d;
     auto col = [&](const char* name, const auto& v) { d[name] = py::array(py::cast(v)); };
     col("step", step);
@@ -398,15 +349,92 @@ public:
   }
 
 private:
+  /// An output interval for runs without frames: one frame time, the end.
+  static constexpr double kNoFrames = 0.0;
+
+  void requireAhead(const char* what, double t) const {
+    if (!(t > sys_->time()))
+      throw InvalidArgument(std::string(what) + " must be > the time " +
+                            formatNumber(sys_->time()) + " s, got " + formatNumber(t));
+  }
+  void requireNotBehind(const char* what, double t) const {
+    if (!(t >= sys_->time()) || !std::isfinite(t))
+      throw InvalidArgument(std::string(what) + " must be finite and >= the time " +
+                            formatNumber(sys_->time()) + " s, got " + formatNumber(t));
+  }
+  static void requireEvery(const char* what, std::size_t every) {
+    if (every == 0) throw InvalidArgument(std::string(what) + ": every must be >= 1, got 0");
+  }
+
+  /// callback(sim, record) after each step whose count is a multiple of every.
+  RunObservers stepObservers(const py::object& callback, std::size_t every,
+                             const py::object& self) {
+    RunObservers obs;
+    if (!callback.is_none())
+      obs.step = [this, callback, every, self](const System&, const StepRecord& rec) {
+        if (counters().steps % every == 0 && asksToStop(callback(self, rec))) throw StopRequested{};
+      };
+    return obs;
+  }
+
+  /// Runs the library's RunLoop to `until` (frames every `interval`, kNoFrames: none, and
+  /// series rows every seriesEvery-th step when obs asks for them). releaseGil: no Python
+  /// callback is set, so the GIL is released, and taken every 64 steps to check for Ctrl-C.
+  /// A numerical failure raises SolverError with the CLI's failure report, the last good
+  /// state restored.
+  void drive(double until, double interval, RunObservers obs, bool releaseGil,
+             std::size_t seriesEvery = std::numeric_limits<std::size_t>::max()) {
+    RunSchedule sched;
+    sched.duration = until;
+    const bool frames = interval > 0.0;
+    // Without frames: one frame time, the end (the RunLoop's frame there is not counted).
+    sched.outputInterval = frames ? interval : std::numeric_limits<double>::max();
+    sched.seriesEvery = seriesEvery;
+    sched.domain = domain_ ? &*domain_ : nullptr;
+    std::optional<py::error_already_set> interrupted;
+    if (releaseGil)
+      obs.stopRequested = [&interrupted, n = std::size_t{0}]() mutable {
+        if (++n % 64 != 0) return false;
+        py::gil_scoped_acquire acquire;
+        if (PyErr_CheckSignals() == 0) return false;
+        interrupted.emplace();
+        return true;
+      };
+    std::optional<RunLoop> loop;
+    auto sync = [&] {
+      if (loop) counters_ = loop->counters();
+      active_ = nullptr;
+    };
+    RunLoop::Outcome outcome = RunLoop::Outcome::Stopped;
+    try {
+      std::optional<py::gil_scoped_release> release;
+      if (releaseGil) release.emplace();
+      loop.emplace(*sys_, *integ_, sched, std::move(obs), counters_,
+                   frames ? frames_ : std::size_t{1}, frames ? lastFrameTime_ : sys_->time());
+      active_ = &*loop;
+      outcome = loop->advance();
+    } catch (const StopRequested&) {
+    } catch (...) {
+      sync();
+      throw;
+    }
+    sync();
+    if (interrupted) throw std::move(*interrupted);
+    if (outcome == RunLoop::Outcome::Failed)
+      throw SolverError(loop->failure()->report, loop->failure()->diagnosis.kind);
+  }
+
   std::unique_ptr<System> sys_;
   std::unique_ptr<Integrator> integ_;
   std::string name_;
   double duration_ = 0.0, outputInterval_ = 0.0;
-  std::optional<DomainBox> domain_;
+  std::optional<DomainBox> domain_; ///< the RunLoop's schedule points to it
   bool implicit_ = true;
   std::vector<std::string> speciesNames_;
-  std::size_t steps_ = 0, restarts_ = 0, frames_ = 0;
-  std::uint64_t lost_ = 0;
+  RunCounters counters_;
+  const RunLoop* active_ = nullptr; ///< the loop of the run under way
+  std::size_t frames_ = 0;
+  double lastFrameTime_ = 0.0;
 };
 
 /// A read-only NumPy view of `n` rows of `cols` values of T at `data`, rows `rowStride` bytes
@@ -444,6 +472,95 @@ py::array vec3Property(const py::object& self) {
 template <class T, std::span<const T> (ParticleStore::*Get)() const>
 py::array scalarProperty(const py::object& self) {
   return scalarView((std::as_const(self.cast<Simulation&>().sys().particles()).*Get)(), self);
+}
+
+// ------------------------------------------------------------------ the CLI's run
+
+/// A frame as a run callback sees it: copies (the driver's System lives only during the run).
+py::dict frameDict(const System& sys, std::size_t index) {
+  const ParticleStore& p = sys.particles();
+  auto vec3s = [](std::span<const Vec3> v) {
+    py::array_t<double> a({static_cast<py::ssize_t>(v.size()), static_cast<py::ssize_t>(3)});
+    if (!v.empty()) std::memcpy(a.mutable_data(), &v.front().x, v.size() * sizeof(Vec3));
+    return a;
+  };
+  auto scalars = [](auto v) {
+    using T = typename decltype(v)::value_type;
+    py::array_t<std::remove_const_t<T>> a(static_cast<py::ssize_t>(v.size()));
+    if (!v.empty()) std::memcpy(a.mutable_data(), v.data(), v.size() * sizeof(T));
+    return a;
+  };
+  py::dict d;
+  d["index"] = index;
+  d["time"] = sys.time();
+  d["positions"] = vec3s(p.positions());
+  d["velocities"] = vec3s(p.velocities());
+  d["spins"] = vec3s(p.angularVelocities());
+  d["radii"] = scalars(p.radii());
+  d["species"] = scalars(p.speciesIndices());
+  d["ids"] = scalars(p.ids());
+  d["observables"] = observe(sys);
+  return d;
+}
+
+/// electrodem.run: driver::runScenario, the CLI's run with its output files. Python callbacks
+/// are called with the GIL; an exception one raises (or Ctrl-C) stops the run as a signal
+/// would (outputs and a checkpoint kept) and is raised once the run has ended.
+driver::RunResult runBinding(const py::object& scenario, const py::object& out,
+                             const py::object& overrides, const py::object& resume,
+                             std::size_t seriesEvery, const std::string& checkpointEvery,
+                             const py::object& log, bool quiet, const py::object& onFrame,
+                             const py::object& onStep) {
+  driver::RunRequest req;
+  if (!resume.is_none()) req.resume = pathString(resume);
+  if (py::isinstance<py::dict>(scenario)) {
+    req.parsed = loadAny(scenario, overrides); // the dict's messages name "<dict>"
+  } else if (py::isinstance<io::Scenario>(scenario)) {
+    req.parsed = scenario.cast<io::Scenario>();
+    req.overrides = overrideStrings(overrides);
+  } else {
+    if (!scenario.is_none()) req.scenario = pathString(scenario);
+    req.overrides = overrideStrings(overrides);
+  }
+  if (!out.is_none()) req.out = pathString(out);
+  if (!log.is_none()) req.log = pathString(log);
+  req.seriesEvery = seriesEvery;
+  req.checkpointEvery = checkpointEvery;
+  req.quiet = quiet;
+
+  std::optional<py::error_already_set> pending; // a callback's exception, or Ctrl-C
+  std::size_t polls = 0;
+  auto call = [&](auto&& f) {
+    if (pending) return;
+    py::gil_scoped_acquire acquire;
+    try {
+      f();
+    } catch (py::error_already_set& e) {
+      pending.emplace(std::move(e));
+    }
+  };
+  driver::RunHooks hooks;
+  if (!onFrame.is_none())
+    hooks.frame = [&](const System& sys, std::size_t index) {
+      call([&] { onFrame(frameDict(sys, index)); });
+    };
+  if (!onStep.is_none())
+    hooks.progress = [&](const StepRecord& rec, double wall) { call([&] { onStep(rec, wall); }); };
+  hooks.stopRequested = [&] {
+    if (!pending && ++polls % 16 == 0) {
+      py::gil_scoped_acquire acquire;
+      if (PyErr_CheckSignals() != 0) pending.emplace();
+    }
+    return pending.has_value();
+  };
+  hooks.stopSignal = [] { return SIGINT; };
+  driver::RunResult result;
+  {
+    py::gil_scoped_release release;
+    result = driver::runScenario(req, hooks);
+  }
+  if (pending) throw std::move(*pending); // restored by pybind11: raised in Python
+  return result;
 }
 
 const char* failureKindName(FailureKind k) {
@@ -499,6 +616,8 @@ PYBIND11_MODULE(electrodem, m) {
     } catch (const io::ScenarioError& e) {
       PyErr_SetString(scenarioError.ptr(), e.what());
     } catch (const OutputError& e) {
+      PyErr_SetString(outputError.ptr(), e.what());
+    } catch (const std::filesystem::filesystem_error& e) { // the CLI's output errors too
       PyErr_SetString(outputError.ptr(), e.what());
     }
   });
@@ -631,11 +750,12 @@ PYBIND11_MODULE(electrodem, m) {
           py::arg("until") = py::none(), py::arg("on_frame") = py::none(),
           py::arg("on_step") = py::none(), py::arg("every") = 1,
           "Runs to `until` (default: the scenario's duration) through the CLI's frame times "
-          "k * output_interval (the last one the end time). on_frame(sim, k) is called at each "
-          "frame time reached, frame 0 at the start when the simulation stands at t = 0 with no "
-          "frame yet; on_step(sim, record) after every `every`-th step as in advance_to. A "
-          "callback returning True stops. Returns the number of frames reached. Writes no "
-          "files.")
+          "k * output_interval (the last one the end time), with the library's run loop (the "
+          "CLI's). on_frame(sim, k) is called at each frame time reached, frame 0 at the start "
+          "of the first run; on_step(sim, record) after each step whose count is a multiple of "
+          "`every`, as in advance_to. A callback returning True stops. Returns the number of "
+          "frames this call reached. Writes no files (electrodem.run does). A numerical failure "
+          "raises SolverError with the CLI's failure report, the last good state restored.")
       .def("time_series", &Simulation::timeSeries, py::arg("until") = py::none(),
            py::arg("every") = 1,
            "Steps to `until` (default: the scenario's duration) and returns the rows of "
@@ -652,11 +772,15 @@ PYBIND11_MODULE(electrodem, m) {
       .def_property_readonly(
           "dt", [](Simulation& s) { return s.integ().currentDt(); },
           "step size the next step will try [s]")
-      .def_property_readonly("steps", &Simulation::steps, "accepted steps so far")
-      .def_property_readonly("restarts", &Simulation::restarts, "rejected attempts so far")
+      .def_property_readonly(
+          "steps", [](const Simulation& s) { return s.counters().steps; }, "accepted steps so far")
+      .def_property_readonly(
+          "restarts", [](const Simulation& s) { return s.counters().restarts; },
+          "rejected attempts so far")
       .def_property_readonly("frames", &Simulation::frames, "frames run() has reached")
-      .def_property_readonly("lost", &Simulation::lost,
-                             "particles removed for leaving the [domain] (on_exit = \"remove\")")
+      .def_property_readonly(
+          "lost", [](const Simulation& s) { return s.counters().lost; },
+          "particles removed for leaving the [domain] (on_exit = \"remove\")")
       .def_property_readonly("name", &Simulation::name)
       .def_property_readonly("duration", &Simulation::duration, "the scenario's duration [s]")
       .def_property_readonly("output_interval", &Simulation::outputInterval, "[s]")
@@ -692,8 +816,46 @@ PYBIND11_MODULE(electrodem, m) {
         return "<electrodem.Simulation '" + s.name() +
                "': " + std::to_string(s.sys().particles().size()) +
                " particles, t = " + formatNumber(s.sys().time()) + " s, " +
-               std::to_string(s.steps()) + " steps>";
+               std::to_string(s.counters().steps) + " steps>";
       });
+
+  py::class_<driver::RunResult>(m, "RunResult", "How electrodem.run ended (the CLI's exit code).")
+      .def_readonly("exit_code", &driver::RunResult::exitCode,
+                    "0 success, 3 numerical failure, 4 output error, 128 + signal interrupted")
+      .def_readonly("status", &driver::RunResult::status,
+                    "run.json's exit_status: 'success', 'numerical failure', ...")
+      .def_readonly("message", &driver::RunResult::message, "run.json's message ('' on success)")
+      .def_readonly("summary", &driver::RunResult::summary, "the CLI's summary line on success")
+      .def_readonly("time", &driver::RunResult::time, "simulated time reached [s]")
+      .def_readonly("steps", &driver::RunResult::steps)
+      .def_readonly("restarts", &driver::RunResult::restarts)
+      .def_readonly("frames", &driver::RunResult::frames)
+      .def_property_readonly(
+          "out", [](const driver::RunResult& r) { return r.out.string(); }, "the output folder")
+      .def_property_readonly("ok", [](const driver::RunResult& r) { return r.exitCode == 0; })
+      .def("__repr__", [](const driver::RunResult& r) {
+        return "RunResult(exit_code=" + std::to_string(r.exitCode) + ", status='" + r.status +
+               "', t=" + formatNumber(r.time) + ", steps=" + std::to_string(r.steps) + ", out='" +
+               r.out.string() + "')";
+      });
+
+  m.def("run", &runBinding, py::arg("scenario") = py::none(), py::arg("out") = py::none(),
+        py::arg("overrides") = py::none(), py::kw_only(), py::arg("resume") = py::none(),
+        py::arg("series_every") = 0, py::arg("checkpoint_every") = "", py::arg("log") = py::none(),
+        py::arg("quiet") = false, py::arg("on_frame") = py::none(), py::arg("on_step") = py::none(),
+        "Runs a scenario as `electrodem run` does, with the same output files (timeseries.csv, "
+        "frames, final.csv, montage.png, scenario.resolved.toml, run.json, checkpoints, log) "
+        "through the library's run driver (driver::runScenario). scenario: a path, a dict or a "
+        "Scenario (None with resume); out: the output folder (default out/<name>); overrides as "
+        "in load(); resume: continue the run in that folder from its newest checkpoint; "
+        "series_every, checkpoint_every ('0.05s', '10min'), log, quiet: the CLI's options. "
+        "on_frame(frame) after each frame is written (a dict: index, time, copies of "
+        "positions, velocities, spins, radii, species, ids, and observables); on_step(record, "
+        "wall_seconds) after each accepted step. Both run with the GIL; the run itself releases "
+        "it. Returns a RunResult (a numerical failure or an output error is its exit_code, "
+        "with the files written as the CLI writes them); bad input raises ScenarioError or "
+        "ValueError before anything is written. Ctrl-C, or an exception from a callback, stops "
+        "the run as SIGINT does (outputs and a checkpoint kept) and is raised after it.");
 
   m.attr("__version__") = ELECTRODEM_VERSION;
 }
