@@ -71,6 +71,8 @@ else()
 endif()
 add_library(electrodem_io
   src/io/scenario.cpp
+  src/io/laws.cpp
+  src/io/schema_doc.cpp
   src/io/particle_csv.cpp
   src/io/input_file.cpp
   src/io/output.cpp
@@ -90,6 +92,10 @@ if(ELECTRODEM_BUILD_FUZZ)
   # is off for the I/O library so fuzzing goes on past it; our code has no unreachable().
   target_compile_options(electrodem_io PRIVATE -fno-sanitize=unreachable)
 endif()
+
+# docs/scenario.md's key tables, generated from the scenario schema (checked by ctest).
+add_executable(electrodem_scenario_doc apps/scenario_doc/main.cpp)
+target_link_libraries(electrodem_scenario_doc PRIVATE electrodem::io electrodem_warnings)
 
 # Pictures (Cairo): frames of shaded spheres and montages, on top of the core.
 find_package(PkgConfig REQUIRED)

@@ -51,6 +51,7 @@ System makeSystem(std::size_t n, double nearFieldCutoff, NeighborMethod method,
   m.lorentz.electric = {-100, 0, 0};
   m.nearField.enabled = nearFieldCutoff > 0.0;
   m.nearField.cutoff = nearFieldCutoff;
+  m.nearField.taper = 0.0; // sharp, as these benchmarks always measured
   m.contactPairs = contactPairs;
   m.nearFieldPairs = nearFieldPairs;
   return System(std::move(ps), sp, m, NeighborSettings{method, 0.0});

@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -36,6 +37,9 @@ System columnSystem(std::size_t n, NearFieldSum sum, double theta) {
   m.contacts = false;
   m.drag.model = DragModel::None;
   m.nearField.enabled = true;
+  m.nearField.cutoff = std::numeric_limits<double>::infinity(); // the tree sums all pairs
+  m.nearField.taper = 0.0;
+  m.gravity.g = {};
   m.nearField.sum = sum;
   m.nearField.theta = theta;
   return System(std::move(ps), sp, m);

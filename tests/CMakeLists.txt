@@ -46,6 +46,11 @@ foreach(src IN LISTS physics_sources)
   endforeach()
 endforeach()
 
+# docs/scenario.md's key tables are generated from the schema: regenerate and compare.
+add_test(NAME docs.scenario_keys
+         COMMAND electrodem_scenario_doc --check ${PROJECT_SOURCE_DIR}/docs/scenario.md)
+set_tests_properties(docs.scenario_keys PROPERTIES LABELS docs)
+
 # Every shipped scenario through the CLI, shortened (label cli).
 if(TARGET electrodem)
   add_test(NAME cli.options

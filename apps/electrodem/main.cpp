@@ -250,6 +250,7 @@ private:
 
 int check(const RunOptions& o) {
   const io::Scenario sc = io::loadScenario(o.scenario, o.overrides);
+  for (const std::string& w : sc.warnings) std::cerr << "electrodem: warning: " << w << "\n";
   const io::BuiltScenario b = io::build(sc);
   std::cout << o.scenario << ": valid (" << b.particles.size() << " particles, " << b.species.size()
             << " species, duration " << b.duration << " s)\n";
@@ -315,6 +316,7 @@ int run(const RunOptions& o) {
   }
   const io::Scenario sc = resuming ? io::loadScenario((out / "scenario.resolved.toml").string(), {})
                                    : io::loadScenario(o.scenario, o.overrides);
+  for (const std::string& w : sc.warnings) std::cerr << "electrodem: warning: " << w << "\n";
   io::BuiltScenario b = io::build(sc);
   if (!resuming) out = o.out.empty() ? fs::path("out") / b.name : fs::path(o.out);
   // The resume identity covers every file the scenario read, by content (issue 10):

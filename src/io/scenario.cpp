@@ -3,6 +3,9 @@
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/particle_csv.hpp"
 
+#include "laws.hpp"
+#include "schema_reader.hpp"
+
 #include "electrodem/integrate/velocity_verlet.hpp"
 #include "electrodem/neighbor/neighbor_list.hpp"
 #include "electrodem/packing/rsa_packing.hpp"
@@ -28,163 +31,7 @@ namespace electrodem::io {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// ------------------------------------------------------------------ enum names
-
-template <class E>
-using Names = std::vector<std::pair<std::string_view, E>>;
-
-const Names<ChargeRule> kChargeRules{{"per_particle", ChargeRule::PerParticle},
-                                     {"per_unit_mass", ChargeRule::PerUnitMass},
-                                     {"per_unit_area", ChargeRule::PerUnitArea}};
-const Names<int> kNormalLaws{{"zohdi_power", 0}, {"hertz", 1}, {"hooke", 2}};
-const Names<int> kFrictionLaws{
-    {"stick_slip", 0}, {"cundall_strack", 1}, {"none", 2}, {"mindlin", 3}};
-const Names<DissipationMode> kDissipation{{"contact_point", DissipationMode::ContactPoint},
-                                          {"centre", DissipationMode::Centre},
-                                          {"normal", DissipationMode::Normal},
-                                          {"linear_dashpot", DissipationMode::LinearDashpot},
-                                          {"none", DissipationMode::None},
-                                          {"tsuji", DissipationMode::Tsuji}};
-const Names<NearFieldBasis> kBases{{"charge", NearFieldBasis::Charge},
-                                   {"surface_area", NearFieldBasis::SurfaceArea},
-                                   {"volume", NearFieldBasis::Volume},
-                                   {"mass", NearFieldBasis::Mass}};
-const Names<FieldRegion::Kind> kFieldRegions{{"everywhere", FieldRegion::Kind::Everywhere},
-                                             {"below_x", FieldRegion::Kind::HalfSpace},
-                                             {"box", FieldRegion::Kind::Box}};
-const Names<DragModel> kDragModels{
-    {"chow", DragModel::Chow}, {"stokes", DragModel::Stokes}, {"none", DragModel::None}};
-const Names<NeighborMethod> kNeighborMethods{{"cell_list", NeighborMethod::CellList},
-                                             {"brute_force", NeighborMethod::BruteForce}};
-const Names<int> kSchemes{{"implicit", 1}, {"verlet", 0}};
-const Names<NearFieldSum> kNearFieldSums{{"direct", NearFieldSum::Direct},
-                                         {"tree", NearFieldSum::Tree}};
-const Names<SweepOrdering> kOrderings{{"gauss_seidel", SweepOrdering::GaussSeidel},
-                                      {"jacobi", SweepOrdering::Jacobi},
-                                      {"coloured", SweepOrdering::Coloured}};
-const Names<Acceleration> kAccelerations{{"none", Acceleration::None},
-                                         {"anderson", Acceleration::Anderson}};
-const Names<Predictor> kPredictors{{"none", Predictor::None},
-                                   {"explicit", Predictor::Explicit},
-                                   {"extrapolated", Predictor::Extrapolated}};
-const Names<StepRule> kStepRules{{"paper", StepRule::Paper}, {"pi", StepRule::PI}};
-const Names<int> kRsaRegions{{"cylinder", 0}, {"box", 1}};
-const Names<OnExit> kOnExit{{"error", OnExit::Error}, {"remove", OnExit::Remove}};
-constexpr const char* kAxisNames[3] = {"x", "y", "z"};
-
-template <class E>
-std::string nameOf(const Names<E>& names, E v) {
-  for (const auto& [n, e] : names)
-    if (e == v) return std::string(n);
-  return "?";
-}
-
-template <class E>
-std::string listOf(const Names<E>& names) {
-  std::string s = "one of";
-  for (std::size_t k = 0; k < names.size(); ++k)
-    s += (k == 0 ? " \"" : ", \"") + std::string(names[k].first) + "\"";
-  return s;
-}
-
-// ------------------------------------------------------------------ errors
-
-/// Tables and arrays nested deeper than this are shown as "{ ... }" and "[ ... ]" in
-/// messages: a table header of 15000 dotted parts made the renderer recurse 15000 deep
-/// (a stack overflow, exit 139).
-constexpr int kMaxRenderDepth = 8;
-
-void renderTo(const toml::node& n, std::string& out, int depth) {
-  // Arrays and tables element by element, in toml++'s inline layout ("[ 1, 2 ]",
-  // "{ a = 1 }"): toml++ 3.3's formatter sizes them up by casting log10(|v|) of each float
-  // to size_t unchecked, undefined for |v| < 0.1, inf and nan (found by fuzz/fuzz_scenario:
-  // `[1e-5]` under an unknown key). Scalars are still printed by toml++.
-  if (const toml::array* a = n.as_array()) {
-    if (a->empty()) {
-      out += "[]";
-    } else if (depth >= kMaxRenderDepth) {
-      out += "[ ... ]";
-    } else {
-      out += "[ ";
-      for (std::size_t i = 0; i < a->size(); ++i) {
-        if (i) out += ", ";
-        renderTo(*a->get(i), out, depth + 1);
-      }
-      out += " ]";
-    }
-    return;
-  }
-  if (const toml::table* t = n.as_table()) {
-    if (t->empty()) {
-      out += "{}";
-    } else if (depth >= kMaxRenderDepth) {
-      out += "{ ... }";
-    } else {
-      out += "{ ";
-      bool first = true;
-      for (const auto& [k, v] : *t) {
-        std::ostringstream key;
-        key << k;
-        out += (first ? "" : ", ") + key.str() + " = ";
-        renderTo(v, out, depth + 1);
-        first = false;
-      }
-      out += " }";
-    }
-    return;
-  }
-  // Floats in the shortest form that reads back (-0.1, not toml++'s -0.10000000000000001;
-  // the rule of core/error.hpp), with ".0" kept on whole numbers so "expected an integer;
-  // got 3.0" still shows why.
-  if (const auto* f = n.as_floating_point()) {
-    const double v = f->get();
-    if (std::isinf(v)) {
-      out += v > 0 ? "inf" : "-inf";
-      return;
-    }
-    char buf[64];
-    const auto res = std::to_chars(buf, buf + sizeof buf, v);
-    const std::string_view text(buf, static_cast<std::size_t>(res.ptr - buf));
-    out += text;
-    if (text.find_first_of(".eEn") == std::string_view::npos) out += ".0";
-    return;
-  }
-  std::ostringstream os;
-  n.visit([&](const auto& v) { os << v; });
-  out += os.str();
-}
-
-/// A value as a message shows it: nesting cut at kMaxRenderDepth, the text at kMaxEchoChars
-/// (a 1e6-element array or a 10 MB string was printed whole).
-std::string render(const toml::node& n) {
-  std::string out;
-  renderTo(n, out, 0);
-  return cutForMessage(std::move(out));
-}
-
-/// The source path of what an override (--set) brings: messages name the override.
-std::string overrideSource(const std::string& text) {
-  return "--set " + echoed(text);
-}
-bool isOverrideSource(const std::string& path) {
-  return path.rfind("--set ", 0) == 0;
-}
-
-[[noreturn]] void fail(const std::string& file, const toml::source_region& src,
-                       const std::string& key, const std::string& problem,
-                       const std::string& got = {}, const std::string& accepted = {}) {
-  // A node made by --set carries the path "--set <override>": report that instead of the
-  // file (without a line: an override has one).
-  const std::string where = src.path && !src.path->empty() ? *src.path : file;
-  std::string msg = where;
-  if (src.begin.line > 0 && !isOverrideSource(where)) msg += ":" + std::to_string(src.begin.line);
-  msg += ": " + key + ": " + problem;
-  if (!got.empty()) msg += "; got " + got;
-  if (!accepted.empty()) msg += "; accepted: " + accepted;
-  throw ScenarioError(msg);
-}
+using namespace schema;
 
 // ------------------------------------------------------------------ nesting
 
@@ -315,193 +162,42 @@ void checkNesting(std::string_view t, const std::string& where, bool fromOverrid
   }
 }
 
-// ------------------------------------------------------------------ reader
+// ------------------------------------------------------------------ the schema
 
-/// Reads one table: every key read is marked, finish() rejects the keys nobody read.
-class Reader {
-public:
-  Reader(const toml::table& t, std::string path, const std::string& file)
-      : t_(t), path_(std::move(path)), file_(file) {}
+// The sections' keys, each declared once: read in this order, echoed in this order,
+// documented in this order (docs/scenario.md's tables are generated from them). The laws
+// and the per-species and per-pair parameters are in laws.cpp.
 
-  std::string key(std::string_view k) const {
-    return path_.empty() ? std::string(k) : path_ + "." + std::string(k);
-  }
-  const std::string& path() const { return path_; }
-  const std::string& file() const { return file_; }
-  const toml::source_region& source() const { return t_.source(); }
-  int line() const { return static_cast<int>(t_.source().begin.line); }
-  /// The table's line in the file; 0 when the file has no such table (absent, or made by
-  /// --set), so that a build-time message names no line of the file that is not there.
-  int fileLine() const {
-    const auto& p = t_.source().path;
-    return p && !p->empty() && !isOverrideSource(*p) ? line() : 0;
+/// The accessor of a part of a Scenario: AT(model.bond.enabled).
+#define AT(member)                                                                                 \
+  [](Scenario & s) -> auto& {                                                                      \
+    return s.member;                                                                               \
   }
 
-  const toml::node* get(std::string_view k) {
-    seen_.insert(std::string(k));
-    return t_.get(k);
-  }
-  bool has(std::string_view k) const { return t_.contains(k); }
-
-  [[noreturn]] void missing(std::string_view k, const std::string& accepted) const {
-    fail(file_, t_.source(), key(k), "missing required key", {}, accepted);
-  }
-  [[noreturn]] void bad(const toml::node& n, std::string_view k, const std::string& problem,
-                        const std::string& accepted) const {
-    fail(file_, n.source(), key(k), problem, render(n), accepted);
-  }
-
-  using Check = std::function<bool(double)>;
-
-  double number(std::string_view k, std::optional<double> def, const Check& ok,
-                const std::string& accepted) {
-    const toml::node* n = get(k);
-    if (!n) {
-      if (!def) missing(k, "a number, " + accepted);
-      return *def;
-    }
-    return numberOf(*n, key(k), ok, accepted);
-  }
-  double numberOf(const toml::node& n, const std::string& fullKey, const Check& ok,
-                  const std::string& accepted) const {
-    double v = 0.0;
-    if (auto i = n.as_integer())
-      v = static_cast<double>(i->get());
-    else if (auto f = n.as_floating_point())
-      v = f->get();
-    else
-      fail(file_, n.source(), fullKey, "wrong type (expected a number)", render(n), accepted);
-    if (std::isnan(v) || !ok(v))
-      fail(file_, n.source(), fullKey, "value out of range", render(n), accepted);
-    return v;
-  }
-
-  std::int64_t integer(std::string_view k, std::optional<std::int64_t> def, std::int64_t lo,
-                       std::int64_t hi) {
-    const std::string accepted =
-        "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-    const toml::node* n = get(k);
-    if (!n) {
-      if (!def) missing(k, accepted);
-      return *def;
-    }
-    auto i = n->as_integer();
-    if (!i) bad(*n, k, "wrong type (expected an integer)", accepted);
-    if (i->get() < lo || i->get() > hi) bad(*n, k, "value out of range", accepted);
-    return i->get();
-  }
-
-  bool boolean(std::string_view k, bool def) {
-    const toml::node* n = get(k);
-    if (!n) return def;
-    auto b = n->as_boolean();
-    if (!b) bad(*n, k, "wrong type (expected a boolean)", "true or false");
-    return b->get();
-  }
-
-  std::string string(std::string_view k, std::optional<std::string> def,
-                     const std::string& accepted = "a non-empty string") {
-    const toml::node* n = get(k);
-    if (!n) {
-      if (!def) missing(k, accepted);
-      return *def;
-    }
-    auto s = n->as_string();
-    if (!s) bad(*n, k, "wrong type (expected a string)", accepted);
-    if (s->get().empty()) bad(*n, k, "value out of range", accepted);
-    return s->get();
-  }
-
-  template <class E>
-  E choice(std::string_view k, E def, const Names<E>& names) {
-    const toml::node* n = get(k);
-    if (!n) return def;
-    auto s = n->as_string();
-    if (!s) bad(*n, k, "wrong type (expected a string)", listOf(names));
-    for (const auto& [name, e] : names)
-      if (name == s->get()) return e;
-    bad(*n, k, "unknown value", listOf(names));
-  }
-
-  Vec3 vec(std::string_view k, std::optional<Vec3> def, const std::string& accepted = "finite") {
-    const toml::node* n = get(k);
-    if (!n) {
-      if (!def) missing(k, "an array of 3 numbers, " + accepted);
-      return *def;
-    }
-    auto a = n->as_array();
-    const std::string acc = "an array of 3 numbers, " + accepted;
-    if (!a) bad(*n, k, "wrong type (expected an array of 3 numbers)", acc);
-    if (a->size() != 3) bad(*n, k, "wrong length (expected 3 numbers)", acc);
-    double c[3];
-    for (std::size_t d = 0; d < 3; ++d)
-      c[d] = numberOf(
-          *a->get(d), key(k) + "[" + std::to_string(d) + "]",
-          [](double v) { return std::isfinite(v); }, "a finite number");
-    return {c[0], c[1], c[2]};
-  }
-
-  /// A sub-table (absent: an empty one, so defaults apply).
-  const toml::table& table(std::string_view k) {
-    static const toml::table kEmpty;
-    const toml::node* n = get(k);
-    if (!n) return kEmpty;
-    auto t = n->as_table();
-    if (!t) bad(*n, k, "wrong type (expected a table)", "a table [" + key(k) + "]");
-    return *t;
-  }
-  /// An array of tables (absent: empty).
-  std::vector<const toml::table*> tables(std::string_view k) {
-    std::vector<const toml::table*> out;
-    const toml::node* n = get(k);
-    if (!n) return out;
-    auto a = n->as_array();
-    const std::string acc = "an array of tables [[" + key(k) + "]]";
-    if (!a) bad(*n, k, "wrong type (expected an array of tables)", acc);
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      auto t = a->get(i)->as_table();
-      if (!t) bad(*a->get(i), k, "wrong type (expected an array of tables)", acc);
-      out.push_back(t);
-    }
-    return out;
-  }
-
-  /// Rejects keys nobody read.
-  void finish() const {
-    for (const auto& [k, n] : t_)
-      if (!seen_.count(std::string(k.str())))
-        fail(file_, n.source(), key(k.str()), "unknown key", render(n),
-             "see docs/scenario.md for the keys of " + (path_.empty() ? "the top level" : path_));
-  }
-
-private:
-  const toml::table& t_;
-  std::string path_;
-  const std::string& file_;
-  std::set<std::string> seen_;
-};
-
-const Reader::Check positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-const Reader::Check nonNegative = [](double v) { return std::isfinite(v) && v >= 0.0; };
-const Reader::Check finite = [](double v) { return std::isfinite(v); };
-
-std::string indexed(const std::string& k, std::size_t i) {
-  return k + "[" + std::to_string(i) + "]";
-}
-
-/// Calls f; a core InvalidArgument becomes a ScenarioError located at the reader's table.
-template <class F>
-void coreCheck(const Reader& r, const std::string& key, F&& f) {
-  try {
-    f();
-  } catch (const ScenarioError&) {
-    throw;
-  } catch (const InvalidArgument& e) {
-    fail(r.file(), r.source(), key, e.what());
-  }
-}
-
-// ------------------------------------------------------------------ sections
+const Names<ChargeRule> kChargeRules{{"per_particle", ChargeRule::PerParticle},
+                                     {"per_unit_mass", ChargeRule::PerUnitMass},
+                                     {"per_unit_area", ChargeRule::PerUnitArea}};
+const Names<NearFieldBasis> kBases{{"charge", NearFieldBasis::Charge},
+                                   {"surface_area", NearFieldBasis::SurfaceArea},
+                                   {"volume", NearFieldBasis::Volume},
+                                   {"mass", NearFieldBasis::Mass}};
+const Names<DragModel> kDragModels{
+    {"chow", DragModel::Chow}, {"stokes", DragModel::Stokes}, {"none", DragModel::None}};
+const Names<NeighborMethod> kNeighborMethods{{"cell_list", NeighborMethod::CellList},
+                                             {"brute_force", NeighborMethod::BruteForce}};
+const Names<NearFieldSum> kNearFieldSums{{"direct", NearFieldSum::Direct},
+                                         {"tree", NearFieldSum::Tree}};
+const Names<SweepOrdering> kOrderings{{"gauss_seidel", SweepOrdering::GaussSeidel},
+                                      {"jacobi", SweepOrdering::Jacobi},
+                                      {"coloured", SweepOrdering::Coloured}};
+const Names<Acceleration> kAccelerations{{"none", Acceleration::None},
+                                         {"anderson", Acceleration::Anderson}};
+const Names<Predictor> kPredictors{{"none", Predictor::None},
+                                   {"explicit", Predictor::Explicit},
+                                   {"extrapolated", Predictor::Extrapolated}};
+const Names<StepRule> kStepRules{{"paper", StepRule::Paper}, {"pi", StepRule::PI}};
+const Names<OnExit> kOnExit{{"error", OnExit::Error}, {"remove", OnExit::Remove}};
+constexpr const char* kAxisNames[3] = {"x", "y", "z"};
 
 constexpr std::size_t kMaxNameChars = 100;
 /// The most output intervals (frames after the one at t = 0) a scenario may ask for.
@@ -516,33 +212,609 @@ bool isValidName(const std::string& n) {
                      [&](char c) { return alnum(c) || c == '_' || c == '-' || c == '.'; });
 }
 
-void readScenario(Reader& top, Scenario& s) {
-  Reader r(top.table("scenario"), "scenario", top.file());
-  if (!top.has("scenario")) top.missing("scenario", "a table [scenario] with at least name");
-  // The CLI writes to out/<name>: "../../x", an absolute path, "..", "." or a NUL (which cut
-  // the name) escaped out/ or named no folder of its own.
-  const std::string nameRule = "1 to " + std::to_string(kMaxNameChars) +
-                               " characters from A-Z a-z 0-9 _ - ., the first a letter or a "
-                               "digit (the name is the output folder out/<name>)";
-  s.name = r.string("name", std::nullopt, nameRule);
-  if (!isValidName(s.name)) r.bad(*r.get("name"), "name", "not a valid name", nameRule);
-  s.duration = r.number("duration", 1.0, positive, "finite and > 0 [s]");
-  s.outputInterval = r.number("output_interval", s.duration / 7.0, positive,
-                              "finite and > 0 [s] (default duration / 7: the paper's 8 frames)");
-  // 1e-7 wrote 1e5 frames (or 1e7) without a word. The slack lets duration / kMaxFrames
-  // itself through when the division rounds up.
-  if (s.duration / s.outputInterval > static_cast<double>(kMaxFrames) * (1.0 + 1e-9))
-    r.bad(*r.get("output_interval"), "output_interval",
-          "too many frames: duration " + detail::concat(s.duration) + " s / output_interval " +
-              detail::concat(s.outputInterval) +
-              " s = " + detail::concat(s.duration / s.outputInterval) + " intervals",
-          "at most " + std::to_string(kMaxFrames) +
-              " intervals (docs/scenario.md): an interval >= " +
-              detail::concat(s.duration / static_cast<double>(kMaxFrames)) + " s");
-  const std::int64_t seed = r.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max());
-  s.seed = static_cast<std::uint64_t>(seed);
-  r.finish();
+/// A check after the keys before it were read (no key of its own: not echoed, not listed).
+template <class T>
+Field<T> check(std::function<void(Reader&, T&)> f) {
+  return {{}, std::move(f), [](TomlWriter&, const T&) {}, {}};
 }
+
+/// hi of a box: three numbers, each component above lo's (acc(t) gives lo and hi).
+template <class T, class Lo, class Hi>
+std::vector<Field<T>> boxCorners(Lo lo, Hi hi, const std::string& meaning) {
+  return {
+      vec<T>("lo", lo, {"m", meaning + ": the low corner"}, true),
+      vec<T>("hi", hi, {"m", meaning + ": the high corner"}, true, "finite, each component > lo's"),
+      check<T>([lo, hi](Reader& r, T& t) {
+        const Vec3 l = lo(t), h = hi(t);
+        if (!(h.x > l.x && h.y > l.y && h.z > l.z))
+          r.bad(*r.get("hi"), "hi", "value out of range", "each component > lo's");
+      })};
+}
+
+const std::string kNameRule = "1 to " + std::to_string(kMaxNameChars) +
+                              " characters from A-Z a-z 0-9 _ - ., the first a letter or a "
+                              "digit (the name is the output folder out/<name>)";
+
+const std::vector<Field<Scenario>>& scenarioFields() {
+  static const std::vector<Field<Scenario>> f{
+      custom<Scenario>(
+          {"name",
+           "-",
+           "*required*",
+           kNameRule,
+           "scenario name: the output folder is `out/<name>`",
+           {}},
+          [](Reader& r, Scenario& s) {
+            // The CLI writes to out/<name>: "../../x", an absolute path, "..", "." or a NUL
+            // (which cut the name) escaped out/ or named no folder of its own.
+            s.name = r.string("name", std::nullopt, kNameRule);
+            if (!isValidName(s.name)) r.bad(*r.get("name"), "name", "not a valid name", kNameRule);
+          },
+          [](TomlWriter& w, const Scenario& s) { w.kv("name", s.name); }),
+      number<Scenario>("duration", AT(duration), positive, "finite and > 0 [s]",
+                       {"s", "simulated end time"}),
+      custom<Scenario>(
+          {"output_interval",
+           "s",
+           "duration / 7 (the paper's frames at t = 0, 1/7, ..., 1)",
+           "finite and > 0 [s], and duration / output_interval <= " + std::to_string(kMaxFrames),
+           "time between output frames",
+           {}},
+          [](Reader& r, Scenario& s) {
+            s.outputInterval =
+                r.number("output_interval", s.duration / 7.0, positive,
+                         "finite and > 0 [s] (default duration / 7: the paper's 8 frames)");
+            // 1e-7 wrote 1e5 frames (or 1e7) without a word. The slack lets duration /
+            // kMaxFrames itself through when the division rounds up.
+            if (s.duration / s.outputInterval > static_cast<double>(kMaxFrames) * (1.0 + 1e-9))
+              r.bad(*r.get("output_interval"), "output_interval",
+                    "too many frames: duration " + detail::concat(s.duration) +
+                        " s / output_interval " + detail::concat(s.outputInterval) +
+                        " s = " + detail::concat(s.duration / s.outputInterval) + " intervals",
+                    "at most " + std::to_string(kMaxFrames) +
+                        " intervals (docs/scenario.md): an interval >= " +
+                        detail::concat(s.duration / static_cast<double>(kMaxFrames)) + " s");
+          },
+          [](TomlWriter& w, const Scenario& s) { w.kv("output_interval", s.outputInterval); }),
+      integer<Scenario>("seed", AT(seed), 0, std::numeric_limits<std::int64_t>::max(),
+                        {"-", "RSA seed; `[[particles.rsa]]` number k uses seed + k"}),
+  };
+  return f;
+}
+
+const Field<Species>& speciesName() {
+  static const Field<Species> f = string<Species>(
+      "name", mem(&Species::name), {"-", "name that particles and walls refer to (unique)"}, true);
+  return f;
+}
+
+const KeyDoc kBetweenDoc{"between",
+                         "-",
+                         "*required*",
+                         "an array of two [[species]] names, e.g. [\"binder\", \"substrate\"]",
+                         "the two species (either order; the same name twice for a self pair); "
+                         "each pair at most once",
+                         {}};
+
+const std::vector<Field<Scenario>>& particlesFields() {
+  static const std::vector<Field<Scenario>> f{
+      boolean<Scenario>("allow_overlap", AT(allowOverlap),
+                        {"-", "accept initial overlaps (pre-compressed states)"}),
+      custom<Scenario>(
+          {"csv",
+           "-",
+           "none",
+           "a path to a CSV file",
+           "a particle CSV file (relative to the scenario's folder; echoed absolute)",
+           {}},
+          [](Reader& r, Scenario& s) {
+            if (!r.has("csv")) return;
+            // Made absolute here (relative to the scenario file's folder), so the resolved
+            // scenario names the file that was used wherever the resolved copy is written.
+            const std::filesystem::path p(r.string("csv", std::nullopt, "a path to a CSV file"));
+            s.csvPath =
+                p.is_absolute()
+                    ? p.string()
+                    : std::filesystem::absolute(std::filesystem::path(r.file()).parent_path() / p)
+                          .lexically_normal()
+                          .string();
+          },
+          [](TomlWriter& w, const Scenario& s) {
+            if (!s.csvPath.empty()) w.kv("csv", s.csvPath);
+          }),
+  };
+  return f;
+}
+
+std::vector<Option<RsaSource>> rsaRegions() {
+  auto region = [](const char* name) {
+    return [name](const RsaSource& r) { return r.region == name; };
+  };
+  return {
+      {"cylinder",
+       "axis along x",
+       region("cylinder"),
+       [](RsaSource& r) { r.region = "cylinder"; },
+       {vec<RsaSource>("centre", mem(&RsaSource::centre), {"m", "cylinder centre"}),
+        number<RsaSource>("radius", mem(&RsaSource::radius), positive, "finite and > 0 [m]",
+                          {"m", "cylinder radius"}),
+        number<RsaSource>("length", mem(&RsaSource::length), positive,
+                          "finite and > 0 [m] (along x)", {"m", "cylinder length along x"})}},
+      {"box", "", region("box"), [](RsaSource& r) { r.region = "box"; },
+       boxCorners<RsaSource>(mem(&RsaSource::lo), mem(&RsaSource::hi), "box")},
+  };
+}
+
+const std::vector<Field<RsaSource>>& rsaFields() {
+  static const std::vector<Option<RsaSource>> regions = rsaRegions();
+  static const std::vector<Field<RsaSource>> f{
+      choice<RsaSource>("region", [](RsaSource& r) -> RsaSource& { return r; }, regions,
+                        {"-", "packing region"}),
+      integer<RsaSource>("max_attempts", mem(&RsaSource::maxAttempts), 1, 1000000000,
+                         {"-", "random candidate positions tried per sphere"}),
+      vec<RsaSource>("velocity", mem(&RsaSource::velocity),
+                     {"m/s", "initial velocity of every particle of this source"}),
+  };
+  return f;
+}
+
+const KeyDoc kMembersDoc{"members",
+                         "-",
+                         "*required*, at least one",
+                         "an array of tables {species, count, radius}, at least one",
+                         "the spheres to place: `{ species, count, radius }` each (below)",
+                         {}};
+
+const std::vector<Field<RsaMember>>& memberFields() {
+  static const std::vector<Field<RsaMember>> f{
+      string<RsaMember>("species", mem(&RsaMember::species), {"-", "a `[[species]]` name"}, true),
+      integer<RsaMember>("count", mem(&RsaMember::count), 0, 100000000, {"-", "number of spheres"},
+                         true),
+      number<RsaMember>("radius", mem(&RsaMember::radius), positive, "finite and > 0 [m]",
+                        {"m", "their radius"}, true),
+  };
+  return f;
+}
+
+const std::vector<Field<InlineParticle>>& inlineFields() {
+  static const std::vector<Field<InlineParticle>> f{
+      vec<InlineParticle>("position", mem(&InlineParticle::position), {"m", "centre"}, true),
+      vec<InlineParticle>("velocity", mem(&InlineParticle::velocity), {"m/s", "velocity"}),
+      vec<InlineParticle>("angular_velocity", mem(&InlineParticle::angularVelocity),
+                          {"rad/s", "spin"}),
+      number<InlineParticle>("radius", mem(&InlineParticle::radius), positive, "finite and > 0 [m]",
+                             {"m", "radius"}, true),
+      string<InlineParticle>("species", mem(&InlineParticle::species),
+                             {"-", "species name (a `[[species]]` name)"}, true),
+      custom<InlineParticle>(
+          {"sign", "-", "1", "+1 or -1", "sign c_i of the near-field law (2.15)", {}},
+          [](Reader& r, InlineParticle& p) {
+            p.sign = static_cast<int>(r.integer("sign", p.sign, -1, 1));
+            if (p.sign == 0) r.bad(*r.get("sign"), "sign", "value out of range", "+1 or -1");
+          },
+          [](TomlWriter& w, const InlineParticle& p) { w.kvInt("sign", p.sign); }),
+      number<InlineParticle>("temperature", mem(&InlineParticle::temperature), positive,
+                             "finite and > 0 [K]", {"K", "Θ_i", "`[thermal].temperature`"}),
+  };
+  return f;
+}
+
+const std::vector<Field<Scenario>>& chargeFields() {
+  static const std::vector<Field<Scenario>> f{
+      named<Scenario>("rule", AT(chargeRule), kChargeRules,
+                      {"-", "q_i = qbar (`per_particle`), qbar m_i (`per_unit_mass`), qbar "
+                            "4πR_i² (`per_unit_area`, the paper's label)"}),
+      number<Scenario>("qbar", AT(qbar), finite, "finite [C, C/kg or C/m^2 by rule]",
+                       {"C, C/kg or C/m²", "charge density"}),
+  };
+  return f;
+}
+
+const std::vector<Field<WallSpec>>& wallFields() {
+  static const std::vector<Field<WallSpec>> f{
+      vec<WallSpec>("point", mem(&WallSpec::point), {"m", "a point on the plane"}),
+      custom<WallSpec>(
+          {"normal",
+           "-",
+           vecText(WallSpec{}.normal),
+           "an array of 3 numbers, finite and not zero (normalized on use)",
+           "normal pointing into the domain (normalized on reading, scaled by its largest "
+           "component first, so `[1e300, 1e300, 0]` and `[1e-160, 0, 0]` work; a unit normal is "
+           "kept bit for bit)",
+           {}},
+          [](Reader& r, WallSpec& w) {
+            w.normal = r.vec("normal", w.normal, "finite and not zero (normalized on use)");
+            // Scaled by its largest |component| first: norm() of [1e300, 1e300, 0]
+            // overflowed (the normal became 0, refused) and of [1e-160, 0, 0] underflowed
+            // (1.0000055664551362).
+            const double big =
+                std::max({std::abs(w.normal.x), std::abs(w.normal.y), std::abs(w.normal.z)});
+            if (big == 0.0)
+              r.bad(*r.get("normal"), "normal", "value out of range",
+                    "3 finite numbers, not all zero");
+            // Divided component by component: Vec3's operator/ multiplies by 1 / big, which
+            // is inf for big = 5e-324.
+            const Vec3 scaled{w.normal.x / big, w.normal.y / big, w.normal.z / big};
+            const double length = norm(scaled); // in [1, sqrt(3)]
+            // Normalized once: a normal already of unit length (a resolved file) is kept bit
+            // for bit.
+            if (std::abs(length * big - 1.0) > 1e-12)
+              w.normal = Vec3{scaled.x / length, scaled.y / length, scaled.z / length};
+          },
+          [](TomlWriter& w, const WallSpec& s) { w.kv("normal", s.normal); }),
+      string<WallSpec>("species", mem(&WallSpec::species),
+                       {"-", "the wall's species (its stiffness, friction, ...)"}, true),
+      number<WallSpec>("temperature", mem(&WallSpec::temperature), positive, "finite and > 0 [K]",
+                       {"K", "wall temperature (thermal softening)"}),
+  };
+  return f;
+}
+
+std::vector<Field<Scenario>> contactSection() {
+  std::vector<Field<Scenario>> f;
+  for (const Field<ForceModel>& k : contactFields()) f.push_back(project<Scenario>(k, AT(model)));
+  return f;
+}
+
+const std::vector<Field<Scenario>>& bondFields() {
+  static const std::vector<Field<Scenario>> f{
+      boolean<Scenario>("enabled", AT(model.bond.enabled), {"-", "bonding on/off"}),
+      number<Scenario>("eps_crit", AT(model.bond.epsCrit), nonNegative, "finite and >= 0",
+                       {"-", "critical strain ε above which a bond forms (illegible in the "
+                             "scan)"}),
+  };
+  return f;
+}
+
+const std::vector<Field<Scenario>>& thermalFields() {
+  static const std::vector<Field<Scenario>> f{
+      boolean<Scenario>("enabled", AT(model.thermal.enabled),
+                        {"-", "thermal softening K_p = max(K_p0 exp(-a(Θ/Θ*-1)), K_lim)"}),
+      number<Scenario>("a", AT(model.thermal.a), finite, "finite", {"-", "softening rate"}),
+      number<Scenario>("theta_star", AT(model.thermal.thetaStar), positive, "finite and > 0 [K]",
+                       {"K", "reference temperature Θ*"}),
+      number<Scenario>("k_lim", AT(model.thermal.kLim), nonNegative, "finite and >= 0 [N/m^2]",
+                       {"N/m²", "stiffness floor K_lim (printed \"10%\")"}),
+      number<Scenario>("temperature", AT(particleTemperature), positive, "finite and > 0 [K]",
+                       {"K", "the particles' temperature Θ (fixed field)"}),
+  };
+  return f;
+}
+
+const std::vector<Field<Scenario>>& nearFieldFields() {
+  static const std::string cutoffAcc = "a centre distance > 0 [m] or \"all_pairs\"";
+  static const std::vector<Field<Scenario>> f{
+      boolean<Scenario>("enabled", AT(model.nearField.enabled),
+                        {"-", "near-field interaction on/off"}),
+      named<Scenario>("basis", AT(model.nearField.basis), kBases,
+                      {"-", "s_i in α = abar s_i s_j c_i c_j: q_i, 4πR_i², volume, m_i"}),
+      number<Scenario>("abar1", AT(model.nearField.abar1), finite, "finite",
+                       {"depends on basis", "attraction coefficient"}),
+      number<Scenario>("beta1", AT(model.nearField.beta1), positive, "finite and > 0",
+                       {"-", "attraction exponent"}),
+      number<Scenario>("abar2", AT(model.nearField.abar2), finite, "finite",
+                       {"depends on basis", "repulsion coefficient"}),
+      number<Scenario>("beta2", AT(model.nearField.beta2), positive, "finite and > 0",
+                       {"-", "repulsion exponent"}),
+      custom<Scenario>(
+          {"cutoff",
+           "m",
+           TomlWriter::num(NearFieldLaw{}.cutoff),
+           cutoffAcc,
+           "radius of influence (a centre distance), or all pairs (the paper gives none; the "
+           "default is calibrated against its figures in docs/calibration.md)",
+           {}},
+          [](Reader& r, Scenario& s) {
+            auto& nf = s.model.nearField;
+            if (const toml::node* n = r.get("cutoff")) {
+              if (auto str = n->as_string()) {
+                if (str->get() != "all_pairs") r.bad(*n, "cutoff", "unknown value", cutoffAcc);
+                nf.cutoff = kInf;
+              } else {
+                nf.cutoff = r.numberOf(*n, r.key("cutoff"), positive, cutoffAcc);
+              }
+            }
+          },
+          [](TomlWriter& w, const Scenario& s) {
+            const auto& nf = s.model.nearField;
+            if (nf.allPairs())
+              w.kv("cutoff", std::string("all_pairs"));
+            else
+              w.kv("cutoff", nf.cutoff);
+          }),
+      number<Scenario>(
+          "taper", AT(model.nearField.taper), [](double v) { return v >= 0.0 && v <= 1.0; },
+          "in [0, 1] (fraction of the cut-off; 0 = sharp)",
+          {"-", "smooth switch-off over this outer fraction of the cut-off (0 = sharp; the "
+                "default is not the paper's: it cuts restarts, BENCHMARKS.md)"}),
+      named<Scenario>("sum", AT(model.nearField.sum), kNearFieldSums,
+                      {"-", "how the all-pairs sum is evaluated: `direct` (every pair, exact, "
+                            "O(N²)) or `tree` (Barnes-Hut octree, O(N log N), only with cutoff "
+                            "= \"all_pairs\": a distant group acts through its moments (total "
+                            "measure, dipole, quadrupole) about its centre; error ~ theta³)"}),
+      check<Scenario>([](Reader& r, Scenario& s) {
+        const auto& nf = s.model.nearField;
+        if (nf.sum == NearFieldSum::Tree && !nf.allPairs())
+          r.bad(*r.get("sum"), "sum", "the tree sums all pairs, but a cut-off is set",
+                "\"tree\" with cutoff = \"all_pairs\", or \"direct\"");
+      }),
+      number<Scenario>(
+          "theta", AT(model.nearField.theta), [](double v) { return v >= 0.0 && v <= 1.0; },
+          "in [0, 1] (Barnes-Hut opening angle; 0 = exact)",
+          {"-", "opening angle of the tree: a group of edge h at distance D is used when h/D < "
+                "theta; 0 = exact. BENCHMARKS.md gives the force error against the direct "
+                "sum"}),
+  };
+  return f;
+}
+
+std::vector<Option<FieldRegion>> fieldRegions() {
+  using K = FieldRegion::Kind;
+  auto is = [](K k) { return [k](const FieldRegion& r) { return r.kind == k; }; };
+  return {
+      {"everywhere",
+       "",
+       is(K::Everywhere),
+       [](FieldRegion& r) { r = FieldRegion::everywhere(); },
+       {}},
+      {"below_x",
+       "where x < x0",
+       is(K::HalfSpace),
+       [](FieldRegion& r) { r = FieldRegion::belowX(0.0); },
+       {number<FieldRegion>("x0", mem(&FieldRegion::offset), finite, "finite [m]",
+                            {"m", "fields act where x < x0"}, true)}},
+      {"box", "where lo ≤ r < hi", is(K::Box), [](FieldRegion& r) { r = FieldRegion::box({}, {}); },
+       boxCorners<FieldRegion>(mem(&FieldRegion::lo), mem(&FieldRegion::hi),
+                               "fields act where "
+                               "lo ≤ r < hi")},
+  };
+}
+
+const std::vector<Field<Scenario>>& electricFields() {
+  static const std::vector<Option<FieldRegion>> regions = fieldRegions();
+  static const std::vector<Field<Scenario>> f{
+      vec<Scenario>("E", AT(model.lorentz.electric), {"N/C", "uniform electric field E_ext"}),
+      vec<Scenario>("B", AT(model.lorentz.magnetic), {"T", "uniform magnetic field B_ext"}),
+      choice<Scenario>("region", AT(model.lorentz.region), regions,
+                       {"-", "where the fields act (tested at the particle centre)"}),
+  };
+  return f;
+}
+
+const std::vector<Field<Scenario>>& dragFields() {
+  static const std::vector<Field<Scenario>> f{
+      named<Scenario>("model", AT(model.drag.model), kDragModels,
+                      {"-", "Chow's C_D(Re) (2.16) / Stokes 6πμRu / off"}),
+      number<Scenario>("rho_gas", AT(model.drag.rhoGas), nonNegative, "finite and >= 0 [kg/m^3]",
+                       {"kg/m³", "gas density ρ_g"}),
+      number<Scenario>("mu_gas", AT(model.drag.muGas), positive, "finite and > 0 [Pa s]",
+                       {"Pa s", "gas viscosity μ_g"}),
+      vec<Scenario>("gas_velocity", AT(model.drag.gasVelocity), {"m/s", "gas velocity v_g"}),
+  };
+  return f;
+}
+
+const std::vector<Field<Scenario>>& gravityFields() {
+  static const std::vector<Field<Scenario>> f{
+      vec<Scenario>("g", AT(model.gravity.g), {"m/s²", "gravitational acceleration"}),
+  };
+  return f;
+}
+
+template <class Acc>
+Field<Scenario> inUnit(std::string key, Acc acc, std::string meaning) {
+  return number<Scenario>(std::move(key), acc, [](double v) { return v >= 0.0 && v <= 1.0; },
+                          "in [0, 1]", {"-", std::move(meaning)});
+}
+
+std::vector<Option<Scenario>> schemes() {
+  std::vector<Field<Scenario>> implicitKeys{
+      inUnit("phi", AT(implicitParams.phi), "φ: 0 explicit, 0.5 trapezoidal, 1 backward Euler"),
+      named<Scenario>(
+          "ordering", AT(implicitParams.ordering), kOrderings,
+          {"-",
+           "particle order within a fixed-point sweep: `gauss_seidel` is the paper's staggered "
+           "scheme (sequential); `jacobi` updates every particle from the previous sweep's "
+           "iterate (parallel over `OMP_NUM_THREADS`, same fixed point); `coloured` is "
+           "Gauss-Seidel colour by colour: particles that share no contact or near-field list "
+           "entry get one colour and are updated in parallel, each seeing the earlier colours' "
+           "latest iterate (same fixed point, bit for bit the same for any thread count; with an "
+           "all-pairs near field the near field reads the positions at the sweep's start). With "
+           "the default mixing and predictor, Example 4 takes 2.5 sweeps per step in every "
+           "ordering, and Jacobi is the fastest on 2 threads (BENCHMARKS.md \"Implicit "
+           "solver\"); with the paper's plain sweeps Jacobi restarts far more often than "
+           "Gauss-Seidel in dense droplets. The default was chosen by measurement; the paper's "
+           "is `\"gauss_seidel\"`"}),
+      named<Scenario>(
+          "acceleration", AT(implicitParams.acceleration), kAccelerations,
+          {"-", "how the sweeps of one step are combined (issue 11): `none` is the paper's plain "
+                "fixed-point iteration, each sweep from the last; `anderson` mixes the last "
+                "`anderson_window` sweeps (Anderson acceleration, `integrate/anderson.hpp`). "
+                "Acceptance and (C.5) still use the plain sweep's error w_K of (3.5), and the "
+                "accepted state is a sweep's output. The default was chosen by measurement; the "
+                "paper's is `\"none\"`"}),
+      integer<Scenario>("anderson_window", AT(implicitParams.anderson.window), 1, 16,
+                        {"-", "m: past differences kept (`anderson`)"}),
+      number<Scenario>("anderson_regularization", AT(implicitParams.anderson.regularization),
+                       nonNegative, "finite and >= 0 (relative to |dF|^2 / m)",
+                       {"-", "Tikhonov λ of the mixing least squares, relative to |ΔF|²/m "
+                             "(`anderson`)"}),
+      boolean<Scenario>("anderson_safeguard", AT(implicitParams.anderson.safeguard),
+                        {"-", "fall back to the plain sweep (and empty the window) when a mixed "
+                              "iterate raised the residual (`anderson`)"}),
+      number<Scenario>(
+          "anderson_max_condition", AT(implicitParams.anderson.maxCondition),
+          [](double v) { return v > 1.0; }, "> 1, or inf",
+          {"-", "drop the oldest differences while cond(ΔFᵀΔF) exceeds this (`anderson`)"}),
+      named<Scenario>(
+          "predictor", AT(implicitParams.predictor), kPredictors,
+          {"-",
+           "the iterate the first sweep starts from: `none` is the paper's start state r^L (w_1 "
+           "= 1, §12.2); `explicit` one explicit φ-step with F^{L+1} = F^L; `extrapolated` the "
+           "same with F^{L+1} = F^L + (dt/dt_prev)(F^L − F^{L−1}) (`explicit` on a first step). "
+           "The default was chosen by measurement; the paper's is `\"none\"`"}),
+      named<Scenario>(
+          "step_rule", AT(implicitParams.control.rule), kStepRules,
+          {"-",
+           "the step-size rule: `paper` is (C.5); `pi` a proportional-integral controller on the "
+           "same error estimate e = (w_K/w_0)^{K_d/K} w_0/TOL, Λ = e^{−k_I/(pK_d)} "
+           "(e_prev/e)^{k_P/(pK_d)} (restarts still by (C.5)); after a step with e ≤ 1 the factor "
+           "is at least 1. Measured no better than (C.5) (BENCHMARKS.md)"}),
+      number<Scenario>("pi_integral", AT(implicitParams.control.piIntegral), positive,
+                       "finite and > 0 (k_I)",
+                       {"-", "k_I of the `pi` rule (1 with `pi_proportional = 0` is (C.5))"}),
+      number<Scenario>("pi_proportional", AT(implicitParams.control.piProportional), nonNegative,
+                       "finite and >= 0 (k_P)", {"-", "k_P of the `pi` rule"}),
+      number<Scenario>("dt0", AT(implicitParams.control.dtInitial), positive, "finite and > 0 [s]",
+                       {"s", "initial step dt_0"}),
+      numberIn<Scenario>("dt_max", AT(implicitParams.control.dtMax),
+                         [](const Scenario& s, double v) {
+                           return std::isfinite(v) && v >= s.implicitParams.control.dtInitial;
+                         },
+                         "finite and >= dt0 [s]", {"s", "largest step"}),
+      numberIn<Scenario>("dt_min", AT(implicitParams.control.dtMin),
+                         [](const Scenario& s, double v) {
+                           return v > 0.0 && v <= s.implicitParams.control.dtInitial;
+                         },
+                         "> 0 and <= dt0 [s]",
+                         {"s", "floor: the run stops with an error below it"}),
+      number<Scenario>("tol", AT(implicitParams.control.tol), positive, "finite and > 0",
+                       {"-", "TOL of (3.5)"}),
+      integer<Scenario>("max_sweeps", AT(implicitParams.control.maxSweeps), 1, 100000,
+                        {"-", "K_d: the sweeps a step may take"}),
+      number<Scenario>("order", AT(implicitParams.control.order), positive,
+                       "finite and > 0 (p of (C.5))", {"-", "p in (C.5)"}),
+      number<Scenario>(
+          "growth_cap", AT(implicitParams.control.growthCap), [](double v) { return v > 1.0; },
+          "> 1, or inf for none (the paper's rule)",
+          {"-", "largest dt_new / dt per accepted step (§12.13; inf: the paper's rule)"}),
+      number<Scenario>("fallback_reduction", AT(implicitParams.control.fallbackReduction),
+                       [](double v) { return v > 0.0 && v < 1.0; }, "in (0, 1)",
+                       {"-", "restart factor when (C.5) gives no reduction"}),
+      number<Scenario>("max_restart_factor", AT(implicitParams.control.maxRestartFactor),
+                       [](double v) { return v > 0.0 && v <= 1.0; },
+                       "in (0, 1] (1 = the paper's rule)",
+                       {"-", "a restart shrinks dt by at least this factor (1: the paper's rule; "
+                             "the shipped examples use 0.9)"}),
+      check<Scenario>([](Reader& r, Scenario& s) {
+        coreCheck(r, "integrator", [&] { validate(s.implicitParams); });
+      }),
+  };
+  return {
+      {"implicit", "implicit φ-scheme with staggered sweeps and adaptive dt",
+       [](const Scenario& s) { return s.implicit; }, [](Scenario& s) { s.implicit = true; },
+       std::move(implicitKeys)},
+      {"verlet",
+       "explicit velocity Verlet with fixed dt",
+       [](const Scenario& s) { return !s.implicit; },
+       [](Scenario& s) { s.implicit = false; },
+       {number<Scenario>("dt", AT(verletDt), positive, "finite and > 0 [s]", {"s", "fixed step"})}},
+  };
+}
+
+const std::vector<Field<Scenario>>& integratorFields() {
+  static const std::vector<Option<Scenario>> options = schemes();
+  static const std::vector<Field<Scenario>> f{
+      choice<Scenario>("scheme", [](Scenario& s) -> Scenario& { return s; }, options,
+                       {"-", "the time integrator"}),
+  };
+  return f;
+}
+
+/// Half lists (issue 12): how an all-particle evaluation visits the pairs.
+template <class Acc>
+Field<Scenario> half(std::string key, Acc acc, std::string meaning) {
+  Scenario def;
+  return custom<Scenario>(
+      {key,
+       "-",
+       acc(def) == PairEvaluation::Half ? "true" : "false",
+       "true or false",
+       std::move(meaning),
+       {}},
+      [key, acc](Reader& r, Scenario& s) {
+        PairEvaluation& e = acc(s);
+        e = r.boolean(key, e == PairEvaluation::Half) ? PairEvaluation::Half : PairEvaluation::Full;
+      },
+      [key, acc](TomlWriter& w, const Scenario& s) {
+        w.kvBool(key.c_str(), acc(const_cast<Scenario&>(s)) == PairEvaluation::Half);
+      });
+}
+
+const std::vector<Field<Scenario>>& neighborFields() {
+  static const std::vector<Field<Scenario>> f{
+      named<Scenario>("method", AT(neighbors.method), kNeighborMethods,
+                      {"-", "cell binning (O(N)) or the brute-force O(N²) oracle"}),
+      number<Scenario>("skin", AT(neighbors.skin), nonNegative,
+                       "finite and >= 0 [m] (0 = automatic)",
+                       {"m", "Verlet skin (0 = half the smallest radius)"}),
+      half("half", AT(model.contactPairs),
+           "contact pairs of an all-particle force evaluation (Verlet, the implicit start forces, "
+           "Jacobi sweeps) once per pair, gathered by both partners; bitwise the same forces as "
+           "`false` (each particle sums its own list, each pair twice)"),
+      half("half_near_field", AT(model.nearFieldPairs),
+           "the same for the near-field pairs of a cut-off list; agrees with `false` (the "
+           "per-particle SIMD sum) to rounding, is antisymmetric bit for bit and independent of "
+           "the thread count, but was slower (the gather reads a result per entry out of cache). "
+           "The all-pairs and tree sums are always per particle"),
+  };
+  return f;
+}
+
+/// [domain] periodic: distinct axis names from "x", "y", "z" (absent: none).
+void readPeriodic(Reader& r, DomainBox& box) {
+  std::array<bool, 3>& periodic = box.periodic;
+  const toml::node* n = r.get("periodic");
+  if (!n) return;
+  const std::string accepted =
+      "an array of distinct axes from \"x\", \"y\", \"z\" (e.g. [\"y\", \"z\"]; [] for none)";
+  const toml::array* a = n->as_array();
+  if (!a) r.bad(*n, "periodic", "wrong type (expected an array of axis names)", accepted);
+  for (std::size_t k = 0; k < a->size(); ++k) {
+    const toml::node& e = *a->get(k);
+    const std::string key = indexed("periodic", k);
+    const auto name = e.as_string();
+    if (!name) r.bad(e, key, "wrong type (expected an axis name)", accepted);
+    const auto axis = std::find(std::begin(kAxisNames), std::end(kAxisNames), name->get());
+    if (axis == std::end(kAxisNames)) r.bad(e, key, "unknown axis", accepted);
+    const auto d = static_cast<std::size_t>(axis - std::begin(kAxisNames));
+    if (periodic[d]) r.bad(e, key, "axis given twice", accepted);
+    periodic[d] = true;
+  }
+}
+
+const std::vector<Field<DomainBox>>& domainFields() {
+  static const std::vector<Field<DomainBox>> f = [] {
+    auto v = boxCorners<DomainBox>(mem(&DomainBox::lo), mem(&DomainBox::hi),
+                                   "the box every particle centre must stay in (lo ≤ r ≤ hi)");
+    v.push_back(named<DomainBox>(
+        "on_exit", mem(&DomainBox::onExit), kOnExit,
+        {"-", "what a particle whose centre leaves the box gets: a numerical failure, or "
+              "removal"}));
+    v.push_back(custom<DomainBox>(
+        {"periodic",
+         "-",
+         "[]",
+         "an array of distinct axes from \"x\", \"y\", \"z\" (e.g. [\"y\", \"z\"]; [] for none)",
+         "the periodic axes: along them nothing leaves the box (the box test and removal skip "
+         "them; the core wraps positions into the box along them and counts the image "
+         "crossings)",
+         {}},
+        readPeriodic, [](TomlWriter& w, const DomainBox& b) {
+          std::string axes;
+          for (std::size_t d = 0; d < 3; ++d)
+            if (b.periodic[d])
+              axes += (axes.empty() ? "\"" : ", \"") + std::string(kAxisNames[d]) + "\"";
+          w.out << "periodic = [" << axes << "]\n";
+        }));
+    return v;
+  }();
+  return f;
+}
+
+#undef AT
+
+// ------------------------------------------------------------------ reader
 
 /// Species name -> id: a lookup per use (particles, walls, pairs) in O(1), not a scan of the
 /// species (thousands of species made the reader quadratic).
@@ -555,34 +827,33 @@ SpeciesIds speciesIds(const Scenario& s) {
   return ids;
 }
 
+/// A section read through its fields: absent, its defaults.
+void readSection(Reader& top, const char* name, Scenario& s,
+                 const std::vector<Field<Scenario>>& fields) {
+  Reader r(top.table(name), name, top);
+  readFields(r, s, fields);
+  r.finish();
+}
+
+void readScenario(Reader& top, Scenario& s) {
+  Reader r(top.table("scenario"), "scenario", top);
+  if (!top.has("scenario")) top.missing("scenario", "a table [scenario] with at least name");
+  readFields(r, s, scenarioFields());
+  r.finish();
+}
+
 void readSpecies(Reader& top, Scenario& s) {
   const auto list = top.tables("species");
   SpeciesIds seen;
   if (list.empty()) top.missing("species", "at least one [[species]] table with a name");
   for (std::size_t i = 0; i < list.size(); ++i) {
-    Reader r(*list[i], indexed("species", i), top.file());
+    Reader r(*list[i], indexed("species", i), top);
     Species sp;
-    sp.name = r.string("name", std::nullopt);
+    speciesName().read(r, sp);
     if (!seen.emplace(sp.name, i).second)
       r.bad(*r.get("name"), "name", "duplicate species name",
             "a name not used before (species[" + std::to_string(seen[sp.name]) + "] has it)");
-    sp.density = r.number("density", sp.density, positive, "finite and > 0 [kg/m^3]");
-    sp.kp0 = r.number("kp0", sp.kp0, nonNegative, "finite and >= 0 [N/m^2]");
-    sp.pp = r.number("pp", sp.pp, positive, "finite and > 0");
-    sp.damping = r.number("damping", sp.damping, nonNegative, "finite and >= 0 [N s/m^3]");
-    sp.kf = r.number("kf", sp.kf, nonNegative, "finite and >= 0 [N/m^3]");
-    sp.muS = r.number("mu_s", sp.muS, nonNegative, "finite and >= 0");
-    sp.muD = r.number("mu_d", sp.muD, nonNegative, "finite and >= 0");
-    sp.knb = r.number("knb", sp.knb, nonNegative, "finite and >= 0 [N/m^2]");
-    sp.pb = r.number("pb", sp.pb, positive, "finite and > 0");
-    sp.ktb = r.number("ktb", sp.ktb, nonNegative, "finite and >= 0 [N/m^3]");
-    sp.youngs = r.number("youngs", sp.youngs, positive, "finite and > 0 [Pa]");
-    sp.poisson = r.number(
-        "poisson", sp.poisson, [](double v) { return v > -1.0 && v < 0.5; }, "in (-1, 0.5)");
-    sp.kt = r.number("kt", sp.kt, nonNegative, "finite and >= 0 [N/m]");
-    sp.restitution = r.number(
-        "restitution", sp.restitution, [](double v) { return v > 0.0 && v <= 1.0; },
-        "in (0, 1] (used by the tsuji dissipation)");
+    readFields(r, sp, speciesFields());
     r.finish();
     coreCheck(r, r.path(), [&] { SpeciesTable::validate(sp); });
     s.species.push_back(sp);
@@ -601,36 +872,14 @@ void requireSpecies(const Reader& r, const Scenario& s, const SpeciesIds& ids,
   r.bad(*n, k, "unknown species", acc);
 }
 
-/// The pair parameters a [[species_pairs]] table may set, with their ranges.
-struct PairKey {
-  const char* key;
-  double PairParams::*member;
-  bool positiveOnly;
-  const char* unit;
-};
-constexpr PairKey kPairKeys[] = {
-    {"pp", &PairParams::pp, true, ""},
-    {"damping", &PairParams::damping, false, " [N s/m^3]"},
-    {"kf", &PairParams::kf, false, " [N/m^3]"},
-    {"mu_s", &PairParams::muS, false, ""},
-    {"mu_d", &PairParams::muD, false, ""},
-    {"knb", &PairParams::knb, false, " [N/m^2]"},
-    {"pb", &PairParams::pb, true, ""},
-    {"ktb", &PairParams::ktb, false, " [N/m^3]"},
-    {"kt", &PairParams::kt, false, " [N/m]"},
-    {"youngs_star", &PairParams::youngsStar, true, " [Pa]"},
-    {"shear_star", &PairParams::shearStar, true, " [Pa]"},
-    {"restitution", &PairParams::restitution, true, " and <= 1"},
-};
-
 void readSpeciesPairs(Reader& top, Scenario& s, const SpeciesIds& ids) {
   const auto list = top.tables("species_pairs");
   std::set<std::pair<std::size_t, std::size_t>> given;
   for (std::size_t i = 0; i < list.size(); ++i) {
-    Reader r(*list[i], indexed("species_pairs", i), top.file());
+    Reader r(*list[i], indexed("species_pairs", i), top);
     SpeciesPairSpec ps;
     ps.line = r.line();
-    const std::string acc = "an array of two [[species]] names, e.g. [\"binder\", \"substrate\"]";
+    const std::string& acc = kBetweenDoc.accepted;
     const toml::node* n = r.get("between");
     if (!n) r.missing("between", acc);
     const toml::array* arr = n->as_array();
@@ -644,84 +893,45 @@ void readSpeciesPairs(Reader& top, Scenario& s, const SpeciesIds& ids) {
     if (!given.emplace(std::min(a, b), std::max(a, b)).second)
       r.bad(*n, "between", "pair given twice", "each pair at most once");
     ps.params = SpeciesTable::combine(s.species[a], s.species[b]);
-    for (const PairKey& k : kPairKeys) {
-      double& v = ps.params.*k.member;
-      if (k.positiveOnly)
-        v = r.number(k.key, v, positive, std::string("finite and > 0") + k.unit);
-      else
-        v = r.number(k.key, v, nonNegative, std::string("finite and >= 0") + k.unit);
-    }
-    if (ps.params.restitution > 1.0)
-      r.bad(*r.get("restitution"), "restitution", "value out of range", "in (0, 1]");
+    readFields(r, ps.params, pairFields());
     r.finish();
     s.speciesPairs.push_back(ps);
   }
 }
 
 void readParticles(Reader& top, Scenario& s, const SpeciesIds& ids) {
-  Reader r(top.table("particles"), "particles", top.file());
+  Reader r(top.table("particles"), "particles", top);
   const auto rsa = r.tables("rsa");
   for (std::size_t i = 0; i < rsa.size(); ++i) {
-    Reader q(*rsa[i], indexed("particles.rsa", i), top.file());
+    Reader q(*rsa[i], indexed("particles.rsa", i), top);
     RsaSource src;
     src.line = q.line();
-    src.region = nameOf(kRsaRegions, q.choice("region", 0, kRsaRegions));
-    if (src.region == "cylinder") {
-      src.centre = q.vec("centre", src.centre);
-      src.radius = q.number("radius", src.radius, positive, "finite and > 0 [m]");
-      src.length = q.number("length", src.length, positive, "finite and > 0 [m] (along x)");
-    } else {
-      src.lo = q.vec("lo", std::nullopt);
-      src.hi = q.vec("hi", std::nullopt, "finite, each component > lo's");
-      if (!(src.hi.x > src.lo.x && src.hi.y > src.lo.y && src.hi.z > src.lo.z))
-        q.bad(*q.get("hi"), "hi", "value out of range", "each component > lo's");
-    }
+    readFields(q, src, rsaFields());
     const auto members = q.tables("members");
-    if (members.empty())
-      q.missing("members", "an array of tables {species, count, radius}, at least one");
+    if (members.empty()) q.missing("members", kMembersDoc.accepted);
     for (std::size_t m = 0; m < members.size(); ++m) {
-      Reader mr(*members[m], indexed(q.path() + ".members", m), top.file());
+      Reader mr(*members[m], indexed(q.path() + ".members", m), top);
       RsaMember mem;
-      mem.species = mr.string("species", std::nullopt);
+      readFields(mr, mem, memberFields());
       requireSpecies(mr, s, ids, mem.species, mr.get("species"), "species");
-      mem.count = static_cast<std::size_t>(mr.integer("count", std::nullopt, 0, 100000000));
-      mem.radius = mr.number("radius", std::nullopt, positive, "finite and > 0 [m]");
       mr.finish();
       src.members.push_back(mem);
     }
-    src.maxAttempts = static_cast<std::size_t>(q.integer("max_attempts", 100000, 1, 1000000000));
-    src.velocity = q.vec("velocity", src.velocity);
     q.finish();
     s.rsa.push_back(src);
   }
   const auto inl = r.tables("inline");
   for (std::size_t i = 0; i < inl.size(); ++i) {
-    Reader q(*inl[i], indexed("particles.inline", i), top.file());
+    Reader q(*inl[i], indexed("particles.inline", i), top);
     InlineParticle p;
     p.line = q.line();
-    p.position = q.vec("position", std::nullopt);
-    p.velocity = q.vec("velocity", Vec3{});
-    p.angularVelocity = q.vec("angular_velocity", Vec3{});
-    p.radius = q.number("radius", std::nullopt, positive, "finite and > 0 [m]");
-    p.species = q.string("species", std::nullopt);
+    p.temperature = s.particleTemperature; // the default: [thermal].temperature
+    readFields(q, p, inlineFields());
     requireSpecies(q, s, ids, p.species, q.get("species"), "species");
-    p.sign = static_cast<int>(q.integer("sign", 1, -1, 1));
-    if (p.sign == 0) q.bad(*q.get("sign"), "sign", "value out of range", "+1 or -1");
-    p.temperature = q.number("temperature", s.particleTemperature, positive, "finite and > 0 [K]");
     q.finish();
     s.inlineParticles.push_back(p);
   }
-  if (r.has("csv")) {
-    // Made absolute here (relative to the scenario file's folder), so the resolved scenario
-    // names the file that was used wherever the resolved copy is written.
-    const std::filesystem::path p(r.string("csv", std::nullopt, "a path to a CSV file"));
-    s.csvPath = p.is_absolute()
-                    ? p.string()
-                    : std::filesystem::absolute(std::filesystem::path(top.file()).parent_path() / p)
-                          .lexically_normal()
-                          .string();
-  }
-  s.allowOverlap = r.boolean("allow_overlap", s.allowOverlap);
+  readFields(r, s, particlesFields());
   r.finish();
   if (s.rsa.empty() && s.inlineParticles.empty() && s.csvPath.empty())
     fail(top.file(), top.source(), "particles", "no particle source", {},
@@ -729,9 +939,8 @@ void readParticles(Reader& top, Scenario& s, const SpeciesIds& ids) {
 }
 
 void readCharge(Reader& top, Scenario& s) {
-  Reader r(top.table("charge"), "charge", top.file());
-  s.chargeRule = r.choice("rule", s.chargeRule, kChargeRules);
-  s.qbar = r.number("qbar", s.qbar, finite, "finite [C, C/kg or C/m^2 by rule]");
+  Reader r(top.table("charge"), "charge", top);
+  readFields(r, s, chargeFields());
   s.chargeLine = r.fileLine();
   r.finish();
 }
@@ -739,228 +948,33 @@ void readCharge(Reader& top, Scenario& s) {
 void readWalls(Reader& top, Scenario& s, const SpeciesIds& ids) {
   const auto list = top.tables("walls");
   for (std::size_t i = 0; i < list.size(); ++i) {
-    Reader r(*list[i], indexed("walls", i), top.file());
+    Reader r(*list[i], indexed("walls", i), top);
     WallSpec w;
     w.line = r.line();
-    w.point = r.vec("point", w.point);
-    w.normal = r.vec("normal", w.normal, "finite and not zero (normalized on use)");
-    // Scaled by its largest |component| first: norm() of [1e300, 1e300, 0] overflowed (the
-    // normal became 0, refused) and of [1e-160, 0, 0] underflowed (1.0000055664551362).
-    const double big = std::max({std::abs(w.normal.x), std::abs(w.normal.y), std::abs(w.normal.z)});
-    if (big == 0.0)
-      r.bad(*r.get("normal"), "normal", "value out of range", "3 finite numbers, not all zero");
-    // Divided component by component: Vec3's operator/ multiplies by 1 / big, which is inf
-    // for big = 5e-324.
-    const Vec3 scaled{w.normal.x / big, w.normal.y / big, w.normal.z / big};
-    const double length = norm(scaled); // in [1, sqrt(3)]
-    // Normalized once: a normal already of unit length (a resolved file) is kept bit for bit.
-    if (std::abs(length * big - 1.0) > 1e-12)
-      w.normal = Vec3{scaled.x / length, scaled.y / length, scaled.z / length};
-    w.species = r.string("species", std::nullopt);
+    readFields(r, w, wallFields());
     requireSpecies(r, s, ids, w.species, r.get("species"), "species");
-    w.temperature = r.number("temperature", w.temperature, positive, "finite and > 0 [K]");
     r.finish();
     s.walls.push_back(w);
   }
 }
 
 void readModel(Reader& top, Scenario& s) {
-  ForceModel& m = s.model;
-  {
-    Reader r(top.table("contact"), "contact", top.file());
-    m.contacts = r.boolean("particle_contacts", m.contacts);
-    const int normal = r.choice("normal", static_cast<int>(m.normal.index()), kNormalLaws);
-    m.normal = normal == 0 ? NormalLaw{ZohdiPowerLaw{}}
-                           : (normal == 1 ? NormalLaw{HertzLaw{}} : NormalLaw{HookeLaw{}});
-    m.dissipation.mode = r.choice("dissipation", m.dissipation.mode, kDissipation);
-    const int fr = r.choice("friction", static_cast<int>(m.friction.index()), kFrictionLaws);
-    m.friction = fr == 0   ? FrictionLaw{RegularizedStickSlip{}}
-                 : fr == 1 ? FrictionLaw{CundallStrack{}}
-                 : fr == 2 ? FrictionLaw{NoFriction{}}
-                           : FrictionLaw{MindlinFriction{}};
-    if (auto* mindlin = std::get_if<MindlinFriction>(&m.friction))
-      mindlin->dampingRatio = r.number("mindlin_damping", mindlin->dampingRatio, nonNegative,
-                                       "finite and >= 0 (eta_t / eta_n)");
-    r.finish();
-  }
-  {
-    Reader r(top.table("bond"), "bond", top.file());
-    m.bond.enabled = r.boolean("enabled", m.bond.enabled);
-    m.bond.epsCrit = r.number("eps_crit", m.bond.epsCrit, nonNegative, "finite and >= 0");
-    r.finish();
-  }
-  {
-    Reader r(top.table("thermal"), "thermal", top.file());
-    m.thermal.enabled = r.boolean("enabled", m.thermal.enabled);
-    m.thermal.a = r.number("a", m.thermal.a, finite, "finite");
-    m.thermal.thetaStar =
-        r.number("theta_star", m.thermal.thetaStar, positive, "finite and > 0 [K]");
-    m.thermal.kLim = r.number("k_lim", m.thermal.kLim, nonNegative, "finite and >= 0 [N/m^2]");
-    s.particleTemperature =
-        r.number("temperature", s.particleTemperature, positive, "finite and > 0 [K]");
-    r.finish();
-  }
-  {
-    Reader r(top.table("near_field"), "near_field", top.file());
-    auto& nf = m.nearField;
-    nf.enabled = r.boolean("enabled", false);
-    nf.basis = r.choice("basis", nf.basis, kBases);
-    nf.abar1 = r.number("abar1", nf.abar1, finite, "finite");
-    nf.beta1 = r.number("beta1", nf.beta1, positive, "finite and > 0");
-    nf.abar2 = r.number("abar2", nf.abar2, finite, "finite");
-    nf.beta2 = r.number("beta2", nf.beta2, positive, "finite and > 0");
-    const std::string acc = "a centre distance > 0 [m] or \"all_pairs\"";
-    nf.cutoff = 0.5; // PROVISIONAL default (MODEL.md §5; calibrated in docs/calibration.md)
-    if (const toml::node* n = r.get("cutoff")) {
-      if (auto str = n->as_string()) {
-        if (str->get() != "all_pairs") r.bad(*n, "cutoff", "unknown value", acc);
-        nf.cutoff = kInf;
-      } else {
-        nf.cutoff = r.numberOf(*n, r.key("cutoff"), positive, acc);
-      }
-    }
-    nf.taper = r.number(
-        "taper", 0.1, [](double v) { return v >= 0.0 && v <= 1.0; },
-        "in [0, 1] (fraction of the cut-off; 0 = sharp)");
-    nf.sum = r.choice("sum", nf.sum, kNearFieldSums);
-    if (nf.sum == NearFieldSum::Tree && !nf.allPairs())
-      r.bad(*r.get("sum"), "sum", "the tree sums all pairs, but a cut-off is set",
-            "\"tree\" with cutoff = \"all_pairs\", or \"direct\"");
-    nf.theta = r.number(
-        "theta", nf.theta, [](double v) { return v >= 0.0 && v <= 1.0; },
-        "in [0, 1] (Barnes-Hut opening angle; 0 = exact)");
-    r.finish();
-  }
-  {
-    Reader r(top.table("electric"), "electric", top.file());
-    auto& lz = m.lorentz;
-    lz.electric = r.vec("E", Vec3{});
-    lz.magnetic = r.vec("B", Vec3{});
-    const auto kind = r.choice("region", FieldRegion::Kind::Everywhere, kFieldRegions);
-    if (kind == FieldRegion::Kind::HalfSpace)
-      lz.region = FieldRegion::belowX(r.number("x0", std::nullopt, finite, "finite [m]"));
-    else if (kind == FieldRegion::Kind::Box) {
-      const Vec3 lo = r.vec("lo", std::nullopt);
-      const Vec3 hi = r.vec("hi", std::nullopt, "finite, each component > lo's");
-      if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
-        r.bad(*r.get("hi"), "hi", "value out of range", "each component > lo's");
-      lz.region = FieldRegion::box(lo, hi);
-    } else {
-      lz.region = FieldRegion::everywhere();
-    }
-    r.finish();
-  }
-  {
-    Reader r(top.table("drag"), "drag", top.file());
-    m.drag.model = r.choice("model", m.drag.model, kDragModels);
-    m.drag.rhoGas = r.number("rho_gas", m.drag.rhoGas, nonNegative, "finite and >= 0 [kg/m^3]");
-    m.drag.muGas = r.number("mu_gas", m.drag.muGas, positive, "finite and > 0 [Pa s]");
-    m.drag.gasVelocity = r.vec("gas_velocity", Vec3{});
-    r.finish();
-  }
-  {
-    Reader r(top.table("gravity"), "gravity", top.file());
-    m.gravity.g = r.vec("g", Vec3{-9.81, 0.0, 0.0});
-    r.finish();
-  }
-  coreCheck(top, "model", [&] { validate(m, s.species.size()); });
-}
-
-void readIntegrator(Reader& top, Scenario& s) {
-  Reader r(top.table("integrator"), "integrator", top.file());
-  s.implicit = r.choice("scheme", 1, kSchemes) == 1;
-  if (s.implicit) {
-    auto& ip = s.implicitParams;
-    auto& c = ip.control;
-    ip.phi = r.number(
-        "phi", ip.phi, [](double v) { return v >= 0.0 && v <= 1.0; }, "in [0, 1]");
-    ip.ordering = r.choice("ordering", ip.ordering, kOrderings);
-    ip.acceleration = r.choice("acceleration", ip.acceleration, kAccelerations);
-    auto& aa = ip.anderson;
-    aa.window = static_cast<int>(r.integer("anderson_window", aa.window, 1, 16));
-    aa.regularization = r.number("anderson_regularization", aa.regularization, nonNegative,
-                                 "finite and >= 0 (relative to |dF|^2 / m)");
-    aa.safeguard = r.boolean("anderson_safeguard", aa.safeguard);
-    aa.maxCondition = r.number(
-        "anderson_max_condition", aa.maxCondition, [](double v) { return v > 1.0; }, "> 1, or inf");
-    ip.predictor = r.choice("predictor", ip.predictor, kPredictors);
-    c.rule = r.choice("step_rule", c.rule, kStepRules);
-    c.piIntegral = r.number("pi_integral", c.piIntegral, positive, "finite and > 0 (k_I)");
-    c.piProportional =
-        r.number("pi_proportional", c.piProportional, nonNegative, "finite and >= 0 (k_P)");
-    c.dtInitial = r.number("dt0", c.dtInitial, positive, "finite and > 0 [s]");
-    c.dtMax = r.number(
-        "dt_max", c.dtMax, [&](double v) { return std::isfinite(v) && v >= c.dtInitial; },
-        "finite and >= dt0 [s]");
-    c.dtMin = r.number(
-        "dt_min", c.dtMin, [&](double v) { return v > 0.0 && v <= c.dtInitial; },
-        "> 0 and <= dt0 [s]");
-    c.tol = r.number("tol", c.tol, positive, "finite and > 0");
-    c.maxSweeps = static_cast<int>(r.integer("max_sweeps", c.maxSweeps, 1, 100000));
-    c.order = r.number("order", c.order, positive, "finite and > 0 (p of (C.5))");
-    c.growthCap = r.number(
-        "growth_cap", c.growthCap, [](double v) { return v > 1.0; },
-        "> 1, or inf for none (the paper's rule)");
-    c.fallbackReduction = r.number(
-        "fallback_reduction", c.fallbackReduction, [](double v) { return v > 0.0 && v < 1.0; },
-        "in (0, 1)");
-    c.maxRestartFactor = r.number(
-        "max_restart_factor", c.maxRestartFactor, [](double v) { return v > 0.0 && v <= 1.0; },
-        "in (0, 1] (1 = the paper's rule)");
-    coreCheck(r, "integrator", [&] { validate(ip); });
-  } else {
-    s.verletDt = r.number("dt", std::nullopt, positive, "finite and > 0 [s]");
-  }
-  r.finish();
-}
-
-void readNeighbors(Reader& top, Scenario& s) {
-  Reader r(top.table("neighbors"), "neighbors", top.file());
-  s.neighbors.method = r.choice("method", s.neighbors.method, kNeighborMethods);
-  s.neighbors.skin =
-      r.number("skin", s.neighbors.skin, nonNegative, "finite and >= 0 [m] (0 = automatic)");
-  // Half lists (issue 12): how an all-particle evaluation visits the pairs (PairEvaluation).
-  auto half = [&](const char* key, PairEvaluation& e) {
-    e = r.boolean(key, e == PairEvaluation::Half) ? PairEvaluation::Half : PairEvaluation::Full;
-  };
-  half("half", s.model.contactPairs);
-  half("half_near_field", s.model.nearFieldPairs);
-  r.finish();
-}
-
-/// [domain] periodic: distinct axis names from "x", "y", "z" (absent: none).
-std::array<bool, 3> readPeriodic(Reader& r) {
-  std::array<bool, 3> periodic{false, false, false};
-  const toml::node* n = r.get("periodic");
-  if (!n) return periodic;
-  const std::string accepted =
-      "an array of distinct axes from \"x\", \"y\", \"z\" (e.g. [\"y\", \"z\"]; [] for none)";
-  const toml::array* a = n->as_array();
-  if (!a) r.bad(*n, "periodic", "wrong type (expected an array of axis names)", accepted);
-  for (std::size_t k = 0; k < a->size(); ++k) {
-    const toml::node& e = *a->get(k);
-    const std::string key = indexed("periodic", k);
-    const auto name = e.as_string();
-    if (!name) r.bad(e, key, "wrong type (expected an axis name)", accepted);
-    const auto axis = std::find(std::begin(kAxisNames), std::end(kAxisNames), name->get());
-    if (axis == std::end(kAxisNames)) r.bad(e, key, "unknown axis", accepted);
-    const auto d = static_cast<std::size_t>(axis - std::begin(kAxisNames));
-    if (periodic[d]) r.bad(e, key, "axis given twice", accepted);
-    periodic[d] = true;
-  }
-  return periodic;
+  static const std::vector<Field<Scenario>> contact = contactSection();
+  readSection(top, "contact", s, contact);
+  readSection(top, "bond", s, bondFields());
+  readSection(top, "thermal", s, thermalFields());
+  readSection(top, "near_field", s, nearFieldFields());
+  readSection(top, "electric", s, electricFields());
+  readSection(top, "drag", s, dragFields());
+  readSection(top, "gravity", s, gravityFields());
+  coreCheck(top, "model", [&] { validate(s.model, s.species.size()); });
 }
 
 void readDomain(Reader& top, Scenario& s) {
   if (!top.has("domain")) return;
-  Reader r(top.table("domain"), "domain", top.file());
-  const Vec3 lo = r.vec("lo", std::nullopt);
-  const Vec3 hi = r.vec("hi", std::nullopt, "finite, each component > lo's");
-  if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
-    r.bad(*r.get("hi"), "hi", "value out of range", "each component > lo's");
-  DomainBox box{lo, hi};
-  box.onExit = r.choice("on_exit", box.onExit, kOnExit);
-  box.periodic = readPeriodic(r);
+  Reader r(top.table("domain"), "domain", top);
+  DomainBox box;
+  readFields(r, box, domainFields());
   // A wall cannot cut a periodic direction: its normal must have no component along one.
   const auto walls = top.tables("walls");
   for (std::size_t i = 0; i < s.walls.size() && i < walls.size(); ++i) {
@@ -986,7 +1000,7 @@ void readDomain(Reader& top, Scenario& s) {
 Scenario fromTable(const toml::table& root, const std::string& file) {
   Scenario s;
   s.fileName = file;
-  Reader top(root, "", file);
+  Reader top(root, "", file, &s.warnings);
   readScenario(top, s);
   readSpecies(top, s);
   const SpeciesIds ids = speciesIds(s);
@@ -995,8 +1009,8 @@ Scenario fromTable(const toml::table& root, const std::string& file) {
   readParticles(top, s, ids);
   readCharge(top, s);
   readWalls(top, s, ids);
-  readIntegrator(top, s);
-  readNeighbors(top, s);
+  readSection(top, "integrator", s, integratorFields());
+  readSection(top, "neighbors", s, neighborFields());
   readDomain(top, s);
   top.finish();
   return s;
@@ -1143,32 +1157,6 @@ void applyOverride(toml::table& root, const std::string& text) {
   parsed.get("v")->visit([&](auto& n) { t->insert_or_assign(seg.back(), std::move(n)); });
 }
 
-// ------------------------------------------------------------------ echo
-
-/// Writes TOML by hand: sections in the documented order, numbers in the shortest form that
-/// reads back to the same double.
-struct TomlWriter {
-  std::ostringstream out;
-
-  static std::string num(double v) {
-    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-    char buf[64];
-    const auto res = std::to_chars(buf, buf + sizeof buf, v);
-    std::string s(buf, res.ptr);
-    if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-    return s;
-  }
-  static std::string quote(const std::string& v) { return quotedString(v); }
-  void section(const char* header) { out << "\n" << header << "\n"; }
-  void kv(const char* k, double v) { out << k << " = " << num(v) << "\n"; }
-  void kv(const char* k, const std::string& v) { out << k << " = " << quote(v) << "\n"; }
-  void kv(const char* k, const Vec3& v) {
-    out << k << " = [" << num(v.x) << ", " << num(v.y) << ", " << num(v.z) << "]\n";
-  }
-  void kvInt(const char* k, std::int64_t v) { out << k << " = " << v << "\n"; }
-  void kvBool(const char* k, bool v) { out << k << " = " << (v ? "true" : "false") << "\n"; }
-};
-
 } // namespace
 
 Scenario parseScenario(std::string_view text, std::string_view fileName,
@@ -1196,49 +1184,22 @@ std::string resolvedToml(const Scenario& s) {
   TomlWriter w;
   w.out << "# Resolved scenario: every parameter as used, defaults filled in (docs/scenario.md).\n";
   w.section("[scenario]");
-  w.kv("name", s.name);
-  w.kv("duration", s.duration);
-  w.kv("output_interval", s.outputInterval);
-  w.kvInt("seed", static_cast<std::int64_t>(s.seed));
+  writeFields(w, s, scenarioFields());
   for (const Species& sp : s.species) {
     w.section("[[species]]");
-    w.kv("name", sp.name);
-    w.kv("density", sp.density);
-    w.kv("kp0", sp.kp0);
-    w.kv("pp", sp.pp);
-    w.kv("damping", sp.damping);
-    w.kv("kf", sp.kf);
-    w.kv("mu_s", sp.muS);
-    w.kv("mu_d", sp.muD);
-    w.kv("knb", sp.knb);
-    w.kv("pb", sp.pb);
-    w.kv("ktb", sp.ktb);
-    w.kv("youngs", sp.youngs);
-    w.kv("poisson", sp.poisson);
-    w.kv("kt", sp.kt);
-    w.kv("restitution", sp.restitution);
+    speciesName().write(w, sp);
+    writeFields(w, sp, speciesFields());
   }
   for (const SpeciesPairSpec& ps : s.speciesPairs) {
     w.section("[[species_pairs]]");
     w.out << "between = [" << TomlWriter::quote(ps.a) << ", " << TomlWriter::quote(ps.b) << "]\n";
-    for (const PairKey& k : kPairKeys) w.kv(k.key, ps.params.*k.member);
+    writeFields(w, ps.params, pairFields());
   }
   w.section("[particles]");
-  w.kvBool("allow_overlap", s.allowOverlap);
-  if (!s.csvPath.empty()) w.kv("csv", s.csvPath);
+  writeFields(w, s, particlesFields());
   for (const RsaSource& r : s.rsa) {
     w.section("[[particles.rsa]]");
-    w.kv("region", r.region);
-    if (r.region == "cylinder") {
-      w.kv("centre", r.centre);
-      w.kv("radius", r.radius);
-      w.kv("length", r.length);
-    } else {
-      w.kv("lo", r.lo);
-      w.kv("hi", r.hi);
-    }
-    w.kvInt("max_attempts", static_cast<std::int64_t>(r.maxAttempts));
-    w.kv("velocity", r.velocity);
+    writeFields(w, r, rsaFields());
     w.out << "members = [\n";
     for (const RsaMember& m : r.members)
       w.out << "  { species = " << TomlWriter::quote(m.species) << ", count = " << m.count
@@ -1247,119 +1208,64 @@ std::string resolvedToml(const Scenario& s) {
   }
   for (const InlineParticle& p : s.inlineParticles) {
     w.section("[[particles.inline]]");
-    w.kv("position", p.position);
-    w.kv("velocity", p.velocity);
-    w.kv("angular_velocity", p.angularVelocity);
-    w.kv("radius", p.radius);
-    w.kv("species", p.species);
-    w.kvInt("sign", p.sign);
-    w.kv("temperature", p.temperature);
+    writeFields(w, p, inlineFields());
   }
   w.section("[charge]");
-  w.kv("rule", nameOf(kChargeRules, s.chargeRule));
-  w.kv("qbar", s.qbar);
+  writeFields(w, s, chargeFields());
   for (const WallSpec& wl : s.walls) {
     w.section("[[walls]]");
-    w.kv("point", wl.point);
-    w.kv("normal", wl.normal);
-    w.kv("species", wl.species);
-    w.kv("temperature", wl.temperature);
+    writeFields(w, wl, wallFields());
   }
-  const ForceModel& m = s.model;
-  w.section("[contact]");
-  w.kvBool("particle_contacts", m.contacts);
-  w.kv("normal", nameOf(kNormalLaws, static_cast<int>(m.normal.index())));
-  w.kv("dissipation", nameOf(kDissipation, m.dissipation.mode));
-  w.kv("friction", nameOf(kFrictionLaws, static_cast<int>(m.friction.index())));
-  if (const auto* mindlin = std::get_if<MindlinFriction>(&m.friction))
-    w.kv("mindlin_damping", mindlin->dampingRatio);
-  w.section("[bond]");
-  w.kvBool("enabled", m.bond.enabled);
-  w.kv("eps_crit", m.bond.epsCrit);
-  w.section("[thermal]");
-  w.kvBool("enabled", m.thermal.enabled);
-  w.kv("a", m.thermal.a);
-  w.kv("theta_star", m.thermal.thetaStar);
-  w.kv("k_lim", m.thermal.kLim);
-  w.kv("temperature", s.particleTemperature);
-  const auto& nf = m.nearField;
-  w.section("[near_field]");
-  w.kvBool("enabled", nf.enabled);
-  w.kv("basis", nameOf(kBases, nf.basis));
-  w.kv("abar1", nf.abar1);
-  w.kv("beta1", nf.beta1);
-  w.kv("abar2", nf.abar2);
-  w.kv("beta2", nf.beta2);
-  if (nf.allPairs())
-    w.kv("cutoff", std::string("all_pairs"));
-  else
-    w.kv("cutoff", nf.cutoff);
-  w.kv("taper", nf.taper);
-  w.kv("sum", nameOf(kNearFieldSums, nf.sum));
-  w.kv("theta", nf.theta);
-  const auto& lz = m.lorentz;
-  w.section("[electric]");
-  w.kv("E", lz.electric);
-  w.kv("B", lz.magnetic);
-  w.kv("region", nameOf(kFieldRegions, lz.region.kind));
-  if (lz.region.kind == FieldRegion::Kind::HalfSpace) w.kv("x0", lz.region.offset);
-  if (lz.region.kind == FieldRegion::Kind::Box) {
-    w.kv("lo", lz.region.lo);
-    w.kv("hi", lz.region.hi);
+  static const std::vector<Field<Scenario>> contact = contactSection();
+  const std::pair<const char*, const std::vector<Field<Scenario>>*> model[] = {
+      {"[contact]", &contact},           {"[bond]", &bondFields()},
+      {"[thermal]", &thermalFields()},   {"[near_field]", &nearFieldFields()},
+      {"[electric]", &electricFields()}, {"[drag]", &dragFields()},
+      {"[gravity]", &gravityFields()},   {"[integrator]", &integratorFields()},
+      {"[neighbors]", &neighborFields()}};
+  for (const auto& [header, fields] : model) {
+    w.section(header);
+    writeFields(w, s, *fields);
   }
-  w.section("[drag]");
-  w.kv("model", nameOf(kDragModels, m.drag.model));
-  w.kv("rho_gas", m.drag.rhoGas);
-  w.kv("mu_gas", m.drag.muGas);
-  w.kv("gas_velocity", m.drag.gasVelocity);
-  w.section("[gravity]");
-  w.kv("g", m.gravity.g);
-  w.section("[integrator]");
-  if (s.implicit) {
-    const auto& ip = s.implicitParams;
-    const auto& c = ip.control;
-    w.kv("scheme", std::string("implicit"));
-    w.kv("phi", ip.phi);
-    w.kv("ordering", nameOf(kOrderings, ip.ordering));
-    w.kv("acceleration", nameOf(kAccelerations, ip.acceleration));
-    w.kvInt("anderson_window", ip.anderson.window);
-    w.kv("anderson_regularization", ip.anderson.regularization);
-    w.kvBool("anderson_safeguard", ip.anderson.safeguard);
-    w.kv("anderson_max_condition", ip.anderson.maxCondition);
-    w.kv("predictor", nameOf(kPredictors, ip.predictor));
-    w.kv("step_rule", nameOf(kStepRules, c.rule));
-    w.kv("pi_integral", c.piIntegral);
-    w.kv("pi_proportional", c.piProportional);
-    w.kv("dt0", c.dtInitial);
-    w.kv("dt_max", c.dtMax);
-    w.kv("dt_min", c.dtMin);
-    w.kv("tol", c.tol);
-    w.kvInt("max_sweeps", c.maxSweeps);
-    w.kv("order", c.order);
-    w.kv("growth_cap", c.growthCap);
-    w.kv("fallback_reduction", c.fallbackReduction);
-    w.kv("max_restart_factor", c.maxRestartFactor);
-  } else {
-    w.kv("scheme", std::string("verlet"));
-    w.kv("dt", s.verletDt);
-  }
-  w.section("[neighbors]");
-  w.kv("method", nameOf(kNeighborMethods, s.neighbors.method));
-  w.kv("skin", s.neighbors.skin);
-  w.kvBool("half", s.model.contactPairs == PairEvaluation::Half);
-  w.kvBool("half_near_field", s.model.nearFieldPairs == PairEvaluation::Half);
   if (s.domain) {
     w.section("[domain]");
-    w.kv("lo", s.domain->lo);
-    w.kv("hi", s.domain->hi);
-    w.kv("on_exit", nameOf(kOnExit, s.domain->onExit));
-    std::string axes;
-    for (std::size_t d = 0; d < 3; ++d)
-      if (s.domain->periodic[d])
-        axes += (axes.empty() ? "\"" : ", \"") + std::string(kAxisNames[d]) + "\"";
-    w.out << "periodic = [" << axes << "]\n";
+    writeFields(w, *s.domain, domainFields());
   }
   return w.out.str();
+}
+
+std::vector<SectionDoc> scenarioSchema() {
+  static const std::vector<Field<Scenario>> contact = contactSection();
+  std::vector<KeyDoc> species{speciesName().doc};
+  for (const KeyDoc& k : docsOf(speciesFields())) species.push_back(k);
+  std::vector<KeyDoc> pairs{kBetweenDoc};
+  for (const KeyDoc& k : docsOf(pairFields())) pairs.push_back(k);
+  std::vector<KeyDoc> rsa = docsOf(rsaFields());
+  rsa.push_back(kMembersDoc);
+  std::vector<SectionDoc> out{
+      {"[scenario]", docsOf(scenarioFields())},
+      {"[[species]]", species},
+      {"[[species_pairs]]", pairs},
+      {"[particles]", docsOf(particlesFields())},
+      {"[[particles.rsa]]", rsa},
+      {"[[particles.rsa]].members", docsOf(memberFields())},
+      {"[[particles.inline]]", docsOf(inlineFields())},
+      {"[charge]", docsOf(chargeFields())},
+      {"[[walls]]", docsOf(wallFields())},
+      {"[contact]", docsOf(contact)},
+      {"[bond]", docsOf(bondFields())},
+      {"[thermal]", docsOf(thermalFields())},
+      {"[near_field]", docsOf(nearFieldFields())},
+      {"[electric]", docsOf(electricFields())},
+      {"[drag]", docsOf(dragFields())},
+      {"[gravity]", docsOf(gravityFields())},
+      {"[integrator]", docsOf(integratorFields())},
+      {"[neighbors]", docsOf(neighborFields())},
+      {"[domain]", docsOf(domainFields())},
+  };
+  for (SectionDoc& sec : out) // check() fields have no key
+    std::erase_if(sec.keys, [](const KeyDoc& k) { return k.key.empty(); });
+  return out;
 }
 
 // ------------------------------------------------------------------ build
@@ -1615,7 +1521,7 @@ BuiltScenario build(const Scenario& s) {
     // qbar times a huge mass or area: not a finite charge.
     throw ScenarioError(s.fileName + (s.chargeLine > 0 ? ":" + std::to_string(s.chargeLine) : "") +
                         ": charge: qbar = " + detail::concat(s.qbar) + " (rule \"" +
-                        nameOf(kChargeRules, s.chargeRule) + "\"): " + e.what() +
+                        schema::nameOf(kChargeRules, s.chargeRule) + "\"): " + e.what() +
                         "; accepted: a qbar that gives every particle a finite charge");
   }
   try {

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,8 @@ System smoothSystem() {
   m.lorentz.electric = {-10.0, 0.0, 0.0};
   m.drag.model = DragModel::Stokes;
   m.nearField.enabled = true;
+  m.nearField.cutoff = std::numeric_limits<double>::infinity(); // all pairs, untapered
+  m.nearField.taper = 0.0;
   m.nearField.abar1 = 1e-3;
   m.nearField.abar2 = 1e-6;
   return System(std::move(ps), sp, m);
@@ -51,6 +54,7 @@ System impactSystem(double kp0 = 1e12) {
   ParticleStore ps;
   ps.add({{0.15, 0.0, 0.0}, {-5.0, 0.5, 0.0}, {}, 0.05}, sp);
   ForceModel m;
+  m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.drag.model = DragModel::None;
   m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}});
   return System(std::move(ps), sp, m);
@@ -69,6 +73,7 @@ System squeezedSystem(double kp0) {
   ParticleStore ps;
   ps.add({{0.044, 0.0, 0.0}, {-5.0, 0.5, 0.0}, {}, 0.05}, sp);
   ForceModel m;
+  m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.drag.model = DragModel::None;
   m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}});
   m.walls.push_back({Plane{{0.09, 0.0, 0.0}, {-1.0, 0.0, 0.0}}});

@@ -28,6 +28,7 @@ constexpr double kKnb = 1.0e6; // the default K_nb (MODEL.md §10)
 ForceModel quietModel() {
   ForceModel m;
   m.drag.model = DragModel::None; // internal forces only, unless a test adds a field
+  m.gravity.g = {};               // (the core default is the paper's -9.81 m/s^2)
   return m;
 }
 

@@ -52,6 +52,7 @@ Collision collide(double damping, double dt) {
   ps.add(b, sp);
 
   ForceModel m;
+  m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.drag.model = DragModel::None;
   m.bond.enabled = false;    // pure contact law: no adhesion
   m.friction = NoFriction{}; // head-on: the tangential velocity is zero anyway

@@ -25,8 +25,16 @@ namespace {
 constexpr double kRoundOff = 1e-13;
 constexpr double kPi = std::numbers::pi;
 
+/// All pairs, untapered (the core default is the scenario's 0.5 m cut-off with a taper).
+NearFieldLaw allPairsLaw() {
+  NearFieldLaw l;
+  l.cutoff = std::numeric_limits<double>::infinity();
+  l.taper = 0.0;
+  return l;
+}
+
 struct PairSetup {
-  NearFieldLaw law;
+  NearFieldLaw law = allPairsLaw();
   double r0 = 0.05, r1 = 0.1;      // radii
   double rho0 = 2000, rho1 = 5000; // densities of the two species
   double q0 = 3e-3, q1 = -7e-4;    // charges
@@ -36,6 +44,7 @@ struct PairSetup {
 ForceModel modelWith(const NearFieldLaw& law) {
   ForceModel m;
   m.drag.model = DragModel::None; // isolate the near field: no drag, no gravity, no fields
+  m.gravity.g = {};
   m.nearField = law;
   m.nearField.enabled = true;
   return m;
@@ -110,7 +119,7 @@ void expectForceMatches(const System& sys, const PairSetup& p, double d) {
 
 NearFieldLaw lawWith(double abar1, double beta1, double abar2, double beta2,
                      NearFieldBasis basis = NearFieldBasis::Mass) {
-  NearFieldLaw l;
+  NearFieldLaw l = allPairsLaw();
   l.basis = basis;
   l.abar1 = abar1;
   l.beta1 = beta1;

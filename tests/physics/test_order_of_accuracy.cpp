@@ -19,6 +19,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <vector>
 
 using namespace electrodem;
@@ -70,8 +71,11 @@ double runError(double phi, double dt, const PhaseState& ref) {
   ps.add(b, sp);
 
   ForceModel m;
+  m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.drag.model = DragModel::None;
   m.nearField.enabled = true;
+  m.nearField.cutoff = std::numeric_limits<double>::infinity(); // all pairs, untapered
+  m.nearField.taper = 0.0;
   m.nearField.basis = NearFieldBasis::Mass;
   m.nearField.abar1 = 1.0;
   m.nearField.beta1 = 1.0;

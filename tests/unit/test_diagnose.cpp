@@ -20,7 +20,14 @@ using namespace electrodem;
 
 namespace {
 
-System systemOf(const std::vector<std::pair<Vec3, double>>& spheres, ForceModel m = {}) {
+/// The default model without gravity (the core default is the paper's -9.81 m/s^2).
+ForceModel noGravity() {
+  ForceModel m;
+  m.gravity.g = {};
+  return m;
+}
+
+System systemOf(const std::vector<std::pair<Vec3, double>>& spheres, ForceModel m = noGravity()) {
   SpeciesTable sp;
   sp.add(Species{});
   ParticleStore ps;
@@ -106,6 +113,7 @@ TEST(Diagnose, OverlapsMatchABruteForceOracle) {
 
 TEST(Diagnose, WallPenetrationAndFastestParticle) {
   ForceModel m;
+  m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.walls.push_back({Plane{{0, 0, 0}, {0, 0, 1}}});
   System sys = systemOf({{{0, 0, 0.08}, 0.1}, {{1, 0, 1}, 0.1}, {{2, 0, 1}, 0.1}}, m);
   sys.particles().velocity(2) = {3.0, 4.0, 0.0};

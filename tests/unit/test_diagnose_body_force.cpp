@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,6 +40,7 @@ bool has(const std::string& text, const std::string& part) {
 
 TEST(DiagnoseBodyForce, AnExtremeElectricFieldIsTheCauseNotTheContact) {
   ForceModel m;
+  m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.lorentz.electric = {1e300, 0, 0};
   const System sys = closingPair(m, 0.01);
   const Diagnosis d = diagnose(sys, FailureKind::Diverged);
@@ -58,6 +60,7 @@ TEST(DiagnoseBodyForce, AnExtremeElectricFieldIsTheCauseNotTheContact) {
 
 TEST(DiagnoseBodyForce, AnExtremeChargeInAModestField) {
   ForceModel m;
+  m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.lorentz.electric = {-100, 0, 0};
   const Diagnosis d = diagnose(closingPair(m, -1e30), FailureKind::StepFloor);
   ASSERT_TRUE(d.bodyForce);
@@ -70,6 +73,7 @@ TEST(DiagnoseBodyForce, AForceThatOverflowsIsNamedAsNotFinite) {
   // overflows. The state is finite, the kind NonFinite: the old sentence is kept in front.
   ForceModel m;
   m.nearField.enabled = true;
+  m.nearField.cutoff = std::numeric_limits<double>::infinity(); // all pairs
   m.nearField.basis = NearFieldBasis::Mass;
   const Diagnosis d = diagnose(closingPair(m, 0.0, 1e300), FailureKind::NonFinite);
   ASSERT_TRUE(d.bodyForce);

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 
 using namespace electrodem;
@@ -271,17 +272,21 @@ TEST(NearField, MeasureForEachBasis) {
   EXPECT_EQ(NearFieldLaw{}.basis, NearFieldBasis::Mass); // the paper's examples (MODEL.md §5)
 }
 
-TEST(NearField, DefaultsAreThePapersAndAllPairs) {
+// The scenario defaults (one source, issue 13): the paper's coefficients, the calibrated
+// 0.5 m cut-off with a 0.1 taper.
+TEST(NearField, DefaultsAreThePapersWithTheCalibratedCutoff) {
   const NearFieldLaw law;
   EXPECT_FALSE(law.enabled);
   EXPECT_EQ(law.abar1, 0.5);
   EXPECT_EQ(law.beta1, 1.0);
   EXPECT_EQ(law.abar2, 0.01);
   EXPECT_EQ(law.beta2, 2.0);
-  EXPECT_TRUE(law.allPairs());
-  NearFieldLaw cut = law;
-  cut.cutoff = 0.5;
-  EXPECT_FALSE(cut.allPairs());
+  EXPECT_EQ(law.cutoff, 0.5);
+  EXPECT_EQ(law.taper, 0.1);
+  EXPECT_FALSE(law.allPairs());
+  NearFieldLaw all = law;
+  all.cutoff = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(all.allPairs());
 }
 
 // The optional taper of the near-field cut-off: S = 1 inside (1 - taper) r_c, 0 beyond r_c,
@@ -289,7 +294,8 @@ TEST(NearField, DefaultsAreThePapersAndAllPairs) {
 TEST(NearFieldTaper, SwitchingIsSmoothAndBounded) {
   NearFieldLaw nf;
   nf.cutoff = 2.0;
-  EXPECT_EQ(nf.switching(1.999), 1.0); // sharp by default
+  nf.taper = 0.0;
+  EXPECT_EQ(nf.switching(1.999), 1.0); // sharp with taper 0 (the default is 0.1)
   EXPECT_EQ(nf.switching(2.0), 0.0);
   nf.taper = 0.25; // switch-off between 1.5 and 2.0
   EXPECT_EQ(nf.switching(1.5), 1.0);

@@ -65,6 +65,7 @@ TEST(HistorySlots, FollowsHistoryChangesAndListBuilds) {
 TEST(HistorySlots, SystemForcesSeeHistoryAddedAfterTheCacheWasTaken) {
   const SpeciesTable sp = oneSpecies();
   ForceModel m;
+  m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.bond.enabled = true;
   System sys(threeInARow(sp), sp, m);
   sys.history().clear(); // an overlap above eps_crit starts bonded (issue 11): unbond it here

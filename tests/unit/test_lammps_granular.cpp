@@ -440,9 +440,16 @@ TEST(LammpsGranular, ScenarioKeysAreValidated) {
   EXPECT_NE(e2.find("restitution"), std::string::npos) << e2;
   const std::string e3 = scenarioError(kLammpsScenario, {"contact.mindlin_damping=-1"});
   EXPECT_NE(e3.find("mindlin_damping"), std::string::npos) << e3;
-  // mindlin_damping does not apply to other friction laws: an unknown key there.
-  const std::string e4 = scenarioError(kLammpsScenario, {"contact.friction=stick_slip"});
+  // mindlin_damping does not apply to other friction laws: an unknown key there, or, when
+  // --set switched the law, dropped with a warning naming it (issue 13).
+  const std::string e4 =
+      scenarioError(kLammpsScenario, {"contact.friction=stick_slip", "contact.mindlin_damping=1"});
   EXPECT_NE(e4.find("mindlin_damping"), std::string::npos) << e4;
+  const io::Scenario switched = io::parseScenario(
+      kLammpsScenario, "in.toml", std::vector<std::string>{"contact.friction=stick_slip"});
+  EXPECT_TRUE(std::holds_alternative<RegularizedStickSlip>(switched.model.friction));
+  ASSERT_EQ(switched.warnings.size(), 1u);
+  EXPECT_NE(switched.warnings[0].find("contact.mindlin_damping"), std::string::npos);
   const std::string e5 = scenarioError(kLammpsScenario, {"species_pairs[0].shear_star=0"});
   EXPECT_NE(e5.find("shear_star"), std::string::npos) << e5;
 }

@@ -33,6 +33,7 @@ void compareWithLaw(const Case& c) {
     ps.add(p, sp);
   }
   ForceModel m;
+  m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.contacts = false;
   m.drag.model = DragModel::None;
   m.nearField.enabled = true;
@@ -66,7 +67,7 @@ void compareWithLaw(const Case& c) {
     EXPECT_NEAR(f[i].y, ref.y, tol) << "particle " << i;
     EXPECT_NEAR(f[i].z, ref.z, tol) << "particle " << i;
   }
-  EXPECT_GT(pairsInRange, 5000u);              // the comparison covers many pairs
+  EXPECT_GT(pairsInRange, 5000u); // the comparison covers many pairs
   if (c.taper > 0.0) {
     EXPECT_GT(tapered, 1000u); // and the tapered band
   }

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 using namespace electrodem;
@@ -35,9 +36,12 @@ std::vector<Vec3> nearFieldForces(std::size_t n, NearFieldSum sum, double theta,
     ps.add(p, sp);
   }
   ForceModel m;
+  m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.contacts = false;
   m.drag.model = DragModel::None;
   m.nearField.enabled = true;
+  m.nearField.cutoff = std::numeric_limits<double>::infinity(); // the tree sums all pairs
+  m.nearField.taper = 0.0;
   m.nearField.sum = sum;
   m.nearField.theta = theta;
   System sys(std::move(ps), sp, m);

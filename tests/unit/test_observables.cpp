@@ -20,6 +20,7 @@ System makeSystem(const std::vector<Vec3>& positions, bool wall = false) {
   ParticleStore ps;
   for (const Vec3& r : positions) ps.add({r, {}, {}, kR}, sp);
   ForceModel m;
+  m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   if (wall) m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}}});
   return System(std::move(ps), sp, m);
 }
@@ -60,6 +61,7 @@ TEST(Observables, OverlapsWithoutAContactLawAreNotActing) {
   ParticleStore ps;
   for (const Vec3& x : r) ps.add({x, {}, {}, kR}, sp);
   ForceModel off;
+  off.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   off.contacts = false;
   off.walls.push_back({Plane{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}}});
   const System sys(std::move(ps), sp, off);

@@ -42,6 +42,7 @@ System makeSystem(bool far) {
   ps.add({{0.1 + 0.088, 1.0 / 3.0, 1.0}, {}, {1.0, 0.0, 0.0}, 0.05, 0}, sp);
   ps.add({{3.0, 2.0, 0.045}, {0.3, 0.2, -0.1}, {}, 0.05, 0}, sp);
   ForceModel m;
+  m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.friction = CundallStrack{};
   m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}}});
   return System(std::move(ps), sp, m);

@@ -1,5 +1,8 @@
-// Scenario files: every class of bad input, round trip, shipped scenarios, overrides.
+// Scenario files: every class of bad input, round trip, shipped scenarios, overrides; the
+// schema (issue 13): laws by registered name, switching a law with --set, one source for
+// the defaults, the generated key tables.
 #include "electrodem/io/scenario.hpp"
+#include "electrodem/io/schema.hpp"
 
 #include "electrodem/packing/rsa_packing.hpp"
 #include "electrodem/sim/run.hpp"
@@ -87,8 +90,6 @@ TEST(Scenario, WrongTypeIsAnError) {
 TEST(Scenario, MissingRequiredKeyIsAnError) {
   expectHas(errorOf("[scenario]\nduration = 1.0\n[[species]]\nname = \"a\"\n"),
             {"in.toml:1", "scenario.name", "missing required key"});
-  expectHas(errorOf(kMinimal + "\n[integrator]\nscheme = \"verlet\"\n"),
-            {"integrator.dt", "missing required key", "> 0"});
   std::string noRadius = kMinimal;
   noRadius.replace(noRadius.find("radius = 0.1\n"), 13, "");
   expectHas(errorOf(noRadius), {"particles.inline[0].radius", "missing required key"});
@@ -556,4 +557,145 @@ TEST(Scenario, DomainBox) {
   } catch (const ScenarioError& e) {
     expectHas(e.what(), {"in.toml:", "domain: particles.inline[0]", "outside the domain"});
   }
+}
+
+// ------------------------------------------------------------------ the schema (issue 13)
+
+namespace {
+
+const std::string kImplicit = kMinimal + R"(
+[integrator]
+scheme = "implicit"
+phi = 0.7
+dt0 = 1e-6
+)";
+
+} // namespace
+
+TEST(ScenarioSchema, LawsAreChosenByName) {
+  const Scenario s = parseScenario(kMinimal + "[contact]\nnormal = \"hooke\"\nfriction = "
+                                              "\"mindlin\"\nmindlin_damping = 0.25\n",
+                                   "in.toml");
+  EXPECT_TRUE(std::holds_alternative<HookeLaw>(s.model.normal));
+  ASSERT_TRUE(std::holds_alternative<MindlinFriction>(s.model.friction));
+  EXPECT_EQ(std::get<MindlinFriction>(s.model.friction).dampingRatio, 0.25);
+  const std::string echo = resolvedToml(s);
+  expectHas(echo, {"normal = \"hooke\"", "friction = \"mindlin\"", "mindlin_damping = 0.25"});
+  // An unknown name lists every registered one.
+  expectHas(errorOf(kMinimal + "[contact]\nnormal = \"linear\"\n"),
+            {"in.toml:", "contact.normal: unknown value", "got 'linear'",
+             "accepted: one of \"zohdi_power\", \"hertz\", \"hooke\""});
+}
+
+TEST(ScenarioSchema, AKeyOfAnotherChoiceNamesTheChoiceItBelongsTo) {
+  expectHas(errorOf(kMinimal + "[contact]\nfriction = \"none\"\nmindlin_damping = 0.5\n"),
+            {"in.toml:", "contact.mindlin_damping: unknown key", "got 0.5",
+             "applies only when contact.friction = \"mindlin\""});
+  // A key set by --set for a choice not made is an error too, naming the override.
+  expectHas(errorOf(kImplicit, {"integrator.scheme=verlet", "integrator.phi=0.3"}),
+            {"--set integrator.phi=0.3", "integrator.phi: unknown key",
+             "applies only when integrator.scheme = \"implicit\"", "the keys are \"dt\""});
+}
+
+TEST(ScenarioSchema, SwitchingALawWithSetDropsTheFormerKeysWithAWarning) {
+  const Scenario s =
+      parseScenario(kImplicit, "in.toml", std::vector<std::string>{"integrator.scheme=verlet"});
+  EXPECT_FALSE(s.implicit);
+  EXPECT_EQ(s.verletDt, Scenario{}.verletDt); // the default: no dt in the file
+  ASSERT_EQ(s.warnings.size(), 1u);
+  expectHas(s.warnings[0],
+            {"--set integrator.scheme=verlet", "integrator.scheme = \"verlet\"",
+             "drops integrator.phi, integrator.dt0",
+             "(keys of \"implicit\" in the file, which do not apply to \"verlet\")"});
+  // The echo holds the new choice's keys only, and parses back without a warning.
+  const std::string echo = resolvedToml(s);
+  EXPECT_EQ(echo.find("phi ="), std::string::npos) << echo;
+  const Scenario again = parseScenario(echo, "resolved.toml");
+  EXPECT_TRUE(again.warnings.empty());
+  EXPECT_EQ(resolvedToml(again), echo);
+
+  // Back and forth: the file's verlet dt is dropped when --set chooses implicit again.
+  const Scenario v =
+      parseScenario(kMinimal + "[integrator]\nscheme = \"verlet\"\ndt = 2e-5\n", "in.toml",
+                    std::vector<std::string>{"integrator.scheme=implicit", "integrator.phi=0.6"});
+  EXPECT_TRUE(v.implicit);
+  EXPECT_EQ(v.implicitParams.phi, 0.6);
+  ASSERT_EQ(v.warnings.size(), 1u);
+  expectHas(v.warnings[0], {"drops integrator.dt"});
+
+  // A friction law and a field region likewise.
+  const Scenario f =
+      parseScenario(kMinimal + "[contact]\nfriction = \"mindlin\"\nmindlin_damping = 0.5\n",
+                    "in.toml", std::vector<std::string>{"contact.friction=none"});
+  EXPECT_TRUE(std::holds_alternative<NoFriction>(f.model.friction));
+  ASSERT_EQ(f.warnings.size(), 1u);
+  expectHas(f.warnings[0], {"drops contact.mindlin_damping"});
+  const Scenario e =
+      parseScenario(kMinimal + "[electric]\nregion = \"below_x\"\nx0 = 2.0\n", "in.toml",
+                    std::vector<std::string>{"electric.region=everywhere"});
+  EXPECT_EQ(e.model.lorentz.region.kind, FieldRegion::Kind::Everywhere);
+  ASSERT_EQ(e.warnings.size(), 1u);
+  // Switching to an option with required keys still asks for them.
+  expectHas(
+      errorOf(kMinimal + "[electric]\nregion = \"below_x\"\nx0 = 2.0\n", {"electric.region=box"}),
+      {"electric.lo: missing required key"});
+  // Nothing switched: no warning.
+  EXPECT_TRUE(parseScenario(kImplicit, "in.toml").warnings.empty());
+}
+
+// One source for the defaults: a scenario that leaves a key out gets the library's C++
+// default member initialiser.
+TEST(ScenarioSchema, DefaultsAreTheLibrarysDefaults) {
+  const Scenario s = parseScenario(kMinimal, "in.toml");
+  const ForceModel m;
+  EXPECT_EQ(s.model.nearField.cutoff, NearFieldLaw{}.cutoff);
+  EXPECT_EQ(s.model.nearField.taper, NearFieldLaw{}.taper);
+  EXPECT_EQ(s.model.nearField.enabled, NearFieldLaw{}.enabled);
+  EXPECT_EQ(s.model.gravity.g, GravityLaw{}.g);
+  EXPECT_EQ(s.model.gravity.g, (Vec3{-9.81, 0.0, 0.0}));
+  EXPECT_EQ(s.model.nearField.cutoff, 0.5);
+  EXPECT_EQ(s.model.nearField.taper, 0.1);
+  EXPECT_EQ(s.model.lorentz.electric, m.lorentz.electric);
+  EXPECT_EQ(s.model.drag.rhoGas, m.drag.rhoGas);
+  EXPECT_EQ(s.model.bond.epsCrit, m.bond.epsCrit);
+  EXPECT_EQ(s.model.thermal.thetaStar, m.thermal.thetaStar);
+  EXPECT_EQ(s.model.normal.index(), m.normal.index());
+  EXPECT_EQ(s.model.friction.index(), m.friction.index());
+  EXPECT_EQ(s.model.contactPairs, m.contactPairs);
+  EXPECT_EQ(s.model.nearFieldPairs, m.nearFieldPairs);
+  const ImplicitParams ip;
+  EXPECT_EQ(s.implicitParams.ordering, ip.ordering);
+  EXPECT_EQ(s.implicitParams.control.dtInitial, ip.control.dtInitial);
+  EXPECT_EQ(s.implicitParams.control.maxRestartFactor, ip.control.maxRestartFactor);
+  const Species sp;
+  EXPECT_EQ(s.species[0].density, sp.density);
+  EXPECT_EQ(s.species[0].restitution, sp.restitution);
+  EXPECT_EQ(s.neighbors.skin, NeighborSettings{}.skin);
+  EXPECT_EQ(s.neighbors.method, NeighborSettings{}.method);
+}
+
+TEST(ScenarioSchema, TheDocumentationComesFromTheSchema) {
+  const std::vector<SectionDoc> sections = scenarioSchema();
+  const SectionDoc* contact = nullptr;
+  for (const SectionDoc& s : sections)
+    if (s.header == "[contact]") contact = &s;
+  ASSERT_NE(contact, nullptr);
+  bool mindlin = false;
+  for (const KeyDoc& k : contact->keys)
+    if (k.key == "mindlin_damping") {
+      mindlin = true;
+      EXPECT_EQ(k.when, "friction = \"mindlin\"");
+      EXPECT_EQ(k.defaultValue, "1.0"); // MindlinFriction{}.dampingRatio
+    }
+  EXPECT_TRUE(mindlin);
+  // A block between markers is regenerated; the prose around it is kept.
+  const std::string doc = "intro\n<!-- schema: [gravity] -->\nstale\n<!-- end schema -->\nafter\n";
+  const std::string fresh = withGeneratedKeyTables(doc);
+  expectHas(fresh, {"intro\n<!-- schema: [gravity] -->\n| key |", "| `g` |", "[-9.81, 0.0, 0.0]",
+                    "<!-- end schema -->\nafter\n"});
+  EXPECT_EQ(fresh.find("stale"), std::string::npos);
+  EXPECT_EQ(withGeneratedKeyTables(fresh), fresh);
+  EXPECT_THROW(withGeneratedKeyTables("<!-- schema: [nope] -->\n<!-- end schema -->\n"),
+               InvalidArgument);
+  EXPECT_THROW(withGeneratedKeyTables("<!-- schema: [gravity] -->\n"), InvalidArgument);
 }

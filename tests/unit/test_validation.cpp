@@ -163,6 +163,7 @@ TEST(Validation, TolNotPositive) {
 
 TEST(Validation, NonUnitWallNormal) {
   ForceModel model;
+  model.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   model.walls.push_back(Wall{Plane{{-2, 0, 0}, {2, 0, 0}}});
   const std::string m = messageOf([&] { ForceField f(model, oneSpecies()); });
   EXPECT_CONTAINS(m, "wall 0");

@@ -1,12 +1,14 @@
 #pragma once
 // Scenario files (TOML): parse, validate, derive, echo (issue #3; keys in docs/scenario.md).
 //
-// parseScenario() reads every key into a Scenario with the defaults filled in (the paper's
-// values, MODEL.md §10). Unknown keys at any level, wrong types, missing required keys,
-// out-of-range values and bad enum strings throw ScenarioError naming the file, the line,
-// the key, the bad value and what is accepted. resolvedToml() writes the Scenario back with
-// every parameter as used; parsing that text gives the same Scenario. build() makes what a
-// run needs (species, particles, force model, integrator settings).
+// parseScenario() reads every key into a Scenario with the defaults filled in (the library's
+// C++ defaults, which are the paper's values, MODEL.md §10). Each key is declared once, in the
+// schema (src/io/scenario.cpp, src/io/laws.cpp; io/schema.hpp documents it). Unknown keys at any
+// level, wrong types, missing required keys, out-of-range values and bad enum strings throw
+// ScenarioError naming the file, the line, the key, the bad value and what is accepted.
+// resolvedToml() writes the Scenario back with every parameter as used; parsing that text gives the
+// same Scenario. build() makes what a run needs (species, particles, force model, integrator
+// settings).
 #include "electrodem/core/error.hpp"
 #include "electrodem/core/vec3.hpp"
 #include "electrodem/force/force_model.hpp"
@@ -105,13 +107,16 @@ struct Scenario {
   double particleTemperature = 300.0; ///< [thermal].temperature
   // [integrator]
   bool implicit = true;
-  ImplicitParams implicitParams; ///< the paper's Gauss-Seidel ordering by default (BENCHMARKS.md)
-  double verletDt = 1.0e-5;
+  ImplicitParams implicitParams;
+  double verletDt = 1.0e-5; ///< integrator.dt's default
   // [neighbors]
   NeighborSettings neighbors;
   // [domain]: the box every particle centre must stay in (none: no bound)
   std::optional<DomainBox> domain;
   int domainLine = 0; ///< of the [domain] table (build-time messages)
+  /// What the reader dropped and the user should hear of (a --set that switched a law or
+  /// an option drops the former choice's keys from the file); the CLI prints each line.
+  std::vector<std::string> warnings;
 };
 
 /// Parses and validates scenario text. fileName is used in messages (and to resolve a

@@ -5,7 +5,7 @@
 namespace electrodem {
 
 struct GravityLaw {
-  Vec3 g; ///< [m/s^2]; the paper's examples use (-9.81, 0, 0)
+  Vec3 g{-9.81, 0.0, 0.0}; ///< [m/s^2]; the paper's examples' (the scenario default)
   Vec3 force(double mass) const { return mass * g; }
 };
 

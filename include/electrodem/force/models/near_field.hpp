@@ -25,12 +25,13 @@ struct NearFieldLaw {
   double abar1 = 0.5, beta1 = 1.0;             ///< attraction
   double abar2 = 0.01, beta2 = 2.0;            ///< repulsion
   /// Centre-distance cut-off ("radius of influence", Remark 3); infinity means all pairs.
-  double cutoff = std::numeric_limits<double>::infinity();
+  /// 0.5 m: calibrated against the paper's figures (docs/calibration.md), the scenario default.
+  double cutoff = 0.5;
   /// Optional smooth switch-off over the outer fraction `taper` of the cut-off: the force is
   /// multiplied by S = u^2 (3 - 2u), u = (r_c - d) / (taper r_c), for d > (1 - taper) r_c.
   /// 0 = the sharp cut-off. A sharp cut-off makes the force jump when a pair crosses r_c,
   /// which can stall the fixed-point sweeps (the error then plateaus above TOL).
-  double taper = 0.0;
+  double taper = 0.1;
   /// All pairs only: the direct sum or the tree, and the tree's opening angle.
   NearFieldSum sum = NearFieldSum::Direct;
   double theta = 0.5;

@@ -1,0 +1,152 @@
+// The law registry (issue 13): every law a scenario can choose, by name, with its keys, and
+// the per-species and per-pair parameters the laws read. The reader, the resolved echo,
+// --set and docs/scenario.md's tables all come from these declarations.
+//
+// To add a law (see ARCHITECTURE.md), say a friction law `MyFriction` with a coefficient
+// `mu_x` per pair, besides its header in include/electrodem/force/models/:
+//   1. register it under its name in the law's list below (one line; its own keys, if any,
+//      as Field<MyFriction>s, read from and written to its members, defaulting to its
+//      default member initialisers):
+//        alternative<FrictionLaw, MyFriction>(
+//            "my_friction", "one line of what it does",
+//            {number<MyFriction>("my_ratio", mem(&MyFriction::ratio), nonNegative,
+//                                "finite and >= 0", {"-", "what the ratio is"})}),
+//      A law in a new ForceModel member (a rolling-resistance law, say) is one more
+//      choice<ForceModel>("rolling", mem(&ForceModel::rolling), {...}, {...}) in
+//      contactFields(), with its alternatives as above.
+//   2. its per-pair parameter, if it has one: a number<Species> in speciesFields() and a
+//      pairNumber() in pairFields() (the combination rule is SpeciesTable's).
+// Keys are echoed in the order listed here, so append new ones at the end of their list.
+#include "laws.hpp"
+
+#include <cmath>
+
+namespace electrodem::io::schema {
+
+namespace {
+
+const Names<DissipationMode> kDissipation{{"contact_point", DissipationMode::ContactPoint},
+                                          {"centre", DissipationMode::Centre},
+                                          {"normal", DissipationMode::Normal},
+                                          {"linear_dashpot", DissipationMode::LinearDashpot},
+                                          {"none", DissipationMode::None},
+                                          {"tsuji", DissipationMode::Tsuji}};
+
+// ------------------------------------------------------------------ [contact] laws
+
+const std::vector<Option<NormalLaw>> kNormalLaws{
+    alternative<NormalLaw, ZohdiPowerLaw>("zohdi_power", "K_p ε^p_p A (2.3)"),
+    alternative<NormalLaw, HertzLaw>("hertz", "Hertz (4/3)E*√R* δ^1.5"),
+    alternative<NormalLaw, HookeLaw>("hooke", "Hooke K_p δ"),
+};
+
+const std::vector<Option<FrictionLaw>> kFrictionLaws{
+    alternative<FrictionLaw, RegularizedStickSlip>("stick_slip",
+                                                   "the paper's regularized stick/slip "
+                                                   "(2.8)-(2.11)"),
+    alternative<FrictionLaw, CundallStrack>("cundall_strack", "Cundall-Strack spring"),
+    alternative<FrictionLaw, NoFriction>("none", "off"),
+    alternative<FrictionLaw, MindlinFriction>(
+        "mindlin", "Mindlin spring with damping",
+        {number<MindlinFriction>("mindlin_damping", mem(&MindlinFriction::dampingRatio),
+                                 nonNegative, "finite and >= 0 (eta_t / eta_n)",
+                                 {"-", "x_γ,t, the tangential damping η_t = x_γ,t η_n"})}),
+};
+
+// ------------------------------------------------------------------ per-pair parameters
+
+Field<PairParams> pairNumber(std::string key, double PairParams::*m, Reader::Check ok,
+                             std::string accepted, std::string unit, std::string meaning) {
+  return number<PairParams>(std::move(key), mem(m), std::move(ok), std::move(accepted),
+                            {std::move(unit), std::move(meaning), "combined"});
+}
+
+const Reader::Check kUnitInterval = [](double v) { return v > 0.0 && v <= 1.0; };
+
+} // namespace
+
+const std::vector<Field<ForceModel>>& contactFields() {
+  static const std::vector<Field<ForceModel>> fields{
+      boolean<ForceModel>("particle_contacts", mem(&ForceModel::contacts),
+                          {"-", "particle-particle contacts and bonds on/off (walls are always "
+                                "on)"}),
+      choice<ForceModel>("normal", mem(&ForceModel::normal), kNormalLaws, {"-", "normal law"}),
+      named<ForceModel>(
+          "dissipation", [](ForceModel& m) -> DissipationMode& { return m.dissipation.mode; },
+          kDissipation,
+          {"-", "c ΔV A at the contact point (with moments) / at the centres (no moment) / "
+                "normal part only / c (Δv·n) n without area / off / Tsuji η_n (Δv·n) n"}),
+      choice<ForceModel>("friction", mem(&ForceModel::friction), kFrictionLaws,
+                         {"-", "tangential law"}),
+  };
+  return fields;
+}
+
+const std::vector<Field<Species>>& speciesFields() {
+  static const std::vector<Field<Species>> fields{
+      number<Species>("density", mem(&Species::density), positive, "finite and > 0 [kg/m^3]",
+                      {"kg/m³", "ρ"}),
+      number<Species>(
+          "kp0", mem(&Species::kp0), nonNegative, "finite and >= 0 [N/m^2]",
+          {"N/m² (Hooke: N/m)", "contact stiffness K_p0 before thermal softening (2.3), (4.1)"}),
+      number<Species>("pp", mem(&Species::pp), positive, "finite and > 0",
+                      {"-", "contact exponent p_p"}),
+      number<Species>("damping", mem(&Species::damping), nonNegative, "finite and >= 0 [N s/m^3]",
+                      {"N s/m³", "dissipation coefficient c (2.7) (linear_dashpot: N s/m)"}),
+      number<Species>("kf", mem(&Species::kf), nonNegative, "finite and >= 0 [N/m^3]",
+                      {"N/m³", "stick stiffness K_f (2.8): F = K_f |Δv_t| A dt"}),
+      number<Species>("mu_s", mem(&Species::muS), nonNegative, "finite and >= 0",
+                      {"-", "static friction coefficient"}),
+      number<Species>("mu_d", mem(&Species::muD), nonNegative, "finite and >= 0",
+                      {"-", "dynamic friction coefficient"}),
+      number<Species>("knb", mem(&Species::knb), nonNegative, "finite and >= 0 [N/m^2]",
+                      {"N/m²", "bond normal stiffness K_nb (2.12) (printed \"10%\" in the paper)"}),
+      number<Species>("pb", mem(&Species::pb), positive, "finite and > 0",
+                      {"-", "bond exponent p_b"}),
+      number<Species>("ktb", mem(&Species::ktb), nonNegative, "finite and >= 0 [N/m^3]",
+                      {"N/m³", "tangential bond stiffness K_tb (2.13)"}),
+      number<Species>("youngs", mem(&Species::youngs), positive, "finite and > 0 [Pa]",
+                      {"Pa", "Young's modulus E (Hertz law and mindlin friction)"}),
+      number<Species>("poisson", mem(&Species::poisson),
+                      [](double v) { return v > -1.0 && v < 0.5; }, "in (-1, 0.5)",
+                      {"-", "Poisson ratio ν (Hertz law and mindlin friction)"}),
+      number<Species>("kt", mem(&Species::kt), nonNegative, "finite and >= 0 [N/m]",
+                      {"N/m", "Cundall-Strack tangential spring stiffness"}),
+      number<Species>("restitution", mem(&Species::restitution), kUnitInterval,
+                      "in (0, 1] (used by the tsuji dissipation)",
+                      {"-", "restitution coefficient e of the `tsuji` dissipation (its damping "
+                            "prefactor α(e) is Tsuji's polynomial fit, as LAMMPS)"}),
+  };
+  return fields;
+}
+
+const std::vector<Field<PairParams>>& pairFields() {
+  static const std::vector<Field<PairParams>> fields{
+      pairNumber("pp", &PairParams::pp, positive, "finite and > 0", "-", "contact exponent"),
+      pairNumber("damping", &PairParams::damping, nonNegative, "finite and >= 0 [N s/m^3]",
+                 "N s/m³", "as in `[[species]]`"),
+      pairNumber("kf", &PairParams::kf, nonNegative, "finite and >= 0 [N/m^3]", "N/m³",
+                 "as in `[[species]]`"),
+      pairNumber("mu_s", &PairParams::muS, nonNegative, "finite and >= 0", "-",
+                 "as in `[[species]]`"),
+      pairNumber("mu_d", &PairParams::muD, nonNegative, "finite and >= 0", "-",
+                 "as in `[[species]]`"),
+      pairNumber("knb", &PairParams::knb, nonNegative, "finite and >= 0 [N/m^2]", "N/m²",
+                 "as in `[[species]]`"),
+      pairNumber("pb", &PairParams::pb, positive, "finite and > 0", "-", "bond exponent"),
+      pairNumber("ktb", &PairParams::ktb, nonNegative, "finite and >= 0 [N/m^3]", "N/m³",
+                 "as in `[[species]]`"),
+      pairNumber("kt", &PairParams::kt, nonNegative, "finite and >= 0 [N/m]", "N/m",
+                 "as in `[[species]]`"),
+      pairNumber("youngs_star", &PairParams::youngsStar, positive, "finite and > 0 [Pa]", "Pa",
+                 "effective modulus E* of the Hertz law (combined: 1/E* = Σ (1-ν²)/E)"),
+      pairNumber("shear_star", &PairParams::shearStar, positive, "finite and > 0 [Pa]", "Pa",
+                 "effective shear modulus G* of the `mindlin` friction (combined: 1/G* = Σ "
+                 "2(2-ν)(1+ν)/E)"),
+      pairNumber("restitution", &PairParams::restitution, kUnitInterval, "in (0, 1]", "-",
+                 "restitution e of the `tsuji` dissipation (combined: the mean)"),
+  };
+  return fields;
+}
+
+} // namespace electrodem::io::schema
