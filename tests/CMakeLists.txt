@@ -53,6 +53,10 @@ set_tests_properties(docs.scenario_keys PROPERTIES LABELS docs)
 
 # Every shipped scenario through the CLI, shortened (label cli).
 if(TARGET electrodem)
+  add_test(NAME cli.scenario_switch
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/scenario_switch.sh $<TARGET_FILE:electrodem>
+                   ${PROJECT_SOURCE_DIR}/scenarios)
+  set_tests_properties(cli.scenario_switch PROPERTIES LABELS cli)
   add_test(NAME cli.options
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/options.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/options)
