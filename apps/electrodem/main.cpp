@@ -86,6 +86,7 @@ private:
 
 int check(const driver::RunRequest& o) {
   const io::Scenario sc = io::loadScenario(o.scenario, o.overrides);
+  for (const std::string& w : sc.warnings) std::cerr << "electrodem: warning: " << w << "\n";
   const io::BuiltScenario b = io::build(sc);
   std::cout << o.scenario << ": valid (" << b.particles.size() << " particles, " << b.species.size()
             << " species, duration " << b.duration << " s)\n";

@@ -287,6 +287,8 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   const Checkpoint* ck = res ? &res->ck : nullptr;
   const io::Scenario sc =
       resuming ? io::loadScenario((out / "scenario.resolved.toml").string(), {}) : newScenario(o);
+  // A law switched by --set: the keys of the old choice that were dropped (io::Scenario).
+  for (const std::string& w : sc.warnings) std::cerr << "electrodem: warning: " << w << "\n";
   io::BuiltScenario b = io::build(sc);
   if (!resuming) out = o.out.empty() ? fs::path("out") / b.name : fs::path(o.out);
   std::vector<InputRecord> inputs;
