@@ -53,7 +53,7 @@ System makeSystem(std::size_t n, double nearFieldCutoff, NeighborMethod method,
   m.nearField.cutoff = nearFieldCutoff;
   m.contactPairs = contactPairs;
   m.nearFieldPairs = nearFieldPairs;
-  return System(std::move(ps), sp, m, NeighborSettings{method, 0.0});
+  return System(std::move(ps), sp, m, NeighborSettings{.method = method, .skin = 0.0});
 }
 
 void BM_ForceSweep(benchmark::State& state) {
@@ -90,7 +90,8 @@ BENCHMARK(BM_ComputeForces)->ArgsProduct({{20000}, {0, 1, 2, 3}})->Unit(benchmar
 void BM_ListBuild(benchmark::State& state) {
   const auto method = state.range(1) == 0 ? NeighborMethod::CellList : NeighborMethod::BruteForce;
   System sys = makeSystem(static_cast<std::size_t>(state.range(0)), 0.0, method);
-  NeighborList list(CutoffRule{1.0, 0.0}, NeighborSettings{method, 0.025});
+  NeighborList list(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0},
+                    NeighborSettings{.method = method, .skin = 0.025});
   for (auto _ : state) {
     list.build(sys.particles());
     benchmark::DoNotOptimize(list.stats().pairs);
@@ -193,7 +194,9 @@ System denseBed(int k) {
   m.thermal.enabled = false;
   m.drag.model = DragModel::None;
   m.gravity.g = {-9.81, 0, 0};
-  m.walls.push_back(Wall{Plane{{-2.0, 0, 0}, {1, 0, 0}}, 0, 300.0});
+  m.walls.push_back(Wall{.plane = Plane{.point = {-2.0, 0, 0}, .normal = {1, 0, 0}},
+                         .species = 0,
+                         .temperature = 300.0});
   NeighborSettings st;
   st.skin = 0.05;
   st.periodic.axes = {false, true, true};

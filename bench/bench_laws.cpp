@@ -49,7 +49,14 @@ void BM_ContactLaw(benchmark::State& state, Normal normal, Friction friction) {
   for (auto _ : state) {
     const PairSample& p = pairs[k++ & 1023];
     const ContactGeometry g = pairGeometry(p.ri, 0.05, p.rj, 0.05);
-    const ContactInput in{p.vi, p.wi, p.vj, p.wj, 1e7, 0.025, 1e-4, EvalPoint::Trial};
+    const ContactInput in{.vi = p.vi,
+                          .wi = p.wi,
+                          .vj = p.vj,
+                          .wj = p.wj,
+                          .kp = 1e7,
+                          .rStar = 0.025,
+                          .dt = 1e-4,
+                          .at = EvalPoint::Trial};
     const ContactOutput c =
         contactForce(normal, friction, dissipation, bond, g, pp, (k & 1) ? &bonded : nullptr, in);
     benchmark::DoNotOptimize(c);

@@ -54,7 +54,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     assignCharges(particles, ChargeRule::PerUnitArea, 100.0);
     // As build()'s initial-overlap check: contact range, automatic skin.
-    NeighborList list(CutoffRule{1.0, 0.0}, NeighborSettings{});
+    NeighborList list(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0}, NeighborSettings{});
     list.build(particles);
   } catch (const InvalidArgument&) {
     return 0;

@@ -45,35 +45,35 @@ void ForceField::prepare(const ParticleStore& s) {
 ContactInput ForceField::pairInput(const ParticleStore& s, std::size_t a, std::size_t b, double dt,
                                    EvalPoint at) const {
   const double ra = s.radius(a), rb = s.radius(b);
-  return {s.velocity(a),
-          s.angularVelocity(a),
-          s.velocity(b),
-          s.angularVelocity(b),
-          0.5 * (kp_[a] + kp_[b]), // K_p,ij (4.2)
-          ra * rb / (ra + rb),
-          dt,
-          at,
-          s.mass(a) * s.mass(b) / (s.mass(a) + s.mass(b)),
-          ra,
-          rb,
-          false};
+  return {.vi = s.velocity(a),
+          .wi = s.angularVelocity(a),
+          .vj = s.velocity(b),
+          .wj = s.angularVelocity(b),
+          .kp = 0.5 * (kp_[a] + kp_[b]), // K_p,ij (4.2)
+          .rStar = ra * rb / (ra + rb),
+          .dt = dt,
+          .at = at,
+          .mEff = s.mass(a) * s.mass(b) / (s.mass(a) + s.mass(b)),
+          .ri = ra,
+          .rj = rb,
+          .wall = false};
 }
 
 ContactInput ForceField::wallInput(const ParticleStore& s, std::size_t i, std::size_t w, double dt,
                                    EvalPoint at) const {
   // §7: the wall is a partner of infinite radius (R* = R_i) and zero velocity.
-  return {s.velocity(i),
-          s.angularVelocity(i),
-          {},
-          {},
-          0.5 * (kp_[i] + kpWall_[w]),
-          s.radius(i),
-          dt,
-          at,
-          s.mass(i),
-          s.radius(i),
-          0.0,
-          true};
+  return {.vi = s.velocity(i),
+          .wi = s.angularVelocity(i),
+          .vj = {},
+          .wj = {},
+          .kp = 0.5 * (kp_[i] + kpWall_[w]),
+          .rStar = s.radius(i),
+          .dt = dt,
+          .at = at,
+          .mEff = s.mass(i),
+          .ri = s.radius(i),
+          .rj = 0.0,
+          .wall = true};
 }
 
 template <class Normal, class Friction>

@@ -5,7 +5,7 @@
 namespace electrodem {
 
 Interactions::Interactions(const ForceModel& m, NeighborSettings settings)
-    : contacts_(CutoffRule{1.0, 0.0}, settings) {
+    : contacts_(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0}, settings) {
   if (m.nearField.enabled) {
     nearFieldAllPairs_ = m.nearField.allPairs();
     // An all-pairs sum has no minimum image: with periodic axes it would sum one copy of an
@@ -15,7 +15,9 @@ Interactions::Interactions(const ForceModel& m, NeighborSettings settings)
                             "with periodic boundaries: give a finite cut-off of at most half "
                             "the period");
     useNearFieldList_ = !nearFieldAllPairs_;
-    if (useNearFieldList_) nearField_ = NeighborList(CutoffRule{0.0, m.nearField.cutoff}, settings);
+    if (useNearFieldList_)
+      nearField_ =
+          NeighborList(CutoffRule{.radiusFactor = 0.0, .fixed = m.nearField.cutoff}, settings);
     useTree_ = nearFieldAllPairs_ && m.nearField.sum == NearFieldSum::Tree;
     if (useTree_) tree_ = NearFieldTree(m.nearField.theta);
   }

@@ -167,7 +167,8 @@ std::optional<BodyForce> excessiveBodyForce(const System& sys, double step) {
     const bool finite = std::isfinite(force) && std::isfinite(a);
     if (finite && !(a > limit)) return;
     if (worst && !std::isfinite(worst->acceleration)) return; // the first non-finite stays
-    if (!worst || !finite || a > worst->acceleration) worst = BodyForce{i, j, src, force, a};
+    if (!worst || !finite || a > worst->acceleration)
+      worst = BodyForce{.i = i, .j = j, .source = src, .force = force, .acceleration = a};
   };
   using Source = BodyForce::Source;
   for (std::size_t i = 0; i < s.size(); ++i) {

@@ -61,7 +61,7 @@ StateAnalysis analyze(const System& sys) {
   if (n > 0 && !listIsCurrent(*list, s)) {
     NeighborSettings st;
     st.periodic = list->box();
-    own.emplace(CutoffRule{1.0, 0.0}, st);
+    own.emplace(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0}, st);
     own->build(s);
     list = &*own;
   }

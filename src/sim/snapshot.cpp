@@ -23,7 +23,8 @@ std::vector<HistoryEntry> sortedEntries(const PairHistory::Map& m) {
 void fill(PairHistory::Map& m, const std::vector<HistoryEntry>& entries) {
   m.clear();
   m.reserve(entries.size());
-  for (const HistoryEntry& e : entries) m[e.key] = ContactHistory{e.bonded, e.spring};
+  for (const HistoryEntry& e : entries)
+    m[e.key] = ContactHistory{.bonded = e.bonded, .spring = e.spring};
 }
 
 } // namespace

@@ -58,16 +58,22 @@ PairParams SpeciesTable::combine(const Species& a, const Species& b) {
   auto mean = [](double x, double y) { return 0.5 * (x + y); };
   const double invE =
       (1.0 - a.poisson * a.poisson) / a.youngs + (1.0 - b.poisson * b.poisson) / b.youngs;
-  PairParams p{mean(a.pp, b.pp),   mean(a.damping, b.damping), mean(a.kf, b.kf),
-               mean(a.muS, b.muS), mean(a.muD, b.muD),         mean(a.knb, b.knb),
-               mean(a.pb, b.pb),   mean(a.ktb, b.ktb),         mean(a.kt, b.kt),
-               1.0 / invE};
   const double invG = 2.0 * (2.0 - a.poisson) * (1.0 + a.poisson) / a.youngs +
                       2.0 * (2.0 - b.poisson) * (1.0 + b.poisson) / b.youngs;
-  p.shearStar = 1.0 / invG;
-  p.restitution = mean(a.restitution, b.restitution);
-  p.tsujiAlpha = tsujiAlpha(p.restitution);
-  return p;
+  const double restitution = mean(a.restitution, b.restitution);
+  return {.pp = mean(a.pp, b.pp),
+          .damping = mean(a.damping, b.damping),
+          .kf = mean(a.kf, b.kf),
+          .muS = mean(a.muS, b.muS),
+          .muD = mean(a.muD, b.muD),
+          .knb = mean(a.knb, b.knb),
+          .pb = mean(a.pb, b.pb),
+          .ktb = mean(a.ktb, b.ktb),
+          .kt = mean(a.kt, b.kt),
+          .youngsStar = 1.0 / invE,
+          .shearStar = 1.0 / invG,
+          .restitution = restitution,
+          .tsujiAlpha = tsujiAlpha(restitution)};
 }
 
 } // namespace electrodem

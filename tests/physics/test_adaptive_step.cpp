@@ -52,7 +52,7 @@ System impactSystem(double kp0 = 1e12) {
   ps.add({{0.15, 0.0, 0.0}, {-5.0, 0.5, 0.0}, {}, 0.05}, sp);
   ForceModel m;
   m.drag.model = DragModel::None;
-  m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}});
+  m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}}});
   return System(std::move(ps), sp, m);
 }
 
@@ -70,8 +70,8 @@ System squeezedSystem(double kp0) {
   ps.add({{0.044, 0.0, 0.0}, {-5.0, 0.5, 0.0}, {}, 0.05}, sp);
   ForceModel m;
   m.drag.model = DragModel::None;
-  m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}});
-  m.walls.push_back({Plane{{0.09, 0.0, 0.0}, {-1.0, 0.0, 0.0}}});
+  m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}}});
+  m.walls.push_back(Wall{.plane = Plane{.point = {0.09, 0.0, 0.0}, .normal = {-1.0, 0.0, 0.0}}});
   return System(std::move(ps), sp, m);
 }
 

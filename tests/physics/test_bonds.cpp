@@ -256,7 +256,7 @@ TEST(Bonds, WallBondActivationAndAdhesion) {
     ParticleStore ps;
     ps.add({{kR * (1 - eps), 0.0, 0.0}, {}, {}, kR}, sp);
     ForceModel m = quietModel();
-    m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}});
+    m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}}});
     System sys(std::move(ps), sp, m);
     // Bonded before the first step (issue 11): at rest the force is already the bonded one,
     // (K_p - K_nb) eps^2 A; unbonded it is K_p eps^2 A.
@@ -293,7 +293,7 @@ TEST(Bonds, WallBondPersistsWhilePressedAndBreaksOnLeaving) {
   ParticleStore ps;
   ps.add({{kR + 0.002, 0.0, 0.0}, {-4.0, 0.0, 0.0}, {}, kR}, sp);
   ForceModel m = quietModel();
-  m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}});
+  m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}}});
   System sys(std::move(ps), sp, m);
   ImplicitStaggered integ(testImplicitParams());
   double maxEps = 0.0;

@@ -48,7 +48,9 @@ Settled settle(const NormalLaw& law, double tEnd) {
   m.gravity.g = {-kG, 0.0, 0.0};
   m.drag.model = DragModel::None;
   m.bond.enabled = false; // adhesion would shift the equilibrium; eps stays < 0.1 anyway
-  m.walls.push_back(Wall{Plane{{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}, 0, 300.0});
+  m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}},
+                         .species = 0,
+                         .temperature = 300.0});
   System sys(std::move(ps), sp, m);
 
   ImplicitStaggered integ(testImplicitParams()); // the paper's controller: TOL 1e-5, dt_max 2.5e-4

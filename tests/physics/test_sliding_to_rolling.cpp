@@ -62,7 +62,9 @@ Slide slide(const StepControlParams& control, double tEnd) {
   ForceModel m;
   m.gravity.g = {-kG, 0.0, 0.0};
   m.drag.model = DragModel::None;
-  m.walls.push_back(Wall{Plane{{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}, 0, 300.0});
+  m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}},
+                         .species = 0,
+                         .temperature = 300.0});
 
   // The pair stiffness the library will use (both at 300 K), to start at equilibrium.
   const double kp = m.thermal.stiffness(sp[0].kp0, 300.0);

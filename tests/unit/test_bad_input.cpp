@@ -210,7 +210,7 @@ species = "a"
     ps.radius = 0.1;
     p.add(ps, t);
   }
-  NeighborList list(CutoffRule{1.0, 0.0}, NeighborSettings{});
+  NeighborList list(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0}, NeighborSettings{});
   list.build(p);
   EXPECT_EQ(list.neighbors(0).size(), 0u);
   ASSERT_EQ(list.neighbors(1).size(), 1u);

@@ -33,7 +33,7 @@ System sampleSystem() {
   ps.add({{3.0, 2.0, 0.045}, {0.3, 0.2, -0.1}, {}, 0.05, 0}, sp);
   ForceModel m;
   m.friction = CundallStrack{};
-  m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}}});
+  m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {0.0, 0.0, 1.0}}});
   return System(std::move(ps), sp, m);
 }
 

@@ -57,7 +57,8 @@ void expectProper(const Colouring& col, std::size_t n, std::span<const NeighborL
 
 TEST(Colouring, ProperOnTheUnionOfTheListsAndDeterministic) {
   const ParticleStore ps = densePacking();
-  NeighborList contacts(CutoffRule{1.0, 0.0}, {}), nearField(CutoffRule{0.0, 0.2}, {});
+  NeighborList contacts(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0}, {}),
+      nearField(CutoffRule{.radiusFactor = 0.0, .fixed = 0.2}, {});
   contacts.build(ps);
   nearField.build(ps);
   ASSERT_GT(contacts.stats().pairs, 8 * ps.size()); // dense: the test is not trivial
@@ -88,7 +89,7 @@ TEST(Colouring, ProperOnTheUnionOfTheListsAndDeterministic) {
 
 TEST(Colouring, StaleAfterAListRebuild) {
   const ParticleStore ps = densePacking();
-  NeighborList contacts(CutoffRule{1.0, 0.0}, {});
+  NeighborList contacts(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0}, {});
   contacts.build(ps);
   const std::array<const NeighborList*, 1> lists{&contacts};
   Colouring col;
@@ -99,7 +100,7 @@ TEST(Colouring, StaleAfterAListRebuild) {
   contacts.build(ps); // same pairs, but a new build: the colouring cannot know, so recolours
   EXPECT_FALSE(col.current(ps.size(), lists));
   // Another list object is another build, whatever its build count.
-  NeighborList other(CutoffRule{1.0, 0.0}, {});
+  NeighborList other(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0}, {});
   other.build(ps);
   col.build(ps.size(), lists);
   const std::array<const NeighborList*, 1> others{&other};

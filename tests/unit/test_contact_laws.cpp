@@ -17,13 +17,32 @@ constexpr double kRel = 1e-14;
 
 PairParams pairParams(double damping = 1e5, double kf = 1e7, double muS = 0.4, double muD = 0.3,
                       double knb = 1e6, double ktb = 1e3, double kt = 1e5) {
-  return PairParams{2.0, damping, kf, muS, muD, knb, 2.0, ktb, kt, 1e7};
+  return PairParams{.pp = 2.0,
+                    .damping = damping,
+                    .kf = kf,
+                    .muS = muS,
+                    .muD = muD,
+                    .knb = knb,
+                    .pb = 2.0,
+                    .ktb = ktb,
+                    .kt = kt,
+                    .youngsStar = 1e7};
 }
 
 FrictionInput frictionInput(const Vec3& dvt, const Vec3& n, double fn, Vec3 spring = {},
                             EvalPoint at = EvalPoint::Trial) {
   // A K_f dt = 0.01 * 1e7 * 1e-4 = 10 N s/m, mu_s fn = 0.4 fn.
-  return FrictionInput{dvt, n, 0.01, fn, 1e-4, 1e7, 0.4, 0.25, 1e5, spring, at};
+  return FrictionInput{.dvt = dvt,
+                       .n = n,
+                       .area = 0.01,
+                       .fn = fn,
+                       .dt = 1e-4,
+                       .kf = 1e7,
+                       .muS = 0.4,
+                       .muD = 0.25,
+                       .kt = 1e5,
+                       .spring = spring,
+                       .at = at};
 }
 
 void expectVecNear(const Vec3& a, const Vec3& b, double tol, const char* what = "") {
@@ -363,7 +382,8 @@ TEST(ContactKernel, RollingOnASubstrateAtLeverArmLHasNoTangentialForce) {
   // Sphere R on the plane z = 0 with overlap delta: the contact point is at L = R - delta
   // (§12.7), so rolling without slip is v = w L, not w R.
   const double R = 0.1, delta = 0.01, v = 1.0;
-  const ContactGeometry g = planeGeometry({0, 0, R - delta}, R, Plane{{0, 0, 0}, {0, 0, 1}});
+  const ContactGeometry g =
+      planeGeometry({0, 0, R - delta}, R, Plane{.point = {0, 0, 0}, .normal = {0, 0, 1}});
   ASSERT_TRUE(g.touching);
   const PairParams p = pairParams();
   ContactInput in{};
@@ -394,7 +414,8 @@ TEST(ContactKernel, SphereBehindTheWallGetsTheFrictionMomentOfItsContactPoint) {
   // plane, at r + L n with L = -b and n = -e_z, i.e. b above the centre. The moment on the
   // sphere is (L n) x F_t = (b e_z) x (F_t,x e_x) = b F_t,x e_y; a clamped L = 0 gave none.
   const double R = 0.1, b = 0.03;
-  const ContactGeometry g = planeGeometry({0, 0, -b}, R, Plane{{0, 0, 0}, {0, 0, 1}});
+  const ContactGeometry g =
+      planeGeometry({0, 0, -b}, R, Plane{.point = {0, 0, 0}, .normal = {0, 0, 1}});
   ASSERT_TRUE(g.touching);
   ContactInput in{};
   in.vi = {1.0, 0, 0};

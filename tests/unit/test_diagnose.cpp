@@ -106,7 +106,7 @@ TEST(Diagnose, OverlapsMatchABruteForceOracle) {
 
 TEST(Diagnose, WallPenetrationAndFastestParticle) {
   ForceModel m;
-  m.walls.push_back({Plane{{0, 0, 0}, {0, 0, 1}}});
+  m.walls.push_back(Wall{.plane = Plane{.point = {0, 0, 0}, .normal = {0, 0, 1}}});
   System sys = systemOf({{{0, 0, 0.08}, 0.1}, {{1, 0, 1}, 0.1}, {{2, 0, 1}, 0.1}}, m);
   sys.particles().velocity(2) = {3.0, 4.0, 0.0};
   sys.particles().velocity(1) = {0.0, -4.5, 0.0};

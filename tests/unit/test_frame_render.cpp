@@ -28,7 +28,7 @@ struct Scene {
     func.name = "functionalizing";
     species.add(binder);
     species.add(func);
-    walls.push_back(Wall{Plane{{-2.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}});
+    walls.push_back(Wall{.plane = Plane{.point = {-2.0, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}}});
   }
   void add(Vec3 r, double R, std::uint32_t sp) {
     ParticleSpec p;

@@ -78,7 +78,9 @@ System makeSystem(const Config& su) {
   if (su.bodyForces) {
     m.gravity.g = {-9.81, 0, 0};
     m.lorentz.electric = {-100, 0, 0};
-    m.walls.push_back(Wall{Plane{{-0.33, 0, 0}, {1, 0, 0}}, 0, 300.0});
+    m.walls.push_back(Wall{.plane = Plane{.point = {-0.33, 0, 0}, .normal = {1, 0, 0}},
+                           .species = 0,
+                           .temperature = 300.0});
   } else {
     m.gravity.g = {};
     m.drag.model = DragModel::None;
@@ -88,7 +90,7 @@ System makeSystem(const Config& su) {
   m.nearField.taper = 0.1;
   m.contactPairs = su.contacts;
   m.nearFieldPairs = su.nearField;
-  return System(std::move(ps), sp, m, NeighborSettings{su.method, 0.0});
+  return System(std::move(ps), sp, m, NeighborSettings{.method = su.method, .skin = 0.0});
 }
 
 /// A few Verlet steps, so that the Mindlin springs and bonds carry history.

@@ -31,7 +31,8 @@ SpeciesTable oneSpecies() {
 TEST(HistorySlots, FollowsHistoryChangesAndListBuilds) {
   const SpeciesTable sp = oneSpecies();
   const ParticleStore ps = threeInARow(sp);
-  NeighborList list(CutoffRule{1.0, 0.0}, NeighborSettings{NeighborMethod::BruteForce, 0.01});
+  NeighborList list(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0},
+                    NeighborSettings{.method = NeighborMethod::BruteForce, .skin = 0.01});
   list.build(ps);
   PairHistory h;
   h.pair(0, 1).bonded = true;
@@ -45,7 +46,8 @@ TEST(HistorySlots, FollowsHistoryChangesAndListBuilds) {
   EXPECT_EQ(of1[0], h.findPair(0, 1));
   EXPECT_EQ(of1[1], nullptr);
   // Storing into an existing entry keeps the cache valid, and it sees the new value.
-  h.store(false, PairHistory::pairKey(0, 1), ContactHistory{false, Vec3{1.0, 2.0, 3.0}});
+  h.store(false, PairHistory::pairKey(0, 1),
+          ContactHistory{.bonded = false, .spring = Vec3{1.0, 2.0, 3.0}});
   ASSERT_TRUE(slots.current(list, h));
   EXPECT_EQ(slots.of(list, 1)[0]->spring.y, 2.0);
   EXPECT_FALSE(slots.of(list, 1)[0]->bonded);

@@ -163,7 +163,7 @@ TEST(LammpsGranular, KernelUsesLammpsLeverArms) {
   w.wall = true;
   w.rj = 0.0;
   const ContactGeometry gw =
-      planeGeometry({0, 0, 0}, 0.05, Plane{{0, 0, 0.05 - k.delta}, {0, 0, -1}});
+      planeGeometry({0, 0, 0}, 0.05, Plane{.point = {0, 0, 0.05 - k.delta}, .normal = {0, 0, -1}});
   const ContactOutput cw =
       contactForce(HertzLaw{}, MindlinFriction{}, d, bond, gw, k.p, nullptr, w);
   EXPECT_NEAR(cw.spring.x, -0.5 * k.in.dt, 1e-18);
@@ -344,7 +344,9 @@ TEST(LammpsGranular, SlidingSphereEndsRollingAtFiveSevenths) {
   mdl.drag.model = DragModel::None;
   mdl.bond.enabled = false;
   mdl.gravity.g = {-g, 0.0, 0.0};
-  mdl.walls.push_back(Wall{Plane{{-2.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}, 0, 300.0});
+  mdl.walls.push_back(Wall{.plane = Plane{.point = {-2.0, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}},
+                           .species = 0,
+                           .temperature = 300.0});
   System sys(std::move(ps), sp, mdl);
   VelocityVerlet vv(1e-5);
   advanceTo(sys, vv, 0.25); // the slip phase lasts (2/7) v0 / (mu g) = 0.073 s

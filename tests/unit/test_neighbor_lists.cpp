@@ -117,7 +117,7 @@ ForceModel modelFor(Forces f, double cutoff = 0.3, double wallY = -0.57) {
   m.nearField.cutoff = cutoff;
   m.contacts = f != Forces::NearFieldFinite;
   if (f == Forces::Everything) {
-    m.walls.push_back({Plane{{0.0, wallY, 0.0}, {0.0, 1.0, 0.0}}});
+    m.walls.push_back(Wall{.plane = Plane{.point = {0.0, wallY, 0.0}, .normal = {0.0, 1.0, 0.0}}});
     m.lorentz.electric = {0.0, -100.0, 0.0};
   }
   return m;
@@ -199,7 +199,7 @@ TEST_P(NeighborListContents, ExactlyThePairsWithinRange) {
   const ListCase c = GetParam();
   const Config cfg = makeConfig(c.config);
   const ParticleStore& s = cfg.particles;
-  NeighborList list(c.rule, NeighborSettings{c.method, c.skin});
+  NeighborList list(c.rule, NeighborSettings{.method = c.method, .skin = c.skin});
   EXPECT_TRUE(list.update(s)); // never built: builds
   const double skin = list.skin();
   if (c.skin > 0) {
@@ -247,11 +247,15 @@ std::vector<ListCase> listCases() {
   std::vector<ListCase> out;
   for (const auto& cfg : kConfigs)
     for (const auto method : {NeighborMethod::CellList, NeighborMethod::BruteForce}) {
-      out.push_back({cfg, method, CutoffRule{1.0, 0.0}, 0.0}); // contacts, default skin
-      out.push_back({cfg, method, CutoffRule{1.0, 0.0}, 0.1}); // contacts, wide skin
-      out.push_back({cfg, method, CutoffRule{0.0, 0.3}, 0.0}); // near field r_c = 0.3
+      out.push_back({cfg, method, CutoffRule{.radiusFactor = 1.0, .fixed = 0.0},
+                     0.0}); // contacts, default skin
+      out.push_back(
+          {cfg, method, CutoffRule{.radiusFactor = 1.0, .fixed = 0.0}, 0.1}); // contacts, wide skin
+      out.push_back({cfg, method, CutoffRule{.radiusFactor = 0.0, .fixed = 0.3},
+                     0.0}); // near field r_c = 0.3
       // r_c = 1.5 R_large: shorter than the largest contact range 2 R_large
-      out.push_back({cfg, method, CutoffRule{0.0, 1.5 * cfg.rLarge}, 0.01});
+      out.push_back(
+          {cfg, method, CutoffRule{.radiusFactor = 0.0, .fixed = 1.5 * cfg.rLarge}, 0.01});
     }
   return out;
 }
@@ -275,7 +279,8 @@ TEST(NeighborListRebuild, RebuildsAfterHalfTheSkinAndNotBefore) {
   Config cfg = makeConfig(kConfigs[0], 60);
   ParticleStore& s = cfg.particles;
   const double skin = 0.02;
-  NeighborList list(CutoffRule{1.0, 0.0}, NeighborSettings{NeighborMethod::CellList, skin});
+  NeighborList list(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0},
+                    NeighborSettings{.method = NeighborMethod::CellList, .skin = skin});
   EXPECT_TRUE(list.update(s));
   EXPECT_EQ(list.stats().builds, 1u);
   EXPECT_FALSE(list.update(s)); // nothing moved
@@ -321,7 +326,8 @@ TEST(NeighborListRebuild, SkinCoversEveryPairThatCanComeIntoContact) {
   const double r = 0.05, skin = 0.02;
   s.add({{0.0, 0.0, 0.0}, {}, {}, r}, sp);
   s.add({{2 * r + 1.01 * skin, 0.0, 0.0}, {}, {}, r}, sp);
-  NeighborList list(CutoffRule{1.0, 0.0}, NeighborSettings{NeighborMethod::CellList, skin});
+  NeighborList list(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0},
+                    NeighborSettings{.method = NeighborMethod::CellList, .skin = skin});
   list.update(s);
   EXPECT_TRUE(list.neighbors(0).empty());
   s.position(0).x += 0.49 * skin;
@@ -339,8 +345,10 @@ namespace {
 /// The cell list of the particles (contact rule, default skin), after checking that it holds
 /// exactly the brute-force list's pairs.
 NeighborList cellListMatchingBruteForce(const ParticleStore& particles) {
-  NeighborList cells(CutoffRule{1.0, 0.0}, NeighborSettings{NeighborMethod::CellList, 0.0});
-  NeighborList brute(CutoffRule{1.0, 0.0}, NeighborSettings{NeighborMethod::BruteForce, 0.0});
+  NeighborList cells(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0},
+                     NeighborSettings{.method = NeighborMethod::CellList, .skin = 0.0});
+  NeighborList brute(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0},
+                     NeighborSettings{.method = NeighborMethod::BruteForce, .skin = 0.0});
   cells.build(particles);
   brute.build(particles);
   for (std::size_t i = 0; i < particles.size(); ++i) {

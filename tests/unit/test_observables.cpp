@@ -20,7 +20,8 @@ System makeSystem(const std::vector<Vec3>& positions, bool wall = false) {
   ParticleStore ps;
   for (const Vec3& r : positions) ps.add({r, {}, {}, kR}, sp);
   ForceModel m;
-  if (wall) m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}}});
+  if (wall)
+    m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {0.0, 0.0, 1.0}}});
   return System(std::move(ps), sp, m);
 }
 
@@ -61,7 +62,7 @@ TEST(Observables, OverlapsWithoutAContactLawAreNotActing) {
   for (const Vec3& x : r) ps.add({x, {}, {}, kR}, sp);
   ForceModel off;
   off.contacts = false;
-  off.walls.push_back({Plane{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}}});
+  off.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {0.0, 0.0, 1.0}}});
   const System sys(std::move(ps), sp, off);
   const Observables o = analyze(sys).summary;
   EXPECT_NEAR(o.largestEps, 0.6, 1e-12);

@@ -75,7 +75,7 @@ System sampleSystem() {
   ps.add({{0.1 + 0.09, 1.0 / 3.0, 1.0}, {}, {}, 0.05, 1, -2e-7}, sp);
   ps.add({{3.0, 2.0, 0.0499999999999}, {0.3, 0.2, -0.1}, {}, 0.05 * 1.1, 1}, sp);
   ForceModel m;
-  m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}}});
+  m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {0.0, 0.0, 1.0}}});
   System sys(std::move(ps), sp, m);
   sys.setTime(0.125);
   return sys;

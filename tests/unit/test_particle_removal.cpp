@@ -43,7 +43,7 @@ System makeSystem(bool far) {
   ps.add({{3.0, 2.0, 0.045}, {0.3, 0.2, -0.1}, {}, 0.05, 0}, sp);
   ForceModel m;
   m.friction = CundallStrack{};
-  m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}}});
+  m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {0.0, 0.0, 1.0}}});
   return System(std::move(ps), sp, m);
 }
 
@@ -281,7 +281,7 @@ TEST(RemoveParticles, OutputsReportIds) {
   const std::string plain = vtpFrame(sys);
   EXPECT_EQ(plain.find("Name=\"id\""), std::string::npos);
   EXPECT_EQ(plain.find("Name=\"image\""), std::string::npos);
-  const std::string vtp = vtpFrame(sys, FrameFields{true, true});
+  const std::string vtp = vtpFrame(sys, FrameFields{.ids = true, .images = true});
   EXPECT_NE(vtp.find("Name=\"id\" NumberOfComponents=\"1\" format=\"ascii\">\n1 3\n"),
             std::string::npos)
       << vtp;

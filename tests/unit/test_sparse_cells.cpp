@@ -102,7 +102,8 @@ class SparseCells : public ::testing::TestWithParam<Case> {};
 TEST_P(SparseCells, CellListIsTheBruteForceListEntryForEntry) {
   const Case& c = GetParam();
   const ParticleStore s = makeParticles(c);
-  for (const CutoffRule rule : {CutoffRule{1.0, 0.0}, CutoffRule{0.0, 0.3}}) {
+  for (const CutoffRule rule : {CutoffRule{.radiusFactor = 1.0, .fixed = 0.0},
+                                CutoffRule{.radiusFactor = 0.0, .fixed = 0.3}}) {
     NeighborList cells(rule, settingsFor(c, NeighborMethod::CellList));
     NeighborList brute(rule, settingsFor(c, NeighborMethod::BruteForce));
     cells.build(s);

@@ -103,7 +103,16 @@ TEST(SpeciesTable, SetPairOverridesSymmetricallyAndSurvivesLaterAdds) {
   SpeciesTable t;
   t.add(speciesA());
   t.add(speciesB());
-  PairParams custom{2.0, 42.0, 43.0, 0.9, 0.8, 44.0, 2.0, 45.0, 46.0, 47.0};
+  const PairParams custom{.pp = 2.0,
+                          .damping = 42.0,
+                          .kf = 43.0,
+                          .muS = 0.9,
+                          .muD = 0.8,
+                          .knb = 44.0,
+                          .pb = 2.0,
+                          .ktb = 45.0,
+                          .kt = 46.0,
+                          .youngsStar = 47.0};
   t.setPair(1, 0, custom);
   for (auto [i, j] : {std::pair<std::size_t, std::size_t>{0, 1}, {1, 0}}) {
     EXPECT_EQ(t.pair(i, j).damping, 42.0);

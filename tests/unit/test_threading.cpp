@@ -163,7 +163,7 @@ TEST(Threading, ForcesAndListsDoNotDependOnThreadCount) {
     pairs2 = sys.interactions().contacts().stats().pairs;
     // The list itself: same neighbours in the same order for every particle.
     ThreadCount one(1);
-    NeighborList serial(CutoffRule{1.0, 0.0}, NeighborSettings{});
+    NeighborList serial(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0}, NeighborSettings{});
     serial.build(sys.particles());
     for (std::size_t i = 0; i < sys.particles().size(); ++i) {
       const auto a = serial.neighbors(i), b = sys.interactions().contacts().neighbors(i);

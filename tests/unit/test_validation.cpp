@@ -163,7 +163,7 @@ TEST(Validation, TolNotPositive) {
 
 TEST(Validation, NonUnitWallNormal) {
   ForceModel model;
-  model.walls.push_back(Wall{Plane{{-2, 0, 0}, {2, 0, 0}}});
+  model.walls.push_back(Wall{.plane = Plane{.point = {-2, 0, 0}, .normal = {2, 0, 0}}});
   const std::string m = messageOf([&] { ForceField f(model, oneSpecies()); });
   EXPECT_CONTAINS(m, "wall 0");
   EXPECT_CONTAINS(m, "normal");

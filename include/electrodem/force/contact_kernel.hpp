@@ -14,13 +14,14 @@
 
 namespace electrodem {
 
+/// The kinematics and stiffness of one contact seen from i (filled by name: `{.vi = v, ...}`).
 struct ContactInput {
-  Vec3 vi, wi; ///< velocity and spin of i
-  Vec3 vj, wj; ///< of the partner (zero for a wall)
-  double kp;   ///< K_p,ij
-  double rStar;
-  double dt;
-  EvalPoint at;
+  Vec3 vi, wi;        ///< velocity and spin of i
+  Vec3 vj, wj;        ///< of the partner (zero for a wall)
+  double kp = 0.0;    ///< K_p,ij (4.2)
+  double rStar = 0.0; ///< effective radius R_i R_j / (R_i + R_j) (R_i for a wall)
+  double dt = 0.0;    ///< current step size
+  EvalPoint at = EvalPoint::Start;
   double mEff = 0.0; ///< effective mass m_i m_j / (m_i + m_j) (m_i for a wall); Tsuji damping
   double ri = 0.0, rj = 0.0; ///< radii (rj = 0 for a wall); read only with LAMMPS lever arms
   bool wall = false;         ///< the partner is a wall
@@ -56,7 +57,13 @@ ContactOutput contactForce(const Normal& normal, const Friction& friction,
   ContactOutput out;
   const Vec3& n = g.n;
   // (2.3): normal repulsion pushes i away from j.
-  const double fn = normal.repulsion({g.delta, g.eps, g.area, in.kp, p.pp, in.rStar, p.youngsStar});
+  const double fn = normal.repulsion({.delta = g.delta,
+                                      .eps = g.eps,
+                                      .area = g.area,
+                                      .kp = in.kp,
+                                      .pp = p.pp,
+                                      .rStar = in.rStar,
+                                      .youngsStar = p.youngsStar});
   out.normalRepulsion = fn;
   out.force = -fn * n;
 
@@ -88,9 +95,17 @@ ContactOutput contactForce(const Normal& normal, const Friction& friction,
   }
 
   // (2.8)-(2.11), |F^n| being the repulsion alone (§12.5).
-  FrictionInput fin{dvt,  n,     g.area, fn,   in.dt,
-                    p.kf, p.muS, p.muD,  p.kt, history ? history->spring : Vec3{},
-                    in.at};
+  FrictionInput fin{.dvt = dvt,
+                    .n = n,
+                    .area = g.area,
+                    .fn = fn,
+                    .dt = in.dt,
+                    .kf = p.kf,
+                    .muS = p.muS,
+                    .muD = p.muD,
+                    .kt = p.kt,
+                    .spring = history ? history->spring : Vec3{},
+                    .at = in.at};
   if constexpr (NeedsNormalDamping<Friction>) {
     // LAMMPS: Fncrit = |Fne + Fdamp|, damp_tangential = x_gamma * eta_n, a = sqrt(R* delta).
     fin.etaN = dissipation.normalCoefficient(g.area, p.damping, etaN);

@@ -28,10 +28,19 @@ struct Species {
   double restitution = 0.5;
 };
 
-/// Parameters of one species pair, as the force laws read them.
+/// Parameters of one species pair, as the force laws read them. Fill it by name
+/// (`PairParams{.pp = 2.0, .damping = c}`): a field inserted later cannot shift the others.
 struct PairParams {
-  double pp, damping, kf, muS, muD, knb, pb, ktb, kt;
-  double youngsStar; ///< effective modulus E* of the Hertz law
+  double pp = 0.0;         ///< contact exponent p_p (2.3)
+  double damping = 0.0;    ///< dissipation coefficient c (2.7)
+  double kf = 0.0;         ///< stick stiffness K_f (2.8)
+  double muS = 0.0;        ///< static friction coefficient (2.9)
+  double muD = 0.0;        ///< dynamic friction coefficient (2.10)
+  double knb = 0.0;        ///< bond normal stiffness K_nb (2.12)
+  double pb = 0.0;         ///< bond exponent p_b (2.12)
+  double ktb = 0.0;        ///< tangential bond stiffness K_tb (2.13)
+  double kt = 0.0;         ///< Cundall-Strack tangential spring stiffness (§12.7)
+  double youngsStar = 0.0; ///< effective modulus E* of the Hertz law
   /// Effective shear modulus G* of the Mindlin friction, 1/G* = sum 2(2-nu)(1+nu)/E [Pa].
   double shearStar = 0.0;
   double restitution = 0.5; ///< restitution e of the Tsuji damping (mean of the two species)

@@ -13,16 +13,19 @@ namespace electrodem {
 /// Only laws with history (the Cundall-Strack spring) tell the two apart.
 enum class EvalPoint { Start, Trial };
 
-/// What a friction law may read about one contact.
+/// What a friction law may read about one contact (filled by name: `{.dvt = u, ...}`).
 struct FrictionInput {
-  Vec3 dvt;    ///< tangential contact-point relative velocity
-  Vec3 n;      ///< unit normal i -> j
-  double area; ///< contact area
-  double fn;   ///< normal repulsion |F^n|
-  double dt;   ///< current step size (the stick force is a one-step spring)
-  double kf, muS, muD, kt;
-  Vec3 spring; ///< stored tangential displacement (history), zero if none
-  EvalPoint at;
+  Vec3 dvt;          ///< tangential contact-point relative velocity
+  Vec3 n;            ///< unit normal i -> j
+  double area = 0.0; ///< contact area
+  double fn = 0.0;   ///< normal repulsion |F^n|
+  double dt = 0.0;   ///< current step size (the stick force is a one-step spring)
+  double kf = 0.0;   ///< stick stiffness K_f (2.8)
+  double muS = 0.0;  ///< static friction coefficient (2.9)
+  double muD = 0.0;  ///< dynamic friction coefficient (2.10)
+  double kt = 0.0;   ///< Cundall-Strack spring stiffness (§12.7)
+  Vec3 spring;       ///< stored tangential displacement (history), zero if none
+  EvalPoint at = EvalPoint::Start;
   // Read only by the Mindlin law (filled when Friction::kNeedsNormalDamping):
   double fnTotal = 0.0;       ///< repulsion plus normal damping |F^n| - eta_n (dv.n), signed
   double contactRadius = 0.0; ///< Hertz contact radius a = sqrt(R* delta)
@@ -31,8 +34,8 @@ struct FrictionInput {
 };
 
 struct FrictionOutput {
-  Vec3 force;
-  Vec3 spring; ///< displacement to store if this state is accepted
+  Vec3 force{};
+  Vec3 spring{}; ///< displacement to store if this state is accepted
 };
 
 /// The paper's regularized stick/slip law:
@@ -44,8 +47,8 @@ struct RegularizedStickSlip {
     const double speed = norm(in.dvt);
     if (speed == 0.0) return {};
     const double stick = in.kf * speed * in.area * in.dt;
-    if (stick < in.muS * in.fn) return {(in.kf * in.area * in.dt) * in.dvt, {}};
-    return {(in.muD * in.fn / speed) * in.dvt, {}};
+    if (stick < in.muS * in.fn) return {.force = (in.kf * in.area * in.dt) * in.dvt};
+    return {.force = (in.muD * in.fn / speed) * in.dvt};
   }
 };
 
@@ -70,7 +73,7 @@ struct CundallStrack {
       f *= in.muD * in.fn / fmag;
       xi = f / in.kt;
     }
-    return {f, xi};
+    return {.force = f, .spring = xi};
   }
 };
 
@@ -112,7 +115,7 @@ struct MindlinFriction {
         f = Vec3{};
       }
     }
-    return {f, xi};
+    return {.force = f, .spring = xi};
   }
 };
 

@@ -8,15 +8,15 @@
 
 namespace electrodem {
 
-/// What a normal law may read about one contact.
+/// What a normal law may read about one contact (filled by name: `{.delta = d, ...}`).
 struct NormalInput {
-  double delta;      ///< overlap [m]
-  double eps;        ///< strain-like overlap (2.4)
-  double area;       ///< contact area A_ij (A.1)
-  double kp;         ///< K_p,ij after thermal softening (4.1)-(4.2)
-  double pp;         ///< exponent p_p
-  double rStar;      ///< effective radius R_i R_j / (R_i + R_j) (R_i for a plane)
-  double youngsStar; ///< effective modulus E*
+  double delta = 0.0;      ///< overlap [m]
+  double eps = 0.0;        ///< strain-like overlap (2.4)
+  double area = 0.0;       ///< contact area A_ij (A.1)
+  double kp = 0.0;         ///< K_p,ij after thermal softening (4.1)-(4.2)
+  double pp = 0.0;         ///< exponent p_p
+  double rStar = 0.0;      ///< effective radius R_i R_j / (R_i + R_j) (R_i for a plane)
+  double youngsStar = 0.0; ///< effective modulus E*
 };
 
 /// The paper's law (2.3): |F^n| = K_p eps^p_p A.
