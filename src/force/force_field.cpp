@@ -90,7 +90,8 @@ bool ForceField::pairContact(const Normal& normal, const Friction& friction, con
   if (!g.touching) return false;
   const PairParams& p = species_.pair(s.species(a), s.species(b));
   const ContactInput in = pairInput(s, a, b, dt, at);
-  c = contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in);
+  c = contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in,
+                   model_.rolling);
   return true;
 }
 
@@ -107,8 +108,8 @@ void ForceField::addWalls(std::size_t i, const Normal& normal, const Friction& f
     const PairParams& p = species_.pair(s.species(i), wall.species);
     const ContactInput in = wallInput(s, i, w, dt, at);
     const ContactHistory* hist = useHistory ? h.findWall(i, w) : nullptr;
-    const ContactOutput c =
-        contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in);
+    const ContactOutput c = contactForce(normal, friction, model_.dissipation, model_.bond, g, p,
+                                         hist, in, model_.rolling);
     out.force += c.force;
     out.moment += c.momentI;
   }
@@ -585,7 +586,7 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
     if (!springs && !bondNow) return;
     ContactHistory slot = existing ? *existing : ContactHistory{};
     slot.bonded = bondNow;
-    if (springs) {
+    if (springs) { // (the rolling law adds a moment only: left out)
       slot.spring =
           contactForce(normal, friction, model_.dissipation, model_.bond, g, p, &slot, in).spring;
     }

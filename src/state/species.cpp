@@ -31,6 +31,7 @@ void SpeciesTable::validate(const Species& s) {
   requireNonNegative(s.knb, s.name, "knb");
   requireNonNegative(s.ktb, s.name, "ktb");
   requireNonNegative(s.kt, s.name, "kt");
+  requireNonNegative(s.muR, s.name, "mu_r");
   require(std::isfinite(s.youngs) && s.youngs > 0.0, ("species '" + s.name + "': youngs").c_str(),
           s.youngs, "finite and > 0");
   require(std::isfinite(s.restitution) && s.restitution > 0.0 && s.restitution <= 1.0,
@@ -73,6 +74,7 @@ PairParams SpeciesTable::combine(const Species& a, const Species& b) {
           .youngsStar = 1.0 / invE,
           .shearStar = 1.0 / invG,
           .restitution = restitution,
+          .muR = mean(a.muR, b.muR),
           .tsujiAlpha = tsujiAlpha(restitution)};
 }
 

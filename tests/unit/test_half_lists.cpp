@@ -6,6 +6,7 @@
 #include "electrodem/integrate/velocity_verlet.hpp"
 #include "electrodem/neighbor/mirror_entries.hpp"
 #include "electrodem/sim/system.hpp"
+#include "support/evaluation_paths.hpp"
 #include "support/random.hpp"
 
 #include <gtest/gtest.h>
@@ -17,7 +18,9 @@
 #include <vector>
 
 using namespace electrodem;
-using electrodem::test_support::Rng;
+using electrodem::test_support::allAtOnce;
+using electrodem::test_support::Forces;
+using electrodem::test_support::perParticle;
 
 namespace {
 
@@ -54,18 +57,7 @@ System makeSystem(const Config& su) {
   b.kp0 = 2e5;
   sp.add(a);
   sp.add(b);
-  Rng rng{su.seed};
-  ParticleStore ps;
-  for (std::size_t i = 0; i < 300; ++i) {
-    ParticleSpec p;
-    p.position = rng.inBox(0.35);
-    p.velocity = 0.5 * rng.inBox(1.0);
-    p.angularVelocity = 5.0 * rng.inBox(1.0);
-    p.radius = rng.uniform(0.03, 0.08);
-    p.species = i % 3 == 0 ? 1 : 0;
-    p.sign = i % 5 == 0 ? -1 : +1;
-    ps.add(p, sp);
-  }
+  ParticleStore ps = test_support::denseCloud(sp, 300, 0.35, su.seed);
   assignCharges(ps, ChargeRule::PerUnitArea, 100.0);
   ForceModel m;
   if (su.friction == Friction::Mindlin) {
@@ -98,27 +90,6 @@ void withHistory(System& sys) {
   VelocityVerlet vv(2e-5);
   for (int k = 0; k < 3; ++k) vv.step(sys, 1.0);
   ASSERT_FALSE(sys.history().empty());
-}
-
-struct Forces {
-  std::vector<Vec3> f, m;
-};
-
-Forces allAtOnce(System& sys) {
-  Forces out;
-  sys.computeForces(2e-5, EvalPoint::Trial, out.f, out.m);
-  return out;
-}
-
-Forces perParticle(System& sys) {
-  sys.updateLists();
-  Forces out;
-  for (std::size_t i = 0; i < sys.particles().size(); ++i) {
-    const ParticleForce pf = sys.forceOn(i, 2e-5, EvalPoint::Trial);
-    out.f.push_back(pf.force);
-    out.m.push_back(pf.moment);
-  }
-  return out;
 }
 
 void expectBitwiseEqual(const Forces& a, const Forces& b, const char* what) {

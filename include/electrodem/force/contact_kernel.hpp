@@ -2,12 +2,14 @@
 // One contact, all contact laws combined: normal repulsion, dissipation, friction and bond
 // (MODEL.md §3-§4, §7). The caller supplies the geometry seen from i; the result is the force
 // on i and the moments on both partners. Templated on the normal and friction laws so the
-// inner loop has no indirect calls (the law is chosen once per particle by std::visit).
+// inner loop has no indirect calls (the law is chosen once per particle by std::visit). The
+// rolling law is a pure moment; a contact evaluated only for its spring may leave it out.
 #include "electrodem/core/vec3.hpp"
 #include "electrodem/force/models/bond.hpp"
 #include "electrodem/force/models/dissipation.hpp"
 #include "electrodem/force/models/friction.hpp"
 #include "electrodem/force/models/normal_contact.hpp"
+#include "electrodem/force/models/rolling.hpp"
 #include "electrodem/force/pair_history.hpp"
 #include "electrodem/geometry/contact_geometry.hpp"
 #include "electrodem/state/species.hpp"
@@ -53,7 +55,8 @@ template <class Normal, class Friction>
 ContactOutput contactForce(const Normal& normal, const Friction& friction,
                            const DissipationLaw& dissipation, const BondLaw& bond,
                            const ContactGeometry& g, const PairParams& p,
-                           const ContactHistory* history, const ContactInput& in) {
+                           const ContactHistory* history, const ContactInput& in,
+                           const RollingLaw& rolling = NoRolling{}) {
   ContactOutput out;
   const Vec3& n = g.n;
   // (2.3): normal repulsion pushes i away from j.
@@ -127,6 +130,18 @@ ContactOutput contactForce(const Normal& normal, const Friction& friction,
   // §3: M_i += (L_i n) x F_t; j receives -F_t at lever -L_j n, so M_j = (L_j n) x F_t.
   out.momentI = cross(torI * n, ftan);
   out.momentJ = cross(torJ * n, ftan);
+
+  // Rolling resistance (rolling.hpp), from |F^n| as the friction limit (§12.5): M_r on i,
+  // -M_r on the partner. Off, the cost is this test of the variant's index.
+  if (!std::holds_alternative<NoRolling>(rolling)) {
+    const RollingInput rin{
+        .n = n, .wi = in.wi, .wj = in.wj, .fn = fn, .rEff = in.rStar, .muR = p.muR};
+    Vec3 mr;
+    if (std::visit([&](const auto& law) { return law.moment(rin, mr); }, rolling)) {
+      out.momentI += mr;
+      out.momentJ -= mr;
+    }
+  }
   return out;
 }
 

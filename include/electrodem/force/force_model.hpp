@@ -8,6 +8,7 @@
 #include "electrodem/force/models/lorentz.hpp"
 #include "electrodem/force/models/near_field.hpp"
 #include "electrodem/force/models/normal_contact.hpp"
+#include "electrodem/force/models/rolling.hpp"
 #include "electrodem/force/models/thermal.hpp"
 #include "electrodem/geometry/contact_geometry.hpp"
 #include "electrodem/geometry/wall.hpp"
@@ -30,6 +31,7 @@ struct ForceModel {
   DissipationLaw dissipation;
   FrictionLaw friction = RegularizedStickSlip{};
   BondLaw bond;
+  RollingLaw rolling = NoRolling{}; ///< rolling resistance (off by default, MODEL.md §3)
   ThermalSoftening thermal;
   NearFieldLaw nearField;
   LorentzLaw lorentz;

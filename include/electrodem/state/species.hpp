@@ -26,6 +26,8 @@ struct Species {
   double kt = 1.0e5;       ///< Cundall-Strack tangential spring stiffness [N/m] (§12.7)
   /// Restitution coefficient e, used only by the "tsuji" damping (nominal: see docs).
   double restitution = 0.5;
+  /// Rolling friction coefficient mu_r, used only by a rolling law (force/models/rolling.hpp).
+  double muR = 0.0;
 };
 
 /// Parameters of one species pair, as the force laws read them. Fill it by name
@@ -44,6 +46,7 @@ struct PairParams {
   /// Effective shear modulus G* of the Mindlin friction, 1/G* = sum 2(2-nu)(1+nu)/E [Pa].
   double shearStar = 0.0;
   double restitution = 0.5; ///< restitution e of the Tsuji damping (mean of the two species)
+  double muR = 0.0;         ///< rolling friction coefficient mu_r (mean of the two species)
   /// Derived, not a key: Tsuji's alpha(e) (see tsujiAlpha()); SpeciesTable keeps it in step.
   double tsujiAlpha = 0.0;
 };
@@ -53,7 +56,8 @@ struct PairParams {
 /// Combination rule (documented in docs/model.md): every pair parameter is the arithmetic
 /// mean of the two species' values, as the paper does for K_p (4.2), except E* of the Hertz
 /// law, 1/E* = (1-nu_a^2)/E_a + (1-nu_b^2)/E_b, and G* of the Mindlin friction,
-/// 1/G* = 2(2-nu_a)(1+nu_a)/E_a + 2(2-nu_b)(1+nu_b)/E_b (LAMMPS' mix_stiffnessE/G).
+/// 1/G* = 2(2-nu_a)(1+nu_a)/E_a + 2(2-nu_b)(1+nu_b)/E_b (LAMMPS' mix_stiffnessE/G). So the
+/// rolling friction coefficient is mu_r,ab = (mu_r,a + mu_r,b) / 2.
 /// setPair() overrides a pair explicitly; tsujiAlpha is always derived from restitution.
 /// The contact stiffness K_p,ij is not in the matrix: it is per particle (temperature, §8).
 ///

@@ -1,0 +1,59 @@
+#pragma once
+// Rolling resistance: a moment opposing the relative rolling of two contacting bodies. The
+// paper mentions it without a law (MODEL.md §3: optional, off by default); the law here is
+// LIGGGHTS' `rolling_friction cdt` (constant directional torque, rolling_model_cdt.h).
+#include "electrodem/core/vec3.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <variant>
+
+namespace electrodem {
+
+/// What a rolling law may read about one contact (filled by name: `{.n = n, ...}`).
+struct RollingInput {
+  Vec3 n;            ///< unit normal i -> j
+  Vec3 wi, wj;       ///< spins of i and of the partner (zero for a wall)
+  double fn = 0.0;   ///< normal repulsion |F^n| (2.3) alone, as the friction limit (§12.5)
+  double rEff = 0.0; ///< R_i R_j / (R_i + R_j), R_i for a wall (ContactInput::rStar)
+  double muR = 0.0;  ///< rolling friction coefficient mu_r of the pair (PairParams::muR)
+};
+
+/// No rolling resistance (the default): the kernel adds nothing, so results are those of a
+/// model without the law, bit for bit.
+struct NoRolling {
+  bool moment(const RollingInput&, Vec3&) const { return false; }
+};
+
+/// Constant directional torque (LIGGGHTS `rolling_friction cdt`): with the relative rolling
+/// spin w_r = (w_i - w_j) projected onto the contact plane, the moment on i is
+///   M_r = -mu_r R_eff |F^n| w_r / max(|w_r|, w_reg)          (on the partner: -M_r),
+/// a torque of constant magnitude mu_r R_eff |F^n| against the rolling direction once
+/// |w_r| >= w_reg. Spin about the normal (w_r.n) gives no torque. LIGGGHTS divides by |w_i - w_j|
+/// before it removes the normal part, so there a spin about the normal weakens the torque; here
+/// it does not.
+/// Regularisation: the sign function w_r / |w_r| jumps at w_r = 0, so a sphere at rest would
+/// see the torque flip every step and the implicit fixed-point sweep (§9, §12.1) would not
+/// converge. Below w_reg the law is a viscous rotational damper of coefficient
+/// eta_r = mu_r R_eff |F^n| / w_reg, as the stick branch of (2.8) regularises friction. A sweep
+/// contracts in that branch while rho = phi dt eta_r / I < 1: for a sphere of radius R on a
+/// wall (I = 2/5 m R^2) rho = 2.5 phi dt mu_r (|F^n| / m) / (R w_reg); with the default
+/// w_reg = 0.1 rad/s, phi = 0.5, dt = 2.5e-4 s, mu_r = 0.1 and R = 0.05 m, rho < 1 for
+/// |F^n| < 16 m g. Velocity Verlet needs dt eta_r / I < 2 (half that bound on w_reg).
+struct ConstantDirectionalTorque {
+  double omegaReg = 0.1; ///< w_reg [rad/s]: below it the torque is proportional to w_r
+  /// The moment on i into m; false (m untouched) when there is none (mu_r |F^n| = 0 or w_r = 0).
+  bool moment(const RollingInput& in, Vec3& m) const {
+    const double magnitude = in.muR * in.rEff * in.fn;
+    if (!(magnitude > 0.0)) return false;
+    const Vec3 wr = tangential(in.wi - in.wj, in.n);
+    const double speed = norm(wr);
+    if (speed == 0.0) return false;
+    m = (-magnitude / std::max(speed, omegaReg)) * wr;
+    return true;
+  }
+};
+
+using RollingLaw = std::variant<NoRolling, ConstantDirectionalTorque>;
+
+} // namespace electrodem
