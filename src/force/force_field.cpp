@@ -590,7 +590,7 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
       slot.spring =
           contactForce(normal, friction, model_.dissipation, model_.bond, g, p, &slot, in).spring;
     }
-    out.push_back({key, wall, slot});
+    out.push_back({.key = key, .wall = wall, .entry = slot});
   };
   const int threads = omp_get_max_threads();
   commitBuffers_.resize(static_cast<std::size_t>(threads));
@@ -631,7 +631,7 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
             }
             ContactHistory slot = existing ? *existing : ContactHistory{};
             slot.spring = r.spring;
-            out.push_back({PairHistory::pairKey(a, b), false, slot});
+            out.push_back({.key = PairHistory::pairKey(a, b), .wall = false, .entry = slot});
             continue;
           }
           const ContactGeometry g =

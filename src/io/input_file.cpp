@@ -102,7 +102,10 @@ std::string readInputFile(const std::filesystem::path& path, std::string_view wh
 }
 
 InputFileDigest digestOf(std::string role, std::string path, std::string_view bytes) {
-  return {std::move(role), std::move(path), bytes.size(), fnv1a64(bytes)};
+  return {.role = std::move(role),
+          .path = std::move(path),
+          .bytes = bytes.size(),
+          .fnv1a64 = fnv1a64(bytes)};
 }
 
 std::string_view withoutBom(std::string_view text) {

@@ -286,7 +286,7 @@ Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain,
     add(!isFinite(s.position(i)), "position");
     add(!isFinite(s.velocity(i)), "velocity");
     add(!isFinite(s.angularVelocity(i)), "angular velocity");
-    if (!q.empty()) d.nonFinite.push_back({i, q});
+    if (!q.empty()) d.nonFinite.push_back({.id = i, .quantities = q});
     const double speed = norm(s.velocity(i));
     if (std::isfinite(speed) && (!d.fastest || speed > d.fastestSpeed)) {
       d.fastest = i;

@@ -14,7 +14,8 @@ namespace {
 std::vector<HistoryEntry> sortedEntries(const PairHistory::Map& m) {
   std::vector<HistoryEntry> out;
   out.reserve(m.size());
-  for (const auto& [key, h] : m) out.push_back({key, h.bonded, h.spring});
+  for (const auto& [key, h] : m)
+    out.push_back({.key = key, .bonded = h.bonded, .spring = h.spring});
   std::sort(out.begin(), out.end(),
             [](const HistoryEntry& a, const HistoryEntry& b) { return a.key < b.key; });
   return out;

@@ -64,7 +64,13 @@ public:
   StepRecord step(System& sys, double tLimit) override;
   double currentDt() const override { return dt_; }
   /// dt, the PI rule's memory and the extrapolated predictor's forces of the last step.
-  IntegratorState state() const override { return {dt_, fPrev_, mPrev_, dtPrev_, previousError_}; }
+  IntegratorState state() const override {
+    return {.dt = dt_,
+            .force = fPrev_,
+            .moment = mPrev_,
+            .forceDt = dtPrev_,
+            .controllerMemory = previousError_};
+  }
   void restore(const IntegratorState& st) override;
   /// Compacts the extrapolated predictor's forces of the last step and drops the colouring;
   /// the rest (start state, Anderson window, Jacobi forces) is rebuilt at every step.

@@ -69,7 +69,7 @@ public:
   /// Rebuilds unconditionally.
   void build(const ParticleStore& s);
   /// What determines the list: the positions and skin of the last build (checkpoints).
-  NeighborListState state() const { return {skin_, reference_}; }
+  NeighborListState state() const { return {.skin = skin_, .reference = reference_}; }
   /// Rebuilds as the build that state() describes did: the list, neighbour order included,
   /// is then the same. s gives the radii; its positions are not used. A state with no
   /// positions (never built) leaves the list as it is. Throws InvalidArgument when the
