@@ -57,32 +57,50 @@ struct Roll {
   double slipDtBound;  // bound on the change of u* with dt in [0, dt_max]
 };
 
-Roll roll(Scheme scheme) {
-  SpeciesTable sp;
-  Species mat; // paper's values: c 1e5, K_f 1e7, mu_s 0.4
+/// One sphere of the paper's binder species (c 1e5, K_f 1e7, mu_s 0.4; mu_r = kMuR) resting on
+/// the substrate x = 0 at the analytic overlap delta* (|F^n| = m g), with the CDT rolling law.
+struct Substrate {
+  SpeciesTable species;
+  ForceModel model;
+  double mass = 0.0, delta0 = 0.0;
+};
+
+Substrate substrate() {
+  Substrate s;
+  Species mat;
   mat.muR = kMuR;
-  sp.add(mat);
-  ForceModel m;
-  m.gravity.g = {-kG, 0.0, 0.0};
-  m.drag.model = DragModel::None;
-  m.rolling = ConstantDirectionalTorque{};
-  m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}},
-                         .species = 0,
-                         .temperature = 300.0});
+  s.species.add(mat);
+  s.model.gravity.g = {-kG, 0.0, 0.0};
+  s.model.drag.model = DragModel::None;
+  s.model.rolling = ConstantDirectionalTorque{};
+  s.model.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}},
+                               .species = 0,
+                               .temperature = 300.0});
+  const double kp = s.model.thermal.stiffness(mat.kp0, 300.0);
+  s.mass = mat.density * (4.0 / 3.0) * std::numbers::pi * kR * kR * kR;
+  s.delta0 = test_support::zohdiEquilibrium(kR, kp, s.mass * kG);
+  return s;
+}
 
-  const double kp = m.thermal.stiffness(sp[0].kp0, 300.0);
-  const double mass = sp[0].density * (4.0 / 3.0) * std::numbers::pi * kR * kR * kR;
-  const double delta0 = test_support::zohdiEquilibrium(kR, kp, mass * kG);
-  const double lever = kR - delta0;
-
+/// The sphere at rest on the substrate, moving at v and spinning at w.
+System onSubstrate(const Substrate& su, const Vec3& v, const Vec3& w) {
   ParticleStore ps;
   ParticleSpec p;
   p.radius = kR;
-  p.position = {lever, 0.0, 0.0};
-  p.velocity = {0.0, kV0, 0.0};
-  p.angularVelocity = {0.0, 0.0, kV0 / lever}; // contact point v + w x (-L e_x) at rest
-  ps.add(p, sp);
-  System sys(std::move(ps), sp, m);
+  p.position = {kR - su.delta0, 0.0, 0.0};
+  p.velocity = v;
+  p.angularVelocity = w;
+  ps.add(p, su.species);
+  return System(std::move(ps), su.species, su.model);
+}
+
+Roll roll(Scheme scheme) {
+  const Substrate su = substrate();
+  const SpeciesTable& sp = su.species;
+  const double mass = su.mass, delta0 = su.delta0;
+  const double lever = kR - delta0;
+  // Contact point v + w x (-L e_x) at rest.
+  System sys = onSubstrate(su, {0.0, kV0, 0.0}, {0.0, 0.0, kV0 / lever});
 
   const double dtMax = 2.5e-4;
   std::unique_ptr<Integrator> integ;
@@ -169,4 +187,77 @@ TEST(RollingResistance, PaperControllerDeceleratesAtThePredictedRate) {
   const double tol = (r.slipDtBound + 2.0 * 2.0 * 1e-5 * kV0 / 0.5) / (kT2 - kT1);
   std::printf("  accepted |a - a_pred| <= %.2e (%.2e of a)\n", tol, tol / r.aPredicted);
   EXPECT_NEAR(r.a, r.aPredicted, tol);
+}
+
+namespace {
+
+// A sphere resting on a frictionless, undamped substrate (|F^n| = m g, no normal motion), spun
+// about the tangential axis e_z: the rolling torque is its only moment. I dw/dt = -mu_r R m g
+// w / max(w, w_reg): w falls linearly at alpha = mu_r R m g / I = (5/2) mu_r g / R until w_reg
+// at t_s = (w0 - w_reg) / alpha, then decays as w_reg exp(-k (t - t_s)), k = alpha / w_reg:
+// the regularised branch, where the implicit sweep must still contract (phi dt k < 1).
+struct SpinDown {
+  double alpha, k, tStop; // predicted
+  double wHalf;           // w at t_s / 2 (linear phase)
+  double wEnd;            // w at tEnd (exponential phase)
+  double tEnd;
+  std::size_t shortSteps; // accepted steps below dt other than those landing on t_s / 2, tEnd
+};
+
+SpinDown spinDown(double w0, double dt, double tAfterStop) {
+  Substrate su = substrate();
+  su.model.friction = NoFriction{};
+  su.model.dissipation.mode = DissipationMode::None;
+  const double mass = su.mass;
+  System sys = onSubstrate(su, {}, {0.0, 0.0, w0});
+
+  SpinDown out{};
+  const double wReg = ConstantDirectionalTorque{}.omegaReg;
+  out.alpha = kMuR * kR * mass * kG / (0.4 * mass * kR * kR);
+  out.k = out.alpha / wReg;
+  out.tStop = (w0 - wReg) / out.alpha;
+  out.tEnd = out.tStop + tAfterStop;
+  ImplicitParams ip = testImplicitParams();
+  ip.control.dtInitial = dt;
+  ip.control.dtMax = dt;
+  ip.control.tol = 1e-12;
+  ip.control.maxSweeps = 40;
+  ImplicitStaggered integ(ip);
+  auto watch = [&](const System&, const StepRecord& rec) {
+    if (rec.dt < dt && rec.t != 0.5 * out.tStop && rec.t != out.tEnd) ++out.shortSteps;
+  };
+  advanceTo(sys, integ, 0.5 * out.tStop, watch);
+  out.wHalf = sys.particles().angularVelocity(0).z;
+  advanceTo(sys, integ, out.tEnd, watch);
+  out.wEnd = sys.particles().angularVelocity(0).z;
+  return out;
+}
+
+} // namespace
+
+// Fixed dt = 2e-6, TOL = 1e-12. Linear phase: a constant torque, exact up to the sweep residual
+// and round-off (1e-9 of w0 accepted, as above). Exponential phase: the trapezoidal rule
+// (phi = 1/2) multiplies w by (1 - k dt / 2) / (1 + k dt / 2) per step, exp(-k dt) up to
+// (k dt)^3 / 12. But the sweep's error (3.5) reads positions only, and nothing translates here:
+// the paper's plain sweep accepts its first iterate (§12.2), forward Euler for the spin, factor
+// 1 - k dt, off by (k dt)^2 / 2 per step (the predictors and Anderson do better). So N steps
+// after the switch are off by at most N (k dt)^2 / 2 relative; the step that holds the switch
+// integrates a kinked torque: at most one step's change, alpha dt = k dt w_reg. Accepted:
+// k dt + N (k dt)^2 / 2 of w_reg exp(-k T) (6e-3). phi dt k ~ 5e-4: the sweep contracts.
+TEST(RollingResistance, SpinDownIsLinearThenExponentialBelowTheRegularisationSpin) {
+  const double w0 = 1.0, dt = 2e-6, after = 0.02;
+  const SpinDown s = spinDown(w0, dt, after);
+  const double wReg = ConstantDirectionalTorque{}.omegaReg;
+  const double wHalfPred = w0 - s.alpha * 0.5 * s.tStop;
+  const double wEndPred = wReg * std::exp(-s.k * after);
+  const double kdt = s.k * dt, steps = after / dt;
+  const double tolEnd = (kdt + steps * kdt * kdt / 2.0) * wEndPred;
+  std::printf("spin-down: alpha %.4f rad/s^2, k %.1f /s, t_s %.5f s; w(t_s/2) %.12f (pred. "
+              "%.12f); w(t_s + %.2f s) %.6e (pred. %.6e, accepted +-%.1e); short steps %zu\n",
+              s.alpha, s.k, s.tStop, s.wHalf, wHalfPred, after, s.wEnd, wEndPred, tolEnd,
+              s.shortSteps);
+  EXPECT_EQ(s.shortSteps, 0u) << "premise: the sweep converged at the fixed step throughout";
+  EXPECT_NEAR(s.wHalf, wHalfPred, 1e-9 * w0);
+  EXPECT_NEAR(s.wEnd, wEndPred, tolEnd);
+  EXPECT_GT(s.wEnd, 0.0) << "the regularised torque never reverses the spin";
 }
