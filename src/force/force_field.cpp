@@ -45,35 +45,35 @@ void ForceField::prepare(const ParticleStore& s) {
 ContactInput ForceField::pairInput(const ParticleStore& s, std::size_t a, std::size_t b, double dt,
                                    EvalPoint at) const {
   const double ra = s.radius(a), rb = s.radius(b);
-  return {s.velocity(a),
-          s.angularVelocity(a),
-          s.velocity(b),
-          s.angularVelocity(b),
-          0.5 * (kp_[a] + kp_[b]), // K_p,ij (4.2)
-          ra * rb / (ra + rb),
-          dt,
-          at,
-          s.mass(a) * s.mass(b) / (s.mass(a) + s.mass(b)),
-          ra,
-          rb,
-          false};
+  return {.vi = s.velocity(a),
+          .wi = s.angularVelocity(a),
+          .vj = s.velocity(b),
+          .wj = s.angularVelocity(b),
+          .kp = 0.5 * (kp_[a] + kp_[b]), // K_p,ij (4.2)
+          .rStar = ra * rb / (ra + rb),
+          .dt = dt,
+          .at = at,
+          .mEff = s.mass(a) * s.mass(b) / (s.mass(a) + s.mass(b)),
+          .ri = ra,
+          .rj = rb,
+          .wall = false};
 }
 
 ContactInput ForceField::wallInput(const ParticleStore& s, std::size_t i, std::size_t w, double dt,
                                    EvalPoint at) const {
   // §7: the wall is a partner of infinite radius (R* = R_i) and zero velocity.
-  return {s.velocity(i),
-          s.angularVelocity(i),
-          {},
-          {},
-          0.5 * (kp_[i] + kpWall_[w]),
-          s.radius(i),
-          dt,
-          at,
-          s.mass(i),
-          s.radius(i),
-          0.0,
-          true};
+  return {.vi = s.velocity(i),
+          .wi = s.angularVelocity(i),
+          .vj = {},
+          .wj = {},
+          .kp = 0.5 * (kp_[i] + kpWall_[w]),
+          .rStar = s.radius(i),
+          .dt = dt,
+          .at = at,
+          .mEff = s.mass(i),
+          .ri = s.radius(i),
+          .rj = 0.0,
+          .wall = true};
 }
 
 template <class Normal, class Friction>
@@ -90,7 +90,8 @@ bool ForceField::pairContact(const Normal& normal, const Friction& friction, con
   if (!g.touching) return false;
   const PairParams& p = species_.pair(s.species(a), s.species(b));
   const ContactInput in = pairInput(s, a, b, dt, at);
-  c = contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in);
+  c = contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in,
+                   model_.rolling);
   return true;
 }
 
@@ -107,8 +108,8 @@ void ForceField::addWalls(std::size_t i, const Normal& normal, const Friction& f
     const PairParams& p = species_.pair(s.species(i), wall.species);
     const ContactInput in = wallInput(s, i, w, dt, at);
     const ContactHistory* hist = useHistory ? h.findWall(i, w) : nullptr;
-    const ContactOutput c =
-        contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in);
+    const ContactOutput c = contactForce(normal, friction, model_.dissipation, model_.bond, g, p,
+                                         hist, in, model_.rolling);
     out.force += c.force;
     out.moment += c.momentI;
   }
@@ -585,11 +586,11 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
     if (!springs && !bondNow) return;
     ContactHistory slot = existing ? *existing : ContactHistory{};
     slot.bonded = bondNow;
-    if (springs) {
+    if (springs) { // (the rolling law adds a moment only: left out)
       slot.spring =
           contactForce(normal, friction, model_.dissipation, model_.bond, g, p, &slot, in).spring;
     }
-    out.push_back({key, wall, slot});
+    out.push_back({.key = key, .wall = wall, .entry = slot});
   };
   const int threads = omp_get_max_threads();
   commitBuffers_.resize(static_cast<std::size_t>(threads));
@@ -630,7 +631,7 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
             }
             ContactHistory slot = existing ? *existing : ContactHistory{};
             slot.spring = r.spring;
-            out.push_back({PairHistory::pairKey(a, b), false, slot});
+            out.push_back({.key = PairHistory::pairKey(a, b), .wall = false, .entry = slot});
             continue;
           }
           const ContactGeometry g =

@@ -167,7 +167,8 @@ std::optional<BodyForce> excessiveBodyForce(const System& sys, double step) {
     const bool finite = std::isfinite(force) && std::isfinite(a);
     if (finite && !(a > limit)) return;
     if (worst && !std::isfinite(worst->acceleration)) return; // the first non-finite stays
-    if (!worst || !finite || a > worst->acceleration) worst = BodyForce{i, j, src, force, a};
+    if (!worst || !finite || a > worst->acceleration)
+      worst = BodyForce{.i = i, .j = j, .source = src, .force = force, .acceleration = a};
   };
   using Source = BodyForce::Source;
   for (std::size_t i = 0; i < s.size(); ++i) {
@@ -285,7 +286,7 @@ Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain,
     add(!isFinite(s.position(i)), "position");
     add(!isFinite(s.velocity(i)), "velocity");
     add(!isFinite(s.angularVelocity(i)), "angular velocity");
-    if (!q.empty()) d.nonFinite.push_back({i, q});
+    if (!q.empty()) d.nonFinite.push_back({.id = i, .quantities = q});
     const double speed = norm(s.velocity(i));
     if (std::isfinite(speed) && (!d.fastest || speed > d.fastestSpeed)) {
       d.fastest = i;

@@ -14,7 +14,8 @@ namespace {
 std::vector<HistoryEntry> sortedEntries(const PairHistory::Map& m) {
   std::vector<HistoryEntry> out;
   out.reserve(m.size());
-  for (const auto& [key, h] : m) out.push_back({key, h.bonded, h.spring});
+  for (const auto& [key, h] : m)
+    out.push_back({.key = key, .bonded = h.bonded, .spring = h.spring});
   std::sort(out.begin(), out.end(),
             [](const HistoryEntry& a, const HistoryEntry& b) { return a.key < b.key; });
   return out;
@@ -23,7 +24,8 @@ std::vector<HistoryEntry> sortedEntries(const PairHistory::Map& m) {
 void fill(PairHistory::Map& m, const std::vector<HistoryEntry>& entries) {
   m.clear();
   m.reserve(entries.size());
-  for (const HistoryEntry& e : entries) m[e.key] = ContactHistory{e.bonded, e.spring};
+  for (const HistoryEntry& e : entries)
+    m[e.key] = ContactHistory{.bonded = e.bonded, .spring = e.spring};
 }
 
 } // namespace

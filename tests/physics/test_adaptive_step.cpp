@@ -56,7 +56,7 @@ System impactSystem(double kp0 = 1e12) {
   ForceModel m;
   m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.drag.model = DragModel::None;
-  m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}});
+  m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}}});
   return System(std::move(ps), sp, m);
 }
 
@@ -75,8 +75,8 @@ System squeezedSystem(double kp0) {
   ForceModel m;
   m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.drag.model = DragModel::None;
-  m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}});
-  m.walls.push_back({Plane{{0.09, 0.0, 0.0}, {-1.0, 0.0, 0.0}}});
+  m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}}});
+  m.walls.push_back(Wall{.plane = Plane{.point = {0.09, 0.0, 0.0}, .normal = {-1.0, 0.0, 0.0}}});
   return System(std::move(ps), sp, m);
 }
 

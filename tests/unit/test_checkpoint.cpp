@@ -34,7 +34,7 @@ System sampleSystem() {
   ForceModel m;
   m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.friction = CundallStrack{};
-  m.walls.push_back({Plane{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}}});
+  m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {0.0, 0.0, 1.0}}});
   return System(std::move(ps), sp, m);
 }
 

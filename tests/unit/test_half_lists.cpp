@@ -6,6 +6,7 @@
 #include "electrodem/integrate/velocity_verlet.hpp"
 #include "electrodem/neighbor/mirror_entries.hpp"
 #include "electrodem/sim/system.hpp"
+#include "support/evaluation_paths.hpp"
 #include "support/random.hpp"
 
 #include <gtest/gtest.h>
@@ -17,7 +18,9 @@
 #include <vector>
 
 using namespace electrodem;
-using electrodem::test_support::Rng;
+using electrodem::test_support::allAtOnce;
+using electrodem::test_support::Forces;
+using electrodem::test_support::perParticle;
 
 namespace {
 
@@ -54,18 +57,7 @@ System makeSystem(const Config& su) {
   b.kp0 = 2e5;
   sp.add(a);
   sp.add(b);
-  Rng rng{su.seed};
-  ParticleStore ps;
-  for (std::size_t i = 0; i < 300; ++i) {
-    ParticleSpec p;
-    p.position = rng.inBox(0.35);
-    p.velocity = 0.5 * rng.inBox(1.0);
-    p.angularVelocity = 5.0 * rng.inBox(1.0);
-    p.radius = rng.uniform(0.03, 0.08);
-    p.species = i % 3 == 0 ? 1 : 0;
-    p.sign = i % 5 == 0 ? -1 : +1;
-    ps.add(p, sp);
-  }
+  ParticleStore ps = test_support::denseCloud(sp, 300, 0.35, su.seed);
   assignCharges(ps, ChargeRule::PerUnitArea, 100.0);
   ForceModel m;
   if (su.friction == Friction::Mindlin) {
@@ -78,7 +70,9 @@ System makeSystem(const Config& su) {
   if (su.bodyForces) {
     m.gravity.g = {-9.81, 0, 0};
     m.lorentz.electric = {-100, 0, 0};
-    m.walls.push_back(Wall{Plane{{-0.33, 0, 0}, {1, 0, 0}}, 0, 300.0});
+    m.walls.push_back(Wall{.plane = Plane{.point = {-0.33, 0, 0}, .normal = {1, 0, 0}},
+                           .species = 0,
+                           .temperature = 300.0});
   } else {
     m.gravity.g = {};
     m.drag.model = DragModel::None;
@@ -88,7 +82,7 @@ System makeSystem(const Config& su) {
   m.nearField.taper = 0.1;
   m.contactPairs = su.contacts;
   m.nearFieldPairs = su.nearField;
-  return System(std::move(ps), sp, m, NeighborSettings{su.method, 0.0});
+  return System(std::move(ps), sp, m, NeighborSettings{.method = su.method, .skin = 0.0});
 }
 
 /// A few Verlet steps, so that the Mindlin springs and bonds carry history.
@@ -96,27 +90,6 @@ void withHistory(System& sys) {
   VelocityVerlet vv(2e-5);
   for (int k = 0; k < 3; ++k) vv.step(sys, 1.0);
   ASSERT_FALSE(sys.history().empty());
-}
-
-struct Forces {
-  std::vector<Vec3> f, m;
-};
-
-Forces allAtOnce(System& sys) {
-  Forces out;
-  sys.computeForces(2e-5, EvalPoint::Trial, out.f, out.m);
-  return out;
-}
-
-Forces perParticle(System& sys) {
-  sys.updateLists();
-  Forces out;
-  for (std::size_t i = 0; i < sys.particles().size(); ++i) {
-    const ParticleForce pf = sys.forceOn(i, 2e-5, EvalPoint::Trial);
-    out.f.push_back(pf.force);
-    out.m.push_back(pf.moment);
-  }
-  return out;
 }
 
 void expectBitwiseEqual(const Forces& a, const Forces& b, const char* what) {

@@ -2,25 +2,28 @@
 // One contact, all contact laws combined: normal repulsion, dissipation, friction and bond
 // (MODEL.md §3-§4, §7). The caller supplies the geometry seen from i; the result is the force
 // on i and the moments on both partners. Templated on the normal and friction laws so the
-// inner loop has no indirect calls (the law is chosen once per particle by std::visit).
+// inner loop has no indirect calls (the law is chosen once per particle by std::visit). The
+// rolling law is a pure moment; a contact evaluated only for its spring may leave it out.
 #include "electrodem/core/vec3.hpp"
 #include "electrodem/force/models/bond.hpp"
 #include "electrodem/force/models/dissipation.hpp"
 #include "electrodem/force/models/friction.hpp"
 #include "electrodem/force/models/normal_contact.hpp"
+#include "electrodem/force/models/rolling.hpp"
 #include "electrodem/force/pair_history.hpp"
 #include "electrodem/geometry/contact_geometry.hpp"
 #include "electrodem/state/species.hpp"
 
 namespace electrodem {
 
+/// The kinematics and stiffness of one contact seen from i (filled by name: `{.vi = v, ...}`).
 struct ContactInput {
-  Vec3 vi, wi; ///< velocity and spin of i
-  Vec3 vj, wj; ///< of the partner (zero for a wall)
-  double kp;   ///< K_p,ij
-  double rStar;
-  double dt;
-  EvalPoint at;
+  Vec3 vi, wi;        ///< velocity and spin of i
+  Vec3 vj, wj;        ///< of the partner (zero for a wall)
+  double kp = 0.0;    ///< K_p,ij (4.2)
+  double rStar = 0.0; ///< effective radius R_i R_j / (R_i + R_j) (R_i for a wall)
+  double dt = 0.0;    ///< current step size
+  EvalPoint at = EvalPoint::Start;
   double mEff = 0.0; ///< effective mass m_i m_j / (m_i + m_j) (m_i for a wall); Tsuji damping
   double ri = 0.0, rj = 0.0; ///< radii (rj = 0 for a wall); read only with LAMMPS lever arms
   bool wall = false;         ///< the partner is a wall
@@ -52,11 +55,18 @@ template <class Normal, class Friction>
 ContactOutput contactForce(const Normal& normal, const Friction& friction,
                            const DissipationLaw& dissipation, const BondLaw& bond,
                            const ContactGeometry& g, const PairParams& p,
-                           const ContactHistory* history, const ContactInput& in) {
+                           const ContactHistory* history, const ContactInput& in,
+                           const RollingLaw& rolling = NoRolling{}) {
   ContactOutput out;
   const Vec3& n = g.n;
   // (2.3): normal repulsion pushes i away from j.
-  const double fn = normal.repulsion({g.delta, g.eps, g.area, in.kp, p.pp, in.rStar, p.youngsStar});
+  const double fn = normal.repulsion({.delta = g.delta,
+                                      .eps = g.eps,
+                                      .area = g.area,
+                                      .kp = in.kp,
+                                      .pp = p.pp,
+                                      .rStar = in.rStar,
+                                      .youngsStar = p.youngsStar});
   out.normalRepulsion = fn;
   out.force = -fn * n;
 
@@ -88,9 +98,17 @@ ContactOutput contactForce(const Normal& normal, const Friction& friction,
   }
 
   // (2.8)-(2.11), |F^n| being the repulsion alone (§12.5).
-  FrictionInput fin{dvt,  n,     g.area, fn,   in.dt,
-                    p.kf, p.muS, p.muD,  p.kt, history ? history->spring : Vec3{},
-                    in.at};
+  FrictionInput fin{.dvt = dvt,
+                    .n = n,
+                    .area = g.area,
+                    .fn = fn,
+                    .dt = in.dt,
+                    .kf = p.kf,
+                    .muS = p.muS,
+                    .muD = p.muD,
+                    .kt = p.kt,
+                    .spring = history ? history->spring : Vec3{},
+                    .at = in.at};
   if constexpr (NeedsNormalDamping<Friction>) {
     // LAMMPS: Fncrit = |Fne + Fdamp|, damp_tangential = x_gamma * eta_n, a = sqrt(R* delta).
     fin.etaN = dissipation.normalCoefficient(g.area, p.damping, etaN);
@@ -112,6 +130,18 @@ ContactOutput contactForce(const Normal& normal, const Friction& friction,
   // §3: M_i += (L_i n) x F_t; j receives -F_t at lever -L_j n, so M_j = (L_j n) x F_t.
   out.momentI = cross(torI * n, ftan);
   out.momentJ = cross(torJ * n, ftan);
+
+  // Rolling resistance (rolling.hpp), from |F^n| as the friction limit (§12.5): M_r on i,
+  // -M_r on the partner. Off, the cost is this test of the variant's index.
+  if (!std::holds_alternative<NoRolling>(rolling)) {
+    const RollingInput rin{
+        .n = n, .wi = in.wi, .wj = in.wj, .fn = fn, .rEff = in.rStar, .muR = p.muR};
+    Vec3 mr;
+    if (std::visit([&](const auto& law) { return law.moment(rin, mr); }, rolling)) {
+      out.momentI += mr;
+      out.momentJ -= mr;
+    }
+  }
   return out;
 }
 
