@@ -283,6 +283,7 @@ TEST(RollingLaw, WallContactUsesTheParticleRadius) {
   m.friction = NoFriction{};
   m.drag.model = DragModel::None;
   m.dissipation.mode = DissipationMode::None;
+  m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.walls.push_back(Wall{.plane = Plane{.point = {}, .normal = {1, 0, 0}}});
   ForceModel off = m;
   m.rolling = ConstantDirectionalTorque{};
