@@ -383,7 +383,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
                 << ck->run.steps << " steps)\n";
   }
   TimeSeriesWriter series(out / "timeseries.csv", 2.0, removing);
-  FrameSeriesWriter frames(out, FrameFields{removing, periodic});
+  FrameSeriesWriter frames(out, FrameFields{.ids = removing, .images = periodic});
   std::vector<fs::path> pictures;
   std::vector<double> pictureTimes;
   RunCounters resumedCounters;

@@ -53,6 +53,16 @@ const std::vector<Option<FrictionLaw>> kFrictionLaws{
                                  {"-", "x_γ,t, the tangential damping η_t = x_γ,t η_n"})}),
 };
 
+const std::vector<Option<RollingLaw>> kRollingLaws{
+    alternative<RollingLaw, NoRolling>("none", "off"),
+    alternative<RollingLaw, ConstantDirectionalTorque>(
+        "cdt", "constant directional torque μ_r R* |F^n| against the rolling spin (LIGGGHTS cdt)",
+        {number<ConstantDirectionalTorque>(
+            "rolling_omega_reg", mem(&ConstantDirectionalTorque::omegaReg), positive,
+            "finite and > 0 [rad/s]",
+            {"rad/s", "ω_reg: below it the torque is proportional to the rolling spin"})}),
+};
+
 // ------------------------------------------------------------------ per-pair parameters
 
 Field<PairParams> pairNumber(std::string key, double PairParams::*m, Reader::Check ok,
@@ -78,6 +88,8 @@ const std::vector<Field<ForceModel>>& contactFields() {
                 "normal part only / c (Δv·n) n without area / off / Tsuji η_n (Δv·n) n"}),
       choice<ForceModel>("friction", mem(&ForceModel::friction), kFrictionLaws,
                          {"-", "tangential law"}),
+      choice<ForceModel>("rolling", mem(&ForceModel::rolling), kRollingLaws,
+                         {"-", "rolling resistance law"}),
   };
   return fields;
 }
@@ -116,6 +128,8 @@ const std::vector<Field<Species>>& speciesFields() {
                       "in (0, 1] (used by the tsuji dissipation)",
                       {"-", "restitution coefficient e of the `tsuji` dissipation (its damping "
                             "prefactor α(e) is Tsuji's polynomial fit, as LAMMPS)"}),
+      number<Species>("mu_r", mem(&Species::muR), nonNegative, "finite and >= 0",
+                      {"-", "rolling friction coefficient μ_r (`rolling = \"cdt\"`)"}),
   };
   return fields;
 }
@@ -145,6 +159,8 @@ const std::vector<Field<PairParams>>& pairFields() {
                  "2(2-ν)(1+ν)/E)"),
       pairNumber("restitution", &PairParams::restitution, kUnitInterval, "in (0, 1]", "-",
                  "restitution e of the `tsuji` dissipation (combined: the mean)"),
+      pairNumber("mu_r", &PairParams::muR, nonNegative, "finite and >= 0", "-",
+                 "as in `[[species]]` (combined: the mean)"),
   };
   return fields;
 }

@@ -1358,7 +1358,7 @@ void checkNoInitialOverlap(const Scenario& s, const BuiltScenario& b,
   auto fmt = [](double v) { return detail::concat(v); };
   NeighborSettings periodicOnly;
   periodicOnly.periodic = b.neighbors.periodic; // overlaps across a periodic face count too
-  NeighborList list(CutoffRule{1.0, 0.0}, periodicOnly);
+  NeighborList list(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0}, periodicOnly);
   list.build(p);
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::size_t k = 0; k < list.neighbors(i).size(); ++k) {
@@ -1415,8 +1415,9 @@ BuiltScenario build(const Scenario& s) {
   b.model = s.model;
   b.model.walls.clear();
   for (const WallSpec& w : s.walls)
-    b.model.walls.push_back(
-        Wall{Plane{w.point, w.normal}, speciesId(s, names, w.species), w.temperature});
+    b.model.walls.push_back(Wall{.plane = Plane{.point = w.point, .normal = w.normal},
+                                 .species = speciesId(s, names, w.species),
+                                 .temperature = w.temperature});
   b.neighbors = s.neighbors;
   if (s.domain && s.domain->anyPeriodic()) {
     b.neighbors.periodic.axes = s.domain->periodic;
@@ -1458,7 +1459,8 @@ BuiltScenario build(const Scenario& s) {
     }
     RsaResult res;
     try {
-      res = rsaPack(radii, region, RsaParams{s.seed + k, r.maxAttempts});
+      res = rsaPack(radii, region,
+                    RsaParams{.seed = s.seed + k, .maxAttemptsPerSphere = r.maxAttempts});
     } catch (const InvalidArgument& e) {
       throw ScenarioError(where + e.what());
     }

@@ -587,6 +587,25 @@ TEST(ScenarioSchema, LawsAreChosenByName) {
              "accepted: one of \"zohdi_power\", \"hertz\", \"hooke\""});
 }
 
+TEST(ScenarioSchema, RollingResistanceIsRegisteredByName) {
+  // The recipe of ARCHITECTURE.md shown by the rolling law (issue 13, deliverable 4): its
+  // registration block in src/io/laws.cpp is all the reader, echo, --set and docs need.
+  const std::vector<std::string> sets{"contact.rolling=\"cdt\"", "contact.rolling_omega_reg=0.5",
+                                      "species[0].mu_r=0.2"};
+  const Scenario s = parseScenario(kMinimal, "in.toml", sets);
+  ASSERT_TRUE(std::holds_alternative<ConstantDirectionalTorque>(s.model.rolling));
+  EXPECT_EQ(std::get<ConstantDirectionalTorque>(s.model.rolling).omegaReg, 0.5);
+  EXPECT_EQ(s.species[0].muR, 0.2);
+  const BuiltScenario b = build(s);
+  EXPECT_EQ(b.species.pair(0, 0).muR, 0.2);
+  expectHas(resolvedToml(s), {"rolling = \"cdt\"", "rolling_omega_reg = 0.5", "mu_r = 0.2"});
+  // Off by default, and its key is refused without the law.
+  EXPECT_TRUE(std::holds_alternative<NoRolling>(parseScenario(kMinimal, "in.toml").model.rolling));
+  expectHas(
+      errorOf(kMinimal + "[contact]\nrolling_omega_reg = 0.5\n"),
+      {"contact.rolling_omega_reg: unknown key", "applies only when contact.rolling = \"cdt\""});
+}
+
 TEST(ScenarioSchema, AKeyOfAnotherChoiceNamesTheChoiceItBelongsTo) {
   expectHas(errorOf(kMinimal + "[contact]\nfriction = \"none\"\nmindlin_damping = 0.5\n"),
             {"in.toml:", "contact.mindlin_damping: unknown key", "got 0.5",
