@@ -686,6 +686,9 @@ PYBIND11_MODULE(electrodem, m) {
       .def_readonly("output_interval", &io::Scenario::outputInterval,
                     "[scenario] output_interval [s]")
       .def_readonly("seed", &io::Scenario::seed)
+      .def_readonly("warnings", &io::Scenario::warnings,
+                    "what the reader warned of: the keys an override dropped when it switched a "
+                    "law (the CLI prints these lines)")
       .def_property_readonly("species_names",
                              [](const io::Scenario& s) {
                                std::vector<std::string> n;

@@ -98,3 +98,13 @@ def test_dict_errors():
         ed.load(free_particle(), overrides="scenario.duration=1")
     with pytest.raises(ed.ScenarioError, match="scenario file"):
         ed.load(SCENARIOS / "no_such_file.toml")
+
+
+def test_switching_a_law_warns_of_the_dropped_keys():
+    # issue 13: --set integrator.scheme=verlet on an implicit scenario keeps the keys verlet
+    # uses and names the ones it dropped, as the CLI prints them.
+    sc = ed.load(SCENARIOS / "example4_field_ionization.toml",
+                 overrides=["integrator.scheme=verlet"])
+    assert len(sc.warnings) == 1
+    assert "integrator.phi" in sc.warnings[0] and "verlet" in sc.warnings[0]
+    assert ed.load(SCENARIOS / "example4_field_ionization.toml").warnings == []
