@@ -38,6 +38,7 @@ add_library(electrodem_core
   src/sim/run.cpp
   src/sim/domain.cpp
   src/sim/observables.cpp
+  src/sim/deposit.cpp
   src/sim/snapshot.cpp
   src/sim/diagnose.cpp
   src/packing/rsa_packing.cpp)

@@ -1,0 +1,78 @@
+#pragma once
+// Measures of the deposit on the substrate (issue 14, deliverable 1): what is deposited and
+// what is in flight per species, the footprint, a height map, thickness, roughness, coverage,
+// bonded fraction and largest overlap. Pure computation, no I/O; formulas in docs/analysis.md.
+#include "electrodem/core/vec3.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+namespace electrodem {
+
+class System;
+struct StateAnalysis;
+
+/// What computeDeposit() needs beyond the state.
+struct DepositOptions {
+  /// The wall whose plane is the substrate plane of the footprint and height map (every wall
+  /// is a root of the contact graph). Ignored when the model has no walls.
+  std::size_t substrateWall = 0;
+  /// A point of the nozzle axis (normal to the substrate); unset: the present centre of mass
+  /// of all particles (the driver passes the initial one).
+  std::optional<Vec3> axisPoint;
+  /// Grid cell edge h [m]; 0: a quarter of the smallest deposited radius. Enlarged when the
+  /// grid would exceed kMaxDepositCellsPerSide along an edge.
+  double cellSize = 0.0;
+};
+
+/// Largest number of grid cells along one edge of the height map (memory bound).
+inline constexpr std::size_t kMaxDepositCellsPerSide = 1024;
+
+/// The height map: cells of edge h over the rectangle [u0, u0 + nu h] x [v0, v0 + nv h] of
+/// the substrate plane's coordinates (u, v) (docs/analysis.md); height[iu + nu iv] is the
+/// largest height above the plane of a deposited sphere's surface over the cell centre, 0 for
+/// an uncovered cell.
+struct HeightMap {
+  double u0 = 0.0, v0 = 0.0, h = 0.0;
+  std::size_t nu = 0, nv = 0;
+  std::vector<double> height;
+  std::vector<std::uint8_t> covered; ///< 1 where some deposited disk covers the cell centre
+};
+
+/// The measures of one state (docs/analysis.md defines each).
+struct DepositMetrics {
+  bool hasSubstrate = false; ///< false without walls: nothing can deposit
+  // Per species (index of the species table).
+  std::vector<std::size_t> depositedCount, inFlightCount;
+  std::vector<double> depositedMass, inFlightMass; ///< [kg]
+  std::uint64_t lost = 0;                          ///< set by the caller (the run's counter)
+  // Footprint on the substrate plane.
+  Vec3 planeOrigin, planeU, planeV, planeNormal; ///< the plane's frame
+  double footprintArea = 0.0;                    ///< [m^2], grid estimate
+  double footprintAreaBound = 0.0;               ///< bound of its discretisation error [m^2]
+  double radiusOfGyration = 0.0;                 ///< [m] of the covered cells
+  double centroidU = 0.0, centroidV = 0.0;       ///< footprint centroid in (u, v) [m]
+  double axisU = 0.0, axisV = 0.0;               ///< the axis point in (u, v) [m]
+  double centroidOffset = 0.0;                   ///< |centroid - axis| [m]
+  // Thickness from the height map.
+  double meanThickness = 0.0, maxThickness = 0.0, roughness = 0.0; ///< [m]
+  double coverage = 0.0; ///< covered cells / cells of the grid rectangle
+  // Contacts.
+  double largestOverlap = 0.0; ///< max eps over touching pairs and walls (Observables)
+  double bondedFraction = 0.0; ///< particles with at least one bond / all particles
+  HeightMap map;
+  std::vector<std::uint8_t> deposited; ///< per particle: 1 when deposited
+
+  std::size_t depositedTotal() const;
+  double depositedMassTotal() const;
+};
+
+/// The metrics of the state, from analyze(sys) (contacts and bonds) already computed.
+DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
+                              const DepositOptions& options = {});
+/// computeDeposit(sys, analyze(sys), options).
+DepositMetrics computeDeposit(const System& sys, const DepositOptions& options = {});
+
+} // namespace electrodem

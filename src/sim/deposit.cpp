@@ -1,0 +1,189 @@
+#include "electrodem/sim/deposit.hpp"
+
+#include "electrodem/geometry/contact_geometry.hpp"
+#include "electrodem/sim/observables.hpp"
+#include "electrodem/sim/system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <numeric>
+
+namespace electrodem {
+
+namespace {
+
+/// An orthonormal frame (u, v, n) of the plane: u is the coordinate axis least aligned with n,
+/// made normal to it, so a substrate z = const gets u = x, v = y.
+void planeFrame(const Vec3& normal, Vec3& u, Vec3& v, Vec3& n) {
+  n = normal / norm(normal);
+  const double ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
+  const Vec3 a = ax <= ay && ax <= az ? Vec3{1, 0, 0} : (ay <= az ? Vec3{0, 1, 0} : Vec3{0, 0, 1});
+  u = a - dot(a, n) * n;
+  u = u / norm(u);
+  v = cross(n, u);
+}
+
+} // namespace
+
+std::size_t DepositMetrics::depositedTotal() const {
+  return std::accumulate(depositedCount.begin(), depositedCount.end(), std::size_t{0});
+}
+
+double DepositMetrics::depositedMassTotal() const {
+  return std::accumulate(depositedMass.begin(), depositedMass.end(), 0.0);
+}
+
+DepositMetrics computeDeposit(const System& sys, const DepositOptions& options) {
+  return computeDeposit(sys, analyze(sys), options);
+}
+
+DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
+                              const DepositOptions& options) {
+  const ParticleStore& s = sys.particles();
+  const std::size_t n = s.size();
+  const auto& walls = sys.forceField().model().walls;
+  const std::size_t nSpecies = sys.forceField().species().size();
+  DepositMetrics m;
+  m.depositedCount.assign(nSpecies, 0);
+  m.inFlightCount.assign(nSpecies, 0);
+  m.depositedMass.assign(nSpecies, 0.0);
+  m.inFlightMass.assign(nSpecies, 0.0);
+  m.deposited.assign(n, 0);
+  m.largestOverlap = analysis.summary.largestEps;
+  if (n > 0) {
+    const auto bonded = static_cast<std::size_t>(std::count_if(
+        analysis.bondCount.begin(), analysis.bondCount.end(), [](auto c) { return c > 0; }));
+    m.bondedFraction = static_cast<double>(bonded) / static_cast<double>(n);
+  }
+
+  // Roots: particles touching a wall (delta > 0, MODEL.md §7) or bonded to one. A cluster of
+  // analyze() (contacts and bonds, walls excluded) is deposited when it holds a root.
+  std::vector<std::uint8_t> rootCluster(analysis.clusters.sizes.size(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    bool root = false;
+    for (std::size_t w = 0; w < walls.size() && !root; ++w) {
+      const ContactHistory* hist = sys.history().findWall(i, w);
+      root = planeGeometry(s.position(i), s.radius(i), walls[w].plane).delta > 0.0 ||
+             (hist != nullptr && hist->bonded);
+    }
+    if (root) rootCluster[analysis.clusters.id[i]] = 1;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t sp = s.species(i);
+    m.deposited[i] = rootCluster[analysis.clusters.id[i]];
+    (m.deposited[i] ? m.depositedCount : m.inFlightCount)[sp] += 1;
+    (m.deposited[i] ? m.depositedMass : m.inFlightMass)[sp] += s.mass(i);
+  }
+  if (walls.empty()) return m;
+  m.hasSubstrate = true;
+
+  const Plane& plane = walls[std::min(options.substrateWall, walls.size() - 1)].plane;
+  planeFrame(plane.normal, m.planeU, m.planeV, m.planeNormal);
+  m.planeOrigin = plane.point;
+  Vec3 axis;
+  if (options.axisPoint) {
+    axis = *options.axisPoint;
+  } else {
+    double mass = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      axis += s.mass(i) * s.position(i);
+      mass += s.mass(i);
+    }
+    if (mass > 0.0) axis = axis / mass;
+  }
+  m.axisU = dot(axis - m.planeOrigin, m.planeU);
+  m.axisV = dot(axis - m.planeOrigin, m.planeV);
+
+  // The grid: the bounding rectangle of the deposited particles' projected disks.
+  double uLo = std::numeric_limits<double>::infinity(), uHi = -uLo, vLo = uLo, vHi = -uLo;
+  double rMin = uLo;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!m.deposited[i]) continue;
+    const Vec3 rel = s.position(i) - m.planeOrigin;
+    const double pu = dot(rel, m.planeU), pv = dot(rel, m.planeV), R = s.radius(i);
+    uLo = std::min(uLo, pu - R);
+    uHi = std::max(uHi, pu + R);
+    vLo = std::min(vLo, pv - R);
+    vHi = std::max(vHi, pv + R);
+    rMin = std::min(rMin, R);
+  }
+  if (!(rMin < std::numeric_limits<double>::infinity())) return m; // nothing deposited
+  const double maxCells = static_cast<double>(kMaxDepositCellsPerSide);
+  double h = options.cellSize > 0.0 ? options.cellSize : 0.25 * rMin;
+  h = std::max({h, (uHi - uLo) / maxCells, (vHi - vLo) / maxCells});
+  HeightMap& map = m.map;
+  map.h = h;
+  map.u0 = uLo;
+  map.v0 = vLo;
+  map.nu = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil((uHi - uLo) / h)));
+  map.nv = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil((vHi - vLo) / h)));
+  map.height.assign(map.nu * map.nv, 0.0);
+  map.covered.assign(map.nu * map.nv, 0);
+
+  // A cell is covered when its centre lies in a projected disk; its height is the largest
+  // height of a deposited sphere's surface over that centre, d_i + sqrt(R_i^2 - rho^2).
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!m.deposited[i]) continue;
+    const Vec3 rel = s.position(i) - m.planeOrigin;
+    const double pu = dot(rel, m.planeU), pv = dot(rel, m.planeV), d = dot(rel, m.planeNormal);
+    const double R = s.radius(i);
+    auto cellRange = [&](double lo, double hi, double origin, std::size_t cells) {
+      const double a = std::floor((lo - origin) / h - 0.5), b = std::ceil((hi - origin) / h - 0.5);
+      return std::pair{static_cast<std::size_t>(std::max(0.0, a)),
+                       std::min(cells - 1, static_cast<std::size_t>(std::max(0.0, b)))};
+    };
+    const auto [iu0, iu1] = cellRange(pu - R, pu + R, map.u0, map.nu);
+    const auto [iv0, iv1] = cellRange(pv - R, pv + R, map.v0, map.nv);
+    for (std::size_t iv = iv0; iv <= iv1; ++iv) {
+      const double dv = map.v0 + (static_cast<double>(iv) + 0.5) * h - pv;
+      for (std::size_t iu = iu0; iu <= iu1; ++iu) {
+        const double du = map.u0 + (static_cast<double>(iu) + 0.5) * h - pu;
+        const double rho2 = du * du + dv * dv;
+        if (rho2 > R * R) continue;
+        const std::size_t c = iu + map.nu * iv;
+        map.covered[c] = 1;
+        map.height[c] = std::max(map.height[c], d + std::sqrt(R * R - rho2));
+      }
+    }
+    // |A_est - A| <= the area within h / sqrt(2) of the disks' boundaries (docs/analysis.md).
+    m.footprintAreaBound += 2.0 * std::numbers::sqrt2 * std::numbers::pi * R * h;
+  }
+
+  std::size_t covered = 0;
+  double su = 0.0, sv = 0.0, sh = 0.0, shh = 0.0;
+  for (std::size_t iv = 0; iv < map.nv; ++iv)
+    for (std::size_t iu = 0; iu < map.nu; ++iu) {
+      const std::size_t c = iu + map.nu * iv;
+      if (!map.covered[c]) continue;
+      ++covered;
+      su += map.u0 + (static_cast<double>(iu) + 0.5) * h;
+      sv += map.v0 + (static_cast<double>(iv) + 0.5) * h;
+      sh += map.height[c];
+      m.maxThickness = std::max(m.maxThickness, map.height[c]);
+    }
+  const auto k = static_cast<double>(covered);
+  m.footprintArea = k * h * h;
+  m.coverage = k / static_cast<double>(map.nu * map.nv);
+  if (covered == 0) return m;
+  m.centroidU = su / k;
+  m.centroidV = sv / k;
+  m.meanThickness = sh / k;
+  double rg2 = 0.0;
+  for (std::size_t iv = 0; iv < map.nv; ++iv)
+    for (std::size_t iu = 0; iu < map.nu; ++iu) {
+      const std::size_t c = iu + map.nu * iv;
+      if (!map.covered[c]) continue;
+      const double du = map.u0 + (static_cast<double>(iu) + 0.5) * h - m.centroidU;
+      const double dv = map.v0 + (static_cast<double>(iv) + 0.5) * h - m.centroidV;
+      rg2 += du * du + dv * dv;
+      shh += (map.height[c] - m.meanThickness) * (map.height[c] - m.meanThickness);
+    }
+  m.radiusOfGyration = std::sqrt(rg2 / k);
+  m.roughness = std::sqrt(shh / k);
+  m.centroidOffset = std::hypot(m.centroidU - m.axisU, m.centroidV - m.axisV);
+  return m;
+}
+
+} // namespace electrodem

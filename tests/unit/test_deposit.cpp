@@ -1,0 +1,165 @@
+// Unit tests of the deposit metrics (issue 14, deliverable 1) on hand-built configurations
+// with known answers; the formulas are in docs/analysis.md.
+#include "electrodem/sim/deposit.hpp"
+#include "electrodem/sim/system.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+using namespace electrodem;
+
+namespace {
+
+constexpr double kR = 0.05;
+constexpr double kPi = std::numbers::pi;
+
+/// Particles of radius kR (species `species[i]`, 0 when not given) at the given positions,
+/// the wall z = 0 with normal +z when `wall`.
+System makeSystem(const std::vector<Vec3>& positions, bool wall = true,
+                  const std::vector<std::uint32_t>& species = {}) {
+  SpeciesTable sp;
+  Species a, b;
+  a.name = "a";
+  b.name = "b";
+  b.density = 4000.0;
+  sp.add(a);
+  sp.add(b);
+  ParticleStore ps;
+  for (std::size_t i = 0; i < positions.size(); ++i)
+    ps.add({.position = positions[i],
+            .velocity = {},
+            .angularVelocity = {},
+            .radius = kR,
+            .species = species.empty() ? 0u : species[i]},
+           sp);
+  ForceModel m;
+  m.gravity.g = {}; // none
+  if (wall)
+    m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {0.0, 0.0, 1.0}}});
+  return System(std::move(ps), sp, m);
+}
+
+/// The mass rho (4/3) pi R^3 of a particle of radius kR.
+double massOf(double rho) {
+  return rho * 4.0 / 3.0 * kPi * kR * kR * kR;
+}
+
+/// How much lower than a sphere's top the height of a cell can be whose centre is within
+/// h / sqrt(2) of the sphere's axis (the largest miss of a cell centre): R - sqrt(R^2 - h^2/2).
+double axisMiss(double h) {
+  return kR - std::sqrt(kR * kR - h * h / 2) + 1e-15;
+}
+
+} // namespace
+
+TEST(Deposit, SingleLayerOnTheWallIsAllDeposited) {
+  // A 5 x 5 square layer, centres 2R - 1e-4 apart (touching: delta > 0) at height
+  // R - 1e-4 (touching the wall). Every sphere is a root; the projected disks overlap by a
+  // sliver only, so the union's area is N pi R^2 less 40 lens areas of about 1e-7 m^2 each.
+  std::vector<Vec3> r;
+  const double pitch = 2.0 * kR - 1e-4, z = kR - 1e-4;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) r.push_back({i * pitch, j * pitch, z});
+  const System sys = makeSystem(r);
+  const DepositMetrics m = computeDeposit(sys, DepositOptions{.axisPoint = Vec3{0.2, 0.2, 1.0}});
+  ASSERT_TRUE(m.hasSubstrate);
+  EXPECT_EQ(m.depositedCount[0], 25u);
+  EXPECT_EQ(m.inFlightCount[0], 0u);
+  EXPECT_NEAR(m.depositedMass[0], 25.0 * massOf(2000.0), 1e-12);
+  // The grid estimate is within its bound sum 2 sqrt(2) pi R h of the exact area (the cells
+  // that meet a disk's boundary); the lens slivers are far below it.
+  const double exact = 25.0 * kPi * kR * kR;
+  EXPECT_GT(m.footprintAreaBound, 0.0);
+  EXPECT_NEAR(m.footprintArea, exact, m.footprintAreaBound);
+  // Symmetric about the middle sphere (2 pitch, 2 pitch), where the axis point is, up to one
+  // cell of the grid's alignment.
+  EXPECT_NEAR(m.centroidU, 2.0 * pitch, m.map.h);
+  EXPECT_NEAR(m.centroidV, 2.0 * pitch, m.map.h);
+  EXPECT_NEAR(m.centroidOffset, 0.0, 2.0 * m.map.h);
+  // Coverage is the footprint over the grid rectangle (4 pitch + 2 R per side, rounded up to
+  // whole cells), near pi / 4 for disks in touching squares.
+  const double rect = static_cast<double>(m.map.nu * m.map.nv) * m.map.h * m.map.h;
+  EXPECT_NEAR(m.coverage, m.footprintArea / rect, 1e-12);
+  EXPECT_NEAR(m.coverage, kPi / 4.0, 0.05);
+  // Tops at z + R = 2R - 1e-4; a cell's height is the sphere surface over its centre, and
+  // some centre lies within rho = h / sqrt(2) of a sphere's axis: lower by at most
+  // R - sqrt(R^2 - h^2 / 2).
+  EXPECT_NEAR(m.maxThickness, 2.0 * kR - 1e-4, axisMiss(m.map.h));
+  EXPECT_GT(m.meanThickness, kR);
+  EXPECT_LT(m.meanThickness, m.maxThickness);
+  EXPECT_NEAR(m.bondedFraction, 0.0, 0.0); // no history: no bonds
+  EXPECT_NEAR(m.largestOverlap, 1e-4 / kR, 1e-9);
+}
+
+TEST(Deposit, ChainTouchingTheWallThroughANeighbourIsDeposited) {
+  // 0 touches the wall; 1 touches 0 only, 2 touches 1 only; 3 is in the air; 4 (species b)
+  // touches 2: every link is a contact with delta = 1e-4.
+  const double d = 2.0 * kR - 1e-4, z0 = kR - 1e-4;
+  const System sys =
+      makeSystem({{0, 0, z0}, {0, 0, z0 + d}, {0, 0, z0 + 2 * d}, {1, 1, 1}, {0, d, z0 + 2 * d}},
+                 true, {0, 0, 0, 0, 1});
+  const DepositMetrics m = computeDeposit(sys);
+  EXPECT_EQ(m.deposited, (std::vector<std::uint8_t>{1, 1, 1, 0, 1}));
+  EXPECT_EQ(m.depositedCount, (std::vector<std::size_t>{3, 1}));
+  EXPECT_EQ(m.inFlightCount, (std::vector<std::size_t>{1, 0}));
+  EXPECT_NEAR(m.inFlightMass[0], massOf(2000.0), 1e-15);
+  EXPECT_NEAR(m.depositedMass[1], massOf(4000.0), 1e-15);
+  EXPECT_EQ(m.depositedTotal(), 4u);
+  // The column's top: z0 + 2 d + R over its axis (a cell centre within h / sqrt(2) of it).
+  EXPECT_NEAR(m.maxThickness, z0 + 2 * d + kR, axisMiss(m.map.h));
+}
+
+TEST(Deposit, ASphereInTheAirIsInFlight) {
+  const System sys = makeSystem({{0, 0, 2.0 * kR}});
+  const DepositMetrics m = computeDeposit(sys);
+  EXPECT_EQ(m.inFlightCount[0], 1u);
+  EXPECT_EQ(m.depositedTotal(), 0u);
+  EXPECT_EQ(m.footprintArea, 0.0);
+  EXPECT_EQ(m.coverage, 0.0);
+  EXPECT_TRUE(m.map.height.empty());
+  // Without walls nothing can deposit.
+  const DepositMetrics none = computeDeposit(makeSystem({{0, 0, 0}}, false));
+  EXPECT_FALSE(none.hasSubstrate);
+  EXPECT_EQ(none.inFlightCount[0], 1u);
+}
+
+TEST(Deposit, BondedToTheWallIsDeposited) {
+  // A bond keeps a particle deposited although it is momentarily off the wall.
+  System sys = makeSystem({{0, 0, 1.5 * kR}});
+  sys.history().wall(0, 0).bonded = true;
+  const DepositMetrics m = computeDeposit(sys);
+  EXPECT_EQ(m.depositedCount[0], 1u);
+  EXPECT_EQ(m.bondedFraction, 1.0);
+}
+
+TEST(Deposit, KnownHeightMap) {
+  // One sphere of radius R, centre at height c = R - 1e-4 over (0, 0), with the cell edge
+  // h = R / 2: the grid is [-R, R]^2 in 4 x 4 cells, centres at +-h/2, +-3h/2. The cells
+  // with rho^2 = 2 (h/2)^2 (the inner four) and rho^2 = (h/2)^2 + (3h/2)^2 = 10 (h/2)^2
+  // (eight edge cells, <= R^2 = 16 (h/2)^2) are covered; the corners (18 (h/2)^2) are not.
+  const double c = kR - 1e-4, h = kR / 2;
+  const System sys = makeSystem({{0, 0, c}});
+  const DepositMetrics m = computeDeposit(sys, DepositOptions{.axisPoint = Vec3{}, .cellSize = h});
+  ASSERT_EQ(m.map.nu, 4u);
+  ASSERT_EQ(m.map.nv, 4u);
+  const double q = h / 2, inner = c + std::sqrt(kR * kR - 2 * q * q),
+               edge = c + std::sqrt(kR * kR - 10 * q * q);
+  const std::vector<double> expected{0,    edge,  edge,  0,    edge, inner, inner, edge,
+                                     edge, inner, inner, edge, 0,    edge,  edge,  0};
+  for (std::size_t k = 0; k < 16; ++k) EXPECT_NEAR(m.map.height[k], expected[k], 1e-12) << k;
+  EXPECT_EQ(m.coverage, 12.0 / 16.0);
+  EXPECT_NEAR(m.footprintArea, 12 * h * h, 1e-15);
+  EXPECT_NEAR(m.maxThickness, inner, 1e-12);
+  const double mean = (4 * inner + 8 * edge) / 12;
+  EXPECT_NEAR(m.meanThickness, mean, 1e-12);
+  EXPECT_NEAR(
+      m.roughness,
+      std::sqrt((4 * (inner - mean) * (inner - mean) + 8 * (edge - mean) * (edge - mean)) / 12),
+      1e-12);
+  // Radius of gyration of the 12 cell centres about the origin: (4 * 2 + 8 * 10) q^2 / 12.
+  EXPECT_NEAR(m.radiusOfGyration, std::sqrt(88.0 / 12.0) * q, 1e-12);
+  EXPECT_NEAR(m.centroidOffset, 0.0, 1e-12);
+}
