@@ -8,6 +8,7 @@
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/output_folder.hpp"
 #include "electrodem/render/frame_render.hpp"
+#include "electrodem/sim/deposit.hpp"
 #include "electrodem/sim/diagnose.hpp"
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/sim/run.hpp"
@@ -371,6 +372,21 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   std::unique_ptr<Integrator> integ = b.makeIntegrator();
   // Pictures: one fixed camera for the whole run, fitted to the initial state.
   const render::Camera camera = render::fitCamera(sys.particles(), sys.forceField().model().walls);
+  // Deposit metrics (docs/analysis.md): the nozzle axis through the initial centre of mass
+  // (the scenario's particles, also when resuming), species by name.
+  DepositOptions depositOptions;
+  {
+    Vec3 com;
+    double mass = 0.0;
+    for (std::size_t i = 0; i < sys.particles().size(); ++i) {
+      com += sys.particles().mass(i) * sys.particles().position(i);
+      mass += sys.particles().mass(i);
+    }
+    if (mass > 0.0) depositOptions.axisPoint = com / mass;
+  }
+  std::vector<std::string> speciesNames;
+  for (std::size_t k = 0; k < sys.forceField().species().size(); ++k)
+    speciesNames.push_back(sys.forceField().species()[k].name);
   if (ck) {
     try {
       restore(ck->state, sys, *integ);
@@ -382,6 +398,8 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
                 << res->file.filename().string() << " at t = " << sys.time() << " s ("
                 << ck->run.steps << " steps)\n";
   }
+  std::string depositRows = depositCsvHeader(speciesNames);
+  const RunLoop* run = nullptr; // the run loop, set below: the observers read its counters
   TimeSeriesWriter series(out / "timeseries.csv", 2.0, removing);
   FrameSeriesWriter frames(out, FrameFields{.ids = removing, .images = periodic});
   std::vector<fs::path> pictures;
@@ -391,6 +409,15 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     series.resume(std::move(res->seriesText), ck->run.seriesRows);
     series.flush(); // rows the interrupted run wrote after the checkpoint are gone
     frames.resume(ck->run.frames);
+    // deposit.csv: the rows of the frames the checkpoint knows (one per frame), as in series.
+    try {
+      std::istringstream in(readText(out / "deposit.csv", "deposit.csv"));
+      std::string line, kept;
+      for (std::size_t k = 0; k <= ck->run.frames.size() && std::getline(in, line); ++k)
+        kept += line + "\n";
+      depositRows = kept;
+    } catch (const InvalidArgument&) { // NOLINT(bugprone-empty-catch): a missing file restarts
+    }
     for (const auto& [t, file] : ck->run.frames) {
       pictures.push_back((out / file).replace_extension(".png"));
       pictureTimes.push_back(t);
@@ -399,7 +426,13 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
                        ck->run.warnedEps, ck->run.lost,     ck->run.lostIds};
   }
   auto writeFrame = [&] {
-    const fs::path vtp = frames.write(sys, analyze(sys));
+    const StateAnalysis analysis = analyze(sys);
+    const fs::path vtp = frames.write(sys, analysis);
+    // Per frame only, never per step: the metrics cost one pass and a grid.
+    DepositMetrics deposit = computeDeposit(sys, analysis, depositOptions);
+    if (removing) deposit.lost = run ? run->counters().lost : 0;
+    depositRows += depositCsvRow(sys.time(), deposit);
+    writeFileAtomically(out / "deposit.csv", depositRows);
     fs::path png = vtp;
     png.replace_extension(".png");
     render::writeFramePng(sys.particles(), sys.forceField().model().walls, camera, sys.time(),
@@ -408,9 +441,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     pictureTimes.push_back(sys.time());
     if (hooks.frame) hooks.frame(sys, frames.frames() - 1);
   };
-  // The run loop; its observers write the files. `run` is set right below: the observers
-  // read its counters.
-  const RunLoop* run = nullptr;
+  // The run loop; its observers write the files. `run` is set right below.
   // Checkpoints: the complete state after an accepted step, the last two kept.
   const fs::path ckDir = out / "checkpoints";
   auto writeCheckpointNow = [&] {
@@ -551,6 +582,12 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     };
     attempt([&] { series.flush(); });
     attempt([&] { writeFileAtomically(out / "final.csv", finalCsv(sys.particles(), periodic)); });
+    attempt([&] {
+      DepositMetrics deposit = computeDeposit(sys, depositOptions);
+      if (removing) deposit.lost = loop.counters().lost;
+      info.deposit = depositJson(deposit, speciesNames);
+      writeFileAtomically(out / "height_map.csv", heightMapCsv(deposit.map));
+    });
     if (!pictures.empty())
       attempt([&] { render::writeMontage(pictures, pictureTimes, out / "montage.png", 4, 0.5); });
     if (!failed.empty()) {

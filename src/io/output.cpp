@@ -450,11 +450,102 @@ std::string runJson(const RunInfo& r) {
       ids += (k ? ", " : "") + std::to_string(r.lostIds[k]);
     field("lost_ids", ids + "]");
   }
+  if (!r.deposit.empty()) field("deposit", r.deposit);
   field("exit_code", std::to_string(r.exitCode));
   field("exit_status", quotedString(r.exitStatus));
   field("message", quotedString(r.message), true);
   out += "}\n";
   return out;
+}
+
+std::string depositCsvHeader(const std::vector<std::string>& speciesNames) {
+  std::string h = "t,deposited,in_flight,lost,deposited_mass,footprint_area,radius_of_gyration,"
+                  "centroid_offset,mean_thickness,max_thickness,roughness,coverage,"
+                  "largest_overlap,bonded_fraction";
+  for (const std::string& s : speciesNames)
+    h += ",deposited_" + s + ",in_flight_" + s + ",deposited_mass_" + s + ",in_flight_mass_" + s;
+  return h + "\n";
+}
+
+std::string depositCsvRow(double t, const DepositMetrics& m) {
+  std::size_t flying = 0;
+  for (const std::size_t c : m.inFlightCount) flying += c;
+  // Appended piece by piece: GCC 12's -Wrestrict misfires on "," + std::string.
+  std::string row = formatNumber(t);
+  auto cell = [&row](const std::string& v) {
+    row += ',';
+    row += v;
+  };
+  cell(std::to_string(m.depositedTotal()));
+  cell(std::to_string(flying));
+  cell(std::to_string(m.lost.value_or(0)));
+  for (const double v : {m.depositedMassTotal(), m.footprintArea, m.radiusOfGyration,
+                         m.centroidOffset, m.meanThickness, m.maxThickness, m.roughness, m.coverage,
+                         m.largestOverlap, m.bondedFraction})
+    cell(formatNumber(v));
+  for (std::size_t s = 0; s < m.depositedCount.size(); ++s) {
+    cell(std::to_string(m.depositedCount[s]));
+    cell(std::to_string(m.inFlightCount[s]));
+    cell(formatNumber(m.depositedMass[s]));
+    cell(formatNumber(m.inFlightMass[s]));
+  }
+  row += '\n';
+  return row;
+}
+
+std::string heightMapCsv(const HeightMap& map) {
+  std::string out = "u,v,height\n";
+  for (std::size_t iv = 0; iv < map.nv; ++iv)
+    for (std::size_t iu = 0; iu < map.nu; ++iu) {
+      const std::size_t c = iu + map.nu * iv;
+      if (!map.covered[c]) continue;
+      out += formatNumber(map.u0 + (static_cast<double>(iu) + 0.5) * map.h) + "," +
+             formatNumber(map.v0 + (static_cast<double>(iv) + 0.5) * map.h) + "," +
+             formatNumber(map.height[c]) + "\n";
+    }
+  return out;
+}
+
+std::string depositJson(const DepositMetrics& m, const std::vector<std::string>& speciesNames) {
+  std::string out = "{\n";
+  auto field = [&](const std::string& key, const std::string& value, bool last = false) {
+    out += "    " + quotedString(key) + ": " + value + (last ? "\n" : ",\n");
+  };
+  std::size_t flying = 0;
+  for (const std::size_t c : m.inFlightCount) flying += c;
+  field("has_substrate", m.hasSubstrate ? "true" : "false");
+  field("deposited", std::to_string(m.depositedTotal()));
+  field("in_flight", std::to_string(flying));
+  if (m.lost) field("lost", std::to_string(*m.lost)); // as run.json's: with removal only
+  field("deposited_mass_kg", jsonNumber(m.depositedMassTotal()));
+  std::string species = "{";
+  for (std::size_t s = 0; s < m.depositedCount.size(); ++s) {
+    // Appended piece by piece: GCC 12's -Wrestrict misfires on one long concatenation.
+    if (s > 0) species += ", ";
+    species += quotedString(s < speciesNames.size() ? speciesNames[s] : std::to_string(s));
+    species += ": {\"deposited\": ";
+    species += std::to_string(m.depositedCount[s]);
+    species += ", \"in_flight\": ";
+    species += std::to_string(m.inFlightCount[s]);
+    species += ", \"deposited_mass_kg\": ";
+    species += jsonNumber(m.depositedMass[s]);
+    species += ", \"in_flight_mass_kg\": ";
+    species += jsonNumber(m.inFlightMass[s]);
+    species += "}";
+  }
+  field("species", species + "}");
+  field("footprint_area_m2", jsonNumber(m.footprintArea));
+  field("footprint_area_bound_m2", jsonNumber(m.footprintAreaBound));
+  field("radius_of_gyration_m", jsonNumber(m.radiusOfGyration));
+  field("centroid_offset_m", jsonNumber(m.centroidOffset));
+  field("mean_thickness_m", jsonNumber(m.meanThickness));
+  field("max_thickness_m", jsonNumber(m.maxThickness));
+  field("roughness_m", jsonNumber(m.roughness));
+  field("coverage", jsonNumber(m.coverage));
+  field("grid_cell_m", jsonNumber(m.map.h));
+  field("largest_overlap", jsonNumber(m.largestOverlap));
+  field("bonded_fraction", jsonNumber(m.bondedFraction), true);
+  return out + "  }";
 }
 
 } // namespace electrodem

@@ -1,12 +1,15 @@
 // Unit tests of the deposit metrics (issue 14, deliverable 1) on hand-built configurations
 // with known answers; the formulas are in docs/analysis.md.
+#include "electrodem/io/output.hpp"
 #include "electrodem/sim/deposit.hpp"
 #include "electrodem/sim/system.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 #include <vector>
 
 using namespace electrodem;
@@ -162,4 +165,25 @@ TEST(Deposit, KnownHeightMap) {
   // Radius of gyration of the 12 cell centres about the origin: (4 * 2 + 8 * 10) q^2 / 12.
   EXPECT_NEAR(m.radiusOfGyration, std::sqrt(88.0 / 12.0) * q, 1e-12);
   EXPECT_NEAR(m.centroidOffset, 0.0, 1e-12);
+}
+
+TEST(Deposit, CsvAndJsonOutputs) {
+  // deposit.csv: a row has as many cells as the header (14 + 4 per species);
+  // height_map.csv: one line per covered cell (12 in the map of KnownHeightMap) after its
+  // header; run.json's object names every species.
+  const System sys = makeSystem({{0, 0, kR - 1e-4}});
+  const DepositMetrics m =
+      computeDeposit(sys, DepositOptions{.axisPoint = Vec3{}, .cellSize = kR / 2});
+  const std::vector<std::string> names{"a", "b"};
+  auto count = [](const std::string& text, char c) {
+    return static_cast<std::size_t>(std::count(text.begin(), text.end(), c));
+  };
+  const std::string header = depositCsvHeader(names), row = depositCsvRow(0.5, m);
+  EXPECT_EQ(count(header, ','), 13u + 8u);
+  EXPECT_EQ(count(row, ','), count(header, ','));
+  EXPECT_EQ(row.substr(0, 10), "0.5,1,0,0,");
+  EXPECT_EQ(count(heightMapCsv(m.map), '\n'), 1u + 12u);
+  const std::string json = depositJson(m, names);
+  EXPECT_NE(json.find("\"a\": {\"deposited\": 1, \"in_flight\": 0"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"b\": {\"deposited\": 0"), std::string::npos) << json;
 }

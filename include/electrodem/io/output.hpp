@@ -3,6 +3,7 @@
 // ParaView collection, the final state and the run record. Formatting functions return the
 // file content as a string; only writeFileAtomically and the writers touch the disk.
 #include "electrodem/integrate/step_record.hpp"
+#include "electrodem/sim/deposit.hpp"
 #include "electrodem/sim/domain.hpp"
 #include "electrodem/sim/observables.hpp"
 
@@ -154,6 +155,8 @@ struct RunInfo {
   bool removal = false;
   std::uint64_t lost = 0;
   std::vector<std::uint64_t> lostIds;
+  /// The "deposit" object (depositJson) at the end of the run; empty: no such key.
+  std::string deposit;
 };
 
 // kLostIdsKept: electrodem/sim/domain.hpp (the run loop keeps the ids).
@@ -162,6 +165,21 @@ struct RunInfo {
 /// "wall_time_s", "simulated_time_s", "steps", "restarts", ["lost", "lost_ids" only with
 /// removal], "exit_code", "exit_status", "message"}, strings JSON-escaped.
 std::string runJson(const RunInfo& info);
+
+/// deposit.csv (docs/analysis.md): the header t,deposited,in_flight,lost,deposited_mass,
+/// footprint_area,radius_of_gyration,centroid_offset,mean_thickness,max_thickness,roughness,
+/// coverage,largest_overlap,bonded_fraction (lost 0 without removal) then
+/// deposited_<s>,in_flight_<s>, deposited_mass_<s>,in_flight_mass_<s> per species name s; SI units.
+std::string depositCsvHeader(const std::vector<std::string>& speciesNames);
+/// One deposit.csv row at time t, numbers in shortest round-trip form.
+std::string depositCsvRow(double t, const DepositMetrics& m);
+/// height_map.csv: u,v,height [m] at the centre of every covered cell (HeightMap), rows by v
+/// then u; uncovered cells (height 0) are left out.
+std::string heightMapCsv(const HeightMap& map);
+/// run.json's "deposit" object (indented for its place in run.json): the totals, the
+/// per-species counts and masses by name ("lost" only when set), and the footprint, thickness and
+/// contact measures.
+std::string depositJson(const DepositMetrics& m, const std::vector<std::string>& speciesNames);
 
 /// ISO 8601 UTC with seconds, e.g. "2026-12-14T04:41:28Z".
 std::string formatUtc(std::chrono::system_clock::time_point t);

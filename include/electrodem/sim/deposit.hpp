@@ -47,7 +47,9 @@ struct DepositMetrics {
   // Per species (index of the species table).
   std::vector<std::size_t> depositedCount, inFlightCount;
   std::vector<double> depositedMass, inFlightMass; ///< [kg]
-  std::uint64_t lost = 0;                          ///< set by the caller (the run's counter)
+  /// Particles lost from the domain: set by the caller (the run's counter, with [domain]
+  /// on_exit = "remove" only).
+  std::optional<std::uint64_t> lost;
   // Footprint on the substrate plane.
   Vec3 planeOrigin, planeU, planeV, planeNormal; ///< the plane's frame
   double footprintArea = 0.0;                    ///< [m^2], grid estimate
