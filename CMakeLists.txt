@@ -101,12 +101,15 @@ target_link_libraries(electrodem_scenario_doc PRIVATE electrodem::io electrodem_
 # Pictures (Cairo): frames of shaded spheres and montages, on top of the core.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
-add_library(electrodem_render src/render/frame_render.cpp)
+# Plots of the time series (issue 14): PLplot through pkg-config (Debian's CMake config wants
+# the Tcl bindings; /work/shared/DEPENDENCIES.md).
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
+add_library(electrodem_render src/render/frame_render.cpp src/render/plots.cpp)
 add_library(electrodem::render ALIAS electrodem_render)
 target_include_directories(electrodem_render PUBLIC ${PROJECT_SOURCE_DIR}/include)
 # PNGs go through the output layer's atomic writer (unique temporary names, no partial file).
 target_link_libraries(electrodem_render PUBLIC electrodem::core PRIVATE electrodem::io
-                      PkgConfig::CAIRO electrodem_warnings)
+                      PkgConfig::CAIRO PkgConfig::PLPLOT electrodem_warnings)
 
 # The run driver (issue 13): a scenario run into its output folder (files, checkpoints,
 # resume, exit codes) for every front end, the CLI and the Python module; above io and render.

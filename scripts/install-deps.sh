@@ -11,6 +11,7 @@ packages=(
   libtomlplusplus-dev libcli11-dev
   libeigen3-dev
   libcairo2-dev fonts-dejavu-core pkg-config
+  libplplot-dev plplot-driver-cairo
   clang-format
   clang-14 libclang-rt-14-dev libomp-14-dev
   gnuplot-nox

@@ -8,6 +8,7 @@
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/output_folder.hpp"
 #include "electrodem/render/frame_render.hpp"
+#include "electrodem/render/plots.hpp"
 #include "electrodem/sim/deposit.hpp"
 #include "electrodem/sim/diagnose.hpp"
 #include "electrodem/sim/observables.hpp"
@@ -15,17 +16,20 @@
 #include "electrodem/sim/snapshot.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <string_view>
 
 namespace electrodem::driver {
 
@@ -104,6 +108,41 @@ std::string readText(const fs::path& path, const std::string& what) {
   std::ostringstream buf;
   buf << in.rdbuf();
   return buf.str();
+}
+
+/// The columns of timeseries.csv the plots need.
+struct SeriesColumns {
+  std::vector<double> t, dt, keTranslational, keRotational;
+};
+
+/// Reads t, dt, ke_translational and ke_rotational from timeseries.csv's text (columns found
+/// by their header names).
+SeriesColumns seriesColumns(std::string_view text) {
+  SeriesColumns c;
+  std::istringstream in{std::string(text)};
+  std::string line;
+  if (!std::getline(in, line)) return c;
+  std::vector<std::string> names;
+  {
+    std::istringstream h(line);
+    for (std::string cell; std::getline(h, cell, ',');) names.push_back(cell);
+  }
+  auto index = [&](const char* name) {
+    return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+  };
+  const std::array<std::size_t, 4> at{index("t"), index("dt"), index("ke_translational"),
+                                      index("ke_rotational")};
+  const std::array<std::vector<double>*, 4> to{&c.t, &c.dt, &c.keTranslational, &c.keRotational};
+  std::vector<double> row;
+  while (std::getline(in, line)) {
+    row.clear();
+    std::istringstream r(line);
+    for (std::string cell; std::getline(r, cell, ',');)
+      row.push_back(std::strtod(cell.c_str(), nullptr));
+    for (std::size_t k = 0; k < at.size(); ++k)
+      to[k]->push_back(at[k] < row.size() ? row[at[k]] : std::nan(""));
+  }
+  return c;
 }
 
 /// The newest valid checkpoint under out/checkpoints; a corrupt newer one is reported, renamed
@@ -587,6 +626,27 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
       if (removing) deposit.lost = loop.counters().lost;
       info.deposit = depositJson(deposit, speciesNames);
       writeFileAtomically(out / "height_map.csv", heightMapCsv(deposit.map));
+    });
+    // The plots of the time series (issue 14): dt against t as the paper's Fig. 13, and the
+    // kinetic energies; each its own attempt.
+    const SeriesColumns cols = seriesColumns(series.content());
+    attempt([&] {
+      const std::array curves{render::Curve{.y = cols.dt, .label = "dt"}};
+      render::writeLinePlot(
+          cols.t, curves,
+          render::LinePlot{
+              .title = b.name + ": time step", .xLabel = "t [s]", .yLabel = "dt [s]", .logY = true},
+          out / "timestep.png");
+    });
+    attempt([&] {
+      const std::array curves{render::Curve{.y = cols.keTranslational, .label = "translational"},
+                              render::Curve{.y = cols.keRotational, .label = "rotational"}};
+      render::writeLinePlot(cols.t, curves,
+                            render::LinePlot{.title = b.name + ": kinetic energy",
+                                             .xLabel = "t [s]",
+                                             .yLabel = "kinetic energy [J]",
+                                             .logY = false},
+                            out / "energy.png");
     });
     if (!pictures.empty())
       attempt([&] { render::writeMontage(pictures, pictureTimes, out / "montage.png", 4, 0.5); });

@@ -1,0 +1,28 @@
+#pragma once
+// Plots of a run's time series written by the program itself (issue 14, deliverable 3), with
+// PLplot's pngcairo device: no gnuplot at run time, no terminal input.
+#include <filesystem>
+#include <span>
+#include <string>
+
+namespace electrodem::render {
+
+/// One curve of a plot: its values (as many as the abscissae) and its legend text.
+struct Curve {
+  std::span<const double> y;
+  std::string label;
+};
+
+/// What a line plot shows.
+struct LinePlot {
+  std::string title, xLabel, yLabel;
+  bool logY = false; ///< log10 ordinate: non-positive values are left out
+};
+
+/// A line plot of the curves against x as a PNG at `path` (written atomically: drawn into a
+/// temporary file, then its bytes go through writeFileAtomically). Throws OutputError naming
+/// the path when nothing can be drawn (no point, or PLplot wrote no file).
+void writeLinePlot(std::span<const double> x, std::span<const Curve> curves, const LinePlot& plot,
+                   const std::filesystem::path& path);
+
+} // namespace electrodem::render
