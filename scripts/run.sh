@@ -15,17 +15,18 @@ scenario="${SCENARIO:-scenarios/example4_field_ionization.toml}"
 name="$(basename "$scenario" .toml)"
 out="out/$name"
 prev=""
-for a in "$@"; do # the CLI takes the last --out it is given; plot the same folder
+given=()
+for a in "$@"; do # an --out among the arguments names the folder (the CLI takes one --out)
   case "$a" in --out=*) out="${a#--out=}" ;; esac
   if [ "$prev" = "--out" ]; then out="$a"; fi
   prev="$a"
 done
+case " $* " in *" --out "* | *" --out="*) ;; *) given=(--out "$out") ;; esac
 status=0
-build/release/apps/electrodem run "$scenario" --out "$out" "$@" || status=$?
-# 0 done; 3 numerical failure and 130 interrupted keep what was written: plot that too;
-# 2 bad input: nothing ran.
+build/release/apps/electrodem run "$scenario" "${given[@]}" "$@" || status=$?
+# 0 done; 3 numerical failure and 130 interrupted keep what was written, the plots included
+# (the program draws timestep.png and energy.png itself, with PLplot); 2 bad input: nothing ran.
 if [ "$status" -ne 2 ] && [ -s "$out/timeseries.csv" ]; then
-  gnuplot -e "infile='$out/timeseries.csv'; outdir='$out'; label='$name'" scripts/plot_timeseries.gp
   echo "montage:         $out/montage.png"
   echo "ParaView series: $out/frames.pvd"
   echo "time step, energy: $out/timestep.png, $out/energy.png"
