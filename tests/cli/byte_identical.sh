@@ -34,34 +34,7 @@ runs() {
 
 cp "$scenarios/quickstart.toml" quickstart.toml
 # Particle 1 leaves the box z <= 1 at t = 0.05 s; 0 and 2 collide off-centre from t = 0.167 s.
-cat >shot.toml <<'EOF'
-[scenario]
-name = "shot"
-duration = 0.2
-output_interval = 0.05
-[[species]]
-name = "binder"
-[[particles.inline]]
-position = [0.0, 0.0, 0.0]
-velocity = [1.2, 0.0, 0.0]
-radius = 0.05
-species = "binder"
-[[particles.inline]]
-position = [0.0, 0.0, 0.5]
-velocity = [0.0, 0.0, 10.0]
-radius = 0.05
-species = "binder"
-[[particles.inline]]
-position = [0.5, 0.03, 0.0]
-velocity = [-1.2, 0.0, 0.0]
-radius = 0.05
-species = "binder"
-[gravity]
-g = [0.0, 0.0, 0.0]
-[domain]
-lo = [-1.0, -1.0, -1.0]
-hi = [1.0, 1.0, 1.0]
-EOF
+cp "$(dirname "$0")/fixtures/shot.toml" shot.toml
 verlet=(--set 'integrator.scheme="verlet"' --set integrator.dt=1e-4)
 
 runs quick 0 quickstart.toml --set scenario.duration=0.06

@@ -24,34 +24,7 @@ runs() {
 # Three particles, no gravity: 1 at z = 0.5 moving at +10 m/s leaves the box z <= 1 between
 # t = 0.05 s and one step later; 0 and 2 approach along x and collide off-centre from
 # t = 0.167 s on (contacts, friction and spin after the removal and the checkpoints).
-cat >"$out/shot.toml" <<'EOF'
-[scenario]
-name = "shot"
-duration = 0.2
-output_interval = 0.05
-[[species]]
-name = "binder"
-[[particles.inline]]
-position = [0.0, 0.0, 0.0]
-velocity = [1.2, 0.0, 0.0]
-radius = 0.05
-species = "binder"
-[[particles.inline]]
-position = [0.0, 0.0, 0.5]
-velocity = [0.0, 0.0, 10.0]
-radius = 0.05
-species = "binder"
-[[particles.inline]]
-position = [0.5, 0.03, 0.0]
-velocity = [-1.2, 0.0, 0.0]
-radius = 0.05
-species = "binder"
-[gravity]
-g = [0.0, 0.0, 0.0]
-[domain]
-lo = [-1.0, -1.0, -1.0]
-hi = [1.0, 1.0, 1.0]
-EOF
+cp "$(dirname "$0")/fixtures/shot.toml" "$out/shot.toml"
 
 # "error", the default: today's numerical failure.
 runs "$out/error" "$out/shot.toml"
