@@ -17,7 +17,8 @@ target_compile_options(electrodem_warnings INTERFACE -Wall -Wextra -Wpedantic
                        $<$<BOOL:${ELECTRODEM_WERROR}>:-Werror>)
 
 # The core: physics, solver, interaction lists. No I/O; its one third-party dependency is
-# Eigen (header-only), for the small least-squares solve of Anderson acceleration.
+# Eigen (header-only), for the small least-squares solve of Anderson acceleration and the
+# sparse conjugate gradients of the conductivity analysis.
 add_library(electrodem_core
   src/state/species.cpp
   src/state/particles.cpp
@@ -39,6 +40,7 @@ add_library(electrodem_core
   src/sim/domain.cpp
   src/sim/observables.cpp
   src/sim/deposit.cpp
+  src/sim/conductivity.cpp
   src/sim/snapshot.cpp
   src/sim/diagnose.cpp
   src/packing/rsa_packing.cpp)

@@ -34,6 +34,8 @@ void SpeciesTable::validate(const Species& s) {
   requireNonNegative(s.muR, s.name, "mu_r");
   require(std::isfinite(s.youngs) && s.youngs > 0.0, ("species '" + s.name + "': youngs").c_str(),
           s.youngs, "finite and > 0");
+  require(std::isfinite(s.conductivity) && s.conductivity > 0.0,
+          ("species '" + s.name + "': conductivity").c_str(), s.conductivity, "finite and > 0");
   require(std::isfinite(s.restitution) && s.restitution > 0.0 && s.restitution <= 1.0,
           ("species '" + s.name + "': restitution").c_str(), s.restitution, "in (0, 1]");
 }

@@ -28,6 +28,9 @@ struct Species {
   double restitution = 0.5;
   /// Rolling friction coefficient mu_r, used only by a rolling law (force/models/rolling.hpp).
   double muR = 0.0;
+  /// Electrical conductivity sigma [S/m], used only by the conductivity analysis
+  /// (sim/conductivity.hpp, docs/analysis.md); no force law reads it.
+  double conductivity = 1.0;
 };
 
 /// Parameters of one species pair, as the force laws read them. Fill it by name
