@@ -130,6 +130,9 @@ const std::vector<Field<Species>>& speciesFields() {
                             "prefactor α(e) is Tsuji's polynomial fit, as LAMMPS)"}),
       number<Species>("mu_r", mem(&Species::muR), nonNegative, "finite and >= 0",
                       {"-", "rolling friction coefficient μ_r (`rolling = \"cdt\"`)"}),
+      number<Species>("conductivity", mem(&Species::conductivity), positive, "finite and > 0 [S/m]",
+                      {"S/m", "electrical conductivity σ, used only by the conductivity "
+                              "analysis (`[analysis]`, docs/analysis.md)"}),
   };
   return fields;
 }

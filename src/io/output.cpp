@@ -451,6 +451,7 @@ std::string runJson(const RunInfo& r) {
     field("lost_ids", ids + "]");
   }
   if (!r.deposit.empty()) field("deposit", r.deposit);
+  if (!r.conductivity.empty()) field("conductivity", r.conductivity);
   field("exit_code", std::to_string(r.exitCode));
   field("exit_status", quotedString(r.exitStatus));
   field("message", quotedString(r.message), true);
@@ -546,6 +547,58 @@ std::string depositJson(const DepositMetrics& m, const std::vector<std::string>&
   field("largest_overlap", jsonNumber(m.largestOverlap));
   field("bonded_fraction", jsonNumber(m.bondedFraction), true);
   return out + "  }";
+}
+
+std::string conductivityJson(const ConductivityResult& r, const ConductivityOptions& o) {
+  std::string out = "{\n";
+  // One member per line at run.json's second level; appended piece by piece (GCC 12's
+  // -Wrestrict misfires on one long concatenation).
+  auto field = [&out](const char* key, const std::string& value, bool last = false) {
+    for (const std::string_view part :
+         {std::string_view("    \""), std::string_view(key), std::string_view("\": "),
+          std::string_view(value), std::string_view(last ? "\n" : ",\n")})
+      out += part;
+  };
+  auto count = [](std::size_t v) { return std::to_string(v); };
+  const bool box = o.electrodes == ElectrodeLayout::Box;
+  std::string message;
+  if (!r.connected)
+    message = "no contact path joins the electrodes: sigma* = 0";
+  else if (!r.converged)
+    message = "the conjugate gradients stopped after " + std::to_string(r.iterations) +
+              " iterations at the relative residual " + formatNumber(r.residual) +
+              " above cg_tolerance " + formatNumber(o.cgTolerance) + ": sigma* is inexact";
+  field("electrodes", quotedString(box ? "box" : "substrate_to_top"));
+  field("axis", "[" + jsonNumber(r.axis.x) + ", " + jsonNumber(r.axis.y) + ", " +
+                    jsonNumber(r.axis.z) + "]");
+  field("electrode_lo_m", jsonNumber(r.lo));
+  field("electrode_hi_m", jsonNumber(r.hi));
+  field("gap_m", jsonNumber(r.gap));
+  field("cross_section_m2", jsonNumber(r.crossSection));
+  field("connected", r.connected ? "true" : "false");
+  field("converged", r.converged ? "true" : "false");
+  field("sigma_star_S_per_m", jsonNumber(r.sigmaStar));
+  field("conductance_S", jsonNumber(r.conductance));
+  field("current_A", jsonNumber(r.current));
+  field("current_lo_A", jsonNumber(r.currentLo));
+  field("current_hi_A", jsonNumber(r.currentHi));
+  field("current_imbalance", jsonNumber(r.currentImbalance));
+  field("particles", count(r.particles));
+  field("percolating", count(r.percolating));
+  field("percolating_fraction", jsonNumber(r.percolatingFraction));
+  field("contacts", count(r.contacts));
+  field("touching_lo", count(r.touchingLo));
+  field("touching_hi", count(r.touchingHi));
+  field("unknowns", count(r.unknowns));
+  field("cg_iterations", count(r.iterations));
+  field("cg_residual", jsonNumber(r.residual));
+  field("cg_tolerance", jsonNumber(o.cgTolerance));
+  field("message", quotedString(message), true);
+  return out + "  }";
+}
+
+std::string conductivityErrorJson(const std::string& message) {
+  return "{\n    \"error\": " + quotedString(message) + "\n  }";
 }
 
 } // namespace electrodem

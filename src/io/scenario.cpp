@@ -812,6 +812,116 @@ const std::vector<Field<DomainBox>>& domainFields() {
   return f;
 }
 
+// [analysis] (docs/analysis.md): the deposit metrics' grid and substrate, and the effective
+// conductivity (sim/conductivity.hpp). Read after [[walls]]: substrate_wall is checked
+// against them. Further analyses append their keys to analysisFields().
+const Names<ConductivityAxis> kConductivityAxes{{"normal", ConductivityAxis::Normal},
+                                                {"x", ConductivityAxis::X},
+                                                {"y", ConductivityAxis::Y},
+                                                {"z", ConductivityAxis::Z}};
+
+std::vector<Option<ConductivityOptions>> electrodeLayouts() {
+  using Layout = ElectrodeLayout;
+  auto is = [](Layout l) {
+    return [l](const ConductivityOptions& o) { return o.electrodes == l; };
+  };
+  auto pick = [](Layout l) { return [l](ConductivityOptions& o) { o.electrodes = l; }; };
+  return {
+      {"substrate_to_top",
+       "the substrate wall `substrate_wall` (V = 1) and a plane parallel to it `top_depth` below "
+       "the deposit's highest sphere top (V = 0); the particles joined by contacts to the "
+       "substrate take part; A is the deposit's footprint area",
+       is(Layout::SubstrateToTop),
+       pick(Layout::SubstrateToTop),
+       {number<ConductivityOptions>(
+           "top_depth", mem(&ConductivityOptions::topDepth), nonNegative,
+           "finite and >= 0 [m] (0 = automatic)",
+           {"m", "how far the top electrode lies below the highest sphere top (the top particles "
+                 "press into it); 0: 0.05 × the deposit's smallest radius"})}},
+      {"box",
+       "the planes through `box_lo` (V = 1) and `box_hi` (V = 0) normal to the axis (a "
+       "coordinate axis); the particles with centres inside the box's other two extents whose "
+       "spheres meet the slab take part, a sphere crossing a plane touches it in the circle of "
+       "the cut; A is the box's cross-section",
+       is(Layout::Box),
+       pick(Layout::Box),
+       {vec<ConductivityOptions>("box_lo", mem(&ConductivityOptions::boxLo),
+                                 {"m", "the box's low corner"}, true),
+        vec<ConductivityOptions>("box_hi", mem(&ConductivityOptions::boxHi),
+                                 {"m", "the box's high corner"}, true,
+                                 "finite, each component > box_lo's"),
+        check<ConductivityOptions>([](Reader& r, ConductivityOptions& o) {
+          const Vec3 l = o.boxLo, h = o.boxHi;
+          if (!(h.x > l.x && h.y > l.y && h.z > l.z))
+            r.bad(*r.get("box_hi"), "box_hi", "value out of range", "each component > box_lo's");
+        })}},
+  };
+}
+
+const std::vector<Field<Scenario>>& analysisFields() {
+  static const std::vector<Option<ConductivityOptions>> layouts = electrodeLayouts();
+  static const std::vector<Field<Scenario>> f{
+      number<Scenario>("cell_size", AT(analysis.cellSize), nonNegative,
+                       "finite and >= 0 [m] (0 = automatic)",
+                       {"m", "edge h of the footprint and height-map grid (0: a quarter of the "
+                             "smallest deposited radius)"}),
+      integer<Scenario>("substrate_wall", AT(analysis.substrateWall), 0, 1000000,
+                        {"-", "index of the `[[walls]]` entry that is the substrate plane of the "
+                              "footprint and height map, and the conductivity's substrate "
+                              "electrode"}),
+      check<Scenario>([](Reader& r, Scenario& s) {
+        if (s.analysis.substrateWall > 0 && s.analysis.substrateWall >= s.walls.size())
+          r.bad(*r.get("substrate_wall"), "substrate_wall", "no such wall",
+                "the index of a [[walls]] entry (" +
+                    (s.walls.empty() ? std::string("there are none: 0")
+                                     : "0 to " + std::to_string(s.walls.size() - 1)) +
+                    ")");
+      }),
+      boolean<Scenario>("conductivity", AT(analysis.conductivity),
+                        {"-", "compute the effective conductivity σ* of the final state at the end "
+                              "of `run` (run.json's \"conductivity\")"}),
+      named<Scenario>("conductivity_axis", AT(analysis.conductivityOptions.axis), kConductivityAxes,
+                      {"-", "direction of σ*: the substrate wall's normal, or a coordinate axis "
+                            "(with `substrate_to_top`, the one along the normal)"}),
+      choice<Scenario>("electrodes", AT(analysis.conductivityOptions), layouts,
+                       {"-", "where the two electrodes of σ* are"}),
+      number<Scenario>(
+          "electrode_conductivity", AT(analysis.conductivityOptions.electrodeConductivity),
+          [](double v) { return v > 0.0; }, "> 0 [S/m], or inf",
+          {"S/m", "conductivity of the electrodes in Holm's constriction of an electrode contact "
+                  "(inf: perfect conductors)"}),
+      number<Scenario>("cg_tolerance", AT(analysis.conductivityOptions.cgTolerance), positive,
+                       "finite and > 0",
+                       {"-", "the conjugate gradients stop when ‖b − K V‖ ≤ tol ‖b‖"}),
+      integer<Scenario>("cg_max_iterations", AT(analysis.conductivityOptions.cgMaxIterations), 0,
+                        1000000000,
+                        {"-", "the most CG iterations (0: twice the unknowns plus 100); an "
+                              "unconverged solve is reported, not an error"}),
+      check<Scenario>([](Reader& r, Scenario& s) {
+        const ConductivityOptions& o = s.analysis.conductivityOptions;
+        if (!s.analysis.conductivity) return;
+        const bool substrate = o.electrodes == ElectrodeLayout::SubstrateToTop;
+        const char* key = r.get("electrodes") ? "electrodes" : "conductivity";
+        if ((substrate || o.axis == ConductivityAxis::Normal) && s.walls.empty())
+          r.bad(*r.get(key), key, "no substrate wall",
+                "a [[walls]] entry (the substrate), or electrodes = \"box\" with "
+                "conductivity_axis = \"x\", \"y\" or \"z\"");
+        if (!substrate || o.axis == ConductivityAxis::Normal) return;
+        const Vec3& nrm = s.walls[s.analysis.substrateWall].normal;
+        const double c[3] = {nrm.x, nrm.y, nrm.z};
+        const auto k = static_cast<std::size_t>(o.axis) - 1;
+        if (std::abs(std::abs(c[k]) - 1.0) > 1e-12)
+          r.bad(*r.get("conductivity_axis"), "conductivity_axis",
+                "not along the substrate's normal",
+                "\"normal\", or the coordinate axis along the normal of walls[" +
+                    std::to_string(s.analysis.substrateWall) +
+                    "] (with electrodes = "
+                    "\"substrate_to_top\")");
+      }),
+  };
+  return f;
+}
+
 #undef AT
 
 // ------------------------------------------------------------------ reader
@@ -1012,6 +1122,7 @@ Scenario fromTable(const toml::table& root, const std::string& file) {
   readSection(top, "integrator", s, integratorFields());
   readSection(top, "neighbors", s, neighborFields());
   readDomain(top, s);
+  readSection(top, "analysis", s, analysisFields()); // after [[walls]]: substrate_wall
   top.finish();
   return s;
 }
@@ -1231,6 +1342,8 @@ std::string resolvedToml(const Scenario& s) {
     w.section("[domain]");
     writeFields(w, *s.domain, domainFields());
   }
+  w.section("[analysis]");
+  writeFields(w, s, analysisFields());
   return w.out.str();
 }
 
@@ -1262,6 +1375,7 @@ std::vector<SectionDoc> scenarioSchema() {
       {"[integrator]", docsOf(integratorFields())},
       {"[neighbors]", docsOf(neighborFields())},
       {"[domain]", docsOf(domainFields())},
+      {"[analysis]", docsOf(analysisFields())},
   };
   for (SectionDoc& sec : out) // check() fields have no key
     std::erase_if(sec.keys, [](const KeyDoc& k) { return k.key.empty(); });
@@ -1397,7 +1511,14 @@ std::unique_ptr<Integrator> BuiltScenario::makeIntegrator() const {
   return std::make_unique<VelocityVerlet>(verletDt);
 }
 
-BuiltScenario build(const Scenario& s) {
+ConductivityOptions conductivityOptions(const AnalysisSettings& a) {
+  ConductivityOptions o = a.conductivityOptions;
+  o.substrateWall = a.substrateWall;
+  o.cellSize = a.cellSize;
+  return o;
+}
+
+BuiltScenario buildModel(const Scenario& s) {
   BuiltScenario b;
   b.name = s.name;
   const SpeciesIds names = speciesIds(s);
@@ -1429,7 +1550,12 @@ BuiltScenario build(const Scenario& s) {
   b.verletDt = s.verletDt;
   b.duration = s.duration;
   b.outputInterval = s.outputInterval;
+  return b;
+}
 
+BuiltScenario build(const Scenario& s) {
+  BuiltScenario b = buildModel(s);
+  const SpeciesIds names = speciesIds(s);
   std::vector<SourceRange> sources;
   for (std::size_t k = 0; k < s.rsa.size(); ++k) {
     const RsaSource& r = s.rsa[k];

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -717,4 +718,52 @@ TEST(ScenarioSchema, TheDocumentationComesFromTheSchema) {
   EXPECT_THROW(withGeneratedKeyTables("<!-- schema: [nope] -->\n<!-- end schema -->\n"),
                InvalidArgument);
   EXPECT_THROW(withGeneratedKeyTables("<!-- schema: [gravity] -->\n"), InvalidArgument);
+}
+
+// [analysis] (issue 14): the deposit grid and substrate, the conductivity's options; a species'
+// conductivity. Echoed always, read back the same; bad values name the key.
+TEST(Scenario, AnalysisSection) {
+  const std::string wall =
+      kMinimal + "\n[[walls]]\npoint = [0, 0, -1]\nnormal = [0, 0, 1]\nspecies = \"a\"\n";
+  const Scenario d = parseScenario(kMinimal, "in.toml");
+  EXPECT_FALSE(d.analysis.conductivity);
+  EXPECT_EQ(d.species[0].conductivity, 1.0);
+  EXPECT_EQ(d.analysis.conductivityOptions.cgTolerance, 1e-10);
+  EXPECT_TRUE(std::isinf(d.analysis.conductivityOptions.electrodeConductivity));
+  expectHas(resolvedToml(d),
+            {"conductivity = 1.0", "[analysis]\ncell_size = 0.0",
+             "electrodes = \"substrate_to_top\"\ntop_depth = 0.0", "electrode_conductivity = inf"});
+  const Scenario s =
+      parseScenario(wall + "\n[analysis]\ncell_size = 0.01\nconductivity = true\n"
+                           "conductivity_axis = \"z\"\nelectrodes = \"box\"\n"
+                           "box_lo = [-1, -1, 0]\nbox_hi = [1, 1, 2]\ncg_tolerance = 1e-8\n"
+                           "cg_max_iterations = 50\nelectrode_conductivity = 3.0\n",
+                    "in.toml", std::vector<std::string>{"species[0].conductivity=5"});
+  EXPECT_EQ(s.species[0].conductivity, 5.0);
+  EXPECT_TRUE(s.analysis.conductivity);
+  const ConductivityOptions o = conductivityOptions(s.analysis);
+  EXPECT_EQ(o.electrodes, ElectrodeLayout::Box);
+  EXPECT_EQ(o.axis, ConductivityAxis::Z);
+  EXPECT_EQ(o.boxHi.z, 2.0);
+  EXPECT_EQ(o.cellSize, 0.01);
+  EXPECT_EQ(o.cgMaxIterations, 50u);
+  EXPECT_EQ(o.electrodeConductivity, 3.0);
+  const std::string once = resolvedToml(s);
+  EXPECT_EQ(resolvedToml(parseScenario(once, "resolved.toml")), once);
+  EXPECT_EQ(build(s).species[0].conductivity, 5.0);
+
+  expectHas(errorOf(kMinimal + "\n[analysis]\nsubstrate_wall = 1\n"),
+            {"analysis.substrate_wall", "no such wall", "there are none"});
+  expectHas(errorOf(wall + "\n[analysis]\nconductivity = true\nconductivity_axis = \"x\"\n"),
+            {"analysis.conductivity_axis", "not along the substrate's normal"});
+  expectHas(errorOf(kMinimal + "\n[analysis]\nconductivity = true\n"),
+            {"analysis.conductivity", "no substrate wall"});
+  expectHas(errorOf(kMinimal + "\n[analysis]\nelectrodes = \"box\"\nbox_lo = [0, 0, 0]\n"
+                               "box_hi = [1, 1, 0]\n"),
+            {"analysis.box_hi", "each component > box_lo's"});
+  expectHas(errorOf(kMinimal + "\n[analysis]\nbox_lo = [0, 0, 0]\n"),
+            {"analysis.box_lo", "electrodes = \"box\""});
+  expectHas(errorOf(kMinimal, {"species[0].conductivity=0"}),
+            {"species[0].conductivity", "finite and > 0"});
+  expectHas(errorOf(kMinimal + "\n[analysis]\ncg_tolerance = 0\n"), {"analysis.cg_tolerance"});
 }

@@ -3,6 +3,7 @@
 // ParaView collection, the final state and the run record. Formatting functions return the
 // file content as a string; only writeFileAtomically and the writers touch the disk.
 #include "electrodem/integrate/step_record.hpp"
+#include "electrodem/sim/conductivity.hpp"
 #include "electrodem/sim/deposit.hpp"
 #include "electrodem/sim/domain.hpp"
 #include "electrodem/sim/observables.hpp"
@@ -157,6 +158,9 @@ struct RunInfo {
   std::vector<std::uint64_t> lostIds;
   /// The "deposit" object (depositJson) at the end of the run; empty: no such key.
   std::string deposit;
+  /// The "conductivity" object (conductivityJson) at the end of the run ([analysis]
+  /// conductivity = true); empty: no such key.
+  std::string conductivity;
 };
 
 // kLostIdsKept: electrodem/sim/domain.hpp (the run loop keeps the ids).
@@ -180,6 +184,13 @@ std::string heightMapCsv(const HeightMap& map);
 /// per-species counts and masses by name ("lost" only when set), and the footprint, thickness and
 /// contact measures.
 std::string depositJson(const DepositMetrics& m, const std::vector<std::string>& speciesNames);
+
+/// run.json's and analysis.json's "conductivity" object (docs/analysis.md, "Effective
+/// conductivity"; indented for its place in run.json): the electrodes, sigma*, G, the currents,
+/// the network's counts and the solve; "message" says why sigma* is 0 or unconverged.
+std::string conductivityJson(const ConductivityResult& r, const ConductivityOptions& o);
+/// The "conductivity" object of options that do not fit the state: {"error": message}.
+std::string conductivityErrorJson(const std::string& message);
 
 /// ISO 8601 UTC with seconds, e.g. "2026-12-14T04:41:28Z".
 std::string formatUtc(std::chrono::system_clock::time_point t);

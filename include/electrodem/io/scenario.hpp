@@ -16,6 +16,7 @@
 #include "electrodem/integrate/integrator.hpp"
 #include "electrodem/io/input_file.hpp" // ScenarioError, InputFileDigest
 #include "electrodem/neighbor/neighbor_list.hpp"
+#include "electrodem/sim/conductivity.hpp"
 #include "electrodem/sim/diagnose.hpp"
 #include "electrodem/state/particles.hpp"
 #include "electrodem/state/species.hpp"
@@ -78,6 +79,17 @@ struct SpeciesPairSpec {
   int line = 0;
 };
 
+/// [analysis]: the measures of the deposit (docs/analysis.md). One struct, so that further
+/// analyses add their keys here.
+struct AnalysisSettings {
+  double cellSize = 0.0;         ///< DepositOptions::cellSize [m] (0: automatic)
+  std::size_t substrateWall = 0; ///< DepositOptions::substrateWall, ConductivityOptions's
+  bool conductivity = false;     ///< compute sigma* at the end of `run`
+  /// Axis, electrodes, tolerances (substrateWall and cellSize are copied from above on use:
+  /// conductivityOptions()).
+  ConductivityOptions conductivityOptions;
+};
+
 /// Everything a scenario file says, defaults filled in.
 struct Scenario {
   std::string fileName; ///< as given to parseScenario (messages, relative CSV paths)
@@ -114,6 +126,8 @@ struct Scenario {
   // [domain]: the box every particle centre must stay in (none: no bound)
   std::optional<DomainBox> domain;
   int domainLine = 0; ///< of the [domain] table (build-time messages)
+  // [analysis]
+  AnalysisSettings analysis;
   /// What the reader dropped and the user should hear of (a --set that switched a law or
   /// an option drops the former choice's keys from the file); the CLI prints each line.
   std::vector<std::string> warnings;
@@ -132,6 +146,9 @@ Scenario loadScenario(const std::string& path, std::span<const std::string> over
 /// Every parameter as used, defaults filled in, as TOML; parseScenario() of it gives back
 /// the same Scenario (and the same resolvedToml()).
 std::string resolvedToml(const Scenario& s);
+
+/// The conductivity options of [analysis] with its substrate_wall and cell_size filled in.
+ConductivityOptions conductivityOptions(const AnalysisSettings& a);
 
 /// What a run needs.
 struct BuiltScenario {
@@ -159,5 +176,9 @@ struct BuiltScenario {
 /// Throws ScenarioError (e.g. RSA could not place every sphere: count placed and packing
 /// fraction reached; a bad CSV row: file and line).
 BuiltScenario build(const Scenario& s);
+/// build() without the particles (no packing, no CSV read): the species, the force model with
+/// its walls, the lists' settings and the integrator's, for a state that comes from elsewhere
+/// (`electrodem analyze` reads it from a saved frame).
+BuiltScenario buildModel(const Scenario& s);
 
 } // namespace electrodem::io
