@@ -121,7 +121,7 @@ execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_S
 if(NOT electrodem_git_commit)
   set(electrodem_git_commit "unknown")
 endif()
-add_library(electrodem_driver src/driver/run_session.cpp)
+add_library(electrodem_driver src/driver/run_session.cpp src/driver/analyze.cpp)
 add_library(electrodem::driver ALIAS electrodem_driver)
 target_include_directories(electrodem_driver PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(electrodem_driver PUBLIC electrodem::io electrodem::render

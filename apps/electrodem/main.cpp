@@ -2,6 +2,7 @@
 // stop requests, shows the progress line and maps failures to exit codes; the run driver
 // (electrodem/driver/run_session.hpp) runs a scenario into its output folder.
 #include "electrodem/core/error.hpp"
+#include "electrodem/driver/analyze.hpp"
 #include "electrodem/driver/run_session.hpp"
 #include "electrodem/io/scenario.hpp"
 
@@ -155,6 +156,16 @@ int main(int argc, char** argv) {
   CLI::App* checkCmd = app.add_subcommand("check", "validate a scenario without running it");
   checkCmd->add_option("scenario", o.scenario, "scenario file (TOML)")->required();
   checkCmd->add_option("--set", o.overrides, "override a key (repeatable)");
+  driver::AnalyzeRequest analyzeReq;
+  CLI::App* analyzeCmd = app.add_subcommand(
+      "analyze", "deposit metrics and effective conductivity of a saved frame of a run, into "
+                 "OUTDIR/analysis.json (docs/analysis.md)");
+  analyzeCmd->add_option("outdir", analyzeReq.out, "the run's output folder")->required();
+  analyzeCmd->add_option("--frame", analyzeReq.frame,
+                         "final (final.csv, the default), a frame index N (frames/frame_N.vtp) or "
+                         "a file (CSV as final.csv, or a .vtp frame)");
+  analyzeCmd->add_option("--set", analyzeReq.overrides,
+                         "override a key of the run's scenario: --set analysis.electrodes=box");
   app.footer(
       "Examples:\n"
       "  electrodem run scenarios/example4_field_ionization.toml\n"
@@ -162,6 +173,7 @@ int main(int argc, char** argv) {
       "  electrodem check scenarios/example3_ionization.toml\n"
       "  electrodem run scenarios/quickstart.toml --checkpoint-every 0.05s --out out/q\n"
       "  electrodem run --resume out/q\n"
+      "  electrodem analyze out/q --frame 3\n"
       "Exit codes: 0 success, 2 bad input (also an output folder that cannot be created or\n"
       "written), 3 numerical failure (NaN/Inf, dt below integrator.dt_min, a particle leaving\n"
       "[domain] with on_exit = \"error\"; on_exit = \"remove\" removes it and counts it lost;\n"
@@ -180,6 +192,10 @@ int main(int argc, char** argv) {
     return code == 0 ? kExitOk : kExitBadInput;
   }
   try {
+    if (analyzeCmd->parsed()) {
+      std::cout << driver::analyzeRun(analyzeReq).summary << "\n";
+      return kExitOk;
+    }
     return checkCmd->parsed() ? check(o) : run(o);
   } catch (const InvalidArgument& e) { // ScenarioError and bad parameters: nothing ran
     std::cerr << "electrodem: " << e.what() << "\n";

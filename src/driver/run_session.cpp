@@ -4,6 +4,7 @@
 #include "electrodem/driver/run_session.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/driver/analyze.hpp"
 #include "electrodem/io/checkpoint.hpp"
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/output_folder.hpp"
@@ -414,6 +415,8 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   // Deposit metrics (docs/analysis.md): the nozzle axis through the initial centre of mass
   // (the scenario's particles, also when resuming), species by name.
   DepositOptions depositOptions;
+  depositOptions.cellSize = sc.analysis.cellSize; // [analysis]
+  depositOptions.substrateWall = sc.analysis.substrateWall;
   {
     Vec3 com;
     double mass = 0.0;
@@ -626,6 +629,10 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
       if (removing) deposit.lost = loop.counters().lost;
       info.deposit = depositJson(deposit, speciesNames);
       writeFileAtomically(out / "height_map.csv", heightMapCsv(deposit.map));
+      // [analysis] conductivity (docs/analysis.md): of the final state, the footprint its
+      // cross-section; a solve that fails is reported in the object.
+      if (sc.analysis.conductivity)
+        info.conductivity = conductivityObject(sys, sc.analysis, deposit.footprintArea);
     });
     // The plots of the time series (issue 14): dt against t as the paper's Fig. 13, and the
     // kinetic energies; each its own attempt.
