@@ -3,8 +3,9 @@
 # [analysis] conductivity = true has run.json's "conductivity"; analyze on its final.csv gives
 # analysis.json with "frame", "deposit" and "conductivity", the deposit and conductivity the
 # same numbers as run.json's (the same state; no bonds, which saved frames do not hold); a
-# frame index reads frames/frame_N.vtp; a box given with --set is used; a bad folder, a
-# missing frame and a bad --set are input errors (exit 2) naming what is wrong.
+# frame index reads frames/frame_N.vtp; a box given with --set is used; an unconverged solve
+# is reported in the object; a bad folder, a missing frame and a bad --set are input errors
+# (exit 2) naming what is wrong.
 # Usage: analyze.sh ELECTRODEM_BINARY OUT_DIR
 set -euo pipefail
 bin="$1" out="$2"
@@ -57,6 +58,16 @@ c = an["conductivity"]
 assert c["electrodes"] == "box" and c["connected"], c
 assert c["touching_lo"] == 1 and c["touching_hi"] == 1 and c["percolating"] == 2, c
 assert abs(c["cross_section_m2"] - 0.04) < 1e-15, c
+PY
+
+# A solve cut short is reported in the object (converged false, a message), not an error.
+"$bin" analyze "$out/run" --set analysis.cg_max_iterations=1 >/dev/null ||
+  fail "analyze with cg_max_iterations = 1: exit $?"
+$py - "$out/run" <<'PY' || fail "analysis.json of an unconverged solve"
+import json, sys
+c = json.load(open(sys.argv[1] + "/analysis.json"))["conductivity"]
+assert c["connected"] and not c["converged"] and c["cg_iterations"] == 1, c
+assert c["cg_residual"] > c["cg_tolerance"] and "inexact" in c["message"], c
 PY
 
 # Input errors: exit 2 and the path or key named.
