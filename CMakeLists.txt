@@ -39,6 +39,8 @@ add_library(electrodem_core
   src/sim/domain.cpp
   src/sim/observables.cpp
   src/sim/deposit.cpp
+  src/sim/cluster_tracking.cpp
+  src/sim/impacts.cpp
   src/sim/snapshot.cpp
   src/sim/diagnose.cpp
   src/packing/rsa_packing.cpp)
@@ -77,6 +79,7 @@ add_library(electrodem_io
   src/io/particle_csv.cpp
   src/io/input_file.cpp
   src/io/output.cpp
+  src/io/tracking_output.cpp
   src/io/checkpoint.cpp
   src/io/output_folder.cpp
 )
