@@ -25,7 +25,39 @@ void planeFrame(const Vec3& normal, Vec3& u, Vec3& v, Vec3& n) {
   v = cross(n, u);
 }
 
+/// The mass fractions of the deposit against the feed (docs/analysis.md "Mass fractions");
+/// an empty feed: the present masses.
+void composition(DepositMetrics& m, const std::vector<double>& feed) {
+  const std::size_t ns = m.depositedMass.size();
+  m.feedMass = feed;
+  if (m.feedMass.empty()) {
+    m.feedMass.assign(ns, 0.0);
+    for (std::size_t sp = 0; sp < ns; ++sp)
+      m.feedMass[sp] = m.depositedMass[sp] + m.inFlightMass[sp];
+  }
+  const double dep = m.depositedMassTotal();
+  const double fed = std::accumulate(m.feedMass.begin(), m.feedMass.end(), 0.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto ratio = [&](double a, double b) { return b > 0.0 ? a / b : nan; };
+  m.depositMassFraction.assign(ns, 0.0);
+  m.feedMassFraction.assign(ns, 0.0);
+  m.enrichment.assign(ns, nan);
+  m.depositRatioToFirst.assign(ns, nan);
+  m.feedRatioToFirst.assign(ns, nan);
+  for (std::size_t sp = 0; sp < ns; ++sp) {
+    if (dep > 0.0) m.depositMassFraction[sp] = m.depositedMass[sp] / dep;
+    if (fed > 0.0) m.feedMassFraction[sp] = m.feedMass[sp] / fed;
+    if (dep > 0.0) m.enrichment[sp] = ratio(m.depositMassFraction[sp], m.feedMassFraction[sp]);
+    m.depositRatioToFirst[sp] = ratio(m.depositedMass[sp], m.depositedMass[0]);
+    m.feedRatioToFirst[sp] = ratio(m.feedMass[sp], m.feedMass[0]);
+  }
+}
+
 } // namespace
+
+void setFeed(DepositMetrics& m, const std::vector<double>& feedMass) {
+  if (feedMass.size() == m.depositedMass.size()) composition(m, feedMass);
+}
 
 std::size_t DepositMetrics::depositedTotal() const {
   return std::accumulate(depositedCount.begin(), depositedCount.end(), std::size_t{0});
@@ -76,6 +108,7 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
     (m.deposited[i] ? m.depositedCount : m.inFlightCount)[sp] += 1;
     (m.deposited[i] ? m.depositedMass : m.inFlightMass)[sp] += s.mass(i);
   }
+  composition(m, {});
   if (walls.empty()) return m;
   m.hasSubstrate = true;
 
@@ -149,6 +182,10 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
     }
     // |A_est - A| <= the area within h / sqrt(2) of the disks' boundaries (docs/analysis.md).
     m.footprintAreaBound += 2.0 * std::numbers::sqrt2 * std::numbers::pi * R * h;
+    // The solid above the plane: the sphere less the cap of height delta = R - d below it.
+    const double below = std::clamp(R - d, 0.0, 2.0 * R);
+    m.solidVolume +=
+        std::numbers::pi * (4.0 / 3.0 * R * R * R - below * below * (3.0 * R - below) / 3.0);
   }
 
   std::size_t covered = 0;
@@ -167,6 +204,9 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
   m.footprintArea = k * h * h;
   m.coverage = k / static_cast<double>(map.nu * map.nv);
   if (covered == 0) return m;
+  m.envelopeVolume = sh * h * h;
+  m.envelopeVolumeBound = m.footprintAreaBound * m.maxThickness;
+  if (m.envelopeVolume > 0.0) m.packingFraction = m.solidVolume / m.envelopeVolume;
   m.centroidU = su / k;
   m.centroidV = sv / k;
   m.meanThickness = sh / k;

@@ -187,3 +187,65 @@ TEST(Deposit, CsvAndJsonOutputs) {
   EXPECT_NE(json.find("\"a\": {\"deposited\": 1, \"in_flight\": 0"), std::string::npos) << json;
   EXPECT_NE(json.find("\"b\": {\"deposited\": 0"), std::string::npos) << json;
 }
+
+TEST(Deposit, PackingFractionOfASquareLayerIsTheAnalyticValue) {
+  // A 4 x 4 layer, centres 3R apart (disjoint disks), at height d = R - delta on the wall.
+  // Solid above the plane per sphere: (4/3) pi R^3 less the cap pi delta^2 (3R - delta) / 3;
+  // the volume under its top surface: the cylinder pi R^2 d plus the hemisphere (2/3) pi R^3.
+  const double delta = 1e-4, d = kR - delta, pitch = 3.0 * kR;
+  std::vector<Vec3> r;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) r.push_back({i * pitch, j * pitch, d});
+  const System sys = makeSystem(r);
+  const double solid =
+      16.0 * kPi * (4.0 / 3.0 * kR * kR * kR - delta * delta * (3 * kR - delta) / 3);
+  const double envelope = 16.0 * (kPi * kR * kR * d + 2.0 / 3.0 * kPi * kR * kR * kR);
+  auto withCell = [&](double h) {
+    DepositOptions o;
+    o.cellSize = h;
+    return computeDeposit(sys, o);
+  };
+  for (const double h : {kR / 4.0, kR / 16.0}) {
+    const DepositMetrics m = withCell(h);
+    EXPECT_NEAR(m.solidVolume, solid, 1e-15);
+    // The grid's error: cells whose covered status is misjudged lie in the rim bands
+    // (footprintAreaBound) and are at most H_max high (envelopeVolumeBound); inside, the
+    // midpoint rule's error is of higher order and below that bound.
+    EXPECT_NEAR(m.envelopeVolume, envelope, m.envelopeVolumeBound);
+    const double phi = solid / envelope; // about 0.8 (= (4/3) / (5/3) for delta -> 0)
+    EXPECT_NEAR(m.packingFraction, phi,
+                phi * m.envelopeVolumeBound / (envelope - m.envelopeVolumeBound));
+  }
+  // The bound shrinks with h: the estimate converges.
+  const DepositMetrics coarse = withCell(kR / 4.0);
+  const DepositMetrics fine = withCell(kR / 16.0);
+  EXPECT_LT(fine.envelopeVolumeBound, coarse.envelopeVolumeBound / 3.0);
+  EXPECT_LT(std::abs(fine.packingFraction - solid / envelope),
+            std::abs(coarse.packingFraction - solid / envelope) + 1e-3);
+}
+
+TEST(Deposit, MassFractionsOfTheDepositAgainstTheFeed) {
+  // Species a (2000 kg/m^3): two on the wall; b (4000 kg/m^3): one on the wall, one in
+  // flight. The feed also holds a lost particle of a: feed = (3 m_a, 2 m_b).
+  const double ma = massOf(2000.0), mb = massOf(4000.0), z = kR - 1e-4;
+  const System sys = makeSystem({{0, 0, z}, {1, 0, z}, {2, 0, z}, {3, 0, 1.0}}, true, {0, 0, 1, 1});
+  DepositMetrics m = computeDeposit(sys);
+  setFeed(m, {3.0 * ma, 2.0 * mb});
+  const double dep = 2.0 * ma + mb, fed = 3.0 * ma + 2.0 * mb;
+  EXPECT_NEAR(m.depositMassFraction[0], 2.0 * ma / dep, 1e-12);
+  EXPECT_NEAR(m.depositMassFraction[1], mb / dep, 1e-12);
+  EXPECT_NEAR(m.feedMassFraction[0], 3.0 * ma / fed, 1e-12);
+  EXPECT_NEAR(m.enrichment[1], (mb / dep) / (2.0 * mb / fed), 1e-12);
+  EXPECT_DOUBLE_EQ(m.depositRatioToFirst[0], 1.0);
+  EXPECT_NEAR(m.depositRatioToFirst[1], mb / (2.0 * ma), 1e-12); // = 1: b is twice as dense
+  EXPECT_NEAR(m.feedRatioToFirst[1], 2.0 * mb / (3.0 * ma), 1e-12);
+  // Without a feed: the present masses (deposited + in flight).
+  const DepositMetrics now = computeDeposit(sys);
+  EXPECT_NEAR(now.feedMassFraction[0], 2.0 * ma / (2.0 * ma + 2.0 * mb), 1e-12);
+  // Nothing deposited: fractions 0, enrichment NaN.
+  const System none = makeSystem({{0, 0, 1.0}});
+  const DepositMetrics empty = computeDeposit(none);
+  EXPECT_EQ(empty.depositMassFraction[0], 0.0);
+  EXPECT_TRUE(std::isnan(empty.enrichment[0]));
+  EXPECT_EQ(empty.packingFraction, 0.0);
+}

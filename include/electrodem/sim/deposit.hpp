@@ -61,6 +61,23 @@ struct DepositMetrics {
   // Thickness from the height map.
   double meanThickness = 0.0, maxThickness = 0.0, roughness = 0.0; ///< [m]
   double coverage = 0.0; ///< covered cells / cells of the grid rectangle
+  // Packing (docs/analysis.md "Packing fraction").
+  double solidVolume = 0.0;    ///< deposited spheres' volume above the plane [m^3]
+  double envelopeVolume = 0.0; ///< volume under the height map, sum_c H_c h^2 [m^3]
+  /// Bound of envelopeVolume's error from the covered cells: footprintAreaBound * H_max [m^3]
+  double envelopeVolumeBound = 0.0;
+  double packingFraction = 0.0; ///< solidVolume / envelopeVolume (0 when nothing deposited)
+  // Composition per species (docs/analysis.md "Mass fractions").
+  /// The feed per species [kg]: the present deposited + in-flight masses unless setFeed()
+  std::vector<double> feedMass;
+  std::vector<double> depositMassFraction; ///< M_dep(s) / sum M_dep (0 when none deposited)
+  std::vector<double> feedMassFraction;    ///< feed(s) / sum feed
+  /// depositMassFraction / feedMassFraction (NaN where a fraction is 0 in the feed or
+  /// nothing is deposited)
+  std::vector<double> enrichment;
+  /// M_dep(s) / M_dep(0) and feed(s) / feed(0): every species against the first one (the
+  /// scenario's first species, e.g. the binder of a binder + functional mix); NaN for 0 / 0
+  std::vector<double> depositRatioToFirst, feedRatioToFirst;
   // Contacts.
   double largestOverlap = 0.0; ///< max eps over touching pairs and walls (Observables)
   double bondedFraction = 0.0; ///< particles with at least one bond / all particles
@@ -76,5 +93,9 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
                               const DepositOptions& options = {});
 /// computeDeposit(sys, analyze(sys), options).
 DepositMetrics computeDeposit(const System& sys, const DepositOptions& options = {});
+/// Sets the feed (per species the mass in the run's initial state, lost particles included)
+/// and the mass fractions, enrichments and ratios that follow from it; a feed of another
+/// size than the species count leaves m as it is.
+void setFeed(DepositMetrics& m, const std::vector<double>& feedMass);
 
 } // namespace electrodem
