@@ -7,10 +7,13 @@
 #include "electrodem/io/checkpoint.hpp"
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/output_folder.hpp"
+#include "electrodem/io/tracking_output.hpp"
 #include "electrodem/render/frame_render.hpp"
 #include "electrodem/render/plots.hpp"
+#include "electrodem/sim/cluster_tracking.hpp"
 #include "electrodem/sim/deposit.hpp"
 #include "electrodem/sim/diagnose.hpp"
+#include "electrodem/sim/impacts.hpp"
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/sim/run.hpp"
 #include "electrodem/sim/snapshot.hpp"
@@ -115,24 +118,23 @@ struct SeriesColumns {
   std::vector<double> t, dt, keTranslational, keRotational;
 };
 
-/// Reads t, dt, ke_translational and ke_rotational from timeseries.csv's text (columns found
-/// by their header names).
-SeriesColumns seriesColumns(std::string_view text) {
-  SeriesColumns c;
+/// The columns of a CSV text found by their header names (NaN where a row lacks one; a name
+/// not in the header gives a column of NaN).
+std::vector<std::vector<double>> csvColumns(std::string_view text,
+                                            const std::vector<std::string>& wanted) {
+  std::vector<std::vector<double>> cols(wanted.size());
   std::istringstream in{std::string(text)};
   std::string line;
-  if (!std::getline(in, line)) return c;
+  if (!std::getline(in, line)) return cols;
   std::vector<std::string> names;
   {
     std::istringstream h(line);
     for (std::string cell; std::getline(h, cell, ',');) names.push_back(cell);
   }
-  auto index = [&](const char* name) {
-    return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
-  };
-  const std::array<std::size_t, 4> at{index("t"), index("dt"), index("ke_translational"),
-                                      index("ke_rotational")};
-  const std::array<std::vector<double>*, 4> to{&c.t, &c.dt, &c.keTranslational, &c.keRotational};
+  std::vector<std::size_t> at;
+  for (const std::string& w : wanted)
+    at.push_back(
+        static_cast<std::size_t>(std::find(names.begin(), names.end(), w) - names.begin()));
   std::vector<double> row;
   while (std::getline(in, line)) {
     row.clear();
@@ -140,9 +142,59 @@ SeriesColumns seriesColumns(std::string_view text) {
     for (std::string cell; std::getline(r, cell, ',');)
       row.push_back(std::strtod(cell.c_str(), nullptr));
     for (std::size_t k = 0; k < at.size(); ++k)
-      to[k]->push_back(at[k] < row.size() ? row[at[k]] : std::nan(""));
+      cols[k].push_back(at[k] < row.size() ? row[at[k]] : std::nan(""));
   }
-  return c;
+  return cols;
+}
+
+/// Reads t, dt, ke_translational and ke_rotational from timeseries.csv's text.
+SeriesColumns seriesColumns(std::string_view text) {
+  std::vector<std::vector<double>> c =
+      csvColumns(text, {"t", "dt", "ke_translational", "ke_rotational"});
+  return {std::move(c[0]), std::move(c[1]), std::move(c[2]), std::move(c[3])};
+}
+
+/// height_map.png's picture of the height map: the cell centres (u, v), heights of the
+/// covered cells, the others blank (docs/analysis.md).
+render::HeatMap heightHeatMap(const HeightMap& map, const std::string& name) {
+  render::HeatMap h{.title = name + ": height map",
+                    .xLabel = "u [m]",
+                    .yLabel = "v [m]",
+                    .valueLabel = "height [m]",
+                    .x = {},
+                    .y = {},
+                    .value = {}};
+  for (std::size_t iu = 0; iu < map.nu; ++iu)
+    h.x.push_back(map.u0 + (static_cast<double>(iu) + 0.5) * map.h);
+  for (std::size_t iv = 0; iv < map.nv; ++iv)
+    h.y.push_back(map.v0 + (static_cast<double>(iv) + 0.5) * map.h);
+  for (std::size_t c = 0; c < map.height.size(); ++c)
+    h.value.push_back(map.covered[c] ? map.height[c] : std::nan(""));
+  return h;
+}
+
+/// deposit.png (docs/analysis.md): from deposit.csv's rows, the deposited share of each
+/// species' feed, the mean and maximum thickness, and the footprint area against t.
+void writeDepositPlot(std::string_view depositCsv, const std::vector<std::string>& species,
+                      const std::vector<double>& feed, const std::string& name,
+                      const fs::path& path) {
+  std::vector<std::string> wanted{"t", "mean_thickness", "max_thickness", "footprint_area"};
+  for (const std::string& s : species) wanted.push_back("deposited_mass_" + s);
+  std::vector<std::vector<double>> c = csvColumns(depositCsv, wanted);
+  for (std::size_t s = 0; s < species.size(); ++s)
+    for (double& m : c[4 + s]) m = feed[s] > 0.0 ? m / feed[s] : std::nan("");
+  std::vector<render::Panel> panels(3);
+  panels[0].plot = {.title = name + ": deposit",
+                    .xLabel = "t [s]",
+                    .yLabel = "deposited / feed mass",
+                    .logY = false};
+  for (std::size_t s = 0; s < species.size(); ++s)
+    panels[0].curves.push_back({.y = c[4 + s], .label = species[s]});
+  panels[1].plot = {.title = "", .xLabel = "t [s]", .yLabel = "thickness [m]", .logY = false};
+  panels[1].curves = {{.y = c[1], .label = "mean"}, {.y = c[2], .label = "max"}};
+  panels[2].plot = {.title = "", .xLabel = "t [s]", .yLabel = "footprint [m^2]", .logY = false};
+  panels[2].curves = {{.y = c[3], .label = "area"}};
+  render::writeLinePanels(c[0], panels, path);
 }
 
 /// The newest valid checkpoint under out/checkpoints; a corrupt newer one is reported, renamed
@@ -426,6 +478,15 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   std::vector<std::string> speciesNames;
   for (std::size_t k = 0; k < sys.forceField().species().size(); ++k)
     speciesNames.push_back(sys.forceField().species()[k].name);
+  // Issue 14's later outputs (docs/analysis.md), from the initial state also when resuming:
+  // the feed per species, the impact recorder (a particle created touching a wall has no
+  // impact) and the droplet tracker.
+  std::vector<double> feedMass(speciesNames.size(), 0.0);
+  for (std::size_t i = 0; i < sys.particles().size(); ++i)
+    feedMass[sys.particles().species(i)] += sys.particles().mass(i);
+  ImpactRecorder impacts(sys);
+  ClusterTracker tracker; // minSize 2: singletons are not tracked
+  std::string clusterRows = clustersCsvHeader(), eventRows = clusterEventsCsvHeader();
   if (ck) {
     try {
       restore(ck->state, sys, *integ);
@@ -457,6 +518,23 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
       depositRows = kept;
     } catch (const InvalidArgument&) { // NOLINT(bugprone-empty-catch): a missing file restarts
     }
+    // The droplet files keep the rows of the frames the checkpoint knows; impacts.csv its
+    // rows up to the checkpoint's time (written with every checkpoint); the tracker goes on
+    // from the state kept beside the checkpoint (docs/analysis.md "Resume").
+    const std::size_t known = ck->run.frames.size();
+    for (auto [name, rows] :
+         {std::pair{"clusters.csv", &clusterRows}, std::pair{"cluster_events.csv", &eventRows}}) {
+      std::error_code fec;
+      if (fs::is_regular_file(out / name, fec))
+        *rows = keepFrameRows(readText(out / name, name), known);
+    }
+    std::error_code iec;
+    if (fs::is_regular_file(out / "impacts.csv", iec))
+      impacts.resume(readImpactsCsv(readText(out / "impacts.csv", "impacts.csv"), speciesNames,
+                                    ck->state.time, (out / "impacts.csv").string()));
+    const fs::path state = fs::path(res->file).replace_extension(".clusters");
+    if (fs::is_regular_file(state, iec))
+      tracker.restore(parseClusterState(readText(state, "--resume"), state.string()));
     for (const auto& [t, file] : ck->run.frames) {
       pictures.push_back((out / file).replace_extension(".png"));
       pictureTimes.push_back(t);
@@ -470,8 +548,18 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     // Per frame only, never per step: the metrics cost one pass and a grid.
     DepositMetrics deposit = computeDeposit(sys, analysis, depositOptions);
     if (removing) deposit.lost = run ? run->counters().lost : 0;
-    depositRows += depositCsvRow(sys.time(), deposit);
+    setFeed(deposit, feedMass);
+    depositRows +=
+        depositCsvRow(sys.time(), deposit, impactStats(impacts.impacts(), speciesNames.size()));
     writeFileAtomically(out / "deposit.csv", depositRows);
+    // The droplets of this frame (per frame only, as the deposit).
+    const ClusterFrame droplets =
+        tracker.update(sys.particles(), analysis.clusters, deposit.deposited);
+    clusterRows += clustersCsvRows(sys.time(), frames.frames() - 1, droplets);
+    eventRows += clusterEventsCsvRows(sys.time(), frames.frames() - 1, droplets);
+    writeFileAtomically(out / "clusters.csv", clusterRows);
+    writeFileAtomically(out / "cluster_events.csv", eventRows);
+    writeFileAtomically(out / "impacts.csv", impactsCsv(impacts.impacts(), speciesNames));
     fs::path png = vtp;
     png.replace_extension(".png");
     render::writeFramePng(sys.particles(), sys.forceField().model().walls, camera, sys.time(),
@@ -509,14 +597,23 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     char name[64];
     std::snprintf(name, sizeof name, "%s%012zu%s", kCheckpointPrefix, n.steps, kCheckpointSuffix);
     const fs::path file = ckDir / name;
+    // What a resume needs beyond the state, before the checkpoint that points to it: every
+    // impact so far, and the tracker's state (beside the checkpoint, pruned with it).
+    writeFileAtomically(out / "impacts.csv", impactsCsv(impacts.impacts(), speciesNames));
+    writeFileAtomically(fs::path(file).replace_extension(".clusters"),
+                        clusterStateText(tracker.state()));
     writeCheckpoint(file, c);
     const std::vector<fs::path> all = checkpointFiles(ckDir);
-    for (std::size_t i = 0; i + 2 < all.size(); ++i) fs::remove(all[i]);
+    for (std::size_t i = 0; i + 2 < all.size(); ++i) {
+      fs::remove(all[i]);
+      fs::remove(fs::path(all[i]).replace_extension(".clusters"));
+    }
     return file;
   };
   RunObservers observers;
   observers.wall = wall;
-  observers.step = [&](const System&, const StepRecord& rec) {
+  observers.step = [&](const System& s, const StepRecord& rec) {
+    impacts.observe(s); // first wall contacts: per step, O(N W)
     if (hooks.progress) hooks.progress(rec, wall());
   };
   observers.seriesRow = [&](std::size_t step, const StepRecord& rec, const Observables& obs,
@@ -563,6 +660,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   observers.mark = [&] { return series.content().size(); };
   observers.rewound = [&](std::size_t bytes, const RunCounters& n) {
     series.resume(std::string(series.content().substr(0, bytes)), n.seriesRows);
+    impacts.rewindTo(sys.time());
   };
   RunSchedule schedule;
   schedule.duration = b.duration;
@@ -624,8 +722,19 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     attempt([&] {
       DepositMetrics deposit = computeDeposit(sys, depositOptions);
       if (removing) deposit.lost = loop.counters().lost;
+      setFeed(deposit, feedMass);
       info.deposit = depositJson(deposit, speciesNames);
       writeFileAtomically(out / "height_map.csv", heightMapCsv(deposit.map));
+      // height_map.png: only when something is deposited (an empty map is not an error).
+      if (!deposit.map.height.empty())
+        render::writeHeatMap(heightHeatMap(deposit.map, b.name), out / "height_map.png");
+    });
+    attempt([&] {
+      info.impacts = impactsJson(impacts.impacts(), speciesNames);
+      writeFileAtomically(out / "impacts.csv", impactsCsv(impacts.impacts(), speciesNames));
+    });
+    attempt([&] {
+      writeDepositPlot(depositRows, speciesNames, feedMass, b.name, out / "deposit.png");
     });
     // The plots of the time series (issue 14): dt against t as the paper's Fig. 13, and the
     // kinetic energies; each its own attempt.

@@ -451,6 +451,7 @@ std::string runJson(const RunInfo& r) {
     field("lost_ids", ids + "]");
   }
   if (!r.deposit.empty()) field("deposit", r.deposit);
+  if (!r.impacts.empty()) field("impacts", r.impacts);
   field("exit_code", std::to_string(r.exitCode));
   field("exit_status", quotedString(r.exitStatus));
   field("message", quotedString(r.message), true);
@@ -464,10 +465,15 @@ std::string depositCsvHeader(const std::vector<std::string>& speciesNames) {
                   "largest_overlap,bonded_fraction";
   for (const std::string& s : speciesNames)
     h += ",deposited_" + s + ",in_flight_" + s + ",deposited_mass_" + s + ",in_flight_mass_" + s;
+  // Issue 14's later measures, after the first ones (whose columns keep their places).
+  h += ",packing_fraction,solid_volume,envelope_volume";
+  for (const std::string& s : speciesNames)
+    h += ",mass_fraction_" + s + ",feed_mass_fraction_" + s + ",enrichment_" + s + ",impacts_" + s +
+         ",mean_impact_speed_" + s;
   return h + "\n";
 }
 
-std::string depositCsvRow(double t, const DepositMetrics& m) {
+std::string depositCsvRow(double t, const DepositMetrics& m, std::span<const SpeedStats> impacts) {
   std::size_t flying = 0;
   for (const std::size_t c : m.inFlightCount) flying += c;
   // Appended piece by piece: GCC 12's -Wrestrict misfires on "," + std::string.
@@ -488,6 +494,17 @@ std::string depositCsvRow(double t, const DepositMetrics& m) {
     cell(std::to_string(m.inFlightCount[s]));
     cell(formatNumber(m.depositedMass[s]));
     cell(formatNumber(m.inFlightMass[s]));
+  }
+  for (const double v : {m.packingFraction, m.solidVolume, m.envelopeVolume}) cell(formatNumber(v));
+  auto at = [](const std::vector<double>& v, std::size_t s) {
+    return s < v.size() ? v[s] : std::nan("");
+  };
+  for (std::size_t s = 0; s < m.depositedCount.size(); ++s) {
+    cell(formatNumber(at(m.depositMassFraction, s)));
+    cell(formatNumber(at(m.feedMassFraction, s)));
+    cell(formatNumber(at(m.enrichment, s)));
+    cell(std::to_string(s < impacts.size() ? impacts[s].count : 0));
+    cell(formatNumber(s < impacts.size() ? impacts[s].mean : 0.0));
   }
   row += '\n';
   return row;
@@ -531,6 +548,20 @@ std::string depositJson(const DepositMetrics& m, const std::vector<std::string>&
     species += jsonNumber(m.depositedMass[s]);
     species += ", \"in_flight_mass_kg\": ";
     species += jsonNumber(m.inFlightMass[s]);
+    // The composition against the feed (docs/analysis.md "Mass fractions"); NaN is null.
+    const std::array<std::pair<const char*, const std::vector<double>*>, 6> comp{
+        {{"feed_mass_kg", &m.feedMass},
+         {"mass_fraction", &m.depositMassFraction},
+         {"feed_mass_fraction", &m.feedMassFraction},
+         {"enrichment", &m.enrichment},
+         {"ratio_to_first", &m.depositRatioToFirst},
+         {"feed_ratio_to_first", &m.feedRatioToFirst}}};
+    for (const auto& [key, values] : comp) {
+      species += ", \"";
+      species += key;
+      species += "\": ";
+      species += jsonNumber(s < values->size() ? (*values)[s] : std::nan(""));
+    }
     species += "}";
   }
   field("species", species + "}");
@@ -543,6 +574,10 @@ std::string depositJson(const DepositMetrics& m, const std::vector<std::string>&
   field("roughness_m", jsonNumber(m.roughness));
   field("coverage", jsonNumber(m.coverage));
   field("grid_cell_m", jsonNumber(m.map.h));
+  field("packing_fraction", jsonNumber(m.packingFraction));
+  field("solid_volume_m3", jsonNumber(m.solidVolume));
+  field("envelope_volume_m3", jsonNumber(m.envelopeVolume));
+  field("envelope_volume_bound_m3", jsonNumber(m.envelopeVolumeBound));
   field("largest_overlap", jsonNumber(m.largestOverlap));
   field("bonded_fraction", jsonNumber(m.bondedFraction), true);
   return out + "  }";

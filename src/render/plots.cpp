@@ -25,10 +25,11 @@ int keepGoing(const char* /*message*/) {
   return 0;
 }
 
-/// Draws with `draw` on a fresh PLplot stream (pngcairo, width x height pixels, white
+/// Draws with `draw` on a fresh PLplot stream (pngcairo, width x height pixels in `rows`
+/// subpages, white
 /// background, colour map 0 of the line plots) into a temporary file, then writes its bytes
 /// atomically at `path`; OutputError when PLplot wrote nothing.
-void drawPng(const std::filesystem::path& path, int width, int height,
+void drawPng(const std::filesystem::path& path, int width, int height, int rows,
              const std::function<void(plstream&)>& draw) {
   static std::atomic<unsigned> serial{0};
   const std::filesystem::path tmp =
@@ -44,6 +45,7 @@ void drawPng(const std::filesystem::path& path, int width, int height,
     constexpr std::array<int, 6> r{255, 0, 31, 214, 44, 148}, g{255, 0, 119, 39, 160, 103},
         b{255, 0, 180, 40, 44, 189};
     pls.scmap0(r.data(), g.data(), b.data(), static_cast<int>(r.size()));
+    if (rows > 1) pls.ssub(1, rows); // panels one above the other
     pls.init();
     draw(pls);
   } // ~plstream ends the stream and closes the file
@@ -96,48 +98,95 @@ void edgeTransform(PLFLT ix, PLFLT iy, PLFLT* tx, PLFLT* ty, PLPointer data) {
 
 } // namespace
 
-void writeLinePlot(std::span<const double> x, std::span<const Curve> curves, const LinePlot& plot,
-                   const std::filesystem::path& path) {
-  // The points to draw per curve (finite; positive on a log axis), and the ranges.
+namespace {
+
+/// The points of a line plot to draw per curve (finite; positive on a log axis, as log10) and
+/// their ranges, padded; `any` is false when there is none.
+struct LinePoints {
+  std::vector<std::vector<double>> xs, ys;
+  double xLo = 0.0, xHi = 0.0, yLo = 0.0, yHi = 0.0;
+  bool any = false;
+};
+
+LinePoints linePoints(std::span<const double> x, std::span<const Curve> curves, bool logY) {
+  LinePoints p;
   double xLo = std::numeric_limits<double>::infinity(), xHi = -xLo, yLo = xLo, yHi = -xLo;
-  std::vector<std::vector<double>> xs(curves.size()), ys(curves.size());
+  p.xs.resize(curves.size());
+  p.ys.resize(curves.size());
   for (std::size_t c = 0; c < curves.size(); ++c)
     for (std::size_t k = 0; k < x.size() && k < curves[c].y.size(); ++k) {
       double y = curves[c].y[k];
-      if (!std::isfinite(x[k]) || !std::isfinite(y) || (plot.logY && !(y > 0.0))) continue;
-      if (plot.logY) y = std::log10(y);
-      xs[c].push_back(x[k]);
-      ys[c].push_back(y);
+      if (!std::isfinite(x[k]) || !std::isfinite(y) || (logY && !(y > 0.0))) continue;
+      if (logY) y = std::log10(y);
+      p.xs[c].push_back(x[k]);
+      p.ys[c].push_back(y);
       xLo = std::min(xLo, x[k]);
       xHi = std::max(xHi, x[k]);
       yLo = std::min(yLo, y);
       yHi = std::max(yHi, y);
     }
-  if (!(xLo <= xHi)) throw OutputError(path.string() + ": no point to plot");
+  if (!(xLo <= xHi)) return p;
+  p.any = true;
   // A flat range still needs a height (and a width) to draw.
   if (xHi - xLo <= 0.0) xHi = xLo + 1.0;
-  const double pad = yHi - yLo > 0.0 ? 0.05 * (yHi - yLo) : (plot.logY ? 0.5 : 1.0);
-  yLo -= pad;
-  yHi += pad;
+  const double pad = yHi - yLo > 0.0 ? 0.05 * (yHi - yLo) : (logY ? 0.5 : 1.0);
+  p.xLo = xLo;
+  p.xHi = xHi;
+  p.yLo = yLo - pad;
+  p.yHi = yHi + pad;
+  return p;
+}
 
-  drawPng(path, 800, 560, [&](plstream& pls) {
+/// Draws one line plot on the stream's next (sub)page: frame, labels, curves, legend.
+void drawLines(plstream& pls, const LinePoints& p, std::span<const Curve> curves,
+               const LinePlot& plot) {
+  const double xLo = p.xLo, xHi = p.xHi, yLo = p.yLo, yHi = p.yHi;
+  pls.col0(1);
+  pls.env(xLo, xHi, yLo, yHi, 0, plot.logY ? 20 : 2); // 20: log y with a box; 2: grid
+  pls.lab(plot.xLabel.c_str(), plot.yLabel.c_str(), plot.title.c_str());
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    if (p.xs[c].empty()) continue;
+    const int colour = 2 + static_cast<int>(c % 4);
+    pls.col0(colour);
+    pls.width(2.0);
+    pls.line(static_cast<int>(p.xs[c].size()), p.xs[c].data(), p.ys[c].data());
+    // Legend: a short line and the label at the left, one row per curve.
+    const double row = (0.06 + 0.06 * static_cast<double>(c)) * (yHi - yLo);
+    // At the bottom on a log axis (a time step sits near its top), else at the top.
+    const double lx = xLo + 0.03 * (xHi - xLo), ly = plot.logY ? yLo + row : yHi - row;
+    std::array<double, 2> sx{lx, lx + 0.06 * (xHi - xLo)}, sy{ly, ly};
+    pls.line(2, sx.data(), sy.data());
     pls.col0(1);
-    pls.env(xLo, xHi, yLo, yHi, 0, plot.logY ? 20 : 2); // 20: log y with a box; 2: grid
-    pls.lab(plot.xLabel.c_str(), plot.yLabel.c_str(), plot.title.c_str());
-    for (std::size_t c = 0; c < curves.size(); ++c) {
-      if (xs[c].empty()) continue;
-      const int colour = 2 + static_cast<int>(c % 4);
-      pls.col0(colour);
-      pls.width(2.0);
-      pls.line(static_cast<int>(xs[c].size()), xs[c].data(), ys[c].data());
-      // Legend: a short line and the label at the left, one row per curve.
-      const double row = (0.06 + 0.06 * static_cast<double>(c)) * (yHi - yLo);
-      // At the bottom on a log axis (a time step sits near its top), else at the top.
-      const double lx = xLo + 0.03 * (xHi - xLo), ly = plot.logY ? yLo + row : yHi - row;
-      std::array<double, 2> sx{lx, lx + 0.06 * (xHi - xLo)}, sy{ly, ly};
-      pls.line(2, sx.data(), sy.data());
-      pls.col0(1);
-      pls.ptex(sx[1] + 0.01 * (xHi - xLo), ly, 1.0, 0.0, 0.0, curves[c].label.c_str());
+    pls.ptex(sx[1] + 0.01 * (xHi - xLo), ly, 1.0, 0.0, 0.0, curves[c].label.c_str());
+  }
+}
+
+} // namespace
+
+void writeLinePlot(std::span<const double> x, std::span<const Curve> curves, const LinePlot& plot,
+                   const std::filesystem::path& path) {
+  const LinePoints p = linePoints(x, curves, plot.logY);
+  if (!p.any) throw OutputError(path.string() + ": no point to plot");
+  drawPng(path, 800, 560, 1, [&](plstream& pls) { drawLines(pls, p, curves, plot); });
+}
+
+void writeLinePanels(std::span<const double> x, std::span<const Panel> panels,
+                     const std::filesystem::path& path) {
+  std::vector<LinePoints> points;
+  bool any = false;
+  for (const Panel& panel : panels) {
+    points.push_back(linePoints(x, panel.curves, panel.plot.logY));
+    any = any || points.back().any;
+  }
+  if (!any) throw OutputError(path.string() + ": no point to plot");
+  const int rows = static_cast<int>(panels.size());
+  drawPng(path, 800, 300 * rows, rows, [&](plstream& pls) {
+    for (std::size_t k = 0; k < panels.size(); ++k) {
+      pls.width(1.0); // the frame's width, not the last panel's curves'
+      if (points[k].any)
+        drawLines(pls, points[k], panels[k].curves, panels[k].plot);
+      else
+        pls.adv(0); // a panel without a point stays blank
     }
   });
 }
@@ -169,7 +218,7 @@ void writeHeatMap(const HeatMap& map, const std::filesystem::path& path) {
     columns[ix] = cells.data() + ix * ny;
   }
 
-  drawPng(path, 800, 640, [&](plstream& pls) {
+  drawPng(path, 800, 640, 1, [&](plstream& pls) {
     // Colour map 1: a perceptually ordered ramp, dark blue - teal - yellow (viridis' ends).
     constexpr std::array<double, 3> at{0.0, 0.5, 1.0}, r{0.267, 0.128, 0.993},
         g{0.005, 0.567, 0.906}, b{0.329, 0.551, 0.144};

@@ -50,7 +50,8 @@ resumed() { # resumed NAME
   "$bin" run --resume "$1.res" -q >/dev/null 2>"$1.res.stderr" ||
     fail "$1: --resume: $(cat "$1.res.stderr")"
   local f
-  for f in final.csv timeseries.csv frames.pvd montage.png $(cd "$1" && ls frames/*); do
+  for f in final.csv timeseries.csv frames.pvd montage.png deposit.csv clusters.csv \
+    cluster_events.csv impacts.csv $(cd "$1" && ls frames/*); do
     cmp -s "$1/$f" "$1.res/$f" || fail "$1: $f of the resumed run differs"
   done
   rm -rf "$1.res" "$1.res.stderr"
@@ -58,7 +59,8 @@ resumed() { # resumed NAME
 resumed ck
 resumed remove
 # Invariant: checkpoints change no other output.
-for f in final.csv timeseries.csv frames.pvd montage.png; do
+for f in final.csv timeseries.csv frames.pvd montage.png deposit.csv clusters.csv cluster_events.csv \
+  impacts.csv; do
   cmp -s quick/$f ck/$f || fail "--checkpoint-every changed $f"
 done
 

@@ -168,7 +168,8 @@ TEST(Deposit, KnownHeightMap) {
 }
 
 TEST(Deposit, CsvAndJsonOutputs) {
-  // deposit.csv: a row has as many cells as the header (14 + 4 per species);
+  // deposit.csv: a row has as many cells as the header (14 + 4 per species, then 3 + 5 per
+  // species);
   // height_map.csv: one line per covered cell (12 in the map of KnownHeightMap) after its
   // header; run.json's object names every species.
   const System sys = makeSystem({{0, 0, kR - 1e-4}});
@@ -179,7 +180,7 @@ TEST(Deposit, CsvAndJsonOutputs) {
     return static_cast<std::size_t>(std::count(text.begin(), text.end(), c));
   };
   const std::string header = depositCsvHeader(names), row = depositCsvRow(0.5, m);
-  EXPECT_EQ(count(header, ','), 13u + 8u);
+  EXPECT_EQ(count(header, ','), 13u + 8u + 3u + 10u);
   EXPECT_EQ(count(row, ','), count(header, ','));
   EXPECT_EQ(row.substr(0, 10), "0.5,1,0,0,");
   EXPECT_EQ(count(heightMapCsv(m.map), '\n'), 1u + 12u);

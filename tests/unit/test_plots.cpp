@@ -134,3 +134,22 @@ TEST(Plots, HeatMapOfTheWrongShapeIsAnInvalidArgument) {
   EXPECT_THROW(render::writeHeatMap(unordered, scratch("bad.png")), InvalidArgument);
   fs::remove_all(scratch("bad.png").parent_path());
 }
+
+TEST(Plots, PanelsArePngOf300PixelsEach) {
+  const std::vector<double> t{0.0, 1.0, 2.0}, a{0.0, 0.5, 1.0},
+      none{std::nan(""), std::nan(""), std::nan("")};
+  std::vector<render::Panel> panels(3);
+  panels[0].curves = {{.y = a, .label = "a"}};
+  panels[1].curves = {{.y = none, .label = "blank"}}; // stays blank
+  panels[2].curves = {{.y = a, .label = "a"}, {.y = t, .label = "t"}};
+  const fs::path png = scratch("panels.png");
+  render::writeLinePanels(t, panels, png);
+  EXPECT_EQ(pngSize(png), (std::pair<unsigned, unsigned>{800, 900}));
+  // No panel with a point: an output error, no file.
+  const std::vector<render::Panel> blank{
+      render::Panel{.plot = {}, .curves = {{.y = none, .label = ""}}}};
+  const fs::path nothing = scratch("blank.png");
+  EXPECT_THROW(render::writeLinePanels(t, blank, nothing), OutputError);
+  EXPECT_FALSE(fs::exists(nothing));
+  fs::remove_all(png.parent_path());
+}

@@ -5,6 +5,7 @@
 #include "electrodem/integrate/step_record.hpp"
 #include "electrodem/sim/deposit.hpp"
 #include "electrodem/sim/domain.hpp"
+#include "electrodem/sim/impacts.hpp"
 #include "electrodem/sim/observables.hpp"
 
 #include <chrono>
@@ -157,6 +158,8 @@ struct RunInfo {
   std::vector<std::uint64_t> lostIds;
   /// The "deposit" object (depositJson) at the end of the run; empty: no such key.
   std::string deposit;
+  /// The "impacts" object (impactsJson of io/tracking_output.hpp); empty: no such key.
+  std::string impacts;
 };
 
 // kLostIdsKept: electrodem/sim/domain.hpp (the run loop keeps the ids).
@@ -169,10 +172,14 @@ std::string runJson(const RunInfo& info);
 /// deposit.csv (docs/analysis.md): the header t,deposited,in_flight,lost,deposited_mass,
 /// footprint_area,radius_of_gyration,centroid_offset,mean_thickness,max_thickness,roughness,
 /// coverage,largest_overlap,bonded_fraction (lost 0 without removal) then
-/// deposited_<s>,in_flight_<s>, deposited_mass_<s>,in_flight_mass_<s> per species name s; SI units.
+/// deposited_<s>,in_flight_<s>, deposited_mass_<s>,in_flight_mass_<s> per species name s, then
+/// packing_fraction,solid_volume,envelope_volume and per species mass_fraction_<s>,
+/// feed_mass_fraction_<s>,enrichment_<s>,impacts_<s>,mean_impact_speed_<s>; SI units.
 std::string depositCsvHeader(const std::vector<std::string>& speciesNames);
-/// One deposit.csv row at time t, numbers in shortest round-trip form.
-std::string depositCsvRow(double t, const DepositMetrics& m);
+/// One deposit.csv row at time t, numbers in shortest round-trip form (NaN as "nan");
+/// `impacts`: per species the impacts so far (none: count and mean 0).
+std::string depositCsvRow(double t, const DepositMetrics& m,
+                          std::span<const SpeedStats> impacts = {});
 /// height_map.csv: u,v,height [m] at the centre of every covered cell (HeightMap), rows by v
 /// then u; uncovered cells (height 0) are left out.
 std::string heightMapCsv(const HeightMap& map);

@@ -26,6 +26,17 @@ struct LinePlot {
 void writeLinePlot(std::span<const double> x, std::span<const Curve> curves, const LinePlot& plot,
                    const std::filesystem::path& path);
 
+/// One panel of a figure of line plots: its curves (against the figure's x) and labels.
+struct Panel {
+  LinePlot plot;
+  std::vector<Curve> curves;
+};
+
+/// The panels one above the other (800 x 300 pixels each) as a PNG at `path`, written as
+/// writeLinePlot's; a panel without a point stays blank; OutputError when no panel has one.
+void writeLinePanels(std::span<const double> x, std::span<const Panel> panels,
+                     const std::filesystem::path& path);
+
 /// What a heat map shows: values on an nx x ny grid of cell centres.
 struct HeatMap {
   std::string title, xLabel, yLabel, valueLabel;
