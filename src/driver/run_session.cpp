@@ -535,6 +535,8 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     const fs::path state = fs::path(res->file).replace_extension(".clusters");
     if (fs::is_regular_file(state, iec))
       tracker.restore(parseClusterState(readText(state, "--resume"), state.string()));
+    else // an older checkpoint: ids go on after the kept ones; the next frame's clusters appear
+      tracker.restore({.nextId = nextClusterId(clusterRows, eventRows), .members = {}});
     for (const auto& [t, file] : ck->run.frames) {
       pictures.push_back((out / file).replace_extension(".png"));
       pictureTimes.push_back(t);

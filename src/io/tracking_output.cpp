@@ -4,6 +4,7 @@
 #include "electrodem/io/output.hpp"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <sstream>
 
@@ -83,6 +84,30 @@ std::string keepFrameRows(std::string_view text, std::size_t frames) {
     if (c.size() > 1 && parseCell(c[1], frame) && frame < frames) kept += line + "\n";
   }
   return kept;
+}
+
+std::uint64_t nextClusterId(std::string_view clustersCsv, std::string_view eventsCsv) {
+  std::uint64_t next = 0;
+  auto see = [&](const std::string& cell) {
+    std::uint64_t id = 0;
+    if (parseCell(cell, id)) next = std::max(next, id + 1);
+  };
+  const std::array<std::string_view, 2> texts{clustersCsv, eventsCsv};
+  for (std::size_t k = 0; k < texts.size(); ++k) {
+    const bool events = k == 1; // its id is the 4th column, then the others
+    std::istringstream in{std::string(texts[k])};
+    std::string line;
+    std::getline(in, line); // the header
+    while (std::getline(in, line)) {
+      const std::vector<std::string> c = cells(line);
+      if (c.size() > 3) see(events ? c[3] : c[2]);
+      if (events && c.size() > 4) {
+        std::istringstream others(c[4]);
+        for (std::string id; others >> id;) see(id);
+      }
+    }
+  }
+  return next;
 }
 
 std::string impactsCsv(std::span<const Impact> impacts, const std::vector<std::string>& species) {

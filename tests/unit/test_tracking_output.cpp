@@ -44,6 +44,10 @@ TEST(TrackingOutput, ClusterRowsEventsAndTheKeptFrames) {
   EXPECT_EQ(clusterEventsCsvRows(0.5, 3, f), "0.5,3,merge,4,1 2\n");
   // A checkpoint that knows 4 frames (0 to 3) keeps the header and frame 3's row.
   EXPECT_EQ(keepFrameRows(rows, 4), clustersCsvHeader() + clustersCsvRows(0.5, 3, f));
+  // Numbering goes on after every id written (4 in the rows; 1 and 2 in the event).
+  EXPECT_EQ(nextClusterId(rows, clusterEventsCsvHeader()), 5u);
+  f.events[0].others = {1, 9};
+  EXPECT_EQ(nextClusterId(rows, clusterEventsCsvHeader() + clusterEventsCsvRows(0.5, 3, f)), 10u);
 }
 
 TEST(TrackingOutput, TrackerStateRoundTrip) {

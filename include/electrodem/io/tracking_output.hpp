@@ -6,6 +6,7 @@
 #include "electrodem/sim/impacts.hpp"
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
@@ -23,6 +24,10 @@ std::string clusterEventsCsvRows(double t, std::size_t frame, const ClusterFrame
 /// The header and the rows of a clusters.csv or cluster_events.csv text whose frame (the
 /// second column) is below `frames`: what a resumed run keeps.
 std::string keepFrameRows(std::string_view text, std::size_t frames);
+
+/// One more than the largest cluster id in a clusters.csv and a cluster_events.csv text (0
+/// when none): where a resumed run without the tracker's state goes on numbering.
+std::uint64_t nextClusterId(std::string_view clustersCsv, std::string_view eventsCsv);
 
 /// impacts.csv: id,species,t,speed,normal_speed (species by name), in the order they
 /// happened.
