@@ -20,7 +20,7 @@ struct ClusterInfo;
 /// What ClusterTracker tracks.
 struct ClusterTrackingOptions {
   /// Clusters of fewer particles are not tracked (nor written): a run of the paper's Example 4
-  /// has thousands of singletons per frame. 1 tracks every particle.
+  /// has thousands of singletons per frame. 1 (or 0) tracks every particle.
   std::size_t minSize = 2;
 };
 
