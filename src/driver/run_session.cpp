@@ -488,7 +488,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   for (std::size_t i = 0; i < sys.particles().size(); ++i)
     feedMass[sys.particles().species(i)] += sys.particles().mass(i);
   ImpactRecorder impacts(sys);
-  ClusterTracker tracker; // minSize 2: singletons are not tracked
+  ClusterTracker tracker(ClusterTrackingOptions{.minSize = sc.analysis.dropletMinSize});
   std::string clusterRows = clustersCsvHeader(), eventRows = clusterEventsCsvHeader();
   if (ck) {
     try {

@@ -877,6 +877,10 @@ const std::vector<Field<Scenario>>& analysisFields() {
                                      : "0 to " + std::to_string(s.walls.size() - 1)) +
                     ")");
       }),
+      integer<Scenario>("droplet_min_size", AT(analysis.dropletMinSize), 1, 1000000000,
+                        {"-", "the fewest particles of a cluster tracked as a droplet "
+                              "(clusters.csv, cluster_events.csv); 1 tracks single particles "
+                              "too"}),
       boolean<Scenario>("conductivity", AT(analysis.conductivity),
                         {"-", "compute the effective conductivity σ* of the final state at the end "
                               "of `run` (run.json's \"conductivity\")"}),

@@ -82,9 +82,10 @@ struct SpeciesPairSpec {
 /// [analysis]: the measures of the deposit (docs/analysis.md). One struct, so that further
 /// analyses add their keys here.
 struct AnalysisSettings {
-  double cellSize = 0.0;         ///< DepositOptions::cellSize [m] (0: automatic)
-  std::size_t substrateWall = 0; ///< DepositOptions::substrateWall, ConductivityOptions's
-  bool conductivity = false;     ///< compute sigma* at the end of `run`
+  double cellSize = 0.0;          ///< DepositOptions::cellSize [m] (0: automatic)
+  std::size_t substrateWall = 0;  ///< DepositOptions::substrateWall, ConductivityOptions's
+  bool conductivity = false;      ///< compute sigma* at the end of `run`
+  std::size_t dropletMinSize = 2; ///< ClusterTrackingOptions::minSize (clusters.csv)
   /// Axis, electrodes, tolerances (substrateWall and cellSize are copied from above on use:
   /// conductivityOptions()).
   ConductivityOptions conductivityOptions;
