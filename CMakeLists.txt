@@ -119,11 +119,13 @@ execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_S
 if(NOT electrodem_git_commit)
   set(electrodem_git_commit "unknown")
 endif()
-add_library(electrodem_driver src/driver/run_session.cpp)
+add_library(electrodem_driver src/driver/run_session.cpp src/driver/sweep.cpp)
 add_library(electrodem::driver ALIAS electrodem_driver)
 target_include_directories(electrodem_driver PUBLIC ${PROJECT_SOURCE_DIR}/include)
+# nlohmann_json: the sweep reads run.json and its manifest back (src/driver/sweep.cpp).
+find_package(nlohmann_json REQUIRED)
 target_link_libraries(electrodem_driver PUBLIC electrodem::io electrodem::render
-                      PRIVATE electrodem_warnings)
+                      PRIVATE nlohmann_json::nlohmann_json electrodem_warnings)
 # run.json records them; the CLI's --version shows the version (PUBLIC).
 target_compile_definitions(electrodem_driver PUBLIC ELECTRODEM_VERSION="${PROJECT_VERSION}"
                            PRIVATE ELECTRODEM_GIT_COMMIT="${electrodem_git_commit}")

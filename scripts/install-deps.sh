@@ -10,6 +10,7 @@ packages=(
   libbenchmark-dev
   libtomlplusplus-dev libcli11-dev
   libeigen3-dev
+  nlohmann-json3-dev
   libcairo2-dev fonts-dejavu-core pkg-config
   libplplot-dev plplot-driver-cairo
   clang-format

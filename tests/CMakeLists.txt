@@ -81,6 +81,11 @@ if(TARGET electrodem)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/on_exit.sh $<TARGET_FILE:electrodem>
                    ${CMAKE_CURRENT_BINARY_DIR}/cli/on_exit)
   set_tests_properties(cli.on_exit PROPERTIES LABELS cli TIMEOUT 300)
+  # electrodem sweep (issue 14): grid, jobs, skip, resume, a failing point, emit and collect.
+  add_test(NAME cli.sweep
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:electrodem>
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli/sweep)
+  set_tests_properties(cli.sweep PROPERTIES LABELS cli TIMEOUT 300)
   # The run driver's outputs, byte for byte as the CLI's before it (issue 13).
   add_test(NAME cli.byte_identical
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/byte_identical.sh $<TARGET_FILE:electrodem>

@@ -3,6 +3,7 @@
 // (electrodem/driver/run_session.hpp) runs a scenario into its output folder.
 #include "electrodem/core/error.hpp"
 #include "electrodem/driver/run_session.hpp"
+#include "electrodem/driver/sweep.hpp"
 #include "electrodem/io/scenario.hpp"
 
 #include <CLI/CLI.hpp>
@@ -155,6 +156,35 @@ int main(int argc, char** argv) {
   CLI::App* checkCmd = app.add_subcommand("check", "validate a scenario without running it");
   checkCmd->add_option("scenario", o.scenario, "scenario file (TOML)")->required();
   checkCmd->add_option("--set", o.overrides, "override a key (repeatable)");
+  driver::SweepRequest sw;
+  std::string emitDir, collectDir;
+  CLI::App* sweepCmd = app.add_subcommand(
+      "sweep", "run a scenario over a grid of --set values, in parallel, resumable "
+               "(docs/sweep.md)");
+  sweepCmd->add_option("scenario", sw.scenario, "scenario file (TOML); none with --collect");
+  sweepCmd->add_option("--vary", sw.vary,
+                       "KEY=v1,v2,...: a key (as --set takes it) and its values; repeatable: "
+                       "the grid of all combinations");
+  sweepCmd->add_flag("--zip", sw.zip, "the k-th values of every --vary together, not the grid");
+  sweepCmd->add_option("--set", sw.overrides, "override a key for every point (repeatable)");
+  sweepCmd->add_option("--out", sw.out, "sweep folder (default out/<scenario name>_sweep)");
+  sweepCmd->add_option("-j,--jobs", sw.jobs, "points run at once (default 1)")
+      ->check(CLI::PositiveNumber);
+  sweepCmd->add_option("--metric", sw.metrics,
+                       "a run.json number to plot (repeatable; default: deposited fraction, "
+                       "footprint area, mean thickness, largest overlap, steps)");
+  sweepCmd->add_option("--checkpoint-every", sw.checkpointEvery, "passed to every run")
+      ->check(CLI::Validator([](std::string& v) { return driver::checkCheckpointEvery(v); },
+                             "DURATION"));
+  sweepCmd->add_option("--series-every", sw.seriesEvery, "passed to every run")
+      ->check(CLI::PositiveNumber);
+  sweepCmd->add_flag("--retry-failed", sw.retryFailed, "run the points that failed again");
+  sweepCmd->add_option("--emit", emitDir,
+                       "write one resolved scenario per point, sweep.json and a Slurm job-array "
+                       "script sweep.slurm into DIR; run nothing");
+  sweepCmd->add_option("--collect", collectDir,
+                       "gather the points of the sweep in DIR into DIR/sweep.csv and the plots");
+  sweepCmd->add_flag("-q,--quiet", sw.quiet, "no progress bar or lines");
   app.footer(
       "Examples:\n"
       "  electrodem run scenarios/example4_field_ionization.toml\n"
@@ -162,6 +192,8 @@ int main(int argc, char** argv) {
       "  electrodem check scenarios/example3_ionization.toml\n"
       "  electrodem run scenarios/quickstart.toml --checkpoint-every 0.05s --out out/q\n"
       "  electrodem run --resume out/q\n"
+      "  electrodem sweep scenarios/quickstart.toml --vary electric.E=[-50,0,0],[-100,0,0] \\\n"
+      "      --vary scenario.seed=1,2 --jobs 2 --out out/qs\n"
       "Exit codes: 0 success, 2 bad input (also an output folder that cannot be created or\n"
       "written), 3 numerical failure (NaN/Inf, dt below integrator.dt_min, a particle leaving\n"
       "[domain] with on_exit = \"error\"; on_exit = \"remove\" removes it and counts it lost;\n"
@@ -180,6 +212,22 @@ int main(int argc, char** argv) {
     return code == 0 ? kExitOk : kExitBadInput;
   }
   try {
+    if (sweepCmd->parsed()) {
+      if (!emitDir.empty() && !collectDir.empty())
+        throw InvalidArgument("sweep: give --emit DIR or --collect DIR, not both");
+      if ((!emitDir.empty() || !collectDir.empty()) && !sw.out.empty())
+        throw InvalidArgument("sweep: --emit and --collect name the sweep folder: give no --out");
+      sw.emit = !emitDir.empty();
+      sw.collect = !collectDir.empty();
+      if (sw.emit) sw.out = emitDir;
+      if (sw.collect) sw.out = collectDir;
+      sw.program = fs::read_symlink("/proc/self/exe"); // the points run with this very program
+      gRunning = true; // a signal is forwarded to the runs, which checkpoint and stop
+      driver::SweepHooks sh;
+      sh.stopRequested = [] { return gInterrupted.load() != 0; };
+      sh.stopSignal = [] { return gInterrupted.load(); };
+      return driver::runSweep(sw, sh);
+    }
     return checkCmd->parsed() ? check(o) : run(o);
   } catch (const InvalidArgument& e) { // ScenarioError and bad parameters: nothing ran
     std::cerr << "electrodem: " << e.what() << "\n";

@@ -1,0 +1,1010 @@
+// Parameter sweeps (issue 14, deliverable 4; docs/sweep.md). The points run as child processes
+// of the same program (`electrodem run`), so a point is exactly a run: its folder, its lock, its
+// checkpoints and its run.json, and a crash of one run never takes the sweep down.
+#include "electrodem/driver/sweep.hpp"
+
+#include "electrodem/core/error.hpp"
+#include "electrodem/driver/run_session.hpp"
+#include "electrodem/io/checkpoint.hpp"
+#include "electrodem/io/output.hpp"
+#include "electrodem/io/output_folder.hpp"
+#include "electrodem/io/scenario.hpp"
+#include "electrodem/render/plots.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <spawn.h>
+#include <sstream>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+extern char** environ; // NOLINT: POSIX, for the children's environment
+
+namespace electrodem::driver {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+namespace {
+
+/// The manifest's name and format (docs/sweep.md).
+constexpr const char* kManifest = "sweep.json";
+constexpr int kManifestVersion = 1;
+/// run.json and sweep.json are small; anything larger is not ours.
+constexpr std::uintmax_t kMaxJsonBytes = 64U << 20U;
+
+/// A file's text, or nothing when it is not a readable regular file of at most kMaxJsonBytes.
+std::optional<std::string> readSmallFile(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) > kMaxJsonBytes || ec)
+    return std::nullopt;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  return buf.str();
+}
+
+/// The last non-empty line of a file (at most its last 4 KiB are read), "" when none.
+std::string lastLine(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return {};
+  const std::streamoff size = in.tellg();
+  const std::streamoff from = std::max<std::streamoff>(0, size - 4096);
+  in.seekg(from);
+  std::string tail(static_cast<std::size_t>(size - from), '\0');
+  in.read(tail.data(), static_cast<std::streamsize>(tail.size()));
+  while (!tail.empty() && (tail.back() == '\n' || tail.back() == '\r' || tail.back() == ' '))
+    tail.pop_back();
+  const std::size_t nl = tail.find_last_of('\n');
+  return nl == std::string::npos ? (from == 0 ? tail : std::string()) : tail.substr(nl + 1);
+}
+
+/// The simulated time of a running point: the t column (the second) of the last complete row of
+/// its timeseries.csv, which the run rewrites every 2 s of wall time (TimeSeriesWriter): cheap,
+/// and nothing the run has to add. 0 when there is none yet.
+double seriesTime(const fs::path& dir) {
+  const std::string line = lastLine(dir / "timeseries.csv");
+  const std::size_t comma = line.find(',');
+  if (comma == std::string::npos || line.starts_with("step")) return 0.0;
+  const double t = std::strtod(line.c_str() + comma + 1, nullptr);
+  return std::isfinite(t) ? t : 0.0;
+}
+
+bool hasCheckpoint(const fs::path& dir) {
+  std::error_code ec;
+  fs::directory_iterator it(dir / "checkpoints", ec);
+  for (; !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.starts_with("checkpoint_") && name.ends_with(".edc")) return true;
+  }
+  return false;
+}
+
+/// A value as a number when the whole text is one (TOML's 1e9, 0.5, -3), else nothing.
+std::optional<double> numericValue(const std::string& v) {
+  if (v.empty()) return std::nullopt;
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (end != v.c_str() + v.size() || !std::isfinite(x)) return std::nullopt;
+  return x;
+}
+
+std::string csvCell(std::string_view s) {
+  std::string one(s);
+  std::replace_if(
+      one.begin(), one.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
+  if (one.find_first_of(",\"") == std::string::npos) return one;
+  std::string q = "\"";
+  for (const char c : one) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+void flattenInto(const json& j, const std::string& prefix, std::vector<Metric>& out) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it)
+      flattenInto(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
+  } else if (j.is_array()) {
+    for (std::size_t k = 0; k < j.size(); ++k)
+      flattenInto(j[k], prefix + "." + std::to_string(k), out);
+  } else if (j.is_boolean()) {
+    out.emplace_back(prefix, j.get<bool>() ? 1.0 : 0.0);
+  } else if (j.is_number()) {
+    out.emplace_back(prefix, j.get<double>());
+  } else if (j.is_null()) {
+    out.emplace_back(prefix, std::nullopt);
+  } // strings are not metrics
+}
+
+std::string describePoint(const std::vector<SweepAxis>& axes, const SweepPoint& p) {
+  std::string s;
+  for (std::size_t a = 0; a < axes.size(); ++a)
+    s += (a ? ", " : "") + axes[a].key + "=" + p.values[a];
+  return s;
+}
+
+} // namespace
+
+SweepAxis parseVary(std::string_view text) {
+  const std::size_t eq = text.find('=');
+  auto bad = [&](const std::string& why) {
+    return InvalidArgument("--vary " + std::string(text) + ": " + why +
+                           "; accepted: KEY=v1,v2,... with a scenario key as --set takes it "
+                           "(e.g. --vary contact.E=1e8,1e9)");
+  };
+  if (eq == std::string_view::npos || eq == 0) throw bad("no KEY= before the values");
+  SweepAxis axis;
+  axis.key = std::string(text.substr(0, eq));
+  if (axis.key.find_first_of(" \t,") != std::string::npos)
+    throw bad("the key holds a blank or ','");
+  // Split at commas outside [], {} and quotes: a value may be a TOML array or string.
+  std::string cur;
+  int depth = 0;
+  char quote = 0;
+  const std::string_view values = text.substr(eq + 1);
+  for (std::size_t k = 0; k <= values.size(); ++k) {
+    const char c = k < values.size() ? values[k] : ',';
+    if (k < values.size() && quote) {
+      if (c == quote) quote = 0;
+    } else if (k < values.size() && (c == '"' || c == '\'')) {
+      quote = c;
+    } else if (c == '[' || c == '{') {
+      ++depth;
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    } else if (c == ',' && depth == 0) {
+      if (cur.empty()) throw bad("an empty value");
+      if (std::find(axis.values.begin(), axis.values.end(), cur) != axis.values.end())
+        throw bad("the value " + cur + " is given twice");
+      axis.values.push_back(cur);
+      cur.clear();
+      continue;
+    }
+    cur += c;
+  }
+  if (quote || depth != 0) throw bad("an unclosed quote or bracket");
+  return axis;
+}
+
+std::vector<SweepPoint> expandSweep(const std::vector<SweepAxis>& axes, bool zip) {
+  if (axes.empty())
+    throw InvalidArgument("sweep: no --vary given; accepted: at least one --vary KEY=v1,v2,...");
+  for (std::size_t a = 0; a < axes.size(); ++a)
+    for (std::size_t b = 0; b < a; ++b)
+      if (axes[a].key == axes[b].key)
+        throw InvalidArgument("--vary " + axes[a].key +
+                              " is given twice; accepted: each key once (its values in one list)");
+  std::vector<SweepPoint> points;
+  if (zip) {
+    for (const SweepAxis& ax : axes)
+      if (ax.values.size() != axes[0].values.size())
+        throw InvalidArgument("--zip: --vary " + axes[0].key + " has " +
+                              std::to_string(axes[0].values.size()) + " values and --vary " +
+                              ax.key + " has " + std::to_string(ax.values.size()) +
+                              "; accepted: lists of the same length (the k-th values go together)");
+    for (std::size_t k = 0; k < axes[0].values.size(); ++k) {
+      SweepPoint p;
+      p.index = k;
+      for (const SweepAxis& ax : axes) p.values.push_back(ax.values[k]);
+      points.push_back(std::move(p));
+    }
+    return points;
+  }
+  std::vector<std::size_t> at(axes.size(), 0);
+  for (std::size_t index = 0;; ++index) {
+    SweepPoint p;
+    p.index = index;
+    for (std::size_t a = 0; a < axes.size(); ++a) p.values.push_back(axes[a].values[at[a]]);
+    points.push_back(std::move(p));
+    std::size_t a = axes.size();
+    while (a > 0 && ++at[a - 1] == axes[a - 1].values.size()) at[--a] = 0; // the last fastest
+    if (a == 0) return points;
+  }
+}
+
+std::vector<std::string> pointOverrides(const std::vector<SweepAxis>& axes, const SweepPoint& p) {
+  std::vector<std::string> out;
+  for (std::size_t a = 0; a < axes.size(); ++a) out.push_back(axes[a].key + "=" + p.values[a]);
+  return out;
+}
+
+std::string sanitizeName(std::string_view text, std::size_t maxLength) {
+  std::string s;
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    const bool keep =
+        std::isalnum(u) || c == '.' || c == '_' || c == '+' || c == '-' || c == '=' || c == '~';
+    s += keep && u < 128 ? c : '_';
+  }
+  if (s.empty()) s = "_";
+  if (s[0] == '.' || s[0] == '~') s[0] = '_'; // no ".", "..", hidden name nor ~user
+  maxLength = std::max<std::size_t>(maxLength, 16);
+  if (s.size() > maxLength) {
+    char tag[16];
+    std::snprintf(tag, sizeof tag, "~%08llx",
+                  static_cast<unsigned long long>(fnv1a64(text) & 0xffffffffULL));
+    s = s.substr(0, maxLength - std::strlen(tag)) + tag;
+  }
+  return s;
+}
+
+void assignFolders(const std::vector<SweepAxis>& axes, std::vector<SweepPoint>& points) {
+  std::set<std::string> taken; // lower case: a case-insensitive file system folds them
+  auto lower = [](std::string s) {
+    for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+  };
+  for (SweepPoint& p : points) {
+    std::string name;
+    for (std::size_t a = 0; a < axes.size(); ++a)
+      name += (a ? "_" : "") + axes[a].key + "=" + p.values[a];
+    const std::string base = sanitizeName(name);
+    std::string candidate = base;
+    for (int n = 2; taken.count(lower(candidate)) != 0; ++n)
+      candidate = sanitizeName(base + "~" + std::to_string(n), base.size() + 8);
+    taken.insert(lower(candidate));
+    p.folder = candidate;
+  }
+}
+
+std::vector<Metric> flattenRunJson(std::string_view text) {
+  json j = json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object())
+    throw InvalidArgument("run.json: not a JSON object; accepted: run.json as a run writes it");
+  j.erase("exit_code");
+  j.erase("lost_ids");
+  std::vector<Metric> out;
+  flattenInto(j, "", out);
+  if (j.contains("deposit") && j["deposit"].is_object()) {
+    const json& d = j["deposit"];
+    auto num = [&](const char* k) {
+      return d.contains(k) && d[k].is_number() ? d[k].get<double>() : 0.0;
+    };
+    const double all = num("deposited") + num("in_flight") + num("lost");
+    out.emplace_back("deposit.deposited_fraction",
+                     all > 0 ? std::optional<double>(num("deposited") / all) : std::nullopt);
+  }
+  return out;
+}
+
+PointStatus readPointStatus(const fs::path& dir) {
+  PointStatus s;
+  const bool checkpoint = hasCheckpoint(dir);
+  const std::optional<std::string> text = readSmallFile(dir / "run.json");
+  json j = text ? json::parse(*text, nullptr, false) : json();
+  if (!text || j.is_discarded() || !j.is_object()) {
+    s.state = checkpoint ? PointState::Resumable : PointState::NotRun;
+    s.status = checkpoint ? "unfinished" : "not run";
+    s.message = lastLine(dir / "run.log");
+    return s;
+  }
+  s.status = j.value("exit_status", std::string("unknown"));
+  s.message = j.value("message", std::string());
+  if (j.contains("exit_code") && j["exit_code"].is_number_integer())
+    s.exitCode = j["exit_code"].get<int>();
+  if (j.contains("wall_time_s") && j["wall_time_s"].is_number())
+    s.wallSeconds = j["wall_time_s"].get<double>();
+  s.metrics = flattenRunJson(*text);
+  if (s.status == "success")
+    s.state = PointState::Finished;
+  else if (s.status == "interrupted")
+    s.state = checkpoint ? PointState::Resumable : PointState::NotRun;
+  else
+    s.state = PointState::Failed;
+  return s;
+}
+
+std::vector<std::string> metricColumns(const std::vector<SweepRow>& rows,
+                                       const std::vector<std::string>& expected) {
+  std::vector<std::string> cols = expected;
+  std::set<std::string> seen(cols.begin(), cols.end());
+  for (const SweepRow& r : rows)
+    for (const Metric& m : r.status.metrics)
+      if (m.first != "wall_time_s" && seen.insert(m.first).second) cols.push_back(m.first);
+  cols.erase(std::remove(cols.begin(), cols.end(), "wall_time_s"), cols.end()); // its own column
+  return cols;
+}
+
+std::string sweepCsv(const std::vector<SweepAxis>& axes, const std::vector<SweepRow>& rows,
+                     const std::vector<std::string>& metricCols) {
+  std::string out;
+  // Appended piece by piece: GCC 12's -Wrestrict misfires on "," + std::string.
+  auto cell = [&out](std::string_view v, bool first = false) {
+    if (!first) out += ',';
+    out += v;
+  };
+  cell("point,folder", true);
+  for (const SweepAxis& ax : axes) cell(csvCell(ax.key));
+  cell("status,exit_code,wall_time_s");
+  for (const std::string& m : metricCols) cell(csvCell(m));
+  cell("message\n");
+  for (const SweepRow& r : rows) {
+    cell(std::to_string(r.point.index), true);
+    cell(csvCell(r.point.folder));
+    for (const std::string& v : r.point.values) cell(csvCell(v));
+    cell(csvCell(r.status.status));
+    cell(r.status.exitCode ? std::to_string(*r.status.exitCode) : std::string());
+    cell(r.status.wallSeconds ? formatNumber(*r.status.wallSeconds) : std::string());
+    for (const std::string& m : metricCols) {
+      const auto it = std::find_if(r.status.metrics.begin(), r.status.metrics.end(),
+                                   [&](const Metric& x) { return x.first == m; });
+      cell(it != r.status.metrics.end() && it->second ? formatNumber(*it->second) : std::string());
+    }
+    cell(csvCell(r.status.message));
+    out += '\n';
+  }
+  return out;
+}
+
+std::vector<std::string> defaultSweepMetrics() {
+  return {"deposit.deposited_fraction", "deposit.footprint_area_m2", "deposit.mean_thickness_m",
+          "deposit.largest_overlap", "steps"};
+}
+
+namespace {
+
+/// A sweep as its manifest holds it.
+struct Sweep {
+  fs::path dir;
+  std::string scenario;
+  std::string scenarioHash; ///< of the resolved base scenario (the file with the common --set)
+  std::vector<std::string> common; ///< --set for every point
+  bool zip = false;
+  std::vector<SweepAxis> axes;
+  std::vector<SweepPoint> points;
+  std::vector<double> durations;            ///< per point [s] (not in the manifest)
+  std::vector<std::string> expectedMetrics; ///< run.json's numbers for this scenario
+  std::vector<std::string> plotMetrics;
+};
+
+json manifestJson(const Sweep& s, const std::vector<SweepRow>* rows) {
+  json m;
+  m["format"] = "electrodem sweep";
+  m["version"] = kManifestVersion;
+  m["scenario"] = s.scenario;
+  m["scenario_fnv1a64"] = s.scenarioHash;
+  m["set"] = s.common;
+  m["mode"] = s.zip ? "zip" : "grid";
+  json vary = json::array();
+  for (const SweepAxis& ax : s.axes) vary.push_back({{"key", ax.key}, {"values", ax.values}});
+  m["vary"] = vary;
+  m["metric_columns"] = s.expectedMetrics;
+  m["plot_metrics"] = s.plotMetrics;
+  json points = json::array();
+  for (const SweepPoint& p : s.points) {
+    json values;
+    for (std::size_t a = 0; a < s.axes.size(); ++a) values[s.axes[a].key] = p.values[a];
+    json entry{{"index", p.index}, {"folder", "points/" + p.folder}, {"values", values}};
+    if (rows) {
+      const PointStatus& st = (*rows)[p.index].status;
+      entry["status"] = st.status;
+      entry["exit_code"] = st.exitCode ? json(*st.exitCode) : json(nullptr);
+      entry["message"] = st.message;
+    }
+    points.push_back(entry);
+  }
+  m["points"] = points;
+  return m;
+}
+
+/// The sweep DIR's manifest read back (--collect, and the check that a re-run is the same sweep).
+Sweep readManifest(const fs::path& dir) {
+  const fs::path file = dir / kManifest;
+  const std::optional<std::string> text = readSmallFile(file);
+  if (!text)
+    throw InvalidArgument("sweep " + dir.string() + ": no readable " + file.string() +
+                          "; accepted: a folder written by electrodem sweep (--out or --emit)");
+  const json m = json::parse(*text, nullptr, false);
+  auto bad = [&](const std::string& why) {
+    return InvalidArgument(file.string() + ": " + why +
+                           "; accepted: the manifest as electrodem sweep wrote it");
+  };
+  if (m.is_discarded() || !m.is_object() || m.value("format", "") != "electrodem sweep")
+    throw bad("not a sweep manifest");
+  if (m.value("version", 0) != kManifestVersion)
+    throw bad("version " + std::to_string(m.value("version", 0)) + " (this program reads " +
+              std::to_string(kManifestVersion) + ")");
+  Sweep s;
+  s.dir = dir;
+  try {
+    s.scenario = m.at("scenario").get<std::string>();
+    s.scenarioHash = m.at("scenario_fnv1a64").get<std::string>();
+    s.common = m.at("set").get<std::vector<std::string>>();
+    s.zip = m.at("mode").get<std::string>() == "zip";
+    for (const json& ax : m.at("vary"))
+      s.axes.push_back(
+          {ax.at("key").get<std::string>(), ax.at("values").get<std::vector<std::string>>()});
+    s.expectedMetrics = m.at("metric_columns").get<std::vector<std::string>>();
+    s.plotMetrics = m.at("plot_metrics").get<std::vector<std::string>>();
+    for (const json& pj : m.at("points")) {
+      SweepPoint p;
+      p.index = s.points.size();
+      for (const SweepAxis& ax : s.axes)
+        p.values.push_back(pj.at("values").at(ax.key).get<std::string>());
+      const std::string folder = pj.at("folder").get<std::string>();
+      // The folder is ours (points/NAME, sanitised): anything else is not followed.
+      if (!folder.starts_with("points/") || sanitizeName(folder.substr(7)) != folder.substr(7))
+        throw bad("point " + std::to_string(p.index) + " has the folder " + folder);
+      p.folder = folder.substr(7);
+      s.points.push_back(std::move(p));
+    }
+  } catch (const json::exception& e) {
+    throw bad(e.what());
+  }
+  return s;
+}
+
+/// The column names of run.json for a scenario: runJson of an empty run with the scenario's
+/// species (and lost with removal), flattened; so that sweep.csv has every column even when no
+/// point has finished, and --metric is checked before anything runs.
+std::vector<std::string> expectedMetrics(const io::Scenario& sc) {
+  RunInfo info;
+  info.removal = sc.domain && sc.domain->onExit == OnExit::Remove;
+  DepositMetrics d;
+  const std::size_t n = sc.species.size();
+  d.depositedCount.assign(n, 0);
+  d.inFlightCount.assign(n, 0);
+  d.depositedMass.assign(n, 0.0);
+  d.inFlightMass.assign(n, 0.0);
+  if (info.removal) d.lost = 0;
+  std::vector<std::string> names;
+  for (const Species& sp : sc.species) names.push_back(sp.name);
+  info.deposit = depositJson(d, names);
+  std::vector<std::string> cols;
+  for (const Metric& m : flattenRunJson(runJson(info)))
+    if (m.first != "wall_time_s") cols.push_back(m.first);
+  return cols;
+}
+
+/// Everything up front: the axes, the points, every point's scenario read with its overrides
+/// (a typo fails here, before any run), the metrics.
+Sweep prepare(const SweepRequest& r, fs::path dir) {
+  Sweep s;
+  s.scenario = r.scenario;
+  s.common = r.overrides;
+  s.zip = r.zip;
+  for (const std::string& v : r.vary) s.axes.push_back(parseVary(v));
+  s.points = expandSweep(s.axes, r.zip);
+  assignFolders(s.axes, s.points);
+  const io::Scenario base = io::loadScenario(r.scenario, r.overrides);
+  char hash[24];
+  std::snprintf(hash, sizeof hash, "%016llx",
+                static_cast<unsigned long long>(fnv1a64(io::resolvedToml(base))));
+  s.scenarioHash = hash;
+  for (const SweepPoint& p : s.points) {
+    std::vector<std::string> overrides = r.overrides;
+    for (const std::string& o : pointOverrides(s.axes, p)) overrides.push_back(o);
+    try {
+      s.durations.push_back(io::loadScenario(r.scenario, overrides).duration);
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument("sweep point " + std::to_string(p.index) + " (" +
+                            describePoint(s.axes, p) + "): " + e.what());
+    }
+  }
+  s.expectedMetrics = expectedMetrics(base);
+  s.plotMetrics = r.metrics.empty() ? defaultSweepMetrics() : r.metrics;
+  for (const std::string& m : s.plotMetrics)
+    if (std::find(s.expectedMetrics.begin(), s.expectedMetrics.end(), m) ==
+            s.expectedMetrics.end() &&
+        m != "wall_time_s") {
+      std::string list;
+      for (const std::string& c : s.expectedMetrics) list += (list.empty() ? "" : ", ") + c;
+      throw InvalidArgument("--metric " + m +
+                            ": run.json of this scenario has no such number; "
+                            "accepted: wall_time_s, " +
+                            list);
+    }
+  s.dir = dir.empty() ? fs::path("out") / (sanitizeName(base.name) + "_sweep") : dir;
+  return s;
+}
+
+/// A sweep folder that holds a manifest must hold this very sweep (the same resolved scenario,
+/// --set, mode and --vary lists): resuming another sweep's points would mix two studies.
+void checkSameSweep(const Sweep& s) {
+  std::error_code ec;
+  if (!fs::exists(s.dir / kManifest, ec)) return;
+  const Sweep old = readManifest(s.dir);
+  auto describe = [](const Sweep& w) {
+    std::string d = "scenario " + w.scenario + " (resolved FNV-1a " + w.scenarioHash + ")";
+    for (const std::string& o : w.common) d += " --set " + o;
+    if (w.zip) d += " --zip";
+    for (const SweepAxis& ax : w.axes) {
+      d += " --vary " + ax.key + "=";
+      for (std::size_t k = 0; k < ax.values.size(); ++k) d += (k ? "," : "") + ax.values[k];
+    }
+    return d;
+  };
+  const bool same = old.scenarioHash == s.scenarioHash && old.common == s.common &&
+                    old.zip == s.zip && old.axes.size() == s.axes.size() &&
+                    std::equal(old.axes.begin(), old.axes.end(), s.axes.begin(),
+                               [](const SweepAxis& a, const SweepAxis& b) {
+                                 return a.key == b.key && a.values == b.values;
+                               });
+  if (!same)
+    throw InvalidArgument("sweep folder " + s.dir.string() + " holds another sweep: " +
+                          describe(old) + "; this one is " + describe(s) +
+                          "; accepted: the same sweep (to resume it), or another --out");
+}
+
+/// sweep.csv, the manifest with the statuses, and the plots, from the rows.
+void writeResults(const Sweep& s, const std::vector<SweepRow>& rows, bool quiet) {
+  const std::vector<std::string> cols = metricColumns(rows, s.expectedMetrics);
+  writeFileAtomically(s.dir / "sweep.csv", sweepCsv(s.axes, rows, cols));
+  writeFileAtomically(s.dir / kManifest, manifestJson(s, &rows).dump(2) + "\n");
+  auto value = [&](const SweepRow& r, const std::string& m) {
+    if (m == "wall_time_s") return r.status.wallSeconds.value_or(std::nan(""));
+    for (const Metric& x : r.status.metrics)
+      if (x.first == m) return x.second.value_or(std::nan(""));
+    return std::nan("");
+  };
+  // An axis' abscissae: its values as numbers when all are (and distinct), else 0, 1, 2, ...
+  auto abscissae = [](const SweepAxis& ax) {
+    std::vector<double> x;
+    for (std::size_t k = 0; k < ax.values.size(); ++k) {
+      const std::optional<double> v = numericValue(ax.values[k]);
+      if (!v) {
+        x.clear();
+        break;
+      }
+      x.push_back(*v);
+    }
+    std::vector<double> sorted = x;
+    std::sort(sorted.begin(), sorted.end());
+    if (x.empty() || std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+      x.resize(ax.values.size());
+      for (std::size_t k = 0; k < x.size(); ++k) x[k] = static_cast<double>(k);
+      return std::make_pair(x, false);
+    }
+    return std::make_pair(x, true);
+  };
+  const fs::path plots = s.dir / "plots";
+  fs::create_directories(plots);
+  auto attempt = [&](const fs::path& file, auto&& draw) {
+    try {
+      draw(file);
+    } catch (const std::exception& e) {
+      if (!quiet)
+        std::cerr << "electrodem: sweep: no plot " << file.string() << ": " << e.what() << "\n";
+    }
+  };
+  for (std::size_t a = 0; a < s.axes.size(); ++a) {
+    const auto [x, numeric] = abscissae(s.axes[a]);
+    const std::string xLabel = s.axes[a].key + (numeric ? "" : " (value index)");
+    // Sorted by abscissa; one curve per combination of the other axes' values (the grid), or
+    // a single curve (one axis, or zipped lists).
+    std::vector<std::size_t> order(x.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t i, std::size_t j) { return x[i] < x[j]; });
+    std::vector<double> xs;
+    for (const std::size_t k : order) xs.push_back(x[k]);
+    for (const std::string& m : s.plotMetrics) {
+      std::map<std::string, std::vector<double>> curves; // label -> y per sorted value
+      std::vector<std::string> labels;
+      for (const SweepRow& r : rows) {
+        std::string label;
+        if (!s.zip)
+          for (std::size_t b = 0; b < s.axes.size(); ++b)
+            if (b != a)
+              label += (label.empty() ? "" : ", ") + s.axes[b].key + " = " + r.point.values[b];
+        if (!curves.count(label)) {
+          curves[label].assign(xs.size(), std::nan(""));
+          labels.push_back(label);
+        }
+        const std::size_t k = static_cast<std::size_t>(
+            std::find(s.axes[a].values.begin(), s.axes[a].values.end(), r.point.values[a]) -
+            s.axes[a].values.begin());
+        const std::size_t pos =
+            static_cast<std::size_t>(std::find(order.begin(), order.end(), k) - order.begin());
+        if (pos < xs.size()) curves[label][pos] = value(r, m);
+      }
+      std::vector<render::Curve> cs;
+      for (const std::string& l : labels)
+        cs.push_back({.y = curves[l], .label = l.empty() ? m : l});
+      attempt(plots / (sanitizeName(m + "_vs_" + s.axes[a].key) + ".png"), [&](const fs::path& f) {
+        render::writeLinePlot(xs, cs,
+                              render::LinePlot{.title = m + " against " + s.axes[a].key,
+                                               .xLabel = xLabel,
+                                               .yLabel = m,
+                                               .logY = false,
+                                               .markers = true},
+                              f);
+      });
+    }
+  }
+  if (s.zip || s.axes.size() != 2) return;
+  // Two axes of a grid: a heat map per metric, cells in increasing abscissa order.
+  const auto [x0, n0] = abscissae(s.axes[0]);
+  const auto [x1, n1] = abscissae(s.axes[1]);
+  auto sortedIndex = [](const std::vector<double>& x) {
+    std::vector<std::size_t> order(x.size()), pos(x.size());
+    for (std::size_t k = 0; k < x.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t i, std::size_t j) { return x[i] < x[j]; });
+    for (std::size_t k = 0; k < x.size(); ++k) pos[order[k]] = k;
+    return pos;
+  };
+  const std::vector<std::size_t> p0 = sortedIndex(x0), p1 = sortedIndex(x1);
+  for (const std::string& m : s.plotMetrics) {
+    render::HeatMap map{.title = m,
+                        .xLabel = s.axes[0].key + (n0 ? "" : " (value index)"),
+                        .yLabel = s.axes[1].key + (n1 ? "" : " (value index)"),
+                        .valueLabel = m,
+                        .x = {},
+                        .y = {},
+                        .value = std::vector<double>(x0.size() * x1.size(), std::nan(""))};
+    map.x = x0;
+    map.y = x1;
+    std::sort(map.x.begin(), map.x.end());
+    std::sort(map.y.begin(), map.y.end());
+    for (const SweepRow& r : rows) {
+      const std::size_t i = r.point.index / x1.size(), j = r.point.index % x1.size();
+      map.value[p0[i] + x0.size() * p1[j]] = value(r, m);
+    }
+    attempt(plots / (sanitizeName(m + "_map") + ".png"),
+            [&](const fs::path& f) { render::writeHeatMap(map, f); });
+  }
+}
+
+/// The rows of every point from its folder.
+std::vector<SweepRow> rowsFromFolders(const Sweep& s) {
+  std::vector<SweepRow> rows;
+  for (const SweepPoint& p : s.points)
+    rows.push_back({p, readPointStatus(s.dir / "points" / p.folder)});
+  return rows;
+}
+
+int exitFor(const std::vector<SweepRow>& rows) {
+  for (const SweepRow& r : rows)
+    if (r.status.state != PointState::Finished) return kExitSomePointsFailed;
+  return kExitOk;
+}
+
+std::string shellQuote(const std::string& s) {
+  std::string q = "'";
+  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+/// The options every point's run gets from the sweep.
+std::vector<std::string> runOptions(const SweepRequest& r) {
+  std::vector<std::string> o{"--quiet"};
+  if (!r.checkpointEvery.empty()) o.insert(o.end(), {"--checkpoint-every", r.checkpointEvery});
+  return o;
+}
+
+int emit(const SweepRequest& r, const Sweep& s) {
+  for (const SweepPoint& p : s.points) {
+    std::vector<std::string> overrides = r.overrides;
+    for (const std::string& o : pointOverrides(s.axes, p)) overrides.push_back(o);
+    const fs::path dir = s.dir / "points" / p.folder;
+    fs::create_directories(dir);
+    writeFileAtomically(dir / "scenario.toml",
+                        io::resolvedToml(io::loadScenario(r.scenario, overrides)));
+  }
+  const fs::path abs = fs::absolute(s.dir).lexically_normal();
+  std::string opts;
+  for (const std::string& o : runOptions(r)) opts += " " + shellQuote(o);
+  std::string series = r.seriesEvery ? " --series-every " + std::to_string(r.seriesEvery) : "";
+  std::string folders;
+  for (const SweepPoint& p : s.points) folders += "  " + shellQuote(p.folder) + "\n";
+  const std::size_t n = s.points.size();
+  const std::string script =
+      "#!/usr/bin/env bash\n"
+      "# electrodem sweep: " +
+      std::to_string(n) + " points of " + s.scenario +
+      " (docs/sweep.md).\n"
+      "# Submit:   sbatch " +
+      abs.string() +
+      "/sweep.slurm\n"
+      "# Resubmit the same way after a time limit or a failed node: a point that ran to its end\n"
+      "# (success or failure) returns at once, an interrupted one resumes from its checkpoint,\n"
+      "# the others start. Then: electrodem sweep --collect " +
+      abs.string() +
+      "\n"
+      "# A task is also run by hand: SLURM_ARRAY_TASK_ID=3 bash sweep.slurm\n"
+      "#SBATCH --job-name=electrodem-sweep\n"
+      "#SBATCH --array=0-" +
+      std::to_string(n - 1) +
+      "\n"
+      "#SBATCH --ntasks=1\n"
+      "# SIGTERM 2 minutes before the time limit: the run checkpoints and stops (exit 143).\n"
+      "#SBATCH --signal=B:TERM@120\n"
+      "set -euo pipefail\n"
+      "sweep=\"${ELECTRODEM_SWEEP_DIR:-" +
+      abs.string() +
+      "}\"\n"
+      "electrodem=\"${ELECTRODEM:-" +
+      fs::absolute(r.program).string() +
+      "}\"\n"
+      "folders=(\n" +
+      folders +
+      ")\n"
+      "i=\"${SLURM_ARRAY_TASK_ID:?run with sbatch, or set SLURM_ARRAY_TASK_ID}\"\n"
+      "point=\"$sweep/points/${folders[$i]}\"\n"
+      "if [ -f \"$point/run.json\" ] && ! grep -q '\"exit_status\": \"interrupted\"' "
+      "\"$point/run.json\"; then\n"
+      "  echo \"point $i: ran already ($point/run.json); delete that file to run it again\"\n"
+      "  exit 0\n"
+      "fi\n"
+      "exec >>\"$point/run.log\" 2>&1\n"
+      "if compgen -G \"$point/checkpoints/checkpoint_*.edc\" >/dev/null; then\n"
+      "  exec \"$electrodem\" run --resume \"$point\"" +
+      opts +
+      "\n"
+      "fi\n"
+      "exec \"$electrodem\" run \"$point/scenario.toml\" --out \"$point\"" +
+      opts + series + "\n";
+  writeFileAtomically(s.dir / "sweep.slurm", script);
+  writeFileAtomically(s.dir / kManifest, manifestJson(s, nullptr).dump(2) + "\n");
+  if (!r.quiet)
+    std::cerr << "electrodem: sweep: " << n << " points written to " << s.dir.string()
+              << "; submit with: sbatch " << (s.dir / "sweep.slurm").string()
+              << "; then: electrodem sweep --collect " << s.dir.string() << "\n";
+  return kExitOk;
+}
+
+/// The progress of the whole sweep: a bar with an ETA on a terminal, a line per finished point.
+class SweepProgress {
+public:
+  SweepProgress(bool bar, bool lines, double total, std::size_t points)
+      : bar_(bar), lines_(lines), total_(total), points_(points),
+        start_(std::chrono::steady_clock::now()) {}
+  void line(const std::string& text) {
+    if (!lines_ && !bar_) return;
+    if (bar_) std::fputs("\r\033[K", stderr);
+    std::fprintf(stderr, "%s\n", text.c_str());
+    drawn_ = -1.0;
+  }
+  void update(double done, std::size_t finished, std::size_t running, std::size_t failed) {
+    if (!bar_) return;
+    const double wall = elapsed();
+    if (wall - drawn_ < 0.5) return;
+    drawn_ = wall;
+    const double frac = total_ > 0 ? std::min(1.0, done / total_) : 0.0;
+    char eta[32] = "--";
+    if (frac > 0) std::snprintf(eta, sizeof eta, "%.0f s", wall * (1.0 - frac) / frac);
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(frac * kWidth);
+    std::fprintf(
+        stderr,
+        "\r  [%s%s] %5.1f%%  %zu/%zu points, %zu running, %zu failed  wall %.0f s  ETA %s\033[K",
+        std::string(static_cast<std::size_t>(filled), '#').c_str(),
+        std::string(static_cast<std::size_t>(kWidth - filled), '.').c_str(), 100.0 * frac, finished,
+        points_, running, failed, wall, eta);
+  }
+  void done() {
+    if (bar_) std::fputs("\r\033[K", stderr);
+  }
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+private:
+  bool bar_, lines_;
+  double total_;
+  std::size_t points_;
+  std::chrono::steady_clock::time_point start_;
+  double drawn_ = -1.0;
+};
+
+struct Child {
+  std::size_t point = 0;
+  pid_t pid = -1;
+  double startT = 0.0; ///< simulated time it started from (a resume)
+  bool resumed = false;
+  std::chrono::steady_clock::time_point started;
+};
+
+/// Starts `program args...` with stdout and stderr appended to log and stdin from /dev/null.
+pid_t spawn(const fs::path& program, const std::vector<std::string>& args, const fs::path& log,
+            const std::vector<std::string>& env) {
+  std::vector<std::string> argvS{program.string()};
+  argvS.insert(argvS.end(), args.begin(), args.end());
+  std::vector<char*> argv, envp;
+  for (std::string& a : argvS) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> envS = env;
+  for (std::string& e : envS) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = -1;
+  const int err = posix_spawn(&pid, program.c_str(), &fa, nullptr, argv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&fa);
+  if (err != 0)
+    throw OutputError("sweep: cannot start " + program.string() + ": " + std::strerror(err));
+  return pid;
+}
+
+/// The children's environment: ours, with OMP_NUM_THREADS = cores / jobs (at least 1) unless it
+/// is set, so that --jobs runs do not oversubscribe the cores.
+std::vector<std::string> childEnvironment(std::size_t jobs) {
+  std::vector<std::string> env;
+  bool omp = false;
+  for (char** e = environ; e && *e; ++e) {
+    env.emplace_back(*e);
+    omp = omp || env.back().starts_with("OMP_NUM_THREADS=");
+  }
+  if (!omp) {
+    const unsigned cores = std::max(1U, std::thread::hardware_concurrency());
+    env.push_back("OMP_NUM_THREADS=" + std::to_string(std::max<std::size_t>(1, cores / jobs)));
+  }
+  return env;
+}
+
+int runLocal(const SweepRequest& r, const Sweep& s, const SweepHooks& hooks) {
+  std::vector<SweepRow> rows = rowsFromFolders(s);
+  std::vector<std::size_t> todo;
+  std::size_t skipped = 0;
+  double total = 0.0;
+  for (const SweepRow& row : rows) {
+    const PointState st = row.status.state;
+    if (st == PointState::Finished || (st == PointState::Failed && !r.retryFailed)) {
+      ++skipped;
+      continue;
+    }
+    todo.push_back(row.point.index);
+    total += s.durations[row.point.index];
+  }
+  const bool lines = !r.quiet;
+  SweepProgress progress(lines && isatty(STDERR_FILENO), lines, total, todo.size());
+  if (skipped > 0)
+    progress.line("electrodem: sweep " + s.dir.string() + ": " + std::to_string(skipped) + " of " +
+                  std::to_string(rows.size()) +
+                  " points ran already (skipped; --retry-failed runs failed ones again)");
+  const std::vector<std::string> env = childEnvironment(r.jobs);
+  std::vector<Child> running;
+  std::size_t next = 0, finished = 0, failed = 0;
+  double doneTime = 0.0;
+  int stopSignal = 0;
+  while ((!stopSignal && next < todo.size()) || !running.empty()) {
+    if (!stopSignal && hooks.stopRequested && hooks.stopRequested()) {
+      stopSignal = hooks.stopSignal ? hooks.stopSignal() : SIGINT;
+      // The runs checkpoint and stop (exit 128 + signal); the sweep waits for them.
+      for (const Child& c : running) ::kill(c.pid, stopSignal);
+      progress.line("electrodem: sweep: stopping: " + std::to_string(running.size()) +
+                    " running point(s) write a checkpoint; run the same command to resume");
+    }
+    while (!stopSignal && next < todo.size() && running.size() < r.jobs) {
+      const std::size_t i = todo[next++];
+      const SweepPoint& p = s.points[i];
+      const fs::path dir = s.dir / "points" / p.folder;
+      fs::create_directories(dir);
+      std::vector<std::string> args{"run"};
+      Child c;
+      c.point = i;
+      if (rows[i].status.state == PointState::Resumable) {
+        args.insert(args.end(), {"--resume", dir.string()});
+        c.startT = seriesTime(dir);
+        c.resumed = true;
+      } else {
+        // Afresh: an older run's checkpoints and run.json (a failure retried) must not be
+        // taken for this run's by a later resume.
+        std::error_code ec;
+        fs::remove(dir / "run.json", ec);
+        fs::remove_all(dir / "checkpoints", ec);
+        args.insert(args.end(), {r.scenario, "--out", dir.string()});
+        for (const std::string& o : r.overrides) args.insert(args.end(), {"--set", o});
+        for (const std::string& o : pointOverrides(s.axes, p))
+          args.insert(args.end(), {"--set", o});
+        if (r.seriesEvery)
+          args.insert(args.end(), {"--series-every", std::to_string(r.seriesEvery)});
+      }
+      for (const std::string& o : runOptions(r)) args.push_back(o);
+      c.started = std::chrono::steady_clock::now();
+      c.pid = spawn(r.program, args, dir / "run.log", env);
+      running.push_back(c);
+    }
+    for (auto it = running.begin(); it != running.end();) {
+      int st = 0;
+      const pid_t got = ::waitpid(it->pid, &st, WNOHANG);
+      if (got == 0 || (got < 0 && errno == EINTR)) {
+        ++it;
+        continue;
+      }
+      const SweepPoint& p = s.points[it->point];
+      const fs::path dir = s.dir / "points" / p.folder;
+      const int code = got < 0           ? -1
+                       : WIFEXITED(st)   ? WEXITSTATUS(st)
+                       : WIFSIGNALED(st) ? 128 + WTERMSIG(st)
+                                         : -1;
+      PointStatus status = readPointStatus(dir);
+      const bool ranToEnd = status.exitCode.has_value() && *status.exitCode == code &&
+                            status.state != PointState::NotRun;
+      if (!ranToEnd) { // ended before run.json was written (bad input, a signal, a crash)
+        status.exitCode = code;
+        status.status = code == kExitBadInput                           ? "bad input"
+                        : code == kExitOutputError                      ? "output error"
+                        : code == 128 + SIGINT || code == 128 + SIGTERM ? "interrupted"
+                                                                        : "failed";
+        if (WIFSIGNALED(st)) status.message = "killed by signal " + std::to_string(WTERMSIG(st));
+        if (status.state != PointState::Resumable) status.state = PointState::Failed;
+      }
+      if (!status.wallSeconds)
+        status.wallSeconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - it->started).count();
+      ++finished;
+      doneTime += s.durations[it->point] - it->startT;
+      const bool ok = status.state == PointState::Finished;
+      failed += ok || status.status == "interrupted" ? 0 : 1;
+      // Points by their index (sweep.csv's and the Slurm task's), with the count done so far.
+      progress.line("electrodem: sweep: [" + std::to_string(finished) + "/" +
+                    std::to_string(todo.size()) + "] point " + std::to_string(p.index) + " (" +
+                    describePoint(s.axes, p) + ")" + (it->resumed ? " resumed" : "") + ": " +
+                    status.status + (ok ? "" : " (exit " + std::to_string(code) + ")") + " in " +
+                    formatNumber(std::round(*status.wallSeconds * 10) / 10) + " s" +
+                    (ok || status.message.empty() ? "" : ": " + status.message.substr(0, 300)));
+      rows[it->point].status = std::move(status);
+      it = running.erase(it);
+    }
+    double live = doneTime;
+    for (const Child& c : running)
+      live += std::max(0.0, seriesTime(s.dir / "points" / s.points[c.point].folder) - c.startT);
+    progress.update(live, finished, running.size(), failed);
+    if (!running.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  progress.done();
+  writeResults(s, rows, r.quiet);
+  if (!r.quiet)
+    std::cerr << "electrodem: sweep: " << (s.dir / "sweep.csv").string() << " and "
+              << (s.dir / "plots").string() << " written\n";
+  if (stopSignal) return 128 + stopSignal;
+  return exitFor(rows);
+}
+
+} // namespace
+
+int runSweep(const SweepRequest& r, const SweepHooks& hooks) {
+  if (r.jobs < 1) throw InvalidArgument("--jobs 0; accepted: an integer >= 1");
+  if (r.collect) {
+    if (r.out.empty()) throw InvalidArgument("sweep --collect DIR: give the sweep folder");
+    if (!r.scenario.empty() || !r.vary.empty() || !r.overrides.empty())
+      throw InvalidArgument("sweep --collect DIR reads the sweep from DIR/sweep.json: give no "
+                            "scenario, --vary or --set with it");
+    const fs::path dir = r.out;
+    OutputFolderLock lock(dir, "--collect");
+    Sweep s = readManifest(dir);
+    if (!r.metrics.empty()) s.plotMetrics = r.metrics;
+    const std::vector<SweepRow> rows = rowsFromFolders(s);
+    writeResults(s, rows, r.quiet);
+    if (!r.quiet)
+      std::cerr << "electrodem: sweep: collected " << rows.size() << " points into "
+                << (dir / "sweep.csv").string() << "\n";
+    return exitFor(rows);
+  }
+  if (r.scenario.empty()) throw InvalidArgument("sweep: give a scenario file (or --collect DIR)");
+  const Sweep s = prepare(r, r.out);
+  const std::string option = r.emit ? "--emit" : "--out";
+  std::error_code ec;
+  fs::create_directories(s.dir, ec);
+  if (ec || !fs::is_directory(s.dir))
+    throw InvalidArgument(option + " " + s.dir.string() + ": cannot make the sweep folder" +
+                          (ec ? ": " + ec.message() : std::string(": it is not a folder")) +
+                          "; accepted: a folder that can be created and written");
+  const OutputFolderLock lock(s.dir, option); // one sweep writes a folder at a time
+  checkSameSweep(s);
+  if (r.emit) return emit(r, s);
+  writeFileAtomically(s.dir / kManifest, manifestJson(s, nullptr).dump(2) + "\n");
+  return runLocal(r, s, hooks);
+}
+
+} // namespace electrodem::driver

@@ -1,0 +1,136 @@
+#!/usr/bin/env bash
+# ctest driver (label cli): `electrodem sweep` (issue 14, deliverable 4; docs/sweep.md). A bad
+# --vary value or key is refused before anything runs; a 2 x 2 grid with --jobs 2 gives
+# sweep.csv (4 rows with the values and the metrics) and the plots; running it again reruns
+# nothing; an interrupted point resumes from its checkpoint; a failing point is recorded while
+# the others finish; a folder of another sweep is refused; --emit, the points run by hand as
+# Slurm would, then --collect give the local sweep's metric columns.
+# Usage: sweep.sh ELECTRODEM_BINARY OUT_DIR
+set -euo pipefail
+bin="$1" out="$2"
+rm -rf "$out" && mkdir -p "$out"
+export OMP_NUM_THREADS=1
+fail() { echo "FAIL: $*"; exit 1; }
+
+# sweeps ARGS...: runs electrodem sweep, leaves its exit code in $rc and stderr in $msg.
+sweeps() {
+  set +e
+  msg=$("$bin" sweep "$@" 2>&1 >/dev/null)
+  rc=$?
+  set -e
+}
+# column CSV NAME: the values of column NAME (by its header), one per line (no quoted commas).
+column() {
+  awk -F, -v name="$2" 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == name) c = i; next }
+                        { print $c }' "$1"
+}
+
+# The three-sphere shot (tests/cli/fixtures/shot.toml); "remove" lets particle 1 leave.
+cp "$(dirname "$0")/fixtures/shot.toml" "$out/shot.toml"
+scn="$out/shot.toml"
+grid=(--set domain.on_exit=remove --vary scenario.duration=0.1,0.2
+      --vary scenario.output_interval=0.05,0.1)
+
+# 1. Refused up front (exit 2), naming the key and the value; nothing is run or written.
+sweeps "$scn" --vary scenario.duration=0.1,-1 --out "$out/bad" -q
+[ "$rc" -eq 2 ] || fail "bad value: exit $rc: $msg"
+grep -qF "scenario.duration" <<<"$msg" && grep -qF -- "-1" <<<"$msg" || fail "bad value: $msg"
+[ ! -e "$out/bad" ] || fail "bad value: the sweep folder was made"
+sweeps "$scn" --vary scenario.durashun=0.1 --out "$out/bad" -q
+[ "$rc" -eq 2 ] && grep -qF "durashun" <<<"$msg" || fail "bad key: exit $rc: $msg"
+sweeps "$scn" --vary scenario.duration=0.1 --metric no.such --out "$out/bad" -q
+[ "$rc" -eq 2 ] && grep -qF "no.such" <<<"$msg" || fail "bad metric: exit $rc: $msg"
+
+# 2. The grid, two at a time; checkpoints so that a point can be resumed below.
+sweeps "$scn" "${grid[@]}" --jobs 2 --checkpoint-every 0.05s --out "$out/grid"
+[ "$rc" -eq 0 ] || fail "grid: exit $rc: $msg"
+csv="$out/grid/sweep.csv"
+[ "$(wc -l <"$csv")" -eq 5 ] || fail "grid: sweep.csv rows: $(cat "$csv")"
+head -1 "$csv" | grep -q '^point,folder,scenario.duration,scenario.output_interval,status,exit_code,wall_time_s,simulated_time_s,steps,' ||
+  fail "grid: header $(head -1 "$csv")"
+[ "$(column "$csv" scenario.duration | tr '\n' ' ')" = "0.1 0.1 0.2 0.2 " ] || fail "grid: values"
+[ "$(column "$csv" status | sort -u)" = success ] || fail "grid: status $(column "$csv" status)"
+[ "$(column "$csv" simulated_time_s | tr '\n' ' ')" = "0.1 0.1 0.2 0.2 " ] ||
+  fail "grid: simulated times $(column "$csv" simulated_time_s)"
+[ "$(column "$csv" lost | tr '\n' ' ')" = "1 1 1 1 " ] || fail "grid: lost"
+for p in steps_vs_scenario.duration steps_vs_scenario.output_interval steps_map \
+  deposit.largest_overlap_map; do
+  [ -s "$out/grid/plots/$p.png" ] || fail "grid: no plot $p.png: $(ls "$out/grid/plots")"
+done
+grep -q '"folder": "points/scenario.duration=0.1_scenario.output_interval=0.05"' \
+  "$out/grid/sweep.json" || fail "grid: manifest folder"
+
+# 3. Again: every point ran already, none is rerun (run.json untouched).
+stamp() { stat -c %Y.%N "$out"/grid/points/*/run.json | md5sum; }
+before=$(stamp)
+cp "$csv" "$out/grid.csv"
+sleep 1
+sweeps "$scn" "${grid[@]}" --jobs 2 --checkpoint-every 0.05s --out "$out/grid"
+[ "$rc" -eq 0 ] || fail "rerun: exit $rc: $msg"
+grep -qF "4 of 4 points ran already" <<<"$msg" || fail "rerun: $msg"
+[ "$(stamp)" = "$before" ] || fail "rerun: a point ran again"
+
+# 4. An interrupted point (its run.json says so; its checkpoints are there) is resumed, and
+# ends in the same metrics (a resumed run is the same, bit for bit: docs/checkpoint.md).
+p1="$out/grid/points/scenario.duration=0.2_scenario.output_interval=0.05"
+sed -i 's/"exit_status": "success"/"exit_status": "interrupted"/' "$p1/run.json"
+sweeps "$scn" "${grid[@]}" --jobs 2 --checkpoint-every 0.05s --out "$out/grid"
+[ "$rc" -eq 0 ] || fail "resume: exit $rc: $msg"
+grep -qF "3 of 4 points ran already" <<<"$msg" && grep -qF "resumed: success" <<<"$msg" ||
+  fail "resume: $msg"
+grep -q '"exit_status": "success"' "$p1/run.json" || fail "resume: $(cat "$p1/run.json")"
+cut -d, -f1-6,8- "$csv" >"$out/a" && cut -d, -f1-6,8- "$out/grid.csv" >"$out/b"
+# Column 7, wall_time_s, differs; every other column is the same.
+diff "$out/a" "$out/b" >/dev/null || fail "resume: metrics differ: $(diff "$out/a" "$out/b")"
+
+# 5. A failing point ("error": particle 1 leaves the box, exit 3) is recorded; the other
+# finishes; the sweep exits 5.
+sweeps "$scn" --vary domain.on_exit=remove,error --jobs 2 --out "$out/fail" -q
+[ "$rc" -eq 5 ] || fail "failing point: exit $rc: $msg"
+[ "$(column "$out/fail/sweep.csv" status | tr '\n' ' ')" = "success numerical failure " ] ||
+  fail "failing point: $(cat "$out/fail/sweep.csv")"
+[ "$(column "$out/fail/sweep.csv" exit_code | tr '\n' ' ')" = "0 3 " ] || fail "failing point: codes"
+grep -qF "left the domain" "$out/fail/sweep.csv" || fail "failing point: no message"
+
+# 6. Another sweep into the grid's folder is refused.
+sweeps "$scn" --vary scenario.duration=0.1,0.3 --out "$out/grid" -q
+[ "$rc" -eq 2 ] && grep -qF "holds another sweep" <<<"$msg" || fail "other sweep: exit $rc: $msg"
+
+# 7. --emit, the points by hand (as the Slurm array would), --collect: the local metrics.
+sweeps "$scn" "${grid[@]}" --emit "$out/emit" -q
+[ "$rc" -eq 0 ] || fail "emit: exit $rc: $msg"
+grep -q '^#SBATCH --array=0-3$' "$out/emit/sweep.slurm" || fail "emit: $(cat "$out/emit/sweep.slurm")"
+[ "$(ls "$out"/emit/points/*/scenario.toml | wc -l)" -eq 4 ] || fail "emit: scenarios"
+grep -q '^duration = 0.2$' "$out/emit/points/scenario.duration=0.2_scenario.output_interval=0.1/scenario.toml" ||
+  fail "emit: resolved scenario"
+sweeps --collect "$out/emit" -q
+[ "$rc" -eq 5 ] && [ "$(column "$out/emit/sweep.csv" status | sort -u)" = "not run" ] ||
+  fail "collect before: exit $rc: $(cat "$out/emit/sweep.csv")"
+for i in 0 1 2 3; do
+  SLURM_ARRAY_TASK_ID=$i ELECTRODEM="$bin" bash "$out/emit/sweep.slurm" || fail "task $i"
+done
+SLURM_ARRAY_TASK_ID=0 ELECTRODEM="$bin" bash "$out/emit/sweep.slurm" | grep -q "ran already" ||
+  fail "task 0 again"
+sweeps --collect "$out/emit" -q
+[ "$rc" -eq 0 ] || fail "collect: exit $rc: $msg"
+# The same columns and metrics as the local sweep but wall_time_s (column 7) and the scenario.
+cut -d, -f1-6,8- "$out/emit/sweep.csv" >"$out/c"
+diff "$out/a" "$out/c" >/dev/null || fail "collect: differs: $(diff "$out/a" "$out/c")"
+[ -s "$out/emit/plots/steps_map.png" ] || fail "collect: no heat map"
+# 8. SIGINT to the sweep: forwarded to the running points (long ones: 100 s of simulated time),
+# which checkpoint and stop; the sweep starts no other, writes sweep.csv and exits 130 at once.
+long=(--set domain.on_exit=remove --set scenario.duration=100 --vary scenario.seed=1,2,3
+      --jobs 2 --out "$out/int")
+set +e
+"$bin" sweep "$scn" "${long[@]}" 2>"$out/int.err" &
+pid=$!
+sleep 1.5
+kill -INT "$pid"
+timeout 30 tail --pid="$pid" -f /dev/null || kill -KILL "$pid"
+wait "$pid"
+rc=$?
+set -e
+[ "$rc" -eq 130 ] || fail "SIGINT: exit $rc: $(cat "$out/int.err")"
+[ "$(column "$out/int/sweep.csv" status | tr '\n' ' ')" = "interrupted interrupted not run " ] ||
+  fail "SIGINT: $(cat "$out/int/sweep.csv")"
+echo "sweep: all checks passed"
