@@ -3,11 +3,9 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/driver/sweep.hpp"
 #include "electrodem/io/output.hpp"
-#include "electrodem/render/plots.hpp"
 
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <filesystem>
 #include <set>
 #include <unistd.h>
@@ -229,25 +227,4 @@ TEST(SweepCsv, DefaultMetricsAreRunJsonColumns) {
   std::set<std::string> names;
   for (const Metric& m : flattenRunJson(runJson(info))) names.insert(m.first);
   for (const std::string& m : defaultSweepMetrics()) EXPECT_TRUE(names.count(m)) << m;
-}
-
-TEST(SweepPlots, HeatMapIsAPngAndChecksItsGrid) {
-  const fs::path dir = scratch("heatmap");
-  render::HeatMap map{.title = "t",
-                      .xLabel = "x",
-                      .yLabel = "y",
-                      .valueLabel = "v",
-                      .x = {1.0, 2.0, 4.0},
-                      .y = {0.5, 1.5},
-                      .value = {1.0, 2.0, 3.0, 4.0, std::nan(""), 6.0}};
-  render::writeHeatMap(map, dir / "map.png");
-  EXPECT_GT(fs::file_size(dir / "map.png"), 1000U); // a picture, not an empty file
-  map.value.pop_back();
-  EXPECT_THROW(render::writeHeatMap(map, dir / "bad.png"), InvalidArgument);
-  map.value = std::vector<double>(6, std::nan(""));
-  EXPECT_THROW(render::writeHeatMap(map, dir / "bad.png"), OutputError); // nothing to draw
-  map.x = {2.0, 1.0, 3.0};
-  EXPECT_THROW(render::writeHeatMap(map, dir / "bad.png"), InvalidArgument);
-  EXPECT_FALSE(fs::exists(dir / "bad.png"));
-  fs::remove_all(dir);
 }

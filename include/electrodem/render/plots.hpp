@@ -4,7 +4,6 @@
 #include <filesystem>
 #include <span>
 #include <string>
-#include <vector>
 
 namespace electrodem::render {
 
@@ -17,8 +16,7 @@ struct Curve {
 /// What a line plot shows.
 struct LinePlot {
   std::string title, xLabel, yLabel;
-  bool logY = false;    ///< log10 ordinate: non-positive values are left out
-  bool markers = false; ///< a mark at every point too (few points: a sweep)
+  bool logY = false; ///< log10 ordinate: non-positive values are left out
 };
 
 /// A line plot of the curves against x as a PNG at `path` (written atomically: drawn into a
@@ -26,19 +24,5 @@ struct LinePlot {
 /// the path when nothing can be drawn (no point, or PLplot wrote no file).
 void writeLinePlot(std::span<const double> x, std::span<const Curve> curves, const LinePlot& plot,
                    const std::filesystem::path& path);
-
-/// What a heat map shows: values on an nx x ny grid of cell centres.
-struct HeatMap {
-  std::string title, xLabel, yLabel, valueLabel;
-  std::vector<double> x;     ///< nx cell centres, increasing
-  std::vector<double> y;     ///< ny cell centres, increasing
-  std::vector<double> value; ///< value[ix + nx * iy]; NaN: no data (drawn blank)
-};
-
-/// A heat map as a PNG at `path` (written atomically as writeLinePlot's), with a colour bar of
-/// the value. Cell edges lie midway between centres (the outer ones as far out as the inner
-/// half-spacing). Throws InvalidArgument for sizes that do not match or centres that do not
-/// increase, OutputError naming the path when no cell has a finite value.
-void writeHeatMap(const HeatMap& map, const std::filesystem::path& path);
 
 } // namespace electrodem::render
