@@ -5,10 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <unistd.h>
+#include <utility>
 #include <vector>
 
 using namespace electrodem;
@@ -48,4 +50,87 @@ TEST(Plots, NothingToDrawIsAnOutputError) {
       OutputError);
   EXPECT_FALSE(fs::exists(png));
   fs::remove_all(png.parent_path());
+}
+
+namespace {
+
+/// The width and height of a PNG from its IHDR chunk (big-endian, bytes 16..23).
+std::pair<unsigned, unsigned> pngSize(const fs::path& png) {
+  std::ifstream in(png, std::ios::binary);
+  std::string head(24, '\0');
+  in.read(head.data(), 24);
+  EXPECT_EQ(head.substr(0, 8), "\x89PNG\r\n\x1a\n");
+  auto be = [&](std::size_t at) {
+    unsigned v = 0;
+    for (std::size_t k = 0; k < 4; ++k) v = (v << 8) | static_cast<unsigned char>(head[at + k]);
+    return v;
+  };
+  return {be(16), be(20)};
+}
+
+} // namespace
+
+TEST(Plots, HeatMapIsAPngOfTheDocumentedSize) {
+  // A 3 x 2 grid with non-uniform abscissae and one cell without data (drawn blank).
+  render::HeatMap map{.title = "map",
+                      .xLabel = "x",
+                      .yLabel = "y",
+                      .valueLabel = "v",
+                      .x = {0.0, 1.0, 3.0},
+                      .y = {-1.0, 1.0},
+                      .value = {1.0, 2.0, std::nan(""), 4.0, 5.0, 6.0}};
+  const fs::path png = scratch("heat.png");
+  render::writeHeatMap(map, png);
+  EXPECT_EQ(pngSize(png), (std::pair<unsigned, unsigned>{800, 640}));
+  fs::remove_all(png.parent_path());
+}
+
+TEST(Plots, HeatMapOfOneFlatCellIsDrawn) {
+  const render::HeatMap map{.title = "",
+                            .xLabel = "",
+                            .yLabel = "",
+                            .valueLabel = "",
+                            .x = {2.0},
+                            .y = {5.0},
+                            .value = {3.0}};
+  const fs::path png = scratch("one.png");
+  render::writeHeatMap(map, png);
+  EXPECT_TRUE(fs::exists(png));
+  fs::remove_all(png.parent_path());
+}
+
+TEST(Plots, HeatMapWithNothingToDrawIsAnOutputError) {
+  const render::HeatMap empty{};
+  const render::HeatMap blank{.title = "",
+                              .xLabel = "",
+                              .yLabel = "",
+                              .valueLabel = "",
+                              .x = {0.0, 1.0},
+                              .y = {0.0},
+                              .value = {std::nan(""), std::nan("")}};
+  const fs::path png = scratch("none.png");
+  EXPECT_THROW(render::writeHeatMap(empty, png), OutputError);
+  EXPECT_THROW(render::writeHeatMap(blank, png), OutputError);
+  EXPECT_FALSE(fs::exists(png));
+  fs::remove_all(png.parent_path());
+}
+
+TEST(Plots, HeatMapOfTheWrongShapeIsAnInvalidArgument) {
+  const render::HeatMap map{.title = "",
+                            .xLabel = "",
+                            .yLabel = "",
+                            .valueLabel = "",
+                            .x = {0.0, 1.0},
+                            .y = {0.0},
+                            .value = {1.0}};
+  EXPECT_THROW(render::writeHeatMap(map, scratch("bad.png")), InvalidArgument);
+  const render::HeatMap unordered{.title = "",
+                                  .xLabel = "",
+                                  .yLabel = "",
+                                  .valueLabel = "",
+                                  .x = {1.0, 0.0},
+                                  .y = {0.0},
+                                  .value = {1.0, 2.0}};
+  EXPECT_THROW(render::writeHeatMap(unordered, scratch("bad.png")), InvalidArgument);
+  fs::remove_all(scratch("bad.png").parent_path());
 }

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace electrodem::render {
 
@@ -24,5 +25,16 @@ struct LinePlot {
 /// the path when nothing can be drawn (no point, or PLplot wrote no file).
 void writeLinePlot(std::span<const double> x, std::span<const Curve> curves, const LinePlot& plot,
                    const std::filesystem::path& path);
+
+/// What a heat map shows: values on an nx x ny grid of cell centres.
+struct HeatMap {
+  std::string title, xLabel, yLabel, valueLabel;
+  std::vector<double> x;     ///< nx cell centres, increasing
+  std::vector<double> y;     ///< ny cell centres, increasing
+  std::vector<double> value; ///< value[ix + nx * iy]; NaN: no data (drawn blank)
+};
+/// A heat map with a colour bar as a PNG at `path` (written atomically); OutputError when
+/// there is nothing to draw.
+void writeHeatMap(const HeatMap& map, const std::filesystem::path& path);
 
 } // namespace electrodem::render
