@@ -116,6 +116,11 @@ void writeLinePlot(std::span<const double> x, std::span<const Curve> curves, con
   if (!(xLo <= xHi)) throw OutputError(path.string() + ": no point to plot");
   // A flat range still needs a height (and a width) to draw.
   if (xHi - xLo <= 0.0) xHi = xLo + 1.0;
+  if (plot.markers) { // room for the marks at the ends
+    const double xPad = 0.04 * (xHi - xLo);
+    xLo -= xPad;
+    xHi += xPad;
+  }
   const double pad = yHi - yLo > 0.0 ? 0.05 * (yHi - yLo) : (plot.logY ? 0.5 : 1.0);
   yLo -= pad;
   yHi += pad;
@@ -130,6 +135,8 @@ void writeLinePlot(std::span<const double> x, std::span<const Curve> curves, con
       pls.col0(colour);
       pls.width(2.0);
       pls.line(static_cast<int>(xs[c].size()), xs[c].data(), ys[c].data());
+      if (plot.markers) // Hershey symbol 4, an open circle
+        pls.poin(static_cast<int>(xs[c].size()), xs[c].data(), ys[c].data(), 4);
       // Legend: a short line and the label at the left, one row per curve.
       const double row = (0.06 + 0.06 * static_cast<double>(c)) * (yHi - yLo);
       // At the bottom on a log axis (a time step sits near its top), else at the top.

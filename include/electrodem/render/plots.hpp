@@ -17,7 +17,8 @@ struct Curve {
 /// What a line plot shows.
 struct LinePlot {
   std::string title, xLabel, yLabel;
-  bool logY = false; ///< log10 ordinate: non-positive values are left out
+  bool logY = false;    ///< log10 ordinate: non-positive values are left out
+  bool markers = false; ///< a mark at every point too (few points: a sweep)
 };
 
 /// A line plot of the curves against x as a PNG at `path` (written atomically: drawn into a
