@@ -162,17 +162,23 @@ int main(int argc, char** argv) {
       "sweep", "run a scenario over a grid of --set values, in parallel, resumable "
                "(docs/sweep.md)");
   sweepCmd->add_option("scenario", sw.scenario, "scenario file (TOML); none with --collect");
-  sweepCmd->add_option("--vary", sw.vary,
-                       "KEY=v1,v2,...: a key (as --set takes it) and its values; repeatable: "
-                       "the grid of all combinations");
+  // One value per occurrence, so that a scenario after `--vary K=V` is not taken for a value.
+  sweepCmd
+      ->add_option("--vary", sw.vary,
+                   "KEY=v1,v2,...: a key (as --set takes it) and its values; repeatable: "
+                   "the grid of all combinations")
+      ->allow_extra_args(false);
   sweepCmd->add_flag("--zip", sw.zip, "the k-th values of every --vary together, not the grid");
-  sweepCmd->add_option("--set", sw.overrides, "override a key for every point (repeatable)");
+  sweepCmd->add_option("--set", sw.overrides, "override a key for every point (repeatable)")
+      ->allow_extra_args(false);
   sweepCmd->add_option("--out", sw.out, "sweep folder (default out/<scenario name>_sweep)");
   sweepCmd->add_option("-j,--jobs", sw.jobs, "points run at once (default 1)")
       ->check(CLI::PositiveNumber);
-  sweepCmd->add_option("--metric", sw.metrics,
-                       "a run.json number to plot (repeatable; default: deposited fraction, "
-                       "footprint area, mean thickness, largest overlap, steps)");
+  sweepCmd
+      ->add_option("--metric", sw.metrics,
+                   "a run.json number to plot (repeatable; default: deposited fraction, "
+                   "footprint area, mean thickness, largest overlap, steps)")
+      ->allow_extra_args(false);
   sweepCmd->add_option("--checkpoint-every", sw.checkpointEvery, "passed to every run")
       ->check(CLI::Validator([](std::string& v) { return driver::checkCheckpointEvery(v); },
                              "DURATION"));
@@ -192,8 +198,8 @@ int main(int argc, char** argv) {
       "  electrodem check scenarios/example3_ionization.toml\n"
       "  electrodem run scenarios/quickstart.toml --checkpoint-every 0.05s --out out/q\n"
       "  electrodem run --resume out/q\n"
-      "  electrodem sweep scenarios/quickstart.toml --vary electric.E=[-50,0,0],[-100,0,0] \\\n"
-      "      --vary scenario.seed=1,2 --jobs 2 --out out/qs\n"
+      "  electrodem sweep scenarios/quickstart.toml --vary near_field.cutoff=0.3,0.5,1.0 \\\n"
+      "      --vary electric.E=[-50,0,0],[-100,0,0] --jobs 2 --out out/qs\n"
       "Exit codes: 0 success, 2 bad input (also an output folder that cannot be created or\n"
       "written), 3 numerical failure (NaN/Inf, dt below integrator.dt_min, a particle leaving\n"
       "[domain] with on_exit = \"error\"; on_exit = \"remove\" removes it and counts it lost;\n"
@@ -203,6 +209,8 @@ int main(int argc, char** argv) {
       "130 (SIGINT) or 143 (SIGTERM) interrupted (outputs so far and a checkpoint are kept;\n"
       "continue with --resume DIR; before the first step nothing is kept). A run locks its\n"
       "output folder: a second writer gets exit 2. Failures: docs/failures.md.\n"
+      "sweep: 5 when some points failed (the others ran; sweep.csv says which).\n"
+      "Sweeps: docs/sweep.md.\n"
       "Checkpoints: docs/checkpoint.md.\n"
       "Scenario keys: docs/scenario.md.");
   try {

@@ -465,6 +465,8 @@ std::vector<std::string> expectedMetrics(const io::Scenario& sc) {
   std::vector<std::string> names;
   for (const Species& sp : sc.species) names.push_back(sp.name);
   info.deposit = depositJson(d, names);
+  // A run.json object added later (e.g. track's "impacts") belongs here too, so that its
+  // numbers are columns before any point ran and --metric accepts them.
   std::vector<std::string> cols;
   for (const Metric& m : flattenRunJson(runJson(info)))
     if (m.first != "wall_time_s") cols.push_back(m.first);
@@ -698,58 +700,52 @@ int emit(const SweepRequest& r, const Sweep& s) {
                         io::resolvedToml(io::loadScenario(r.scenario, overrides)));
   }
   const fs::path abs = fs::absolute(s.dir).lexically_normal();
+  // Paths go into the script single-quoted; in its comments on one line.
+  auto comment = [](std::string t) {
+    std::replace_if(
+        t.begin(), t.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
+    return t;
+  };
   std::string opts;
   for (const std::string& o : runOptions(r)) opts += " " + shellQuote(o);
-  std::string series = r.seriesEvery ? " --series-every " + std::to_string(r.seriesEvery) : "";
-  std::string folders;
-  for (const SweepPoint& p : s.points) folders += "  " + shellQuote(p.folder) + "\n";
+  const std::string series =
+      r.seriesEvery ? " --series-every " + std::to_string(r.seriesEvery) : std::string();
   const std::size_t n = s.points.size();
-  const std::string script =
-      "#!/usr/bin/env bash\n"
-      "# electrodem sweep: " +
-      std::to_string(n) + " points of " + s.scenario +
-      " (docs/sweep.md).\n"
-      "# Submit:   sbatch " +
-      abs.string() +
-      "/sweep.slurm\n"
-      "# Resubmit the same way after a time limit or a failed node: a point that ran to its end\n"
-      "# (success or failure) returns at once, an interrupted one resumes from its checkpoint,\n"
-      "# the others start. Then: electrodem sweep --collect " +
-      abs.string() +
-      "\n"
-      "# A task is also run by hand: SLURM_ARRAY_TASK_ID=3 bash sweep.slurm\n"
-      "#SBATCH --job-name=electrodem-sweep\n"
-      "#SBATCH --array=0-" +
-      std::to_string(n - 1) +
-      "\n"
-      "#SBATCH --ntasks=1\n"
-      "# SIGTERM 2 minutes before the time limit: the run checkpoints and stops (exit 143).\n"
-      "#SBATCH --signal=B:TERM@120\n"
-      "set -euo pipefail\n"
-      "sweep=\"${ELECTRODEM_SWEEP_DIR:-" +
-      abs.string() +
-      "}\"\n"
-      "electrodem=\"${ELECTRODEM:-" +
-      fs::absolute(r.program).string() +
-      "}\"\n"
-      "folders=(\n" +
-      folders +
-      ")\n"
-      "i=\"${SLURM_ARRAY_TASK_ID:?run with sbatch, or set SLURM_ARRAY_TASK_ID}\"\n"
-      "point=\"$sweep/points/${folders[$i]}\"\n"
-      "if [ -f \"$point/run.json\" ] && ! grep -q '\"exit_status\": \"interrupted\"' "
-      "\"$point/run.json\"; then\n"
-      "  echo \"point $i: ran already ($point/run.json); delete that file to run it again\"\n"
-      "  exit 0\n"
-      "fi\n"
-      "exec >>\"$point/run.log\" 2>&1\n"
-      "if compgen -G \"$point/checkpoints/checkpoint_*.edc\" >/dev/null; then\n"
-      "  exec \"$electrodem\" run --resume \"$point\"" +
-      opts +
-      "\n"
-      "fi\n"
-      "exec \"$electrodem\" run \"$point/scenario.toml\" --out \"$point\"" +
-      opts + series + "\n";
+  std::string script = "#!/usr/bin/env bash\n";
+  script += "# electrodem sweep: " + std::to_string(n) + " points of " + comment(s.scenario) +
+            " (docs/sweep.md).\n";
+  script += "# Submit: sbatch " + comment(abs.string()) + "/sweep.slurm\n";
+  script += "# Resubmit the same way after a time limit or a failed node: a point that ran to its\n"
+            "# end (success or failure) returns at once, an interrupted one resumes from its\n"
+            "# checkpoint, the others start. Then: electrodem sweep --collect DIR.\n"
+            "# A task by hand: SLURM_ARRAY_TASK_ID=3 bash sweep.slurm (task i = point i).\n";
+  script += "#SBATCH --job-name=electrodem-sweep\n";
+  script += "#SBATCH --array=0-" + std::to_string(n - 1) + "\n";
+  script += "#SBATCH --ntasks=1\n"
+            "# SIGTERM 2 minutes before the time limit: the run checkpoints and stops (exit 143).\n"
+            "#SBATCH --signal=B:TERM@120\n"
+            "set -euo pipefail\n";
+  script += "sweep=\"${ELECTRODEM_SWEEP_DIR:-}\"\n";
+  script += "[ -n \"$sweep\" ] || sweep=" + shellQuote(abs.string()) + "\n";
+  script += "electrodem=\"${ELECTRODEM:-}\"\n";
+  script +=
+      "[ -n \"$electrodem\" ] || electrodem=" + shellQuote(fs::absolute(r.program).string()) + "\n";
+  script += "folders=(\n";
+  for (const SweepPoint& p : s.points) script += "  " + shellQuote(p.folder) + "\n";
+  script += ")\n";
+  script += "i=\"${SLURM_ARRAY_TASK_ID:?run with sbatch, or set SLURM_ARRAY_TASK_ID}\"\n"
+            "point=\"$sweep/points/${folders[$i]}\"\n"
+            "if [ -f \"$point/run.json\" ] &&\n"
+            "  ! grep -q '\"exit_status\": \"interrupted\"' \"$point/run.json\"; then\n"
+            "  echo \"point $i: ran already ($point/run.json); delete that file to run it again\"\n"
+            "  exit 0\n"
+            "fi\n"
+            "exec >>\"$point/run.log\" 2>&1\n"
+            "if compgen -G \"$point/checkpoints/checkpoint_*.edc\" >/dev/null; then\n";
+  script += "  exec \"$electrodem\" run --resume \"$point\"" + opts + "\n";
+  script += "fi\n";
+  script +=
+      "exec \"$electrodem\" run \"$point/scenario.toml\" --out \"$point\"" + opts + series + "\n";
   writeFileAtomically(s.dir / "sweep.slurm", script);
   writeFileAtomically(s.dir / kManifest, manifestJson(s, nullptr).dump(2) + "\n");
   if (!r.quiet)
