@@ -3,8 +3,9 @@
 # --vary value or key is refused before anything runs; a 2 x 2 grid with --jobs 2 gives
 # sweep.csv (4 rows with the values and the metrics) and the plots; running it again reruns
 # nothing; an interrupted point resumes from its checkpoint; a failing point is recorded while
-# the others finish; a folder of another sweep is refused; --emit, the points run by hand as
-# Slurm would, then --collect give the local sweep's metric columns.
+# the others finish (and rerun only with --retry-failed); --zip pairs the lists; a folder of
+# another sweep is refused; --emit, the points run by hand as Slurm would, then --collect give
+# the local sweep's metric columns; SIGINT stops the running points with checkpoints, exit 130.
 # Usage: sweep.sh ELECTRODEM_BINARY OUT_DIR
 set -euo pipefail
 bin="$1" out="$2"
@@ -91,6 +92,19 @@ sweeps "$scn" --vary domain.on_exit=remove,error --jobs 2 --out "$out/fail" -q
   fail "failing point: $(cat "$out/fail/sweep.csv")"
 [ "$(column "$out/fail/sweep.csv" exit_code | tr '\n' ' ')" = "0 3 " ] || fail "failing point: codes"
 grep -qF "left the domain" "$out/fail/sweep.csv" || fail "failing point: no message"
+# Again: the failed point is not rerun (it would fail the same way), but with --retry-failed.
+sweeps "$scn" --vary domain.on_exit=remove,error --jobs 2 --out "$out/fail"
+[ "$rc" -eq 5 ] && grep -qF "2 of 2 points ran already" <<<"$msg" || fail "failed again: $msg"
+sweeps "$scn" --vary domain.on_exit=remove,error --jobs 2 --out "$out/fail" --retry-failed
+[ "$rc" -eq 5 ] && grep -qF "1 of 2 points ran already" <<<"$msg" &&
+  grep -qF "point 1 (domain.on_exit=error): numerical failure (exit 3)" <<<"$msg" ||
+  fail "--retry-failed: $msg"
+# --zip pairs the lists: two points, not four.
+sweeps "$scn" --set domain.on_exit=remove --zip --vary scenario.duration=0.05,0.1 \
+  --vary scenario.output_interval=0.05,0.1 --out "$out/zip" -q
+[ "$rc" -eq 0 ] && [ "$(wc -l <"$out/zip/sweep.csv")" -eq 3 ] || fail "zip: exit $rc: $msg"
+[ "$(column "$out/zip/sweep.csv" scenario.output_interval | tr '\n' ' ')" = "0.05 0.1 " ] ||
+  fail "zip: $(cat "$out/zip/sweep.csv")"
 
 # 6. Another sweep into the grid's folder is refused.
 sweeps "$scn" --vary scenario.duration=0.1,0.3 --out "$out/grid" -q
