@@ -977,8 +977,8 @@ int runSweep(const SweepRequest& r, const SweepHooks& hooks) {
       throw InvalidArgument("sweep --collect DIR reads the sweep from DIR/sweep.json: give no "
                             "scenario, --vary or --set with it");
     const fs::path dir = r.out;
-    OutputFolderLock lock(dir, "--collect");
-    Sweep s = readManifest(dir);
+    Sweep s = readManifest(dir); // first: a folder that is no sweep is named as such
+    const OutputFolderLock lock(dir, "--collect");
     if (!r.metrics.empty()) s.plotMetrics = r.metrics;
     const std::vector<SweepRow> rows = rowsFromFolders(s);
     writeResults(s, rows, r.quiet);
