@@ -140,7 +140,13 @@ LinePoints linePoints(std::span<const double> x, std::span<const Curve> curves, 
 /// Draws one line plot on the stream's next (sub)page: frame, labels, curves, legend.
 void drawLines(plstream& pls, const LinePoints& p, std::span<const Curve> curves,
                const LinePlot& plot) {
-  const double xLo = p.xLo, xHi = p.xHi, yLo = p.yLo, yHi = p.yHi;
+  const double yLo = p.yLo, yHi = p.yHi;
+  double xLo = p.xLo, xHi = p.xHi;
+  if (plot.markers) { // room for the marks at the ends
+    const double xPad = 0.04 * (xHi - xLo);
+    xLo -= xPad;
+    xHi += xPad;
+  }
   pls.col0(1);
   pls.env(xLo, xHi, yLo, yHi, 0, plot.logY ? 20 : 2); // 20: log y with a box; 2: grid
   pls.lab(plot.xLabel.c_str(), plot.yLabel.c_str(), plot.title.c_str());
@@ -150,6 +156,8 @@ void drawLines(plstream& pls, const LinePoints& p, std::span<const Curve> curves
     pls.col0(colour);
     pls.width(2.0);
     pls.line(static_cast<int>(p.xs[c].size()), p.xs[c].data(), p.ys[c].data());
+    if (plot.markers) // Hershey symbol 4, an open circle
+      pls.poin(static_cast<int>(p.xs[c].size()), p.xs[c].data(), p.ys[c].data(), 4);
     // Legend: a short line and the label at the left, one row per curve.
     const double row = (0.06 + 0.06 * static_cast<double>(c)) * (yHi - yLo);
     // At the bottom on a log axis (a time step sits near its top), else at the top.
