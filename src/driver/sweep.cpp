@@ -9,6 +9,7 @@
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/output_folder.hpp"
 #include "electrodem/io/scenario.hpp"
+#include "electrodem/io/tracking_output.hpp"
 #include "electrodem/render/plots.hpp"
 
 #include <nlohmann/json.hpp>
@@ -465,8 +466,12 @@ std::vector<std::string> expectedMetrics(const io::Scenario& sc) {
   std::vector<std::string> names;
   for (const Species& sp : sc.species) names.push_back(sp.name);
   info.deposit = depositJson(d, names);
-  // A run.json object added later (e.g. track's "impacts") belongs here too, so that its
-  // numbers are columns before any point ran and --metric accepts them.
+  // Every run.json object belongs here, so that its numbers are columns before any point ran
+  // and --metric accepts them: the impact statistics (none yet), sigma* when asked for.
+  info.impacts = impactsJson({}, names);
+  if (sc.analysis.conductivity)
+    info.conductivity =
+        conductivityJson(ConductivityResult{}, io::conductivityOptions(sc.analysis));
   std::vector<std::string> cols;
   for (const Metric& m : flattenRunJson(runJson(info)))
     if (m.first != "wall_time_s") cols.push_back(m.first);
