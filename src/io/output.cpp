@@ -577,6 +577,7 @@ std::string depositJson(const DepositMetrics& m, const std::vector<std::string>&
   field("grid_cell_m", jsonNumber(m.map.h));
   field("packing_fraction", jsonNumber(m.packingFraction));
   field("solid_volume_m3", jsonNumber(m.solidVolume));
+  field("sphere_volume_m3", jsonNumber(m.sphereVolume));
   field("envelope_volume_m3", jsonNumber(m.envelopeVolume));
   field("envelope_volume_bound_m3", jsonNumber(m.envelopeVolumeBound));
   field("largest_overlap", jsonNumber(m.largestOverlap));

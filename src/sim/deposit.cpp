@@ -155,6 +155,11 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
   map.height.assign(map.nu * map.nv, 0.0);
   map.covered.assign(map.nu * map.nv, 0);
 
+  struct Chord {
+    std::size_t cell;
+    double lo, hi;
+  };
+  std::vector<Chord> chords;
   // A cell is covered when its centre lies in a projected disk; its height is the largest
   // height of a deposited sphere's surface over that centre, d_i + sqrt(R_i^2 - rho^2).
   for (std::size_t i = 0; i < n; ++i) {
@@ -176,17 +181,41 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
         const double rho2 = du * du + dv * dv;
         if (rho2 > R * R) continue;
         const std::size_t c = iu + map.nu * iv;
+        const double half = std::sqrt(R * R - rho2);
         map.covered[c] = 1;
-        map.height[c] = std::max(map.height[c], d + std::sqrt(R * R - rho2));
+        map.height[c] = std::max(map.height[c], d + half);
+        // The sphere's chord over the cell centre, above the plane (the solid's column).
+        if (d + half > 0.0) chords.push_back({c, std::max(0.0, d - half), d + half});
       }
     }
     // |A_est - A| <= the area within h / sqrt(2) of the disks' boundaries (docs/analysis.md).
     m.footprintAreaBound += 2.0 * std::numbers::sqrt2 * std::numbers::pi * R * h;
-    // The solid above the plane: the sphere less the cap of height delta = R - d below it.
+    // The spheres' volume above the plane: each sphere less the cap of height delta = R - d
+    // below it (overlaps between spheres counted twice).
     const double below = std::clamp(R - d, 0.0, 2.0 * R);
-    m.solidVolume +=
+    m.sphereVolume +=
         std::numbers::pi * (4.0 / 3.0 * R * R * R - below * below * (3.0 * R - below) / 3.0);
   }
+
+  // The solid's volume: per covered cell the length of the union of the chords over its
+  // centre, by the same midpoint rule as the envelope (so solid <= envelope cell by cell).
+  std::sort(chords.begin(), chords.end(), [](const Chord& a, const Chord& b) {
+    return a.cell != b.cell ? a.cell < b.cell : a.lo < b.lo;
+  });
+  double solidLength = 0.0;
+  for (std::size_t k = 0; k < chords.size();) {
+    double lo = chords[k].lo, hi = chords[k].hi;
+    const std::size_t cell = chords[k].cell;
+    for (++k; k < chords.size() && chords[k].cell == cell; ++k) {
+      if (chords[k].lo > hi) { // a gap in the column: close the run
+        solidLength += hi - lo;
+        lo = chords[k].lo;
+      }
+      hi = std::max(hi, chords[k].hi);
+    }
+    solidLength += hi - lo;
+  }
+  m.solidVolume = solidLength * h * h;
 
   std::size_t covered = 0;
   double su = 0.0, sv = 0.0, sh = 0.0, shh = 0.0;

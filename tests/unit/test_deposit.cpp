@@ -208,14 +208,17 @@ TEST(Deposit, PackingFractionOfASquareLayerIsTheAnalyticValue) {
   };
   for (const double h : {kR / 4.0, kR / 16.0}) {
     const DepositMetrics m = withCell(h);
-    EXPECT_NEAR(m.solidVolume, solid, 1e-15);
+    EXPECT_NEAR(m.sphereVolume, solid, 1e-15); // closed form, disjoint spheres
     // The grid's error: cells whose covered status is misjudged lie in the rim bands
-    // (footprintAreaBound) and are at most H_max high (envelopeVolumeBound); inside, the
-    // midpoint rule's error is of higher order and below that bound.
-    EXPECT_NEAR(m.envelopeVolume, envelope, m.envelopeVolumeBound);
+    // (footprintAreaBound) and hold columns at most H_max high (envelopeVolumeBound); inside,
+    // the midpoint rule's error is of higher order and below that bound. The solid's column
+    // lengths are integrated by the same rule, so the same bound B holds for it.
+    const double B = m.envelopeVolumeBound;
+    EXPECT_NEAR(m.envelopeVolume, envelope, B);
+    EXPECT_NEAR(m.solidVolume, solid, B);
     const double phi = solid / envelope; // about 0.8 (= (4/3) / (5/3) for delta -> 0)
-    EXPECT_NEAR(m.packingFraction, phi,
-                phi * m.envelopeVolumeBound / (envelope - m.envelopeVolumeBound));
+    // |S'/E' - S/E| <= (|S' - S| + phi |E' - E|) / E' with both errors below B.
+    EXPECT_NEAR(m.packingFraction, phi, (1.0 + phi) * B / (envelope - B));
   }
   // The bound shrinks with h: the estimate converges.
   const DepositMetrics coarse = withCell(kR / 4.0);
@@ -249,4 +252,35 @@ TEST(Deposit, MassFractionsOfTheDepositAgainstTheFeed) {
   EXPECT_EQ(empty.depositMassFraction[0], 0.0);
   EXPECT_TRUE(std::isnan(empty.enrichment[0]));
   EXPECT_EQ(empty.packingFraction, 0.0);
+}
+
+TEST(Deposit, OverlapsCountOnceInTheSolidVolume) {
+  // Two spheres on the wall (centres R - delta high) whose centres are d = R apart: their
+  // union above the plane is 2 (4/3) pi R^3 less the lens pi (2R - d)^2 (d^2 + 4 d R) / (12 d)
+  // (wholly above the plane: its lowest point is sqrt(R^2 - d^2/4) = 0.87 R below the centres)
+  // less the two disjoint caps pi delta^2 (3R - delta) / 3 below it. The grid's error is below
+  // envelopeVolumeBound (the rim-band argument of the test above).
+  const double delta = 1e-4, z = kR - delta, d = kR;
+  DepositOptions o;
+  o.cellSize = kR / 128.0; // fine enough for the bound to be below half the lens
+  const DepositMetrics p = computeDeposit(makeSystem({{0, 0, z}, {d, 0, z}}), o);
+  const double sphere = 4.0 / 3.0 * kPi * kR * kR * kR;
+  const double lens = kPi * (2 * kR - d) * (2 * kR - d) * (d * d + 4 * d * kR) / (12 * d);
+  const double cap = kPi * delta * delta * (3 * kR - delta) / 3;
+  EXPECT_NEAR(p.sphereVolume, 2.0 * (sphere - cap), 1e-15);
+  EXPECT_NEAR(p.solidVolume, 2.0 * (sphere - cap) - lens, p.envelopeVolumeBound)
+      << "error " << p.solidVolume - (2.0 * (sphere - cap) - lens);
+  EXPECT_LT(p.envelopeVolumeBound, 0.5 * lens); // so the test tells the lens apart
+  // An interpenetrating stack (3 x 3 x 2, centres R apart: eps = 0.5, as the compressed
+  // deposits of Example 4): the sum of the sphere volumes exceeds the envelope, the union
+  // cannot (solid <= envelope cell by cell), so the packing fraction stays <= 1.
+  std::vector<Vec3> r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 2; ++k) r.push_back({i * kR, j * kR, z + k * kR});
+  const DepositMetrics m = computeDeposit(makeSystem(r), o);
+  EXPECT_GT(m.sphereVolume, m.envelopeVolume);
+  EXPECT_LE(m.solidVolume, m.envelopeVolume);
+  EXPECT_GT(m.packingFraction, 0.5);
+  EXPECT_LE(m.packingFraction, 1.0);
 }

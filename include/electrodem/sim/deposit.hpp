@@ -62,7 +62,12 @@ struct DepositMetrics {
   double meanThickness = 0.0, maxThickness = 0.0, roughness = 0.0; ///< [m]
   double coverage = 0.0; ///< covered cells / cells of the grid rectangle
   // Packing (docs/analysis.md "Packing fraction").
-  double solidVolume = 0.0;    ///< deposited spheres' volume above the plane [m^3]
+  /// Volume of the union of the deposited spheres above the plane, by the height map's grid
+  /// (overlaps counted once) [m^3]
+  double solidVolume = 0.0;
+  /// Sum of the deposited spheres' volumes above the plane (overlaps counted twice) [m^3];
+  /// sphereVolume / solidVolume - 1 measures the interpenetration.
+  double sphereVolume = 0.0;
   double envelopeVolume = 0.0; ///< volume under the height map, sum_c H_c h^2 [m^3]
   /// Bound of envelopeVolume's error from the covered cells: footprintAreaBound * H_max [m^3]
   double envelopeVolumeBound = 0.0;
