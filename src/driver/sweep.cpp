@@ -106,6 +106,69 @@ std::optional<double> numericValue(const std::string& v) {
   return x;
 }
 
+/// "[a, b, c]" as numbers, else nothing.
+std::optional<std::vector<double>> numericArray(const std::string& v) {
+  if (v.size() < 2 || v.front() != '[' || v.back() != ']') return std::nullopt;
+  std::vector<double> out;
+  std::string item;
+  std::istringstream in(v.substr(1, v.size() - 2));
+  while (std::getline(in, item, ',')) {
+    const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
+    const std::optional<double> x =
+        b == std::string::npos ? std::nullopt : numericValue(item.substr(b, e - b + 1));
+    if (!x) return std::nullopt;
+    out.push_back(*x);
+  }
+  if (out.empty()) return std::nullopt;
+  return out;
+}
+
+bool distinct(std::vector<double> x) {
+  std::sort(x.begin(), x.end());
+  return std::adjacent_find(x.begin(), x.end()) == x.end();
+}
+
+} // namespace
+
+Abscissae axisAbscissae(const SweepAxis& axis) {
+  Abscissae a;
+  const std::size_t n = axis.values.size();
+  for (const std::string& v : axis.values)
+    if (const std::optional<double> x = numericValue(v)) a.x.push_back(*x);
+  if (a.x.size() == n && distinct(a.x)) return {a.x, axis.key, true};
+  std::vector<std::vector<double>> arrays;
+  for (const std::string& v : axis.values)
+    if (std::optional<std::vector<double>> x = numericArray(v)) arrays.push_back(*x);
+  if (n > 0 && arrays.size() == n &&
+      std::all_of(arrays.begin(), arrays.end(),
+                  [&](const std::vector<double>& x) { return x.size() == arrays[0].size(); })) {
+    std::vector<std::size_t> differing;
+    for (std::size_t k = 0; k < arrays[0].size(); ++k)
+      if (std::any_of(arrays.begin(), arrays.end(),
+                      [&](const std::vector<double>& x) { return x[k] != arrays[0][k]; }))
+        differing.push_back(k);
+    std::vector<double> x;
+    std::string label;
+    if (differing.size() == 1) {
+      for (const auto& v : arrays) x.push_back(v[differing[0]]);
+      label = axis.key + "[" + std::to_string(differing[0]) + "]";
+    } else {
+      for (const auto& v : arrays) {
+        double s = 0.0;
+        for (const double c : v) s += c * c;
+        x.push_back(std::sqrt(s));
+      }
+      label = "|" + axis.key + "|";
+    }
+    if (distinct(x)) return {x, label, true};
+  }
+  a.x.resize(n);
+  for (std::size_t k = 0; k < n; ++k) a.x[k] = static_cast<double>(k);
+  return {a.x, axis.key + " (value index)", false};
+}
+
+namespace {
+
 std::string csvCell(std::string_view s) {
   std::string one(s);
   std::replace_if(
@@ -559,25 +622,9 @@ void writeResults(const Sweep& s, const std::vector<SweepRow>& rows, bool quiet)
       if (x.first == m) return x.second.value_or(std::nan(""));
     return std::nan("");
   };
-  // An axis' abscissae: its values as numbers when all are (and distinct), else 0, 1, 2, ...
   auto abscissae = [](const SweepAxis& ax) {
-    std::vector<double> x;
-    for (std::size_t k = 0; k < ax.values.size(); ++k) {
-      const std::optional<double> v = numericValue(ax.values[k]);
-      if (!v) {
-        x.clear();
-        break;
-      }
-      x.push_back(*v);
-    }
-    std::vector<double> sorted = x;
-    std::sort(sorted.begin(), sorted.end());
-    if (x.empty() || std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
-      x.resize(ax.values.size());
-      for (std::size_t k = 0; k < x.size(); ++k) x[k] = static_cast<double>(k);
-      return std::make_pair(x, false);
-    }
-    return std::make_pair(x, true);
+    Abscissae a = axisAbscissae(ax);
+    return std::make_pair(a.x, a.numeric);
   };
   const fs::path plots = s.dir / "plots";
   fs::create_directories(plots);
@@ -591,7 +638,7 @@ void writeResults(const Sweep& s, const std::vector<SweepRow>& rows, bool quiet)
   };
   for (std::size_t a = 0; a < s.axes.size(); ++a) {
     const auto [x, numeric] = abscissae(s.axes[a]);
-    const std::string xLabel = s.axes[a].key + (numeric ? "" : " (value index)");
+    const std::string xLabel = axisAbscissae(s.axes[a]).label;
     // Sorted by abscissa; one curve per combination of the other axes' values (the grid), or
     // a single curve (one axis, or zipped lists).
     std::vector<std::size_t> order(x.size());
@@ -649,8 +696,8 @@ void writeResults(const Sweep& s, const std::vector<SweepRow>& rows, bool quiet)
   const std::vector<std::size_t> p0 = sortedIndex(x0), p1 = sortedIndex(x1);
   for (const std::string& m : s.plotMetrics) {
     render::HeatMap map{.title = m,
-                        .xLabel = s.axes[0].key + (n0 ? "" : " (value index)"),
-                        .yLabel = s.axes[1].key + (n1 ? "" : " (value index)"),
+                        .xLabel = axisAbscissae(s.axes[0]).label,
+                        .yLabel = axisAbscissae(s.axes[1]).label,
                         .valueLabel = m,
                         .x = {},
                         .y = {},

@@ -228,3 +228,29 @@ TEST(SweepCsv, DefaultMetricsAreRunJsonColumns) {
   for (const Metric& m : flattenRunJson(runJson(info))) names.insert(m.first);
   for (const std::string& m : defaultSweepMetrics()) EXPECT_TRUE(names.count(m)) << m;
 }
+
+TEST(Sweep, AbscissaeOfNumbersArraysAndText) {
+  using electrodem::driver::axisAbscissae;
+  using electrodem::driver::SweepAxis;
+  // Numbers: themselves.
+  auto a = axisAbscissae(SweepAxis{"near_field.abar1", {"0.25", "0.5"}});
+  EXPECT_TRUE(a.numeric);
+  EXPECT_EQ(a.x, (std::vector<double>{0.25, 0.5}));
+  EXPECT_EQ(a.label, "near_field.abar1");
+  // Arrays differing in one component: that component.
+  a = axisAbscissae(SweepAxis{"electric.E", {"[0,0,0]", "[-25, 0, 0]", "[-200,0,0]"}});
+  EXPECT_TRUE(a.numeric);
+  EXPECT_EQ(a.x, (std::vector<double>{0.0, -25.0, -200.0}));
+  EXPECT_EQ(a.label, "electric.E[0]");
+  // Arrays differing in two: the norm.
+  a = axisAbscissae(SweepAxis{"electric.E", {"[3,4,0]", "[0,0,1]"}});
+  EXPECT_EQ(a.x, (std::vector<double>{5.0, 1.0}));
+  EXPECT_EQ(a.label, "|electric.E|");
+  // Equal norms, text, mixed lengths: the value index.
+  a = axisAbscissae(SweepAxis{"electric.E", {"[3,4,0]", "[0,5,0]"}});
+  EXPECT_FALSE(a.numeric);
+  EXPECT_EQ(a.x, (std::vector<double>{0.0, 1.0}));
+  EXPECT_EQ(a.label, "electric.E (value index)");
+  EXPECT_FALSE(axisAbscissae(SweepAxis{"contact.normal", {"\"hertz\"", "\"linear\""}}).numeric);
+  EXPECT_FALSE(axisAbscissae(SweepAxis{"k", {"[1,2]", "[1,2,3]"}}).numeric);
+}

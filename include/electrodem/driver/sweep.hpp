@@ -99,6 +99,17 @@ struct SweepRow {
 std::vector<std::string> metricColumns(const std::vector<SweepRow>& rows,
                                        const std::vector<std::string>& expected);
 
+/// The abscissae of an axis in its plots and heat maps, and their label: the values when all
+/// are distinct numbers (label KEY); for arrays of numbers of one length that differ in
+/// exactly one component k, that component (label KEY[k], e.g. electric.E[0]); for other
+/// distinct arrays of numbers their norms (|KEY|); else the value index (KEY (value index)).
+struct Abscissae {
+  std::vector<double> x;
+  std::string label;
+  bool numeric = false; ///< false: the value index
+};
+Abscissae axisAbscissae(const SweepAxis& axis);
+
 /// sweep.csv: header point,folder,<each axis key>,status,exit_code,wall_time_s,<metric
 /// columns>,message and one row per point (a value a point lacks is empty; text cells quoted
 /// as CSV needs, the message on one line).
