@@ -103,15 +103,16 @@ void ForceField::addWalls(std::size_t i, const Normal& normal, const Friction& f
   const bool useHistory = !h.empty();
   for (std::size_t w = 0; w < model_.walls.size(); ++w) {
     const Wall& wall = model_.walls[w];
-    const ContactGeometry g = planeGeometry(s.position(i), s.radius(i), wall.plane);
-    if (!g.touching) continue;
     const PairParams& p = species_.pair(s.species(i), wall.species);
-    const ContactInput in = wallInput(s, i, w, dt, at);
-    const ContactHistory* hist = useHistory ? h.findWall(i, w) : nullptr;
-    const ContactOutput c = contactForce(normal, friction, model_.dissipation, model_.bond, g, p,
-                                         hist, in, model_.rolling);
-    out.force += c.force;
-    out.moment += c.momentI;
+    // Several contacts at once on a mesh (a V-groove), each with its own history entry.
+    forEachWallContact(s.position(i), s.radius(i), wall, [&](const WallContact& wc) {
+      const ContactInput in = wallInput(s, i, w, dt, at);
+      const ContactHistory* hist = useHistory ? h.findWall(i, w, wc.feature) : nullptr;
+      const ContactOutput c = contactForce(normal, friction, model_.dissipation, model_.bond, wc.g,
+                                           p, hist, in, model_.rolling);
+      out.force += c.force;
+      out.moment += c.momentI;
+    });
   }
 }
 
@@ -570,9 +571,13 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
     });
   history.eraseIf(true, [&](std::uint64_t key, const ContactHistory&) {
     const auto i = static_cast<std::size_t>(key >> 32);
-    const auto w = static_cast<std::size_t>(key & 0xffffffffu);
+    const std::size_t w = PairHistory::wallOfKey(key);
     if (i >= s.size() || w >= model_.walls.size()) return true;
-    return !planeGeometry(s.position(i), s.radius(i), model_.walls[w].plane).touching;
+    const std::uint32_t feature = PairHistory::featureOfKey(key);
+    bool touching = false; // the entry's own feature still touches
+    forEachWallContact(s.position(i), s.radius(i), model_.walls[w],
+                       [&](const WallContact& c) { touching = touching || c.feature == feature; });
+    return !touching;
   });
   // Make bonds (eps > eps_crit) and advance springs of the contacts of the accepted state.
   // Threads compute the new entries from the (read-only) map into their own buffers; the map
@@ -645,11 +650,12 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
       }
       for (std::size_t w = 0; w < model_.walls.size(); ++w) {
         const Wall& wall = model_.walls[w];
-        const ContactGeometry g = planeGeometry(s.position(a), s.radius(a), wall.plane);
-        if (!g.touching) continue;
         const PairParams& p = species_.pair(s.species(a), wall.species);
-        const ContactInput in = wallInput(s, a, w, dt, EvalPoint::Trial);
-        update(frozen.findWall(a, w), PairHistory::wallKey(a, w), true, g, p, in, out);
+        forEachWallContact(s.position(a), s.radius(a), wall, [&](const WallContact& wc) {
+          const ContactInput in = wallInput(s, a, w, dt, EvalPoint::Trial);
+          update(frozen.findWall(a, w, wc.feature), PairHistory::wallKey(a, w, wc.feature), true,
+                 wc.g, p, in, out);
+        });
       }
     }
   }
@@ -676,9 +682,10 @@ void ForceField::bondInitialOverlaps(const ParticleStore& s, const Interactions&
           history.store(false, PairHistory::pairKey(a, b), bonded);
       }
     for (std::size_t w = 0; w < model_.walls.size(); ++w) {
-      const ContactGeometry g = planeGeometry(s.position(a), s.radius(a), model_.walls[w].plane);
-      if (g.touching && model_.bond.activates(g.eps))
-        history.store(true, PairHistory::wallKey(a, w), bonded);
+      forEachWallContact(s.position(a), s.radius(a), model_.walls[w], [&](const WallContact& wc) {
+        if (model_.bond.activates(wc.g.eps))
+          history.store(true, PairHistory::wallKey(a, w, wc.feature), bonded);
+      });
     }
   }
 }

@@ -1,7 +1,9 @@
 #include "electrodem/force/force_model.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/force/pair_history.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -51,13 +53,31 @@ void validate(const ForceModel& m, std::size_t speciesCount) {
     finiteVec(reg.normal, "field region normal");
     require(std::isfinite(reg.offset), "field region offset", reg.offset, "finite");
   }
+  // The contact history keys a wall in 8 bits (PairHistory::wallKey).
+  require(m.walls.size() <= PairHistory::kMaxWalls, "wall count", m.walls.size(), "at most 256");
   for (std::size_t w = 0; w < m.walls.size(); ++w) {
     const Wall& wall = m.walls[w];
     const std::string name = "wall " + std::to_string(w);
-    finiteVec(wall.plane.point, (name + " point").c_str());
-    const double len = norm(wall.plane.normal);
-    require(std::abs(len - 1.0) < 1e-9, (name + " normal length").c_str(), len,
-            "1 (a unit vector)");
+    switch (wall.shape) {
+    case WallShape::Plane: {
+      finiteVec(wall.plane.point, (name + " point").c_str());
+      const double len = norm(wall.plane.normal);
+      require(std::abs(len - 1.0) < 1e-9, (name + " normal length").c_str(), len,
+              "1 (a unit vector)");
+      break;
+    }
+    case WallShape::Box: {
+      finiteVec(wall.box.lo, (name + " box lo").c_str());
+      finiteVec(wall.box.hi, (name + " box hi").c_str());
+      const Vec3 size = wall.box.hi - wall.box.lo;
+      require(size.x > 0.0 && size.y > 0.0 && size.z > 0.0, (name + " box hi - lo").c_str(),
+              std::min({size.x, size.y, size.z}), "> 0 along every axis");
+      break;
+    }
+    case WallShape::Mesh:
+      require(wall.mesh != nullptr, (name + " mesh").c_str(), 0, "a triangle mesh");
+      break;
+    }
     require(wall.species < speciesCount, (name + " species").c_str(), wall.species,
             "an existing species id");
     require(wall.temperature > 0.0 && std::isfinite(wall.temperature),

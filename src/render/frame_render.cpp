@@ -124,6 +124,13 @@ Camera fitCamera(const ParticleStore& s, const std::vector<Wall>& walls, int wid
   bool xWall = false;
   double lowestWall = inf;
   for (const Wall& w : walls) {
+    if (w.shape != WallShape::Plane) { // a box or a mesh: its bounds in view
+      const Vec3 lo = w.shape == WallShape::Box ? w.box.lo : w.mesh->lo();
+      const Vec3 hi = w.shape == WallShape::Box ? w.box.hi : w.mesh->hi();
+      wx0 = std::min(wx0, lo.x), wx1 = std::max(wx1, hi.x);
+      wy0 = std::min(wy0, lo.y), wy1 = std::max(wy1, hi.y);
+      continue;
+    }
     const Vec3& n = w.plane.normal;
     if (std::abs(n.x) > kAxisTol && std::isfinite(w.plane.point.x)) {
       xWall = true;
@@ -187,6 +194,7 @@ void writeFramePng(const ParticleStore& s, const std::vector<Wall>& walls, const
   // Walls seen edge-on: the solid side shaded, then the plane as a line.
   const double lw = std::max(2.0, W / 250.0);
   for (const Wall& w : walls) {
+    if (w.shape != WallShape::Plane) continue; // drawn below
     const Vec3& n = w.plane.normal;
     const auto [u, v] = cam.project(w.plane.point);
     if (std::abs(n.x) > kAxisTol) { // horizontal line; solid side is -n
@@ -219,6 +227,32 @@ void writeFramePng(const ParticleStore& s, const std::vector<Wall>& walls, const
       cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
       cairo_set_line_width(cr, lw * 0.6);
       cairo_move_to(cr, u, top), cairo_line_to(cr, u, H);
+      cairo_stroke(cr);
+    }
+  }
+
+  // Boxes as their projected rectangle, meshes as their projected triangles (outlines).
+  for (const Wall& w : walls) {
+    if (w.shape == WallShape::Box) {
+      const auto [u0, v0] = cam.project(w.box.lo);
+      const auto [u1, v1] = cam.project(w.box.hi);
+      cairo_rectangle(cr, std::min(u0, u1), std::min(v0, v1), std::abs(u1 - u0), std::abs(v1 - v0));
+      cairo_set_source_rgb(cr, 0.74, 0.74, 0.74);
+      cairo_fill_preserve(cr);
+      cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+      cairo_set_line_width(cr, lw * 0.6);
+      cairo_stroke(cr);
+    } else if (w.shape == WallShape::Mesh) {
+      cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
+      cairo_set_line_width(cr, 1.0);
+      for (std::size_t t = 0; t < w.mesh->size(); ++t) {
+        const auto& tr = w.mesh->triangle(t);
+        for (int k = 0; k < 3; ++k) {
+          const auto [u, v] = cam.project(tr[static_cast<std::size_t>(k)]);
+          k == 0 ? cairo_move_to(cr, u, v) : cairo_line_to(cr, u, v);
+        }
+        cairo_close_path(cr);
+      }
       cairo_stroke(cr);
     }
   }

@@ -131,6 +131,10 @@ ConductivityResult computeConductivity(const System& sys, const ConductivityOpti
     require(o.substrateWall < walls.size(), "conductivity: substrate wall index", o.substrateWall,
             walls.empty() ? "a wall index, but the model has no walls"
                           : "the index of a wall of the model");
+  if (substrate || o.axis == ConductivityAxis::Normal) // its plane is the electrode / axis
+    require(walls[o.substrateWall].shape == WallShape::Plane, "conductivity: substrate wall shape",
+            static_cast<int>(walls[o.substrateWall].shape),
+            "a plane (shape 0; docs/substrates.md)");
   Vec3 e = o.axis == ConductivityAxis::Normal
                ? walls[o.substrateWall].plane.normal / norm(walls[o.substrateWall].plane.normal)
                : unitAxis(static_cast<int>(o.axis) - 1);

@@ -1,6 +1,7 @@
 #include "electrodem/sim/deposit.hpp"
 
-#include "electrodem/geometry/contact_geometry.hpp"
+#include "electrodem/core/error.hpp"
+#include "electrodem/geometry/wall.hpp"
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/sim/system.hpp"
 
@@ -92,14 +93,15 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
 
   // Roots: particles touching a wall (delta > 0, MODEL.md §7) or bonded to one. A cluster of
   // analyze() (contacts and bonds, walls excluded) is deposited when it holds a root.
+  // Any wall shape counts (docs/substrates.md); a bond on any feature of a mesh too.
   std::vector<std::uint8_t> rootCluster(analysis.clusters.sizes.size(), 0);
+  std::vector<std::uint8_t> wallBonded(n, 0);
+  for (const auto& [key, entry] : sys.history().walls())
+    if (entry.bonded && (key >> 32) < n) wallBonded[static_cast<std::size_t>(key >> 32)] = 1;
   for (std::size_t i = 0; i < n; ++i) {
-    bool root = false;
-    for (std::size_t w = 0; w < walls.size() && !root; ++w) {
-      const ContactHistory* hist = sys.history().findWall(i, w);
-      root = planeGeometry(s.position(i), s.radius(i), walls[w].plane).delta > 0.0 ||
-             (hist != nullptr && hist->bonded);
-    }
+    bool root = wallBonded[i] != 0;
+    for (std::size_t w = 0; w < walls.size() && !root; ++w)
+      root = touchesWall(s.position(i), s.radius(i), walls[w]);
     if (root) rootCluster[analysis.clusters.id[i]] = 1;
   }
   for (std::size_t i = 0; i < n; ++i) {
@@ -112,7 +114,11 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
   if (walls.empty()) return m;
   m.hasSubstrate = true;
 
-  const Plane& plane = walls[std::min(options.substrateWall, walls.size() - 1)].plane;
+  const Wall& substrate = walls[std::min(options.substrateWall, walls.size() - 1)];
+  // The height map and footprint are over a plane (docs/substrates.md).
+  require(substrate.shape == WallShape::Plane, "deposit: substrate wall shape",
+          static_cast<int>(substrate.shape), "a plane (shape 0)");
+  const Plane& plane = substrate.plane;
   planeFrame(plane.normal, m.planeU, m.planeV, m.planeNormal);
   m.planeOrigin = plane.point;
   Vec3 axis;

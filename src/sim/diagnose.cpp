@@ -235,6 +235,13 @@ void wallOverlaps(const System& sys, std::vector<Overlap>& top, std::optional<Ap
   const ParticleStore& s = sys.particles();
   const auto& walls = sys.forceField().model().walls;
   for (std::size_t w = 0; w < walls.size(); ++w) {
+    if (walls[w].shape != WallShape::Plane) { // a box or a mesh: its overlaps, no prediction
+      for (std::size_t i = 0; i < s.size(); ++i)
+        forEachWallContact(s.position(i), s.radius(i), walls[w], [&](const WallContact& c) {
+          keepDeepest(top, {i, Overlap::wallNone, w, c.g.eps});
+        });
+      continue;
+    }
     const Vec3 nrm = walls[w].plane.normal / norm(walls[w].plane.normal);
     for (std::size_t i = 0; i < s.size(); ++i) {
       const double gap = dot(s.position(i) - walls[w].plane.point, nrm);

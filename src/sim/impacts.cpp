@@ -1,10 +1,11 @@
 #include "electrodem/sim/impacts.hpp"
 
-#include "electrodem/geometry/contact_geometry.hpp"
+#include "electrodem/geometry/wall.hpp"
 #include "electrodem/sim/system.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace electrodem {
 
@@ -13,7 +14,7 @@ ImpactRecorder::ImpactRecorder(const System& initial) {
   const auto& walls = initial.forceField().model().walls;
   for (std::size_t i = 0; i < s.size(); ++i)
     for (const Wall& w : walls)
-      if (planeGeometry(s.position(i), s.radius(i), w.plane).delta > 0.0) {
+      if (touchesWall(s.position(i), s.radius(i), w)) {
         mark(s.id(i));
         break;
       }
@@ -32,14 +33,22 @@ void ImpactRecorder::observe(const System& sys) {
     const std::uint64_t id = s.id(i);
     if (id < done_.size() && done_[id]) continue;
     for (const Wall& w : walls) {
-      if (!(planeGeometry(s.position(i), s.radius(i), w.plane).delta > 0.0)) continue;
+      // The normal speed towards the wall: along the plane's normal, or for a box or a mesh
+      // along the normal of its first contact (docs/substrates.md).
+      std::optional<Vec3> towards;
+      forEachWallContact(s.position(i), s.radius(i), w, [&](const WallContact& c) {
+        if (!towards) towards = c.g.n;
+      });
+      if (!towards) continue;
       const Vec3& v = s.velocity(i);
-      const double nn = norm(w.plane.normal);
+      const double normalSpeed = w.shape == WallShape::Plane
+                                     ? -dot(v, w.plane.normal) / norm(w.plane.normal)
+                                     : dot(v, *towards);
       impacts_.push_back({.id = id,
                           .species = s.species(i),
                           .t = sys.time(),
                           .speed = norm(v),
-                          .normalSpeed = -dot(v, w.plane.normal) / nn});
+                          .normalSpeed = normalSpeed});
       mark(id);
       break;
     }

@@ -87,15 +87,14 @@ StateAnalysis analyze(const System& sys) {
   const auto& walls = sys.forceField().model().walls;
   for (std::size_t i = 0; i < n; ++i) {
     bool onWall = false;
-    for (const Wall& w : walls) {
-      const ContactGeometry g = planeGeometry(s.position(i), s.radius(i), w.plane);
-      if (!(g.delta > 0.0)) continue;
-      ++obs.wallContacts;
-      ++a.contactCount[i];
-      obs.largestEps = std::max(obs.largestEps, g.eps);
-      obs.largestActingEps = std::max(obs.largestActingEps, g.eps);
-      onWall = true;
-    }
+    for (const Wall& w : walls)
+      forEachWallContact(s.position(i), s.radius(i), w, [&](const WallContact& c) {
+        ++obs.wallContacts;
+        ++a.contactCount[i];
+        obs.largestEps = std::max(obs.largestEps, c.g.eps);
+        obs.largestActingEps = std::max(obs.largestActingEps, c.g.eps);
+        onWall = true;
+      });
     if (onWall) ++obs.substrateContacts;
   }
 

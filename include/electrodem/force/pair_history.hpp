@@ -25,15 +25,24 @@ public:
     const auto b = static_cast<std::uint64_t>(i < j ? j : i);
     return (a << 32) | b;
   }
-  static std::uint64_t wallKey(std::size_t i, std::size_t wall) {
-    return (static_cast<std::uint64_t>(i) << 32) | static_cast<std::uint64_t>(wall);
+  /// Key of particle i on wall `wall` (< kMaxWalls) at one of its features (WallContact:
+  /// 0 for planes and boxes, < 2^24): i in the high 32 bits, feature << 8 | wall in the low
+  /// ones, so the keys of feature 0 are those of the format before meshes (docs/checkpoint.md).
+  static std::uint64_t wallKey(std::size_t i, std::size_t wall, std::uint32_t feature = 0) {
+    return (static_cast<std::uint64_t>(i) << 32) | (static_cast<std::uint64_t>(feature) << 8) |
+           static_cast<std::uint64_t>(wall);
+  }
+  static constexpr std::size_t kMaxWalls = 256;
+  static std::size_t wallOfKey(std::uint64_t key) { return static_cast<std::size_t>(key & 0xffu); }
+  static std::uint32_t featureOfKey(std::uint64_t key) {
+    return static_cast<std::uint32_t>((key >> 8) & 0xffffffu);
   }
 
   const ContactHistory* findPair(std::size_t i, std::size_t j) const {
     return find(pairs_, pairKey(i, j));
   }
-  const ContactHistory* findWall(std::size_t i, std::size_t wall) const {
-    return find(walls_, wallKey(i, wall));
+  const ContactHistory* findWall(std::size_t i, std::size_t wall, std::uint32_t feature = 0) const {
+    return find(walls_, wallKey(i, wall, feature));
   }
   ContactHistory& pair(std::size_t i, std::size_t j) {
     unlogged();
