@@ -2,12 +2,13 @@
 // sphere in a V-groove settles at the analytic overlap of each face (docs/substrates.md).
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/sim/run.hpp"
-#include "support/flat_mesh.hpp"
+#include "support/meshes.hpp"
 #include "support/solver_variant.hpp"
 #include "support/substrate_equilibrium.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -24,6 +25,20 @@ constexpr double kG = 9.81;
 // spheres sit over faces, shared edges and vertices of 4 to 8 triangles.
 std::shared_ptr<const TriangleMesh> flatMesh() {
   return std::make_shared<const TriangleMesh>(test_support::flatSquareMesh(16));
+}
+
+std::shared_ptr<const TriangleMesh> groove(double a) {
+  return std::make_shared<const TriangleMesh>(test_support::vGrooveMesh(a));
+}
+
+ParticleStore oneSphere(const SpeciesTable& sp, const Vec3& at, const Vec3& v) {
+  ParticleStore ps;
+  ParticleSpec p;
+  p.radius = kR;
+  p.position = at;
+  p.velocity = v;
+  ps.add(p, sp);
+  return ps;
 }
 
 Wall flatWall() {
@@ -111,20 +126,13 @@ TEST(MeshSubstrate, DropAndSettleFollowsTheFlatWall) {
 // carry the weight: 2 N cos(a) = m g. The face contact is the plane's (§7) with overlap
 // delta = R - z cos(a), so N = K eps^2 A(delta) gives delta* (zohdiEquilibrium for the load N).
 TEST(MeshSubstrate, SphereInVGrooveReachesAnalyticOverlap) {
-  const double a = std::numbers::pi / 6, t = std::tan(a);
-  const Vec3 o0{0, -1, 0}, o1{0, 1, 0}, l0{-1, -1, t}, l1{-1, 1, t}, r0{1, -1, t}, r1{1, 1, t};
-  auto groove = std::make_shared<const TriangleMesh>(
-      std::vector<TriangleMesh::Triangle>{{o0, r0, r1}, {o0, r1, o1}, {o0, l1, l0}, {o0, o1, l1}});
+  const double a = std::numbers::pi / 6;
   SpeciesTable sp;
   sp.add(Species{});
-  ParticleStore ps;
-  ParticleSpec p;
-  p.radius = kR;
-  p.position = {0.0, 0.1, kR / std::cos(a)}; // touching both faces, at rest
-  ps.add(p, sp);
-  ForceModel m = model(meshWall(groove), NoFriction{});
+  ForceModel m = model(meshWall(groove(a)), NoFriction{});
   m.bond.enabled = false; // adhesion would shift the equilibrium
-  System sys(std::move(ps), sp, m);
+  // Touching both faces, at rest.
+  System sys(oneSphere(sp, {0.0, 0.1, kR / std::cos(a)}, {}), sp, m);
   ImplicitStaggered integ(testImplicitParams());
   const double kTEnd = 1.5;
   advanceTo(sys, integ, kTEnd);
@@ -170,4 +178,27 @@ TEST(MeshSubstrate, SphereOnBoxTopEqualsThePlane) {
     ASSERT_LT(std::abs(box.particles().position(i).y), 0.9 - kR);
     EXPECT_EQ(flat.particles().position(i), box.particles().position(i)) << i;
   }
+}
+
+// The two faces of a V-groove keep separate friction springs: two history entries of wall 0,
+// one per facet (PairHistory::wallKey's feature), both growing along the sliding direction.
+TEST(MeshSubstrate, VGrooveFacesKeepSeparateSprings) {
+  const double a = std::numbers::pi / 6;
+  SpeciesTable sp;
+  sp.add(Species{});
+  // Pressed into both faces, sliding along the groove.
+  System sys(oneSphere(sp, {0.0, 0.0, 0.99 * kR / std::cos(a)}, {0.0, 0.05, 0.0}), sp,
+             model(meshWall(groove(a)), CundallStrack{}));
+  ImplicitStaggered integ(testImplicitParams());
+  advanceTo(sys, integ, 1e-3);
+  ASSERT_EQ(sys.history().wallCount(), 2u);
+  std::vector<std::uint32_t> features;
+  for (const auto& [key, entry] : sys.history().walls()) {
+    EXPECT_EQ(PairHistory::wallOfKey(key), 0u);
+    EXPECT_EQ(key >> 32, 0u);
+    EXPECT_GT(std::abs(entry.spring.y), 0.0);
+    features.push_back(PairHistory::featureOfKey(key));
+  }
+  std::sort(features.begin(), features.end());
+  EXPECT_EQ(features, (std::vector<std::uint32_t>{0, 1})); // the two facets
 }

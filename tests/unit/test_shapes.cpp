@@ -2,7 +2,7 @@
 // the mesh's one-contact-per-feature rule against the flat wall (docs/substrates.md).
 #include "electrodem/core/error.hpp"
 #include "electrodem/geometry/wall.hpp"
-#include "support/flat_mesh.hpp"
+#include "support/meshes.hpp"
 
 #include <gtest/gtest.h>
 
@@ -154,9 +154,7 @@ TEST(MeshContacts, BorderEdgeAndVGrooveAndRidge) {
   EXPECT_GE(c.c[0].feature, flat.facetCount()); // an edge feature
 
   // A V-groove: z = |x| tan(a) for a = 30 deg, two facets of two triangles each.
-  const double t = std::tan(std::acos(-1.0) / 6);
-  const Vec3 o0{0, -1, 0}, o1{0, 1, 0}, l0{-1, -1, t}, l1{-1, 1, t}, r0{1, -1, t}, r1{1, 1, t};
-  const TriangleMesh groove({{o0, r0, r1}, {o0, r1, o1}, {o0, l1, l0}, {o0, o1, l1}});
+  const TriangleMesh groove = test_support::vGrooveMesh(std::acos(-1.0) / 6);
   EXPECT_EQ(groove.facetCount(), 2u);
   const double R = 0.1, z = 0.11; // distance to each face z cos(a) = 0.0953 < R
   groove.contacts({0, 0.3, z}, R, c);

@@ -1,7 +1,8 @@
 #pragma once
-// Test support: the square [-1, 1]^2 in z = 0 as a triangle mesh (docs/substrates.md).
+// Test support: triangle meshes of a flat square and of a V-groove (docs/substrates.md).
 #include "electrodem/geometry/shapes.hpp"
 
+#include <cmath>
 #include <vector>
 
 namespace electrodem::test_support {
@@ -24,6 +25,14 @@ inline TriangleMesh flatSquareMesh(int n) {
       }
     }
   return TriangleMesh(std::move(tris));
+}
+
+/// The V-groove z = |x| tan(a) over [-1, 1]^2: two facets of two triangles each, meeting in
+/// the line x = z = 0.
+inline TriangleMesh vGrooveMesh(double a) {
+  const double t = std::tan(a);
+  const Vec3 o0{0, -1, 0}, o1{0, 1, 0}, l0{-1, -1, t}, l1{-1, 1, t}, r0{1, -1, t}, r1{1, 1, t};
+  return TriangleMesh({{o0, r0, r1}, {o0, r1, o1}, {o0, l1, l0}, {o0, o1, l1}});
 }
 
 } // namespace electrodem::test_support
