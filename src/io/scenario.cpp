@@ -2,6 +2,7 @@
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/particle_csv.hpp"
+#include "electrodem/io/stl.hpp"
 
 #include "laws.hpp"
 #include "schema_reader.hpp"
@@ -296,6 +297,16 @@ const KeyDoc kBetweenDoc{"between",
                          "each pair at most once",
                          {}};
 
+/// The path of key `k`, absolute (relative ones to the scenario file's folder).
+std::string pathNextTo(Reader& r, const char* k, const char* accepted) {
+  const std::filesystem::path p(r.string(k, std::nullopt, accepted));
+  return p.is_absolute()
+             ? p.string()
+             : std::filesystem::absolute(std::filesystem::path(r.file()).parent_path() / p)
+                   .lexically_normal()
+                   .string();
+}
+
 const std::vector<Field<Scenario>>& particlesFields() {
   static const std::vector<Field<Scenario>> f{
       boolean<Scenario>("allow_overlap", AT(allowOverlap),
@@ -311,13 +322,7 @@ const std::vector<Field<Scenario>>& particlesFields() {
             if (!r.has("csv")) return;
             // Made absolute here (relative to the scenario file's folder), so the resolved
             // scenario names the file that was used wherever the resolved copy is written.
-            const std::filesystem::path p(r.string("csv", std::nullopt, "a path to a CSV file"));
-            s.csvPath =
-                p.is_absolute()
-                    ? p.string()
-                    : std::filesystem::absolute(std::filesystem::path(r.file()).parent_path() / p)
-                          .lexically_normal()
-                          .string();
+            s.csvPath = pathNextTo(r, "csv", "a path to a CSV file");
           },
           [](TomlWriter& w, const Scenario& s) {
             if (!s.csvPath.empty()) w.kv("csv", s.csvPath);
@@ -410,8 +415,81 @@ const std::vector<Field<Scenario>>& chargeFields() {
   return f;
 }
 
+std::vector<Field<WallSpec>> planeKeys();
+
+// [[walls]] shape (docs/substrates.md): the plane's keys, a box's corners, a mesh's STL file.
+std::vector<Option<WallSpec>> wallShapes() {
+  auto is = [](WallShape k) { return [k](const WallSpec& w) { return w.shape == k; }; };
+  auto pick = [](WallShape k) { return [k](WallSpec& w) { w.shape = k; }; };
+  return {
+      {"plane", "the infinite plane through `point` with `normal`", is(WallShape::Plane),
+       pick(WallShape::Plane), planeKeys()},
+      {"box",
+       "the solid axis-aligned box [`lo`, `hi`] (a raised pad, a step); a sphere whose centre "
+       "is inside is pushed out through the nearest face",
+       is(WallShape::Box),
+       pick(WallShape::Box),
+       {vec<WallSpec>("lo", mem(&WallSpec::lo), {"m", "the box's low corner"}),
+        vec<WallSpec>("hi", mem(&WallSpec::hi), {"m", "the box's high corner"}, false,
+                      "finite, each component > lo's"),
+        check<WallSpec>([](Reader& r, WallSpec& w) {
+          if (w.hi.x > w.lo.x && w.hi.y > w.lo.y && w.hi.z > w.lo.z) return;
+          const char* key = r.has("hi") ? "hi" : "lo"; // the one given (the defaults agree)
+          r.bad(*r.get(key), key, "value out of range", "hi's components > lo's");
+        })}},
+      {"mesh",
+       "the two-sided triangle surface of the STL file `file` (ASCII or binary), each vertex "
+       "placed at `scale` × v + `translate`",
+       is(WallShape::Mesh),
+       pick(WallShape::Mesh),
+       {custom<WallSpec>(
+            {"file",
+             "-",
+             "none",
+             "a path to an STL file",
+             "the STL file (relative to the scenario's folder; echoed absolute)",
+             {}},
+            [](Reader& r, WallSpec& w) {
+              if (!r.has("file")) r.missing("file", "a path to an STL file");
+              // Absolute, as particles.csv: the resolved copy names the file that was used.
+              w.meshPath = pathNextTo(r, "file", "a path to an STL file");
+            },
+            [](TomlWriter& tw, const WallSpec& w) { tw.kv("file", w.meshPath); }),
+        number<WallSpec>(
+            "scale", mem(&WallSpec::scale), positive, "finite and > 0",
+            {"m per file unit", "the STL's length unit in metres (1e-3: millimetres)"}),
+        vec<WallSpec>("translate", mem(&WallSpec::translate),
+                      {"m", "shift of the scaled vertices"})}},
+  };
+}
+
+/// The shape choice. A plane is echoed without `shape`, as before shapes existed: the
+/// resolved file of plane walls, and with it the scenario hash a resume compares
+/// (docs/checkpoint.md), stay those of earlier versions.
+Field<WallSpec> shapeField(const std::vector<Option<WallSpec>>& shapes) {
+  Field<WallSpec> f = choice<WallSpec>("shape", [](WallSpec& w) -> WallSpec& { return w; }, shapes,
+                                       {"-", "the wall's shape"});
+  f.write = [write = f.write, &shapes](TomlWriter& w, const WallSpec& s) {
+    if (s.shape != WallShape::Plane) return write(w, s);
+    for (const Field<WallSpec>& k : shapes[0].keys) k.write(w, s); // the plane's keys
+  };
+  return f;
+}
+
 const std::vector<Field<WallSpec>>& wallFields() {
+  static const std::vector<Option<WallSpec>> shapes = wallShapes();
   static const std::vector<Field<WallSpec>> f{
+      shapeField(shapes),
+      string<WallSpec>("species", mem(&WallSpec::species),
+                       {"-", "the wall's species (its stiffness, friction, ...)"}, true),
+      number<WallSpec>("temperature", mem(&WallSpec::temperature), positive, "finite and > 0 [K]",
+                       {"K", "wall temperature (thermal softening)"}),
+  };
+  return f;
+}
+
+std::vector<Field<WallSpec>> planeKeys() {
+  return {
       vec<WallSpec>("point", mem(&WallSpec::point), {"m", "a point on the plane"}),
       custom<WallSpec>(
           {"normal",
@@ -442,12 +520,7 @@ const std::vector<Field<WallSpec>>& wallFields() {
               w.normal = Vec3{scaled.x / length, scaled.y / length, scaled.z / length};
           },
           [](TomlWriter& w, const WallSpec& s) { w.kv("normal", s.normal); }),
-      string<WallSpec>("species", mem(&WallSpec::species),
-                       {"-", "the wall's species (its stiffness, friction, ...)"}, true),
-      number<WallSpec>("temperature", mem(&WallSpec::temperature), positive, "finite and > 0 [K]",
-                       {"K", "wall temperature (thermal softening)"}),
   };
-  return f;
 }
 
 std::vector<Field<Scenario>> contactSection() {
@@ -1092,6 +1165,7 @@ void readDomain(Reader& top, Scenario& s) {
   // A wall cannot cut a periodic direction: its normal must have no component along one.
   const auto walls = top.tables("walls");
   for (std::size_t i = 0; i < s.walls.size() && i < walls.size(); ++i) {
+    if (s.walls[i].shape != WallShape::Plane) continue; // not imaged across periodic faces
     const Vec3& nrm = s.walls[i].normal;
     const double c[3] = {nrm.x, nrm.y, nrm.z};
     for (std::size_t d = 0; d < 3; ++d) {
@@ -1412,6 +1486,21 @@ void readCsv(const Scenario& s, BuiltScenario& b) {
   parseParticleCsv(text, s.csvPath, b.species, s.particleTemperature, b.particles);
 }
 
+/// walls[k]'s STL file as a mesh; its digest joins the recorded inputs (docs/checkpoint.md).
+std::shared_ptr<const TriangleMesh> readMesh(const Scenario& s, std::size_t k, BuiltScenario& b) {
+  const WallSpec& w = s.walls[k];
+  const std::string where =
+      s.fileName + ":" + std::to_string(w.line) + ": walls[" + std::to_string(k) + "].file: ";
+  try {
+    const std::string text = readInputFile(w.meshPath, "STL file", kMaxStlBytes);
+    b.inputFiles.push_back(digestOf("walls[" + std::to_string(k) + "].file", w.meshPath, text));
+    return std::make_shared<const TriangleMesh>(
+        parseStl(text, w.meshPath, w.scale, w.translate).triangles);
+  } catch (const InvalidArgument& e) {
+    throw ScenarioError(where + e.what());
+  }
+}
+
 /// Particles [previous end, end) came from source `label`.
 struct SourceRange {
   std::size_t end;
@@ -1493,8 +1582,22 @@ void checkNoInitialOverlap(const Scenario& s, const BuiltScenario& b,
             " m); accepted: non-overlapping particles, or particles.allow_overlap = true");
     }
   for (std::size_t w = 0; w < s.walls.size(); ++w) {
-    const Plane& pl = b.model.walls[w].plane;
+    const Wall& wall = b.model.walls[w];
+    const Plane& pl = wall.plane;
     for (std::size_t i = 0; i < p.size(); ++i) {
+      if (wall.shape != WallShape::Plane) { // a box or a mesh: its deepest contact
+        double deepest = 0.0;
+        forEachWallContact(p.positions()[i], p.radius(i), wall,
+                           [&](const WallContact& c) { deepest = std::max(deepest, c.g.delta); });
+        if (deepest > p.radius(i) * kSlack)
+          throw ScenarioError(s.fileName + ":" + std::to_string(s.walls[w].line) + ": walls[" +
+                              std::to_string(w) + "]: " + sourceOf(sources, i) +
+                              " overlaps the wall by " + fmt(deepest) + " m (radius " +
+                              fmt(p.radius(i)) +
+                              " m); accepted: particles at least one radius away from the "
+                              "wall, or particles.allow_overlap = true");
+        continue;
+      }
       const double d = dot(p.positions()[i] - pl.point, pl.normal);
       if (d < p.radius(i) * (1.0 - kSlack))
         throw ScenarioError(s.fileName + ":" + std::to_string(s.walls[w].line) + ": walls[" +
@@ -1539,10 +1642,26 @@ BuiltScenario buildModel(const Scenario& s) {
   }
   b.model = s.model;
   b.model.walls.clear();
-  for (const WallSpec& w : s.walls)
-    b.model.walls.push_back(Wall{.plane = Plane{.point = w.point, .normal = w.normal},
-                                 .species = speciesId(s, names, w.species),
-                                 .temperature = w.temperature});
+  for (std::size_t k = 0; k < s.walls.size(); ++k) {
+    const WallSpec& w = s.walls[k];
+    Wall wall{.plane = Plane{.point = w.point, .normal = w.normal},
+              .species = speciesId(s, names, w.species),
+              .temperature = w.temperature,
+              .shape = w.shape,
+              .box = Box{w.lo, w.hi}};
+    if (w.shape == WallShape::Mesh) wall.mesh = readMesh(s, k, b);
+    b.model.walls.push_back(std::move(wall));
+  }
+  // The deposit's height map and footprint are over the substrate plane (docs/substrates.md).
+  if (!s.walls.empty()) {
+    const std::size_t k = std::min<std::size_t>(s.analysis.substrateWall, s.walls.size() - 1);
+    if (s.walls[k].shape != WallShape::Plane)
+      throw ScenarioError(s.fileName + ":" + std::to_string(s.walls[k].line) +
+                          ": analysis.substrate_wall: walls[" + std::to_string(k) + "] is a " +
+                          (s.walls[k].shape == WallShape::Box ? "box" : "mesh") +
+                          "; accepted: the index of a wall with shape = \"plane\" (the "
+                          "substrate of the height map; docs/substrates.md)");
+  }
   b.neighbors = s.neighbors;
   if (s.domain && s.domain->anyPeriodic()) {
     b.neighbors.periodic.axes = s.domain->periodic;

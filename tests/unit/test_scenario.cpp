@@ -182,6 +182,7 @@ TEST(Scenario, HalfListKeysAreReadEchoedAndChecked) {
 
 TEST(Scenario, ResolvedTomlRoundTrips) {
   for (const auto& entry : std::filesystem::directory_iterator(scenariosDir())) {
+    if (entry.path().extension() != ".toml") continue; // a mesh wall's STL file
     SCOPED_TRACE(entry.path().string());
     const Scenario s = loadScenario(entry.path().string());
     const std::string once = resolvedToml(s);

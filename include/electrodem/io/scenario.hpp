@@ -63,8 +63,13 @@ struct InlineParticle {
 };
 
 struct WallSpec {
+  WallShape shape = WallShape::Plane; ///< docs/substrates.md
   Vec3 point{-2.0, 0.0, 0.0};
   Vec3 normal{1.0, 0.0, 0.0};
+  Vec3 lo{-1.0, -1.0, -1.0}, hi{0.0, 1.0, 1.0}; ///< box
+  std::string meshPath;                         ///< mesh: the STL file, absolute
+  double scale = 1.0;                           ///< mesh: vertex = scale * v + translate [m]
+  Vec3 translate{};
   std::string species;
   double temperature = 300.0;
   int line = 0; ///< of the [[walls]] table (messages)
