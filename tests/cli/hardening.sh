@@ -117,6 +117,37 @@ printf 'x,y,z,radius,species\n0,0,0,0.1,a\n0,0.5,0,0.1,a\n' >csvrun.csv # as the
 msg=$("$bin" run --resume csvrun -q 2>&1 >/dev/null)
 expect "resume with particles.csv as it was" $? 0 "$msg"
 
+# The same for a mesh wall's STL file (docs/substrates.md): its digest is a recorded input.
+cat >meshrun.toml <<'EOF'
+[scenario]
+name = "meshrun"
+duration = 0.2
+output_interval = 0.1
+[[species]]
+name = "a"
+[[particles.inline]]
+position = [0.0, 0.0, 0.0]
+radius = 0.1
+species = "a"
+[[walls]]
+point = [-5.0, 0.0, 0.0]
+species = "a"
+[[walls]]
+shape = "mesh"
+file = "meshrun.stl"
+species = "a"
+EOF
+stl() { printf 'solid t\nfacet normal 1 0 0\nouter loop\nvertex -4 -1 -1\nvertex -4 1 -1\nvertex -4 0 %s\nendloop\nendfacet\nendsolid t\n' "$1" >meshrun.stl; }
+stl 1
+"$bin" run meshrun.toml -q --out meshrun --checkpoint-every 0.05s >/dev/null 2>&1
+rm -f meshrun/checkpoints/checkpoint_000000000801.edc
+stl 2 # same length
+msg=$("$bin" run --resume meshrun -q 2>&1 >/dev/null)
+expect "resume with a changed STL file" $? 2 "$msg" "walls[1].file $out/meshrun.stl changed since the run started"
+stl 1
+msg=$("$bin" run --resume meshrun -q 2>&1 >/dev/null)
+expect "resume with the STL file as it was" $? 0 "$msg"
+
 # 6. SIGINT and SIGTERM from the first instant: during a long random packing (200000 spheres
 # near jamming: minutes) the process ends at once with 130 / 143.
 cat >pack.toml <<'EOF'
