@@ -84,6 +84,37 @@ TEST(BoxClosest, EveryRegionAndInside) {
   expectVec(q.point, {0.0, 0.5, 0.45});
 }
 
+TEST(BoxClosest, AllSixFacesTwelveEdgesEightVertices) {
+  // From outside along each of the 26 directions s in {-1, 0, 1}^3 \ {0}: the closest point is
+  // the centre moved to the box's surface along the non-zero axes (a face for one, an edge
+  // for two, a vertex for three).
+  const Box b{{-1, -2, -3}, {1, 2, 3}};
+  const double half[3] = {1, 2, 3};
+  int faces = 0, edges = 0, vertices = 0;
+  for (int sx = -1; sx <= 1; ++sx)
+    for (int sy = -1; sy <= 1; ++sy)
+      for (int sz = -1; sz <= 1; ++sz) {
+        const int s[3] = {sx, sy, sz};
+        const int nonZero = (sx != 0) + (sy != 0) + (sz != 0);
+        if (nonZero == 0) continue;
+        Vec3 p{0.1, -0.2, 0.3}, q = p;
+        for (int k = 0; k < 3; ++k) {
+          if (s[k] == 0) continue;
+          (k == 0 ? p.x : k == 1 ? p.y : p.z) = s[k] * (half[k] + 0.5);
+          (k == 0 ? q.x : k == 1 ? q.y : q.z) = s[k] * half[k];
+        }
+        const BoxClosest c = closestPointOnBox(p, b);
+        EXPECT_EQ(c.region, nonZero == 1   ? BoxRegion::Face
+                            : nonZero == 2 ? BoxRegion::Edge
+                                           : BoxRegion::Vertex);
+        EXPECT_EQ(c.point, q) << sx << sy << sz;
+        (nonZero == 1 ? faces : nonZero == 2 ? edges : vertices) += 1;
+      }
+  EXPECT_EQ(faces, 6);
+  EXPECT_EQ(edges, 12);
+  EXPECT_EQ(vertices, 8);
+}
+
 TEST(BoxGeometry, TopIsThePlaneAndEdgeHasEdgeNormal) {
   const Box pad{{-1, -1, -0.5}, {1, 1, 0.2}};
   const Vec3 r{0.3, -0.4, 0.27};
