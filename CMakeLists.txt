@@ -20,6 +20,7 @@ target_compile_options(electrodem_warnings INTERFACE -Wall -Wextra -Wpedantic
 # Eigen (header-only), for the small least-squares solve of Anderson acceleration and the
 # sparse conjugate gradients of the conductivity analysis.
 add_library(electrodem_core
+  src/geometry/shapes.cpp
   src/state/species.cpp
   src/state/particles.cpp
   src/force/force_model.cpp
@@ -84,6 +85,7 @@ add_library(electrodem_io
   src/io/tracking_output.cpp
   src/io/checkpoint.cpp
   src/io/output_folder.cpp
+  src/io/stl.cpp
 )
 add_library(electrodem::io ALIAS electrodem_io)
 target_include_directories(electrodem_io PUBLIC ${PROJECT_SOURCE_DIR}/include)
