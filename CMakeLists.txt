@@ -36,6 +36,8 @@ add_library(electrodem_core
   src/integrate/anderson.cpp
   src/integrate/velocity_verlet.cpp
   src/sim/system.cpp
+  src/sim/nozzle_path.cpp
+  src/sim/feed.cpp
   src/sim/run.cpp
   src/sim/domain.cpp
   src/sim/observables.cpp

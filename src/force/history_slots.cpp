@@ -9,7 +9,7 @@ void HistorySlots::refresh(const NeighborList& list, const PairHistory& h, std::
   // Same list build and the history's log reaches back to our version: only the pairs
   // inserted or erased since then change their slots (a contact list's rows are sorted by
   // partner, so each pair's two entries are found by bisection).
-  if (valid_ && builds_ == list.stats().builds && slots_.size() == list.entryCount())
+  if (valid_ && stamp_ == list.stats().stamp && slots_.size() == list.entryCount())
     if (const auto changes = h.pairChangesSince(version_)) {
       for (const std::uint64_t key : *changes) {
         const auto a = static_cast<std::size_t>(key >> 32);
@@ -37,7 +37,7 @@ void HistorySlots::refresh(const NeighborList& list, const PairHistory& h, std::
       for (const std::uint32_t j : list.neighbors(i)) slots_[k++] = h.findPair(i, j);
     }
   }
-  builds_ = list.stats().builds;
+  stamp_ = list.stats().stamp;
   version_ = h.version();
   valid_ = true;
 }

@@ -43,6 +43,14 @@ void ImplicitStaggered::particlesRemoved(std::span<const std::size_t> removed) {
   colouring_ = Colouring{};
 }
 
+void ImplicitStaggered::particlesAdded(std::size_t count) {
+  if (count == 0) return;
+  // No previous start force for the new particles: one step without extrapolation.
+  fPrev_.clear();
+  mPrev_.clear();
+  colouring_ = Colouring{};
+}
+
 namespace {
 
 /// (3.5), guarded: a non-finite sum is a diverged sweep (infinite error: step() restarts

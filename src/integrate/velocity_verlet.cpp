@@ -40,6 +40,13 @@ void VelocityVerlet::particlesRemoved(std::span<const std::size_t> removed) {
   eraseIndices(m_, removed);
 }
 
+void VelocityVerlet::particlesAdded(std::size_t count) {
+  if (count == 0) return;
+  haveForces_ = false;
+  f_.clear();
+  m_.clear();
+}
+
 StepRecord VelocityVerlet::step(System& sys, double tLimit) {
   const double t0 = sys.time();
   const double remaining = tLimit - t0;

@@ -34,6 +34,8 @@ NeighborList::NeighborList(CutoffRule rule, NeighborSettings settings)
 }
 
 bool NeighborList::update(const ParticleStore& s) {
+  if (!reference_.empty() && skin_ > 0.0 && !periodic() && s.size() > reference_.size())
+    insertAppended(s);
   bool stale = reference_.size() != s.size();
   if (!stale) {
     // Rebuild rule: any displacement above skin/2 could bring an unlisted pair into range.
@@ -71,6 +73,49 @@ void NeighborList::build(const ParticleStore& s) {
   reference_.assign(s.positions().begin(), s.positions().end());
   stats_.builds += 1;
   stats_.pairs = indices_.size();
+  stats_.stamp = nextBuildStamp.fetch_add(1, std::memory_order_relaxed);
+}
+
+void NeighborList::insertAppended(const ParticleStore& s) {
+  const std::size_t n0 = reference_.size(), n = s.size();
+  require(n < std::numeric_limits<std::uint32_t>::max(), "particle count", n, "< 2^32 - 1");
+  for (std::size_t j = n0; j < n; ++j)
+    if (!isFinite(s.position(j)))
+      throw SolverError(detail::concat("particle ", s.id(j), " has a non-finite position (",
+                                       s.position(j).x, ", ", s.position(j).y, ", ",
+                                       s.position(j).z, "): cannot insert it into the list"),
+                        FailureKind::NonFinite);
+  for (std::size_t j = n0; j < n; ++j) reference_.push_back(s.position(j));
+  // Partners of the new particles; old rows gain the new partners at their end.
+  std::vector<std::vector<std::uint32_t>> added(n);
+  for (std::size_t j = n0; j < n; ++j)
+    for (std::size_t a = 0; a < n; ++a) {
+      if (a == j) continue;
+      const double range = rule_.range(s.radius(a), s.radius(j)) + skin_;
+      if (norm2(reference_[j] - reference_[a]) < range * range)
+        added[a].push_back(static_cast<std::uint32_t>(j)); // j ascending per row a
+    }
+  // A new row holds its partners below n0 and among the new ones, all in `added`'s mirror.
+  std::vector<std::vector<std::uint32_t>> rows(n - n0);
+  for (std::size_t a = 0; a < n; ++a)
+    for (const std::uint32_t j : added[a]) rows[j - n0].push_back(static_cast<std::uint32_t>(a));
+  std::vector<std::uint32_t> offsets(n + 1, 0), indices;
+  indices.reserve(indices_.size() + 2 * (n - n0) * 8);
+  for (std::size_t a = 0; a < n; ++a) {
+    if (a < n0)
+      indices.insert(indices.end(), indices_.begin() + offsets_[a],
+                     indices_.begin() + offsets_[a + 1]);
+    else
+      indices.insert(indices.end(), rows[a - n0].begin(), rows[a - n0].end());
+    if (a < n0) indices.insert(indices.end(), added[a].begin(), added[a].end());
+    offsets[a + 1] = static_cast<std::uint32_t>(indices.size());
+  }
+  offsets_ = std::move(offsets);
+  indices_ = std::move(indices);
+  stats_.inserted += n - n0;
+  stats_.pairs = indices_.size();
+  // A new stamp: data derived from the list (mirror entries, colourings, history slots) is
+  // taken again, as after a build.
   stats_.stamp = nextBuildStamp.fetch_add(1, std::memory_order_relaxed);
 }
 

@@ -19,6 +19,13 @@ std::vector<std::size_t> removeParticles(System& sys, Integrator& integrator,
   return removed;
 }
 
+std::size_t addParticles(System& sys, Integrator& integrator, std::span<const ParticleSpec> specs,
+                         std::span<const std::uint64_t> ids) {
+  const std::size_t first = sys.addParticles(specs, ids);
+  integrator.particlesAdded(specs.size());
+  return first;
+}
+
 std::size_t advanceTo(System& sys, Integrator& integrator, double tEnd,
                       const StepObserver& observer) {
   require(std::isfinite(tEnd) && tEnd >= sys.time(), "end time", tEnd,
@@ -78,7 +85,19 @@ double RunLoop::nextCheckpointTime(double t) const {
 }
 
 void RunLoop::keep() {
-  lastGood_ = Kept{capture(sys_, integ_), counters_, obs_.mark ? obs_.mark() : 0};
+  lastGood_ = Kept{capture(sys_, integ_), counters_, obs_.mark ? obs_.mark() : 0, {}};
+  if (schedule_.feeds)
+    for (const Feed& f : *schedule_.feeds) lastGood_->feeds.push_back(f.state());
+}
+
+// [[feed]]: after the step [t0, t]; the new particles enter before the step's series row,
+// which counts them. Appending needs no kept copy: restore() removes what it did not hold.
+void RunLoop::feed(double t0) {
+  const double t1 = sys_.time();
+  for (Feed& f : *schedule_.feeds) {
+    const FeedBatch b = f.draw(t0, t1, sys_.particles(), sys_.forceField().model().walls);
+    if (!b.particles.empty()) addParticles(sys_, integ_, b.particles);
+  }
 }
 
 void RunLoop::frame() {
@@ -110,6 +129,7 @@ void RunLoop::afterStep(const StepRecord& rec) {
   // those of the previous step. The particles that left go before the step's row, which
   // counts them.
   const bool removed = removing_ && removeLeavers();
+  if (schedule_.feeds) feed(rec.t - rec.dt);
   if (schedule_.domain && !removing_) checkDomain(sys_, *schedule_.domain);
   ++counters_.steps;
   counters_.restarts += static_cast<std::size_t>(rec.restarts);
@@ -164,6 +184,8 @@ RunLoop::Outcome RunLoop::advance() {
     if (lastGood_) { // back to the kept state, its counters and the observers' mark
       restore(lastGood_->state, sys_, integ_);
       counters_ = lastGood_->counters;
+      for (std::size_t k = 0; k < lastGood_->feeds.size(); ++k)
+        (*schedule_.feeds)[k].restore(lastGood_->feeds[k]);
       if (obs_.rewound) obs_.rewound(lastGood_->mark, counters_);
       f.restoredKept = true;
     }

@@ -39,6 +39,20 @@ Snapshot capture(const System& sys, const Integrator& integ) {
   snap.angularVelocities.assign(s.angularVelocities().begin(), s.angularVelocities().end());
   snap.ids.assign(s.ids().begin(), s.ids().end());
   snap.images.assign(s.images().begin(), s.images().end());
+  snap.nextId = s.nextId();
+  // The added particles are the store's last ones: ids only grow and removal keeps order.
+  std::size_t firstAdded = s.size();
+  while (firstAdded > 0 && s.id(firstAdded - 1) >= sys.firstAddedId()) --firstAdded;
+  for (std::size_t i = firstAdded; i < s.size(); ++i) {
+    ParticleSpec p;
+    p.radius = s.radius(i);
+    p.species = s.species(i);
+    p.charge = s.charge(i);
+    p.sign = s.sign(i);
+    p.temperature = s.temperature(i);
+    p.mass = s.mass(i);
+    snap.added.push_back(p);
+  }
   snap.pairs = sortedEntries(sys.history().pairs());
   snap.walls = sortedEntries(sys.history().walls());
   snap.contacts = sys.interactions().contacts().state();
@@ -62,11 +76,29 @@ void restore(const Snapshot& snap, System& sys, Integrator& integ) {
       else
         gone.push_back(i);
     }
-    require(k == snap.ids.size(), "snapshot particle id", k < snap.ids.size() ? snap.ids[k] : 0,
-            "the ids of the system's particles, in their order, some left out (a snapshot of "
-            "this scenario's run)");
+    // The snapshot's particles beyond those: added by a feed, appended from `added`.
+    const std::size_t n = snap.ids.size(), extra = n - k;
+    require(extra <= snap.added.size() && snap.added.size() <= n, "snapshot particle id",
+            k < n ? snap.ids[k] : 0,
+            "the ids of the system's particles, in their order, some left out, then particles "
+            "a feed added (a snapshot of this scenario's run)");
     if (!gone.empty()) removeParticles(sys, integ, gone);
+    if (extra > 0) {
+      std::vector<ParticleSpec> specs(snap.added.end() - static_cast<std::ptrdiff_t>(extra),
+                                      snap.added.end());
+      for (std::size_t e = 0; e < extra; ++e) {
+        require(snap.positions.size() == n && snap.velocities.size() == n &&
+                    snap.angularVelocities.size() == n,
+                "snapshot particle count", snap.positions.size(),
+                detail::concat("the snapshot's id count ", n).c_str());
+        specs[e].position = snap.positions[k + e];
+        specs[e].velocity = snap.velocities[k + e];
+        specs[e].angularVelocity = snap.angularVelocities[k + e];
+      }
+      addParticles(sys, integ, specs, std::span<const std::uint64_t>(snap.ids).subspan(k, extra));
+    }
   }
+  if (snap.nextId > 0) s.setNextId(snap.nextId);
   const std::size_t n = s.size();
   require(snap.positions.size() == n && snap.velocities.size() == n &&
               snap.angularVelocities.size() == n,

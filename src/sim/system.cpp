@@ -15,6 +15,7 @@ System::System(ParticleStore particles, SpeciesTable species, ForceModel model,
     require(particles_.species(i) < forces_.species().size(),
             ("particle " + std::to_string(i) + ": species").c_str(), particles_.species(i),
             "an id of the system's species table");
+  firstAddedId_ = particles_.nextId();
   wrapPeriodic(); // centres given outside the box along a periodic axis start wrapped
   refresh();
   // Pairs that start above eps_crit are bonded from the first step (a checkpoint's restore
@@ -43,6 +44,31 @@ std::vector<std::size_t> System::removeParticles(std::span<const std::size_t> in
   ++generation_;
   refresh(); // the lists rebuild: the particle count changed
   return removed;
+}
+
+std::size_t System::addParticles(std::span<const ParticleSpec> specs,
+                                 std::span<const std::uint64_t> ids) {
+  const std::size_t first = particles_.size();
+  require(ids.empty() || ids.size() == specs.size(), "id count of particles to add", ids.size(),
+          detail::concat("none or one per particle, ", specs.size()).c_str());
+  if (specs.empty()) return first;
+  {
+    ParticleStore check; // all or none: a bad spec throws before the store changes
+    for (const ParticleSpec& p : specs) check.add(p, forces_.species());
+    std::uint64_t next = particles_.nextId();
+    for (const std::uint64_t id : ids) {
+      require(id >= next, "id of a particle to add", id,
+              detail::concat(">= ", next, " (increasing, above every id held)").c_str());
+      next = id + 1;
+    }
+  }
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    if (!ids.empty()) particles_.setNextId(ids[k]);
+    particles_.add(specs[k], forces_.species());
+  }
+  slots_.invalidate();
+  refresh(); // the lists insert the new particles (no rebuild unless periodic)
+  return first;
 }
 
 void System::wrapPeriodic() {

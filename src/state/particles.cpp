@@ -52,9 +52,9 @@ std::size_t ParticleStore::add(const ParticleSpec& p, const SpeciesTable& specie
   temperature_.push_back(p.temperature);
   sign_.push_back(static_cast<std::int8_t>(p.sign));
   species_.push_back(p.species);
-  // A new particle gets the next id after the largest one given: its index while no
+  // A new particle gets the next id after the largest one ever given: its index while no
   // particle was removed.
-  id_.push_back(id_.empty() ? 0 : id_.back() + 1);
+  id_.push_back(nextId_++);
   image_.push_back(ImageCount{0, 0, 0});
   idsAreIndices_ = idsAreIndices_ && id_.back() == i;
   return i;
@@ -102,6 +102,12 @@ void ParticleStore::remove(std::span<const std::size_t> removed) {
   idsAreIndices_ = idsAreIndices_ && (id_.empty() || id_.back() == id_.size() - 1);
 }
 
+void ParticleStore::setNextId(std::uint64_t id) {
+  require(id_.empty() || id > *std::max_element(id_.begin(), id_.end()), "next particle id", id,
+          "above every id held");
+  nextId_ = id;
+}
+
 void ParticleStore::setCharge(std::size_t i, double q) {
   requireAt(std::isfinite(q), i, "charge", q, "finite");
   charge_.at(i) = q;
@@ -112,22 +118,22 @@ void ParticleStore::setTemperature(std::size_t i, double theta) {
   temperature_.at(i) = theta;
 }
 
+double chargeFor(ChargeRule rule, double qbar, double radius, double mass) {
+  switch (rule) {
+  case ChargeRule::PerParticle:
+    return qbar;
+  case ChargeRule::PerUnitMass:
+    return qbar * mass;
+  case ChargeRule::PerUnitArea:
+    return qbar * 4.0 * std::numbers::pi * radius * radius;
+  }
+  return qbar;
+}
+
 void assignCharges(ParticleStore& s, ChargeRule rule, double qbar) {
   require(std::isfinite(qbar), "charge density qbar", qbar, "finite");
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const double r = s.radius(i);
-    switch (rule) {
-    case ChargeRule::PerParticle:
-      s.setCharge(i, qbar);
-      break;
-    case ChargeRule::PerUnitMass:
-      s.setCharge(i, qbar * s.mass(i));
-      break;
-    case ChargeRule::PerUnitArea:
-      s.setCharge(i, qbar * 4.0 * std::numbers::pi * r * r);
-      break;
-    }
-  }
+  for (std::size_t i = 0; i < s.size(); ++i)
+    s.setCharge(i, chargeFor(rule, qbar, s.radius(i), s.mass(i)));
 }
 
 double translationalKineticEnergy(const ParticleStore& s) {

@@ -307,11 +307,17 @@ TEST(NeighborListRebuild, RebuildsAfterHalfTheSkinAndNotBefore) {
   EXPECT_FALSE(list.update(s));
   s.position(last) += Vec3{0.0, 0.0, 0.1 * skin};
   EXPECT_TRUE(list.update(s));
-  // A change in the particle count forces a rebuild.
+  // An appended particle is inserted without a rebuild (a feed, issue 15); a removal
+  // forces one.
   ParticleSpec extra;
   extra.radius = 0.05;
   extra.position = {3.0, 3.0, 3.0};
   s.add(extra, cfg.species);
+  EXPECT_FALSE(list.update(s));
+  EXPECT_EQ(list.stats().builds, 4u);
+  EXPECT_EQ(list.stats().inserted, 1u);
+  const std::size_t gone[] = {0};
+  s.remove(gone);
   EXPECT_TRUE(list.update(s));
   EXPECT_EQ(list.stats().builds, 5u);
 }

@@ -25,7 +25,7 @@ public:
 
   /// Whether the cached pointers match this list build and this history version.
   bool current(const NeighborList& list, const PairHistory& h) const {
-    return valid_ && builds_ == list.stats().builds && version_ == h.version() &&
+    return valid_ && stamp_ == list.stats().stamp && version_ == h.version() &&
            slots_.size() == list.entryCount();
   }
   /// Looks up every entry of the list (particle i's entries against pair {i, j}).
@@ -39,7 +39,7 @@ public:
 
 private:
   std::vector<const ContactHistory*> slots_;
-  std::size_t builds_ = 0;
+  std::uint64_t stamp_ = 0; ///< the list build (NeighborStats::stamp) the slots are for
   std::uint64_t version_ = 0;
   bool valid_ = false;
 };

@@ -75,6 +75,7 @@ public:
   /// Compacts the extrapolated predictor's forces of the last step and drops the colouring;
   /// the rest (start state, Anderson window, Jacobi forces) is rebuilt at every step.
   void particlesRemoved(std::span<const std::size_t> removed) override;
+  void particlesAdded(std::size_t count) override;
   bool keepsStateOnFailure() const override { return true; } ///< a failed attempt is undone
   const ImplicitParams& params() const { return p_; }
   /// Anderson: safeguard fall-backs since construction (for benchmarks).

@@ -19,6 +19,8 @@ public:
   void restore(const IntegratorState& st) override;
   /// Compacts the cached forces and moments (kept: see Integrator::particlesRemoved).
   void particlesRemoved(std::span<const std::size_t> removed) override;
+  /// Drops the cached forces: the next step evaluates them with the new particles.
+  void particlesAdded(std::size_t count) override;
 
 private:
   double dt_;

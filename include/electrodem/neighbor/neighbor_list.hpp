@@ -53,6 +53,8 @@ struct NeighborStats {
   std::size_t pairs = 0;       ///< directed entries in the current list (each pair twice)
   std::size_t ghosts = 0;      ///< periodic ghost images binned at the last build
   std::size_t sizeClasses = 0; ///< size classes of the last cell build
+  /// Particles appended to the list without a rebuild (update() after a feed's insertion).
+  std::size_t inserted = 0;
   /// Process-wide unique id of the current build (0: never built): data derived from a list
   /// (a colouring) can tell whether it is still for this build, even across list objects.
   std::uint64_t stamp = 0;
@@ -65,6 +67,9 @@ public:
 
   /// Rebuilds if the list is stale (never built, particle count changed, or some particle
   /// moved more than skin/2 since the last build). Returns true when it rebuilt.
+  /// Particles appended to the store since the last update (a feed, issue 15) are inserted
+  /// without a rebuild when the list is built and not periodic (insertAppended): the
+  /// displacement rule then decides as before.
   bool update(const ParticleStore& s);
   /// Rebuilds unconditionally.
   void build(const ParticleStore& s);
@@ -106,6 +111,12 @@ public:
   const NeighborStats& stats() const { return stats_; }
 
 private:
+  /// Appends the particles reference_.size() ... s.size() - 1 to the list: each pair (a, j)
+  /// with j new is listed when |ref_a - ref_j| < range + skin, the references of the new
+  /// ones being their current positions. That is the criterion of a build at the references,
+  /// so the list equals what restore() of state() builds, entry for entry (rows stay sorted:
+  /// the new partners have the largest indices). O(K N) for K new particles, no binning.
+  void insertAppended(const ParticleStore& s);
   void buildBrute(const ParticleStore& s);
   void buildCells(const ParticleStore& s);
 

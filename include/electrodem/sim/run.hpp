@@ -5,6 +5,7 @@
 // No I/O: what is written, and where, is the observers' business (electrodem/driver).
 #include "electrodem/integrate/integrator.hpp"
 #include "electrodem/sim/diagnose.hpp"
+#include "electrodem/sim/feed.hpp"
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/sim/snapshot.hpp"
 #include "electrodem/sim/system.hpp"
@@ -26,6 +27,11 @@ using StepObserver = std::function<void(const System&, const StepRecord&)>;
 std::vector<std::size_t> removeParticles(System& sys, Integrator& integrator,
                                          std::span<const std::size_t> indices);
 
+/// Appends particles between steps to the System (System::addParticles) and tells the
+/// integrator (Integrator::particlesAdded); returns the index of the first new one.
+std::size_t addParticles(System& sys, Integrator& integrator, std::span<const ParticleSpec> specs,
+                         std::span<const std::uint64_t> ids = {});
+
 /// Steps until sys.time() == tEnd; calls observer after every accepted step.
 /// Returns the number of accepted steps.
 std::size_t advanceTo(System& sys, Integrator& integrator, double tEnd,
@@ -40,6 +46,9 @@ struct RunSchedule {
   /// when checkpointWallSeconds of wall time passed since the last one (0: none).
   double checkpointSimSeconds = 0.0, checkpointWallSeconds = 0.0;
   const DomainBox* domain = nullptr; ///< [domain] (none: no bound); must outlive the RunLoop
+  /// [[feed]]: the particle sources (none: null); must outlive the RunLoop, which draws from
+  /// them after every accepted step (their states are its to advance and rewind).
+  std::vector<Feed>* feeds = nullptr;
 };
 
 /// The run's counters: what a checkpoint saves beside the state, and what a numerical
@@ -95,10 +104,11 @@ struct RunObservers {
 /// restored on a numerical failure. A copy costs a small fraction of kKeepEvery steps (a
 /// capture copies the state and sorts the contact history).
 ///
-/// After each accepted step, in this order: particles outside a removing domain go (and
-/// `removed` is called), a particle outside an erroring domain is a numerical failure, the
-/// counters count the step, `step`, the series row (every seriesEvery-th step) with the
-/// overlap warning, `stopRequested`, a due checkpoint, the kept copy.
+/// After each accepted step [t0, t1], in this order: particles outside a removing domain go
+/// (and `removed` is called), each feed inserts the particles due over [t0, t1) at the
+/// nozzle's position at t1 (Feed::draw, addParticles), a particle outside an erroring domain is a
+/// numerical failure, the counters count the step, `step`, the series row (every seriesEvery-th
+/// step) with the overlap warning, `stopRequested`, a due checkpoint, the kept copy.
 class RunLoop {
 public:
   static constexpr std::size_t kKeepEvery = 50;
@@ -133,9 +143,11 @@ private:
     Snapshot state;
     RunCounters counters;
     std::size_t mark;
+    std::vector<FeedState> feeds;
   };
   void afterStep(const StepRecord& rec);
   bool removeLeavers();
+  void feed(double t0);
   void keep();
   double wall() const;
   double nextCheckpointTime(double t) const;

@@ -29,6 +29,11 @@ struct Snapshot {
   /// format 1 to 3): every particle of the scenario, ids = indices, images 0.
   std::vector<std::uint64_t> ids;
   std::vector<ImageCount> images;
+  /// Particles a feed added (issue 15): the data of the last added.size() particles, those
+  /// with ids >= the System's firstAddedId() (a scenario does not describe them), and the id
+  /// the next one gets (0: not recorded, a checkpoint of format 4 or before).
+  std::vector<ParticleSpec> added;
+  std::uint64_t nextId = 0;
   /// The contact history, sorted by key (so equal states give equal files).
   std::vector<HistoryEntry> pairs, walls;
   /// The interaction lists: forces are summed in list order, which depends on the positions
@@ -44,8 +49,9 @@ Snapshot capture(const System& sys, const Integrator& integ);
 /// the force model are not part of a snapshot) and integ (built with the same parameters).
 /// A snapshot taken after particles were removed holds fewer ids than sys: the particles of
 /// sys whose ids it does not hold are removed first (removeParticles of sim/run.hpp), so its
-/// ids must be those of sys in the same order with some left out. Throws InvalidArgument
-/// when they are not, when the counts differ or a value is unusable.
+/// ids must be those of sys in the same order with some left out. Particles the snapshot
+/// holds beyond those (a feed added them) are appended from `added` with their ids. Throws
+/// InvalidArgument when they are not, when the counts differ or a value is unusable.
 void restore(const Snapshot& snap, System& sys, Integrator& integ);
 
 } // namespace electrodem

@@ -46,6 +46,20 @@ public:
   /// (Integrator::particlesRemoved): removeParticles(System&, Integrator&, ...) in
   /// sim/run.hpp does both. Returns the removed indices, sorted.
   std::vector<std::size_t> removeParticles(std::span<const std::size_t> indices);
+  /// Appends particles between steps (a feed, issue 15), validated first (ParticleStore::add:
+  /// nothing is added when one is bad), with new ids after the largest one. The old
+  /// particles keep their indices, so the contact history stays as it is; the force field's
+  /// per-particle data is re-derived and the lists take the new particles in without a
+  /// rebuild (NeighborList::update). Integrator::particlesAdded must be told too:
+  /// addParticles(System&, Integrator&, ...) in sim/run.hpp does both. Returns the index of
+  /// the first new particle.
+  /// With `ids` (one per spec, increasing, above every id held: a snapshot's restore) the
+  /// particles get those ids instead.
+  std::size_t addParticles(std::span<const ParticleSpec> specs,
+                           std::span<const std::uint64_t> ids = {});
+  /// The first id addParticles() gave or gives: particles with smaller ids came with the
+  /// System (its scenario), the others were added (Snapshot::added).
+  std::uint64_t firstAddedId() const { return firstAddedId_; }
   /// Counts removeParticles() calls that removed something: data kept per particle outside
   /// the System can tell whether it is still for this particle set.
   std::uint64_t particleGeneration() const { return generation_; }
@@ -104,6 +118,7 @@ private:
   HistorySlots slots_; ///< history lookups of the contact list's entries
   double time_ = 0.0;
   std::uint64_t generation_ = 0;
+  std::uint64_t firstAddedId_ = 0;
 };
 
 } // namespace electrodem

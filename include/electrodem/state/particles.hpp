@@ -101,6 +101,11 @@ public:
   /// happened since): what outputs and messages report.
   std::uint64_t id(std::size_t i) const { return id_[i]; }
   std::span<const std::uint64_t> ids() const { return id_; }
+  /// The id the next add() gives: one above the largest id ever given, so an id is never
+  /// given twice, not even after the particle that had it was removed (issue 15).
+  std::uint64_t nextId() const { return nextId_; }
+  /// Sets nextId() (a checkpoint's restore); InvalidArgument unless above every id held.
+  void setNextId(std::uint64_t id);
   /// True while every id equals its index (no particle was removed).
   bool idsAreIndices() const { return idsAreIndices_; }
   /// Periodic image counts (all 0 unless a periodic domain wrapped the particle).
@@ -116,6 +121,7 @@ private:
   std::vector<std::uint32_t> species_;
   std::vector<std::uint64_t> id_;
   std::vector<ImageCount> image_;
+  std::uint64_t nextId_ = 0;
   bool idsAreIndices_ = true;
 };
 
@@ -123,6 +129,8 @@ private:
 enum class ChargeRule { PerParticle, PerUnitMass, PerUnitArea };
 /// Sets q_i = qbar (PerParticle), qbar m_i (PerUnitMass) or qbar 4 pi R_i^2 (PerUnitArea).
 void assignCharges(ParticleStore& store, ChargeRule rule, double qbar);
+/// The charge assignCharges() gives a particle of radius R and mass m (a feed's particles).
+double chargeFor(ChargeRule rule, double qbar, double radius, double mass);
 
 /// Total kinetic energies and momenta: the observables the tests and records use.
 double translationalKineticEnergy(const ParticleStore& s);

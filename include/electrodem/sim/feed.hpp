@@ -1,0 +1,106 @@
+#pragma once
+// A particle source over time (issue 15, [[feed]], docs/printing.md): a nozzle on a path
+// (sim/nozzle_path.hpp) whose exit (a disk or a rectangle) emits particles of its members
+// at a count rate each, from `start` to `stop`. No I/O.
+//
+// Per step [t0, t1): each member's count is rate x (the part of [t0, t1) inside
+// [start, stop)) plus the fraction carried from the steps before, rounded down; the rest is
+// carried. Each requested particle gets a centre uniform on the exit at the nozzle's
+// position at t1 (the run loop inserts after the step [t0, t1]), a speed uniform in [speed -
+// spread, speed + spread] along a direction uniform in solid angle within the cone of half-angle
+// coneAngle about the axis, plus the nozzle's own velocity if addNozzleVelocity; the charge of the
+// [charge] rule (chargeFor). A candidate that overlaps a particle, a wall or a particle inserted
+// before it is drawn again, up to maxAttempts times; then it counts as a shortfall, never silently
+// dropped.
+#include "electrodem/core/vec3.hpp"
+#include "electrodem/geometry/wall.hpp"
+#include "electrodem/sim/nozzle_path.hpp"
+#include "electrodem/state/particles.hpp"
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace electrodem {
+
+class SpeciesTable;
+
+/// One species of a feed: its particles' radius, their count rate and sign c_i.
+struct FeedMember {
+  std::uint32_t species = 0;
+  double radius = 0.0;    ///< [m]
+  double countRate = 0.0; ///< particles per second [1/s]
+  int sign = +1;
+};
+
+/// The count rate that carries massRate [kg/s] in spheres of radius R and density rho
+/// (MODEL.md §1: m = rho (4/3) pi R^3).
+double countRateOfMassRate(double massRate, double density, double radius);
+
+struct FeedParams {
+  NozzlePath path;
+  enum class Exit { Disk, Rectangle };
+  Exit exit = Exit::Disk;
+  double exitRadius = 0.0; ///< Disk [m]
+  /// Rectangle: side lengths along e1 and e2 of exitBasis() [m].
+  double exitSizeA = 0.0, exitSizeB = 0.0;
+  Vec3 axis{0.0, 0.0, -1.0}; ///< the exit velocity's mean direction (normalised on use)
+  double speed = 0.0;        ///< mean exit speed [m/s]
+  double speedSpread = 0.0;  ///< half-width of the uniform speed distribution [m/s]
+  double coneAngle = 0.0;    ///< half-angle of the velocity cone [rad], in [0, pi/2]
+  bool addNozzleVelocity = false;
+  double start = 0.0, stop = 0.0; ///< [s]
+  std::size_t maxAttempts = 100;
+  ChargeRule chargeRule = ChargeRule::PerUnitArea;
+  double qbar = 0.0;
+  double temperature = 300.0; ///< Theta_i of inserted particles [K]
+  std::uint64_t seed = 1;
+  std::vector<FeedMember> members;
+};
+
+/// Two unit vectors spanning the plane normal to `axis`: e1 is the projection of x (of y
+/// when the axis is along x) onto it, e2 = axis x e1.
+void exitBasis(const Vec3& axis, Vec3& e1, Vec3& e2);
+
+/// What a feed carries from step to step: with it restored, the next insertion gives the
+/// same bits as without the interruption (checkpoints).
+struct FeedState {
+  std::uint64_t rng = 0;         ///< the splitmix64 counter
+  std::vector<double> remainder; ///< per member: the fraction of a particle carried
+  std::uint64_t requested = 0, inserted = 0, shortfall = 0; ///< whole run
+};
+
+/// One step's insertion.
+struct FeedBatch {
+  std::vector<ParticleSpec> particles;
+  std::uint64_t requested = 0, shortfall = 0;
+  std::uint64_t attempts = 0; ///< candidate draws in all
+};
+
+class Feed {
+public:
+  /// Validates the parameters against the species (InvalidArgument naming the bad value).
+  Feed(FeedParams params, const SpeciesTable& species);
+
+  /// The particles due over [t0, t1), to insert at t1 into a system holding `existing` and
+  /// `walls` (at their current positions); the counters in state() are updated.
+  FeedBatch draw(double t0, double t1, const ParticleStore& existing, std::span<const Wall> walls);
+
+  const FeedParams& params() const { return params_; }
+  const FeedState& state() const { return state_; }
+  /// Throws InvalidArgument when the state is not of this feed (member count).
+  void restore(const FeedState& st);
+  Vec3 nozzlePosition(double t) const { return params_.path.position(t); }
+
+private:
+  double uniform(); ///< [0, 1), portable (splitmix64)
+  Vec3 exitPoint();
+  Vec3 exitVelocity(double t);
+
+  FeedParams params_;
+  std::vector<double> density_; ///< per member, for the charge rule's mass
+  Vec3 e1_, e2_, axis_;
+  FeedState state_;
+};
+
+} // namespace electrodem

@@ -1,0 +1,171 @@
+// Particle sources over time (issue 15, docs/printing.md).
+#include "electrodem/sim/feed.hpp"
+
+#include "electrodem/core/error.hpp"
+#include "electrodem/state/species.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace electrodem {
+
+double countRateOfMassRate(double massRate, double density, double radius) {
+  return massRate / (density * (4.0 / 3.0) * std::numbers::pi * radius * radius * radius);
+}
+
+void exitBasis(const Vec3& axis, Vec3& e1, Vec3& e2) {
+  const Vec3 a = (1.0 / norm(axis)) * axis;
+  const Vec3 ref = std::abs(a.x) > 0.9 ? Vec3{0.0, 1.0, 0.0} : Vec3{1.0, 0.0, 0.0};
+  const Vec3 p = tangential(ref, a);
+  e1 = (1.0 / norm(p)) * p;
+  e2 = cross(a, e1);
+}
+
+Feed::Feed(FeedParams params, const SpeciesTable& species) : params_(std::move(params)) {
+  const FeedParams& p = params_;
+  p.path.validate();
+  require(isFinite(p.axis) && norm(p.axis) > 0.0, "feed axis length", norm(p.axis),
+          "finite and > 0");
+  if (p.exit == FeedParams::Exit::Disk)
+    require(std::isfinite(p.exitRadius) && p.exitRadius >= 0.0, "feed exit radius", p.exitRadius,
+            "finite and >= 0 [m]");
+  else
+    require(std::isfinite(p.exitSizeA) && p.exitSizeA >= 0.0 && std::isfinite(p.exitSizeB) &&
+                p.exitSizeB >= 0.0,
+            "feed exit size", std::min(p.exitSizeA, p.exitSizeB), "finite and >= 0 [m]");
+  require(std::isfinite(p.speed) && p.speed >= 0.0, "feed speed", p.speed, "finite and >= 0");
+  require(std::isfinite(p.speedSpread) && p.speedSpread >= 0.0 && p.speedSpread <= p.speed,
+          "feed speed spread", p.speedSpread, "finite, >= 0 and <= the speed");
+  require(std::isfinite(p.coneAngle) && p.coneAngle >= 0.0 && p.coneAngle <= 0.5 * std::numbers::pi,
+          "feed cone angle", p.coneAngle, "in [0, pi/2] rad");
+  require(std::isfinite(p.start) && p.start >= 0.0, "feed start", p.start, "finite and >= 0");
+  require(std::isfinite(p.stop) && p.stop >= p.start, "feed stop", p.stop,
+          "finite and >= the start");
+  require(p.maxAttempts >= 1, "feed max_attempts", p.maxAttempts, ">= 1");
+  require(std::isfinite(p.qbar), "feed charge density qbar", p.qbar, "finite");
+  require(!p.members.empty(), "feed member count", p.members.size(), ">= 1");
+  for (const FeedMember& m : p.members) {
+    require(m.species < species.size(), "feed member species", m.species, "an existing species");
+    require(std::isfinite(m.radius) && m.radius > 0.0, "feed member radius", m.radius,
+            "finite and > 0 [m]");
+    require(std::isfinite(m.countRate) && m.countRate >= 0.0, "feed member count rate", m.countRate,
+            "finite and >= 0 [1/s]");
+    require(m.sign == 1 || m.sign == -1, "feed member sign", m.sign, "+1 or -1");
+    density_.push_back(species[m.species].density);
+  }
+  axis_ = (1.0 / norm(p.axis)) * p.axis;
+  exitBasis(axis_, e1_, e2_);
+  // The stream of this feed: the seed mixed once, so that seeds 1, 2, ... give unrelated
+  // streams (splitmix64 of consecutive counters are).
+  state_.rng = p.seed * 0xd1b54a32d192ed03ull;
+  state_.remainder.assign(p.members.size(), 0.0);
+}
+
+void Feed::restore(const FeedState& st) {
+  require(st.remainder.size() == params_.members.size(), "feed state member count",
+          st.remainder.size(), detail::concat("the feed's ", params_.members.size()).c_str());
+  state_ = st;
+}
+
+double Feed::uniform() {
+  std::uint64_t z = (state_.rng += 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * 0x1.0p-53;
+}
+
+Vec3 Feed::exitPoint() {
+  const double u1 = uniform(), u2 = uniform();
+  if (params_.exit == FeedParams::Exit::Disk) { // uniform on the disk: r = R sqrt(u)
+    const double r = params_.exitRadius * std::sqrt(u1), phi = 2.0 * std::numbers::pi * u2;
+    return (r * std::cos(phi)) * e1_ + (r * std::sin(phi)) * e2_;
+  }
+  return ((u1 - 0.5) * params_.exitSizeA) * e1_ + ((u2 - 0.5) * params_.exitSizeB) * e2_;
+}
+
+Vec3 Feed::exitVelocity(double t) {
+  const FeedParams& p = params_;
+  const double s = p.speed + p.speedSpread * (2.0 * uniform() - 1.0);
+  // Uniform in solid angle within the cone: cos(alpha) uniform in [cos(theta), 1].
+  const double c = 1.0 - uniform() * (1.0 - std::cos(p.coneAngle));
+  const double sn = std::sqrt(std::max(0.0, 1.0 - c * c)), phi = 2.0 * std::numbers::pi * uniform();
+  const Vec3 dir = c * axis_ + (sn * std::cos(phi)) * e1_ + (sn * std::sin(phi)) * e2_;
+  Vec3 v = s * dir;
+  if (p.addNozzleVelocity) v += p.path.velocity(t);
+  return v;
+}
+
+FeedBatch Feed::draw(double t0, double t1, const ParticleStore& existing,
+                     std::span<const Wall> walls) {
+  FeedBatch out;
+  const FeedParams& p = params_;
+  const double open = std::max(0.0, std::min(t1, p.stop) - std::max(t0, p.start));
+  std::vector<std::size_t> counts(p.members.size(), 0);
+  for (std::size_t m = 0; m < p.members.size(); ++m) {
+    double& rem = state_.remainder[m];
+    rem += p.members[m].countRate * open;
+    const double whole = std::floor(rem);
+    rem -= whole;
+    counts[m] = static_cast<std::size_t>(whole);
+    out.requested += counts[m];
+  }
+  if (out.requested == 0) return out;
+
+  const Vec3 centre = p.path.position(t1);
+  // Only particles near the exit can block it: those within its extent plus both radii.
+  double rNewMax = 0.0;
+  for (const FeedMember& m : p.members) rNewMax = std::max(rNewMax, m.radius);
+  const double extent =
+      p.exit == FeedParams::Exit::Disk ? p.exitRadius : 0.5 * std::hypot(p.exitSizeA, p.exitSizeB);
+  std::vector<std::size_t> near;
+  for (std::size_t j = 0; j < existing.size(); ++j) {
+    const double reach = extent + rNewMax + existing.radius(j);
+    if (norm2(existing.position(j) - centre) < reach * reach) near.push_back(j);
+  }
+  const auto blocked = [&](const Vec3& r, double R) {
+    for (const std::size_t j : near) {
+      const double d = R + existing.radius(j);
+      if (norm2(existing.position(j) - r) < d * d) return true;
+    }
+    for (const ParticleSpec& q : out.particles) {
+      const double d = R + q.radius;
+      if (norm2(q.position - r) < d * d) return true;
+    }
+    for (const Wall& w : walls)
+      if (dot(r - w.plane.point, w.plane.normal) < R) return true;
+    return false;
+  };
+
+  for (std::size_t m = 0; m < p.members.size(); ++m) {
+    const FeedMember& mem = p.members[m];
+    const double mass =
+        density_[m] * (4.0 / 3.0) * std::numbers::pi * mem.radius * mem.radius * mem.radius;
+    for (std::size_t k = 0; k < counts[m]; ++k) {
+      bool placed = false;
+      for (std::size_t a = 0; a < p.maxAttempts && !placed; ++a) {
+        ++out.attempts;
+        const Vec3 r = centre + exitPoint();
+        if (blocked(r, mem.radius)) continue;
+        ParticleSpec s;
+        s.position = r;
+        s.velocity = exitVelocity(t1);
+        s.radius = mem.radius;
+        s.species = mem.species;
+        s.sign = mem.sign;
+        s.temperature = p.temperature;
+        s.charge = chargeFor(p.chargeRule, p.qbar, mem.radius, mass);
+        out.particles.push_back(s);
+        placed = true;
+      }
+      if (!placed) ++out.shortfall;
+    }
+  }
+  state_.requested += out.requested;
+  state_.inserted += out.particles.size();
+  state_.shortfall += out.shortfall;
+  return out;
+}
+
+} // namespace electrodem

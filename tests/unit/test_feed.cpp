@@ -1,0 +1,425 @@
+// Particle feeds (issue 15): counts (rate x duration within one), exit positions and the
+// velocity cone, no overlaps, the shortfall of a blocked exit, reproducible and resumable
+// draws; inserting into a System: the lists take the particles in without a rebuild and
+// equal a build at their reference positions, and a feed at t = 0 gives the bits of a run
+// whose particles were all there from the start.
+#include "electrodem/core/error.hpp"
+#include "electrodem/integrate/implicit_staggered.hpp"
+#include "electrodem/integrate/velocity_verlet.hpp"
+#include "electrodem/sim/feed.hpp"
+#include "electrodem/sim/run.hpp"
+#include "electrodem/sim/snapshot.hpp"
+#include "electrodem/sim/system.hpp"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+using namespace electrodem;
+
+namespace {
+
+bool sameBits(const Vec3& a, const Vec3& b) {
+  return std::bit_cast<std::uint64_t>(a.x) == std::bit_cast<std::uint64_t>(b.x) &&
+         std::bit_cast<std::uint64_t>(a.y) == std::bit_cast<std::uint64_t>(b.y) &&
+         std::bit_cast<std::uint64_t>(a.z) == std::bit_cast<std::uint64_t>(b.z);
+}
+
+SpeciesTable twoSpecies() {
+  SpeciesTable sp;
+  sp.add(Species{});
+  Species b;
+  b.density = 4000.0;
+  sp.add(b);
+  return sp;
+}
+
+/// A nozzle at z = 1 pointing down, a disk exit of radius 0.2, two members.
+FeedParams baseParams() {
+  FeedParams p;
+  p.path.origin = {0.0, 0.0, 1.0};
+  p.exitRadius = 0.2;
+  p.axis = {0.0, 0.0, -1.0};
+  p.speed = 2.0;
+  p.speedSpread = 0.5;
+  p.coneAngle = 10.0 * std::numbers::pi / 180.0;
+  p.start = 0.0;
+  p.stop = 1.0;
+  p.qbar = 3.0;
+  p.seed = 7;
+  p.members = {{.species = 0, .radius = 0.01, .countRate = 1000.0, .sign = 1},
+               {.species = 1, .radius = 0.015, .countRate = 300.0, .sign = -1}};
+  return p;
+}
+
+/// Step k's size: irregular, so that the carried remainder sees varied fractions.
+double stepSize(std::size_t k) {
+  return 1e-3 * (1.0 + 0.37 * static_cast<double>(k % 5));
+}
+
+/// Steps k0 ... k1 - 1 from time t: the feed's batches, each added to `store` and all of it
+/// moved by v dt (free flight) before the next draw; t is advanced.
+std::vector<FeedBatch> runSteps(Feed& feed, ParticleStore& store, const SpeciesTable& sp,
+                                std::size_t k0, std::size_t k1, double& t,
+                                std::span<const Wall> walls = {}) {
+  std::vector<FeedBatch> out;
+  for (std::size_t k = k0; k < k1; ++k) {
+    const double dt = stepSize(k);
+    out.push_back(feed.draw(t, t + dt, store, walls));
+    for (const ParticleSpec& s : out.back().particles) store.add(s, sp);
+    for (std::size_t i = 0; i < store.size(); ++i) store.position(i) += dt * store.velocity(i);
+    t += dt;
+  }
+  return out;
+}
+
+/// Steps from 0 until t >= tEnd.
+std::vector<FeedBatch> runFeed(Feed& feed, ParticleStore& store, const SpeciesTable& sp,
+                               double tEnd, std::span<const Wall> walls = {}) {
+  std::vector<FeedBatch> out;
+  double t = 0.0;
+  for (std::size_t k = 0; t < tEnd; ++k) {
+    auto b = runSteps(feed, store, sp, k, k + 1, t, walls);
+    out.push_back(std::move(b.front()));
+  }
+  return out;
+}
+
+} // namespace
+
+TEST(Feed, CountsFollowTheRateWithinOne) {
+  const SpeciesTable sp = twoSpecies();
+  FeedParams p = baseParams();
+  p.start = 0.0123;
+  p.stop = 0.0871;
+  Feed feed(p, sp);
+  ParticleStore store;
+  const auto batches = runFeed(feed, store, sp, 0.1);
+  std::uint64_t requested = 0, inserted = 0;
+  for (const FeedBatch& b : batches) {
+    requested += b.requested;
+    inserted += b.particles.size();
+  }
+  // The carried remainder loses nothing but the last fraction: floor(rate x open time) per
+  // member, up to the rounding of the summed step sizes.
+  const double open = p.stop - p.start;
+  EXPECT_NEAR(static_cast<double>(requested), (1000.0 + 300.0) * open, 2.0);
+  EXPECT_GE(static_cast<double>(requested), 1300.0 * open - 2.0);
+  EXPECT_EQ(feed.state().requested, requested);
+  EXPECT_EQ(feed.state().inserted, inserted);
+  EXPECT_EQ(feed.state().shortfall, requested - inserted);
+  EXPECT_EQ(inserted, requested); // the exit is wide open at these rates
+  std::size_t big = 0;
+  for (std::size_t i = 0; i < store.size(); ++i) big += store.species(i) == 1;
+  EXPECT_NEAR(static_cast<double>(big), 300.0 * open, 1.0);
+}
+
+TEST(Feed, MassRateGivesTheCountRate) {
+  const double m = 2500.0 * (4.0 / 3.0) * std::numbers::pi * 1e-6; // R = 0.01
+  EXPECT_NEAR(countRateOfMassRate(250.0 * m, 2500.0, 0.01), 250.0, 1e-12);
+}
+
+TEST(Feed, PositionsOnTheExitVelocitiesInTheCone) {
+  const SpeciesTable sp = twoSpecies();
+  for (const FeedParams::Exit exit : {FeedParams::Exit::Disk, FeedParams::Exit::Rectangle}) {
+    FeedParams p = baseParams();
+    p.exit = exit;
+    p.exitSizeA = 0.4;
+    p.exitSizeB = 0.1;
+    p.axis = {1.0, 0.0, -1.0}; // tilted: the basis is not the coordinate axes
+    Feed feed(p, sp);
+    Vec3 e1, e2;
+    exitBasis(p.axis, e1, e2);
+    const Vec3 a = (1.0 / std::sqrt(2.0)) * p.axis;
+    ParticleStore store;
+    std::size_t n = 0;
+    for (const FeedBatch& b : runFeed(feed, store, sp, 0.05))
+      for (const ParticleSpec& s : b.particles) {
+        ++n;
+        const Vec3 d = s.position - p.path.origin;
+        EXPECT_NEAR(dot(d, a), 0.0, 1e-15); // on the exit plane
+        if (exit == FeedParams::Exit::Disk)
+          EXPECT_LE(norm(d), p.exitRadius * (1 + 1e-15));
+        else {
+          EXPECT_LE(std::abs(dot(d, e1)), 0.5 * p.exitSizeA * (1 + 1e-15));
+          EXPECT_LE(std::abs(dot(d, e2)), 0.5 * p.exitSizeB * (1 + 1e-15));
+        }
+        const double speed = norm(s.velocity);
+        EXPECT_GE(speed, p.speed - p.speedSpread - 1e-14);
+        EXPECT_LE(speed, p.speed + p.speedSpread + 1e-14);
+        // Within the cone: the angle to the axis at most theta (1e-12: the rounding of the
+        // direction built from cos and sin).
+        EXPECT_LE(std::acos(std::min(1.0, dot(s.velocity, a) / speed)), p.coneAngle + 1e-12);
+        const double q = s.species == 0 ? 3.0 * 4.0 * std::numbers::pi * 1e-4
+                                        : 3.0 * 4.0 * std::numbers::pi * 0.015 * 0.015;
+        EXPECT_DOUBLE_EQ(s.charge, q); // [charge] per unit area
+        EXPECT_EQ(s.sign, s.species == 0 ? 1 : -1);
+      }
+    EXPECT_GT(n, 50u);
+  }
+}
+
+TEST(Feed, InsertedParticlesNeverOverlap) {
+  const SpeciesTable sp = twoSpecies();
+  FeedParams p = baseParams();
+  p.exitRadius = 0.06; // crowded: many candidates are drawn again
+  p.speed = 0.5;
+  p.speedSpread = 0.0;
+  p.members[0].countRate = 20000.0;
+  Feed feed(p, sp);
+  ParticleStore store;
+  // A wall just below the exit plane's reach of the larger particles.
+  const std::vector<Wall> walls{
+      Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {0.0, 0.0, 1.0}}}};
+  const auto batches = runFeed(feed, store, sp, 0.02, walls);
+  ASSERT_GT(store.size(), 20u);
+  // At each insertion the batch is clear of everything present then (the particles move
+  // afterwards, and free flight lets them pass through each other): redo the run and check.
+  Feed again(p, sp);
+  ParticleStore s2;
+  double t = 0.0;
+  std::uint64_t shortfall = 0;
+  for (std::size_t k = 0; k < batches.size(); ++k) {
+    const double dt = stepSize(k);
+    const FeedBatch b = again.draw(t, t + dt, s2, walls);
+    shortfall += b.shortfall;
+    for (std::size_t x = 0; x < b.particles.size(); ++x) {
+      const ParticleSpec& a = b.particles[x];
+      EXPECT_GE(a.position.z, a.radius); // clear of the wall
+      for (std::size_t y = x + 1; y < b.particles.size(); ++y)
+        EXPECT_GE(norm(a.position - b.particles[y].position), a.radius + b.particles[y].radius);
+      for (std::size_t j = 0; j < s2.size(); ++j)
+        EXPECT_GE(norm(a.position - s2.position(j)), a.radius + s2.radius(j));
+    }
+    for (const ParticleSpec& s : b.particles) s2.add(s, sp);
+    for (std::size_t i = 0; i < s2.size(); ++i) s2.position(i) += dt * s2.velocity(i);
+    t += dt;
+  }
+  EXPECT_EQ(shortfall, again.state().shortfall);
+}
+
+TEST(Feed, BlockedExitReportsTheShortfall) {
+  const SpeciesTable sp = twoSpecies();
+  FeedParams p = baseParams();
+  p.maxAttempts = 20;
+  Feed feed(p, sp);
+  // A layer of particles on the exit plane, spaced closer than any new particle fits.
+  ParticleStore wallOfParticles;
+  for (int x = -15; x <= 15; ++x)
+    for (int y = -15; y <= 15; ++y)
+      wallOfParticles.add({{0.015 * x, 0.015 * y, 1.0}, {}, {}, 0.01, 0}, sp);
+  const FeedBatch b = feed.draw(0.0, 0.01, wallOfParticles, {});
+  EXPECT_EQ(b.requested, 13u); // 10 + 3: the rates times 0.01 s
+  EXPECT_TRUE(b.particles.empty());
+  EXPECT_EQ(b.shortfall, b.requested);
+  EXPECT_EQ(b.attempts, b.requested * p.maxAttempts);
+  EXPECT_EQ(feed.state().shortfall, 13u);
+}
+
+TEST(Feed, ReproducibleAndResumable) {
+  const SpeciesTable sp = twoSpecies();
+  Feed a(baseParams(), sp), b(baseParams(), sp);
+  ParticleStore sa, sb;
+  double ta = 0.0, tb = 0.0;
+  runSteps(a, sa, sp, 0, 20, ta);
+  runSteps(b, sb, sp, 0, 9, tb);
+  // A fresh feed restored from b's state goes on as a did.
+  Feed c(baseParams(), sp);
+  c.restore(b.state());
+  runSteps(c, sb, sp, 9, 20, tb);
+  ASSERT_EQ(sa.size(), sb.size());
+  for (std::size_t i = 0; i < sa.size(); ++i) {
+    EXPECT_TRUE(sameBits(sa.position(i), sb.position(i))) << i;
+    EXPECT_TRUE(sameBits(sa.velocity(i), sb.velocity(i))) << i;
+  }
+  EXPECT_EQ(a.state().rng, c.state().rng);
+  FeedParams other = baseParams();
+  other.seed = 8;
+  Feed d(other, sp);
+  ParticleStore sd;
+  runFeed(d, sd, sp, 0.03);
+  ASSERT_GT(sd.size(), 0u);
+  EXPECT_FALSE(sameBits(sd.position(0), sa.position(0))); // another seed, another stream
+  FeedState bad = a.state();
+  bad.remainder.pop_back();
+  EXPECT_THROW(c.restore(bad), InvalidArgument);
+}
+
+TEST(Feed, BadParametersAreRejected) {
+  const SpeciesTable sp = twoSpecies();
+  FeedParams p = baseParams();
+  p.speedSpread = 3.0; // above the speed
+  EXPECT_THROW(Feed(p, sp), InvalidArgument);
+  p = baseParams();
+  p.coneAngle = 2.0;
+  EXPECT_THROW(Feed(p, sp), InvalidArgument);
+  p = baseParams();
+  p.stop = -1.0;
+  EXPECT_THROW(Feed(p, sp), InvalidArgument);
+  p = baseParams();
+  p.members[1].species = 5;
+  EXPECT_THROW(Feed(p, sp), InvalidArgument);
+}
+
+// ------------------------------------------------------------ into a System
+
+namespace {
+
+ForceModel feedModel() {
+  ForceModel m;
+  m.nearField.enabled = true;
+  m.nearField.cutoff = 0.2;
+  m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {0.0, 0.0, 1.0}}});
+  return m;
+}
+
+/// Some particles resting and falling near the wall, all of radius 0.01.
+ParticleStore basePile(const SpeciesTable& sp) {
+  ParticleStore s;
+  for (int k = 0; k < 30; ++k)
+    s.add({{0.021 * (k % 6) - 0.05, 0.023 * (k / 6) - 0.05, 0.0105 + 0.03 * (k % 3)},
+           {0.0, 0.0, -0.1 * (k % 4)},
+           {},
+           0.01,
+           static_cast<std::uint32_t>(k % 2)},
+          sp);
+  return s;
+}
+
+FeedParams systemFeed() {
+  FeedParams p = baseParams();
+  p.path.origin = {0.0, 0.0, 0.3};
+  p.exitRadius = 0.1;
+  p.members = {{.species = 0, .radius = 0.01, .countRate = 3000.0, .sign = 1},
+               {.species = 1, .radius = 0.01, .countRate = 1000.0, .sign = 1}};
+  return p;
+}
+
+void expectListsEqual(const NeighborList& a, const NeighborList& b, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto ra = a.neighbors(i), rb = b.neighbors(i);
+    ASSERT_EQ(std::vector<std::uint32_t>(ra.begin(), ra.end()),
+              std::vector<std::uint32_t>(rb.begin(), rb.end()))
+        << "row " << i;
+  }
+}
+
+} // namespace
+
+TEST(FeedIntoSystem, ListsInsertWithoutARebuild) {
+  const SpeciesTable sp = twoSpecies();
+  System sys(basePile(sp), sp, feedModel());
+  VelocityVerlet vv(1e-5);
+  advanceTo(sys, vv, 3e-4); // positions moved off the lists' references
+  Feed feed(systemFeed(), sp);
+  const std::size_t buildsBefore = sys.interactions().contacts().stats().builds;
+  const std::size_t nfBefore = sys.interactions().nearField().stats().builds;
+  const FeedBatch b = feed.draw(sys.time(), sys.time() + 1e-2, sys.particles(), {});
+  ASSERT_GT(b.particles.size(), 10u);
+  const std::size_t first = addParticles(sys, vv, b.particles);
+  EXPECT_EQ(first, 30u);
+  EXPECT_EQ(sys.particles().id(first), 30u); // new ids after the largest
+  EXPECT_EQ(sys.interactions().contacts().stats().builds, buildsBefore); // no rebuild
+  EXPECT_EQ(sys.interactions().nearField().stats().builds, nfBefore);
+  EXPECT_EQ(sys.interactions().contacts().stats().inserted, b.particles.size());
+  // Entry for entry what a build at the references gives (the checkpoint's restore).
+  for (const NeighborList* l : {&sys.interactions().contacts(), &sys.interactions().nearField()}) {
+    NeighborList fresh(l->rule(), NeighborSettings{});
+    fresh.restore(sys.particles(), l->state());
+    expectListsEqual(*l, fresh, sys.particles().size());
+  }
+  // And it goes on: the new particles fall and feel the old ones through the near field.
+  advanceTo(sys, vv, 2e-3);
+  EXPECT_EQ(sys.particles().size(), 30u + b.particles.size());
+  for (std::size_t i = first; i < sys.particles().size(); ++i)
+    EXPECT_LT(sys.particles().position(i).z, 0.3);
+}
+
+// A feed's batch inserted at t = 0 (before any step) is a System that had those particles
+// from the start: the same lists, the same steps, the same bits.
+TEST(FeedIntoSystem, InsertionAtStartEqualsParticlesPresentFromTheStart) {
+  const SpeciesTable sp = twoSpecies();
+  Feed feed(systemFeed(), sp);
+  const ParticleStore pile = basePile(sp);
+  const FeedBatch b = feed.draw(0.0, 1e-2, pile, {});
+  ASSERT_GT(b.particles.size(), 10u);
+  ParticleStore all = pile;
+  for (const ParticleSpec& s : b.particles) all.add(s, sp);
+  for (const bool implicit : {false, true}) {
+    System fed(pile, sp, feedModel()), whole(all, sp, feedModel());
+    std::unique_ptr<Integrator> ia, ib;
+    if (implicit) {
+      ImplicitParams ip;
+      ip.control.dtInitial = 1e-5;
+      ia = std::make_unique<ImplicitStaggered>(ip);
+      ib = std::make_unique<ImplicitStaggered>(ip);
+    } else {
+      ia = std::make_unique<VelocityVerlet>(1e-5);
+      ib = std::make_unique<VelocityVerlet>(1e-5);
+    }
+    addParticles(fed, *ia, b.particles);
+    advanceTo(fed, *ia, 1e-3);
+    advanceTo(whole, *ib, 1e-3);
+    ASSERT_EQ(fed.particles().size(), whole.particles().size());
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      EXPECT_TRUE(sameBits(fed.particles().position(i), whole.particles().position(i)))
+          << (implicit ? "implicit " : "verlet ") << i;
+      EXPECT_TRUE(sameBits(fed.particles().velocity(i), whole.particles().velocity(i))) << i;
+    }
+  }
+}
+
+TEST(FeedIntoSystem, ABadSpecAddsNothing) {
+  const SpeciesTable sp = twoSpecies();
+  System sys(basePile(sp), sp, feedModel());
+  std::vector<ParticleSpec> specs(2);
+  specs[0].radius = 0.01;
+  specs[0].position = {1.0, 1.0, 1.0};
+  specs[1].radius = -1.0;
+  EXPECT_THROW(sys.addParticles(specs), InvalidArgument);
+  EXPECT_EQ(sys.particles().size(), 30u);
+}
+
+// The run loop draws from its feeds after every step; a snapshot with the feeds' states,
+// restored into a System built afresh from the scenario's particles, continues bit for bit
+// (what --resume does with a checkpoint).
+TEST(FeedIntoSystem, RunLoopFeedsAndResumesBitForBit) {
+  const SpeciesTable sp = twoSpecies();
+  const auto run = [&](System& sys, Integrator& integ, std::vector<Feed>& feeds, double until,
+                       std::size_t frames, double lastFrame) {
+    RunSchedule sched{.duration = until, .outputInterval = 5e-4, .feeds = &feeds};
+    RunLoop loop(sys, integ, sched, {}, {}, frames, lastFrame);
+    EXPECT_EQ(loop.advance(), RunLoop::Outcome::Finished);
+    return loop.frames();
+  };
+  System a(basePile(sp), sp, feedModel());
+  VelocityVerlet va(1e-5);
+  std::vector<Feed> fa{Feed(systemFeed(), sp)};
+  run(a, va, fa, 2e-3, 0, 0.0);
+  EXPECT_GT(fa[0].state().inserted, 5u);
+  EXPECT_EQ(a.particles().size(), 30u + fa[0].state().inserted);
+
+  System b(basePile(sp), sp, feedModel());
+  VelocityVerlet vb(1e-5);
+  std::vector<Feed> fb{Feed(systemFeed(), sp)};
+  const std::size_t frames = run(b, vb, fb, 1e-3, 0, 0.0);
+  const Snapshot snap = capture(b, vb);
+  ASSERT_FALSE(snap.added.empty());
+  System c(basePile(sp), sp, feedModel());
+  VelocityVerlet vc(1e-5);
+  std::vector<Feed> fc{Feed(systemFeed(), sp)};
+  restore(snap, c, vc);
+  fc[0].restore(fb[0].state());
+  run(c, vc, fc, 2e-3, frames, 1e-3);
+  ASSERT_EQ(c.particles().size(), a.particles().size());
+  for (std::size_t i = 0; i < a.particles().size(); ++i) {
+    EXPECT_EQ(c.particles().id(i), a.particles().id(i));
+    EXPECT_TRUE(sameBits(c.particles().position(i), a.particles().position(i))) << i;
+    EXPECT_TRUE(sameBits(c.particles().velocity(i), a.particles().velocity(i))) << i;
+  }
+  EXPECT_EQ(c.particles().nextId(), a.particles().nextId());
+  EXPECT_EQ(fc[0].state().inserted, fa[0].state().inserted);
+}
