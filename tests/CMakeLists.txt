@@ -66,6 +66,11 @@ if(TARGET electrodem)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/checkpoint.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/checkpoint)
   set_tests_properties(cli.checkpoint PROPERTIES LABELS cli TIMEOUT 300)
+  # [[feed]] (issue 15): the feed's columns and counts, --resume bit for bit, a bad key.
+  add_test(NAME cli.feed
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/feed.sh $<TARGET_FILE:electrodem>
+                   ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/feed)
+  set_tests_properties(cli.feed PROPERTIES LABELS cli TIMEOUT 300)
   add_test(NAME cli.failures
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/failures.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/failures)

@@ -344,6 +344,25 @@ io::Scenario newScenario(const RunRequest& o) {
   return io::parseScenario(io::resolvedToml(*o.parsed), o.parsed->fileName, o.overrides);
 }
 
+/// The particles with a marker at each feed's nozzle at the start, middle and end of the run
+/// (radius: the largest member's), so that the camera frames the print ([[feed]]).
+ParticleStore withNozzles(const ParticleStore& s, const std::vector<Feed>& feeds, double duration,
+                          const SpeciesTable& species) {
+  ParticleStore view = s;
+  for (const Feed& f : feeds) {
+    double r = 0.0;
+    for (const FeedMember& m : f.params().members) r = std::max(r, m.radius);
+    for (const double t : {0.0, 0.5 * duration, duration}) {
+      ParticleSpec p;
+      p.position = f.nozzlePosition(t);
+      p.radius = r;
+      p.species = f.params().members.front().species;
+      view.add(p, species);
+    }
+  }
+  return view;
+}
+
 } // namespace
 
 std::string checkCheckpointEvery(const std::string& given) {
@@ -462,8 +481,15 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   const bool periodic = domain && domain->anyPeriodic();
   System sys(std::move(b.particles), b.species, b.model, b.neighbors);
   std::unique_ptr<Integrator> integ = b.makeIntegrator();
-  // Pictures: one fixed camera for the whole run, fitted to the initial state.
-  const render::Camera camera = render::fitCamera(sys.particles(), sys.forceField().model().walls);
+  // [[feed]] (issue 15): the sources the run loop draws from after every step.
+  std::vector<Feed> feeds;
+  for (const FeedParams& p : b.feeds) feeds.emplace_back(p, sys.forceField().species());
+  // Pictures: one fixed camera for the whole run, fitted to the initial state (and the
+  // nozzles' path).
+  const render::Camera camera = render::fitCamera(
+      feeds.empty() ? sys.particles()
+                    : withNozzles(sys.particles(), feeds, b.duration, sys.forceField().species()),
+      sys.forceField().model().walls);
   // Deposit metrics (docs/analysis.md): the nozzle axis through the initial centre of mass
   // (the scenario's particles, also when resuming), species by name.
   DepositOptions depositOptions;
@@ -493,6 +519,10 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   if (ck) {
     try {
       restore(ck->state, sys, *integ);
+      if (ck->feeds.size() != feeds.size())
+        throw InvalidArgument("holds the states of " + std::to_string(ck->feeds.size()) +
+                              " feeds; the scenario has " + std::to_string(feeds.size()));
+      for (std::size_t k = 0; k < feeds.size(); ++k) feeds[k].restore(ck->feeds[k]);
     } catch (const InvalidArgument& e) {
       throw CheckpointError("checkpoint " + res->file.string() + ": " + e.what());
     }
@@ -503,7 +533,8 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   }
   std::string depositRows = depositCsvHeader(speciesNames);
   const RunLoop* run = nullptr; // the run loop, set below: the observers read its counters
-  TimeSeriesWriter series(out / "timeseries.csv", 2.0, removing);
+  TimeSeriesWriter series(out / "timeseries.csv", 2.0, removing,
+                          feeds.empty() ? std::string() : feedSeriesHeader(feeds.size()));
   FrameSeriesWriter frames(out, FrameFields{.ids = removing, .images = periodic});
   std::vector<fs::path> pictures;
   std::vector<double> pictureTimes;
@@ -567,8 +598,10 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     writeFileAtomically(out / "impacts.csv", impactsCsv(impacts.impacts(), speciesNames));
     fs::path png = vtp;
     png.replace_extension(".png");
+    std::vector<Vec3> nozzles;
+    for (const Feed& f : feeds) nozzles.push_back(f.nozzlePosition(sys.time()));
     render::writeFramePng(sys.particles(), sys.forceField().model().walls, camera, sys.time(),
-                          b.name, png);
+                          b.name, png, nozzles);
     pictures.push_back(png);
     pictureTimes.push_back(sys.time());
     if (hooks.frame) hooks.frame(sys, frames.frames() - 1);
@@ -598,6 +631,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     c.run.lost = n.lost;
     c.run.lostIds = n.lostIds;
     c.state = capture(sys, *integ);
+    for (const Feed& f : feeds) c.feeds.push_back(f.state());
     fs::create_directories(ckDir);
     char name[64];
     std::snprintf(name, sizeof name, "%s%012zu%s", kCheckpointPrefix, n.steps, kCheckpointSuffix);
@@ -622,7 +656,10 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     if (hooks.progress) hooks.progress(rec, wall());
   };
   observers.seriesRow = [&](std::size_t step, const StepRecord& rec, const Observables& obs,
-                            std::uint64_t lost) { series.append(step, rec, obs, lost); };
+                            std::uint64_t lost) {
+    series.append(step, rec, obs, lost,
+                  feeds.empty() ? std::string() : feedSeriesColumns(feeds, rec.t));
+  };
   observers.warning = [&](const std::string& msg) {
     std::fprintf(stderr, "\n%s\n", msg.c_str());
     log.line(msg, wall());
@@ -674,6 +711,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   schedule.checkpointSimSeconds = every.simSeconds;
   schedule.checkpointWallSeconds = every.wallSeconds;
   schedule.domain = domain;
+  schedule.feeds = feeds.empty() ? nullptr : &feeds;
   RunLoop loop(sys, *integ, schedule, std::move(observers), std::move(resumedCounters),
                frames.frames(), frames.frames() > 0 ? frames.entries().back().first : 0.0);
   run = &loop;

@@ -210,10 +210,32 @@ std::string encodeCheckpoint(const Checkpoint& c) {
   p.images(s.images);
   p.u64(r.lost);
   p.u64s(r.lostIds);
+  const bool feeds = !c.feeds.empty() || !s.added.empty();
+  if (feeds) { // version 5
+    p.u64(s.nextId);
+    p.u64(s.added.size());
+    for (const ParticleSpec& a : s.added) {
+      p.f64(a.radius);
+      p.u32(a.species);
+      p.f64(a.charge);
+      p.u8(a.sign > 0 ? 1 : 0);
+      p.f64(a.temperature);
+      p.f64(a.mass);
+    }
+    p.u64(c.feeds.size());
+    for (const FeedState& f : c.feeds) {
+      p.u64(f.rng);
+      p.u64(f.remainder.size());
+      for (const double x : f.remainder) p.f64(x);
+      p.u64(f.requested);
+      p.u64(f.inserted);
+      p.u64(f.shortfall);
+    }
+  }
 
   Writer h;
   h.bytes().append(kMagic, sizeof kMagic);
-  h.u32(kCheckpointVersion);
+  h.u32(feeds ? 5u : 4u);
   h.u64(p.bytes().size());
   h.u64(fnv1a64(p.bytes()));
   return h.bytes() + p.bytes();
@@ -300,6 +322,30 @@ Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name) {
              std::to_string(s.positions.size()) + " particles (corrupt file)");
     r.lost = p.u64();
     r.lostIds = p.u64s();
+  }
+  if (version >= 5) {
+    s.nextId = p.u64();
+    s.added.resize(p.count(37));
+    for (ParticleSpec& a : s.added) {
+      a.radius = p.f64();
+      a.species = p.u32();
+      a.charge = p.f64();
+      a.sign = p.flag() ? 1 : -1;
+      a.temperature = p.f64();
+      a.mass = p.f64();
+    }
+    c.feeds.resize(p.count(40));
+    for (FeedState& f : c.feeds) {
+      f.rng = p.u64();
+      f.remainder.resize(p.count(8));
+      for (double& x : f.remainder) x = p.f64();
+      f.requested = p.u64();
+      f.inserted = p.u64();
+      f.shortfall = p.u64();
+    }
+    if (s.added.size() > s.ids.size())
+      p.fail("holds " + std::to_string(s.added.size()) + " added particles for " +
+             std::to_string(s.ids.size()) + " particles (corrupt file)");
   }
   if (!p.atEnd()) p.fail("unexpected bytes after the last field (corrupt file)");
   return c;

@@ -157,10 +157,12 @@ std::string quotedString(std::string_view s) {
 
 // ---------------------------------------------------------------- time series
 
-TimeSeriesWriter::TimeSeriesWriter(fs::path path, double autoFlushSeconds, bool lostColumn)
+TimeSeriesWriter::TimeSeriesWriter(fs::path path, double autoFlushSeconds, bool lostColumn,
+                                   std::string extraHeader)
     : path_(std::move(path)), lostColumn_(lostColumn), autoFlush_(autoFlushSeconds),
       lastFlush_(std::chrono::steady_clock::now()) {
   content_.append(header(lostColumn_));
+  content_.append(extraHeader);
   content_ += '\n';
 }
 
@@ -217,12 +219,37 @@ std::string TimeSeriesWriter::row(std::size_t step, const StepRecord& rec, const
 }
 
 void TimeSeriesWriter::append(std::size_t step, const StepRecord& rec, const Observables& obs,
-                              std::uint64_t lost) {
+                              std::uint64_t lost, std::string_view extra) {
   content_ += row(step, rec, obs, lostColumn_ ? std::optional<std::uint64_t>(lost) : std::nullopt);
+  content_ += extra;
   content_ += '\n';
   ++rows_;
   dirty_ = true;
   if (std::chrono::steady_clock::now() - lastFlush_ >= autoFlush_) flush();
+}
+
+std::string feedSeriesHeader(std::size_t feeds) {
+  std::string h;
+  for (std::size_t k = 0; k < feeds; ++k)
+    for (const char* c : {"nozzle_x", "nozzle_y", "nozzle_z", "requested", "inserted", "shortfall"})
+      h += ",feed" + std::to_string(k) + "_" + c;
+  return h;
+}
+
+std::string feedSeriesColumns(std::span<const Feed> feeds, double t) {
+  std::string r;
+  for (const Feed& f : feeds) {
+    const Vec3 p = f.nozzlePosition(t);
+    for (const double x : {p.x, p.y, p.z}) {
+      r += ',';
+      putNumber(r, x);
+    }
+    for (const std::uint64_t n : {f.state().requested, f.state().inserted, f.state().shortfall}) {
+      r += ',';
+      putInt(r, n);
+    }
+  }
+  return r;
 }
 
 void TimeSeriesWriter::resume(std::string content, std::size_t rows) {

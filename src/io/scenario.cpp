@@ -376,6 +376,242 @@ const std::vector<Field<RsaMember>>& memberFields() {
   return f;
 }
 
+// ------------------------------------------------------------------ [[feed]] (issue 15)
+
+/// A number array key of a feed (custom: arrays of numbers, of 3-vectors).
+std::vector<double> numbersOf(Reader& r, std::string_view k, std::size_t minCount,
+                              const std::string& accepted) {
+  const toml::node* n = r.get(k);
+  if (!n) r.missing(k, accepted);
+  const auto a = n->as_array();
+  if (!a) r.bad(*n, k, "wrong type (expected an array)", accepted);
+  if (a->size() < minCount) r.bad(*n, k, "too few values", accepted);
+  std::vector<double> out;
+  for (std::size_t i = 0; i < a->size(); ++i)
+    out.push_back(r.numberOf(*a->get(i), r.key(k) + "[" + std::to_string(i) + "]", positive,
+                             "a finite number > 0"));
+  return out;
+}
+
+std::string numbersText(const std::vector<double>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + TomlWriter::num(v[i]);
+  return s + "]";
+}
+
+std::vector<Option<FeedSpec>> feedExits() {
+  auto exit = [](const char* name) { return [name](const FeedSpec& f) { return f.exit == name; }; };
+  const std::string sizeAcc = "an array of 2 numbers, each finite and > 0 [m]";
+  return {
+      {"disk",
+       "a disk normal to `axis`",
+       exit("disk"),
+       [](FeedSpec& f) { f.exit = "disk"; },
+       {number<FeedSpec>("radius", mem(&FeedSpec::radius), positive, "finite and > 0 [m]",
+                         {"m", "the exit disk's radius"}, true)}},
+      {"rectangle",
+       "a rectangle normal to `axis`, sides along e1 (x projected onto the exit plane; y when "
+       "the axis is along x) and e2 = axis x e1",
+       exit("rectangle"),
+       [](FeedSpec& f) { f.exit = "rectangle"; },
+       {custom<FeedSpec>(
+           {"size", "m", "*required*", sizeAcc, "the exit's side lengths along e1 and e2", {}},
+           [sizeAcc](Reader& r, FeedSpec& f) {
+             const std::vector<double> v = numbersOf(r, "size", 2, sizeAcc);
+             if (v.size() != 2) r.bad(*r.get("size"), "size", "wrong length", sizeAcc);
+             f.sizeA = v[0];
+             f.sizeB = v[1];
+           },
+           [](TomlWriter& w, const FeedSpec& f) {
+             w.out << "size = " << numbersText({f.sizeA, f.sizeB}) << "\n";
+           })}},
+  };
+}
+
+std::vector<Option<FeedSpec>> feedPaths() {
+  auto path = [](const char* name) { return [name](const FeedSpec& f) { return f.path == name; }; };
+  auto speed = [] {
+    return number<FeedSpec>("path_speed", mem(&FeedSpec::pathSpeed), positive,
+                            "finite and > 0 [m/s]", {"m/s", "the nozzle's speed along its path"},
+                            true);
+  };
+  auto origin = [](const char* meaning) {
+    return vec<FeedSpec>("origin", mem(&FeedSpec::origin), {"m", meaning}, true);
+  };
+  const std::string pointsAcc = "an array of at least 2 arrays of 3 finite numbers";
+  const std::string speedsAcc = "an array of numbers, each finite and > 0, one per segment";
+  return {
+      {"fixed",
+       "the nozzle stays at `position`",
+       path("fixed"),
+       [](FeedSpec& f) { f.path = "fixed"; },
+       {vec<FeedSpec>("position", mem(&FeedSpec::position), {"m", "the nozzle's position"}, true)}},
+      {"line",
+       "from `origin` along `direction` at `path_speed`",
+       path("line"),
+       [](FeedSpec& f) { f.path = "line"; },
+       {origin("the nozzle's position at t = 0"),
+        vec<FeedSpec>("direction", mem(&FeedSpec::direction),
+                      {"-", "the direction of travel (normalised)"}),
+        speed()}},
+      {"raster",
+       "a serpentine of `passes` passes of length `width` along `direction`, each `pitch` "
+       "after the last along `step`, at `path_speed`; at rest at its end",
+       path("raster"),
+       [](FeedSpec& f) { f.path = "raster"; },
+       {origin("the first pass's start"),
+        vec<FeedSpec>("direction", mem(&FeedSpec::direction),
+                      {"-", "the pass direction u (normalised)"}),
+        vec<FeedSpec>("step", mem(&FeedSpec::step),
+                      {"-", "the step direction v between passes (its part along u removed)"}),
+        number<FeedSpec>("width", mem(&FeedSpec::width), positive, "finite and > 0 [m]",
+                         {"m", "the length of one pass"}, true),
+        number<FeedSpec>("pitch", mem(&FeedSpec::pitch), positive, "finite and > 0 [m]",
+                         {"m", "the distance between passes"}, true),
+        integer<FeedSpec>("passes", mem(&FeedSpec::passes), 1, 100000, {"-", "the passes"}),
+        speed()}},
+      {"polyline",
+       "through `points` with `speeds[k]` on segment k; at rest at its end",
+       path("polyline"),
+       [](FeedSpec& f) { f.path = "polyline"; },
+       {custom<FeedSpec>(
+            {"points", "m", "*required*", pointsAcc, "the corners of the path, in order", {}},
+            [pointsAcc](Reader& r, FeedSpec& f) {
+              const toml::node* n = r.get("points");
+              if (!n) r.missing("points", pointsAcc);
+              const auto a = n->as_array();
+              if (!a || a->size() < 2) r.bad(*n, "points", "wrong type or length", pointsAcc);
+              f.points.clear();
+              for (std::size_t i = 0; i < a->size(); ++i) {
+                const auto p = a->get(i)->as_array();
+                if (!p || p->size() != 3)
+                  r.bad(*a->get(i), "points", "wrong type (expected 3 numbers)", pointsAcc);
+                double c[3];
+                for (std::size_t d = 0; d < 3; ++d)
+                  c[d] = r.numberOf(*p->get(d),
+                                    r.key("points") + "[" + std::to_string(i) + "][" +
+                                        std::to_string(d) + "]",
+                                    finite, "a finite number");
+                f.points.push_back({c[0], c[1], c[2]});
+              }
+            },
+            [](TomlWriter& w, const FeedSpec& f) {
+              w.out << "points = [";
+              for (std::size_t i = 0; i < f.points.size(); ++i)
+                w.out << (i ? ", " : "") << vecText(f.points[i]);
+              w.out << "]\n";
+            }),
+        custom<FeedSpec>(
+            {"speeds", "m/s", "*required*", speedsAcc, "the nozzle's speed on each segment", {}},
+            [speedsAcc](Reader& r, FeedSpec& f) {
+              f.speeds = numbersOf(r, "speeds", 1, speedsAcc);
+              if (f.speeds.size() + 1 != f.points.size())
+                r.bad(*r.get("speeds"), "speeds", "wrong length",
+                      speedsAcc + " (" + std::to_string(f.points.size() - 1) + " here)");
+            },
+            [](TomlWriter& w, const FeedSpec& f) {
+              w.out << "speeds = " << numbersText(f.speeds) << "\n";
+            })}},
+  };
+}
+
+const std::vector<Field<FeedSpec>>& feedFields() {
+  static const std::vector<Option<FeedSpec>> exits = feedExits(), paths = feedPaths();
+  const auto self = [](FeedSpec& f) -> FeedSpec& { return f; };
+  static const std::vector<Field<FeedSpec>> f{
+      choice<FeedSpec>("exit", self, exits, {"-", "the exit's shape"}),
+      vec<FeedSpec>("axis", mem(&FeedSpec::axis),
+                    {"-", "the exit velocity's mean direction (normalised; the exit is normal "
+                          "to it)"},
+                    false, "finite, not all 0"),
+      check<FeedSpec>([](Reader& r, FeedSpec& f) {
+        if (!(norm(f.axis) > 0.0)) r.bad(*r.get("axis"), "axis", "value out of range", "not all 0");
+      }),
+      number<FeedSpec>("speed", mem(&FeedSpec::speed), nonNegative, "finite and >= 0 [m/s]",
+                       {"m/s", "the mean exit speed"}),
+      numberIn<FeedSpec>(
+          "speed_spread", mem(&FeedSpec::speedSpread),
+          [](const FeedSpec& f, double v) { return std::isfinite(v) && v >= 0.0 && v <= f.speed; },
+          "finite, >= 0 and <= speed [m/s]",
+          {"m/s", "half-width of the uniform speed distribution: speed +- speed_spread"}),
+      number<FeedSpec>(
+          "cone_angle", mem(&FeedSpec::coneAngle),
+          [](double v) { return std::isfinite(v) && v >= 0.0 && v <= 90.0; }, "in [0, 90] [deg]",
+          {"deg", "half-angle of the velocity cone about the axis (uniform in solid angle)"}),
+      boolean<FeedSpec>("add_nozzle_velocity", mem(&FeedSpec::addNozzleVelocity),
+                        {"-", "add the nozzle's own velocity to the exit velocity"}),
+      number<FeedSpec>("start", mem(&FeedSpec::start), nonNegative, "finite and >= 0 [s]",
+                       {"s", "the feed opens"}),
+      numberIn<FeedSpec>("stop", mem(&FeedSpec::stop),
+                         [](const FeedSpec& f, double v) { return !std::isnan(v) && v >= f.start; },
+                         ">= start [s] (inf: never)", {"s", "the feed closes"}),
+      integer<FeedSpec>("max_attempts", mem(&FeedSpec::maxAttempts), 1, 1000000,
+                        {"-", "draws per particle before it counts as a shortfall"}),
+      choice<FeedSpec>("path", self, paths, {"-", "the nozzle's path"}),
+  };
+  return f;
+}
+
+const KeyDoc kFeedMembersDoc{
+    "members",
+    "-",
+    "*required*, at least one",
+    "an array of tables {species, radius, count_rate or mass_rate, sign}, at least one",
+    "the particles fed: `{ species, radius, count_rate | mass_rate, sign }` each (below)",
+    {}};
+
+const std::vector<Field<FeedMemberSpec>>& feedMemberFields() {
+  static const std::vector<Field<FeedMemberSpec>> f{
+      string<FeedMemberSpec>("species", mem(&FeedMemberSpec::species),
+                             {"-", "a `[[species]]` name"}, true),
+      number<FeedMemberSpec>("radius", mem(&FeedMemberSpec::radius), positive, "finite and > 0 [m]",
+                             {"m", "their radius"}, true),
+      custom<FeedMemberSpec>(
+          {"count_rate",
+           "1/s",
+           "*one of count_rate, mass_rate*",
+           "finite and >= 0 [1/s]",
+           "particles per second",
+           {}},
+          [](Reader& r, FeedMemberSpec& m) {
+            const bool count = r.has("count_rate"), mass = r.has("mass_rate");
+            const std::string one = "exactly one of count_rate [1/s] and mass_rate [kg/s]";
+            if (count && mass)
+              r.bad(*r.get("mass_rate"), "mass_rate", "given with count_rate", one);
+            if (!count && !mass) r.missing("count_rate", one);
+            m.byMass = mass;
+            if (count)
+              m.countRate =
+                  r.number("count_rate", std::nullopt, nonNegative, "finite and >= 0 [1/s]");
+            else
+              m.massRate =
+                  r.number("mass_rate", std::nullopt, nonNegative, "finite and >= 0 [kg/s]");
+          },
+          [](TomlWriter& w, const FeedMemberSpec& m) {
+            if (m.byMass)
+              w.kv("mass_rate", m.massRate);
+            else
+              w.kv("count_rate", m.countRate);
+          }),
+      custom<FeedMemberSpec>(
+          {"mass_rate",
+           "kg/s",
+           "*one of count_rate, mass_rate*",
+           "finite and >= 0 [kg/s]",
+           "mass per second (count rate = mass_rate / (rho 4/3 pi R^3))",
+           {}},
+          [](Reader&, FeedMemberSpec&) {}, [](TomlWriter&, const FeedMemberSpec&) {}),
+      custom<FeedMemberSpec>(
+          {"sign", "-", "1", "+1 or -1", "sign c_i of the near-field law (2.15)", {}},
+          [](Reader& r, FeedMemberSpec& m) {
+            m.sign = static_cast<int>(r.integer("sign", m.sign, -1, 1));
+            if (m.sign == 0) r.bad(*r.get("sign"), "sign", "value out of range", "+1 or -1");
+          },
+          [](TomlWriter& w, const FeedMemberSpec& m) { w.kvInt("sign", m.sign); }),
+  };
+  return f;
+}
+
 const std::vector<Field<InlineParticle>>& inlineFields() {
   static const std::vector<Field<InlineParticle>> f{
       vec<InlineParticle>("position", mem(&InlineParticle::position), {"m", "centre"}, true),
@@ -1013,27 +1249,39 @@ void readSpeciesPairs(Reader& top, Scenario& s, const SpeciesIds& ids) {
   }
 }
 
-void readParticles(Reader& top, Scenario& s, const SpeciesIds& ids) {
-  Reader r(top.table("particles"), "particles", top);
-  const auto rsa = r.tables("rsa");
-  for (std::size_t i = 0; i < rsa.size(); ++i) {
-    Reader q(*rsa[i], indexed("particles.rsa", i), top);
-    RsaSource src;
+/// Sources with `members` (each naming a species): [[particles.rsa]] and [[feed]], the
+/// tables at path[i].
+template <class Src, class Mem>
+std::vector<Src> readMembered(const Reader& top, const std::vector<const toml::table*>& tables,
+                              const std::string& path, const std::vector<Field<Src>>& fields,
+                              const std::vector<Field<Mem>>& memFields, const KeyDoc& membersDoc,
+                              const Scenario& s, const SpeciesIds& ids) {
+  std::vector<Src> out;
+  for (std::size_t i = 0; i < tables.size(); ++i) {
+    Reader q(*tables[i], indexed(path, i), top);
+    Src src;
     src.line = q.line();
-    readFields(q, src, rsaFields());
+    readFields(q, src, fields);
     const auto members = q.tables("members");
-    if (members.empty()) q.missing("members", kMembersDoc.accepted);
+    if (members.empty()) q.missing("members", membersDoc.accepted);
     for (std::size_t m = 0; m < members.size(); ++m) {
       Reader mr(*members[m], indexed(q.path() + ".members", m), top);
-      RsaMember mem;
-      readFields(mr, mem, memberFields());
+      Mem mem;
+      readFields(mr, mem, memFields);
       requireSpecies(mr, s, ids, mem.species, mr.get("species"), "species");
       mr.finish();
       src.members.push_back(mem);
     }
     q.finish();
-    s.rsa.push_back(src);
+    out.push_back(src);
   }
+  return out;
+}
+
+void readParticles(Reader& top, Scenario& s, const SpeciesIds& ids) {
+  Reader r(top.table("particles"), "particles", top);
+  s.rsa = readMembered(top, r.tables("rsa"), "particles.rsa", rsaFields(), memberFields(),
+                       kMembersDoc, s, ids);
   const auto inl = r.tables("inline");
   for (std::size_t i = 0; i < inl.size(); ++i) {
     Reader q(*inl[i], indexed("particles.inline", i), top);
@@ -1047,9 +1295,14 @@ void readParticles(Reader& top, Scenario& s, const SpeciesIds& ids) {
   }
   readFields(r, s, particlesFields());
   r.finish();
-  if (s.rsa.empty() && s.inlineParticles.empty() && s.csvPath.empty())
+  if (s.rsa.empty() && s.inlineParticles.empty() && s.csvPath.empty() && !top.has("feed"))
     fail(top.file(), top.source(), "particles", "no particle source", {},
-         "at least one of [[particles.rsa]], [[particles.inline]], particles.csv");
+         "at least one of [[particles.rsa]], [[particles.inline]], particles.csv, [[feed]]");
+}
+
+void readFeeds(Reader& top, Scenario& s, const SpeciesIds& ids) {
+  s.feeds = readMembered(top, top.tables("feed"), "feed", feedFields(), feedMemberFields(),
+                         kFeedMembersDoc, s, ids);
 }
 
 void readCharge(Reader& top, Scenario& s) {
@@ -1122,6 +1375,7 @@ Scenario fromTable(const toml::table& root, const std::string& file) {
   readModel(top, s); // before particles: [thermal].temperature is the particles' default
   readParticles(top, s, ids);
   readCharge(top, s);
+  readFeeds(top, s, ids);
   readWalls(top, s, ids);
   readSection(top, "integrator", s, integratorFields());
   readSection(top, "neighbors", s, neighborFields());
@@ -1327,6 +1581,23 @@ std::string resolvedToml(const Scenario& s) {
   }
   w.section("[charge]");
   writeFields(w, s, chargeFields());
+  for (const FeedSpec& f : s.feeds) {
+    w.section("[[feed]]");
+    writeFields(w, f, feedFields());
+    w.out << "members = [\n";
+    for (const FeedMemberSpec& m : f.members) {
+      TomlWriter mw;
+      writeFields(mw, m, feedMemberFields());
+      std::string body = mw.out.str(); // "k = v" lines as one inline table
+      std::string inl;
+      for (std::size_t a = 0, b; a < body.size(); a = b + 1) {
+        b = body.find('\n', a);
+        inl += (inl.empty() ? "" : ", ") + body.substr(a, b - a);
+      }
+      w.out << "  { " << inl << " },\n";
+    }
+    w.out << "]\n";
+  }
   for (const WallSpec& wl : s.walls) {
     w.section("[[walls]]");
     writeFields(w, wl, wallFields());
@@ -1359,6 +1630,8 @@ std::vector<SectionDoc> scenarioSchema() {
   for (const KeyDoc& k : docsOf(pairFields())) pairs.push_back(k);
   std::vector<KeyDoc> rsa = docsOf(rsaFields());
   rsa.push_back(kMembersDoc);
+  std::vector<KeyDoc> feedDocs = docsOf(feedFields());
+  feedDocs.push_back(kFeedMembersDoc);
   std::vector<SectionDoc> out{
       {"[scenario]", docsOf(scenarioFields())},
       {"[[species]]", species},
@@ -1368,6 +1641,8 @@ std::vector<SectionDoc> scenarioSchema() {
       {"[[particles.rsa]].members", docsOf(memberFields())},
       {"[[particles.inline]]", docsOf(inlineFields())},
       {"[charge]", docsOf(chargeFields())},
+      {"[[feed]]", feedDocs},
+      {"[[feed]].members", docsOf(feedMemberFields())},
       {"[[walls]]", docsOf(wallFields())},
       {"[contact]", docsOf(contact)},
       {"[bond]", docsOf(bondFields())},
@@ -1557,6 +1832,67 @@ BuiltScenario buildModel(const Scenario& s) {
   return b;
 }
 
+namespace {
+
+/// [[feed]] as the core's FeedParams (species by id, [charge], the seed + the feed's index),
+/// each checked by constructing its Feed.
+void buildFeeds(const Scenario& s, BuiltScenario& b) {
+  const SpeciesIds names = speciesIds(s);
+  for (std::size_t k = 0; k < s.feeds.size(); ++k) {
+    const FeedSpec& f = s.feeds[k];
+    FeedParams p;
+    NozzlePath& path = p.path;
+    path.kind = f.path == "fixed"    ? NozzlePath::Kind::Fixed
+                : f.path == "line"   ? NozzlePath::Kind::Line
+                : f.path == "raster" ? NozzlePath::Kind::Raster
+                                     : NozzlePath::Kind::Polyline;
+    path.origin = f.path == "fixed" ? f.position : f.origin;
+    path.direction = f.direction;
+    path.step = f.step;
+    path.speed = f.pathSpeed;
+    path.width = f.width;
+    path.pitch = f.pitch;
+    path.passes = f.passes;
+    path.points = f.points;
+    path.speeds = f.speeds;
+    p.exit = f.exit == "disk" ? FeedParams::Exit::Disk : FeedParams::Exit::Rectangle;
+    p.exitRadius = f.radius;
+    p.exitSizeA = f.sizeA;
+    p.exitSizeB = f.sizeB;
+    p.axis = f.axis;
+    p.speed = f.speed;
+    p.speedSpread = f.speedSpread;
+    p.coneAngle = f.coneAngle * std::numbers::pi / 180.0;
+    p.addNozzleVelocity = f.addNozzleVelocity;
+    p.start = f.start;
+    p.stop = f.stop;
+    p.maxAttempts = f.maxAttempts;
+    p.chargeRule = s.chargeRule;
+    p.qbar = s.qbar;
+    p.temperature = s.particleTemperature;
+    p.seed = s.seed + k;
+    for (const FeedMemberSpec& m : f.members) {
+      FeedMember fm;
+      fm.species = speciesId(s, names, m.species);
+      fm.radius = m.radius;
+      fm.countRate = m.byMass
+                         ? countRateOfMassRate(m.massRate, b.species[fm.species].density, m.radius)
+                         : m.countRate;
+      fm.sign = m.sign;
+      p.members.push_back(fm);
+    }
+    try {
+      (void)Feed(p, b.species);
+    } catch (const InvalidArgument& e) {
+      throw ScenarioError(s.fileName + ":" + std::to_string(f.line) + ": feed[" +
+                          std::to_string(k) + "]: " + e.what());
+    }
+    b.feeds.push_back(std::move(p));
+  }
+}
+
+} // namespace
+
 BuiltScenario build(const Scenario& s) {
   BuiltScenario b = buildModel(s);
   const SpeciesIds names = speciesIds(s);
@@ -1644,7 +1980,8 @@ BuiltScenario build(const Scenario& s) {
     }
     sources.push_back({b.particles.size(), "particles.inline[" + std::to_string(k) + "]"});
   }
-  if (b.particles.size() == 0)
+  buildFeeds(s, b);
+  if (b.particles.size() == 0 && b.feeds.empty())
     throw ScenarioError(s.fileName + ": particles: the sources give no particle; accepted: at "
                                      "least one particle");
   try {

@@ -167,7 +167,8 @@ std::array<double, 3> speciesColour(std::uint32_t species) {
 }
 
 void writeFramePng(const ParticleStore& s, const std::vector<Wall>& walls, const Camera& cam,
-                   double t, const std::string& title, const std::filesystem::path& png) {
+                   double t, const std::string& title, const std::filesystem::path& png,
+                   std::span<const Vec3> nozzles) {
   if (cam.widthPx <= 0 || cam.heightPx <= 0)
     throw std::invalid_argument("writeFramePng: camera has no pixels");
   SurfacePtr surface(cairo_image_surface_create(CAIRO_FORMAT_RGB24, cam.widthPx, cam.heightPx));
@@ -235,6 +236,21 @@ void writeFramePng(const ParticleStore& s, const std::vector<Wall>& walls, const
     const double r = s.radius(i) * cam.pxPerMetre;
     if (u + r < 0 || u - r > W || v + r < top || v - r > H) continue;
     drawSphere(cr, u, v, r, speciesColour(s.species(i)));
+  }
+  // Nozzles: a triangle whose tip is at the nozzle, pointing down the page (the feed's -x).
+  const double nz = std::max(6.0, W / 60.0);
+  for (const Vec3& p : nozzles) {
+    if (!finite(p)) continue;
+    const auto [u, v] = cam.project(p);
+    cairo_move_to(cr, u, v);
+    cairo_line_to(cr, u - 0.6 * nz, v - nz);
+    cairo_line_to(cr, u + 0.6 * nz, v - nz);
+    cairo_close_path(cr);
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 1.0, 0.85, 0.2);
+    cairo_set_line_width(cr, 1.0);
+    cairo_stroke(cr);
   }
   cairo_restore(cr);
 

@@ -40,8 +40,8 @@ Feed::Feed(FeedParams params, const SpeciesTable& species) : params_(std::move(p
   require(std::isfinite(p.coneAngle) && p.coneAngle >= 0.0 && p.coneAngle <= 0.5 * std::numbers::pi,
           "feed cone angle", p.coneAngle, "in [0, pi/2] rad");
   require(std::isfinite(p.start) && p.start >= 0.0, "feed start", p.start, "finite and >= 0");
-  require(std::isfinite(p.stop) && p.stop >= p.start, "feed stop", p.stop,
-          "finite and >= the start");
+  require(!std::isnan(p.stop) && p.stop >= p.start, "feed stop", p.stop,
+          ">= the start (inf: never)");
   require(p.maxAttempts >= 1, "feed max_attempts", p.maxAttempts, ">= 1");
   require(std::isfinite(p.qbar), "feed charge density qbar", p.qbar, "finite");
   require(!p.members.empty(), "feed member count", p.members.size(), ">= 1");

@@ -362,3 +362,40 @@ TEST(CheckpointFile, WriteAndReadBackNameTheFile) {
   EXPECT_THROW(readCheckpoint(dir / "missing.edc"), CheckpointError);
   fs::remove_all(dir);
 }
+
+// Format 5 (issue 15): only a run with a feed writes it (the others stay at 4, byte for byte);
+// the next id, the added particles' data and the feeds' states come back.
+TEST(CheckpointFile, FormatFiveCarriesFeedsAndAddedParticles) {
+  Checkpoint c = sampleCheckpoint();
+  EXPECT_EQ(static_cast<unsigned char>(encodeCheckpoint(c)[8]), 4u);
+  ParticleSpec a;
+  a.radius = 0.03;
+  a.species = 0;
+  a.charge = -1.5e-3;
+  a.sign = -1;
+  a.temperature = 310.0;
+  a.mass = 0.25;
+  c.state.added = {a};
+  c.state.nextId = 7;
+  c.feeds = {FeedState{.rng = 0x123456789abcdefull,
+                       .remainder = {0.25, 0.75},
+                       .requested = 11,
+                       .inserted = 9,
+                       .shortfall = 2}};
+  const std::string bytes = encodeCheckpoint(c);
+  EXPECT_EQ(static_cast<unsigned char>(bytes[8]), 5u);
+  const Checkpoint d = decodeCheckpoint(bytes, "ck.edc");
+  EXPECT_EQ(d.state.nextId, 7u);
+  ASSERT_EQ(d.state.added.size(), 1u);
+  EXPECT_EQ(d.state.added[0].radius, 0.03);
+  EXPECT_EQ(d.state.added[0].charge, -1.5e-3);
+  EXPECT_EQ(d.state.added[0].sign, -1);
+  EXPECT_EQ(d.state.added[0].temperature, 310.0);
+  EXPECT_EQ(d.state.added[0].mass, 0.25);
+  ASSERT_EQ(d.feeds.size(), 1u);
+  EXPECT_EQ(d.feeds[0].rng, c.feeds[0].rng);
+  EXPECT_EQ(d.feeds[0].remainder, c.feeds[0].remainder);
+  EXPECT_EQ(d.feeds[0].requested, 11u);
+  EXPECT_EQ(d.feeds[0].inserted, 9u);
+  EXPECT_EQ(d.feeds[0].shortfall, 2u);
+}

@@ -767,3 +767,66 @@ TEST(Scenario, AnalysisSection) {
             {"species[0].conductivity", "finite and > 0"});
   expectHas(errorOf(kMinimal + "\n[analysis]\ncg_tolerance = 0\n"), {"analysis.cg_tolerance"});
 }
+
+// ------------------------------------------------------------ [[feed]] (issue 15)
+
+namespace {
+
+const std::string kFeed = R"(
+[scenario]
+name = "f"
+duration = 0.01
+
+[[species]]
+name = "a"
+density = 1000.0
+
+[[feed]]
+exit = "rectangle"
+size = [0.2, 0.1]
+speed = 1.0
+speed_spread = 0.5
+cone_angle = 30.0
+stop = 0.5
+path = "polyline"
+points = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 1.0, 1.0]]
+speeds = [2.0, 0.5]
+members = [
+  { species = "a", radius = 0.01, count_rate = 100.0 },
+  { species = "a", radius = 0.02, mass_rate = 0.5, sign = -1 },
+]
+)";
+
+} // namespace
+
+TEST(ScenarioFeed, ReadsEchoesAndBuilds) {
+  const Scenario s = parseScenario(kFeed, "f.toml"); // a feed alone is a particle source
+  ASSERT_EQ(s.feeds.size(), 1u);
+  EXPECT_EQ(s.feeds[0].points.size(), 3u);
+  const std::string once = resolvedToml(s);
+  EXPECT_EQ(resolvedToml(parseScenario(once, "r.toml")), once);
+  const BuiltScenario b = build(s);
+  ASSERT_EQ(b.feeds.size(), 1u);
+  const FeedParams& p = b.feeds[0];
+  EXPECT_EQ(p.path.kind, NozzlePath::Kind::Polyline);
+  EXPECT_EQ(p.exit, FeedParams::Exit::Rectangle);
+  EXPECT_DOUBLE_EQ(p.coneAngle, std::numbers::pi / 6.0);
+  EXPECT_EQ(p.members[1].sign, -1);
+  // mass_rate / (rho 4/3 pi R^3)
+  EXPECT_DOUBLE_EQ(p.members[1].countRate,
+                   0.5 / (1000.0 * 4.0 / 3.0 * std::numbers::pi * 0.02 * 0.02 * 0.02));
+  EXPECT_EQ(b.particles.size(), 0u);
+}
+
+TEST(ScenarioFeed, BadKeysAreRefused) {
+  expectHas(errorOf(kFeed, {"feed[0].cone_angle=95"}), {"feed[0].cone_angle", "[0, 90]"});
+  expectHas(errorOf(kFeed, {"feed[0].speed_spread=2.0"}), {"feed[0].speed_spread", "<= speed"});
+  expectHas(errorOf(kFeed, {"feed[0].stop=-1.0"}), {"feed[0].stop", ">= start"});
+  expectHas(errorOf(kFeed, {"feed[0].speeds=[1.0]"}), {"feed[0].speeds", "wrong length"});
+  expectHas(errorOf(kFeed, {"feed[0].members[0].mass_rate=1.0"}),
+            {"feed[0].members[0].mass_rate", "exactly one of count_rate"});
+  expectHas(errorOf(kFeed, {"feed[0].members[0].species=\"b\""}),
+            {"feed[0].members[0].species", "unknown species"});
+  expectHas(errorOf(kFeed, {"feed[0].path=\"line\""}), {"feed[0].origin", "missing"});
+  expectHas(errorOf(kFeed, {"feed[0].radius=0.1"}), {"feed[0].radius", "exit = \"disk\""});
+}

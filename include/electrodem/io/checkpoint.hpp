@@ -2,6 +2,7 @@
 // Checkpoint files (issue #5): the snapshot of the core plus the command line's output state,
 // in a versioned binary format with a checksum. Format: docs/checkpoint.md.
 #include "electrodem/core/error.hpp"
+#include "electrodem/sim/feed.hpp"
 #include "electrodem/sim/snapshot.hpp"
 
 #include <cstdint>
@@ -58,13 +59,17 @@ struct RunProgress {
 struct Checkpoint {
   RunProgress run;
   Snapshot state;
+  std::vector<FeedState> feeds; ///< one per [[feed]] (format 5)
 };
 
 /// The format written. Version 2 (issue 10) adds the input files' digests after the frames;
 /// version 3 the step controller's memory; version 4 (issue 12) the particle ids and image
 /// counts and the lost count and ids. Versions 1 to 3 are still read (inputsRecorded false
-/// for 1; ids = indices, images 0, nothing lost for 1 to 3).
-inline constexpr std::uint32_t kCheckpointVersion = 4;
+/// for 1; ids = indices, images 0, nothing lost for 1 to 3). Version 5 (issue 15) adds the
+/// next particle id, the added particles' data (Snapshot::added) and the feeds' states; it
+/// is written only for a run with [[feed]] (or added particles), every other run still
+/// writes version 4, byte for byte as before.
+inline constexpr std::uint32_t kCheckpointVersion = 5;
 
 /// The file content: header (magic, version, payload length, checksum) and payload.
 std::string encodeCheckpoint(const Checkpoint& c);

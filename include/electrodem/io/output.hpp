@@ -6,6 +6,7 @@
 #include "electrodem/sim/conductivity.hpp"
 #include "electrodem/sim/deposit.hpp"
 #include "electrodem/sim/domain.hpp"
+#include "electrodem/sim/feed.hpp"
 #include "electrodem/sim/impacts.hpp"
 #include "electrodem/sim/observables.hpp"
 
@@ -14,6 +15,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -56,8 +58,9 @@ std::string quotedString(std::string_view s);
 /// are swallowed).
 class TimeSeriesWriter {
 public:
+  /// extraHeader: columns after the standard ones (",a,b"; [[feed]]: feedSeriesHeader()).
   explicit TimeSeriesWriter(std::filesystem::path path, double autoFlushSeconds = 2.0,
-                            bool lostColumn = false);
+                            bool lostColumn = false, std::string extraHeader = {});
   ~TimeSeriesWriter();
   TimeSeriesWriter(const TimeSeriesWriter&) = delete;
   TimeSeriesWriter& operator=(const TimeSeriesWriter&) = delete;
@@ -68,9 +71,10 @@ public:
   static std::string row(std::size_t step, const StepRecord& rec, const Observables& obs,
                          std::optional<std::uint64_t> lost = std::nullopt);
 
-  /// Appends a row; lost goes into the lost column (ignored without one).
+  /// Appends a row; lost goes into the lost column (ignored without one); extra (",x,y")
+  /// fills the extra columns.
   void append(std::size_t step, const StepRecord& rec, const Observables& obs,
-              std::uint64_t lost = 0);
+              std::uint64_t lost = 0, std::string_view extra = {});
   /// Rewrites the file with every row so far (no-op when nothing changed since the last one).
   void flush();
   std::size_t rows() const { return rows_; }
@@ -90,6 +94,12 @@ private:
   std::chrono::duration<double> autoFlush_;
   std::chrono::steady_clock::time_point lastFlush_;
 };
+
+/// [[feed]] columns of timeseries.csv (issue 15, docs/printing.md), after the others: per
+/// feed k, feedK_nozzle_x/y/z (the nozzle's position at the row's time [m]) and
+/// feedK_requested/inserted/shortfall (particles, cumulative over the run).
+std::string feedSeriesHeader(std::size_t feeds);
+std::string feedSeriesColumns(std::span<const Feed> feeds, double t);
 
 /// Point data a frame carries beyond the standard set (issue 12): both off gives the frames
 /// of before, byte for byte.

@@ -18,11 +18,13 @@
 #include "electrodem/neighbor/neighbor_list.hpp"
 #include "electrodem/sim/conductivity.hpp"
 #include "electrodem/sim/diagnose.hpp"
+#include "electrodem/sim/feed.hpp"
 #include "electrodem/state/particles.hpp"
 #include "electrodem/state/species.hpp"
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -50,6 +52,39 @@ struct RsaSource {
   std::size_t maxAttempts = 100000; ///< candidate positions per sphere
   Vec3 velocity{-1.0, 0.0, 0.0};
   int line = 0; ///< source line, for build-time errors
+};
+
+/// One entry of [[feed]].members: a species with its radius and rate (exactly one of
+/// count_rate and mass_rate).
+struct FeedMemberSpec {
+  std::string species;
+  double radius = 0.0;
+  double countRate = 0.0; ///< [1/s]
+  double massRate = 0.0;  ///< [kg/s]
+  bool byMass = false;    ///< mass_rate was given
+  int sign = +1;
+};
+
+/// [[feed]] (issue 15, docs/printing.md): a nozzle on a path emitting particles over time.
+struct FeedSpec {
+  std::string exit = "disk";       ///< "disk" or "rectangle"
+  double radius = 0.0;             ///< disk [m]
+  double sizeA = 0.0, sizeB = 0.0; ///< rectangle sides [m]
+  Vec3 axis{-1.0, 0.0, 0.0};       ///< the exit velocity's direction (the paper's -x)
+  double speed = 0.0, speedSpread = 0.0, coneAngle = 0.0; ///< [m/s], [m/s], [deg]
+  bool addNozzleVelocity = false;
+  double start = 0.0, stop = std::numeric_limits<double>::infinity();
+  std::size_t maxAttempts = 100;
+  std::string path = "fixed";                         ///< "fixed", "line", "raster", "polyline"
+  Vec3 position;                                      ///< fixed
+  Vec3 origin;                                        ///< line, raster: the start
+  Vec3 direction{0.0, 1.0, 0.0}, step{0.0, 0.0, 1.0}; ///< line and raster; raster
+  double pathSpeed = 0.0, width = 0.0, pitch = 0.0;   ///< line, raster; raster; raster
+  std::size_t passes = 1;                             ///< raster
+  std::vector<Vec3> points;                           ///< polyline
+  std::vector<double> speeds;                         ///< polyline
+  std::vector<FeedMemberSpec> members;
+  int line = 0;
 };
 
 /// One entry of [[particles.inline]].
@@ -109,6 +144,8 @@ struct Scenario {
   /// particles.allow_overlap: accept initial particle-particle or particle-wall overlaps
   /// (pre-compressed states); false rejects them with the two sources named.
   bool allowOverlap = false;
+  // [[feed]]
+  std::vector<FeedSpec> feeds;
   // [charge]
   ChargeRule chargeRule = ChargeRule::PerUnitArea;
   double qbar = 100.0;
@@ -165,6 +202,8 @@ struct BuiltScenario {
   double outputInterval = 0.0;
   std::vector<double> rsaVolumeFractions; ///< one per [[particles.rsa]]
   std::optional<DomainBox> domain;        ///< [domain] (none: no bound)
+  /// [[feed]]: the particle sources, species and [charge] rule resolved (Feed's parameters).
+  std::vector<FeedParams> feeds;
   /// Every file build() read, with a digest of exactly the bytes it used (today only
   /// particles.csv, role "particles.csv"): a resumed run compares them (issue 10).
   std::vector<InputFileDigest> inputFiles;

@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -48,8 +49,10 @@ std::array<double, 3> speciesColour(std::uint32_t species);
 /// walls perpendicular to the view as lines with the solid side shaded grey, the title and
 /// "t = ... s" in the header. Written atomically (a temporary file in the same directory,
 /// then renamed). Throws std::runtime_error naming the path and Cairo's status on failure.
+/// nozzles: positions drawn as small triangles pointing down the page ([[feed]], issue 15).
 void writeFramePng(const ParticleStore& s, const std::vector<Wall>& walls, const Camera& cam,
-                   double t, const std::string& title, const std::filesystem::path& png);
+                   double t, const std::string& title, const std::filesystem::path& png,
+                   std::span<const Vec3> nozzles = {});
 
 /// Layout of a montage: cells of the largest frame's size (scaled) plus a label strip of
 /// kMontageLabelPx rows, separated and surrounded by kMontagePadPx pixels.

@@ -49,7 +49,7 @@ struct FeedParams {
   double speedSpread = 0.0;  ///< half-width of the uniform speed distribution [m/s]
   double coneAngle = 0.0;    ///< half-angle of the velocity cone [rad], in [0, pi/2]
   bool addNozzleVelocity = false;
-  double start = 0.0, stop = 0.0; ///< [s]
+  double start = 0.0, stop = 0.0; ///< [s]; stop may be inf (never)
   std::size_t maxAttempts = 100;
   ChargeRule chargeRule = ChargeRule::PerUnitArea;
   double qbar = 0.0;
