@@ -584,7 +584,13 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     // Per frame only, never per step: the metrics cost one pass and a grid.
     DepositMetrics deposit = computeDeposit(sys, analysis, depositOptions);
     if (removing) deposit.lost = run ? run->counters().lost : 0;
-    setFeed(deposit, feedMass);
+    // The feed: the initial particles and what the [[feed]]s inserted so far.
+    std::vector<double> fed = feedMass;
+    for (const Feed& f : feeds)
+      for (std::size_t m = 0; m < f.params().members.size(); ++m)
+        fed[f.params().members[m].species] +=
+            static_cast<double>(f.state().insertedBy[m]) * f.memberMass(m);
+    setFeed(deposit, fed);
     depositRows +=
         depositCsvRow(sys.time(), deposit, impactStats(impacts.impacts(), speciesNames.size()));
     writeFileAtomically(out / "deposit.csv", depositRows);

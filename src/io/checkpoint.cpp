@@ -230,6 +230,7 @@ std::string encodeCheckpoint(const Checkpoint& c) {
       p.u64(f.requested);
       p.u64(f.inserted);
       p.u64(f.shortfall);
+      p.u64s(f.insertedBy);
     }
   }
 
@@ -334,7 +335,7 @@ Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name) {
       a.temperature = p.f64();
       a.mass = p.f64();
     }
-    c.feeds.resize(p.count(40));
+    c.feeds.resize(p.count(48));
     for (FeedState& f : c.feeds) {
       f.rng = p.u64();
       f.remainder.resize(p.count(8));
@@ -342,6 +343,7 @@ Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name) {
       f.requested = p.u64();
       f.inserted = p.u64();
       f.shortfall = p.u64();
+      f.insertedBy = p.u64s();
     }
     if (s.added.size() > s.ids.size())
       p.fail("holds " + std::to_string(s.added.size()) + " added particles for " +

@@ -60,11 +60,19 @@ Feed::Feed(FeedParams params, const SpeciesTable& species) : params_(std::move(p
   // streams (splitmix64 of consecutive counters are).
   state_.rng = p.seed * 0xd1b54a32d192ed03ull;
   state_.remainder.assign(p.members.size(), 0.0);
+  state_.insertedBy.assign(p.members.size(), 0);
+}
+
+double Feed::memberMass(std::size_t m) const {
+  const double r = params_.members.at(m).radius;
+  return density_[m] * (4.0 / 3.0) * std::numbers::pi * r * r * r;
 }
 
 void Feed::restore(const FeedState& st) {
-  require(st.remainder.size() == params_.members.size(), "feed state member count",
-          st.remainder.size(), detail::concat("the feed's ", params_.members.size()).c_str());
+  require(st.remainder.size() == params_.members.size() &&
+              st.insertedBy.size() == params_.members.size(),
+          "feed state member count", st.remainder.size(),
+          detail::concat("the feed's ", params_.members.size()).c_str());
   state_ = st;
 }
 
@@ -140,8 +148,7 @@ FeedBatch Feed::draw(double t0, double t1, const ParticleStore& existing,
 
   for (std::size_t m = 0; m < p.members.size(); ++m) {
     const FeedMember& mem = p.members[m];
-    const double mass =
-        density_[m] * (4.0 / 3.0) * std::numbers::pi * mem.radius * mem.radius * mem.radius;
+    const double mass = memberMass(m);
     for (std::size_t k = 0; k < counts[m]; ++k) {
       bool placed = false;
       for (std::size_t a = 0; a < p.maxAttempts && !placed; ++a) {
@@ -157,6 +164,7 @@ FeedBatch Feed::draw(double t0, double t1, const ParticleStore& existing,
         s.temperature = p.temperature;
         s.charge = chargeFor(p.chargeRule, p.qbar, mem.radius, mass);
         out.particles.push_back(s);
+        ++state_.insertedBy[m];
         placed = true;
       }
       if (!placed) ++out.shortfall;

@@ -381,7 +381,8 @@ TEST(CheckpointFile, FormatFiveCarriesFeedsAndAddedParticles) {
                        .remainder = {0.25, 0.75},
                        .requested = 11,
                        .inserted = 9,
-                       .shortfall = 2}};
+                       .shortfall = 2,
+                       .insertedBy = {5, 4}}};
   const std::string bytes = encodeCheckpoint(c);
   EXPECT_EQ(static_cast<unsigned char>(bytes[8]), 5u);
   const Checkpoint d = decodeCheckpoint(bytes, "ck.edc");
@@ -398,4 +399,5 @@ TEST(CheckpointFile, FormatFiveCarriesFeedsAndAddedParticles) {
   EXPECT_EQ(d.feeds[0].requested, 11u);
   EXPECT_EQ(d.feeds[0].inserted, 9u);
   EXPECT_EQ(d.feeds[0].shortfall, 2u);
+  EXPECT_EQ(d.feeds[0].insertedBy, c.feeds[0].insertedBy);
 }

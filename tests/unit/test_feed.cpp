@@ -115,6 +115,8 @@ TEST(Feed, CountsFollowTheRateWithinOne) {
   std::size_t big = 0;
   for (std::size_t i = 0; i < store.size(); ++i) big += store.species(i) == 1;
   EXPECT_NEAR(static_cast<double>(big), 300.0 * open, 1.0);
+  EXPECT_EQ(feed.state().insertedBy[1], big);
+  EXPECT_EQ(feed.state().insertedBy[0] + big, inserted);
 }
 
 TEST(Feed, MassRateGivesTheCountRate) {

@@ -68,6 +68,7 @@ struct FeedState {
   std::uint64_t rng = 0;         ///< the splitmix64 counter
   std::vector<double> remainder; ///< per member: the fraction of a particle carried
   std::uint64_t requested = 0, inserted = 0, shortfall = 0; ///< whole run
+  std::vector<std::uint64_t> insertedBy; ///< per member: inserted over the whole run
 };
 
 /// One step's insertion.
@@ -91,6 +92,8 @@ public:
   /// Throws InvalidArgument when the state is not of this feed (member count).
   void restore(const FeedState& st);
   Vec3 nozzlePosition(double t) const { return params_.path.position(t); }
+  /// Member m's particle mass, rho (4/3) pi R^3 [kg] (what ParticleStore::add derives).
+  double memberMass(std::size_t m) const;
 
 private:
   double uniform(); ///< [0, 1), portable (splitmix64)
