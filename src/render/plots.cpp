@@ -242,15 +242,19 @@ void writeHeatMap(const HeatMap& map, const std::filesystem::path& path) {
     pls.box("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
     pls.lab(map.xLabel.c_str(), map.yLabel.c_str(), map.title.c_str());
     // The colour bar right of the frame, with the value's label.
-    std::array<PLINT, 1> labelOpts{PL_COLORBAR_LABEL_RIGHT}, subTicks{0}, nValues{2};
+    // Drawn as an image of 256 levels: PLplot's gradient bar leaks a cairo pattern per call
+    // (pngcairo driver), which the sanitizer run reports.
+    constexpr int kLevels = 256;
+    std::array<PLINT, 1> labelOpts{PL_COLORBAR_LABEL_RIGHT}, subTicks{0}, nValues{kLevels};
     std::array<const char*, 1> labels{map.valueLabel.c_str()}, axisOpts{"bcvtm"};
     std::array<PLFLT, 1> ticks{0.0};
-    std::array<double, 2> range{lo, hi};
+    std::array<double, kLevels> range{};
+    for (int k = 0; k < kLevels; ++k) range[k] = lo + (hi - lo) * k / (kLevels - 1.0);
     std::array<const PLFLT*, 1> values{range.data()};
     PLFLT barWidth = 0.0, barHeight = 0.0;
-    pls.colorbar(&barWidth, &barHeight, PL_COLORBAR_GRADIENT, PL_POSITION_RIGHT, 0.02, 0.0, 0.04,
-                 1.0, 0, 1, 1, 0.0, 0.0, 0, 0.0, 1, labelOpts.data(), labels.data(), 1,
-                 axisOpts.data(), ticks.data(), subTicks.data(), nValues.data(), values.data());
+    pls.colorbar(&barWidth, &barHeight, PL_COLORBAR_IMAGE, PL_POSITION_RIGHT, 0.02, 0.0, 0.04, 1.0,
+                 0, 1, 1, 0.0, 0.0, 0, 0.0, 1, labelOpts.data(), labels.data(), 1, axisOpts.data(),
+                 ticks.data(), subTicks.data(), nValues.data(), values.data());
   });
 }
 

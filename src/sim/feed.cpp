@@ -141,8 +141,10 @@ FeedBatch Feed::draw(double t0, double t1, const ParticleStore& existing,
       const double d = R + q.radius;
       if (norm2(q.position - r) < d * d) return true;
     }
+    // Every wall shape (plane, box, mesh): a candidate touching one is blocked; for a plane
+    // also one behind it (touchesWall sees the overlap R - d > R there).
     for (const Wall& w : walls)
-      if (dot(r - w.plane.point, w.plane.normal) < R) return true;
+      if (touchesWall(r, R, w)) return true;
     return false;
   };
 
