@@ -622,10 +622,6 @@ void writeResults(const Sweep& s, const std::vector<SweepRow>& rows, bool quiet)
       if (x.first == m) return x.second.value_or(std::nan(""));
     return std::nan("");
   };
-  auto abscissae = [](const SweepAxis& ax) {
-    Abscissae a = axisAbscissae(ax);
-    return std::make_pair(a.x, a.numeric);
-  };
   const fs::path plots = s.dir / "plots";
   fs::create_directories(plots);
   auto attempt = [&](const fs::path& file, auto&& draw) {
@@ -637,8 +633,10 @@ void writeResults(const Sweep& s, const std::vector<SweepRow>& rows, bool quiet)
     }
   };
   for (std::size_t a = 0; a < s.axes.size(); ++a) {
-    const auto [x, numeric] = abscissae(s.axes[a]);
-    const std::string xLabel = axisAbscissae(s.axes[a]).label;
+    // No structured binding: clang 14 (the fuzz build) cannot capture one in a lambda.
+    const Abscissae ab = axisAbscissae(s.axes[a]);
+    const std::vector<double>& x = ab.x;
+    const std::string& xLabel = ab.label;
     // Sorted by abscissa; one curve per combination of the other axes' values (the grid), or
     // a single curve (one axis, or zipped lists).
     std::vector<std::size_t> order(x.size());
@@ -683,8 +681,8 @@ void writeResults(const Sweep& s, const std::vector<SweepRow>& rows, bool quiet)
   }
   if (s.zip || s.axes.size() != 2) return;
   // Two axes of a grid: a heat map per metric, cells in increasing abscissa order.
-  const auto [x0, n0] = abscissae(s.axes[0]);
-  const auto [x1, n1] = abscissae(s.axes[1]);
+  const Abscissae a0 = axisAbscissae(s.axes[0]), a1 = axisAbscissae(s.axes[1]);
+  const std::vector<double>&x0 = a0.x, &x1 = a1.x;
   auto sortedIndex = [](const std::vector<double>& x) {
     std::vector<std::size_t> order(x.size()), pos(x.size());
     for (std::size_t k = 0; k < x.size(); ++k) order[k] = k;
@@ -696,8 +694,8 @@ void writeResults(const Sweep& s, const std::vector<SweepRow>& rows, bool quiet)
   const std::vector<std::size_t> p0 = sortedIndex(x0), p1 = sortedIndex(x1);
   for (const std::string& m : s.plotMetrics) {
     render::HeatMap map{.title = m,
-                        .xLabel = axisAbscissae(s.axes[0]).label,
-                        .yLabel = axisAbscissae(s.axes[1]).label,
+                        .xLabel = a0.label,
+                        .yLabel = a1.label,
                         .valueLabel = m,
                         .x = {},
                         .y = {},
