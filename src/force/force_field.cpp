@@ -103,9 +103,10 @@ void ForceField::addWalls(std::size_t i, const Normal& normal, const Friction& f
   const bool useHistory = !h.empty();
   for (std::size_t w = 0; w < model_.walls.size(); ++w) {
     const Wall& wall = model_.walls[w];
-    const PairParams& p = species_.pair(s.species(i), wall.species);
-    // Several contacts at once on a mesh (a V-groove), each with its own history entry.
+    // Several contacts at once on a mesh (a V-groove), each with its own history entry; the
+    // pair's parameters are looked up only on contact (most particles touch no wall).
     forEachWallContact(s.position(i), s.radius(i), wall, [&](const WallContact& wc) {
+      const PairParams& p = species_.pair(s.species(i), wall.species);
       const ContactInput in = wallInput(s, i, w, dt, at);
       const ContactHistory* hist = useHistory ? h.findWall(i, w, wc.feature) : nullptr;
       const ContactOutput c = contactForce(normal, friction, model_.dissipation, model_.bond, wc.g,
