@@ -477,7 +477,8 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   // the outputs carry ids and a lost count; a periodic axis adds the image counts. Without
   // either, every output is what it was before.
   const DomainBox* domain = b.domain ? &*b.domain : nullptr;
-  const bool removing = domain && domain->onExit == OnExit::Remove;
+  const bool removing = domain && domain->removes();
+  const bool removingFar = domain && domain->removesFar(); // issue 15: a lost_far count too
   const bool periodic = domain && domain->anyPeriodic();
   System sys(std::move(b.particles), b.species, b.model, b.neighbors);
   std::unique_ptr<Integrator> integ = b.makeIntegrator();
@@ -534,7 +535,8 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   std::string depositRows = depositCsvHeader(speciesNames);
   const RunLoop* run = nullptr; // the run loop, set below: the observers read its counters
   TimeSeriesWriter series(out / "timeseries.csv", 2.0, removing,
-                          feeds.empty() ? std::string() : feedSeriesHeader(feeds.size()));
+                          (feeds.empty() ? std::string() : feedSeriesHeader(feeds.size())) +
+                              (removingFar ? ",lost_far" : ""));
   FrameSeriesWriter frames(out, FrameFields{.ids = removing, .images = periodic});
   std::vector<fs::path> pictures;
   std::vector<double> pictureTimes;
@@ -575,8 +577,9 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
       pictures.push_back((out / file).replace_extension(".png"));
       pictureTimes.push_back(t);
     }
-    resumedCounters = {ck->run.steps,     ck->run.restarts, ck->run.seriesRows,
-                       ck->run.warnedEps, ck->run.lost,     ck->run.lostIds};
+    resumedCounters = {
+        ck->run.steps, ck->run.restarts, ck->run.seriesRows,         ck->run.warnedEps,
+        ck->run.lost,  ck->run.lostIds,  ck->run.lostFar.value_or(0)};
   }
   auto writeFrame = [&] {
     const StateAnalysis analysis = analyze(sys);
@@ -636,6 +639,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     c.run.inputs = inputs;
     c.run.lost = n.lost;
     c.run.lostIds = n.lostIds;
+    if (removingFar) c.run.lostFar = n.lostFar;
     c.state = capture(sys, *integ);
     for (const Feed& f : feeds) c.feeds.push_back(f.state());
     fs::create_directories(ckDir);
@@ -664,19 +668,21 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   observers.seriesRow = [&](std::size_t step, const StepRecord& rec, const Observables& obs,
                             std::uint64_t lost) {
     series.append(step, rec, obs, lost,
-                  feeds.empty() ? std::string() : feedSeriesColumns(feeds, rec.t));
+                  (feeds.empty() ? std::string() : feedSeriesColumns(feeds, rec.t)) +
+                      (removingFar ? "," + std::to_string(run->counters().lostFar) : ""));
   };
   observers.warning = [&](const std::string& msg) {
     std::fprintf(stderr, "\n%s\n", msg.c_str());
     log.line(msg, wall());
   };
-  observers.removed = [&](std::span<const std::uint64_t> ids) {
+  observers.removed = [&](std::span<const std::uint64_t> ids, bool far) {
     std::string list;
     for (const std::uint64_t id : ids)
       if (list.size() < 200) list += (list.empty() ? "" : ", ") + std::to_string(id);
     log.line("t = " + formatNumber(sys.time()) + " s: removed " + std::to_string(ids.size()) +
-                 " particle(s) outside [domain] (ids " + list +
-                 (list.size() >= 200 ? ", ..." : "") + "), " +
+                 (far ? " particle(s) far from every nozzle (ids "
+                      : " particle(s) outside [domain] (ids ") +
+                 list + (list.size() >= 200 ? ", ..." : "") + "), " +
                  std::to_string(run->counters().lost) + " lost in all",
              wall());
   };
@@ -739,6 +745,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     info.removal = removing;
     info.lost = n.lost;
     info.lostIds = n.lostIds;
+    if (removingFar) info.lostFar = n.lostFar;
   };
   auto ended = [&](int code) {
     result.exitCode = code;

@@ -210,7 +210,8 @@ std::string encodeCheckpoint(const Checkpoint& c) {
   p.images(s.images);
   p.u64(r.lost);
   p.u64s(r.lostIds);
-  const bool feeds = !c.feeds.empty() || !s.added.empty();
+  const bool far = r.lostFar.has_value();
+  const bool feeds = far || !c.feeds.empty() || !s.added.empty();
   if (feeds) { // version 5
     p.u64(s.nextId);
     p.u64(s.added.size());
@@ -233,10 +234,11 @@ std::string encodeCheckpoint(const Checkpoint& c) {
       p.u64s(f.insertedBy);
     }
   }
+  if (far) p.u64(*r.lostFar); // version 6
 
   Writer h;
   h.bytes().append(kMagic, sizeof kMagic);
-  h.u32(feeds ? 5u : 4u);
+  h.u32(far ? 6u : feeds ? 5u : 4u);
   h.u64(p.bytes().size());
   h.u64(fnv1a64(p.bytes()));
   return h.bytes() + p.bytes();
@@ -349,6 +351,7 @@ Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name) {
       p.fail("holds " + std::to_string(s.added.size()) + " added particles for " +
              std::to_string(s.ids.size()) + " particles (corrupt file)");
   }
+  if (version >= 6) r.lostFar = p.u64();
   if (!p.atEnd()) p.fail("unexpected bytes after the last field (corrupt file)");
   return c;
 }

@@ -476,6 +476,7 @@ std::string runJson(const RunInfo& r) {
     for (std::size_t k = 0; k < r.lostIds.size(); ++k)
       ids += (k ? ", " : "") + std::to_string(r.lostIds[k]);
     field("lost_ids", ids + "]");
+    if (r.lostFar) field("lost_far", std::to_string(*r.lostFar));
   }
   if (!r.deposit.empty()) field("deposit", r.deposit);
   if (!r.conductivity.empty()) field("conductivity", r.conductivity);

@@ -198,6 +198,7 @@ const Names<Predictor> kPredictors{{"none", Predictor::None},
                                    {"extrapolated", Predictor::Extrapolated}};
 const Names<StepRule> kStepRules{{"paper", StepRule::Paper}, {"pi", StepRule::PI}};
 const Names<OnExit> kOnExit{{"error", OnExit::Error}, {"remove", OnExit::Remove}};
+const Names<FarRemoval> kFarRemovals{{"in_flight", FarRemoval::InFlight}, {"all", FarRemoval::All}};
 constexpr const char* kAxisNames[3] = {"x", "y", "z"};
 
 constexpr std::size_t kMaxNameChars = 100;
@@ -1116,6 +1117,23 @@ const std::vector<Field<DomainBox>>& domainFields() {
               axes += (axes.empty() ? "\"" : ", \"") + std::string(kAxisNames[d]) + "\"";
           w.out << "periodic = [" << axes << "]\n";
         }));
+    // Removal far from the print (issue 15, deliverable 3; docs/printing.md "Long prints").
+    v.push_back(number<DomainBox>(
+        "far_distance", mem(&DomainBox::farDistance),
+        [](double x) { return !std::isnan(x) && x > 0.0; }, "> 0 [m] (inf: off)",
+        {"m",
+         "particles whose centre is farther than this from every feed's nozzle (minimum "
+         "image along periodic axes) are removed and counted as lost (needs a [[feed]])",
+         "inf"}));
+    v.push_back(named<DomainBox>(
+        "far_removes", mem(&DomainBox::farRemoves), kFarRemovals,
+        {"-", "which far particles go: `in_flight` (not deposited: stray overspray; the deposit "
+              "stays whole) or `all` (the deposit far behind the nozzle too: bounds the particle "
+              "count of a long print)"}));
+    v.push_back(integer<DomainBox>(
+        "far_every", mem(&DomainBox::farEvery), 1, 1000000,
+        {"steps", "the far test runs every this many steps (with `in_flight` it costs a "
+                  "contact-graph pass when some particle is far)"}));
     return v;
   }();
   return f;
@@ -1433,6 +1451,10 @@ void readDomain(Reader& top, Scenario& s) {
                " component while that axis is periodic");
     }
   }
+  if (box.removesFar() && s.feeds.empty())
+    r.bad(*r.get("far_distance"), "far_distance",
+          "the distance is measured from the feeds' nozzles, and the scenario has no [[feed]]",
+          "inf (off) without a [[feed]], or a [[feed]] table");
   s.domain = box;
   s.domainLine = r.fileLine();
   r.finish();

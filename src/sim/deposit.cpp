@@ -68,6 +68,28 @@ double DepositMetrics::depositedMassTotal() const {
   return std::accumulate(depositedMass.begin(), depositedMass.end(), 0.0);
 }
 
+std::vector<std::uint8_t> depositedFlags(const System& sys, const StateAnalysis& analysis) {
+  const ParticleStore& s = sys.particles();
+  const std::size_t n = s.size();
+  const auto& walls = sys.forceField().model().walls;
+  // Roots: particles touching a wall (delta > 0, MODEL.md §7) or bonded to one. A cluster of
+  // analyze() (contacts and bonds, walls excluded) is deposited when it holds a root.
+  // Any wall shape counts (docs/substrates.md); a bond on any feature of a mesh too.
+  std::vector<std::uint8_t> rootCluster(analysis.clusters.sizes.size(), 0);
+  std::vector<std::uint8_t> wallBonded(n, 0);
+  for (const auto& [key, entry] : sys.history().walls())
+    if (entry.bonded && (key >> 32) < n) wallBonded[static_cast<std::size_t>(key >> 32)] = 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    bool root = wallBonded[i] != 0;
+    for (std::size_t w = 0; w < walls.size() && !root; ++w)
+      root = touchesWall(s.position(i), s.radius(i), walls[w]);
+    if (root) rootCluster[analysis.clusters.id[i]] = 1;
+  }
+  std::vector<std::uint8_t> deposited(n, 0);
+  for (std::size_t i = 0; i < n; ++i) deposited[i] = rootCluster[analysis.clusters.id[i]];
+  return deposited;
+}
+
 DepositMetrics computeDeposit(const System& sys, const DepositOptions& options) {
   return computeDeposit(sys, analyze(sys), options);
 }
@@ -91,22 +113,9 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
     m.bondedFraction = static_cast<double>(bonded) / static_cast<double>(n);
   }
 
-  // Roots: particles touching a wall (delta > 0, MODEL.md §7) or bonded to one. A cluster of
-  // analyze() (contacts and bonds, walls excluded) is deposited when it holds a root.
-  // Any wall shape counts (docs/substrates.md); a bond on any feature of a mesh too.
-  std::vector<std::uint8_t> rootCluster(analysis.clusters.sizes.size(), 0);
-  std::vector<std::uint8_t> wallBonded(n, 0);
-  for (const auto& [key, entry] : sys.history().walls())
-    if (entry.bonded && (key >> 32) < n) wallBonded[static_cast<std::size_t>(key >> 32)] = 1;
-  for (std::size_t i = 0; i < n; ++i) {
-    bool root = wallBonded[i] != 0;
-    for (std::size_t w = 0; w < walls.size() && !root; ++w)
-      root = touchesWall(s.position(i), s.radius(i), walls[w]);
-    if (root) rootCluster[analysis.clusters.id[i]] = 1;
-  }
+  m.deposited = depositedFlags(sys, analysis);
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t sp = s.species(i);
-    m.deposited[i] = rootCluster[analysis.clusters.id[i]];
     (m.deposited[i] ? m.depositedCount : m.inFlightCount)[sp] += 1;
     (m.deposited[i] ? m.depositedMass : m.inFlightMass)[sp] += s.mass(i);
   }

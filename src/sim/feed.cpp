@@ -105,8 +105,29 @@ Vec3 Feed::exitVelocity(double t) {
   return v;
 }
 
+namespace {
+
+/// r wrapped into [lo, hi) along the periodic axes of box.
+Vec3 wrapped(Vec3 r, const PeriodicBox& box) {
+  double* c[3] = {&r.x, &r.y, &r.z};
+  for (int a = 0; a < 3; ++a) {
+    if (!box.axes[static_cast<std::size_t>(a)]) continue;
+    const double lo = PeriodicBox::component(box.lo, a), l = box.length(a);
+    *c[a] -= std::floor((*c[a] - lo) / l) * l;
+    if (*c[a] >= lo + l) *c[a] = lo; // rounding of a point just below hi
+  }
+  return r;
+}
+
+} // namespace
+
 FeedBatch Feed::draw(double t0, double t1, const ParticleStore& existing,
-                     std::span<const Wall> walls) {
+                     std::span<const Wall> walls, const PeriodicBox* box) {
+  const bool periodic = box && box->any();
+  // The separation of a from b: by the nearest image along the periodic axes.
+  const auto sep = [&](const Vec3& a, const Vec3& b) {
+    return periodic ? a - (b + box->shift(box->nearest(a, b))) : a - b;
+  };
   FeedBatch out;
   const FeedParams& p = params_;
   const double open = std::max(0.0, std::min(t1, p.stop) - std::max(t0, p.start));
@@ -130,16 +151,16 @@ FeedBatch Feed::draw(double t0, double t1, const ParticleStore& existing,
   std::vector<std::size_t> near;
   for (std::size_t j = 0; j < existing.size(); ++j) {
     const double reach = extent + rNewMax + existing.radius(j);
-    if (norm2(existing.position(j) - centre) < reach * reach) near.push_back(j);
+    if (norm2(sep(existing.position(j), centre)) < reach * reach) near.push_back(j);
   }
   const auto blocked = [&](const Vec3& r, double R) {
     for (const std::size_t j : near) {
       const double d = R + existing.radius(j);
-      if (norm2(existing.position(j) - r) < d * d) return true;
+      if (norm2(sep(existing.position(j), r)) < d * d) return true;
     }
     for (const ParticleSpec& q : out.particles) {
       const double d = R + q.radius;
-      if (norm2(q.position - r) < d * d) return true;
+      if (norm2(sep(q.position, r)) < d * d) return true;
     }
     // Every wall shape (plane, box, mesh): a candidate touching one is blocked; for a plane
     // also one behind it (touchesWall sees the overlap R - d > R there).
@@ -155,7 +176,7 @@ FeedBatch Feed::draw(double t0, double t1, const ParticleStore& existing,
       bool placed = false;
       for (std::size_t a = 0; a < p.maxAttempts && !placed; ++a) {
         ++out.attempts;
-        const Vec3 r = centre + exitPoint();
+        const Vec3 r = periodic ? wrapped(centre + exitPoint(), *box) : centre + exitPoint();
         if (blocked(r, mem.radius)) continue;
         ParticleSpec s;
         s.position = r;

@@ -3,6 +3,7 @@
 #include "electrodem/sim/run.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/sim/deposit.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -51,6 +52,7 @@ RunLoop::RunLoop(System& sys, Integrator& integrator, RunSchedule schedule, RunO
     : sys_(sys), integ_(integrator), schedule_(schedule), obs_(std::move(observers)),
       counters_(std::move(counters)), frames_(framesWritten), lastFrameTime_(lastFrameTime),
       removing_(schedule.domain && schedule.domain->onExit == OnExit::Remove),
+      farRemoving_(schedule.domain && schedule.domain->removesFar()),
       wallStart_(std::chrono::steady_clock::now()) {
   require(schedule_.seriesEvery >= 1, "the series interval (steps)", schedule_.seriesEvery, ">= 1");
   require(std::isfinite(schedule_.duration) && schedule_.duration >= 0.0, "the duration",
@@ -63,6 +65,11 @@ RunLoop::RunLoop(System& sys, Integrator& integrator, RunSchedule schedule, RunO
   require(std::isfinite(schedule_.checkpointWallSeconds) && schedule_.checkpointWallSeconds >= 0.0,
           "the checkpoint interval (wall seconds)", schedule_.checkpointWallSeconds,
           "finite and >= 0 (0: none)");
+  require(!farRemoving_ || (schedule_.feeds && !schedule_.feeds->empty()), "far_distance",
+          schedule_.domain ? schedule_.domain->farDistance : 0.0,
+          "infinite (off) without a feed: the distance is measured from the feeds' nozzles");
+  require(!farRemoving_ || schedule_.domain->farEvery >= 1, "far_every",
+          farRemoving_ ? schedule_.domain->farEvery : 0, ">= 1");
   if (schedule_.checkpointSimSeconds > 0) nextCkTime_ = nextCheckpointTime(sys_.time());
   lastCkWall_ = wall();
   if (schedule_.domain || !integ_.keepsStateOnFailure()) keep();
@@ -95,7 +102,8 @@ void RunLoop::keep() {
 void RunLoop::feed(double t0) {
   const double t1 = sys_.time();
   for (Feed& f : *schedule_.feeds) {
-    const FeedBatch b = f.draw(t0, t1, sys_.particles(), sys_.forceField().model().walls);
+    const FeedBatch b = f.draw(t0, t1, sys_.particles(), sys_.forceField().model().walls,
+                               &sys_.interactions().contacts().box());
     if (!b.particles.empty()) addParticles(sys_, integ_, b.particles);
   }
 }
@@ -106,10 +114,31 @@ void RunLoop::frame() {
   lastFrameTime_ = sys_.time();
 }
 
-// on_exit = "remove": the particles outside after an accepted step go, counted as lost. A
-// non-finite centre is not removed: it is a numerical failure (the next list build says so).
+// on_exit = "remove": the particles outside after an accepted step go, counted as lost.
 bool RunLoop::removeLeavers() {
-  std::vector<std::size_t> gone = allOutside(sys_.particles(), *schedule_.domain);
+  return remove(allOutside(sys_.particles(), *schedule_.domain), false);
+}
+
+// [domain] far_distance (issue 15, deliverable 3): particles farther than the distance from
+// every nozzle (at the step's end) go. The distance test is O(N F); the deposited test (a
+// contact-graph pass, analyze()) is paid only when some particle is far, and only every
+// farEvery-th step.
+bool RunLoop::removeFar() {
+  const DomainBox& d = *schedule_.domain;
+  std::vector<Vec3> nozzles;
+  for (const Feed& f : *schedule_.feeds) nozzles.push_back(f.nozzlePosition(sys_.time()));
+  const PeriodicBox& box = sys_.interactions().contacts().box();
+  std::vector<std::size_t> gone = allFarFrom(sys_.particles(), nozzles, d.farDistance, &box);
+  if (gone.empty()) return false;
+  if (d.farRemoves == FarRemoval::InFlight) {
+    const std::vector<std::uint8_t> deposited = depositedFlags(sys_, analyze(sys_));
+    std::erase_if(gone, [&](std::size_t i) { return deposited[i] != 0; });
+  }
+  return remove(std::move(gone), true);
+}
+
+bool RunLoop::remove(std::vector<std::size_t> gone, bool far) {
+  // A non-finite centre is not removed: it is a numerical failure (the next list build says so).
   std::erase_if(gone, [&](std::size_t i) { return !isFinite(sys_.particles().position(i)); });
   if (gone.empty()) return false;
   std::vector<std::uint64_t> ids;
@@ -119,8 +148,9 @@ bool RunLoop::removeLeavers() {
     if (counters_.lostIds.size() < kLostIdsKept) counters_.lostIds.push_back(ids.back());
   }
   counters_.lost += gone.size();
+  if (far) counters_.lostFar += gone.size();
   removeParticles(sys_, integ_, gone);
-  if (obs_.removed) obs_.removed(ids);
+  if (obs_.removed) obs_.removed(ids, far);
   return true;
 }
 
@@ -128,7 +158,9 @@ void RunLoop::afterStep(const StepRecord& rec) {
   // Before the step is counted: the last good state, its checkpoint and its series row are
   // those of the previous step. The particles that left go before the step's row, which
   // counts them.
-  const bool removed = removing_ && removeLeavers();
+  bool removed = removing_ && removeLeavers();
+  if (farRemoving_ && (counters_.steps + 1) % schedule_.domain->farEvery == 0)
+    removed = removeFar() || removed;
   if (schedule_.feeds) feed(rec.t - rec.dt);
   if (schedule_.domain && !removing_) checkDomain(sys_, *schedule_.domain);
   ++counters_.steps;
@@ -159,6 +191,11 @@ void RunLoop::afterStep(const StepRecord& rec) {
   if (simDue || wallDue) {
     if (obs_.checkpoint) obs_.checkpoint(sys_);
     lastCkWall_ = wall();
+    require(!farRemoving_ || (schedule_.feeds && !schedule_.feeds->empty()), "far_distance",
+            schedule_.domain ? schedule_.domain->farDistance : 0.0,
+            "infinite (off) without a feed: the distance is measured from the feeds' nozzles");
+    require(!farRemoving_ || schedule_.domain->farEvery >= 1, "far_every",
+            farRemoving_ ? schedule_.domain->farEvery : 0, ">= 1");
     if (schedule_.checkpointSimSeconds > 0) nextCkTime_ = nextCheckpointTime(sys_.time());
   }
   if (lastGood_ && (removed || counters_.steps % kKeepEvery == 0)) keep();

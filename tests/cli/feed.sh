@@ -32,6 +32,31 @@ for f in final.csv timeseries.csv frames.pvd $(cd "$out/ref" && ls frames/*.vtp)
   cmp -s "$out/ref/$f" "$out/resumed/$f" || fail "--resume: $f differs from the uninterrupted run"
 done
 
+# A long print (deliverable 3): the box periodic along the print direction y, the nozzle
+# starting 0.2 m below hi = 2 so that it crosses the face at t = 0.1 s, and every particle
+# farther than 0.8 m from it removed (the deposit too): lost_far counts them, the inserted
+# particles stay in the box, and a resume continues the count bit for bit.
+long=("$scenarios/print_line.toml" --set scenario.duration=0.4 --set scenario.output_interval=0.1
+      --set 'domain.periodic=["y"]' --set 'feed[0].origin=[-1.0, 1.8, 0.0]'
+      --set domain.far_distance=0.8 --set 'domain.far_removes="all"' -q)
+"$bin" run "${long[@]}" --checkpoint-every 0.15 --out "$out/long" >/dev/null 2>"$out/long.stderr" ||
+  fail "the periodic print with far removal failed: $(tail -3 "$out/long.stderr")"
+head -1 "$out/long/timeseries.csv" | grep -q ',lost,.*,lost_far$' ||
+  fail "timeseries.csv lacks lost_far: $(head -1 "$out/long/timeseries.csv")"
+far=$(tail -1 "$out/long/timeseries.csv" | awk -F, '{print $NF}')
+[ "$far" -gt 0 ] || fail "no particle removed far from the nozzle (lost_far = $far)"
+grep -q "\"lost_far\": $far" "$out/long/run.json" || fail "run.json lacks lost_far = $far"
+awk -F, 'NR > 1 && ($5 < -2.0 || $5 > 2.0) { bad = 1 } END { exit bad }' \
+  "$out/long/final.csv" || fail "a particle outside the periodic box along y"
+cp -r "$out/long" "$out/long.res"
+newest=$(ls "$out/long.res/checkpoints" | grep '\.edc$' | tail -1)
+rm "$out/long.res/checkpoints/$newest"
+"$bin" run --resume "$out/long.res" -q >/dev/null 2>&1 || fail "--resume of the long print failed"
+for f in final.csv timeseries.csv run.json; do
+  [ "$f" = run.json ] && continue # its wall times differ
+  cmp -s "$out/long/$f" "$out/long.res/$f" || fail "--resume of the long print: $f differs"
+done
+
 # Bad input: exit 2, the key named.
 set +e
 msg=$("$bin" check "$scenarios/print_line.toml" --set 'feed[0].cone_angle=120' 2>&1)
@@ -39,4 +64,10 @@ rc=$?
 set -e
 [ "$rc" -eq 2 ] || fail "cone_angle = 120: exit $rc, expected 2"
 grep -q "feed\[0\].cone_angle" <<<"$msg" || fail "cone_angle = 120: message names no key: $msg"
+set +e
+msg=$("$bin" check "$scenarios/quickstart.toml" --set domain.far_distance=1.0 2>&1)
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || fail "far_distance without a feed: exit $rc, expected 2"
+grep -q "far_distance" <<<"$msg" || fail "far_distance without a feed: message names no key: $msg"
 echo "feed: ok"

@@ -401,3 +401,24 @@ TEST(CheckpointFile, FormatFiveCarriesFeedsAndAddedParticles) {
   EXPECT_EQ(d.feeds[0].shortfall, 2u);
   EXPECT_EQ(d.feeds[0].insertedBy, c.feeds[0].insertedBy);
 }
+
+// Format 6 (issue 15, deliverable 3): format 5 and the far-removed count, written only when
+// the run removes far particles; without it the bytes stay those of format 5.
+TEST(CheckpointFile, FormatSixCarriesTheFarRemovedCount) {
+  Checkpoint c = sampleCheckpoint();
+  c.feeds = {FeedState{.rng = 3, .remainder = {0.5}, .insertedBy = {0}}};
+  const std::string five = encodeCheckpoint(c);
+  EXPECT_EQ(static_cast<unsigned char>(five[8]), 5u);
+  EXPECT_FALSE(decodeCheckpoint(five, "ck.edc").run.lostFar.has_value());
+  c.run.lost = 9;
+  c.run.lostFar = 4;
+  const std::string six = encodeCheckpoint(c);
+  EXPECT_EQ(static_cast<unsigned char>(six[8]), 6u);
+  EXPECT_EQ(six.size(), five.size() + 8); // the count, one u64 after format 5's fields
+  const Checkpoint d = decodeCheckpoint(six, "ck.edc");
+  ASSERT_TRUE(d.run.lostFar.has_value());
+  EXPECT_EQ(*d.run.lostFar, 4u);
+  EXPECT_EQ(d.run.lost, 9u);
+  ASSERT_EQ(d.feeds.size(), 1u);
+  EXPECT_EQ(d.feeds[0].rng, 3u);
+}

@@ -425,3 +425,142 @@ TEST(FeedIntoSystem, RunLoopFeedsAndResumesBitForBit) {
   EXPECT_EQ(c.particles().nextId(), a.particles().nextId());
   EXPECT_EQ(fc[0].state().inserted, fa[0].state().inserted);
 }
+
+// ------------------------------------------------------------- long prints (deliverable 3)
+
+TEST(LongPrint, FarFromEveryNozzleByTheMinimumImage) {
+  const SpeciesTable sp = twoSpecies();
+  ParticleStore s;
+  for (const double x : {0.0, 0.9, 1.1, 3.0, -2.9}) s.add({{x, 0.0, 0.0}, {}, {}, 0.01, 0}, sp);
+  const std::vector<Vec3> one{{0.0, 0.0, 0.0}};
+  // Distances 0, 0.9, 1.1, 3, 2.9 from the origin: beyond 1 are the last three.
+  EXPECT_EQ(allFarFrom(s, one, 1.0), (std::vector<std::size_t>{2, 3, 4}));
+  // A second nozzle at x = 3 covers the fourth.
+  const std::vector<Vec3> two{{0.0, 0.0, 0.0}, {3.0, 0.0, 0.0}};
+  EXPECT_EQ(allFarFrom(s, two, 1.0), (std::vector<std::size_t>{2, 4}));
+  // From a nozzle at x = 2.5 the particle at x = -2.9 is 5.4 away; periodic along x with
+  // period 6 ([-3, 3]) its image at 3.1 is 0.6 away, across the face.
+  PeriodicBox box;
+  box.axes = {true, false, false};
+  box.lo = {-3.0, -1.0, -1.0};
+  box.hi = {3.0, 1.0, 1.0};
+  const std::vector<Vec3> edge{{2.5, 0.0, 0.0}};
+  EXPECT_EQ(allFarFrom(s, edge, 1.0), (std::vector<std::size_t>{0, 1, 2, 4}));
+  EXPECT_EQ(allFarFrom(s, edge, 1.0, &box), (std::vector<std::size_t>{0, 1, 2}));
+  EXPECT_TRUE(allFarFrom(s, {}, 1.0).size() == s.size()); // no nozzle: everything is far
+}
+
+TEST(LongPrint, APeriodicFeedWrapsAndSeesImages) {
+  const SpeciesTable sp = twoSpecies();
+  PeriodicBox box;
+  box.axes = {true, false, false};
+  box.lo = {-1.0, -1.0, -1.0};
+  box.hi = {1.0, 1.0, 1.0};
+  // The nozzle 0.5 periods beyond hi (x = 1.1): its particles land wrapped near x = -0.9.
+  FeedParams p = baseParams();
+  p.path.origin = {1.1, 0.0, 0.5};
+  Feed feed(p, sp);
+  const FeedBatch b = feed.draw(0.0, 0.01, ParticleStore{}, {}, &box);
+  ASSERT_EQ(b.particles.size(), b.requested);
+  for (const ParticleSpec& q : b.particles) {
+    EXPECT_GE(q.position.x, -1.0);
+    EXPECT_LT(q.position.x, 1.0);
+    // The exit disk of radius 0.2 about x = 1.1, wrapped: x - 1.1 + 2 in [-0.2, 0.2] or x -
+    // 1.1 in [-0.2, 0.2] (the part still inside the box).
+    const double dx = q.position.x < 0.0 ? q.position.x + 2.0 - 1.1 : q.position.x - 1.1;
+    EXPECT_LE(std::abs(dx), 0.2 + 1e-12);
+  }
+  // Inserted particles never overlap, by the nearest image too.
+  for (std::size_t a = 0; a < b.particles.size(); ++a)
+    for (std::size_t c = a + 1; c < b.particles.size(); ++c) {
+      Vec3 d = b.particles[a].position - b.particles[c].position;
+      d.x -= 2.0 * std::round(d.x / 2.0);
+      EXPECT_GE(norm(d), b.particles[a].radius + b.particles[c].radius);
+    }
+  // A layer blocking the exit only by its image (particles at x ~ -0.9 block a nozzle at x =
+  // 1.1): every candidate overlaps, all is shortfall; without the box none is blocked.
+  ParticleStore layer;
+  for (int x = -20; x <= 20; ++x)
+    for (int y = -20; y <= 20; ++y)
+      layer.add({{-0.9 + 0.015 * x, 0.015 * y, 0.5}, {}, {}, 0.01, 0}, sp);
+  FeedParams q = baseParams();
+  q.path.origin = {1.1, 0.0, 0.5};
+  q.maxAttempts = 5;
+  Feed blocked(q, sp), open(q, sp);
+  const FeedBatch bb = blocked.draw(0.0, 0.01, layer, {}, &box);
+  EXPECT_TRUE(bb.particles.empty());
+  EXPECT_EQ(bb.shortfall, bb.requested);
+  const FeedBatch ob = open.draw(0.0, 0.01, layer, {});
+  EXPECT_EQ(ob.shortfall, 0u);
+}
+
+namespace {
+
+/// Particles: one resting on the wall (deposited) and one falling (in flight), both far from
+/// the nozzle at (0, 0, 1); one resting and one in flight near it. The feed is closed (its
+/// rates are zero), so only the far rule changes the particle count.
+struct FarRun {
+  SpeciesTable sp = twoSpecies();
+  System sys;
+  std::vector<Feed> feeds;
+  DomainBox domain;
+  explicit FarRun(FarRemoval which)
+      : sys(
+            [&] {
+              ParticleStore s;
+              s.add({{3.0, 0.0, 0.0099}, {}, {}, 0.01, 0}, sp);           // far, on the wall
+              s.add({{0.0, 3.0, 0.5}, {0.0, 0.0, 1.0}, {}, 0.01, 0}, sp); // far, flying up
+              s.add({{0.1, 0.0, 0.0099}, {}, {}, 0.01, 1}, sp);           // near, on the wall
+              s.add({{0.0, 0.1, 0.5}, {}, {}, 0.01, 1}, sp);              // near, in flight
+              return s;
+            }(),
+            sp, feedModel()) {
+    FeedParams p = systemFeed();
+    p.path.origin = {0.0, 0.0, 1.0};
+    p.stop = 0.0;
+    feeds.emplace_back(p, sp);
+    domain.lo = {-10.0, -10.0, -10.0};
+    domain.hi = {10.0, 10.0, 10.0};
+    domain.farDistance = 2.0;
+    domain.farRemoves = which;
+    domain.farEvery = 3;
+  }
+  RunCounters run() {
+    // Three steps: the far test runs once, at the last (farEvery = 3), while the resting
+    // particles still touch the wall.
+    RunSchedule sched{.duration = 3e-4, .outputInterval = 3e-4, .domain = &domain, .feeds = &feeds};
+    VelocityVerlet integ(1e-4);
+    RunLoop loop(sys, integ, sched, {});
+    EXPECT_EQ(loop.advance(), RunLoop::Outcome::Finished);
+    return loop.counters();
+  }
+};
+
+} // namespace
+
+TEST(LongPrint, FarRemovalKeepsTheDepositOrTakesAll) {
+  // in_flight: only the far particle that is not deposited goes; all: both far ones.
+  FarRun inFlight(FarRemoval::InFlight);
+  const RunCounters a = inFlight.run();
+  EXPECT_EQ(a.lost, 1u);
+  EXPECT_EQ(a.lostFar, 1u);
+  ASSERT_EQ(a.lostIds.size(), 1u);
+  EXPECT_EQ(a.lostIds[0], 1u);
+  EXPECT_EQ(inFlight.sys.particles().size(), 3u);
+  FarRun all(FarRemoval::All);
+  const RunCounters b = all.run();
+  EXPECT_EQ(b.lost, 2u);
+  EXPECT_EQ(b.lostFar, 2u);
+  EXPECT_EQ(b.lostIds, (std::vector<std::uint64_t>{0, 1}));
+  ASSERT_EQ(all.sys.particles().size(), 2u);
+  EXPECT_EQ(all.sys.particles().id(0), 2u);
+  EXPECT_EQ(all.sys.particles().id(1), 3u);
+}
+
+TEST(LongPrint, FarRemovalNeedsAFeed) {
+  FarRun r(FarRemoval::All);
+  std::vector<Feed> none;
+  RunSchedule sched{.duration = 1e-3, .outputInterval = 1e-3, .domain = &r.domain, .feeds = &none};
+  VelocityVerlet integ(1e-4);
+  EXPECT_THROW(RunLoop(r.sys, integ, sched, {}), InvalidArgument);
+}

@@ -170,7 +170,7 @@ TEST(RunLoop, ARemovingDomainCountsTheLostParticles) {
   std::vector<std::uint64_t> removedIds;
   std::uint64_t lostInLastRow = 0;
   RunObservers obs;
-  obs.removed = [&](std::span<const std::uint64_t> ids) {
+  obs.removed = [&](std::span<const std::uint64_t> ids, bool) {
     removedIds.assign(ids.begin(), ids.end());
   };
   obs.seriesRow = [&](std::size_t, const StepRecord&, const Observables&, std::uint64_t lost) {

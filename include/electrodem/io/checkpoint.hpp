@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -54,6 +55,9 @@ struct RunProgress {
   /// the ids of the first ones (at most kLostIdsKept of sim/domain.hpp).
   std::uint64_t lost = 0;
   std::vector<std::uint64_t> lostIds;
+  /// [domain] far_distance (format 6): of the lost, those removed far from the print; none:
+  /// the run removes nothing far (every earlier format).
+  std::optional<std::uint64_t> lostFar;
 };
 
 struct Checkpoint {
@@ -68,8 +72,9 @@ struct Checkpoint {
 /// for 1; ids = indices, images 0, nothing lost for 1 to 3). Version 5 (issue 15) adds the
 /// next particle id, the added particles' data (Snapshot::added) and the feeds' states; it
 /// is written only for a run with [[feed]] (or added particles), every other run still
-/// writes version 4, byte for byte as before.
-inline constexpr std::uint32_t kCheckpointVersion = 5;
+/// writes version 4, byte for byte as before. Version 6 (issue 15, deliverable 3) is version
+/// 5 and the far-removed count after it, written only when RunProgress::lostFar is set.
+inline constexpr std::uint32_t kCheckpointVersion = 6;
 
 /// The file content: header (magic, version, payload length, checksum) and payload.
 std::string encodeCheckpoint(const Checkpoint& c);

@@ -167,6 +167,8 @@ struct RunInfo {
   bool removal = false;
   std::uint64_t lost = 0;
   std::vector<std::uint64_t> lostIds;
+  /// [domain] far_distance: of the lost, those removed far from every nozzle (none: no key).
+  std::optional<std::uint64_t> lostFar;
   /// The "deposit" object (depositJson) at the end of the run; empty: no such key.
   std::string deposit;
   /// The "conductivity" object (conductivityJson) at the end of the run ([analysis]

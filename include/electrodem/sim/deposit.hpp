@@ -93,6 +93,10 @@ struct DepositMetrics {
   double depositedMassTotal() const;
 };
 
+/// Per particle, 1 when deposited: in a cluster of analysis (contacts and bonds) that holds a
+/// particle touching a wall or bonded to one (docs/analysis.md); no walls: none.
+std::vector<std::uint8_t> depositedFlags(const System& sys, const StateAnalysis& analysis);
+
 /// The metrics of the state, from analyze(sys) (contacts and bonds) already computed.
 DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
                               const DepositOptions& options = {});

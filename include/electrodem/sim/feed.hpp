@@ -13,6 +13,7 @@
 // before it is drawn again, up to maxAttempts times; then it counts as a shortfall, never silently
 // dropped.
 #include "electrodem/core/vec3.hpp"
+#include "electrodem/geometry/periodic_box.hpp"
 #include "electrodem/geometry/wall.hpp"
 #include "electrodem/sim/nozzle_path.hpp"
 #include "electrodem/state/particles.hpp"
@@ -84,8 +85,11 @@ public:
   Feed(FeedParams params, const SpeciesTable& species);
 
   /// The particles due over [t0, t1), to insert at t1 into a system holding `existing` and
-  /// `walls` (at their current positions); the counters in state() are updated.
-  FeedBatch draw(double t0, double t1, const ParticleStore& existing, std::span<const Wall> walls);
+  /// `walls` (at their current positions); the counters in state() are updated. Along the
+  /// periodic axes of `box` (null: none) the candidates are wrapped into the box and tested
+  /// against the nearest image of every particle (a long print on a periodic substrate).
+  FeedBatch draw(double t0, double t1, const ParticleStore& existing, std::span<const Wall> walls,
+                 const PeriodicBox* box = nullptr);
 
   const FeedParams& params() const { return params_; }
   const FeedState& state() const { return state_; }

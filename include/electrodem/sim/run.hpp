@@ -62,6 +62,8 @@ struct RunCounters {
   /// (at most kLostIdsKept of sim/domain.hpp).
   std::uint64_t lost = 0;
   std::vector<std::uint64_t> lostIds;
+  /// Of those, the particles removed far from the print ([domain] far_distance).
+  std::uint64_t lostFar = 0;
 };
 
 /// The observers of a RunLoop. Each is called at most once per step (none in the force loops);
@@ -79,9 +81,9 @@ struct RunObservers {
   std::function<void(const System&)> checkpoint;
   /// A warning (the largest acting overlap above 0.5), once per run.
   std::function<void(const std::string&)> warning;
-  /// Particles left the domain and were removed (on_exit = "remove"): their ids; the
-  /// counters already count them.
-  std::function<void(std::span<const std::uint64_t> ids)> removed;
+  /// Particles were removed: they left the domain (on_exit = "remove"; far = false) or were
+  /// far from the print (far_distance; far = true). Their ids; the counters count them.
+  std::function<void(std::span<const std::uint64_t> ids, bool far)> removed;
   /// Polled after every step's series row: true stops the run there (a signal, Python's
   /// KeyboardInterrupt); advance() returns Outcome::Stopped.
   std::function<bool()> stopRequested;
@@ -105,9 +107,10 @@ struct RunObservers {
 /// capture copies the state and sorts the contact history).
 ///
 /// After each accepted step [t0, t1], in this order: particles outside a removing domain go
-/// (and `removed` is called), each feed inserts the particles due over [t0, t1) at the
-/// nozzle's position at t1 (Feed::draw, addParticles), a particle outside an erroring domain is a
-/// numerical failure, the counters count the step, `step`, the series row (every seriesEvery-th
+/// (and `removed` is called), every farEvery-th step those far from every nozzle
+/// ([domain] far_distance; `removed` again), each feed inserts the particles due over [t0, t1) at
+/// the nozzle's position at t1 (Feed::draw, addParticles), a particle outside an erroring domain is
+/// a numerical failure, the counters count the step, `step`, the series row (every seriesEvery-th
 /// step) with the overlap warning, `stopRequested`, a due checkpoint, the kept copy.
 class RunLoop {
 public:
@@ -147,6 +150,8 @@ private:
   };
   void afterStep(const StepRecord& rec);
   bool removeLeavers();
+  bool removeFar();
+  bool remove(std::vector<std::size_t> gone, bool far);
   void feed(double t0);
   void keep();
   double wall() const;
@@ -162,7 +167,7 @@ private:
   double lastFrameTime_;
   double lastDt_ = 0.0;
   double nextCkTime_ = 0.0, lastCkWall_ = 0.0;
-  bool removing_ = false;
+  bool removing_ = false, farRemoving_ = false;
   std::chrono::steady_clock::time_point wallStart_;
   std::optional<Kept> lastGood_;
   std::optional<Failure> failure_;
