@@ -344,7 +344,7 @@ io::Scenario newScenario(const RunRequest& o) {
   return io::parseScenario(io::resolvedToml(*o.parsed), o.parsed->fileName, o.overrides);
 }
 
-/// The particles with a marker at each feed's nozzle at the start, middle and end of the run
+/// The particles with a marker at each feed's nozzle at 65 times from the start to the end
 /// (radius: the largest member's), so that the camera frames the print ([[feed]]).
 ParticleStore withNozzles(const ParticleStore& s, const std::vector<Feed>& feeds, double duration,
                           const SpeciesTable& species) {
@@ -352,9 +352,11 @@ ParticleStore withNozzles(const ParticleStore& s, const std::vector<Feed>& feeds
   for (const Feed& f : feeds) {
     double r = 0.0;
     for (const FeedMember& m : f.params().members) r = std::max(r, m.radius);
-    for (const double t : {0.0, 0.5 * duration, duration}) {
+    // Along the whole path (a raster's corners too, not only its start, middle and end).
+    constexpr int kSamples = 64;
+    for (int k = 0; k <= kSamples; ++k) {
       ParticleSpec p;
-      p.position = f.nozzlePosition(t);
+      p.position = f.nozzlePosition(duration * k / kSamples);
       p.radius = r;
       p.species = f.params().members.front().species;
       view.add(p, species);

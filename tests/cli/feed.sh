@@ -57,6 +57,18 @@ for f in final.csv timeseries.csv run.json; do
   cmp -s "$out/long/$f" "$out/long.res/$f" || fail "--resume of the long print: $f differs"
 done
 
+# scenarios/print_raster.toml, shortened to 0.5 s: the nozzle's first pass (1.6 m at 4 m/s)
+# ends at t = 0.4 s at y = 0.8; the step to the next pass (the pitch, 0.3 m along z) takes
+# 0.075 s, so at 0.5 s it is 0.025 s into the second pass: y = 0.8 - 4 x 0.025 = 0.7,
+# z = -0.45 + 0.3 = -0.15 (to rounding: 1e-9 m).
+"$bin" run "$scenarios/print_raster.toml" --set scenario.duration=0.5 -q --out "$out/raster" \
+  >/dev/null 2>"$out/raster.stderr" || fail "print_raster failed: $(tail -3 "$out/raster.stderr")"
+IFS=, read -r -a last <<<"$(tail -1 "$out/raster/timeseries.csv")"
+n=${#last[@]}
+awk -v y="${last[$((n - 5))]}" -v z="${last[$((n - 4))]}" \
+  'BEGIN { exit !((y - 0.7) ^ 2 < 1e-18 && (z + 0.15) ^ 2 < 1e-18) }' ||
+  fail "print_raster: nozzle at y = ${last[$((n - 5))]}, z = ${last[$((n - 4))]}; expected 0.7, -0.15"
+
 # Bad input: exit 2, the key named.
 set +e
 msg=$("$bin" check "$scenarios/print_line.toml" --set 'feed[0].cone_angle=120' 2>&1)
