@@ -19,7 +19,11 @@ function(electrodem_test_folder folder)
     gtest_discover_tests(${target} TEST_PREFIX "${folder}." PROPERTIES LABELS ${folder}
                          ENVIRONMENT_MODIFICATION "OMP_NUM_THREADS=set:1"
                          DISCOVERY_TIMEOUT 60)
+    list(APPEND folder_targets ${target})
   endforeach()
+  # `cmake --build ... --target electrodem_unit_tests` builds only what `ctest -L unit` runs
+  # (.ci/run's sanitizer pass: not the app, the Python module or the physics tests).
+  add_custom_target(electrodem_${folder}_tests DEPENDS ${folder_targets})
 endfunction()
 
 electrodem_test_folder(unit)
