@@ -43,6 +43,7 @@ add_library(electrodem_core
   src/sim/domain.cpp
   src/sim/observables.cpp
   src/sim/deposit.cpp
+  src/sim/line_metrics.cpp
   src/sim/conductivity.cpp
   src/sim/cluster_tracking.cpp
   src/sim/impacts.cpp
