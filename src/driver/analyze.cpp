@@ -7,6 +7,7 @@
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/particle_csv.hpp"
 #include "electrodem/sim/deposit.hpp"
+#include "electrodem/sim/line_metrics.hpp"
 #include "electrodem/sim/system.hpp"
 
 #include <algorithm>
@@ -228,6 +229,17 @@ AnalyzeResult analyzeRun(const AnalyzeRequest& request) {
   for (std::size_t k = 0; k < b.species.size(); ++k) names.push_back(b.species[k].name);
 
   const Outcome cond = conductivityOf(sys, sc.analysis, deposit.footprintArea);
+  // The printed-line metrics as the run's (docs/printing.md), the nozzle's range up to the
+  // frame's time (unknown: the run's duration).
+  std::string line;
+  const auto& walls = b.model.walls;
+  if (!walls.empty()) {
+    const Wall& w = walls[std::min(sc.analysis.substrateWall, walls.size() - 1)];
+    const double t = frame.time.value_or(sc.duration);
+    if (const auto track = io::lineTrack(sc, w.plane.normal, t))
+      line = ",\n  \"line\": " +
+             lineJson(computeLine(deposit, sys.particles(), *track, sc.analysis.lineOptions));
+  }
   const std::string frameName = fs::relative(framePath, out, ec).empty() || ec
                                     ? framePath.string()
                                     : fs::relative(framePath, out, ec).string();
@@ -236,7 +248,7 @@ AnalyzeResult analyzeRun(const AnalyzeRequest& request) {
       ",\n    \"time_s\": " + (frame.time ? formatNumber(*frame.time) : std::string("null")) +
       ",\n    \"particles\": " + std::to_string(sys.particles().size()) +
       "\n  },\n  \"deposit\": " + depositJson(deposit, names) +
-      ",\n  \"conductivity\": " + jsonOf(cond) + "\n}\n";
+      ",\n  \"conductivity\": " + jsonOf(cond) + line + "\n}\n";
   AnalyzeResult r;
   r.file = out / "analysis.json";
   writeFileAtomically(r.file, json);

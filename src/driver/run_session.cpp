@@ -15,6 +15,7 @@
 #include "electrodem/sim/deposit.hpp"
 #include "electrodem/sim/diagnose.hpp"
 #include "electrodem/sim/impacts.hpp"
+#include "electrodem/sim/line_metrics.hpp"
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/sim/run.hpp"
 #include "electrodem/sim/snapshot.hpp"
@@ -172,6 +173,65 @@ render::HeatMap heightHeatMap(const HeightMap& map, const std::string& name) {
   for (std::size_t c = 0; c < map.height.size(); ++c)
     h.value.push_back(map.covered[c] ? map.height[c] : std::nan(""));
   return h;
+}
+
+/// The printed line's files at the end of the run (docs/printing.md "Printed-line metrics"):
+/// the two profiles, and when the range holds a deposit top_view.png (the height map with the
+/// band's edges in red, the centre line dashed white and each slice's edges in green) and
+/// cross_section.png (h(w), the level fraction x peak and the width at that level).
+void writeLineFiles(const LineMetrics& line, const HeightMap& map, const std::string& name,
+                    const fs::path& out) {
+  writeFileAtomically(out / "line_profile_across.csv", lineProfileAcrossCsv(line));
+  writeFileAtomically(out / "line_profile_along.csv", lineProfileAlongCsv(line));
+  if (!line.valid) return;
+  std::vector<render::MapLine> lines;
+  auto straight = [&](double w, int colour, bool dashed) {
+    const auto [u0, v0] = line.uvOf(line.sLo, w);
+    const auto [u1, v1] = line.uvOf(line.sHi, w);
+    lines.push_back({.x = {u0, u1}, .y = {v0, v1}, .colour = colour, .dashed = dashed});
+  };
+  straight(line.leftEdge, 3, false);
+  straight(line.rightEdge, 3, false);
+  straight(line.centreOffset, 0, true);
+  for (const auto* edge : {&line.sliceLeft, &line.sliceRight}) {
+    render::MapLine l{.x = {}, .y = {}, .colour = 4, .dashed = false};
+    for (std::size_t j = 0; j < edge->size(); ++j) {
+      if (!std::isfinite((*edge)[j])) continue;
+      const auto [u, v] = line.uvOf(line.sliceS[j], (*edge)[j]);
+      l.x.push_back(u);
+      l.y.push_back(v);
+    }
+    lines.push_back(std::move(l));
+  }
+  render::HeatMap top = heightHeatMap(map, name);
+  top.title = name + ": top view (band edges red, slice edges green)";
+  render::writeHeatMap(top, out / "top_view.png", lines);
+  // The profile with the two edges added as points at the level, so the width shows exactly.
+  std::vector<std::pair<double, double>> pts{{line.leftEdge, line.fraction * line.peak},
+                                             {line.rightEdge, line.fraction * line.peak}};
+  for (std::size_t k = 0; k < line.profileW.size(); ++k)
+    if (std::isfinite(line.profileH[k])) pts.emplace_back(line.profileW[k], line.profileH[k]);
+  std::sort(pts.begin(), pts.end());
+  std::vector<double> w, h, level, band;
+  for (const auto& pt : pts) {
+    w.push_back(pt.first);
+    h.push_back(pt.second);
+    level.push_back(line.fraction * line.peak);
+    band.push_back(pt.first >= line.leftEdge && pt.first <= line.rightEdge ? level.back()
+                                                                           : std::nan(""));
+  }
+  char widthLabel[64];
+  std::snprintf(widthLabel, sizeof widthLabel, "width %.4g m", line.width);
+  const std::array curves{
+      render::Curve{.y = h, .label = "h(w)"},
+      render::Curve{.y = level, .label = formatNumber(line.fraction) + " x peak"},
+      render::Curve{.y = band, .label = widthLabel}};
+  render::writeLinePlot(w, curves,
+                        render::LinePlot{.title = name + ": cross-section",
+                                         .xLabel = "w [m] (across the track)",
+                                         .yLabel = "mean height [m]",
+                                         .logY = false},
+                        out / "cross_section.png");
 }
 
 /// deposit.png (docs/analysis.md): from deposit.csv's rows, the deposited share of each
@@ -504,6 +564,16 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     }
     if (mass > 0.0) depositOptions.axisPoint = com / mass;
   }
+  // Printed-line metrics (docs/printing.md): per frame and at the end when [analysis] line
+  // gives a track (by default a [[feed]] with a line path).
+  auto lineTrackAt = [&](double t) -> std::optional<LineTrack> {
+    const auto& walls = sys.forceField().model().walls;
+    if (walls.empty()) return std::nullopt;
+    const Wall& w = walls[std::min(sc.analysis.substrateWall, walls.size() - 1)];
+    return io::lineTrack(sc, w.plane.normal, t);
+  };
+  const bool lineOn = lineTrackAt(0.0).has_value();
+  std::string lineRows = lineCsvHeader();
   std::vector<std::string> speciesNames;
   for (std::size_t k = 0; k < sys.forceField().species().size(); ++k)
     speciesNames.push_back(sys.forceField().species()[k].name);
@@ -543,15 +613,20 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     series.resume(std::move(res->seriesText), ck->run.seriesRows);
     series.flush(); // rows the interrupted run wrote after the checkpoint are gone
     frames.resume(ck->run.frames);
-    // deposit.csv: the rows of the frames the checkpoint knows (one per frame), as in series.
-    try {
-      std::istringstream in(readText(out / "deposit.csv", "deposit.csv"));
-      std::string line, kept;
-      for (std::size_t k = 0; k <= ck->run.frames.size() && std::getline(in, line); ++k)
-        kept += line + "\n";
-      depositRows = kept;
-    } catch (const InvalidArgument&) { // NOLINT(bugprone-empty-catch): a missing file restarts
-    }
+    // deposit.csv and line.csv: the rows of the frames the checkpoint knows (one per frame),
+    // as in series.
+    auto keepRows = [&](const char* name, std::string& rows) {
+      try {
+        std::istringstream in(readText(out / name, name));
+        std::string line, kept;
+        for (std::size_t k = 0; k <= ck->run.frames.size() && std::getline(in, line); ++k)
+          kept += line + "\n";
+        rows = kept;
+      } catch (const InvalidArgument&) { // NOLINT(bugprone-empty-catch): a missing file restarts
+      }
+    };
+    keepRows("deposit.csv", depositRows);
+    if (lineOn) keepRows("line.csv", lineRows);
     // The droplet files keep the rows of the frames the checkpoint knows; impacts.csv its
     // rows up to the checkpoint's time (written with every checkpoint); the tracker goes on
     // from the state kept beside the checkpoint (docs/analysis.md "Resume").
@@ -594,6 +669,12 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     depositRows +=
         depositCsvRow(sys.time(), deposit, impactStats(impacts.impacts(), speciesNames.size()));
     writeFileAtomically(out / "deposit.csv", depositRows);
+    if (lineOn) {
+      lineRows +=
+          lineCsvRow(sys.time(), computeLine(deposit, sys.particles(), *lineTrackAt(sys.time()),
+                                             sc.analysis.lineOptions));
+      writeFileAtomically(out / "line.csv", lineRows);
+    }
     // The droplets of this frame (per frame only, as the deposit).
     const ClusterFrame droplets =
         tracker.update(sys.particles(), analysis.clusters, deposit.deposited);
@@ -768,6 +849,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     };
     attempt([&] { series.flush(); });
     attempt([&] { writeFileAtomically(out / "final.csv", finalCsv(sys.particles(), periodic)); });
+    std::optional<DepositMetrics> finalDeposit;
     attempt([&] {
       DepositMetrics deposit = computeDeposit(sys, depositOptions);
       if (removing) deposit.lost = loop.counters().lost;
@@ -781,7 +863,15 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
       // height_map.png: only when something is deposited (an empty map is not an error).
       if (!deposit.map.height.empty())
         render::writeHeatMap(heightHeatMap(deposit.map, b.name), out / "height_map.png");
+      finalDeposit = std::move(deposit);
     });
+    if (lineOn && finalDeposit)
+      attempt([&] {
+        const LineMetrics line = computeLine(*finalDeposit, sys.particles(),
+                                             *lineTrackAt(sys.time()), sc.analysis.lineOptions);
+        info.line = lineJson(line);
+        writeLineFiles(line, finalDeposit->map, b.name, out);
+      });
     attempt([&] {
       info.impacts = impactsJson(impacts.impacts(), speciesNames);
       writeFileAtomically(out / "impacts.csv", impactsCsv(impacts.impacts(), speciesNames));

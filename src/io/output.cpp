@@ -480,6 +480,7 @@ std::string runJson(const RunInfo& r) {
   if (!r.deposit.empty()) field("deposit", r.deposit);
   if (!r.conductivity.empty()) field("conductivity", r.conductivity);
   if (!r.impacts.empty()) field("impacts", r.impacts);
+  if (!r.line.empty()) field("line", r.line);
   field("exit_code", std::to_string(r.exitCode));
   field("exit_status", quotedString(r.exitStatus));
   field("message", quotedString(r.message), true);
@@ -536,6 +537,88 @@ std::string depositCsvRow(double t, const DepositMetrics& m, std::span<const Spe
   }
   row += '\n';
   return row;
+}
+
+std::string lineCsvHeader() {
+  return "t,along_lo,along_hi,peak_height,width,left_edge,right_edge,centre_offset,"
+         "mean_thickness,cross_section,overspray_fraction,ler_left,ler_right,ler,ler_3sigma,"
+         "centre_wander,slices,slices_used\n";
+}
+
+std::string lineCsvRow(double t, const LineMetrics& m) {
+  std::string row = formatNumber(t);
+  for (const double v : {m.sLo, m.sHi, m.peak, m.width, m.leftEdge, m.rightEdge, m.centreOffset,
+                         m.meanThickness, m.crossSection, m.oversprayFraction, m.lerLeft,
+                         m.lerRight, m.ler, m.ler3Sigma, m.centreWander}) {
+    row += ',';
+    row += formatNumber(v);
+  }
+  row += ',';
+  row += std::to_string(m.slices);
+  row += ',';
+  row += std::to_string(m.slicesUsed);
+  row += '\n';
+  return row;
+}
+
+std::string lineProfileAcrossCsv(const LineMetrics& m) {
+  std::string out = "w,height\n";
+  for (std::size_t k = 0; k < m.profileW.size(); ++k)
+    out += formatNumber(m.profileW[k]) + "," + formatNumber(m.profileH[k]) + "\n";
+  return out;
+}
+
+std::string lineProfileAlongCsv(const LineMetrics& m) {
+  std::string out = "s,mean_height,left_edge,right_edge\n";
+  for (std::size_t j = 0; j < m.sliceS.size(); ++j)
+    out += formatNumber(m.sliceS[j]) + "," + formatNumber(m.sliceH[j]) + "," +
+           formatNumber(m.sliceLeft[j]) + "," + formatNumber(m.sliceRight[j]) + "\n";
+  return out;
+}
+
+std::string lineJson(const LineMetrics& m) {
+  std::string out = "{\n";
+  auto field = [&](const char* key, const std::string& value) {
+    out += "    \"";
+    out += key;
+    out += "\": ";
+    out += value;
+    out += ",\n";
+  };
+  auto vec = [](const Vec3& v) {
+    return "[" + jsonNumber(v.x) + ", " + jsonNumber(v.y) + ", " + jsonNumber(v.z) + "]";
+  };
+  field("valid", m.valid ? "true" : "false");
+  field("direction", vec(m.along));
+  field("across", vec(m.across));
+  field("point_m", vec(m.origin));
+  const std::array<std::pair<const char*, double>, 22> numbers{{
+      {"along_lo_m", m.sLo},
+      {"along_hi_m", m.sHi},
+      {"fraction", m.fraction},
+      {"bin_width_m", m.binWidth},
+      {"slice_length_m", m.sliceLength},
+      {"peak_height_m", m.peak},
+      {"peak_w_m", m.peakW},
+      {"width_m", m.width},
+      {"left_edge_m", m.leftEdge},
+      {"right_edge_m", m.rightEdge},
+      {"centre_offset_m", m.centreOffset},
+      {"mean_thickness_m", m.meanThickness},
+      {"cross_section_m2", m.crossSection},
+      {"deposited_mass_kg", m.depositedMass},
+      {"overspray_mass_kg", m.outsideMass},
+      {"overspray_fraction", m.oversprayFraction},
+      {"ler_left_m", m.lerLeft},
+      {"ler_right_m", m.lerRight},
+      {"ler_m", m.ler},
+      {"ler_3sigma_m", m.ler3Sigma},
+      {"centre_wander_m", m.centreWander},
+      {"slices", static_cast<double>(m.slices)},
+  }};
+  for (const auto& [key, v] : numbers) field(key, jsonNumber(v));
+  out += "    \"slices_used\": " + std::to_string(m.slicesUsed) + "\n  }";
+  return out;
 }
 
 std::string heightMapCsv(const HeightMap& map) {

@@ -1124,6 +1124,16 @@ const std::vector<Field<DomainBox>>& domainFields() {
 // [analysis] (docs/analysis.md): the deposit metrics' grid and substrate, and the effective
 // conductivity (sim/conductivity.hpp). Read after [[walls]]: substrate_wall is checked
 // against them. Further analyses append their keys to analysisFields().
+const Names<AnalysisSettings::LineMode> kLineModes{{"auto", AnalysisSettings::LineMode::Auto},
+                                                   {"on", AnalysisSettings::LineMode::On},
+                                                   {"off", AnalysisSettings::LineMode::Off}};
+
+/// Whether direction d has a part in the plane of normal n (the printed-line track's).
+bool inSubstratePlane(const Vec3& d, const Vec3& n) {
+  const Vec3 dd = d / norm(d), nn = n / norm(n);
+  return norm(dd - dot(dd, nn) * nn) > 1e-9;
+}
+
 const Names<ConductivityAxis> kConductivityAxes{{"normal", ConductivityAxis::Normal},
                                                 {"x", ConductivityAxis::X},
                                                 {"y", ConductivityAxis::Y},
@@ -1230,6 +1240,73 @@ const std::vector<Field<Scenario>>& analysisFields() {
                     std::to_string(s.analysis.substrateWall) +
                     "] (with electrodes = "
                     "\"substrate_to_top\")");
+      }),
+      // Printed-line metrics (issue 15, deliverable 6; docs/printing.md).
+      named<Scenario>("line", AT(analysis.line), kLineModes,
+                      {"-", "the printed-line metrics (line.csv, line_profile_*.csv, top_view.png, "
+                            "cross_section.png, run.json's \"line\"): \"auto\" computes them when "
+                            "a track is known (a [[feed]] with path = \"line\" moving along the "
+                            "substrate, or `line_direction`), \"on\" requires one"}),
+      vec<Scenario>("line_direction", AT(analysis.lineDirection),
+                    {"-", "the track's direction of travel (projected onto the substrate plane); "
+                          "[0, 0, 0]: the first line feed's `direction`"},
+                    false, "finite, not normal to the substrate"),
+      custom<Scenario>(
+          {"line_point",
+           "m",
+           "the first line feed's `origin`",
+           "an array of 3 numbers, finite",
+           "a point of the track's intended centre line (projected onto the substrate); "
+           "required with `line_direction` when no [[feed]] has a line path",
+           {}},
+          [](Reader& r, Scenario& s) {
+            if (r.has("line_point")) s.analysis.linePoint = r.vec("line_point", std::nullopt);
+          },
+          [](TomlWriter& w, const Scenario& s) {
+            if (s.analysis.linePoint) w.kv("line_point", *s.analysis.linePoint);
+          }),
+      number<Scenario>(
+          "line_fraction", AT(analysis.lineOptions.fraction),
+          [](double v) { return v > 0.0 && v < 1.0; }, "in (0, 1)",
+          {"-", "the track width is the full width at this fraction of the peak height (0.5: "
+                "the full width at half maximum)"}),
+      number<Scenario>("line_slice", AT(analysis.lineOptions.sliceLength), nonNegative,
+                       "finite and >= 0 [m] (0 = automatic)",
+                       {"m", "length of the along-track slices of the along profile and the "
+                             "line-edge roughness (0: four height-map cells)"}),
+      number<Scenario>("line_trim", AT(analysis.lineOptions.trim), nonNegative,
+                       "finite and >= 0 [m]",
+                       {"m", "dropped at each end of the along-track range where the nozzle "
+                             "passed (start and stop transients)"}),
+      number<Scenario>("line_bin", AT(analysis.lineOptions.binWidth), nonNegative,
+                       "finite and >= 0 [m] (0 = automatic)",
+                       {"m", "width of the cross-track bins of h(w) (at least the height map's "
+                             "cell; 0: the cell)"}),
+      check<Scenario>([](Reader& r, Scenario& s) {
+        const AnalysisSettings& a = s.analysis;
+        if (a.line == AnalysisSettings::LineMode::Off) return;
+        const bool given = norm(a.lineDirection) > 0.0;
+        const FeedSpec* feed = nullptr;
+        for (const FeedSpec& f : s.feeds)
+          if (!feed && f.path == "line") feed = &f;
+        const std::size_t k = std::min(a.substrateWall, s.walls.size());
+        auto inPlane = [&](const Vec3& d) {
+          return k == s.walls.size() || inSubstratePlane(d, s.walls[k].normal);
+        };
+        if (given && !inPlane(a.lineDirection))
+          r.bad(*r.get("line_direction"), "line_direction", "normal to the substrate",
+                "a direction with a part in the plane of walls[" + std::to_string(k) + "]");
+        if (given && !feed && !a.linePoint)
+          r.missing("line_point", "an array of 3 numbers, finite (no [[feed]] has a line path "
+                                  "to take the centre line's point from)");
+        if (a.line != AnalysisSettings::LineMode::On) return;
+        if (s.walls.empty())
+          r.bad(*r.get("line"), "line", "no substrate wall",
+                "a [[walls]] entry (the substrate), or \"auto\" or \"off\"");
+        if (!given && !(feed && inPlane(feed->direction)))
+          r.bad(*r.get("line"), "line", "no track",
+                "a [[feed]] with path = \"line\" moving along the substrate, or "
+                "line_direction (and line_point), or \"auto\" or \"off\"");
       }),
   };
   return f;
@@ -1898,6 +1975,32 @@ ConductivityOptions conductivityOptions(const AnalysisSettings& a) {
   o.substrateWall = a.substrateWall;
   o.cellSize = a.cellSize;
   return o;
+}
+
+std::optional<LineTrack> lineTrack(const Scenario& s, const Vec3& substrateNormal, double t) {
+  const AnalysisSettings& a = s.analysis;
+  if (a.line == AnalysisSettings::LineMode::Off) return std::nullopt;
+  const bool given = norm(a.lineDirection) > 0.0;
+  std::optional<LineTrack> track;
+  for (const FeedSpec& f : s.feeds)
+    if (!track && f.path == "line") {
+      // The feed's path as buildFeeds() makes it (a line: origin, direction, speed).
+      NozzlePath path;
+      path.kind = NozzlePath::Kind::Line;
+      path.origin = f.origin;
+      path.direction = f.direction;
+      path.speed = f.pathSpeed;
+      track = lineTrackOf(path, f.start, f.stop, t);
+    }
+  // "auto" with a feed moving normal to the substrate: no track (the reader refused "on").
+  if (track && !given && !inSubstratePlane(track->direction, substrateNormal)) return std::nullopt;
+  if (!track) {
+    if (!given) return std::nullopt;
+    track = LineTrack{.direction = a.lineDirection, .point = {}, .passed = std::nullopt};
+  }
+  if (given) track->direction = a.lineDirection;
+  if (a.linePoint) track->point = *a.linePoint;
+  return track;
 }
 
 BuiltScenario buildModel(const Scenario& s) {

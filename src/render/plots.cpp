@@ -199,7 +199,8 @@ void writeLinePanels(std::span<const double> x, std::span<const Panel> panels,
   });
 }
 
-void writeHeatMap(const HeatMap& map, const std::filesystem::path& path) {
+void writeHeatMap(const HeatMap& map, const std::filesystem::path& path,
+                  std::span<const MapLine> lines) {
   const std::size_t nx = map.x.size(), ny = map.y.size();
   if (map.value.size() != nx * ny)
     throw InvalidArgument("heat map " + path.string() + ": " + std::to_string(map.value.size()) +
@@ -238,6 +239,15 @@ void writeHeatMap(const HeatMap& map, const std::filesystem::path& path) {
     pls.imagefr(columns.data(), static_cast<int>(nx), static_cast<int>(ny), edges.x.front(),
                 edges.x.back(), edges.y.front(), edges.y.back(), lo, hi, lo, hi, edgeTransform,
                 const_cast<EdgeGrid*>(&edges));
+    for (const MapLine& l : lines) {
+      if (l.x.size() < 2 || l.y.size() != l.x.size()) continue;
+      pls.col0(l.colour);
+      pls.lsty(l.dashed ? 2 : 1);
+      pls.width(2.0);
+      pls.line(static_cast<int>(l.x.size()), l.x.data(), l.y.data());
+    }
+    pls.lsty(1);
+    pls.width(1.0);
     pls.col0(1);
     pls.box("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
     pls.lab(map.xLabel.c_str(), map.yLabel.c_str(), map.title.c_str());

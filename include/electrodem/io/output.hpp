@@ -8,6 +8,7 @@
 #include "electrodem/sim/domain.hpp"
 #include "electrodem/sim/feed.hpp"
 #include "electrodem/sim/impacts.hpp"
+#include "electrodem/sim/line_metrics.hpp"
 #include "electrodem/sim/observables.hpp"
 
 #include <chrono>
@@ -174,6 +175,8 @@ struct RunInfo {
   std::string conductivity;
   /// The "impacts" object (impactsJson of io/tracking_output.hpp); empty: no such key.
   std::string impacts;
+  /// The "line" object (lineJson) at the end of the run; empty: no such key.
+  std::string line;
 };
 
 // kLostIdsKept: electrodem/sim/domain.hpp (the run loop keeps the ids).
@@ -201,6 +204,21 @@ std::string heightMapCsv(const HeightMap& map);
 /// per-species counts and masses by name ("lost" only when set), and the footprint, thickness and
 /// contact measures.
 std::string depositJson(const DepositMetrics& m, const std::vector<std::string>& speciesNames);
+
+/// line.csv (docs/printing.md "Printed-line metrics"): the header t,along_lo,along_hi,
+/// peak_height,width,left_edge,right_edge,centre_offset,mean_thickness,cross_section,
+/// overspray_fraction,ler_left,ler_right,ler,ler_3sigma,centre_wander,slices,slices_used;
+/// SI units.
+std::string lineCsvHeader();
+/// One line.csv row at time t (NaN as "nan" where the metrics are undefined).
+std::string lineCsvRow(double t, const LineMetrics& m);
+/// line_profile_across.csv: w,height (the cross-track profile h(w), one row per bin).
+std::string lineProfileAcrossCsv(const LineMetrics& m);
+/// line_profile_along.csv: s,mean_height,left_edge,right_edge (one row per slice).
+std::string lineProfileAlongCsv(const LineMetrics& m);
+/// run.json's and analysis.json's "line" object (indented for its place): the track, the
+/// options used and every metric (NaN as null).
+std::string lineJson(const LineMetrics& m);
 
 /// run.json's and analysis.json's "conductivity" object (docs/analysis.md, "Effective
 /// conductivity"; indented for its place in run.json): the electrodes, sigma*, G, the currents,

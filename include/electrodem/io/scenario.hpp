@@ -19,6 +19,7 @@
 #include "electrodem/sim/conductivity.hpp"
 #include "electrodem/sim/diagnose.hpp"
 #include "electrodem/sim/feed.hpp"
+#include "electrodem/sim/line_metrics.hpp"
 #include "electrodem/state/particles.hpp"
 #include "electrodem/state/species.hpp"
 
@@ -129,6 +130,15 @@ struct AnalysisSettings {
   /// Axis, electrodes, tolerances (substrateWall and cellSize are copied from above on use:
   /// conductivityOptions()).
   ConductivityOptions conductivityOptions;
+  /// Printed-line metrics (docs/printing.md "Printed-line metrics"): auto is on when a
+  /// [[feed]] has a line path not normal to the substrate.
+  enum class LineMode { Auto, On, Off };
+  LineMode line = LineMode::Auto;
+  /// The track's direction; zero: the first line feed's direction.
+  Vec3 lineDirection{};
+  /// A point of the track's centre line; unset: the first line feed's origin.
+  std::optional<Vec3> linePoint;
+  LineOptions lineOptions; ///< fraction, slice length, trim, bin width
 };
 
 /// Everything a scenario file says, defaults filled in.
@@ -192,6 +202,13 @@ std::string resolvedToml(const Scenario& s);
 
 /// The conductivity options of [analysis] with its substrate_wall and cell_size filled in.
 ConductivityOptions conductivityOptions(const AnalysisSettings& a);
+
+/// The track of the printed-line metrics at time t ([analysis] line_*, the substrate's
+/// normal): the keys' direction
+/// and point over the first line feed's; nullopt when the metrics are off (line = "off", or
+/// "auto" without a line feed whose direction lies partly in the substrate plane). The
+/// along-track range is where that feed's nozzle passed by t (none: the deposit's extent).
+std::optional<LineTrack> lineTrack(const Scenario& s, const Vec3& substrateNormal, double t);
 
 /// What a run needs.
 struct BuiltScenario {

@@ -38,6 +38,13 @@ struct Panel {
 void writeLinePanels(std::span<const double> x, std::span<const Panel> panels,
                      const std::filesystem::path& path);
 
+/// A polyline drawn over a heat map (the printed line's edges and centre, top_view.png).
+struct MapLine {
+  std::vector<double> x, y;
+  int colour = 3;      ///< colour map 0 index: 0 white, 1 black, 2 blue, 3 red, 4 green
+  bool dashed = false; ///< PLplot line style 2 instead of a full line
+};
+
 /// What a heat map shows: values on an nx x ny grid of cell centres.
 struct HeatMap {
   std::string title, xLabel, yLabel, valueLabel;
@@ -45,8 +52,9 @@ struct HeatMap {
   std::vector<double> y;     ///< ny cell centres, increasing
   std::vector<double> value; ///< value[ix + nx * iy]; NaN: no data (drawn blank)
 };
-/// A heat map with a colour bar as a PNG at `path` (written atomically); OutputError when
-/// there is nothing to draw.
-void writeHeatMap(const HeatMap& map, const std::filesystem::path& path);
+/// A heat map with a colour bar as a PNG at `path` (written atomically), with `lines` drawn
+/// over it (clipped to its frame); OutputError when there is nothing to draw.
+void writeHeatMap(const HeatMap& map, const std::filesystem::path& path,
+                  std::span<const MapLine> lines = {});
 
 } // namespace electrodem::render
