@@ -3,6 +3,7 @@
 // The substrate is z = 0 with the frame u = x, v = y, n = z; a track along +x has the across
 // axis w = t x n = -y.
 #include "electrodem/core/error.hpp"
+#include "electrodem/io/scenario.hpp"
 #include "electrodem/sim/deposit.hpp"
 #include "electrodem/sim/line_metrics.hpp"
 #include "electrodem/sim/nozzle_path.hpp"
@@ -251,4 +252,92 @@ TEST(LineMetrics, TrackOfALinePath) {
   EXPECT_EQ(before->passed->first.y, before->passed->second.y);
   p.kind = NozzlePath::Kind::Fixed;
   EXPECT_FALSE(lineTrackOf(p, 0.0, 1.0, 0.5));
+}
+
+namespace {
+
+/// A scenario with a line feed along +x at 2 m/s from (0, 0, 1) over the substrate z = 0.
+const std::string kLineFeed = R"(
+[scenario]
+name = "t"
+duration = 0.01
+
+[[species]]
+name = "a"
+
+[[feed]]
+radius = 0.1
+speed = 1.0
+path = "line"
+origin = [0.0, 0.0, 1.0]
+direction = [1.0, 0.0, 0.0]
+path_speed = 2.0
+members = [{ species = "a", radius = 0.01, count_rate = 10.0 }]
+
+[[walls]]
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+species = "a"
+)";
+
+/// The ScenarioError message of parsing text with the overrides (empty when it parses).
+std::string errorOf(const std::string& text, std::vector<std::string> overrides) {
+  try {
+    io::parseScenario(text, "in.toml", overrides);
+  } catch (const io::ScenarioError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+} // namespace
+
+// [analysis] line keys: "auto" takes the first line feed's track, the keys replace its
+// direction and point, "off" disables; the echo reads back; bad values are refused naming
+// the key.
+TEST(LineMetrics, ScenarioKeys) {
+  const Vec3 n{0.0, 0.0, 1.0};
+  const io::Scenario d = io::parseScenario(kLineFeed, "in.toml");
+  const auto t = io::lineTrack(d, n, 0.5);
+  ASSERT_TRUE(t && t->passed);
+  EXPECT_EQ(t->direction.x, 1.0);
+  EXPECT_EQ(t->point.z, 1.0);
+  EXPECT_NEAR(t->passed->second.x, 1.0, 1e-12); // 2 m/s x 0.5 s
+  const std::vector<std::string> keys{"analysis.line_direction=[1.0, 1.0, 0.0]",
+                                      "analysis.line_point=[0.0, 0.5, 0.0]",
+                                      "analysis.line_fraction=0.3", "analysis.line_trim=0.1"};
+  const io::Scenario s = io::parseScenario(kLineFeed, "in.toml", keys);
+  const auto u = io::lineTrack(s, n, 0.5);
+  ASSERT_TRUE(u);
+  EXPECT_EQ(u->direction.y, 1.0);
+  EXPECT_EQ(u->point.y, 0.5);
+  EXPECT_EQ(s.analysis.lineOptions.fraction, 0.3);
+  const std::string once = io::resolvedToml(s);
+  EXPECT_NE(once.find("line_point = [0.0, 0.5, 0.0]"), std::string::npos);
+  EXPECT_EQ(io::resolvedToml(io::parseScenario(once, "resolved.toml")), once);
+  EXPECT_FALSE(
+      io::lineTrack(io::parseScenario(kLineFeed, "in.toml", {{"analysis.line=\"off\""}}), n, 0.5));
+  // A feed moving towards the substrate: "auto" has no track, "on" is refused.
+  EXPECT_FALSE(io::lineTrack(
+      io::parseScenario(kLineFeed, "in.toml", {{"feed[0].direction=[0.0, 0.0, -1.0]"}}), n, 0.5));
+
+  auto expectError = [&](std::vector<std::string> o, std::initializer_list<const char*> parts) {
+    const std::string msg = errorOf(kLineFeed, std::move(o));
+    for (const char* p : parts) EXPECT_NE(msg.find(p), std::string::npos) << p << " in: " << msg;
+  };
+  expectError({"analysis.line_fraction=1.0"},
+              {"analysis.line_fraction", "value out of range", "(0, 1)"});
+  expectError({"analysis.line=\"maybe\""}, {"analysis.line", "\"auto\", \"on\", \"off\""});
+  expectError({"analysis.line_direction=[0.0, 0.0, 2.0]"},
+              {"analysis.line_direction", "normal to the substrate"});
+  expectError({"analysis.line_slice=-1.0"}, {"analysis.line_slice", "value out of range"});
+  expectError({"feed[0].direction=[0.0, 0.0, -1.0]", "analysis.line=\"on\""},
+              {"analysis.line", "no track"});
+  // Without a line feed: the direction needs a point; "on" needs a track.
+  expectError({"feed[0].path=\"fixed\"", "feed[0].position=[0.0, 0.0, 1.0]",
+               "analysis.line_direction=[1.0, 0.0, 0.0]"},
+              {"analysis.line_point", "missing required key"});
+  expectError(
+      {"feed[0].path=\"fixed\"", "feed[0].position=[0.0, 0.0, 1.0]", "analysis.line=\"on\""},
+      {"analysis.line", "no track"});
 }
