@@ -231,14 +231,16 @@ AnalyzeResult analyzeRun(const AnalyzeRequest& request) {
   const Outcome cond = conductivityOf(sys, sc.analysis, deposit.footprintArea);
   // The printed-line metrics as the run's (docs/printing.md), the nozzle's range up to the
   // frame's time (unknown: the run's duration).
+  std::optional<LineMetrics> lineMetrics;
   std::string line;
   const auto& walls = b.model.walls;
   if (!walls.empty()) {
     const Wall& w = walls[std::min(sc.analysis.substrateWall, walls.size() - 1)];
     const double t = frame.time.value_or(sc.duration);
-    if (const auto track = io::lineTrack(sc, w.plane.normal, t))
-      line = ",\n  \"line\": " +
-             lineJson(computeLine(deposit, sys.particles(), *track, sc.analysis.lineOptions));
+    if (const auto track = io::lineTrack(sc, w.plane.normal, t)) {
+      lineMetrics = computeLine(deposit, sys.particles(), *track, sc.analysis.lineOptions);
+      line = ",\n  \"line\": " + lineJson(*lineMetrics);
+    }
   }
   const std::string frameName = fs::relative(framePath, out, ec).empty() || ec
                                     ? framePath.string()
@@ -265,6 +267,11 @@ AnalyzeResult analyzeRun(const AnalyzeRequest& request) {
         << ")";
   else
     sum << "; conductivity: " << cond.error;
+  if (lineMetrics)
+    sum << "; line width " << formatNumber(lineMetrics->width) << " m, peak "
+        << formatNumber(lineMetrics->peak) << " m, overspray "
+        << formatNumber(lineMetrics->oversprayFraction) << ", LER "
+        << formatNumber(lineMetrics->ler) << " m";
   r.summary = sum.str();
   return r;
 }
