@@ -11,6 +11,7 @@
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/io/tracking_output.hpp"
 #include "electrodem/render/plots.hpp"
+#include "electrodem/sim/line_metrics.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -518,7 +519,8 @@ Sweep readManifest(const fs::path& dir) {
 /// point has finished, and --metric is checked before anything runs.
 std::vector<std::string> expectedMetrics(const io::Scenario& sc) {
   RunInfo info;
-  info.removal = sc.domain && sc.domain->onExit == OnExit::Remove;
+  info.removal = sc.domain && sc.domain->removes();
+  if (sc.domain && sc.domain->removesFar()) info.lostFar = 0;
   DepositMetrics d;
   const std::size_t n = sc.species.size();
   d.depositedCount.assign(n, 0);
@@ -535,6 +537,12 @@ std::vector<std::string> expectedMetrics(const io::Scenario& sc) {
   if (sc.analysis.conductivity)
     info.conductivity =
         conductivityJson(ConductivityResult{}, io::conductivityOptions(sc.analysis));
+  // The printed-line metrics when the run will have a track (as run_session decides it: the
+  // substrate wall's plane normal, the track at t = 0).
+  if (!sc.walls.empty()) {
+    const io::WallSpec& w = sc.walls[std::min(sc.analysis.substrateWall, sc.walls.size() - 1)];
+    if (io::lineTrack(sc, w.normal, 0.0)) info.line = lineJson(LineMetrics{});
+  }
   std::vector<std::string> cols;
   for (const Metric& m : flattenRunJson(runJson(info)))
     if (m.first != "wall_time_s") cols.push_back(m.first);
