@@ -93,6 +93,13 @@ awk -v y="${last[$((n - 5))]}" -v z="${last[$((n - 4))]}" \
   'BEGIN { exit !((y - 0.7) ^ 2 < 1e-18 && (z + 0.15) ^ 2 < 1e-18) }' ||
   fail "print_raster: nozzle at y = ${last[$((n - 5))]}, z = ${last[$((n - 4))]}; expected 0.7, -0.15"
 
+# A sweep of a print accepts the line metrics (and lost_far) as --metric before any point ran:
+# they are among the columns it expects of run.json (--emit runs nothing).
+"$bin" sweep "$scenarios/print_line.toml" --vary scenario.seed=1,2 --metric line.width_m \
+  --metric lost_far --set domain.far_distance=5.0 --emit "$out/emit" -q >/dev/null 2>"$out/emit.stderr" ||
+  fail "sweep --metric line.width_m: $(cat "$out/emit.stderr")"
+grep -q '"line.overspray_fraction"' "$out/emit/sweep.json" || fail "sweep.json lacks the line metrics"
+
 # Bad input: exit 2, the key named.
 set +e
 msg=$("$bin" check "$scenarios/print_line.toml" --set 'feed[0].cone_angle=120' 2>&1)
