@@ -658,19 +658,23 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
         ck->run.steps, ck->run.restarts, ck->run.seriesRows,         ck->run.warnedEps,
         ck->run.lost,  ck->run.lostIds,  ck->run.lostFar.value_or(0)};
   }
+  // The feed of the deposit metrics: the initial particles and what the [[feed]]s inserted
+  // so far (per frame and at the end).
+  auto fedSoFar = [&] {
+    std::vector<double> fed = feedMass;
+    for (const Feed& f : feeds)
+      for (std::size_t m = 0; m < f.params().members.size(); ++m)
+        fed[f.params().members[m].species] +=
+            static_cast<double>(f.state().insertedBy[m]) * f.memberMass(m);
+    return fed;
+  };
   auto writeFrame = [&] {
     const StateAnalysis analysis = analyze(sys);
     const fs::path vtp = frames.write(sys, analysis);
     // Per frame only, never per step: the metrics cost one pass and a grid.
     DepositMetrics deposit = computeDeposit(sys, analysis, depositOptions);
     if (removing) deposit.lost = run ? run->counters().lost : 0;
-    // The feed: the initial particles and what the [[feed]]s inserted so far.
-    std::vector<double> fed = feedMass;
-    for (const Feed& f : feeds)
-      for (std::size_t m = 0; m < f.params().members.size(); ++m)
-        fed[f.params().members[m].species] +=
-            static_cast<double>(f.state().insertedBy[m]) * f.memberMass(m);
-    setFeed(deposit, fed);
+    setFeed(deposit, fedSoFar());
     depositRows +=
         depositCsvRow(sys.time(), deposit, impactStats(impacts.impacts(), speciesNames.size()));
     writeFileAtomically(out / "deposit.csv", depositRows);
@@ -862,7 +866,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     attempt([&] {
       DepositMetrics deposit = computeDeposit(sys, depositOptions);
       if (removing) deposit.lost = loop.counters().lost;
-      setFeed(deposit, feedMass);
+      setFeed(deposit, fedSoFar()); // run.json had the initial particles only (0 for a feed)
       info.deposit = depositJson(deposit, speciesNames);
       writeFileAtomically(out / "height_map.csv", heightMapCsv(deposit.map));
       // [analysis] conductivity (docs/analysis.md): of the final state, the footprint its

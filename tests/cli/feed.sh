@@ -39,6 +39,15 @@ for f in line_profile_across.csv line_profile_along.csv top_view.png cross_secti
 done
 grep -q '"width_m": [0-9]' "$out/ref/run.json" || fail "run.json: no finite line width"
 # The "line" object without its closing line (run.json has a comma after it).
+# run.json's deposit composition counts the fed particles (it counted the initial ones only,
+# none here: feed mass 0 and enrichment null), as deposit.csv's last row does.
+/usr/bin/python3 - "$out/ref" <<'PY' || fail "run.json's feed composition differs from deposit.csv's"
+import csv, json, sys
+d = json.load(open(sys.argv[1] + "/run.json"))["deposit"]["species"]["binder"]
+last = list(csv.DictReader(open(sys.argv[1] + "/deposit.csv")))[-1]
+assert d["feed_mass_kg"] > 0 and d["enrichment"] is not None, d
+assert abs(d["enrichment"] - float(last["enrichment_binder"])) <= 1e-12, (d, last)
+PY
 line_json() { sed -n '/"line": {/,/}/p' "$1" | sed '$d'; }
 "$bin" analyze "$out/ref" >/dev/null 2>&1 || fail "analyze failed"
 [ "$(line_json "$out/ref/analysis.json")" = "$(line_json "$out/ref/run.json")" ] ||
