@@ -24,6 +24,7 @@ add_library(electrodem_core
   src/state/species.cpp
   src/state/particles.cpp
   src/force/force_model.cpp
+  src/force/field_map.cpp
   src/force/force_field.cpp
   src/force/pair_history.cpp
   src/force/history_slots.cpp
@@ -82,6 +83,7 @@ add_library(electrodem_io
   src/io/laws.cpp
   src/io/schema_doc.cpp
   src/io/particle_csv.cpp
+  src/io/field_map_reader.cpp
   src/io/input_file.cpp
   src/io/output.cpp
   src/io/tracking_output.cpp

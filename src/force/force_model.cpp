@@ -48,11 +48,17 @@ void validate(const ForceModel& m, std::size_t speciesCount) {
             "finite and > 0");
     finiteVec(dr.gasVelocity, "drag gas velocity");
   }
-  const auto& reg = m.lorentz.region;
-  if (reg.kind == FieldRegion::Kind::HalfSpace) {
-    finiteVec(reg.normal, "field region normal");
-    require(std::isfinite(reg.offset), "field region offset", reg.offset, "finite");
-  }
+  for (const FieldRegion* reg : {&m.lorentz.electricRegion, &m.lorentz.magneticRegion})
+    if (reg->kind == FieldRegion::Kind::HalfSpace) {
+      finiteVec(reg->normal, "field region normal");
+      require(norm(reg->normal) > 0.0, "field region normal length", norm(reg->normal), "> 0");
+      require(std::isfinite(reg->offset), "field region offset", reg->offset, "finite");
+    }
+  if (!m.lorentz.separateRegions && !(m.lorentz.electricRegion == m.lorentz.magneticRegion))
+    throw InvalidArgument("the electric and magnetic field regions differ, but separateRegions "
+                          "is false (use LorentzLaw::setRegions)");
+  if (m.lorentz.electricMap) m.lorentz.electricMap->validate();
+  if (m.lorentz.magneticMap) m.lorentz.magneticMap->validate();
   // The contact history keys a wall in 8 bits (PairHistory::wallKey).
   require(m.walls.size() <= PairHistory::kMaxWalls, "wall count", m.walls.size(), "at most 256");
   for (std::size_t w = 0; w < m.walls.size(); ++w) {

@@ -1,5 +1,6 @@
 // Scenario files (TOML): parse, validate, derive, echo. Keys: docs/scenario.md.
 #include "electrodem/io/scenario.hpp"
+#include "electrodem/io/field_map.hpp"
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/particle_csv.hpp"
 #include "electrodem/io/stl.hpp"
@@ -178,6 +179,8 @@ void checkNesting(std::string_view t, const std::string& where, bool fromOverrid
 const Names<ChargeRule> kChargeRules{{"per_particle", ChargeRule::PerParticle},
                                      {"per_unit_mass", ChargeRule::PerUnitMass},
                                      {"per_unit_area", ChargeRule::PerUnitArea}};
+const Names<ChargeSpread> kChargeSpreads{{"normal", ChargeSpread::Normal},
+                                         {"uniform", ChargeSpread::Uniform}};
 const Names<NearFieldBasis> kBases{{"charge", NearFieldBasis::Charge},
                                    {"surface_area", NearFieldBasis::SurfaceArea},
                                    {"volume", NearFieldBasis::Volume},
@@ -211,6 +214,19 @@ bool isValidName(const std::string& n) {
   if (n.empty() || n.size() > kMaxNameChars || !alnum(n[0])) return false;
   return std::all_of(n.begin(), n.end(),
                      [&](char c) { return alnum(c) || c == '_' || c == '-' || c == '.'; });
+}
+
+/// f echoed only when its value differs from the default T{} (a key added after runs whose
+/// resolved file, and with it the resume's scenario hash, must not change).
+template <class T>
+Field<T> nonZeroEcho(Field<T> f) {
+  f.write = [w = f.write](TomlWriter& tw, const T& t) {
+    TomlWriter mine, def;
+    w(mine, t);
+    w(def, T{});
+    if (mine.out.str() != def.out.str()) w(tw, t);
+  };
+  return f;
 }
 
 /// A check after the keys before it were read (no key of its own: not echoed, not listed).
@@ -647,6 +663,63 @@ const std::vector<Field<Scenario>>& chargeFields() {
                             "4πR_i² (`per_unit_area`, the paper's label)"}),
       number<Scenario>("qbar", AT(qbar), finite, "finite [C, C/kg or C/m^2 by rule]",
                        {"C, C/kg or C/m²", "charge density"}),
+      // Echoed only when given (not 0): the resolved file of a run without a spread, and the
+      // resume's scenario hash, stay what they were.
+      nonZeroEcho(number<Scenario>(
+          "spread", AT(chargeSpread), nonNegative, "finite and >= 0 (relative)",
+          {"-", "every species' default charge spread s: q = q0 (1 + s ξ), ξ standard normal "
+                "(`normal`: s is the relative standard deviation) or uniform on [-1, 1) "
+                "(`uniform`: s is the relative half-width); 0: q = q0 exactly "
+                "(docs/fields.md)"})),
+      nonZeroEcho(named<Scenario>("spread_kind", AT(chargeSpreadKind), kChargeSpreads,
+                                  {"-", "the distribution of ξ (see `spread`)"})),
+  };
+  return f;
+}
+
+/// An optional override of a [charge] key (unset: [charge]'s), echoed only when given.
+template <class T, class E>
+Field<T> optionalNamed(std::string key, std::optional<E> T::*m, const Names<E>& names,
+                       std::string fallback, std::string meaning) {
+  std::vector<std::string> list;
+  for (const auto& [n, e] : names) list.emplace_back(n);
+  return custom<T>(
+      {key, "-", "`" + fallback + "`", quotedList(list), meaning, {}},
+      [key, m, &names](Reader& r, T& t) {
+        if (r.has(key)) t.*m = r.choice(key, E{}, names);
+      },
+      [key, m, &names](TomlWriter& w, const T& t) {
+        if (t.*m) w.kv(key.c_str(), nameOf(names, *(t.*m)));
+      });
+}
+template <class T>
+Field<T> optionalNumber(std::string key, std::optional<double> T::*m, Reader::Check ok,
+                        std::string accepted, std::string unit, std::string fallback,
+                        std::string meaning) {
+  return custom<T>(
+      {key, unit, "`" + fallback + "`", accepted, meaning, {}},
+      [key, m, ok, accepted](Reader& r, T& t) {
+        if (r.has(key)) t.*m = r.number(key, std::nullopt, ok, accepted);
+      },
+      [key, m](TomlWriter& w, const T& t) {
+        if (t.*m) w.kv(key.c_str(), *(t.*m));
+      });
+}
+
+/// A [[species]] table's charge keys: each overrides [charge]'s for that species' particles
+/// (binder and functionalizing particles charge differently); echoed only when given.
+const std::vector<Field<SpeciesChargeSpec>>& speciesChargeFields() {
+  using C = SpeciesChargeSpec;
+  static const std::vector<Field<C>> f{
+      optionalNamed<C>("charge_rule", &C::rule, kChargeRules, "[charge].rule",
+                       "this species' charge rule (as `[charge].rule`)"),
+      optionalNumber<C>("qbar", &C::qbar, finite, "finite [C, C/kg or C/m^2 by rule]",
+                        "C, C/kg or C/m²", "[charge].qbar",
+                        "this species' charge density (as `[charge].qbar`)"),
+      optionalNumber<C>("charge_spread", &C::spread, nonNegative, "finite and >= 0 (relative)", "-",
+                        "[charge].spread", "this species' charge spread (as `[charge].spread`)"),
+      optionalNamed<C>("charge_spread_kind", &C::kind, kChargeSpreads, "[charge].spread_kind",
+                       "this species' spread distribution (as `[charge].spread_kind`)"),
   };
   return f;
 }
@@ -860,6 +933,11 @@ const std::vector<Field<Scenario>>& nearFieldFields() {
 std::vector<Option<FieldRegion>> fieldRegions() {
   using K = FieldRegion::Kind;
   auto is = [](K k) { return [k](const FieldRegion& r) { return r.kind == k; }; };
+  // below_x is the half-space of normal +x (its echo stays "below_x"); any other normal is a
+  // half_space.
+  auto belowX = [](const FieldRegion& r) {
+    return r.kind == K::HalfSpace && r.normal == Vec3{1.0, 0.0, 0.0};
+  };
   return {
       {"everywhere",
        "",
@@ -868,10 +946,28 @@ std::vector<Option<FieldRegion>> fieldRegions() {
        {}},
       {"below_x",
        "where x < x0",
-       is(K::HalfSpace),
+       belowX,
        [](FieldRegion& r) { r = FieldRegion::belowX(0.0); },
        {number<FieldRegion>("x0", mem(&FieldRegion::offset), finite, "finite [m]",
                             {"m", "fields act where x < x0"}, true)}},
+      {"half_space",
+       "where n·r < offset, n = normal/|normal|",
+       [belowX](const FieldRegion& r) { return r.kind == K::HalfSpace && !belowX(r); },
+       [](FieldRegion& r) {
+         r = FieldRegion::halfSpace({0.0, 0.0, 0.0}, 0.0);
+       },
+       {vec<FieldRegion>("normal", mem(&FieldRegion::normal),
+                         {"-", "the half-space's outward normal (normalised on reading)"}, true,
+                         "finite, not all zero"),
+        number<FieldRegion>("offset", mem(&FieldRegion::offset), finite, "finite [m]",
+                            {"m", "fields act where n·r < offset (n the unit normal)"}),
+        check<FieldRegion>([](Reader& r, FieldRegion& f) {
+          const double len = norm(f.normal);
+          if (!(len > 0.0))
+            r.bad(*r.get("normal"), "normal", "value out of range",
+                  "a direction: finite, not all zero");
+          f.normal = (1.0 / len) * f.normal;
+        })}},
       {"box", "where lo ≤ r < hi", is(K::Box), [](FieldRegion& r) { r = FieldRegion::box({}, {}); },
        boxCorners<FieldRegion>(mem(&FieldRegion::lo), mem(&FieldRegion::hi),
                                "fields act where "
@@ -879,14 +975,147 @@ std::vector<Option<FieldRegion>> fieldRegions() {
   };
 }
 
+/// A region as an inline table, `{ kind = "box", lo = [...], hi = [...] }`: the echo of
+/// E_region and B_region when the two differ.
+std::string inlineRegion(const Field<FieldRegion>& kind, const FieldRegion& region) {
+  TomlWriter tw;
+  kind.write(tw, region);
+  std::string out = "{ ", line;
+  std::istringstream lines(tw.out.str());
+  for (bool first = true; std::getline(lines, line); first = false)
+    out += (first ? "" : ", ") + line;
+  return out + " }";
+}
+
+const Field<FieldRegion>& regionKind() {
+  static const std::vector<Option<FieldRegion>> regions = fieldRegions();
+  static const Field<FieldRegion> f = choice<FieldRegion>(
+      "kind", [](FieldRegion& r) -> FieldRegion& { return r; }, regions, {"-", "region kind"});
+  return f;
+}
+
+/// E_region or B_region: a table { kind = ..., the kind's keys } for one field alone; given
+/// with `region` it is refused (region already sets both).
+Field<Scenario> fieldRegion(const char* key, FieldRegion LorentzLaw::*member, const char* what) {
+  return custom<Scenario>(
+      {key,
+       "-",
+       "`region`",
+       "a table { kind = \"everywhere\" | \"below_x\" | \"half_space\" | \"box\", and that "
+       "kind's keys as under `region` }",
+       std::string("where ") + what + " acts, if not where `region` says (docs/fields.md)",
+       {}},
+      [key, member](Reader& r, Scenario& s) {
+        if (!r.has(key)) return;
+        const toml::node* n = r.get(key);
+        if (r.has("region"))
+          r.bad(*n, key, "given together with region (which sets the region of E and B both)",
+                "either region, or E_region and/or B_region");
+        Reader sub(r.table(key), r.key(key), r);
+        LorentzLaw& l = s.model.lorentz;
+        regionKind().read(sub, l.*member);
+        sub.finish();
+        l.setRegions(l.electricRegion, l.magneticRegion);
+      },
+      [](TomlWriter&, const Scenario&) {}); // echoed by `region`
+}
+
+/// A field map's keys (E_map... or B_map...): echoed only when the map is given, so that the
+/// resolved file (and the resume's scenario hash) of a run without maps is what it was.
+std::vector<Field<Scenario>> mapKeys(const std::string& p, FieldMapSpec Scenario::*spec,
+                                     const char* field, const char* unit) {
+  static const Names<FieldMap::Outside> outside{{"zero", FieldMap::Outside::Zero},
+                                                {"clamp", FieldMap::Outside::Clamp}};
+  auto acc = [spec](Scenario& s) -> FieldMapSpec& { return s.*spec; };
+  auto withMap = [spec](Field<Scenario> f) {
+    f.write = [w = f.write, spec](TomlWriter& tw, const Scenario& s) {
+      if (!(s.*spec).path.empty()) w(tw, s);
+    };
+    return f;
+  };
+  const std::string mapKey = p + "_map";
+  std::vector<Field<Scenario>> f{
+      custom<Scenario>(
+          {mapKey,
+           "-",
+           "none",
+           "a path to a .vti or .csv file",
+           std::string("a field map of ") + field +
+               " (VTK ImageData or CSV, docs/fields.md), trilinearly interpolated and added to `" +
+               p + "` inside its region (relative to the scenario's folder; echoed absolute)",
+           {}},
+          [mapKey, acc](Reader& r, Scenario& s) {
+            if (!r.has(mapKey)) return;
+            acc(s).path = pathNextTo(r, mapKey.c_str(), "a path to a .vti or .csv file");
+            acc(s).line = r.fileLine();
+          },
+          [mapKey, spec](TomlWriter& tw, const Scenario& s) {
+            if (!(s.*spec).path.empty()) tw.kv(mapKey.c_str(), (s.*spec).path);
+          }),
+      withMap(number<Scenario>(
+          mapKey + "_scale", [acc](Scenario& s) -> double& { return acc(s).scale; }, finite,
+          "finite",
+          {"-", std::string("multiplies every value of ") + mapKey + " (values in " + unit + ")"})),
+      withMap(custom<Scenario>(
+          {mapKey + "_array",
+           "-",
+           "the only one",
+           "a non-empty string",
+           "the .vti PointData array to read (needed when the file has several 3-component "
+           "arrays)",
+           {}},
+          [k = mapKey + "_array", acc](Reader& r, Scenario& s) {
+            if (r.has(k)) acc(s).array = r.string(k, std::nullopt);
+          },
+          [k = mapKey + "_array", spec](TomlWriter& tw, const Scenario& s) {
+            if (!(s.*spec).array.empty()) tw.kv(k.c_str(), (s.*spec).array);
+          })),
+      withMap(named<Scenario>(
+          mapKey + "_outside", [acc](Scenario& s) -> FieldMap::Outside& { return acc(s).outside; },
+          outside,
+          {"-", "the map's value outside its grid: `zero` (no field) or `clamp` (the nearest "
+                "boundary value, each coordinate clamped into the grid)"})),
+      check<Scenario>([mapKey, acc](Reader& r, Scenario& s) {
+        if (!acc(s).path.empty()) return;
+        for (const char* tail : {"_scale", "_array", "_outside"})
+          if (r.has(mapKey + tail))
+            r.bad(*r.get(mapKey + tail), mapKey + tail, "given without " + mapKey,
+                  "this key only with " + mapKey + " = \"<file>\"");
+      }),
+  };
+  return f;
+}
+
 const std::vector<Field<Scenario>>& electricFields() {
   static const std::vector<Option<FieldRegion>> regions = fieldRegions();
-  static const std::vector<Field<Scenario>> f{
-      vec<Scenario>("E", AT(model.lorentz.electric), {"N/C", "uniform electric field E_ext"}),
-      vec<Scenario>("B", AT(model.lorentz.magnetic), {"T", "uniform magnetic field B_ext"}),
-      choice<Scenario>("region", AT(model.lorentz.region), regions,
-                       {"-", "where the fields act (tested at the particle centre)"}),
-  };
+  static const std::vector<Field<Scenario>> f = [] {
+    Field<Scenario> region = choice<Scenario>(
+        "region", AT(model.lorentz.electricRegion), regions,
+        {"-", "where the fields act (tested at the particle centre): E and B both, unless "
+              "E_region or B_region is given"});
+    // region sets both fields' region; the echo writes it while the two agree (all runs of
+    // before E_region and B_region: their resolved file is unchanged), else the two tables.
+    region.read = [read = region.read](Reader& r, Scenario& s) {
+      read(r, s);
+      s.model.lorentz.setRegion(s.model.lorentz.electricRegion);
+    };
+    region.write = [write = region.write](TomlWriter& tw, const Scenario& s) {
+      const LorentzLaw& l = s.model.lorentz;
+      if (!l.separateRegions) return write(tw, s);
+      tw.out << "E_region = " << inlineRegion(regionKind(), l.electricRegion) << "\n";
+      tw.out << "B_region = " << inlineRegion(regionKind(), l.magneticRegion) << "\n";
+    };
+    std::vector<Field<Scenario>> v{
+        vec<Scenario>("E", AT(model.lorentz.electric), {"N/C", "uniform electric field E_ext"}),
+        vec<Scenario>("B", AT(model.lorentz.magnetic), {"T", "uniform magnetic field B_ext"}),
+        region,
+        fieldRegion("E_region", &LorentzLaw::electricRegion, "E"),
+        fieldRegion("B_region", &LorentzLaw::magneticRegion, "B"),
+    };
+    for (auto& k : mapKeys("E", &Scenario::electricMap, "E [N/C]", "N/C")) v.push_back(k);
+    for (auto& k : mapKeys("B", &Scenario::magneticMap, "B [T]", "T")) v.push_back(k);
+    return v;
+  }();
   return f;
 }
 
@@ -1277,9 +1506,12 @@ void readSpecies(Reader& top, Scenario& s) {
       r.bad(*r.get("name"), "name", "duplicate species name",
             "a name not used before (species[" + std::to_string(seen[sp.name]) + "] has it)");
     readFields(r, sp, speciesFields());
+    SpeciesChargeSpec charge;
+    readFields(r, charge, speciesChargeFields());
     r.finish();
     coreCheck(r, r.path(), [&] { SpeciesTable::validate(sp); });
     s.species.push_back(sp);
+    s.speciesCharge.push_back(charge);
   }
 }
 
@@ -1623,15 +1855,29 @@ Scenario loadScenario(const std::string& path, std::span<const std::string> over
   return parseScenario(readInputFile(path, "scenario file", kMaxScenarioBytes), path, overrides);
 }
 
+ChargeLaw chargeLawOf(const Scenario& s, std::size_t k) {
+  ChargeLaw law{s.chargeRule, s.qbar, s.chargeSpread, s.chargeSpreadKind};
+  if (k < s.speciesCharge.size()) {
+    const SpeciesChargeSpec& c = s.speciesCharge[k];
+    if (c.rule) law.rule = *c.rule;
+    if (c.qbar) law.qbar = *c.qbar;
+    if (c.spread) law.spread = *c.spread;
+    if (c.kind) law.kind = *c.kind;
+  }
+  return law;
+}
+
 std::string resolvedToml(const Scenario& s) {
   TomlWriter w;
   w.out << "# Resolved scenario: every parameter as used, defaults filled in (docs/scenario.md).\n";
   w.section("[scenario]");
   writeFields(w, s, scenarioFields());
-  for (const Species& sp : s.species) {
+  for (std::size_t k = 0; k < s.species.size(); ++k) {
+    const Species& sp = s.species[k];
     w.section("[[species]]");
     speciesName().write(w, sp);
     writeFields(w, sp, speciesFields());
+    if (k < s.speciesCharge.size()) writeFields(w, s.speciesCharge[k], speciesChargeFields());
   }
   for (const SpeciesPairSpec& ps : s.speciesPairs) {
     w.section("[[species_pairs]]");
@@ -1700,6 +1946,7 @@ std::vector<SectionDoc> scenarioSchema() {
   static const std::vector<Field<Scenario>> contact = contactSection();
   std::vector<KeyDoc> species{speciesName().doc};
   for (const KeyDoc& k : docsOf(speciesFields())) species.push_back(k);
+  for (const KeyDoc& k : docsOf(speciesChargeFields())) species.push_back(k);
   std::vector<KeyDoc> pairs{kBetweenDoc};
   for (const KeyDoc& k : docsOf(pairFields())) pairs.push_back(k);
   std::vector<KeyDoc> rsa = docsOf(rsaFields());
@@ -1771,6 +2018,36 @@ std::shared_ptr<const TriangleMesh> readMesh(const Scenario& s, std::size_t k, B
     b.inputFiles.push_back(digestOf("walls[" + std::to_string(k) + "].file", w.meshPath, text));
     return std::make_shared<const TriangleMesh>(
         parseStl(text, w.meshPath, w.scale, w.translate).triangles);
+  } catch (const InvalidArgument& e) {
+    throw ScenarioError(where + e.what());
+  }
+}
+
+/// Whether a species has charge keys of its own or there is a spread: then the charges come
+/// from the per-species laws (without, from [charge] alone, the path and bits of before).
+bool hasChargeLaws(const Scenario& s) {
+  if (s.chargeSpread != 0.0) return true;
+  for (const SpeciesChargeSpec& c : s.speciesCharge)
+    if (c.rule || c.qbar || c.spread || c.kind) return true;
+  return false;
+}
+
+/// A field map's file (E_map or B_map) as a FieldMap, scaled; its digest joins the recorded
+/// inputs (docs/checkpoint.md), so a resume after the file changed is refused.
+std::shared_ptr<const FieldMap> readFieldMap(const Scenario& s, const FieldMapSpec& spec,
+                                             const std::string& key, BuiltScenario& b) {
+  if (spec.path.empty()) return nullptr;
+  const std::string where =
+      s.fileName + (spec.line > 0 ? ":" + std::to_string(spec.line) : "") + ": " + key + ": ";
+  try {
+    const std::string text = readInputFile(spec.path, "field map", kMaxFieldMapBytes);
+    b.inputFiles.push_back(digestOf(key, spec.path, text));
+    FieldMap m = parseFieldMap(text, spec.path, spec.array);
+    m.outside = spec.outside;
+    if (spec.scale != 1.0)
+      for (Vec3& v : m.values) v = spec.scale * v;
+    m.validate(); // a scale that overflows a value
+    return std::make_shared<const FieldMap>(std::move(m));
   } catch (const InvalidArgument& e) {
     throw ScenarioError(where + e.what());
   }
@@ -1927,6 +2204,8 @@ BuiltScenario buildModel(const Scenario& s) {
     if (w.shape == WallShape::Mesh) wall.mesh = readMesh(s, k, b);
     b.model.walls.push_back(std::move(wall));
   }
+  b.model.lorentz.electricMap = readFieldMap(s, s.electricMap, "electric.E_map", b);
+  b.model.lorentz.magneticMap = readFieldMap(s, s.magneticMap, "electric.B_map", b);
   // The deposit's height map and footprint are over the substrate plane (docs/substrates.md).
   if (!s.walls.empty()) {
     const std::size_t k = std::min<std::size_t>(s.analysis.substrateWall, s.walls.size() - 1);
@@ -1988,6 +2267,9 @@ void buildFeeds(const Scenario& s, BuiltScenario& b) {
     p.maxAttempts = f.maxAttempts;
     p.chargeRule = s.chargeRule;
     p.qbar = s.qbar;
+    if (hasChargeLaws(s))
+      for (std::size_t j = 0; j < s.species.size(); ++j)
+        p.speciesCharge.push_back(chargeLawOf(s, j));
     p.temperature = s.particleTemperature;
     p.seed = s.seed + k;
     for (const FeedMemberSpec& m : f.members) {
@@ -2103,15 +2385,27 @@ BuiltScenario build(const Scenario& s) {
   if (b.particles.size() == 0 && b.feeds.empty())
     throw ScenarioError(s.fileName + ": particles: the sources give no particle; accepted: at "
                                      "least one particle");
-  try {
-    assignCharges(b.particles, s.chargeRule, s.qbar);
-  } catch (const InvalidArgument& e) {
-    // qbar times a huge mass or area: not a finite charge.
-    throw ScenarioError(s.fileName + (s.chargeLine > 0 ? ":" + std::to_string(s.chargeLine) : "") +
-                        ": charge: qbar = " + detail::concat(s.qbar) + " (rule \"" +
-                        schema::nameOf(kChargeRules, s.chargeRule) + "\"): " + e.what() +
-                        "; accepted: a qbar that gives every particle a finite charge");
-  }
+  if (hasChargeLaws(s)) {
+    // Per-species laws or a spread (docs/fields.md): each particle's draw from (seed, id).
+    std::vector<ChargeLaw> laws;
+    for (std::size_t j = 0; j < s.species.size(); ++j) laws.push_back(chargeLawOf(s, j));
+    try {
+      assignCharges(b.particles, laws, s.seed);
+    } catch (const InvalidArgument& e) {
+      throw ScenarioError(s.fileName + ": charge (with the [[species]] charge keys): " + e.what() +
+                          "; accepted: laws that give every particle a finite charge");
+    }
+  } else
+    try {
+      assignCharges(b.particles, s.chargeRule, s.qbar);
+    } catch (const InvalidArgument& e) {
+      // qbar times a huge mass or area: not a finite charge.
+      throw ScenarioError(s.fileName +
+                          (s.chargeLine > 0 ? ":" + std::to_string(s.chargeLine) : "") +
+                          ": charge: qbar = " + detail::concat(s.qbar) + " (rule \"" +
+                          schema::nameOf(kChargeRules, s.chargeRule) + "\"): " + e.what() +
+                          "; accepted: a qbar that gives every particle a finite charge");
+    }
   try {
     validate(b.model, b.species.size());
   } catch (const InvalidArgument& e) {

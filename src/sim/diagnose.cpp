@@ -176,9 +176,11 @@ std::optional<BodyForce> excessiveBodyForce(const System& sys, double step) {
     const Vec3& r = s.position(i);
     const Vec3& v = s.velocity(i);
     consider(i, i, Source::Gravity, safeNorm(m.gravity.force(s.mass(i))));
-    if (m.lorentz.region.contains(r) && s.charge(i) != 0.0) {
-      consider(i, i, Source::Electric, safeNorm(s.charge(i) * m.lorentz.electric));
-      consider(i, i, Source::Magnetic, safeNorm(s.charge(i) * cross(v, m.lorentz.magnetic)));
+    if (s.charge(i) != 0.0) { // each field in its own region, with its map (lorentz.hpp)
+      if (m.lorentz.electricRegion.contains(r))
+        consider(i, i, Source::Electric, safeNorm(s.charge(i) * m.lorentz.electricAt(r)));
+      if (m.lorentz.magneticRegion.contains(r))
+        consider(i, i, Source::Magnetic, safeNorm(s.charge(i) * cross(v, m.lorentz.magneticAt(r))));
     }
     consider(i, i, Source::Drag, safeNorm(m.drag.force(s.radius(i), v)));
   }

@@ -44,6 +44,9 @@ Feed::Feed(FeedParams params, const SpeciesTable& species) : params_(std::move(p
           ">= the start (inf: never)");
   require(p.maxAttempts >= 1, "feed max_attempts", p.maxAttempts, ">= 1");
   require(std::isfinite(p.qbar), "feed charge density qbar", p.qbar, "finite");
+  require(p.speciesCharge.empty() || p.speciesCharge.size() == species.size(),
+          "feed per-species charge laws", p.speciesCharge.size(), "none or one per species");
+  for (const ChargeLaw& law : p.speciesCharge) validate(law);
   require(!p.members.empty(), "feed member count", p.members.size(), ">= 1");
   for (const FeedMember& m : p.members) {
     require(m.species < species.size(), "feed member species", m.species, "an existing species");
@@ -164,7 +167,16 @@ FeedBatch Feed::draw(double t0, double t1, const ParticleStore& existing,
         s.species = mem.species;
         s.sign = mem.sign;
         s.temperature = p.temperature;
-        s.charge = chargeFor(p.chargeRule, p.qbar, mem.radius, mass);
+        if (p.speciesCharge.empty()) {
+          s.charge = chargeFor(p.chargeRule, p.qbar, mem.radius, mass);
+        } else {
+          // The spread draws from this feed's stream (checkpointed: a resume stays bit
+          // for bit), only when there is a spread: without one the stream is as before.
+          const ChargeLaw& law = p.speciesCharge[mem.species];
+          const double u1 = law.spread > 0.0 ? uniform() : 0.0;
+          const double u2 = law.spread > 0.0 ? uniform() : 0.0;
+          s.charge = chargeFor(law, mem.radius, mass, u1, u2);
+        }
         out.particles.push_back(s);
         ++state_.insertedBy[m];
         placed = true;

@@ -136,6 +136,45 @@ void assignCharges(ParticleStore& s, ChargeRule rule, double qbar) {
     s.setCharge(i, chargeFor(rule, qbar, s.radius(i), s.mass(i)));
 }
 
+void validate(const ChargeLaw& law) {
+  require(std::isfinite(law.qbar), "charge density qbar", law.qbar, "finite");
+  require(std::isfinite(law.spread) && law.spread >= 0.0, "charge spread", law.spread,
+          "finite and >= 0 (relative)");
+}
+
+double chargeFor(const ChargeLaw& law, double radius, double mass, double u1, double u2) {
+  const double q0 = chargeFor(law.rule, law.qbar, radius, mass);
+  if (law.spread == 0.0) return q0; // bit for bit the charge of before the spread
+  double xi = 0.0;
+  if (law.kind == ChargeSpread::Uniform) {
+    xi = 2.0 * u1 - 1.0; // uniform on [-1, 1)
+  } else {
+    // Box-Muller: 1 - u1 is in (0, 1], so the logarithm is finite.
+    xi = std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(2.0 * std::numbers::pi * u2);
+  }
+  return q0 * (1.0 + law.spread * xi);
+}
+
+double counterUniform(std::uint64_t seed, std::uint64_t id, unsigned k) {
+  // splitmix64 of the counter (id, k) in the stream of the mixed seed (a different constant
+  // from the feeds' mixing, so that the two streams are unrelated).
+  std::uint64_t z = seed * 0x9fb21c651e98df25ull + (2 * id + k + 1) * 0x9e3779b97f4a7c15ull;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * 0x1.0p-53; // 53 bits: [0, 1)
+}
+
+void assignCharges(ParticleStore& s, const std::vector<ChargeLaw>& laws, std::uint64_t seed) {
+  for (const ChargeLaw& law : laws) validate(law);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const ChargeLaw& law = laws.at(s.species(i));
+    const double u1 = law.spread > 0.0 ? counterUniform(seed, s.id(i), 0) : 0.0;
+    const double u2 = law.spread > 0.0 ? counterUniform(seed, s.id(i), 1) : 0.0;
+    s.setCharge(i, chargeFor(law, s.radius(i), s.mass(i), u1, u2));
+  }
+}
+
 double translationalKineticEnergy(const ParticleStore& s) {
   double e = 0.0;
   for (std::size_t i = 0; i < s.size(); ++i) e += 0.5 * s.mass(i) * norm2(s.velocity(i));

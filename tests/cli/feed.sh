@@ -32,6 +32,20 @@ for f in final.csv timeseries.csv frames.pvd $(cd "$out/ref" && ls frames/*.vtp)
   cmp -s "$out/ref/$f" "$out/resumed/$f" || fail "--resume: $f differs from the uninterrupted run"
 done
 
+# The same with a charge spread on the binder (docs/fields.md): its draws come from the feed's
+# stream, which the checkpoint carries, so the resumed run is still bit for bit the same, and
+# the charges (through the field) change the run.
+"$bin" run "${short[@]}" --set species[0].charge_spread=0.3 --checkpoint-every 0.07 \
+  --out "$out/spread" >/dev/null 2>&1 || fail "the run with a charge spread failed"
+cmp -s "$out/ref/final.csv" "$out/spread/final.csv" && fail "a charge spread changed nothing"
+cp -r "$out/spread" "$out/spread_resumed"
+newest=$(ls "$out/spread_resumed/checkpoints" | grep '\.edc$' | tail -1)
+rm "$out/spread_resumed/checkpoints/$newest"
+"$bin" run --resume "$out/spread_resumed" -q >/dev/null 2>&1 || fail "--resume with a spread failed"
+for f in final.csv timeseries.csv; do
+  cmp -s "$out/spread/$f" "$out/spread_resumed/$f" || fail "--resume with a spread: $f differs"
+done
+
 # Bad input: exit 2, the key named.
 set +e
 msg=$("$bin" check "$scenarios/print_line.toml" --set 'feed[0].cone_angle=120' 2>&1)

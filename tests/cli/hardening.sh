@@ -148,6 +148,32 @@ stl 1
 msg=$("$bin" run --resume meshrun -q 2>&1 >/dev/null)
 expect "resume with the STL file as it was" $? 0 "$msg"
 
+# The same for a field map (docs/fields.md): electric.E_map's digest is a recorded input.
+cat >maprun.toml <<'EOF'
+[scenario]
+name = "maprun"
+duration = 0.2
+output_interval = 0.1
+[[species]]
+name = "a"
+[[particles.inline]]
+position = [0.0, 0.0, 0.0]
+radius = 0.1
+species = "a"
+[electric]
+E_map = "maprun.csv"
+EOF
+fieldcsv() { printf 'x,y,z,Ex,Ey,Ez\n-1,-1,-1,%s,0,0\n1,-1,-1,1,0,0\n-1,1,-1,1,0,0\n1,1,-1,1,0,0\n-1,-1,1,1,0,0\n1,-1,1,1,0,0\n-1,1,1,1,0,0\n1,1,1,1,0,0\n' "$1" >maprun.csv; }
+fieldcsv 1
+"$bin" run maprun.toml -q --out maprun --checkpoint-every 0.05s >/dev/null 2>&1
+last=$(ls maprun/checkpoints/*.edc | LC_ALL=C sort | tail -n 1) && rm -f "$last" # resume from the one before
+fieldcsv 2 # same length
+msg=$("$bin" run --resume maprun -q 2>&1 >/dev/null)
+expect "resume with a changed field map" $? 2 "$msg" "electric.E_map $out/maprun.csv changed since the run started"
+fieldcsv 1
+msg=$("$bin" run --resume maprun -q 2>&1 >/dev/null)
+expect "resume with the field map as it was" $? 0 "$msg"
+
 # 6. SIGINT and SIGTERM from the first instant: during a long random packing (200000 spheres
 # near jamming: minutes) the process ends at once with 130 / 143.
 cat >pack.toml <<'EOF'

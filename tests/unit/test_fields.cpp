@@ -72,7 +72,7 @@ TEST(FieldRegion, HalfSpaceBelowXIsASharpSwitchAtTheCentre) {
 
   LorentzLaw law;
   law.electric = {-100, 0, 0};
-  law.region = r;
+  law.setRegion(r);
   expectVecNear(law.force(0.01, {1.999, 0, 0}, {}), {-1.0, 0, 0}, kRel);
   EXPECT_EQ(law.force(0.01, {2.001, 0, 0}, {}), Vec3{}); // full force, then none
 }

@@ -227,8 +227,8 @@ TEST(Scenario, Example4MatchesTheApp) {
   EXPECT_DOUBLE_EQ(s.model.nearField.taper, 0.1);
   EXPECT_DOUBLE_EQ(s.implicitParams.control.maxRestartFactor, 0.9);
   EXPECT_DOUBLE_EQ(s.model.lorentz.electric.x, -100.0);
-  EXPECT_EQ(s.model.lorentz.region.kind, FieldRegion::Kind::HalfSpace);
-  EXPECT_DOUBLE_EQ(s.model.lorentz.region.offset, 2.0);
+  EXPECT_EQ(s.model.lorentz.electricRegion.kind, FieldRegion::Kind::HalfSpace);
+  EXPECT_DOUBLE_EQ(s.model.lorentz.electricRegion.offset, 2.0);
   ASSERT_EQ(s.rsa.size(), 1u);
   EXPECT_EQ(s.rsa[0].members[0].count + s.rsa[0].members[1].count, 2000u);
 }
@@ -654,7 +654,7 @@ TEST(ScenarioSchema, SwitchingALawWithSetDropsTheFormerKeysWithAWarning) {
   const Scenario e =
       parseScenario(kMinimal + "[electric]\nregion = \"below_x\"\nx0 = 2.0\n", "in.toml",
                     std::vector<std::string>{"electric.region=everywhere"});
-  EXPECT_EQ(e.model.lorentz.region.kind, FieldRegion::Kind::Everywhere);
+  EXPECT_EQ(e.model.lorentz.electricRegion.kind, FieldRegion::Kind::Everywhere);
   ASSERT_EQ(e.warnings.size(), 1u);
   // Switching to an option with required keys still asks for them.
   expectHas(

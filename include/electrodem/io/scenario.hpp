@@ -97,6 +97,24 @@ struct InlineParticle {
   int line = 0;
 };
 
+/// A field map key group of [electric] (E_map... or B_map..., docs/fields.md): the file is
+/// read by build(), its digest recorded (docs/checkpoint.md).
+struct FieldMapSpec {
+  std::string path;   ///< absolute; empty: no map
+  double scale = 1.0; ///< multiplies every value read
+  std::string array;  ///< .vti: the PointData array's name; empty: the only 3-component one
+  FieldMap::Outside outside = FieldMap::Outside::Zero;
+  int line = 0; ///< of [electric] (build-time messages)
+};
+
+/// A [[species]] table's charge keys (charge_rule, qbar, charge_spread, charge_spread_kind):
+/// each unset one is [charge]'s.
+struct SpeciesChargeSpec {
+  std::optional<ChargeRule> rule;
+  std::optional<double> qbar, spread;
+  std::optional<ChargeSpread> kind;
+};
+
 struct WallSpec {
   WallShape shape = WallShape::Plane; ///< docs/substrates.md
   Vec3 point{-2.0, 0.0, 0.0};
@@ -154,7 +172,13 @@ struct Scenario {
   // [charge]
   ChargeRule chargeRule = ChargeRule::PerUnitArea;
   double qbar = 100.0;
+  double chargeSpread = 0.0; ///< [charge] charge_spread: every species' default
+  ChargeSpread chargeSpreadKind = ChargeSpread::Normal;
   int chargeLine = 0; ///< of the [charge] table (build-time messages; 0: none)
+  /// Per species (the index of s.species): its overrides of [charge].
+  std::vector<SpeciesChargeSpec> speciesCharge;
+  /// [electric] E_map..., B_map...
+  FieldMapSpec electricMap, magneticMap;
   // [[walls]]
   std::vector<WallSpec> walls;
   // [contact] [bond] [thermal] [near_field] [electric] [drag] [gravity]; walls empty here
@@ -189,6 +213,9 @@ Scenario loadScenario(const std::string& path, std::span<const std::string> over
 /// Every parameter as used, defaults filled in, as TOML; parseScenario() of it gives back
 /// the same Scenario (and the same resolvedToml()).
 std::string resolvedToml(const Scenario& s);
+
+/// The charge law of species k: its [[species]] charge keys, else [charge]'s.
+ChargeLaw chargeLawOf(const Scenario& s, std::size_t k);
 
 /// The conductivity options of [analysis] with its substrate_wall and cell_size filled in.
 ConductivityOptions conductivityOptions(const AnalysisSettings& a);

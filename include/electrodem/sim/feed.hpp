@@ -53,6 +53,9 @@ struct FeedParams {
   std::size_t maxAttempts = 100;
   ChargeRule chargeRule = ChargeRule::PerUnitArea;
   double qbar = 0.0;
+  /// Per species id (issue 15 deliverable 5): the charge law of that species' particles,
+  /// spread drawn from this feed's stream; empty: chargeRule and qbar for every member.
+  std::vector<ChargeLaw> speciesCharge;
   double temperature = 300.0; ///< Theta_i of inserted particles [K]
   std::uint64_t seed = 1;
   std::vector<FeedMember> members;

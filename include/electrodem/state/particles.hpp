@@ -132,6 +132,30 @@ void assignCharges(ParticleStore& store, ChargeRule rule, double qbar);
 /// The charge assignCharges() gives a particle of radius R and mass m (a feed's particles).
 double chargeFor(ChargeRule rule, double qbar, double radius, double mass);
 
+/// The distribution of the charge spread (docs/fields.md "Charges").
+enum class ChargeSpread { Normal, Uniform };
+/// One species' charge (issue 15 deliverable 5): the rule's q0 = chargeFor(rule, qbar, R, m)
+/// times (1 + spread xi), xi standard normal (Normal: spread is the relative standard
+/// deviation) or uniform on [-1, 1) (Uniform: spread is the relative half-width).
+struct ChargeLaw {
+  ChargeRule rule = ChargeRule::PerUnitArea;
+  double qbar = 0.0;
+  double spread = 0.0; ///< relative, >= 0; 0: every particle gets q0 exactly
+  ChargeSpread kind = ChargeSpread::Normal;
+};
+/// Throws InvalidArgument for a non-finite qbar or a spread not finite and >= 0.
+void validate(const ChargeLaw& law);
+/// q0 (1 + spread xi) with xi made from u1, u2 in [0, 1) (Box-Muller for Normal, 2 u1 - 1
+/// for Uniform); spread 0 gives chargeFor(rule, qbar, radius, mass) bit for bit.
+double chargeFor(const ChargeLaw& law, double radius, double mass, double u1, double u2);
+/// The k-th uniform in [0, 1) of the stream `seed` at counter `id` (splitmix64 of a counter,
+/// a counter-based generator: a particle's draws depend on (seed, id, k) only, not on the
+/// order particles are visited in or the thread count).
+double counterUniform(std::uint64_t seed, std::uint64_t id, unsigned k);
+/// q_i from the law of particle i's species (laws[species(i)]); the spread's draws are
+/// counterUniform(seed, id(i), 0 and 1).
+void assignCharges(ParticleStore& store, const std::vector<ChargeLaw>& laws, std::uint64_t seed);
+
 /// Total kinetic energies and momenta: the observables the tests and records use.
 double translationalKineticEnergy(const ParticleStore& s);
 double rotationalKineticEnergy(const ParticleStore& s);

@@ -1,7 +1,11 @@
 #pragma once
-// Lorentz force from uniform external fields, q (E + v x B), optionally restricted to a
-// region tested at the particle centre (MODEL.md §5, paper (2.14); §12.9).
+// Lorentz force from external fields, q (E + v x B): uniform fields plus optional field maps
+// (field_map.hpp), E and B each restricted to its own region tested at the particle centre
+// (MODEL.md §5, paper (2.14); §12.9; issue 15 deliverable 5, docs/fields.md).
 #include "electrodem/core/vec3.hpp"
+#include "electrodem/force/models/field_map.hpp"
+
+#include <memory>
 
 namespace electrodem {
 
@@ -12,6 +16,7 @@ struct FieldRegion {
   Vec3 normal{1.0, 0.0, 0.0}; ///< HalfSpace: active where dot(normal, r) < offset
   double offset = 0.0;
   Vec3 lo, hi; ///< Box: active where lo <= r < hi componentwise
+  bool operator==(const FieldRegion&) const = default;
 
   static FieldRegion everywhere() { return {}; }
   /// The paper's "E acts only where x < x0".
@@ -19,6 +24,14 @@ struct FieldRegion {
     FieldRegion r;
     r.kind = Kind::HalfSpace;
     r.offset = x0;
+    return r;
+  }
+  /// Active where dot(n, r) < offset, n = normal / |normal| (normal != 0).
+  static FieldRegion halfSpace(const Vec3& normal, double offset) {
+    FieldRegion r;
+    r.kind = Kind::HalfSpace;
+    r.normal = normal;
+    r.offset = offset;
     return r;
   }
   static FieldRegion box(const Vec3& lo, const Vec3& hi) {
@@ -43,14 +56,49 @@ struct FieldRegion {
 };
 
 struct LorentzLaw {
-  Vec3 electric; ///< E_ext [N/C]
-  Vec3 magnetic; ///< B_ext [T]
-  FieldRegion region;
+  Vec3 electric;              ///< uniform E_ext [N/C]
+  Vec3 magnetic;              ///< uniform B_ext [T]
+  FieldRegion electricRegion; ///< where E acts
+  FieldRegion magneticRegion; ///< where B acts
+  /// Whether the two regions differ (setRegions()); false: one region test for both, the
+  /// per-particle cost of before separate regions (validate() checks that they then agree).
+  bool separateRegions = false;
+  /// Optional maps (already scaled), added to the uniform field inside that field's region.
+  std::shared_ptr<const FieldMap> electricMap, magneticMap;
 
-  bool active() const { return !(electric == Vec3{} && magnetic == Vec3{}); }
+  void setRegion(const FieldRegion& both) {
+    electricRegion = magneticRegion = both;
+    separateRegions = false;
+  }
+  void setRegions(const FieldRegion& e, const FieldRegion& b) {
+    electricRegion = e;
+    magneticRegion = b;
+    separateRegions = !(e == b);
+  }
+
+  bool active() const {
+    return !(electric == Vec3{} && magnetic == Vec3{}) || electricMap || magneticMap;
+  }
+  /// E at r (inside or outside its region): the uniform part, plus the map when there is one
+  /// (no map: the uniform vector itself, the path and the bits of before the maps).
+  Vec3 electricAt(const Vec3& r) const {
+    return electricMap ? electric + electricMap->at(r) : electric;
+  }
+  Vec3 magneticAt(const Vec3& r) const {
+    return magneticMap ? magnetic + magneticMap->at(r) : magnetic;
+  }
   Vec3 force(double q, const Vec3& r, const Vec3& v) const {
-    if (q == 0.0 || !region.contains(r)) return {};
-    return q * (electric + cross(v, magnetic));
+    if (q == 0.0) return {};
+    if (!separateRegions) { // the one test and the one expression of before: the same bits
+      if (!electricRegion.contains(r)) return {};
+      return q * (electricAt(r) + cross(v, magneticAt(r)));
+    }
+    const bool inE = electricRegion.contains(r);
+    const bool inB = magneticRegion.contains(r);
+    if (inE && inB) return q * (electricAt(r) + cross(v, magneticAt(r)));
+    if (inE) return q * electricAt(r);
+    if (inB) return q * cross(v, magneticAt(r));
+    return {};
   }
 };
 
