@@ -207,11 +207,13 @@ std::pair<std::string, std::string> describe(const BodyForce& b, const System& s
     return {"gravity g = " + vec(m.gravity.g) + " m/s^2 on " + on + ")",
             "gravity.g or the density of the species is extreme for this scenario"};
   case BodyForce::Source::Electric:
-    return {"the electric field E = " + vec(m.lorentz.electric) + " N/C on " + on + charge + ")",
+    // The field where the particle is: the uniform E plus the map's value (docs/fields.md).
+    return {"the electric field E = " + vec(m.lorentz.electricAt(s.position(b.i))) + " N/C on " +
+                on + charge + ")",
             "electric.E or the charges (charge.qbar, charge.rule) are extreme for this scenario"};
   case BodyForce::Source::Magnetic:
-    return {"the magnetic field B = " + vec(m.lorentz.magnetic) + " T on " + on + charge +
-                ", speed " + num(norm(s.velocity(b.i))) + " m/s)",
+    return {"the magnetic field B = " + vec(m.lorentz.magneticAt(s.position(b.i))) + " T on " + on +
+                charge + ", speed " + num(norm(s.velocity(b.i))) + " m/s)",
             "electric.B or the charges (charge.qbar, charge.rule) are extreme for this scenario"};
   case BodyForce::Source::Drag:
     return {"the gas drag on " + on + ", radius " + num(s.radius(b.i)) + " m, speed " +
