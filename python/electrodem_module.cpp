@@ -7,8 +7,11 @@
 #include "electrodem/integrate/integrator.hpp"
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/scenario.hpp"
+#include "electrodem/sim/deposit.hpp"
 #include "electrodem/sim/diagnose.hpp"
 #include "electrodem/sim/domain.hpp"
+#include "electrodem/sim/feed.hpp"
+#include "electrodem/sim/line_metrics.hpp"
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/sim/run.hpp"
 #include "electrodem/sim/system.hpp"
@@ -242,6 +245,36 @@ public:
     for (std::size_t k = 0; k < b.species.size(); ++k) speciesNames_.push_back(b.species[k].name);
     integ_ = b.makeIntegrator();
     sys_ = std::make_unique<System>(std::move(b.particles), b.species, b.model, b.neighbors);
+    // [[feed]] (issue 15): the run loop draws from them as the CLI's does.
+    for (const FeedParams& p : b.feeds) feeds_.emplace_back(p, sys_->forceField().species());
+    analysis_ = sc.analysis;
+    scenario_ = sc;
+    // The deposit metrics' nozzle axis and feed, as the CLI's (the initial state).
+    const ParticleStore& ps = sys_->particles();
+    initialFeed_.assign(speciesNames_.size(), 0.0);
+    Vec3 com;
+    double mass = 0.0;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      com += ps.mass(i) * ps.position(i);
+      mass += ps.mass(i);
+      initialFeed_[ps.species(i)] += ps.mass(i);
+    }
+    if (mass > 0.0) axisPoint_ = com / mass;
+  }
+
+  /// run.json's "deposit" object of the present state (docs/analysis.md), as JSON text.
+  std::string depositText() const { return depositJson(depositMetrics(), speciesNames_); }
+
+  /// run.json's "line" object of the present state (docs/printing.md), as JSON text; empty
+  /// when the scenario has no track ([analysis] line) or no wall.
+  std::string lineText() const {
+    const auto& walls = sys_->forceField().model().walls;
+    if (walls.empty()) return {};
+    const Wall& w = walls[std::min(analysis_.substrateWall, walls.size() - 1)];
+    const auto track = io::lineTrack(scenario_, w.plane.normal, sys_->time());
+    if (!track) return {};
+    return lineJson(
+        computeLine(depositMetrics(), sys_->particles(), *track, analysis_.lineOptions));
   }
 
   System& sys() { return *sys_; }
@@ -391,6 +424,7 @@ private:
     sched.outputInterval = frames ? interval : std::numeric_limits<double>::max();
     sched.seriesEvery = seriesEvery;
     sched.domain = domain_ ? &*domain_ : nullptr;
+    sched.feeds = feeds_.empty() ? nullptr : &feeds_;
     std::optional<py::error_already_set> interrupted;
     if (releaseGil)
       obs.stopRequested = [&interrupted, n = std::size_t{0}]() mutable {
@@ -429,6 +463,22 @@ private:
   std::string name_;
   double duration_ = 0.0, outputInterval_ = 0.0;
   std::optional<DomainBox> domain_; ///< the RunLoop's schedule points to it
+  std::vector<Feed> feeds_;         ///< [[feed]]; the schedule points to them
+  io::AnalysisSettings analysis_;
+  io::Scenario scenario_; ///< for the line track (io::lineTrack)
+  std::vector<double> initialFeed_;
+  std::optional<Vec3> axisPoint_;
+
+  DepositMetrics depositMetrics() const {
+    DepositOptions o;
+    o.cellSize = analysis_.cellSize;
+    o.substrateWall = analysis_.substrateWall;
+    o.axisPoint = axisPoint_;
+    DepositMetrics m = computeDeposit(*sys_, o);
+    if (domain_ && domain_->removes()) m.lost = counters().lost;
+    setFeed(m, fedMass(initialFeed_, feeds_));
+    return m;
+  }
   bool implicit_ = true;
   std::vector<std::string> speciesNames_;
   RunCounters counters_;
@@ -766,6 +816,22 @@ PYBIND11_MODULE(electrodem, m) {
            "the simulation) as a dict of NumPy arrays by column: step, t, dt, sweeps, error, "
            "restarts, ke_translational, ke_rotational, contacts, bonds, clusters, "
            "substrate_contacts, largest_eps, clusters_ge20, lost. Releases the GIL.")
+      .def(
+          "deposit",
+          [](const Simulation& s) {
+            return py::module_::import("json").attr("loads")(s.depositText());
+          },
+          "The deposit metrics of the current state as a dict: run.json's \"deposit\" object "
+          "(docs/analysis.md; SI units, NaN as None).")
+      .def(
+          "line",
+          [](const Simulation& s) -> py::object {
+            const std::string text = s.lineText();
+            if (text.empty()) return py::none();
+            return py::module_::import("json").attr("loads")(text);
+          },
+          "The printed-line metrics of the current state as a dict, run.json's \"line\" "
+          "object (docs/printing.md), or None when the scenario has no track ([analysis] line).")
       .def(
           "observe", [](const Simulation& s) { return observe(s.sys()); },
           "Observables of the current state (contacts, bonds, clusters, substrate contacts, "

@@ -170,3 +170,28 @@ def test_run_matches_the_cli_bit_for_bit(tmp_path, quickstart):
     assert (final[:, 6:9] == sim.velocities).all()
     assert (final[:, 9:12] == sim.spins).all()
     assert sim.observe().contacts == series[-1, 8]
+
+
+def test_a_print_feeds_and_measures_as_the_cli(tmp_path):
+    """A [[feed]] scenario feeds in a Simulation (it was ignored: no particle ever appeared),
+    and deposit() and line() are run.json's objects of electrodem.run at the same time."""
+    from conftest import SCENARIOS
+    import json
+
+    scenario = SCENARIOS / "print_line.toml"
+    over = {"scenario.duration": 0.3}
+    sim = ed.Simulation(scenario, overrides=over)
+    assert len(sim) == 0
+    sim.run()
+    assert len(sim) > 40  # 255 particles/s for 0.3 s, less what left the box
+    dep, line = sim.deposit(), sim.line()
+    assert dep["species"]["binder"]["feed_mass_kg"] > 0
+    assert line is not None and line["valid"] and line["width_m"] > 0
+    r = ed.run(scenario, out=tmp_path / "py", overrides=over, quiet=True)
+    assert r.ok
+    run_json = json.loads((tmp_path / "py" / "run.json").read_text())
+    assert dep == run_json["deposit"]
+    assert line == run_json["line"]
+    # Without a track (quickstart has no feed) line() is None; deposit() is still a dict.
+    q = ed.Simulation(SCENARIOS / "quickstart.toml", overrides={"scenario.duration": 0.01})
+    assert q.line() is None and q.deposit()["has_substrate"] in (True, False)

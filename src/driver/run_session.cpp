@@ -660,14 +660,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   }
   // The feed of the deposit metrics: the initial particles and what the [[feed]]s inserted
   // so far (per frame and at the end).
-  auto fedSoFar = [&] {
-    std::vector<double> fed = feedMass;
-    for (const Feed& f : feeds)
-      for (std::size_t m = 0; m < f.params().members.size(); ++m)
-        fed[f.params().members[m].species] +=
-            static_cast<double>(f.state().insertedBy[m]) * f.memberMass(m);
-    return fed;
-  };
+  auto fedSoFar = [&] { return fedMass(feedMass, feeds); };
   auto writeFrame = [&] {
     const StateAnalysis analysis = analyze(sys);
     const fs::path vtp = frames.write(sys, analysis);

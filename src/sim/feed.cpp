@@ -211,4 +211,12 @@ FeedBatch Feed::draw(double t0, double t1, const ParticleStore& existing,
   return out;
 }
 
+std::vector<double> fedMass(std::vector<double> initial, std::span<const Feed> feeds) {
+  for (const Feed& f : feeds)
+    for (std::size_t m = 0; m < f.params().members.size(); ++m)
+      initial.at(f.params().members[m].species) +=
+          static_cast<double>(f.state().insertedBy[m]) * f.memberMass(m);
+  return initial;
+}
+
 } // namespace electrodem

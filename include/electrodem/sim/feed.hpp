@@ -113,4 +113,8 @@ private:
   FeedState state_;
 };
 
+/// The feed of the deposit metrics (docs/analysis.md "Mass fractions"): per species the mass
+/// `initial` (of the run's initial particles) plus what `feeds` inserted so far.
+std::vector<double> fedMass(std::vector<double> initial, std::span<const Feed> feeds);
+
 } // namespace electrodem
