@@ -1,7 +1,11 @@
 // Cost of each force law on its own (issue #4): ns per pair for the contact laws (geometry
 // plus every contact term, as one force evaluation does it) and for the near-field law.
 #include "electrodem/force/contact_kernel.hpp"
+#include "electrodem/force/models/field_map.hpp"
+#include "electrodem/force/models/lorentz.hpp"
 #include "electrodem/force/models/near_field.hpp"
+
+#include <memory>
 
 #include <benchmark/benchmark.h>
 
@@ -86,3 +90,36 @@ void BM_NearFieldLaw(benchmark::State& state) {
 BENCHMARK(BM_NearFieldLaw);
 
 } // namespace
+
+// The external field's law per particle (issue 15, deliverable 5): 0 = the uniform E and B in
+// one region (the paper's case, the path of before separate regions), 1 = E and B in separate
+// regions, 2 = a 16^3 field map of E added to the uniform part (trilinear interpolation).
+void BM_LorentzLaw(benchmark::State& state) {
+  const auto pts = samples();
+  LorentzLaw law;
+  law.electric = {-100.0, 0.0, 0.0};
+  law.magnetic = {0.0, 0.0, 0.5};
+  const FieldRegion below = FieldRegion::belowX(2.0);
+  if (state.range(0) == 1)
+    law.setRegions(below, FieldRegion::box({-2.0, -2.0, -2.0}, {2.0, 2.0, 2.0}));
+  else
+    law.setRegion(below);
+  if (state.range(0) == 2) {
+    auto map = std::make_shared<FieldMap>();
+    map->origin = {-1.5, -1.5, -1.5};
+    map->spacing = {0.2, 0.2, 0.2};
+    map->dims = {16, 16, 16};
+    map->values.resize(16 * 16 * 16);
+    for (std::size_t i = 0; i < map->values.size(); ++i)
+      map->values[i] = {static_cast<double>(i % 7), static_cast<double>(i % 5), 1.0};
+    law.electricMap = map;
+  }
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const PairSample& p = pts[k++ & 1023];
+    const Vec3 f = law.force(1e-3, p.ri, p.vi);
+    benchmark::DoNotOptimize(f);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_LorentzLaw)->Arg(0)->Arg(1)->Arg(2);
