@@ -543,7 +543,7 @@ std::string depositCsvRow(double t, const DepositMetrics& m, std::span<const Spe
 std::string lineCsvHeader() {
   return "t,along_lo,along_hi,peak_height,width,left_edge,right_edge,centre_offset,"
          "mean_thickness,cross_section,overspray_fraction,ler_left,ler_right,ler,ler_3sigma,"
-         "centre_wander,slices,slices_used\n";
+         "centre_wander,slices,slices_used,thickness_cv\n";
 }
 
 std::string lineCsvRow(double t, const LineMetrics& m) {
@@ -558,6 +558,8 @@ std::string lineCsvRow(double t, const LineMetrics& m) {
   row += std::to_string(m.slices);
   row += ',';
   row += std::to_string(m.slicesUsed);
+  row += ',';
+  row += formatNumber(m.thicknessCv);
   row += '\n';
   return row;
 }
@@ -593,7 +595,7 @@ std::string lineJson(const LineMetrics& m) {
   field("direction", vec(m.along));
   field("across", vec(m.across));
   field("point_m", vec(m.origin));
-  const std::array<std::pair<const char*, double>, 22> numbers{{
+  const std::array<std::pair<const char*, double>, 23> numbers{{
       {"along_lo_m", m.sLo},
       {"along_hi_m", m.sHi},
       {"fraction", m.fraction},
@@ -606,6 +608,7 @@ std::string lineJson(const LineMetrics& m) {
       {"right_edge_m", m.rightEdge},
       {"centre_offset_m", m.centreOffset},
       {"mean_thickness_m", m.meanThickness},
+      {"thickness_cv", m.thicknessCv},
       {"cross_section_m2", m.crossSection},
       {"deposited_mass_kg", m.depositedMass},
       {"overspray_mass_kg", m.outsideMass},

@@ -2290,6 +2290,18 @@ std::optional<LineTrack> lineTrack(const Scenario& s, const Vec3& substrateNorma
       path.direction = f.direction;
       path.speed = f.pathSpeed;
       track = lineTrackOf(path, f.start, f.stop, t);
+    } else if (!track && f.path == "raster") {
+      // A raster patch is measured as one wide track along its passes (docs/printing.md "A
+      // raster patch"): the centre line halfway between the first and the last pass, the
+      // along range the length of a pass as far as the first pass has gone by t.
+      const Vec3 u = f.direction / norm(f.direction);
+      const Vec3 side = f.step - dot(f.step, u) * u;
+      const Vec3 v = side / norm(side);
+      const Vec3 centre = f.origin + (0.5 * static_cast<double>(f.passes - 1) * f.pitch) * v;
+      const double open = std::min(t, f.stop) - f.start;
+      const double done = open > 0.0 ? std::min(f.width, f.pathSpeed * open) : 0.0;
+      track = LineTrack{
+          .direction = u, .point = centre, .passed = std::make_pair(centre, centre + done * u)};
     }
   // "auto" with a feed moving normal to the substrate: no track (the reader refused "on").
   if (track && !given && !inSubstratePlane(track->direction, substrateNormal)) return std::nullopt;

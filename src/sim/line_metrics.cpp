@@ -78,7 +78,7 @@ LineMetrics computeLine(const DepositMetrics& m, const ParticleStore& particles,
   LineMetrics r;
   r.fraction = o.fraction;
   r.peak = r.peakW = r.leftEdge = r.rightEdge = r.width = r.centreOffset = kNaN;
-  r.meanThickness = r.crossSection = r.oversprayFraction = kNaN;
+  r.meanThickness = r.thicknessCv = r.crossSection = r.oversprayFraction = kNaN;
   r.lerLeft = r.lerRight = r.ler = r.ler3Sigma = r.centreWander = kNaN;
   if (!m.hasSubstrate) return r;
   const Vec3& n = m.planeNormal;
@@ -212,16 +212,19 @@ LineMetrics computeLine(const DepositMetrics& m, const ParticleStore& particles,
   r.centreOffset = 0.5 * (r.leftEdge + r.rightEdge);
   double inside = 0.0, all = 0.0;
   std::size_t inBins = 0;
+  std::vector<double> band;
   for (std::size_t k = 0; k < nb; ++k) {
     if (std::isnan(r.profileH[k])) continue;
     all += r.profileH[k] * b;
     if (r.profileW[k] >= r.leftEdge && r.profileW[k] <= r.rightEdge) {
       inside += r.profileH[k];
       ++inBins;
+      band.push_back(r.profileH[k]);
     }
   }
   r.crossSection = all;
   r.meanThickness = inBins > 0 ? inside / static_cast<double>(inBins) : kNaN;
+  r.thicknessCv = spread(band) / r.meanThickness;
 
   // Per slice: the mean height inside the band, and its own edges at the track's level
   // around its largest value inside the band (none: the slice does not reach the level).

@@ -101,6 +101,9 @@ n=${#last[@]}
 awk -v y="${last[$((n - 5))]}" -v z="${last[$((n - 4))]}" \
   'BEGIN { exit !((y - 0.7) ^ 2 < 1e-18 && (z + 0.15) ^ 2 < 1e-18) }' ||
   fail "print_raster: nozzle at y = ${last[$((n - 5))]}, z = ${last[$((n - 4))]}; expected 0.7, -0.15"
+# The patch is measured as one wide track along its passes (line = "auto"): line.csv, a width.
+[ -s "$out/raster/line.csv" ] && grep -q '"width_m": [0-9]' "$out/raster/run.json" ||
+  fail "print_raster: no line metrics of the patch"
 
 # A sweep of a print accepts the line metrics (and lost_far) as --metric before any point ran:
 # they are among the columns it expects of run.json (--emit runs nothing).

@@ -78,6 +78,7 @@ TEST(LineMetrics, RectangularRidgeWidthWithinOneBin) {
   EXPECT_NEAR(r.width, 0.41, 1e-12); // 41 cells: the crossings half-way to the 42nd and 43rd
   EXPECT_NEAR(r.centreOffset, 0.0, 1e-12);
   EXPECT_NEAR(r.meanThickness, H, 1e-12);
+  EXPECT_NEAR(r.thicknessCv, 0.0, 1e-12);          // equal heights across the band
   EXPECT_NEAR(r.crossSection, 41 * H * kH, 1e-12); // exactly the 41 bins of H
   // Straight edges: every slice has the same edges, the roughness is 0.
   ASSERT_GT(r.slices, 10u);
@@ -118,6 +119,29 @@ TEST(LineMetrics, GaussianWidthAnalytic) {
     // The cross-section sum h b is the midpoint rule of the Gaussian's integral
     // A sigma sqrt(2 pi), exact to far below 1e-9 for b = sigma / 10 (spectral accuracy).
     EXPECT_NEAR(r.crossSection, A * sigma * std::sqrt(2 * std::numbers::pi), 1e-9);
+    // The thickness CV over the band: the band holds the bins of centre |w| <= half, k b for
+    // |k| <= K = floor(half / b), whose sums are the midpoint rule over |w| <= a = (K + 1/2) b
+    // of the Gaussian and its square: mean A sigma sqrt(pi / 2) erf(a / (sigma sqrt 2)) / a,
+    // mean square A^2 sigma sqrt(pi) erf(a / sigma) / (2 a). The midpoint rule misses the
+    // mean by at most b^2 / 24 max|h''| and the variance, the mean of g = (h - mean)^2, by
+    // b^2 / 24 max|g''|, g'' = 2 h'^2 + 2 (h - mean) h''; the CV's error is half the
+    // variance's relative error (d cv / cv = d var / 2 var).
+    const double a = (std::floor(half / kH) + 0.5) * kH;
+    const double m1 =
+        A * sigma * std::sqrt(std::numbers::pi / 2) * std::erf(a / (sigma * std::sqrt(2.0))) / a;
+    const double m2 = A * A * sigma * std::sqrt(std::numbers::pi) * std::erf(a / sigma) / (2 * a);
+    const double var = m2 - m1 * m1, cv = std::sqrt(var) / m1;
+    double h2max = 0.0, g2max = 0.0;
+    for (double w = -a; w <= a; w += a / 200) {
+      const double g = A * std::exp(-w * w / (2 * sigma * sigma));
+      const double d1 = -w / (sigma * sigma) * g;
+      const double d2 = (w * w / std::pow(sigma, 4) - 1 / (sigma * sigma)) * g;
+      h2max = std::max(h2max, std::abs(d2));
+      g2max = std::max(g2max, std::abs(2 * d1 * d1 + 2 * (g - m1) * d2));
+    }
+    EXPECT_NEAR(r.meanThickness, m1, kH * kH / 24 * h2max) << "fraction " << fraction;
+    EXPECT_NEAR(r.thicknessCv, cv, kH * kH / 24 * g2max / (2 * var) * cv)
+        << "fraction " << fraction;
   }
 }
 
@@ -154,12 +178,8 @@ TEST(LineMetrics, OversprayFromParticleCentres) {
   const DepositMetrics base = makeDeposit(
       200, 120, -1.005, -0.605, [&](double, double v) { return std::abs(v) <= W / 2 ? 0.3 : 0.0; });
   SpeciesTable sp;
-  Species a, b;
-  a.name = "a";
-  b.name = "b";
-  b.density = 5000.0;
-  sp.add(a);
-  sp.add(b);
+  sp.add(Species{.name = "a"});
+  sp.add(Species{.name = "b", .density = 5000.0});
   ParticleStore ps;
   // v = 0 (inside), 0.3 (outside), -0.5 (outside), 0.2 (inside: the band is |v| <= 0.205),
   // and one in flight far outside.
@@ -291,6 +311,30 @@ std::string errorOf(const std::string& text, std::vector<std::string> overrides)
 }
 
 } // namespace
+
+// A raster feed is measured as one wide track along its passes: the centre line halfway
+// between the first and the last pass, the along range a pass's length as far as the first
+// pass has gone (docs/printing.md "A raster patch").
+TEST(LineMetrics, TrackOfARasterPatch) {
+  const Vec3 n{0.0, 0.0, 1.0};
+  const std::vector<std::string> raster{"feed[0].path=\"raster\"", "feed[0].step=[0.0, 1.0, 0.0]",
+                                        "feed[0].width=1.5",       "feed[0].pitch=0.2",
+                                        "feed[0].passes=4",        "feed[0].start=0.1"};
+  const io::Scenario s = io::parseScenario(kLineFeed, "in.toml", raster);
+  const auto half = io::lineTrack(s, n, 0.35); // 0.25 s of the first pass at 2 m/s: 0.5 m
+  ASSERT_TRUE(half && half->passed);
+  EXPECT_EQ(half->direction.x, 1.0);
+  // The centre line: y = (4 - 1) x 0.2 / 2 = 0.3 from the origin's.
+  EXPECT_NEAR(half->point.y, 0.3, 1e-15);
+  EXPECT_EQ(half->point.x, 0.0);
+  EXPECT_NEAR(half->passed->second.x - half->passed->first.x, 0.5, 1e-12);
+  const auto whole = io::lineTrack(s, n, 5.0); // past the first pass: its length
+  ASSERT_TRUE(whole && whole->passed);
+  EXPECT_NEAR(whole->passed->second.x - whole->passed->first.x, 1.5, 1e-12);
+  const auto before = io::lineTrack(s, n, 0.05); // before the feed opens: an empty range
+  ASSERT_TRUE(before && before->passed);
+  EXPECT_EQ(before->passed->first.x, before->passed->second.x);
+}
 
 // [analysis] line keys: "auto" takes the first line feed's track, the keys replace its
 // direction and point, "off" disables; the echo reads back; bad values are refused naming

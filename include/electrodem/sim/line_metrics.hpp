@@ -59,7 +59,10 @@ struct LineMetrics {
   /// between bin centres), its width and centre (the centre line's offset from `point`) [m].
   double leftEdge = 0.0, rightEdge = 0.0, width = 0.0, centreOffset = 0.0;
   double meanThickness = 0.0; ///< mean of h(w) over the bins inside the band [m]
-  double crossSection = 0.0;  ///< sum of h(w) dw over the whole profile [m^2]
+  /// Their population standard deviation / their mean: the cross-track non-uniformity (a
+  /// raster patch's pass ripple; a line's dome); NaN with fewer than two bins.
+  double thicknessCv = 0.0;
+  double crossSection = 0.0; ///< sum of h(w) dw over the whole profile [m^2]
   /// Per slice of the range: its centre s, the mean height inside the band, its edges and
   /// centre (NaN where the slice's profile does not reach the level) [m].
   std::vector<double> sliceS, sliceH, sliceLeft, sliceRight;
