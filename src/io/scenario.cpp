@@ -2358,6 +2358,16 @@ BuiltScenario buildModel(const Scenario& s) {
     b.neighbors.periodic.axes = s.domain->periodic;
     b.neighbors.periodic.lo = s.domain->lo;
     b.neighbors.periodic.hi = s.domain->hi;
+    // Boxes and meshes meet a sphere by its image nearest them (geometry/wall.hpp).
+    for (Wall& w : b.model.walls) {
+      if (w.shape == WallShape::Plane) continue;
+      const Vec3 lo = w.shape == WallShape::Box ? w.box.lo : w.mesh->lo();
+      const Vec3 hi = w.shape == WallShape::Box ? w.box.hi : w.mesh->hi();
+      w.imageCentre = 0.5 * (lo + hi);
+      const Vec3 l = s.domain->hi - s.domain->lo;
+      w.period = {s.domain->periodic[0] ? l.x : 0.0, s.domain->periodic[1] ? l.y : 0.0,
+                  s.domain->periodic[2] ? l.z : 0.0};
+    }
   }
   b.implicit = s.implicit;
   b.implicitParams = s.implicitParams;

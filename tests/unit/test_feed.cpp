@@ -564,3 +564,35 @@ TEST(LongPrint, FarRemovalNeedsAFeed) {
   VelocityVerlet integ(1e-4);
   EXPECT_THROW(RunLoop(r.sys, integ, sched, {}), InvalidArgument);
 }
+
+// A box crossing a periodic face acts on both sides of it (geometry/wall.hpp wallImage): a
+// sphere near y = lo meets the part of a pad beyond y = hi through its image one period up,
+// with exactly the geometry of that image (a translation by the period changes no bit of the
+// relative position here: 4 is a power of two and the coordinates are exact binary fractions).
+TEST(LongPrint, ABoxAcrossAPeriodicFaceActsOnBothSides) {
+  Wall w;
+  w.shape = WallShape::Box;
+  w.box = Box{{-1.0, 1.5, -1.0}, {0.0, 2.5, 1.0}}; // a pad whose top is x = 0, over y in [1.5, 2.5]
+  const Vec3 near{0.0625, -1.875, 0.25}, image = near + Vec3{0.0, 4.0, 0.0};
+  const double R = 0.125;
+  EXPECT_FALSE(touchesWall(near, R, w)); // no period: the pad is 3.375 m away along y
+  w.period = {0.0, 4.0, 0.0};            // the domain y in [-2, 2]
+  w.imageCentre = 0.5 * (w.box.lo + w.box.hi);
+  std::vector<ContactGeometry> got, want;
+  forEachWallContact(near, R, w, [&](const WallContact& c) { got.push_back(c.g); });
+  Wall plain = w;
+  plain.period = {};
+  forEachWallContact(image, R, plain, [&](const WallContact& c) { want.push_back(c.g); });
+  ASSERT_EQ(got.size(), 1u);
+  ASSERT_EQ(want.size(), 1u);
+  EXPECT_EQ(got[0].delta, want[0].delta);
+  EXPECT_EQ(got[0].delta, R - 0.0625); // on the pad's top face
+  EXPECT_TRUE(sameBits(got[0].n, want[0].n));
+  // A sphere in the middle of the period is far from every image.
+  EXPECT_FALSE(touchesWall({0.0625, 0.0, 0.25}, R, w));
+  // A plane ignores the period (it may not cut a periodic axis).
+  Wall plane;
+  plane.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}};
+  plane.period = {0.0, 4.0, 0.0};
+  EXPECT_TRUE(sameBits(wallImage(near, plane), near));
+}

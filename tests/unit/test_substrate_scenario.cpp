@@ -95,6 +95,20 @@ species = "a"
   EXPECT_EQ(once.find("shape = \"plane\""), std::string::npos); // planes echo as before
   EXPECT_NE(once.find("shape = \"mesh\""), std::string::npos);
   EXPECT_EQ(resolvedToml(parseScenario(once, (dir / "r.toml").string())), once);
+  // No periodic domain: no period, every wall meets a sphere where it is.
+  for (const Wall& w : b.model.walls) EXPECT_EQ(w.period, Vec3{});
+  // Periodic along y and z: the box and the mesh get the periods and their bounding-box
+  // centres (geometry/wall.hpp wallImage), the plane none.
+  const BuiltScenario p = buildModel(parseScenario(
+      text +
+          "\n[domain]\nlo = [-3.0, -1.0, -2.0]\nhi = [1.0, 1.0, 2.0]\nperiodic = [\"y\", \"z\"]\n",
+      (dir / "in.toml").string()));
+  EXPECT_EQ(p.model.walls[0].period, Vec3{});
+  EXPECT_EQ(p.model.walls[1].period, (Vec3{0.0, 2.0, 4.0}));
+  EXPECT_EQ(p.model.walls[1].imageCentre, (Vec3{-1.9, 0.0, 0.0}));
+  EXPECT_EQ(p.model.walls[2].period, (Vec3{0.0, 2.0, 4.0}));
+  EXPECT_EQ(p.model.walls[2].imageCentre,
+            0.5 * (p.model.walls[2].mesh->lo() + p.model.walls[2].mesh->hi()));
 }
 
 TEST(SubstrateScenario, BadWallsGiveClearErrors) {

@@ -4,6 +4,7 @@
 #include "electrodem/geometry/contact_geometry.hpp"
 #include "electrodem/geometry/shapes.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 
@@ -21,7 +22,27 @@ struct Wall {
   WallShape shape = WallShape::Plane;
   Box box{};
   std::shared_ptr<const TriangleMesh> mesh{}; ///< shared: copies of a model share the mesh
+  /// A box or a mesh in a periodic domain (issue 15, docs/substrates.md): the period along
+  /// each periodic axis (0: none). A sphere meets the shape by the image of its centre
+  /// nearest the shape's bounding-box centre `imageCentre` along those axes, so a pad or a
+  /// trench that crosses a periodic face acts on both sides of it (with the same wall history
+  /// key: a sliding contact keeps its spring across the face). Planes need none (they may
+  /// not cut a periodic axis).
+  Vec3 period{};
+  Vec3 imageCentre{};
 };
+
+/// The image of r along the wall's periodic axes nearest its shape's centre (r itself for a
+/// plane or a non-periodic domain: the same bits as without periodic walls).
+inline Vec3 wallImage(const Vec3& r, const Wall& w) {
+  if (w.shape == WallShape::Plane || (w.period.x == 0.0 && w.period.y == 0.0 && w.period.z == 0.0))
+    return r;
+  Vec3 s = r;
+  if (w.period.x > 0.0) s.x -= w.period.x * std::round((r.x - w.imageCentre.x) / w.period.x);
+  if (w.period.y > 0.0) s.y -= w.period.y * std::round((r.y - w.imageCentre.y) / w.period.y);
+  if (w.period.z > 0.0) s.z -= w.period.z * std::round((r.z - w.imageCentre.z) / w.period.z);
+  return s;
+}
 
 /// Calls f(const WallContact&) for each contact of sphere (r, R) with the wall: one for a
 /// plane or a box, for a mesh one per touched feature (TriangleMesh::contacts). A switch on
@@ -29,16 +50,19 @@ struct Wall {
 template <class F>
 void forEachWallContact(const Vec3& r, double R, const Wall& w, F&& f) {
   switch (w.shape) {
-  case WallShape::Plane:
+  case WallShape::Plane: {
+    const WallContact c{planeGeometry(r, R, w.plane), 0};
+    if (c.g.touching) f(c);
+    return;
+  }
   case WallShape::Box: {
-    const WallContact c{
-        w.shape == WallShape::Plane ? planeGeometry(r, R, w.plane) : boxGeometry(r, R, w.box), 0};
+    const WallContact c{boxGeometry(wallImage(r, w), R, w.box), 0};
     if (c.g.touching) f(c);
     return;
   }
   case WallShape::Mesh: {
     WallContacts cs;
-    w.mesh->contacts(r, R, cs);
+    w.mesh->contacts(wallImage(r, w), R, cs);
     for (const WallContact& c : cs.view()) f(c);
     return;
   }
