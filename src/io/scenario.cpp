@@ -2311,6 +2311,19 @@ std::optional<LineTrack> lineTrack(const Scenario& s, const Vec3& substrateNorma
   }
   if (given) track->direction = a.lineDirection;
   if (a.linePoint) track->point = *a.linePoint;
+  // A track along a periodic axis that the nozzle has covered for a whole period (a long print,
+  // docs/printing.md): the deposit is wrapped into the box, so the range is the covered cells'
+  // extent (the whole period) rather than the nozzle's unwrapped one.
+  if (track->passed && s.domain && s.domain->anyPeriodic()) {
+    const Vec3 d = track->direction / norm(track->direction);
+    const double c[3] = {d.x, d.y, d.z};
+    const Vec3 l = s.domain->hi - s.domain->lo;
+    const double len[3] = {l.x, l.y, l.z};
+    const double covered = norm(track->passed->second - track->passed->first);
+    for (std::size_t k = 0; k < 3; ++k)
+      if (s.domain->periodic[k] && std::abs(c[k]) > 1.0 - 1e-12 && covered >= len[k])
+        track->passed.reset();
+  }
   return track;
 }
 

@@ -336,6 +336,21 @@ TEST(LineMetrics, TrackOfARasterPatch) {
   EXPECT_EQ(before->passed->first.x, before->passed->second.x);
 }
 
+// A line along a periodic axis: once the nozzle has covered a whole period the deposit is
+// wrapped round the box, and the range is the covered cells' extent (no `passed`).
+TEST(LineMetrics, TrackAlongAPeriodicAxis) {
+  const Vec3 n{0.0, 0.0, 1.0};
+  const io::Scenario s = io::parseScenario(
+      kLineFeed + "\n[domain]\nlo = [-1.0, -1.0, -0.5]\nhi = [1.0, 1.0, 2.0]\nperiodic = [\"x\"]\n",
+      "in.toml");
+  const auto early = io::lineTrack(s, n, 0.5); // 1 m of the 2 m period
+  ASSERT_TRUE(early && early->passed);
+  EXPECT_NEAR(early->passed->second.x, 1.0, 1e-12);
+  const auto late = io::lineTrack(s, n, 1.0); // 2 m: the whole period
+  ASSERT_TRUE(late);
+  EXPECT_FALSE(late->passed);
+}
+
 // [analysis] line keys: "auto" takes the first line feed's track, the keys replace its
 // direction and point, "off" disables; the echo reads back; bad values are refused naming
 // the key.
