@@ -127,27 +127,19 @@ for f in final.csv timeseries.csv; do
 done
 
 # Bad input: exit 2, the key named.
-set +e
-msg=$("$bin" check "$scenarios/print_line.toml" --set 'feed[0].cone_angle=120' 2>&1)
-rc=$?
-set -e
-[ "$rc" -eq 2 ] || fail "cone_angle = 120: exit $rc, expected 2"
-grep -q "feed\[0\].cone_angle" <<<"$msg" || fail "cone_angle = 120: message names no key: $msg"
-set +e
-msg=$("$bin" check "$scenarios/quickstart.toml" --set domain.far_distance=1.0 2>&1)
-rc=$?
-set -e
-[ "$rc" -eq 2 ] || fail "far_distance without a feed: exit $rc, expected 2"
-grep -q "far_distance" <<<"$msg" || fail "far_distance without a feed: message names no key: $msg"
+# refused WHAT PATTERN SCENARIO OVERRIDE: `check` exits 2 with a message matching PATTERN.
+refused() {
+  local msg rc
+  set +e
+  msg=$("$bin" check "$3" --set "$4" 2>&1)
+  rc=$?
+  set -e
+  [ "$rc" -eq 2 ] || fail "$1: exit $rc, expected 2: $msg"
+  grep -q "$2" <<<"$msg" || fail "$1: the message does not name it: $msg"
+}
+refused "cone_angle = 120" 'feed\[0\].cone_angle' "$scenarios/print_line.toml" 'feed[0].cone_angle=120'
+refused "far_distance without a feed" far_distance "$scenarios/quickstart.toml" domain.far_distance=1.0
 # The line keys: a fraction out of range, "on" without a track.
-set +e
-msg=$("$bin" check "$scenarios/print_line.toml" --set analysis.line_fraction=1.5 2>&1)
-rc=$?
-set -e
-[ "$rc" -eq 2 ] && grep -q "analysis.line_fraction" <<<"$msg" || fail "line_fraction = 1.5: $rc $msg"
-set +e
-msg=$("$bin" check "$scenarios/quickstart.toml" --set 'analysis.line="on"' 2>&1)
-rc=$?
-set -e
-[ "$rc" -eq 2 ] && grep -q "analysis.line: no track" <<<"$msg" || fail "line = on without a feed: $rc $msg"
+refused "line_fraction = 1.5" analysis.line_fraction "$scenarios/print_line.toml" analysis.line_fraction=1.5
+refused "line = on without a feed" "analysis.line: no track" "$scenarios/quickstart.toml" 'analysis.line="on"'
 echo "feed: ok"

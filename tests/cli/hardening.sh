@@ -107,15 +107,24 @@ name = "a"
 [particles]
 csv = "csvrun.csv"
 EOF
-printf 'x,y,z,radius,species\n0,0,0,0.1,a\n0,0.5,0,0.1,a\n' >csvrun.csv
-"$bin" run csvrun.toml -q --out csvrun --checkpoint-every 0.05s >/dev/null 2>&1
-rm -f csvrun/checkpoints/checkpoint_000000000801.edc
-printf 'x,y,z,radius,species\n0,0,0,0.1,a\n0,0.6,0,0.1,a\n' >csvrun.csv # same length
-msg=$("$bin" run --resume csvrun -q 2>&1 >/dev/null)
-expect "resume with a changed particles.csv" $? 2 "$msg" "particles.csv $out/csvrun.csv changed since the run started"
-printf 'x,y,z,radius,species\n0,0,0,0.1,a\n0,0.5,0,0.1,a\n' >csvrun.csv # as the run read it
-msg=$("$bin" run --resume csvrun -q 2>&1 >/dev/null)
-expect "resume with particles.csv as it was" $? 0 "$msg"
+# inputChangeRefused NAME WHAT KEY WRITE CHANGED ORIGINAL: runs NAME.toml with checkpoints
+# (its input written by `WRITE ORIGINAL`), drops the newest checkpoint, rewrites the input with
+# `WRITE CHANGED` (same length): the resume is refused naming KEY; with the input as it was
+# it succeeds.
+inputChangeRefused() {
+  local name="$1" what="$2" key="$3" write="$4" changed="$5" original="$6" last
+  "$write" "$original"
+  "$bin" run "$name.toml" -q --out "$name" --checkpoint-every 0.05s >/dev/null 2>&1
+  last=$(ls "$name"/checkpoints/*.edc | LC_ALL=C sort | tail -n 1) && rm -f "$last"
+  "$write" "$changed"
+  msg=$("$bin" run --resume "$name" -q 2>&1 >/dev/null)
+  expect "resume with a changed $what" $? 2 "$msg" "$key changed since the run started"
+  "$write" "$original"
+  msg=$("$bin" run --resume "$name" -q 2>&1 >/dev/null)
+  expect "resume with the $what as it was" $? 0 "$msg"
+}
+csvfile() { printf 'x,y,z,radius,species\n0,0,0,0.1,a\n0,%s,0,0.1,a\n' "$1" >csvrun.csv; }
+inputChangeRefused csvrun "particles.csv" "particles.csv $out/csvrun.csv" csvfile 0.6 0.5
 
 # The same for a mesh wall's STL file (docs/substrates.md): its digest is a recorded input.
 cat >meshrun.toml <<'EOF'
@@ -138,15 +147,7 @@ file = "meshrun.stl"
 species = "a"
 EOF
 stl() { printf 'solid t\nfacet normal 1 0 0\nouter loop\nvertex -4 -1 -1\nvertex -4 1 -1\nvertex -4 0 %s\nendloop\nendfacet\nendsolid t\n' "$1" >meshrun.stl; }
-stl 1
-"$bin" run meshrun.toml -q --out meshrun --checkpoint-every 0.05s >/dev/null 2>&1
-rm -f meshrun/checkpoints/checkpoint_000000000801.edc
-stl 2 # same length
-msg=$("$bin" run --resume meshrun -q 2>&1 >/dev/null)
-expect "resume with a changed STL file" $? 2 "$msg" "walls[1].file $out/meshrun.stl changed since the run started"
-stl 1
-msg=$("$bin" run --resume meshrun -q 2>&1 >/dev/null)
-expect "resume with the STL file as it was" $? 0 "$msg"
+inputChangeRefused meshrun "STL file" "walls[1].file $out/meshrun.stl" stl 2 1
 
 # The same for a field map (docs/fields.md): electric.E_map's digest is a recorded input.
 cat >maprun.toml <<'EOF'
@@ -164,15 +165,7 @@ species = "a"
 E_map = "maprun.csv"
 EOF
 fieldcsv() { printf 'x,y,z,Ex,Ey,Ez\n-1,-1,-1,%s,0,0\n1,-1,-1,1,0,0\n-1,1,-1,1,0,0\n1,1,-1,1,0,0\n-1,-1,1,1,0,0\n1,-1,1,1,0,0\n-1,1,1,1,0,0\n1,1,1,1,0,0\n' "$1" >maprun.csv; }
-fieldcsv 1
-"$bin" run maprun.toml -q --out maprun --checkpoint-every 0.05s >/dev/null 2>&1
-last=$(ls maprun/checkpoints/*.edc | LC_ALL=C sort | tail -n 1) && rm -f "$last" # resume from the one before
-fieldcsv 2 # same length
-msg=$("$bin" run --resume maprun -q 2>&1 >/dev/null)
-expect "resume with a changed field map" $? 2 "$msg" "electric.E_map $out/maprun.csv changed since the run started"
-fieldcsv 1
-msg=$("$bin" run --resume maprun -q 2>&1 >/dev/null)
-expect "resume with the field map as it was" $? 0 "$msg"
+inputChangeRefused maprun "field map" "electric.E_map $out/maprun.csv" fieldcsv 2 1
 
 # 6. SIGINT and SIGTERM from the first instant: during a long random packing (200000 spheres
 # near jamming: minutes) the process ends at once with 130 / 143.
