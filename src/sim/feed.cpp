@@ -2,6 +2,7 @@
 #include "electrodem/sim/feed.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/core/splitmix.hpp"
 #include "electrodem/state/species.hpp"
 
 #include <algorithm>
@@ -80,11 +81,7 @@ void Feed::restore(const FeedState& st) {
 }
 
 double Feed::uniform() {
-  std::uint64_t z = (state_.rng += 0x9e3779b97f4a7c15ull);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  z ^= z >> 31;
-  return static_cast<double>(z >> 11) * 0x1.0p-53;
+  return splitmixUniform(state_.rng += 0x9e3779b97f4a7c15ull);
 }
 
 Vec3 Feed::exitPoint() {

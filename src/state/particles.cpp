@@ -1,6 +1,7 @@
 #include "electrodem/state/particles.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/core/splitmix.hpp"
 #include "electrodem/state/species.hpp"
 
 #include <cmath>
@@ -158,11 +159,7 @@ double chargeFor(const ChargeLaw& law, double radius, double mass, double u1, do
 double counterUniform(std::uint64_t seed, std::uint64_t id, unsigned k) {
   // splitmix64 of the counter (id, k) in the stream of the mixed seed (a different constant
   // from the feeds' mixing, so that the two streams are unrelated).
-  std::uint64_t z = seed * 0x9fb21c651e98df25ull + (2 * id + k + 1) * 0x9e3779b97f4a7c15ull;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  z ^= z >> 31;
-  return static_cast<double>(z >> 11) * 0x1.0p-53; // 53 bits: [0, 1)
+  return splitmixUniform(seed * 0x9fb21c651e98df25ull + (2 * id + k + 1) * 0x9e3779b97f4a7c15ull);
 }
 
 void assignCharges(ParticleStore& s, const std::vector<ChargeLaw>& laws, std::uint64_t seed) {
