@@ -888,24 +888,29 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     // The plots of the time series (issue 14): dt against t as the paper's Fig. 13, and the
     // kinetic energies; each its own attempt.
     const SeriesColumns cols = seriesColumns(series.content());
-    attempt([&] {
-      const std::array curves{render::Curve{.y = cols.dt, .label = "dt"}};
-      render::writeLinePlot(
-          cols.t, curves,
-          render::LinePlot{
-              .title = b.name + ": time step", .xLabel = "t [s]", .yLabel = "dt [s]", .logY = true},
-          out / "timestep.png");
-    });
-    attempt([&] {
-      const std::array curves{render::Curve{.y = cols.keTranslational, .label = "translational"},
-                              render::Curve{.y = cols.keRotational, .label = "rotational"}};
-      render::writeLinePlot(cols.t, curves,
-                            render::LinePlot{.title = b.name + ": kinetic energy",
-                                             .xLabel = "t [s]",
-                                             .yLabel = "kinetic energy [J]",
-                                             .logY = false},
-                            out / "energy.png");
-    });
+    // A run that failed or stopped before its first series row has nothing to plot (no file,
+    // as height_map.png without a deposit; not an output error).
+    if (!cols.t.empty()) {
+      attempt([&] {
+        const std::array curves{render::Curve{.y = cols.dt, .label = "dt"}};
+        render::writeLinePlot(cols.t, curves,
+                              render::LinePlot{.title = b.name + ": time step",
+                                               .xLabel = "t [s]",
+                                               .yLabel = "dt [s]",
+                                               .logY = true},
+                              out / "timestep.png");
+      });
+      attempt([&] {
+        const std::array curves{render::Curve{.y = cols.keTranslational, .label = "translational"},
+                                render::Curve{.y = cols.keRotational, .label = "rotational"}};
+        render::writeLinePlot(cols.t, curves,
+                              render::LinePlot{.title = b.name + ": kinetic energy",
+                                               .xLabel = "t [s]",
+                                               .yLabel = "kinetic energy [J]",
+                                               .logY = false},
+                              out / "energy.png");
+      });
+    }
     if (!pictures.empty())
       attempt([&] { render::writeMontage(pictures, pictureTimes, out / "montage.png", 4, 0.5); });
     if (!failed.empty()) {

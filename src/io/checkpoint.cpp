@@ -315,7 +315,8 @@ Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name) {
   // checkpoints come from runs with (C.5), which keeps none.
   if (version >= 3) s.integrator.controllerMemory = p.f64();
   // Version 4 adds the particle ids and image counts (before: every particle of the scenario,
-  // ids = indices, images 0: restore() takes empty ids so) and the lost particles.
+  // ids = indices, images 0: restore() takes idsRecorded = false so) and the lost particles.
+  s.idsRecorded = version >= 4;
   if (version >= 4) {
     s.ids = p.u64s();
     s.images = p.images();

@@ -145,10 +145,30 @@ double safeNorm(const Vec3& v) {
   return big * norm(Vec3{v.x / big, v.y / big, v.z / big});
 }
 
+/// The largest |E| a particle can meet where the electric field acts: the uniform part plus
+/// the largest value of the map (a bound: both at their largest at one point).
+double strongestElectricField(const LorentzLaw& l) {
+  double e = safeNorm(l.electric);
+  if (l.electricMap) {
+    double m = 0.0;
+    for (const Vec3& v : l.electricMap->values) m = std::max(m, safeNorm(v));
+    e += m;
+  }
+  return e;
+}
+
 /// The body force or field that gives a particle the most acceleration beyond what a step
 /// of `step` can carry (a step^2 > the smallest radius), non-finite ones first; none when
 /// every one is within it. Particles whose state is already non-finite are left out (the
 /// findings name them).
+///
+/// The forces that depend on the speed (gas drag, q v x B) are named only when no force
+/// independent of it is excessive: an absurd speed is the consequence of an absurd force,
+/// and a particle driven to its terminal speed by a charge of 1e30 C feels as much drag as
+/// field. When no force independent of the speed acts now, the electric field where it acts
+/// is tried on the particles outside its region: a failed step's trial positions are undone,
+/// so a particle that failed on entering the region is found just outside it, and one the
+/// field flung out of it is found beyond it.
 std::optional<BodyForce> excessiveBodyForce(const System& sys, double step) {
   const ParticleStore& s = sys.particles();
   const ForceModel& m = sys.forceField().model();
@@ -161,14 +181,22 @@ std::optional<BodyForce> excessiveBodyForce(const System& sys, double step) {
     return isFinite(s.position(i)) && isFinite(s.velocity(i)) && s.mass(i) > 0.0 &&
            std::isfinite(s.mass(i));
   };
-  std::optional<BodyForce> worst;
-  auto consider = [&](std::size_t i, std::size_t j, BodyForce::Source src, double force) {
+  std::optional<BodyForce> worst, worstOfSpeed; // independent of the speed, and of it
+  auto consider = [&](std::size_t i, std::size_t j, BodyForce::Source src, double force,
+                      bool whereItActs = false) {
     const double a = force / s.mass(i);
     const bool finite = std::isfinite(force) && std::isfinite(a);
     if (finite && !(a > limit)) return;
-    if (worst && !std::isfinite(worst->acceleration)) return; // the first non-finite stays
-    if (!worst || !finite || a > worst->acceleration)
-      worst = BodyForce{.i = i, .j = j, .source = src, .force = force, .acceleration = a};
+    const bool ofSpeed = src == BodyForce::Source::Drag || src == BodyForce::Source::Magnetic;
+    std::optional<BodyForce>& w = ofSpeed ? worstOfSpeed : worst;
+    if (w && !std::isfinite(w->acceleration)) return; // the first non-finite stays
+    if (!w || !finite || a > w->acceleration)
+      w = BodyForce{.i = i,
+                    .j = j,
+                    .source = src,
+                    .force = force,
+                    .acceleration = a,
+                    .whereItActs = whereItActs};
   };
   using Source = BodyForce::Source;
   for (std::size_t i = 0; i < s.size(); ++i) {
@@ -193,7 +221,14 @@ std::optional<BodyForce> excessiveBodyForce(const System& sys, double step) {
       consider(i, j, Source::NearField, f);
       consider(j, i, Source::NearField, f);
     });
-  return worst;
+  if (!worst) {
+    const double e = strongestElectricField(m.lorentz);
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (usable(i) && s.charge(i) != 0.0 && e > 0.0 &&
+          !m.lorentz.electricRegion.contains(s.position(i)))
+        consider(i, i, Source::Electric, std::abs(s.charge(i)) * e, true);
+  }
+  return worst ? worst : worstOfSpeed;
 }
 
 /// What gives particle b.i its acceleration, with the numbers, and what to change.
@@ -207,10 +242,18 @@ std::pair<std::string, std::string> describe(const BodyForce& b, const System& s
     return {"gravity g = " + vec(m.gravity.g) + " m/s^2 on " + on + ")",
             "gravity.g or the density of the species is extreme for this scenario"};
   case BodyForce::Source::Electric:
+    if (b.whereItActs) // the particle is outside the region: the field it is about to meet
+      return {"the electric field where it acts (|E| up to " +
+                  num(strongestElectricField(m.lorentz)) + " N/C" +
+                  (m.lorentz.electricMap ? ": electric.E plus its map" : "") + ") on " + on +
+                  charge + ", outside the field's region at " + vec(s.position(b.i)) + " m)",
+              "electric.E, its map or the charges (charge.qbar, charge.rule) are extreme for "
+              "this scenario"};
     // The field where the particle is: the uniform E plus the map's value (docs/fields.md).
     return {"the electric field E = " + vec(m.lorentz.electricAt(s.position(b.i))) + " N/C on " +
                 on + charge + ")",
-            "electric.E or the charges (charge.qbar, charge.rule) are extreme for this scenario"};
+            "electric.E, its map or the charges (charge.qbar, charge.rule) are extreme for this "
+            "scenario"};
   case BodyForce::Source::Magnetic:
     return {"the magnetic field B = " + vec(m.lorentz.magneticAt(s.position(b.i))) + " T on " + on +
                 charge + ", speed " + num(norm(s.velocity(b.i))) + " m/s)",
@@ -270,6 +313,29 @@ std::string idList(const std::vector<NonFiniteParticle>& v, const ParticleStore&
   return out;
 }
 
+/// What an excessive body force is (a finding) and the likely-cause sentence it gives.
+std::pair<std::string, std::string> bodyForceTexts(const BodyForce& b, const System& sys,
+                                                   double step) {
+  const ParticleStore& s = sys.particles();
+  const auto [what, hint] = describe(b, sys);
+  double rmin = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (s.radius(i) > 0.0) rmin = std::min(rmin, s.radius(i));
+  const std::string gives = b.whereItActs ? " would give " : " gives ";
+  if (!std::isfinite(b.acceleration))
+    return {what + " is a force that is not finite (" + num(b.force) + " N)",
+            what + gives + "a force that is not finite (" + num(b.force) + " N): " + hint + "."};
+  return {what + gives + "an acceleration of " + num(b.acceleration) + " m/s^2",
+          what + gives + "an acceleration of " + num(b.acceleration) +
+              " m/s^2, which moves a particle farther than the smallest radius (" + num(rmin) +
+              " m) within a step of " + num(step) +
+              " s (a dt^2 = " + num(b.acceleration * step * step) + " m): " + hint + "."};
+}
+
+double stepOr(double dt) {
+  return dt > 0.0 ? dt : StepControlParams{}.dtMin;
+}
+
 } // namespace
 
 void checkDomain(const System& sys, const DomainBox& box) {
@@ -305,7 +371,7 @@ Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain,
     }
   }
   if (domain) d.outside = firstOutside(s, *domain);
-  const double step = dt > 0.0 ? dt : StepControlParams{}.dtMin;
+  const double step = stepOr(dt);
   d.bodyForce = excessiveBodyForce(sys, step);
   particleOverlaps(s, d.overlaps, d.nextContact);
   wallOverlaps(sys, d.overlaps, d.nextContact);
@@ -334,23 +400,9 @@ Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain,
                                    num(d.fastestSpeed), " m/s"));
   std::string bodyCause;
   if (d.bodyForce) {
-    const BodyForce& b = *d.bodyForce;
-    const auto [what, hint] = describe(b, sys);
-    double rmin = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < s.size(); ++i)
-      if (s.radius(i) > 0.0) rmin = std::min(rmin, s.radius(i));
-    if (!std::isfinite(b.acceleration)) {
-      parts.insert(parts.begin(), what + " is a force that is not finite (" + num(b.force) + " N)");
-      bodyCause =
-          what + " gives a force that is not finite (" + num(b.force) + " N): " + hint + ".";
-    } else {
-      parts.insert(parts.begin(),
-                   what + " gives an acceleration of " + num(b.acceleration) + " m/s^2");
-      bodyCause = what + " gives an acceleration of " + num(b.acceleration) +
-                  " m/s^2, which moves a particle farther than the smallest radius (" + num(rmin) +
-                  " m) within a step of " + num(step) +
-                  " s (a dt^2 = " + num(b.acceleration * step * step) + " m): " + hint + ".";
-    }
+    const auto [finding, cause] = bodyForceTexts(*d.bodyForce, sys, step);
+    parts.insert(parts.begin(), finding);
+    bodyCause = cause;
   }
   for (std::size_t k = 0; k < parts.size(); ++k) d.findings += (k ? "; " : "") + parts[k];
 
@@ -404,6 +456,17 @@ Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain,
     break;
   }
   return d;
+}
+
+void rankAtLastGoodState(Diagnosis& d, const System& kept, double dt) {
+  const double step = stepOr(dt);
+  const std::optional<BodyForce> b = excessiveBodyForce(kept, step);
+  if (!b) return;
+  d.bodyForce = b;
+  d.bodyForceAtKept = true;
+  d.cause = (d.kind == FailureKind::NonFinite ? "a force became NaN or infinite: " : "") +
+            ("at the last good state (t = " + num(kept.time()) + " s) ") +
+            bodyForceTexts(*b, kept, step).second;
 }
 
 std::string failureReport(const Diagnosis& d, const std::string& solverMessage) {

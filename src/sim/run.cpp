@@ -216,16 +216,18 @@ RunLoop::Outcome RunLoop::advance() {
     }
   } catch (const SolverError& e) {
     // What the state shows where the failure left it, then back to the kept state.
-    Failure f{diagnose(sys_, e.kind(), schedule_.domain, integ_.currentDt()), {}, false};
-    f.report = failureReport(f.diagnosis, e.what());
+    const double dt = integ_.currentDt();
+    Failure f{diagnose(sys_, e.kind(), schedule_.domain, dt), {}, false};
     if (lastGood_) { // back to the kept state, its counters and the observers' mark
       restore(lastGood_->state, sys_, integ_);
+      rankAtLastGoodState(f.diagnosis, sys_, dt);
       counters_ = lastGood_->counters;
       for (std::size_t k = 0; k < lastGood_->feeds.size(); ++k)
         (*schedule_.feeds)[k].restore(lastGood_->feeds[k]);
       if (obs_.rewound) obs_.rewound(lastGood_->mark, counters_);
       f.restoredKept = true;
     }
+    f.report = failureReport(f.diagnosis, e.what());
     failure_ = std::move(f);
     return Outcome::Failed;
   } catch (const StopRequested&) {

@@ -63,7 +63,7 @@ Snapshot capture(const System& sys, const Integrator& integ) {
 
 void restore(const Snapshot& snap, System& sys, Integrator& integ) {
   ParticleStore& s = sys.particles();
-  if (!snap.ids.empty()) {
+  if (snap.idsRecorded) {
     require(snap.images.size() == snap.ids.size(), "snapshot image count", snap.images.size(),
             detail::concat("the snapshot's id count ", snap.ids.size()).c_str());
     // The particles of sys the snapshot no longer holds: its ids are sys's in order, with
@@ -98,7 +98,9 @@ void restore(const Snapshot& snap, System& sys, Integrator& integ) {
       addParticles(sys, integ, specs, std::span<const std::uint64_t>(snap.ids).subspan(k, extra));
     }
   }
-  if (snap.nextId > 0) s.setNextId(snap.nextId);
+  // 0 is also "not recorded" (format 4 and before), except when no particle is left: then it
+  // is the truth (a print's first state), and the ids the feed gave since are given again.
+  if (snap.nextId > 0 || s.size() == 0) s.setNextId(snap.nextId);
   const std::size_t n = s.size();
   require(snap.positions.size() == n && snap.velocities.size() == n &&
               snap.angularVelocities.size() == n,

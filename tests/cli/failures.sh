@@ -188,4 +188,55 @@ set -e
 has "file size limit (png)" "output error: cannot write '$out/fullpng/frames/frame_0000.png'"
 complete "$out/fullpng" "file size limit (png)"
 [ ! -e "$out/fullpng/frames/frame_0000.png" ] || fail "file size limit (png): a partial PNG is left"
+# 6. A numerical failure in a print, whose particles come from a feed and leave at the box: the
+#    last good state (with another particle count than the failed one) is kept and reported as
+#    for any other run: exit 3, the report, the frame, the checkpoint, final.csv and run.json.
+#    The cause is ranked at that state: the field the particles were about to enter.
+print="$scenarios/print_line.toml"
+runs "$out/print_region" "$print" --set scenario.duration=0.4 --set 'electric.E=[1e300,0,0]' \
+  --set electric.x0=-1.4
+[ "$rc" -eq 3 ] || fail "print, extreme field in a region: exit $rc, expected 3: $msg"
+kept "$out/print_region" "print, extreme field in a region"
+has "print, extreme field in a region" "Likely cause: at the last good state (t = "
+has "print, extreme field in a region" "the electric field where it acts (|E| up to 1e+300 N/C)"
+! grep -qF "output error" <<<"$msg" || fail "print, extreme field in a region: an output error: $msg"
+# The first fed particle fails at once: the kept state is the print's first, with no particle.
+first_particle() { # first_particle DIR WHAT
+  [ "$rc" -eq 3 ] || fail "$2: exit $rc, expected 3: $msg"
+  has "$2" "Kept the last saved good state (saved every 50 steps and at each frame), t = 0 s"
+  ! grep -qF "output error" <<<"$msg" || fail "$2: an output error: $msg"
+  ls "$1"/checkpoints/checkpoint_*.edc >/dev/null 2>&1 || fail "$2: no checkpoint"
+  [ "$(wc -l <"$1/final.csv")" -eq 1 ] || fail "$2: final.csv should hold the header only"
+  grep -q '"exit_code": 3' "$1/run.json" || fail "$2: run.json lacks exit code 3"
+  local again rc2
+  set +e
+  again=$("$bin" run --resume "$1" -q 2>&1 >/dev/null)
+  rc2=$?
+  set -e
+  [ "$rc2" -eq 3 ] || fail "$2: --resume from the kept checkpoint: exit $rc2, expected 3: $again"
+}
+runs "$out/print_e" "$print" --set scenario.duration=0.05 --set 'electric.E=[1e300,0,0]'
+first_particle "$out/print_e" "print, E = 1e300"
+runs "$out/print_q" "$print" --set scenario.duration=0.05 --set charge.qbar=1e200
+first_particle "$out/print_q" "print, qbar = 1e200"
+runs "$out/print_map" "$scenarios/print_field_map.toml" --set scenario.duration=0.05 \
+  --set electric.E_map_scale=1e300
+first_particle "$out/print_map" "print, field map scaled by 1e300"
+has "print, field map scaled by 1e300" "electric.E, its map or the charges"
+
+# 7. The likely cause is the force that drives the blow-up, not its consequence: a charge of
+#    1e30 (per unit area or per particle) in the quickstart's 100 N/C drives particles to
+#    1e16 m/s, where their drag balances the field.
+for charge in "charge.qbar=1e30" "charge.qbar=-1e30 charge.rule=\"per_particle\""; do
+  sets=()
+  for kv in $charge; do sets+=(--set "$kv"); done
+  runs "$out/charged" "$scenarios/quickstart.toml" "${sets[@]}"
+  [ "$rc" -eq 3 ] || fail "$charge: exit $rc, expected 3: $msg"
+  cause=$(sed -n 's/.*Likely cause: //p' <<<"$msg")
+  grep -qF "the electric field " <<<"$cause" ||
+    fail "$charge: the cause does not name the field: $cause"
+  grep -qE "charge -?[0-9.]+e\+(28|30) C" <<<"$cause" || fail "$charge: the cause does not name the charge: $cause"
+  ! grep -qF "gas drag" <<<"$cause" || fail "$charge: the drag is named as the cause: $cause"
+  rm -rf "$out/charged"
+done
 echo ok

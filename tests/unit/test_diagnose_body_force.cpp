@@ -1,6 +1,8 @@
-// Issue 10, item 14: a numerical failure at t = 0 caused by an extreme field, charge or
-// density (E = 1e300, qbar = -1e30, density 1e300) was blamed on "the contact about to form".
-// The diagnosis tests the body forces and fields first and names the one no step can carry.
+// A numerical failure at t = 0 caused by an extreme field, charge or density (E = 1e300,
+// qbar = -1e30, density 1e300) was blamed on "the contact about to form". The diagnosis
+// tests the body forces and fields first and names the one no step can carry: a force
+// independent of the speed before the drag an absurd speed gives, the field a particle is
+// about to enter, and the forces of the last good state before those of the blown-up one.
 #include "electrodem/sim/diagnose.hpp"
 #include "electrodem/sim/system.hpp"
 
@@ -53,7 +55,7 @@ TEST(DiagnoseBodyForce, AnExtremeElectricFieldIsTheCauseNotTheContact) {
       << d.cause;
   EXPECT_TRUE(has(d.cause, ", charge 0.01 C) gives an acceleration of ")) << d.cause;
   EXPECT_TRUE(has(d.cause, "within a step of 1e-14 s")) << d.cause;
-  EXPECT_TRUE(has(d.cause, "electric.E or the charges (charge.qbar")) << d.cause;
+  EXPECT_TRUE(has(d.cause, "electric.E, its map or the charges (charge.qbar")) << d.cause;
   EXPECT_FALSE(has(d.cause, "contact about to form")) << d.cause;
   EXPECT_TRUE(has(d.findings, "gives an acceleration of")) << d.findings;
 }
@@ -110,4 +112,83 @@ TEST(DiagnoseBodyForce, OrdinaryFieldsLeaveTheContactDiagnosis) {
       diagnose(closingPair(m, 100.0 * 4.0 * 3.14159 * 0.01), FailureKind::StepFloor);
   EXPECT_FALSE(d.bodyForce);
   EXPECT_TRUE(has(d.cause, "the contact about to form")) << d.cause;
+}
+
+/// One sphere of radius 0.1 at x with velocity v and charge q.
+System oneSphere(const ForceModel& m, const Vec3& x, const Vec3& v, double q) {
+  SpeciesTable sp;
+  sp.add(Species{});
+  ParticleStore ps;
+  ps.add({x, v, {}, 0.1, 0}, sp);
+  ps.setCharge(0, q);
+  System sys(std::move(ps), sp, m);
+  sys.refresh();
+  return sys;
+}
+
+TEST(DiagnoseBodyForce, TheFieldNotTheDragItsSpeedGives) {
+  // A charge of 1e28 C in 100 N/C (a = 1e30 / m) has driven the particle to 1e17 m/s, where
+  // the quadratic drag (0.5 rho Cd pi r^2 v^2, about 1e31 N) exceeds the field's force: the
+  // drag is the consequence, the field the cause.
+  ForceModel m;
+  m.gravity.g = {};
+  m.lorentz.electric = {-100, 0, 0};
+  const System sys = oneSphere(m, {}, {-1e17, 0, 0}, 1e28);
+  ASSERT_GT(norm(m.drag.force(0.1, {-1e17, 0, 0})), 1e30); // the drag is the larger force
+  const Diagnosis d = diagnose(sys, FailureKind::StepFloor);
+  ASSERT_TRUE(d.bodyForce);
+  EXPECT_EQ(d.bodyForce->source, BodyForce::Source::Electric);
+  EXPECT_TRUE(has(d.cause, "charge 1e+28 C")) << d.cause;
+  EXPECT_FALSE(has(d.cause, "gas drag")) << d.cause;
+  // Without the charge, the drag is named (an extreme gas speed would be the cause).
+  const Diagnosis alone = diagnose(oneSphere(m, {}, {-1e17, 0, 0}, 0.0), FailureKind::StepFloor);
+  ASSERT_TRUE(alone.bodyForce);
+  EXPECT_EQ(alone.bodyForce->source, BodyForce::Source::Drag);
+}
+
+TEST(DiagnoseBodyForce, AFieldTheParticleIsAboutToEnter) {
+  // E = 1e300 acts where x < 0; the particle is at x = 0.01 (a failed step's trial positions
+  // are undone): nothing acts on it now, the field is still the cause.
+  ForceModel m;
+  m.gravity.g = {};
+  m.lorentz.electric = {-1e300, 0, 0};
+  m.lorentz.setRegion(FieldRegion::belowX(0.0));
+  const Diagnosis d = diagnose(oneSphere(m, {0.01, 0, 0}, {-1, 0, 0}, 0.5), FailureKind::StepFloor);
+  ASSERT_TRUE(d.bodyForce);
+  EXPECT_EQ(d.bodyForce->source, BodyForce::Source::Electric);
+  EXPECT_TRUE(d.bodyForce->whereItActs);
+  EXPECT_TRUE(has(d.cause, "the electric field where it acts (|E| up to 1e+300 N/C) on particle 0"))
+      << d.cause;
+  EXPECT_TRUE(
+      has(d.cause, "charge 0.5 C, outside the field's region at (0.01, 0, 0) m) would give"))
+      << d.cause;
+  // A modest field in the region is no cause.
+  m.lorentz.electric = {-100, 0, 0};
+  EXPECT_FALSE(
+      diagnose(oneSphere(m, {0.01, 0, 0}, {-1, 0, 0}, 0.5), FailureKind::StepFloor).bodyForce);
+}
+
+TEST(DiagnoseBodyForce, TheLastGoodStateRanksTheCause) {
+  // The failed state: an uncharged particle at an absurd speed (its drag is all that shows).
+  // The state the run went back to: the same particle at rest with its charge of 1e28 C in
+  // 100 N/C: that is what the cause names, with the kept state's time.
+  ForceModel m;
+  m.gravity.g = {};
+  m.lorentz.electric = {-100, 0, 0};
+  Diagnosis d = diagnose(oneSphere(m, {}, {-1e17, 0, 0}, 0.0), FailureKind::StepFloor);
+  ASSERT_TRUE(d.bodyForce);
+  ASSERT_EQ(d.bodyForce->source, BodyForce::Source::Drag);
+  const std::string findings = d.findings;
+  rankAtLastGoodState(d, oneSphere(m, {}, {}, 1e28), 0.0);
+  ASSERT_TRUE(d.bodyForce);
+  EXPECT_EQ(d.bodyForce->source, BodyForce::Source::Electric);
+  EXPECT_TRUE(d.bodyForceAtKept);
+  EXPECT_TRUE(has(d.cause, "at the last good state (t = 0 s) the electric field E = (-100, 0, 0) "
+                           "N/C on particle 0"))
+      << d.cause;
+  EXPECT_EQ(d.findings, findings); // what the failed state showed
+  // A kept state where nothing is excessive leaves the diagnosis as it was.
+  const std::string cause = d.cause;
+  rankAtLastGoodState(d, oneSphere(m, {}, {}, 0.0), 0.0);
+  EXPECT_EQ(d.cause, cause);
 }

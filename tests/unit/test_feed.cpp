@@ -426,6 +426,40 @@ TEST(FeedIntoSystem, RunLoopFeedsAndResumesBitForBit) {
   EXPECT_EQ(fc[0].state().inserted, fa[0].state().inserted);
 }
 
+// A print starts with no particle: its first kept state (and its first checkpoint) holds
+// none. Restored after the feed added some, it must remove them all, not take the empty id
+// list for a checkpoint of a format without ids (which holds every scenario particle); a run
+// failing after the first insertion went back to it and failed on the particle count.
+TEST(FeedIntoSystem, ASnapshotOfNoParticleRestoresAfterAFeed) {
+  const SpeciesTable sp = twoSpecies();
+  const auto run = [&](System& sys, Integrator& integ, std::vector<Feed>& feeds) {
+    RunSchedule sched{.duration = 4e-3, .outputInterval = 1e-3, .feeds = &feeds};
+    RunLoop loop(sys, integ, sched, {}, {}, 0, 0.0);
+    EXPECT_EQ(loop.advance(), RunLoop::Outcome::Finished);
+  };
+  System a(ParticleStore{}, sp, feedModel());
+  VelocityVerlet va(1e-5);
+  std::vector<Feed> fa{Feed(systemFeed(), sp)};
+  const Snapshot empty = capture(a, va);
+  const FeedState start = fa[0].state();
+  run(a, va, fa);
+  const std::size_t fed = a.particles().size();
+  ASSERT_GT(fed, 3u);
+  const std::vector<Vec3> endPositions(a.particles().positions().begin(),
+                                       a.particles().positions().end());
+  restore(empty, a, va);
+  fa[0].restore(start);
+  EXPECT_EQ(a.particles().size(), 0u);
+  EXPECT_EQ(a.time(), 0.0);
+  // And the run from there is the first one again, bit for bit.
+  run(a, va, fa);
+  ASSERT_EQ(a.particles().size(), fed);
+  for (std::size_t i = 0; i < fed; ++i) {
+    EXPECT_EQ(a.particles().id(i), i); // the ids the feed gave the first time
+    EXPECT_TRUE(sameBits(a.particles().position(i), endPositions[i])) << i;
+  }
+}
+
 // ------------------------------------------------------------- long prints (deliverable 3)
 
 TEST(LongPrint, FarFromEveryNozzleByTheMinimumImage) {

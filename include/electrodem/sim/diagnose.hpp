@@ -57,6 +57,9 @@ struct BodyForce {
   enum class Source { Gravity, Electric, Magnetic, Drag, NearField } source = Source::Gravity;
   double force = 0.0;        ///< |F| [N] (inf or NaN: not finite)
   double acceleration = 0.0; ///< |F| / m_i [m/s^2]
+  /// The particle is outside the field's region: the force it would feel where the field
+  /// acts (Electric only), the field at its strongest.
+  bool whereItActs = false;
 };
 
 struct Diagnosis {
@@ -69,6 +72,9 @@ struct Diagnosis {
   double fastestSpeed = 0.0;
   std::optional<std::size_t> outside; ///< first particle outside the domain (when one given)
   std::optional<BodyForce> bodyForce; ///< a body force no step can carry (then the cause)
+  /// bodyForce was ranked at the last good state (rankAtLastGoodState): its indices are
+  /// those of that state's store.
+  bool bodyForceAtKept = false;
   /// "particles 17 and 1203 overlap by 60% of the smaller radius; the fastest, 5, moves at
   /// 3.2 m/s" (what the state shows, empty when nothing stands out).
   std::string findings;
@@ -87,6 +93,13 @@ struct Diagnosis {
 /// E = 1e300 at t = 0 was blamed on "the contact about to form".
 Diagnosis diagnose(const System& sys, FailureKind kind, const DomainBox* domain = nullptr,
                    double dt = 0.0);
+
+/// Ranks the body forces again at `kept`, the last good state the run went back to after the
+/// failure diagnosed in d: the forces of a blown-up state are the blow-up's consequences (a
+/// particle at 6e16 m/s feels an absurd drag), those of the state before it its causes. When
+/// one is excessive at kept it becomes d's likely cause, named with that state's time; else d
+/// is left as it is. The findings still describe the failed state.
+void rankAtLastGoodState(Diagnosis& d, const System& kept, double dt);
 
 /// "numerical failure at t = T s: <solver message>; <findings>. Likely cause: <cause>"
 std::string failureReport(const Diagnosis& d, const std::string& solverMessage);

@@ -25,10 +25,14 @@ struct HistoryEntry {
 struct Snapshot {
   double time = 0.0;
   std::vector<Vec3> positions, velocities, angularVelocities;
-  /// The particles' ids and periodic image counts (issue 12). Empty ids (a checkpoint of
-  /// format 1 to 3): every particle of the scenario, ids = indices, images 0.
+  /// The particles' ids and periodic image counts, in store order (empty: no particle, as at
+  /// the start of a print whose particles all come from a feed).
   std::vector<std::uint64_t> ids;
   std::vector<ImageCount> images;
+  /// false: a checkpoint of format 1 to 3, which holds no ids: every particle of the
+  /// scenario, ids = indices, images 0. An empty id list alone cannot say this: a snapshot of
+  /// no particle has one too.
+  bool idsRecorded = true;
   /// Particles a feed added (issue 15): the data of the last added.size() particles, those
   /// with ids >= the System's firstAddedId() (a scenario does not describe them), and the id
   /// the next one gets (0: not recorded, a checkpoint of format 4 or before).
