@@ -101,6 +101,11 @@ if(TARGET electrodem)
                    ${CMAKE_CURRENT_BINARY_DIR}/cli/sweep)
   set_tests_properties(cli.sweep PROPERTIES LABELS cli TIMEOUT 300)
   # The run driver's outputs, byte for byte as the CLI's before it (issue 13).
+  add_test(NAME cli.seeds
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/seeds.sh $<TARGET_FILE:electrodem>
+                   ${PROJECT_SOURCE_DIR}/scenarios)
+  set_tests_properties(cli.seeds PROPERTIES LABELS cli TIMEOUT 300)
+
   add_test(NAME cli.byte_identical
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/byte_identical.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/byte_identical)
