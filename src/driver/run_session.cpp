@@ -661,6 +661,11 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   // The feed of the deposit metrics: the initial particles and what the [[feed]]s inserted
   // so far (per frame and at the end).
   auto fedSoFar = [&] { return fedMass(feedMass, feeds); };
+  // impacts.csv is an output, and what a resume needs beyond the state: written before the
+  // checkpoint that points to it.
+  auto writeImpacts = [&] {
+    writeFileAtomically(out / "impacts.csv", impactsCsv(impacts.impacts(), speciesNames));
+  };
   auto writeFrame = [&] {
     const StateAnalysis analysis = analyze(sys);
     const fs::path vtp = frames.write(sys, analysis);
@@ -684,7 +689,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     eventRows += clusterEventsCsvRows(sys.time(), frames.frames() - 1, droplets);
     writeFileAtomically(out / "clusters.csv", clusterRows);
     writeFileAtomically(out / "cluster_events.csv", eventRows);
-    writeFileAtomically(out / "impacts.csv", impactsCsv(impacts.impacts(), speciesNames));
+    writeImpacts();
     fs::path png = vtp;
     png.replace_extension(".png");
     std::vector<Vec3> nozzles;
@@ -698,7 +703,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   // The run loop; its observers write the files. `run` is set right below.
   // Checkpoints: the complete state after an accepted step, the last two kept.
   const fs::path ckDir = out / "checkpoints";
-  auto writeCheckpointNow = [&] {
+  auto writeCheckpointNow = [&](bool impactsWritten = false) {
     series.flush();
     const RunCounters& n = run->counters();
     Checkpoint c;
@@ -728,7 +733,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     const fs::path file = ckDir / name;
     // What a resume needs beyond the state, before the checkpoint that points to it: every
     // impact so far, and the tracker's state (beside the checkpoint, pruned with it).
-    writeFileAtomically(out / "impacts.csv", impactsCsv(impacts.impacts(), speciesNames));
+    if (!impactsWritten) writeImpacts();
     writeFileAtomically(fs::path(file).replace_extension(".clusters"),
                         clusterStateText(tracker.state()));
     writeCheckpoint(file, c);
@@ -777,11 +782,12 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     log.line(msg, wall());
   };
   observers.checkpoint = [&](const System& s) {
-    // The series first, outside the try: a timeseries.csv that cannot be written is an
-    // output error (exit 4), not "checkpoint not written".
+    // The outputs first, outside the try: a timeseries.csv or impacts.csv that cannot be
+    // written is an output error (exit 4), not "checkpoint not written".
     series.flush();
+    writeImpacts();
     try {
-      const fs::path file = writeCheckpointNow();
+      const fs::path file = writeCheckpointNow(true);
       log.line("checkpoint " + file.filename().string() + " at t = " + formatNumber(s.time()) +
                    " s",
                wall());
@@ -880,7 +886,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
       });
     attempt([&] {
       info.impacts = impactsJson(impacts.impacts(), speciesNames);
-      writeFileAtomically(out / "impacts.csv", impactsCsv(impacts.impacts(), speciesNames));
+      writeImpacts();
     });
     attempt([&] {
       writeDepositPlot(depositRows, speciesNames, feedMass, b.name, out / "deposit.png");

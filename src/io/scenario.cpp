@@ -236,6 +236,32 @@ Field<T> check(std::function<void(Reader&, T&)> f) {
   return {{}, std::move(f), [](TomlWriter&, const T&) {}, {}};
 }
 
+/// A direction read as a vector, made safe to normalise. One whose largest |component| lies
+/// in [1e-150, 1e150] is returned as given: its norm is accurate, and the code using it
+/// normalises it as before, bit for bit. A smaller or larger one is scaled by that component
+/// and normalised here, since its squares underflow or overflow: [5e-324, 0, 0] had length
+/// 0 (refused as "got 0" next to the value), [1e300, 1e300, 0] inf. Nothing when all are 0.
+std::optional<Vec3> safeDirection(const Vec3& v) {
+  const double big = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+  if (!(big > 0.0) || !std::isfinite(big)) return std::nullopt;
+  if (big >= 1e-150 && big <= 1e150) return v;
+  // Component by component: Vec3's operator/ multiplies by 1 / big, inf for big = 5e-324.
+  const Vec3 scaled{v.x / big, v.y / big, v.z / big};
+  const double length = norm(scaled); // in [1, sqrt(3)]
+  return Vec3{scaled.x / length, scaled.y / length, scaled.z / length};
+}
+
+/// Checks that `key` (acc(t) gives it) is a direction (safeDirection) and makes it safe;
+/// refused, naming the key and the value, when all its components are 0.
+template <class T, class Acc>
+Field<T> directionCheck(std::string key, Acc acc) {
+  return check<T>([key = std::move(key), acc](Reader& r, T& t) {
+    const std::optional<Vec3> d = safeDirection(acc(t));
+    if (!d) r.bad(*r.get(key), key, "value out of range", "a direction: not all components 0");
+    acc(t) = *d;
+  });
+}
+
 /// hi of a box: three numbers, each component above lo's (acc(t) gives lo and hi).
 template <class T, class Lo, class Hi>
 std::vector<Field<T>> boxCorners(Lo lo, Hi hi, const std::string& meaning) {
@@ -475,7 +501,7 @@ std::vector<Option<FeedSpec>> feedPaths() {
        {origin("the nozzle's position at t = 0"),
         vec<FeedSpec>("direction", mem(&FeedSpec::direction),
                       {"-", "the direction of travel (normalised)"}),
-        speed()}},
+        directionCheck<FeedSpec>("direction", mem(&FeedSpec::direction)), speed()}},
       {"raster",
        "a serpentine of `passes` passes of length `width` along `direction`, each `pitch` "
        "after the last along `step`, at `path_speed`; at rest at its end",
@@ -484,6 +510,7 @@ std::vector<Option<FeedSpec>> feedPaths() {
        {origin("the first pass's start"),
         vec<FeedSpec>("direction", mem(&FeedSpec::direction),
                       {"-", "the pass direction u (normalised)"}),
+        directionCheck<FeedSpec>("direction", mem(&FeedSpec::direction)),
         vec<FeedSpec>("step", mem(&FeedSpec::step),
                       {"-", "the step direction v between passes (its part along u removed)"}),
         number<FeedSpec>("width", mem(&FeedSpec::width), positive, "finite and > 0 [m]",
@@ -546,9 +573,7 @@ const std::vector<Field<FeedSpec>>& feedFields() {
                     {"-", "the exit velocity's mean direction (normalised; the exit is normal "
                           "to it)"},
                     false, "finite, not all 0"),
-      check<FeedSpec>([](Reader& r, FeedSpec& f) {
-        if (!(norm(f.axis) > 0.0)) r.bad(*r.get("axis"), "axis", "value out of range", "not all 0");
-      }),
+      directionCheck<FeedSpec>("axis", mem(&FeedSpec::axis)),
       number<FeedSpec>("speed", mem(&FeedSpec::speed), nonNegative, "finite and >= 0 [m/s]",
                        {"m/s", "the mean exit speed"}),
       numberIn<FeedSpec>(
@@ -962,13 +987,9 @@ std::vector<Option<FieldRegion>> fieldRegions() {
                          "finite, not all zero"),
         number<FieldRegion>("offset", mem(&FieldRegion::offset), finite, "finite [m]",
                             {"m", "fields act where n·r < offset (n the unit normal)"}),
-        check<FieldRegion>([](Reader& r, FieldRegion& f) {
-          const double len = norm(f.normal);
-          if (!(len > 0.0))
-            r.bad(*r.get("normal"), "normal", "value out of range",
-                  "a direction: finite, not all zero");
-          f.normal = (1.0 / len) * f.normal;
-        })}},
+        directionCheck<FieldRegion>("normal", mem(&FieldRegion::normal)),
+        check<FieldRegion>(
+            [](Reader&, FieldRegion& f) { f.normal = (1.0 / norm(f.normal)) * f.normal; })}},
       {"box", "where lo ≤ r < hi", is(K::Box), [](FieldRegion& r) { r = FieldRegion::box({}, {}); },
        boxCorners<FieldRegion>(mem(&FieldRegion::lo), mem(&FieldRegion::hi),
                                "fields act where "
@@ -2147,9 +2168,24 @@ std::shared_ptr<const FieldMap> readFieldMap(const Scenario& s, const FieldMapSp
       for (Vec3& v : m.values) v = spec.scale * v;
     m.validate(); // a scale that overflows a value
     return std::make_shared<const FieldMap>(std::move(m));
-  } catch (const InvalidArgument& e) {
+  } catch (const ScenarioError& e) { // the reader's: it names the file (and line)
     throw ScenarioError(where + e.what());
+  } catch (const InvalidArgument& e) { // the grid's own checks (FieldMap::validate) do not
+    throw ScenarioError(where + spec.path + ": " + e.what());
   }
+}
+
+/// A member of a particle source (`member`: "particles.rsa[0].members[1]") whose sphere the
+/// particle store refuses: a mass of 0 or inf from the density and the radius (density
+/// 5e-324, radius 1e-300) was named only "particle 0", or, for a feed, only once the run had
+/// written its folder.
+[[noreturn]] void memberMassError(const Scenario& s, int line, const std::string& member,
+                                  const std::string& species, double density, double radius,
+                                  const char* what) {
+  throw ScenarioError(s.fileName + ":" + std::to_string(line) + ": " + member + ": species \"" +
+                      echoed(species) + "\" (density " + detail::concat(density) +
+                      " kg/m^3), radius " + detail::concat(radius) + " m: " + what +
+                      "; accepted: a density and a radius whose sphere has a finite mass > 0");
 }
 
 /// Particles [previous end, end) came from source `label`.
@@ -2432,10 +2468,21 @@ void buildFeeds(const Scenario& s, BuiltScenario& b) {
         p.speciesCharge.push_back(chargeLawOf(s, j));
     p.temperature = s.particleTemperature;
     p.seed = s.seed + k;
-    for (const FeedMemberSpec& m : f.members) {
+    for (std::size_t mi = 0; mi < f.members.size(); ++mi) {
+      const FeedMemberSpec& m = f.members[mi];
       FeedMember fm;
       fm.species = speciesId(s, names, m.species);
       fm.radius = m.radius;
+      try { // what the store will check when the feed inserts one (the run would fail there)
+        ParticleSpec one;
+        one.radius = m.radius;
+        one.species = fm.species;
+        ParticleStore().add(one, b.species);
+      } catch (const InvalidArgument& e) {
+        memberMassError(s, f.line,
+                        "feed[" + std::to_string(k) + "].members[" + std::to_string(mi) + "]",
+                        m.species, b.species[fm.species].density, m.radius, e.what());
+      }
       fm.countRate = m.byMass
                          ? countRateOfMassRate(m.massRate, b.species[fm.species].density, m.radius)
                          : m.countRate;
@@ -2507,15 +2554,11 @@ BuiltScenario build(const Scenario& s) {
       try {
         b.particles.add(p, b.species);
       } catch (const InvalidArgument& e) {
-        // A mass of 0 or inf from the density and the radius (density 5e-324, radius
-        // 1e-300) named only "particle 0".
         const RsaMember& mem = r.members[m];
-        throw ScenarioError(
-            s.fileName + ":" + std::to_string(r.line) + ": particles.rsa[" + std::to_string(k) +
-            "].members[" + std::to_string(m) + "]: species \"" + echoed(mem.species) +
-            "\" (density " + detail::concat(b.species[p.species].density) + " kg/m^3), radius " +
-            detail::concat(mem.radius) + " m: " + e.what() +
-            "; accepted: a density and a radius whose sphere has a finite mass > 0");
+        memberMassError(s, r.line,
+                        "particles.rsa[" + std::to_string(k) + "].members[" + std::to_string(m) +
+                            "]",
+                        mem.species, b.species[p.species].density, mem.radius, e.what());
       }
     }
   }

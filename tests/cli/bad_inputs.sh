@@ -93,6 +93,15 @@ expect_bad "--set species[0.density=1: malformed key path at character 10" check
 # A mass of 0 in a packing names the member, its species and density, and the radius.
 expect_bad "rsa_tiny_radius.toml:8: particles.rsa[0].members[0]: species \"a\" (density 2000 kg/m^3), radius 1e-300 m" \
   check rsa_tiny_radius.toml
+# The same for a feed's member, by check (it passed) and by run (it failed once the run had
+# written its folder, naming only "particle 0").
+for cmd in check run; do
+  expect_bad "feed_tiny_radius.toml:8: feed[0].members[0]: species \"a\" (density 2000 kg/m^3), radius 1e-300 m" \
+    "$cmd" feed_tiny_radius.toml
+done
+# A field map's own checks (a spacing of 0) name the map's file after the key.
+expect_bad "field_map_spacing_0.toml:13: electric.E_map: $(cd "$dir" && pwd)/field_map_spacing_0.vti: field map spacing along x must be finite and > 0, got 0" \
+  check field_map_spacing_0.toml
 # The output folder is out/<name> (without --out): a name that would leave out/ is refused,
 # by run too, before anything is written.
 expect_bad "name_escape.toml:2: scenario.name: not a valid name" run name_escape.toml
@@ -102,9 +111,10 @@ expect_bad "domain_periodic_axis.toml:16: domain.periodic[1]: unknown axis; got 
 expect_bad "wall_cuts_periodic.toml:15: walls[0].normal: a wall cannot cut the periodic axis y" \
   check wall_cuts_periodic.toml
 
-# Accepted, not bad input (issue 10): blanks around a --set key, a CSV with a UTF-8 byte order
-# mark, a wall normal whose length overflows a double.
-for args in "base.toml --set ' scenario.duration = 0.1 '" csv_bom.toml wall_big_normal.toml; do
+# Accepted, not bad input: blanks around a --set key, a CSV with a UTF-8 byte order mark, a
+# wall normal whose length overflows a double, feed directions whose squares underflow.
+for args in "base.toml --set ' scenario.duration = 0.1 '" csv_bom.toml wall_big_normal.toml \
+  feed_tiny_direction.toml; do
   eval "timeout 60 \"$bin\" check \"$dir\"/$args" >/dev/null 2>&1
   rc=$?
   if [ "$rc" -ne 0 ]; then

@@ -188,6 +188,31 @@ set -e
 has "file size limit (png)" "output error: cannot write '$out/fullpng/frames/frame_0000.png'"
 complete "$out/fullpng" "file size limit (png)"
 [ ! -e "$out/fullpng/frames/frame_0000.png" ] || fail "file size limit (png): a partial PNG is left"
+# 5c. impacts.csv, an output a checkpoint also needs, cannot be written at a periodic
+#     checkpoint (between frames: the only frames are the first and the last): an output error
+#     (exit 4) naming it, not "checkpoint not written" and a run that goes on. The file is made
+#     a folder once the first checkpoint is there.
+set +e
+"$bin" run "$scenarios/quickstart.toml" --set scenario.duration=0.4 --set scenario.output_interval=0.4 \
+  --checkpoint-every 0.01 --out "$out/impacts" -q 2>"$out/impacts.stderr" >/dev/null &
+pid=$!
+for _ in $(seq 1 600); do
+  ls "$out/impacts/checkpoints/"*.edc >/dev/null 2>&1 && break
+  sleep 0.05
+done
+until mkdir "$out/impacts/impacts.csv.swap" 2>/dev/null && touch "$out/impacts/impacts.csv.swap/x" &&
+  rm -f "$out/impacts/impacts.csv" && mv -T "$out/impacts/impacts.csv.swap" "$out/impacts/impacts.csv"; do
+  rm -rf "$out/impacts/impacts.csv.swap"
+done
+wait "$pid"
+rc=$?
+set -e
+msg=$(cat "$out/impacts.stderr")
+[ "$rc" -eq 4 ] || fail "impacts.csv at a checkpoint: exit $rc, expected 4: $msg"
+has "impacts.csv at a checkpoint" "output error: cannot rename the temporary file onto '$out/impacts/impacts.csv'"
+! grep -qF "checkpoint not written" <<<"$msg" || fail "impacts.csv at a checkpoint: reported as a checkpoint: $msg"
+grep -q '"exit_code": 4' "$out/impacts/run.json" || fail "impacts.csv at a checkpoint: run.json lacks exit code 4"
+
 # 6. A numerical failure in a print, whose particles come from a feed and leave at the box: the
 #    last good state (with another particle count than the failed one) is kept and reported as
 #    for any other run: exit 3, the report, the frame, the checkpoint, final.csv and run.json.
