@@ -21,7 +21,10 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <csignal>
 #include <cstddef>
 #include <cstdint>
@@ -29,9 +32,12 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <span>
+#include <stdexcept>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -91,20 +97,56 @@ std::string keyString(py::handle k, const std::string& where) {
   return k.cast<std::string>();
 }
 
-std::string inlineValue(py::handle v, const std::string& where);
+/// The dicts and lists being written, from the root to the one at hand: a container met again
+/// on its own path is a cycle, and the nesting is bounded (a scenario's is a few levels), so
+/// that a self-referencing or absurdly deep dict is a ScenarioError, not a stack overflow.
+class OpenContainers {
+public:
+  static constexpr std::size_t kMaxDepth = 64;
 
-std::string inlineTable(py::handle d, const std::string& where) {
+  /// Enters the container `v` at `where` for the life of the returned guard.
+  class Entered {
+  public:
+    Entered(OpenContainers& open, py::handle v, const std::string& where) : open_(open) {
+      for (const auto& [p, w] : open.path_)
+        if (p == v.ptr())
+          throw io::ScenarioError("scenario dict: " + where + " is " +
+                                  (w.empty() ? std::string("the whole dict") : w) +
+                                  " again (a dict or list that contains itself); accepted: "
+                                  "nested dicts and lists without cycles");
+      if (open.path_.size() >= kMaxDepth)
+        throw io::ScenarioError(
+            "scenario dict: " + where + ": nested more than " + std::to_string(kMaxDepth) +
+            " dicts and lists deep; accepted: at most " + std::to_string(kMaxDepth));
+      open.path_.emplace_back(v.ptr(), where);
+    }
+    ~Entered() { open_.path_.pop_back(); }
+    Entered(const Entered&) = delete;
+    Entered& operator=(const Entered&) = delete;
+
+  private:
+    OpenContainers& open_;
+  };
+
+private:
+  std::vector<std::pair<const PyObject*, std::string>> path_;
+};
+
+std::string inlineValue(py::handle v, const std::string& where, OpenContainers& open);
+
+std::string inlineTable(py::handle d, const std::string& where, OpenContainers& open) {
+  const OpenContainers::Entered entered(open, d, where);
   std::string out = "{ ";
   bool first = true;
   for (const auto& [k, val] : py::reinterpret_borrow<py::dict>(d)) {
     const std::string key = keyString(k, where);
-    out += (first ? "" : ", ") + tomlKey(key) + " = " + inlineValue(val, where + "." + key);
+    out += (first ? "" : ", ") + tomlKey(key) + " = " + inlineValue(val, where + "." + key, open);
     first = false;
   }
   return out + (first ? "}" : " }");
 }
 
-std::string inlineValue(py::handle v, const std::string& where) {
+std::string inlineValue(py::handle v, const std::string& where, OpenContainers& open) {
   // numpy scalars: np.float64 is a float; np.bool_ and the integer types are not bool/int.
   if (py::isinstance<py::bool_>(v) ||
       py::type::of(v).attr("__name__").cast<std::string>() == "bool_")
@@ -119,14 +161,15 @@ std::string inlineValue(py::handle v, const std::string& where) {
     return py::str(py::int_(py::reinterpret_borrow<py::object>(v))).cast<std::string>();
   if (py::isinstance<py::str>(v)) return tomlString(v.cast<std::string>());
   if (py::hasattr(v, "__float__") && !isSequence(v))
-    return inlineValue(py::float_(py::reinterpret_borrow<py::object>(v)), where);
-  if (py::isinstance<py::dict>(v)) return inlineTable(v, where);
+    return inlineValue(py::float_(py::reinterpret_borrow<py::object>(v)), where, open);
+  if (py::isinstance<py::dict>(v)) return inlineTable(v, where, open);
   if (isSequence(v)) {
+    const OpenContainers::Entered entered(open, v, where);
     std::string out = "[";
     bool first = true;
     std::size_t i = 0;
     for (const auto item : py::reinterpret_borrow<py::iterable>(v)) {
-      out += (first ? "" : ", ") + inlineValue(item, where + "[" + std::to_string(i++) + "]");
+      out += (first ? "" : ", ") + inlineValue(item, where + "[" + std::to_string(i++) + "]", open);
       first = false;
     }
     return out + "]";
@@ -139,38 +182,49 @@ std::string inlineValue(py::handle v, const std::string& where) {
 /// Writes the table `d` at `path` (empty: the root): its plain keys, then its tables, then its
 /// arrays of tables, each under its header.
 void emitTable(py::handle d, const std::string& path, const std::string& where, bool header,
-               bool arrayElement, std::string& out) {
+               bool arrayElement, OpenContainers& open, std::string& out) {
+  const OpenContainers::Entered entered(open, d, where);
   if (header) out += arrayElement ? "[[" + path + "]]\n" : "[" + path + "]\n";
   const auto dict = py::reinterpret_borrow<py::dict>(d);
   for (const auto& [k, v] : dict) {
     const std::string key = keyString(k, where);
     if (py::isinstance<py::dict>(v) || isListOfDicts(v)) continue;
-    out += tomlKey(key) + " = " + inlineValue(v, where.empty() ? key : where + "." + key) + "\n";
+    out +=
+        tomlKey(key) + " = " + inlineValue(v, where.empty() ? key : where + "." + key, open) + "\n";
   }
   for (const auto& [k, v] : dict) {
     const std::string key = keyString(k, where);
     const std::string w = where.empty() ? key : where + "." + key;
     if (py::isinstance<py::dict>(v)) {
       out += "\n";
-      emitTable(v, joinPath(path, key), w, true, false, out);
+      emitTable(v, joinPath(path, key), w, true, false, open, out);
     }
   }
   for (const auto& [k, v] : dict) {
     const std::string key = keyString(k, where);
     const std::string w = where.empty() ? key : where + "." + key;
     if (!isListOfDicts(v)) continue;
+    const OpenContainers::Entered list(open, v, w);
     std::size_t i = 0;
     for (const auto item : py::reinterpret_borrow<py::sequence>(v)) {
       out += "\n";
-      emitTable(item, joinPath(path, key), w + "[" + std::to_string(i++) + "]", true, true, out);
+      emitTable(item, joinPath(path, key), w + "[" + std::to_string(i++) + "]", true, true, open,
+                out);
     }
   }
 }
 
 std::string dictToToml(const py::dict& d) {
   std::string out;
-  emitTable(d, "", "", false, false, out);
+  OpenContainers open;
+  emitTable(d, "", "", false, false, open, out);
   return out;
+}
+
+/// A value of an override dict as TOML (the same checks as a scenario dict's values).
+std::string inlineValue(py::handle v, const std::string& where) {
+  OpenContainers open;
+  return inlineValue(v, where, open);
 }
 
 /// overrides: a dict {"key.path": value} (a str value is taken as --set takes its text; any
@@ -220,10 +274,104 @@ io::Scenario loadAny(const py::object& source, const py::object& overrides) {
   return io::loadScenario(pathString(source), sets);
 }
 
+// ------------------------------------------------------------------ interpreter exit
+//
+// A run in another thread (a daemon thread's advance_to, say) must take the GIL to return to
+// Python, or to call a callback. Once the interpreter is finalising, taking the GIL ends the
+// thread by pthread_exit, whose forced unwind cannot pass the noexcept destructor that takes
+// it back (std::terminate: "terminate called without an active exception"), and a thread
+// still computing, or unwinding Python objects without the GIL, while exit() tears the
+// process down may crash. So at exit (the module's atexit hook, which runs after the
+// non-daemon threads are joined and before finalisation) every run stops after its present
+// step, and the hook waits, with the GIL released, until each has returned; a stopped run
+// raises SystemExit, which ends a thread silently.
+
+struct ExitState {
+  std::mutex mutex;
+  std::condition_variable idle;
+  std::size_t running = 0;          ///< Running calls under way
+  std::atomic<bool> exiting{false}; ///< set by the atexit hook
+};
+
+ExitState& exitState() {
+  static ExitState* state = new ExitState; // never destroyed: exit() must not race on it
+  return *state;
+}
+
+bool interpreterExiting() {
+  return exitState().exiting.load(std::memory_order_relaxed);
+}
+
+[[noreturn]] void raiseExiting(const std::string& what) {
+  PyErr_SetString(PyExc_SystemExit, ("electrodem: the interpreter is exiting: " + what).c_str());
+  throw py::error_already_set();
+}
+
+/// A call that steps, counted for the atexit hook; refused (SystemExit) once the interpreter
+/// is exiting. Made and ended with the GIL held.
+class Running {
+public:
+  Running() {
+    if (interpreterExiting()) raiseExiting("no new run starts");
+    const std::lock_guard<std::mutex> lock(exitState().mutex);
+    ++exitState().running;
+  }
+  ~Running() {
+    {
+      const std::lock_guard<std::mutex> lock(exitState().mutex);
+      --exitState().running;
+    }
+    exitState().idle.notify_all();
+  }
+  Running(const Running&) = delete;
+  Running& operator=(const Running&) = delete;
+};
+
+/// The GIL released for its life (what py::gil_scoped_release does, without an optional of it
+/// that GCC's -Wmaybe-uninitialized misreads). Only inside a Running call.
+class GilFree {
+public:
+  GilFree() : state_(PyEval_SaveThread()) {}
+  ~GilFree() { PyEval_RestoreThread(state_); }
+  GilFree(const GilFree&) = delete;
+  GilFree& operator=(const GilFree&) = delete;
+
+private:
+  PyThreadState* state_;
+};
+
+/// The atexit hook: the runs of other threads stop after their step; it waits for them
+/// (Ctrl-C gives up the wait).
+void stopRunsAtExit() {
+  ExitState& s = exitState();
+  s.exiting.store(true);
+  for (;;) {
+    {
+      const GilFree release; // the stopping threads take the GIL to return
+      std::unique_lock<std::mutex> lock(s.mutex);
+      if (s.idle.wait_for(lock, std::chrono::milliseconds(100), [&] { return s.running == 0; }))
+        return;
+    }
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+  }
+}
+
 // ------------------------------------------------------------------ the simulation
 
 /// A callback asked to stop (returned True), or step() took its step.
 struct StopRequested {};
+
+/// The memory of the particle arrays that NumPy views show, kept while a view lives. While
+/// `detached` is empty the views show the simulation's own store.
+struct ViewHold {
+  std::optional<ParticleStore> detached;
+};
+
+/// A view's base object: its memory, and the simulation (whose store it may show).
+struct ViewBase {
+  std::shared_ptr<const ViewHold> hold;
+  py::object simulation;
+};
 
 /// Whether a callback's return value asks to stop (True).
 bool asksToStop(const py::object& r) {
@@ -235,6 +383,41 @@ bool asksToStop(const py::object& r) {
 /// a numerical failure, frames at k * output_interval). Writes no files.
 class Simulation {
 public:
+  /// One thread at a time: the thread that entered a method uses the simulation until that
+  /// method returns; another thread's call raises RuntimeError meanwhile (the GIL orders the
+  /// entries, so the owner is a plain member). `steps`: step, advance_to, run, time_series,
+  /// which its own callbacks may not call.
+  class Use {
+  public:
+    explicit Use(const Simulation& s, bool steps = false) : s_(s), steps_(steps) {
+      if (steps) running_.emplace(); // first: it may refuse, before anything changed
+      const std::thread::id me = std::this_thread::get_id();
+      if (s.uses_ > 0 && s.user_ != me)
+        throw std::runtime_error(
+            "Simulation is in use by another thread: a Simulation is used by one thread at a "
+            "time (its methods, properties and views' creation); call it when that thread's "
+            "call has returned, or give each thread its own Simulation");
+      if (steps && s.stepping_)
+        throw std::runtime_error(
+            "Simulation: step, advance_to, run and time_series cannot be called from a "
+            "callback of a run of the same Simulation; return True from the callback to stop "
+            "the run");
+      if (s.uses_++ == 0) s.user_ = me;
+      if (steps) s.stepping_ = true;
+    }
+    ~Use() {
+      if (steps_) s_.stepping_ = false;
+      if (--s_.uses_ == 0) s_.user_ = {};
+    }
+    Use(const Use&) = delete;
+    Use& operator=(const Use&) = delete;
+
+  private:
+    const Simulation& s_;
+    bool steps_;
+    std::optional<Running> running_;
+  };
+
   explicit Simulation(const io::Scenario& sc) {
     io::BuiltScenario b = io::build(sc);
     name_ = b.name;
@@ -249,6 +432,7 @@ public:
     for (const FeedParams& p : b.feeds) feeds_.emplace_back(p, sys_->forceField().species());
     analysis_ = sc.analysis;
     scenario_ = sc;
+    countCanChange_ = !feeds_.empty() || domain_.has_value();
     // The deposit metrics' nozzle axis and feed, as the CLI's (the initial state).
     const ParticleStore& ps = sys_->particles();
     initialFeed_.assign(speciesNames_.size(), 0.0);
@@ -277,9 +461,16 @@ public:
         computeLine(depositMetrics(), sys_->particles(), *track, analysis_.lineOptions));
   }
 
+  /// Whether this thread may use it now (Use would not refuse it).
+  bool usableHere() const { return uses_ == 0 || user_ == std::this_thread::get_id(); }
+
+  /// What the views made now share: they keep it, and with it the memory they show.
+  const std::shared_ptr<ViewHold>& viewHold() const { return views_; }
+
   System& sys() { return *sys_; }
   const System& sys() const { return *sys_; }
   Integrator& integ() { return *integ_; }
+  const Integrator& integ() const { return *integ_; }
   const std::string& name() const { return name_; }
   double duration() const { return duration_; }
   double outputInterval() const { return outputInterval_; }
@@ -291,6 +482,7 @@ public:
 
   /// One accepted step, never past tLimit: the run loop stopped after its first step.
   StepRecord step(double tLimit) {
+    const Use use(*this, true);
     requireAhead("step: t_limit", tLimit);
     StepRecord rec;
     RunObservers obs;
@@ -307,6 +499,7 @@ public:
   /// check for Ctrl-C).
   std::size_t advanceTo(double t, const py::object& callback, std::size_t every,
                         const py::object& self) {
+    const Use use(*this, true);
     requireNotBehind("advance_to: t", t);
     requireEvery("advance_to", every);
     const std::size_t before = counters().steps;
@@ -318,6 +511,7 @@ public:
   /// onFrame(sim, k) at each (frame 0 where the first run starts).
   std::size_t run(std::optional<double> until, const py::object& onFrame, const py::object& onStep,
                   std::size_t every, const py::object& self) {
+    const Use use(*this, true);
     const double tEnd = until ? *until : duration_;
     requireNotBehind("run: until", tEnd);
     requireEvery("run", every);
@@ -326,7 +520,10 @@ public:
     obs.frame = [&](const System&, std::size_t index) {
       ++frames_;
       lastFrameTime_ = sys_->time();
-      if (!onFrame.is_none() && asksToStop(onFrame(self, index))) throw StopRequested{};
+      if (onFrame.is_none()) return;
+      const bool stop = asksToStop(onFrame(self, index));
+      keepViews();
+      if (stop) throw StopRequested{};
     };
     drive(tEnd, outputInterval_, std::move(obs), onFrame.is_none() && onStep.is_none());
     return frames_ - before;
@@ -335,6 +532,7 @@ public:
   /// Steps to `until` and returns the rows of timeseries.csv (every `every`-th step) as NumPy
   /// arrays by column.
   py::dict timeSeries(std::optional<double> until, std::size_t every) {
+    const Use use(*this, true);
     const double tEnd = until ? *until : duration_;
     requireNotBehind("time_series: until", tEnd);
     requireEvery("time_series", every);
@@ -405,18 +603,34 @@ private:
     RunObservers obs;
     if (!callback.is_none())
       obs.step = [this, callback, every, self](const System&, const StepRecord& rec) {
-        if (counters().steps % every == 0 && asksToStop(callback(self, rec))) throw StopRequested{};
+        if (counters().steps % every != 0) return;
+        const bool stop = asksToStop(callback(self, rec));
+        keepViews();
+        if (stop) throw StopRequested{};
       };
     return obs;
+  }
+
+  /// Where the particle count can change (a feed appends, which may move the arrays; a
+  /// [domain] removes, and a restore may append), the live views get the memory they show,
+  /// and the simulation goes on in a copy: a view never points at freed memory. Called with
+  /// the GIL before stepping and after each callback (which may have made views).
+  void keepViews() {
+    if (!countCanChange_ || views_.use_count() == 1) return;
+    ParticleStore& store = sys_->particles();
+    views_->detached.emplace(std::move(store)); // the buffers move, so the views' memory
+    store = *views_->detached;
+    views_ = std::make_shared<ViewHold>();
   }
 
   /// Runs the library's RunLoop to `until` (frames every `interval`, kNoFrames: none, and
   /// series rows every seriesEvery-th step when obs asks for them). releaseGil: no Python
   /// callback is set, so the GIL is released, and taken every 64 steps to check for Ctrl-C.
-  /// A numerical failure raises SolverError with the CLI's failure report, the last good
-  /// state restored.
+  /// At interpreter exit the run stops after its step and raises SystemExit. A numerical
+  /// failure raises SolverError with the CLI's failure report, the last good state restored.
   void drive(double until, double interval, RunObservers obs, bool releaseGil,
              std::size_t seriesEvery = std::numeric_limits<std::size_t>::max()) {
+    keepViews();
     RunSchedule sched;
     sched.duration = until;
     const bool frames = interval > 0.0;
@@ -426,14 +640,15 @@ private:
     sched.domain = domain_ ? &*domain_ : nullptr;
     sched.feeds = feeds_.empty() ? nullptr : &feeds_;
     std::optional<py::error_already_set> interrupted;
-    if (releaseGil)
-      obs.stopRequested = [&interrupted, n = std::size_t{0}]() mutable {
-        if (++n % 64 != 0) return false;
-        py::gil_scoped_acquire acquire;
-        if (PyErr_CheckSignals() == 0) return false;
-        interrupted.emplace();
-        return true;
-      };
+    bool exiting = false;
+    obs.stopRequested = [&interrupted, &exiting, releaseGil, n = std::size_t{0}]() mutable {
+      if (interpreterExiting()) return exiting = true;
+      if (!releaseGil || ++n % 64 != 0) return false;
+      py::gil_scoped_acquire acquire;
+      if (PyErr_CheckSignals() == 0) return false;
+      interrupted.emplace();
+      return true;
+    };
     std::optional<RunLoop> loop;
     auto sync = [&] {
       if (loop) counters_ = loop->counters();
@@ -441,7 +656,7 @@ private:
     };
     RunLoop::Outcome outcome = RunLoop::Outcome::Stopped;
     try {
-      std::optional<py::gil_scoped_release> release;
+      std::optional<GilFree> release;
       if (releaseGil) release.emplace();
       loop.emplace(*sys_, *integ_, sched, std::move(obs), counters_,
                    frames ? frames_ : std::size_t{1}, frames ? lastFrameTime_ : sys_->time());
@@ -454,6 +669,7 @@ private:
     }
     sync();
     if (interrupted) throw std::move(*interrupted);
+    if (exiting) raiseExiting("the run stopped at t = " + formatNumber(sys_->time()) + " s");
     if (outcome == RunLoop::Outcome::Failed)
       throw SolverError(loop->failure()->report, loop->failure()->diagnosis.kind);
   }
@@ -483,6 +699,11 @@ private:
   std::vector<std::string> speciesNames_;
   RunCounters counters_;
   const RunLoop* active_ = nullptr; ///< the loop of the run under way
+  bool countCanChange_ = false;     ///< a feed or a [domain]: keepViews() has work
+  std::shared_ptr<ViewHold> views_ = std::make_shared<ViewHold>();
+  mutable std::thread::id user_; ///< Use: the thread using it, while uses_ > 0
+  mutable std::size_t uses_ = 0;
+  mutable bool stepping_ = false;
   std::size_t frames_ = 0;
   double lastFrameTime_ = 0.0;
 };
@@ -514,14 +735,34 @@ py::array scalarView(std::span<const T> v, py::handle owner) {
   return view<T>(v.empty() ? nullptr : v.data(), v.size(), 0, sizeof(T), owner);
 }
 
-/// The property getters of the views: `self` is the Simulation, which the view keeps alive.
+/// A view's base: it keeps the Simulation alive, and the memory the view shows (which
+/// keepViews() may hand to it).
+py::capsule viewBase(const Simulation& sim, const py::object& self) {
+  return py::capsule(new ViewBase{sim.viewHold(), self},
+                     [](void* p) { delete static_cast<ViewBase*>(p); });
+}
+
+/// The property getters of the views: `self` is the Simulation.
 template <std::span<const Vec3> (ParticleStore::*Get)() const>
 py::array vec3Property(const py::object& self) {
-  return vec3View((std::as_const(self.cast<Simulation&>().sys().particles()).*Get)(), self);
+  const Simulation& sim = self.cast<const Simulation&>();
+  const Simulation::Use use(sim);
+  return vec3View((sim.sys().particles().*Get)(), viewBase(sim, self));
 }
 template <class T, std::span<const T> (ParticleStore::*Get)() const>
 py::array scalarProperty(const py::object& self) {
-  return scalarView((std::as_const(self.cast<Simulation&>().sys().particles()).*Get)(), self);
+  const Simulation& sim = self.cast<const Simulation&>();
+  const Simulation::Use use(sim);
+  return scalarView((sim.sys().particles().*Get)(), viewBase(sim, self));
+}
+
+/// A getter used as one thread at a time (Simulation::Use).
+template <class F>
+auto used(F f) {
+  return [f](const Simulation& s) {
+    const Simulation::Use use(s);
+    return f(s);
+  };
 }
 
 // ------------------------------------------------------------------ the CLI's run
@@ -561,6 +802,7 @@ driver::RunResult runBinding(const py::object& scenario, const py::object& out,
                              std::size_t seriesEvery, const std::string& checkpointEvery,
                              const py::object& log, bool quiet, const py::object& onFrame,
                              const py::object& onStep) {
+  const Running running;
   driver::RunRequest req;
   if (!resume.is_none()) req.resume = pathString(resume);
   if (py::isinstance<py::dict>(scenario)) {
@@ -596,20 +838,25 @@ driver::RunResult runBinding(const py::object& scenario, const py::object& out,
     };
   if (!onStep.is_none())
     hooks.progress = [&](const StepRecord& rec, double wall) { call([&] { onStep(rec, wall); }); };
+  bool exiting = false;
   hooks.stopRequested = [&] {
-    if (!pending && ++polls % 16 == 0) {
+    if (interpreterExiting()) exiting = true;
+    if (!pending && !exiting && ++polls % 16 == 0) {
       py::gil_scoped_acquire acquire;
       if (PyErr_CheckSignals() != 0) pending.emplace();
     }
-    return pending.has_value();
+    return pending.has_value() || exiting;
   };
   hooks.stopSignal = [] { return SIGINT; };
   driver::RunResult result;
   {
-    py::gil_scoped_release release;
+    const GilFree release;
     result = driver::runScenario(req, hooks);
   }
   if (pending) throw std::move(*pending); // restored by pybind11: raised in Python
+  if (exiting)
+    raiseExiting("the run stopped as at SIGINT, its outputs and a checkpoint kept in " +
+                 result.out.string());
   return result;
 }
 
@@ -630,10 +877,12 @@ const char* failureKindName(FailureKind k) {
 }
 
 const char* const kViewLifetime =
-    " A read-only NumPy view of the simulation's particle store (no copy): it changes as the "
-    "simulation steps, and it keeps the Simulation alive. It is valid while the particle count "
-    "stays the same: when particles are removed ([domain] on_exit = \"remove\") or added, take "
-    "a fresh view (an old one then shows stale rows). Copy it (np.array(view)) to keep values.";
+    " A read-only NumPy view of the simulation's particle store (no copy); it keeps the "
+    "Simulation alive, and the memory it shows stays valid while it exists. Without a [[feed]] "
+    "or a [domain] (the particle count fixed) it changes as the simulation steps; with one, "
+    "each call that steps (and each callback's return) leaves the views made before it the "
+    "values of that moment, the simulation going on in a copy: take a fresh view to see the "
+    "new state. Copy it (np.array(view)) to keep values.";
 
 std::string viewDoc(const std::string& what) {
   return what + "." + kViewLifetime;
@@ -773,7 +1022,11 @@ PYBIND11_MODULE(electrodem, m) {
   // ---------------------------------------------------------------- the simulation
   py::class_<Simulation>(m, "Simulation",
                          "A running simulation: the scenario's particles, force model and "
-                         "integrator (io::build, System, makeIntegrator).")
+                         "integrator (io::build, System, makeIntegrator). Used by one thread at "
+                         "a time: while a call of one thread is under way (a GIL-free step, a "
+                         "callback), another thread's call raises RuntimeError('Simulation is "
+                         "in use by another thread: ...'); a callback may read the simulation "
+                         "but not step it.")
       .def(py::init([](const py::object& source, const py::object& overrides) {
              return std::make_unique<Simulation>(loadAny(source, overrides));
            }),
@@ -816,40 +1069,34 @@ PYBIND11_MODULE(electrodem, m) {
            "the simulation) as a dict of NumPy arrays by column: step, t, dt, sweeps, error, "
            "restarts, ke_translational, ke_rotational, contacts, bonds, clusters, "
            "substrate_contacts, largest_eps, clusters_ge20, lost. Releases the GIL.")
-      .def(
-          "deposit",
-          [](const Simulation& s) {
-            return py::module_::import("json").attr("loads")(s.depositText());
-          },
-          "The deposit metrics of the current state as a dict: run.json's \"deposit\" object "
-          "(docs/analysis.md; SI units, NaN as None).")
-      .def(
-          "line",
-          [](const Simulation& s) -> py::object {
-            const std::string text = s.lineText();
-            if (text.empty()) return py::none();
-            return py::module_::import("json").attr("loads")(text);
-          },
-          "The printed-line metrics of the current state as a dict, run.json's \"line\" "
-          "object (docs/printing.md), or None when the scenario has no track ([analysis] line).")
-      .def(
-          "observe", [](const Simulation& s) { return observe(s.sys()); },
-          "Observables of the current state (contacts, bonds, clusters, substrate contacts, "
-          "largest overlap).")
-      .def_property_readonly(
-          "time", [](const Simulation& s) { return s.sys().time(); }, "simulated time [s]")
-      .def_property_readonly(
-          "dt", [](Simulation& s) { return s.integ().currentDt(); },
-          "step size the next step will try [s]")
-      .def_property_readonly(
-          "steps", [](const Simulation& s) { return s.counters().steps; }, "accepted steps so far")
-      .def_property_readonly(
-          "restarts", [](const Simulation& s) { return s.counters().restarts; },
-          "rejected attempts so far")
-      .def_property_readonly("frames", &Simulation::frames, "frames run() has reached")
-      .def_property_readonly(
-          "lost", [](const Simulation& s) { return s.counters().lost; },
-          "particles removed for leaving the [domain] (on_exit = \"remove\")")
+      .def("deposit", used([](const Simulation& s) {
+             return py::module_::import("json").attr("loads")(s.depositText());
+           }),
+           "The deposit metrics of the current state as a dict: run.json's \"deposit\" object "
+           "(docs/analysis.md; SI units, NaN as None).")
+      .def("line", used([](const Simulation& s) -> py::object {
+             const std::string text = s.lineText();
+             if (text.empty()) return py::none();
+             return py::module_::import("json").attr("loads")(text);
+           }),
+           "The printed-line metrics of the current state as a dict, run.json's \"line\" "
+           "object (docs/printing.md), or None when the scenario has no track ([analysis] line).")
+      .def("observe", used([](const Simulation& s) { return observe(s.sys()); }),
+           "Observables of the current state (contacts, bonds, clusters, substrate contacts, "
+           "largest overlap).")
+      .def_property_readonly("time", used([](const Simulation& s) { return s.sys().time(); }),
+                             "simulated time [s]")
+      .def_property_readonly("dt", used([](const Simulation& s) { return s.integ().currentDt(); }),
+                             "step size the next step will try [s]")
+      .def_property_readonly("steps", used([](const Simulation& s) { return s.counters().steps; }),
+                             "accepted steps so far")
+      .def_property_readonly("restarts",
+                             used([](const Simulation& s) { return s.counters().restarts; }),
+                             "rejected attempts so far")
+      .def_property_readonly("frames", used([](const Simulation& s) { return s.frames(); }),
+                             "frames run() has reached")
+      .def_property_readonly("lost", used([](const Simulation& s) { return s.counters().lost; }),
+                             "particles removed for leaving the [domain] (on_exit = \"remove\")")
       .def_property_readonly("name", &Simulation::name)
       .def_property_readonly("duration", &Simulation::duration, "the scenario's duration [s]")
       .def_property_readonly("output_interval", &Simulation::outputInterval, "[s]")
@@ -857,10 +1104,10 @@ PYBIND11_MODULE(electrodem, m) {
                              "True for the implicit scheme, False for velocity Verlet")
       .def_property_readonly("species_names", &Simulation::speciesNames,
                              "species names; `species` holds indices into this list")
-      .def_property_readonly(
-          "particle_generation", [](const Simulation& s) { return s.sys().particleGeneration(); },
-          "counts removals: a view taken at another generation is stale")
-      .def("__len__", [](const Simulation& s) { return s.sys().particles().size(); })
+      .def_property_readonly("particle_generation",
+                             used([](const Simulation& s) { return s.sys().particleGeneration(); }),
+                             "counts the removals ([domain])")
+      .def("__len__", used([](const Simulation& s) { return s.sys().particles().size(); }))
       .def_property_readonly("positions", &vec3Property<&ParticleStore::positions>,
                              viewDoc("Particle centres, shape (N, 3), float64 [m]").c_str())
       .def_property_readonly("velocities", &vec3Property<&ParticleStore::velocities>,
@@ -882,6 +1129,8 @@ PYBIND11_MODULE(electrodem, m) {
           "ids", &scalarProperty<std::uint64_t, &ParticleStore::ids>,
           viewDoc("Persistent particle ids (what the outputs report), shape (N,), uint64").c_str())
       .def("__repr__", [](const Simulation& s) {
+        if (!s.usableHere())
+          return "<electrodem.Simulation '" + s.name() + "': in use by another thread>";
         return "<electrodem.Simulation '" + s.name() +
                "': " + std::to_string(s.sys().particles().size()) +
                " particles, t = " + formatNumber(s.sys().time()) + " s, " +
@@ -925,6 +1174,9 @@ PYBIND11_MODULE(electrodem, m) {
         "with the files written as the CLI writes them); bad input raises ScenarioError or "
         "ValueError before anything is written. Ctrl-C, or an exception from a callback, stops "
         "the run as SIGINT does (outputs and a checkpoint kept) and is raised after it.");
+
+  // After the non-daemon threads are joined, before finalisation (see ExitState).
+  py::module_::import("atexit").attr("register")(py::cpp_function(&stopRunsAtExit));
 
   m.attr("__version__") = ELECTRODEM_VERSION;
 }
