@@ -1175,6 +1175,11 @@ PYBIND11_MODULE(electrodem, m) {
         "ValueError before anything is written. Ctrl-C, or an exception from a callback, stops "
         "the run as SIGINT does (outputs and a checkpoint kept) and is raised after it.");
 
+  // pybind11's NumPy API table is a function-local static whose initialiser imports NumPy
+  // and so may give up the GIL: two threads making their first array (or dict) at once then
+  // deadlock, one on the static's guard, one on the GIL. Made here, at import.
+  py::detail::npy_api::get();
+
   // After the non-daemon threads are joined, before finalisation (see ExitState).
   py::module_::import("atexit").attr("register")(py::cpp_function(&stopRunsAtExit));
 

@@ -191,6 +191,26 @@ def test_threads_racing_on_one_simulation():
     assert counts["steps"] == steps
 
 
+def test_first_simulations_of_several_threads_at_once():
+    """Threads that make their first Simulation from a dict at the same moment (the first use
+    of NumPy's API table deadlocked them)."""
+    r = child("""
+        import sys, threading
+        sys.path.insert(0, "python/tests")
+        import electrodem as ed
+        from conftest import free_particle
+        go = threading.Barrier(4)
+        def one():
+            go.wait()
+            ed.Simulation(free_particle()).advance_to(0.01)
+        threads = [threading.Thread(target=one) for _ in range(4)]
+        for t in threads: t.start()
+        for t in threads: t.join()
+        print('["ok", true]')
+    """, timeout=20)
+    assert lines(r) == {"ok": True}
+
+
 def test_a_callback_cannot_step_its_own_simulation():
     sim = ed.Simulation(free_particle())
     seen = []
