@@ -252,11 +252,13 @@ class Stop(Exception):
 
 
 def raises_at(n):
+    """A callback that raises at its n-th call; f.error is what it raises."""
     calls = []
     def f(*args):
         calls.append(args)
         if len(calls) == n:
-            raise Stop("callback number %d" % n)
+            raise f.error
+    f.error = Stop("callback number %d" % n)
     return f, calls
 
 
@@ -271,7 +273,7 @@ def test_a_callback_exception_stops_a_simulation_and_arrives_unchanged(kind):
             sim.run(on_step=f)
         else:
             sim.run(on_frame=f)
-    assert type(e.value) is Stop and len(calls) == 3
+    assert e.value is f.error and len(calls) == 3
     expect = {"advance_to": 3e-3, "on_step": 3e-3, "on_frame": 0.04}[kind]
     assert sim.time == pytest.approx(expect)
 
@@ -279,9 +281,9 @@ def test_a_callback_exception_stops_a_simulation_and_arrives_unchanged(kind):
 @pytest.mark.parametrize("kind", ["on_step", "on_frame"])
 def test_a_callback_exception_stops_electrodem_run_and_arrives_unchanged(kind, tmp_path):
     f, calls = raises_at(2)
-    with pytest.raises(Stop, match="^callback number 2$"):
+    with pytest.raises(Stop, match="^callback number 2$") as e:
         ed.run(free_particle(), out=tmp_path / "o", quiet=True, **{kind: f})
-    assert len(calls) == 2
+    assert e.value is f.error and len(calls) == 2
     run = json.loads((tmp_path / "o" / "run.json").read_text())
     assert run["exit_status"] == "interrupted"
     # the stop is seen after an accepted step: that of on_step, the one after on_frame's frame
