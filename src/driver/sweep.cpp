@@ -29,9 +29,11 @@
 #include <iostream>
 #include <map>
 #include <set>
-#include <spawn.h>
 #include <sstream>
 #include <sys/wait.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
 #include <thread>
 #include <unistd.h>
 
@@ -49,6 +51,9 @@ constexpr const char* kManifest = "sweep.json";
 constexpr int kManifestVersion = 1;
 /// run.json and sweep.json are small; anything larger is not ours.
 constexpr std::uintmax_t kMaxJsonBytes = 64U << 20U;
+/// How long a sweep waits for a point's folder that another process holds: the run of a sweep
+/// killed a moment ago is ending (the kernel lets go of its lock when it has).
+constexpr std::chrono::milliseconds kPointLockWait{10000};
 
 /// A file's text, or nothing when it is not a readable regular file of at most kMaxJsonBytes.
 std::optional<std::string> readSmallFile(const fs::path& path) {
@@ -865,7 +870,21 @@ struct Child {
   std::chrono::steady_clock::time_point started;
 };
 
+/// A descriptor of at least 3 (close-on-exec): a sweep started with stdin, stdout or stderr
+/// closed gets 0, 1 or 2 from open, which dup2 onto itself would leave close-on-exec.
+int aboveStdio(int fd) {
+  if (fd < 0 || fd > 2) return fd;
+  const int moved = ::fcntl(fd, F_DUPFD_CLOEXEC, 3);
+  ::close(fd);
+  return moved;
+}
+
 /// Starts `program args...` with stdout and stderr appended to log and stdin from /dev/null.
+/// The child ends with the sweep: on Linux it gets SIGKILL when the sweep dies without having
+/// stopped it (kill -9, a crash), so that no orphaned run holds the point's folder; the rerun
+/// resumes the point from its last checkpoint. A sweep that stops (a signal, an error) sends
+/// SIGTERM instead and waits: the run writes a checkpoint then. fork and exec, not
+/// posix_spawn: the death signal must be set in the child before exec.
 pid_t spawn(const fs::path& program, const std::vector<std::string>& args, const fs::path& log,
             const std::vector<std::string>& env) {
   std::vector<std::string> argvS{program.string()};
@@ -876,14 +895,56 @@ pid_t spawn(const fs::path& program, const std::vector<std::string>& args, const
   std::vector<std::string> envS = env;
   for (std::string& e : envS) envp.push_back(e.data());
   envp.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  const int err = posix_spawn(&pid, program.c_str(), &fa, nullptr, argv.data(), envp.data());
-  posix_spawn_file_actions_destroy(&fa);
+  const int in = aboveStdio(::open("/dev/null", O_RDONLY | O_CLOEXEC));
+  const int out = aboveStdio(::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644));
+  int report[2] = {-1, -1}; // the child writes exec's errno here; closed by a successful exec
+  if (in < 0 || out < 0 || ::pipe2(report, O_CLOEXEC) != 0) {
+    const int err = errno;
+    for (const int fd : {in, out, report[0], report[1]})
+      if (fd >= 0) ::close(fd);
+    throw OutputError("sweep: cannot start a point: " + log.string() + ": " + std::strerror(err));
+  }
+  const pid_t parent = ::getpid();
+  // Signals blocked across fork: the child must not run the sweep's handler (which only sets a
+  // flag) for a signal meant to end it; it restores the defaults before unblocking.
+  sigset_t all, old;
+  sigfillset(&all);
+  ::pthread_sigmask(SIG_SETMASK, &all, &old);
+  const pid_t pid = ::fork();
+  if (pid == 0) { // the child: async-signal-safe calls only, up to exec
+    struct sigaction dfl {};
+    dfl.sa_handler = SIG_DFL;
+    ::sigaction(SIGINT, &dfl, nullptr);
+    ::sigaction(SIGTERM, &dfl, nullptr);
+    int err = 0;
+#ifdef __linux__
+    // getppid afterwards: the sweep may have died before the death signal was set.
+    if (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0) err = errno;
+    if (err == 0 && ::getppid() != parent) ::_exit(128 + SIGKILL);
+#endif
+    if (err == 0 && (::dup2(in, 0) < 0 || ::dup2(out, 1) < 0 || ::dup2(out, 2) < 0)) err = errno;
+    ::pthread_sigmask(SIG_SETMASK, &old, nullptr);
+    if (err == 0) {
+      ::execve(argv[0], argv.data(), envp.data());
+      err = errno;
+    }
+    [[maybe_unused]] const ssize_t w = ::write(report[1], &err, sizeof err);
+    ::_exit(127);
+  }
+  const int forkErr = errno;
+  ::pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  for (const int fd : {in, out, report[1]}) ::close(fd);
+  int err = pid < 0 ? forkErr : 0;
+  if (pid > 0) {
+    ssize_t n;
+    while ((n = ::read(report[0], &err, sizeof err)) < 0 && errno == EINTR) {
+    }
+    if (n != static_cast<ssize_t>(sizeof err))
+      err = 0; // exec closed the pipe: started
+    else
+      ::waitpid(pid, nullptr, 0); // it exits 127 at once
+  }
+  ::close(report[0]);
   if (err != 0)
     throw OutputError("sweep: cannot start " + program.string() + ": " + std::strerror(err));
   return pid;
@@ -927,9 +988,35 @@ int runLocal(const SweepRequest& r, const Sweep& s, const SweepHooks& hooks) {
                   " points ran already (skipped; --retry-failed runs failed ones again)");
   const std::vector<std::string> env = childEnvironment(r.jobs);
   std::vector<Child> running;
+  // An error that ends the sweep while points run (say, a point that cannot be started): they
+  // write a checkpoint and stop, and the sweep waits for them, as for a signal.
+  struct StopOnUnwind {
+    std::vector<Child>& children;
+    ~StopOnUnwind() {
+      for (const Child& c : children) ::kill(c.pid, SIGTERM);
+      for (const Child& c : children) ::waitpid(c.pid, nullptr, 0);
+    }
+  } stopOnUnwind{running};
   std::size_t next = 0, finished = 0, failed = 0;
   double doneTime = 0.0;
   int stopSignal = 0;
+  // A point done (its run ended, or it could not start): its row and its line, by its index
+  // (sweep.csv's and the Slurm task's) with the count done so far.
+  auto report = [&](std::size_t i, PointStatus status, const std::string& how, double startT) {
+    const SweepPoint& p = s.points[i];
+    ++finished;
+    doneTime += s.durations[i] - startT;
+    const bool ok = status.state == PointState::Finished;
+    std::string line = "electrodem: sweep: [" + std::to_string(finished) + "/" +
+                       std::to_string(todo.size()) + "] point " + std::to_string(p.index) + " (" +
+                       describePoint(s.axes, p) + ")" + how + ": " + status.status;
+    if (!ok && status.exitCode) line += " (exit " + std::to_string(*status.exitCode) + ")";
+    if (status.wallSeconds)
+      line += " in " + formatNumber(std::round(*status.wallSeconds * 10) / 10) + " s";
+    if (!ok && !status.message.empty()) line += ": " + status.message.substr(0, 300);
+    progress.line(line);
+    rows[i].status = std::move(status);
+  };
   while ((!stopSignal && next < todo.size()) || !running.empty()) {
     if (!stopSignal && hooks.stopRequested && hooks.stopRequested()) {
       stopSignal = hooks.stopSignal ? hooks.stopSignal() : SIGINT;
@@ -943,6 +1030,31 @@ int runLocal(const SweepRequest& r, const Sweep& s, const SweepHooks& hooks) {
       const SweepPoint& p = s.points[i];
       const fs::path dir = s.dir / "points" / p.folder;
       fs::create_directories(dir);
+      // The point's folder is ours once its lock is: the run of a sweep killed a moment ago
+      // may still hold it (it got SIGKILL when that sweep died, and is ending). Its state is
+      // read again under the lock, and the run started after the lock is let go.
+      std::optional<OutputFolderLock> lock;
+      try {
+        lock.emplace(dir, "sweep point", kPointLockWait, hooks.stopRequested);
+      } catch (const InvalidArgument& e) {
+        if (hooks.stopRequested && hooks.stopRequested()) {
+          --next; // not tried: the stop came while waiting
+          break;
+        }
+        PointStatus busy;
+        busy.status = "in use";
+        busy.message = std::string(e.what()) + "; run the sweep again when that run has ended";
+        ++failed;
+        report(i, std::move(busy), "", 0.0);
+        continue;
+      }
+      PointStatus now = readPointStatus(dir);
+      if (now.state == PointState::Finished ||
+          (now.state == PointState::Failed && !r.retryFailed)) {
+        report(i, std::move(now), " (its run ended while the sweep waited for its folder)", 0.0);
+        continue;
+      }
+      rows[i].status = std::move(now);
       std::vector<std::string> args{"run"};
       Child c;
       c.point = i;
@@ -965,6 +1077,7 @@ int runLocal(const SweepRequest& r, const Sweep& s, const SweepHooks& hooks) {
       }
       for (const std::string& o : runOptions(r)) args.push_back(o);
       c.started = std::chrono::steady_clock::now();
+      lock.reset();
       c.pid = spawn(r.program, args, dir / "run.log", env);
       running.push_back(c);
     }
@@ -996,18 +1109,9 @@ int runLocal(const SweepRequest& r, const Sweep& s, const SweepHooks& hooks) {
       if (!status.wallSeconds)
         status.wallSeconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - it->started).count();
-      ++finished;
-      doneTime += s.durations[it->point] - it->startT;
       const bool ok = status.state == PointState::Finished;
       failed += ok || status.status == "interrupted" ? 0 : 1;
-      // Points by their index (sweep.csv's and the Slurm task's), with the count done so far.
-      progress.line("electrodem: sweep: [" + std::to_string(finished) + "/" +
-                    std::to_string(todo.size()) + "] point " + std::to_string(p.index) + " (" +
-                    describePoint(s.axes, p) + ")" + (it->resumed ? " resumed" : "") + ": " +
-                    status.status + (ok ? "" : " (exit " + std::to_string(code) + ")") + " in " +
-                    formatNumber(std::round(*status.wallSeconds * 10) / 10) + " s" +
-                    (ok || status.message.empty() ? "" : ": " + status.message.substr(0, 300)));
-      rows[it->point].status = std::move(status);
+      report(it->point, std::move(status), it->resumed ? " resumed" : "", it->startT);
       it = running.erase(it);
     }
     double live = doneTime;

@@ -8,6 +8,7 @@
 #include <fcntl.h>
 #include <string_view>
 #include <sys/file.h>
+#include <thread>
 #include <unistd.h>
 
 namespace electrodem {
@@ -39,18 +40,32 @@ void requireFolderIfPresent(const fs::path& p, const std::string& option, const 
 
 } // namespace
 
-OutputFolderLock::OutputFolderLock(const fs::path& dir, const std::string& option) {
+OutputFolderLock::OutputFolderLock(const fs::path& dir, const std::string& option)
+    : OutputFolderLock(dir, option, std::chrono::milliseconds(0)) {}
+
+OutputFolderLock::OutputFolderLock(const fs::path& dir, const std::string& option,
+                                   std::chrono::milliseconds wait,
+                                   const std::function<bool()>& stop) {
   const fs::path file = dir / kLockFileName;
   fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
   if (fd_ < 0)
     throw InvalidArgument(option + " " + dir.string() + ": cannot create the lock file " +
                           file.string() + ": " + reason(errno));
-  int rc;
-  do {
-    rc = ::flock(fd_, LOCK_EX | LOCK_NB);
-  } while (rc != 0 && errno == EINTR);
-  if (rc != 0) {
-    const int err = errno;
+  // Polled, not a blocking flock: the wait is bounded and a stop request is seen at once.
+  const auto deadline = std::chrono::steady_clock::now() + wait;
+  int err = 0;
+  for (;;) {
+    if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) {
+      err = 0;
+      break;
+    }
+    err = errno;
+    if (err == EINTR) continue;
+    if (err != EWOULDBLOCK || std::chrono::steady_clock::now() >= deadline || (stop && stop()))
+      break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (err != 0) {
     std::string holder;
     if (err == EWOULDBLOCK) {
       char buf[32] = {};
@@ -60,14 +75,18 @@ OutputFolderLock::OutputFolderLock(const fs::path& dir, const std::string& optio
     ::close(fd_);
     fd_ = -1;
     if (err == EWOULDBLOCK)
-      throw InvalidArgument(option + " " + dir.string() +
-                            ": the output folder is in use by another electrodem run (pid " +
-                            (holder.empty() ? std::string("unknown") : holder) +
-                            "); accepted: a folder no other run writes (" +
-                            (option == "--resume" ? std::string("wait for that run to end")
-                                                  : std::string("wait for that run, or give "
-                                                                "another --out")) +
-                            ")");
+      throw InvalidArgument(
+          option + " " + dir.string() +
+          ": the output folder is in use by another electrodem run (pid " +
+          (holder.empty() ? std::string("unknown") : holder) +
+          (wait.count() > 0 ? ", still holding it after waiting " +
+                                  formatNumber(static_cast<double>(wait.count()) / 1000.0) + " s"
+                            : std::string()) +
+          "); accepted: a folder no other run writes (" +
+          (option == "--resume" ? std::string("wait for that run to end")
+                                : std::string("wait for that run, or give "
+                                              "another --out")) +
+          ")");
     throw InvalidArgument(option + " " + dir.string() + ": cannot lock " + file.string() + ": " +
                           reason(err));
   }

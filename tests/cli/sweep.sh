@@ -5,7 +5,8 @@
 # nothing; an interrupted point resumes from its checkpoint; a failing point is recorded while
 # the others finish (and rerun only with --retry-failed); --zip pairs the lists; a folder of
 # another sweep is refused; --emit, the points run by hand as Slurm would, then --collect give
-# the local sweep's metric columns; SIGINT stops the running points with checkpoints, exit 130.
+# the local sweep's metric columns; SIGINT stops the running points with checkpoints, exit 130;
+# kill -9 of the sweep takes its points with it and an immediate rerun resumes them.
 # Usage: sweep.sh ELECTRODEM_BINARY OUT_DIR
 set -euo pipefail
 bin="$1" out="$2"
@@ -147,4 +148,52 @@ set -e
 [ "$rc" -eq 130 ] || fail "SIGINT: exit $rc: $(cat "$out/int.err")"
 [ "$(column "$out/int/sweep.csv" status | tr '\n' ' ')" = "interrupted interrupted not run " ] ||
   fail "SIGINT: $(cat "$out/int/sweep.csv")"
+
+# 9. kill -9 of the sweep in the middle of its points (two at once): they end with it (no run
+# is left holding a folder), and an immediate rerun resumes them from their checkpoints, to
+# the sweep.csv of an uninterrupted sweep (but the wall times). Kills at a few moments.
+k9=(--set domain.on_exit=remove --set scenario.duration=0.2 --vary scenario.seed=1,2 --jobs 2
+    --checkpoint-every 0.02s -q)
+sweeps "$scn" "${k9[@]}" --out "$out/k9"
+[ "$rc" -eq 0 ] || fail "kill -9 reference: exit $rc: $msg"
+# Column 6, wall_time_s, differs.
+cut -d, -f1-5,7- "$out/k9/sweep.csv" >"$out/k9.csv"
+for delay in 0 0.05 0.1; do
+  d="$out/k9_$delay"
+  "$bin" sweep "$scn" "${k9[@]}" --out "$d" 2>/dev/null &
+  pid=$!
+  for _ in $(seq 300); do # until both points have a checkpoint
+    n=0
+    for c in "$d"/points/*/checkpoints; do
+      ! compgen -G "$c/checkpoint_*.edc" >/dev/null || n=$((n + 1))
+    done
+    [ "$n" -lt 2 ] || break
+    sleep 0.01
+  done
+  sleep "$delay"
+  kill -KILL "$pid"
+  wait "$pid" 2>/dev/null || true
+  sleep 0.2
+  ! pgrep -f -- "$d/points/" >/dev/null ||
+    fail "kill -9 (+$delay s): a point's run outlived the sweep: $(pgrep -af -- "$d/points/")"
+  sweeps "$scn" "${k9[@]}" --out "$d"
+  [ "$rc" -eq 0 ] || fail "kill -9 (+$delay s), rerun: exit $rc: $msg: $(cat "$d/sweep.csv")"
+  cut -d, -f1-5,7- "$d/sweep.csv" >"$out/k9_rerun.csv"
+  diff "$out/k9.csv" "$out/k9_rerun.csv" >/dev/null ||
+    fail "kill -9 (+$delay s): sweep.csv differs: $(diff "$out/k9.csv" "$out/k9_rerun.csv")"
+done
+# A point whose folder another process holds a moment longer (as a run that is ending): the
+# sweep waits for it, then resumes it.
+if command -v flock >/dev/null; then
+  d="$out/k9_0"
+  p0="$d/points/scenario.seed=1"
+  sed -i 's/"exit_status": "success"/"exit_status": "interrupted"/' "$p0/run.json"
+  flock "$p0/.electrodem.lock" sleep 1 &
+  holder=$!
+  sleep 0.2
+  sweeps "$scn" "${k9[@]}" --out "$d"
+  wait "$holder"
+  [ "$rc" -eq 0 ] || fail "held folder: exit $rc: $msg"
+  grep -q '"exit_status": "success"' "$p0/run.json" || fail "held folder: not resumed"
+fi
 echo "sweep: all checks passed"

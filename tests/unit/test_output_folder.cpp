@@ -6,9 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <fstream>
 #include <optional>
 #include <string>
+#include <thread>
 #include <unistd.h>
 
 using namespace electrodem;
@@ -55,6 +57,37 @@ TEST_F(OutputFolder, SecondLockIsRefusedNamingFolderAndPidUntilTheFirstIsRelease
   }
   EXPECT_EQ(messageOf(dir), "") << "the lock outlived its holder";
   EXPECT_TRUE(fs::exists(dir / kLockFileName)); // kept: removing a lock file races
+}
+
+TEST_F(OutputFolder, WaitingLockTakesTheFolderWhenItsHolderLetsGo) {
+  using namespace std::chrono_literals;
+  std::optional<OutputFolderLock> first(std::in_place, dir, "--out");
+  std::thread release([&] {
+    std::this_thread::sleep_for(200ms);
+    first.reset();
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_NO_THROW(OutputFolderLock(dir, "sweep point", 10s));
+  release.join();
+  EXPECT_GE(std::chrono::steady_clock::now() - t0, 150ms);
+}
+
+TEST_F(OutputFolder, WaitingLockStillHeldSaysHowLongItWaitedAndAStopEndsTheWait) {
+  using namespace std::chrono_literals;
+  const OutputFolderLock first(dir, "--out");
+  try {
+    OutputFolderLock second(dir, "sweep point", 100ms);
+    ADD_FAILURE() << "taken while held";
+  } catch (const InvalidArgument& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(
+        msg.find("(pid " + std::to_string(::getpid()) + ", still holding it after waiting 0.1 s)"),
+        std::string::npos)
+        << msg;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_THROW(OutputFolderLock(dir, "sweep point", 60s, [] { return true; }), InvalidArgument);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 5s);
 }
 
 TEST_F(OutputFolder, LockInAFolderThatIsNotThereIsBadInput) {

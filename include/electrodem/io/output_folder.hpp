@@ -2,7 +2,9 @@
 // The output folder of a run (issue 10): preparing it, locking it against a second writer,
 // and removing the temporary files a killed run of this program left behind. Contract:
 // docs/failures.md ("The output folder").
+#include <chrono>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,12 @@ public:
   /// when the lock file cannot be created. `option` names where the folder came from in the
   /// message ("--out", "--resume", "output folder").
   OutputFolderLock(const std::filesystem::path& dir, const std::string& option);
+  /// Takes the lock, waiting up to `wait` for its holder to let go (a process that is ending:
+  /// the run of a killed sweep writing its checkpoint); `stop`, polled while waiting, gives up
+  /// at once when true. Throws as above when the lock is still held, the message saying how
+  /// long it waited.
+  OutputFolderLock(const std::filesystem::path& dir, const std::string& option,
+                   std::chrono::milliseconds wait, const std::function<bool()>& stop = {});
   ~OutputFolderLock();
   OutputFolderLock(const OutputFolderLock&) = delete;
   OutputFolderLock& operator=(const OutputFolderLock&) = delete;
