@@ -437,6 +437,8 @@ struct Sweep {
   bool zip = false;
   std::vector<SweepAxis> axes;
   std::vector<SweepPoint> points;
+  /// Per point: the FNV-1a of its resolved scenario ("" when unknown: a manifest of before)
+  std::vector<std::string> pointHashes;
   std::vector<double> durations;            ///< per point [s] (not in the manifest)
   std::vector<std::string> expectedMetrics; ///< run.json's numbers for this scenario
   std::vector<std::string> plotMetrics;
@@ -460,6 +462,8 @@ json manifestJson(const Sweep& s, const std::vector<SweepRow>* rows) {
     json values;
     for (std::size_t a = 0; a < s.axes.size(); ++a) values[s.axes[a].key] = p.values[a];
     json entry{{"index", p.index}, {"folder", "points/" + p.folder}, {"values", values}};
+    if (p.index < s.pointHashes.size() && !s.pointHashes[p.index].empty())
+      entry["scenario_fnv1a64"] = s.pointHashes[p.index];
     if (rows) {
       const PointStatus& st = (*rows)[p.index].status;
       entry["status"] = st.status;
@@ -511,12 +515,126 @@ Sweep readManifest(const fs::path& dir) {
       if (!folder.starts_with("points/") || sanitizeName(folder.substr(7)) != folder.substr(7))
         throw bad("point " + std::to_string(p.index) + " has the folder " + folder);
       p.folder = folder.substr(7);
+      s.pointHashes.push_back(pj.value("scenario_fnv1a64", std::string()));
       s.points.push_back(std::move(p));
     }
   } catch (const json::exception& e) {
     throw bad(e.what());
   }
+  // The lists as the command line's: an edited list that a sweep refuses (an empty or repeated
+  // value, a key twice, zip lists of other lengths) is refused here too, and every point must
+  // be the one the lists give.
+  std::vector<SweepPoint> expected;
+  try {
+    for (const SweepAxis& ax : s.axes) {
+      std::string text = ax.key + "=";
+      for (std::size_t k = 0; k < ax.values.size(); ++k) text += (k ? "," : "") + ax.values[k];
+      if (parseVary(text).values != ax.values)
+        throw InvalidArgument("--vary " + text + ": its values do not split back into the list");
+    }
+    expected = expandSweep(s.axes, s.zip);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(file.string() + ": " + e.what());
+  }
+  if (expected.size() != s.points.size())
+    throw bad("it lists " + std::to_string(s.points.size()) + " points, its --vary lists give " +
+              std::to_string(expected.size()));
+  for (const SweepPoint& p : s.points)
+    for (std::size_t a = 0; a < s.axes.size(); ++a)
+      if (p.values[a] != expected[p.index].values[a])
+        throw bad("point " + std::to_string(p.index) + " has " + s.axes[a].key + " = " +
+                  p.values[a] + ", its --vary lists give " + expected[p.index].values[a] +
+                  " for point " + std::to_string(p.index));
   return s;
+}
+
+std::string hexHash(std::string_view text) {
+  char hash[24];
+  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(fnv1a64(text)));
+  return hash;
+}
+
+/// Each --vary key once however it is spelt, and none also a --set key (its values would
+/// replace the --set value at every point): the keys compared as scenario text resolves them
+/// (io::findScenarioKey). `where` begins the message.
+void checkDistinctKeys(const std::vector<SweepAxis>& axes, const std::vector<std::string>& common,
+                       const std::string& text, const std::string& file, const std::string& where) {
+  std::vector<std::string> keys;
+  for (const SweepAxis& ax : axes) {
+    const std::string c = io::findScenarioKey(text, file, ax.key).path;
+    for (std::size_t b = 0; b < keys.size(); ++b)
+      if (keys[b] == c)
+        throw InvalidArgument(where + "--vary " + axes[b].key + " and --vary " + ax.key +
+                              " name one key, " + c +
+                              "; accepted: each key once (its values in one list)");
+    keys.push_back(c);
+  }
+  for (const std::string& o : common) {
+    const std::string c = io::findScenarioKey(text, file, o.substr(0, o.find('='))).path;
+    for (std::size_t b = 0; b < keys.size(); ++b)
+      if (keys[b] == c)
+        throw InvalidArgument(where + "--set " + o + " and --vary " + axes[b].key +
+                              " name one key, " + c +
+                              ": the --vary values would replace the --set value at every "
+                              "point; accepted: a key in --set or in --vary, not both");
+  }
+}
+
+/// Every point's scenario against the manifest: as its run used it (scenario.resolved.toml)
+/// and as its Slurm task will run it (scenario.toml of --emit), where there. Each --set and the
+/// point's --vary values applied to it must change nothing, and its text must be the one the
+/// sweep made (its FNV-1a in the manifest), so that a row of sweep.csv never shows values
+/// other than its run's. Throws InvalidArgument naming the point, the file, the key and both
+/// values.
+void checkPointScenarios(const Sweep& s) {
+  const std::string manifest = (s.dir / kManifest).string();
+  bool keysChecked = false;
+  for (const SweepPoint& p : s.points) {
+    std::vector<std::string> overrides = s.common;
+    for (const std::string& o : pointOverrides(s.axes, p)) overrides.push_back(o);
+    for (const char* name : {"scenario.resolved.toml", "scenario.toml"}) {
+      const fs::path path = s.dir / "points" / p.folder / name;
+      const std::optional<std::string> text = readSmallFile(path);
+      if (!text) continue;
+      const std::string file = path.string();
+      const std::string what = std::string(name) == "scenario.toml"
+                                   ? " (the scenario its Slurm task runs)"
+                                   : " (the scenario its run used)";
+      const std::string where = "sweep point " + std::to_string(p.index) + " (" +
+                                describePoint(s.axes, p) + "): " + file + what;
+      auto resolved = [&](std::span<const std::string> with) {
+        try {
+          return io::resolvedToml(io::parseScenario(*text, file, with));
+        } catch (const InvalidArgument& e) {
+          throw InvalidArgument(where + ": " + e.what());
+        }
+      };
+      if (!keysChecked) {
+        checkDistinctKeys(s.axes, s.common, *text, file, manifest + ": ");
+        keysChecked = true;
+      }
+      const std::string as = resolved({});
+      if (as != resolved(overrides))
+        for (const std::string& o : overrides) {
+          if (as == resolved(std::span<const std::string>(&o, 1))) continue;
+          const std::string key = o.substr(0, o.find('='));
+          const std::optional<std::string> has = io::findScenarioKey(*text, file, key).value;
+          throw InvalidArgument(where + " has " + key + " = " + has.value_or("(no value)") +
+                                ", but " + manifest + " says " + key + " = " +
+                                o.substr(o.find('=') + 1) +
+                                "; accepted: points run with their sweep.json's values (delete "
+                                "the point's folder to run it again with them)");
+        }
+      const std::string& made = s.pointHashes[p.index];
+      if (!made.empty() && hexHash(*text) != made)
+        throw InvalidArgument(where +
+                              " is not the scenario the sweep made for this point (FNV-1a " +
+                              hexHash(*text) + ", " + manifest + " says " + made +
+                              "): a key the sweep neither varies nor sets differs; accepted: "
+                              "points run with the sweep's scenario (delete the point's folder "
+                              "to run it again with it)");
+    }
+  }
 }
 
 /// The column names of run.json for a scenario: runJson of an empty run with the scenario's
@@ -565,15 +683,16 @@ Sweep prepare(const SweepRequest& r, fs::path dir) {
   s.points = expandSweep(s.axes, r.zip);
   assignFolders(s.axes, s.points);
   const io::Scenario base = io::loadScenario(r.scenario, r.overrides);
-  char hash[24];
-  std::snprintf(hash, sizeof hash, "%016llx",
-                static_cast<unsigned long long>(fnv1a64(io::resolvedToml(base))));
-  s.scenarioHash = hash;
+  const std::string baseText = io::resolvedToml(base);
+  s.scenarioHash = hexHash(baseText);
+  checkDistinctKeys(s.axes, r.overrides, baseText, r.scenario, "");
   for (const SweepPoint& p : s.points) {
     std::vector<std::string> overrides = r.overrides;
     for (const std::string& o : pointOverrides(s.axes, p)) overrides.push_back(o);
     try {
-      s.durations.push_back(io::loadScenario(r.scenario, overrides).duration);
+      const io::Scenario sc = io::loadScenario(r.scenario, overrides);
+      s.durations.push_back(sc.duration);
+      s.pointHashes.push_back(hexHash(io::resolvedToml(sc)));
     } catch (const InvalidArgument& e) {
       throw InvalidArgument("sweep point " + std::to_string(p.index) + " (" +
                             describePoint(s.axes, p) + "): " + e.what());
@@ -1141,6 +1260,7 @@ int runSweep(const SweepRequest& r, const SweepHooks& hooks) {
     const fs::path dir = r.out;
     Sweep s = readManifest(dir); // first: a folder that is no sweep is named as such
     const OutputFolderLock lock(dir, "--collect");
+    checkPointScenarios(s);
     if (!r.metrics.empty()) s.plotMetrics = r.metrics;
     const std::vector<SweepRow> rows = rowsFromFolders(s);
     writeResults(s, rows, r.quiet);
@@ -1160,6 +1280,7 @@ int runSweep(const SweepRequest& r, const SweepHooks& hooks) {
                           "; accepted: a folder that can be created and written");
   const OutputFolderLock lock(s.dir, option); // one sweep writes a folder at a time
   checkSameSweep(s);
+  checkPointScenarios(s);
   if (r.emit) return emit(r, s);
   writeFileAtomically(s.dir / kManifest, manifestJson(s, nullptr).dump(2) + "\n");
   return runLocal(r, s, hooks);

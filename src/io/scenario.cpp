@@ -1933,21 +1933,85 @@ void applyOverride(toml::table& root, const std::string& text) {
 
 } // namespace
 
-Scenario parseScenario(std::string_view text, std::string_view fileName,
-                       std::span<const std::string> overrides) {
+namespace {
+
+/// Scenario text as a TOML table (a syntax error named by file, line and column).
+toml::table parseRoot(std::string_view text, std::string_view fileName) {
   const std::string file(fileName);
   text = withoutBom(text); // toml++ skips one too; the line numbers stay the same
   checkNesting(text, file, false);
-  toml::table root;
   try {
-    root = toml::parse(text, fileName);
+    return toml::parse(text, fileName);
   } catch (const toml::parse_error& e) {
     const auto& b = e.source().begin;
     throw ScenarioError(file + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
                         ": TOML syntax error: " + std::string(e.description()));
   }
+}
+
+/// A value as TOML text, its floats as their shortest decimal (0.04, not toml++'s
+/// 0.040000000000000001), for messages.
+std::string valueText(const toml::node& n) {
+  if (const auto* d = n.as_floating_point()) return formatNumber(d->get());
+  if (const auto* a = n.as_array()) {
+    std::string out = "[";
+    for (std::size_t k = 0; k < a->size(); ++k) out += (k ? ", " : "") + valueText(*a->get(k));
+    return out + "]";
+  }
+  std::ostringstream os;
+  n.visit([&](const auto& v) { os << v; });
+  return os.str();
+}
+
+} // namespace
+
+Scenario parseScenario(std::string_view text, std::string_view fileName,
+                       std::span<const std::string> overrides) {
+  toml::table root = parseRoot(text, fileName);
   for (const std::string& o : overrides) applyOverride(root, o);
-  return fromTable(root, file);
+  return fromTable(root, std::string(fileName));
+}
+
+ScenarioKey findScenarioKey(std::string_view text, std::string_view fileName,
+                            std::string_view keyPath) {
+  const auto kb = keyPath.find_first_not_of(" \t"); // blanks dropped as by --set
+  keyPath = kb == std::string_view::npos
+                ? std::string_view()
+                : keyPath.substr(kb, keyPath.find_last_not_of(" \t") + 1 - kb);
+  const std::vector<std::string> seg = splitPath(keyPath, 0, [&](const std::string& problem) {
+    throw ScenarioError("key " + std::string(keyPath) + ": " + problem +
+                        "; accepted: " + kKeyPathGrammar);
+  });
+  const toml::table root = parseRoot(text, fileName);
+  ScenarioKey key;
+  // The parts walked as applyOverride walks them, without creating any; past a part the text
+  // lacks, the rest is only spelt.
+  const toml::node* cur = &root;
+  for (std::size_t k = 0; k < seg.size(); ++k) {
+    const std::string& s = seg[k];
+    const toml::node* next = nullptr;
+    if (isIndex(s)) {
+      const std::size_t nz = s.find_first_not_of('0');
+      key.path += "[" + (nz == std::string::npos ? std::string("0") : s.substr(nz)) + "]";
+      std::size_t i = 0;
+      const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), i);
+      const toml::array* a = cur ? cur->as_array() : nullptr;
+      if (a && ec == std::errc{} && end == s.data() + s.size() && i < a->size()) next = a->get(i);
+    } else {
+      key.path += (key.path.empty() ? "" : ".") + s;
+      const toml::table* t = cur ? cur->as_table() : nullptr;
+      next = t ? t->get(s) : nullptr;
+      const toml::array* a = next ? next->as_array() : nullptr;
+      if (a && a->is_array_of_tables() && a->size() == 1 && k + 1 < seg.size() &&
+          !isIndex(seg[k + 1])) {
+        key.path += "[0]"; // the only entry, as the override takes it
+        next = a->get(0);
+      }
+    }
+    cur = next;
+  }
+  if (cur) key.value = valueText(*cur);
+  return key;
 }
 
 Scenario loadScenario(const std::string& path, std::span<const std::string> overrides) {

@@ -5,7 +5,9 @@
 # nothing; an interrupted point resumes from its checkpoint; a failing point is recorded while
 # the others finish (and rerun only with --retry-failed); --zip pairs the lists; a folder of
 # another sweep is refused; --emit, the points run by hand as Slurm would, then --collect give
-# the local sweep's metric columns; SIGINT stops the running points with checkpoints, exit 130;
+# the local sweep's metric columns, and --collect refuses a manifest or a point's scenario edited
+# since (naming the point, the key and both values); one key in two spellings is refused; SIGINT
+# stops the running points with checkpoints, exit 130;
 # kill -9 of the sweep takes its points with it and an immediate rerun resumes them.
 # Usage: sweep.sh ELECTRODEM_BINARY OUT_DIR
 set -euo pipefail
@@ -42,6 +44,14 @@ sweeps "$scn" --vary scenario.durashun=0.1 --out "$out/bad" -q
 [ "$rc" -eq 2 ] && grep -qF "durashun" <<<"$msg" || fail "bad key: exit $rc: $msg"
 sweeps "$scn" --vary scenario.duration=0.1 --metric no.such --out "$out/bad" -q
 [ "$rc" -eq 2 ] && grep -qF "no.such" <<<"$msg" || fail "bad metric: exit $rc: $msg"
+# One key in two spellings (the second would win silently), or in --set and --vary.
+sweeps "$scn" --vary 'species[0].density=1000,2000' --vary species.0.density=3000 --out "$out/bad" -q
+[ "$rc" -eq 2 ] && grep -qF -- "--vary species[0].density and --vary species.0.density name one key" <<<"$msg" ||
+  fail "two spellings: exit $rc: $msg"
+sweeps "$scn" --set species.density=1000 --vary 'species[0].density=3000' --out "$out/bad" -q
+[ "$rc" -eq 2 ] && grep -qF -- "--set species.density=1000 and --vary species[0].density name one key" <<<"$msg" ||
+  fail "--set and --vary: exit $rc: $msg"
+[ ! -e "$out/bad" ] || fail "two spellings: the sweep folder was made"
 
 # 2. The grid, two at a time; checkpoints so that a point can be resumed below.
 sweeps "$scn" "${grid[@]}" --jobs 2 --checkpoint-every 0.05s --out "$out/grid"
@@ -132,6 +142,36 @@ sweeps --collect "$out/emit" -q
 cut -d, -f1-6,8- "$out/emit/sweep.csv" >"$out/c"
 diff "$out/a" "$out/c" >/dev/null || fail "collect: differs: $(diff "$out/a" "$out/c")"
 [ -s "$out/emit/plots/steps_map.png" ] || fail "collect: no heat map"
+# --collect checks every point against the manifest; each edit below is refused (exit 2)
+# naming the point, the key and both values. A two-point sweep, its tasks run by hand.
+sweeps "$scn" --set domain.on_exit=remove --set scenario.duration=0.1 \
+  --vary scenario.output_interval=0.04,0.05 --emit "$out/ed" -q
+for i in 0 1; do SLURM_ARRAY_TASK_ID=$i ELECTRODEM="$bin" bash "$out/ed/sweep.slurm" || fail "ed $i"; done
+sweeps --collect "$out/ed" -q
+[ "$rc" -eq 0 ] || fail "collect ed: exit $rc: $msg"
+# edited COPY SED WHAT: --collect of a copy of the sweep whose sweep.json SED edited must refuse
+# it, its message holding WHAT.
+edited() {
+  rm -rf "$out/ed2" && cp -r "$out/ed" "$out/ed2"
+  [ -z "$2" ] || sed -i "$2" "$out/ed2/sweep.json"
+  [ -z "${4:-}" ] || eval "$4"
+  sweeps --collect "$out/ed2" -q
+  [ "$rc" -eq 2 ] && grep -qF -- "$3" <<<"$msg" || fail "$1: exit $rc: $msg"
+}
+# The value of a point in the manifest (its list and the point; not its folder).
+edited "manifest value" 's/"0.04"/"0.08"/g' "sweep point 0 (scenario.output_interval=0.08): $out/ed2/points/scenario.output_interval=0.04/scenario.resolved.toml (the scenario its run used) has scenario.output_interval = 0.04, but $out/ed2/sweep.json says scenario.output_interval = 0.08"
+# The list only, and a list that a sweep refuses.
+edited "manifest list" '0,/"0.04"/s//"0.08"/' "point 0 has scenario.output_interval = 0.04, its --vary lists give 0.08"
+edited "manifest list, a value twice" '0,/"0.04"/s//"0.05"/' "--vary scenario.output_interval=0.05,0.05: the value 0.05 is given twice"
+# A point's scenario.toml edited before its task ran: its run used 0.025.
+p1="$out/ed2/points/scenario.output_interval=0.05"
+edited "point scenario" "" "sweep point 1 (scenario.output_interval=0.05): $p1/scenario.resolved.toml (the scenario its run used) has scenario.output_interval = 0.025, but $out/ed2/sweep.json says scenario.output_interval = 0.05" \
+  'find "$p1" -mindepth 1 ! -name scenario.toml -exec rm -rf {} +
+   sed -i "s/^output_interval = 0.05$/output_interval = 0.025/" "$p1/scenario.toml"
+   SLURM_ARRAY_TASK_ID=1 ELECTRODEM="$bin" ELECTRODEM_SWEEP_DIR="$out/ed2" bash "$out/ed2/sweep.slurm"'
+# A key the sweep neither varies nor sets, in a task's scenario.toml.
+edited "other key" "" "$p1/scenario.toml (the scenario its Slurm task runs) is not the scenario the sweep made for this point" \
+  'sed -i "s/^g = .*$/g = [0.0, 0.0, -1.0]/" "$p1/scenario.toml"'
 # 8. SIGINT to the sweep: forwarded to the running points (long ones: 100 s of simulated time),
 # which checkpoint and stop; the sweep starts no other, writes sweep.csv and exits 130 at once.
 long=(--set domain.on_exit=remove --set scenario.duration=100 --vary scenario.seed=1,2,3

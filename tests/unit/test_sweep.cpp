@@ -3,6 +3,7 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/driver/sweep.hpp"
 #include "electrodem/io/output.hpp"
+#include "electrodem/io/scenario.hpp"
 
 #include <gtest/gtest.h>
 
@@ -253,4 +254,29 @@ TEST(Sweep, AbscissaeOfNumbersArraysAndText) {
   EXPECT_EQ(a.label, "electric.E (value index)");
   EXPECT_FALSE(axisAbscissae(SweepAxis{"contact.normal", {"\"hertz\"", "\"linear\""}}).numeric);
   EXPECT_FALSE(axisAbscissae(SweepAxis{"k", {"[1,2]", "[1,2,3]"}}).numeric);
+}
+
+TEST(SweepKeys, TheSpellingsOfOneKeyResolveToOnePath) {
+  // What a sweep compares --vary and --set keys by (io::findScenarioKey): the key as --set
+  // finds it in the scenario's text.
+  const std::string one = "[[species]]\nname = \"binder\"\ndensity = 1000.0\n"
+                          "[scenario]\noutput_interval = 0.04\n[gravity]\ng = [0.0, 0.0, -9.81]\n";
+  for (const char* k : {"species[0].density", "species.0.density", "species.density",
+                        "species[00].density", " species.0.density "}) {
+    const io::ScenarioKey key = io::findScenarioKey(one, "s.toml", k);
+    EXPECT_EQ(key.path, "species[0].density") << k;
+    EXPECT_EQ(key.value, "1000") << k;
+  }
+  // The shortest decimal, not toml++'s 0.040000000000000001; arrays likewise.
+  EXPECT_EQ(io::findScenarioKey(one, "s.toml", "scenario.output_interval").value, "0.04");
+  EXPECT_EQ(io::findScenarioKey(one, "s.toml", "gravity.g").value, "[0, 0, -9.81]");
+  // A key the text lacks: spelt canonically, no value.
+  const io::ScenarioKey absent = io::findScenarioKey(one, "s.toml", "species.01.charge.q");
+  EXPECT_EQ(absent.path, "species[1].charge.q");
+  EXPECT_FALSE(absent.value);
+  EXPECT_EQ(io::findScenarioKey("", "s.toml", "contact.E").path, "contact.E");
+  // Two species: species.density is no entry (the override refuses it), so it stays apart.
+  const std::string two = one + "[[species]]\nname = \"toner\"\n";
+  EXPECT_EQ(io::findScenarioKey(two, "s.toml", "species.density").path, "species.density");
+  EXPECT_THROW(io::findScenarioKey(one, "s.toml", "species[0.density"), InvalidArgument);
 }

@@ -220,6 +220,19 @@ Scenario parseScenario(std::string_view text, std::string_view fileName,
 /// Reads the file and parses it. Throws ScenarioError when it cannot be read.
 Scenario loadScenario(const std::string& path, std::span<const std::string> overrides = {});
 
+/// Where a --set key path lands in scenario text, found as the override finds it. `path`
+/// spells it canonically (keys joined by '.', indices as [i] without leading zeros, an array
+/// of tables of one entry addressed without an index given its [0]), so the spellings of one
+/// key (species[0].density, species.0.density, species.density with one species) give one
+/// path; `value` is the value there as TOML text, none when the text has no such key. Throws
+/// ScenarioError for text that is not TOML or a malformed key path.
+struct ScenarioKey {
+  std::string path;
+  std::optional<std::string> value;
+};
+ScenarioKey findScenarioKey(std::string_view text, std::string_view fileName,
+                            std::string_view keyPath);
+
 /// Every parameter as used, defaults filled in, as TOML; parseScenario() of it gives back
 /// the same Scenario (and the same resolvedToml()).
 std::string resolvedToml(const Scenario& s);
