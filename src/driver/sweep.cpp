@@ -994,7 +994,9 @@ struct Child {
 int aboveStdio(int fd) {
   if (fd < 0 || fd > 2) return fd;
   const int moved = ::fcntl(fd, F_DUPFD_CLOEXEC, 3);
+  const int err = errno;
   ::close(fd);
+  errno = err;
   return moved;
 }
 
@@ -1162,7 +1164,7 @@ int runLocal(const SweepRequest& r, const Sweep& s, const SweepHooks& hooks) {
         }
         PointStatus busy;
         busy.status = "in use";
-        busy.message = std::string(e.what()) + "; run the sweep again when that run has ended";
+        busy.message = e.what();
         ++failed;
         report(i, std::move(busy), "", 0.0);
         continue;
@@ -1170,6 +1172,7 @@ int runLocal(const SweepRequest& r, const Sweep& s, const SweepHooks& hooks) {
       PointStatus now = readPointStatus(dir);
       if (now.state == PointState::Finished ||
           (now.state == PointState::Failed && !r.retryFailed)) {
+        failed += now.state == PointState::Failed ? 1 : 0;
         report(i, std::move(now), " (its run ended while the sweep waited for its folder)", 0.0);
         continue;
       }

@@ -83,9 +83,10 @@ OutputFolderLock::OutputFolderLock(const fs::path& dir, const std::string& optio
                                   formatNumber(static_cast<double>(wait.count()) / 1000.0) + " s"
                             : std::string()) +
           "); accepted: a folder no other run writes (" +
-          (option == "--resume" ? std::string("wait for that run to end")
-                                : std::string("wait for that run, or give "
-                                              "another --out")) +
+          (option == "--resume"      ? std::string("wait for that run to end")
+           : option == "sweep point" ? std::string("wait for that run to end, then run the "
+                                                   "sweep again")
+                                     : std::string("wait for that run, or give another --out")) +
           ")");
     throw InvalidArgument(option + " " + dir.string() + ": cannot lock " + file.string() + ": " +
                           reason(err));

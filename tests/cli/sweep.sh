@@ -192,12 +192,13 @@ set -e
 # 9. kill -9 of the sweep in the middle of its points (two at once): they end with it (no run
 # is left holding a folder), and an immediate rerun resumes them from their checkpoints, to
 # the sweep.csv of an uninterrupted sweep (but the wall times). Kills at a few moments.
-k9=(--set domain.on_exit=remove --set scenario.duration=0.2 --vary scenario.seed=1,2 --jobs 2
+k9=(--set domain.on_exit=remove --set scenario.duration=0.4 --vary scenario.seed=1,2 --jobs 2
     --checkpoint-every 0.02s -q)
 sweeps "$scn" "${k9[@]}" --out "$out/k9"
 [ "$rc" -eq 0 ] || fail "kill -9 reference: exit $rc: $msg"
 # Column 6, wall_time_s, differs.
 cut -d, -f1-5,7- "$out/k9/sweep.csv" >"$out/k9.csv"
+killed=0
 for delay in 0 0.05 0.1; do
   d="$out/k9_$delay"
   "$bin" sweep "$scn" "${k9[@]}" --out "$d" 2>/dev/null &
@@ -211,7 +212,11 @@ for delay in 0 0.05 0.1; do
     sleep 0.01
   done
   sleep "$delay"
-  kill -KILL "$pid"
+  if ! kill -KILL "$pid" 2>/dev/null; then # a machine fast enough to end the sweep first
+    wait "$pid" || true
+    continue
+  fi
+  killed=$((killed + 1))
   wait "$pid" 2>/dev/null || true
   sleep 0.2
   ! pgrep -f -- "$d/points/" >/dev/null ||
@@ -222,6 +227,7 @@ for delay in 0 0.05 0.1; do
   diff "$out/k9.csv" "$out/k9_rerun.csv" >/dev/null ||
     fail "kill -9 (+$delay s): sweep.csv differs: $(diff "$out/k9.csv" "$out/k9_rerun.csv")"
 done
+[ "$killed" -gt 0 ] || fail "kill -9: every sweep ended before it was killed"
 # A point whose folder another process holds a moment longer (as a run that is ending): the
 # sweep waits for it, then resumes it.
 if command -v flock >/dev/null; then

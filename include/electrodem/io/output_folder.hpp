@@ -24,7 +24,7 @@ public:
   /// Takes the lock without waiting. Throws InvalidArgument (bad input, exit 2) naming the
   /// folder and the holder's pid when another process holds it, or naming the system's reason
   /// when the lock file cannot be created. `option` names where the folder came from in the
-  /// message ("--out", "--resume", "output folder").
+  /// message ("--out", "--resume", "output folder", "sweep point").
   OutputFolderLock(const std::filesystem::path& dir, const std::string& option);
   /// Takes the lock, waiting up to `wait` for its holder to let go (a process that is ending:
   /// the run of a killed sweep writing its checkpoint); `stop`, polled while waiting, gives up
