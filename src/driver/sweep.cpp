@@ -29,9 +29,11 @@
 #include <iostream>
 #include <map>
 #include <set>
-#include <spawn.h>
 #include <sstream>
 #include <sys/wait.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
 #include <thread>
 #include <unistd.h>
 
@@ -49,6 +51,9 @@ constexpr const char* kManifest = "sweep.json";
 constexpr int kManifestVersion = 1;
 /// run.json and sweep.json are small; anything larger is not ours.
 constexpr std::uintmax_t kMaxJsonBytes = 64U << 20U;
+/// How long a sweep waits for a point's folder that another process holds: the run of a sweep
+/// killed a moment ago is ending (the kernel lets go of its lock when it has).
+constexpr std::chrono::milliseconds kPointLockWait{10000};
 
 /// A file's text, or nothing when it is not a readable regular file of at most kMaxJsonBytes.
 std::optional<std::string> readSmallFile(const fs::path& path) {
@@ -432,6 +437,8 @@ struct Sweep {
   bool zip = false;
   std::vector<SweepAxis> axes;
   std::vector<SweepPoint> points;
+  /// Per point: the FNV-1a of its resolved scenario ("" when unknown: a manifest of before)
+  std::vector<std::string> pointHashes;
   std::vector<double> durations;            ///< per point [s] (not in the manifest)
   std::vector<std::string> expectedMetrics; ///< run.json's numbers for this scenario
   std::vector<std::string> plotMetrics;
@@ -455,6 +462,8 @@ json manifestJson(const Sweep& s, const std::vector<SweepRow>* rows) {
     json values;
     for (std::size_t a = 0; a < s.axes.size(); ++a) values[s.axes[a].key] = p.values[a];
     json entry{{"index", p.index}, {"folder", "points/" + p.folder}, {"values", values}};
+    if (p.index < s.pointHashes.size() && !s.pointHashes[p.index].empty())
+      entry["scenario_fnv1a64"] = s.pointHashes[p.index];
     if (rows) {
       const PointStatus& st = (*rows)[p.index].status;
       entry["status"] = st.status;
@@ -506,12 +515,126 @@ Sweep readManifest(const fs::path& dir) {
       if (!folder.starts_with("points/") || sanitizeName(folder.substr(7)) != folder.substr(7))
         throw bad("point " + std::to_string(p.index) + " has the folder " + folder);
       p.folder = folder.substr(7);
+      s.pointHashes.push_back(pj.value("scenario_fnv1a64", std::string()));
       s.points.push_back(std::move(p));
     }
   } catch (const json::exception& e) {
     throw bad(e.what());
   }
+  // The lists as the command line's: an edited list that a sweep refuses (an empty or repeated
+  // value, a key twice, zip lists of other lengths) is refused here too, and every point must
+  // be the one the lists give.
+  std::vector<SweepPoint> expected;
+  try {
+    for (const SweepAxis& ax : s.axes) {
+      std::string text = ax.key + "=";
+      for (std::size_t k = 0; k < ax.values.size(); ++k) text += (k ? "," : "") + ax.values[k];
+      if (parseVary(text).values != ax.values)
+        throw InvalidArgument("--vary " + text + ": its values do not split back into the list");
+    }
+    expected = expandSweep(s.axes, s.zip);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(file.string() + ": " + e.what());
+  }
+  if (expected.size() != s.points.size())
+    throw bad("it lists " + std::to_string(s.points.size()) + " points, its --vary lists give " +
+              std::to_string(expected.size()));
+  for (const SweepPoint& p : s.points)
+    for (std::size_t a = 0; a < s.axes.size(); ++a)
+      if (p.values[a] != expected[p.index].values[a])
+        throw bad("point " + std::to_string(p.index) + " has " + s.axes[a].key + " = " +
+                  p.values[a] + ", its --vary lists give " + expected[p.index].values[a] +
+                  " for point " + std::to_string(p.index));
   return s;
+}
+
+std::string hexHash(std::string_view text) {
+  char hash[24];
+  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(fnv1a64(text)));
+  return hash;
+}
+
+/// Each --vary key once however it is spelt, and none also a --set key (its values would
+/// replace the --set value at every point): the keys compared as scenario text resolves them
+/// (io::findScenarioKey). `where` begins the message.
+void checkDistinctKeys(const std::vector<SweepAxis>& axes, const std::vector<std::string>& common,
+                       const std::string& text, const std::string& file, const std::string& where) {
+  std::vector<std::string> keys;
+  for (const SweepAxis& ax : axes) {
+    const std::string c = io::findScenarioKey(text, file, ax.key).path;
+    for (std::size_t b = 0; b < keys.size(); ++b)
+      if (keys[b] == c)
+        throw InvalidArgument(where + "--vary " + axes[b].key + " and --vary " + ax.key +
+                              " name one key, " + c +
+                              "; accepted: each key once (its values in one list)");
+    keys.push_back(c);
+  }
+  for (const std::string& o : common) {
+    const std::string c = io::findScenarioKey(text, file, o.substr(0, o.find('='))).path;
+    for (std::size_t b = 0; b < keys.size(); ++b)
+      if (keys[b] == c)
+        throw InvalidArgument(where + "--set " + o + " and --vary " + axes[b].key +
+                              " name one key, " + c +
+                              ": the --vary values would replace the --set value at every "
+                              "point; accepted: a key in --set or in --vary, not both");
+  }
+}
+
+/// Every point's scenario against the manifest: as its run used it (scenario.resolved.toml)
+/// and as its Slurm task will run it (scenario.toml of --emit), where there. Each --set and the
+/// point's --vary values applied to it must change nothing, and its text must be the one the
+/// sweep made (its FNV-1a in the manifest), so that a row of sweep.csv never shows values
+/// other than its run's. Throws InvalidArgument naming the point, the file, the key and both
+/// values.
+void checkPointScenarios(const Sweep& s) {
+  const std::string manifest = (s.dir / kManifest).string();
+  bool keysChecked = false;
+  for (const SweepPoint& p : s.points) {
+    std::vector<std::string> overrides = s.common;
+    for (const std::string& o : pointOverrides(s.axes, p)) overrides.push_back(o);
+    for (const char* name : {"scenario.resolved.toml", "scenario.toml"}) {
+      const fs::path path = s.dir / "points" / p.folder / name;
+      const std::optional<std::string> text = readSmallFile(path);
+      if (!text) continue;
+      const std::string file = path.string();
+      const std::string what = std::string(name) == "scenario.toml"
+                                   ? " (the scenario its Slurm task runs)"
+                                   : " (the scenario its run used)";
+      const std::string where = "sweep point " + std::to_string(p.index) + " (" +
+                                describePoint(s.axes, p) + "): " + file + what;
+      auto resolved = [&](std::span<const std::string> with) {
+        try {
+          return io::resolvedToml(io::parseScenario(*text, file, with));
+        } catch (const InvalidArgument& e) {
+          throw InvalidArgument(where + ": " + e.what());
+        }
+      };
+      if (!keysChecked) {
+        checkDistinctKeys(s.axes, s.common, *text, file, manifest + ": ");
+        keysChecked = true;
+      }
+      const std::string as = resolved({});
+      if (as != resolved(overrides))
+        for (const std::string& o : overrides) {
+          if (as == resolved(std::span<const std::string>(&o, 1))) continue;
+          const std::string key = o.substr(0, o.find('='));
+          const std::optional<std::string> has = io::findScenarioKey(*text, file, key).value;
+          throw InvalidArgument(where + " has " + key + " = " + has.value_or("(no value)") +
+                                ", but " + manifest + " says " + key + " = " +
+                                o.substr(o.find('=') + 1) +
+                                "; accepted: points run with their sweep.json's values (delete "
+                                "the point's folder to run it again with them)");
+        }
+      const std::string& made = s.pointHashes[p.index];
+      if (!made.empty() && hexHash(*text) != made)
+        throw InvalidArgument(where +
+                              " is not the scenario the sweep made for this point (FNV-1a " +
+                              hexHash(*text) + ", " + manifest + " says " + made +
+                              "): a key the sweep neither varies nor sets differs; accepted: "
+                              "points run with the sweep's scenario (delete the point's folder "
+                              "to run it again with it)");
+    }
+  }
 }
 
 /// The column names of run.json for a scenario: runJson of an empty run with the scenario's
@@ -560,15 +683,16 @@ Sweep prepare(const SweepRequest& r, fs::path dir) {
   s.points = expandSweep(s.axes, r.zip);
   assignFolders(s.axes, s.points);
   const io::Scenario base = io::loadScenario(r.scenario, r.overrides);
-  char hash[24];
-  std::snprintf(hash, sizeof hash, "%016llx",
-                static_cast<unsigned long long>(fnv1a64(io::resolvedToml(base))));
-  s.scenarioHash = hash;
+  const std::string baseText = io::resolvedToml(base);
+  s.scenarioHash = hexHash(baseText);
+  checkDistinctKeys(s.axes, r.overrides, baseText, r.scenario, "");
   for (const SweepPoint& p : s.points) {
     std::vector<std::string> overrides = r.overrides;
     for (const std::string& o : pointOverrides(s.axes, p)) overrides.push_back(o);
     try {
-      s.durations.push_back(io::loadScenario(r.scenario, overrides).duration);
+      const io::Scenario sc = io::loadScenario(r.scenario, overrides);
+      s.durations.push_back(sc.duration);
+      s.pointHashes.push_back(hexHash(io::resolvedToml(sc)));
     } catch (const InvalidArgument& e) {
       throw InvalidArgument("sweep point " + std::to_string(p.index) + " (" +
                             describePoint(s.axes, p) + "): " + e.what());
@@ -865,7 +989,23 @@ struct Child {
   std::chrono::steady_clock::time_point started;
 };
 
+/// A descriptor of at least 3 (close-on-exec): a sweep started with stdin, stdout or stderr
+/// closed gets 0, 1 or 2 from open, which dup2 onto itself would leave close-on-exec.
+int aboveStdio(int fd) {
+  if (fd < 0 || fd > 2) return fd;
+  const int moved = ::fcntl(fd, F_DUPFD_CLOEXEC, 3);
+  const int err = errno;
+  ::close(fd);
+  errno = err;
+  return moved;
+}
+
 /// Starts `program args...` with stdout and stderr appended to log and stdin from /dev/null.
+/// The child ends with the sweep: on Linux it gets SIGKILL when the sweep dies without having
+/// stopped it (kill -9, a crash), so that no orphaned run holds the point's folder; the rerun
+/// resumes the point from its last checkpoint. A sweep that stops (a signal, an error) sends
+/// SIGTERM instead and waits: the run writes a checkpoint then. fork and exec, not
+/// posix_spawn: the death signal must be set in the child before exec.
 pid_t spawn(const fs::path& program, const std::vector<std::string>& args, const fs::path& log,
             const std::vector<std::string>& env) {
   std::vector<std::string> argvS{program.string()};
@@ -876,14 +1016,56 @@ pid_t spawn(const fs::path& program, const std::vector<std::string>& args, const
   std::vector<std::string> envS = env;
   for (std::string& e : envS) envp.push_back(e.data());
   envp.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  const int err = posix_spawn(&pid, program.c_str(), &fa, nullptr, argv.data(), envp.data());
-  posix_spawn_file_actions_destroy(&fa);
+  const int in = aboveStdio(::open("/dev/null", O_RDONLY | O_CLOEXEC));
+  const int out = aboveStdio(::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644));
+  int report[2] = {-1, -1}; // the child writes exec's errno here; closed by a successful exec
+  if (in < 0 || out < 0 || ::pipe2(report, O_CLOEXEC) != 0) {
+    const int err = errno;
+    for (const int fd : {in, out, report[0], report[1]})
+      if (fd >= 0) ::close(fd);
+    throw OutputError("sweep: cannot start a point: " + log.string() + ": " + std::strerror(err));
+  }
+  const pid_t parent = ::getpid();
+  // Signals blocked across fork: the child must not run the sweep's handler (which only sets a
+  // flag) for a signal meant to end it; it restores the defaults before unblocking.
+  sigset_t all, old;
+  sigfillset(&all);
+  ::pthread_sigmask(SIG_SETMASK, &all, &old);
+  const pid_t pid = ::fork();
+  if (pid == 0) { // the child: async-signal-safe calls only, up to exec
+    struct sigaction dfl {};
+    dfl.sa_handler = SIG_DFL;
+    ::sigaction(SIGINT, &dfl, nullptr);
+    ::sigaction(SIGTERM, &dfl, nullptr);
+    int err = 0;
+#ifdef __linux__
+    // getppid afterwards: the sweep may have died before the death signal was set.
+    if (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0) err = errno;
+    if (err == 0 && ::getppid() != parent) ::_exit(128 + SIGKILL);
+#endif
+    if (err == 0 && (::dup2(in, 0) < 0 || ::dup2(out, 1) < 0 || ::dup2(out, 2) < 0)) err = errno;
+    ::pthread_sigmask(SIG_SETMASK, &old, nullptr);
+    if (err == 0) {
+      ::execve(argv[0], argv.data(), envp.data());
+      err = errno;
+    }
+    [[maybe_unused]] const ssize_t w = ::write(report[1], &err, sizeof err);
+    ::_exit(127);
+  }
+  const int forkErr = errno;
+  ::pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  for (const int fd : {in, out, report[1]}) ::close(fd);
+  int err = pid < 0 ? forkErr : 0;
+  if (pid > 0) {
+    ssize_t n;
+    while ((n = ::read(report[0], &err, sizeof err)) < 0 && errno == EINTR) {
+    }
+    if (n != static_cast<ssize_t>(sizeof err))
+      err = 0; // exec closed the pipe: started
+    else
+      ::waitpid(pid, nullptr, 0); // it exits 127 at once
+  }
+  ::close(report[0]);
   if (err != 0)
     throw OutputError("sweep: cannot start " + program.string() + ": " + std::strerror(err));
   return pid;
@@ -927,9 +1109,35 @@ int runLocal(const SweepRequest& r, const Sweep& s, const SweepHooks& hooks) {
                   " points ran already (skipped; --retry-failed runs failed ones again)");
   const std::vector<std::string> env = childEnvironment(r.jobs);
   std::vector<Child> running;
+  // An error that ends the sweep while points run (say, a point that cannot be started): they
+  // write a checkpoint and stop, and the sweep waits for them, as for a signal.
+  struct StopOnUnwind {
+    std::vector<Child>& children;
+    ~StopOnUnwind() {
+      for (const Child& c : children) ::kill(c.pid, SIGTERM);
+      for (const Child& c : children) ::waitpid(c.pid, nullptr, 0);
+    }
+  } stopOnUnwind{running};
   std::size_t next = 0, finished = 0, failed = 0;
   double doneTime = 0.0;
   int stopSignal = 0;
+  // A point done (its run ended, or it could not start): its row and its line, by its index
+  // (sweep.csv's and the Slurm task's) with the count done so far.
+  auto report = [&](std::size_t i, PointStatus status, const std::string& how, double startT) {
+    const SweepPoint& p = s.points[i];
+    ++finished;
+    doneTime += s.durations[i] - startT;
+    const bool ok = status.state == PointState::Finished;
+    std::string line = "electrodem: sweep: [" + std::to_string(finished) + "/" +
+                       std::to_string(todo.size()) + "] point " + std::to_string(p.index) + " (" +
+                       describePoint(s.axes, p) + ")" + how + ": " + status.status;
+    if (!ok && status.exitCode) line += " (exit " + std::to_string(*status.exitCode) + ")";
+    if (status.wallSeconds)
+      line += " in " + formatNumber(std::round(*status.wallSeconds * 10) / 10) + " s";
+    if (!ok && !status.message.empty()) line += ": " + status.message.substr(0, 300);
+    progress.line(line);
+    rows[i].status = std::move(status);
+  };
   while ((!stopSignal && next < todo.size()) || !running.empty()) {
     if (!stopSignal && hooks.stopRequested && hooks.stopRequested()) {
       stopSignal = hooks.stopSignal ? hooks.stopSignal() : SIGINT;
@@ -943,6 +1151,32 @@ int runLocal(const SweepRequest& r, const Sweep& s, const SweepHooks& hooks) {
       const SweepPoint& p = s.points[i];
       const fs::path dir = s.dir / "points" / p.folder;
       fs::create_directories(dir);
+      // The point's folder is ours once its lock is: the run of a sweep killed a moment ago
+      // may still hold it (it got SIGKILL when that sweep died, and is ending). Its state is
+      // read again under the lock, and the run started after the lock is let go.
+      std::optional<OutputFolderLock> lock;
+      try {
+        lock.emplace(dir, "sweep point", kPointLockWait, hooks.stopRequested);
+      } catch (const InvalidArgument& e) {
+        if (hooks.stopRequested && hooks.stopRequested()) {
+          --next; // not tried: the stop came while waiting
+          break;
+        }
+        PointStatus busy;
+        busy.status = "in use";
+        busy.message = e.what();
+        ++failed;
+        report(i, std::move(busy), "", 0.0);
+        continue;
+      }
+      PointStatus now = readPointStatus(dir);
+      if (now.state == PointState::Finished ||
+          (now.state == PointState::Failed && !r.retryFailed)) {
+        failed += now.state == PointState::Failed ? 1 : 0;
+        report(i, std::move(now), " (its run ended while the sweep waited for its folder)", 0.0);
+        continue;
+      }
+      rows[i].status = std::move(now);
       std::vector<std::string> args{"run"};
       Child c;
       c.point = i;
@@ -965,6 +1199,7 @@ int runLocal(const SweepRequest& r, const Sweep& s, const SweepHooks& hooks) {
       }
       for (const std::string& o : runOptions(r)) args.push_back(o);
       c.started = std::chrono::steady_clock::now();
+      lock.reset();
       c.pid = spawn(r.program, args, dir / "run.log", env);
       running.push_back(c);
     }
@@ -996,18 +1231,9 @@ int runLocal(const SweepRequest& r, const Sweep& s, const SweepHooks& hooks) {
       if (!status.wallSeconds)
         status.wallSeconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - it->started).count();
-      ++finished;
-      doneTime += s.durations[it->point] - it->startT;
       const bool ok = status.state == PointState::Finished;
       failed += ok || status.status == "interrupted" ? 0 : 1;
-      // Points by their index (sweep.csv's and the Slurm task's), with the count done so far.
-      progress.line("electrodem: sweep: [" + std::to_string(finished) + "/" +
-                    std::to_string(todo.size()) + "] point " + std::to_string(p.index) + " (" +
-                    describePoint(s.axes, p) + ")" + (it->resumed ? " resumed" : "") + ": " +
-                    status.status + (ok ? "" : " (exit " + std::to_string(code) + ")") + " in " +
-                    formatNumber(std::round(*status.wallSeconds * 10) / 10) + " s" +
-                    (ok || status.message.empty() ? "" : ": " + status.message.substr(0, 300)));
-      rows[it->point].status = std::move(status);
+      report(it->point, std::move(status), it->resumed ? " resumed" : "", it->startT);
       it = running.erase(it);
     }
     double live = doneTime;
@@ -1037,6 +1263,7 @@ int runSweep(const SweepRequest& r, const SweepHooks& hooks) {
     const fs::path dir = r.out;
     Sweep s = readManifest(dir); // first: a folder that is no sweep is named as such
     const OutputFolderLock lock(dir, "--collect");
+    checkPointScenarios(s);
     if (!r.metrics.empty()) s.plotMetrics = r.metrics;
     const std::vector<SweepRow> rows = rowsFromFolders(s);
     writeResults(s, rows, r.quiet);
@@ -1056,6 +1283,7 @@ int runSweep(const SweepRequest& r, const SweepHooks& hooks) {
                           "; accepted: a folder that can be created and written");
   const OutputFolderLock lock(s.dir, option); // one sweep writes a folder at a time
   checkSameSweep(s);
+  checkPointScenarios(s);
   if (r.emit) return emit(r, s);
   writeFileAtomically(s.dir / kManifest, manifestJson(s, nullptr).dump(2) + "\n");
   return runLocal(r, s, hooks);
