@@ -90,6 +90,7 @@ add_library(electrodem_io
   src/io/tracking_output.cpp
   src/io/checkpoint.cpp
   src/io/output_folder.cpp
+  src/io/saved_run.cpp
   src/io/stl.cpp
 )
 add_library(electrodem::io ALIAS electrodem_io)

@@ -50,10 +50,10 @@ private:
   int fd_;
 };
 
-} // namespace
-
-std::string readInputFile(const std::filesystem::path& path, std::string_view what,
-                          std::uint64_t maxBytes) {
+/// readInputFile, or with head set its first at most *head bytes (*head is then set to the
+/// file's size).
+std::string readBounded(const std::filesystem::path& path, std::string_view what,
+                        std::uint64_t maxBytes, std::uint64_t* head) {
   const std::string name = path.string();
   const std::string accepted =
       "; accepted: a readable regular file of at most " + bytesText(maxBytes);
@@ -75,6 +75,20 @@ std::string readInputFile(const std::filesystem::path& path, std::string_view wh
   if (fd.get() < 0) fail(std::string("cannot open: ") + std::strerror(errno));
   if (::fstat(fd.get(), &st) != 0) fail(std::string("cannot read: ") + std::strerror(errno));
   check(st); // the file opened, not the one the path named a moment ago
+  if (head) {
+    std::string out(static_cast<std::size_t>(std::min<std::uint64_t>(*head, st.st_size)), '\0');
+    std::size_t got = 0;
+    while (got < out.size()) {
+      const ssize_t n = ::read(fd.get(), out.data() + got, out.size() - got);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) fail(std::string("cannot read: ") + std::strerror(errno));
+      if (n == 0) break;
+      got += static_cast<std::size_t>(n);
+    }
+    out.resize(got);
+    *head = static_cast<std::uint64_t>(st.st_size);
+    return out;
+  }
 
   // The size stat gives, then on to the end: a file may grow while it is read, and some
   // regular files (/proc) say 0 and have content.
@@ -99,6 +113,22 @@ std::string readInputFile(const std::filesystem::path& path, std::string_view wh
   if (got > maxBytes)
     fail("grew to more than the limit of " + bytesText(maxBytes) + " while it was read");
   return out;
+}
+
+} // namespace
+
+std::string readInputFile(const std::filesystem::path& path, std::string_view what,
+                          std::uint64_t maxBytes) {
+  return readBounded(path, what, maxBytes, nullptr);
+}
+
+std::string readInputFileHead(const std::filesystem::path& path, std::string_view what,
+                              std::uint64_t maxBytes, std::size_t headBytes,
+                              std::uint64_t& fileBytes) {
+  std::uint64_t head = headBytes;
+  std::string text = readBounded(path, what, maxBytes, &head);
+  fileBytes = head;
+  return text;
 }
 
 InputFileDigest digestOf(std::string role, std::string path, std::string_view bytes) {

@@ -39,38 +39,71 @@ void requireFolderIfPresent(const fs::path& p, const std::string& option, const 
 
 } // namespace
 
-OutputFolderLock::OutputFolderLock(const fs::path& dir, const std::string& option) {
+namespace {
+
+/// flock without waiting, retried on EINTR; 0 or the errno.
+int tryFlock(int fd, int op) {
+  int rc;
+  do {
+    rc = ::flock(fd, op | LOCK_NB);
+  } while (rc != 0 && errno == EINTR);
+  return rc == 0 ? 0 : errno;
+}
+
+/// The pid a writer left in the lock file ("unknown" when there is none).
+std::string holderPid(int fd) {
+  char buf[32] = {};
+  const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+  std::string pid;
+  for (ssize_t k = 0; k < n && buf[k] >= '0' && buf[k] <= '9'; ++k) pid += buf[k];
+  return pid.empty() ? std::string("unknown") : pid;
+}
+
+/// Whether the lock on file is held by readers only: a shared lock of our own is granted then
+/// (and released at once), never while a writer holds it.
+bool heldByReaders(const fs::path& file) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+  if (fd < 0) return false;
+  const bool readers = tryFlock(fd, LOCK_SH) == 0;
+  ::close(fd);
+  return readers;
+}
+
+} // namespace
+
+OutputFolderLock::OutputFolderLock(const fs::path& dir, const std::string& option, Mode mode) {
   const fs::path file = dir / kLockFileName;
-  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+  const bool shared = mode == Mode::Shared;
+  fd_ = ::open(file.c_str(), (shared ? O_RDONLY : O_RDWR) | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
   if (fd_ < 0)
     throw InvalidArgument(option + " " + dir.string() + ": cannot create the lock file " +
                           file.string() + ": " + reason(errno));
-  int rc;
-  do {
-    rc = ::flock(fd_, LOCK_EX | LOCK_NB);
-  } while (rc != 0 && errno == EINTR);
-  if (rc != 0) {
-    const int err = errno;
-    std::string holder;
-    if (err == EWOULDBLOCK) {
-      char buf[32] = {};
-      const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
-      for (ssize_t k = 0; k < n && buf[k] >= '0' && buf[k] <= '9'; ++k) holder += buf[k];
-    }
+  const int err = tryFlock(fd_, shared ? LOCK_SH : LOCK_EX);
+  if (err != 0) {
+    const std::string pid = err == EWOULDBLOCK ? holderPid(fd_) : std::string();
     ::close(fd_);
     fd_ = -1;
-    if (err == EWOULDBLOCK)
+    if (err != EWOULDBLOCK)
+      throw InvalidArgument(option + " " + dir.string() + ": cannot lock " + file.string() + ": " +
+                            reason(err));
+    if (shared)
       throw InvalidArgument(option + " " + dir.string() +
-                            ": the output folder is in use by another electrodem run (pid " +
-                            (holder.empty() ? std::string("unknown") : holder) +
-                            "); accepted: a folder no other run writes (" +
-                            (option == "--resume" ? std::string("wait for that run to end")
-                                                  : std::string("wait for that run, or give "
-                                                                "another --out")) +
-                            ")");
-    throw InvalidArgument(option + " " + dir.string() + ": cannot lock " + file.string() + ": " +
-                          reason(err));
+                            ": the output folder is being written by an electrodem run (pid " +
+                            pid + "); accepted: a folder no run writes (wait for that run to end)");
+    if (heldByReaders(file))
+      throw InvalidArgument(option + " " + dir.string() +
+                            ": the output folder is being read by `electrodem analyze`; "
+                            "accepted: a folder no other electrodem process uses (wait for it "
+                            "to end)");
+    throw InvalidArgument(option + " " + dir.string() +
+                          ": the output folder is in use by another electrodem run (pid " + pid +
+                          "); accepted: a folder no other run writes (" +
+                          (option == "--resume" ? std::string("wait for that run to end")
+                                                : std::string("wait for that run, or give "
+                                                              "another --out")) +
+                          ")");
   }
+  if (shared) return; // readers leave the writer's pid as it is
   // The holder's pid, for the message of a second writer; not needed for the lock itself.
   const std::string pid = std::to_string(::getpid()) + "\n";
   if (::ftruncate(fd_, 0) == 0) {

@@ -57,6 +57,37 @@ TEST_F(OutputFolder, SecondLockIsRefusedNamingFolderAndPidUntilTheFirstIsRelease
   EXPECT_TRUE(fs::exists(dir / kLockFileName)); // kept: removing a lock file races
 }
 
+TEST_F(OutputFolder, ReadersShareTheLockAndNoWriterIsLetInBesideThem) {
+  const auto shared = OutputFolderLock::Mode::Shared;
+  auto refused = [&](OutputFolderLock::Mode mode) {
+    try {
+      OutputFolderLock other(dir, mode == shared ? "analyze" : "--resume", mode);
+    } catch (const InvalidArgument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  {
+    OutputFolderLock writer(dir, "--out");
+    const std::string msg = refused(shared);
+    EXPECT_NE(msg.find("analyze " + dir.string() +
+                       ": the output folder is being written by an electrodem run (pid " +
+                       std::to_string(::getpid()) + ")"),
+              std::string::npos)
+        << msg;
+  }
+  {
+    OutputFolderLock reader(dir, "analyze", shared);
+    OutputFolderLock second(dir, "analyze", shared); // readers read along
+    const std::string msg = refused(OutputFolderLock::Mode::Exclusive);
+    EXPECT_NE(msg.find("--resume " + dir.string() +
+                       ": the output folder is being read by `electrodem analyze`"),
+              std::string::npos)
+        << msg;
+  }
+  EXPECT_EQ(refused(OutputFolderLock::Mode::Exclusive), "") << "the readers' lock outlived them";
+}
+
 TEST_F(OutputFolder, LockInAFolderThatIsNotThereIsBadInput) {
   EXPECT_THROW(OutputFolderLock(dir / "absent", "--resume"), InvalidArgument);
 }

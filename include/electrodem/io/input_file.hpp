@@ -45,6 +45,13 @@ inline constexpr std::size_t kMaxEchoChars = 200;
 std::string readInputFile(const std::filesystem::path& path, std::string_view what,
                           std::uint64_t maxBytes);
 
+/// The first at most headBytes bytes of an input file, with readInputFile's checks (a regular
+/// file of at most maxBytes), and the file's size in fileBytes: what a reader needs to check a
+/// size the file declares against the size it has before it reads (and allocates) the rest.
+std::string readInputFileHead(const std::filesystem::path& path, std::string_view what,
+                              std::uint64_t maxBytes, std::size_t headBytes,
+                              std::uint64_t& fileBytes);
+
 /// The digest of bytes read from path.
 InputFileDigest digestOf(std::string role, std::string path, std::string_view bytes);
 

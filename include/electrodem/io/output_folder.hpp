@@ -12,18 +12,24 @@ namespace electrodem {
 /// races with the next writer); the lock is the flock on it, not its existence.
 inline constexpr const char* kLockFileName = ".electrodem.lock";
 
-/// An exclusive advisory lock (flock) on DIR/.electrodem.lock, held from construction to
-/// destruction, so that two runs (or a run and a --resume) never write one folder. The file
-/// holds the holder's pid. The kernel releases the lock when the process ends, however it
-/// ends (kill -9 included), so a stale lock file never blocks a later run. Works on local file
-/// systems (flock on NFS depends on the server).
+/// An advisory lock (flock) on DIR/.electrodem.lock, held from construction to destruction.
+/// Exclusive (a run, a --resume, a sweep): two writers never write one folder, and no writer
+/// starts while a reader reads it. Shared (`electrodem analyze`): any number of readers at
+/// once, none while a writer holds the folder, so a reader never sees the files of a run in
+/// the middle of being rewritten. A writer's lock file holds its pid; a reader writes nothing
+/// there. The kernel releases the lock when the process ends, however it ends (kill -9
+/// included), so a stale lock file never blocks a later run. Works on local file systems
+/// (flock on NFS depends on the server).
 class OutputFolderLock {
 public:
+  enum class Mode { Exclusive, Shared };
   /// Takes the lock without waiting. Throws InvalidArgument (bad input, exit 2) naming the
-  /// folder and the holder's pid when another process holds it, or naming the system's reason
-  /// when the lock file cannot be created. `option` names where the folder came from in the
-  /// message ("--out", "--resume", "output folder").
-  OutputFolderLock(const std::filesystem::path& dir, const std::string& option);
+  /// folder and what holds it (a writer: its pid; readers: `electrodem analyze`) when the lock
+  /// is taken, or naming the system's reason when the lock file cannot be created. `option`
+  /// names where the folder came from in the message ("--out", "--resume", "output folder",
+  /// "analyze").
+  OutputFolderLock(const std::filesystem::path& dir, const std::string& option,
+                   Mode mode = Mode::Exclusive);
   ~OutputFolderLock();
   OutputFolderLock(const OutputFolderLock&) = delete;
   OutputFolderLock& operator=(const OutputFolderLock&) = delete;
