@@ -4,7 +4,7 @@
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "ELECTRODEM_BUILD_FUZZ needs clang (libFuzzer): cmake --preset fuzz")
 endif()
-foreach(name fuzz_scenario fuzz_particle_csv fuzz_overrides fuzz_field_map)
+foreach(name fuzz_scenario fuzz_particle_csv fuzz_overrides fuzz_field_map fuzz_analyze_inputs)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE electrodem::io electrodem_warnings)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer)

@@ -4,6 +4,7 @@
 // Findings: a crash, a sanitizer report, a hang (-timeout), or any exception other than
 // electrodem::InvalidArgument (ScenarioError derives from it).
 #include "electrodem/io/field_map.hpp"
+#include "fuzz_common.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -19,8 +20,7 @@ namespace {
 using namespace electrodem;
 
 [[noreturn]] void finding(const std::string& what, const std::string& detail) {
-  std::fprintf(stderr, "fuzz_field_map: %s: %s\n", what.c_str(), detail.c_str());
-  std::abort();
+  fuzz::finding("fuzz_field_map", what, detail);
 }
 
 } // namespace

@@ -7,6 +7,7 @@
 #include "electrodem/io/particle_csv.hpp"
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/neighbor/neighbor_list.hpp"
+#include "fuzz_common.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -21,27 +22,14 @@ namespace {
 
 using namespace electrodem;
 
-SpeciesTable makeSpecies() {
-  SpeciesTable t;
-  Species a;
-  a.name = "binder";
-  t.add(a);
-  Species b;
-  b.name = "functionalizing";
-  b.density = 5000.0;
-  t.add(b);
-  return t;
-}
-
 [[noreturn]] void finding(const std::string& what, const std::string& detail) {
-  std::fprintf(stderr, "fuzz_particle_csv: %s: %s\n", what.c_str(), detail.c_str());
-  std::abort();
+  fuzz::finding("fuzz_particle_csv", what, detail);
 }
 
 } // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const SpeciesTable species = makeSpecies();
+  static const SpeciesTable species = fuzz::readerSpecies();
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   ParticleStore particles;
   try {

@@ -4,6 +4,7 @@
 // the CLI); the resolved scenario parses back to the same text (docs/scenario.md); build()
 // runs when it is cheap. Anything else aborts with the target's name: a finding.
 #include "electrodem/io/scenario.hpp"
+#include "fuzz_common.hpp"
 
 #include <cstdio>
 #include <cstdlib>
@@ -14,12 +15,6 @@
 #include <vector>
 
 namespace electrodem::fuzz {
-
-[[noreturn]] inline void finding(const char* target, const std::string& what,
-                                 const std::string& detail) {
-  std::fprintf(stderr, "%s: %s: %s\n", target, what.c_str(), detail.c_str());
-  std::abort();
-}
 
 /// Each line of text (without its newline) as one --set override.
 inline std::vector<std::string> overrideLines(std::string_view text) {

@@ -1,19 +1,21 @@
 #!/usr/bin/env bash
-# Fuzzes the scenario parser, the --set overrides, the particle CSV reader and the field map
-# readers (docs/fields.md) with libFuzzer
+# Fuzzes the scenario parser, the --set overrides, the particle CSV reader, the field map
+# readers (docs/fields.md) and the readers of a run's saved files that `electrodem analyze`
+# uses (final.csv, VTP frames, frames.pvd, run.json) with libFuzzer
 # (issues #5 and 10, docs/bad_input.md): configures and builds the fuzz preset (clang-14, ASan + UBSan), then
 # runs each target for a fixed time on a scratch copy of its seed corpus (fuzz/corpus/<name>/,
 # left unmodified). Fails on any crash, sanitizer report, timeout or unexpected exception;
 # the input that did it is left in the scratch folder's artifacts/ and its path printed.
 # Usage: scripts/fuzz.sh [seconds per target, default 60] [target ...]
-#   targets: scenario, particle_csv, overrides, field_map (default: all, one after the other)
+#   targets: scenario, particle_csv, overrides, field_map, analyze_inputs (default: all, one
+#   after the other)
 #   FUZZ_WORK=DIR   scratch folder (default build/fuzz/run; emptied first)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
 targets=("$@")
-if [ ${#targets[@]} -eq 0 ]; then targets=(scenario particle_csv overrides field_map); fi
+if [ ${#targets[@]} -eq 0 ]; then targets=(scenario particle_csv overrides field_map analyze_inputs); fi
 
 scripts/install-deps.sh
 cmake --preset fuzz >/dev/null
@@ -33,7 +35,10 @@ for t in "${targets[@]}"; do
     particle_csv) max_len=4096 ;;
     field_map) max_len=4096 ;; # the first byte picks the reader (fuzz_field_map.cpp)
     overrides) max_len=65536 ;;
-    *) echo "fuzz.sh: unknown target '$t' (scenario, particle_csv, overrides, field_map)" >&2; exit 2 ;;
+    # The first byte picks the reader (fuzz_analyze_inputs.cpp); a frame of 4 particles is
+    # 2 KB, so frames of a few dozen fit.
+    analyze_inputs) max_len=8192 ;;
+    *) echo "fuzz.sh: unknown target '$t' (scenario, particle_csv, overrides, field_map, analyze_inputs)" >&2; exit 2 ;;
   esac
   dir="$work/$t"
   rm -rf "$dir"
