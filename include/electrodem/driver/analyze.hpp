@@ -34,8 +34,14 @@ struct AnalyzeResult {
 /// conductivity with the [analysis] options, and writes OUTDIR/analysis.json atomically:
 /// {"frame": {"file", "time_s"}, "deposit": {...}, "conductivity": {...}} (as run.json's).
 /// The saved frames hold no contact history: the bonds are those a System starting from the
-/// frame forms (overlaps above the bonding threshold), not the run's. Throws InvalidArgument (exit
-/// 2) for a missing or unreadable folder or file, naming the path, and for a bad --set.
+/// frame forms (overlaps above the bonding threshold), not the run's. Holds the folder's lock
+/// shared (OutputFolderLock) from before it reads until analysis.json is written. Throws
+/// InvalidArgument (exit 2) for a missing or unreadable folder or file, naming the path; for
+/// a file that is not whole or disagrees with what it declares or with the run's record
+/// (io/saved_run.hpp: final.csv against run.json's particle count, a frame's NumberOfPoints
+/// against its arrays and its size, a frame's time against frames.pvd's); for a --frame that
+/// is empty or an index frames.pvd does not list; for a folder a run is writing; and for a
+/// bad --set.
 AnalyzeResult analyzeRun(const AnalyzeRequest& request);
 
 /// The "conductivity" object of a state with the [analysis] options (conductivityJson);
