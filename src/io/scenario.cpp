@@ -257,7 +257,7 @@ template <class T, class Acc>
 Field<T> directionCheck(std::string key, Acc acc) {
   return check<T>([key = std::move(key), acc](Reader& r, T& t) {
     const std::optional<Vec3> d = safeDirection(acc(t));
-    if (!d) r.bad(*r.get(key), key, "value out of range", "a direction: not all components 0");
+    if (!d) r.bad(*r.get(key), key, "value out of range", "a direction: not all zero");
     acc(t) = *d;
   });
 }
