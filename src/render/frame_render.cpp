@@ -31,8 +31,10 @@ struct ContextDeleter {
 using SurfacePtr = std::unique_ptr<cairo_surface_t, SurfaceDeleter>;
 using ContextPtr = std::unique_ptr<cairo_t, ContextDeleter>;
 
+/// A picture that cairo cannot make (no memory for its image, say) is an output error (exit
+/// 4: the run's other files are kept), not a numerical failure.
 [[noreturn]] void fail(const std::string& what, const std::filesystem::path& p, cairo_status_t st) {
-  throw std::runtime_error(what + " '" + p.string() + "': " + cairo_status_to_string(st));
+  throw OutputError(what + " '" + p.string() + "': " + cairo_status_to_string(st));
 }
 
 void check(cairo_status_t st, const std::string& what, const std::filesystem::path& p) {

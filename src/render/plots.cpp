@@ -5,13 +5,19 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
+#include <cerrno>
 #include <cmath>
-#include <fstream>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
 #include <functional>
+#include <iostream>
 #include <limits>
 #include <plstream.h>
-#include <sstream>
+#include <poll.h>
+#include <pthread.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
 
@@ -19,44 +25,177 @@ namespace electrodem::render {
 
 namespace {
 
-/// PLplot's fatal errors end the process unless a handler returns 0: the run goes on, and the
-/// missing or empty file is reported as an output error below.
-int keepGoing(const char* /*message*/) {
-  return 0;
+// PLplot ends the process on a fatal error (plexit calls exit() whatever its handler returns:
+// a full TMPDIR ended a run with exit 0 before run.json was written), and pango aborts or
+// crashes when memory or threads run out. So every picture is drawn in a child process that
+// sends its PNG bytes through a pipe: whatever happens there, the run goes on, and a picture
+// that did not come back is an OutputError naming it and the cause. Nothing goes through
+// TMPDIR.
+constexpr int kPlplotExit = 70;    ///< the child's status after a PLplot fatal error
+constexpr int kSetupExit = 71;     ///< the child could not set up its output stream
+constexpr int kExceptionExit = 72; ///< an exception in the drawing code
+
+int gChildErrorFd = -1; ///< in the child: the pipe to the parent's error text
+
+void writeAll(int fd, const char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t w = ::write(fd, data, size);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return;
+    data += w;
+    size -= static_cast<std::size_t>(w);
+  }
+}
+
+/// PLplot's fatal-error handler in the child: its message to the parent, then _exit (no
+/// atexit handlers, no second flush of the parent's stdio buffers).
+int childPlplotExit(const char* message) {
+  if (gChildErrorFd >= 0 && message) {
+    const std::string line = std::string("PLplot: ") + message + "\n";
+    writeAll(gChildErrorFd, line.data(), line.size());
+  }
+  ::_exit(kPlplotExit);
+}
+
+/// What a failed system call left in errno, for a message.
+std::string lastError() {
+  return std::strerror(errno);
+}
+
+/// True when `png` is a whole PNG file: its signature and, at the end, the IEND chunk.
+bool wholePng(const std::string& png) {
+  static constexpr unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  static constexpr unsigned char iend[12] = {0,   0,   0,    0,    'I',  'E',
+                                             'N', 'D', 0xae, 0x42, 0x60, 0x82};
+  return png.size() >= sizeof sig + sizeof iend && std::memcmp(png.data(), sig, sizeof sig) == 0 &&
+         std::memcmp(png.data() + png.size() - sizeof iend, iend, sizeof iend) == 0;
+}
+
+/// The child's text, trimmed to its last lines (the cause, not a page of warnings).
+std::string lastLines(std::string text) {
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  std::size_t from = text.size();
+  for (int lines = 0; lines < 3 && from > 0; ++lines) {
+    const std::size_t nl = text.rfind('\n', from - 1);
+    if (nl == std::string::npos) {
+      from = 0;
+      break;
+    }
+    from = nl;
+  }
+  text = text.substr(from);
+  for (char& c : text)
+    if (c == '\n') c = ' ';
+  while (!text.empty() && text.front() == ' ') text.erase(0, 1);
+  if (text.size() > 600) text = "..." + text.substr(text.size() - 600);
+  return text;
 }
 
 /// Draws with `draw` on a fresh PLplot stream (pngcairo, width x height pixels in `rows`
-/// subpages, white
-/// background, colour map 0 of the line plots) into a temporary file, then writes its bytes
-/// atomically at `path`; OutputError when PLplot wrote nothing.
+/// subpages, white background, colour map 0 of the line plots) in a child process and writes
+/// the PNG it sends back atomically at `path`. OutputError naming the picture and the cause
+/// when no whole picture came back (a PLplot error, a crash, no memory, no file descriptor).
 void drawPng(const std::filesystem::path& path, int width, int height, int rows,
              const std::function<void(plstream&)>& draw) {
-  static std::atomic<unsigned> serial{0};
-  const std::filesystem::path tmp =
-      std::filesystem::temp_directory_path() /
-      ("electrodem-plot-" + std::to_string(::getpid()) + "-" + std::to_string(serial++) + ".png");
-  {
-    plstream pls;
-    pls.sexit(keepGoing);
-    pls.sdev("pngcairo"); // always: without a device PLplot asks on stdin
-    pls.sfnam(tmp.c_str());
-    pls.spage(0.0, 0.0, width, height, 0, 0);
-    // Colour map 0: white background, black axes, then the curves' colours.
-    constexpr std::array<int, 6> r{255, 0, 31, 214, 44, 148}, g{255, 0, 119, 39, 160, 103},
-        b{255, 0, 180, 40, 44, 189};
-    pls.scmap0(r.data(), g.data(), b.data(), static_cast<int>(r.size()));
-    if (rows > 1) pls.ssub(1, rows); // panels one above the other
-    pls.init();
-    draw(pls);
-  } // ~plstream ends the stream and closes the file
-  std::ifstream in(tmp, std::ios::binary);
-  std::ostringstream bytes;
-  if (in) bytes << in.rdbuf();
-  in.close();
-  std::error_code ec;
-  std::filesystem::remove(tmp, ec);
-  if (bytes.str().empty()) throw OutputError(path.string() + ": PLplot wrote no picture");
-  writeFileAtomically(path, bytes.str());
+  const std::string what = "cannot draw '" + path.string() + "'";
+  int png[2] = {-1, -1}, err[2] = {-1, -1};
+  if (::pipe2(png, O_CLOEXEC) != 0) throw OutputError(what + ": pipe: " + lastError());
+  if (::pipe2(err, O_CLOEXEC) != 0) {
+    const std::string e = lastError();
+    ::close(png[0]);
+    ::close(png[1]);
+    throw OutputError(what + ": pipe: " + e);
+  }
+  std::fflush(nullptr); // the child shares the parent's stdio buffers
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    const std::string e = lastError();
+    for (int fd : {png[0], png[1], err[0], err[1]}) ::close(fd);
+    throw OutputError(what + ": cannot start the drawing process: " + e);
+  }
+  if (pid == 0) { // the child: draw, send, _exit; never return into the caller
+    ::close(png[0]);
+    ::close(err[0]);
+    ::dup2(err[1], STDERR_FILENO); // PLplot's and GLib's messages go to the parent
+    gChildErrorFd = err[1];
+    // Pango starts threads of its own (font loading): with the default 8 MB stacks they did
+    // not fit a small address-space limit (GLib aborts when it cannot create one).
+    pthread_attr_t attr;
+    if (pthread_attr_init(&attr) == 0) {
+      pthread_attr_setstacksize(&attr, 1u << 20);
+      pthread_setattr_default_np(&attr);
+      pthread_attr_destroy(&attr);
+    }
+    std::FILE* out = ::fdopen(png[1], "wb");
+    if (!out) ::_exit(kSetupExit);
+    // Unbuffered: every byte PLplot writes is in the pipe, whether or not it closes the file.
+    std::setvbuf(out, nullptr, _IONBF, 0);
+    try {
+      plstream pls;
+      pls.sexit(childPlplotExit);
+      pls.sdev("pngcairo"); // always: without a device PLplot asks on stdin
+      pls.sfile(out);
+      pls.spage(0.0, 0.0, width, height, 0, 0);
+      // Colour map 0: white background, black axes, then the curves' colours.
+      constexpr std::array<int, 6> r{255, 0, 31, 214, 44, 148}, g{255, 0, 119, 39, 160, 103},
+          b{255, 0, 180, 40, 44, 189};
+      pls.scmap0(r.data(), g.data(), b.data(), static_cast<int>(r.size()));
+      if (rows > 1) pls.ssub(1, rows); // panels one above the other
+      pls.init();
+      draw(pls);
+    } catch (const std::exception& e) { // ~plstream ends the stream and writes the file
+      const std::string line = std::string(e.what()) + "\n";
+      writeAll(err[1], line.data(), line.size());
+      ::_exit(kExceptionExit);
+    }
+    ::_exit(0);
+  }
+  ::close(png[1]);
+  ::close(err[1]);
+  // Both pipes at once: a child that fills one while the parent waits on the other would
+  // never finish.
+  std::string bytes, text;
+  std::array<pollfd, 2> fds{pollfd{png[0], POLLIN, 0}, pollfd{err[0], POLLIN, 0}};
+  std::array<std::string*, 2> sinks{&bytes, &text};
+  int open = 2;
+  std::array<char, 65536> buf{};
+  while (open > 0) {
+    if (::poll(fds.data(), fds.size(), -1) < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    for (std::size_t k = 0; k < fds.size(); ++k) {
+      if (fds[k].fd < 0 || fds[k].revents == 0) continue;
+      const ssize_t got = ::read(fds[k].fd, buf.data(), buf.size());
+      if (got < 0 && errno == EINTR) continue;
+      if (got > 0) {
+        sinks[k]->append(buf.data(), static_cast<std::size_t>(got));
+        continue;
+      }
+      ::close(fds[k].fd);
+      fds[k].fd = -1;
+      --open;
+    }
+  }
+  for (const pollfd& f : fds)
+    if (f.fd >= 0) ::close(f.fd);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  const std::string said = lastLines(text);
+  std::string cause;
+  if (WIFSIGNALED(status))
+    cause = "the drawing process (PLplot, cairo, pango) was killed by signal " +
+            std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+  else if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
+    cause = WEXITSTATUS(status) == kPlplotExit ? "PLplot stopped with a fatal error"
+                                               : "the drawing process failed (exit status " +
+                                                     std::to_string(WEXITSTATUS(status)) + ")";
+  else if (!wholePng(bytes))
+    cause = bytes.empty() ? "PLplot wrote no picture" : "PLplot wrote an incomplete picture";
+  if (!cause.empty()) throw OutputError(what + ": " + cause + (said.empty() ? "" : ": " + said));
+  if (!text.empty()) std::cerr << text; // PLplot's warnings, as when it drew in this process
+  writeFileAtomically(path, bytes);
 }
 
 /// Cell edges from increasing cell centres: midpoints between neighbours, the end cells as
