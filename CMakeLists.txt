@@ -91,6 +91,7 @@ add_library(electrodem_io
   src/io/checkpoint.cpp
   src/io/output_folder.cpp
   src/io/stl.cpp
+  src/io/resources.cpp
 )
 add_library(electrodem::io ALIAS electrodem_io)
 target_include_directories(electrodem_io PUBLIC ${PROJECT_SOURCE_DIR}/include)

@@ -5,6 +5,7 @@
 #include "electrodem/driver/analyze.hpp"
 #include "electrodem/driver/run_session.hpp"
 #include "electrodem/driver/sweep.hpp"
+#include "electrodem/io/resources.hpp"
 #include "electrodem/io/scenario.hpp"
 
 #include <CLI/CLI.hpp>
@@ -15,6 +16,7 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <new>
 #include <optional>
 #include <string>
 #include <unistd.h>
@@ -22,7 +24,8 @@
 
 namespace fs = std::filesystem;
 using namespace electrodem;
-using driver::kExitBadInput, driver::kExitNumerical, driver::kExitOk, driver::kExitOutputError;
+using driver::kExitBadInput, driver::kExitNumerical, driver::kExitOk, driver::kExitOutputError,
+    driver::kExitOutOfMemory;
 
 namespace {
 
@@ -119,6 +122,9 @@ int run(const driver::RunRequest& o) {
 
 int main(int argc, char** argv) {
   installSignalHandlers(); // first: parsing, a blocking read and packing can be interrupted
+  // Under a small `ulimit -v` the OpenMP runtime could not create its threads and ended the
+  // process (exit 1): fewer threads instead.
+  io::fitThreadsToAddressSpace();
   CLI::App app{"electrodem: discrete element simulation of electrically driven deposition of "
                "ionized polydisperse powders (Zohdi, J. Comput. Phys. 340, 2017)"};
   app.set_version_flag("--version", std::string("electrodem ") + ELECTRODEM_VERSION);
@@ -218,6 +224,8 @@ int main(int argc, char** argv) {
       "the message names the time, the particles (by id) and the likely cause, and the last\n"
       "accepted state is kept as a frame and a checkpoint), 4 output error during the run (disk\n"
       "full, file size limit: the message names the file; no partial files are left),\n"
+      "6 out of memory (std::bad_alloc; a run that does not fit is refused before it starts,\n"
+      "exit 2, with the estimate),\n"
       "130 (SIGINT) or 143 (SIGTERM) interrupted (outputs so far and a checkpoint are kept;\n"
       "continue with --resume DIR; before the first step nothing is kept). A run locks its\n"
       "output folder: a second writer gets exit 2. Failures: docs/failures.md.\n"
@@ -253,6 +261,19 @@ int main(int argc, char** argv) {
       return driver::runSweep(sw, sh);
     }
     return checkCmd->parsed() ? check(o) : run(o);
+  } catch (const std::bad_alloc&) {
+    // Past the estimate of build() (docs/failures.md): another process took the memory, or a
+    // part the estimate does not model. During a run the driver keeps its outputs and says so.
+    const char* doing = analyzeCmd->parsed() ? "analyzing the run's frame"
+                        : sweepCmd->parsed() ? "running the sweep"
+                        : checkCmd->parsed() ? "checking the scenario (reading, packing)"
+                        : gRunning.load()    ? "running the scenario"
+                                             : "reading the scenario, packing or building the "
+                                               "lists, before the run started; nothing was run";
+    std::cerr << "electrodem: out of memory (std::bad_alloc) while " << doing
+              << "; accepted: fewer particles (a member's count, a feed's rate), a smaller "
+                 "near_field.cutoff, or more memory (ulimit -v, the machine)\n";
+    return kExitOutOfMemory;
   } catch (const InvalidArgument& e) { // ScenarioError and bad parameters: nothing ran
     std::cerr << "electrodem: " << e.what() << "\n";
     return kExitBadInput;

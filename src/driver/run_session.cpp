@@ -33,6 +33,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <new>
 #include <sstream>
 #include <string_view>
 
@@ -929,13 +930,15 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   };
   // An output file could not be written (disk full, file size limit): stop, say which file,
   // and write what still can be written (each file is whole or absent: no partial files).
-  auto outputFailure = [&](const std::string& what) {
+  // Memory that ran out during the run (std::bad_alloc) ends it the same way, with its code.
+  auto outputFailure = [&](const std::string& what, int code = kExitOutputError,
+                           const std::string& status = "output error") {
     progressDone();
     const std::string msg = what + "; the run stopped at t = " + formatNumber(sys.time()) +
                             " s; the files in " + out.string() +
                             " are complete (each is written whole or not at all)";
-    std::cerr << "\nelectrodem: output error: " << msg << "\n";
-    record(kExitOutputError, "output error", msg);
+    std::cerr << "\nelectrodem: " << status << ": " << msg << "\n";
+    record(code, status, msg);
     // Each on its own: one that does not fit does not keep the others from being tried.
     auto attempt = [&](auto&& write) {
       try {
@@ -947,7 +950,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     attempt([&] { log.line("output error: " + msg, wall()); });
     attempt([&] { writeFileAtomically(out / "final.csv", finalCsv(sys.particles(), periodic)); });
     attempt([&] { writeFileAtomically(out / "run.json", runJson(info)); });
-    return ended(kExitOutputError);
+    return ended(code);
   };
   if (hooks.started) hooks.started(b.duration); // from here a stop ends the run with its outputs
   RunLoop::Outcome outcome = RunLoop::Outcome::Finished;
@@ -957,6 +960,10 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     return outputFailure(e.what());
   } catch (const fs::filesystem_error& e) {
     return outputFailure(e.what());
+  } catch (const std::bad_alloc&) {
+    return outputFailure("memory ran out during the run (std::bad_alloc): the particles, their "
+                         "lists or the outputs need more than this process can get",
+                         kExitOutOfMemory, "out of memory");
   }
   if (outcome == RunLoop::Outcome::Failed) {
     // The state shown is the kept one: the checkpoint, the frame and final.csv hold it.

@@ -988,6 +988,7 @@ int runLocal(const SweepRequest& r, const Sweep& s, const SweepHooks& hooks) {
         status.exitCode = code;
         status.status = code == kExitBadInput                           ? "bad input"
                         : code == kExitOutputError                      ? "output error"
+                        : code == kExitOutOfMemory                      ? "out of memory"
                         : code == 128 + SIGINT || code == 128 + SIGTERM ? "interrupted"
                                                                         : "failed";
         if (WIFSIGNALED(st)) status.message = "killed by signal " + std::to_string(WTERMSIG(st));

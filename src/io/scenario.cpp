@@ -3,6 +3,7 @@
 #include "electrodem/io/field_map.hpp"
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/particle_csv.hpp"
+#include "electrodem/io/resources.hpp"
 #include "electrodem/io/stl.hpp"
 
 #include "laws.hpp"
@@ -2458,6 +2459,9 @@ BuiltScenario build(const Scenario& s) {
   BuiltScenario b = buildModel(s);
   const SpeciesIds names = speciesIds(s);
   std::vector<SourceRange> sources;
+  // What the run will allocate, from the counts alone: refused before packing what cannot fit
+  // (1e8 particles under a 4 GB limit ended in std::bad_alloc after half a minute).
+  checkMemory(s, 0);
   for (std::size_t k = 0; k < s.rsa.size(); ++k) {
     const RsaSource& r = s.rsa[k];
     const std::string where =
@@ -2478,6 +2482,7 @@ BuiltScenario build(const Scenario& s) {
                           detail::concat(regionVolume) +
                           " m^3; accepted: spheres that fit (random packing reaches about "
                           "0.3 to 0.4 of the region's volume)");
+    checkRsaWork(s, k); // a packing that cannot finish, or not in minutes
     std::vector<double> radii;
     std::vector<std::uint32_t> ids;
     for (const RsaMember& m : r.members) {
@@ -2487,7 +2492,9 @@ BuiltScenario build(const Scenario& s) {
     RsaResult res;
     try {
       res = rsaPack(radii, region,
-                    RsaParams{.seed = s.seed + k, .maxAttemptsPerSphere = r.maxAttempts});
+                    RsaParams{.seed = s.seed + k,
+                              .maxAttemptsPerSphere = r.maxAttempts,
+                              .maxTotalAttempts = static_cast<std::size_t>(2.0 * kMaxRsaAttempts)});
     } catch (const InvalidArgument& e) {
       throw ScenarioError(where + e.what());
     }
@@ -2520,8 +2527,10 @@ BuiltScenario build(const Scenario& s) {
     }
   }
   if (!s.csvPath.empty()) {
+    const std::size_t before = b.particles.size();
     readCsv(s, b);
     sources.push_back({b.particles.size(), "particles.csv"});
+    checkMemory(s, b.particles.size() - before);
   }
   for (std::size_t k = 0; k < s.inlineParticles.size(); ++k) {
     const InlineParticle& q = s.inlineParticles[k];

@@ -189,6 +189,12 @@ RsaResult rsaPack(std::span<const double> radii, const PackingRegion& region,
     const double r = radii[k];
     bool placed = false;
     for (std::size_t a = 0; a < params.maxAttemptsPerSphere && !placed; ++a) {
+      if (res.attempts >= params.maxTotalAttempts)
+        throw InvalidArgument(detail::concat(
+            "RSA packing: stopped after ", res.attempts, " attempts in all, with ", rank, " of ", n,
+            " spheres placed (volume fraction ", placedVolume / regionVolume,
+            "); the packing would not finish in reasonable time. Use fewer or smaller spheres "
+            "or a larger region"));
       const Vec3 c = sample(region, r, rng);
       ++res.attempts;
       if (grid.overlaps(c, r, res.centres, radii)) continue;

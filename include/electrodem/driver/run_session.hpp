@@ -24,6 +24,8 @@ namespace electrodem::driver {
 
 /// Exit codes (the CLI's; RunResult::exitCode): 128 + signal for an interrupted run.
 inline constexpr int kExitOk = 0, kExitBadInput = 2, kExitNumerical = 3, kExitOutputError = 4;
+/// Memory ran out (std::bad_alloc) although the estimate before the run let it start.
+inline constexpr int kExitOutOfMemory = 6;
 
 /// What to run, as the command line gives it (`electrodem run --help`).
 struct RunRequest {

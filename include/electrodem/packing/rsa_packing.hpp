@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -34,6 +35,9 @@ struct RsaParams {
   std::uint64_t seed = 1;
   /// Random candidate positions tried for one sphere before giving up.
   std::size_t maxAttemptsPerSphere = 100000;
+  /// Candidate positions tried for all spheres together before giving up: the packing's
+  /// work is bounded even where every sphere needs almost maxAttemptsPerSphere.
+  std::size_t maxTotalAttempts = std::numeric_limits<std::size_t>::max();
 };
 
 struct RsaResult {
@@ -46,7 +50,8 @@ struct RsaResult {
 /// order). Deterministic for a given seed on every platform: std::mt19937_64 bits are turned
 /// into doubles here, not by a standard distribution. Throws InvalidArgument for a bad radius
 /// or region, a sphere that cannot fit the region, or one that found no free spot within
-/// maxAttemptsPerSphere tries (naming the sphere, the attempts and the volume fraction reached).
+/// maxAttemptsPerSphere tries, or when maxTotalAttempts were tried in all (naming the sphere,
+/// the attempts and the volume fraction reached).
 RsaResult rsaPack(std::span<const double> radii, const PackingRegion& region,
                   const RsaParams& params = {});
 
