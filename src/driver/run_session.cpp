@@ -43,6 +43,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// An output that could not be made: the exception's text, or for std::bad_alloc (whose text
+/// is only "std::bad_alloc") what ran out.
+std::string outputFailureText(const std::exception& e) {
+  return dynamic_cast<const std::bad_alloc*>(&e)
+             ? "out of memory (std::bad_alloc) while making an output file"
+             : e.what();
+}
+
 /// --checkpoint-every: simulated seconds ("0.05s", "0.05") or wall minutes ("10min").
 struct CheckpointEvery {
   double simSeconds = 0.0, wallSeconds = 0.0; ///< both 0: no periodic checkpoints
@@ -850,8 +858,8 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
       try {
         write();
       } catch (const std::exception& e) {
-        std::cerr << "\nelectrodem: output error: " << e.what() << "\n";
-        if (failed.empty()) failed = e.what();
+        std::cerr << "\nelectrodem: output error: " << outputFailureText(e) << "\n";
+        if (failed.empty()) failed = outputFailureText(e);
       }
     };
     attempt([&] { series.flush(); });
@@ -944,7 +952,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
       try {
         write();
       } catch (const std::exception& again) {
-        std::cerr << "electrodem: output error: " << again.what() << "\n";
+        std::cerr << "electrodem: output error: " << outputFailureText(again) << "\n";
       }
     };
     attempt([&] { log.line("output error: " + msg, wall()); });

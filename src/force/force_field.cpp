@@ -1,6 +1,7 @@
 #include "electrodem/force/force_field.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/core/parallel_exceptions.hpp"
 #include "electrodem/force/contact_kernel.hpp"
 
 #include <cmath>
@@ -604,6 +605,7 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
   eraseBuffers_.resize(static_cast<std::size_t>(threads));
   for (auto& b : eraseBuffers_) b.clear();
   const auto n = static_cast<std::ptrdiff_t>(s.size());
+  ParallelExceptions guard; // a failed allocation in a thread is rethrown below
 #pragma omp parallel num_threads(threads)
   {
     std::vector<HistoryUpdate>& out =
@@ -612,54 +614,57 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
         eraseBuffers_[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(static)
     for (std::ptrdiff_t ai = 0; ai < n; ++ai) {
-      const auto a = static_cast<std::size_t>(ai);
-      if (model_.contacts) {
-        const NeighborList& list = lists.contacts();
-        const auto partners = list.neighbors(a);
-        for (std::size_t k = 0; k < partners.size(); ++k) {
-          const std::uint32_t b = partners[k];
-          if (b <= a) continue;
-          if (reuse) {
-            const std::size_t e = list.entryBegin(a) + k;
-            if (!contactTouching_[e]) { // listErase implies the slots: no lookup
-              if (listErase && cached->of(list, a)[k])
-                separated.push_back(PairHistory::pairKey(a, b));
+      guard.run([&] {
+        const auto a = static_cast<std::size_t>(ai);
+        if (model_.contacts) {
+          const NeighborList& list = lists.contacts();
+          const auto partners = list.neighbors(a);
+          for (std::size_t k = 0; k < partners.size(); ++k) {
+            const std::uint32_t b = partners[k];
+            if (b <= a) continue;
+            if (reuse) {
+              const std::size_t e = list.entryBegin(a) + k;
+              if (!contactTouching_[e]) { // listErase implies the slots: no lookup
+                if (listErase && cached->of(list, a)[k])
+                  separated.push_back(PairHistory::pairKey(a, b));
+                continue;
+              }
+              const PairResult& r = contactPairs_[e];
+              const ContactHistory* existing =
+                  cached ? cached->of(list, a)[k] : frozen.findPair(a, b);
+              if (existing && cached) {
+                // In place through the slot (the map's own entry; this pair is written here
+                // only): no lookup, no insertion, and the slots stay current.
+                const_cast<ContactHistory*>(existing)->spring = r.spring;
+                continue;
+              }
+              ContactHistory slot = existing ? *existing : ContactHistory{};
+              slot.spring = r.spring;
+              out.push_back({.key = PairHistory::pairKey(a, b), .wall = false, .entry = slot});
               continue;
             }
-            const PairResult& r = contactPairs_[e];
-            const ContactHistory* existing =
-                cached ? cached->of(list, a)[k] : frozen.findPair(a, b);
-            if (existing && cached) {
-              // In place through the slot (the map's own entry; this pair is written here
-              // only): no lookup, no insertion, and the slots stay current.
-              const_cast<ContactHistory*>(existing)->spring = r.spring;
-              continue;
-            }
-            ContactHistory slot = existing ? *existing : ContactHistory{};
-            slot.spring = r.spring;
-            out.push_back({.key = PairHistory::pairKey(a, b), .wall = false, .entry = slot});
-            continue;
+            const ContactGeometry g = pairGeometry(
+                s.position(a), s.radius(a),
+                s.position(b) + list.partnerShift(list.entryBegin(a) + k), s.radius(b));
+            if (!g.touching) continue;
+            const PairParams& p = species_.pair(s.species(a), s.species(b));
+            const ContactInput in = pairInput(s, a, b, dt, EvalPoint::Trial);
+            update(frozen.findPair(a, b), PairHistory::pairKey(a, b), false, g, p, in, out);
           }
-          const ContactGeometry g =
-              pairGeometry(s.position(a), s.radius(a),
-                           s.position(b) + list.partnerShift(list.entryBegin(a) + k), s.radius(b));
-          if (!g.touching) continue;
-          const PairParams& p = species_.pair(s.species(a), s.species(b));
-          const ContactInput in = pairInput(s, a, b, dt, EvalPoint::Trial);
-          update(frozen.findPair(a, b), PairHistory::pairKey(a, b), false, g, p, in, out);
         }
-      }
-      for (std::size_t w = 0; w < model_.walls.size(); ++w) {
-        const Wall& wall = model_.walls[w];
-        const PairParams& p = species_.pair(s.species(a), wall.species);
-        forEachWallContact(s.position(a), s.radius(a), wall, [&](const WallContact& wc) {
-          const ContactInput in = wallInput(s, a, w, dt, EvalPoint::Trial);
-          update(frozen.findWall(a, w, wc.feature), PairHistory::wallKey(a, w, wc.feature), true,
-                 wc.g, p, in, out);
-        });
-      }
+        for (std::size_t w = 0; w < model_.walls.size(); ++w) {
+          const Wall& wall = model_.walls[w];
+          const PairParams& p = species_.pair(s.species(a), wall.species);
+          forEachWallContact(s.position(a), s.radius(a), wall, [&](const WallContact& wc) {
+            const ContactInput in = wallInput(s, a, w, dt, EvalPoint::Trial);
+            update(frozen.findWall(a, w, wc.feature), PairHistory::wallKey(a, w, wc.feature), true,
+                   wc.g, p, in, out);
+          });
+        }
+      });
     }
   }
+  guard.rethrow();
   for (const auto& buf : eraseBuffers_) history.erasePairs(buf); // separated, none written
   for (const auto& buf : commitBuffers_)
     for (const HistoryUpdate& u : buf)

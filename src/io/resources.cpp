@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <malloc.h>
 #include <numbers>
 #include <omp.h>
 #include <pthread.h>
@@ -195,15 +196,23 @@ MemoryEstimate estimateMemory(const Scenario& s, std::size_t csvParticles) {
   const double perEntry =
       kBytesPerNearFieldEntry +
       (s.model.nearFieldPairs == PairEvaluation::Half ? kBytesPerHalfNearFieldEntry : 0.0);
-  double entries = 0.0;
   // The neighbours within the cut-off of one of n particles at number density `density`.
   const auto neighbours = [&](double density) {
     return std::min(std::max(0.0, total - 1.0), density * reachVolume);
   };
+  // A source's part: its particles and their entries in the near-field list; the key names
+  // the cut-off too when the list is the larger share.
   auto add = [&](std::string what, std::string key, double n, double density) {
-    e.parts.push_back({std::move(what) + " at about " + formatBytes(kBytesPerParticle) + " each",
-                       std::move(key), n * kBytesPerParticle});
-    if (list) entries += n * neighbours(density);
+    const double each = list ? neighbours(density) : 0.0;
+    std::ostringstream os;
+    os.precision(3);
+    os << what << " at about " << formatBytes(kBytesPerParticle) << " each";
+    if (each > 0.0)
+      os << " and " << each << " near-field list entries each (the neighbours within the cut-off "
+         << "plus the skin) at " << perEntry << " bytes";
+    const double particles = n * kBytesPerParticle, listed = n * each * perEntry;
+    e.parts.push_back(
+        {os.str(), listed > particles ? key + " or near_field.cutoff" : key, particles + listed});
   };
   for (std::size_t k = 0; k < s.rsa.size(); ++k) {
     const RsaSource& r = s.rsa[k];
@@ -232,14 +241,6 @@ MemoryEstimate estimateMemory(const Scenario& s, std::size_t csvParticles) {
           at + (mem.byMass ? ".mass_rate" : ".count_rate"), requestedByFeed(s, s.feeds[k], mem),
           deposit(mem.radius));
     }
-  if (list && entries > 0.0) {
-    std::ostringstream what;
-    what.precision(3);
-    what << "the near-field list (" << entries
-         << " entries: each particle's neighbours within the cut-off plus the skin) at " << perEntry
-         << " bytes each";
-    e.parts.push_back({what.str(), "near_field.cutoff", entries * perEntry});
-  }
   const int threads = omp_get_max_threads();
   if (threads > 1)
     e.parts.push_back({std::to_string(threads) + " OpenMP thread stacks", "OMP_NUM_THREADS",
@@ -325,8 +326,11 @@ void checkRsaWork(const Scenario& s, std::size_t k) {
 int fitThreadsToAddressSpace() {
   const int wanted = omp_get_max_threads();
   rlimit lim{};
-  if (wanted <= 1 || getrlimit(RLIMIT_AS, &lim) != 0 || lim.rlim_cur == RLIM_INFINITY)
-    return wanted;
+  if (getrlimit(RLIMIT_AS, &lim) != 0 || lim.rlim_cur == RLIM_INFINITY) return wanted;
+  // Every thread's own malloc arena reserves 64 MB of address space: under the limit that
+  // was space the run's own allocations then missed. One arena for all (the force loops do
+  // not allocate, so they do not contend for it).
+  mallopt(M_ARENA_MAX, 1);
   const double used = procKb("/proc/self/status", "VmSize");
   if (std::isnan(used)) return wanted;
   const double left = static_cast<double>(lim.rlim_cur) - used;

@@ -1,6 +1,7 @@
 #include "electrodem/neighbor/neighbor_list.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/core/parallel_exceptions.hpp"
 #include "electrodem/state/particles.hpp"
 
 #include <algorithm>
@@ -382,99 +383,103 @@ void NeighborList::buildCells(const ParticleStore& s) {
   }
   where_.resize(n);
   const auto items = static_cast<std::ptrdiff_t>(work.size());
+  ParallelExceptions guard; // a failed allocation in a thread is rethrown below
 #pragma omp parallel num_threads(threads)
   {
     ThreadScan& out = scans_[static_cast<std::size_t>(omp_get_thread_num())];
     const auto thread = static_cast<std::uint32_t>(omp_get_thread_num());
 #pragma omp for schedule(dynamic, 64)
     for (std::ptrdiff_t w = 0; w < items; ++w) {
-      const SizeClass& ka = classes_[work[static_cast<std::size_t>(w)][0]];
-      const std::uint32_t cell = work[static_cast<std::size_t>(w)][1];
-      const std::uint32_t mBegin = ka.start[cell], mEnd = ka.start[cell + 1];
-      // The bounding box of the cell's particles (ghosts are never the scanning side).
-      Vec3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-              std::numeric_limits<double>::infinity()};
-      Vec3 hi = -lo;
-      bool anyOwner = false;
-      for (std::uint32_t m = mBegin; m < mEnd; ++m) {
-        const std::uint32_t q = ka.members[m];
-        if (q >= n) continue;
-        anyOwner = true;
-        const Vec3& r = points_[q].r;
-        lo = {std::min(lo.x, r.x), std::min(lo.y, r.y), std::min(lo.z, r.z)};
-        hi = {std::max(hi.x, r.x), std::max(hi.y, r.y), std::max(hi.z, r.z)};
-      }
-      if (!anyOwner) continue;
-      // Candidate cells of every class: those overlapping the box grown by the largest range
-      // of a pair between the two classes (a per-class-pair stencil, as LAMMPS's multi).
-      out.ranges.clear();
-      for (const SizeClass& kb : classes_) {
-        const double reach = rule_.range(ka.rmax, kb.rmax) + skin_;
-        // The stencil, clipped to the class's occupied cells.
-        const std::uint64_t x0 = std::max(cellCoord(lo.x - reach, origin.x, kb.inv), kb.lo[0]),
-                            x1 = std::min(cellCoord(hi.x + reach, origin.x, kb.inv), kb.hi[0]),
-                            y0 = std::max(cellCoord(lo.y - reach, origin.y, kb.inv), kb.lo[1]),
-                            y1 = std::min(cellCoord(hi.y + reach, origin.y, kb.inv), kb.hi[1]),
-                            z0 = std::max(cellCoord(lo.z - reach, origin.z, kb.inv), kb.lo[2]),
-                            z1 = std::min(cellCoord(hi.z + reach, origin.z, kb.inv), kb.hi[2]);
-        const bool empty = x0 > x1 || y0 > y1 || z0 > z1;
-        // A stencil with more rows than the class has occupied cells (a huge sphere among
-        // small ones: its reach spans millions of the small class's cells) scans the occupied
-        // cells instead, so a scan never costs more than the class's cell count.
-        if (!empty && (z1 - z0 + 1) * (y1 - y0 + 1) > kb.keys.size()) {
-          for (std::size_t c = 0; c < kb.keys.size(); ++c) {
-            const std::uint64_t key = kb.keys[c], x = coordOf(key, 0), y = coordOf(key, 1),
-                                z = coordOf(key, 2);
-            if (x >= x0 && x <= x1 && y >= y0 && y <= y1 && z >= z0 && z <= z1)
-              out.ranges.push_back({kb.start[c], kb.start[c + 1]});
-          }
-        } else if (!empty)
-          for (std::uint64_t z = z0; z <= z1; ++z)
-            for (std::uint64_t y = y0; y <= y1; ++y) {
-              if (x1 - x0 < 4) { // a short row: one hash probe per cell
-                for (std::uint64_t x = x0; x <= x1; ++x) {
-                  const std::uint32_t c = kb.find(cellKey(x, y, z));
-                  if (c != ~0u) out.ranges.push_back({kb.start[c], kb.start[c + 1]});
-                }
-                continue;
-              }
-              const std::uint64_t first = cellKey(x0, y, z), last = cellKey(x1, y, z);
-              auto it = std::lower_bound(kb.keys.begin(), kb.keys.end(), first);
-              for (; it != kb.keys.end() && *it <= last; ++it) {
-                const auto c = static_cast<std::size_t>(it - kb.keys.begin());
-                out.ranges.push_back({kb.start[c], kb.start[c + 1]});
-              }
-            }
-        // Remember which class the ranges index: tag by storing the class's member array
-        // through its address below (ranges are consumed per class).
-        out.ranges.push_back({std::numeric_limits<std::uint32_t>::max(), 0});
-      }
-      for (std::uint32_t m = mBegin; m < mEnd; ++m) {
-        const std::uint32_t i = ka.members[m];
-        if (i >= n) continue;
-        const Point& pi = points_[i];
-        const double ri = s.radius(i);
-        const auto begin = static_cast<std::uint32_t>(out.entries.size());
-        std::size_t cls = 0;
-        for (const auto& range : out.ranges) {
-          if (range[0] == std::numeric_limits<std::uint32_t>::max()) {
-            ++cls;
-            continue;
-          }
-          const std::vector<std::uint32_t>& members = classes_[cls].members;
-          for (std::uint32_t e = range[0]; e < range[1]; ++e) {
-            const Point& pq = points_[members[e]];
-            if (pq.owner == i) continue; // itself or its own ghost
-            const double reach = rule_.range(ri, s.radius(pq.owner)) + skin_;
-            if (norm2(pq.r - pi.r) < reach * reach)
-              out.entries.push_back(packEntry(pq.owner, difference(pq.image, pi.image)));
-          }
+      guard.run([&] {
+        const SizeClass& ka = classes_[work[static_cast<std::size_t>(w)][0]];
+        const std::uint32_t cell = work[static_cast<std::size_t>(w)][1];
+        const std::uint32_t mBegin = ka.start[cell], mEnd = ka.start[cell + 1];
+        // The bounding box of the cell's particles (ghosts are never the scanning side).
+        Vec3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                std::numeric_limits<double>::infinity()};
+        Vec3 hi = -lo;
+        bool anyOwner = false;
+        for (std::uint32_t m = mBegin; m < mEnd; ++m) {
+          const std::uint32_t q = ka.members[m];
+          if (q >= n) continue;
+          anyOwner = true;
+          const Vec3& r = points_[q].r;
+          lo = {std::min(lo.x, r.x), std::min(lo.y, r.y), std::min(lo.z, r.z)};
+          hi = {std::max(hi.x, r.x), std::max(hi.y, r.y), std::max(hi.z, r.z)};
         }
-        where_[i] = {thread, static_cast<std::uint32_t>(out.owners.size())};
-        out.owners.push_back({i, begin, static_cast<std::uint32_t>(out.entries.size()) - begin});
-      }
+        if (!anyOwner) return;
+        // Candidate cells of every class: those overlapping the box grown by the largest range
+        // of a pair between the two classes (a per-class-pair stencil, as LAMMPS's multi).
+        out.ranges.clear();
+        for (const SizeClass& kb : classes_) {
+          const double reach = rule_.range(ka.rmax, kb.rmax) + skin_;
+          // The stencil, clipped to the class's occupied cells.
+          const std::uint64_t x0 = std::max(cellCoord(lo.x - reach, origin.x, kb.inv), kb.lo[0]),
+                              x1 = std::min(cellCoord(hi.x + reach, origin.x, kb.inv), kb.hi[0]),
+                              y0 = std::max(cellCoord(lo.y - reach, origin.y, kb.inv), kb.lo[1]),
+                              y1 = std::min(cellCoord(hi.y + reach, origin.y, kb.inv), kb.hi[1]),
+                              z0 = std::max(cellCoord(lo.z - reach, origin.z, kb.inv), kb.lo[2]),
+                              z1 = std::min(cellCoord(hi.z + reach, origin.z, kb.inv), kb.hi[2]);
+          const bool empty = x0 > x1 || y0 > y1 || z0 > z1;
+          // A stencil with more rows than the class has occupied cells (a huge sphere among
+          // small ones: its reach spans millions of the small class's cells) scans the occupied
+          // cells instead, so a scan never costs more than the class's cell count.
+          if (!empty && (z1 - z0 + 1) * (y1 - y0 + 1) > kb.keys.size()) {
+            for (std::size_t c = 0; c < kb.keys.size(); ++c) {
+              const std::uint64_t key = kb.keys[c], x = coordOf(key, 0), y = coordOf(key, 1),
+                                  z = coordOf(key, 2);
+              if (x >= x0 && x <= x1 && y >= y0 && y <= y1 && z >= z0 && z <= z1)
+                out.ranges.push_back({kb.start[c], kb.start[c + 1]});
+            }
+          } else if (!empty)
+            for (std::uint64_t z = z0; z <= z1; ++z)
+              for (std::uint64_t y = y0; y <= y1; ++y) {
+                if (x1 - x0 < 4) { // a short row: one hash probe per cell
+                  for (std::uint64_t x = x0; x <= x1; ++x) {
+                    const std::uint32_t c = kb.find(cellKey(x, y, z));
+                    if (c != ~0u) out.ranges.push_back({kb.start[c], kb.start[c + 1]});
+                  }
+                  continue;
+                }
+                const std::uint64_t first = cellKey(x0, y, z), last = cellKey(x1, y, z);
+                auto it = std::lower_bound(kb.keys.begin(), kb.keys.end(), first);
+                for (; it != kb.keys.end() && *it <= last; ++it) {
+                  const auto c = static_cast<std::size_t>(it - kb.keys.begin());
+                  out.ranges.push_back({kb.start[c], kb.start[c + 1]});
+                }
+              }
+          // Remember which class the ranges index: tag by storing the class's member array
+          // through its address below (ranges are consumed per class).
+          out.ranges.push_back({std::numeric_limits<std::uint32_t>::max(), 0});
+        }
+        for (std::uint32_t m = mBegin; m < mEnd; ++m) {
+          const std::uint32_t i = ka.members[m];
+          if (i >= n) continue;
+          const Point& pi = points_[i];
+          const double ri = s.radius(i);
+          const auto begin = static_cast<std::uint32_t>(out.entries.size());
+          std::size_t cls = 0;
+          for (const auto& range : out.ranges) {
+            if (range[0] == std::numeric_limits<std::uint32_t>::max()) {
+              ++cls;
+              continue;
+            }
+            const std::vector<std::uint32_t>& members = classes_[cls].members;
+            for (std::uint32_t e = range[0]; e < range[1]; ++e) {
+              const Point& pq = points_[members[e]];
+              if (pq.owner == i) continue; // itself or its own ghost
+              const double reach = rule_.range(ri, s.radius(pq.owner)) + skin_;
+              if (norm2(pq.r - pi.r) < reach * reach)
+                out.entries.push_back(packEntry(pq.owner, difference(pq.image, pi.image)));
+            }
+          }
+          where_[i] = {thread, static_cast<std::uint32_t>(out.owners.size())};
+          out.owners.push_back({i, begin, static_cast<std::uint32_t>(out.entries.size()) - begin});
+        }
+      });
     }
   }
+  guard.rethrow();
   assemble(n);
 }
 

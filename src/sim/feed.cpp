@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace electrodem {
@@ -107,6 +108,14 @@ Vec3 Feed::exitVelocity(double t) {
 
 namespace {
 
+/// The counters saturate at kMaxCount (2^64) instead of wrapping.
+constexpr double kMaxCount = 18446744073709551615.0;
+void addCount(std::uint64_t& counter, double n) {
+  const double room = kMaxCount - static_cast<double>(counter);
+  counter = n >= room ? std::numeric_limits<std::uint64_t>::max()
+                      : counter + static_cast<std::uint64_t>(n);
+}
+
 /// r wrapped into [lo, hi) along the periodic axes of box.
 Vec3 wrapped(Vec3 r, const PeriodicBox& box) {
   double* c[3] = {&r.x, &r.y, &r.z};
@@ -120,6 +129,16 @@ Vec3 wrapped(Vec3 r, const PeriodicBox& box) {
 }
 
 } // namespace
+
+double Feed::exitCapacity(std::size_t m) const {
+  // Non-overlapping spheres of radius r with their centres on the exit: their equatorial
+  // discs are disjoint and lie within the exit grown by r.
+  const double r = params_.members.at(m).radius;
+  const double area = params_.exit == FeedParams::Exit::Disk
+                          ? std::numbers::pi * (params_.exitRadius + r) * (params_.exitRadius + r)
+                          : (params_.exitSizeA + 2.0 * r) * (params_.exitSizeB + 2.0 * r);
+  return std::max(1.0, std::floor(area / (std::numbers::pi * r * r)));
+}
 
 FeedBatch Feed::draw(double t0, double t1, const ParticleStore& existing,
                      std::span<const Wall> walls, const PeriodicBox* box) {
@@ -135,10 +154,15 @@ FeedBatch Feed::draw(double t0, double t1, const ParticleStore& existing,
   for (std::size_t m = 0; m < p.members.size(); ++m) {
     double& rem = state_.remainder[m];
     rem += p.members[m].countRate * open;
-    const double whole = std::floor(rem);
-    rem -= whole;
-    counts[m] = static_cast<std::size_t>(whole);
-    out.requested += counts[m];
+    const double whole = std::isfinite(rem) ? std::floor(rem) : kMaxCount;
+    rem = std::isfinite(rem) ? rem - whole : 0.0;
+    // Counted in double: a rate x dt beyond any integer (1e25) no longer wraps to nothing.
+    // Beyond what the exit can hold at once the particles cannot be placed: they are counted
+    // as a shortfall without drawing for them, so a step's attempts stay bounded.
+    const double placeable = std::min(whole, exitCapacity(m));
+    counts[m] = static_cast<std::size_t>(placeable);
+    addCount(out.requested, whole);
+    addCount(out.shortfall, whole - placeable);
   }
   if (out.requested == 0) return out;
 
@@ -199,12 +223,12 @@ FeedBatch Feed::draw(double t0, double t1, const ParticleStore& existing,
         ++state_.insertedBy[m];
         placed = true;
       }
-      if (!placed) ++out.shortfall;
+      if (!placed) addCount(out.shortfall, 1.0);
     }
   }
-  state_.requested += out.requested;
+  addCount(state_.requested, static_cast<double>(out.requested));
   state_.inserted += out.particles.size();
-  state_.shortfall += out.shortfall;
+  addCount(state_.shortfall, static_cast<double>(out.shortfall));
   return out;
 }
 

@@ -15,6 +15,7 @@
 
 #include <bit>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -595,4 +596,51 @@ TEST(LongPrint, ABoxAcrossAPeriodicFaceActsOnBothSides) {
   plane.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}};
   plane.period = {0.0, 4.0, 0.0};
   EXPECT_TRUE(sameBits(wallImage(near, plane), near));
+}
+
+// A rate x dt beyond any integer (1e25 per second) was cast to an integer count that wrapped
+// to nothing; 1e12 per second drew for every one of 1e9 particles. Now the count is kept in
+// double, the counters saturate, and only what the exit can hold at once is drawn for.
+TEST(Feed, HugeRatesAreCountedAndTheirDrawsBounded) {
+  const SpeciesTable sp = twoSpecies();
+  for (const double rate : {1e12, 1e25, 1e300}) {
+    FeedParams p = baseParams();
+    p.members = {{.species = 0, .radius = 0.01, .countRate = rate, .sign = 1}};
+    Feed feed(p, sp);
+    const double capacity = feed.exitCapacity(0);
+    EXPECT_NEAR(capacity, 441.0, 1.0); // ((R + r) / r)^2, rounded down
+    ParticleStore none;
+    const FeedBatch b = feed.draw(0.0, 1e-3, none, {});
+    const double want = rate * 1e-3;
+    const double got = static_cast<double>(b.requested);
+    if (want < 1.8e19)
+      EXPECT_EQ(got, want) << rate;
+    else
+      EXPECT_EQ(b.requested, std::numeric_limits<std::uint64_t>::max()) << rate;
+    EXPECT_GT(b.particles.size(), 0u) << rate;
+    EXPECT_LE(static_cast<double>(b.particles.size()), capacity) << rate;
+    EXPECT_LE(static_cast<double>(b.attempts), capacity * static_cast<double>(p.maxAttempts))
+        << rate;
+    if (want < 1.8e19)
+      EXPECT_EQ(b.shortfall, b.requested - b.particles.size()) << rate;
+    else
+      EXPECT_EQ(b.shortfall, std::numeric_limits<std::uint64_t>::max()) << rate;
+    // A second step saturates the run's counters instead of wrapping them.
+    (void)feed.draw(1e-3, 2e-3, none, {});
+    EXPECT_GE(feed.state().requested, b.requested) << rate;
+    EXPECT_GE(feed.state().shortfall, b.shortfall) << rate;
+  }
+}
+
+TEST(Feed, ExitCapacityOfARectangleAndOfAPoint) {
+  const SpeciesTable sp = twoSpecies();
+  FeedParams p = baseParams();
+  p.exit = FeedParams::Exit::Rectangle;
+  p.exitSizeA = 0.4;
+  p.exitSizeB = 0.1;
+  const Feed rect(p, sp);
+  EXPECT_NEAR(rect.exitCapacity(0), std::floor(0.42 * 0.12 / (std::numbers::pi * 1e-4)), 1.0);
+  p = baseParams();
+  p.exitRadius = 0.0;
+  EXPECT_EQ(Feed(p, sp).exitCapacity(1), 1.0); // every centre at one point: one sphere
 }

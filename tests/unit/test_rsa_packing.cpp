@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 using namespace electrodem;
@@ -120,4 +121,19 @@ TEST(RsaPacking, RejectsBadInput) {
   EXPECT_THROW(rsaPack(ok, PackingRegion::cylinderX({0, 0, 0}, 1.0, -1.0)), InvalidArgument);
   EXPECT_THROW(rsaPack(ok, PackingRegion::box({0, 0, 0}, {1.0, 0.0, 1.0})), InvalidArgument);
   EXPECT_THROW(rsaPack(ok, kCylinder, {1, 0}), InvalidArgument);
+}
+
+// The packing's work is bounded in all, not only per sphere: a dense packing stops with a
+// message at maxTotalAttempts instead of trying up to n x maxAttemptsPerSphere positions.
+TEST(RsaPacking, TotalAttemptBoundStopsWithContext) {
+  const std::vector<double> radii(30000, 0.04);
+  const PackingRegion box = PackingRegion::box({1.5, 1.5, 1.5}, {3.0, 3.0, 3.0});
+  try {
+    (void)rsaPack(radii, box, RsaParams{.seed = 1, .maxTotalAttempts = 20000});
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("stopped after 20000 attempts in all"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("of 30000 spheres placed"), std::string::npos) << msg;
+  }
 }

@@ -74,9 +74,10 @@ inline constexpr double kRsaJammingFraction = 0.3841;
 /// jamming fraction, or more expected attempts than kMaxRsaAttempts.
 void checkRsaWork(const Scenario& s, std::size_t k);
 
-/// Lowers OpenMP's thread count when the address-space limit leaves no room for the worker
-/// threads' stacks (the OpenMP runtime ends the process when it cannot create a thread).
-/// Returns the thread count in effect.
+/// Under an address-space limit (ulimit -v): one malloc arena for all threads (each thread's
+/// own reserves 64 MB of address space), and OpenMP's thread count lowered when the limit
+/// leaves no room for the worker threads' stacks (the OpenMP runtime ends the process when it
+/// cannot create a thread). Returns the thread count in effect.
 int fitThreadsToAddressSpace();
 
 /// "1.3 GB", "512 MB", "12 kB": a byte count for a message.

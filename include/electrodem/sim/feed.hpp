@@ -11,7 +11,9 @@
 // coneAngle about the axis, plus the nozzle's own velocity if addNozzleVelocity; the charge of the
 // [charge] rule (chargeFor). A candidate that overlaps a particle, a wall or a particle inserted
 // before it is drawn again, up to maxAttempts times; then it counts as a shortfall, never silently
-// dropped.
+// dropped. A member's count beyond what its exit can hold at once (exitCapacity) counts as a
+// shortfall without a draw, so that a step draws at most maxAttempts x exitCapacity candidates
+// per member, whatever the rate; the counts are kept in double and the counters saturate.
 #include "electrodem/core/vec3.hpp"
 #include "electrodem/geometry/periodic_box.hpp"
 #include "electrodem/geometry/wall.hpp"
@@ -101,6 +103,10 @@ public:
   Vec3 nozzlePosition(double t) const { return params_.path.position(t); }
   /// Member m's particle mass, rho (4/3) pi R^3 [kg] (what ParticleStore::add derives).
   double memberMass(std::size_t m) const;
+  /// The most spheres of member m one step can place: (R + r)^2 / r^2 for a disk of radius
+  /// R, (a + 2r)(b + 2r) / (pi r^2) for a rectangle, at least 1 (their equatorial discs are
+  /// disjoint and within the exit grown by r).
+  double exitCapacity(std::size_t m) const;
 
 private:
   double uniform(); ///< [0, 1), portable (splitmix64)
