@@ -85,6 +85,12 @@ if(TARGET electrodem)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/hardening.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/hardening)
   set_tests_properties(cli.hardening PROPERTIES LABELS cli TIMEOUT 300)
+  # Resource limits and allocation failure: estimates refused before allocating, ulimit -v and
+  # -n, a feed's huge count_rate, TMPDIR missing, unwritable or full (docs/failures.md).
+  add_test(NAME cli.resources
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/resources.sh $<TARGET_FILE:electrodem>
+                   ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/resources)
+  set_tests_properties(cli.resources PROPERTIES LABELS cli TIMEOUT 300)
   # [domain] on_exit = "error" | "remove" and periodic (issue 12): lost particles, ids, resume.
   add_test(NAME cli.on_exit
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/on_exit.sh $<TARGET_FILE:electrodem>

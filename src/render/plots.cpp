@@ -29,8 +29,8 @@ namespace {
 // a full TMPDIR ended a run with exit 0 before run.json was written), and pango aborts or
 // crashes when memory or threads run out. So every picture is drawn in a child process that
 // sends its PNG bytes through a pipe: whatever happens there, the run goes on, and a picture
-// that did not come back is an OutputError naming it and the cause. Nothing goes through
-// TMPDIR.
+// that did not come back is an OutputError naming it and the cause. The child's TMPDIR is the
+// picture's folder.
 constexpr int kPlplotExit = 70;    ///< the child's status after a PLplot fatal error
 constexpr int kSetupExit = 71;     ///< the child could not set up its output stream
 constexpr int kExceptionExit = 72; ///< an exception in the drawing code
@@ -118,6 +118,11 @@ void drawPng(const std::filesystem::path& path, int width, int height, int rows,
     ::close(err[0]);
     ::dup2(err[1], STDERR_FILENO); // PLplot's and GLib's messages go to the parent
     gChildErrorFd = err[1];
+    // PLplot lists its drivers through a temporary file in TMPDIR (created and unlinked at
+    // once): a full, missing or unwritable TMPDIR left it with no driver. The picture's own
+    // folder is writable (checked before the run).
+    const std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
+    ::setenv("TMPDIR", folder.c_str(), 1);
     // Pango starts threads of its own (font loading): with the default 8 MB stacks they did
     // not fit a small address-space limit (GLib aborts when it cannot create one).
     pthread_attr_t attr;
