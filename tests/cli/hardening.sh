@@ -7,32 +7,12 @@
 # Usage: hardening.sh ELECTRODEM_BINARY SCENARIOS_DIR OUT_DIR
 set -uo pipefail
 bin="$1" scenarios="$2" out="$3"
+# shellcheck source=lib.sh
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/lib.sh" # fail, ok, expect
 rm -rf "$out" && mkdir -p "$out"
 cd "$out" || exit 1
 export OMP_NUM_THREADS=1
 quick="$scenarios/quickstart.toml"
-failures=0
-fail() {
-  echo "FAIL: $*"
-  failures=$((failures + 1))
-}
-ok() { echo "ok: $*"; }
-# expect WHAT RC WANT_RC MSG NEEDLE...: the exit code and every needle in the message.
-expect() {
-  local what="$1" rc="$2" want="$3" msg="$4" n
-  shift 4
-  if [ "$rc" -ne "$want" ]; then
-    fail "$what: exit $rc, expected $want; message: $msg"
-    return
-  fi
-  for n in "$@"; do
-    grep -qF -- "$n" <<<"$msg" || {
-      fail "$what: the message lacks '$n': $msg"
-      return
-    }
-  done
-  ok "$what: exit $rc"
-}
 # wait_for COND...: polls (up to 30 s) until the command succeeds.
 wait_for() {
   for _ in $(seq 1 300); do

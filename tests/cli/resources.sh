@@ -10,34 +10,14 @@
 # Usage: resources.sh ELECTRODEM_BINARY SCENARIOS_DIR OUT_DIR
 set -uo pipefail
 bin="$1" scenarios="$2" out="$3"
+# shellcheck source=lib.sh
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/lib.sh" # fail, ok, expect
 rm -rf "$out" && mkdir -p "$out"
 cd "$out" || exit 1
 exec </dev/null # PLplot asked on stdin when it found no device
 export OMP_NUM_THREADS=2
 quick="$scenarios/quickstart.toml"
 short=(--set scenario.duration=0.01)
-failures=0
-fail() {
-  echo "FAIL: $*"
-  failures=$((failures + 1))
-}
-ok() { echo "ok: $*"; }
-# expect WHAT RC WANT_RC MSG NEEDLE...: the exit code and every needle in the message.
-expect() {
-  local what="$1" rc="$2" want="$3" msg="$4" n
-  shift 4
-  if [ "$rc" -ne "$want" ]; then
-    fail "$what: exit $rc, expected $want; message: $msg"
-    return
-  fi
-  for n in "$@"; do
-    grep -qF -- "$n" <<<"$msg" || {
-      fail "$what: the message lacks '$n': $msg"
-      return
-    }
-  done
-  ok "$what: exit $rc"
-}
 now_ms() { date +%s%3N; }
 # A box of equal spheres: box.toml NAME COUNT RADIUS SIDE [EXTRA]
 box() {
