@@ -2459,9 +2459,6 @@ BuiltScenario build(const Scenario& s) {
   BuiltScenario b = buildModel(s);
   const SpeciesIds names = speciesIds(s);
   std::vector<SourceRange> sources;
-  // What the run will allocate, from the counts alone: refused before packing what cannot fit
-  // (1e8 particles under a 4 GB limit ended in std::bad_alloc after half a minute).
-  checkMemory(s, 0);
   for (std::size_t k = 0; k < s.rsa.size(); ++k) {
     const RsaSource& r = s.rsa[k];
     const std::string where =
@@ -2483,6 +2480,17 @@ BuiltScenario build(const Scenario& s) {
                           " m^3; accepted: spheres that fit (random packing reaches about "
                           "0.3 to 0.4 of the region's volume)");
     checkRsaWork(s, k); // a packing that cannot finish, or not in minutes
+  }
+  // What the run will allocate, from the counts alone: refused before packing what cannot fit
+  // (1e8 particles under a 4 GB limit ended in std::bad_alloc after half a minute).
+  checkMemory(s, 0);
+  for (std::size_t k = 0; k < s.rsa.size(); ++k) {
+    const RsaSource& r = s.rsa[k];
+    const std::string where =
+        s.fileName + ":" + std::to_string(r.line) + ": particles.rsa[" + std::to_string(k) + "]: ";
+    const PackingRegion region = r.region == "cylinder"
+                                     ? PackingRegion::cylinderX(r.centre, r.radius, r.length)
+                                     : PackingRegion::box(0.5 * (r.lo + r.hi), r.hi - r.lo);
     std::vector<double> radii;
     std::vector<std::uint32_t> ids;
     for (const RsaMember& m : r.members) {

@@ -101,6 +101,14 @@ expect_bad "domain_on_exit.toml:16: domain.on_exit: unknown value; got 'wrap'" c
 expect_bad "domain_periodic_axis.toml:16: domain.periodic[1]: unknown axis; got 'q'" check domain_periodic_axis.toml
 expect_bad "wall_cuts_periodic.toml:15: walls[0].normal: a wall cannot cut the periodic axis y" \
   check wall_cuts_periodic.toml
+# Resources (docs/failures.md "Memory and packing work"): refused before anything is allocated.
+expect_bad "rsa_jammed.toml:8: particles.rsa[0]: 50000 spheres of radius 0.04 m would fill" \
+  check rsa_jammed.toml
+for cmd in check run; do
+  expect_bad "too_much_memory.toml: the run needs about 2.4e+08 GB of memory" "$cmd" \
+    too_much_memory.toml
+done
+expect_bad "feed_huge_rate.toml: the run needs about 6.5e+18 GB of memory" check feed_huge_rate.toml
 
 # Accepted, not bad input (issue 10): blanks around a --set key, a CSV with a UTF-8 byte order
 # mark, a wall normal whose length overflows a double.
