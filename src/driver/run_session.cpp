@@ -33,6 +33,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <new>
 #include <sstream>
 #include <string_view>
 
@@ -41,6 +42,14 @@ namespace electrodem::driver {
 namespace fs = std::filesystem;
 
 namespace {
+
+/// An output that could not be made: the exception's text, or for std::bad_alloc (whose text
+/// is only "std::bad_alloc") what ran out.
+std::string outputFailureText(const std::exception& e) {
+  return dynamic_cast<const std::bad_alloc*>(&e)
+             ? "out of memory (std::bad_alloc) while making an output file"
+             : e.what();
+}
 
 /// --checkpoint-every: simulated seconds ("0.05s", "0.05") or wall minutes ("10min").
 struct CheckpointEvery {
@@ -855,8 +864,8 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
       try {
         write();
       } catch (const std::exception& e) {
-        std::cerr << "\nelectrodem: output error: " << e.what() << "\n";
-        if (failed.empty()) failed = e.what();
+        std::cerr << "\nelectrodem: output error: " << outputFailureText(e) << "\n";
+        if (failed.empty()) failed = outputFailureText(e);
       }
     };
     attempt([&] { series.flush(); });
@@ -940,25 +949,27 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   };
   // An output file could not be written (disk full, file size limit): stop, say which file,
   // and write what still can be written (each file is whole or absent: no partial files).
-  auto outputFailure = [&](const std::string& what) {
+  // Memory that ran out during the run (std::bad_alloc) ends it the same way, with its code.
+  auto outputFailure = [&](const std::string& what, int code = kExitOutputError,
+                           const std::string& status = "output error") {
     progressDone();
     const std::string msg = what + "; the run stopped at t = " + formatNumber(sys.time()) +
                             " s; the files in " + out.string() +
                             " are complete (each is written whole or not at all)";
-    std::cerr << "\nelectrodem: output error: " << msg << "\n";
-    record(kExitOutputError, "output error", msg);
+    std::cerr << "\nelectrodem: " << status << ": " << msg << "\n";
+    record(code, status, msg);
     // Each on its own: one that does not fit does not keep the others from being tried.
     auto attempt = [&](auto&& write) {
       try {
         write();
       } catch (const std::exception& again) {
-        std::cerr << "electrodem: output error: " << again.what() << "\n";
+        std::cerr << "electrodem: output error: " << outputFailureText(again) << "\n";
       }
     };
     attempt([&] { log.line("output error: " + msg, wall()); });
     attempt([&] { writeFileAtomically(out / "final.csv", finalCsv(sys.particles(), periodic)); });
     attempt([&] { writeFileAtomically(out / "run.json", runJson(info)); });
-    return ended(kExitOutputError);
+    return ended(code);
   };
   if (hooks.started) hooks.started(b.duration); // from here a stop ends the run with its outputs
   RunLoop::Outcome outcome = RunLoop::Outcome::Finished;
@@ -968,6 +979,10 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     return outputFailure(e.what());
   } catch (const fs::filesystem_error& e) {
     return outputFailure(e.what());
+  } catch (const std::bad_alloc&) {
+    return outputFailure("memory ran out during the run (std::bad_alloc): the particles, their "
+                         "lists or the outputs need more than this process can get",
+                         kExitOutOfMemory, "out of memory");
   }
   if (outcome == RunLoop::Outcome::Failed) {
     // The state shown is the kept one: the checkpoint, the frame and final.csv hold it.
