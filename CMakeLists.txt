@@ -134,7 +134,7 @@ if(NOT electrodem_git_commit)
   set(electrodem_git_commit "unknown")
 endif()
 add_library(electrodem_driver src/driver/run_session.cpp src/driver/analyze.cpp
-                              src/driver/sweep.cpp)
+                              src/driver/sweep.cpp src/driver/threads.cpp)
 add_library(electrodem::driver ALIAS electrodem_driver)
 target_include_directories(electrodem_driver PUBLIC ${PROJECT_SOURCE_DIR}/include)
 # nlohmann_json: the sweep reads run.json and its manifest back (src/driver/sweep.cpp).

@@ -5,6 +5,7 @@
 #include "electrodem/driver/analyze.hpp"
 #include "electrodem/driver/run_session.hpp"
 #include "electrodem/driver/sweep.hpp"
+#include "electrodem/driver/threads.hpp"
 #include "electrodem/io/resources.hpp"
 #include "electrodem/io/scenario.hpp"
 
@@ -121,6 +122,8 @@ int run(const driver::RunRequest& o) {
 } // namespace
 
 int main(int argc, char** argv) {
+  // Before anything else: it may execute the program again (driver/threads.hpp).
+  driver::choosePassiveWaitPolicy(argv);
   installSignalHandlers(); // first: parsing, a blocking read and packing can be interrupted
   // Under a small `ulimit -v` the OpenMP runtime could not create its threads and ended the
   // process (exit 1): fewer threads instead.

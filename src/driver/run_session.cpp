@@ -5,6 +5,7 @@
 
 #include "electrodem/core/error.hpp"
 #include "electrodem/driver/analyze.hpp"
+#include "electrodem/driver/threads.hpp"
 #include "electrodem/io/checkpoint.hpp"
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/output_folder.hpp"
@@ -540,6 +541,10 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   RunInfo info;
   info.version = ELECTRODEM_VERSION;
   info.gitCommit = ELECTRODEM_GIT_COMMIT;
+  const ThreadSettings threads = threadSettings();
+  info.threads = threads.count;
+  info.waitPolicy = threads.waitPolicy;
+  info.waitPolicySetBy = threads.setBy;
   info.scenario = ck ? ck->run.scenario : scenarioName;
   info.start = ck ? std::chrono::system_clock::from_time_t(
                         static_cast<std::time_t>(ck->run.startUnixSeconds))
@@ -1043,7 +1048,9 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
           << loop.counters().restarts << " restarts, final dt " << integ->currentDt() << " s, "
           << frames.frames() << " frames, ";
   if (removing) summary << loop.counters().lost << " particles lost, ";
-  summary << "wall " << info.wallSeconds << " s -> " << out.string();
+  summary << "wall " << info.wallSeconds << " s, " << threads.count
+          << (threads.count == 1 ? " thread" : " threads") << " (wait " << threads.waitPolicy
+          << ") -> " << out.string();
   done.summary = summary.str();
   try {
     log.line(done.summary, wall());

@@ -1,6 +1,7 @@
 #include "electrodem/force/force_field.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/core/parallel.hpp"
 #include "electrodem/core/parallel_exceptions.hpp"
 #include "electrodem/force/contact_kernel.hpp"
 
@@ -444,7 +445,7 @@ void ForceField::forcesOnAllWith(const Normal& normal, const Friction& friction,
   // Every entry is written by the one particle that owns it and read after the barrier
   // between the loops; each particle's sum runs in a fixed order over its own lists, so the
   // result does not depend on the thread count.
-#pragma omp parallel
+#pragma omp parallel if (worthThreads(n))
   {
     // Phase 1: each pair once, at the entry of its lower particle (a = i < b = j).
 #pragma omp for schedule(static)
@@ -606,7 +607,7 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
   for (auto& b : eraseBuffers_) b.clear();
   const auto n = static_cast<std::ptrdiff_t>(s.size());
   ParallelExceptions guard; // a failed allocation in a thread is rethrown below
-#pragma omp parallel num_threads(threads)
+#pragma omp parallel num_threads(threads) if (worthThreads(s.size()))
   {
     std::vector<HistoryUpdate>& out =
         commitBuffers_[static_cast<std::size_t>(omp_get_thread_num())];

@@ -1,5 +1,7 @@
 #include "electrodem/force/history_slots.hpp"
 
+#include "electrodem/core/parallel.hpp"
+
 #include <algorithm>
 #include <utility>
 
@@ -30,7 +32,7 @@ void HistorySlots::refresh(const NeighborList& list, const PairHistory& h, std::
   if (!h.pairs().empty()) {
     const auto n = static_cast<std::ptrdiff_t>(particles);
     // Read-only lookups into distinct slots: the result is the same for any thread count.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (worthThreads(particles))
     for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       std::size_t k = list.entryBegin(i);

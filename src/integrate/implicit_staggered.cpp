@@ -1,6 +1,7 @@
 #include "electrodem/integrate/implicit_staggered.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/core/parallel.hpp"
 #include "electrodem/sim/system.hpp"
 
 #include <algorithm>
@@ -232,7 +233,7 @@ double ImplicitStaggered::sweepColoured(System& sys, double dt) {
     std::atomic<std::size_t> stopAfter{kNever};
     std::atomic<bool> bad{false};
     const std::size_t colours = colouring_.colourCount();
-#pragma omp parallel
+#pragma omp parallel if (worthThreads(s.size()))
     for (std::size_t c = 0; c < colours; ++c) {
       const auto members = colouring_.members(c);
 #pragma omp for schedule(static)

@@ -470,6 +470,10 @@ std::string runJson(const RunInfo& r) {
   field("simulated_time_s", jsonNumber(r.simulatedTime));
   field("steps", std::to_string(r.steps));
   field("restarts", std::to_string(r.restarts));
+  if (r.threads > 0)
+    field("threads", "{\"count\": " + std::to_string(r.threads) +
+                         ", \"wait_policy\": " + quotedString(r.waitPolicy) +
+                         ", \"set_by\": " + quotedString(r.waitPolicySetBy) + "}");
   if (r.removal) {
     field("lost", std::to_string(r.lost));
     std::string ids = "[";

@@ -1,5 +1,7 @@
 #include "electrodem/neighbor/mirror_entries.hpp"
 
+#include "electrodem/core/parallel.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <limits>
@@ -12,7 +14,7 @@ void MirrorEntries::build(const NeighborList& list, std::size_t n) {
   mirror_.resize(list.entryCount());
   std::atomic<bool> missing{false};
   const auto rows = static_cast<std::ptrdiff_t>(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (worthThreads(n))
   for (std::ptrdiff_t ii = 0; ii < rows; ++ii) {
     const auto i = static_cast<std::uint32_t>(ii);
     const auto own = list.neighbors(i);

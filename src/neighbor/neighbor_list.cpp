@@ -1,6 +1,7 @@
 #include "electrodem/neighbor/neighbor_list.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/core/parallel.hpp"
 #include "electrodem/core/parallel_exceptions.hpp"
 #include "electrodem/state/particles.hpp"
 
@@ -384,7 +385,7 @@ void NeighborList::buildCells(const ParticleStore& s) {
   where_.resize(n);
   const auto items = static_cast<std::ptrdiff_t>(work.size());
   ParallelExceptions guard; // a failed allocation in a thread is rethrown below
-#pragma omp parallel num_threads(threads)
+#pragma omp parallel num_threads(threads) if (worthThreads(n))
   {
     ThreadScan& out = scans_[static_cast<std::size_t>(omp_get_thread_num())];
     const auto thread = static_cast<std::uint32_t>(omp_get_thread_num());
@@ -492,7 +493,7 @@ void NeighborList::assemble(std::size_t n) {
   }
   packed_.resize(offsets_[n]);
   const auto count = static_cast<std::ptrdiff_t>(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (worthThreads(n))
   for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     const auto& w = where_[i];

@@ -32,9 +32,9 @@ runs() {
   [ "$rc" -eq "$want" ] || fail "$name: exit $rc, expected $want: $(cat "$name.stderr")"
 }
 
-cp "$(dirname "$0")/fixtures/quickstart_column.toml" quickstart.toml
+cp "$(dirname "$digests")/fixtures/quickstart_column.toml" quickstart.toml
 # Particle 1 leaves the box z <= 1 at t = 0.05 s; 0 and 2 collide off-centre from t = 0.167 s.
-cp "$(dirname "$0")/fixtures/shot.toml" shot.toml
+cp "$(dirname "$digests")/fixtures/shot.toml" shot.toml
 verlet=(--set 'integrator.scheme="verlet"' --set integrator.dt=1e-4)
 
 runs quick 0 quickstart.toml --set scenario.duration=0.06

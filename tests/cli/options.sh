@@ -61,4 +61,22 @@ for sig in INT TERM; do
   [ -s "$d/final.csv" ] || fail "SIG$sig: no final.csv"
   ls "$d" | grep -q '\.tmp' && fail "SIG$sig: a temporary file was left behind"
 done
+# Threads: run.json and the summary line say how many and how they wait. The program runs with
+# OMP_WAIT_POLICY=passive unless the environment chose a policy (driver/threads.hpp).
+threads_of() { # threads_of DIR: run.json's threads object on one line
+  sed -n 's/^  "threads": \(.*\),$/\1/p' "$1/run.json"
+}
+summary=$(env -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT OMP_NUM_THREADS=2 "$bin" run "$scenarios/quickstart.toml" \
+  --set scenario.duration=0.02 --out "$out/threads" -q)
+[ "$(threads_of "$out/threads")" = '{"count": 2, "wait_policy": "passive", "set_by": "electrodem"}' ] ||
+  fail "threads: run.json says $(threads_of "$out/threads")"
+grep -qF ", 2 threads (wait passive) -> " <<<"$summary" || fail "threads: the summary line: $summary"
+OMP_WAIT_POLICY=ACTIVE OMP_NUM_THREADS=1 "$bin" run "$scenarios/quickstart.toml" \
+  --set scenario.duration=0.02 --out "$out/threads_env" -q >/dev/null
+[ "$(threads_of "$out/threads_env")" = '{"count": 1, "wait_policy": "active", "set_by": "environment"}' ] ||
+  fail "threads, OMP_WAIT_POLICY=ACTIVE: run.json says $(threads_of "$out/threads_env")"
+env -u OMP_WAIT_POLICY GOMP_SPINCOUNT=1000 "$bin" run "$scenarios/quickstart.toml" \
+  --set scenario.duration=0.02 --out "$out/threads_spin" -q >/dev/null
+grep -qF '"wait_policy": "spin count 1000", "set_by": "environment"' "$out/threads_spin/run.json" ||
+  fail "threads, GOMP_SPINCOUNT: run.json says $(threads_of "$out/threads_spin")"
 echo ok

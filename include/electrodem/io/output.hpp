@@ -160,6 +160,10 @@ struct RunInfo {
   double simulatedTime = 0.0;
   std::size_t steps = 0;
   std::size_t restarts = 0;
+  /// The threads (0: not recorded) and how they wait: "passive", "active", "default", and
+  /// who set it ("electrodem", "environment", "" for the runtime's default).
+  int threads = 0;
+  std::string waitPolicy, waitPolicySetBy;
   int exitCode = 0;       ///< process exit code (0, 2, 3, 4, 130, 143)
   std::string exitStatus; ///< "success", "numerical failure", "output error", "interrupted"
   std::string message;    ///< error message, empty on success
