@@ -40,6 +40,9 @@ ThreadSettings threadSettings() {
 
 void choosePassiveWaitPolicy(char** argv) {
   if (env("OMP_WAIT_POLICY") != nullptr || env("GOMP_SPINCOUNT") != nullptr) return;
+  // Under valgrind the program executed again would run outside it (children are not traced
+  // by default): stay in this process, with the default policy.
+  if (const char* pre = env("LD_PRELOAD"); pre != nullptr && std::strstr(pre, "vgpreload")) return;
   if (::setenv("OMP_WAIT_POLICY", "passive", 1) != 0 || ::setenv(kMarker, "passive", 1) != 0)
     return;
   ::execv("/proc/self/exe", argv);

@@ -21,7 +21,8 @@ ThreadSettings threadSettings();
 /// Called first in main(): when the environment chooses no wait policy, sets
 /// OMP_WAIT_POLICY=passive and executes the program again (/proc/self/exe, the same
 /// arguments), since the OpenMP runtime reads it once, when it is loaded. Returns only when
-/// nothing was to be done or the exec failed (the run then goes on with the default policy).
+/// nothing was to be done, under valgrind (whose children run untraced by default), or when
+/// the exec failed; the run then goes on with the default policy.
 void choosePassiveWaitPolicy(char** argv);
 
 } // namespace electrodem::driver
