@@ -1987,15 +1987,10 @@ std::string valueText(const toml::node& n) {
 
 } // namespace
 
-Scenario parseScenario(std::string_view text, std::string_view fileName,
-                       std::span<const std::string> overrides) {
-  toml::table root = parseRoot(text, fileName);
-  for (const std::string& o : overrides) applyOverride(root, o);
-  return fromTable(root, std::string(fileName));
-}
+namespace {
 
-ScenarioKey findScenarioKey(std::string_view text, std::string_view fileName,
-                            std::string_view keyPath) {
+/// findScenarioKey in a parsed root.
+ScenarioKey keyIn(const toml::table& root, std::string_view keyPath) {
   const auto kb = keyPath.find_first_not_of(" \t"); // blanks dropped as by --set
   keyPath = kb == std::string_view::npos
                 ? std::string_view()
@@ -2004,7 +1999,6 @@ ScenarioKey findScenarioKey(std::string_view text, std::string_view fileName,
     throw ScenarioError("key " + std::string(keyPath) + ": " + problem +
                         "; accepted: " + kKeyPathGrammar);
   });
-  const toml::table root = parseRoot(text, fileName);
   ScenarioKey key;
   // The parts walked as applyOverride walks them, without creating any; past a part the text
   // lacks, the rest is only spelt.
@@ -2034,6 +2028,45 @@ ScenarioKey findScenarioKey(std::string_view text, std::string_view fileName,
   }
   if (cur) key.value = valueText(*cur);
   return key;
+}
+
+/// Two overrides of one key (in any spelling: species[0].density and species.0.density) are
+/// refused, naming both, as the sweep refuses a key given twice: the later one silently won.
+/// `root` is the text before the overrides, which every override was applied to already.
+void refuseRepeatedKeys(const toml::table& root, std::span<const std::string> overrides) {
+  std::vector<std::pair<std::string, std::size_t>> paths; // canonical path, override index
+  for (std::size_t k = 0; k < overrides.size(); ++k) {
+    const std::string& o = overrides[k];
+    paths.emplace_back(keyIn(root, std::string_view(o).substr(0, o.find('='))).path, k);
+  }
+  std::stable_sort(paths.begin(), paths.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (std::size_t k = 1; k < paths.size(); ++k)
+    if (paths[k].first == paths[k - 1].first)
+      throw ScenarioError(overrideSource(overrides[paths[k].second]) + ": " + paths[k].first +
+                          " is set twice (also by " +
+                          overrideSource(overrides[paths[k - 1].second]) +
+                          "); accepted: each key at most once among the overrides");
+}
+
+} // namespace
+
+ScenarioKey findScenarioKey(std::string_view text, std::string_view fileName,
+                            std::string_view keyPath) {
+  return keyIn(parseRoot(text, fileName), keyPath);
+}
+
+Scenario parseScenario(std::string_view text, std::string_view fileName,
+                       std::span<const std::string> overrides) {
+  toml::table root = parseRoot(text, fileName);
+  if (overrides.size() > 1) {
+    const toml::table before = root;
+    for (const std::string& o : overrides) applyOverride(root, o);
+    refuseRepeatedKeys(before, overrides);
+  } else {
+    for (const std::string& o : overrides) applyOverride(root, o);
+  }
+  return fromTable(root, std::string(fileName));
 }
 
 Scenario loadScenario(const std::string& path, std::span<const std::string> overrides) {

@@ -90,6 +90,9 @@ for s in "nokey" "=1" "scenario.duration" "scenario.duration=-1" "scenario.durat
 done
 expect_bad "--set species[0.density=1: malformed key path at character 10" check base.toml \
   --set "species[0.density=1"
+# One key set twice, in two spellings: refused naming both (the later one won silently).
+expect_bad "--set species.0.density=3000: species[0].density is set twice (also by --set species[0].density=1000)" \
+  check base.toml --set "species[0].density=1000" --set "species.0.density=3000"
 # A mass of 0 in a packing names the member, its species and density, and the radius.
 expect_bad "rsa_tiny_radius.toml:8: particles.rsa[0].members[0]: species \"a\" (density 2000 kg/m^3), radius 1e-300 m" \
   check rsa_tiny_radius.toml

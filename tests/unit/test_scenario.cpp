@@ -267,6 +267,24 @@ TEST(Scenario, OverrideAppliesAndIsValidated) {
   EXPECT_EQ(f.model.drag.model, DragModel::None);
 }
 
+// One key set twice, in one spelling or in two (and a single-entry array of tables with and
+// without its index), is refused naming both overrides: the later one won silently.
+TEST(Scenario, AKeySetTwiceIsRefused) {
+  for (const std::vector<std::string>& twice :
+       {std::vector<std::string>{"integrator.phi=0.6", "integrator.phi=0.7"},
+        {"species[0].density=1000", "species.0.density=3000"},
+        {"species.density=1000", "species[00].density=3000"},
+        {"particles.inline.radius=0.2", "particles.inline[0].radius=0.3"}}) {
+    const std::string first = "--set " + twice[1] + ": ";
+    const std::string second = " is set twice (also by --set " + twice[0] + ")";
+    expectHas(errorOf(kMinimal, twice), {first.c_str(), second.c_str()});
+  }
+  // Different keys, and one key once, are fine.
+  const Scenario s = parseScenario(
+      kMinimal, "in.toml", std::vector<std::string>{"integrator.phi=0.6", "species[0].kp0=2e7"});
+  EXPECT_DOUBLE_EQ(s.implicitParams.phi, 0.6);
+}
+
 TEST(Scenario, RsaBudgetExhaustedIsReported) {
   const std::string t = R"(
 [scenario]
