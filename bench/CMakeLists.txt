@@ -3,7 +3,7 @@ add_executable(electrodem_bench bench_core.cpp bench_near_field.cpp bench_laws.c
 target_link_libraries(electrodem_bench PRIVATE electrodem::core benchmark::benchmark
                       electrodem_warnings)
 
-# Integrator variants over one window of a scenario (issue 11; BENCHMARKS.md).
+# Integrator variants over one window of a scenario (BENCHMARKS.md).
 add_executable(electrodem_solver_window solver_window.cpp)
 target_link_libraries(electrodem_solver_window PRIVATE electrodem::core electrodem::io
                       electrodem_warnings)

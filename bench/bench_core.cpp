@@ -71,7 +71,7 @@ void BM_ForceSweep(benchmark::State& state) {
 BENCHMARK(BM_ForceSweep)->Arg(2000)->Arg(8000)->Unit(benchmark::kMillisecond);
 
 // One all-particle evaluation (System::computeForces; the lists are current), pairs once or
-// twice (issue 12). Second argument: 0 contacts full, 1 contacts half (no near field); 2 near
+// twice. Second argument: 0 contacts full, 1 contacts half (no near field); 2 near
 // field full, 3 near field half (cut-off 0.3 m, about 120 neighbours; contacts half).
 void BM_ComputeForces(benchmark::State& state) {
   const auto mode = state.range(1);
@@ -138,7 +138,7 @@ double residentBytes() {
                   : 0.0;
 }
 
-// Scaling (issue #4): explicit steps with the cut-off near field, N = 2k ... 1M; memory per
+// Scaling: explicit steps with the cut-off near field, N = 2k ... 1M; memory per
 // particle as resident memory growth over the interaction lists' share.
 void BM_VerletStep(benchmark::State& state) {
   const double before = residentBytes();

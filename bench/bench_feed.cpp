@@ -1,4 +1,4 @@
-// The cost of a feed's insertion (issue 15, docs/printing.md): a Verlet step of N particles
+// The cost of a feed's insertion (docs/printing.md): a Verlet step of N particles
 // with K particles inserted before it, against the step without a feed; and the contact
 // list's insertion of K appended particles (no rebuild) against a full build.
 #include "electrodem/integrate/velocity_verlet.hpp"

@@ -1,4 +1,4 @@
-// Cost of each force law on its own (issue #4): ns per pair for the contact laws (geometry
+// Cost of each force law on its own: ns per pair for the contact laws (geometry
 // plus every contact term, as one force evaluation does it) and for the near-field law.
 #include "electrodem/force/contact_kernel.hpp"
 #include "electrodem/force/models/field_map.hpp"
@@ -91,7 +91,7 @@ BENCHMARK(BM_NearFieldLaw);
 
 } // namespace
 
-// The external field's law per particle (issue 15, deliverable 5): 0 = the uniform E and B in
+// The external field's law per particle: 0 = the uniform E and B in
 // one region (the paper's case, the path of before separate regions), 1 = E and B in separate
 // regions, 2 = a 16^3 field map of E added to the uniform part (trilinear interpolation).
 void BM_LorentzLaw(benchmark::State& state) {

@@ -1,4 +1,4 @@
-// Near-field sum over all pairs: direct O(N^2) against the Barnes-Hut tree (issue #4), with
+// Near-field sum over all pairs: direct O(N^2) against the Barnes-Hut tree, with
 // the tree's relative RMS force error against the direct sum as a counter.
 #include "electrodem/sim/system.hpp"
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# electrodem vs LAMMPS on the same granular workload (GitHub issue 4, deliverable 2): a charged
+# electrodem vs LAMMPS on the same granular workload: a charged
 # deposition like the paper's Example 2 (bench/scenarios/lammps_deposition.toml and
 # bench/lammps/in.deposition: Hertz E = 5e10, nu = 0.3, Tsuji damping with nominal e = 0.5,
 # Mindlin friction mu = 0.4, wall at x = -2, E field for x < 2 on q = 100 C/kg m, gravity,
@@ -11,7 +11,7 @@
 # near-field law with a sharp cut-off, and over all pairs both the direct sum and the tree,
 # theta = 0.5).
 #
-# Every deposition and bed workload is y-z periodic in both codes (GitHub issue 12): a
+# Every deposition and bed workload is y-z periodic in both codes: a
 # 2 m x 2 m cross-section for N = 2000, 8 m x 8 m for N = 32000 (16 x the particles), x
 # shrink-wrapped in LAMMPS and bounded far away in electrodem ([domain] hi x = 1000 m,
 # on_exit = "remove", so nothing is lost in either code).

@@ -1,4 +1,4 @@
-# The dt history of Example 4 under the paper's solver and the default (BENCHMARKS.md, issue 11),
+# The dt history of Example 4 under the paper's solver and the default (BENCHMARKS.md),
 # from bench/solver_study.py's runs: gnuplot bench/plot_solver_dt.gp (in the repository root).
 set terminal pngcairo size 900,520 noenhanced
 set output 'docs/gallery/example4_timestep_solvers.png'

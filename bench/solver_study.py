@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Whole-run solver study (issue 11, BENCHMARKS.md "Implicit solver"): runs the CLI on a
+"""Whole-run solver study (BENCHMARKS.md "Implicit solver"): runs the CLI on a
 scenario under integrator variants and thread counts, repeats each, and reports medians of the
 wall time with steps, sweeps per step, restarts and the final dt; with --reference, also the
 final-state error of each variant against a reference run (cluster counts at the frame times,

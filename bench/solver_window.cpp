@@ -1,4 +1,4 @@
-// Times integrator variants over one window of a scenario (issue 11): the scenario is run to
+// Times integrator variants over one window of a scenario: the scenario is run to
 // t0 once with its own integrator, the state captured, and each variant restarted from that
 // state and run to t1. The window can so lie where the contacts dominate (a deposition's
 // late phase) without paying for the free flight before it in every variant.

@@ -1,4 +1,4 @@
-# libFuzzer targets (issue #5): preset fuzz, run by scripts/fuzz.sh. The libraries are built
+# libFuzzer targets: preset fuzz, run by scripts/fuzz.sh. The libraries are built
 # with -fsanitize=fuzzer-no-link,address,undefined (the preset's CMAKE_CXX_FLAGS); the fuzz
 # executables add -fsanitize=fuzzer, which links libFuzzer's main.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

@@ -1,4 +1,4 @@
-// libFuzzer target: arbitrary bytes as --set overrides (issue 10, docs/bad_input.md). The
+// libFuzzer target: arbitrary bytes as --set overrides (docs/bad_input.md). The
 // bytes are split into lines, each line one override, applied to a small valid scenario held
 // here (two species, a species pair, an RSA packing, an inline particle, a wall, fields, the
 // near field, [domain]), so the fuzzer spends its time on the override grammar, on deep and

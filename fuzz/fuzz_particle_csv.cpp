@@ -1,6 +1,6 @@
 // libFuzzer target: arbitrary bytes through the particle CSV reader (particles.csv,
 // io::parseParticleCsv), then what build() does next with the particles: charges and the
-// initial-overlap neighbour search (issue #5, docs/bad_input.md).
+// initial-overlap neighbour search (docs/bad_input.md).
 //
 // Findings: a crash, a sanitizer report, a hang (-timeout), or any exception other than
 // electrodem::InvalidArgument (ScenarioError derives from it).

@@ -1,5 +1,5 @@
 // libFuzzer target: arbitrary bytes through the scenario parser, the --set overrides, the
-// resolved-scenario echo and build() (issue #5, docs/bad_input.md).
+// resolved-scenario echo and build() (docs/bad_input.md).
 //
 // Input: the scenario text; if it contains a line "#--set" (a TOML comment, so every seed
 // without it is a plain scenario file), each line after it is one --set override.

@@ -1,4 +1,4 @@
-# The Python module `electrodem` (issue 13, deliverable 6): python/electrodem_module.cpp, built
+# The Python module `electrodem`: python/electrodem_module.cpp, built
 # into ${PROJECT_BINARY_DIR}/python/ (PYTHONPATH=build/release/python; docs/python.md).
 pybind11_add_module(electrodem_python MODULE NO_EXTRAS electrodem_module.cpp)
 set_target_properties(electrodem_python PROPERTIES OUTPUT_NAME electrodem

@@ -1,4 +1,4 @@
-// The Python module `electrodem` (issue 13, deliverable 6): scenarios from files or dicts,
+// The Python module `electrodem`: scenarios from files or dicts,
 // a Simulation stepped from Python, zero-copy NumPy views of the particle store, observables,
 // and the library's exceptions as Python exceptions with the same messages. The API is
 // described in docs/python.md.
@@ -428,7 +428,7 @@ public:
     for (std::size_t k = 0; k < b.species.size(); ++k) speciesNames_.push_back(b.species[k].name);
     integ_ = b.makeIntegrator();
     sys_ = std::make_unique<System>(std::move(b.particles), b.species, b.model, b.neighbors);
-    // [[feed]] (issue 15): the run loop draws from them as the CLI's does.
+    // [[feed]]: the run loop draws from them as the CLI's does.
     for (const FeedParams& p : b.feeds) feeds_.emplace_back(p, sys_->forceField().species());
     analysis_ = sc.analysis;
     scenario_ = sc;

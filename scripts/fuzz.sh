@@ -2,7 +2,7 @@
 # Fuzzes the scenario parser, the --set overrides, the particle CSV reader, the field map
 # readers (docs/fields.md) and the readers of a run's saved files that `electrodem analyze`
 # uses (final.csv, VTP frames, frames.pvd, run.json) with libFuzzer
-# (issues #5 and 10, docs/bad_input.md): configures and builds the fuzz preset (clang-14, ASan + UBSan), then
+# (docs/bad_input.md): configures and builds the fuzz preset (clang-14, ASan + UBSan), then
 # runs each target for a fixed time on a scratch copy of its seed corpus (fuzz/corpus/<name>/,
 # left unmodified). Fails on any crash, sanitizer report, timeout or unexpected exception;
 # the input that did it is left in the scratch folder's artifacts/ and its path printed.

@@ -29,7 +29,7 @@ endfunction()
 electrodem_test_folder(unit)
 electrodem_test_folder(physics)
 
-# Every physics test again under each implicit-solver option (issue 11): the same executables,
+# Every physics test again under each implicit-solver option: the same executables,
 # with ELECTRODEM_TEST_SOLVER naming the option (tests/support/solver_variant.hpp), as
 # physics[VARIANT].Suite.Test with the label solver_variants (`ctest -L solver_variants`).
 set(ELECTRODEM_SOLVER_VARIANTS paper anderson+extrapolated jacobi+anderson+explicit
@@ -70,7 +70,7 @@ if(TARGET electrodem)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/checkpoint.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/checkpoint)
   set_tests_properties(cli.checkpoint PROPERTIES LABELS cli TIMEOUT 300)
-  # [[feed]] (issue 15): the feed's columns and counts, --resume bit for bit, a bad key.
+  # [[feed]]: the feed's columns and counts, --resume bit for bit, a bad key.
   add_test(NAME cli.feed
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/feed.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/feed)
@@ -79,7 +79,7 @@ if(TARGET electrodem)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/failures.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/failures)
   set_tests_properties(cli.failures PROPERTIES LABELS cli TIMEOUT 300)
-  # Issue 10's reproductions on the CLI side: the folder lock, resume checks, signals from the
+  # The hardening reproductions on the CLI side: the folder lock, resume checks, signals from the
   # first instant, SIGPIPE/SIGXFSZ, stale temporaries, honest exit codes.
   add_test(NAME cli.hardening
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/hardening.sh $<TARGET_FILE:electrodem>
@@ -91,22 +91,22 @@ if(TARGET electrodem)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/resources.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/resources)
   set_tests_properties(cli.resources PROPERTIES LABELS cli TIMEOUT 300)
-  # [domain] on_exit = "error" | "remove" and periodic (issue 12): lost particles, ids, resume.
+  # [domain] on_exit = "error" | "remove" and periodic: lost particles, ids, resume.
   add_test(NAME cli.on_exit
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/on_exit.sh $<TARGET_FILE:electrodem>
                    ${CMAKE_CURRENT_BINARY_DIR}/cli/on_exit)
   set_tests_properties(cli.on_exit PROPERTIES LABELS cli TIMEOUT 300)
-  # `electrodem analyze` (issue 14): analysis.json against run.json, frames, boxes, bad input.
+  # `electrodem analyze`: analysis.json against run.json, frames, boxes, bad input.
   add_test(NAME cli.analyze
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/analyze.sh $<TARGET_FILE:electrodem>
                    ${CMAKE_CURRENT_BINARY_DIR}/cli/analyze)
   set_tests_properties(cli.analyze PROPERTIES LABELS cli TIMEOUT 300)
-  # electrodem sweep (issue 14): grid, jobs, skip, resume, a failing point, emit and collect.
+  # electrodem sweep: grid, jobs, skip, resume, a failing point, emit and collect.
   add_test(NAME cli.sweep
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:electrodem>
                    ${CMAKE_CURRENT_BINARY_DIR}/cli/sweep)
   set_tests_properties(cli.sweep PROPERTIES LABELS cli TIMEOUT 300)
-  # The run driver's outputs, byte for byte as the CLI's before it (issue 13).
+  # The run driver's outputs, byte for byte as the CLI's before it.
   add_test(NAME cli.seeds
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/seeds.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios)

@@ -34,7 +34,7 @@ namespace {
 // finishes its step, writes its outputs and a checkpoint and exits 128 + signal (130 for
 // SIGINT, 143 for SIGTERM), the shell convention. Before that (parsing, a blocking read,
 // packing, list building, the output folder's checks) nothing is worth keeping: the handler
-// says so and ends the process at once, with the same code (issue 10). Temporary files a
+// says so and ends the process at once, with the same code. Temporary files a
 // write in flight leaves are removed by the next run in that folder.
 std::atomic<int> gInterrupted{0};
 std::atomic<bool> gRunning{false};

@@ -1,4 +1,4 @@
-// electrodem_scenario_doc: docs/scenario.md's key tables from the scenario schema (issue 13).
+// electrodem_scenario_doc: docs/scenario.md's key tables from the scenario schema.
 //   electrodem_scenario_doc --check docs/scenario.md   exit 1 if a table differs (ctest)
 //   electrodem_scenario_doc --write docs/scenario.md   regenerate the tables in place
 // The tables sit between "<!-- schema: [section] -->" and "<!-- end schema -->"; the prose

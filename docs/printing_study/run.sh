@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The printed-line study of docs/printing.md (issue 15, deliverable 7): track width and
+# The printed-line study of docs/printing.md: track width and
 # overspray of scenarios/print_line.toml against the field strength |E| and the nozzle speed v.
 # One `electrodem sweep` per speed (the feed's stop time makes every line 1.6 m long: the
 # powder rate is fixed, so the mass per unit length goes as 1/v), each over |E| x 4 seeds.

@@ -101,7 +101,7 @@ def test_dict_errors():
 
 
 def test_switching_a_law_warns_of_the_dropped_keys():
-    # issue 13: --set integrator.scheme=verlet on an implicit scenario keeps the keys verlet
+    # --set integrator.scheme=verlet on an implicit scenario keeps the keys verlet
     # uses and names the ones it dropped, as the CLI prints them.
     sc = ed.load(SCENARIOS / "example4_field_ionization.toml",
                  overrides=["integrator.scheme=verlet"])

@@ -1,4 +1,4 @@
-// The run driver (issue 13): a scenario run into its output folder, as the command line has
+// The run driver: a scenario run into its output folder, as the command line has
 // always done it. The run loop is electrodem::RunLoop; this file owns the files, the resume checks
 // and the messages.
 #include "electrodem/driver/run_session.hpp"
@@ -376,7 +376,7 @@ Resumed readResume(const fs::path& out, std::size_t seriesEvery) {
   return r;
 }
 
-/// The resume identity covers every file the scenario read, by content (issue 10):
+/// The resume identity covers every file the scenario read, by content:
 /// scenario.resolved.toml holds only their paths.
 void checkInputs(const Resumed& r, const std::vector<InputRecord>& inputs) {
   if (!r.ck.run.inputsRecorded && !inputs.empty())
@@ -457,7 +457,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   // --resume, the checkpoint and the files it continues.
   fs::path out = o.resume;
   std::optional<Resumed> res;
-  // The output folder's lock (issue 10), held until the run ends: taken before a --resume
+  // The output folder's lock, held until the run ends: taken before a --resume
   // reads anything of the folder, and before a new run writes anything into it.
   std::optional<OutputFolderLock> lock;
   if (resuming) {
@@ -549,16 +549,16 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   info.start = ck ? std::chrono::system_clock::from_time_t(
                         static_cast<std::time_t>(ck->run.startUnixSeconds))
                   : start;
-  // [domain] on_exit = "remove" (issue 12): particles that leave are removed and counted, and
+  // [domain] on_exit = "remove": particles that leave are removed and counted, and
   // the outputs carry ids and a lost count; a periodic axis adds the image counts. Without
   // either, every output is what it was before.
   const DomainBox* domain = b.domain ? &*b.domain : nullptr;
   const bool removing = domain && domain->removes();
-  const bool removingFar = domain && domain->removesFar(); // issue 15: a lost_far count too
+  const bool removingFar = domain && domain->removesFar(); // a lost_far count too
   const bool periodic = domain && domain->anyPeriodic();
   System sys(std::move(b.particles), b.species, b.model, b.neighbors);
   std::unique_ptr<Integrator> integ = b.makeIntegrator();
-  // [[feed]] (issue 15): the sources the run loop draws from after every step.
+  // [[feed]]: the sources the run loop draws from after every step.
   std::vector<Feed> feeds;
   for (const FeedParams& p : b.feeds) feeds.emplace_back(p, sys.forceField().species());
   // Pictures: one fixed camera for the whole run, fitted to the initial state (and the
@@ -594,7 +594,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   std::vector<std::string> speciesNames;
   for (std::size_t k = 0; k < sys.forceField().species().size(); ++k)
     speciesNames.push_back(sys.forceField().species()[k].name);
-  // Issue 14's later outputs (docs/analysis.md), from the initial state also when resuming:
+  // The later outputs (docs/analysis.md), from the initial state also when resuming:
   // the feed per species, the impact recorder (a particle created touching a wall has no
   // impact) and the droplet tracker.
   std::vector<double> feedMass(speciesNames.size(), 0.0);
@@ -905,7 +905,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
     attempt([&] {
       writeDepositPlot(depositRows, speciesNames, feedMass, b.name, out / "deposit.png");
     });
-    // The plots of the time series (issue 14): dt against t as the paper's Fig. 13, and the
+    // The plots of the time series: dt against t as the paper's Fig. 13, and the
     // kinetic energies; each its own attempt.
     const SeriesColumns cols = seriesColumns(series.content());
     // A run that failed or stopped before its first series row has nothing to plot (no file,

@@ -1,4 +1,4 @@
-// Parameter sweeps (issue 14, deliverable 4; docs/sweep.md). The points run as child processes
+// Parameter sweeps (docs/sweep.md). The points run as child processes
 // of the same program (`electrodem run`), so a point is exactly a run: its folder, its lock, its
 // checkpoints and its run.json, and a crash of one run never takes the sweep down.
 #include "electrodem/driver/sweep.hpp"

@@ -1,5 +1,5 @@
 // The paper's error-controlled step-size rule (MODEL.md §9, Appendix C, Eq. (C.5)) and the PI
-// variant (issue 11): see step_controller.hpp.
+// variant: see step_controller.hpp.
 #include "electrodem/integrate/step_controller.hpp"
 
 #include "electrodem/core/error.hpp"

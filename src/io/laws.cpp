@@ -1,4 +1,4 @@
-// The law registry (issue 13): every law a scenario can choose, by name, with its keys, and
+// The law registry: every law a scenario can choose, by name, with its keys, and
 // the per-species and per-pair parameters the laws read. The reader, the resolved echo,
 // --set and docs/scenario.md's tables all come from these declarations.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// The law registry (issue 13): the keys of the laws and of their per-species and per-pair
+// The law registry: the keys of the laws and of their per-species and per-pair
 // parameters, declared in laws.cpp. Read it to add a law.
 #include "electrodem/force/force_model.hpp"
 #include "electrodem/state/species.hpp"

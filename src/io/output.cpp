@@ -499,7 +499,7 @@ std::string depositCsvHeader(const std::vector<std::string>& speciesNames) {
                   "largest_overlap,bonded_fraction";
   for (const std::string& s : speciesNames)
     h += ",deposited_" + s + ",in_flight_" + s + ",deposited_mass_" + s + ",in_flight_mass_" + s;
-  // Issue 14's later measures, after the first ones (whose columns keep their places).
+  // The later measures, after the first ones (whose columns keep their places).
   h += ",packing_fraction,solid_volume,envelope_volume";
   for (const std::string& s : speciesNames)
     h += ",mass_fraction_" + s + ",feed_mass_fraction_" + s + ",enrichment_" + s + ",impacts_" + s +

@@ -425,7 +425,7 @@ const std::vector<Field<RsaMember>>& memberFields() {
   return f;
 }
 
-// ------------------------------------------------------------------ [[feed]] (issue 15)
+// ------------------------------------------------------------------ [[feed]]
 
 /// A number array key of a feed (custom: arrays of numbers, of 3-vectors).
 std::vector<double> numbersOf(Reader& r, std::string_view k, std::size_t minCount,
@@ -1188,7 +1188,7 @@ std::vector<Option<Scenario>> schemes() {
            "is `\"gauss_seidel\"`"}),
       named<Scenario>(
           "acceleration", AT(implicitParams.acceleration), kAccelerations,
-          {"-", "how the sweeps of one step are combined (issue 11): `none` is the paper's plain "
+          {"-", "how the sweeps of one step are combined: `none` is the paper's plain "
                 "fixed-point iteration, each sweep from the last; `anderson` mixes the last "
                 "`anderson_window` sweeps (Anderson acceleration, `integrate/anderson.hpp`). "
                 "Acceptance and (C.5) still use the plain sweep's error w_K of (3.5), and the "
@@ -1282,7 +1282,7 @@ const std::vector<Field<Scenario>>& integratorFields() {
   return f;
 }
 
-/// Half lists (issue 12): how an all-particle evaluation visits the pairs.
+/// Half lists: how an all-particle evaluation visits the pairs.
 template <class Acc>
 Field<Scenario> half(std::string key, Acc acc, std::string meaning) {
   Scenario def;
@@ -1368,7 +1368,7 @@ const std::vector<Field<DomainBox>>& domainFields() {
               axes += (axes.empty() ? "\"" : ", \"") + std::string(kAxisNames[d]) + "\"";
           w.out << "periodic = [" << axes << "]\n";
         }));
-    // Removal far from the print (issue 15, deliverable 3; docs/printing.md "Long prints").
+    // Removal far from the print (docs/printing.md "Long prints").
     v.push_back(number<DomainBox>(
         "far_distance", mem(&DomainBox::farDistance),
         [](double x) { return !std::isnan(x) && x > 0.0; }, "> 0 [m] (inf: off)",
@@ -1510,7 +1510,7 @@ const std::vector<Field<Scenario>>& analysisFields() {
                     "] (with electrodes = "
                     "\"substrate_to_top\")");
       }),
-      // Printed-line metrics (issue 15, deliverable 6; docs/printing.md).
+      // Printed-line metrics (docs/printing.md).
       named<Scenario>("line", AT(analysis.line), kLineModes,
                       {"-", "the printed-line metrics (line.csv, line_profile_*.csv, top_view.png, "
                             "cross_section.png, run.json's \"line\"): \"auto\" computes them when "

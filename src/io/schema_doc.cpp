@@ -1,4 +1,4 @@
-// docs/scenario.md's key tables, generated from the schema (issue 13).
+// docs/scenario.md's key tables, generated from the schema.
 #include "electrodem/core/error.hpp"
 #include "electrodem/io/schema.hpp"
 

@@ -1,5 +1,5 @@
 #pragma once
-// The scenario schema's machinery (issue 13), internal to src/io: the TOML table reader with
+// The scenario schema's machinery, internal to src/io: the TOML table reader with
 // its messages, the TOML writer of the resolved echo, and Field<T>, one key declared once
 // (its reader, its echo and its documentation), with the builders the schema tables use
 // (scenario_schema.cpp, laws.cpp). Option<V> is one registered choice of a law or an option

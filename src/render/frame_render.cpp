@@ -42,7 +42,7 @@ void check(cairo_status_t st, const std::string& what, const std::filesystem::pa
 }
 
 /// A PNG read back (for the montage). A file that is missing or unreadable is an output
-/// folder problem (OutputError, exit 4), not a numerical one (issue 10).
+/// folder problem (OutputError, exit 4), not a numerical one.
 SurfacePtr loadPng(const std::filesystem::path& p) {
   SurfacePtr s(cairo_image_surface_create_from_png(p.c_str()));
   const cairo_status_t st = cairo_surface_status(s.get());

@@ -1,4 +1,4 @@
-// Particle sources over time (issue 15, docs/printing.md).
+// Particle sources over time (docs/printing.md).
 #include "electrodem/sim/feed.hpp"
 
 #include "electrodem/core/error.hpp"

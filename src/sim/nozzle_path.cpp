@@ -1,4 +1,4 @@
-// Nozzle paths (issue 15, docs/printing.md).
+// Nozzle paths (docs/printing.md).
 #include "electrodem/sim/nozzle_path.hpp"
 
 #include "electrodem/core/error.hpp"

@@ -1,5 +1,5 @@
 // Advancing a system to a given time (§12.10), removing particles between steps, and the run
-// loop (issue 13).
+// loop.
 #include "electrodem/sim/run.hpp"
 
 #include "electrodem/core/error.hpp"
@@ -119,7 +119,7 @@ bool RunLoop::removeLeavers() {
   return remove(allOutside(sys_.particles(), *schedule_.domain), false);
 }
 
-// [domain] far_distance (issue 15, deliverable 3): particles farther than the distance from
+// [domain] far_distance: particles farther than the distance from
 // every nozzle (at the step's end) go. The distance test is O(N F); the deposited test (a
 // contact-graph pass, analyze()) is paid only when some particle is far, and only every
 // farEvery-th step.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# ctest driver (label cli): `electrodem analyze` (issue 14, deliverable 5). A run with
+# ctest driver (label cli): `electrodem analyze`. A run with
 # [analysis] conductivity = true has run.json's "conductivity"; analyze on its final.csv gives
 # analysis.json with "frame", "deposit" and "conductivity", the deposit and conductivity the
 # same numbers as run.json's (the same state; no bonds, which saved frames do not hold); a

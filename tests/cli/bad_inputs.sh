@@ -27,7 +27,7 @@ expect_bad() {
   elif ! grep -qF -- "$want" <<<"$first"; then
     echo "FAIL: $cmd $file $*: the message does not name '$want': $first"
     failures=$((failures + 1))
-  elif [ "${#first}" -gt 2000 ]; then # values are cut at 200 characters (issue 10)
+  elif [ "${#first}" -gt 2000 ]; then # values are cut at 200 characters
     echo "FAIL: $cmd $file $*: a message of ${#first} characters: ${first:0:300}..."
     failures=$((failures + 1))
   else
@@ -47,7 +47,7 @@ done
 for c in missing_column non_numeric nan negative_radius unknown_species empty bad_sign inner_blank; do
   expect_bad "csv_$c.csv" check "csv_$c.toml"
 done
-# Issue 10: what is not a regular file is named as what it is (a directory was "empty CSV"
+# What is not a regular file is named as what it is (a directory was "empty CSV"
 # or "missing required key"; /dev/zero read until the memory ran out; a FIFO hung).
 expect_bad "csv_directory.toml: particles.csv: " check csv_directory.toml
 expect_bad "is a directory" check csv_directory.toml
@@ -108,7 +108,7 @@ expect_bad "field_map_spacing_0.toml:13: electric.E_map: $(cd "$dir" && pwd)/fie
 # The output folder is out/<name> (without --out): a name that would leave out/ is refused,
 # by run too, before anything is written.
 expect_bad "name_escape.toml:2: scenario.name: not a valid name" run name_escape.toml
-# Issue 12: [domain] on_exit and periodic, and a wall across a periodic axis.
+# [domain] on_exit and periodic, and a wall across a periodic axis.
 expect_bad "domain_on_exit.toml:16: domain.on_exit: unknown value; got 'wrap'" check domain_on_exit.toml
 expect_bad "domain_periodic_axis.toml:16: domain.periodic[1]: unknown axis; got 'q'" check domain_periodic_axis.toml
 expect_bad "wall_cuts_periodic.toml:15: walls[0].normal: a wall cannot cut the periodic axis y" \

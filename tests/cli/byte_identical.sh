@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # ctest driver (label cli): the outputs of the run driver are byte-identical to those of the
-# CLI before the run loop moved into the library (issue 13). A few short runs cover the
+# CLI before the run loop moved into the library. A few short runs cover the
 # paths of the loop: frames and series rows (every step and every 3rd), contacts, periodic
 # checkpoints and --resume, a numerical failure with its kept state ([domain] on_exit =
 # "error", velocity Verlet), on_exit = "remove" with lost ids. Every output file's SHA-256 is
@@ -8,7 +8,7 @@
 # and git_commit lines, the log and stderr without wall times. Checkpoints hold wall times:
 # instead, a run resumed from one must end in the same files as the uninterrupted run.
 #
-# The digests were taken with the CLI of commit deaf35f (before issue 13's run driver). A change
+# The digests were taken with the CLI of commit deaf35f (before the run driver moved into the library). A change
 # that alters outputs on purpose regenerates them (and says why in its commit):
 #   tests/cli/byte_identical.sh build/release/apps/electrodem scenarios /tmp/bi --regenerate
 # Usage: byte_identical.sh ELECTRODEM_BINARY SCENARIOS_DIR OUT_DIR [--regenerate]

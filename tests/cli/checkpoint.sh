@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# ctest driver (label cli): --checkpoint-every and --resume (issue #5). A run interrupted
+# ctest driver (label cli): --checkpoint-every and --resume. A run interrupted
 # (SIGKILL, SIGINT) and resumed ends in the same files, bit for bit, as one never interrupted.
 # Usage: checkpoint.sh ELECTRODEM_BINARY SCENARIOS_DIR OUT_DIR
 set -euo pipefail

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# ctest driver (label cli): numerical failures and output errors (issue #5). A numerical
+# ctest driver (label cli): numerical failures and output errors. A numerical
 # failure (dt below its floor, a particle leaving [domain], NaN/Inf) exits 3 with a message
 # naming the time, the particles and the likely cause, and keeps the last accepted state as a
 # frame, a checkpoint and final.csv. An output folder that cannot be written is bad input

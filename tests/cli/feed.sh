@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# ctest driver (label cli): [[feed]] (issue 15) on scenarios/print_line.toml, shortened. The
+# ctest driver (label cli): [[feed]] on scenarios/print_line.toml, shortened. The
 # series carries the feed's columns and counts; a run resumed from its older checkpoint (the
 # feed's RNG, remainder and counters, the added particles) ends in the same files, bit for
 # bit, as the uninterrupted one; a bad feed key is refused naming the key. The printed-line

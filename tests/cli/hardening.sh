@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# ctest driver (label cli): issue 10's reproductions on the command-line side, each with the
+# ctest driver (label cli): the hardening reproductions on the command-line side, each with the
 # exit code and message docs/failures.md promises. Every case here failed before the fix
 # (the issue names what it gave: a second writer overwrote the first, exit 3 after a resume
 # with deleted pictures, death by SIGPIPE/SIGXFSZ, signals ignored while packing, stale

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# ctest driver (label cli): [domain] on_exit and periodic (issue 12). A particle shot out of the
+# ctest driver (label cli): [domain] on_exit and periodic. A particle shot out of the
 # box fails the run with "error" (exit 3, as before) and, with "remove", is removed, counted in
 # timeseries.csv's lost column and run.json, and missing from final.csv, whose ids stay those
 # of the particles; a run resumed from a checkpoint taken after the removal ends in the same

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# ctest driver (label cli): switching a law with --set (issue 13). The file's keys of the
+# ctest driver (label cli): switching a law with --set. The file's keys of the
 # former choice are dropped with a warning, not refused; a key of another choice given by
 # --set itself, or an unknown law name, is still bad input (exit 2).
 # Usage: scenario_switch.sh ELECTRODEM_BINARY SCENARIOS_DIR

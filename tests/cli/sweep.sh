@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# ctest driver (label cli): `electrodem sweep` (issue 14, deliverable 4; docs/sweep.md). A bad
+# ctest driver (label cli): `electrodem sweep` (docs/sweep.md). A bad
 # --vary value or key is refused before anything runs; a 2 x 2 grid with --jobs 2 gives
 # sweep.csv (4 rows with the values and the metrics) and the plots; running it again reruns
 # nothing; an interrupted point resumes from its checkpoint; a failing point is recorded while

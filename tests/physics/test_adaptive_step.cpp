@@ -227,7 +227,7 @@ protected:
   }
   /// The smallest K_p0 = GetParam() * 10^k (k = 0 ... 6) whose first step this solver cannot
   /// take at dt_0: from 1e13 the paper's plain sweeps stall above TOL, Anderson-accelerated
-  /// ones still converge up to about 1e15 (issue 11), and from 1e16 every solver diverges to
+  /// ones still converge up to about 1e15, and from 1e16 every solver diverges to
   /// overflow. Fails the test when none is found.
   static double unsolvableStiffness(double from) {
     for (double k = from; k <= from * 1.5e6; k *= 10.0) {
@@ -301,7 +301,7 @@ TEST_P(AdaptiveStepFloor, SameProblemIsSolvedByRestartsWithoutTheFloor) {
   EXPECT_EQ(sys.time(), tEnd);
 }
 
-// What Anderson acceleration buys on the stiffest problems (issue 11): the squeeze at
+// What Anderson acceleration buys on the stiffest problems: the squeeze at
 // K_p0 = 1e13 on which the paper's plain sweeps stall above TOL at dt_0 is solved at dt_0 with
 // the same K_d when the sweeps are mixed.
 TEST(AdaptiveStepAnderson, SolvesAtDt0ASqueezeThePlainSweepsCannot) {

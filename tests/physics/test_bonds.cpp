@@ -119,7 +119,7 @@ TEST(Bonds, ActivationThresholdOnAcceptedState) {
   // moves them apart by ~F dt^2/m ~ 1e-9 m, i.e. ~1e-8 in eps, far inside the margin).
   for (const double eps : {kEpsCrit * 1.001, kEpsCrit * 0.999, 0.5 * kEpsCrit}) {
     System sys = pairAt(eps, {}, {});
-    // The initial state counts as accepted (issue 11): a pair that starts above eps_crit is
+    // The initial state counts as accepted: a pair that starts above eps_crit is
     // bonded in the first step already.
     EXPECT_EQ(bonded(sys), eps > kEpsCrit) << "before the first step, eps = " << eps;
     ImplicitStaggered integ(testImplicitParams());
@@ -174,7 +174,7 @@ TEST(Bonds, AdhesiveForceMatchesHandComputation) {
   EXPECT_EQ(f.z, 0.0);
   // The same pair unbonded feels the repulsion alone: the difference is the adhesion.
   System plain = pairAt(eps, {}, {});
-  plain.history().clear(); // bonded from the start (issue 11): unbond it by hand
+  plain.history().clear(); // bonded from the start: unbond it by hand
   ASSERT_FALSE(bonded(plain));
   const Vec3 fp = plain.forceOn(0, kDt, EvalPoint::Trial).force;
   EXPECT_NEAR(f.x - fp.x, kKnb * g.eps * g.eps * g.area, 1e-12 * kKp * g.eps * g.eps * g.area);
@@ -259,7 +259,7 @@ TEST(Bonds, WallBondActivationAndAdhesion) {
     ForceModel m = quietModel();
     m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}}});
     System sys(std::move(ps), sp, m);
-    // Bonded before the first step (issue 11): at rest the force is already the bonded one,
+    // Bonded before the first step: at rest the force is already the bonded one,
     // (K_p - K_nb) eps^2 A; unbonded it is K_p eps^2 A.
     EXPECT_EQ(wallBonded(sys), eps > kEpsCrit) << "before the first step, eps = " << eps;
     {

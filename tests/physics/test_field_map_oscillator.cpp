@@ -1,4 +1,4 @@
-// Physics test (issue 15 deliverable 5, docs/fields.md): a field map drives the run. A charged
+// Physics test (docs/fields.md): a field map drives the run. A charged
 // sphere in the mapped field E = (-k x, 0, 0) (a grid of 5 x 3 x 3 points; trilinear
 // interpolation reproduces a linear field to rounding) oscillates as x(t) = x0 cos(w t),
 // w^2 = q k / m (MODEL.md §5, (2.14)).

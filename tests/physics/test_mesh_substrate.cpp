@@ -1,4 +1,4 @@
-// Physics tests (issue 15 item 4): a triangle mesh of a plane acts as the flat wall, and a
+// Physics tests: a triangle mesh of a plane acts as the flat wall, and a
 // sphere in a V-groove settles at the analytic overlap of each face (docs/substrates.md).
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/sim/run.hpp"

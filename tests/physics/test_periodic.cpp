@@ -1,4 +1,4 @@
-// Periodic boundaries (GitHub issue 12, deliverables 4 and 7). A periodic system is an
+// Periodic boundaries (deliverables 4 and 7). A periodic system is an
 // infinite lattice of copies of the box: the force on a particle must be the force it feels
 // in a large explicit replica of the box (3 x 3 copies across the two periodic axes, so every
 // partner within half a period is present), and with no external force the total momentum of

@@ -1,4 +1,4 @@
-// Physics test (issue 13): a sphere rolling without slip on the substrate under gravity, with
+// Physics test: a sphere rolling without slip on the substrate under gravity, with
 // the constant-directional-torque rolling resistance (force/models/rolling.hpp, LIGGGHTS
 // `rolling_friction cdt`), decelerates at the rate the model predicts.
 //

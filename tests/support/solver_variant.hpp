@@ -1,5 +1,5 @@
 #pragma once
-// Test support: the implicit solver options the physics tests run under (issue 11). ctest runs
+// Test support: the implicit solver options the physics tests run under. ctest runs
 // every physics test once per variant (tests/CMakeLists.txt sets ELECTRODEM_TEST_SOLVER), so
 // each analytic or conservation check holds for each solver option without a copied test.
 //

@@ -1,4 +1,4 @@
-// Anderson acceleration (integrate/anderson.hpp, issue 11) on maps whose behaviour is known:
+// Anderson acceleration (integrate/anderson.hpp) on maps whose behaviour is known:
 // a linear contraction (where Anderson is a truncated GMRES and must beat the plain iteration
 // by far) and a contraction on which the unguarded mixing runs away (so the safeguard is
 // what makes it converge).

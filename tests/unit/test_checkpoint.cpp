@@ -1,4 +1,4 @@
-// Unit tests of checkpoints (issue #5): the core snapshot continues a run bit for bit, and
+// Unit tests of checkpoints: the core snapshot continues a run bit for bit, and
 // the file format round-trips and refuses truncated, corrupt and foreign files.
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/integrate/velocity_verlet.hpp"
@@ -158,7 +158,7 @@ TEST(Snapshot, ImplicitContinuesBitForBit) {
   });
 }
 
-// Issue 11's options carry state too: the PI rule remembers e_{n-1} and the extrapolated
+// The solver options carry state too: the PI rule remembers e_{n-1} and the extrapolated
 // predictor the last step's start forces (both in the checkpoint); the Anderson window is
 // rebuilt within each step (no state to carry).
 TEST(Snapshot, ImplicitPIAndersonContinuesBitForBit) {
@@ -285,7 +285,7 @@ TEST(CheckpointFile, WrongVersionIsRefused) {
                       "versions 1 to " + std::to_string(kCheckpointVersion)});
 }
 
-// Format 1 (before issue 10) had no input digests: it is still read, and says so, so that a
+// Format 1 (before the input digests) had no input digests: it is still read, and says so, so that a
 // resume can warn that the input files' content is not checked.
 TEST(CheckpointFile, FormatOneIsReadWithoutInputDigests) {
   Checkpoint c = sampleCheckpoint();
@@ -310,7 +310,7 @@ TEST(CheckpointFile, FormatOneIsReadWithoutInputDigests) {
   expectSameVecs(d.state.positions, c.state.positions);
 }
 
-// Format 3 (before issue 12) had no ids or image counts: read with none, and restored as every
+// Format 3 (before removal and periodic axes) had no ids or image counts: read with none, and restored as every
 // particle of the scenario with ids = indices and images 0.
 TEST(CheckpointFile, FormatThreeIsReadWithIdsAsIndices) {
   const Checkpoint c = sampleCheckpoint();
@@ -363,7 +363,7 @@ TEST(CheckpointFile, WriteAndReadBackNameTheFile) {
   fs::remove_all(dir);
 }
 
-// Format 5 (issue 15): only a run with a feed writes it (the others stay at 4, byte for byte);
+// Format 5: only a run with a feed writes it (the others stay at 4, byte for byte);
 // the next id, the added particles' data and the feeds' states come back.
 TEST(CheckpointFile, FormatFiveCarriesFeedsAndAddedParticles) {
   Checkpoint c = sampleCheckpoint();
@@ -402,7 +402,7 @@ TEST(CheckpointFile, FormatFiveCarriesFeedsAndAddedParticles) {
   EXPECT_EQ(d.feeds[0].insertedBy, c.feeds[0].insertedBy);
 }
 
-// Format 6 (issue 15, deliverable 3): format 5 and the far-removed count, written only when
+// Format 6: format 5 and the far-removed count, written only when
 // the run removes far particles; without it the bytes stay those of format 5.
 TEST(CheckpointFile, FormatSixCarriesTheFarRemovedCount) {
   Checkpoint c = sampleCheckpoint();

@@ -1,4 +1,4 @@
-// Unit tests of the droplet (cluster) tracking (issue 14, deliverable 2): merges, splits,
+// Unit tests of the droplet (cluster) tracking: merges, splits,
 // appear and vanish, ids that follow particles (not indices) and the per-cluster quantities
 // against hand values. Clusters are given by hand (ClusterInfo as analyze() labels them).
 #include "electrodem/sim/cluster_tracking.hpp"

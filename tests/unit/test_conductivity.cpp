@@ -1,4 +1,4 @@
-// Unit tests of the effective conductivity (issue 14, deliverable 5; docs/analysis.md
+// Unit tests of the effective conductivity (docs/analysis.md
 // "Effective conductivity"): lattices, chains and a random packing against hand-computed
 // resistor networks with Holm's constriction conductance g = 4 a / (1/sigma_i + 1/sigma_j).
 #include "electrodem/core/error.hpp"

@@ -1,4 +1,4 @@
-// Unit tests of the deposit metrics (issue 14, deliverable 1) on hand-built configurations
+// Unit tests of the deposit metrics on hand-built configurations
 // with known answers; the formulas are in docs/analysis.md.
 #include "electrodem/io/output.hpp"
 #include "electrodem/sim/deposit.hpp"

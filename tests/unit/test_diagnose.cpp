@@ -1,4 +1,4 @@
-// Unit tests of the failure diagnosis (issue #5): it names non-finite particles, the deepest
+// Unit tests of the failure diagnosis: it names non-finite particles, the deepest
 // overlaps (checked against a brute-force oracle), the fastest particle and particles
 // outside the domain; and a failed implicit step leaves the last accepted state in place.
 #include "electrodem/integrate/implicit_staggered.hpp"

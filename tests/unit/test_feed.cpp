@@ -1,4 +1,4 @@
-// Particle feeds (issue 15): counts (rate x duration within one), exit positions and the
+// Particle feeds: counts (rate x duration within one), exit positions and the
 // velocity cone, no overlaps, the shortfall of a blocked exit, reproducible and resumable
 // draws; inserting into a System: the lists take the particles in without a rebuild and
 // equal a build at their reference positions, and a feed at t = 0 gives the bits of a run

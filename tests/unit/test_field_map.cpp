@@ -1,4 +1,4 @@
-// Unit tests of issue 15 deliverable 5, "fields and charges as a printer has them"
+// Unit tests of "fields and charges as a printer has them"
 // (docs/fields.md): field maps (trilinear interpolation, the outside rule, the .vti and CSV
 // readers and their messages), E and B in separate regions, per-species charge rules with a
 // seeded spread.

@@ -272,7 +272,7 @@ TEST(NearField, MeasureForEachBasis) {
   EXPECT_EQ(NearFieldLaw{}.basis, NearFieldBasis::Mass); // the paper's examples (MODEL.md §5)
 }
 
-// The scenario defaults (one source, issue 13): the paper's coefficients, the calibrated
+// The scenario defaults (one source): the paper's coefficients, the calibrated
 // 0.5 m cut-off with a 0.1 taper.
 TEST(NearField, DefaultsAreThePapersWithTheCalibratedCutoff) {
   const NearFieldLaw law;

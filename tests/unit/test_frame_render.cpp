@@ -97,7 +97,7 @@ TEST_F(FrameRender, FrameHasCameraSizeAndSpeciesColoursAtCentres) {
   const fs::path png = dir / "frame_000.png";
   writeFramePng(s.store, s.walls, c, 0.125, "three particles", png);
   ASSERT_TRUE(fs::exists(png));
-  // Nothing but the picture: the temporary file (a unique name, issue 10) is renamed away.
+  // Nothing but the picture: the temporary file (a unique name) is renamed away.
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
   EXPECT_EQ(pngSize(png), std::make_pair(c.widthPx, c.heightPx));
 
@@ -185,7 +185,7 @@ TEST_F(FrameRender, BadOutputPathThrowsNamingIt) {
   }
   EXPECT_FALSE(fs::exists(bad));
   const fs::path missing = dir / "missing.png";
-  try { // a picture that cannot be read back is an output error (exit 4 in the CLI), issue 10
+  try { // a picture that cannot be read back is an output error (exit 4 in the CLI)
     writeMontage({missing}, {0.0}, dir / "m.png");
     FAIL() << "expected electrodem::OutputError";
   } catch (const electrodem::OutputError& e) {

@@ -200,7 +200,7 @@ TEST(PlaneGeometry, AreaHeldAtCrossSectionOnceCentrePassesPlane) {
   const double R = 0.2;
   // Exactly at the plane and beyond: A = pi R^2; the contact point r + li n stays on the
   // plane, so the lever arm is the signed distance x (it was clamped to 0: no friction
-  // moment behind the wall, issue 11).
+  // moment behind the wall).
   for (double x : {0.0, -1e-12, -0.1, -0.2, -0.5}) {
     const ContactGeometry g = planeGeometry({x, 0, 0}, R, p);
     expectFiniteGeometry(g);

@@ -1,4 +1,4 @@
-// Half-list force evaluation (issue 12): System::computeForces evaluates each pair once and
+// Half-list force evaluation: System::computeForces evaluates each pair once and
 // gathers it for both partners. The contact part must be bitwise forceOn's, for every thread
 // count; the half near field must not depend on the thread count, be antisymmetric bit for bit
 // and agree with the full SIMD sum to rounding; Verlet runs with half and full contacts must be

@@ -1,4 +1,4 @@
-// Issue 10 ("Hardening"), the input side: input files that are not regular files or are too
+// Hardening, the input side: input files that are not regular files or are too
 // large, the digests of what build() read, and the bad inputs of the issue's items (each
 // test names its item). Every message must name the file (or --set), the key or line, the
 // bad value and what is accepted.

@@ -70,7 +70,7 @@ TEST(HistorySlots, SystemForcesSeeHistoryAddedAfterTheCacheWasTaken) {
   m.gravity.g = {}; // none (the core default is the paper's -9.81 m/s^2)
   m.bond.enabled = true;
   System sys(threeInARow(sp), sp, m);
-  sys.history().clear(); // an overlap above eps_crit starts bonded (issue 11): unbond it here
+  sys.history().clear(); // an overlap above eps_crit starts bonded: unbond it here
   sys.updateLists();
   const Vec3 unbonded = sys.forceOn(0, 1e-5, EvalPoint::Trial).force;
   // Bond {0, 1} behind the cache's back (through the history's API): the force changes.

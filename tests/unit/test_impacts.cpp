@@ -1,4 +1,4 @@
-// Unit tests of the impact recorder (issue 14, deliverable 1): a sphere dropped onto a wall
+// Unit tests of the impact recorder: a sphere dropped onto a wall
 // hits at the free-fall speed, a particle created touching a wall has no impact, the
 // per-species statistics against hand values, and resume / rewind.
 #include "electrodem/integrate/velocity_verlet.hpp"

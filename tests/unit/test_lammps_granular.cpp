@@ -443,7 +443,7 @@ TEST(LammpsGranular, ScenarioKeysAreValidated) {
   const std::string e3 = scenarioError(kLammpsScenario, {"contact.mindlin_damping=-1"});
   EXPECT_NE(e3.find("mindlin_damping"), std::string::npos) << e3;
   // mindlin_damping does not apply to other friction laws: an unknown key there, or, when
-  // --set switched the law, dropped with a warning naming it (issue 13).
+  // --set switched the law, dropped with a warning naming it.
   const std::string e4 =
       scenarioError(kLammpsScenario, {"contact.friction=stick_slip", "contact.mindlin_damping=1"});
   EXPECT_NE(e4.find("mindlin_damping"), std::string::npos) << e4;

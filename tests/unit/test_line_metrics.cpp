@@ -1,4 +1,4 @@
-// Unit tests of the printed-line metrics (issue 15, deliverable 6) on synthetic height maps and
+// Unit tests of the printed-line metrics on synthetic height maps and
 // particle sets with known answers; definitions in docs/printing.md "Printed-line metrics".
 // The substrate is z = 0 with the frame u = x, v = y, n = z; a track along +x has the across
 // axis w = t x n = -y.

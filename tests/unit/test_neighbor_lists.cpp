@@ -307,7 +307,7 @@ TEST(NeighborListRebuild, RebuildsAfterHalfTheSkinAndNotBefore) {
   EXPECT_FALSE(list.update(s));
   s.position(last) += Vec3{0.0, 0.0, 0.1 * skin};
   EXPECT_TRUE(list.update(s));
-  // An appended particle is inserted without a rebuild (a feed, issue 15); a removal
+  // An appended particle is inserted without a rebuild (a feed); a removal
   // forces one.
   ParticleSpec extra;
   extra.radius = 0.05;

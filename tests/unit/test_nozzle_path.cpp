@@ -1,4 +1,4 @@
-// Nozzle paths (issue 15): positions and velocities at chosen times, path lengths and
+// Nozzle paths: positions and velocities at chosen times, path lengths and
 // durations, continuity at the corners, and the bad paths. The paths are chosen with unit
 // directions and speeds that are exact in binary, so most values compare exactly.
 #include "electrodem/core/error.hpp"

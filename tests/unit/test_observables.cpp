@@ -1,4 +1,4 @@
-// Unit tests of the state observables (issue #3): contacts, bonds, clusters, wall contacts,
+// Unit tests of the state observables: contacts, bonds, clusters, wall contacts,
 // largest overlap, on hand-built configurations.
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/sim/system.hpp"
@@ -54,7 +54,7 @@ TEST(Observables, IsolatedParticlesAreSingletonClusters) {
 
 TEST(Observables, OverlapsWithoutAContactLawAreNotActing) {
   // eps = 0.6 between two particles: geometric overlap either way; it counts for the
-  // "contact law overwhelmed" warning only when particle contacts are on (issue 11).
+  // "contact law overwhelmed" warning only when particle contacts are on.
   const std::vector<Vec3> r{{0, 0, 1}, {0.04, 0, 1}};
   EXPECT_NEAR(analyze(makeSystem(r)).summary.largestActingEps, 0.6, 1e-12);
   SpeciesTable sp;
@@ -124,7 +124,7 @@ TEST(Observables, WallContactAndEps) {
   // Particle 0 at height 0.04 (delta 0.01, eps 0.2), particle 1 at 0.049 (eps 0.02),
   // particle 2 well above. Walls do not merge clusters.
   System sys = makeSystem({{0, 0, 0.04}, {1, 0, 0.049}, {2, 0, 1}}, true);
-  sys.history().clear(); // eps 0.2 starts bonded (issue 11); this test sets the bonds itself
+  sys.history().clear(); // eps 0.2 starts bonded; this test sets the bonds itself
   sys.history().wall(1, 0).bonded = true;
   const StateAnalysis a = analyze(sys);
   EXPECT_EQ(a.summary.substrateContacts, 2u);

@@ -1,4 +1,4 @@
-// Unit tests of the output files (issue #3 "Outputs"): atomic writes, timeseries.csv, VTK
+// Unit tests of the output files : atomic writes, timeseries.csv, VTK
 // frames and collection, final.csv round trip, run.json.
 #include "electrodem/io/output.hpp"
 #include "electrodem/sim/system.hpp"

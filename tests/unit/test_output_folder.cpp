@@ -1,4 +1,4 @@
-// Unit tests of the output folder (issue 10): the lock against a second writer, the names of
+// Unit tests of the output folder: the lock against a second writer, the names of
 // this program's own temporary files and their removal, the checks before the run.
 #include "electrodem/core/error.hpp"
 #include "electrodem/io/output.hpp"

@@ -1,4 +1,4 @@
-// Particle bookkeeping (issue 12): persistent ids and image counts in the store, removing
+// Particle bookkeeping: persistent ids and image counts in the store, removing
 // particles from a System (the store compacted in order, the contact history re-keyed, the
 // integrators' caches compacted), a removal that gives the same bits as a run that never had
 // the particle, snapshots after a removal restored into a fresh System, and ids in outputs.

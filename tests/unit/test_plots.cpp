@@ -1,4 +1,4 @@
-// Unit tests of the time-series plots (issue 14, deliverable 3): a PNG comes out, and a plot
+// Unit tests of the time-series plots: a PNG comes out, and a plot
 // with nothing to draw is an output error, not a crash or a prompt.
 #include "electrodem/core/error.hpp"
 #include "electrodem/render/plots.hpp"

@@ -1,4 +1,4 @@
-// The run loop (issue 13, electrodem::RunLoop of sim/run.hpp): frames on the schedule's times,
+// The run loop (electrodem::RunLoop of sim/run.hpp): frames on the schedule's times,
 // series rows every N steps, checkpoints due by simulated time, stop requests, the last good
 // state restored on a numerical failure, removal at the domain's edge.
 #include "electrodem/core/error.hpp"

@@ -1,4 +1,4 @@
-// The run driver's facade (issue 13, driver/run_session.hpp) as a second front end calls it:
+// The run driver's facade (driver/run_session.hpp) as a second front end calls it:
 // a parsed scenario with overrides, the hooks (progress, frames, a stop request), the result,
 // and bad input thrown before anything is written.
 #include "electrodem/core/error.hpp"

@@ -1,5 +1,5 @@
 // Scenario files: every class of bad input, round trip, shipped scenarios, overrides; the
-// schema (issue 13): laws by registered name, switching a law with --set, one source for
+// schema: laws by registered name, switching a law with --set, one source for
 // the defaults, the generated key tables.
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/io/schema.hpp"
@@ -124,7 +124,7 @@ TEST(Scenario, CoreValidationIsTranslated) {
             {"in.toml:14", "integrator", "dt_max", "got 0.00025", ">= dt_0"});
 }
 
-// Issue 11's solver keys: read, echoed, and refused with the key and what is accepted.
+// The solver keys: read, echoed, and refused with the key and what is accepted.
 TEST(Scenario, SolverKeysAreReadEchoedAndChecked) {
   const Scenario s = parseScenario(kMinimal + "\n[integrator]\nacceleration = \"anderson\"\n"
                                               "anderson_window = 6\nanderson_safeguard = false\n"
@@ -156,7 +156,7 @@ TEST(Scenario, SolverKeysAreReadEchoedAndChecked) {
             {"in.toml", "pi_proportional", "-1"});
 }
 
-// Issue 12's half-list keys: half contacts and a full near field by default, read, echoed,
+// The half-list keys: half contacts and a full near field by default, read, echoed,
 // and refused when not booleans.
 TEST(Scenario, HalfListKeysAreReadEchoedAndChecked) {
   const Scenario d = parseScenario(kMinimal, "in.toml");
@@ -476,7 +476,7 @@ damping = 0.0
   expectHas(errorOf(t + "[[species_pairs]]\nbetween = [\"a\", \"b\"]\n"), {"pair given twice"});
 }
 
-// [domain] on_exit and periodic (issue 12): defaults, echo and round-trip, the errors.
+// [domain] on_exit and periodic: defaults, echo and round-trip, the errors.
 TEST(Scenario, DomainOnExitAndPeriodic) {
   const std::string box = kMinimal + "\n[domain]\nlo = [-1, -1, -1]\nhi = [1, 1, 1]\n";
   const Scenario plain = parseScenario(box, "in.toml");
@@ -579,7 +579,7 @@ TEST(Scenario, DomainBox) {
   }
 }
 
-// ------------------------------------------------------------------ the schema (issue 13)
+// ------------------------------------------------------------------ the schema
 
 namespace {
 
@@ -608,7 +608,7 @@ TEST(ScenarioSchema, LawsAreChosenByName) {
 }
 
 TEST(ScenarioSchema, RollingResistanceIsRegisteredByName) {
-  // The recipe of ARCHITECTURE.md shown by the rolling law (issue 13, deliverable 4): its
+  // The recipe of ARCHITECTURE.md shown by the rolling law: its
   // registration block in src/io/laws.cpp is all the reader, echo, --set and docs need.
   const std::vector<std::string> sets{"contact.rolling=\"cdt\"", "contact.rolling_omega_reg=0.5",
                                       "species[0].mu_r=0.2"};
@@ -739,7 +739,7 @@ TEST(ScenarioSchema, TheDocumentationComesFromTheSchema) {
   EXPECT_THROW(withGeneratedKeyTables("<!-- schema: [gravity] -->\n"), InvalidArgument);
 }
 
-// [analysis] (issue 14): the deposit grid and substrate, the conductivity's options; a species'
+// [analysis]: the deposit grid and substrate, the conductivity's options; a species'
 // conductivity. Echoed always, read back the same; bad values name the key.
 TEST(Scenario, AnalysisSection) {
   const std::string wall =
@@ -787,7 +787,7 @@ TEST(Scenario, AnalysisSection) {
   expectHas(errorOf(kMinimal + "\n[analysis]\ncg_tolerance = 0\n"), {"analysis.cg_tolerance"});
 }
 
-// ------------------------------------------------------------ [[feed]] (issue 15)
+// ------------------------------------------------------------ [[feed]]
 
 namespace {
 

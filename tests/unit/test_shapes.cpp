@@ -1,4 +1,4 @@
-// Unit tests (issue 15 item 4): closest points on boxes and triangles for every region, and
+// Unit tests: closest points on boxes and triangles for every region, and
 // the mesh's one-contact-per-feature rule against the flat wall (docs/substrates.md).
 #include "electrodem/core/error.hpp"
 #include "electrodem/geometry/wall.hpp"

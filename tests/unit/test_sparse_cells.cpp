@@ -1,4 +1,4 @@
-// The sparse multi-size cell lists (GitHub issue 12, deliverables 1, 2, 4, 7): the cell build
+// The sparse multi-size cell lists (2, 4, 7): the cell build
 // must give the brute-force oracle's list entry for entry (partner and periodic image, in
 // the same order), whatever the spread of the particles (clustered, spread over kilometres,
 // ejecta at 1e300 m), the size ratio, the periodic axes (particles exactly on the faces, a
@@ -180,7 +180,7 @@ TEST(SparseCellsClasses, SizeClassesFollowThePowersOfTwoOfTheRadii) {
 }
 
 TEST(SparseCellsClasses, AHugeSphereAmongSmallOnesScansOnlyOccupiedCells) {
-  // The fuzzer's find (CI, after issue 12): a sphere of radius 5.5e58 m beside small ones.
+  // The fuzzer's find (CI): a sphere of radius 5.5e58 m beside small ones.
   // Its stencil in the small class spans the whole 2^21-per-axis grid; the build must clip it
   // to the occupied cells instead of visiting 2^42 rows (hours). Small spheres spread over
   // 100 m give the small class many occupied cells. The list must still be the brute-force

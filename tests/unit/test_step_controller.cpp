@@ -36,7 +36,7 @@ TEST(StepController, LambdaMatchesC5) {
 }
 
 // The error estimate e of which (C.5) is the integral controller Lambda = e^(-1/(p K_d)), and
-// the PI rule on it (issue 11).
+// the PI rule on it.
 TEST(StepController, PaperRuleIsAnIntegralControllerOnTheErrorEstimate) {
   const StepController c(paper());
   for (auto [w0, wk, k] : {std::tuple{1.0, 3e-4, 4}, {0.2, 1e-6, 2}, {1e-3, 5e-6, 7}}) {

@@ -1,4 +1,4 @@
-// Unit tests (issue 15 item 4): the STL reader (io/stl.hpp): ASCII and binary of one mesh
+// Unit tests: the STL reader (io/stl.hpp): ASCII and binary of one mesh
 // read equal, binary is told by its size (not by "solid"), and broken files give the
 // documented errors (docs/substrates.md).
 #include "electrodem/io/stl.hpp"

@@ -1,4 +1,4 @@
-// Scenario keys of patterned substrates (issue 15 item 4, docs/substrates.md): [[walls]]
+// Scenario keys of patterned substrates (docs/substrates.md): [[walls]]
 // shape = "plane" | "box" | "mesh", the mesh's STL file relative to the scenario with its
 // digest recorded, and the errors (box corners, missing file, a substrate that is no plane).
 #include "electrodem/io/scenario.hpp"

@@ -1,4 +1,4 @@
-// Threads (issue #4) must not change results: force evaluation, list builds, Jacobi and
+// Threads must not change results: force evaluation, list builds, Jacobi and
 // coloured sweeps give bitwise the same state for 1 and 2 threads, and the Jacobi and coloured
 // orderings reach the Gauss-Seidel fixed point within the solver tolerance.
 #include "electrodem/integrate/implicit_staggered.hpp"
@@ -247,7 +247,7 @@ TEST(Threading, ColouredReachesTheGaussSeidelFixedPoint) {
   }
 }
 
-// Issue 11: the accelerated solves (Anderson mixing, extrapolated predictor; the library's
+// The accelerated solves (Anderson mixing, extrapolated predictor; the library's
 // defaults) reach the plain Gauss-Seidel fixed point in every ordering. The bound is the one
 // above: the accepted state is a plain sweep's output whose change was at most TOL of the
 // displacement, so it lies within TOL of the exact fixed point (contraction q <= 1/2), and the

@@ -1,4 +1,4 @@
-// Unit tests of the droplet and impact files (issue 14; docs/analysis.md): what a resumed run
+// Unit tests of the droplet and impact files (docs/analysis.md): what a resumed run
 // reads back is what was written, the rows it keeps, and bad rows are named.
 #include "electrodem/core/error.hpp"
 #include "electrodem/io/tracking_output.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// A small 3-vector value type for the particle math. Double precision throughout (issue #2).
+// A small 3-vector value type for the particle math. Double precision throughout.
 #include <cmath>
 
 namespace electrodem {

@@ -1,5 +1,5 @@
 #pragma once
-// `electrodem analyze OUTDIR` (issue 14, deliverable 5): the deposit metrics and the effective
+// `electrodem analyze OUTDIR`: the deposit metrics and the effective
 // conductivity of a saved frame of a finished (or stopped) run, into OUTDIR/analysis.json.
 // docs/analysis.md defines every number.
 #include "electrodem/io/scenario.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// The run driver (issue 13): a scenario run into its output folder, exactly as the command
+// The run driver: a scenario run into its output folder, exactly as the command
 // line does it, for every front end (the CLI, the Python module). It reads the scenario (or
 // takes a parsed one), checks a --resume against the folder, writes timeseries.csv, the frames
 // (.vtp and .png, frames.pvd), checkpoints, final.csv, montage.png, run.json and the log, and

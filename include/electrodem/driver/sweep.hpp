@@ -1,5 +1,5 @@
 #pragma once
-// Parameter sweeps (issue 14, deliverable 4; docs/sweep.md): `electrodem sweep` runs one scenario
+// Parameter sweeps (docs/sweep.md): `electrodem sweep` runs one scenario
 // over a grid (or a zip) of --set values, each point a child process `electrodem run` into its
 // own folder, at most --jobs at once, resumable; or writes the points out for a Slurm job array
 // (--emit) and gathers them back (--collect). Every way ends in the same sweep.csv and plots.

@@ -87,7 +87,7 @@ inline ContactGeometry planeGeometry(const Vec3& r, double R, const Plane& p) {
   // The area is held at pi R^2 once the centre passes the plane (§12.11): clamp for it only.
   // The contact point stays on the plane, so the lever arm is the signed distance d: centre +
   // d n' (n' = -normal) is the centre's projection onto the plane, on either side of it
-  // (issue 11: the clamped value gave a sphere behind the wall no friction moment).
+  // (the clamped value gave a sphere behind the wall no friction moment).
   const double l = std::max(g.d, 0.0);
   g.area = std::numbers::pi * (R * R - l * l);
   g.li = g.d;

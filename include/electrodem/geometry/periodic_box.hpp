@@ -1,5 +1,5 @@
 #pragma once
-// Periodic boundaries (GitHub issue 12): the box, its periodic axes, and the integer image
+// Periodic boundaries: the box, its periodic axes, and the integer image
 // shifts that the interaction lists attach to a pair found across a periodic face. A pair
 // entry (i -> j, image m) means the partner sits at r_j + (m_x L_x, m_y L_y, m_z L_z).
 #include "electrodem/core/vec3.hpp"

@@ -22,7 +22,7 @@ struct Wall {
   WallShape shape = WallShape::Plane;
   Box box{};
   std::shared_ptr<const TriangleMesh> mesh{}; ///< shared: copies of a model share the mesh
-  /// A box or a mesh in a periodic domain (issue 15, docs/substrates.md): the period along
+  /// A box or a mesh in a periodic domain (docs/substrates.md): the period along
   /// each periodic axis (0: none). A sphere meets the shape by the image of its centre
   /// nearest the shape's bounding-box centre `imageCentre` along those axes, so a pad or a
   /// trench that crosses a periodic face acts on both sides of it (with the same wall history

@@ -1,5 +1,5 @@
 #pragma once
-// Anderson acceleration of a fixed-point iteration x <- G(x) (issue 11): the next iterate is
+// Anderson acceleration of a fixed-point iteration x <- G(x): the next iterate is
 // the affine combination of the last m images G(x_j) whose residuals f_j = G(x_j) - x_j
 // combine to the smallest norm (Walker & Ni, SIAM J. Numer. Anal. 49 (2011), "type II"):
 //   gamma = argmin |f_k - dF gamma|^2 + lambda |gamma|^2,   x_{k+1} = G(x_k) - dG gamma,
@@ -12,7 +12,7 @@
 namespace electrodem {
 
 struct AndersonParams {
-  /// m: the number of past differences kept (issue 11 asks for 2 to 8).
+  /// m: the number of past differences kept (2 to 8 are useful).
   int window = 4;
   /// lambda of the least-squares problem relative to |dF|_F^2 / m (Tikhonov): keeps the
   /// mixing step bounded when two differences are nearly parallel.

@@ -13,7 +13,7 @@ namespace electrodem {
 
 class ParticleStore;
 
-/// Order of the particle updates within one fixed-point sweep (issue #4).
+/// Order of the particle updates within one fixed-point sweep.
 enum class SweepOrdering {
   /// The paper's staggered scheme (§12.1): particles in index order, each seeing the others'
   /// latest iterate. Sequential.
@@ -27,7 +27,7 @@ enum class SweepOrdering {
   Coloured
 };
 
-/// How the sweeps of one step are combined (issue 11).
+/// How the sweeps of one step are combined.
 enum class Acceleration {
   None,    ///< the paper's plain fixed-point iteration: each sweep starts from the last
   Anderson ///< Anderson mixing of the sweep map over a window of past sweeps (anderson.hpp)
@@ -45,7 +45,7 @@ enum class Predictor {
 
 struct ImplicitParams {
   double phi = 0.5; ///< 0 explicit, 0.5 trapezoidal, 1 backward Euler
-  // Defaults chosen by measurement (issue 11, BENCHMARKS.md "Implicit solver"): with Anderson
+  // Defaults chosen by measurement (BENCHMARKS.md "Implicit solver"): with Anderson
   // mixing and the extrapolated predictor Example 4 takes 2.5 sweeps per step and no restart,
   // and Jacobi sweeps are then as fast as Gauss-Seidel on one thread and 1.3x faster on two.
   // The paper's solver: GaussSeidel, Acceleration::None, Predictor::None.

@@ -7,7 +7,7 @@
 
 namespace electrodem {
 
-/// How an accepted step's error sets the next step size (issue 11, deliverable 3).
+/// How an accepted step's error sets the next step size.
 enum class StepRule {
   /// The paper's (C.5): an integral controller on the error estimate e_n below.
   Paper,

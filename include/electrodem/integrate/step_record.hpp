@@ -1,5 +1,5 @@
 #pragma once
-// What one accepted step reports to the caller (issue #2: t, dt, K, error, restarts, energies).
+// What one accepted step reports to the caller (t, dt, K, error, restarts, energies).
 
 namespace electrodem {
 

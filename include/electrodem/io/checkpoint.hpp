@@ -1,5 +1,5 @@
 #pragma once
-// Checkpoint files (issue #5): the snapshot of the core plus the command line's output state,
+// Checkpoint files: the snapshot of the core plus the command line's output state,
 // in a versioned binary format with a checksum. Format: docs/checkpoint.md.
 #include "electrodem/core/error.hpp"
 #include "electrodem/sim/feed.hpp"
@@ -26,7 +26,7 @@ public:
 std::uint64_t fnv1a64(std::string_view bytes);
 
 /// A file the scenario read (particles.csv), as it was read when the run started: a resume
-/// reads the file again and compares (issue 10: the resolved scenario holds only its path).
+/// reads the file again and compares (the resolved scenario holds only its path).
 struct InputRecord {
   std::string role;        ///< the key that named it, e.g. "particles.csv"
   std::string path;        ///< as used (absolute for particles.csv)
@@ -66,13 +66,13 @@ struct Checkpoint {
   std::vector<FeedState> feeds; ///< one per [[feed]] (format 5)
 };
 
-/// The format written. Version 2 (issue 10) adds the input files' digests after the frames;
-/// version 3 the step controller's memory; version 4 (issue 12) the particle ids and image
+/// The format written. Version 2 adds the input files' digests after the frames;
+/// version 3 the step controller's memory; version 4 the particle ids and image
 /// counts and the lost count and ids. Versions 1 to 3 are still read (inputsRecorded false
-/// for 1; ids = indices, images 0, nothing lost for 1 to 3). Version 5 (issue 15) adds the
+/// for 1; ids = indices, images 0, nothing lost for 1 to 3). Version 5 adds the
 /// next particle id, the added particles' data (Snapshot::added) and the feeds' states; it
 /// is written only for a run with [[feed]] (or added particles), every other run still
-/// writes version 4, byte for byte as before. Version 6 (issue 15, deliverable 3) is version
+/// writes version 4, byte for byte as before. Version 6 is version
 /// 5 and the far-removed count after it, written only when RunProgress::lostFar is set.
 inline constexpr std::uint32_t kCheckpointVersion = 6;
 

@@ -1,5 +1,5 @@
 #pragma once
-// Field map files (issue 15 deliverable 5, docs/fields.md): VTK ImageData XML (.vti) and CSV
+// Field map files (docs/fields.md): VTK ImageData XML (.vti) and CSV
 // readers giving a FieldMap (force/models/field_map.hpp). Readers of our own on the bytes the
 // checkpoint's digest is of (input_file.hpp), with messages that name the file, the line and
 // what is accepted.

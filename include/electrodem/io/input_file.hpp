@@ -1,5 +1,5 @@
 #pragma once
-// Input files as they are read (issue 10): only regular files, never more than a stated
+// Input files as they are read: only regular files, never more than a stated
 // number of bytes, and a digest of exactly the bytes that were read, so that a resumed run
 // can tell whether an input changed under it. Also the text helpers every input message
 // uses (a leading byte order mark, values cut to a readable length).
@@ -20,7 +20,7 @@ public:
   using InvalidArgument::InvalidArgument;
 };
 
-/// A file a scenario read, as it was read: the resume identity (issue 10) compares these.
+/// A file a scenario read, as it was read: the resume identity compares these.
 struct InputFileDigest {
   std::string role; ///< what the file is to the scenario ("particles.csv")
   std::string path; ///< as opened (particles.csv: absolute, see docs/scenario.md)

@@ -1,5 +1,5 @@
 #pragma once
-// Output files (issue #3 "Outputs"): atomic writes, the time series, VTK frames and their
+// Output files : atomic writes, the time series, VTK frames and their
 // ParaView collection, the final state and the run record. Formatting functions return the
 // file content as a string; only writeFileAtomically and the writers touch the disk.
 #include "electrodem/integrate/step_record.hpp"
@@ -96,13 +96,13 @@ private:
   std::chrono::steady_clock::time_point lastFlush_;
 };
 
-/// [[feed]] columns of timeseries.csv (issue 15, docs/printing.md), after the others: per
+/// [[feed]] columns of timeseries.csv (docs/printing.md), after the others: per
 /// feed k, feedK_nozzle_x/y/z (the nozzle's position at the row's time [m]) and
 /// feedK_requested/inserted/shortfall (particles, cumulative over the run).
 std::string feedSeriesHeader(std::size_t feeds);
 std::string feedSeriesColumns(std::span<const Feed> feeds, double t);
 
-/// Point data a frame carries beyond the standard set (issue 12): both off gives the frames
+/// Point data a frame carries beyond the standard set: both off gives the frames
 /// of before, byte for byte.
 struct FrameFields {
   bool ids = false;    ///< "id" (UInt64): the particles' persistent ids (particles can go)

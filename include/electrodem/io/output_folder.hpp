@@ -1,5 +1,5 @@
 #pragma once
-// The output folder of a run (issue 10): preparing it, locking it against a second writer,
+// The output folder of a run: preparing it, locking it against a second writer,
 // and removing the temporary files a killed run of this program left behind. Contract:
 // docs/failures.md ("The output folder").
 #include <chrono>
@@ -49,7 +49,7 @@ private:
 
 /// True for a name this program gives its temporary files: writeFileAtomically's
 /// ".NAME.tmp.XXXXXX" (mkstemp's six letters or digits), the "NAME.png.tmp" of versions
-/// before issue 10, and the write test ".electrodem-write-test" with its temporaries.
+/// before the temporaries got unique names, and the write test ".electrodem-write-test" with its temporaries.
 bool isOwnTemporaryName(const std::string& name);
 
 /// Removes the files with isOwnTemporaryName names directly in dir, dir/frames and

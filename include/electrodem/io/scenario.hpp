@@ -1,5 +1,5 @@
 #pragma once
-// Scenario files (TOML): parse, validate, derive, echo (issue #3; keys in docs/scenario.md).
+// Scenario files (TOML): parse, validate, derive, echo (keys in docs/scenario.md).
 //
 // parseScenario() reads every key into a Scenario with the defaults filled in (the library's
 // C++ defaults, which are the paper's values, MODEL.md §10). Each key is declared once, in the
@@ -66,7 +66,7 @@ struct FeedMemberSpec {
   int sign = +1;
 };
 
-/// [[feed]] (issue 15, docs/printing.md): a nozzle on a path emitting particles over time.
+/// [[feed]] (docs/printing.md): a nozzle on a path emitting particles over time.
 struct FeedSpec {
   std::string exit = "disk";       ///< "disk" or "rectangle"
   double radius = 0.0;             ///< disk [m]
@@ -267,7 +267,7 @@ struct BuiltScenario {
   /// [[feed]]: the particle sources, species and [charge] rule resolved (Feed's parameters).
   std::vector<FeedParams> feeds;
   /// Every file build() read, with a digest of exactly the bytes it used (today only
-  /// particles.csv, role "particles.csv"): a resumed run compares them (issue 10).
+  /// particles.csv, role "particles.csv"): a resumed run compares them.
   std::vector<InputFileDigest> inputFiles;
 
   /// ImplicitStaggered or VelocityVerlet as the scenario says.

@@ -1,5 +1,5 @@
 #pragma once
-// The scenario schema (issue 13): every key of a scenario file, declared once in src/io
+// The scenario schema: every key of a scenario file, declared once in src/io
 // (scenario_schema.cpp for the sections, laws.cpp for the laws and per-pair parameters).
 // The reader, its messages, the resolved echo, --set and docs/scenario.md's key tables all
 // come from those declarations; this header exposes the documentation side.

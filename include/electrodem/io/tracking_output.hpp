@@ -1,5 +1,5 @@
 #pragma once
-// The files of the droplet tracking and the impact speeds (issue 14; docs/analysis.md):
+// The files of the droplet tracking and the impact speeds (docs/analysis.md):
 // clusters.csv, cluster_events.csv, impacts.csv, the tracker's state kept with a checkpoint,
 // and run.json's "impacts" object. Text only: the driver writes them atomically.
 #include "electrodem/sim/cluster_tracking.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// Barnes-Hut octree for the near-field sum over all pairs (issue #4): O(N log N) instead of
+// Barnes-Hut octree for the near-field sum over all pairs: O(N log N) instead of
 // O(N^2), with one accuracy parameter theta. The near-field force (2.15) between i and j is
 // f(d) s_i s_j along the centre line, linear in s_j, so a distant group of particles is
 // replaced by its multipole moments about the group's centre c: the measure S = sum s_j, the

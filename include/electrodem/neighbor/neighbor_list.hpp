@@ -1,7 +1,7 @@
 #pragma once
 // Interaction lists (paper Remark 3, MODEL.md §9): full per-particle neighbour lists in CSR
 // form, built by sparse multi-size cell binning (O(N) memory and work wherever the particles
-// are; GitHub issue 12) or by the O(N^2) brute-force oracle, with a Verlet skin. Each
+// are) or by the O(N^2) brute-force oracle, with a Verlet skin. Each
 // particle's partners are sorted by index, so both methods give the same list, entry for
 // entry, for any thread count. With periodic axes a partner across a face carries its image.
 // The list owns its rebuild rule: it rebuilds when any particle has moved more than half the
@@ -67,7 +67,7 @@ public:
 
   /// Rebuilds if the list is stale (never built, particle count changed, or some particle
   /// moved more than skin/2 since the last build). Returns true when it rebuilt.
-  /// Particles appended to the store since the last update (a feed, issue 15) are inserted
+  /// Particles appended to the store since the last update (a feed) are inserted
   /// without a rebuild when the list is built and not periodic (insertAppended): the
   /// displacement rule then decides as before.
   bool update(const ParticleStore& s);

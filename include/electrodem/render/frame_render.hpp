@@ -1,7 +1,7 @@
 #pragma once
 // Pictures of a run (Cairo): one PNG per frame (shaded spheres seen from the side, the
 // substrate drawn) and a montage of frames with time labels, like the paper's Figs. 7-12
-// (MODEL.md §10, issue #3).
+// (MODEL.md §10).
 #include "electrodem/core/vec3.hpp"
 #include "electrodem/geometry/wall.hpp"
 #include "electrodem/state/particles.hpp"
@@ -49,7 +49,7 @@ std::array<double, 3> speciesColour(std::uint32_t species);
 /// walls perpendicular to the view as lines with the solid side shaded grey, the title and
 /// "t = ... s" in the header. Written atomically (a temporary file in the same directory,
 /// then renamed). Throws std::runtime_error naming the path and Cairo's status on failure.
-/// nozzles: positions drawn as small triangles pointing down the page ([[feed]], issue 15).
+/// nozzles: positions drawn as small triangles pointing down the page ([[feed]]).
 void writeFramePng(const ParticleStore& s, const std::vector<Wall>& walls, const Camera& cam,
                    double t, const std::string& title, const std::filesystem::path& png,
                    std::span<const Vec3> nozzles = {});

@@ -1,5 +1,5 @@
 #pragma once
-// Plots of a run's time series written by the program itself (issue 14, deliverable 3), with
+// Plots of a run's time series written by the program itself, with
 // PLplot's pngcairo device: no gnuplot at run time, no terminal input.
 #include <filesystem>
 #include <span>

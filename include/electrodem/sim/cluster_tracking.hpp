@@ -1,5 +1,5 @@
 #pragma once
-// Droplet (cluster) tracking from frame to frame (issue 14, deliverable 2): clusters keep
+// Droplet (cluster) tracking from frame to frame: clusters keep
 // persistent ids by largest-overlap matching, with merge, split, appear and vanish events,
 // and per cluster its mass, centroid, velocity and radius of gyration. Pure computation, no
 // I/O; the rules and formulas are in docs/analysis.md ("Cluster tracking").

@@ -1,5 +1,5 @@
 #pragma once
-// Effective electrical conductivity of the deposit (issue 14, deliverable 5; paper Sec. 5,
+// Effective electrical conductivity of the deposit (paper Sec. 5,
 // Eq. (5.1): <J> = sigma* <E>). The contact network of a state as a resistor network: Holm's
 // constriction conductance per contact, Kirchhoff's equations solved by conjugate gradients
 // between two electrodes. Pure computation, no I/O; formulas in docs/analysis.md ("Effective

@@ -1,5 +1,5 @@
 #pragma once
-// Measures of the deposit on the substrate (issue 14, deliverable 1): what is deposited and
+// Measures of the deposit on the substrate: what is deposited and
 // what is in flight per species, the footprint, a height map, thickness, roughness, coverage,
 // bonded fraction and largest overlap. Pure computation, no I/O; formulas in docs/analysis.md.
 #include "electrodem/core/vec3.hpp"

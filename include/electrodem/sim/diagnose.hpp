@@ -1,5 +1,5 @@
 #pragma once
-// Numerical failure reports (issue #5): what the state of a failed run says about the
+// Numerical failure reports: what the state of a failed run says about the
 // failure. The core integrators throw SolverError with what they saw (dt, floor, error); the
 // run layer adds what the state shows (non-finite particles, the deepest overlaps, the fastest
 // particle, a particle outside the scenario's domain) and a likely-cause sentence. No I/O.

@@ -1,6 +1,6 @@
 #pragma once
 // The scenario's [domain]: the box every particle centre must stay in, and what happens to a
-// particle that leaves it (issue 5, issue 12).
+// particle that leaves it.
 #include "electrodem/core/vec3.hpp"
 
 #include <array>
@@ -22,7 +22,7 @@ enum class OnExit {
   Remove ///< the particle is removed after the step and counted as lost
 };
 
-/// Which particles far from the print go (issue 15, deliverable 3; [domain] far_removes).
+/// Which particles far from the print go ([domain] far_removes).
 enum class FarRemoval {
   InFlight, ///< only those not deposited (overspray drifting away); the deposit stays whole
   All       ///< every one, deposited or not: bounds the particle count of a long print
@@ -36,7 +36,7 @@ struct DomainBox {
   Vec3 lo, hi;
   std::array<bool, 3> periodic{false, false, false}; ///< x, y, z
   OnExit onExit = OnExit::Error;
-  /// Removal far from the print (issue 15, deliverable 3; docs/printing.md "Long prints"):
+  /// Removal far from the print (docs/printing.md "Long prints"):
   /// every farEvery-th step, a particle whose centre is farther than farDistance from every
   /// feed's nozzle (minimum image along periodic axes) is removed and counted as lost (and as
   /// lost far); farRemoves says which. Infinite: off.

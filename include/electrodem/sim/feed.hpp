@@ -1,5 +1,5 @@
 #pragma once
-// A particle source over time (issue 15, [[feed]], docs/printing.md): a nozzle on a path
+// A particle source over time ([[feed]], docs/printing.md): a nozzle on a path
 // (sim/nozzle_path.hpp) whose exit (a disk or a rectangle) emits particles of its members
 // at a count rate each, from `start` to `stop`. No I/O.
 //
@@ -56,7 +56,7 @@ struct FeedParams {
   std::size_t maxAttempts = 100;
   ChargeRule chargeRule = ChargeRule::PerUnitArea;
   double qbar = 0.0;
-  /// Per species id (issue 15 deliverable 5): the charge law of that species' particles,
+  /// Per species id: the charge law of that species' particles,
   /// spread drawn from this feed's stream; empty: chargeRule and qbar for every member.
   std::vector<ChargeLaw> speciesCharge;
   double temperature = 300.0; ///< Theta_i of inserted particles [K]

@@ -1,5 +1,5 @@
 #pragma once
-// Impact speeds (issue 14, deliverable 1): the speed of each particle at its first substrate
+// Impact speeds: the speed of each particle at its first substrate
 // contact, recorded after every accepted step. Pure computation, no I/O; docs/analysis.md
 // ("Impact speed").
 #include <cstddef>

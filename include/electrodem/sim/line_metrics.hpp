@@ -1,5 +1,5 @@
 #pragma once
-// Printed-line metrics (issue 15, deliverable 6): the width, thickness profiles across and
+// Printed-line metrics: the width, thickness profiles across and
 // along, overspray and line-edge roughness of a printed track, from the deposit's height map
 // (sim/deposit.hpp) in track coordinates (s along, w across). Pure computation, no I/O;
 // definitions and formulas in docs/printing.md "Printed-line metrics".

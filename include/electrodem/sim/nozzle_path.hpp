@@ -1,5 +1,5 @@
 #pragma once
-// Where a feed's nozzle is at time t (issue 15): fixed, a straight line at a speed, a
+// Where a feed's nozzle is at time t: fixed, a straight line at a speed, a
 // serpentine raster of straight passes, or a polyline with a speed per segment. Pure
 // functions of t (no state), so a resumed run finds the nozzle where the uninterrupted one
 // had it. docs/printing.md.

@@ -1,6 +1,6 @@
 #pragma once
 // Observables of a state: contacts, bonds, clusters, substrate contacts, largest overlap
-// (issue #3, timeseries.csv and the VTK point data). Pure computation, no I/O.
+// (timeseries.csv and the VTK point data). Pure computation, no I/O.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -25,11 +25,11 @@ struct Observables {
   std::size_t substrateContacts = 0; ///< particles touching at least one wall
   double largestEps = 0.0;           ///< max eps (2.4) over touching pairs and walls; 0 if none
   /// max eps over the overlaps a contact law acts on: walls, and pairs only when the model's
-  /// particle contacts are on (the "contact law is being overwhelmed" warning; issue 11)
+  /// particle contacts are on (the "contact law is being overwhelmed" warning)
   double largestActingEps = 0.0;
 };
 
-/// Size from which a cluster counts in Observables::clustersAtLeast20 (issue #3 calibration).
+/// Size from which a cluster counts in Observables::clustersAtLeast20 (the calibration, docs/calibration.md).
 inline constexpr std::size_t kBigCluster = 20;
 
 /// Cluster labels: id[i] in [0, sizes.size()), numbered in order of the lowest particle

@@ -1,6 +1,6 @@
 #pragma once
 // Advancing a system to a given time, landing on it exactly (§12.10), and the run loop that
-// every front end shares (issue 13): the stepping schedule (frames, series rows, checkpoints),
+// every front end shares: the stepping schedule (frames, series rows, checkpoints),
 // the [domain] checks and removal, the last good state and what a numerical failure leaves.
 // No I/O: what is written, and where, is the observers' business (electrodem/driver).
 #include "electrodem/integrate/integrator.hpp"

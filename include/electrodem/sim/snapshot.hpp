@@ -1,5 +1,5 @@
 #pragma once
-// The complete dynamic state of a run, as plain data (issue #5, checkpoints): what must be
+// The complete dynamic state of a run, as plain data (checkpoints): what must be
 // saved, beyond the scenario, for a continuation that gives the same bits as a run that was
 // never interrupted. The core only captures and restores it; the file format is in the io
 // layer (electrodem/io/checkpoint.hpp).
@@ -33,7 +33,7 @@ struct Snapshot {
   /// scenario, ids = indices, images 0. An empty id list alone cannot say this: a snapshot of
   /// no particle has one too.
   bool idsRecorded = true;
-  /// Particles a feed added (issue 15): the data of the last added.size() particles, those
+  /// Particles a feed added: the data of the last added.size() particles, those
   /// with ids >= the System's firstAddedId() (a scenario does not describe them), and the id
   /// the next one gets (0: not recorded, a checkpoint of format 4 or before).
   std::vector<ParticleSpec> added;

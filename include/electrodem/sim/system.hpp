@@ -46,7 +46,7 @@ public:
   /// (Integrator::particlesRemoved): removeParticles(System&, Integrator&, ...) in
   /// sim/run.hpp does both. Returns the removed indices, sorted.
   std::vector<std::size_t> removeParticles(std::span<const std::size_t> indices);
-  /// Appends particles between steps (a feed, issue 15), validated first (ParticleStore::add:
+  /// Appends particles between steps (a feed), validated first (ParticleStore::add:
   /// nothing is added when one is bad), with new ids after the largest one. The old
   /// particles keep their indices, so the contact history stays as it is; the force field's
   /// per-particle data is re-derived and the lists take the new particles in without a

@@ -51,7 +51,7 @@ void eraseIndices(std::vector<T>& v, std::span<const std::size_t> removed) {
 /// Positions, velocities and spins are the integrated state; the rest is per-particle data.
 ///
 /// Every particle has a persistent id (the index it got at add(), unless given) that stays
-/// with it when particles are removed: outputs report ids, never indices (issue 12).
+/// with it when particles are removed: outputs report ids, never indices.
 class ParticleStore {
 public:
   /// Validates the spec (radius > 0, mass > 0, finite state, sign = +-1, species known)
@@ -102,7 +102,7 @@ public:
   std::uint64_t id(std::size_t i) const { return id_[i]; }
   std::span<const std::uint64_t> ids() const { return id_; }
   /// The id the next add() gives: one above the largest id ever given, so an id is never
-  /// given twice, not even after the particle that had it was removed (issue 15).
+  /// given twice, not even after the particle that had it was removed.
   std::uint64_t nextId() const { return nextId_; }
   /// Sets nextId() (a checkpoint's restore); InvalidArgument unless above every id held.
   void setNextId(std::uint64_t id);
@@ -134,7 +134,7 @@ double chargeFor(ChargeRule rule, double qbar, double radius, double mass);
 
 /// The distribution of the charge spread (docs/fields.md "Charges").
 enum class ChargeSpread { Normal, Uniform };
-/// One species' charge (issue 15 deliverable 5): the rule's q0 = chargeFor(rule, qbar, R, m)
+/// One species' charge: the rule's q0 = chargeFor(rule, qbar, R, m)
 /// times (1 + spread xi), xi standard normal (Normal: spread is the relative standard
 /// deviation) or uniform on [-1, 1) (Uniform: spread is the relative half-width).
 struct ChargeLaw {

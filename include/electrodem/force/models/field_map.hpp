@@ -1,6 +1,6 @@
 #pragma once
-// A vector field sampled on a regular grid and interpolated trilinearly (issue 15 deliverable
-// 5, docs/fields.md): a field computed elsewhere (an electrostatics code: a nozzle electrode
+// A vector field sampled on a regular grid and interpolated trilinearly
+// (docs/fields.md): a field computed elsewhere (an electrostatics code: a nozzle electrode
 // over a grounded substrate) drives the Lorentz force. No I/O here: io/field_map.hpp reads
 // VTK image data (.vti) and CSV files into one.
 #include "electrodem/core/vec3.hpp"
