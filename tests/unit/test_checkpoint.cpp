@@ -285,8 +285,8 @@ TEST(CheckpointFile, WrongVersionIsRefused) {
                       "versions 1 to " + std::to_string(kCheckpointVersion)});
 }
 
-// Format 1 (before the input digests) had no input digests: it is still read, and says so, so that a
-// resume can warn that the input files' content is not checked.
+// Format 1 (before the input digests) had no input digests: it is still read, and says so, so that
+// a resume can warn that the input files' content is not checked.
 TEST(CheckpointFile, FormatOneIsReadWithoutInputDigests) {
   Checkpoint c = sampleCheckpoint();
   c.run.inputs.clear();
@@ -310,8 +310,8 @@ TEST(CheckpointFile, FormatOneIsReadWithoutInputDigests) {
   expectSameVecs(d.state.positions, c.state.positions);
 }
 
-// Format 3 (before removal and periodic axes) had no ids or image counts: read with none, and restored as every
-// particle of the scenario with ids = indices and images 0.
+// Format 3 (before removal and periodic axes) had no ids or image counts: read with none, and
+// restored as every particle of the scenario with ids = indices and images 0.
 TEST(CheckpointFile, FormatThreeIsReadWithIdsAsIndices) {
   const Checkpoint c = sampleCheckpoint();
   const std::string v4 = encodeCheckpoint(c);

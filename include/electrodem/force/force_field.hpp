@@ -49,7 +49,8 @@ public:
                    std::vector<Vec3>& moment);
 
   /// Bonds the contacts of the initial state whose eps is above eps_crit (springs at zero),
-  /// so that a pair that starts bonded is bonded in the first step, not only after it (§4). Contacts below eps_crit get no entry. No-op without bonds.
+  /// so that a pair that starts bonded is bonded in the first step, not only after it (§4).
+  /// Contacts below eps_crit get no entry. No-op without bonds.
   void bondInitialOverlaps(const ParticleStore& s, const Interactions& lists,
                            PairHistory& history) const;
 

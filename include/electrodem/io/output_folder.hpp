@@ -49,7 +49,8 @@ private:
 
 /// True for a name this program gives its temporary files: writeFileAtomically's
 /// ".NAME.tmp.XXXXXX" (mkstemp's six letters or digits), the "NAME.png.tmp" of versions
-/// before the temporaries got unique names, and the write test ".electrodem-write-test" with its temporaries.
+/// before the temporaries got unique names, and the write test ".electrodem-write-test" with its
+/// temporaries.
 bool isOwnTemporaryName(const std::string& name);
 
 /// Removes the files with isOwnTemporaryName names directly in dir, dir/frames and

@@ -29,7 +29,8 @@ struct Observables {
   double largestActingEps = 0.0;
 };
 
-/// Size from which a cluster counts in Observables::clustersAtLeast20 (the calibration, docs/calibration.md).
+/// Size from which a cluster counts in Observables::clustersAtLeast20 (the calibration,
+/// docs/calibration.md).
 inline constexpr std::size_t kBigCluster = 20;
 
 /// Cluster labels: id[i] in [0, sizes.size()), numbered in order of the lowest particle
