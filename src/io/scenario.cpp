@@ -1980,6 +1980,17 @@ std::string valueText(const toml::node& n) {
     for (std::size_t k = 0; k < a->size(); ++k) out += (k ? ", " : "") + valueText(*a->get(k));
     return out + "]";
   }
+  // Tables are spelt here too: toml++'s formatter sizes an inline array by casting log10 of each
+  // float to size_t, undefined for floats below 0.1 (found by fuzz_overrides).
+  if (const auto* t = n.as_table()) {
+    std::string out = "{";
+    bool first = true;
+    for (const auto& [k, v] : *t) {
+      out += (first ? " " : ", ") + std::string(k.str()) + " = " + valueText(v);
+      first = false;
+    }
+    return out + (first ? "}" : " }");
+  }
   std::ostringstream os;
   n.visit([&](const auto& v) { os << v; });
   return os.str();

@@ -279,4 +279,10 @@ TEST(SweepKeys, TheSpellingsOfOneKeyResolveToOnePath) {
   const std::string two = one + "[[species]]\nname = \"toner\"\n";
   EXPECT_EQ(io::findScenarioKey(two, "s.toml", "species.density").path, "species.density");
   EXPECT_THROW(io::findScenarioKey(one, "s.toml", "species[0.density"), InvalidArgument);
+  // A table's value is spelt here too, floats below 0.1 included: toml++'s own formatter casts a
+  // negative log10 to size_t on them (undefined behaviour, caught by the sanitized unit tests).
+  const std::string nested = "[gravity]\ng = [0.0, 0.0, -0.0981]\ncut = 0.001\n";
+  EXPECT_EQ(io::findScenarioKey(nested, "s.toml", "gravity").value,
+            "{ cut = 0.001, g = [0, 0, -0.0981] }");
+  EXPECT_EQ(io::findScenarioKey("[a]\n", "s.toml", "a").value, "{}");
 }
