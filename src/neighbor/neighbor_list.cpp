@@ -3,6 +3,7 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/core/parallel.hpp"
 #include "electrodem/core/parallel_exceptions.hpp"
+#include "electrodem/core/radix_sort.hpp"
 #include "electrodem/state/particles.hpp"
 
 #include <algorithm>
@@ -218,7 +219,7 @@ void NeighborList::makePoints(const ParticleStore& s, double reach) {
   const PeriodicBox& box = settings_.periodic;
   points_.resize(n);
   for (std::size_t i = 0; i < n; ++i)
-    points_[i] = {s.position(i), static_cast<std::uint32_t>(i), {}, 0};
+    points_[i] = {s.position(i), s.radius(i), static_cast<std::uint32_t>(i), {}, 0, false};
   if (!box.any()) return;
   // Each particle is wrapped into the box (for binning only: the store keeps its positions)
   // and gets a ghost image across every periodic face it is within `reach` of, corners and
@@ -265,6 +266,7 @@ void NeighborList::makePoints(const ParticleStore& s, double reach) {
                                 static_cast<std::int8_t>(options[2][iz])};
           if (g.zero()) continue;
           Point ghost = base;
+          ghost.ghost = true;
           ghost.r += box.shift(g);
           ghost.image = {static_cast<std::int8_t>(base.image.x + g.x),
                          static_cast<std::int8_t>(base.image.y + g.y),
@@ -336,16 +338,16 @@ void NeighborList::buildCells(const ParticleStore& s) {
                                   cellCoord(p.r.z, origin.z, k.inv)),
                           static_cast<std::uint32_t>(q));
     }
-    std::sort(keyed_.begin(), keyed_.end());
+    radixSortByKey(keyed_, sortScratch_); // stable: ties stay in point order, as (key, point)
     k.keys.clear();
     k.start.clear();
-    k.members.resize(keyed_.size());
+    k.points.resize(keyed_.size());
     for (std::size_t e = 0; e < keyed_.size(); ++e) {
       if (e == 0 || keyed_[e].first != keyed_[e - 1].first) {
         k.keys.push_back(keyed_[e].first);
         k.start.push_back(static_cast<std::uint32_t>(e));
       }
-      k.members[e] = keyed_[e].second;
+      k.points[e] = points_[keyed_[e].second];
     }
     k.start.push_back(static_cast<std::uint32_t>(keyed_.size()));
     k.lo = {kMaxKey, kMaxKey, kMaxKey};
@@ -401,10 +403,9 @@ void NeighborList::buildCells(const ParticleStore& s) {
         Vec3 hi = -lo;
         bool anyOwner = false;
         for (std::uint32_t m = mBegin; m < mEnd; ++m) {
-          const std::uint32_t q = ka.members[m];
-          if (q >= n) continue;
+          if (ka.points[m].ghost) continue;
           anyOwner = true;
-          const Vec3& r = points_[q].r;
+          const Vec3& r = ka.points[m].r;
           lo = {std::min(lo.x, r.x), std::min(lo.y, r.y), std::min(lo.z, r.z)};
           hi = {std::max(hi.x, r.x), std::max(hi.y, r.y), std::max(hi.z, r.z)};
         }
@@ -454,10 +455,10 @@ void NeighborList::buildCells(const ParticleStore& s) {
           out.ranges.push_back({std::numeric_limits<std::uint32_t>::max(), 0});
         }
         for (std::uint32_t m = mBegin; m < mEnd; ++m) {
-          const std::uint32_t i = ka.members[m];
-          if (i >= n) continue;
-          const Point& pi = points_[i];
-          const double ri = s.radius(i);
+          const Point& pi = ka.points[m];
+          if (pi.ghost) continue;
+          const std::uint32_t i = pi.owner;
+          const double ri = pi.radius;
           const auto begin = static_cast<std::uint32_t>(out.entries.size());
           std::size_t cls = 0;
           for (const auto& range : out.ranges) {
@@ -465,11 +466,13 @@ void NeighborList::buildCells(const ParticleStore& s) {
               ++cls;
               continue;
             }
-            const std::vector<std::uint32_t>& members = classes_[cls].members;
+            const std::vector<Point>& points = classes_[cls].points;
             for (std::uint32_t e = range[0]; e < range[1]; ++e) {
-              const Point& pq = points_[members[e]];
-              if (pq.owner == i) continue; // itself or its own ghost
-              const double reach = rule_.range(ri, s.radius(pq.owner)) + skin_;
+              const Point& pq = points[e];
+              // Half rows: each pair is tested once, from its lower particle (this skips the
+              // particle itself and its own ghosts too); assemble() mirrors it.
+              if (pq.owner <= i) continue;
+              const double reach = rule_.range(ri, pq.radius) + skin_;
               if (norm2(pq.r - pi.r) < reach * reach)
                 out.entries.push_back(packEntry(pq.owner, difference(pq.image, pi.image)));
             }
@@ -485,31 +488,48 @@ void NeighborList::buildCells(const ParticleStore& s) {
 }
 
 void NeighborList::assemble(std::size_t n) {
-  // Offsets in particle order; each particle's entries sorted by partner: the list does not
-  // depend on the binning, the thread count or the schedule.
+  // Row i is its partners below i (the rows of lower particles that hold i), then its own half
+  // row (partners above i). Both parts come out sorted by partner without a sort: the lower
+  // parts are filled by walking the half rows in ascending particle order (a transpose), and
+  // the upper parts by walking those lower parts in ascending order (a second transpose).
+  // Each pair's criterion was evaluated once, so the list is symmetric by construction, and
+  // it does not depend on the binning, the thread count or the schedule.
+  cursor_.assign(n, 0);
+  for (const ThreadScan& t : scans_)
+    for (const std::uint64_t e : t.entries) ++cursor_[static_cast<std::size_t>(e >> 32)];
   for (std::size_t i = 0; i < n; ++i) {
     const auto& w = where_[i];
-    offsets_[i + 1] = offsets_[i] + scans_[w[0]].owners[w[1]][2];
+    offsets_[i + 1] = offsets_[i] + cursor_[i] + scans_[w[0]].owners[w[1]][2];
+    cursor_[i] = offsets_[i]; // the next lower entry of row i
   }
-  packed_.resize(offsets_[n]);
-  const auto count = static_cast<std::ptrdiff_t>(n);
-#pragma omp parallel for schedule(static) if (worthThreads(n))
-  for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
+  const std::size_t total = offsets_[n];
+  indices_.resize(total);
+  const bool periodic = settings_.periodic.any();
+  if (periodic) images_.resize(total);
+  auto negated = [](const PeriodicImage& m) {
+    return PeriodicImage{static_cast<std::int8_t>(-m.x), static_cast<std::int8_t>(-m.y),
+                         static_cast<std::int8_t>(-m.z)};
+  };
+  // Lower parts: j's entry of i, whose image is the opposite of i's entry of j.
+  for (std::size_t i = 0; i < n; ++i) {
     const auto& w = where_[i];
     const ThreadScan& t = scans_[w[0]];
     const auto& o = t.owners[w[1]];
-    const auto first = t.entries.begin() + o[1];
-    auto dest = packed_.begin() + offsets_[i];
-    std::copy(first, first + o[2], dest);
-    std::sort(dest, dest + o[2]);
+    for (std::uint32_t k = o[1]; k < o[1] + o[2]; ++k) {
+      const std::uint64_t e = t.entries[k];
+      const std::uint32_t slot = cursor_[static_cast<std::size_t>(e >> 32)]++;
+      indices_[slot] = static_cast<std::uint32_t>(i);
+      if (periodic) images_[slot] = negated(unpackImage(e));
+    }
   }
-  indices_.resize(packed_.size());
-  const bool periodic = settings_.periodic.any();
-  if (periodic) images_.resize(packed_.size());
-  for (std::size_t e = 0; e < packed_.size(); ++e) {
-    indices_[e] = static_cast<std::uint32_t>(packed_[e] >> 32);
-    if (periodic) images_[e] = unpackImage(packed_[e]);
+  // Upper parts: cursor_[i] is now where row i's own half row starts.
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::uint32_t lowerEnd = cursor_[j];
+    for (std::uint32_t k = offsets_[j]; k < lowerEnd; ++k) {
+      const std::uint32_t slot = cursor_[indices_[k]]++;
+      indices_[slot] = static_cast<std::uint32_t>(j);
+      if (periodic) images_[slot] = negated(images_[k]);
+    }
   }
 }
 

@@ -124,7 +124,8 @@ private:
   void requireHalfPeriod(double reach) const;
   /// Fills points_ with the particles wrapped into the periodic box and their ghost images.
   void makePoints(const ParticleStore& s, double reach);
-  /// Sorts each particle's entries by partner and fills indices_ (and images_).
+  /// The full list, each row sorted by partner, from the half rows of the scan (indices_,
+  /// images_): two transposes, no sort.
   void assemble(std::size_t n);
 
   CutoffRule rule_;
@@ -140,15 +141,19 @@ private:
   /// Its position is r_owner + image * period.
   struct Point {
     Vec3 r;
+    double radius;
     std::uint32_t owner;
     PeriodicImage image;
     std::uint8_t sizeClass;
+    bool ghost; ///< a periodic image of its owner, not the owner itself
   };
   struct SizeClass {
     double rmax = 0.0, edge = 0.0, inv = 0.0;
-    std::vector<std::uint64_t> keys;    ///< occupied cells, sorted
-    std::vector<std::uint32_t> start;   ///< members_ range of cell c: start[c] ... start[c+1]
-    std::vector<std::uint32_t> members; ///< point ids, by cell then id
+    std::vector<std::uint64_t> keys;  ///< occupied cells, sorted
+    std::vector<std::uint32_t> start; ///< `points` range of cell c: start[c] ... start[c+1]
+    /// The class's points by cell, then by point id: copies, so a stencil scan reads them in
+    /// sequence instead of gathering them from the particle-order array.
+    std::vector<Point> points;
     /// Bounds of the occupied cells' coordinates (x, y, z): a stencil is clipped to them.
     std::array<std::uint64_t, 3> lo{}, hi{};
     /// Open-addressing hash of the occupied cells: (key, cell index), empty key = ~0. A short
@@ -166,16 +171,17 @@ private:
   };
   std::vector<Point> points_;
   std::vector<SizeClass> classes_;
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed_; ///< (cell key, point) to sort
-  /// Per-thread scan output: packed entries (partner, image) and (particle, begin, count).
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed_, sortScratch_; ///< (cell key, point)
+  /// Per-thread scan output: the half rows (partners above the particle only), as packed
+  /// entries (partner, image), and (particle, begin, count) per row.
   struct ThreadScan {
     std::vector<std::uint64_t> entries;
     std::vector<std::array<std::uint32_t, 3>> owners;
-    std::vector<std::array<std::uint32_t, 2>> ranges; ///< candidate member ranges of a cell
+    std::vector<std::array<std::uint32_t, 2>> ranges; ///< candidate point ranges of a cell
   };
   std::vector<ThreadScan> scans_;
   std::vector<std::array<std::uint32_t, 2>> where_; ///< per particle: thread, index in owners
-  std::vector<std::uint64_t> packed_;               ///< entries of all particles, CSR order
+  std::vector<std::uint32_t> cursor_;               ///< per particle: next entry to fill
 };
 
 } // namespace electrodem
