@@ -12,6 +12,15 @@ namespace electrodem {
 
 void MirrorEntries::build(const NeighborList& list, std::size_t n) {
   mirror_.resize(list.entryCount());
+  if (const auto known = list.mirrors(); known.size() == list.entryCount()) {
+    // The cell build recorded them: rows 0 ... n - 1's, as the bisection below finds them.
+    std::copy(known.begin(), known.begin() + static_cast<std::ptrdiff_t>(list.entryBegin(n)),
+              mirror_.begin());
+    stamp_ = list.stats().stamp;
+    n_ = n;
+    ++builds_;
+    return;
+  }
   std::atomic<bool> missing{false};
   const auto rows = static_cast<std::ptrdiff_t>(n);
 #pragma omp parallel for schedule(static) if (worthThreads(n))

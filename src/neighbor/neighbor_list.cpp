@@ -115,6 +115,7 @@ void NeighborList::insertAppended(const ParticleStore& s) {
   }
   offsets_ = std::move(offsets);
   indices_ = std::move(indices);
+  mirrors_.clear();
   stats_.inserted += n - n0;
   stats_.pairs = indices_.size();
   // A new stamp: data derived from the list (mirror entries, colourings, history slots) is
@@ -192,6 +193,7 @@ void NeighborList::buildBrute(const ParticleStore& s) {
   offsets_.assign(n + 1, 0);
   indices_.clear();
   images_.clear();
+  mirrors_.clear();
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = 0; j < n; ++j) {
       if (j == i) continue;
@@ -281,6 +283,7 @@ void NeighborList::buildCells(const ParticleStore& s) {
   offsets_.assign(n + 1, 0);
   indices_.clear();
   images_.clear();
+  mirrors_.clear();
   stats_.ghosts = 0;
   stats_.sizeClasses = 0;
   if (n == 0) return;
@@ -504,6 +507,7 @@ void NeighborList::assemble(std::size_t n) {
   }
   const std::size_t total = offsets_[n];
   indices_.resize(total);
+  mirrors_.resize(total);
   const bool periodic = settings_.periodic.any();
   if (periodic) images_.resize(total);
   auto negated = [](const PeriodicImage& m) {
@@ -522,13 +526,16 @@ void NeighborList::assemble(std::size_t n) {
       if (periodic) images_[slot] = negated(unpackImage(e));
     }
   }
-  // Upper parts: cursor_[i] is now where row i's own half row starts.
+  // Upper parts: cursor_[i] is now where row i's own half row starts. The entry read and
+  // the entry written are each other's mirrors.
   for (std::size_t j = 0; j < n; ++j) {
     const std::uint32_t lowerEnd = cursor_[j];
     for (std::uint32_t k = offsets_[j]; k < lowerEnd; ++k) {
       const std::uint32_t slot = cursor_[indices_[k]]++;
       indices_[slot] = static_cast<std::uint32_t>(j);
       if (periodic) images_[slot] = negated(images_[k]);
+      mirrors_[slot] = k;
+      mirrors_[k] = slot;
     }
   }
 }

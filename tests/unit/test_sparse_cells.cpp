@@ -5,6 +5,7 @@
 // little outside, several periods outside) and the thread count. Lists are integer data:
 // the comparison is exact, no tolerance.
 #include "electrodem/core/error.hpp"
+#include "electrodem/neighbor/mirror_entries.hpp"
 #include "electrodem/neighbor/neighbor_list.hpp"
 #include "electrodem/state/particles.hpp"
 #include "electrodem/state/species.hpp"
@@ -109,6 +110,13 @@ TEST_P(SparseCells, CellListIsTheBruteForceListEntryForEntry) {
     cells.build(s);
     brute.build(s);
     expectSameList(cells, brute, s.size());
+    // The mirrors the cell build records are those found by bisection in the same list.
+    ASSERT_EQ(cells.mirrors().size(), cells.entryCount());
+    EXPECT_TRUE(brute.mirrors().empty());
+    MirrorEntries bisected;
+    bisected.build(brute, s.size());
+    for (std::size_t e = 0; e < cells.entryCount(); ++e)
+      ASSERT_EQ(cells.mirrors()[e], bisected[e]) << "entry " << e;
     // The test must see pairs (and, when periodic, pairs across the faces): with the 0.3 m
     // cut-off every set has several partners per particle.
     if (rule.fixed == 0.0) continue;

@@ -13,11 +13,11 @@ namespace electrodem {
 
 class MirrorEntries {
 public:
-  /// Finds the mirror of every entry of the list's rows 0 ... n - 1 (in parallel; the result
-  /// does not depend on the thread count). Rows are in ascending partner order (both list
-  /// builds sort them), so each mirror is found by bisection. Throws std::logic_error when an
-  /// entry has no mirror (the list is not symmetric, which a full list always is). The buffer
-  /// is kept between calls.
+  /// Finds the mirror of every entry of the list's rows 0 ... n - 1: copied from the list when
+  /// its build recorded them (NeighborList::mirrors), else in parallel by bisection (rows are
+  /// in ascending partner order; the result does not depend on the thread count). Throws
+  /// std::logic_error when an entry has no mirror (the list is not symmetric, which a full list
+  /// always is). The buffer is kept between calls.
   void build(const NeighborList& list, std::size_t n);
   /// Whether the mirrors are for this build of the list (its stamp) and n particles.
   bool current(const NeighborList& list, std::size_t n) const {

@@ -106,6 +106,10 @@ public:
   /// entryBegin(i) ... entryBegin(i + 1) - 1), for data kept per entry (HistorySlots).
   std::size_t entryBegin(std::size_t i) const { return offsets_[i]; }
   std::size_t entryCount() const { return indices_.size(); }
+  /// For every entry, the flat index of its mirror (i's entry in its partner's row), as the
+  /// cell build finds it at no cost (MirrorEntries takes it from here); empty for a
+  /// brute-force build and after insertAppended.
+  std::span<const std::uint32_t> mirrors() const { return mirrors_; }
   double skin() const { return skin_; }
   const CutoffRule& rule() const { return rule_; }
   const NeighborStats& stats() const { return stats_; }
@@ -132,8 +136,9 @@ private:
   NeighborSettings settings_;
   double skin_ = 0.0;
   std::vector<std::uint32_t> offsets_{0}, indices_;
-  std::vector<PeriodicImage> images_; ///< per entry, when periodic
-  std::vector<Vec3> reference_;       ///< positions at the last build
+  std::vector<PeriodicImage> images_;  ///< per entry, when periodic
+  std::vector<std::uint32_t> mirrors_; ///< per entry, from the cell build (mirrors())
+  std::vector<Vec3> reference_;        ///< positions at the last build
   NeighborStats stats_;
 
   // Scratch of the cell build, kept to avoid reallocation.
