@@ -306,8 +306,10 @@ void NeighborList::buildCells(const ParticleStore& s) {
   // Classes in use and their largest radius; each class's cells are sized for its own pairs.
   std::array<double, 8> classMax{};
   std::array<bool, 8> used{};
+  classOfParticle_.resize(n); // one log2 per particle, none per ghost
   for (std::size_t i = 0; i < n; ++i) {
     const int c = classOf(s.radius(i));
+    classOfParticle_[i] = static_cast<std::uint8_t>(c);
     classMax[static_cast<std::size_t>(c)] =
         std::max(classMax[static_cast<std::size_t>(c)], s.radius(i));
     used[static_cast<std::size_t>(c)] = true;
@@ -326,7 +328,7 @@ void NeighborList::buildCells(const ParticleStore& s) {
   stats_.sizeClasses = classes_.size();
   Vec3 origin = points_[0].r;
   for (Point& p : points_) {
-    p.sizeClass = remap[static_cast<std::size_t>(classOf(s.radius(p.owner)))];
+    p.sizeClass = remap[classOfParticle_[p.owner]];
     origin = {std::min(origin.x, p.r.x), std::min(origin.y, p.r.y), std::min(origin.z, p.r.z)};
   }
   // Sort each class's points by cell key (then id): the occupied cells, O(N) memory.

@@ -72,6 +72,10 @@ StateAnalysis analyze(const System& sys) {
       const std::uint32_t j = partners[k];
       if (j <= i) continue;
       const Vec3 rj = s.position(j) + list->partnerShift(list->entryBegin(i) + k);
+      // Most entries are within the skin only: rejected before pairGeometry's square root and
+      // division, with the margin ForceField's pair loop uses (its decision, d > R_i + R_j).
+      const double sumR = s.radius(i) + s.radius(j);
+      if (norm2(rj - s.position(i)) > sumR * sumR * (1.0 + 1e-12)) continue;
       const ContactGeometry g = pairGeometry(s.position(i), s.radius(i), rj, s.radius(j));
       if (!(g.delta > 0.0)) continue;
       ++obs.contacts;

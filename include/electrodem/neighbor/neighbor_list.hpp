@@ -187,6 +187,7 @@ private:
   std::vector<ThreadScan> scans_;
   std::vector<std::array<std::uint32_t, 2>> where_; ///< per particle: thread, index in owners
   std::vector<std::uint32_t> cursor_;               ///< per particle: next entry to fill
+  std::vector<std::uint8_t> classOfParticle_;       ///< per particle: its size class
 };
 
 } // namespace electrodem
