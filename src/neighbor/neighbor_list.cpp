@@ -363,6 +363,24 @@ void NeighborList::buildCells(const ParticleStore& s) {
         k.lo[static_cast<std::size_t>(a)] = std::min(k.lo[static_cast<std::size_t>(a)], v);
         k.hi[static_cast<std::size_t>(a)] = std::max(k.hi[static_cast<std::size_t>(a)], v);
       }
+    // A dense index of the occupied cells' bounding box when it is not much larger than their
+    // count (a stencil cell is then one array read); sparse sets (ejecta far away) keep the
+    // hash table. Probing the hash was half of a build after impact (BENCHMARKS.md).
+    const double boxCells = static_cast<double>(k.hi[0] - k.lo[0] + 1) *
+                            static_cast<double>(k.hi[1] - k.lo[1] + 1) *
+                            static_cast<double>(k.hi[2] - k.lo[2] + 1);
+    k.dense.clear();
+    k.nx = k.hi[0] - k.lo[0] + 1;
+    k.ny = k.hi[1] - k.lo[1] + 1;
+    if (boxCells <= std::max(4096.0, kDenseCellsPerOccupied * static_cast<double>(k.keys.size()))) {
+      k.dense.assign(static_cast<std::size_t>(boxCells), ~0u);
+      for (std::size_t cell = 0; cell < k.keys.size(); ++cell) {
+        const std::uint64_t key = k.keys[cell];
+        k.dense[k.denseIndex(coordOf(key, 0), coordOf(key, 1), coordOf(key, 2))] =
+            static_cast<std::uint32_t>(cell);
+      }
+      continue;
+    }
     std::size_t size = 16;
     unsigned bits = 4;
     while (size < 2 * k.keys.size()) {
@@ -438,6 +456,14 @@ void NeighborList::buildCells(const ParticleStore& s) {
               if (x >= x0 && x <= x1 && y >= y0 && y <= y1 && z >= z0 && z <= z1)
                 out.ranges.push_back({kb.start[c], kb.start[c + 1]});
             }
+          } else if (!empty && !kb.dense.empty()) {
+            for (std::uint64_t z = z0; z <= z1; ++z)
+              for (std::uint64_t y = y0; y <= y1; ++y) {
+                const std::uint32_t* row = kb.dense.data() + kb.denseIndex(x0, y, z);
+                for (std::uint64_t x = 0; x <= x1 - x0; ++x)
+                  if (const std::uint32_t c = row[x]; c != ~0u)
+                    out.ranges.push_back({kb.start[c], kb.start[c + 1]});
+              }
           } else if (!empty)
             for (std::uint64_t z = z0; z <= z1; ++z)
               for (std::uint64_t y = y0; y <= y1; ++y) {

@@ -165,6 +165,13 @@ private:
     /// stencil row looks its cells up here, a long one bisects `keys`.
     std::vector<std::pair<std::uint64_t, std::uint32_t>> table;
     unsigned shift = 64;
+    /// Dense alternative to the table when the occupied cells' bounding box lo ... hi is small
+    /// (empty otherwise): the cell index at (x, y, z), x fastest, ~0 where unoccupied.
+    std::vector<std::uint32_t> dense;
+    std::uint64_t nx = 0, ny = 0;
+    std::size_t denseIndex(std::uint64_t x, std::uint64_t y, std::uint64_t z) const {
+      return static_cast<std::size_t>(((z - lo[2]) * ny + (y - lo[1])) * nx + (x - lo[0]));
+    }
     std::uint32_t find(std::uint64_t key) const {
       const std::size_t mask = table.size() - 1;
       for (std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift);;
@@ -174,6 +181,9 @@ private:
       }
     }
   };
+  /// The dense index is used while the bounding box has at most this many cells per occupied
+  /// cell (4 bytes each: 32 bytes per occupied cell at most).
+  static constexpr double kDenseCellsPerOccupied = 8.0;
   std::vector<Point> points_;
   std::vector<SizeClass> classes_;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed_, sortScratch_; ///< (cell key, point)
