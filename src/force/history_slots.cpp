@@ -32,11 +32,25 @@ void HistorySlots::refresh(const NeighborList& list, const PairHistory& h, std::
   if (!h.pairs().empty()) {
     const auto n = static_cast<std::ptrdiff_t>(particles);
     // Read-only lookups into distinct slots: the result is the same for any thread count.
+    // With the list's mirrors, each pair is looked up once, from its lower particle, and
+    // written to both of its entries (the mirror belongs to this pair alone).
+    const auto mirrors = list.mirrors();
+    const bool halve = mirrors.size() == list.entryCount();
 #pragma omp parallel for schedule(static) if (worthThreads(particles))
     for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       std::size_t k = list.entryBegin(i);
-      for (const std::uint32_t j : list.neighbors(i)) slots_[k++] = h.findPair(i, j);
+      for (const std::uint32_t j : list.neighbors(i)) {
+        if (!halve) {
+          slots_[k++] = h.findPair(i, j);
+        } else if (j > i) {
+          const ContactHistory* found = h.findPair(i, j);
+          slots_[k] = found;
+          slots_[mirrors[k++]] = found;
+        } else {
+          ++k;
+        }
+      }
     }
   }
   stamp_ = list.stats().stamp;
