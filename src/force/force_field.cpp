@@ -44,21 +44,25 @@ void ForceField::prepare(const ParticleStore& s) {
   prepared_ = n;
 }
 
+template <class Laws>
 ContactInput ForceField::pairInput(const ParticleStore& s, std::size_t a, std::size_t b, double dt,
                                    EvalPoint at) const {
   const double ra = s.radius(a), rb = s.radius(b);
-  return {.vi = s.velocity(a),
-          .wi = s.angularVelocity(a),
-          .vj = s.velocity(b),
-          .wj = s.angularVelocity(b),
-          .kp = 0.5 * (kp_[a] + kp_[b]), // K_p,ij (4.2)
-          .rStar = ra * rb / (ra + rb),
-          .dt = dt,
-          .at = at,
-          .mEff = s.mass(a) * s.mass(b) / (s.mass(a) + s.mass(b)),
-          .ri = ra,
-          .rj = rb,
-          .wall = false};
+  ContactInput in{.vi = s.velocity(a),
+                  .wi = s.angularVelocity(a),
+                  .vj = s.velocity(b),
+                  .wj = s.angularVelocity(b),
+                  .kp = 0.5 * (kp_[a] + kp_[b]), // K_p,ij (4.2)
+                  .dt = dt,
+                  .at = at,
+                  .ri = ra,
+                  .rj = rb,
+                  .wall = false};
+  // Each a division: only when a chosen law reads it (ContactLaws).
+  if constexpr (Laws::kReadsEffectiveRadius) in.rStar = ra * rb / (ra + rb);
+  if constexpr (Laws::kReadsEffectiveMass)
+    in.mEff = s.mass(a) * s.mass(b) / (s.mass(a) + s.mass(b));
+  return in;
 }
 
 ContactInput ForceField::wallInput(const ParticleStore& s, std::size_t i, std::size_t w, double dt,
@@ -78,29 +82,31 @@ ContactInput ForceField::wallInput(const ParticleStore& s, std::size_t i, std::s
           .wall = true};
 }
 
-template <class Normal, class Friction>
-bool ForceField::pairContact(const Normal& normal, const Friction& friction, const ParticleStore& s,
-                             std::size_t a, std::size_t b, const Vec3& rb,
-                             const ContactHistory* hist, double dt, EvalPoint at,
+template <class F>
+void ForceField::withContactLaws(const PairHistory& h, F&& f) const {
+  visitContactLaws(model_.normal, model_.friction, model_.dissipation.mode, model_.rolling,
+                   model_.bond, h.mayHoldBonds(), f);
+}
+
+template <class Laws>
+bool ForceField::pairContact(const Laws& laws, const ParticleStore& s, std::size_t a, std::size_t b,
+                             const Vec3& rb, const ContactHistory* hist, double dt, EvalPoint at,
                              ContactOutput& c) const {
   // Most list entries are within the skin only: reject them before pairGeometry's square
   // root and division. The margin keeps the decision pairGeometry's (d > R_a + R_b exactly
   // once d^2 exceeds (R_a + R_b)^2 by more than a few roundings).
   const double sumR = s.radius(a) + s.radius(b);
   if (norm2(rb - s.position(a)) > sumR * sumR * (1.0 + 1e-12)) return false;
-  const ContactGeometry g = pairGeometry(s.position(a), s.radius(a), rb, s.radius(b));
+  const ContactGeometry g = Laws::pairGeometry(s.position(a), s.radius(a), rb, s.radius(b));
   if (!g.touching) return false;
   const PairParams& p = species_.pair(s.species(a), s.species(b));
-  const ContactInput in = pairInput(s, a, b, dt, at);
-  c = contactForce(normal, friction, model_.dissipation, model_.bond, g, p, hist, in,
-                   model_.rolling);
+  c = contactForce(laws, g, p, hist, pairInput<Laws>(s, a, b, dt, at));
   return true;
 }
 
-template <class Normal, class Friction>
-void ForceField::addWalls(std::size_t i, const Normal& normal, const Friction& friction,
-                          const ParticleStore& s, const PairHistory& h, double dt, EvalPoint at,
-                          ParticleForce& out) const {
+template <class Laws>
+void ForceField::addWalls(std::size_t i, const Laws& laws, const ParticleStore& s,
+                          const PairHistory& h, double dt, EvalPoint at, ParticleForce& out) const {
   // §7: walls as partners of infinite radius and zero velocity.
   const bool useHistory = !h.empty();
   for (std::size_t w = 0; w < model_.walls.size(); ++w) {
@@ -111,19 +117,18 @@ void ForceField::addWalls(std::size_t i, const Normal& normal, const Friction& f
       const PairParams& p = species_.pair(s.species(i), wall.species);
       const ContactInput in = wallInput(s, i, w, dt, at);
       const ContactHistory* hist = useHistory ? h.findWall(i, w, wc.feature) : nullptr;
-      const ContactOutput c = contactForce(normal, friction, model_.dissipation, model_.bond, wc.g,
-                                           p, hist, in, model_.rolling);
+      const ContactOutput c = contactForce(laws, wc.g, p, hist, in);
       out.force += c.force;
       out.moment += c.momentI;
     });
   }
 }
 
-template <class Normal, class Friction>
-void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction& friction,
-                             const ParticleStore& s, const Interactions& lists,
-                             const PairHistory& h, const HistorySlots* slots, double dt,
-                             EvalPoint at, ParticleForce& out) const {
+template <class Laws>
+void ForceField::addContacts(std::size_t i, const Laws& laws, const ParticleStore& s,
+                             const Interactions& lists, const PairHistory& h,
+                             const HistorySlots* slots, double dt, EvalPoint at,
+                             ParticleForce& out) const {
   const bool useHistory = !h.empty();
   if (model_.contacts) {
     const NeighborList& list = lists.contacts();
@@ -147,7 +152,7 @@ void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction
                                    : !cached.empty() ? cached[k]
                                                      : h.findPair(a, b);
       ContactOutput c;
-      if (!pairContact(normal, friction, s, a, b, rb, hist, dt, at, c)) continue;
+      if (!pairContact(laws, s, a, b, rb, hist, dt, at, c)) continue;
       if (a == i) {
         out.force += c.force;
         out.moment += c.momentI;
@@ -157,7 +162,7 @@ void ForceField::addContacts(std::size_t i, const Normal& normal, const Friction
       }
     }
   }
-  addWalls(i, normal, friction, s, h, dt, at, out);
+  addWalls(i, laws, s, h, dt, at, out);
 }
 
 namespace {
@@ -392,11 +397,8 @@ ParticleForce ForceField::forceOn(std::size_t i, const ParticleStore& s, const I
                                   std::span<const Vec3> nearFieldPositions) const {
   ParticleForce out;
   out.force = bodyForce(i, s);
-  std::visit(
-      [&](const auto& normal, const auto& friction) {
-        addContacts(i, normal, friction, s, lists, h, slots, dt, at, out);
-      },
-      model_.normal, model_.friction);
+  withContactLaws(h,
+                  [&](const auto& laws) { addContacts(i, laws, s, lists, h, slots, dt, at, out); });
   if (model_.nearField.enabled)
     addNearField(i, nearFieldPositions.empty() ? s.positions() : nearFieldPositions, lists, out);
   return out;
@@ -414,11 +416,10 @@ void ForceField::nearFieldHalfPairs(std::size_t i, std::span<const Vec3> pos,
                      out);
 }
 
-template <class Normal, class Friction>
-void ForceField::forcesOnAllWith(const Normal& normal, const Friction& friction,
-                                 const ParticleStore& s, const Interactions& lists,
-                                 const PairHistory& h, double dt, EvalPoint at,
-                                 const HistorySlots* slots, std::vector<Vec3>& force,
+template <class Laws>
+void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
+                                 const Interactions& lists, const PairHistory& h, double dt,
+                                 EvalPoint at, const HistorySlots* slots, std::vector<Vec3>& force,
                                  std::vector<Vec3>& moment) {
   const std::size_t n = s.size();
   const bool halfContacts = model_.contacts && model_.contactPairs == PairEvaluation::Half;
@@ -466,7 +467,7 @@ void ForceField::forcesOnAllWith(const Normal& normal, const Friction& friction,
           ContactOutput c;
           const Vec3 rj =
               cl.periodic() ? s.position(j) + cl.partnerShift(cl.entryBegin(i) + k) : s.position(j);
-          touch[k] = pairContact(normal, friction, s, i, j, rj, hist, dt, at, c);
+          touch[k] = pairContact(laws, s, i, j, rj, hist, dt, at, c);
           if (touch[k]) {
             row[k].force = c.force;
             row[k].momentI = c.momentI;
@@ -501,9 +502,9 @@ void ForceField::forcesOnAllWith(const Normal& normal, const Friction& friction,
             out.moment += c.momentJ;
           }
         }
-        addWalls(i, normal, friction, s, h, dt, at, out);
+        addWalls(i, laws, s, h, dt, at, out);
       } else {
-        addContacts(i, normal, friction, s, lists, h, slots, dt, at, out);
+        addContacts(i, laws, s, lists, h, slots, dt, at, out);
       }
       if (halfNear) {
         const auto neighbors = nl.neighbors(i);
@@ -530,18 +531,16 @@ void ForceField::forcesOnAll(const ParticleStore& s, const Interactions& lists,
                              std::vector<Vec3>& moment) {
   force.resize(s.size());
   moment.resize(s.size());
-  std::visit(
-      [&](const auto& normal, const auto& friction) {
-        forcesOnAllWith(normal, friction, s, lists, history, dt, at, slots, force, moment);
-      },
-      model_.normal, model_.friction);
+  withContactLaws(history, [&](const auto& laws) {
+    forcesOnAllWith(laws, s, lists, history, dt, at, slots, force, moment);
+  });
 }
 
-template <class Normal, class Friction>
-void ForceField::commitWith(const Normal& normal, const Friction& friction, const ParticleStore& s,
-                            const Interactions& lists, PairHistory& history, double dt,
-                            bool afterForces, const HistorySlots* slots) const {
-  const bool springs = Friction::kNeedsHistory;
+template <class Laws>
+void ForceField::commitWith(const Laws& laws, const ParticleStore& s, const Interactions& lists,
+                            PairHistory& history, double dt, bool afterForces,
+                            const HistorySlots* slots) const {
+  const bool springs = Laws::Friction::kNeedsHistory;
   const bool bonds = model_.bond.enabled;
   if (!springs && !bonds) return;
   // The last half-list evaluation was of this very state (the caller says nothing moved;
@@ -570,7 +569,7 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
       if (a >= s.size() || b >= s.size()) return true;
       Vec3 rb = s.position(b);
       if (box.any()) rb += box.shift(box.nearest(s.position(a), rb)); // minimum image
-      return !pairGeometry(s.position(a), s.radius(a), rb, s.radius(b)).touching;
+      return !pairGeometryOf<false, false>(s.position(a), s.radius(a), rb, s.radius(b)).touching;
     });
   history.eraseIf(true, [&](std::uint64_t key, const ContactHistory&) {
     const auto i = static_cast<std::size_t>(key >> 32);
@@ -594,10 +593,7 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
     if (!springs && !bondNow) return;
     ContactHistory slot = existing ? *existing : ContactHistory{};
     slot.bonded = bondNow;
-    if (springs) { // (the rolling law adds a moment only: left out)
-      slot.spring =
-          contactForce(normal, friction, model_.dissipation, model_.bond, g, p, &slot, in).spring;
-    }
+    if (springs) slot.spring = contactForce(laws, g, p, &slot, in).spring;
     out.push_back({.key = key, .wall = wall, .entry = slot});
   };
   const int threads = omp_get_max_threads();
@@ -644,12 +640,12 @@ void ForceField::commitWith(const Normal& normal, const Friction& friction, cons
               out.push_back({.key = PairHistory::pairKey(a, b), .wall = false, .entry = slot});
               continue;
             }
-            const ContactGeometry g = pairGeometry(
+            const ContactGeometry g = Laws::pairGeometry(
                 s.position(a), s.radius(a),
                 s.position(b) + list.partnerShift(list.entryBegin(a) + k), s.radius(b));
             if (!g.touching) continue;
             const PairParams& p = species_.pair(s.species(a), s.species(b));
-            const ContactInput in = pairInput(s, a, b, dt, EvalPoint::Trial);
+            const ContactInput in = pairInput<Laws>(s, a, b, dt, EvalPoint::Trial);
             update(frozen.findPair(a, b), PairHistory::pairKey(a, b), false, g, p, in, out);
           }
         }
@@ -684,7 +680,8 @@ void ForceField::bondInitialOverlaps(const ParticleStore& s, const Interactions&
         if (b <= a) continue;
         const Vec3 rb =
             s.position(b) + lists.contacts().partnerShift(lists.contacts().entryBegin(a) + k);
-        const ContactGeometry g = pairGeometry(s.position(a), s.radius(a), rb, s.radius(b));
+        const ContactGeometry g =
+            pairGeometryOf<false, false>(s.position(a), s.radius(a), rb, s.radius(b)); // eps only
         if (g.touching && model_.bond.activates(g.eps))
           history.store(false, PairHistory::pairKey(a, b), bonded);
       }
@@ -700,9 +697,22 @@ void ForceField::bondInitialOverlaps(const ParticleStore& s, const Interactions&
 void ForceField::commitHistory(const ParticleStore& s, const Interactions& lists,
                                PairHistory& history, double dt, bool afterForces,
                                const HistorySlots* slots) const {
+  // The springs alone: no rolling law (a moment only) and no bond forces (they do not enter
+  // the spring), whatever the model; the dissipation enters only a spring that reads the
+  // normal damping (Mindlin), so the others are compiled for one mode. Fewer kernels, the
+  // same springs.
   std::visit(
-      [&](const auto& normal, const auto& friction) {
-        commitWith(normal, friction, s, lists, history, dt, afterForces, slots);
+      [&]<class N, class Fr>(const N& normal, const Fr& friction) {
+        auto commit = [&](auto mode) {
+          commitWith(ContactLaws<N, Fr, decltype(mode)::value, NoRolling, false>{normal, friction,
+                                                                                 NoRolling{},
+                                                                                 model_.bond},
+                     s, lists, history, dt, afterForces, slots);
+        };
+        if constexpr (NeedsNormalDamping<Fr>)
+          visitDissipationMode(model_.dissipation.mode, commit);
+        else
+          commit(std::integral_constant<DissipationMode, DissipationMode::None>{});
       },
       model_.normal, model_.friction);
 }

@@ -119,6 +119,7 @@ void restore(const Snapshot& snap, System& sys, Integrator& integ) {
   sys.setTime(snap.time);
   fill(sys.history().pairs(), snap.pairs);
   fill(sys.history().walls(), snap.walls);
+  sys.history().recheckBonds(); // a run without bonds keeps its kernel without them
   sys.ensurePrepared();
   sys.restoreLists(snap.contacts, snap.nearField);
   integ.restore(snap.integrator);

@@ -1,9 +1,11 @@
 #pragma once
 // One contact, all contact laws combined: normal repulsion, dissipation, friction and bond
 // (MODEL.md §3-§4, §7). The caller supplies the geometry seen from i; the result is the force
-// on i and the moments on both partners. Templated on the normal and friction laws so the
-// inner loop has no indirect calls (the law is chosen once per particle by std::visit). The
-// rolling law is a pure moment; a contact evaluated only for its spring may leave it out.
+// on i and the moments on both partners. Compiled for the chosen laws (ContactLaws: normal
+// law, friction law, dissipation mode, rolling law, bonds), chosen once per force evaluation
+// by visitContactLaws, so the pair loops have no variant dispatch and no mode switch, and
+// compute only the inputs the chosen laws read. The rolling law is a pure moment; a contact
+// evaluated only for its spring may leave it out.
 #include "electrodem/core/vec3.hpp"
 #include "electrodem/force/models/bond.hpp"
 #include "electrodem/force/models/dissipation.hpp"
@@ -13,6 +15,9 @@
 #include "electrodem/force/pair_history.hpp"
 #include "electrodem/geometry/contact_geometry.hpp"
 #include "electrodem/state/species.hpp"
+
+#include <type_traits>
+#include <variant>
 
 namespace electrodem {
 
@@ -51,28 +56,116 @@ struct ContactOutput {
   double normalRepulsion = 0.0;
 };
 
-template <class Normal, class Friction>
-ContactOutput contactForce(const Normal& normal, const Friction& friction,
-                           const DissipationLaw& dissipation, const BondLaw& bond,
-                           const ContactGeometry& g, const PairParams& p,
-                           const ContactHistory* history, const ContactInput& in,
-                           const RollingLaw& rolling = NoRolling{}) {
+/// Whether a law reads the contact area A_ij (A.1) / the effective radius R*: its own
+/// kReadsArea / kReadsEffectiveRadius, true for a law that declares nothing (it then gets
+/// every input, as before the flags).
+template <class Law>
+constexpr bool readsArea() {
+  if constexpr (requires { Law::kReadsArea; })
+    return Law::kReadsArea;
+  else
+    return true;
+}
+template <class Law>
+constexpr bool readsEffectiveRadius() {
+  if constexpr (requires { Law::kReadsEffectiveRadius; })
+    return Law::kReadsEffectiveRadius;
+  else
+    return true;
+}
+
+/// The contact laws of one run as one type: the normal and friction laws, the dissipation
+/// mode, the rolling law and whether bonds may act (Bonds false: the kernel reads no bond
+/// flag, so it must be false only when no history entry is bonded). What the kernel computes
+/// follows from what these laws read (the flags below, from each law's own header).
+template <class NormalT, class FrictionT, DissipationMode Mode, class RollingT, bool Bonds>
+struct ContactLaws {
+  using Normal = NormalT;
+  using Friction = FrictionT;
+  using Rolling = RollingT;
+  static constexpr DissipationMode kDissipation = Mode;
+  static constexpr bool kBonds = Bonds;
+  static constexpr bool kRolling = !std::is_same_v<Rolling, NoRolling>;
+  static constexpr bool kLammpsLevers = UsesLammpsLevers<Friction>;
+  static constexpr bool kNormalDamping = NeedsNormalDamping<Friction>;
+  /// The A.1 construction: the area when a law reads it; the contact-plane lever arms unless
+  /// the friction takes LAMMPS' (they enter the contact-point velocity and the moments).
+  static constexpr bool kReadsArea = readsArea<Normal>() || DissipationLaw::readsArea(Mode) ||
+                                     readsArea<Friction>() || (Bonds && BondLaw::kReadsArea);
+  static constexpr bool kReadsLevers = !kLammpsLevers;
+  /// ContactInput::rStar: read by the normal law, the Mindlin contact radius, the rolling law.
+  static constexpr bool kReadsEffectiveRadius =
+      readsEffectiveRadius<Normal>() || kNormalDamping || readsEffectiveRadius<Rolling>();
+  /// ContactInput::mEff: read by the Tsuji damping only.
+  static constexpr bool kReadsEffectiveMass = DissipationLaw::readsEffectiveMass(Mode);
+
+  Normal normal;
+  Friction friction;
+  Rolling rolling;
+  BondLaw bond;
+
+  /// The pair geometry with the parts these laws read (pairGeometryOf).
+  static ContactGeometry pairGeometry(const Vec3& ri, double Ri, const Vec3& rj, double Rj) {
+    return pairGeometryOf<kReadsArea, kReadsLevers>(ri, Ri, rj, Rj);
+  }
+};
+
+/// Calls f(ContactLaws<...>{...}) for the laws given, with rolling the given law type (a
+/// contact evaluated for its spring alone passes NoRolling{}) and bonds a bool, or a
+/// std::bool_constant when known at compile time (then only that kernel is compiled).
+template <class Rolling, class Bonds, class F>
+void visitContactLawsWith(const NormalLaw& normal, const FrictionLaw& friction,
+                          DissipationMode mode, const Rolling& rolling, const BondLaw& bond,
+                          Bonds bonds, F&& f) {
+  std::visit(
+      [&]<class N, class Fr>(const N& nl, const Fr& fl) {
+        visitDissipationMode(mode, [&](auto m) {
+          constexpr DissipationMode M = decltype(m)::value;
+          if constexpr (std::is_same_v<Bonds, bool>) {
+            if (bonds)
+              f(ContactLaws<N, Fr, M, Rolling, true>{nl, fl, rolling, bond});
+            else
+              f(ContactLaws<N, Fr, M, Rolling, false>{nl, fl, rolling, bond});
+          } else {
+            f(ContactLaws<N, Fr, M, Rolling, Bonds::value>{nl, fl, rolling, bond});
+          }
+        });
+      },
+      normal, friction);
+}
+
+/// Calls f(ContactLaws<...>{...}) once, for the laws given: the one runtime dispatch of a
+/// force evaluation. bonds: whether a contact may be bonded (PairHistory::mayHoldBonds).
+template <class F>
+void visitContactLaws(const NormalLaw& normal, const FrictionLaw& friction, DissipationMode mode,
+                      const RollingLaw& rolling, const BondLaw& bond, bool bonds, F&& f) {
+  std::visit(
+      [&](const auto& rl) { visitContactLawsWith(normal, friction, mode, rl, bond, bonds, f); },
+      rolling);
+}
+
+/// The contact for the laws `laws`: g may leave out what they do not read (their
+/// pairGeometry), `in` likewise (ContactInput's rStar, mEff).
+template <class Laws>
+ContactOutput contactForce(const Laws& laws, const ContactGeometry& g, const PairParams& p,
+                           const ContactHistory* history, const ContactInput& in) {
+  constexpr DissipationMode kMode = Laws::kDissipation;
   ContactOutput out;
   const Vec3& n = g.n;
   // (2.3): normal repulsion pushes i away from j.
-  const double fn = normal.repulsion({.delta = g.delta,
-                                      .eps = g.eps,
-                                      .area = g.area,
-                                      .kp = in.kp,
-                                      .pp = p.pp,
-                                      .rStar = in.rStar,
-                                      .youngsStar = p.youngsStar});
+  const double fn = laws.normal.repulsion({.delta = g.delta,
+                                           .eps = g.eps,
+                                           .area = g.area,
+                                           .kp = in.kp,
+                                           .pp = p.pp,
+                                           .rStar = in.rStar,
+                                           .youngsStar = p.youngsStar});
   out.normalRepulsion = fn;
   out.force = -fn * n;
 
   // §2: contact-point velocities include spin; dv is j's contact point relative to i's.
   double levI = g.li, levJ = g.lj, torI = g.li, torJ = g.lj;
-  if constexpr (UsesLammpsLevers<Friction>) {
+  if constexpr (Laws::kLammpsLevers) {
     levI = in.ri;
     levJ = in.wall ? 0.0 : in.rj;
     torI = in.wall ? in.ri : in.ri - 0.5 * g.delta;
@@ -85,12 +178,12 @@ ContactOutput contactForce(const Normal& normal, const Friction& friction,
 
   // (2.7) and variants. Only the contact-point form contributes a tangential moment.
   // Tsuji: eta_n from the secant stiffness |F^n| / delta (LAMMPS' knfac).
-  const bool tsuji = dissipation.mode == DissipationMode::Tsuji;
-  const double etaN =
-      tsuji && g.delta > 0.0 ? tsujiDampingCoefficient(p.tsujiAlpha, in.mEff, fn / g.delta) : 0.0;
-  const Vec3 fd = dissipation.force(dv, in.vj - in.vi, n, g.area, p.damping, etaN);
+  double etaN = 0.0;
+  if constexpr (kMode == DissipationMode::Tsuji)
+    etaN = g.delta > 0.0 ? tsujiDampingCoefficient(p.tsujiAlpha, in.mEff, fn / g.delta) : 0.0;
+  const Vec3 fd = DissipationLaw::forceOf<kMode>(dv, in.vj - in.vi, n, g.area, p.damping, etaN);
   Vec3 ftan; // tangential forces acting at the contact point
-  if (dissipation.producesMoment()) {
+  if constexpr (DissipationLaw::producesMoment(kMode)) {
     out.force += dot(fd, n) * n;
     ftan = tangential(fd, n);
   } else {
@@ -109,21 +202,23 @@ ContactOutput contactForce(const Normal& normal, const Friction& friction,
                     .kt = p.kt,
                     .spring = history ? history->spring : Vec3{},
                     .at = in.at};
-  if constexpr (NeedsNormalDamping<Friction>) {
+  if constexpr (Laws::kNormalDamping) {
     // LAMMPS: Fncrit = |Fne + Fdamp|, damp_tangential = x_gamma * eta_n, a = sqrt(R* delta).
-    fin.etaN = dissipation.normalCoefficient(g.area, p.damping, etaN);
+    fin.etaN = DissipationLaw::normalCoefficientOf<kMode>(g.area, p.damping, etaN);
     fin.fnTotal = fn - dot(fd, n);
     fin.contactRadius = std::sqrt(in.rStar * g.delta);
     fin.shearStar = p.shearStar;
   }
-  const FrictionOutput ff = friction.force(fin);
+  const FrictionOutput ff = laws.friction.force(fin);
   ftan += ff.force;
   out.spring = ff.spring;
 
   // (2.12)-(2.13): bond forces while bonded; friction keeps acting (§12.6).
-  if (history && history->bonded) {
-    out.force += bond.adhesion(g.eps, g.area, p.knb, p.pb) * n;
-    ftan += bond.tangential(dvt, g.area, in.dt, p.ktb);
+  if constexpr (Laws::kBonds) {
+    if (history && history->bonded) {
+      out.force += laws.bond.adhesion(g.eps, g.area, p.knb, p.pb) * n;
+      ftan += laws.bond.tangential(dvt, g.area, in.dt, p.ktb);
+    }
   }
 
   out.force += ftan;
@@ -132,16 +227,38 @@ ContactOutput contactForce(const Normal& normal, const Friction& friction,
   out.momentJ = cross(torJ * n, ftan);
 
   // Rolling resistance (rolling.hpp), from |F^n| as the friction limit (§12.5): M_r on i,
-  // -M_r on the partner. Off, the cost is this test of the variant's index.
-  if (!std::holds_alternative<NoRolling>(rolling)) {
+  // -M_r on the partner. Off (NoRolling), nothing is compiled.
+  if constexpr (Laws::kRolling) {
     const RollingInput rin{
         .n = n, .wi = in.wi, .wj = in.wj, .fn = fn, .rEff = in.rStar, .muR = p.muR};
     Vec3 mr;
-    if (std::visit([&](const auto& law) { return law.moment(rin, mr); }, rolling)) {
+    if (laws.rolling.moment(rin, mr)) {
       out.momentI += mr;
       out.momentJ -= mr;
     }
   }
+  return out;
+}
+
+/// The contact for laws given at runtime (tests, benchmarks, one-off evaluations): dispatches
+/// to the kernel above, with bonds on (history->bonded decides) and g, in complete.
+template <class Normal, class Friction>
+ContactOutput contactForce(const Normal& normal, const Friction& friction,
+                           const DissipationLaw& dissipation, const BondLaw& bond,
+                           const ContactGeometry& g, const PairParams& p,
+                           const ContactHistory* history, const ContactInput& in,
+                           const RollingLaw& rolling = NoRolling{}) {
+  ContactOutput out;
+  std::visit(
+      [&]<class Rolling>(const Rolling& rl) {
+        visitDissipationMode(dissipation.mode, [&](auto m) {
+          out = contactForce(
+              ContactLaws<Normal, Friction, decltype(m)::value, Rolling, true>{normal, friction, rl,
+                                                                               bond},
+              g, p, history, in);
+        });
+      },
+      rolling);
   return out;
 }
 

@@ -74,41 +74,45 @@ public:
   std::size_t preparedCount() const { return prepared_; }
 
 private:
-  /// Kinematics and stiffness of the pair (a, b), seen from a, and of particle i on wall w.
+  /// Kinematics and stiffness of the pair (a, b), seen from a, with what Laws read (its
+  /// rStar and mEff: ContactLaws), and of particle i on wall w.
+  template <class Laws>
   ContactInput pairInput(const ParticleStore& s, std::size_t a, std::size_t b, double dt,
                          EvalPoint at) const;
   ContactInput wallInput(const ParticleStore& s, std::size_t i, std::size_t w, double dt,
                          EvalPoint at) const;
+  /// Calls f(laws) with the model's contact laws as one ContactLaws type (visitContactLaws),
+  /// bonds on when the history may hold a bond: the one dispatch of an evaluation.
+  template <class F>
+  void withContactLaws(const PairHistory& h, F&& f) const;
   /// The body forces on i (gravity, Lorentz, drag), the start of every particle's sum.
   Vec3 bodyForce(std::size_t i, const ParticleStore& s) const;
   /// The contact of the pair (a, b), a < b, b seen at rb (its position, or its periodic
   /// image), with its history (null: none); false when the two do not touch. Both evaluations call
   /// this, so their pair results are the same bits.
-  template <class Normal, class Friction>
-  bool pairContact(const Normal& normal, const Friction& friction, const ParticleStore& s,
-                   std::size_t a, std::size_t b, const Vec3& rb, const ContactHistory* hist,
-                   double dt, EvalPoint at, ContactOutput& c) const;
-  template <class Normal, class Friction>
-  void addWalls(std::size_t i, const Normal& normal, const Friction& friction,
-                const ParticleStore& s, const PairHistory& h, double dt, EvalPoint at,
-                ParticleForce& out) const;
-  template <class Normal, class Friction>
-  void forcesOnAllWith(const Normal& normal, const Friction& friction, const ParticleStore& s,
-                       const Interactions& lists, const PairHistory& h, double dt, EvalPoint at,
-                       const HistorySlots* slots, std::vector<Vec3>& force,
-                       std::vector<Vec3>& moment);
+  template <class Laws>
+  bool pairContact(const Laws& laws, const ParticleStore& s, std::size_t a, std::size_t b,
+                   const Vec3& rb, const ContactHistory* hist, double dt, EvalPoint at,
+                   ContactOutput& c) const;
+  template <class Laws>
+  void addWalls(std::size_t i, const Laws& laws, const ParticleStore& s, const PairHistory& h,
+                double dt, EvalPoint at, ParticleForce& out) const;
+  template <class Laws>
+  void forcesOnAllWith(const Laws& laws, const ParticleStore& s, const Interactions& lists,
+                       const PairHistory& h, double dt, EvalPoint at, const HistorySlots* slots,
+                       std::vector<Vec3>& force, std::vector<Vec3>& moment);
   /// Half near field, first phase: the force on i from each partner j > i of i's list, at
   /// the entry (the force on j is its negation).
   void nearFieldHalfPairs(std::size_t i, std::span<const Vec3> pos, const NeighborList& list);
-  template <class Normal, class Friction>
-  void addContacts(std::size_t i, const Normal& normal, const Friction& friction,
-                   const ParticleStore& s, const Interactions& lists, const PairHistory& h,
-                   const HistorySlots* slots, double dt, EvalPoint at, ParticleForce& out) const;
+  template <class Laws>
+  void addContacts(std::size_t i, const Laws& laws, const ParticleStore& s,
+                   const Interactions& lists, const PairHistory& h, const HistorySlots* slots,
+                   double dt, EvalPoint at, ParticleForce& out) const;
   void addNearField(std::size_t i, std::span<const Vec3> pos, const Interactions& lists,
                     ParticleForce& out) const;
-  template <class Normal, class Friction>
-  void commitWith(const Normal& normal, const Friction& friction, const ParticleStore& s,
-                  const Interactions& lists, PairHistory& history, double dt, bool afterForces,
+  template <class Laws>
+  void commitWith(const Laws& laws, const ParticleStore& s, const Interactions& lists,
+                  PairHistory& history, double dt, bool afterForces,
                   const HistorySlots* slots) const;
 
   /// A contact's new history entry, computed in parallel by commitWith, then stored.

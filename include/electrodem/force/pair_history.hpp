@@ -46,9 +46,13 @@ public:
   }
   ContactHistory& pair(std::size_t i, std::size_t j) {
     unlogged();
+    mayHoldBonds_ = true; // the caller may bond it
     return pairs_[pairKey(i, j)];
   }
-  ContactHistory& wall(std::size_t i, std::size_t w) { return walls_[wallKey(i, w)]; }
+  ContactHistory& wall(std::size_t i, std::size_t w) {
+    mayHoldBonds_ = true;
+    return walls_[wallKey(i, w)];
+  }
   void erasePair(std::size_t i, std::size_t j) {
     unlogged();
     pairs_.erase(pairKey(i, j));
@@ -64,18 +68,30 @@ public:
   std::size_t pairCount() const { return pairs_.size(); }
   std::size_t wallCount() const { return walls_.size(); }
   std::size_t bondCount() const;
+  /// False only when no entry is bonded: the force evaluation then runs the contact kernel
+  /// compiled without bonds (ContactLaws). Set by every access that may bond an entry (a
+  /// bonded store(), the mutable pair(), wall(), pairs(), walls()); cleared by clear() and
+  /// recheckBonds().
+  bool mayHoldBonds() const { return mayHoldBonds_; }
+  /// Sets mayHoldBonds() from the entries (bondCount() > 0), e.g. after filling the maps.
+  void recheckBonds() { mayHoldBonds_ = bondCount() > 0; }
   void clear() {
     unlogged();
     pairs_.clear();
     walls_.clear();
+    mayHoldBonds_ = false;
   }
 
   using Map = std::unordered_map<std::uint64_t, ContactHistory>;
   Map& pairs() {
     unlogged();
+    mayHoldBonds_ = true;
     return pairs_;
   }
-  Map& walls() { return walls_; }
+  Map& walls() {
+    mayHoldBonds_ = true;
+    return walls_;
+  }
   const Map& pairs() const { return pairs_; }
   const Map& walls() const { return walls_; }
   /// Removes the pair (wall: false) or wall (true) entries for which pred(key, entry) holds;
@@ -101,6 +117,7 @@ public:
   /// Sets the entry of key, in place when it exists (version() unchanged: pointers taken
   /// before stay valid and see the new value), else inserted.
   void store(bool wall, std::uint64_t key, const ContactHistory& entry) {
+    mayHoldBonds_ = mayHoldBonds_ || entry.bonded;
     Map& m = wall ? walls_ : pairs_;
     if (auto it = m.find(key); it != m.end()) {
       it->second = entry;
@@ -146,6 +163,7 @@ private:
   }
 
   Map pairs_, walls_;
+  bool mayHoldBonds_ = false;
   std::uint64_t version_ = 0;
   std::uint64_t logBase_ = 0;
   std::vector<std::uint64_t> log_, erased_;

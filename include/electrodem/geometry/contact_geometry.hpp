@@ -26,8 +26,11 @@ inline constexpr double kCoincidentFraction = 1e-12;
 
 /// Pair geometry for spheres i (ri, Ri) and j (rj, Rj). Robust for d -> 0 and for one sphere
 /// inside the other: the area is clamped to [0, pi R_small^2] and held at pi R_small^2 once
-/// the contact plane reaches the smaller sphere's centre (§12.11).
-inline ContactGeometry pairGeometry(const Vec3& ri, double Ri, const Vec3& rj, double Rj) {
+/// the contact plane reaches the smaller sphere's centre (§12.11). Area and Levers say which
+/// parts of the A.1 construction to compute: one left out stays 0 (a caller whose laws read
+/// neither skips its division and clamps); the others are the same bits either way.
+template <bool Area, bool Levers>
+ContactGeometry pairGeometryOf(const Vec3& ri, double Ri, const Vec3& rj, double Rj) {
   ContactGeometry g;
   const Vec3 dr = rj - ri;
   g.d = norm(dr);
@@ -43,27 +46,36 @@ inline ContactGeometry pairGeometry(const Vec3& ri, double Ri, const Vec3& rj, d
   g.n = dr / g.d;
   if (g.delta <= 0.0) return g;
   g.touching = true;
-  // (A.1): L_i = (d + (R_i^2 - R_j^2)/d)/2, L_j = d - L_i, a^2 = R_i^2 - L_i^2.
-  double li = 0.5 * (g.d + (Ri * Ri - Rj * Rj) / g.d);
-  double lj = g.d - li;
-  const double rSmall = std::min(Ri, Rj);
-  const double aMax2 = rSmall * rSmall;
-  double a2;
-  if (li <= 0.0) { // the plane has passed i's centre: i is the smaller one
-    a2 = aMax2;
-    li = 0.0;
-    lj = g.d;
-  } else if (lj <= 0.0) { // the plane has passed j's centre
-    a2 = aMax2;
-    lj = 0.0;
-    li = g.d;
-  } else {
-    a2 = std::clamp(Ri * Ri - li * li, 0.0, aMax2);
+  if constexpr (Area || Levers) {
+    // (A.1): L_i = (d + (R_i^2 - R_j^2)/d)/2, L_j = d - L_i, a^2 = R_i^2 - L_i^2.
+    double li = 0.5 * (g.d + (Ri * Ri - Rj * Rj) / g.d);
+    double lj = g.d - li;
+    const double rSmall = std::min(Ri, Rj);
+    const double aMax2 = rSmall * rSmall;
+    double a2;
+    if (li <= 0.0) { // the plane has passed i's centre: i is the smaller one
+      a2 = aMax2;
+      li = 0.0;
+      lj = g.d;
+    } else if (lj <= 0.0) { // the plane has passed j's centre
+      a2 = aMax2;
+      lj = 0.0;
+      li = g.d;
+    } else {
+      a2 = Area ? std::clamp(Ri * Ri - li * li, 0.0, aMax2) : 0.0;
+    }
+    if constexpr (Area) g.area = std::numbers::pi * a2;
+    if constexpr (Levers) {
+      g.li = li;
+      g.lj = lj;
+    }
   }
-  g.area = std::numbers::pi * a2;
-  g.li = li;
-  g.lj = lj;
   return g;
+}
+
+/// The whole pair geometry: area and lever arms.
+inline ContactGeometry pairGeometry(const Vec3& ri, double Ri, const Vec3& rj, double Rj) {
+  return pairGeometryOf<true, true>(ri, Ri, rj, Rj);
 }
 
 /// An infinite plane: a point on it and the unit normal pointing into the domain (MODEL.md §7).

@@ -8,6 +8,7 @@ namespace electrodem {
 /// Bond activation and bond forces. A bond is made on an accepted state with eps > epsCrit
 /// and persists while the pair stays in contact (delta > 0); it breaks when they separate.
 struct BondLaw {
+  static constexpr bool kReadsArea = true; ///< both forces scale with A (ContactLaws)
   bool enabled = true;
   double epsCrit = 0.1; ///< critical strain (not legible in the scan; MODEL.md §4 default)
 

@@ -3,6 +3,10 @@
 #include "electrodem/core/vec3.hpp"
 
 #include <cmath>
+#include <cstddef>
+#include <iterator>
+#include <type_traits>
+#include <utility>
 
 namespace electrodem {
 
@@ -30,49 +34,83 @@ inline double tsujiDampingCoefficient(double alpha, double mEff, double secantSt
   return alpha * std::sqrt(mEff * secantStiffness);
 }
 
+/// Every mode, in the enum's order: the contact kernel is compiled for each
+/// (visitDissipationMode); a mode added to the enum is added here too.
+inline constexpr DissipationMode kDissipationModes[] = {
+    DissipationMode::ContactPoint,  DissipationMode::Centre, DissipationMode::Normal,
+    DissipationMode::LinearDashpot, DissipationMode::None,   DissipationMode::Tsuji};
+
+/// Calls f(std::integral_constant<DissipationMode, mode>{}): the mode as a compile-time
+/// constant, for each of kDissipationModes.
+template <class F>
+void visitDissipationMode(DissipationMode mode, F&& f) {
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    const bool found =
+        ((mode == kDissipationModes[I]
+              ? (f(std::integral_constant<DissipationMode, kDissipationModes[I]>{}), true)
+              : false) ||
+         ...);
+    (void)found;
+  }
+  (std::make_index_sequence<std::size(kDissipationModes)>{});
+}
+
 /// The dissipative force on i. dvContact: contact-point relative velocity (j minus i);
-/// dvCentre: centre relative velocity; n: unit normal i -> j; c: coefficient.
+/// dvCentre: centre relative velocity; n: unit normal i -> j; c: coefficient. Each mode's
+/// formula is written once, in forceOf / normalCoefficientOf; the runtime members dispatch
+/// to them, the contact kernel calls them with the mode as a compile-time constant.
 struct DissipationLaw {
   DissipationMode mode = DissipationMode::ContactPoint;
 
+  /// What a mode reads: the contact area A_ij (A.1), the effective mass (Tsuji's eta_n).
+  static constexpr bool readsArea(DissipationMode m) {
+    return m == DissipationMode::ContactPoint || m == DissipationMode::Centre ||
+           m == DissipationMode::Normal;
+  }
+  static constexpr bool readsEffectiveMass(DissipationMode m) {
+    return m == DissipationMode::Tsuji;
+  }
+  /// Only the contact-point form acts at the contact point; the others act at the centres.
+  static constexpr bool producesMoment(DissipationMode m) {
+    return m == DissipationMode::ContactPoint;
+  }
+
   /// etaN: the Tsuji coefficient tsujiDampingCoefficient(), read only by the Tsuji mode.
-  Vec3 force(const Vec3& dvContact, const Vec3& dvCentre, const Vec3& n, double area, double c,
-             double etaN = 0.0) const {
-    switch (mode) {
-    case DissipationMode::ContactPoint:
-      return c * area * dvContact;
-    case DissipationMode::Centre:
-      return c * area * dvCentre;
-    case DissipationMode::Normal:
-      return (c * area * dot(dvContact, n)) * n;
-    case DissipationMode::LinearDashpot:
-      return (c * dot(dvContact, n)) * n;
-    case DissipationMode::Tsuji:
-      return (etaN * dot(dvContact, n)) * n;
-    case DissipationMode::None:
-      break;
-    }
+  template <DissipationMode M>
+  static Vec3 forceOf(const Vec3& dvContact, const Vec3& dvCentre, const Vec3& n, double area,
+                      double c, double etaN) {
+    if constexpr (M == DissipationMode::ContactPoint) return c * area * dvContact;
+    if constexpr (M == DissipationMode::Centre) return c * area * dvCentre;
+    if constexpr (M == DissipationMode::Normal) return (c * area * dot(dvContact, n)) * n;
+    if constexpr (M == DissipationMode::LinearDashpot) return (c * dot(dvContact, n)) * n;
+    if constexpr (M == DissipationMode::Tsuji) return (etaN * dot(dvContact, n)) * n;
     return {};
   }
   /// The normal damping coefficient eta_n with F^d.n = eta_n (dv.n) (0 without damping); the
   /// Mindlin friction scales its tangential damping from it, as LAMMPS does.
-  double normalCoefficient(double area, double c, double etaN) const {
-    switch (mode) {
-    case DissipationMode::ContactPoint:
-    case DissipationMode::Centre:
-    case DissipationMode::Normal:
-      return c * area;
-    case DissipationMode::LinearDashpot:
-      return c;
-    case DissipationMode::Tsuji:
-      return etaN;
-    case DissipationMode::None:
-      break;
-    }
+  template <DissipationMode M>
+  static double normalCoefficientOf(double area, double c, double etaN) {
+    if constexpr (readsArea(M)) return c * area;
+    if constexpr (M == DissipationMode::LinearDashpot) return c;
+    if constexpr (M == DissipationMode::Tsuji) return etaN;
     return 0.0;
   }
-  /// Only the contact-point form acts at the contact point; the others act at the centres.
-  bool producesMoment() const { return mode == DissipationMode::ContactPoint; }
+
+  Vec3 force(const Vec3& dvContact, const Vec3& dvCentre, const Vec3& n, double area, double c,
+             double etaN = 0.0) const {
+    Vec3 f;
+    visitDissipationMode(mode, [&](auto m) {
+      f = forceOf<decltype(m)::value>(dvContact, dvCentre, n, area, c, etaN);
+    });
+    return f;
+  }
+  double normalCoefficient(double area, double c, double etaN) const {
+    double eta = 0.0;
+    visitDissipationMode(
+        mode, [&](auto m) { eta = normalCoefficientOf<decltype(m)::value>(area, c, etaN); });
+    return eta;
+  }
+  bool producesMoment() const { return producesMoment(mode); }
 };
 
 } // namespace electrodem

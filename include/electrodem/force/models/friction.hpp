@@ -13,6 +13,9 @@ namespace electrodem {
 /// Only laws with history (the Cundall-Strack spring) tell the two apart.
 enum class EvalPoint { Start, Trial };
 
+// Besides kNeedsHistory, each law says whether it reads the contact area (kReadsArea), so
+// that the contact kernel skips computing it when no chosen law does (ContactLaws).
+
 /// What a friction law may read about one contact (filled by name: `{.dvt = u, ...}`).
 struct FrictionInput {
   Vec3 dvt;          ///< tangential contact-point relative velocity
@@ -43,6 +46,7 @@ struct FrictionOutput {
 ///   slip   otherwise:                        F = mu_d |F^n| tau,  tau = dv_t / |dv_t|
 struct RegularizedStickSlip {
   static constexpr bool kNeedsHistory = false;
+  static constexpr bool kReadsArea = true;
   FrictionOutput force(const FrictionInput& in) const {
     const double speed = norm(in.dvt);
     if (speed == 0.0) return {};
@@ -58,6 +62,7 @@ struct RegularizedStickSlip {
 /// mu_d |F^n| and xi to F / k_t (the spring slips).
 struct CundallStrack {
   static constexpr bool kNeedsHistory = true;
+  static constexpr bool kReadsArea = false;
   FrictionOutput force(const FrictionInput& in) const {
     Vec3 xi = in.spring;
     const double len = norm(xi);
@@ -88,6 +93,7 @@ struct CundallStrack {
 /// radii, moment lever R - delta/2, R at walls) in place of the contact-plane ones (A.1).
 struct MindlinFriction {
   static constexpr bool kNeedsHistory = true;
+  static constexpr bool kReadsArea = false;
   static constexpr bool kNeedsNormalDamping = true;
   /// LAMMPS' lever arms: see UsesLammpsLevers (contact_kernel.hpp).
   static constexpr bool kLammpsLevers = true;
@@ -122,6 +128,7 @@ struct MindlinFriction {
 /// Frictionless contacts.
 struct NoFriction {
   static constexpr bool kNeedsHistory = false;
+  static constexpr bool kReadsArea = false;
   FrictionOutput force(const FrictionInput&) const { return {}; }
 };
 

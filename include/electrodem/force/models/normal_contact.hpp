@@ -19,8 +19,13 @@ struct NormalInput {
   double youngsStar = 0.0; ///< effective modulus E*
 };
 
+// Each law says which of the inputs that cost a computation it reads (the contact area,
+// the effective radius), so that the contact kernel computes only those (ContactLaws).
+
 /// The paper's law (2.3): |F^n| = K_p eps^p_p A.
 struct ZohdiPowerLaw {
+  static constexpr bool kReadsArea = true;
+  static constexpr bool kReadsEffectiveRadius = false;
   double repulsion(const NormalInput& in) const {
     return in.kp * powExponent(in.eps, in.pp) * in.area;
   }
@@ -29,6 +34,8 @@ struct ZohdiPowerLaw {
 /// Hertz: |F^n| = (4/3) E* sqrt(R*) delta^(3/2), for comparison with other DEM codes.
 /// Its stiffness is E* from the species' Young's moduli and Poisson ratios; K_p is not used.
 struct HertzLaw {
+  static constexpr bool kReadsArea = false;
+  static constexpr bool kReadsEffectiveRadius = true;
   double repulsion(const NormalInput& in) const {
     return (4.0 / 3.0) * in.youngsStar * std::sqrt(in.rStar) * in.delta * std::sqrt(in.delta);
   }
@@ -37,6 +44,8 @@ struct HertzLaw {
 /// Linear spring (Hooke): |F^n| = K_p,ij delta, with K_p,ij read as a spring constant [N/m].
 /// Pair it with the "linear_dashpot" dissipation to obtain the classic spring-dashpot model.
 struct HookeLaw {
+  static constexpr bool kReadsArea = false;
+  static constexpr bool kReadsEffectiveRadius = false;
   double repulsion(const NormalInput& in) const { return in.kp * in.delta; }
 };
 

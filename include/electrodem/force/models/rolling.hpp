@@ -22,6 +22,7 @@ struct RollingInput {
 /// No rolling resistance (the default): the kernel adds nothing, so results are those of a
 /// model without the law, bit for bit.
 struct NoRolling {
+  static constexpr bool kReadsEffectiveRadius = false;
   bool moment(const RollingInput&, Vec3&) const { return false; }
 };
 
@@ -41,6 +42,7 @@ struct NoRolling {
 /// w_reg = 0.1 rad/s, phi = 0.5, dt = 2.5e-4 s, mu_r = 0.1 and R = 0.05 m, rho < 1 for
 /// |F^n| < 16 m g. Velocity Verlet needs dt eta_r / I < 2 (half that bound on w_reg).
 struct ConstantDirectionalTorque {
+  static constexpr bool kReadsEffectiveRadius = true; ///< rEff (ContactLaws)
   double omegaReg = 0.1; ///< w_reg [rad/s]: below it the torque is proportional to w_r
   /// The moment on i into m; false (m untouched) when there is none (mu_r |F^n| = 0 or w_r = 0).
   bool moment(const RollingInput& in, Vec3& m) const {
