@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include <random>
+#include <type_traits>
 #include <vector>
 
 using namespace electrodem;
@@ -39,20 +40,23 @@ std::vector<PairSample> samples() {
   return out;
 }
 
-template <class Normal, class Friction>
-void BM_ContactLaw(benchmark::State& state, Normal normal, Friction friction) {
+/// The kernel as a force evaluation runs it: compiled for the laws (ContactLaws, with bonds),
+/// the pair geometry with what they read.
+template <class Normal, class Friction, DissipationMode Mode>
+void BM_ContactLaw(benchmark::State& state, Normal normal, Friction friction,
+                   std::integral_constant<DissipationMode, Mode>) {
+  using Laws = ContactLaws<Normal, Friction, Mode, NoRolling, true>;
+  const Laws laws{normal, friction, NoRolling{}, BondLaw{}};
   const auto pairs = samples();
   SpeciesTable sp;
   sp.add(Species{});
   const PairParams& pp = sp.pair(0, 0);
-  DissipationLaw dissipation;
-  BondLaw bond;
   ContactHistory bonded;
   bonded.bonded = true;
   std::size_t k = 0;
   for (auto _ : state) {
     const PairSample& p = pairs[k++ & 1023];
-    const ContactGeometry g = pairGeometry(p.ri, 0.05, p.rj, 0.05);
+    const ContactGeometry g = Laws::pairGeometry(p.ri, 0.05, p.rj, 0.05);
     const ContactInput in{.vi = p.vi,
                           .wi = p.wi,
                           .vj = p.vj,
@@ -60,16 +64,23 @@ void BM_ContactLaw(benchmark::State& state, Normal normal, Friction friction) {
                           .kp = 1e7,
                           .rStar = 0.025,
                           .dt = 1e-4,
-                          .at = EvalPoint::Trial};
-    const ContactOutput c =
-        contactForce(normal, friction, dissipation, bond, g, pp, (k & 1) ? &bonded : nullptr, in);
+                          .at = EvalPoint::Trial,
+                          .mEff = 1.0,
+                          .ri = 0.05,
+                          .rj = 0.05};
+    const ContactOutput c = contactForce(laws, g, pp, (k & 1) ? &bonded : nullptr, in);
     benchmark::DoNotOptimize(c);
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK_CAPTURE(BM_ContactLaw, zohdi_stick_slip, ZohdiPowerLaw{}, RegularizedStickSlip{});
-BENCHMARK_CAPTURE(BM_ContactLaw, hertz_cundall_strack, HertzLaw{}, CundallStrack{});
-BENCHMARK_CAPTURE(BM_ContactLaw, hooke_frictionless, HookeLaw{}, NoFriction{});
+constexpr std::integral_constant<DissipationMode, DissipationMode::ContactPoint> kContactPoint;
+BENCHMARK_CAPTURE(BM_ContactLaw, zohdi_stick_slip, ZohdiPowerLaw{}, RegularizedStickSlip{},
+                  kContactPoint);
+BENCHMARK_CAPTURE(BM_ContactLaw, hertz_cundall_strack, HertzLaw{}, CundallStrack{}, kContactPoint);
+BENCHMARK_CAPTURE(BM_ContactLaw, hooke_frictionless, HookeLaw{}, NoFriction{}, kContactPoint);
+// The settled bed's laws (BM_DenseBedStep, the LAMMPS workload).
+BENCHMARK_CAPTURE(BM_ContactLaw, hertz_tsuji_mindlin, HertzLaw{}, MindlinFriction{},
+                  std::integral_constant<DissipationMode, DissipationMode::Tsuji>{});
 
 void BM_NearFieldLaw(benchmark::State& state) {
   const auto pairs = samples();

@@ -45,8 +45,8 @@ void ForceField::prepare(const ParticleStore& s) {
 }
 
 template <class Laws>
-ContactInput ForceField::pairInput(const ParticleStore& s, std::size_t a, std::size_t b, double dt,
-                                   EvalPoint at) const {
+inline ContactInput ForceField::pairInput(const ParticleStore& s, std::size_t a, std::size_t b,
+                                          double dt, EvalPoint at) const {
   const double ra = s.radius(a), rb = s.radius(b);
   ContactInput in{.vi = s.velocity(a),
                   .wi = s.angularVelocity(a),
@@ -89,9 +89,9 @@ void ForceField::withContactLaws(const PairHistory& h, F&& f) const {
 }
 
 template <class Laws>
-bool ForceField::pairContact(const Laws& laws, const ParticleStore& s, std::size_t a, std::size_t b,
-                             const Vec3& rb, const ContactHistory* hist, double dt, EvalPoint at,
-                             ContactOutput& c) const {
+inline bool ForceField::pairContact(const Laws& laws, const ParticleStore& s, std::size_t a,
+                                    std::size_t b, const Vec3& rb, const ContactHistory* hist,
+                                    double dt, EvalPoint at, ContactOutput& c) const {
   // Most list entries are within the skin only: reject them before pairGeometry's square
   // root and division. The margin keeps the decision pairGeometry's (d > R_a + R_b exactly
   // once d^2 exceeds (R_a + R_b)^2 by more than a few roundings).

@@ -145,9 +145,11 @@ void visitContactLaws(const NormalLaw& normal, const FrictionLaw& friction, Diss
 }
 
 /// The contact for the laws `laws`: g may leave out what they do not read (their
-/// pairGeometry), `in` likewise (ContactInput's rStar, mEff).
+/// pairGeometry), `in` likewise (ContactInput's rStar, mEff). Flattened: the laws' functions
+/// are inlined into one body however large the unit (one with a kernel for every combination
+/// outgrows GCC's inline-unit-growth, which left the friction law a call).
 template <class Laws>
-ContactOutput contactForce(const Laws& laws, const ContactGeometry& g, const PairParams& p,
+[[gnu::flatten]] ContactOutput contactForce(const Laws& laws, const ContactGeometry& g, const PairParams& p,
                            const ContactHistory* history, const ContactInput& in) {
   constexpr DissipationMode kMode = Laws::kDissipation;
   ContactOutput out;

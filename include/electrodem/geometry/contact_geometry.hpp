@@ -30,7 +30,7 @@ inline constexpr double kCoincidentFraction = 1e-12;
 /// parts of the A.1 construction to compute: one left out stays 0 (a caller whose laws read
 /// neither skips its division and clamps); the others are the same bits either way.
 template <bool Area, bool Levers>
-ContactGeometry pairGeometryOf(const Vec3& ri, double Ri, const Vec3& rj, double Rj) {
+inline ContactGeometry pairGeometryOf(const Vec3& ri, double Ri, const Vec3& rj, double Rj) {
   ContactGeometry g;
   const Vec3 dr = rj - ri;
   g.d = norm(dr);
