@@ -170,39 +170,43 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
   map.height.assign(map.nu * map.nv, 0.0);
   map.covered.assign(map.nu * map.nv, 0);
 
-  struct Chord {
-    std::size_t cell;
-    double lo, hi;
+  auto cellRange = [&](double lo, double hi, double origin, std::size_t cells) {
+    const double a = std::floor((lo - origin) / h - 0.5), b = std::ceil((hi - origin) / h - 0.5);
+    return std::pair{static_cast<std::size_t>(std::max(0.0, a)),
+                     std::min(cells - 1, static_cast<std::size_t>(std::max(0.0, b)))};
   };
-  std::vector<Chord> chords;
   // A cell is covered when its centre lies in a projected disk; its height is the largest
   // height of a deposited sphere's surface over that centre, d_i + sqrt(R_i^2 - rho^2).
+  // Each deposited sphere's rows of the grid are [iv0, iv1]: the strips of kStripRows rows
+  // it reaches list it, so the chords below are held for one strip at a time (all of them at
+  // once were 24 bytes per sphere and covered cell: 0.6 GB for a bed of 256000 spheres).
+  constexpr std::size_t kStripRows = 64;
+  const std::size_t strips = (map.nv + kStripRows - 1) / kStripRows;
+  std::vector<std::uint32_t> stripStart(strips + 1, 0), stripMembers;
+  for (int pass = 0; pass < 2; ++pass) { // count, then fill (a CSR of the strips' spheres)
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!m.deposited[i]) continue;
+      const double pv = dot(s.position(i) - m.planeOrigin, m.planeV), R = s.radius(i);
+      const auto [iv0, iv1] = cellRange(pv - R, pv + R, map.v0, map.nv);
+      for (std::size_t k = iv0 / kStripRows; k <= iv1 / kStripRows; ++k) {
+        if (pass == 0)
+          ++stripStart[k + 1];
+        else
+          stripMembers[stripStart[k]++] = static_cast<std::uint32_t>(i);
+      }
+    }
+    if (pass == 0) {
+      for (std::size_t k = 0; k < strips; ++k) stripStart[k + 1] += stripStart[k];
+      stripMembers.resize(stripStart[strips]);
+    } else {
+      for (std::size_t k = strips; k > 0; --k) stripStart[k] = stripStart[k - 1];
+      stripStart[0] = 0;
+    }
+  }
   for (std::size_t i = 0; i < n; ++i) {
     if (!m.deposited[i]) continue;
     const Vec3 rel = s.position(i) - m.planeOrigin;
-    const double pu = dot(rel, m.planeU), pv = dot(rel, m.planeV), d = dot(rel, m.planeNormal);
-    const double R = s.radius(i);
-    auto cellRange = [&](double lo, double hi, double origin, std::size_t cells) {
-      const double a = std::floor((lo - origin) / h - 0.5), b = std::ceil((hi - origin) / h - 0.5);
-      return std::pair{static_cast<std::size_t>(std::max(0.0, a)),
-                       std::min(cells - 1, static_cast<std::size_t>(std::max(0.0, b)))};
-    };
-    const auto [iu0, iu1] = cellRange(pu - R, pu + R, map.u0, map.nu);
-    const auto [iv0, iv1] = cellRange(pv - R, pv + R, map.v0, map.nv);
-    for (std::size_t iv = iv0; iv <= iv1; ++iv) {
-      const double dv = map.v0 + (static_cast<double>(iv) + 0.5) * h - pv;
-      for (std::size_t iu = iu0; iu <= iu1; ++iu) {
-        const double du = map.u0 + (static_cast<double>(iu) + 0.5) * h - pu;
-        const double rho2 = du * du + dv * dv;
-        if (rho2 > R * R) continue;
-        const std::size_t c = iu + map.nu * iv;
-        const double half = std::sqrt(R * R - rho2);
-        map.covered[c] = 1;
-        map.height[c] = std::max(map.height[c], d + half);
-        // The sphere's chord over the cell centre, above the plane (the solid's column).
-        if (d + half > 0.0) chords.push_back({c, std::max(0.0, d - half), d + half});
-      }
-    }
+    const double d = dot(rel, m.planeNormal), R = s.radius(i);
     // |A_est - A| <= the area within h / sqrt(2) of the disks' boundaries (docs/analysis.md).
     m.footprintAreaBound += 2.0 * std::numbers::sqrt2 * std::numbers::pi * R * h;
     // The spheres' volume above the plane: each sphere less the cap of height delta = R - d
@@ -212,23 +216,57 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
         std::numbers::pi * (4.0 / 3.0 * R * R * R - below * below * (3.0 * R - below) / 3.0);
   }
 
-  // The solid's volume: per covered cell the length of the union of the chords over its
-  // centre, by the same midpoint rule as the envelope (so solid <= envelope cell by cell).
-  std::sort(chords.begin(), chords.end(), [](const Chord& a, const Chord& b) {
-    return a.cell != b.cell ? a.cell < b.cell : a.lo < b.lo;
-  });
+  struct Chord {
+    std::size_t cell;
+    double lo, hi;
+  };
+  std::vector<Chord> chords;
   double solidLength = 0.0;
-  for (std::size_t k = 0; k < chords.size();) {
-    double lo = chords[k].lo, hi = chords[k].hi;
-    const std::size_t cell = chords[k].cell;
-    for (++k; k < chords.size() && chords[k].cell == cell; ++k) {
-      if (chords[k].lo > hi) { // a gap in the column: close the run
-        solidLength += hi - lo;
-        lo = chords[k].lo;
+  for (std::size_t strip = 0; strip < strips; ++strip) {
+    const std::size_t rowLo = strip * kStripRows, rowHi = std::min(map.nv, rowLo + kStripRows);
+    chords.clear();
+    for (std::uint32_t e = stripStart[strip]; e < stripStart[strip + 1]; ++e) {
+      const std::size_t i = stripMembers[e];
+      const Vec3 rel = s.position(i) - m.planeOrigin;
+      const double pu = dot(rel, m.planeU), pv = dot(rel, m.planeV), d = dot(rel, m.planeNormal);
+      const double R = s.radius(i);
+      const auto [iu0, iu1] = cellRange(pu - R, pu + R, map.u0, map.nu);
+      auto [iv0, iv1] = cellRange(pv - R, pv + R, map.v0, map.nv);
+      iv0 = std::max(iv0, rowLo);
+      iv1 = std::min(iv1, rowHi - 1);
+      for (std::size_t iv = iv0; iv <= iv1; ++iv) {
+        const double dv = map.v0 + (static_cast<double>(iv) + 0.5) * h - pv;
+        for (std::size_t iu = iu0; iu <= iu1; ++iu) {
+          const double du = map.u0 + (static_cast<double>(iu) + 0.5) * h - pu;
+          const double rho2 = du * du + dv * dv;
+          if (rho2 > R * R) continue;
+          const std::size_t c = iu + map.nu * iv;
+          const double half = std::sqrt(R * R - rho2);
+          map.covered[c] = 1;
+          map.height[c] = std::max(map.height[c], d + half);
+          // The sphere's chord over the cell centre, above the plane (the solid's column).
+          if (d + half > 0.0) chords.push_back({c, std::max(0.0, d - half), d + half});
+        }
       }
-      hi = std::max(hi, chords[k].hi);
     }
-    solidLength += hi - lo;
+    // The solid's volume: per covered cell the length of the union of the chords over its
+    // centre, by the same midpoint rule as the envelope (so solid <= envelope cell by cell);
+    // strip by strip, the cells are summed in the order of a single pass.
+    std::sort(chords.begin(), chords.end(), [](const Chord& a, const Chord& b) {
+      return a.cell != b.cell ? a.cell < b.cell : a.lo < b.lo;
+    });
+    for (std::size_t k = 0; k < chords.size();) {
+      double lo = chords[k].lo, hi = chords[k].hi;
+      const std::size_t cell = chords[k].cell;
+      for (++k; k < chords.size() && chords[k].cell == cell; ++k) {
+        if (chords[k].lo > hi) { // a gap in the column: close the run
+          solidLength += hi - lo;
+          lo = chords[k].lo;
+        }
+        hi = std::max(hi, chords[k].hi);
+      }
+      solidLength += hi - lo;
+    }
   }
   m.solidVolume = solidLength * h * h;
 
