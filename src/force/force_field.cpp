@@ -5,6 +5,7 @@
 #include "electrodem/core/parallel_exceptions.hpp"
 #include "electrodem/force/contact_kernel.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -431,9 +432,23 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
   const NeighborList& nl = lists.nearField();
   // The per-entry buffers and mirrors change size only with a list build.
   if (halfContacts) {
-    contactPairs_.resize(cl.entryCount());
-    contactTouching_.resize(cl.entryCount());
-    if (!contactMirror_.current(cl, n)) contactMirror_.build(cl, n);
+    if (!contactMirror_.current(cl, n)) {
+      contactMirror_.build(cl, n);
+      // The pair results are kept for the upper entries only (partner above the row's
+      // particle: half the list). A row is sorted, its lower entries first, so upper entry e
+      // of row i is pair result e - lowerThrough[i], the lower entries of rows 0 ... i.
+      contactLowerThrough_.resize(n);
+      std::uint32_t lower = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto row = cl.neighbors(i);
+        lower += static_cast<std::uint32_t>(
+            std::lower_bound(row.begin(), row.end(), static_cast<std::uint32_t>(i)) - row.begin());
+        contactLowerThrough_[i] = lower;
+      }
+      const std::size_t half = cl.entryBegin(n) - (n > 0 ? lower : 0);
+      contactPairs_.resize(half);
+      contactTouching_.resize(half);
+    }
   }
   if (halfNear) {
     nearPairs_.resize(nl.entryCount());
@@ -456,8 +471,10 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
         const auto neighbors = cl.neighbors(i);
         const std::span<const ContactHistory* const> cached =
             slots && useHistory ? slots->of(cl, i) : std::span<const ContactHistory* const>{};
-        PairResult* row = contactPairs_.data() + cl.entryBegin(i);
-        std::uint8_t* touch = contactTouching_.data() + cl.entryBegin(i);
+        // Indexed by the row's entry k: only its upper entries (j > i) are written.
+        const std::size_t first = cl.entryBegin(i) - contactLowerThrough_[i];
+        PairResult* row = contactPairs_.data() + first;
+        std::uint8_t* touch = contactTouching_.data() + first;
         for (std::size_t k = 0; k < neighbors.size(); ++k) {
           const std::uint32_t j = neighbors[k];
           if (j <= i) continue;
@@ -488,7 +505,7 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
         const auto neighbors = cl.neighbors(i);
         const auto mirror = contactMirror_.of(cl, i);
         // The touching flags are bytes apart, so the entries in skin range only cost a byte.
-        const std::size_t begin = cl.entryBegin(i);
+        const std::size_t begin = cl.entryBegin(i) - contactLowerThrough_[i];
         for (std::size_t k = 0; k < neighbors.size(); ++k) {
           if (neighbors[k] > i) {
             if (!contactTouching_[begin + k]) continue;
@@ -496,8 +513,10 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
             out.force += c.force;
             out.moment += c.momentI;
           } else {
-            if (!contactTouching_[mirror[k]]) continue;
-            const PairResult& c = contactPairs_[mirror[k]];
+            // The mirror is an upper entry of the partner's row.
+            const std::size_t m = mirror[k] - contactLowerThrough_[neighbors[k]];
+            if (!contactTouching_[m]) continue;
+            const PairResult& c = contactPairs_[m];
             out.force -= c.force;
             out.moment += c.momentJ;
           }
@@ -550,7 +569,7 @@ void ForceField::commitWith(const Laws& laws, const ParticleStore& s, const Inte
   const bool reuse = afterForces && springs && !bonds && key.valid &&
                      key.listStamp == lists.contacts().stats().stamp &&
                      key.historyVersion == history.version() && key.dt == dt &&
-                     contactPairs_.size() == lists.contacts().entryCount();
+                     contactMirror_.current(lists.contacts(), s.size());
   // The slots, when current now, stay valid for the touching pairs after the erasure below
   // (it removes separated pairs only; the other entries do not move).
   const HistorySlots* cached =
@@ -620,7 +639,7 @@ void ForceField::commitWith(const Laws& laws, const ParticleStore& s, const Inte
             const std::uint32_t b = partners[k];
             if (b <= a) continue;
             if (reuse) {
-              const std::size_t e = list.entryBegin(a) + k;
+              const std::size_t e = list.entryBegin(a) + k - contactLowerThrough_[a];
               if (!contactTouching_[e]) { // listErase implies the slots: no lookup
                 if (listErase && cached->of(list, a)[k])
                   separated.push_back(PairHistory::pairKey(a, b));

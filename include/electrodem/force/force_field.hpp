@@ -129,7 +129,7 @@ private:
   struct PairResult {
     Vec3 force, momentI, momentJ, spring;
   };
-  std::vector<std::uint8_t> contactTouching_; ///< per entry: whether its PairResult is set
+  std::vector<std::uint8_t> contactTouching_; ///< per upper entry: whether its PairResult is set
   /// What the pair results were computed for (commitHistory's afterForces check).
   struct PairResultsKey {
     std::uint64_t listStamp = 0, historyVersion = 0;
@@ -137,8 +137,10 @@ private:
     bool valid = false;
   };
   PairResultsKey pairResultsKey_;
-  std::vector<PairResult> contactPairs_; ///< per contact-list entry (kept)
-  std::vector<Vec3> nearPairs_;          ///< per near-field-list entry: force on i from j
+  std::vector<PairResult> contactPairs_; ///< per upper contact-list entry (kept)
+  /// Per particle i: the lower entries (partner below the row's particle) of rows 0 ... i.
+  std::vector<std::uint32_t> contactLowerThrough_;
+  std::vector<Vec3> nearPairs_; ///< per near-field-list entry: force on i from j
   MirrorEntries contactMirror_, nearMirror_;
 
   ForceModel model_;
