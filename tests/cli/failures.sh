@@ -9,6 +9,9 @@
 set -euo pipefail
 bin="$1" scenarios="$2" out="$3"
 rm -rf "$out" && mkdir -p "$out"
+# shellcheck source=lib.sh
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/lib.sh" # private_fontconfig
+private_fontconfig "$(cd "$out" && pwd)" # the runs under ulimit -f write no system font cache
 export OMP_NUM_THREADS=1
 fail() { echo "FAIL: $*"; exit 1; }
 

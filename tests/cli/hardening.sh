@@ -11,6 +11,7 @@ bin="$1" scenarios="$2" out="$3"
 source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/lib.sh" # fail, ok, expect
 rm -rf "$out" && mkdir -p "$out"
 cd "$out" || exit 1
+private_fontconfig "$PWD" # the runs under ulimit -f write no system font cache
 export OMP_NUM_THREADS=1
 quick="$scenarios/quickstart.toml"
 # wait_for COND...: polls (up to 30 s) until the command succeeds.

@@ -22,3 +22,20 @@ expect() {
   done
   ok "$what: exit $rc"
 }
+# private_fontconfig DIR: later runs read fonts through a configuration of their own whose
+# cache lives in DIR. Fontconfig started under `ulimit -n`, `-v` or `-f` can find no font in
+# a folder it rescans and write that empty (or cut) result into the system's cache (as root:
+# /var/cache/fontconfig); every later picture on the machine then lacks its font (seen:
+# cli.byte_identical failing after cli.resources).
+private_fontconfig() {
+  mkdir -p "$1/fontconfig-cache"
+  cat >"$1/fonts.conf" <<EOF
+<?xml version="1.0"?>
+<!DOCTYPE fontconfig SYSTEM "urn:fontconfig:fonts.dtd">
+<fontconfig>
+  <dir>/usr/share/fonts</dir>
+  <cachedir>$1/fontconfig-cache</cachedir>
+</fontconfig>
+EOF
+  export FONTCONFIG_FILE="$1/fonts.conf"
+}

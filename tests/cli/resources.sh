@@ -11,11 +11,12 @@
 set -uo pipefail
 bin="$1" scenarios="$2" out="$3"
 # shellcheck source=lib.sh
-source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/lib.sh" # fail, ok, expect
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/lib.sh" # fail, ok, expect, private_fontconfig
 rm -rf "$out" && mkdir -p "$out"
 cd "$out" || exit 1
 exec </dev/null # PLplot asked on stdin when it found no device
 export OMP_NUM_THREADS=2
+private_fontconfig "$PWD" # the runs under limits write no system font cache
 quick="$scenarios/quickstart.toml"
 short=(--set scenario.duration=0.01)
 now_ms() { date +%s%3N; }
