@@ -127,16 +127,17 @@ void ForceField::addWalls(std::size_t i, const Laws& laws, const ParticleStore& 
 
 template <class Laws>
 void ForceField::addContacts(std::size_t i, const Laws& laws, const ParticleStore& s,
-                             const Interactions& lists, const PairHistory& h,
-                             const HistorySlots* slots, double dt, EvalPoint at,
-                             ParticleForce& out) const {
+                             const Interactions& lists, const PairHistory& h, double dt,
+                             EvalPoint at, ParticleForce& out) const {
   const bool useHistory = !h.empty();
   if (model_.contacts) {
     const NeighborList& list = lists.contacts();
     const auto neighbors = list.neighbors(i);
     const auto images = list.images(i); // empty unless periodic
-    const std::span<const ContactHistory* const> cached =
-        slots && useHistory ? slots->of(list, i) : std::span<const ContactHistory* const>{};
+    // i's history row (its partners above i, increasing) walked beside the list's row.
+    const auto partners = h.partners(i);
+    const auto entries = h.entries(i);
+    std::size_t cursor = 0;
     for (std::size_t k = 0; k < neighbors.size(); ++k) {
       const std::uint32_t j = neighbors[k];
       // Evaluate every pair in canonical order (a < b) and negate for the other side, so the
@@ -149,9 +150,15 @@ void ForceField::addContacts(std::size_t i, const Laws& laws, const ParticleStor
         const Vec3 shift = list.box().shift(images[k]);
         rb = a == i ? rb + shift : rb - shift;
       }
-      const ContactHistory* hist = !useHistory       ? nullptr
-                                   : !cached.empty() ? cached[k]
-                                                     : h.findPair(a, b);
+      const ContactHistory* hist = nullptr;
+      if (useHistory) {
+        if (a == i) {
+          while (cursor < partners.size() && partners[cursor] < j) ++cursor;
+          if (cursor < partners.size() && partners[cursor] == j) hist = &entries[cursor];
+        } else {
+          hist = h.findPair(a, b); // in the partner's row
+        }
+      }
       ContactOutput c;
       if (!pairContact(laws, s, a, b, rb, hist, dt, at, c)) continue;
       if (a == i) {
@@ -394,12 +401,10 @@ Vec3 ForceField::bodyForce(std::size_t i, const ParticleStore& s) const {
 
 ParticleForce ForceField::forceOn(std::size_t i, const ParticleStore& s, const Interactions& lists,
                                   const PairHistory& h, double dt, EvalPoint at,
-                                  const HistorySlots* slots,
                                   std::span<const Vec3> nearFieldPositions) const {
   ParticleForce out;
   out.force = bodyForce(i, s);
-  withContactLaws(h,
-                  [&](const auto& laws) { addContacts(i, laws, s, lists, h, slots, dt, at, out); });
+  withContactLaws(h, [&](const auto& laws) { addContacts(i, laws, s, lists, h, dt, at, out); });
   if (model_.nearField.enabled)
     addNearField(i, nearFieldPositions.empty() ? s.positions() : nearFieldPositions, lists, out);
   return out;
@@ -420,7 +425,7 @@ void ForceField::nearFieldHalfPairs(std::size_t i, std::span<const Vec3> pos,
 template <class Laws>
 void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
                                  const Interactions& lists, const PairHistory& h, double dt,
-                                 EvalPoint at, const HistorySlots* slots, std::vector<Vec3>& force,
+                                 EvalPoint at, std::vector<Vec3>& force,
                                  std::vector<Vec3>& moment) {
   const std::size_t n = s.size();
   const bool halfContacts = model_.contacts && model_.contactPairs == PairEvaluation::Half;
@@ -469,8 +474,10 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
       const auto i = static_cast<std::size_t>(ii);
       if (halfContacts) {
         const auto neighbors = cl.neighbors(i);
-        const std::span<const ContactHistory* const> cached =
-            slots && useHistory ? slots->of(cl, i) : std::span<const ContactHistory* const>{};
+        // i's history row, a sorted subsequence of the row's upper entries: walked beside it.
+        const auto partners = h.partners(i);
+        const auto entries = h.entries(i);
+        std::size_t cursor = 0;
         // Indexed by the row's entry k: only its upper entries (j > i) are written.
         const std::size_t first = cl.entryBegin(i) - contactLowerThrough_[i];
         PairResult* row = contactPairs_.data() + first;
@@ -478,9 +485,11 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
         for (std::size_t k = 0; k < neighbors.size(); ++k) {
           const std::uint32_t j = neighbors[k];
           if (j <= i) continue;
-          const ContactHistory* hist = !useHistory       ? nullptr
-                                       : !cached.empty() ? cached[k]
-                                                         : h.findPair(i, j);
+          const ContactHistory* hist = nullptr;
+          if (useHistory) {
+            while (cursor < partners.size() && partners[cursor] < j) ++cursor;
+            if (cursor < partners.size() && partners[cursor] == j) hist = &entries[cursor];
+          }
           ContactOutput c;
           const Vec3 rj =
               cl.periodic() ? s.position(j) + cl.partnerShift(cl.entryBegin(i) + k) : s.position(j);
@@ -523,7 +532,7 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
         }
         addWalls(i, laws, s, h, dt, at, out);
       } else {
-        addContacts(i, laws, s, lists, h, slots, dt, at, out);
+        addContacts(i, laws, s, lists, h, dt, at, out);
       }
       if (halfNear) {
         const auto neighbors = nl.neighbors(i);
@@ -546,145 +555,159 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
 
 void ForceField::forcesOnAll(const ParticleStore& s, const Interactions& lists,
                              const PairHistory& history, double dt, EvalPoint at,
-                             const HistorySlots* slots, std::vector<Vec3>& force,
-                             std::vector<Vec3>& moment) {
+                             std::vector<Vec3>& force, std::vector<Vec3>& moment) {
   force.resize(s.size());
   moment.resize(s.size());
   withContactLaws(history, [&](const auto& laws) {
-    forcesOnAllWith(laws, s, lists, history, dt, at, slots, force, moment);
+    forcesOnAllWith(laws, s, lists, history, dt, at, force, moment);
   });
 }
 
 template <class Laws>
 void ForceField::commitWith(const Laws& laws, const ParticleStore& s, const Interactions& lists,
-                            PairHistory& history, double dt, bool afterForces,
-                            const HistorySlots* slots) const {
+                            PairHistory& history, double dt, bool afterForces) const {
   const bool springs = Laws::Friction::kNeedsHistory;
   const bool bonds = model_.bond.enabled;
   if (!springs && !bonds) return;
+  const std::size_t n = s.size();
+  const NeighborList& list = lists.contacts();
   // The last half-list evaluation was of this very state (the caller says nothing moved;
   // the list, the history and dt say it was this build, these springs and this step): its
   // pair results hold the springs the evaluation below would compute again.
   const PairResultsKey& key = pairResultsKey_;
-  const bool reuse = afterForces && springs && !bonds && key.valid &&
-                     key.listStamp == lists.contacts().stats().stamp &&
-                     key.historyVersion == history.version() && key.dt == dt &&
-                     contactMirror_.current(lists.contacts(), s.size());
-  // The slots, when current now, stay valid for the touching pairs after the erasure below
-  // (it removes separated pairs only; the other entries do not move).
-  const HistorySlots* cached =
-      reuse && slots && slots->current(lists.contacts(), history) ? slots : nullptr;
-  // Forget the contacts that have separated (a bond breaks when delta <= 0, §4). With the
-  // pair results of the same list build as the last commit, every pair entry is a list
-  // entry, and the separated ones are the entries with a slot that no longer touch: they
-  // are collected in the loop below instead of testing every entry of the map here.
-  const bool listErase = cached && lastCommitStamp_ == lists.contacts().stats().stamp;
-  lastCommitStamp_ = lists.contacts().stats().stamp;
-  const PeriodicBox& box = lists.contacts().box();
-  if (!listErase)
-    history.eraseIf(false, [&](std::uint64_t key, const ContactHistory&) {
-      const auto a = static_cast<std::size_t>(key >> 32);
-      const auto b = static_cast<std::size_t>(key & 0xffffffffu);
-      if (a >= s.size() || b >= s.size()) return true;
-      Vec3 rb = s.position(b);
-      if (box.any()) rb += box.shift(box.nearest(s.position(a), rb)); // minimum image
-      return !pairGeometryOf<false, false>(s.position(a), s.radius(a), rb, s.radius(b)).touching;
-    });
-  history.eraseIf(true, [&](std::uint64_t key, const ContactHistory&) {
+  const bool reuse =
+      afterForces && springs && !bonds && key.valid && key.listStamp == list.stats().stamp &&
+      key.historyVersion == history.version() && key.dt == dt && contactMirror_.current(list, n);
+  const PeriodicBox& box = list.box();
+  // Forget the wall contacts that have separated (a bond breaks when delta <= 0, §4).
+  history.eraseWallsIf([&](std::uint64_t key, const ContactHistory&) {
     const auto i = static_cast<std::size_t>(key >> 32);
     const std::size_t w = PairHistory::wallOfKey(key);
-    if (i >= s.size() || w >= model_.walls.size()) return true;
+    if (i >= n || w >= model_.walls.size()) return true;
     const std::uint32_t feature = PairHistory::featureOfKey(key);
     bool touching = false; // the entry's own feature still touches
     forEachWallContact(s.position(i), s.radius(i), model_.walls[w],
                        [&](const WallContact& c) { touching = touching || c.feature == feature; });
     return !touching;
   });
-  // Make bonds (eps > eps_crit) and advance springs of the contacts of the accepted state.
-  // Threads compute the new entries from the (read-only) map into their own buffers; the map
-  // is written afterwards. Each entry depends on its contact alone, so the result does not
-  // depend on the thread count.
-  const PairHistory& frozen = history;
-  auto update = [&](const ContactHistory* existing, std::uint64_t key, bool wall,
-                    const ContactGeometry& g, const PairParams& p, const ContactInput& in,
-                    std::vector<HistoryUpdate>& out) {
-    const bool bondNow = model_.bond.activates(g.eps) || (existing && existing->bonded);
-    if (!springs && !bondNow) return;
-    ContactHistory slot = existing ? *existing : ContactHistory{};
-    slot.bonded = bondNow;
-    if (springs) slot.spring = contactForce(laws, g, p, &slot, in).spring;
-    out.push_back({.key = key, .wall = wall, .entry = slot});
-  };
+  // The new pair rows are written row by row from the old rows and the list's upper entries,
+  // walked together (both sorted by partner): a touching pair gets its new entry (a bond made
+  // or kept when eps > eps_crit, the spring advanced, §12.4), a separated one none, and an
+  // entry the list does not hold (a list that is not this state's) is kept unchanged while its
+  // pair touches. Threads write their rows into their own buffers, copied into place after;
+  // each entry depends on its contact alone, so the result does not depend on the thread
+  // count.
   const int threads = omp_get_max_threads();
   commitBuffers_.resize(static_cast<std::size_t>(threads));
-  for (auto& b : commitBuffers_) b.clear();
-  eraseBuffers_.resize(static_cast<std::size_t>(threads));
-  for (auto& b : eraseBuffers_) b.clear();
-  const auto n = static_cast<std::ptrdiff_t>(s.size());
+  commitRowBuffers_.resize(static_cast<std::size_t>(threads));
+  commitFirstRow_.assign(static_cast<std::size_t>(threads), n);
+  PairRows& rows = commitRows_;
+  rows.offsets.assign(n + 1, 0);
+  std::uint8_t anyBonded = 0;
+  const auto count = static_cast<std::ptrdiff_t>(n);
   ParallelExceptions guard; // a failed allocation in a thread is rethrown below
-#pragma omp parallel num_threads(threads) if (worthThreads(s.size()))
+#pragma omp parallel num_threads(threads) if (worthThreads(n)) reduction(| : anyBonded)
   {
-    std::vector<HistoryUpdate>& out =
-        commitBuffers_[static_cast<std::size_t>(omp_get_thread_num())];
-    std::vector<std::uint64_t>& separated =
-        eraseBuffers_[static_cast<std::size_t>(omp_get_thread_num())];
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    std::vector<HistoryUpdate>& out = commitBuffers_[t];
+    RowBuffer& mine = commitRowBuffers_[t];
+    out.clear();
+    mine.partners.clear();
+    mine.entries.clear();
 #pragma omp for schedule(static)
-    for (std::ptrdiff_t ai = 0; ai < n; ++ai) {
+    for (std::ptrdiff_t ai = 0; ai < count; ++ai) {
       guard.run([&] {
         const auto a = static_cast<std::size_t>(ai);
+        if (commitFirstRow_[t] == n) commitFirstRow_[t] = a; // static: one chunk per thread
+        const std::size_t before = mine.partners.size();
+        auto emit = [&](std::uint32_t b, const ContactHistory& h) {
+          mine.partners.push_back(b);
+          mine.entries.push_back(h);
+          anyBonded |= h.bonded ? 1 : 0;
+        };
+        const auto oldPartners = history.partners(a);
+        const auto oldEntries = history.entries(a);
+        std::size_t p = 0;
+        auto keepIfTouching = [&](std::size_t q) {
+          const std::uint32_t b = oldPartners[q];
+          if (b >= n) return;
+          Vec3 rb = s.position(b);
+          if (box.any()) rb += box.shift(box.nearest(s.position(a), rb)); // minimum image
+          if (pairGeometryOf<false, false>(s.position(a), s.radius(a), rb, s.radius(b)).touching)
+            emit(b, oldEntries[q]);
+        };
         if (model_.contacts) {
-          const NeighborList& list = lists.contacts();
           const auto partners = list.neighbors(a);
           for (std::size_t k = 0; k < partners.size(); ++k) {
             const std::uint32_t b = partners[k];
             if (b <= a) continue;
+            for (; p < oldPartners.size() && oldPartners[p] < b; ++p) keepIfTouching(p);
+            const ContactHistory* existing = nullptr;
+            if (p < oldPartners.size() && oldPartners[p] == b) existing = &oldEntries[p++];
             if (reuse) {
               const std::size_t e = list.entryBegin(a) + k - contactLowerThrough_[a];
-              if (!contactTouching_[e]) { // listErase implies the slots: no lookup
-                if (listErase && cached->of(list, a)[k])
-                  separated.push_back(PairHistory::pairKey(a, b));
-                continue;
-              }
-              const PairResult& r = contactPairs_[e];
-              const ContactHistory* existing =
-                  cached ? cached->of(list, a)[k] : frozen.findPair(a, b);
-              if (existing && cached) {
-                // In place through the slot (the map's own entry; this pair is written here
-                // only): no lookup, no insertion, and the slots stay current.
-                const_cast<ContactHistory*>(existing)->spring = r.spring;
-                continue;
-              }
+              if (!contactTouching_[e]) continue;
               ContactHistory slot = existing ? *existing : ContactHistory{};
-              slot.spring = r.spring;
-              out.push_back({.key = PairHistory::pairKey(a, b), .wall = false, .entry = slot});
+              slot.spring = contactPairs_[e].spring;
+              emit(b, slot);
               continue;
             }
             const ContactGeometry g = Laws::pairGeometry(
                 s.position(a), s.radius(a),
                 s.position(b) + list.partnerShift(list.entryBegin(a) + k), s.radius(b));
             if (!g.touching) continue;
-            const PairParams& p = species_.pair(s.species(a), s.species(b));
-            const ContactInput in = pairInput<Laws>(s, a, b, dt, EvalPoint::Trial);
-            update(frozen.findPair(a, b), PairHistory::pairKey(a, b), false, g, p, in, out);
+            const bool bondNow = model_.bond.activates(g.eps) || (existing && existing->bonded);
+            if (!springs && !bondNow) {
+              if (existing) emit(b, *existing);
+              continue;
+            }
+            ContactHistory slot = existing ? *existing : ContactHistory{};
+            slot.bonded = bondNow;
+            if (springs) {
+              const PairParams& pp = species_.pair(s.species(a), s.species(b));
+              const ContactInput in = pairInput<Laws>(s, a, b, dt, EvalPoint::Trial);
+              slot.spring = contactForce(laws, g, pp, &slot, in).spring;
+            }
+            emit(b, slot);
           }
         }
+        for (; p < oldPartners.size(); ++p) keepIfTouching(p);
+        rows.offsets[a + 1] = static_cast<std::uint32_t>(mine.partners.size() - before);
         for (std::size_t w = 0; w < model_.walls.size(); ++w) {
           const Wall& wall = model_.walls[w];
-          const PairParams& p = species_.pair(s.species(a), wall.species);
+          const PairParams& pp = species_.pair(s.species(a), wall.species);
           forEachWallContact(s.position(a), s.radius(a), wall, [&](const WallContact& wc) {
-            const ContactInput in = wallInput(s, a, w, dt, EvalPoint::Trial);
-            update(frozen.findWall(a, w, wc.feature), PairHistory::wallKey(a, w, wc.feature), true,
-                   wc.g, p, in, out);
+            const ContactHistory* existing = history.findWall(a, w, wc.feature);
+            const bool bondNow = model_.bond.activates(wc.g.eps) || (existing && existing->bonded);
+            if (!springs && !bondNow) return;
+            ContactHistory slot = existing ? *existing : ContactHistory{};
+            slot.bonded = bondNow;
+            if (springs)
+              slot.spring =
+                  contactForce(laws, wc.g, pp, &slot, wallInput(s, a, w, dt, EvalPoint::Trial))
+                      .spring;
+            out.push_back({.key = PairHistory::wallKey(a, w, wc.feature), .entry = slot});
           });
         }
       });
     }
+    // The rows' offsets, then every thread's rows copied to where its first row starts.
+#pragma omp single
+    guard.run([&] {
+      for (std::size_t r = 0; r < n; ++r) rows.offsets[r + 1] += rows.offsets[r];
+      rows.partners.resize(rows.offsets[n]);
+      rows.entries.resize(rows.offsets[n]);
+    });
+    if (!guard.failed() && !mine.partners.empty()) {
+      const std::size_t at = rows.offsets[commitFirstRow_[t]];
+      std::copy(mine.partners.begin(), mine.partners.end(), rows.partners.begin() + at);
+      std::copy(mine.entries.begin(), mine.entries.end(), rows.entries.begin() + at);
+    }
   }
   guard.rethrow();
-  for (const auto& buf : eraseBuffers_) history.erasePairs(buf); // separated, none written
+  history.swapPairs(rows, anyBonded != 0);
   for (const auto& buf : commitBuffers_)
-    for (const HistoryUpdate& u : buf)
-      history.store(u.wall, u.key, u.entry); // in place: the cached lookups stay valid
+    for (const HistoryUpdate& u : buf) history.store(true, u.key, u.entry);
 }
 
 void ForceField::bondInitialOverlaps(const ParticleStore& s, const Interactions& lists,
@@ -692,6 +715,7 @@ void ForceField::bondInitialOverlaps(const ParticleStore& s, const Interactions&
   if (!model_.bond.enabled) return;
   ContactHistory bonded;
   bonded.bonded = true;
+  std::vector<std::pair<std::uint64_t, ContactHistory>> pairs; // in key order
   for (std::size_t a = 0; a < s.size(); ++a) {
     if (model_.contacts)
       for (std::size_t k = 0; k < lists.contacts().neighbors(a).size(); ++k) {
@@ -702,7 +726,7 @@ void ForceField::bondInitialOverlaps(const ParticleStore& s, const Interactions&
         const ContactGeometry g =
             pairGeometryOf<false, false>(s.position(a), s.radius(a), rb, s.radius(b)); // eps only
         if (g.touching && model_.bond.activates(g.eps))
-          history.store(false, PairHistory::pairKey(a, b), bonded);
+          pairs.emplace_back(PairHistory::pairKey(a, b), bonded);
       }
     for (std::size_t w = 0; w < model_.walls.size(); ++w) {
       forEachWallContact(s.position(a), s.radius(a), model_.walls[w], [&](const WallContact& wc) {
@@ -711,11 +735,11 @@ void ForceField::bondInitialOverlaps(const ParticleStore& s, const Interactions&
       });
     }
   }
+  history.storePairs(pairs);
 }
 
 void ForceField::commitHistory(const ParticleStore& s, const Interactions& lists,
-                               PairHistory& history, double dt, bool afterForces,
-                               const HistorySlots* slots) const {
+                               PairHistory& history, double dt, bool afterForces) const {
   // The springs alone: no rolling law (a moment only) and no bond forces (they do not enter
   // the spring), whatever the model; the dissipation enters only a spring that reads the
   // normal damping (Mindlin), so the others are compiled for one mode. Fewer kernels, the
@@ -726,7 +750,7 @@ void ForceField::commitHistory(const ParticleStore& s, const Interactions& lists
           commitWith(ContactLaws<N, Fr, decltype(mode)::value, NoRolling, false>{normal, friction,
                                                                                  NoRolling{},
                                                                                  model_.bond},
-                     s, lists, history, dt, afterForces, slots);
+                     s, lists, history, dt, afterForces);
         };
         if constexpr (NeedsNormalDamping<Fr>)
           visitDissipationMode(model_.dissipation.mode, commit);

@@ -104,16 +104,19 @@ StateAnalysis analyze(const System& sys) {
 
   // Bonds from the history.
   const PairHistory& h = sys.history();
-  for (const auto& [key, entry] : h.pairs()) {
-    if (!entry.bonded) continue;
-    const auto i = static_cast<std::size_t>(key >> 32);
-    const auto j = static_cast<std::size_t>(key & 0xffffffffu);
-    if (i >= n || j >= n) continue;
-    ++obs.bonds;
-    ++a.bondCount[i];
-    ++a.bondCount[j];
-    sets.unite(i, j);
-  }
+  if (h.mayHoldBonds())
+    for (std::size_t i = 0; i < std::min(n, h.rowCount()); ++i) {
+      const auto partners = h.partners(i);
+      const auto entries = h.entries(i);
+      for (std::size_t e = 0; e < partners.size(); ++e) {
+        const std::size_t j = partners[e];
+        if (!entries[e].bonded || j >= n) continue;
+        ++obs.bonds;
+        ++a.bondCount[i];
+        ++a.bondCount[j];
+        sets.unite(i, j);
+      }
+    }
   for (const auto& [key, entry] : h.walls()) {
     if (!entry.bonded) continue;
     const auto i = static_cast<std::size_t>(key >> 32);

@@ -21,6 +21,16 @@ std::vector<HistoryEntry> sortedEntries(const PairHistory::Map& m) {
   return out;
 }
 
+/// The pair entries, in key order already (the history's rows).
+std::vector<HistoryEntry> pairEntries(const PairHistory& h) {
+  std::vector<HistoryEntry> out;
+  out.reserve(h.pairCount());
+  h.forEachPair([&](std::uint64_t key, const ContactHistory& e) {
+    out.push_back({.key = key, .bonded = e.bonded, .spring = e.spring});
+  });
+  return out;
+}
+
 void fill(PairHistory::Map& m, const std::vector<HistoryEntry>& entries) {
   m.clear();
   m.reserve(entries.size());
@@ -53,7 +63,7 @@ Snapshot capture(const System& sys, const Integrator& integ) {
     p.mass = s.mass(i);
     snap.added.push_back(p);
   }
-  snap.pairs = sortedEntries(sys.history().pairs());
+  snap.pairs = pairEntries(sys.history());
   snap.walls = sortedEntries(sys.history().walls());
   snap.contacts = sys.interactions().contacts().state();
   snap.nearField = sys.interactions().nearField().state();
@@ -117,7 +127,13 @@ void restore(const Snapshot& snap, System& sys, Integrator& integ) {
   else
     std::copy(snap.images.begin(), snap.images.end(), s.images().begin());
   sys.setTime(snap.time);
-  fill(sys.history().pairs(), snap.pairs);
+  {
+    std::vector<std::pair<std::uint64_t, ContactHistory>> pairs;
+    pairs.reserve(snap.pairs.size());
+    for (const HistoryEntry& e : snap.pairs)
+      pairs.emplace_back(e.key, ContactHistory{.bonded = e.bonded, .spring = e.spring});
+    sys.history().assignPairs(pairs); // checks the keys: increasing, a < b
+  }
   fill(sys.history().walls(), snap.walls);
   sys.history().recheckBonds(); // a run without bonds keeps its kernel without them
   sys.ensurePrepared();

@@ -40,7 +40,6 @@ std::vector<std::size_t> System::removeParticles(std::span<const std::size_t> in
   if (removed.empty()) return removed;
   particles_.remove(removed);
   history_.removeParticles(removed);
-  slots_.invalidate();
   ++generation_;
   refresh(); // the lists rebuild: the particle count changed
   return removed;
@@ -66,7 +65,6 @@ std::size_t System::addParticles(std::span<const ParticleSpec> specs,
     if (!ids.empty()) particles_.setNextId(ids[k]);
     particles_.add(specs[k], forces_.species());
   }
-  slots_.invalidate();
   refresh(); // the lists insert the new particles (no rebuild unless periodic)
   return first;
 }
@@ -97,9 +95,7 @@ void System::wrapPeriodic() {
 void System::computeForces(double dt, EvalPoint at, std::vector<Vec3>& force,
                            std::vector<Vec3>& moment) {
   updateLists();
-  forces_.forcesOnAll(particles_, lists_, history_, dt, at,
-                      slots_.current(lists_.contacts(), history_) ? &slots_ : nullptr, force,
-                      moment);
+  forces_.forcesOnAll(particles_, lists_, history_, dt, at, force, moment);
 }
 
 } // namespace electrodem

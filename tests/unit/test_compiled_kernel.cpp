@@ -408,17 +408,14 @@ void expectCommitEqualsTheReference(const System& sys, const PairHistory& before
   for (std::size_t i = 0; i < sys.particles().size(); ++i)
     forEachReferenceContact(sys, before, i, dt, EvalPoint::Trial, [&](const ReferenceContact& r) {
       if (!r.iIsLower) return; // each pair once
-      const auto& map = r.wall ? sys.history().walls() : sys.history().pairs();
-      const auto old = r.wall ? before.walls().find(r.key) : before.pairs().find(r.key);
-      const bool bondNow =
-          m.bond.activates(r.eps) ||
-          (old != (r.wall ? before.walls() : before.pairs()).end() && old->second.bonded);
-      const auto it = map.find(r.key);
+      const ContactHistory* old = before.find(r.wall, r.key);
+      const bool bondNow = m.bond.activates(r.eps) || (old && old->bonded);
+      const ContactHistory* now = sys.history().find(r.wall, r.key);
       if (!springs && !bondNow) return;
-      ASSERT_NE(it, map.end()) << "contact " << r.key;
-      EXPECT_EQ(it->second.bonded, bondNow) << "contact " << r.key;
+      ASSERT_NE(now, nullptr) << "contact " << r.key;
+      EXPECT_EQ(now->bonded, bondNow) << "contact " << r.key;
       if (springs) {
-        EXPECT_TRUE(sameBits(it->second.spring, r.c.spring)) << "spring " << r.key;
+        EXPECT_TRUE(sameBits(now->spring, r.c.spring)) << "spring " << r.key;
       }
     });
 }

@@ -58,11 +58,11 @@ void expectSameBits(const System& a, const System& b) {
   }
   ASSERT_EQ(a.history().pairCount(), b.history().pairCount());
   ASSERT_EQ(a.history().wallCount(), b.history().wallCount());
-  for (const auto& [key, h] : a.history().pairs()) {
-    const auto it = b.history().pairs().find(key);
-    ASSERT_NE(it, b.history().pairs().end()) << key;
-    EXPECT_EQ(h.bonded, it->second.bonded);
-    EXPECT_TRUE(sameBits(h.spring, it->second.spring));
+  for (const auto& [key, h] : a.history().pairEntries()) {
+    const ContactHistory* other = b.history().find(false, key);
+    ASSERT_NE(other, nullptr) << key;
+    EXPECT_EQ(h.bonded, other->bonded);
+    EXPECT_TRUE(sameBits(h.spring, other->spring));
   }
   for (const auto& [key, h] : a.history().walls()) {
     const auto it = b.history().walls().find(key);
@@ -148,7 +148,7 @@ TEST(RemoveParticles, RemapsTheContactHistory) {
   removeParticles(sys, vv, std::vector<std::size_t>{2, 0});
   ASSERT_EQ(sys.particles().size(), 1u);
   EXPECT_EQ(sys.particles().id(0), 2u);
-  EXPECT_TRUE(sys.history().pairs().empty());
+  EXPECT_EQ(sys.history().pairCount(), 0u);
   EXPECT_TRUE(sys.history().walls().empty());
   advanceTo(sys, vv, 3e-4); // and the run goes on
 }

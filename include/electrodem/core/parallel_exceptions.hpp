@@ -24,6 +24,8 @@ public:
       failed_.store(true, std::memory_order_relaxed);
     }
   }
+  /// Whether an exception was kept (after a barrier, every thread sees it).
+  bool failed() const { return failed_.load(std::memory_order_relaxed); }
   /// After the region: throws the kept exception, if any.
   void rethrow() {
     if (first_) std::rethrow_exception(first_);

@@ -3,7 +3,6 @@
 // (2.1)). Per-particle evaluation is what the staggered Gauss-Seidel sweep needs (§9, §12.1).
 #include "electrodem/force/contact_kernel.hpp"
 #include "electrodem/force/force_model.hpp"
-#include "electrodem/force/history_slots.hpp"
 #include "electrodem/force/pair_history.hpp"
 #include "electrodem/neighbor/interactions.hpp"
 #include "electrodem/neighbor/mirror_entries.hpp"
@@ -28,13 +27,12 @@ public:
   void prepare(const ParticleStore& s);
 
   /// Force and moment on particle i; dt is the current attempt's step (stick law, §12.3).
-  /// slots, when given, must be current for lists.contacts() and history: the pairs'
-  /// history is then read from it instead of looked up. nearFieldPositions, when not empty
+  /// The pairs' history is read from the history's rows beside the list's (pair_history.hpp).
+  /// nearFieldPositions, when not empty
   /// (one per particle), are the positions the near-field sum reads instead of s's: a
   /// coloured sweep passes a copy so that no thread reads a position another one writes.
   ParticleForce forceOn(std::size_t i, const ParticleStore& s, const Interactions& lists,
                         const PairHistory& history, double dt, EvalPoint at,
-                        const HistorySlots* slots = nullptr,
                         std::span<const Vec3> nearFieldPositions = {}) const;
 
   /// Forces and moments on all particles 0 ... n - 1 (arguments as forceOn's; force and moment
@@ -45,8 +43,7 @@ public:
   /// contact part is bitwise forceOn's. Either way the result does not depend on the thread
   /// count. The buffers and the lists' mirror entries are kept and rebuilt only with a list.
   void forcesOnAll(const ParticleStore& s, const Interactions& lists, const PairHistory& history,
-                   double dt, EvalPoint at, const HistorySlots* slots, std::vector<Vec3>& force,
-                   std::vector<Vec3>& moment);
+                   double dt, EvalPoint at, std::vector<Vec3>& force, std::vector<Vec3>& moment);
 
   /// Bonds the contacts of the initial state whose eps is above eps_crit (springs at zero),
   /// so that a pair that starts bonded is bonded in the first step, not only after it (§4).
@@ -58,10 +55,9 @@ public:
   /// changed since the last forcesOnAll(s, lists, history, dt, Trial), so its half-list pair
   /// results are this state's and their springs are stored instead of evaluating every
   /// contact again (without bonds, whose activation changes the kernel; bitwise the same).
-  /// slots: the history lookups of the contact list, used when current.
+  /// The pair rows are written anew in one pass over the list's rows (PairRows).
   void commitHistory(const ParticleStore& s, const Interactions& lists, PairHistory& history,
-                     double dt, bool afterForces = false,
-                     const HistorySlots* slots = nullptr) const;
+                     double dt, bool afterForces = false) const;
 
   const ForceModel& model() const { return model_; }
   const SpeciesTable& species() const { return species_; }
@@ -99,31 +95,35 @@ private:
                 double dt, EvalPoint at, ParticleForce& out) const;
   template <class Laws>
   void forcesOnAllWith(const Laws& laws, const ParticleStore& s, const Interactions& lists,
-                       const PairHistory& h, double dt, EvalPoint at, const HistorySlots* slots,
-                       std::vector<Vec3>& force, std::vector<Vec3>& moment);
+                       const PairHistory& h, double dt, EvalPoint at, std::vector<Vec3>& force,
+                       std::vector<Vec3>& moment);
   /// Half near field, first phase: the force on i from each partner j > i of i's list, at
   /// the entry (the force on j is its negation).
   void nearFieldHalfPairs(std::size_t i, std::span<const Vec3> pos, const NeighborList& list);
   template <class Laws>
   void addContacts(std::size_t i, const Laws& laws, const ParticleStore& s,
-                   const Interactions& lists, const PairHistory& h, const HistorySlots* slots,
-                   double dt, EvalPoint at, ParticleForce& out) const;
+                   const Interactions& lists, const PairHistory& h, double dt, EvalPoint at,
+                   ParticleForce& out) const;
   void addNearField(std::size_t i, std::span<const Vec3> pos, const Interactions& lists,
                     ParticleForce& out) const;
   template <class Laws>
   void commitWith(const Laws& laws, const ParticleStore& s, const Interactions& lists,
-                  PairHistory& history, double dt, bool afterForces,
-                  const HistorySlots* slots) const;
+                  PairHistory& history, double dt, bool afterForces) const;
 
-  /// A contact's new history entry, computed in parallel by commitWith, then stored.
+  /// A wall contact's new history entry, computed in parallel by commitWith, then stored.
   struct HistoryUpdate {
     std::uint64_t key;
-    bool wall;
     ContactHistory entry;
   };
+  /// One thread's new pair rows (a contiguous run of rows), before they are copied into place.
+  struct RowBuffer {
+    std::vector<std::uint32_t> partners;
+    std::vector<ContactHistory> entries;
+  };
   mutable std::vector<std::vector<HistoryUpdate>> commitBuffers_; ///< per thread (kept)
-  mutable std::vector<std::vector<std::uint64_t>> eraseBuffers_;  ///< per thread (kept)
-  mutable std::uint64_t lastCommitStamp_ = 0; ///< contact-list build of the last commit
+  mutable std::vector<RowBuffer> commitRowBuffers_;               ///< per thread (kept)
+  mutable std::vector<std::size_t> commitFirstRow_;               ///< per thread
+  mutable PairRows commitRows_; ///< the new rows, swapped with the history's (buffers kept)
 
   /// A contact pair's result at the entry of its lower particle (half-list evaluation).
   struct PairResult {

@@ -1,13 +1,20 @@
 #pragma once
-// Persistent per-contact state (bond flag, tangential spring) keyed by particle pair or by
-// particle-wall pair. It lives apart from the interaction lists, so it survives rebuilds.
+// Persistent per-contact state (bond flag, tangential spring) of particle pairs and of
+// particle-wall pairs. It lives apart from the interaction lists, so it survives rebuilds.
+//
+// The pairs are stored in rows, as the contact list is: row a holds the partners b > a that
+// have history, in increasing order, beside their entries (so the entries are in key order).
+// A row is then a sorted subsequence of the upper half of the list's row a, and the force
+// loop and the commit find each pair's history by walking the two rows together (a merge),
+// with no hash lookup; the commit writes the new rows in one sequential pass (PairRows). The
+// few wall contacts stay in a hash map keyed by particle, wall and feature.
 #include "electrodem/core/vec3.hpp"
 
 #include <cstddef>
 #include <cstdint>
-#include <optional>
 #include <span>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace electrodem {
@@ -15,6 +22,15 @@ namespace electrodem {
 struct ContactHistory {
   bool bonded = false;
   Vec3 spring; ///< Cundall-Strack tangential displacement
+};
+
+/// Pair rows in CSR form: offsets (one per row plus one), partners and entries per entry.
+/// The commit fills one and swaps it in (PairHistory::swapPairs), so buffers are reused.
+struct PairRows {
+  std::vector<std::uint32_t> offsets{0};
+  std::vector<std::uint32_t> partners;
+  std::vector<ContactHistory> entries;
+  std::size_t rows() const { return offsets.size() - 1; }
 };
 
 class PairHistory {
@@ -38,135 +54,122 @@ public:
     return static_cast<std::uint32_t>((key >> 8) & 0xffffffu);
   }
 
-  const ContactHistory* findPair(std::size_t i, std::size_t j) const {
-    return find(pairs_, pairKey(i, j));
-  }
+  /// The pair {i, j}'s entry, or null (bisection in the lower particle's row).
+  const ContactHistory* findPair(std::size_t i, std::size_t j) const;
   const ContactHistory* findWall(std::size_t i, std::size_t wall, std::uint32_t feature = 0) const {
-    return find(walls_, wallKey(i, wall, feature));
+    if (walls_.empty()) return nullptr;
+    const auto it = walls_.find(wallKey(i, wall, feature));
+    return it == walls_.end() ? nullptr : &it->second;
   }
-  ContactHistory& pair(std::size_t i, std::size_t j) {
-    unlogged();
-    mayHoldBonds_ = true; // the caller may bond it
-    return pairs_[pairKey(i, j)];
+  /// The entry of a pair (wall: false) or wall key, or null.
+  const ContactHistory* find(bool wall, std::uint64_t key) const {
+    return wall ? findWallKey(key)
+                : findPair(static_cast<std::size_t>(key >> 32),
+                           static_cast<std::size_t>(key & 0xffffffffu));
   }
+  /// The pair's entry, inserted (zero) when absent: O(entries) for a new one, for tests and
+  /// single changes (the commit builds whole rows). The caller may bond it.
+  ContactHistory& pair(std::size_t i, std::size_t j);
   ContactHistory& wall(std::size_t i, std::size_t w) {
     mayHoldBonds_ = true;
     return walls_[wallKey(i, w)];
   }
-  void erasePair(std::size_t i, std::size_t j) {
-    unlogged();
-    pairs_.erase(pairKey(i, j));
-  }
+  void erasePair(std::size_t i, std::size_t j);
   void eraseWall(std::size_t i, std::size_t w) { walls_.erase(wallKey(i, w)); }
-  /// Erases the pair entries of these keys (logged changes, as eraseIf's).
-  void erasePairs(std::span<const std::uint64_t> keys) {
-    for (const std::uint64_t key : keys)
-      if (pairs_.erase(key) > 0) logged(key);
-  }
 
-  bool empty() const { return pairs_.empty() && walls_.empty(); }
-  std::size_t pairCount() const { return pairs_.size(); }
+  bool empty() const { return pairs_.entries.empty() && walls_.empty(); }
+  std::size_t pairCount() const { return pairs_.entries.size(); }
   std::size_t wallCount() const { return walls_.size(); }
   std::size_t bondCount() const;
   /// False only when no entry is bonded: the force evaluation then runs the contact kernel
   /// compiled without bonds (ContactLaws). Set by every access that may bond an entry (a
-  /// bonded store(), the mutable pair(), wall(), pairs(), walls()); cleared by clear() and
+  /// bonded store(), the mutable pair(), wall(), walls()); cleared by clear() and
   /// recheckBonds().
   bool mayHoldBonds() const { return mayHoldBonds_; }
-  /// Sets mayHoldBonds() from the entries (bondCount() > 0), e.g. after filling the maps.
+  /// Sets mayHoldBonds() from the entries (bondCount() > 0), e.g. after filling them.
   void recheckBonds() { mayHoldBonds_ = bondCount() > 0; }
   void clear() {
-    unlogged();
-    pairs_.clear();
+    changed();
+    pairs_ = PairRows{};
     walls_.clear();
     mayHoldBonds_ = false;
   }
 
-  using Map = std::unordered_map<std::uint64_t, ContactHistory>;
-  Map& pairs() {
-    unlogged();
-    mayHoldBonds_ = true;
-    return pairs_;
+  /// The rows: row a's partners (all > a, increasing) and their entries; empty beyond the
+  /// last row.
+  std::size_t rowCount() const { return pairs_.rows(); }
+  std::span<const std::uint32_t> partners(std::size_t a) const {
+    if (a >= pairs_.rows()) return {};
+    return {pairs_.partners.data() + pairs_.offsets[a],
+            pairs_.partners.data() + pairs_.offsets[a + 1]};
   }
+  std::span<const ContactHistory> entries(std::size_t a) const {
+    if (a >= pairs_.rows()) return {};
+    return {pairs_.entries.data() + pairs_.offsets[a],
+            pairs_.entries.data() + pairs_.offsets[a + 1]};
+  }
+  /// f(key, entry) for every pair, in increasing key order.
+  template <class F>
+  void forEachPair(F&& f) const {
+    for (std::size_t a = 0; a < pairs_.rows(); ++a)
+      for (std::uint32_t e = pairs_.offsets[a]; e < pairs_.offsets[a + 1]; ++e)
+        f((static_cast<std::uint64_t>(a) << 32) | pairs_.partners[e], pairs_.entries[e]);
+  }
+  /// Every pair as (key, entry), in increasing key order.
+  std::vector<std::pair<std::uint64_t, ContactHistory>> pairEntries() const;
+  /// Replaces the pairs with these, in strictly increasing key order with a < b in each key
+  /// (a checkpoint's); InvalidArgument names the first entry that is not.
+  void assignPairs(std::span<const std::pair<std::uint64_t, ContactHistory>> sorted);
+  /// Sets these pairs' entries (strictly increasing keys, a < b), inserting the new ones, in
+  /// one merge: O(entries + these).
+  void storePairs(std::span<const std::pair<std::uint64_t, ContactHistory>> sorted);
+  /// Exchanges the pair rows with `rows` (the commit's new rows; rows stay sorted: the
+  /// caller's responsibility, checked in debug builds); anyBonded: whether one of the new
+  /// entries is bonded (mayHoldBonds()). Changes version().
+  void swapPairs(PairRows& rows, bool anyBonded);
+
+  using Map = std::unordered_map<std::uint64_t, ContactHistory>;
   Map& walls() {
     mayHoldBonds_ = true;
     return walls_;
   }
-  const Map& pairs() const { return pairs_; }
   const Map& walls() const { return walls_; }
-  /// Removes the pair (wall: false) or wall (true) entries for which pred(key, entry) holds;
-  /// each removed pair is a logged change of version().
+  /// Removes the wall entries for which pred(key, entry) holds.
   template <class Pred>
-  std::size_t eraseIf(bool wall, Pred pred) {
-    if (wall)
-      return std::erase_if(walls_, [&](const auto& kv) { return pred(kv.first, kv.second); });
-    erased_.clear();
-    const std::size_t removed = std::erase_if(pairs_, [&](const auto& kv) {
-      if (!pred(kv.first, kv.second)) return false;
-      erased_.push_back(kv.first);
-      return true;
-    });
-    for (const std::uint64_t key : erased_) logged(key);
-    return removed;
+  std::size_t eraseWallsIf(Pred pred) {
+    return std::erase_if(walls_, [&](const auto& kv) { return pred(kv.first, kv.second); });
   }
   /// Particles at `removed` (strictly increasing indices) were removed and the others
   /// compacted in order (ParticleStore::remove): drops the entries of removed particles and
   /// re-keys the others with the new indices (i becomes i minus the removed indices below
   /// it), so a bond or spring stays with its two particles. Changes version().
   void removeParticles(std::span<const std::size_t> removed);
-  /// Sets the entry of key, in place when it exists (version() unchanged: pointers taken
-  /// before stay valid and see the new value), else inserted.
+  /// Sets the entry of key, inserted when new (a new pair costs O(entries): see storePairs).
   void store(bool wall, std::uint64_t key, const ContactHistory& entry) {
     mayHoldBonds_ = mayHoldBonds_ || entry.bonded;
-    Map& m = wall ? walls_ : pairs_;
-    if (auto it = m.find(key); it != m.end()) {
-      it->second = entry;
-    } else {
-      m.emplace(key, entry);
-      if (!wall) logged(key);
-    }
-  }
-  /// Counts the accesses that may insert or erase pair entries (the non-const ones other
-  /// than an in-place store(); wall entries are not cached and do not count): a cache of
-  /// pair-entry pointers (HistorySlots) taken at one version is valid while it is unchanged.
-  /// Pointers into the maps themselves survive inserts and rehashing, not erasure.
-  std::uint64_t version() const { return version_; }
-  /// The keys of the pairs inserted or erased since version v, one per version step, when
-  /// the log still reaches back to v (store() and eraseIf() log; the other changes and a
-  /// long log start it afresh): a cache at v then needs to look up only these pairs.
-  std::optional<std::span<const std::uint64_t>> pairChangesSince(std::uint64_t v) const {
-    if (v < logBase_ || v > version_) return std::nullopt;
-    return std::span<const std::uint64_t>(log_).subspan(static_cast<std::size_t>(v - logBase_));
-  }
-
-private:
-  static const ContactHistory* find(const Map& m, std::uint64_t k) {
-    if (m.empty()) return nullptr;
-    auto it = m.find(k);
-    return it == m.end() ? nullptr : &it->second;
-  }
-  /// A change that is not logged: the log starts afresh at the new version.
-  void unlogged() {
-    ++version_;
-    log_.clear();
-    logBase_ = version_;
-  }
-  /// A logged insertion or erasure of the pair `key` (log_[v - logBase_] is the change from
-  /// version v to v + 1). Past a size where a full refresh is as cheap, it starts afresh.
-  void logged(std::uint64_t key) {
-    if (log_.size() >= 4096 + pairs_.size()) {
-      unlogged();
+    if (wall) {
+      walls_[key] = entry;
       return;
     }
-    log_.push_back(key);
-    ++version_;
+    const std::pair<std::uint64_t, ContactHistory> one{key, entry};
+    storePairs(std::span(&one, 1));
   }
+  /// Counts the changes of the pair entries (every non-const access that may change one):
+  /// results computed from the history at one version are for it while it is unchanged.
+  std::uint64_t version() const { return version_; }
 
-  Map pairs_, walls_;
+private:
+  const ContactHistory* findWallKey(std::uint64_t key) const {
+    if (walls_.empty()) return nullptr;
+    const auto it = walls_.find(key);
+    return it == walls_.end() ? nullptr : &it->second;
+  }
+  void changed() { ++version_; }
+
+  PairRows pairs_;
+  Map walls_;
   bool mayHoldBonds_ = false;
   std::uint64_t version_ = 0;
-  std::uint64_t logBase_ = 0;
-  std::vector<std::uint64_t> log_, erased_;
 };
 
 } // namespace electrodem

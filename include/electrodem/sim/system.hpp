@@ -67,27 +67,20 @@ public:
   void updateLists() {
     lists_.update(particles_);
     lists_.updateTree(particles_, forces_.nearFieldMeasures());
-    refreshSlots();
   }
   /// Rebuilds the interaction lists as the builds the states describe did (checkpoints) and
   /// the tree at the current positions.
   void restoreLists(const NeighborListState& contacts, const NeighborListState& nearField) {
     lists_.restore(particles_, contacts, nearField);
     lists_.updateTree(particles_, forces_.nearFieldMeasures());
-    refreshSlots();
   }
   /// Keeps the lists valid after particle i alone was moved (see Interactions).
-  void updateListsAfterMove(std::size_t i) {
-    lists_.updateAfterMove(particles_, i);
-    refreshSlots();
-  }
+  void updateListsAfterMove(std::size_t i) { lists_.updateAfterMove(particles_, i); }
   /// Force and moment on particle i at the current state (lists must be up to date); the
   /// near field reads nearFieldPositions when given (ForceField::forceOn).
   ParticleForce forceOn(std::size_t i, double dt, EvalPoint at,
                         std::span<const Vec3> nearFieldPositions = {}) const {
-    return forces_.forceOn(i, particles_, lists_, history_, dt, at,
-                           slots_.current(lists_.contacts(), history_) ? &slots_ : nullptr,
-                           nearFieldPositions);
+    return forces_.forceOn(i, particles_, lists_, history_, dt, at, nearFieldPositions);
   }
   /// Whether particle i has moved too far for one of the lists (Interactions::movedTooFar):
   /// read-only, so a parallel loop can ask it; updateListsAfterMove(i) then rebuilds.
@@ -100,22 +93,14 @@ public:
   /// afterForces: nothing changed since computeForces(dt, Trial), whose pair results are
   /// then reused (ForceField::commitHistory).
   void commitHistory(double dt, bool afterForces = false) {
-    forces_.commitHistory(particles_, lists_, history_, dt, afterForces, &slots_);
-    refreshSlots();
+    forces_.commitHistory(particles_, lists_, history_, dt, afterForces);
   }
 
 private:
-  /// Re-takes the history lookups of the contact list if it or the history changed.
-  void refreshSlots() {
-    if (!slots_.current(lists_.contacts(), history_))
-      slots_.refresh(lists_.contacts(), history_, particles_.size());
-  }
-
   ParticleStore particles_;
   ForceField forces_;
   Interactions lists_;
   PairHistory history_;
-  HistorySlots slots_; ///< history lookups of the contact list's entries
   double time_ = 0.0;
   std::uint64_t generation_ = 0;
   std::uint64_t firstAddedId_ = 0;
