@@ -468,8 +468,10 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
   // result does not depend on the thread count.
 #pragma omp parallel if (worthThreads(n))
   {
-    // Phase 1: each pair once, at the entry of its lower particle (a = i < b = j).
-#pragma omp for schedule(static)
+    // Phase 1: each pair once, at the entry of its lower particle (a = i < b = j). Dynamic
+    // chunks: the contacts gather where the particles have landed (after an impact, one
+    // thread's static half held most of them: 1.2x for 2 threads instead of 1.6x).
+#pragma omp for schedule(dynamic, 128)
     for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       if (halfContacts) {
@@ -505,7 +507,7 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
       if (halfNear) nearFieldHalfPairs(i, pos, nl);
     }
     // Phase 2: every particle's sum in forceOn's order, the pairs read from their entries.
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, 128)
     for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       ParticleForce out;

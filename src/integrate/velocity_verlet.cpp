@@ -1,9 +1,11 @@
 #include "electrodem/integrate/velocity_verlet.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/core/parallel.hpp"
 #include "electrodem/sim/system.hpp"
 #include "electrodem/state/particles.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace electrodem {
@@ -60,7 +62,11 @@ StepRecord VelocityVerlet::step(System& sys, double tLimit) {
     forcesDt_ = dt;
   }
   const double h = 0.5 * dt;
-  for (std::size_t i = 0; i < s.size(); ++i) {
+  const auto n = static_cast<std::ptrdiff_t>(s.size());
+  // Each particle on its own: the same bits for any thread count.
+#pragma omp parallel for schedule(static) if (worthThreads(s.size()))
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
     s.velocity(i) += (h / s.mass(i)) * f_[i];
     s.angularVelocity(i) += (h / s.inertia(i)) * m_[i];
     s.position(i) += dt * s.velocity(i);
@@ -70,14 +76,20 @@ StepRecord VelocityVerlet::step(System& sys, double tLimit) {
   // LAMMPS does: storing after the second half-kick would advance the springs with v(n+1),
   // which the force just computed never saw.
   sys.commitHistory(dt, /*afterForces=*/true); // the state computeForces just evaluated
-  for (std::size_t i = 0; i < s.size(); ++i) {
+  // The first non-finite particle (lowest index, whatever the threads), reported after.
+  std::ptrdiff_t bad = n;
+#pragma omp parallel for schedule(static) if (worthThreads(s.size())) reduction(min : bad)
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
     s.velocity(i) += (h / s.mass(i)) * f_[i];
     s.angularVelocity(i) += (h / s.inertia(i)) * m_[i];
-    if (!isFinite(s.velocity(i)) || !isFinite(s.position(i)))
-      throw SolverError(detail::concat("non-finite state of particle ", s.id(i), " at t = ", t0,
-                                       " with dt = ", dt),
-                        FailureKind::NonFinite);
+    if (!isFinite(s.velocity(i)) || !isFinite(s.position(i))) bad = std::min(bad, ii);
   }
+  if (bad < n)
+    throw SolverError(detail::concat("non-finite state of particle ",
+                                     s.id(static_cast<std::size_t>(bad)), " at t = ", t0,
+                                     " with dt = ", dt),
+                      FailureKind::NonFinite);
   haveForces_ = true;
   sys.setTime(shortened ? tLimit : t0 + dt);
   StepRecord rec;
