@@ -461,19 +461,40 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
   }
   const bool useHistory = !h.empty();
   const std::span<const Vec3> pos = s.positions();
-  const auto count = static_cast<std::ptrdiff_t>(n);
   pairResultsKey_ = {cl.stats().stamp, h.version(), dt, halfContacts && at == EvalPoint::Trial};
+  // Each thread takes one block of particles in both phases, split where the work (the
+  // lists' entries plus a constant per particle) reaches its share: after an impact the
+  // contacts gather in part of the index range (equal halves gave 2 threads 1.2x), and the
+  // same block in both phases and every step keeps each thread's entries in its own cache
+  // (dynamic chunks cost a settled bed 19%).
+  auto work = [&](std::size_t i) {
+    return static_cast<double>((halfContacts ? cl.entryBegin(i) : 0) +
+                               (halfNear ? nl.entryBegin(i) : 0)) +
+           2.0 * static_cast<double>(i);
+  };
+  auto blockStart = [&](int t, int threads) {
+    if (t <= 0) return std::size_t{0};
+    if (t >= threads) return n;
+    const double target = work(n) * t / threads;
+    std::size_t lo = 0, hi = n; // the first particle whose work before it reaches the target
+    while (lo < hi) {
+      const std::size_t mid = lo + (hi - lo) / 2;
+      if (work(mid) < target)
+        lo = mid + 1;
+      else
+        hi = mid;
+    }
+    return lo;
+  };
   // Every entry is written by the one particle that owns it and read after the barrier
-  // between the loops; each particle's sum runs in a fixed order over its own lists, so the
+  // between the phases; each particle's sum runs in a fixed order over its own lists, so the
   // result does not depend on the thread count.
 #pragma omp parallel if (worthThreads(n))
   {
-    // Phase 1: each pair once, at the entry of its lower particle (a = i < b = j). Dynamic
-    // chunks: the contacts gather where the particles have landed (after an impact, one
-    // thread's static half held most of them: 1.2x for 2 threads instead of 1.6x).
-#pragma omp for schedule(dynamic, 128)
-    for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
+    const int t = omp_get_thread_num(), threads = omp_get_num_threads();
+    const std::size_t first = blockStart(t, threads), last = blockStart(t + 1, threads);
+    // Phase 1: each pair once, at the entry of its lower particle (a = i < b = j).
+    for (std::size_t i = first; i < last; ++i) {
       if (halfContacts) {
         const auto neighbors = cl.neighbors(i);
         // i's history row, a sorted subsequence of the row's upper entries: walked beside it.
@@ -506,10 +527,9 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
       }
       if (halfNear) nearFieldHalfPairs(i, pos, nl);
     }
+#pragma omp barrier
     // Phase 2: every particle's sum in forceOn's order, the pairs read from their entries.
-#pragma omp for schedule(dynamic, 128)
-    for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
+    for (std::size_t i = first; i < last; ++i) {
       ParticleForce out;
       out.force = bodyForce(i, s);
       if (halfContacts) {
