@@ -472,27 +472,14 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
                                (halfNear ? nl.entryBegin(i) : 0)) +
            2.0 * static_cast<double>(i);
   };
-  auto blockStart = [&](int t, int threads) {
-    if (t <= 0) return std::size_t{0};
-    if (t >= threads) return n;
-    const double target = work(n) * t / threads;
-    std::size_t lo = 0, hi = n; // the first particle whose work before it reaches the target
-    while (lo < hi) {
-      const std::size_t mid = lo + (hi - lo) / 2;
-      if (work(mid) < target)
-        lo = mid + 1;
-      else
-        hi = mid;
-    }
-    return lo;
-  };
   // Every entry is written by the one particle that owns it and read after the barrier
   // between the phases; each particle's sum runs in a fixed order over its own lists, so the
   // result does not depend on the thread count.
 #pragma omp parallel if (worthThreads(n))
   {
     const int t = omp_get_thread_num(), threads = omp_get_num_threads();
-    const std::size_t first = blockStart(t, threads), last = blockStart(t + 1, threads);
+    const std::size_t first = blockStart(n, t, threads, work),
+                      last = blockStart(n, t + 1, threads, work);
     // Phase 1: each pair once, at the entry of its lower particle (a = i < b = j).
     for (std::size_t i = first; i < last; ++i) {
       if (halfContacts) {
@@ -638,8 +625,8 @@ void ForceField::commitWith(const Laws& laws, const ParticleStore& s, const Inte
     mine.entries.clear();
 #pragma omp for schedule(static)
     for (std::ptrdiff_t ai = 0; ai < count; ++ai) {
+      const auto a = static_cast<std::size_t>(ai);
       guard.run([&] {
-        const auto a = static_cast<std::size_t>(ai);
         if (commitFirstRow_[t] == n) commitFirstRow_[t] = a; // static: one chunk per thread
         const std::size_t before = mine.partners.size();
         auto emit = [&](std::uint32_t b, const ContactHistory& h) {

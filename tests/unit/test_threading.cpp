@@ -1,6 +1,7 @@
 // Threads must not change results: force evaluation, list builds, Jacobi and
 // coloured sweeps give bitwise the same state for 1 and 2 threads, and the Jacobi and coloured
 // orderings reach the Gauss-Seidel fixed point within the solver tolerance.
+#include "electrodem/core/parallel.hpp"
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/packing/rsa_packing.hpp"
 #include "electrodem/sim/run.hpp"
@@ -272,4 +273,25 @@ TEST(Threading, AcceleratedColouredSweepsDoNotDependOnThreadCount) {
   const auto a = positionsAfterSteps(SweepOrdering::Coloured, 1, 20);
   const auto b = positionsAfterSteps(SweepOrdering::Coloured, 2, 20);
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << "particle " << i;
+}
+
+// blockStart: contiguous blocks that cover every item once and split the work evenly, the
+// heavy items (a deposit's many entries) in fewer hands.
+TEST(Threading, BlocksCoverEveryItemAndShareTheWork) {
+  std::vector<std::size_t> before{0}; // work before item i: item i costs 1, or 50 from 600 on
+  for (std::size_t i = 0; i < 1000; ++i) before.push_back(before.back() + (i >= 600 ? 50 : 1));
+  auto work = [&](std::size_t i) { return before[i]; };
+  for (const int blocks : {1, 2, 3, 7}) {
+    EXPECT_EQ(blockStart(1000, 0, blocks, work), 0u);
+    EXPECT_EQ(blockStart(1000, blocks, blocks, work), 1000u);
+    for (int t = 0; t < blocks; ++t) {
+      const std::size_t a = blockStart(1000, t, blocks, work),
+                        b = blockStart(1000, t + 1, blocks, work);
+      ASSERT_LE(a, b);
+      // Each block's work is its share within one item's work (50).
+      const double share = static_cast<double>(before[1000]) / blocks;
+      EXPECT_NEAR(static_cast<double>(before[b] - before[a]), share, 50.0) << t << "/" << blocks;
+    }
+  }
+  EXPECT_EQ(blockStart(0, 1, 2, work), 0u); // no items: empty blocks
 }

@@ -17,4 +17,23 @@ constexpr bool worthThreads(std::size_t items) {
   return items >= kMinParallelItems;
 }
 
+/// The first item of block t of `blocks` contiguous blocks of 0 ... n - 1 that share the work
+/// evenly: work(i) is the work of the items before i (non-decreasing, work(0) = 0; e.g. a
+/// list's entry offsets plus a constant per item). Block t is [blockStart(t), blockStart(t + 1)).
+template <class Work>
+std::size_t blockStart(std::size_t n, int t, int blocks, Work&& work) {
+  if (t <= 0) return 0;
+  if (t >= blocks) return n;
+  const double target = static_cast<double>(work(n)) * t / blocks;
+  std::size_t lo = 0, hi = n; // the first item whose work before it reaches the target
+  while (lo < hi) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    if (static_cast<double>(work(mid)) < target)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
 } // namespace electrodem
