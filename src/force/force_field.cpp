@@ -106,10 +106,11 @@ inline bool ForceField::pairContact(const Laws& laws, const ParticleStore& s, st
 }
 
 template <class Laws>
-void ForceField::addWalls(std::size_t i, const Laws& laws, const ParticleStore& s,
+bool ForceField::addWalls(std::size_t i, const Laws& laws, const ParticleStore& s,
                           const PairHistory& h, double dt, EvalPoint at, ParticleForce& out) const {
   // §7: walls as partners of infinite radius and zero velocity.
   const bool useHistory = !h.empty();
+  bool touched = false;
   for (std::size_t w = 0; w < model_.walls.size(); ++w) {
     const Wall& wall = model_.walls[w];
     // Several contacts at once on a mesh (a V-groove), each with its own history entry; the
@@ -121,8 +122,10 @@ void ForceField::addWalls(std::size_t i, const Laws& laws, const ParticleStore& 
       const ContactOutput c = contactForce(laws, wc.g, p, hist, in);
       out.force += c.force;
       out.moment += c.momentI;
+      touched = true;
     });
   }
+  return touched;
 }
 
 template <class Laws>
@@ -454,6 +457,7 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
       contactPairs_.resize(half);
       contactTouching_.resize(half);
     }
+    wallTouching_.resize(n);
   }
   if (halfNear) {
     nearPairs_.resize(nl.entryCount());
@@ -539,7 +543,7 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
             out.moment += c.momentJ;
           }
         }
-        addWalls(i, laws, s, h, dt, at, out);
+        wallTouching_[i] = addWalls(i, laws, s, h, dt, at, out) ? 1 : 0;
       } else {
         addContacts(i, laws, s, lists, h, dt, at, out);
       }
@@ -587,6 +591,7 @@ void ForceField::commitWith(const Laws& laws, const ParticleStore& s, const Inte
   const bool reuse =
       afterForces && springs && !bonds && key.valid && key.listStamp == list.stats().stamp &&
       key.historyVersion == history.version() && key.dt == dt && contactMirror_.current(list, n);
+  const bool reuseWalls = reuse && wallTouching_.size() == n;
   const PeriodicBox& box = list.box();
   // Forget the wall contacts that have separated (a bond breaks when delta <= 0, §4).
   history.eraseWallsIf([&](std::uint64_t key, const ContactHistory&) {
@@ -682,6 +687,8 @@ void ForceField::commitWith(const Laws& laws, const ParticleStore& s, const Inte
         }
         for (; p < oldPartners.size(); ++p) keepIfTouching(p);
         rows.offsets[a + 1] = static_cast<std::uint32_t>(mine.partners.size() - before);
+        // The evaluation reused above found no wall contact of a at this very state.
+        if (reuseWalls && !wallTouching_[a]) return;
         for (std::size_t w = 0; w < model_.walls.size(); ++w) {
           const Wall& wall = model_.walls[w];
           const PairParams& pp = species_.pair(s.species(a), wall.species);

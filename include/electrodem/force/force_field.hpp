@@ -90,8 +90,9 @@ private:
   bool pairContact(const Laws& laws, const ParticleStore& s, std::size_t a, std::size_t b,
                    const Vec3& rb, const ContactHistory* hist, double dt, EvalPoint at,
                    ContactOutput& c) const;
+  /// Adds i's wall contacts to out; true when there was one.
   template <class Laws>
-  void addWalls(std::size_t i, const Laws& laws, const ParticleStore& s, const PairHistory& h,
+  bool addWalls(std::size_t i, const Laws& laws, const ParticleStore& s, const PairHistory& h,
                 double dt, EvalPoint at, ParticleForce& out) const;
   template <class Laws>
   void forcesOnAllWith(const Laws& laws, const ParticleStore& s, const Interactions& lists,
@@ -130,6 +131,7 @@ private:
     Vec3 force, momentI, momentJ, spring;
   };
   std::vector<std::uint8_t> contactTouching_; ///< per upper entry: whether its PairResult is set
+  std::vector<std::uint8_t> wallTouching_; ///< per particle: a wall contact in the half evaluation
   /// What the pair results were computed for (commitHistory's afterForces check).
   struct PairResultsKey {
     std::uint64_t listStamp = 0, historyVersion = 0;
