@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #if defined(__SSE2__)
@@ -611,6 +612,18 @@ void ForceField::commitWith(const Laws& laws, const ParticleStore& s, const Inte
   // pair touches. Threads write their rows into their own buffers, copied into place after;
   // each entry depends on its contact alone, so the result does not depend on the thread
   // count.
+  // A touching contact's entry after this step (§12.4): a bond made (eps > eps_crit) or kept,
+  // the spring advanced from the entry before; none when it needs no entry (no springs, no
+  // bond), and an entry it had then stays as it was.
+  auto advanced = [&](const ContactHistory* existing, const ContactGeometry& g,
+                      const PairParams& pp, auto input) -> std::optional<ContactHistory> {
+    const bool bondNow = model_.bond.activates(g.eps) || (existing && existing->bonded);
+    if (!springs && !bondNow) return std::nullopt;
+    ContactHistory slot = existing ? *existing : ContactHistory{};
+    slot.bonded = bondNow;
+    if (springs) slot.spring = contactForce(laws, g, pp, &slot, input()).spring;
+    return slot;
+  };
   const int threads = omp_get_max_threads();
   commitBuffers_.resize(static_cast<std::size_t>(threads));
   commitRowBuffers_.resize(static_cast<std::size_t>(threads));
@@ -670,19 +683,13 @@ void ForceField::commitWith(const Laws& laws, const ParticleStore& s, const Inte
                 s.position(a), s.radius(a),
                 s.position(b) + list.partnerShift(list.entryBegin(a) + k), s.radius(b));
             if (!g.touching) continue;
-            const bool bondNow = model_.bond.activates(g.eps) || (existing && existing->bonded);
-            if (!springs && !bondNow) {
-              if (existing) emit(b, *existing);
-              continue;
-            }
-            ContactHistory slot = existing ? *existing : ContactHistory{};
-            slot.bonded = bondNow;
-            if (springs) {
-              const PairParams& pp = species_.pair(s.species(a), s.species(b));
-              const ContactInput in = pairInput<Laws>(s, a, b, dt, EvalPoint::Trial);
-              slot.spring = contactForce(laws, g, pp, &slot, in).spring;
-            }
-            emit(b, slot);
+            const auto next = advanced(existing, g, species_.pair(s.species(a), s.species(b)), [&] {
+              return pairInput<Laws>(s, a, b, dt, EvalPoint::Trial);
+            });
+            if (next)
+              emit(b, *next);
+            else if (existing)
+              emit(b, *existing);
           }
         }
         for (; p < oldPartners.size(); ++p) keepIfTouching(p);
@@ -693,16 +700,10 @@ void ForceField::commitWith(const Laws& laws, const ParticleStore& s, const Inte
           const Wall& wall = model_.walls[w];
           const PairParams& pp = species_.pair(s.species(a), wall.species);
           forEachWallContact(s.position(a), s.radius(a), wall, [&](const WallContact& wc) {
-            const ContactHistory* existing = history.findWall(a, w, wc.feature);
-            const bool bondNow = model_.bond.activates(wc.g.eps) || (existing && existing->bonded);
-            if (!springs && !bondNow) return;
-            ContactHistory slot = existing ? *existing : ContactHistory{};
-            slot.bonded = bondNow;
-            if (springs)
-              slot.spring =
-                  contactForce(laws, wc.g, pp, &slot, wallInput(s, a, w, dt, EvalPoint::Trial))
-                      .spring;
-            out.push_back({.key = PairHistory::wallKey(a, w, wc.feature), .entry = slot});
+            const auto next = advanced(history.findWall(a, w, wc.feature), wc.g, pp,
+                                       [&] { return wallInput(s, a, w, dt, EvalPoint::Trial); });
+            if (next)
+              out.push_back({.key = PairHistory::wallKey(a, w, wc.feature), .entry = *next});
           });
         }
       });
