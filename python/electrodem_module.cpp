@@ -432,7 +432,8 @@ public:
     for (const FeedParams& p : b.feeds) feeds_.emplace_back(p, sys_->forceField().species());
     analysis_ = sc.analysis;
     scenario_ = sc;
-    countCanChange_ = !feeds_.empty() || domain_.has_value();
+    // A sort by cell ([neighbors] sort_every) moves the arrays too.
+    countCanChange_ = !feeds_.empty() || domain_.has_value() || sc.neighbors.sortEvery > 0;
     // The deposit metrics' nozzle axis and feed, as the CLI's (the initial state).
     const ParticleStore& ps = sys_->particles();
     initialFeed_.assign(speciesNames_.size(), 0.0);
@@ -637,6 +638,7 @@ private:
     // Without frames: one frame time, the end (the RunLoop's frame there is not counted).
     sched.outputInterval = frames ? interval : std::numeric_limits<double>::max();
     sched.seriesEvery = seriesEvery;
+    sched.sortEvery = scenario_.neighbors.sortEvery;
     sched.domain = domain_ ? &*domain_ : nullptr;
     sched.feeds = feeds_.empty() ? nullptr : &feeds_;
     std::optional<py::error_already_set> interrupted;

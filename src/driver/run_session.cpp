@@ -820,6 +820,7 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   schedule.duration = b.duration;
   schedule.outputInterval = b.outputInterval;
   schedule.seriesEvery = seriesEvery;
+  schedule.sortEvery = b.neighbors.sortEvery;
   schedule.checkpointSimSeconds = every.simSeconds;
   schedule.checkpointWallSeconds = every.wallSeconds;
   schedule.domain = domain;

@@ -161,4 +161,35 @@ void PairHistory::removeParticles(std::span<const std::size_t> removed) {
   walls_ = std::move(walls);
 }
 
+void PairHistory::permuteParticles(std::span<const std::size_t> order) {
+  std::vector<std::uint64_t> newOf(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) newOf[order[k]] = k;
+  auto remap = [&](std::uint64_t i) {
+    require(i < newOf.size(), "particle index of a contact history entry", i,
+            detail::concat("< the particle count ", newOf.size()).c_str());
+    return newOf[i];
+  };
+  std::vector<std::pair<std::uint64_t, ContactHistory>> moved;
+  moved.reserve(pairCount());
+  forEachPair([&](std::uint64_t key, const ContactHistory& h) {
+    const std::uint64_t a = remap(key >> 32), b = remap(key & kLow);
+    if (a < b) {
+      moved.emplace_back((a << 32) | b, h);
+    } else {
+      ContactHistory flipped = h;
+      flipped.spring = -h.spring;
+      moved.emplace_back((b << 32) | a, flipped);
+    }
+  });
+  std::sort(moved.begin(), moved.end(),
+            [](const auto& x, const auto& y) { return x.first < y.first; });
+  Map walls;
+  walls.reserve(walls_.size());
+  for (const auto& [key, h] : walls_) walls.emplace((remap(key >> 32) << 32) | (key & kLow), h);
+  const bool mayHold = mayHoldBonds_;
+  assignPairs(moved);
+  mayHoldBonds_ = mayHold;
+  walls_ = std::move(walls);
+}
+
 } // namespace electrodem

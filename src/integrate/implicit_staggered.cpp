@@ -52,6 +52,14 @@ void ImplicitStaggered::particlesAdded(std::size_t count) {
   colouring_ = Colouring{};
 }
 
+void ImplicitStaggered::particlesReordered(std::span<const std::size_t> order) {
+  // The extrapolated predictor's start forces go with their particles (a cache of the
+  // particle count's size only: one that is not is dropped at the next step anyway).
+  if (fPrev_.size() == order.size()) permuteInto(fPrev_, order);
+  if (mPrev_.size() == order.size()) permuteInto(mPrev_, order);
+  colouring_ = Colouring{};
+}
+
 namespace {
 
 /// (3.5), guarded: a non-finite sum is a diverged sweep (infinite error: step() restarts

@@ -49,6 +49,12 @@ void VelocityVerlet::particlesAdded(std::size_t count) {
   m_.clear();
 }
 
+void VelocityVerlet::particlesReordered(std::span<const std::size_t> order) {
+  if (!haveForces_) return;
+  permuteInto(f_, order);
+  permuteInto(m_, order);
+}
+
 StepRecord VelocityVerlet::step(System& sys, double tLimit) {
   const double t0 = sys.time();
   const double remaining = tLimit - t0;

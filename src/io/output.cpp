@@ -296,26 +296,30 @@ void scalarArray(std::string& out, const char* type, const char* name, std::size
   closeArray(out);
 }
 
-void imageArray(std::string& out, std::span<const ImageCount> v) {
+// The per-particle arrays list v[order[k]] for k = 0, 1, ...: particles in id order.
+void imageArray(std::string& out, std::span<const ImageCount> v,
+                std::span<const std::size_t> order) {
   openArray(out, "Int32", "image", 3);
-  for (std::size_t i = 0; i < v.size(); ++i) {
+  for (std::size_t k = 0; k < order.size(); ++k) {
     for (int d = 0; d < 3; ++d) {
-      if (i || d) out += ' ';
-      putInt(out, v[i][static_cast<std::size_t>(d)]);
+      if (k || d) out += ' ';
+      putInt(out, v[order[k]][static_cast<std::size_t>(d)]);
     }
   }
   closeArray(out);
 }
 
-void vectorArray(std::string& out, const char* name, std::span<const Vec3> v) {
+void vectorArray(std::string& out, const char* name, std::span<const Vec3> v,
+                 std::span<const std::size_t> order) {
   openArray(out, "Float64", name, 3);
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (i) out += ' ';
-    putNumber(out, v[i].x);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const Vec3& x = v[order[k]];
+    if (k) out += ' ';
+    putNumber(out, x.x);
     out += ' ';
-    putNumber(out, v[i].y);
+    putNumber(out, x.y);
     out += ' ';
-    putNumber(out, v[i].z);
+    putNumber(out, x.z);
   }
   closeArray(out);
 }
@@ -352,18 +356,20 @@ std::string vtpFrame(const System& sys, const StateAnalysis& a, FrameFields fiel
   out += "\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
 
   out += "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
-  scalarArray(out, "Float64", "radius", n, [&](std::size_t i) { return s.radius(i); });
-  scalarArray(out, "UInt32", "species", n, [&](std::size_t i) { return s.species(i); });
-  vectorArray(out, "velocity", s.velocities());
-  vectorArray(out, "angular_velocity", s.angularVelocities());
-  scalarArray(out, "Float64", "charge", n, [&](std::size_t i) { return s.charge(i); });
-  scalarArray(out, "UInt32", "contacts", n, [&](std::size_t i) { return a.contactCount[i]; });
-  scalarArray(out, "UInt32", "bonds", n, [&](std::size_t i) { return a.bondCount[i]; });
-  scalarArray(out, "UInt32", "cluster_id", n, [&](std::size_t i) { return a.clusters.id[i]; });
-  if (fields.ids) scalarArray(out, "UInt64", "id", n, [&](std::size_t i) { return s.id(i); });
-  if (fields.images) imageArray(out, s.images());
+  // Particles in id order (the store's order unless it was sorted by cell).
+  const std::vector<std::size_t> ord = s.idOrder();
+  scalarArray(out, "Float64", "radius", n, [&](std::size_t k) { return s.radius(ord[k]); });
+  scalarArray(out, "UInt32", "species", n, [&](std::size_t k) { return s.species(ord[k]); });
+  vectorArray(out, "velocity", s.velocities(), ord);
+  vectorArray(out, "angular_velocity", s.angularVelocities(), ord);
+  scalarArray(out, "Float64", "charge", n, [&](std::size_t k) { return s.charge(ord[k]); });
+  scalarArray(out, "UInt32", "contacts", n, [&](std::size_t k) { return a.contactCount[ord[k]]; });
+  scalarArray(out, "UInt32", "bonds", n, [&](std::size_t k) { return a.bondCount[ord[k]]; });
+  scalarArray(out, "UInt32", "cluster_id", n, [&](std::size_t k) { return a.clusters.id[ord[k]]; });
+  if (fields.ids) scalarArray(out, "UInt64", "id", n, [&](std::size_t k) { return s.id(ord[k]); });
+  if (fields.images) imageArray(out, s.images(), ord);
   out += "      </PointData>\n      <Points>\n";
-  vectorArray(out, "Points", s.positions());
+  vectorArray(out, "Points", s.positions(), ord);
   out += "      </Points>\n      <Verts>\n";
   scalarArray(out, "Int64", "connectivity", n, [](std::size_t i) { return std::int64_t(i); });
   scalarArray(out, "Int64", "offsets", n, [](std::size_t i) { return std::int64_t(i + 1); });
@@ -420,7 +426,7 @@ std::string finalCsv(const ParticleStore& s, bool images) {
   std::string out = images ? "id,species,radius,x,y,z,vx,vy,vz,wx,wy,wz,ix,iy,iz\n"
                            : "id,species,radius,x,y,z,vx,vy,vz,wx,wy,wz\n";
   out.reserve(out.size() + s.size() * 260);
-  for (std::size_t i = 0; i < s.size(); ++i) {
+  for (const std::size_t i : s.idOrder()) { // by id, whatever the store's order
     putInt(out, s.id(i));
     out += ',';
     putInt(out, s.species(i));

@@ -1309,6 +1309,12 @@ const std::vector<Field<Scenario>>& neighborFields() {
       number<Scenario>("skin", AT(neighbors.skin), nonNegative,
                        "finite and >= 0 [m] (0 = automatic)",
                        {"m", "Verlet skin (0 = half the smallest radius)"}),
+      integer<Scenario>("sort_every", AT(neighbors.sortEvery), 0, 1000000000,
+                        {"steps", "reorder the particles in memory by cell every this many "
+                                  "steps (0: never): neighbours then share cache lines, which "
+                                  "pays from some 10^4 particles in random input order. "
+                                  "Outputs still list particles by id; results agree to the "
+                                  "order of the force sums"}),
       half("half", AT(model.contactPairs),
            "contact pairs of an all-particle force evaluation (Verlet, the implicit start forces, "
            "Jacobi sweeps) once per pair, gathered by both partners; bitwise the same forces as "

@@ -261,10 +261,9 @@ void writeFramePng(const ParticleStore& s, const std::vector<Wall>& walls, const
   }
 
   // Painter's order: farthest (largest z) first.
-  std::vector<std::size_t> order;
-  order.reserve(s.size());
-  for (std::size_t i = 0; i < s.size(); ++i)
-    if (finite(s.position(i))) order.push_back(i);
+  // Ties in id order, so the picture does not depend on the store's order.
+  std::vector<std::size_t> order = s.idOrder();
+  std::erase_if(order, [&](std::size_t i) { return !finite(s.position(i)); });
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return s.position(a).z > s.position(b).z; });
   for (std::size_t i : order) {

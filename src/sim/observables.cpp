@@ -125,11 +125,14 @@ StateAnalysis analyze(const System& sys) {
     ++a.bondCount[i];
   }
 
-  // Label clusters in order of their lowest particle index.
+  // Label clusters in order of their lowest particle id (the lowest index unless the store
+  // was sorted by cell), so labels do not depend on the store's order.
   constexpr auto kUnset = static_cast<std::uint32_t>(-1);
   std::vector<std::uint32_t> rootLabel(n, kUnset);
   a.clusters.id.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
+  const std::vector<std::size_t> byId = s.idsIncrease() ? std::vector<std::size_t>{} : s.idOrder();
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = byId.empty() ? k : byId[k];
     const std::size_t r = sets.find(i);
     if (rootLabel[r] == kUnset) {
       rootLabel[r] = static_cast<std::uint32_t>(a.clusters.sizes.size());

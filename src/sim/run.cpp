@@ -3,6 +3,7 @@
 #include "electrodem/sim/run.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/neighbor/cell_order.hpp"
 #include "electrodem/sim/deposit.hpp"
 
 #include <algorithm>
@@ -18,6 +19,17 @@ std::vector<std::size_t> removeParticles(System& sys, Integrator& integrator,
   std::vector<std::size_t> removed = sys.removeParticles(indices);
   integrator.particlesRemoved(removed);
   return removed;
+}
+
+void reorderParticles(System& sys, Integrator& integrator, std::span<const std::size_t> order) {
+  sys.reorderParticles(order);
+  integrator.particlesReordered(order);
+}
+
+void sortByCell(System& sys, Integrator& integrator) {
+  const std::vector<std::size_t> order = cellOrder(sys.particles(), sortCellSize(sys.particles()));
+  if (std::is_sorted(order.begin(), order.end())) return; // already in cell order
+  reorderParticles(sys, integrator, order);
 }
 
 std::size_t addParticles(System& sys, Integrator& integrator, std::span<const ParticleSpec> specs,
@@ -163,6 +175,11 @@ void RunLoop::afterStep(const StepRecord& rec) {
     removed = removeFar() || removed;
   if (schedule_.feeds) feed(rec.t - rec.dt);
   if (schedule_.domain && !removing_) checkDomain(sys_, *schedule_.domain);
+  // After the run's first step and every sortEvery-th after it: the step's particles, the
+  // fed ones included, in cell order; before the series row and the checkpoint, which then
+  // hold the new order (a resume continues from it).
+  if (schedule_.sortEvery > 0 && counters_.steps % schedule_.sortEvery == 0)
+    sortByCell(sys_, integ_);
   ++counters_.steps;
   counters_.restarts += static_cast<std::size_t>(rec.restarts);
   lastDt_ = rec.dt;

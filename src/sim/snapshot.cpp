@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
 
 namespace electrodem {
 
@@ -38,6 +39,88 @@ void fill(PairHistory::Map& m, const std::vector<HistoryEntry>& entries) {
     m[e.key] = ContactHistory{.bonded = e.bonded, .spring = e.spring};
 }
 
+/// Makes sys hold the snapshot's particles in its order: those of sys it does not hold are
+/// removed, those it holds beyond sys's (a feed added them) are appended from `added`, and
+/// the store is reordered to the snapshot's order when a sort by cell left them in another.
+void matchParticles(const Snapshot& snap, System& sys, Integrator& integ) {
+  const ParticleStore& s = sys.particles();
+  const std::size_t n = snap.ids.size();
+  require(snap.images.size() == n, "snapshot image count", snap.images.size(),
+          detail::concat("the snapshot's id count ", n).c_str());
+  std::unordered_map<std::uint64_t, std::size_t> slot; // id -> snapshot index
+  slot.reserve(n);
+  for (std::size_t k = 0; k < n; ++k)
+    require(slot.emplace(snap.ids[k], k).second, "snapshot particle id", snap.ids[k],
+            "each id once");
+  // The particles of sys the snapshot no longer holds.
+  std::vector<std::size_t> gone;
+  std::vector<unsigned char> held(n, 0);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto it = slot.find(s.id(i));
+    if (it == slot.end())
+      gone.push_back(i);
+    else
+      held[it->second] = 1;
+  }
+  // The snapshot's particles sys lacks: added by a feed, each described by `added`, which
+  // lists the added particles (ids >= firstAddedId) in the snapshot's order. A snapshot whose
+  // ids increase (every one before the store could be reordered) lists them last.
+  std::vector<std::size_t> addedAt; // snapshot indices of the added particles
+  for (std::size_t k = 0; k < n; ++k)
+    if (snap.ids[k] >= sys.firstAddedId()) addedAt.push_back(k);
+  if (addedAt.size() != snap.added.size() && snap.added.size() <= n &&
+      std::is_sorted(snap.ids.begin(), snap.ids.end())) {
+    addedAt.resize(snap.added.size());
+    for (std::size_t m = 0; m < addedAt.size(); ++m) addedAt[m] = n - snap.added.size() + m;
+  }
+  std::vector<std::size_t> specOf(n, n); // snapshot index -> index into added (n: none)
+  if (addedAt.size() == snap.added.size())
+    for (std::size_t m = 0; m < addedAt.size(); ++m) specOf[addedAt[m]] = m;
+  std::vector<std::size_t> extra;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (held[k]) continue;
+    require(specOf[k] < n, "snapshot particle id", snap.ids[k],
+            "the ids of the system's particles, some left out, and of particles a feed added "
+            "(a snapshot of this scenario's run)");
+    extra.push_back(k);
+  }
+  if (!extra.empty())
+    require(snap.positions.size() == n && snap.velocities.size() == n &&
+                snap.angularVelocities.size() == n,
+            "snapshot particle count", snap.positions.size(),
+            detail::concat("the snapshot's id count ", n).c_str());
+  // Everything checked: now sys changes.
+  if (!gone.empty()) removeParticles(sys, integ, gone);
+  if (!extra.empty()) {
+    std::sort(extra.begin(), extra.end(),
+              [&](std::size_t a, std::size_t b) { return snap.ids[a] < snap.ids[b]; });
+    std::vector<ParticleSpec> specs;
+    std::vector<std::uint64_t> ids;
+    for (const std::size_t k : extra) {
+      ParticleSpec p = snap.added[specOf[k]];
+      p.position = snap.positions[k];
+      p.velocity = snap.velocities[k];
+      p.angularVelocity = snap.angularVelocities[k];
+      specs.push_back(p);
+      ids.push_back(snap.ids[k]);
+    }
+    addParticles(sys, integ, specs, ids);
+  }
+  // sys now holds exactly the snapshot's ids; put them in its order.
+  std::vector<std::size_t> order(n);
+  bool same = true;
+  {
+    std::unordered_map<std::uint64_t, std::size_t> index; // id -> index in sys
+    index.reserve(n);
+    for (std::size_t i = 0; i < s.size(); ++i) index.emplace(s.id(i), i);
+    for (std::size_t k = 0; k < n; ++k) {
+      order[k] = index.at(snap.ids[k]);
+      same = same && order[k] == k;
+    }
+  }
+  if (!same) reorderParticles(sys, integ, order);
+}
+
 } // namespace
 
 Snapshot capture(const System& sys, const Integrator& integ) {
@@ -50,10 +133,9 @@ Snapshot capture(const System& sys, const Integrator& integ) {
   snap.ids.assign(s.ids().begin(), s.ids().end());
   snap.images.assign(s.images().begin(), s.images().end());
   snap.nextId = s.nextId();
-  // The added particles are the store's last ones: ids only grow and removal keeps order.
-  std::size_t firstAdded = s.size();
-  while (firstAdded > 0 && s.id(firstAdded - 1) >= sys.firstAddedId()) --firstAdded;
-  for (std::size_t i = firstAdded; i < s.size(); ++i) {
+  // The added particles, in store order: the last ones unless the store was reordered.
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s.id(i) < sys.firstAddedId()) continue;
     ParticleSpec p;
     p.radius = s.radius(i);
     p.species = s.species(i);
@@ -73,41 +155,7 @@ Snapshot capture(const System& sys, const Integrator& integ) {
 
 void restore(const Snapshot& snap, System& sys, Integrator& integ) {
   ParticleStore& s = sys.particles();
-  if (snap.idsRecorded) {
-    require(snap.images.size() == snap.ids.size(), "snapshot image count", snap.images.size(),
-            detail::concat("the snapshot's id count ", snap.ids.size()).c_str());
-    // The particles of sys the snapshot no longer holds: its ids are sys's in order, with
-    // the removed ones left out.
-    std::vector<std::size_t> gone;
-    std::size_t k = 0;
-    for (std::size_t i = 0; i < s.size(); ++i) {
-      if (k < snap.ids.size() && s.id(i) == snap.ids[k])
-        ++k;
-      else
-        gone.push_back(i);
-    }
-    // The snapshot's particles beyond those: added by a feed, appended from `added`.
-    const std::size_t n = snap.ids.size(), extra = n - k;
-    require(extra <= snap.added.size() && snap.added.size() <= n, "snapshot particle id",
-            k < n ? snap.ids[k] : 0,
-            "the ids of the system's particles, in their order, some left out, then particles "
-            "a feed added (a snapshot of this scenario's run)");
-    if (!gone.empty()) removeParticles(sys, integ, gone);
-    if (extra > 0) {
-      std::vector<ParticleSpec> specs(snap.added.end() - static_cast<std::ptrdiff_t>(extra),
-                                      snap.added.end());
-      for (std::size_t e = 0; e < extra; ++e) {
-        require(snap.positions.size() == n && snap.velocities.size() == n &&
-                    snap.angularVelocities.size() == n,
-                "snapshot particle count", snap.positions.size(),
-                detail::concat("the snapshot's id count ", n).c_str());
-        specs[e].position = snap.positions[k + e];
-        specs[e].velocity = snap.velocities[k + e];
-        specs[e].angularVelocity = snap.angularVelocities[k + e];
-      }
-      addParticles(sys, integ, specs, std::span<const std::uint64_t>(snap.ids).subspan(k, extra));
-    }
-  }
+  if (snap.idsRecorded) matchParticles(snap, sys, integ);
   // 0 is also "not recorded" (format 4 and before), except when no particle is left: then it
   // is the truth (a print's first state), and the ids the feed gave since are given again.
   if (snap.nextId > 0 || s.size() == 0) s.setNextId(snap.nextId);

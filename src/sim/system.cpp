@@ -45,6 +45,17 @@ std::vector<std::size_t> System::removeParticles(std::span<const std::size_t> in
   return removed;
 }
 
+void System::reorderParticles(std::span<const std::size_t> order) {
+  NeighborListState contacts = lists_.contacts().state(), near = lists_.nearField().state();
+  particles_.permute(order); // checks the permutation first
+  history_.permuteParticles(order);
+  permuteInto(contacts.reference, order);
+  permuteInto(near.reference, order);
+  ++generation_;
+  forces_.prepare(particles_);
+  restoreLists(contacts, near);
+}
+
 std::size_t System::addParticles(std::span<const ParticleSpec> specs,
                                  std::span<const std::uint64_t> ids) {
   const std::size_t first = particles_.size();

@@ -103,6 +103,45 @@ void ParticleStore::remove(std::span<const std::size_t> removed) {
   idsAreIndices_ = idsAreIndices_ && (id_.empty() || id_.back() == id_.size() - 1);
 }
 
+void requirePermutation(std::span<const std::size_t> order, std::size_t n) {
+  require(order.size() == n, "length of a particle order", order.size(),
+          detail::concat("the particle count ", n).c_str());
+  std::vector<unsigned char> seen(n, 0);
+  for (const std::size_t i : order) {
+    require(i < n, "index in a particle order", i,
+            detail::concat("< the particle count ", n).c_str());
+    require(seen[i] == 0, "index in a particle order", i, "each index once (a permutation)");
+    seen[i] = 1;
+  }
+}
+
+void ParticleStore::permute(std::span<const std::size_t> order) {
+  requirePermutation(order, size());
+  permuteInto(position_, order);
+  permuteInto(velocity_, order);
+  permuteInto(angularVelocity_, order);
+  permuteInto(radius_, order);
+  permuteInto(mass_, order);
+  permuteInto(inertia_, order);
+  permuteInto(charge_, order);
+  permuteInto(temperature_, order);
+  permuteInto(sign_, order);
+  permuteInto(species_, order);
+  permuteInto(id_, order);
+  permuteInto(image_, order);
+  idsIncrease_ = std::is_sorted(id_.begin(), id_.end());
+  idsAreIndices_ = idsIncrease_ && (id_.empty() || id_.back() == id_.size() - 1);
+}
+
+std::vector<std::size_t> ParticleStore::idOrder() const {
+  std::vector<std::size_t> order(size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  if (!idsIncrease_)
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return id_[a] < id_[b]; });
+  return order;
+}
+
 void ParticleStore::setNextId(std::uint64_t id) {
   require(id_.empty() || id > *std::max_element(id_.begin(), id_.end()), "next particle id", id,
           "above every id held");

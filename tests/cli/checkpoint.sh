@@ -66,6 +66,17 @@ rm "$out/vold/checkpoints/$(ls "$out/vold/checkpoints" | tail -n 1)"
 "$bin" run --resume "$out/vold" -q >/dev/null || fail "--resume (verlet) failed"
 same "$out/vref" "$out/vold" "verlet --resume"
 
+# A store sorted by cell every 13 steps ([neighbors] sort_every): a checkpoint holds the
+# sorted order, the resume continues from it bit for bit, and final.csv still lists the
+# particles by id, as the unsorted run does.
+"$bin" run "${verlet[@]}" --set neighbors.sort_every=13 --checkpoint-every 0.07 --out "$out/sref" >/dev/null
+cp -r "$out/sref" "$out/sold"
+rm "$out/sold/checkpoints/$(ls "$out/sold/checkpoints" | tail -n 1)"
+"$bin" run --resume "$out/sold" -q >/dev/null || fail "--resume (sorted store) failed"
+same "$out/sref" "$out/sold" "sorted store --resume"
+[ "$(cut -d, -f1 "$out/sref/final.csv")" = "$(cut -d, -f1 "$out/vref/final.csv")" ] ||
+  fail "sorted store: final.csv does not list the particles by id"
+
 # A corrupt newest checkpoint: a warning naming it, then the older one is used.
 cp -r "$out/vref" "$out/vbad"
 newest="$out/vbad/checkpoints/$(ls "$out/vbad/checkpoints" | tail -n 1)"

@@ -253,8 +253,13 @@ TEST(RemoveParticles, RestoreRefusesIdsTheSystemDoesNotHold) {
   System b = makeSystem(true);
   VelocityVerlet vb(1e-5);
   EXPECT_THROW(restore(snap, b, vb), InvalidArgument);
-  snap.ids = {2, 1, 0, 3}; // another order
+  snap.ids = {2, 1, 2, 3}; // an id twice
   EXPECT_THROW(restore(snap, b, vb), InvalidArgument);
+  // Another order of the same ids is a store sorted by cell: restored in that order.
+  snap.ids = {2, 1, 0, 3};
+  restore(snap, b, vb);
+  EXPECT_EQ(b.particles().id(0), 2u);
+  EXPECT_TRUE(sameBits(b.particles().position(0), a.particles().position(0)));
 }
 
 // ------------------------------------------------------------ outputs

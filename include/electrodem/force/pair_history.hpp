@@ -144,6 +144,12 @@ public:
   /// re-keys the others with the new indices (i becomes i minus the removed indices below
   /// it), so a bond or spring stays with its two particles. Changes version().
   void removeParticles(std::span<const std::size_t> removed);
+  /// The particles were reordered (ParticleStore::permute: the particle at old index
+  /// order[k] is now at k): re-keys every entry with the new indices, so a bond or spring
+  /// stays with its two particles. A pair whose lower index becomes the higher one has its
+  /// spring negated: the spring is the tangential displacement of the lower particle
+  /// relative to the higher one (pairs are evaluated in canonical order). Changes version().
+  void permuteParticles(std::span<const std::size_t> order);
   /// Sets the entry of key, inserted when new (a new pair costs O(entries): see storePairs).
   void store(bool wall, std::uint64_t key, const ContactHistory& entry) {
     mayHoldBonds_ = mayHoldBonds_ || entry.bonded;

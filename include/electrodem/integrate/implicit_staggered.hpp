@@ -76,6 +76,7 @@ public:
   /// the rest (start state, Anderson window, Jacobi forces) is rebuilt at every step.
   void particlesRemoved(std::span<const std::size_t> removed) override;
   void particlesAdded(std::size_t count) override;
+  void particlesReordered(std::span<const std::size_t> order) override;
   bool keepsStateOnFailure() const override { return true; } ///< a failed attempt is undone
   const ImplicitParams& params() const { return p_; }
   /// Anderson: safeguard fall-backs since construction (for benchmarks).

@@ -61,6 +61,12 @@ public:
   /// velocity Verlet recomputes its start forces (the new particles act on the old ones
   /// through the near field), the implicit scheme's extrapolated predictor starts afresh.
   virtual void particlesAdded(std::size_t count) = 0;
+  /// Tells the integrator that the System's particles were reordered between two steps
+  /// (System::reorderParticles: the particle at order[k] is now at k; the free
+  /// reorderParticles() of sim/run.hpp calls both). Every per-particle cache is reordered
+  /// the same way, so it keeps each particle's values; caches tied to index sets (the
+  /// implicit scheme's colouring) are dropped and rebuilt at the next step.
+  virtual void particlesReordered(std::span<const std::size_t> order) = 0;
 };
 
 } // namespace electrodem

@@ -21,6 +21,7 @@ public:
   void particlesRemoved(std::span<const std::size_t> removed) override;
   /// Drops the cached forces: the next step evaluates them with the new particles.
   void particlesAdded(std::size_t count) override;
+  void particlesReordered(std::span<const std::size_t> order) override;
 
 private:
   double dt_;

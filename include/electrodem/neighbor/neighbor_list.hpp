@@ -41,6 +41,9 @@ struct NeighborSettings {
   /// of two and each class gets cells sized for its own pair range, so small-small pairs do
   /// not scan cells sized for the largest spheres. 1 = one class (a single grid).
   int maxSizeClasses = 4;
+  /// Steps between reorderings of the particle store by cell (RunLoop, cellOrder; 0:
+  /// never): neighbours then sit near each other in memory. The run loop reads it.
+  std::size_t sortEvery = 0;
 };
 
 struct NeighborListState {

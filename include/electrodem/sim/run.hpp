@@ -24,6 +24,12 @@ using StepObserver = std::function<void(const System&, const StepRecord&)>;
 
 /// Removes particles between steps from the System (System::removeParticles) and tells the
 /// integrator (Integrator::particlesRemoved); returns the removed indices, sorted.
+/// Reorders the System's particles (System::reorderParticles: the particle at order[k] moves
+/// to k) and tells the integrator (Integrator::particlesReordered).
+void reorderParticles(System& sys, Integrator& integrator, std::span<const std::size_t> order);
+/// Reorders them by cell (cellOrder of neighbor/cell_order.hpp, cells of sortCellSize()).
+void sortByCell(System& sys, Integrator& integrator);
+
 std::vector<std::size_t> removeParticles(System& sys, Integrator& integrator,
                                          std::span<const std::size_t> indices);
 
@@ -42,6 +48,9 @@ struct RunSchedule {
   double duration = 0.0;       ///< the end time [s]
   double outputInterval = 0.0; ///< frames at t = k * outputInterval, and at duration [s]
   std::size_t seriesEvery = 1; ///< a series row (and the overlap check) every N-th step
+  /// The store is reordered by cell (cellOrder) after every sortEvery-th step (0: never;
+  /// [neighbors] sort_every).
+  std::size_t sortEvery = 0;
   /// Periodic checkpoints: at each multiple of checkpointSimSeconds of simulated time, and/or
   /// when checkpointWallSeconds of wall time passed since the last one (0: none).
   double checkpointSimSeconds = 0.0, checkpointWallSeconds = 0.0;

@@ -46,6 +46,15 @@ public:
   /// (Integrator::particlesRemoved): removeParticles(System&, Integrator&, ...) in
   /// sim/run.hpp does both. Returns the removed indices, sorted.
   std::vector<std::size_t> removeParticles(std::span<const std::size_t> indices);
+  /// Reorders the particles between steps (the particle at order[k] moves to k; a
+  /// permutation of the indices, else InvalidArgument): every per-particle array of the store
+  /// (ParticleStore::permute, ids included), the contact history's keys
+  /// (PairHistory::permuteParticles), the force field's per-particle data, and the lists,
+  /// rebuilt at their last build's reference positions (reordered alike), so that the next
+  /// rebuild comes when it would have come without the reordering. The integrator must be
+  /// told too (Integrator::particlesReordered): reorderParticles(System&, Integrator&, ...)
+  /// in sim/run.hpp does both. Forces are then the same up to the order of their sums.
+  void reorderParticles(std::span<const std::size_t> order);
   /// Appends particles between steps (a feed), validated first (ParticleStore::add:
   /// nothing is added when one is bad), with new ids after the largest one. The old
   /// particles keep their indices, so the contact history stays as it is; the force field's

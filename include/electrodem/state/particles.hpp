@@ -47,6 +47,23 @@ void eraseIndices(std::vector<T>& v, std::span<const std::size_t> removed) {
   v.resize(out);
 }
 
+/// Puts v into the order `order` (v'[k] = v[order[k]]; order a permutation of 0 ... v.size()
+/// - 1, checked by the caller): the reordering every per-particle array undergoes when the
+/// store is sorted by cell (ParticleStore::permute, the integrators' caches). An empty v (a
+/// cache not held) stays empty.
+template <class T>
+void permuteInto(std::vector<T>& v, std::span<const std::size_t> order) {
+  if (v.empty()) return;
+  std::vector<T> out;
+  out.reserve(v.size());
+  for (const std::size_t from : order) out.push_back(std::move(v[from]));
+  v = std::move(out);
+}
+
+/// Whether `order` is a permutation of 0 ... n - 1; InvalidArgument names the first entry
+/// that is out of range or repeated otherwise.
+void requirePermutation(std::span<const std::size_t> order, std::size_t n);
+
 /// Particle state in structure-of-arrays form, double precision.
 /// Positions, velocities and spins are the integrated state; the rest is per-particle data.
 ///
@@ -63,6 +80,10 @@ public:
   /// InvalidArgument) from every array, keeping the order of the others: particle i then
   /// moves to i minus the number of removed indices below it. Ids go with their particles.
   void remove(std::span<const std::size_t> removed);
+  /// Reorders every array: the particle at order[k] moves to k (a permutation of the
+  /// indices, else InvalidArgument), its id with it. Ids then need not increase with the
+  /// index: idOrder() gives the indices in id order for outputs.
+  void permute(std::span<const std::size_t> order);
 
   // Integrated state.
   Vec3& position(std::size_t i) { return position_[i]; }
@@ -106,8 +127,13 @@ public:
   std::uint64_t nextId() const { return nextId_; }
   /// Sets nextId() (a checkpoint's restore); InvalidArgument unless above every id held.
   void setNextId(std::uint64_t id);
-  /// True while every id equals its index (no particle was removed).
+  /// True while every id equals its index (no particle was removed or reordered).
   bool idsAreIndices() const { return idsAreIndices_; }
+  /// True while ids increase with the index (always, unless permute() reordered the store).
+  bool idsIncrease() const { return idsIncrease_; }
+  /// The indices in increasing id order: what outputs, which report by id, iterate over.
+  /// The identity while idsIncrease().
+  std::vector<std::size_t> idOrder() const;
   /// Periodic image counts (all 0 unless a periodic domain wrapped the particle).
   ImageCount& image(std::size_t i) { return image_[i]; }
   const ImageCount& image(std::size_t i) const { return image_[i]; }
@@ -123,6 +149,7 @@ private:
   std::vector<ImageCount> image_;
   std::uint64_t nextId_ = 0;
   bool idsAreIndices_ = true;
+  bool idsIncrease_ = true;
 };
 
 /// How q_i follows from a scalar qbar (MODEL.md §5).
