@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # What the order of the particle store costs: the settled bed and the after-impact state of
 # bench/compare_lammps.sh, each timed in three row orders of the same particles (their input
-# order, a random shuffle, and Morton order of cells of 0.15 m), at 1 and 2 threads. The bed
-# from bench/lammps/lmp_tools.py is written lattice row by lattice row, so its input order is
-# already spatially coherent; a bed settled from a random packing is not.
+# order, a random shuffle, and Morton order of cells of 0.15 m), and the shuffled one again
+# with the store sorted by cell during the run ([neighbors] sort_every = SORT_EVERY), at 1 and
+# 2 threads. The bed from bench/lammps/lmp_tools.py is written lattice row by lattice row, so
+# its input order is already spatially coherent; a bed settled from a random packing is not.
 #
 # Usage: bench/store_order.sh [ELECTRODEM binary] [RUNS]
 # Needs the packings compare_lammps.sh leaves in out/compare_lammps (bed_32000, impact_32000).
@@ -11,6 +12,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${1:-build/release/apps/electrodem}
 RUNS=${2:-3}
+SORT_EVERY=${SORT_EVERY:-1000}
 SRC=out/compare_lammps
 WORK=$PWD/out/store_order
 mkdir -p "$WORK"
@@ -62,8 +64,8 @@ timeone() { # CSV HALF STEPS THREADS EXTRA...
 }
 median() { tr ' ' '\n' | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 
-echo "| workload | threads | input order [s] | shuffled [s] | Morton [s] | shuffled / input |"
-echo "|---|---:|---:|---:|---:|---:|"
+echo "| workload | threads | input order [s] | shuffled [s] | Morton [s] | shuffled, sort_every $SORT_EVERY [s] | shuffled / input | sorted / shuffled |"
+echo "|---|---:|---:|---:|---:|---:|---:|---:|"
 for th in 1 2; do
   for w in bed impact; do
     if [[ $w == bed ]]; then
@@ -72,13 +74,16 @@ for th in 1 2; do
       name=impact_32000 half=4.0 steps=1000 extra=(--series-every 100)
     fi
     declare -A t=()
-    for tag in input shuffled morton; do t[$tag]=""; done
-    for ((r = 0; r < RUNS; ++r)); do # alternating, so drifts of the machine hit all three
+    for tag in input shuffled morton sorted; do t[$tag]=""; done
+    for ((r = 0; r < RUNS; ++r)); do # alternating, so drifts of the machine hit all four
       for tag in input shuffled morton; do
         t[$tag]+="$(timeone "$WORK/${name}_$tag.csv" "$half" $steps $th "${extra[@]}") "
       done
+      t[sorted]+="$(timeone "$WORK/${name}_shuffled.csv" "$half" $steps $th "${extra[@]}" \
+        --set neighbors.sort_every="$SORT_EVERY") "
     done
-    mi=$(echo ${t[input]} | median) ms=$(echo ${t[shuffled]} | median) mm=$(echo ${t[morton]} | median)
-    echo "| $w $steps steps | $th | $mi | $ms | $mm | $(python3 -c "print(f'{$ms/$mi:.2f}')") |"
+    mi=$(echo ${t[input]} | median) ms=$(echo ${t[shuffled]} | median)
+    mm=$(echo ${t[morton]} | median) mo=$(echo ${t[sorted]} | median)
+    echo "| $w $steps steps | $th | $mi | $ms | $mm | $mo | $(python3 -c "print(f'{$ms/$mi:.2f}')") | $(python3 -c "print(f'{$mo/$ms:.2f}')") |"
   done
 done

@@ -744,18 +744,37 @@ py::capsule viewBase(const Simulation& sim, const py::object& self) {
                      [](void* p) { delete static_cast<ViewBase*>(p); });
 }
 
-/// The property getters of the views: `self` is the Simulation.
+/// v's values in id order (a store sorted by cell, [neighbors] sort_every), in a buffer the
+/// returned capsule owns.
+template <class T>
+std::pair<std::span<const T>, py::capsule> inIdOrder(std::span<const T> v, const ParticleStore& s) {
+  auto* copy = new std::vector<T>();
+  copy->reserve(v.size());
+  for (const std::size_t i : s.idOrder()) copy->push_back(v[i]);
+  py::capsule owner(copy, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return {std::span<const T>(*copy), owner};
+}
+
+/// The property getters of the views: `self` is the Simulation. Rows are particles in id
+/// order, as in the outputs: views of the store while it is in that order, copies after a
+/// sort by cell.
 template <std::span<const Vec3> (ParticleStore::*Get)() const>
 py::array vec3Property(const py::object& self) {
   const Simulation& sim = self.cast<const Simulation&>();
   const Simulation::Use use(sim);
-  return vec3View((sim.sys().particles().*Get)(), viewBase(sim, self));
+  const ParticleStore& ps = sim.sys().particles();
+  if (ps.idsIncrease()) return vec3View((ps.*Get)(), viewBase(sim, self));
+  const auto [copy, owner] = inIdOrder((ps.*Get)(), ps);
+  return vec3View(copy, owner);
 }
 template <class T, std::span<const T> (ParticleStore::*Get)() const>
 py::array scalarProperty(const py::object& self) {
   const Simulation& sim = self.cast<const Simulation&>();
   const Simulation::Use use(sim);
-  return scalarView((sim.sys().particles().*Get)(), viewBase(sim, self));
+  const ParticleStore& ps = sim.sys().particles();
+  if (ps.idsIncrease()) return scalarView((ps.*Get)(), viewBase(sim, self));
+  const auto [copy, owner] = inIdOrder((ps.*Get)(), ps);
+  return scalarView(copy, owner);
 }
 
 /// A getter used as one thread at a time (Simulation::Use).
@@ -772,15 +791,22 @@ auto used(F f) {
 /// A frame as a run callback sees it: copies (the driver's System lives only during the run).
 py::dict frameDict(const System& sys, std::size_t index) {
   const ParticleStore& p = sys.particles();
-  auto vec3s = [](std::span<const Vec3> v) {
+  // Rows in id order, as in the outputs (the store's order unless it was sorted by cell).
+  const std::vector<std::size_t> order = p.idOrder();
+  auto vec3s = [&](std::span<const Vec3> v) {
     py::array_t<double> a({static_cast<py::ssize_t>(v.size()), static_cast<py::ssize_t>(3)});
-    if (!v.empty()) std::memcpy(a.mutable_data(), &v.front().x, v.size() * sizeof(Vec3));
+    double* out = a.mutable_data();
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const Vec3& x = v[order[k]];
+      out[3 * k] = x.x, out[3 * k + 1] = x.y, out[3 * k + 2] = x.z;
+    }
     return a;
   };
-  auto scalars = [](auto v) {
+  auto scalars = [&](auto v) {
     using T = typename decltype(v)::value_type;
     py::array_t<std::remove_const_t<T>> a(static_cast<py::ssize_t>(v.size()));
-    if (!v.empty()) std::memcpy(a.mutable_data(), v.data(), v.size() * sizeof(T));
+    auto* out = a.mutable_data();
+    for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
     return a;
   };
   py::dict d;
@@ -884,7 +910,9 @@ const char* const kViewLifetime =
     "or a [domain] (the particle count fixed) it changes as the simulation steps; with one, "
     "each call that steps (and each callback's return) leaves the views made before it the "
     "values of that moment, the simulation going on in a copy: take a fresh view to see the "
-    "new state. Copy it (np.array(view)) to keep values.";
+    "new state. Copy it (np.array(view)) to keep values. Rows are particles in id order (the "
+    "ids view gives them), as in the outputs: once [neighbors] sort_every has sorted the store "
+    "by cell, each call gives a read-only copy in that order instead of a view.";
 
 std::string viewDoc(const std::string& what) {
   return what + "." + kViewLifetime;

@@ -247,6 +247,31 @@ def test_views_stay_valid_when_a_feed_adds_particles():
     assert (now == now.copy()).all() and (before == copy).all()
 
 
+def test_views_of_a_store_sorted_by_cell():
+    """[neighbors] sort_every reorders the store; the arrays still list particles by id (as
+    the outputs do), a view taken before keeps its values, and by id the run is the
+    unsorted run to rounding."""
+    over = {"scenario.output_interval": 0.01, "integrator.scheme": "verlet",
+            "integrator.dt": 1e-4}
+    plain = ed.Simulation(SCENARIOS / "quickstart.toml",
+                          overrides=dict(over, **{"neighbors.sort_every": 0}))
+    plain.run(until=0.05)
+    sim = ed.Simulation(SCENARIOS / "quickstart.toml",
+                        overrides=dict(over, **{"neighbors.sort_every": 5}))
+    before = sim.positions
+    copy = before.copy()
+    frames = []
+    sim.run(until=0.05, on_frame=lambda s, k: frames.append(s.ids.copy()))
+    assert (before == copy).all()
+    assert (sim.ids == np.arange(len(sim))).all()
+    assert all((f == np.arange(len(f))).all() for f in frames)
+    assert not sim.positions.flags.writeable
+    # Reassociated force sums: differences of rounding grown over 500 contact steps, far
+    # below the particles' radii (1e-2 m and more). Not zero: the store was sorted.
+    diff = np.abs(sim.positions - plain.positions).max()
+    assert 0.0 < diff < 1e-9
+
+
 class Stop(Exception):
     pass
 

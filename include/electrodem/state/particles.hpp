@@ -51,13 +51,14 @@ void eraseIndices(std::vector<T>& v, std::span<const std::size_t> removed) {
 /// - 1, checked by the caller): the reordering every per-particle array undergoes when the
 /// store is sorted by cell (ParticleStore::permute, the integrators' caches). An empty v (a
 /// cache not held) stays empty.
+/// v keeps its buffer: fresh buffers of one size would all start at the same offset within
+/// a page, and the arrays read together in the pair loop (positions, velocities, spins) then
+/// compete for the same cache sets.
 template <class T>
 void permuteInto(std::vector<T>& v, std::span<const std::size_t> order) {
   if (v.empty()) return;
-  std::vector<T> out;
-  out.reserve(v.size());
-  for (const std::size_t from : order) out.push_back(std::move(v[from]));
-  v = std::move(out);
+  const std::vector<T> from = v;
+  for (std::size_t k = 0; k < order.size(); ++k) v[k] = from[order[k]];
 }
 
 /// Whether `order` is a permutation of 0 ... n - 1; InvalidArgument names the first entry
