@@ -9,7 +9,9 @@ from conftest import free_particle
 
 
 def test_views_are_zero_copy_and_read_only(quickstart):
-    sim = ed.Simulation(quickstart, overrides={"scenario.duration": 0.01})
+    # sort_every = 0: the store stays in id order, so the views are of it (live)
+    sim = ed.Simulation(quickstart, overrides={"scenario.duration": 0.01,
+                                               "neighbors.sort_every": 0})
     p = sim.positions
     assert p.shape == (len(sim), 3) and p.dtype == np.float64
     assert p.strides == (24, 8)

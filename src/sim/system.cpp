@@ -51,7 +51,8 @@ void System::reorderParticles(std::span<const std::size_t> order) {
   history_.permuteParticles(order);
   permuteInto(contacts.reference, order);
   permuteInto(near.reference, order);
-  ++generation_;
+  // Not a new generation: the particles are the same, and what reports by id (outputs, the
+  // Python arrays) sees no change.
   forces_.prepare(particles_);
   restoreLists(contacts, near);
 }

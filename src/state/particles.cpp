@@ -58,6 +58,7 @@ std::size_t ParticleStore::add(const ParticleSpec& p, const SpeciesTable& specie
   id_.push_back(nextId_++);
   image_.push_back(ImageCount{0, 0, 0});
   idsAreIndices_ = idsAreIndices_ && id_.back() == i;
+  if (!idsIncrease_) byId_.push_back(i); // the largest id so far: last in id order
   return i;
 }
 
@@ -101,6 +102,7 @@ void ParticleStore::remove(std::span<const std::size_t> removed) {
   eraseIndices(image_, removed);
   // Removing the last particles only keeps ids equal to indices.
   idsAreIndices_ = idsAreIndices_ && (id_.empty() || id_.back() == id_.size() - 1);
+  sortIdOrder();
 }
 
 void requirePermutation(std::span<const std::size_t> order, std::size_t n) {
@@ -131,15 +133,23 @@ void ParticleStore::permute(std::span<const std::size_t> order) {
   permuteInto(image_, order);
   idsIncrease_ = std::is_sorted(id_.begin(), id_.end());
   idsAreIndices_ = idsIncrease_ && (id_.empty() || id_.back() == id_.size() - 1);
+  sortIdOrder();
 }
 
 std::vector<std::size_t> ParticleStore::idOrder() const {
+  if (!idsIncrease_) return byId_;
   std::vector<std::size_t> order(size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  if (!idsIncrease_)
-    std::sort(order.begin(), order.end(),
-              [&](std::size_t a, std::size_t b) { return id_[a] < id_[b]; });
   return order;
+}
+
+void ParticleStore::sortIdOrder() {
+  byId_.clear();
+  if (idsIncrease_) return;
+  byId_.resize(size());
+  for (std::size_t i = 0; i < byId_.size(); ++i) byId_[i] = i;
+  std::sort(byId_.begin(), byId_.end(),
+            [&](std::size_t a, std::size_t b) { return id_[a] < id_[b]; });
 }
 
 void ParticleStore::setNextId(std::uint64_t id) {

@@ -42,8 +42,10 @@ struct NeighborSettings {
   /// not scan cells sized for the largest spheres. 1 = one class (a single grid).
   int maxSizeClasses = 4;
   /// Steps between reorderings of the particle store by cell (RunLoop, cellOrder; 0:
-  /// never): neighbours then sit near each other in memory. The run loop reads it.
-  std::size_t sortEvery = 0;
+  /// never): neighbours then sit near each other in memory. The scenarios' default, every
+  /// 1000 steps as LAMMPS's `atom_modify sort`, measured in BENCHMARKS.md; the run loop
+  /// reads it through RunSchedule::sortEvery.
+  std::size_t sortEvery = 1000;
 };
 
 struct NeighborListState {

@@ -133,7 +133,7 @@ public:
   /// True while ids increase with the index (always, unless permute() reordered the store).
   bool idsIncrease() const { return idsIncrease_; }
   /// The indices in increasing id order: what outputs, which report by id, iterate over.
-  /// The identity while idsIncrease().
+  /// The identity while idsIncrease(); else kept from the last permute() (O(N) here).
   std::vector<std::size_t> idOrder() const;
   /// Periodic image counts (all 0 unless a periodic domain wrapped the particle).
   ImageCount& image(std::size_t i) { return image_[i]; }
@@ -142,6 +142,8 @@ public:
   std::span<const ImageCount> images() const { return image_; }
 
 private:
+  void sortIdOrder();
+
   std::vector<Vec3> position_, velocity_, angularVelocity_;
   std::vector<double> radius_, mass_, inertia_, charge_, temperature_;
   std::vector<std::int8_t> sign_;
@@ -151,6 +153,7 @@ private:
   std::uint64_t nextId_ = 0;
   bool idsAreIndices_ = true;
   bool idsIncrease_ = true;
+  std::vector<std::size_t> byId_; ///< idOrder() while !idsIncrease_
 };
 
 /// How q_i follows from a scalar qbar (MODEL.md §5).
