@@ -37,7 +37,7 @@ add_library(electrodem_core
   src/integrate/implicit_staggered.cpp
   src/integrate/anderson.cpp
   src/integrate/velocity_verlet.cpp
-  src/sim/system.cpp
+  src/system/system.cpp
   src/sim/nozzle_path.cpp
   src/sim/feed.cpp
   src/sim/run.cpp
@@ -52,6 +52,20 @@ add_library(electrodem_core
   src/sim/diagnose.cpp
   src/packing/rsa_packing.cpp)
 add_library(electrodem::core ALIAS electrodem_core)
+# The layering rules of ARCHITECTURE.md, checked before the core compiles: a forbidden
+# include fails the build with its file, line and rule (scripts/check_layers.py).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+file(GLOB_RECURSE electrodem_layered_sources CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/*.cpp ${PROJECT_SOURCE_DIR}/include/*.hpp
+     ${PROJECT_SOURCE_DIR}/apps/*.cpp ${PROJECT_SOURCE_DIR}/python/*.cpp)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/layering.ok
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR}
+  COMMAND ${CMAKE_COMMAND} -E touch ${CMAKE_CURRENT_BINARY_DIR}/layering.ok
+  DEPENDS ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${electrodem_layered_sources}
+  COMMENT "Checking the layering rules (scripts/check_layers.py)")
+add_custom_target(electrodem_layering DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/layering.ok)
+add_dependencies(electrodem_core electrodem_layering)
 target_include_directories(electrodem_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 # Threads (issue #4): force evaluation, list builds and Jacobi sweeps; OMP_NUM_THREADS picks
 # the count. Results do not depend on it (each particle's sum runs in a fixed order).
@@ -86,6 +100,7 @@ add_library(electrodem_io
   src/io/particle_csv.cpp
   src/io/field_map_reader.cpp
   src/io/input_file.cpp
+  src/io/files.cpp
   src/io/output.cpp
   src/io/tracking_output.cpp
   src/io/checkpoint.cpp

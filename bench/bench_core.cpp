@@ -4,7 +4,7 @@
 // contacts exist, with the near field on.
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/integrate/velocity_verlet.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <benchmark/benchmark.h>
 

@@ -4,7 +4,7 @@
 #include "electrodem/integrate/velocity_verlet.hpp"
 #include "electrodem/sim/feed.hpp"
 #include "electrodem/sim/run.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <benchmark/benchmark.h>
 

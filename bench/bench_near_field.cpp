@@ -1,6 +1,6 @@
 // Near-field sum over all pairs: direct O(N^2) against the Barnes-Hut tree, with
 // the tree's relative RMS force error against the direct sum as a counter.
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <benchmark/benchmark.h>
 

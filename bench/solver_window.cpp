@@ -15,7 +15,7 @@
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/sim/run.hpp"
 #include "electrodem/sim/snapshot.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <chrono>
 #include <cstdio>

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # What the order of the particle store costs: the settled bed and the after-impact state of
 # bench/compare_lammps.sh, each timed in three row orders of the same particles (their input
-# order, a random shuffle, and Morton order of cells of 0.15 m), and the shuffled one again
+# order, a random shuffle, and Morton order of cells of 0.15 m; none sorted during the run:
+# sort_every = 0), and the shuffled one again
 # with the store sorted by cell during the run ([neighbors] sort_every = SORT_EVERY), at 1 and
 # 2 threads. The bed from bench/lammps/lmp_tools.py is written lattice row by lattice row, so
 # its input order is already spatially coherent; a bed settled from a random packing is not.
@@ -48,9 +49,9 @@ for name in ("bed_32000", "impact_32000"):
 EOF
 
 # The workloads of compare_lammps.sh: periodic y-z, skin 0.05, the bed uncharged.
-timeone() { # CSV HALF STEPS THREADS EXTRA...
-  local csv=$1 half=$2 steps=$3 th=$4
-  shift 4
+timeone() { # CSV HALF STEPS THREADS SORT_EVERY EXTRA...
+  local csv=$1 half=$2 steps=$3 th=$4 sort=$5
+  shift 5
   local dur t
   dur=$(python3 -c "print(repr($steps * 1e-5))")
   t=$(/usr/bin/time -f "%e" env OMP_NUM_THREADS="$th" "$BIN" run bench/scenarios/lammps_deposition.toml \
@@ -58,7 +59,7 @@ timeone() { # CSV HALF STEPS THREADS EXTRA...
     --set scenario.output_interval="$dur" --set "domain.lo=[-3.0,-$half,-$half]" \
     --set "domain.hi=[1000.0,$half,$half]" --set 'domain.periodic=["y","z"]' \
     --set 'domain.on_exit="remove"' --set neighbors.skin=0.05 --set particles.allow_overlap=true \
-    "$@" 2>&1 >/dev/null | tail -1)
+    --set neighbors.sort_every="$sort" "$@" 2>&1 >/dev/null | tail -1)
   [[ $t =~ ^[0-9.]+$ ]] || { echo "store_order.sh: the run of $csv failed: $t" >&2; exit 1; }
   echo "$t"
 }
@@ -77,10 +78,10 @@ for th in 1 2; do
     for tag in input shuffled morton sorted; do t[$tag]=""; done
     for ((r = 0; r < RUNS; ++r)); do # alternating, so drifts of the machine hit all four
       for tag in input shuffled morton; do
-        t[$tag]+="$(timeone "$WORK/${name}_$tag.csv" "$half" $steps $th "${extra[@]}") "
+        t[$tag]+="$(timeone "$WORK/${name}_$tag.csv" "$half" $steps $th 0 "${extra[@]}") "
       done
-      t[sorted]+="$(timeone "$WORK/${name}_shuffled.csv" "$half" $steps $th "${extra[@]}" \
-        --set neighbors.sort_every="$SORT_EVERY") "
+      t[sorted]+="$(timeone "$WORK/${name}_shuffled.csv" "$half" $steps $th "$SORT_EVERY" \
+        "${extra[@]}") "
     done
     mi=$(echo ${t[input]} | median) ms=$(echo ${t[shuffled]} | median)
     mm=$(echo ${t[morton]} | median) mo=$(echo ${t[sorted]} | median)

@@ -10,7 +10,7 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/saved_run.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 #include "fuzz_common.hpp"
 
 #include <cstddef>

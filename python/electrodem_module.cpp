@@ -14,7 +14,7 @@
 #include "electrodem/sim/line_metrics.hpp"
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/sim/run.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>

@@ -56,6 +56,16 @@ add_test(NAME docs.scenario_keys
          COMMAND electrodem_scenario_doc --check ${PROJECT_SOURCE_DIR}/docs/scenario.md)
 set_tests_properties(docs.scenario_keys PROPERTIES LABELS docs)
 
+# The layering rules (scripts/check_layers.py; the build runs it too): the tree keeps them,
+# and the check fails on a forbidden include, naming it.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME docs.layering COMMAND ${Python3_EXECUTABLE}
+         ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
+add_test(NAME docs.layering_forbidden_include
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/forbidden_include.sh ${Python3_EXECUTABLE}
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/layering_forbidden)
+set_tests_properties(docs.layering docs.layering_forbidden_include PROPERTIES LABELS docs)
+
 # Every shipped scenario through the CLI, shortened (label cli).
 if(TARGET electrodem)
   add_test(NAME cli.scenario_switch

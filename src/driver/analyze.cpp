@@ -9,7 +9,7 @@
 #include "electrodem/io/saved_run.hpp"
 #include "electrodem/sim/deposit.hpp"
 #include "electrodem/sim/line_metrics.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <algorithm>
 #include <charconv>

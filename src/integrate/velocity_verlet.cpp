@@ -2,7 +2,7 @@
 
 #include "electrodem/core/error.hpp"
 #include "electrodem/core/parallel.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 #include "electrodem/state/particles.hpp"
 
 #include <algorithm>

@@ -4,10 +4,10 @@
 
 namespace electrodem {
 
-Interactions::Interactions(const ForceModel& m, NeighborSettings settings)
+Interactions::Interactions(const NearFieldRange& nf, NeighborSettings settings)
     : contacts_(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0}, settings) {
-  if (m.nearField.enabled) {
-    nearFieldAllPairs_ = m.nearField.allPairs();
+  if (nf.enabled) {
+    nearFieldAllPairs_ = nf.allPairs();
     // An all-pairs sum has no minimum image: with periodic axes it would sum one copy of an
     // infinite lattice, i.e. something else than the periodic system.
     if (nearFieldAllPairs_ && settings.periodic.any())
@@ -16,10 +16,9 @@ Interactions::Interactions(const ForceModel& m, NeighborSettings settings)
                             "the period");
     useNearFieldList_ = !nearFieldAllPairs_;
     if (useNearFieldList_)
-      nearField_ =
-          NeighborList(CutoffRule{.radiusFactor = 0.0, .fixed = m.nearField.cutoff}, settings);
-    useTree_ = nearFieldAllPairs_ && m.nearField.sum == NearFieldSum::Tree;
-    if (useTree_) tree_ = NearFieldTree(m.nearField.theta);
+      nearField_ = NeighborList(CutoffRule{.radiusFactor = 0.0, .fixed = nf.cutoff}, settings);
+    useTree_ = nearFieldAllPairs_ && nf.tree;
+    if (useTree_) tree_ = NearFieldTree(nf.theta);
   }
 }
 

@@ -2,7 +2,7 @@
 #include "electrodem/render/frame_render.hpp"
 
 #include "electrodem/core/error.hpp"
-#include "electrodem/io/output.hpp"
+#include "electrodem/io/files.hpp"
 
 #include <cairo.h>
 

@@ -1,7 +1,7 @@
 #include "electrodem/render/plots.hpp"
 
 #include "electrodem/core/error.hpp"
-#include "electrodem/io/output.hpp"
+#include "electrodem/io/files.hpp"
 
 #include <algorithm>
 #include <array>

@@ -5,7 +5,7 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/geometry/contact_geometry.hpp"
 #include "electrodem/sim/deposit.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCore>

@@ -3,7 +3,7 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/geometry/wall.hpp"
 #include "electrodem/sim/observables.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 #include "electrodem/sim/diagnose.hpp"
 
 #include "electrodem/integrate/step_controller.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 #include "electrodem/sim/impacts.hpp"
 
 #include "electrodem/geometry/wall.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 #include "electrodem/sim/observables.hpp"
 
 #include "electrodem/geometry/contact_geometry.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <algorithm>
 #include <numeric>

@@ -2,7 +2,7 @@
 
 #include "electrodem/core/error.hpp"
 #include "electrodem/sim/run.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -159,7 +159,7 @@ ImplicitRun runImplicit(double tol, double tEnd,
   // Independent evaluator of the forces at any state (same laws, its own lists).
   ForceField ff(su.model, su.species);
   ff.prepare(su.particles);
-  Interactions evalLists(su.model, su.neighbors);
+  Interactions evalLists(nearFieldRange(su.model), su.neighbors);
 
   ImplicitRun out;
   const std::size_t n = su.particles.size();

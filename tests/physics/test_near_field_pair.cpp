@@ -7,7 +7,7 @@
 // agree to a few ulps of the larger term. kRoundOff = 1e-13 is ~500 ulps of the larger of the
 // two terms, far above those few ulps and far below any wrong factor (a missing c_i, a wrong
 // measure, a swapped exponent all change the result by O(1)).
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <gtest/gtest.h>
 

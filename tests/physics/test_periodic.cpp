@@ -13,7 +13,7 @@
 // steps |P| <= S N eps max|F| dt, far below the 1e-9 relative bound used.
 #include "electrodem/integrate/velocity_verlet.hpp"
 #include "electrodem/sim/run.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 #include "support/random.hpp"
 
 #include <gtest/gtest.h>

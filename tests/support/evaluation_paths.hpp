@@ -3,7 +3,7 @@
 // the two evaluation paths of the force field: all at once (System::computeForces: the half- or
 // full-list gather) and one particle at a time (System::forceOn, as the Gauss-Seidel sweep
 // evaluates).
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 #include "support/random.hpp"
 
 #include <vector>

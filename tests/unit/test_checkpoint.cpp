@@ -5,7 +5,7 @@
 #include "electrodem/io/checkpoint.hpp"
 #include "electrodem/sim/run.hpp"
 #include "electrodem/sim/snapshot.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <gtest/gtest.h>
 

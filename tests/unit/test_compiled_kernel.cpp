@@ -7,7 +7,7 @@
 // particle, and forceOn equals the reference summed in forceOn's order.
 #include "electrodem/force/contact_kernel.hpp"
 #include "electrodem/integrate/velocity_verlet.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 #include "support/contact_reference.hpp"
 #include "support/evaluation_paths.hpp"
 #include "support/random.hpp"

@@ -3,7 +3,7 @@
 // resistor networks with Holm's constriction conductance g = 4 a / (1/sigma_i + 1/sigma_j).
 #include "electrodem/core/error.hpp"
 #include "electrodem/sim/conductivity.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include "support/random.hpp"
 

@@ -2,7 +2,7 @@
 // with known answers; the formulas are in docs/analysis.md.
 #include "electrodem/io/output.hpp"
 #include "electrodem/sim/deposit.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <gtest/gtest.h>
 

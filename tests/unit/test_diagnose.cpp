@@ -5,7 +5,7 @@
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/sim/diagnose.hpp"
 #include "electrodem/sim/run.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <gtest/gtest.h>
 

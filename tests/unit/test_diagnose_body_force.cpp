@@ -4,7 +4,7 @@
 // independent of the speed before the drag an absurd speed gives, the field a particle is
 // about to enter, and the forces of the last good state before those of the blown-up one.
 #include "electrodem/sim/diagnose.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <gtest/gtest.h>
 

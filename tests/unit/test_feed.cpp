@@ -9,7 +9,7 @@
 #include "electrodem/sim/feed.hpp"
 #include "electrodem/sim/run.hpp"
 #include "electrodem/sim/snapshot.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 // bitwise the same.
 #include "electrodem/integrate/velocity_verlet.hpp"
 #include "electrodem/neighbor/mirror_entries.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 #include "support/evaluation_paths.hpp"
 #include "support/random.hpp"
 

@@ -3,7 +3,7 @@
 // per-species statistics against hand values, and resume / rewind.
 #include "electrodem/integrate/velocity_verlet.hpp"
 #include "electrodem/sim/impacts.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // The cut-off near-field list sum (two pairs per SSE2 instruction, a closed form for the
 // paper's exponents) against the law itself, NearFieldLaw::magnitude and ::switching, summed
 // pair by pair over every particle: the same force up to the rounding of a reordered sum.
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include "support/random.hpp"
 

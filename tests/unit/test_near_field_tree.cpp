@@ -1,7 +1,7 @@
 // The Barnes-Hut near-field sum against the direct all-pairs sum: exact at
 // theta = 0, and with moments to the quadrupole an error that falls as theta^3.
 #include "electrodem/neighbor/near_field_tree.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include "support/random.hpp"
 

@@ -516,7 +516,7 @@ TEST_P(ListsDuringRun, NoContactMissedAndForcesMatchBruteForceAfterRebuilds) {
     changes += truth != previous ? 1 : 0;
     previous = truth;
     if (steps % 20 == 0) {
-      Interactions fresh(m, {NeighborMethod::BruteForce, 0.0});
+      Interactions fresh(nearFieldRange(m), {NeighborMethod::BruteForce, 0.0});
       fresh.update(p);
       std::vector<ParticleForce> a, b;
       for (std::size_t i = 0; i < p.size(); ++i) {

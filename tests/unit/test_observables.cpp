@@ -1,7 +1,7 @@
 // Unit tests of the state observables: contacts, bonds, clusters, wall contacts,
 // largest overlap, on hand-built configurations.
 #include "electrodem/sim/observables.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <gtest/gtest.h>
 

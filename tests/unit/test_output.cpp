@@ -1,7 +1,7 @@
 // Unit tests of the output files : atomic writes, timeseries.csv, VTK
 // frames and collection, final.csv round trip, run.json.
 #include "electrodem/io/output.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 // not depend on the skin (the implicit sweeps do: a pass ends when a particle crosses it).
 #include "electrodem/core/error.hpp"
 #include "electrodem/integrate/velocity_verlet.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <gtest/gtest.h>
 

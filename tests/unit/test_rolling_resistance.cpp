@@ -4,7 +4,7 @@
 // and moment is the same bits as without the law.
 #include "electrodem/core/error.hpp"
 #include "electrodem/force/contact_kernel.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 #include "support/evaluation_paths.hpp"
 #include "support/random.hpp"
 

@@ -5,7 +5,7 @@
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/saved_run.hpp"
 #include "electrodem/sim/deposit.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/packing/rsa_packing.hpp"
 #include "electrodem/sim/run.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <gtest/gtest.h>
 

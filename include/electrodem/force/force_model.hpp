@@ -12,6 +12,7 @@
 #include "electrodem/force/models/thermal.hpp"
 #include "electrodem/geometry/contact_geometry.hpp"
 #include "electrodem/geometry/wall.hpp"
+#include "electrodem/neighbor/interactions.hpp"
 
 #include <cstdint>
 #include <vector>
@@ -51,5 +52,13 @@ struct ForceModel {
 
 /// Throws InvalidArgument naming the bad parameter (negative coefficient, non-unit normal...).
 void validate(const ForceModel& m, std::size_t speciesCount);
+
+/// What the interaction lists need of the model's near-field law.
+inline NearFieldRange nearFieldRange(const ForceModel& m) {
+  return {.enabled = m.nearField.enabled,
+          .cutoff = m.nearField.cutoff,
+          .tree = m.nearField.sum == NearFieldSum::Tree,
+          .theta = m.nearField.theta};
+}
 
 } // namespace electrodem

@@ -1,8 +1,9 @@
 #pragma once
-// Output files : atomic writes, the time series, VTK frames and their
-// ParaView collection, the final state and the run record. Formatting functions return the
+// Output files (atomic writes and number formats: io/files.hpp): the time series, VTK frames and
+// their ParaView collection, the final state and the run record. Formatting functions return the
 // file content as a string; only writeFileAtomically and the writers touch the disk.
 #include "electrodem/integrate/step_record.hpp"
+#include "electrodem/io/files.hpp"
 #include "electrodem/sim/conductivity.hpp"
 #include "electrodem/sim/deposit.hpp"
 #include "electrodem/sim/domain.hpp"
@@ -26,21 +27,6 @@ namespace electrodem {
 
 class System;
 class ParticleStore;
-
-/// Writes content to path atomically: a temporary file in the same directory is written,
-/// flushed to disk (fsync) and renamed over path, so a reader or a crash sees either the old
-/// file or the complete new one, never a half-written one. The file gets mode 0644.
-/// Throws OutputError (electrodem/core/error.hpp) naming the path and the system error text
-/// (ENOSPC, EFBIG, EACCES, ... on create, write, fsync, close or rename); the temporary file
-/// is removed on failure and the target is left untouched. The directory must exist.
-void writeFileAtomically(const std::filesystem::path& path, std::string_view content);
-
-/// Shortest decimal that reads back to the same double (std::to_chars); "nan"/"inf" as is.
-std::string formatNumber(double v);
-
-/// s in double quotes with ", \ and control characters escaped: valid as a JSON string and
-/// as a TOML basic string alike (run.json, scenario.resolved.toml).
-std::string quotedString(std::string_view s);
 
 /// timeseries.csv: one row per accepted step.
 ///

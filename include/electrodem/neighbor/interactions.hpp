@@ -1,20 +1,33 @@
 #pragma once
 // The two interaction lists a force evaluation walks (MODEL.md §10): contacts and near field,
 // plus the Barnes-Hut tree when the near field sums all pairs.
-#include "electrodem/force/force_model.hpp"
 #include "electrodem/neighbor/near_field_tree.hpp"
 #include "electrodem/neighbor/neighbor_list.hpp"
 #include "electrodem/state/particles.hpp"
 
+#include <cmath>
+#include <limits>
 #include <span>
 
 namespace electrodem {
+
+/// What the lists need of the near-field law (docs/model.md §5): whether it acts, its
+/// centre-distance cut-off (infinite: all pairs), and whether an all-pairs sum goes through
+/// a Barnes-Hut tree of opening angle theta. The force layer fills it from the law
+/// (nearFieldRange() of force/force_model.hpp); the lists do not see the laws.
+struct NearFieldRange {
+  bool enabled = false;
+  double cutoff = std::numeric_limits<double>::infinity();
+  bool tree = false;
+  double theta = 0.5;
+  bool allPairs() const { return !std::isfinite(cutoff); }
+};
 
 /// The two interaction lists: contacts (range R_i + R_j) and near field (range r_c).
 class Interactions {
 public:
   Interactions() = default;
-  Interactions(const ForceModel& m, NeighborSettings settings);
+  Interactions(const NearFieldRange& nearField, NeighborSettings settings);
   /// Rebuilds whichever list is stale (see NeighborList::update).
   void update(const ParticleStore& s);
   /// Rebuilds the lists if particle i alone has moved too far: lets a Gauss-Seidel sweep keep

@@ -8,7 +8,7 @@
 #include "electrodem/sim/feed.hpp"
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/sim/snapshot.hpp"
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include <chrono>
 #include <cstdint>

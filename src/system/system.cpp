@@ -1,4 +1,4 @@
-#include "electrodem/sim/system.hpp"
+#include "electrodem/system/system.hpp"
 
 #include "electrodem/core/error.hpp"
 
@@ -10,7 +10,7 @@ namespace electrodem {
 System::System(ParticleStore particles, SpeciesTable species, ForceModel model,
                NeighborSettings neighbors)
     : particles_(std::move(particles)), forces_(model, std::move(species)),
-      lists_(model, neighbors) {
+      lists_(nearFieldRange(model), neighbors) {
   for (std::size_t i = 0; i < particles_.size(); ++i)
     require(particles_.species(i) < forces_.species().size(),
             ("particle " + std::to_string(i) + ": species").c_str(), particles_.species(i),
