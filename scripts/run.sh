@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The README's main job: installs the dependencies, builds Release, runs the paper's Example 4
-# (scenarios/example4_field_ionization.toml, MODEL.md §10) with the electrodem CLI and plots
+# (scenarios/example4_field_ionization.toml, docs/model.md §10) with the electrodem CLI and plots
 # its time series. Writes to out/example4_field_ionization (or --out DIR): frames/ (VTP +
 # PNG per frame), frames.pvd (ParaView), montage.png, timeseries.csv, timestep.png (like the
 # paper's Fig. 13), energy.png, final.csv, scenario.resolved.toml, run.json.

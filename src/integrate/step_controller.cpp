@@ -1,4 +1,4 @@
-// The paper's error-controlled step-size rule (MODEL.md §9, Appendix C, Eq. (C.5)) and the PI
+// The paper's error-controlled step-size rule (docs/model.md §9, Appendix C, Eq. (C.5)) and the PI
 // variant: see step_controller.hpp.
 #include "electrodem/integrate/step_controller.hpp"
 

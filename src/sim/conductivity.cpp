@@ -25,7 +25,7 @@ struct Contact {
   double a;
 };
 
-/// The contact radius of a contact of area A = pi a^2 (MODEL.md's contact area, A.1).
+/// The contact radius of a contact of area A = pi a^2 (docs/model.md §2, (A.1)).
 double radiusOf(const ContactGeometry& g) {
   return std::sqrt(g.area / std::numbers::pi);
 }

@@ -72,7 +72,7 @@ std::vector<std::uint8_t> depositedFlags(const System& sys, const StateAnalysis&
   const ParticleStore& s = sys.particles();
   const std::size_t n = s.size();
   const auto& walls = sys.forceField().model().walls;
-  // Roots: particles touching a wall (delta > 0, MODEL.md §7) or bonded to one. A cluster of
+  // Roots: particles touching a wall (delta > 0, docs/model.md §7) or bonded to one. A cluster of
   // analyze() (contacts and bonds, walls excluded) is deposited when it holds a root.
   // Any wall shape counts (docs/substrates.md); a bond on any feature of a mesh too.
   std::vector<std::uint8_t> rootCluster(analysis.clusters.sizes.size(), 0);

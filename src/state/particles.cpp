@@ -37,7 +37,7 @@ std::size_t ParticleStore::add(const ParticleSpec& p, const SpeciesTable& specie
   requireFiniteVec(p.velocity, i, "velocity");
   requireFiniteVec(p.angularVelocity, i, "angular velocity");
 
-  // MODEL.md §1: m = rho (4/3) pi R^3, I = (2/5) m R^2.
+  // docs/model.md §1: m = rho (4/3) pi R^3, I = (2/5) m R^2.
   const double m = p.mass > 0.0 ? p.mass
                                 : species[p.species].density * (4.0 / 3.0) * std::numbers::pi *
                                       p.radius * p.radius * p.radius;

@@ -1,4 +1,4 @@
-// Physics test 11: bonding (MODEL.md §4, paper (2.12)-(2.13); history rule §12.4). A bond is
+// Physics test 11: bonding (docs/model.md §4, paper (2.12)-(2.13); history rule §12.4). A bond is
 // made on an accepted state with eps > eps_crit, persists while the pair stays in contact
 // (delta > 0, also below eps_crit) and across interaction-list rebuilds, adds the adhesive
 // force K_nb eps^p_b A n (towards the partner), and breaks once delta <= 0. Walls bond alike.
@@ -19,11 +19,11 @@ using electrodem::test_support::testImplicitParams;
 namespace {
 
 constexpr double kR = 0.05;      // radius of the bonding particles
-constexpr double kEpsCrit = 0.1; // the default critical strain (MODEL.md §4)
+constexpr double kEpsCrit = 0.1; // the default critical strain (docs/model.md §4)
 constexpr double kDt = 2.5e-6;   // dt_0
 // K_p,ij after thermal softening at 300 K, taken literally (§12.8): 1e7 exp(0.4).
 const double kKp = 1.0e7 * std::exp(-1.0 * (300.0 / 500.0 - 1.0));
-constexpr double kKnb = 1.0e6; // the default K_nb (MODEL.md §10)
+constexpr double kKnb = 1.0e6; // the default K_nb (docs/model.md §10)
 
 ForceModel quietModel() {
   ForceModel m;

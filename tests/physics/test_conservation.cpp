@@ -1,5 +1,5 @@
 // Physics test 8: conservation of linear and angular momentum by the internal forces
-// (MODEL.md §3: pair forces equal and opposite; §12.12: the staggered Gauss-Seidel solver
+// (docs/model.md §3: pair forces equal and opposite; §12.12: the staggered Gauss-Seidel solver
 // conserves momentum only to its tolerance, explicit velocity Verlet to round-off).
 //
 // 200 polydisperse particles (R = 0.05 and 0.2, size ratio 4) in a box centred at the origin,
@@ -106,8 +106,9 @@ Scene makeScene() {
   m.bond.epsCrit = 0.1; // the default; bonds do form in this run (checked)
   m.nearField.enabled = true;
   m.nearField.basis = NearFieldBasis::Mass;
-  // Mass-based with the paper's abar1 = 0.5 would dominate everything at these masses (MODEL.md
-  // §5); a weaker coefficient keeps the near field a small, but non-zero, internal force.
+  // Mass-based with the paper's abar1 = 0.5 would dominate everything at these masses
+  // (docs/model.md §5); a weaker coefficient keeps the near field a small, but non-zero,
+  // internal force.
   m.nearField.abar1 = 1e-3;
   m.nearField.abar2 = 1e-5;
   m.nearField.cutoff = 0.6;
@@ -317,7 +318,7 @@ TEST(Conservation, VelocityVerletToRoundOff) {
   // (worst case: linear accumulation) and the final momentum sum (N eps):
   //   |P(t) - P(0)| <= (6 n_steps + N) eps max_t sum_i m_i |v_i|,  likewise for L with
   //   sum_i (|r_i| m_i |v_i| + I_i |w_i|) (the drift rounds r_i by eps |r_i|).
-  // Over 5000 steps this is ~7e-12 relative: conservation to round-off (MODEL.md §12.12).
+  // Over 5000 steps this is ~7e-12 relative: conservation to round-off (docs/model.md §12.12).
   Scene su = makeScene();
   System sys(su.particles, su.species, su.model, su.neighbors);
   // dt = 2e-5: well below the contact time and 2 m / (c A) of the smallest particles.

@@ -1,7 +1,7 @@
 // Physics test (docs/fields.md): a field map drives the run. A charged
 // sphere in the mapped field E = (-k x, 0, 0) (a grid of 5 x 3 x 3 points; trilinear
 // interpolation reproduces a linear field to rounding) oscillates as x(t) = x0 cos(w t),
-// w^2 = q k / m (MODEL.md §5, (2.14)).
+// w^2 = q k / m (docs/model.md §5, (2.14)).
 //
 // Numerics. For the linear system x' = v, v' = -w^2 x the phi = 1/2 scheme (3.1) is the
 // trapezoidal rule, which maps (x, v / w) by a rotation through theta = 2 atan(w dt / 2) per

@@ -23,7 +23,7 @@ TEST(FreeFlight, ChargedParticleMatchesClosedForm) {
   ImplicitStaggered integ(testImplicitParams());
   advanceTo(sys, integ, 1.0);
   const auto& s = sys.particles();
-  // MODEL.md §10 (4.4): constant acceleration a = qE/m + g.
+  // docs/model.md §10 (4.4): constant acceleration a = qE/m + g.
   const Vec3 a = (s.charge(0) / s.mass(0)) * m.lorentz.electric + m.gravity.g;
   const Vec3 r = r0 + v0 * 1.0 + 0.5 * a * 1.0;
   const Vec3 v = v0 + a * 1.0;

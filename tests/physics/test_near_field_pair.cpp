@@ -1,4 +1,4 @@
-// Physics test 7: the near-field ionization interaction of one pair (MODEL.md §5, paper (2.15)),
+// The near-field ionization interaction of one pair (docs/model.md §5, paper (2.15)),
 //   F^nf_ij = (alpha1 d^-beta1 - alpha2 d^-beta2) n_ij,  alpha_k = abar_k s_i s_j c_i c_j,
 // positive along n_ij = (r_j - r_i)/d = attraction of i towards j.
 //
@@ -75,7 +75,7 @@ Vec3 unitFrom0To1(const System& sys) {
   return dr / norm(dr);
 }
 
-/// Hand computation of s_i for one basis (MODEL.md §5): q, 4 pi R^2, (4/3) pi R^3, rho V.
+/// Hand computation of s_i for one basis (docs/model.md §5): q, 4 pi R^2, (4/3) pi R^3, rho V.
 double handMeasure(NearFieldBasis basis, double r, double rho, double q) {
   switch (basis) {
   case NearFieldBasis::Charge:

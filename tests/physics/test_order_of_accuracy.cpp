@@ -1,4 +1,4 @@
-// Physics test (issue item 2): order of accuracy of the phi-scheme (MODEL.md §9, (3.1)-(3.2)).
+// Order of accuracy of the phi-scheme (docs/model.md §9, (3.1)-(3.2)).
 //
 // Problem: two unit-mass particles interacting only through the near-field law (2.15) with a
 // mass basis, abar1 = abar2 = 1, beta1 = 1, beta2 = 2, so the pair force along n_ij is

@@ -1,5 +1,5 @@
 // Physics test (issue item 4): a sphere resting on the substrate under gravity settles at the
-// analytic equilibrium overlap (MODEL.md §3, §7, §8).
+// analytic equilibrium overlap (docs/model.md §3, §7, §8).
 //
 // Substrate: the plane x = 0 with normal +x, gravity (-9.81, 0, 0) as in the paper. The
 // sphere is released at rest just touching the plane, overshoots, and the contact-point

@@ -1,6 +1,6 @@
 // Physics test (issue item 5): a sphere launched sliding (no spin) on the substrate ends
 // rolling without slip at v0 / (1 + 2 R^2 / (5 L^2)), L = R - delta the lever arm
-// (MODEL.md §12.7), and the contact-point dissipation never adds kinetic energy (§3).
+// (docs/model.md §12.7), and the contact-point dissipation never adds kinetic energy (§3).
 //
 // Substrate x = 0 with normal +x, gravity (-9.81, 0, 0); the sphere starts at the analytic
 // resting overlap delta* (K eps^2 A = m g, solved by bisection) with zero normal velocity, so

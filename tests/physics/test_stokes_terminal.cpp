@@ -1,5 +1,5 @@
 // Physics test (issue item 6): a sphere falling from rest under gravity with Stokes drag
-// (MODEL.md §6, (B.2)) follows v(t) = v_t (1 - exp(-t / tau)) and reaches the terminal speed
+// (docs/model.md §6, (B.2)) follows v(t) = v_t (1 - exp(-t / tau)) and reaches the terminal speed
 // v_t = m g / (6 pi mu R), tau = m / (6 pi mu R).
 //
 // Numerics. The problem is the linear ODE v' = g - v / tau. The phi = 1/2 scheme (3.1) at a

@@ -1,5 +1,5 @@
 #pragma once
-// Test support: the analytic resting overlap of a sphere on the substrate (MODEL.md §3, §7).
+// Test support: the analytic resting overlap of a sphere on the substrate (docs/model.md §3, §7).
 #include <numbers>
 
 namespace electrodem::test_support {

@@ -1,4 +1,4 @@
-// The greedy colouring of the coloured Gauss-Seidel sweep (MODEL.md §9): on a random dense
+// The greedy colouring of the coloured Gauss-Seidel sweep (docs/model.md §9): on a random dense
 // packing no two list neighbours share a colour (in the contact list, the near-field list or
 // their union), the classes cover every particle once in ascending order, the result is the
 // same on every call, and it reports itself stale once a list is rebuilt.

@@ -114,7 +114,7 @@ TEST(Conductivity, SimpleCubicLatticeBetweenBoxPlanes) {
 TEST(Conductivity, SimpleCubicLatticeOnTheSubstrate) {
   // The same lattice resting on the wall z = 0 with overlap dw, the top electrode a depth t
   // below the top layer's summit. Contact radii: the wall a_w^2 = R^2 - (R - dw)^2, the top
-  // a_t^2 = R^2 - (R - t)^2 (a sphere against a plane, MODEL.md §7); perfect electrodes:
+  // a_t^2 = R^2 - (R - t)^2 (a sphere against a plane, docs/model.md §7); perfect electrodes:
   //   1/G_col = 1/(4 a_w sigma) + (m - 1)/(2 a sigma) + 1/(4 a_t sigma),
   //   L = the top plane's height, A = the given cross-section.
   const int n = 2, m = 4;

@@ -1,5 +1,5 @@
 // Unit tests of the contact force laws and of the contact kernel that combines them
-// (MODEL.md §2-§4, §7, §12.5-§12.7; paper (2.3), (2.7)-(2.13)).
+// (docs/model.md §2-§4, §7, §12.5-§12.7; paper (2.3), (2.7)-(2.13)).
 #include "electrodem/force/contact_kernel.hpp"
 
 #include <gtest/gtest.h>
@@ -130,7 +130,7 @@ TEST(Dissipation, EachModeAgainstHandValues) {
   EXPECT_TRUE(law.producesMoment());
   law.mode = DissipationMode::Centre;
   expectVecNear(law.force(dvc, dvCentre, n, area, c), {-1, 0.5, 2}, kRel);
-  EXPECT_FALSE(law.producesMoment()); // the literal form acts at the centres (MODEL.md §3)
+  EXPECT_FALSE(law.producesMoment()); // the literal form acts at the centres (docs/model.md §3)
   law.mode = DissipationMode::Normal;
   expectVecNear(law.force(dvc, dvCentre, n, area, c), {0, 0, 3}, kRel);
   EXPECT_FALSE(law.producesMoment());
@@ -145,7 +145,7 @@ TEST(Dissipation, EachModeAgainstHandValues) {
 TEST(Dissipation, ContactPointPowerIsMinusCAdvSquaredAndNeverPositive) {
   // With K_p = 0 and no friction the contact is pure dissipation; its power on both partners,
   // counting translation and spin, must be exactly -c A |dv|^2 with dv the contact-point
-  // relative velocity (MODEL.md §3), hence <= 0 for any velocities and spins.
+  // relative velocity (docs/model.md §3), hence <= 0 for any velocities and spins.
   std::mt19937_64 rng(12345);
   DissipationLaw diss; // ContactPoint
   const PairParams p = pairParams();

@@ -1,5 +1,5 @@
 // Unit tests of the body-force laws: Lorentz force and field regions, drag, thermal softening,
-// near-field interaction (MODEL.md §5, §6, §8, §12.8, §12.9; paper (2.14)-(2.16), (4.1)).
+// near-field interaction (docs/model.md §5, §6, §8, §12.8, §12.9; paper (2.14)-(2.16), (4.1)).
 #include "electrodem/force/models/drag.hpp"
 #include "electrodem/force/models/lorentz.hpp"
 #include "electrodem/force/models/near_field.hpp"
@@ -99,7 +99,7 @@ TEST(FieldRegion, BoxIsHalfOpen) {
 // ------------------------------------------------------------------ drag (2.16), Appendix B
 
 namespace {
-// MODEL.md §6, written out independently of the library.
+// docs/model.md §6, written out independently of the library.
 double chowLow(double re) {
   return 24.0 / re;
 }
@@ -269,7 +269,7 @@ TEST(NearField, MeasureForEachBasis) {
               4.0 / 3.0 * kPi * R * R * R * kRel);
   law.basis = NearFieldBasis::Mass;
   EXPECT_EQ(law.measure(R, m, q), m);
-  EXPECT_EQ(NearFieldLaw{}.basis, NearFieldBasis::Mass); // the paper's examples (MODEL.md §5)
+  EXPECT_EQ(NearFieldLaw{}.basis, NearFieldBasis::Mass); // the paper's examples (docs/model.md §5)
 }
 
 // The scenario defaults (one source): the paper's coefficients, the calibrated

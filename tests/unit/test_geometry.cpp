@@ -1,4 +1,5 @@
-// Unit tests of the pair and plane contact geometry (MODEL.md §2, §7, §12.11; paper (2.4), (A.1)).
+// Unit tests of the pair and plane contact geometry (docs/model.md §2, §7, §12.11; paper (2.4),
+// (A.1)).
 #include "electrodem/geometry/contact_geometry.hpp"
 
 #include <gtest/gtest.h>

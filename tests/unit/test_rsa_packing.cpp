@@ -1,4 +1,4 @@
-// RSA packing (MODEL.md §10): non-overlapping, inside the region, deterministic per seed.
+// RSA packing (docs/model.md §10): non-overlapping, inside the region, deterministic per seed.
 #include "electrodem/core/error.hpp"
 #include "electrodem/packing/rsa_packing.hpp"
 

@@ -1,5 +1,5 @@
 // Unit tests of the species table (pair combination rule) and the particle store
-// (MODEL.md §1, §5, §8; paper Sec. 2, (4.2)).
+// (docs/model.md §1, §5, §8; paper Sec. 2, (4.2)).
 #include "electrodem/state/particles.hpp"
 #include "electrodem/state/species.hpp"
 
@@ -172,7 +172,7 @@ TEST(ParticleStore, AddDerivesMassAndInertia) {
   EXPECT_EQ(s.sign(0), -1);
   EXPECT_EQ(s.sign(1), +1);
   EXPECT_EQ(s.temperature(0), 350.0);
-  EXPECT_EQ(s.temperature(1), 300.0); // default Theta (MODEL.md §8)
+  EXPECT_EQ(s.temperature(1), 300.0); // default Theta (docs/model.md §8)
   EXPECT_EQ(s.radii().size(), 2u);
   EXPECT_EQ(s.masses()[1], s.mass(1));
 }
@@ -204,7 +204,7 @@ TEST(ParticleStore, AssignChargesForEachRule) {
   assignCharges(s, ChargeRule::PerUnitMass, 100.0);
   EXPECT_NEAR(s.charge(0), 100.0 * s.mass(0), 100.0 * s.mass(0) * kRel);
   EXPECT_NEAR(s.charge(1), 100.0 * s.mass(1), 100.0 * s.mass(1) * kRel);
-  // The paper's default: per unit surface area, qbar = 100 (MODEL.md §5): q = 100 * 4 pi R^2.
+  // The paper's default: per unit surface area, qbar = 100 (docs/model.md §5): q = 100 * 4 pi R^2.
   assignCharges(s, ChargeRule::PerUnitArea, 100.0);
   EXPECT_NEAR(s.charge(0), kPi, kPi * kRel);           // 100 * 4 pi * 0.0025
   EXPECT_NEAR(s.charge(1), 16 * kPi, 16 * kPi * kRel); // 100 * 4 pi * 0.04

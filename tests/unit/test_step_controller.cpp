@@ -1,4 +1,4 @@
-// The step-size rule (C.5) of MODEL.md §9 in isolation: Lambda_K, the decision after a sweep,
+// The step-size rule (C.5) of docs/model.md §9 in isolation: Lambda_K, the decision after a sweep,
 // growth and shrinkage with their guards and options.
 #include "electrodem/core/error.hpp"
 #include "electrodem/integrate/step_controller.hpp"

@@ -67,7 +67,7 @@ inline double norm(const Vec3& a) {
 inline bool isFinite(const Vec3& a) {
   return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z);
 }
-/// Component of u orthogonal to the unit vector n (MODEL.md §2: u_t = u - (u.n) n).
+/// Component of u orthogonal to the unit vector n (docs/model.md §2: u_t = u - (u.n) n).
 constexpr Vec3 tangential(const Vec3& u, const Vec3& n) {
   return u - dot(u, n) * n;
 }

@@ -1,7 +1,7 @@
 #pragma once
 // One contact, all contact laws combined: normal repulsion, dissipation, friction and bond
-// (MODEL.md §3-§4, §7). The caller supplies the geometry seen from i; the result is the force
-// on i and the moments on both partners. Compiled for the chosen laws (ContactLaws: normal
+// (docs/model.md §3-§4, §7). The caller supplies the geometry seen from i; the result is the
+// force on i and the moments on both partners. Compiled for the chosen laws (ContactLaws: normal
 // law, friction law, dissipation mode, rolling law, bonds), chosen once per force evaluation
 // by visitContactLaws, so the pair loops have no variant dispatch and no mode switch, and
 // compute only the inputs the chosen laws read. The rolling law is a pure moment; a contact
@@ -149,8 +149,9 @@ void visitContactLaws(const NormalLaw& normal, const FrictionLaw& friction, Diss
 /// are inlined into one body however large the unit (one with a kernel for every combination
 /// outgrows GCC's inline-unit-growth, which left the friction law a call).
 template <class Laws>
-[[gnu::flatten]] ContactOutput contactForce(const Laws& laws, const ContactGeometry& g, const PairParams& p,
-                           const ContactHistory* history, const ContactInput& in) {
+[[gnu::flatten]] ContactOutput contactForce(const Laws& laws, const ContactGeometry& g,
+                                            const PairParams& p, const ContactHistory* history,
+                                            const ContactInput& in) {
   constexpr DissipationMode kMode = Laws::kDissipation;
   ContactOutput out;
   const Vec3& n = g.n;

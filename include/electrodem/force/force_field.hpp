@@ -1,5 +1,5 @@
 #pragma once
-// Evaluates the total force and moment on one particle from the current state (MODEL.md §1,
+// Evaluates the total force and moment on one particle from the current state (docs/model.md §1,
 // (2.1)). Per-particle evaluation is what the staggered Gauss-Seidel sweep needs (§9, §12.1).
 #include "electrodem/force/contact_kernel.hpp"
 #include "electrodem/force/force_model.hpp"

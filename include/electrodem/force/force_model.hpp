@@ -31,11 +31,11 @@ struct ForceModel {
   DissipationLaw dissipation;
   FrictionLaw friction = RegularizedStickSlip{};
   BondLaw bond;
-  RollingLaw rolling = NoRolling{}; ///< rolling resistance (off by default, MODEL.md §3)
+  RollingLaw rolling = NoRolling{}; ///< rolling resistance (off by default, docs/model.md §3)
   ThermalSoftening thermal;
   NearFieldLaw nearField;
   LorentzLaw lorentz;
-  DragLaw drag; ///< chow by default (MODEL.md §6)
+  DragLaw drag; ///< chow by default (docs/model.md §6)
   GravityLaw gravity;
   std::vector<Wall> walls;
   /// Contact pairs in an all-particle evaluation: Half gives forces bitwise equal to Full's.

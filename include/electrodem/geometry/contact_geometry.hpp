@@ -1,5 +1,5 @@
 #pragma once
-// Pair and particle-plane contact geometry with the contact area (MODEL.md §2, §7, §12.11;
+// Pair and particle-plane contact geometry with the contact area (docs/model.md §2, §7, §12.11;
 // paper Eq. (2.4) and Appendix A, Eq. (A.1)).
 #include "electrodem/core/vec3.hpp"
 
@@ -78,7 +78,8 @@ inline ContactGeometry pairGeometry(const Vec3& ri, double Ri, const Vec3& rj, d
   return pairGeometryOf<true, true>(ri, Ri, rj, Rj);
 }
 
-/// An infinite plane: a point on it and the unit normal pointing into the domain (MODEL.md §7).
+/// An infinite plane: a point on it and the unit normal pointing into the domain
+/// (docs/model.md §7).
 struct Plane {
   Vec3 point;
   Vec3 normal{1.0, 0.0, 0.0};

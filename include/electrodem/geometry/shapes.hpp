@@ -1,7 +1,7 @@
 #pragma once
 // Closest points and contact geometry of a sphere against a solid box and against triangles,
 // and TriangleMesh: a set of triangles with a uniform grid, whose query yields one contact
-// per feature the sphere touches (docs/substrates.md; MODEL.md §7 for the plane's laws).
+// per feature the sphere touches (docs/substrates.md; docs/model.md §7 for the plane's laws).
 #include "electrodem/geometry/contact_geometry.hpp"
 
 #include <array>

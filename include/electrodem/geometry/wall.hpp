@@ -12,7 +12,7 @@ namespace electrodem {
 
 enum class WallShape : std::uint8_t { Plane, Box, Mesh };
 
-/// A wall or substrate (MODEL.md §7, §12.14; docs/substrates.md): contact, dissipation,
+/// A wall or substrate (docs/model.md §7, §12.14; docs/substrates.md): contact, dissipation,
 /// friction and bonding only, with its own species (stiffness etc.) and temperature. Its
 /// shape is the plane, the solid box or the mesh, as `shape` says (the others are unused).
 struct Wall {

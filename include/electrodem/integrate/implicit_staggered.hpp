@@ -1,5 +1,5 @@
 #pragma once
-// The implicit phi-scheme (MODEL.md §9, paper (3.1)-(3.5)) solved by staggered Gauss-Seidel
+// The implicit phi-scheme (docs/model.md §9, paper (3.1)-(3.5)) solved by staggered Gauss-Seidel
 // fixed-point sweeps with the error-controlled adaptive step of Appendix C.
 #include "electrodem/core/vec3.hpp"
 #include "electrodem/integrate/anderson.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// The paper's error-controlled step-size rule (MODEL.md §9, Appendix C, Eq. (C.5); §12.2,
+// The paper's error-controlled step-size rule (docs/model.md §9, Appendix C, Eq. (C.5); §12.2,
 // §12.13): after sweep K with error w_K,
 //   Lambda_K = (TOL / w_0)^(1/(p K_d)) / (w_K / w_0)^(1/(p K)),
 // accept when Z_K = w_K / TOL <= 1, sweep again while K < K_d, else shrink and restart.

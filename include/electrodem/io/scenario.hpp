@@ -1,8 +1,8 @@
 #pragma once
 // Scenario files (TOML): parse, validate, derive, echo (keys in docs/scenario.md).
 //
-// parseScenario() reads every key into a Scenario with the defaults filled in (the library's
-// C++ defaults, which are the paper's values, MODEL.md §10). Each key is declared once, in the
+// parseScenario() reads every key into a Scenario with the defaults filled in (the library's C++
+// defaults, which are the paper's values, docs/model.md §10). Each key is declared once, in the
 // schema (src/io/scenario.cpp, src/io/laws.cpp; io/schema.hpp documents it). Unknown keys at any
 // level, wrong types, missing required keys, out-of-range values and bad enum strings throw
 // ScenarioError naming the file, the line, the key, the bad value and what is accepted.

@@ -1,6 +1,6 @@
 #pragma once
 // Greedy graph colouring of the particles over the union of interaction lists: particles of
-// one colour share no list entry, so a coloured Gauss-Seidel sweep (MODEL.md §9) can update
+// one colour share no list entry, so a coloured Gauss-Seidel sweep (docs/model.md §9) can update
 // them in parallel and each sees the same state whatever the thread count.
 #include "electrodem/neighbor/neighbor_list.hpp"
 

@@ -1,5 +1,5 @@
 #pragma once
-// The two interaction lists a force evaluation walks (MODEL.md §10): contacts and near field,
+// The two interaction lists a force evaluation walks (docs/model.md §10): contacts and near field,
 // plus the Barnes-Hut tree when the near field sums all pairs.
 #include "electrodem/force/force_model.hpp"
 #include "electrodem/neighbor/near_field_tree.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// Interaction lists (paper Remark 3, MODEL.md §9): full per-particle neighbour lists in CSR
+// Interaction lists (paper Remark 3, docs/model.md §9): full per-particle neighbour lists in CSR
 // form, built by sparse multi-size cell binning (O(N) memory and work wherever the particles
 // are) or by the O(N^2) brute-force oracle, with a Verlet skin. Each
 // particle's partners are sorted by index, so both methods give the same list, entry for

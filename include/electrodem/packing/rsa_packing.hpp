@@ -1,5 +1,5 @@
 #pragma once
-// Random sequential addition (RSA) packing of non-overlapping spheres (MODEL.md §10; paper
+// Random sequential addition (RSA) packing of non-overlapping spheres (docs/model.md §10; paper
 // Sec. 4, Widom's RSA): spheres are placed one at a time, largest first, at uniformly random
 // positions that keep them fully inside the region and clear of every sphere already placed.
 #include "electrodem/core/vec3.hpp"
@@ -21,7 +21,7 @@ struct PackingRegion {
   double length = 8.0; ///< CylinderX: extent along x
   Vec3 size;           ///< Box: edge lengths along x, y, z
 
-  /// The paper's domain: radius 1, length 8, centred at (3.5, 0, 0) (MODEL.md §10).
+  /// The paper's domain: radius 1, length 8, centred at (3.5, 0, 0) (docs/model.md §10).
   static PackingRegion cylinderX(const Vec3& centre, double radius, double length);
   /// The 8 x 2 x 2 alternative the paper's parameter list names.
   static PackingRegion box(const Vec3& centre, const Vec3& size);

@@ -1,7 +1,7 @@
 #pragma once
 // Pictures of a run (Cairo): one PNG per frame (shaded spheres seen from the side, the
 // substrate drawn) and a montage of frames with time labels, like the paper's Figs. 7-12
-// (MODEL.md §10).
+// (docs/model.md §10).
 #include "electrodem/core/vec3.hpp"
 #include "electrodem/geometry/wall.hpp"
 #include "electrodem/state/particles.hpp"

@@ -37,7 +37,7 @@ struct FeedMember {
 };
 
 /// The count rate that carries massRate [kg/s] in spheres of radius R and density rho
-/// (MODEL.md §1: m = rho (4/3) pi R^3).
+/// (docs/model.md §1: m = rho (4/3) pi R^3).
 double countRateOfMassRate(double massRate, double density, double radius);
 
 struct FeedParams {

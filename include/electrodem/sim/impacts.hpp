@@ -27,7 +27,7 @@ public:
   /// Particles touching a wall in `initial` (the run's first state) have no impact.
   explicit ImpactRecorder(const System& initial);
   /// After an accepted step: every particle without an earlier contact that touches a wall
-  /// (delta > 0, MODEL.md §7) now gets its impact, with the first such wall's normal.
+  /// (delta > 0, docs/model.md §7) now gets its impact, with the first such wall's normal.
   void observe(const System& sys);
   /// The impacts so far, in the order they happened (by time, then particle index).
   std::span<const Impact> impacts() const { return impacts_; }

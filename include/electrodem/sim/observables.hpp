@@ -11,7 +11,7 @@ class System;
 
 /// Summary of one state.
 ///
-/// A contact is a pair with overlap delta > 0 (MODEL.md §2; a plane for walls, §7). A cluster
+/// A contact is a pair with overlap delta > 0 (docs/model.md §2; a plane for walls, §7). A cluster
 /// is a connected group of particles linked by particle-particle contacts or by bonds in the
 /// contact history (bonded pairs count even if momentarily apart); an isolated particle is a
 /// cluster of one. Walls do not join clusters.

@@ -1,5 +1,5 @@
 #pragma once
-// Structure-of-arrays particle storage (MODEL.md §1).
+// Structure-of-arrays particle storage (docs/model.md §1).
 #include "electrodem/core/vec3.hpp"
 
 #include <algorithm>
@@ -13,7 +13,7 @@ namespace electrodem {
 
 class SpeciesTable;
 
-/// Description of one particle to add; mass and inertia are derived (MODEL.md §1).
+/// Description of one particle to add; mass and inertia are derived (docs/model.md §1).
 struct ParticleSpec {
   Vec3 position;
   Vec3 velocity;
@@ -156,7 +156,7 @@ private:
   std::vector<std::size_t> byId_; ///< idOrder() while !idsIncrease_
 };
 
-/// How q_i follows from a scalar qbar (MODEL.md §5).
+/// How q_i follows from a scalar qbar (docs/model.md §5).
 enum class ChargeRule { PerParticle, PerUnitMass, PerUnitArea };
 /// Sets q_i = qbar (PerParticle), qbar m_i (PerUnitMass) or qbar 4 pi R_i^2 (PerUnitArea).
 void assignCharges(ParticleStore& store, ChargeRule rule, double qbar);

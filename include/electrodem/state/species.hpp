@@ -1,6 +1,6 @@
 #pragma once
 // Species (materials) and the rule that combines two species into pair parameters.
-// MODEL.md §3, §4, §8, §10; paper Sec. 2.1-2.2, Sec. 4.
+// docs/model.md §3, §4, §8, §10; paper Sec. 2.1-2.2, Sec. 4.
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -8,7 +8,8 @@
 
 namespace electrodem {
 
-/// Material parameters of one species. Defaults are the paper's Example values (MODEL.md §10).
+/// Material parameters of one species. Defaults are the paper's Example values
+/// (docs/model.md §10).
 struct Species {
   std::string name = "default";
   double density = 2000.0; ///< rho [kg/m^3]
@@ -18,7 +19,7 @@ struct Species {
   double kf = 1.0e7;       ///< stick stiffness K_f (2.8)
   double muS = 0.4;        ///< static friction coefficient (2.9)
   double muD = 0.3;        ///< dynamic friction coefficient (2.10)
-  double knb = 1.0e6;      ///< bond normal stiffness K_nb (2.12); printed "10%", MODEL.md §10
+  double knb = 1.0e6;      ///< bond normal stiffness K_nb (2.12); printed "10%", docs/model.md §10
   double pb = 2.0;         ///< bond exponent p_b (2.12)
   double ktb = 1.0e3;      ///< tangential bond stiffness K_tb (2.13)
   double youngs = 1.0e7;   ///< Young's modulus E, used only by the Hertz law [Pa]

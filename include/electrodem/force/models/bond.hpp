@@ -1,5 +1,5 @@
 #pragma once
-// Bonding (MODEL.md §4, paper (2.12)-(2.13); history rule §12.4).
+// Bonding (docs/model.md §4, paper (2.12)-(2.13); history rule §12.4).
 #include "electrodem/core/vec3.hpp"
 #include "electrodem/force/models/power.hpp"
 
@@ -10,7 +10,7 @@ namespace electrodem {
 struct BondLaw {
   static constexpr bool kReadsArea = true; ///< both forces scale with A (ContactLaws)
   bool enabled = true;
-  double epsCrit = 0.1; ///< critical strain (not legible in the scan; MODEL.md §4 default)
+  double epsCrit = 0.1; ///< critical strain (not legible in the scan; docs/model.md §4 default)
 
   bool activates(double eps) const { return enabled && eps > epsCrit; }
   /// (2.12): |F^bn| = K_nb eps^p_b A, adhesive (pulls i towards j).

@@ -1,5 +1,5 @@
 #pragma once
-// Contact dissipation F^d_ij = c dv A_ij (MODEL.md §3, paper (2.7)) and its variants.
+// Contact dissipation F^d_ij = c dv A_ij (docs/model.md §3, paper (2.7)) and its variants.
 #include "electrodem/core/vec3.hpp"
 
 #include <cmath>
@@ -12,7 +12,7 @@ namespace electrodem {
 
 enum class DissipationMode {
   ContactPoint,  ///< default: dv = v^c_j - v^c_i at the contact point, produces moments
-  Centre,        ///< the paper's literal form: dv = v_j - v_i, NO moment (MODEL.md §3)
+  Centre,        ///< the paper's literal form: dv = v_j - v_i, NO moment (docs/model.md §3)
   Normal,        ///< normal component only: c A (dv.n) n
   LinearDashpot, ///< c (dv.n) n without the area: the dashpot of a Hooke spring-dashpot
   None,

@@ -1,5 +1,5 @@
 #pragma once
-// Aerodynamic drag (MODEL.md §6, paper (2.16) and Appendix B).
+// Aerodynamic drag (docs/model.md §6, paper (2.16) and Appendix B).
 #include "electrodem/core/vec3.hpp"
 
 #include <cmath>

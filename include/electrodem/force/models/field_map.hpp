@@ -26,7 +26,7 @@ struct FieldMap {
   void validate() const;
 
   /// The trilinear interpolant at r. Each step is a + t (b - a): exact for a constant field
-  /// (b - a = 0) and, to rounding, for any field linear in each coordinate (MODEL.md §5 note
+  /// (b - a = 0) and, to rounding, for any field linear in each coordinate (docs/model.md §5 note
   /// in docs/fields.md). No allocation, no virtual call: the per-particle hot loop calls it.
   Vec3 at(const Vec3& r) const {
     const double rr[3] = {r.x, r.y, r.z};

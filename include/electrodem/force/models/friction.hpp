@@ -1,5 +1,5 @@
 #pragma once
-// Tangential friction laws (MODEL.md §3, paper (2.8)-(2.11); §12.5-§12.7).
+// Tangential friction laws (docs/model.md §3, paper (2.8)-(2.11); §12.5-§12.7).
 // dvt is the tangential contact-point relative velocity v^c_j,t - v^c_i,t; the force returned
 // acts on i. fn is the normal repulsion (2.3) alone (§12.5).
 #include "electrodem/core/vec3.hpp"

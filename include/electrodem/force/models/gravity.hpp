@@ -1,5 +1,5 @@
 #pragma once
-// Gravity, m_i g (MODEL.md §1, (2.1)).
+// Gravity, m_i g (docs/model.md §1, (2.1)).
 #include "electrodem/core/vec3.hpp"
 
 namespace electrodem {

@@ -1,7 +1,7 @@
 #pragma once
 // Lorentz force from external fields, q (E + v x B): uniform fields plus optional field maps
 // (field_map.hpp), E and B each restricted to its own region tested at the particle centre
-// (MODEL.md §5, paper (2.14); §12.9, docs/fields.md).
+// (docs/model.md §5, paper (2.14); §12.9, docs/fields.md).
 #include "electrodem/core/vec3.hpp"
 #include "electrodem/force/models/field_map.hpp"
 

@@ -1,5 +1,5 @@
 #pragma once
-// Near-field ionization interaction (MODEL.md §5, paper (2.15)).
+// Near-field ionization interaction (docs/model.md §5, paper (2.15)).
 //   F^nf_ij = (alpha1_ij d^-beta1 - alpha2_ij d^-beta2) n_ij
 // positive along n_ij = attraction of i towards j.
 #include "electrodem/core/vec3.hpp"
@@ -21,7 +21,7 @@ enum class NearFieldSum { Direct, Tree };
 
 struct NearFieldLaw {
   bool enabled = false;
-  NearFieldBasis basis = NearFieldBasis::Mass; ///< the paper's examples (MODEL.md §5)
+  NearFieldBasis basis = NearFieldBasis::Mass; ///< the paper's examples (docs/model.md §5)
   double abar1 = 0.5, beta1 = 1.0;             ///< attraction
   double abar2 = 0.01, beta2 = 2.0;            ///< repulsion
   /// Centre-distance cut-off ("radius of influence", Remark 3); infinity means all pairs.

@@ -1,5 +1,5 @@
 #pragma once
-// Normal contact laws: magnitude of the normal repulsion |F^n_ij| (MODEL.md §3, paper (2.3)).
+// Normal contact laws: magnitude of the normal repulsion |F^n_ij| (docs/model.md §3, paper (2.3)).
 // The force on i is -|F^n| n_ij. Each law is a value type with one pure function.
 #include "electrodem/force/models/power.hpp"
 

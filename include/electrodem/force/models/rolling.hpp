@@ -1,6 +1,6 @@
 #pragma once
 // Rolling resistance: a moment opposing the relative rolling of two contacting bodies. The
-// paper mentions it without a law (MODEL.md §3: optional, off by default); the law here is
+// paper mentions it without a law (docs/model.md §3: optional, off by default); the law here is
 // LIGGGHTS' `rolling_friction cdt` (constant directional torque, rolling_model_cdt.h).
 #include "electrodem/core/vec3.hpp"
 
