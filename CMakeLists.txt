@@ -53,7 +53,7 @@ add_library(electrodem_core
   src/packing/rsa_packing.cpp)
 add_library(electrodem::core ALIAS electrodem_core)
 target_include_directories(electrodem_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
-# Threads (issue #4): force evaluation, list builds and Jacobi sweeps; OMP_NUM_THREADS picks
+# Threads (OpenMP): force evaluation, list builds and Jacobi sweeps; OMP_NUM_THREADS picks
 # the count. Results do not depend on it (each particle's sum runs in a fixed order).
 find_package(OpenMP REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -115,8 +115,8 @@ target_link_libraries(electrodem_scenario_doc PRIVATE electrodem::io electrodem_
 # Pictures (Cairo): frames of shaded spheres and montages, on top of the core.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
-# Plots of the time series (issue 14): PLplot through pkg-config (Debian's CMake config wants
-# the Tcl bindings; /work/shared/DEPENDENCIES.md).
+# Plots of the time series: PLplot through pkg-config (Debian's PLplot CMake config is broken:
+# it wants the Tcl bindings). scripts/install-deps.sh installs the pngcairo driver it draws with.
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
 add_library(electrodem_render src/render/frame_render.cpp src/render/plots.cpp)
 add_library(electrodem::render ALIAS electrodem_render)
@@ -125,7 +125,7 @@ target_include_directories(electrodem_render PUBLIC ${PROJECT_SOURCE_DIR}/includ
 target_link_libraries(electrodem_render PUBLIC electrodem::core PRIVATE electrodem::io
                       PkgConfig::CAIRO PkgConfig::PLPLOT electrodem_warnings)
 
-# The run driver (issue 13): a scenario run into its output folder (files, checkpoints,
+# The run driver: a scenario run into its output folder (files, checkpoints,
 # resume, exit codes) for every front end, the CLI and the Python module; above io and render.
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                 OUTPUT_VARIABLE electrodem_git_commit OUTPUT_STRIP_TRAILING_WHITESPACE
@@ -150,7 +150,7 @@ if(ELECTRODEM_BUILD_APPS)
   add_subdirectory(apps)
 endif()
 
-# The Python module (issue 13; python/, docs/python.md): on by default when pybind11 and a
+# The Python module (python/, docs/python.md): on by default when pybind11 and a
 # Python 3 with its headers are found. Debian's /usr/bin/python3 is preferred (it has NumPy
 # and pytest from Debian's packages; a python3 earlier on PATH, e.g. pyenv's, may not):
 # -DPython3_EXECUTABLE=... picks another. Off for sanitizer and fuzz builds (the module

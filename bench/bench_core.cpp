@@ -160,11 +160,11 @@ BENCHMARK(BM_VerletStep)
     ->Arg(1000000)
     ->Unit(benchmark::kMillisecond);
 
-// The settled bed of issue 12 (as bench/lammps/lmp_tools.py bed): N = 4 k^3 binder spheres
+// The settled dense bed (as bench/lammps/lmp_tools.py bed): N = 4 k^3 binder spheres
 // on an FCC lattice, neighbours overlapping by 1e-5 of a diameter, on a wall under gravity in
 // a y-z periodic box, Hertz with Tsuji damping and Mindlin friction (the LAMMPS workload's
-// laws), velocity Verlet at 1e-5 s: every particle in contact. The per-particle cost from 2k
-// to 1M is the issue's scaling target.
+// laws), velocity Verlet at 1e-5 s: every particle in contact. The per-particle cost should
+// stay flat from 2k to 1M (the scaling target in BENCHMARKS.md).
 System denseBed(int k) {
   SpeciesTable sp;
   Species binder;

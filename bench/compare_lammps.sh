@@ -18,7 +18,8 @@
 #
 # Workloads (rows of the table):
 #   free_flight   the first FREE_STEPS steps from t = 0 (mostly before any contact: it measures
-#                 the free flight, not the deposition; kept for comparison with issue 4)
+#                 the free flight, not the deposition; kept for comparison with earlier
+#                 timings, which measured this window only)
 #   whole_run     N = 2000 from t = 0 to WHOLE_STEPS steps (100000 = 1 s: the whole deposition)
 #   after_impact  N = 32000 from the state at t = T_IMPACT (the front has reached the wall;
 #                 both codes start from electrodem's state there, contact history empty) for
@@ -26,7 +27,8 @@
 #   bed           a settled FCC bed of N = 4 k^3 uncharged spheres on the wall under gravity,
 #                 every particle in contact (bench/lammps/lmp_tools.py bed), BED_STEPS steps
 #                 (BED_STEPS_BIG for N >= 256000)
-#   nearfield_*   issue 4's near-field workload (N = 2000, not periodic)
+#   nearfield_*   the deposition with the near field at a cut-off or over all pairs
+#                 (N = 2000, not periodic; bench/lammps/pair.nearfield on the LAMMPS side)
 #
 # Steps: install LAMMPS if missing; build electrodem (Release); make one packing per N with
 # electrodem's RSA and give it to both codes; check the physics (centre of mass before the

@@ -65,7 +65,7 @@ done
 [ "$(line_json "$out/ref/run.json")" = "$(line_json "$out/resumed/run.json")" ] ||
   fail "--resume: run.json's line differs"
 
-# A long print (deliverable 3): the box periodic along the print direction y, the nozzle
+# A long print: the box periodic along the print direction y, the nozzle
 # starting 0.2 m below hi = 2 so that it crosses the face at t = 0.1 s, and every particle
 # farther than 0.8 m from it removed (the deposit too): lost_far counts them, the inserted
 # particles stay in the box, and a resume continues the count bit for bit.

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # ctest driver (label cli): the hardening reproductions on the command-line side, each with the
 # exit code and message docs/failures.md promises. Every case here failed before the fix
-# (the issue names what it gave: a second writer overwrote the first, exit 3 after a resume
+# (what each gave before: a second writer overwrote the first, exit 3 after a resume
 # with deleted pictures, death by SIGPIPE/SIGXFSZ, signals ignored while packing, stale
 # temporaries never removed, exit 4 for bad input found before the run, ...).
 # Usage: hardening.sh ELECTRODEM_BINARY SCENARIOS_DIR OUT_DIR

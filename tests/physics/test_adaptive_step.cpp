@@ -1,4 +1,4 @@
-// Physics test 9: the error-controlled adaptive step of the implicit phi-scheme (docs/model.md §9,
+// Physics test: the error-controlled adaptive step of the implicit phi-scheme (docs/model.md §9,
 // Appendix C, (C.5); §12.2, §12.10, §12.13).
 //   accept when Z_K = w_K / TOL <= 1, then dt_new = min(Lambda_K dt, dt_max[, cap dt]);
 //   restart with dt = Lambda_K dt when K = K_d and Z_K > 1; stop below the floor dt_min.

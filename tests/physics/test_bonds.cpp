@@ -1,4 +1,4 @@
-// Physics test 11: bonding (docs/model.md §4, paper (2.12)-(2.13); history rule §12.4). A bond is
+// Physics test: bonding (docs/model.md §4, paper (2.12)-(2.13); history rule §12.4). A bond is
 // made on an accepted state with eps > eps_crit, persists while the pair stays in contact
 // (delta > 0, also below eps_crit) and across interaction-list rebuilds, adds the adhesive
 // force K_nb eps^p_b A n (towards the partner), and breaks once delta <= 0. Walls bond alike.

@@ -1,4 +1,4 @@
-// Physics test 8: conservation of linear and angular momentum by the internal forces
+// Physics test: conservation of linear and angular momentum by the internal forces
 // (docs/model.md §3: pair forces equal and opposite; §12.12: the staggered Gauss-Seidel solver
 // conserves momentum only to its tolerance, explicit velocity Verlet to round-off).
 //

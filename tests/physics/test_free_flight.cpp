@@ -1,4 +1,4 @@
-// Physics test 1: a single charged particle in a uniform E field plus gravity.
+// Physics test: a single charged particle in a uniform E field plus gravity.
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/sim/run.hpp"
 #include "support/solver_variant.hpp"

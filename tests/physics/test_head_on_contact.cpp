@@ -1,4 +1,4 @@
-// Physics test (issue item 3): head-on collision of two equal spheres under the paper's
+// Physics test: head-on collision of two equal spheres under the paper's
 // contact law (2.3) with area (A.1), dissipation (2.7), integrated by the phi = 0.5 scheme.
 #include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/sim/run.hpp"

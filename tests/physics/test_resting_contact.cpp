@@ -1,4 +1,4 @@
-// Physics test (issue item 4): a sphere resting on the substrate under gravity settles at the
+// Physics test: a sphere resting on the substrate under gravity settles at the
 // analytic equilibrium overlap (docs/model.md §3, §7, §8).
 //
 // Substrate: the plane x = 0 with normal +x, gravity (-9.81, 0, 0) as in the paper. The

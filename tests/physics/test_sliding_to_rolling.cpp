@@ -1,4 +1,4 @@
-// Physics test (issue item 5): a sphere launched sliding (no spin) on the substrate ends
+// Physics test: a sphere launched sliding (no spin) on the substrate ends
 // rolling without slip at v0 / (1 + 2 R^2 / (5 L^2)), L = R - delta the lever arm
 // (docs/model.md §12.7), and the contact-point dissipation never adds kinetic energy (§3).
 //

@@ -1,4 +1,4 @@
-// Physics test (issue item 6): a sphere falling from rest under gravity with Stokes drag
+// Physics test: a sphere falling from rest under gravity with Stokes drag
 // (docs/model.md §6, (B.2)) follows v(t) = v_t (1 - exp(-t / tau)) and reaches the terminal speed
 // v_t = m g / (6 pi mu R), tau = m / (6 pi mu R).
 //

@@ -461,7 +461,7 @@ TEST(FeedIntoSystem, ASnapshotOfNoParticleRestoresAfterAFeed) {
   }
 }
 
-// ------------------------------------------------------------- long prints (deliverable 3)
+// ------------------------------------------------------------ long prints
 
 TEST(LongPrint, FarFromEveryNozzleByTheMinimumImage) {
   const SpeciesTable sp = twoSpecies();

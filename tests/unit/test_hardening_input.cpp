@@ -1,6 +1,6 @@
 // Hardening, the input side: input files that are not regular files or are too
-// large, the digests of what build() read, and the bad inputs of the items (each
-// test names its item). Every message must name the file (or --set), the key or line, the
+// large, the digests of what build() read, and bad inputs that once crashed or misled (each
+// test names its case). Every message must name the file (or --set), the key or line, the
 // bad value and what is accepted.
 #include "electrodem/force/models/dissipation.hpp"
 #include "electrodem/io/checkpoint.hpp"
@@ -186,7 +186,7 @@ TEST(InputFile, EchoCutsLongTextAndEscapesControlCharacters) {
   EXPECT_EQ(withoutBom("x"), "x");
 }
 
-// ------------------------------------------------------------------ B: the items
+// ------------------------------------------------------------------ B: bad inputs
 
 namespace {
 

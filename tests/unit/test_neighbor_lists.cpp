@@ -1,4 +1,4 @@
-// Unit test 10: interaction lists (paper Remark 3, docs/model.md §9). The cell-binned lists with a
+// Unit test: interaction lists (paper Remark 3, docs/model.md §9). The cell-binned lists with a
 // Verlet skin must give exactly the pairs within range, rebuild when (and only when) some
 // particle has moved more than skin/2, never miss a contact, and give the same forces as the
 // O(N^2) references: the brute-force list for contacts and a finite near-field cut-off, and

@@ -1,5 +1,5 @@
 // Bad arguments raise electrodem::InvalidArgument whose message names the quantity and the bad
-// value (issue item 12).
+// value.
 #include "electrodem/core/error.hpp"
 #include "electrodem/force/force_field.hpp"
 #include "electrodem/integrate/implicit_staggered.hpp"

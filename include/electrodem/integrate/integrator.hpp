@@ -55,11 +55,11 @@ public:
   /// forces then give the same bits as a run that never had the removed particles, provided
   /// they acted on none of the others (recomputing them would see v(n+1) instead of v(n+1/2)).
   virtual void particlesRemoved(std::span<const std::size_t> removed) = 0;
-  /// Tells the integrator that `count` particles were appended to the System between two
-  /// steps (System::addParticles; the free addParticles() of sim/run.hpp calls both, issue
-  /// 15). Caches that hold no value for them are dropped and taken again at the next step:
-  /// velocity Verlet recomputes its start forces (the new particles act on the old ones
-  /// through the near field), the implicit scheme's extrapolated predictor starts afresh.
+  /// Tells the integrator that `count` particles were appended to the System between two steps
+  /// (System::addParticles; the free addParticles() of sim/run.hpp calls both). Caches that hold no
+  /// value for them are dropped and taken again at the next step: velocity Verlet recomputes its
+  /// start forces (the new particles act on the old ones through the near field), the implicit
+  /// scheme's extrapolated predictor starts afresh.
   virtual void particlesAdded(std::size_t count) = 0;
   /// Tells the integrator that the System's particles were reordered between two steps
   /// (System::reorderParticles: the particle at order[k] is now at k; the free
