@@ -56,6 +56,12 @@ add_test(NAME docs.scenario_keys
          COMMAND electrodem_scenario_doc --check ${PROJECT_SOURCE_DIR}/docs/scenario.md)
 set_tests_properties(docs.scenario_keys PROPERTIES LABELS docs)
 
+# The repository stands on its own: no tracked file cites the specification outside
+# docs/model.md, a folder beside the repository, a machine's absolute path or an issue number.
+add_test(NAME docs.self_contained
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/self_contained.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.self_contained PROPERTIES LABELS docs)
+
 # Every shipped scenario through the CLI, shortened (label cli).
 if(TARGET electrodem)
   add_test(NAME cli.scenario_switch
