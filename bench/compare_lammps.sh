@@ -27,8 +27,9 @@
 #   bed           a settled FCC bed of N = 4 k^3 uncharged spheres on the wall under gravity,
 #                 every particle in contact (bench/lammps/lmp_tools.py bed), BED_STEPS steps
 #                 (BED_STEPS_BIG for N >= 256000)
-#   nearfield_*   the deposition with the near field at a cut-off or over all pairs
-#                 (N = 2000, not periodic; bench/lammps/pair.nearfield on the LAMMPS side)
+#   nearfield_*   N = 2000 from t = 0 for NF_STEPS steps with the near field (2.15) on, at
+#                 each cut-off of NF_CUTOFFS (not periodic; bench/lammps/pair.nearfield on
+#                 the LAMMPS side)
 #
 # Steps: install LAMMPS if missing; build electrodem (Release); make one packing per N with
 # electrodem's RSA and give it to both codes; check the physics (centre of mass before the
