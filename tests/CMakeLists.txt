@@ -66,6 +66,12 @@ add_test(NAME docs.layering_forbidden_include
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/layering_forbidden)
 set_tests_properties(docs.layering docs.layering_forbidden_include PROPERTIES LABELS docs)
 
+# The repository stands on its own: no tracked file cites the specification outside
+# docs/model.md, a folder beside the repository, a machine's absolute path or an issue number.
+add_test(NAME docs.self_contained
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/self_contained.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.self_contained PROPERTIES LABELS docs)
+
 # Every shipped scenario through the CLI, shortened (label cli).
 if(TARGET electrodem)
   add_test(NAME cli.scenario_switch
