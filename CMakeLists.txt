@@ -53,7 +53,12 @@ add_library(electrodem_core
   src/packing/rsa_packing.cpp)
 add_library(electrodem::core ALIAS electrodem_core)
 # The layering rules of ARCHITECTURE.md, checked before the core compiles: a forbidden
-# include fails the build with its file, line and rule (scripts/check_layers.py).
+# include fails the build with its file, line and rule (scripts/check_layers.py). Debian's
+# /usr/bin/python3 first, as for the Python module below (a pyenv python3 earlier on PATH
+# lacks pytest and NumPy): the first find_package fixes the interpreter for the whole build.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 file(GLOB_RECURSE electrodem_layered_sources CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/*.cpp ${PROJECT_SOURCE_DIR}/include/*.hpp

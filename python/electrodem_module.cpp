@@ -435,16 +435,8 @@ public:
     // A sort by cell ([neighbors] sort_every) moves the arrays too.
     countCanChange_ = !feeds_.empty() || domain_.has_value() || sc.neighbors.sortEvery > 0;
     // The deposit metrics' nozzle axis and feed, as the CLI's (the initial state).
-    const ParticleStore& ps = sys_->particles();
-    initialFeed_.assign(speciesNames_.size(), 0.0);
-    Vec3 com;
-    double mass = 0.0;
-    for (std::size_t i = 0; i < ps.size(); ++i) {
-      com += ps.mass(i) * ps.position(i);
-      mass += ps.mass(i);
-      initialFeed_[ps.species(i)] += ps.mass(i);
-    }
-    if (mass > 0.0) axisPoint_ = com / mass;
+    deposit_ = depositSetup(sys_->particles(), speciesNames_.size(), analysis_.substrateWall,
+                            analysis_.cellSize);
   }
 
   /// run.json's "deposit" object of the present state (docs/analysis.md), as JSON text.
@@ -453,10 +445,9 @@ public:
   /// run.json's "line" object of the present state (docs/printing.md), as JSON text; empty
   /// when the scenario has no track ([analysis] line) or no wall.
   std::string lineText() const {
-    const auto& walls = sys_->forceField().model().walls;
-    if (walls.empty()) return {};
-    const Wall& w = walls[std::min(analysis_.substrateWall, walls.size() - 1)];
-    const auto track = io::lineTrack(scenario_, w.plane.normal, sys_->time());
+    const Wall* w = substrateWallOf(sys_->forceField().model().walls, analysis_.substrateWall);
+    if (!w) return {};
+    const auto track = io::lineTrack(scenario_, w->plane.normal, sys_->time());
     if (!track) return {};
     return lineJson(
         computeLine(depositMetrics(), sys_->particles(), *track, analysis_.lineOptions));
@@ -684,17 +675,12 @@ private:
   std::vector<Feed> feeds_;         ///< [[feed]]; the schedule points to them
   io::AnalysisSettings analysis_;
   io::Scenario scenario_; ///< for the line track (io::lineTrack)
-  std::vector<double> initialFeed_;
-  std::optional<Vec3> axisPoint_;
+  DepositSetup deposit_;  ///< the nozzle axis and the initial feed (the CLI's)
 
   DepositMetrics depositMetrics() const {
-    DepositOptions o;
-    o.cellSize = analysis_.cellSize;
-    o.substrateWall = analysis_.substrateWall;
-    o.axisPoint = axisPoint_;
-    DepositMetrics m = computeDeposit(*sys_, o);
+    DepositMetrics m = computeDeposit(*sys_, deposit_.options);
     if (domain_ && domain_->removes()) m.lost = counters().lost;
-    setFeed(m, fedMass(initialFeed_, feeds_));
+    setFeed(m, fedMass(deposit_.initialFeed, feeds_));
     return m;
   }
   bool implicit_ = true;

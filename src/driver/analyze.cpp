@@ -134,22 +134,14 @@ AnalyzeResult analyzeRun(const AnalyzeRequest& request) {
   const System sys(std::move(frame.particles), b.species, b.model, b.neighbors);
 
   // The nozzle axis through the initial centre of mass, as the run's deposit metrics.
-  DepositOptions d;
-  d.substrateWall = sc.analysis.substrateWall;
-  d.cellSize = sc.analysis.cellSize;
   const fs::path first = out / "frames" / frameFileName(0);
   const ParticleStore initial = listed && !listed->empty() ? listedFrame(0).particles
                                 : fs::is_regular_file(first, ec)
                                     ? io::readVtpFrame(first, b.species).particles
                                     : sys.particles();
-  Vec3 com;
-  double mass = 0.0;
-  for (std::size_t i = 0; i < initial.size(); ++i) {
-    com += initial.mass(i) * initial.position(i);
-    mass += initial.mass(i);
-  }
-  if (mass > 0.0) d.axisPoint = com / mass;
-  const DepositMetrics deposit = computeDeposit(sys, d);
+  const DepositSetup setup =
+      depositSetup(initial, b.species.size(), sc.analysis.substrateWall, sc.analysis.cellSize);
+  const DepositMetrics deposit = computeDeposit(sys, setup.options);
   std::vector<std::string> names;
   for (std::size_t k = 0; k < b.species.size(); ++k) names.push_back(b.species[k].name);
 
@@ -158,11 +150,9 @@ AnalyzeResult analyzeRun(const AnalyzeRequest& request) {
   // frame's time (unknown: the run's duration).
   std::optional<LineMetrics> lineMetrics;
   std::string line;
-  const auto& walls = b.model.walls;
-  if (!walls.empty()) {
-    const Wall& w = walls[std::min(sc.analysis.substrateWall, walls.size() - 1)];
+  if (const Wall* w = substrateWallOf(b.model.walls, sc.analysis.substrateWall)) {
     const double t = frame.time.value_or(sc.duration);
-    if (const auto track = io::lineTrack(sc, w.plane.normal, t)) {
+    if (const auto track = io::lineTrack(sc, w->plane.normal, t)) {
       lineMetrics = computeLine(deposit, sys.particles(), *track, sc.analysis.lineOptions);
       line = ",\n  \"line\": " + lineJson(*lineMetrics);
     }

@@ -568,38 +568,27 @@ RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
                     : withNozzles(sys.particles(), feeds, b.duration, sys.forceField().species()),
       sys.forceField().model().walls);
   // Deposit metrics (docs/analysis.md): the nozzle axis through the initial centre of mass
-  // (the scenario's particles, also when resuming), species by name.
-  DepositOptions depositOptions;
-  depositOptions.cellSize = sc.analysis.cellSize; // [analysis]
-  depositOptions.substrateWall = sc.analysis.substrateWall;
-  {
-    Vec3 com;
-    double mass = 0.0;
-    for (std::size_t i = 0; i < sys.particles().size(); ++i) {
-      com += sys.particles().mass(i) * sys.particles().position(i);
-      mass += sys.particles().mass(i);
-    }
-    if (mass > 0.0) depositOptions.axisPoint = com / mass;
-  }
+  // and the feed per species, from the scenario's particles also when resuming.
+  const DepositSetup depositSetupAtStart =
+      depositSetup(sys.particles(), sys.forceField().species().size(), sc.analysis.substrateWall,
+                   sc.analysis.cellSize);
+  const DepositOptions& depositOptions = depositSetupAtStart.options;
+  const std::vector<double>& feedMass = depositSetupAtStart.initialFeed;
   // Printed-line metrics (docs/printing.md): per frame and at the end when [analysis] line
   // gives a track (by default a [[feed]] with a line path).
   auto lineTrackAt = [&](double t) -> std::optional<LineTrack> {
-    const auto& walls = sys.forceField().model().walls;
-    if (walls.empty()) return std::nullopt;
-    const Wall& w = walls[std::min(sc.analysis.substrateWall, walls.size() - 1)];
-    return io::lineTrack(sc, w.plane.normal, t);
+    const Wall* w = substrateWallOf(sys.forceField().model().walls, sc.analysis.substrateWall);
+    if (!w) return std::nullopt;
+    return io::lineTrack(sc, w->plane.normal, t);
   };
   const bool lineOn = lineTrackAt(0.0).has_value();
   std::string lineRows = lineCsvHeader();
   std::vector<std::string> speciesNames;
   for (std::size_t k = 0; k < sys.forceField().species().size(); ++k)
     speciesNames.push_back(sys.forceField().species()[k].name);
-  // The later outputs (docs/analysis.md), from the initial state also when resuming:
-  // the feed per species, the impact recorder (a particle created touching a wall has no
-  // impact) and the droplet tracker.
-  std::vector<double> feedMass(speciesNames.size(), 0.0);
-  for (std::size_t i = 0; i < sys.particles().size(); ++i)
-    feedMass[sys.particles().species(i)] += sys.particles().mass(i);
+  // The later outputs (docs/analysis.md), from the initial state also when resuming: the
+  // impact recorder (a particle created touching a wall has no impact) and the droplet
+  // tracker.
   ImpactRecorder impacts(sys);
   ClusterTracker tracker(ClusterTrackingOptions{.minSize = sc.analysis.dropletMinSize});
   std::string clusterRows = clustersCsvHeader(), eventRows = clusterEventsCsvHeader();

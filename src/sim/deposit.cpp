@@ -308,4 +308,26 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
   return m;
 }
 
+DepositSetup depositSetup(const ParticleStore& initial, std::size_t speciesCount,
+                          std::size_t substrateWall, double cellSize) {
+  DepositSetup d;
+  d.options.substrateWall = substrateWall;
+  d.options.cellSize = cellSize;
+  d.initialFeed.assign(speciesCount, 0.0);
+  Vec3 com;
+  double mass = 0.0;
+  for (std::size_t i = 0; i < initial.size(); ++i) {
+    com += initial.mass(i) * initial.position(i);
+    mass += initial.mass(i);
+    if (initial.species(i) < speciesCount) d.initialFeed[initial.species(i)] += initial.mass(i);
+  }
+  if (mass > 0.0) d.options.axisPoint = com / mass;
+  return d;
+}
+
+const Wall* substrateWallOf(const std::vector<Wall>& walls, std::size_t substrateWall) {
+  if (walls.empty()) return nullptr;
+  return &walls[std::min(substrateWall, walls.size() - 1)];
+}
+
 } // namespace electrodem

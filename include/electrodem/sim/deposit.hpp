@@ -12,7 +12,9 @@
 namespace electrodem {
 
 class System;
+class ParticleStore;
 struct StateAnalysis;
+struct Wall;
 
 /// What computeDeposit() needs beyond the state.
 struct DepositOptions {
@@ -106,5 +108,22 @@ DepositMetrics computeDeposit(const System& sys, const DepositOptions& options =
 /// and the mass fractions, enrichments and ratios that follow from it; a feed of another
 /// size than the species count leaves m as it is.
 void setFeed(DepositMetrics& m, const std::vector<double>& feedMass);
+
+/// What a run's deposit measurements keep from its initial state (docs/analysis.md): the
+/// options with the nozzle axis through the initial centre of mass (unset when the state
+/// has no mass), and the initial mass per species, the feed before any [[feed]] inserts
+/// (fedMass() of feed.hpp adds those). The run, `electrodem analyze` and the Python module
+/// build it the same way.
+struct DepositSetup {
+  DepositOptions options;
+  std::vector<double> initialFeed;
+};
+/// The setup from the initial particles (speciesCount species), the substrate wall index
+/// and the grid cell edge of [analysis].
+DepositSetup depositSetup(const ParticleStore& initial, std::size_t speciesCount,
+                          std::size_t substrateWall, double cellSize);
+/// The wall the deposit and line metrics measure on: walls[substrateWall], the last wall when
+/// the index is beyond them, null without walls.
+const Wall* substrateWallOf(const std::vector<Wall>& walls, std::size_t substrateWall);
 
 } // namespace electrodem
