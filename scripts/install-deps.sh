@@ -13,7 +13,7 @@ packages=(
   nlohmann-json3-dev
   libcairo2-dev fonts-dejavu-core pkg-config
   libplplot-dev plplot-driver-cairo
-  clang-format
+  clang-format clang-tidy-14
   clang-14 libclang-rt-14-dev libomp-14-dev
   gnuplot-nox
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib

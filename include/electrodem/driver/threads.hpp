@@ -1,5 +1,5 @@
 #pragma once
-// The threads a run uses and how they wait (README, "Threads"; BENCHMARKS.md):
+// The threads a run uses and how they wait (docs/running.md, "Threads"; BENCHMARKS.md):
 // libgomp's default lets an idle thread spin for a while at every barrier, which on a machine
 // another job shares takes the core from the thread doing the work (the quickstart with two
 // threads took 2.4 to 6.6 s against 1.7 s with one while a busy process ran on each core).
