@@ -113,6 +113,8 @@ add_library(electrodem_io
   src/io/saved_run.cpp
   src/io/stl.cpp
   src/io/resources.cpp
+  src/io/units.cpp
+  src/io/suggest.cpp
 )
 add_library(electrodem::io ALIAS electrodem_io)
 target_include_directories(electrodem_io PUBLIC ${PROJECT_SOURCE_DIR}/include)

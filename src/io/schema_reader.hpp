@@ -9,6 +9,8 @@
 #include "electrodem/io/input_file.hpp"
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/schema.hpp"
+#include "electrodem/io/suggest.hpp"
+#include "electrodem/io/units.hpp"
 
 #include <toml++/toml.h>
 
@@ -139,7 +141,8 @@ inline bool isOverrideSource(const std::string& path) {
 
 [[noreturn]] inline void fail(const std::string& file, const toml::source_region& src,
                               const std::string& key, const std::string& problem,
-                              const std::string& got = {}, const std::string& accepted = {}) {
+                              const std::string& got = {}, const std::string& accepted = {},
+                              const std::string& nearest = {}) {
   // A node made by --set carries the path "--set <override>": report that instead of the
   // file (without a line: an override has one).
   const std::string where = src.path && !src.path->empty() ? *src.path : file;
@@ -147,11 +150,18 @@ inline bool isOverrideSource(const std::string& path) {
   if (src.begin.line > 0 && !isOverrideSource(where)) msg += ":" + std::to_string(src.begin.line);
   msg += ": " + key + ": " + problem;
   if (!got.empty()) msg += "; got " + got;
-  if (!accepted.empty()) msg += "; accepted: " + accepted;
+  // An unknown name close to a known one (io/suggest.hpp): the likely slip first.
+  if (!nearest.empty()) msg += "; did you mean " + nearest + "?";
+  if (!accepted.empty()) msg += (nearest.empty() ? "; accepted: " : " accepted: ") + accepted;
   throw ScenarioError(msg);
 }
 
 // ------------------------------------------------------------------ reader
+
+/// "\"name\"", or empty for none (a "did you mean" of enum values).
+inline std::string quoted(const std::optional<std::string>& name) {
+  return name ? "\"" + *name + "\"" : std::string();
+}
 
 /// Reads one table: every key read is marked, finish() rejects the keys nobody read.
 class Reader {
@@ -185,7 +195,7 @@ public:
   }
 
   const toml::node* get(std::string_view k) {
-    seen_.insert(std::string(k));
+    if (seen_.insert(std::string(k)).second) asked_.emplace_back(k);
     return t_.get(k);
   }
   bool has(std::string_view k) const { return t_.contains(k); }
@@ -194,29 +204,35 @@ public:
     fail(file_, t_.source(), key(k), "missing required key", {}, accepted);
   }
   [[noreturn]] void bad(const toml::node& n, std::string_view k, const std::string& problem,
-                        const std::string& accepted) const {
-    fail(file_, n.source(), key(k), problem, render(n), accepted);
+                        const std::string& accepted, const std::string& nearest = {}) const {
+    fail(file_, n.source(), key(k), problem, render(n), accepted, nearest);
   }
 
   using Check = std::function<bool(double)>;
 
+  /// unit: the key's unit in the schema ("s", "N/C"): a string "100 ms" is then read in it
+  /// (io/units.hpp); "-" or empty takes numbers only.
   double number(std::string_view k, std::optional<double> def, const Check& ok,
-                const std::string& accepted) {
+                const std::string& accepted, std::string_view unit = {}) {
     const toml::node* n = get(k);
     if (!n) {
       if (!def) missing(k, "a number, " + accepted);
       return *def;
     }
-    return numberOf(*n, key(k), ok, accepted);
+    return numberOf(*n, key(k), ok, accepted, unit);
   }
   double numberOf(const toml::node& n, const std::string& fullKey, const Check& ok,
-                  const std::string& accepted) const {
+                  const std::string& accepted, std::string_view unit = {}) const {
     double v = 0.0;
     if (auto i = n.as_integer())
       v = static_cast<double>(i->get());
     else if (auto f = n.as_floating_point())
       v = f->get();
-    else
+    else if (auto text = n.as_string(); text && !unit.empty()) {
+      const UnitValue u = valueInUnit(text->get(), unit);
+      if (!u.value) fail(file_, n.source(), fullKey, u.problem, render(n), accepted);
+      v = *u.value;
+    } else
       fail(file_, n.source(), fullKey, "wrong type (expected a number)", render(n), accepted);
     if (std::isnan(v) || !ok(v))
       fail(file_, n.source(), fullKey, "value out of range", render(n), accepted);
@@ -265,9 +281,12 @@ public:
     if (!n) return def;
     auto s = n->as_string();
     if (!s) bad(*n, k, "wrong type (expected a string)", listOf(names));
-    for (const auto& [name, e] : names)
+    std::vector<std::string> known;
+    for (const auto& [name, e] : names) {
       if (name == s->get()) return e;
-    bad(*n, k, "unknown value", listOf(names));
+      known.emplace_back(name);
+    }
+    bad(*n, k, "unknown value", listOf(names), quoted(nearestName(s->get(), known)));
   }
 
   Vec3 vec(std::string_view k, std::optional<Vec3> def, const std::string& accepted = "finite") {
@@ -313,12 +332,20 @@ public:
     return out;
   }
 
-  /// Rejects keys nobody read.
+  /// Rejects keys nobody read, with the nearest known key and the table's keys (the keys
+  /// this reader asked for, in the schema's order).
   void finish() const {
-    for (const auto& [k, n] : t_)
-      if (!seen_.count(std::string(k.str())))
-        fail(file_, n.source(), key(k.str()), "unknown key", render(n),
-             "see docs/scenario.md for the keys of " + (path_.empty() ? "the top level" : path_));
+    for (const auto& [k, n] : t_) {
+      if (seen_.count(std::string(k.str()))) continue;
+      const auto nearest = nearestName(k.str(), asked_);
+      std::string list;
+      for (const std::string& a : asked_) list += (list.empty() ? "" : ", ") + a;
+      const std::string where =
+          path_.empty() ? "the sections and keys of the top level" : "the keys of [" + path_ + "]";
+      fail(file_, n.source(), key(k.str()), "unknown key", render(n),
+           (list.empty() ? where + ": none" : where + ": " + list) + " (docs/scenario.md)",
+           nearest ? key(*nearest) : std::string());
+    }
   }
 
 private:
@@ -327,6 +354,7 @@ private:
   const std::string& file_;
   std::vector<std::string>* warnings_;
   std::set<std::string> seen_;
+  std::vector<std::string> asked_; ///< seen_ in the order asked: the schema's
 };
 
 inline const Reader::Check positive = [](double v) { return std::isfinite(v) && v > 0.0; };
@@ -450,7 +478,7 @@ Field<T> numberIn(std::string key, Acc acc, std::function<bool(const T&, double)
     auto& v = acc(t);
     v = r.number(
         key, required ? std::nullopt : std::optional<double>(v), [&](double x) { return ok(t, x); },
-        accepted);
+        accepted, d.unit);
   };
   f.write = [=](TomlWriter& w, const T& t) { w.kv(key.c_str(), acc(const_cast<T&>(t))); };
   return f;
@@ -653,7 +681,7 @@ Field<T> choice(std::string key, Acc acc, const std::vector<Option<V>>& options,
       chosen = nullptr;
       for (const Option<V>& o : options)
         if (o.name == s->get()) chosen = &o;
-      if (!chosen) r.bad(*n, key, "unknown value", accepted);
+      if (!chosen) r.bad(*n, key, "unknown value", accepted, quoted(nearestName(s->get(), list)));
       chosen->select(v);
     }
     if (!chosen) throw std::logic_error("io::schema: " + r.key(key) + ": no registered option");

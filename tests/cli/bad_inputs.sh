@@ -75,7 +75,7 @@ mkfifo "$out/fifo.toml" && expect_bad_path "fifo.toml: is a FIFO" "$out/fifo.tom
   for ((k = 0; k < 1000; ++k)); do printf '1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, '; done
   printf '1]\n'
 } >"$out/long_array.toml"
-expect_bad_path "bytes in all); accepted: see docs/scenario.md" "$out/long_array.toml"
+expect_bad_path "bytes in all); accepted: the keys of [particles.inline[0]]" "$out/long_array.toml"
 # run reports the same, before it writes anything.
 for f in toml_syntax overlap_inline csv_nan; do
   expect_bad "$f" run "$f.toml"

@@ -479,7 +479,8 @@ TEST(Hardening, LongValuesAreCutInMessages) {
   EXPECT_LT(a.size(), 600u) << a.size();
   const std::string s =
       parseError("[scenario]\nname = \"t\"\nduration = \"" + std::string(10485760, 'd') + "\"\n");
-  expectHas(s, {"scenario.duration: wrong type (expected a number); got 'ddd",
+  expectHas(s, {"scenario.duration: wrong type (expected a time: a number in s, or a string with a "
+                "unit); got 'ddd",
                 "... (10485762 bytes in all); accepted: finite and > 0 [s]"});
   EXPECT_LT(s.size(), 600u);
   // A CSV cell and a --set text are cut the same way.

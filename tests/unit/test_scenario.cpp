@@ -3,6 +3,7 @@
 // the defaults, the generated key tables.
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/io/schema.hpp"
+#include "support/scenario_text.hpp"
 
 #include "electrodem/packing/rsa_packing.hpp"
 #include "electrodem/sim/run.hpp"
@@ -22,35 +23,12 @@ using namespace electrodem::io;
 
 namespace {
 
-const std::string kMinimal = R"(
-[scenario]
-name = "t"
-duration = 0.01
+const std::string& kMinimal = test_support::kMinimalScenario;
 
-[[species]]
-name = "a"
-
-[[particles.inline]]
-position = [0.0, 0.0, 0.0]
-radius = 0.1
-species = "a"
-)";
-
-/// The ScenarioError message of parsing text (fails the test when it parses).
 std::string errorOf(const std::string& text, std::vector<std::string> overrides = {}) {
-  try {
-    parseScenario(text, "in.toml", overrides);
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no ScenarioError for:\n" << text;
-  return {};
+  return test_support::scenarioErrorOf(text, std::move(overrides));
 }
-
-void expectHas(const std::string& msg, std::initializer_list<const char*> parts) {
-  for (const char* p : parts)
-    EXPECT_NE(msg.find(p), std::string::npos) << msg << "\n  lacks: " << p;
-}
+using test_support::expectHas;
 
 std::filesystem::path scenariosDir() {
   return std::filesystem::path(__FILE__).parent_path() / ".." / ".." / "scenarios";
