@@ -46,6 +46,16 @@ std::string jsonOf(const Outcome& c) {
   return c.result ? conductivityJson(*c.result, c.options) : conductivityErrorJson(c.error);
 }
 
+/// Where the analysis of a frame goes: analysis.json for the run's final state, beside it
+/// analysis_<frame>.json for any other frame (analysis_frame_0003.json), so that analysing a
+/// frame never replaces the final state's analysis.
+fs::path analysisFileOf(const fs::path& out, const fs::path& framePath) {
+  std::error_code ec;
+  if (fs::weakly_canonical(framePath, ec) == fs::weakly_canonical(out / "final.csv", ec))
+    return out / "analysis.json";
+  return out / ("analysis_" + framePath.stem().string() + ".json");
+}
+
 } // namespace
 
 std::string conductivityObject(const System& sys, const io::AnalysisSettings& analysis,
@@ -167,26 +177,25 @@ AnalyzeResult analyzeRun(const AnalyzeRequest& request) {
       "\n  },\n  \"deposit\": " + depositJson(deposit, names) +
       ",\n  \"conductivity\": " + jsonOf(cond) + line + "\n}\n";
   AnalyzeResult r;
-  r.file = out / "analysis.json";
+  r.file = analysisFileOf(out, framePath);
   writeFileAtomically(r.file, json);
 
   std::ostringstream sum;
+  // For a reader: four significant digits (the file has every digit).
+  const auto num = [](double v) { return roundedNumber(v, 4); };
   sum << r.file.string() << ": " << frameName << " (" << sys.particles().size()
       << " particles): " << deposit.depositedTotal() << " deposited, footprint "
-      << formatNumber(deposit.footprintArea) << " m^2, max thickness "
-      << formatNumber(deposit.maxThickness) << " m";
+      << num(deposit.footprintArea) << " m^2, max thickness " << num(deposit.maxThickness) << " m";
   if (const auto& c = cond.result)
-    sum << "; sigma* = " << formatNumber(c->sigmaStar) << " S/m ("
+    sum << "; sigma* = " << num(c->sigmaStar) << " S/m ("
         << (c->connected ? "connected" : "no path between the electrodes") << ", percolating "
-        << formatNumber(c->percolatingFraction) << (c->converged ? "" : ", CG not converged")
-        << ")";
+        << num(c->percolatingFraction) << (c->converged ? "" : ", CG not converged") << ")";
   else
     sum << "; conductivity: " << cond.error;
   if (lineMetrics)
-    sum << "; line width " << formatNumber(lineMetrics->width) << " m, peak "
-        << formatNumber(lineMetrics->peak) << " m, overspray "
-        << formatNumber(lineMetrics->oversprayFraction) << ", LER "
-        << formatNumber(lineMetrics->ler) << " m";
+    sum << "; line width " << num(lineMetrics->width) << " m, peak " << num(lineMetrics->peak)
+        << " m, overspray " << num(lineMetrics->oversprayFraction) << ", LER "
+        << num(lineMetrics->ler) << " m";
   r.summary = sum.str();
   return r;
 }

@@ -3,6 +3,7 @@
 
 #include "electrodem/core/error.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
@@ -69,6 +70,13 @@ void writeFileAtomically(const fs::path& path, std::string_view content) {
 std::string formatNumber(double v) {
   char buf[64];
   const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+std::string roundedNumber(double v, int digits) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general,
+                                 std::clamp(digits, 1, 17));
   return std::string(buf, res.ptr);
 }
 

@@ -51,9 +51,13 @@ PY
 "$bin" analyze "$out/run" --frame 1 --set analysis.electrodes=box \
   --set 'analysis.box_lo=[-0.1,-0.1,0.049]' --set 'analysis.box_hi=[0.1,0.1,0.147]' \
   >/dev/null || fail "analyze --frame 1 box: exit $?"
-$py - "$out/run" <<'PY' || fail "analysis.json of frame 1 with a box"
+# A frame other than the final state is analysed beside the final state's analysis.json,
+# which stays as it was.
+$py - "$out/run" <<'PY' || fail "analysis_frame_0001.json of frame 1 with a box"
 import json, sys
-an = json.load(open(sys.argv[1] + "/analysis.json"))
+an = json.load(open(sys.argv[1] + "/analysis_frame_0001.json"))
+final = json.load(open(sys.argv[1] + "/analysis.json"))
+assert final["frame"]["file"] == "final.csv", final["frame"]
 assert an["frame"]["file"] == "frames/frame_0001.vtp", an["frame"]
 assert abs(an["frame"]["time_s"] - 0.01) < 1e-12, an["frame"]
 c = an["conductivity"]

@@ -22,7 +22,7 @@ struct AnalyzeRequest {
 };
 
 struct AnalyzeResult {
-  std::filesystem::path file; ///< OUTDIR/analysis.json
+  std::filesystem::path file; ///< OUTDIR/analysis.json, or analysis_<frame>.json for a frame
   std::string summary;        ///< a few lines for the terminal
 };
 

@@ -18,6 +18,10 @@ void writeFileAtomically(const std::filesystem::path& path, std::string_view con
 /// Shortest decimal that reads back to the same double (std::to_chars); "nan"/"inf" as is.
 std::string formatNumber(double v);
 
+/// v to `digits` significant digits for a person (messages, summaries): 0.3656 for
+/// 0.36562500000000003; the shortest form of the rounded value (std::to_chars general).
+std::string roundedNumber(double v, int digits = 4);
+
 /// s in double quotes with ", \ and control characters escaped: valid as a JSON string and
 /// as a TOML basic string alike (run.json, scenario.resolved.toml).
 std::string quotedString(std::string_view s);
