@@ -208,6 +208,11 @@ int main(int argc, char** argv) {
   sweepCmd->add_option("--emit", emitDir,
                        "write one resolved scenario per point, sweep.json and a Slurm job-array "
                        "script sweep.slurm into DIR; run nothing");
+  sweepCmd
+      ->add_option("--sbatch", sw.sbatch,
+                   "with --emit: sbatch options for sweep.slurm's #SBATCH lines, e.g. "
+                   "--sbatch=\"--time=02:00:00 --mem=4G\" (repeatable)")
+      ->allow_extra_args(false);
   sweepCmd->add_option("--collect", collectDir,
                        "gather the points of the sweep in DIR into DIR/sweep.csv and the plots");
   sweepCmd->add_flag("-q,--quiet", sw.quiet, "no progress bar or lines");
@@ -250,6 +255,9 @@ int main(int argc, char** argv) {
     if (sweepCmd->parsed()) {
       if (!emitDir.empty() && !collectDir.empty())
         throw InvalidArgument("sweep: give --emit DIR or --collect DIR, not both");
+      if (!sw.sbatch.empty() && emitDir.empty())
+        throw InvalidArgument("sweep --sbatch: the options go into the script of --emit DIR; "
+                              "accepted: --sbatch with --emit");
       if ((!emitDir.empty() || !collectDir.empty()) && !sw.out.empty())
         throw InvalidArgument("sweep: --emit and --collect name the sweep folder: give no --out");
       sw.emit = !emitDir.empty();

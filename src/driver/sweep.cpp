@@ -853,6 +853,21 @@ std::vector<SweepRow> rowsFromFolders(const Sweep& s) {
   return rows;
 }
 
+/// "3 finished, 1 failed, 2 not run" (the states present, in this order).
+std::string stateCounts(const std::vector<SweepRow>& rows) {
+  constexpr std::pair<PointState, const char*> kStates[] = {{PointState::Finished, "finished"},
+                                                            {PointState::Failed, "failed"},
+                                                            {PointState::Resumable, "resumable"},
+                                                            {PointState::NotRun, "not run"}};
+  std::string out;
+  for (const auto& [state, name] : kStates) {
+    const auto n = std::count_if(rows.begin(), rows.end(),
+                                 [&](const SweepRow& row) { return row.status.state == state; });
+    if (n > 0) out += (out.empty() ? "" : ", ") + std::to_string(n) + " " + name;
+  }
+  return out.empty() ? "no points" : out;
+}
+
 int exitFor(const std::vector<SweepRow>& rows) {
   for (const SweepRow& r : rows)
     if (r.status.state != PointState::Finished) return kExitSomePointsFailed;
@@ -872,7 +887,33 @@ std::vector<std::string> runOptions(const SweepRequest& r) {
   return o;
 }
 
+/// The #SBATCH lines of --sbatch values: each value's options (split at blanks), one line
+/// each, so "--time=2:00:00 --mem=4G" gives two. An option is one shell word starting with
+/// '-': a newline or quote would end the line or change the script.
+std::string sbatchLines(const std::vector<std::string>& given) {
+  std::string lines;
+  for (const std::string& value : given) {
+    std::istringstream words(value);
+    std::string w;
+    bool any = false;
+    while (words >> w) {
+      any = true;
+      const bool plain = w.find_first_of("\"'`$\\;&|<>(){}") == std::string::npos;
+      if (w[0] != '-' || !plain)
+        throw InvalidArgument("--sbatch " + shellQuote(value) + ": " + shellQuote(w) +
+                              " is not an sbatch option; accepted: options such as "
+                              "--time=02:00:00 --mem=4G --partition=short --cpus-per-task=4, "
+                              "without quotes or shell characters");
+      lines += "#SBATCH " + w + "\n";
+    }
+    if (!any)
+      throw InvalidArgument("--sbatch '': empty; accepted: sbatch options such as --time=02:00:00");
+  }
+  return lines;
+}
+
 int emit(const SweepRequest& r, const Sweep& s) {
+  const std::string siteLines = sbatchLines(r.sbatch); // bad input before anything is written
   for (const SweepPoint& p : s.points) {
     std::vector<std::string> overrides = r.overrides;
     for (const std::string& o : pointOverrides(s.axes, p)) overrides.push_back(o);
@@ -905,13 +946,29 @@ int emit(const SweepRequest& r, const Sweep& s) {
   script += "#SBATCH --array=0-" + std::to_string(n - 1) + "\n";
   script += "#SBATCH --ntasks=1\n"
             "# SIGTERM 2 minutes before the time limit: the run checkpoints and stops (exit 143).\n"
-            "#SBATCH --signal=B:TERM@120\n"
-            "set -euo pipefail\n";
-  script += "sweep=\"${ELECTRODEM_SWEEP_DIR:-}\"\n";
+            "#SBATCH --signal=B:TERM@120\n";
+  script += siteLines;
+  script += "set -euo pipefail\n";
+  // The sweep folder: given, or the one this script is in (bash sweep.slurm), or the one
+  // sbatch ran in (sbatch runs a copy of the script elsewhere), or where it was emitted; so a
+  // sweep folder moved to a cluster runs where it is.
+  script += "sweep=\"${ELECTRODEM_SWEEP_DIR:-}\"\n"
+            "here=\"$(cd \"$(dirname \"${BASH_SOURCE[0]}\")\" && pwd)\"\n"
+            "[ -n \"$sweep\" ] || { [ -f \"$here/sweep.json\" ] && sweep=\"$here\"; } || true\n"
+            "[ -n \"$sweep\" ] || { [ -f \"${SLURM_SUBMIT_DIR:-/nonexistent}/sweep.json\" ] &&\n"
+            "  sweep=\"$SLURM_SUBMIT_DIR\"; } || true\n";
   script += "[ -n \"$sweep\" ] || sweep=" + shellQuote(abs.string()) + "\n";
+  // The program: given, or the emitting one, or the electrodem on PATH when that one is not
+  // on this machine.
   script += "electrodem=\"${ELECTRODEM:-}\"\n";
   script +=
       "[ -n \"$electrodem\" ] || electrodem=" + shellQuote(fs::absolute(r.program).string()) + "\n";
+  script += "if [ ! -x \"$electrodem\" ] && command -v electrodem >/dev/null; then\n"
+            "  electrodem=\"$(command -v electrodem)\"\n"
+            "fi\n"
+            "# The threads Slurm gave the task (--cpus-per-task), not every core of the node.\n"
+            "if [ -n \"${SLURM_CPUS_PER_TASK:-}\" ]; then export "
+            "OMP_NUM_THREADS=\"$SLURM_CPUS_PER_TASK\"; fi\n";
   script += "folders=(\n";
   for (const SweepPoint& p : s.points) script += "  " + shellQuote(p.folder) + "\n";
   script += ")\n";
@@ -1270,7 +1327,7 @@ int runSweep(const SweepRequest& r, const SweepHooks& hooks) {
     writeResults(s, rows, r.quiet);
     if (!r.quiet)
       std::cerr << "electrodem: sweep: collected " << rows.size() << " points into "
-                << (dir / "sweep.csv").string() << "\n";
+                << (dir / "sweep.csv").string() << ": " << stateCounts(rows) << "\n";
     return exitFor(rows);
   }
   if (r.scenario.empty()) throw InvalidArgument("sweep: give a scenario file (or --collect DIR)");

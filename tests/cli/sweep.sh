@@ -142,6 +142,45 @@ sweeps --collect "$out/emit" -q
 cut -d, -f1-6,8- "$out/emit/sweep.csv" >"$out/c"
 diff "$out/a" "$out/c" >/dev/null || fail "collect: differs: $(diff "$out/a" "$out/c")"
 [ -s "$out/emit/plots/steps_map.png" ] || fail "collect: no heat map"
+# 7b. The emitted script as Slurm runs it, with a stand-in for sbatch: a copy of the script in
+# a spool folder (so the script's own folder is not the sweep's), run once per array task with
+# SLURM_ARRAY_TASK_ID, SLURM_CPUS_PER_TASK and SLURM_SUBMIT_DIR, in a sweep folder moved after
+# --emit, without ELECTRODEM or ELECTRODEM_SWEEP_DIR: the points run where the folder is now,
+# on the threads Slurm gave; --collect counts them.
+sweeps "$scn" --vary scenario.duration=0.02,0.03 --emit "$out/slurm_emit" -q \
+  --sbatch="--time=00:10:00 --cpus-per-task=1" --sbatch=--partition=short
+[ "$rc" -eq 0 ] || fail "emit --sbatch: exit $rc: $msg"
+for line in '--time=00:10:00' '--cpus-per-task=1' '--partition=short'; do
+  grep -qx -- "#SBATCH $line" "$out/slurm_emit/sweep.slurm" || fail "no #SBATCH $line"
+done
+sweeps "$scn" --vary scenario.duration=0.02,0.03 --emit "$out/slurm_bad" -q --sbatch='time=1;rm'
+[ "$rc" -eq 2 ] && grep -qF "is not an sbatch option" <<<"$msg" || fail "bad --sbatch: $rc $msg"
+rm -rf "$out/slurm_moved" && mv "$out/slurm_emit" "$out/slurm_moved"
+mkdir -p "$out/fakebin" "$out/spool"
+cat >"$out/fakebin/sbatch" <<'SH'
+#!/usr/bin/env bash
+set -euo pipefail
+range=$(sed -n 's/^#SBATCH --array=\([0-9]*\)-\([0-9]*\)$/\1 \2/p' "$1")
+cpus=$(sed -n 's/^#SBATCH --cpus-per-task=\([0-9]*\)$/\1/p' "$1")
+cp "$1" "$SPOOL/slurm_script"
+for i in $(seq $range); do
+  SLURM_ARRAY_TASK_ID=$i SLURM_CPUS_PER_TASK="${cpus:-1}" SLURM_SUBMIT_DIR="$PWD" \
+    bash "$SPOOL/slurm_script"
+done
+SH
+chmod +x "$out/fakebin/sbatch"
+(cd "$out/slurm_moved" && env -u ELECTRODEM -u ELECTRODEM_SWEEP_DIR -u OMP_NUM_THREADS \
+  SPOOL="$out/spool" PATH="$out/fakebin:$PATH" sbatch sweep.slurm) || fail "fake sbatch"
+for p in "$out"/slurm_moved/points/*/; do
+  grep -qF '"exit_status": "success"' "$p/run.json" || fail "$p: $(cat "$p/run.log")"
+  grep -qF '"threads": {"count": 1' "$p/run.json" || fail "$p: not on SLURM_CPUS_PER_TASK threads"
+done
+set +e
+msg=$("$bin" sweep --collect "$out/slurm_moved" 2>&1 >/dev/null)
+rc=$?
+set -e
+[ "$rc" -eq 0 ] && grep -qF "collected 2 points into $out/slurm_moved/sweep.csv: 2 finished" <<<"$msg" ||
+  fail "collect of the Slurm run: exit $rc: $msg"
 # --collect checks every point against the manifest; each edit below is refused (exit 2)
 # naming the point, the key and both values. A two-point sweep, its tasks run by hand.
 sweeps "$scn" --set domain.on_exit=remove --set scenario.duration=0.1 \

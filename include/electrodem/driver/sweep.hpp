@@ -132,6 +132,7 @@ struct SweepRequest {
   std::size_t seriesEvery = 0;        ///< passed to every run (0: not given)
   bool retryFailed = false;           ///< run failed points again (afresh)
   bool emit = false;                  ///< write the points and sweep.slurm into out, run none
+  std::vector<std::string> sbatch;    ///< --sbatch: the site's sbatch options for sweep.slurm
   bool collect = false;               ///< gather out's points into sweep.csv and plots
   std::filesystem::path program;      ///< the electrodem binary the points run with
   bool quiet = false;                 ///< no progress bar or lines
