@@ -1,0 +1,114 @@
+// The list of a run's outputs, and what they share.
+#include "output_channel.hpp"
+
+#include "electrodem/core/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace electrodem::driver {
+
+namespace fs = std::filesystem;
+
+// One line per output (its file under src/driver/outputs/).
+std::unique_ptr<OutputChannel> makeSeriesOutput(RunView& run);
+std::unique_ptr<OutputChannel> makeFinalStateOutput(RunView& run);
+std::unique_ptr<OutputChannel> makeFramesOutput(RunView& run);
+std::unique_ptr<OutputChannel> makeDepositOutput(RunView& run);
+std::unique_ptr<OutputChannel> makeLineOutput(RunView& run);
+std::unique_ptr<OutputChannel> makeDropletsOutput(RunView& run);
+std::unique_ptr<OutputChannel> makeImpactsOutput(RunView& run);
+std::unique_ptr<OutputChannel> makePlotsOutput(RunView& run);
+std::unique_ptr<OutputChannel> makePicturesOutput(RunView& run);
+std::unique_ptr<OutputChannel> makeRunJsonOutput(RunView& run);
+
+OutputChannels outputChannels(RunView& run) {
+  // The order is the order of the files at each point of the run (which one fails first
+  // names the error): the frames before what reads FrameView::vtp, the deposit before the
+  // line and the droplets (FrameView::deposit, EndView::deposit) and before the plots
+  // (RunView::depositRows), run.json last.
+  OutputChannels c;
+  c.push_back(makeSeriesOutput(run));     // timeseries.csv
+  c.push_back(makeFinalStateOutput(run)); // final.csv
+  c.push_back(makeFramesOutput(run));     // frames/*.vtp, frames.pvd
+  c.push_back(makeDepositOutput(run));    // deposit.csv, height_map.csv/png
+  c.push_back(makeLineOutput(run));       // line.csv, line profiles, top view, cross-section
+  c.push_back(makeDropletsOutput(run));   // clusters.csv, cluster_events.csv
+  c.push_back(makeImpactsOutput(run));    // impacts.csv
+  c.push_back(makePlotsOutput(run));      // deposit.png, timestep.png, energy.png
+  c.push_back(makePicturesOutput(run));   // frames/*.png, montage.png
+  c.push_back(makeRunJsonOutput(run));    // run.json
+  return c;
+}
+
+std::string readText(const fs::path& path, const std::string& what) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) // a FIFO put there would block, /dev/zero never end
+    throw InvalidArgument(what + ": " + path.string() +
+                          (fs::exists(path, ec) ? " is not a regular file" : " is missing") +
+                          "; accepted: the file as the run wrote it");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InvalidArgument(what + ": cannot read " + path.string());
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  return buf.str();
+}
+
+std::vector<std::vector<double>> csvColumns(std::string_view text,
+                                            const std::vector<std::string>& wanted) {
+  std::vector<std::vector<double>> cols(wanted.size());
+  std::istringstream in{std::string(text)};
+  std::string line;
+  if (!std::getline(in, line)) return cols;
+  std::vector<std::string> names;
+  {
+    std::istringstream h(line);
+    for (std::string cell; std::getline(h, cell, ',');) names.push_back(cell);
+  }
+  std::vector<std::size_t> at;
+  for (const std::string& w : wanted)
+    at.push_back(
+        static_cast<std::size_t>(std::find(names.begin(), names.end(), w) - names.begin()));
+  std::vector<double> row;
+  while (std::getline(in, line)) {
+    row.clear();
+    std::istringstream r(line);
+    for (std::string cell; std::getline(r, cell, ',');)
+      row.push_back(std::strtod(cell.c_str(), nullptr));
+    for (std::size_t k = 0; k < at.size(); ++k)
+      cols[k].push_back(at[k] < row.size() ? row[at[k]] : std::nan(""));
+  }
+  return cols;
+}
+
+render::HeatMap heightHeatMap(const HeightMap& map, const std::string& name) {
+  render::HeatMap h{.title = name + ": height map",
+                    .xLabel = "u [m]",
+                    .yLabel = "v [m]",
+                    .valueLabel = "height [m]",
+                    .x = {},
+                    .y = {},
+                    .value = {}};
+  for (std::size_t iu = 0; iu < map.nu; ++iu)
+    h.x.push_back(map.u0 + (static_cast<double>(iu) + 0.5) * map.h);
+  for (std::size_t iv = 0; iv < map.nv; ++iv)
+    h.y.push_back(map.v0 + (static_cast<double>(iv) + 0.5) * map.h);
+  for (std::size_t c = 0; c < map.height.size(); ++c)
+    h.value.push_back(map.covered[c] ? map.height[c] : std::nan(""));
+  return h;
+}
+
+void keepFrameLines(const fs::path& file, std::size_t frames, std::string& rows) {
+  try {
+    std::istringstream in(readText(file, file.filename().string()));
+    std::string line, kept;
+    for (std::size_t k = 0; k <= frames && std::getline(in, line); ++k) kept += line + "\n";
+    rows = kept;
+  } catch (const InvalidArgument&) { // NOLINT(bugprone-empty-catch): a missing file restarts
+  }
+}
+
+} // namespace electrodem::driver
