@@ -26,10 +26,12 @@ public:
   bool perStep() const override { return true; }
   void row(std::size_t step, const StepRecord& rec, const Observables& obs,
            std::uint64_t lost) override {
-    series_->append(
-        step, rec, obs, lost,
-        (run_.feeds.empty() ? std::string() : feedSeriesColumns(run_.feeds, rec.t)) +
-            (run_.removingFar ? "," + std::to_string(run_.loop->counters().lostFar) : ""));
+    std::string extra = run_.feeds.empty() ? std::string() : feedSeriesColumns(run_.feeds, rec.t);
+    if (run_.removingFar) {
+      extra += ',';
+      extra += std::to_string(run_.loop->counters().lostFar);
+    }
+    series_->append(step, rec, obs, lost, extra);
   }
   void afterFrame() override { series_->flush(); }
   void flush() override { series_->flush(); }
