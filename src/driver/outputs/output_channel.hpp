@@ -25,8 +25,9 @@
 
 namespace electrodem::driver {
 
-/// The run as its outputs see it; the driver fills it before making the channels. The last
-/// three are published by the outputs that own them, for the driver and later channels.
+/// The run as its outputs see it; the driver fills it before making the channels and sets
+/// loop once the run loop exists. The pointers after it are published by the outputs that
+/// own them (in start() or their constructor), for the driver and the other outputs.
 struct RunView {
   std::filesystem::path out; ///< the output folder
   const io::Scenario& scenario;
@@ -98,7 +99,8 @@ public:
   virtual void rewound(std::size_t, const RunCounters&) {}
   /// The end of the run: this output's files, each through end.attempt or as one attempt.
   virtual void finish(EndView&) {}
-  /// True: finish() also runs when an output error stopped the run (the run's record).
+  /// True: finish() and record() also run when an output error stopped the run (the run's
+  /// record: final.csv, run.json); the others are not finished then.
   virtual bool keptOnOutputError() const { return false; }
   /// Once the run's end is settled in run.info (exit code, message): run.json.
   virtual void record() {}
