@@ -63,8 +63,10 @@ std::optional<LineTrack> lineTrackOf(const NozzlePath& path, double start, doubl
   return track;
 }
 
-LineMetrics computeLine(const DepositMetrics& m, const ParticleStore& particles,
-                        const LineTrack& track, const LineOptions& o) {
+namespace {
+
+/// Refuses options and a track the metrics cannot use; returns the direction's length.
+double requireLineInput(const LineTrack& track, const LineOptions& o) {
   require(o.fraction > 0.0 && o.fraction < 1.0, "line metrics: fraction", o.fraction, "in (0, 1)");
   require(std::isfinite(o.sliceLength) && o.sliceLength >= 0.0, "line metrics: slice length",
           o.sliceLength, "finite and >= 0");
@@ -75,12 +77,12 @@ LineMetrics computeLine(const DepositMetrics& m, const ParticleStore& particles,
   require(std::isfinite(dn) && dn > 0.0, "line metrics: track direction", dn,
           "finite and not all 0");
   require(isFinite(track.point), "line metrics: track point", track.point.x, "finite");
-  LineMetrics r;
-  r.fraction = o.fraction;
-  r.peak = r.peakW = r.leftEdge = r.rightEdge = r.width = r.centreOffset = kNaN;
-  r.meanThickness = r.thicknessCv = r.crossSection = r.oversprayFraction = kNaN;
-  r.lerLeft = r.lerRight = r.ler = r.ler3Sigma = r.centreWander = kNaN;
-  if (!m.hasSubstrate) return r;
+  return dn;
+}
+
+/// The track's frame in the substrate plane (docs/printing.md "The track"): along, across,
+/// the projected point, and the same in the plane's (u, v).
+void setTrackFrame(const DepositMetrics& m, const LineTrack& track, double dn, LineMetrics& r) {
   const Vec3& n = m.planeNormal;
   // The direction projected onto the plane; along the normal there is no track.
   const Vec3 d = track.direction / dn;
@@ -97,26 +99,42 @@ LineMetrics computeLine(const DepositMetrics& m, const ParticleStore& particles,
   r.alongV = dot(r.along, m.planeV);
   r.acrossU = dot(r.across, m.planeU);
   r.acrossV = dot(r.across, m.planeV);
+}
 
-  const HeightMap& map = m.map;
-  if (map.height.empty() || !(map.h > 0.0)) return r;
+/// Track coordinates (s, w) of a plane point (u, v).
+std::pair<double, double> trackCoords(const LineMetrics& r, double u, double v) {
+  const double du = u - r.originU, dv = v - r.originV;
+  return std::pair{du * r.alongU + dv * r.alongV, du * r.acrossU + dv * r.acrossV};
+}
+
+/// Track coordinates of the centre of map cell (iu, iv), the lattice extended beyond the map.
+std::pair<double, double> cellCentreCoords(const LineMetrics& r, const HeightMap& map, double iu,
+                                           double iv) {
+  return trackCoords(r, map.u0 + (iu + 0.5) * map.h, map.v0 + (iv + 0.5) * map.h);
+}
+
+/// The map rectangle's extent in s and w.
+struct TrackExtent {
+  double sMin, sMax, wMin, wMax;
+};
+TrackExtent mapExtent(const LineMetrics& r, const HeightMap& map) {
   const double h = map.h;
-  // Track coordinates of a plane point (u, v).
-  auto sw = [&](double u, double v) {
-    const double du = u - r.originU, dv = v - r.originV;
-    return std::pair{du * r.alongU + dv * r.alongV, du * r.acrossU + dv * r.acrossV};
-  };
-  // The map rectangle's extent in s and w.
   double sMin = std::numeric_limits<double>::infinity(), sMax = -sMin, wMin = sMin, wMax = -sMin;
   for (const double u : {map.u0, map.u0 + static_cast<double>(map.nu) * h})
     for (const double v : {map.v0, map.v0 + static_cast<double>(map.nv) * h}) {
-      const auto [s, w] = sw(u, v);
+      const auto [s, w] = trackCoords(r, u, v);
       sMin = std::min(sMin, s);
       sMax = std::max(sMax, s);
       wMin = std::min(wMin, w);
       wMax = std::max(wMax, w);
     }
-  // The along-track range: where the nozzle passed, else the covered cells' extent.
+  return {sMin, sMax, wMin, wMax};
+}
+
+/// The along-track range before the map cut and the trim (docs/printing.md "The along-track
+/// range"): where the nozzle passed, else the covered cells' extent.
+std::pair<double, double> passedRange(const LineMetrics& r, const HeightMap& map,
+                                      const LineTrack& track) {
   double lo = 0.0, hi = 0.0;
   if (track.passed) {
     require(isFinite(track.passed->first) && isFinite(track.passed->second),
@@ -130,34 +148,40 @@ LineMetrics computeLine(const DepositMetrics& m, const ParticleStore& particles,
     for (std::size_t iv = 0; iv < map.nv; ++iv)
       for (std::size_t iu = 0; iu < map.nu; ++iu) {
         if (!map.covered[iu + map.nu * iv]) continue;
-        const double s = sw(map.u0 + (static_cast<double>(iu) + 0.5) * h,
-                            map.v0 + (static_cast<double>(iv) + 0.5) * h)
-                             .first;
+        const double s =
+            cellCentreCoords(r, map, static_cast<double>(iu), static_cast<double>(iv)).first;
         lo = std::min(lo, s);
         hi = std::max(hi, s);
       }
   }
-  // Within the map (nothing is deposited beyond it): what the deposit has not reached yet is
-  // left out, and the range's size stays bounded.
-  r.sLo = std::max(lo, sMin) + o.trim;
-  r.sHi = std::min(hi, sMax) - o.trim;
-  r.binWidth = std::max(o.binWidth, h); // a narrower bin could hold no cell centre
-  r.sliceLength = o.sliceLength > 0.0 ? std::max(o.sliceLength, h) : 4.0 * h;
-  if (!(r.sHi > r.sLo)) return r;
+  return {lo, hi};
+}
 
-  // Bins of w centred on k b, k in [k0, k1], two beyond the map on each side (zero height
-  // there: every profile falls below the level inside the bins).
-  const double b = r.binWidth;
-  const auto k0 = static_cast<long>(std::floor(wMin / b + 0.5)) - 2;
-  const auto k1 = static_cast<long>(std::floor(wMax / b + 0.5)) + 2;
-  const auto nb = static_cast<std::size_t>(k1 - k0 + 1);
-  r.slices = static_cast<std::size_t>(std::floor((r.sHi - r.sLo) / r.sliceLength));
-  const std::size_t ns = r.slices;
-  // Per bin (and per slice and bin): the sum of heights and the count of the lattice of cell
-  // centres inside, extended beyond the map with zero height, so each bin's mean is over the
-  // same area of the plane whatever the track's angle to the grid (docs/printing.md).
-  std::vector<double> sum(nb, 0.0), sliceSum(ns * nb, 0.0);
-  std::vector<std::size_t> count(nb, 0), sliceCount(ns * nb, 0);
+/// Per bin of w (and per slice and bin): the sum of heights and the count of the cell centres
+/// inside. Bins are centred on k b, k in [k0, k1].
+struct BinnedHeights {
+  long k0 = 0, k1 = 0;
+  std::size_t nb = 0, ns = 0;
+  std::vector<double> sum, sliceSum;
+  std::vector<std::size_t> count, sliceCount;
+};
+
+/// The binned heights over the lattice of cell centres (docs/printing.md "Cross-track
+/// profile"): two bins beyond the map on each side (zero height there: every profile falls
+/// below the level inside the bins); the lattice is extended beyond the map with zero height,
+/// so each bin's mean is over the same area of the plane whatever the track's angle to the grid.
+BinnedHeights binHeights(const LineMetrics& r, const HeightMap& map, const TrackExtent& e) {
+  const double h = map.h, b = r.binWidth;
+  BinnedHeights bins;
+  bins.k0 = static_cast<long>(std::floor(e.wMin / b + 0.5)) - 2;
+  bins.k1 = static_cast<long>(std::floor(e.wMax / b + 0.5)) + 2;
+  const long k0 = bins.k0, k1 = bins.k1;
+  const auto nb = bins.nb = static_cast<std::size_t>(k1 - k0 + 1);
+  const std::size_t ns = bins.ns = r.slices;
+  bins.sum.assign(nb, 0.0);
+  bins.sliceSum.assign(ns * nb, 0.0);
+  bins.count.assign(nb, 0);
+  bins.sliceCount.assign(ns * nb, 0);
   // The lattice indices covering the range x [wMin - 2b, wMax + 2b] in (u, v).
   double uLo = std::numeric_limits<double>::infinity(), uHi = -uLo, vLo = uLo, vHi = -uLo;
   for (const double s : {r.sLo, r.sHi})
@@ -175,8 +199,8 @@ LineMetrics computeLine(const DepositMetrics& m, const ParticleStore& particles,
   const auto nu = static_cast<long>(map.nu), nv = static_cast<long>(map.nv);
   for (long iv = iv0; iv <= iv1; ++iv)
     for (long iu = iu0; iu <= iu1; ++iu) {
-      const auto [s, w] = sw(map.u0 + (static_cast<double>(iu) + 0.5) * h,
-                             map.v0 + (static_cast<double>(iv) + 0.5) * h);
+      const auto [s, w] =
+          cellCentreCoords(r, map, static_cast<double>(iu), static_cast<double>(iv));
       if (s < r.sLo || s >= r.sHi) continue;
       const long k = static_cast<long>(std::floor(w / b + 0.5));
       if (k < k0 || k > k1) continue;
@@ -184,38 +208,45 @@ LineMetrics computeLine(const DepositMetrics& m, const ParticleStore& particles,
       const double height =
           inMap ? map.height[static_cast<std::size_t>(iu + nu * iv)] : 0.0; // 0: uncovered
       const auto bin = static_cast<std::size_t>(k - k0);
-      sum[bin] += height;
-      ++count[bin];
+      bins.sum[bin] += height;
+      ++bins.count[bin];
       const auto j = static_cast<std::size_t>(std::floor((s - r.sLo) / r.sliceLength));
       if (j < ns) {
-        sliceSum[j * nb + bin] += height;
-        ++sliceCount[j * nb + bin];
+        bins.sliceSum[j * nb + bin] += height;
+        ++bins.sliceCount[j * nb + bin];
       }
     }
+  return bins;
+}
 
-  r.profileW.resize(nb);
-  r.profileH.resize(nb);
+/// The cross-track profile h(w) from the bins; returns the index of its peak.
+std::size_t setCrossProfile(const BinnedHeights& bins, LineMetrics& r) {
+  r.profileW.resize(bins.nb);
+  r.profileH.resize(bins.nb);
   std::size_t p = 0;
-  for (std::size_t k = 0; k < nb; ++k) {
-    r.profileW[k] = static_cast<double>(k0 + static_cast<long>(k)) * b;
-    r.profileH[k] = count[k] > 0 ? sum[k] / static_cast<double>(count[k]) : kNaN;
+  for (std::size_t k = 0; k < bins.nb; ++k) {
+    r.profileW[k] = static_cast<double>(bins.k0 + static_cast<long>(k)) * r.binWidth;
+    r.profileH[k] = bins.count[k] > 0 ? bins.sum[k] / static_cast<double>(bins.count[k]) : kNaN;
     const double hk = r.profileH[k];
     if (!std::isnan(hk) && (std::isnan(r.profileH[p]) || hk > r.profileH[p])) p = k;
   }
-  if (!(r.profileH[p] > 0.0)) return r; // nothing deposited in the range
-  r.valid = true;
-  r.peak = r.profileH[p];
+  return p;
+}
+
+/// The peak, the band at `level` around it and its width (docs/printing.md "Peak and width"),
+/// then the mean thickness, its uniformity and the cross-section ("Mean thickness, its
+/// uniformity and the cross-section").
+void setBand(std::size_t p, double level, LineMetrics& r) {
   r.peakW = r.profileW[p];
-  const double level = o.fraction * r.peak;
   std::tie(r.leftEdge, r.rightEdge) = crossings(r.profileW, r.profileH, p, level);
   r.width = r.rightEdge - r.leftEdge;
   r.centreOffset = 0.5 * (r.leftEdge + r.rightEdge);
   double inside = 0.0, all = 0.0;
   std::size_t inBins = 0;
   std::vector<double> band;
-  for (std::size_t k = 0; k < nb; ++k) {
+  for (std::size_t k = 0; k < r.profileH.size(); ++k) {
     if (std::isnan(r.profileH[k])) continue;
-    all += r.profileH[k] * b;
+    all += r.profileH[k] * r.binWidth;
     if (r.profileW[k] >= r.leftEdge && r.profileW[k] <= r.rightEdge) {
       inside += r.profileH[k];
       ++inBins;
@@ -225,9 +256,13 @@ LineMetrics computeLine(const DepositMetrics& m, const ParticleStore& particles,
   r.crossSection = all;
   r.meanThickness = inBins > 0 ? inside / static_cast<double>(inBins) : kNaN;
   r.thicknessCv = spread(band) / r.meanThickness;
+}
 
-  // Per slice: the mean height inside the band, and its own edges at the track's level
-  // around its largest value inside the band (none: the slice does not reach the level).
+/// Per slice: the mean height inside the band, and its own edges at the track's level around
+/// its largest value inside the band (none: the slice does not reach the level); then the
+/// line-edge roughness (docs/printing.md "Along-track profile", "Line-edge roughness").
+void setSlicesAndRoughness(const BinnedHeights& bins, double level, LineMetrics& r) {
+  const std::size_t ns = bins.ns, nb = bins.nb;
   r.sliceS.resize(ns);
   r.sliceH.assign(ns, kNaN);
   r.sliceLeft.assign(ns, kNaN);
@@ -238,10 +273,10 @@ LineMetrics computeLine(const DepositMetrics& m, const ParticleStore& particles,
     double in = 0.0;
     std::size_t cells = 0, q = nb;
     for (std::size_t k = 0; k < nb; ++k) {
-      const std::size_t c = sliceCount[j * nb + k];
-      ph[k] = c > 0 ? sliceSum[j * nb + k] / static_cast<double>(c) : kNaN;
+      const std::size_t c = bins.sliceCount[j * nb + k];
+      ph[k] = c > 0 ? bins.sliceSum[j * nb + k] / static_cast<double>(c) : kNaN;
       if (c == 0 || r.profileW[k] < r.leftEdge || r.profileW[k] > r.rightEdge) continue;
-      in += sliceSum[j * nb + k];
+      in += bins.sliceSum[j * nb + k];
       cells += c;
       if (q == nb || ph[k] > ph[q]) q = k;
     }
@@ -256,8 +291,11 @@ LineMetrics computeLine(const DepositMetrics& m, const ParticleStore& particles,
   r.ler = 0.5 * (r.lerLeft + r.lerRight);
   r.ler3Sigma = 3.0 * r.ler;
   r.centreWander = spread(centre);
+}
 
-  // Overspray: the deposited mass whose centre projects outside the band (any s).
+/// Overspray: the deposited mass whose centre projects outside the band, any s
+/// (docs/printing.md "Overspray fraction").
+void setOverspray(const DepositMetrics& m, const ParticleStore& particles, LineMetrics& r) {
   for (std::size_t i = 0; i < particles.size() && i < m.deposited.size(); ++i) {
     if (!m.deposited[i]) continue;
     const double w = dot(particles.position(i) - r.origin, r.across);
@@ -265,6 +303,44 @@ LineMetrics computeLine(const DepositMetrics& m, const ParticleStore& particles,
     if (w < r.leftEdge || w > r.rightEdge) r.outsideMass += particles.mass(i);
   }
   r.oversprayFraction = r.depositedMass > 0.0 ? r.outsideMass / r.depositedMass : kNaN;
+}
+
+} // namespace
+
+LineMetrics computeLine(const DepositMetrics& m, const ParticleStore& particles,
+                        const LineTrack& track, const LineOptions& o) {
+  const double dn = requireLineInput(track, o);
+  LineMetrics r;
+  r.fraction = o.fraction;
+  r.peak = r.peakW = r.leftEdge = r.rightEdge = r.width = r.centreOffset = kNaN;
+  r.meanThickness = r.thicknessCv = r.crossSection = r.oversprayFraction = kNaN;
+  r.lerLeft = r.lerRight = r.ler = r.ler3Sigma = r.centreWander = kNaN;
+  if (!m.hasSubstrate) return r;
+  setTrackFrame(m, track, dn, r);
+
+  const HeightMap& map = m.map;
+  if (map.height.empty() || !(map.h > 0.0)) return r;
+  const double h = map.h;
+  const TrackExtent extent = mapExtent(r, map);
+  const auto [lo, hi] = passedRange(r, map, track);
+  // Within the map (nothing is deposited beyond it): what the deposit has not reached yet is
+  // left out, and the range's size stays bounded.
+  r.sLo = std::max(lo, extent.sMin) + o.trim;
+  r.sHi = std::min(hi, extent.sMax) - o.trim;
+  r.binWidth = std::max(o.binWidth, h); // a narrower bin could hold no cell centre
+  r.sliceLength = o.sliceLength > 0.0 ? std::max(o.sliceLength, h) : 4.0 * h;
+  if (!(r.sHi > r.sLo)) return r;
+  r.slices = static_cast<std::size_t>(std::floor((r.sHi - r.sLo) / r.sliceLength));
+
+  const BinnedHeights bins = binHeights(r, map, extent);
+  const std::size_t p = setCrossProfile(bins, r);
+  if (!(r.profileH[p] > 0.0)) return r; // nothing deposited in the range
+  r.valid = true;
+  r.peak = r.profileH[p];
+  const double level = o.fraction * r.peak;
+  setBand(p, level, r);
+  setSlicesAndRoughness(bins, level, r);
+  setOverspray(m, particles, r);
   return r;
 }
 
