@@ -94,13 +94,14 @@ DepositMetrics computeDeposit(const System& sys, const DepositOptions& options) 
   return computeDeposit(sys, analyze(sys), options);
 }
 
-DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
-                              const DepositOptions& options) {
+namespace {
+
+/// The deposited flags and, per species, the deposited and in-flight counts and masses
+/// (docs/analysis.md "Deposited and in flight"), the bonded fraction and the largest overlap.
+void perSpeciesMass(const System& sys, const StateAnalysis& analysis, DepositMetrics& m) {
   const ParticleStore& s = sys.particles();
   const std::size_t n = s.size();
-  const auto& walls = sys.forceField().model().walls;
   const std::size_t nSpecies = sys.forceField().species().size();
-  DepositMetrics m;
   m.depositedCount.assign(nSpecies, 0);
   m.inFlightCount.assign(nSpecies, 0);
   m.depositedMass.assign(nSpecies, 0.0);
@@ -112,22 +113,19 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
         analysis.bondCount.begin(), analysis.bondCount.end(), [](auto c) { return c > 0; }));
     m.bondedFraction = static_cast<double>(bonded) / static_cast<double>(n);
   }
-
   m.deposited = depositedFlags(sys, analysis);
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t sp = s.species(i);
     (m.deposited[i] ? m.depositedCount : m.inFlightCount)[sp] += 1;
     (m.deposited[i] ? m.depositedMass : m.inFlightMass)[sp] += s.mass(i);
   }
-  composition(m, {});
-  if (walls.empty()) return m;
-  m.hasSubstrate = true;
+}
 
-  const Wall& substrate = walls[std::min(options.substrateWall, walls.size() - 1)];
-  // The height map and footprint are over a plane (docs/substrates.md).
-  require(substrate.shape == WallShape::Plane, "deposit: substrate wall shape",
-          static_cast<int>(substrate.shape), "a plane (shape 0)");
-  const Plane& plane = substrate.plane;
+/// The substrate plane's frame and the nozzle axis's plane coordinates (docs/analysis.md
+/// "The substrate plane and its grid", "Footprint": the axis point, else the present centre
+/// of mass).
+void setPlaneAndAxis(const Plane& plane, const ParticleStore& s, const DepositOptions& options,
+                     DepositMetrics& m) {
   planeFrame(plane.normal, m.planeU, m.planeV, m.planeNormal);
   m.planeOrigin = plane.point;
   Vec3 axis;
@@ -135,7 +133,7 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
     axis = *options.axisPoint;
   } else {
     double mass = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < s.size(); ++i) {
       axis += s.mass(i) * s.position(i);
       mass += s.mass(i);
     }
@@ -143,11 +141,15 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
   }
   m.axisU = dot(axis - m.planeOrigin, m.planeU);
   m.axisV = dot(axis - m.planeOrigin, m.planeV);
+}
 
-  // The grid: the bounding rectangle of the deposited particles' projected disks.
+/// The grid: the bounding rectangle of the deposited particles' projected disks, cells of
+/// edge h (docs/analysis.md "The substrate plane and its grid"). False when nothing is
+/// deposited (the map is left empty).
+bool setGrid(const ParticleStore& s, const DepositOptions& options, DepositMetrics& m) {
   double uLo = std::numeric_limits<double>::infinity(), uHi = -uLo, vLo = uLo, vHi = -uLo;
   double rMin = uLo;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
     if (!m.deposited[i]) continue;
     const Vec3 rel = s.position(i) - m.planeOrigin;
     const double pu = dot(rel, m.planeU), pv = dot(rel, m.planeV), R = s.radius(i);
@@ -157,7 +159,7 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
     vHi = std::max(vHi, pv + R);
     rMin = std::min(rMin, R);
   }
-  if (!(rMin < std::numeric_limits<double>::infinity())) return m; // nothing deposited
+  if (!(rMin < std::numeric_limits<double>::infinity())) return false; // nothing deposited
   const double maxCells = static_cast<double>(kMaxDepositCellsPerSide);
   double h = options.cellSize > 0.0 ? options.cellSize : 0.25 * rMin;
   h = std::max({h, (uHi - uLo) / maxCells, (vHi - vLo) / maxCells});
@@ -169,41 +171,57 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
   map.nv = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil((vHi - vLo) / h)));
   map.height.assign(map.nu * map.nv, 0.0);
   map.covered.assign(map.nu * map.nv, 0);
+  return true;
+}
 
-  auto cellRange = [&](double lo, double hi, double origin, std::size_t cells) {
-    const double a = std::floor((lo - origin) / h - 0.5), b = std::ceil((hi - origin) / h - 0.5);
-    return std::pair{static_cast<std::size_t>(std::max(0.0, a)),
-                     std::min(cells - 1, static_cast<std::size_t>(std::max(0.0, b)))};
-  };
-  // A cell is covered when its centre lies in a projected disk; its height is the largest
-  // height of a deposited sphere's surface over that centre, d_i + sqrt(R_i^2 - rho^2).
-  // Each deposited sphere's rows of the grid are [iv0, iv1]: the strips of kStripRows rows
-  // it reaches list it, so the chords below are held for one strip at a time (all of them at
-  // once were 24 bytes per sphere and covered cell: 0.6 GB for a bed of 256000 spheres).
-  constexpr std::size_t kStripRows = 64;
+/// The cells [first, last] of `cells` (edge h from `origin`) whose centres may lie in [lo, hi].
+std::pair<std::size_t, std::size_t> cellRange(double lo, double hi, double origin,
+                                              std::size_t cells, double h) {
+  const double a = std::floor((lo - origin) / h - 0.5), b = std::ceil((hi - origin) / h - 0.5);
+  return std::pair{static_cast<std::size_t>(std::max(0.0, a)),
+                   std::min(cells - 1, static_cast<std::size_t>(std::max(0.0, b)))};
+}
+
+/// Each deposited sphere's rows of the grid are [iv0, iv1]: the strips of kStripRows rows it
+/// reaches list it, so the chords are held for one strip at a time (all of them at once were
+/// 24 bytes per sphere and covered cell: 0.6 GB for a bed of 256000 spheres).
+constexpr std::size_t kStripRows = 64;
+struct StripIndex { // a CSR: the spheres of strip k are members[start[k] ... start[k+1]-1]
+  std::vector<std::uint32_t> start, members;
+};
+StripIndex stripsOf(const ParticleStore& s, const DepositMetrics& m) {
+  const HeightMap& map = m.map;
   const std::size_t strips = (map.nv + kStripRows - 1) / kStripRows;
-  std::vector<std::uint32_t> stripStart(strips + 1, 0), stripMembers;
-  for (int pass = 0; pass < 2; ++pass) { // count, then fill (a CSR of the strips' spheres)
-    for (std::size_t i = 0; i < n; ++i) {
+  StripIndex x;
+  x.start.assign(strips + 1, 0);
+  for (int pass = 0; pass < 2; ++pass) { // count, then fill
+    for (std::size_t i = 0; i < s.size(); ++i) {
       if (!m.deposited[i]) continue;
       const double pv = dot(s.position(i) - m.planeOrigin, m.planeV), R = s.radius(i);
-      const auto [iv0, iv1] = cellRange(pv - R, pv + R, map.v0, map.nv);
+      const auto [iv0, iv1] = cellRange(pv - R, pv + R, map.v0, map.nv, map.h);
       for (std::size_t k = iv0 / kStripRows; k <= iv1 / kStripRows; ++k) {
         if (pass == 0)
-          ++stripStart[k + 1];
+          ++x.start[k + 1];
         else
-          stripMembers[stripStart[k]++] = static_cast<std::uint32_t>(i);
+          x.members[x.start[k]++] = static_cast<std::uint32_t>(i);
       }
     }
     if (pass == 0) {
-      for (std::size_t k = 0; k < strips; ++k) stripStart[k + 1] += stripStart[k];
-      stripMembers.resize(stripStart[strips]);
+      for (std::size_t k = 0; k < strips; ++k) x.start[k + 1] += x.start[k];
+      x.members.resize(x.start[strips]);
     } else {
-      for (std::size_t k = strips; k > 0; --k) stripStart[k] = stripStart[k - 1];
-      stripStart[0] = 0;
+      for (std::size_t k = strips; k > 0; --k) x.start[k] = x.start[k - 1];
+      x.start[0] = 0;
     }
   }
-  for (std::size_t i = 0; i < n; ++i) {
+  return x;
+}
+
+/// The footprint's error bound and the spheres' volume above the plane (docs/analysis.md
+/// "Footprint", "Packing fraction").
+void setSphereBounds(const ParticleStore& s, DepositMetrics& m) {
+  const double h = m.map.h;
+  for (std::size_t i = 0; i < s.size(); ++i) {
     if (!m.deposited[i]) continue;
     const Vec3 rel = s.position(i) - m.planeOrigin;
     const double d = dot(rel, m.planeNormal), R = s.radius(i);
@@ -215,61 +233,75 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
     m.sphereVolume +=
         std::numbers::pi * (4.0 / 3.0 * R * R * R - below * below * (3.0 * R - below) / 3.0);
   }
+}
 
-  struct Chord {
-    std::size_t cell;
-    double lo, hi;
-  };
-  std::vector<Chord> chords;
-  double solidLength = 0.0;
-  for (std::size_t strip = 0; strip < strips; ++strip) {
-    const std::size_t rowLo = strip * kStripRows, rowHi = std::min(map.nv, rowLo + kStripRows);
-    chords.clear();
-    for (std::uint32_t e = stripStart[strip]; e < stripStart[strip + 1]; ++e) {
-      const std::size_t i = stripMembers[e];
-      const Vec3 rel = s.position(i) - m.planeOrigin;
-      const double pu = dot(rel, m.planeU), pv = dot(rel, m.planeV), d = dot(rel, m.planeNormal);
-      const double R = s.radius(i);
-      const auto [iu0, iu1] = cellRange(pu - R, pu + R, map.u0, map.nu);
-      auto [iv0, iv1] = cellRange(pv - R, pv + R, map.v0, map.nv);
-      iv0 = std::max(iv0, rowLo);
-      iv1 = std::min(iv1, rowHi - 1);
-      for (std::size_t iv = iv0; iv <= iv1; ++iv) {
-        const double dv = map.v0 + (static_cast<double>(iv) + 0.5) * h - pv;
-        for (std::size_t iu = iu0; iu <= iu1; ++iu) {
-          const double du = map.u0 + (static_cast<double>(iu) + 0.5) * h - pu;
-          const double rho2 = du * du + dv * dv;
-          if (rho2 > R * R) continue;
-          const std::size_t c = iu + map.nu * iv;
-          const double half = std::sqrt(R * R - rho2);
-          map.covered[c] = 1;
-          map.height[c] = std::max(map.height[c], d + half);
-          // The sphere's chord over the cell centre, above the plane (the solid's column).
-          if (d + half > 0.0) chords.push_back({c, std::max(0.0, d - half), d + half});
-        }
+/// A sphere's chord over a cell centre, above the plane (the solid's column).
+struct Chord {
+  std::size_t cell;
+  double lo, hi;
+};
+
+/// The height map and the chords of one strip of rows: a cell is covered when its centre lies
+/// in a projected disk; its height is the largest height of a deposited sphere's surface over
+/// that centre, d_i + sqrt(R_i^2 - rho^2) (docs/analysis.md "Height map and thickness").
+void rasterizeStrip(const ParticleStore& s, const StripIndex& x, std::size_t strip,
+                    DepositMetrics& m, std::vector<Chord>& chords) {
+  HeightMap& map = m.map;
+  const double h = map.h;
+  const std::size_t rowLo = strip * kStripRows, rowHi = std::min(map.nv, rowLo + kStripRows);
+  chords.clear();
+  for (std::uint32_t e = x.start[strip]; e < x.start[strip + 1]; ++e) {
+    const std::size_t i = x.members[e];
+    const Vec3 rel = s.position(i) - m.planeOrigin;
+    const double pu = dot(rel, m.planeU), pv = dot(rel, m.planeV), d = dot(rel, m.planeNormal);
+    const double R = s.radius(i);
+    const auto [iu0, iu1] = cellRange(pu - R, pu + R, map.u0, map.nu, h);
+    auto [iv0, iv1] = cellRange(pv - R, pv + R, map.v0, map.nv, h);
+    iv0 = std::max(iv0, rowLo);
+    iv1 = std::min(iv1, rowHi - 1);
+    for (std::size_t iv = iv0; iv <= iv1; ++iv) {
+      const double dv = map.v0 + (static_cast<double>(iv) + 0.5) * h - pv;
+      for (std::size_t iu = iu0; iu <= iu1; ++iu) {
+        const double du = map.u0 + (static_cast<double>(iu) + 0.5) * h - pu;
+        const double rho2 = du * du + dv * dv;
+        if (rho2 > R * R) continue;
+        const std::size_t c = iu + map.nu * iv;
+        const double half = std::sqrt(R * R - rho2);
+        map.covered[c] = 1;
+        map.height[c] = std::max(map.height[c], d + half);
+        if (d + half > 0.0) chords.push_back({c, std::max(0.0, d - half), d + half});
       }
-    }
-    // The solid's volume: per covered cell the length of the union of the chords over its
-    // centre, by the same midpoint rule as the envelope (so solid <= envelope cell by cell);
-    // strip by strip, the cells are summed in the order of a single pass.
-    std::sort(chords.begin(), chords.end(), [](const Chord& a, const Chord& b) {
-      return a.cell != b.cell ? a.cell < b.cell : a.lo < b.lo;
-    });
-    for (std::size_t k = 0; k < chords.size();) {
-      double lo = chords[k].lo, hi = chords[k].hi;
-      const std::size_t cell = chords[k].cell;
-      for (++k; k < chords.size() && chords[k].cell == cell; ++k) {
-        if (chords[k].lo > hi) { // a gap in the column: close the run
-          solidLength += hi - lo;
-          lo = chords[k].lo;
-        }
-        hi = std::max(hi, chords[k].hi);
-      }
-      solidLength += hi - lo;
     }
   }
-  m.solidVolume = solidLength * h * h;
+}
 
+/// The solid's column length over a strip: per covered cell the length of the union of the
+/// chords over its centre, by the same midpoint rule as the envelope (so solid <= envelope
+/// cell by cell; docs/analysis.md "Packing fraction"), added to `length` (one running sum
+/// over all strips, as a single pass). Sorts the chords.
+void addUnionLength(std::vector<Chord>& chords, double& length) {
+  std::sort(chords.begin(), chords.end(), [](const Chord& a, const Chord& b) {
+    return a.cell != b.cell ? a.cell < b.cell : a.lo < b.lo;
+  });
+  for (std::size_t k = 0; k < chords.size();) {
+    double lo = chords[k].lo, hi = chords[k].hi;
+    const std::size_t cell = chords[k].cell;
+    for (++k; k < chords.size() && chords[k].cell == cell; ++k) {
+      if (chords[k].lo > hi) { // a gap in the column: close the run
+        length += hi - lo;
+        lo = chords[k].lo;
+      }
+      hi = std::max(hi, chords[k].hi);
+    }
+    length += hi - lo;
+  }
+}
+
+/// The footprint, the thickness and the packing fraction from the height map
+/// (docs/analysis.md "Footprint", "Height map and thickness", "Packing fraction").
+void setMapMoments(DepositMetrics& m) {
+  const HeightMap& map = m.map;
+  const double h = map.h;
   std::size_t covered = 0;
   double su = 0.0, sv = 0.0, sh = 0.0, shh = 0.0;
   for (std::size_t iv = 0; iv < map.nv; ++iv)
@@ -285,7 +317,7 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
   const auto k = static_cast<double>(covered);
   m.footprintArea = k * h * h;
   m.coverage = k / static_cast<double>(map.nu * map.nv);
-  if (covered == 0) return m;
+  if (covered == 0) return;
   m.envelopeVolume = sh * h * h;
   m.envelopeVolumeBound = m.footprintAreaBound * m.maxThickness;
   if (m.envelopeVolume > 0.0) m.packingFraction = m.solidVolume / m.envelopeVolume;
@@ -305,6 +337,37 @@ DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
   m.radiusOfGyration = std::sqrt(rg2 / k);
   m.roughness = std::sqrt(shh / k);
   m.centroidOffset = std::hypot(m.centroidU - m.axisU, m.centroidV - m.axisV);
+}
+
+} // namespace
+
+DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,
+                              const DepositOptions& options) {
+  const ParticleStore& s = sys.particles();
+  const auto& walls = sys.forceField().model().walls;
+  DepositMetrics m;
+  perSpeciesMass(sys, analysis, m);
+  composition(m, {});
+  if (walls.empty()) return m;
+  m.hasSubstrate = true;
+
+  const Wall& substrate = walls[std::min(options.substrateWall, walls.size() - 1)];
+  // The height map and footprint are over a plane (docs/substrates.md).
+  require(substrate.shape == WallShape::Plane, "deposit: substrate wall shape",
+          static_cast<int>(substrate.shape), "a plane (shape 0)");
+  setPlaneAndAxis(substrate.plane, s, options, m);
+  if (!setGrid(s, options, m)) return m;
+
+  const StripIndex strips = stripsOf(s, m);
+  setSphereBounds(s, m);
+  std::vector<Chord> chords;
+  double solidLength = 0.0;
+  for (std::size_t strip = 0; strip + 1 < strips.start.size(); ++strip) {
+    rasterizeStrip(s, strips, strip, m, chords);
+    addUnionLength(chords, solidLength);
+  }
+  m.solidVolume = solidLength * m.map.h * m.map.h;
+  setMapMoments(m);
   return m;
 }
 
