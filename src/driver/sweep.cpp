@@ -1087,169 +1087,234 @@ std::vector<std::string> childEnvironment(std::size_t jobs) {
   return env;
 }
 
-int runLocal(const SweepRequest& r, const Sweep& s, const SweepHooks& hooks) {
-  std::vector<SweepRow> rows = rowsFromFolders(s);
+/// The points a local run of the sweep starts (docs/sweep.md "Resuming"): all but the finished
+/// ones and, without --retry-failed, the failed ones.
+struct PointsToRun {
   std::vector<std::size_t> todo;
   std::size_t skipped = 0;
-  double total = 0.0;
+  double total = 0.0; ///< their simulated durations, for the progress bar
+};
+PointsToRun pointsToRun(const SweepRequest& r, const Sweep& s, const std::vector<SweepRow>& rows) {
+  PointsToRun p;
   for (const SweepRow& row : rows) {
     const PointState st = row.status.state;
     if (st == PointState::Finished || (st == PointState::Failed && !r.retryFailed)) {
-      ++skipped;
+      ++p.skipped;
       continue;
     }
-    todo.push_back(row.point.index);
-    total += s.durations[row.point.index];
+    p.todo.push_back(row.point.index);
+    p.total += s.durations[row.point.index];
   }
-  const bool lines = !r.quiet;
-  SweepProgress progress(lines && isatty(STDERR_FILENO), lines, total, todo.size());
-  if (skipped > 0)
-    progress.line("electrodem: sweep " + s.dir.string() + ": " + std::to_string(skipped) + " of " +
-                  std::to_string(rows.size()) +
-                  " points ran already (skipped; --retry-failed runs failed ones again)");
-  const std::vector<std::string> env = childEnvironment(r.jobs);
-  std::vector<Child> running;
-  // An error that ends the sweep while points run (say, a point that cannot be started): they
-  // write a checkpoint and stop, and the sweep waits for them, as for a signal.
-  struct StopOnUnwind {
-    std::vector<Child>& children;
-    ~StopOnUnwind() {
-      for (const Child& c : children) ::kill(c.pid, SIGTERM);
-      for (const Child& c : children) ::waitpid(c.pid, nullptr, 0);
+  return p;
+}
+
+/// The status of a point whose run ended with waitpid's `got` and `st`: its run.json's, or
+/// what the exit code says when it ended before writing one (bad input, a signal, a crash).
+PointStatus endedStatus(const fs::path& dir, pid_t got, int st,
+                        std::chrono::steady_clock::time_point started) {
+  const int code = got < 0           ? -1
+                   : WIFEXITED(st)   ? WEXITSTATUS(st)
+                   : WIFSIGNALED(st) ? 128 + WTERMSIG(st)
+                                     : -1;
+  PointStatus status = readPointStatus(dir);
+  const bool ranToEnd =
+      status.exitCode.has_value() && *status.exitCode == code && status.state != PointState::NotRun;
+  if (!ranToEnd) {
+    status.exitCode = code;
+    status.status = code == kExitBadInput                           ? "bad input"
+                    : code == kExitOutputError                      ? "output error"
+                    : code == kExitOutOfMemory                      ? "out of memory"
+                    : code == 128 + SIGINT || code == 128 + SIGTERM ? "interrupted"
+                                                                    : "failed";
+    if (WIFSIGNALED(st)) status.message = "killed by signal " + std::to_string(WTERMSIG(st));
+    if (status.state != PointState::Resumable) status.state = PointState::Failed;
+  }
+  if (!status.wallSeconds)
+    status.wallSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return status;
+}
+
+/// A sweep's points run here as child processes, at most --jobs at once (docs/sweep.md
+/// "Running, in parallel"): the rows, the points left, the running children and the counts.
+class LocalSweep {
+public:
+  LocalSweep(const SweepRequest& r, const Sweep& s, const SweepHooks& hooks,
+             std::vector<SweepRow> rows, PointsToRun points)
+      : r_(r), s_(s), hooks_(hooks), rows_(std::move(rows)), todo_(std::move(points.todo)),
+        progress_(!r.quiet && isatty(STDERR_FILENO), !r.quiet, points.total, todo_.size()),
+        env_(childEnvironment(r.jobs)) {
+    if (points.skipped > 0)
+      progress_.line("electrodem: sweep " + s.dir.string() + ": " + std::to_string(points.skipped) +
+                     " of " + std::to_string(rows_.size()) +
+                     " points ran already (skipped; --retry-failed runs failed ones again)");
+  }
+
+  /// Runs the points until all are done or a stop request's runs have stopped; returns the
+  /// signal that stopped the sweep (0: none).
+  int run() {
+    // An error that ends the sweep while points run (say, a point that cannot be started):
+    // they write a checkpoint and stop, and the sweep waits for them, as for a signal.
+    struct StopOnUnwind {
+      std::vector<Child>& children;
+      ~StopOnUnwind() {
+        for (const Child& c : children) ::kill(c.pid, SIGTERM);
+        for (const Child& c : children) ::waitpid(c.pid, nullptr, 0);
+      }
+    } stopOnUnwind{running_};
+    while ((!stopSignal_ && next_ < todo_.size()) || !running_.empty()) {
+      if (!stopSignal_ && hooks_.stopRequested && hooks_.stopRequested()) forwardStop();
+      while (!stopSignal_ && next_ < todo_.size() && running_.size() < r_.jobs)
+        if (!startNext()) break;
+      reapEnded();
+      double live = doneTime_;
+      for (const Child& c : running_)
+        live += std::max(0.0, seriesTime(pointDir(c.point)) - c.startT);
+      progress_.update(live, finished_, running_.size(), failed_);
+      if (!running_.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
-  } stopOnUnwind{running};
-  std::size_t next = 0, finished = 0, failed = 0;
-  double doneTime = 0.0;
-  int stopSignal = 0;
-  // A point done (its run ended, or it could not start): its row and its line, by its index
-  // (sweep.csv's and the Slurm task's) with the count done so far.
-  auto report = [&](std::size_t i, PointStatus status, const std::string& how, double startT) {
-    const SweepPoint& p = s.points[i];
-    ++finished;
-    doneTime += s.durations[i] - startT;
+    progress_.done();
+    return stopSignal_;
+  }
+
+  const std::vector<SweepRow>& rows() const { return rows_; }
+
+private:
+  fs::path pointDir(std::size_t i) const { return s_.dir / "points" / s_.points[i].folder; }
+
+  /// The runs checkpoint and stop (exit 128 + signal); the sweep waits for them.
+  void forwardStop() {
+    stopSignal_ = hooks_.stopSignal ? hooks_.stopSignal() : SIGINT;
+    for (const Child& c : running_) ::kill(c.pid, stopSignal_);
+    progress_.line("electrodem: sweep: stopping: " + std::to_string(running_.size()) +
+                   " running point(s) write a checkpoint; run the same command to resume");
+  }
+
+  /// A point done (its run ended, or it could not start): its row and its line, by its index
+  /// (sweep.csv's and the Slurm task's) with the count done so far.
+  void report(std::size_t i, PointStatus status, const std::string& how, double startT) {
+    const SweepPoint& p = s_.points[i];
+    ++finished_;
+    doneTime_ += s_.durations[i] - startT;
     const bool ok = status.state == PointState::Finished;
-    std::string line = "electrodem: sweep: [" + std::to_string(finished) + "/" +
-                       std::to_string(todo.size()) + "] point " + std::to_string(p.index) + " (" +
-                       describePoint(s.axes, p) + ")" + how + ": " + status.status;
+    std::string line = "electrodem: sweep: [" + std::to_string(finished_) + "/" +
+                       std::to_string(todo_.size()) + "] point " + std::to_string(p.index) + " (" +
+                       describePoint(s_.axes, p) + ")" + how + ": " + status.status;
     if (!ok && status.exitCode) line += " (exit " + std::to_string(*status.exitCode) + ")";
     if (status.wallSeconds)
       line += " in " + formatNumber(std::round(*status.wallSeconds * 10) / 10) + " s";
     if (!ok && !status.message.empty()) line += ": " + status.message.substr(0, 300);
-    progress.line(line);
-    rows[i].status = std::move(status);
-  };
-  while ((!stopSignal && next < todo.size()) || !running.empty()) {
-    if (!stopSignal && hooks.stopRequested && hooks.stopRequested()) {
-      stopSignal = hooks.stopSignal ? hooks.stopSignal() : SIGINT;
-      // The runs checkpoint and stop (exit 128 + signal); the sweep waits for them.
-      for (const Child& c : running) ::kill(c.pid, stopSignal);
-      progress.line("electrodem: sweep: stopping: " + std::to_string(running.size()) +
-                    " running point(s) write a checkpoint; run the same command to resume");
+    progress_.line(line);
+    rows_[i].status = std::move(status);
+  }
+
+  /// Starts the next point to run, or reports it when its folder is in use or its run ended
+  /// while the sweep waited for the folder. False when a stop came while waiting (the point
+  /// is left to run).
+  bool startNext() {
+    const std::size_t i = todo_[next_++];
+    const fs::path dir = pointDir(i);
+    fs::create_directories(dir);
+    // The point's folder is ours once its lock is: the run of a sweep killed a moment ago
+    // may still hold it (it got SIGKILL when that sweep died, and is ending). Its state is
+    // read again under the lock, and the run started after the lock is let go.
+    std::optional<OutputFolderLock> lock;
+    try {
+      lock.emplace(dir, "sweep point", kPointLockWait, hooks_.stopRequested);
+    } catch (const InvalidArgument& e) {
+      if (hooks_.stopRequested && hooks_.stopRequested()) {
+        --next_; // not tried: the stop came while waiting
+        return false;
+      }
+      PointStatus busy;
+      busy.status = "in use";
+      busy.message = e.what();
+      ++failed_;
+      report(i, std::move(busy), "", 0.0);
+      return true;
     }
-    while (!stopSignal && next < todo.size() && running.size() < r.jobs) {
-      const std::size_t i = todo[next++];
-      const SweepPoint& p = s.points[i];
-      const fs::path dir = s.dir / "points" / p.folder;
-      fs::create_directories(dir);
-      // The point's folder is ours once its lock is: the run of a sweep killed a moment ago
-      // may still hold it (it got SIGKILL when that sweep died, and is ending). Its state is
-      // read again under the lock, and the run started after the lock is let go.
-      std::optional<OutputFolderLock> lock;
-      try {
-        lock.emplace(dir, "sweep point", kPointLockWait, hooks.stopRequested);
-      } catch (const InvalidArgument& e) {
-        if (hooks.stopRequested && hooks.stopRequested()) {
-          --next; // not tried: the stop came while waiting
-          break;
-        }
-        PointStatus busy;
-        busy.status = "in use";
-        busy.message = e.what();
-        ++failed;
-        report(i, std::move(busy), "", 0.0);
-        continue;
-      }
-      PointStatus now = readPointStatus(dir);
-      if (now.state == PointState::Finished ||
-          (now.state == PointState::Failed && !r.retryFailed)) {
-        failed += now.state == PointState::Failed ? 1 : 0;
-        report(i, std::move(now), " (its run ended while the sweep waited for its folder)", 0.0);
-        continue;
-      }
-      rows[i].status = std::move(now);
-      std::vector<std::string> args{"run"};
-      Child c;
-      c.point = i;
-      if (rows[i].status.state == PointState::Resumable) {
-        args.insert(args.end(), {"--resume", dir.string()});
-        c.startT = seriesTime(dir);
-        c.resumed = true;
-      } else {
-        // Afresh: an older run's checkpoints and run.json (a failure retried) must not be
-        // taken for this run's by a later resume.
-        std::error_code ec;
-        fs::remove(dir / "run.json", ec);
-        fs::remove_all(dir / "checkpoints", ec);
-        args.insert(args.end(), {r.scenario, "--out", dir.string()});
-        for (const std::string& o : r.overrides) args.insert(args.end(), {"--set", o});
-        for (const std::string& o : pointOverrides(s.axes, p))
-          args.insert(args.end(), {"--set", o});
-        if (r.seriesEvery)
-          args.insert(args.end(), {"--series-every", std::to_string(r.seriesEvery)});
-      }
-      for (const std::string& o : runOptions(r)) args.push_back(o);
-      c.started = std::chrono::steady_clock::now();
-      lock.reset();
-      c.pid = spawn(r.program, args, dir / "run.log", env);
-      running.push_back(c);
+    PointStatus now = readPointStatus(dir);
+    if (now.state == PointState::Finished || (now.state == PointState::Failed && !r_.retryFailed)) {
+      failed_ += now.state == PointState::Failed ? 1 : 0;
+      report(i, std::move(now), " (its run ended while the sweep waited for its folder)", 0.0);
+      return true;
     }
-    for (auto it = running.begin(); it != running.end();) {
+    rows_[i].status = std::move(now);
+    Child c;
+    c.point = i;
+    const std::vector<std::string> args = runArguments(c, dir);
+    c.started = std::chrono::steady_clock::now();
+    lock.reset();
+    c.pid = spawn(r_.program, args, dir / "run.log", env_);
+    running_.push_back(c);
+    return true;
+  }
+
+  /// The point's `electrodem run` arguments: a resume from its checkpoint, or a run afresh.
+  std::vector<std::string> runArguments(Child& c, const fs::path& dir) const {
+    std::vector<std::string> args{"run"};
+    if (rows_[c.point].status.state == PointState::Resumable) {
+      args.insert(args.end(), {"--resume", dir.string()});
+      c.startT = seriesTime(dir);
+      c.resumed = true;
+    } else {
+      // Afresh: an older run's checkpoints and run.json (a failure retried) must not be
+      // taken for this run's by a later resume.
+      std::error_code ec;
+      fs::remove(dir / "run.json", ec);
+      fs::remove_all(dir / "checkpoints", ec);
+      args.insert(args.end(), {r_.scenario, "--out", dir.string()});
+      for (const std::string& o : r_.overrides) args.insert(args.end(), {"--set", o});
+      for (const std::string& o : pointOverrides(s_.axes, s_.points[c.point]))
+        args.insert(args.end(), {"--set", o});
+      if (r_.seriesEvery)
+        args.insert(args.end(), {"--series-every", std::to_string(r_.seriesEvery)});
+    }
+    for (const std::string& o : runOptions(r_)) args.push_back(o);
+    return args;
+  }
+
+  /// Reports the points whose runs have ended.
+  void reapEnded() {
+    for (auto it = running_.begin(); it != running_.end();) {
       int st = 0;
       const pid_t got = ::waitpid(it->pid, &st, WNOHANG);
       if (got == 0 || (got < 0 && errno == EINTR)) {
         ++it;
         continue;
       }
-      const SweepPoint& p = s.points[it->point];
-      const fs::path dir = s.dir / "points" / p.folder;
-      const int code = got < 0           ? -1
-                       : WIFEXITED(st)   ? WEXITSTATUS(st)
-                       : WIFSIGNALED(st) ? 128 + WTERMSIG(st)
-                                         : -1;
-      PointStatus status = readPointStatus(dir);
-      const bool ranToEnd = status.exitCode.has_value() && *status.exitCode == code &&
-                            status.state != PointState::NotRun;
-      if (!ranToEnd) { // ended before run.json was written (bad input, a signal, a crash)
-        status.exitCode = code;
-        status.status = code == kExitBadInput                           ? "bad input"
-                        : code == kExitOutputError                      ? "output error"
-                        : code == kExitOutOfMemory                      ? "out of memory"
-                        : code == 128 + SIGINT || code == 128 + SIGTERM ? "interrupted"
-                                                                        : "failed";
-        if (WIFSIGNALED(st)) status.message = "killed by signal " + std::to_string(WTERMSIG(st));
-        if (status.state != PointState::Resumable) status.state = PointState::Failed;
-      }
-      if (!status.wallSeconds)
-        status.wallSeconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - it->started).count();
+      PointStatus status = endedStatus(pointDir(it->point), got, st, it->started);
       const bool ok = status.state == PointState::Finished;
-      failed += ok || status.status == "interrupted" ? 0 : 1;
+      failed_ += ok || status.status == "interrupted" ? 0 : 1;
       report(it->point, std::move(status), it->resumed ? " resumed" : "", it->startT);
-      it = running.erase(it);
+      it = running_.erase(it);
     }
-    double live = doneTime;
-    for (const Child& c : running)
-      live += std::max(0.0, seriesTime(s.dir / "points" / s.points[c.point].folder) - c.startT);
-    progress.update(live, finished, running.size(), failed);
-    if (!running.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  progress.done();
-  writeResults(s, rows, r.quiet);
+
+  const SweepRequest& r_;
+  const Sweep& s_;
+  const SweepHooks& hooks_;
+  std::vector<SweepRow> rows_;
+  std::vector<std::size_t> todo_;
+  SweepProgress progress_;
+  std::vector<std::string> env_;
+  std::vector<Child> running_;
+  std::size_t next_ = 0, finished_ = 0, failed_ = 0;
+  double doneTime_ = 0.0;
+  int stopSignal_ = 0;
+};
+
+int runLocal(const SweepRequest& r, const Sweep& s, const SweepHooks& hooks) {
+  std::vector<SweepRow> rows = rowsFromFolders(s);
+  PointsToRun points = pointsToRun(r, s, rows);
+  LocalSweep sweep(r, s, hooks, std::move(rows), std::move(points));
+  const int stopSignal = sweep.run();
+  writeResults(s, sweep.rows(), r.quiet);
   if (!r.quiet)
     std::cerr << "electrodem: sweep: " << (s.dir / "sweep.csv").string() << " and "
               << (s.dir / "plots").string() << " written\n";
   if (stopSignal) return 128 + stopSignal;
-  return exitFor(rows);
+  return exitFor(sweep.rows());
 }
 
 } // namespace
