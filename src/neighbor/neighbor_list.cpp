@@ -278,15 +278,8 @@ void NeighborList::makePoints(const ParticleStore& s, double reach) {
   }
 }
 
-void NeighborList::buildCells(const ParticleStore& s) {
+Vec3 NeighborList::makeSizeClasses(const ParticleStore& s) {
   const std::size_t n = s.size();
-  offsets_.assign(n + 1, 0);
-  indices_.clear();
-  images_.clear();
-  mirrors_.clear();
-  stats_.ghosts = 0;
-  stats_.sizeClasses = 0;
-  if (n == 0) return;
   // Size classes by radius, powers of two above the smallest (only when the range grows with
   // the radii; a fixed cut-off has one class).
   double rmin = std::numeric_limits<double>::infinity(), rmax = 0.0;
@@ -301,8 +294,7 @@ void NeighborList::buildCells(const ParticleStore& s) {
     return static_cast<int>(std::clamp(level, 0.0, static_cast<double>(maxClasses - 1)));
   };
   makePoints(s, rule_.range(rmax, rmax) + skin_);
-  const std::size_t np = points_.size();
-  stats_.ghosts = np - n;
+  stats_.ghosts = points_.size() - n;
   // Classes in use and their largest radius; each class's cells are sized for its own pairs.
   std::array<double, 8> classMax{};
   std::array<bool, 8> used{};
@@ -331,71 +323,97 @@ void NeighborList::buildCells(const ParticleStore& s) {
     p.sizeClass = remap[classOfParticle_[p.owner]];
     origin = {std::min(origin.x, p.r.x), std::min(origin.y, p.r.y), std::min(origin.z, p.r.z)};
   }
-  // Sort each class's points by cell key (then id): the occupied cells, O(N) memory.
-  for (std::size_t c = 0; c < classes_.size(); ++c) {
-    SizeClass& k = classes_[c];
-    keyed_.clear();
-    for (std::size_t q = 0; q < np; ++q) {
-      const Point& p = points_[q];
-      if (p.sizeClass != c) continue;
-      keyed_.emplace_back(cellKey(cellCoord(p.r.x, origin.x, k.inv),
-                                  cellCoord(p.r.y, origin.y, k.inv),
-                                  cellCoord(p.r.z, origin.z, k.inv)),
-                          static_cast<std::uint32_t>(q));
-    }
-    radixSortByKey(keyed_, sortScratch_); // stable: ties stay in point order, as (key, point)
-    k.keys.clear();
-    k.start.clear();
-    k.points.resize(keyed_.size());
-    for (std::size_t e = 0; e < keyed_.size(); ++e) {
-      if (e == 0 || keyed_[e].first != keyed_[e - 1].first) {
-        k.keys.push_back(keyed_[e].first);
-        k.start.push_back(static_cast<std::uint32_t>(e));
-      }
-      k.points[e] = points_[keyed_[e].second];
-    }
-    k.start.push_back(static_cast<std::uint32_t>(keyed_.size()));
-    k.lo = {kMaxKey, kMaxKey, kMaxKey};
-    k.hi = {0, 0, 0};
-    for (std::uint64_t key : k.keys)
-      for (int a = 0; a < 3; ++a) {
-        const std::uint64_t v = coordOf(key, a);
-        k.lo[static_cast<std::size_t>(a)] = std::min(k.lo[static_cast<std::size_t>(a)], v);
-        k.hi[static_cast<std::size_t>(a)] = std::max(k.hi[static_cast<std::size_t>(a)], v);
-      }
-    // A dense index of the occupied cells' bounding box when it is not much larger than their
-    // count (a stencil cell is then one array read); sparse sets (ejecta far away) keep the
-    // hash table. Probing the hash was half of a build after impact (BENCHMARKS.md).
-    const double boxCells = static_cast<double>(k.hi[0] - k.lo[0] + 1) *
-                            static_cast<double>(k.hi[1] - k.lo[1] + 1) *
-                            static_cast<double>(k.hi[2] - k.lo[2] + 1);
-    k.dense.clear();
-    k.nx = k.hi[0] - k.lo[0] + 1;
-    k.ny = k.hi[1] - k.lo[1] + 1;
-    if (boxCells <= std::max(4096.0, kDenseCellsPerOccupied * static_cast<double>(k.keys.size()))) {
-      k.dense.assign(static_cast<std::size_t>(boxCells), ~0u);
-      for (std::size_t cell = 0; cell < k.keys.size(); ++cell) {
-        const std::uint64_t key = k.keys[cell];
-        k.dense[k.denseIndex(coordOf(key, 0), coordOf(key, 1), coordOf(key, 2))] =
-            static_cast<std::uint32_t>(cell);
-      }
-      continue;
-    }
-    std::size_t size = 16;
-    unsigned bits = 4;
-    while (size < 2 * k.keys.size()) {
-      size *= 2;
-      ++bits;
-    }
-    k.shift = 64 - bits;
-    k.table.assign(size, {~0ull, 0u});
-    for (std::size_t cell = 0; cell < k.keys.size(); ++cell) {
-      const std::size_t mask = size - 1;
-      std::size_t h = static_cast<std::size_t>((k.keys[cell] * 0x9E3779B97F4A7C15ull) >> k.shift);
-      while (k.table[h].first != ~0ull) h = (h + 1) & mask;
-      k.table[h] = {k.keys[cell], static_cast<std::uint32_t>(cell)};
-    }
+  return origin;
+}
+
+void NeighborList::binClass(std::size_t c, const Vec3& origin) {
+  // Sort the class's points by cell key (then id): the occupied cells, O(N) memory.
+  SizeClass& k = classes_[c];
+  keyed_.clear();
+  for (std::size_t q = 0; q < points_.size(); ++q) {
+    const Point& p = points_[q];
+    if (p.sizeClass != c) continue;
+    keyed_.emplace_back(cellKey(cellCoord(p.r.x, origin.x, k.inv),
+                                cellCoord(p.r.y, origin.y, k.inv),
+                                cellCoord(p.r.z, origin.z, k.inv)),
+                        static_cast<std::uint32_t>(q));
   }
+  radixSortByKey(keyed_, sortScratch_); // stable: ties stay in point order, as (key, point)
+  k.keys.clear();
+  k.start.clear();
+  k.points.resize(keyed_.size());
+  for (std::size_t e = 0; e < keyed_.size(); ++e) {
+    if (e == 0 || keyed_[e].first != keyed_[e - 1].first) {
+      k.keys.push_back(keyed_[e].first);
+      k.start.push_back(static_cast<std::uint32_t>(e));
+    }
+    k.points[e] = points_[keyed_[e].second];
+  }
+  k.start.push_back(static_cast<std::uint32_t>(keyed_.size()));
+  k.lo = {kMaxKey, kMaxKey, kMaxKey};
+  k.hi = {0, 0, 0};
+  for (std::uint64_t key : k.keys)
+    for (int a = 0; a < 3; ++a) {
+      const std::uint64_t v = coordOf(key, a);
+      k.lo[static_cast<std::size_t>(a)] = std::min(k.lo[static_cast<std::size_t>(a)], v);
+      k.hi[static_cast<std::size_t>(a)] = std::max(k.hi[static_cast<std::size_t>(a)], v);
+    }
+}
+
+void NeighborList::indexCells(SizeClass& k) {
+  // A dense index of the occupied cells' bounding box when it is not much larger than their
+  // count (a stencil cell is then one array read); sparse sets (ejecta far away) keep the
+  // hash table. Probing the hash was half of a build after impact (BENCHMARKS.md).
+  const double boxCells = static_cast<double>(k.hi[0] - k.lo[0] + 1) *
+                          static_cast<double>(k.hi[1] - k.lo[1] + 1) *
+                          static_cast<double>(k.hi[2] - k.lo[2] + 1);
+  k.dense.clear();
+  k.nx = k.hi[0] - k.lo[0] + 1;
+  k.ny = k.hi[1] - k.lo[1] + 1;
+  if (boxCells <= std::max(4096.0, kDenseCellsPerOccupied * static_cast<double>(k.keys.size()))) {
+    k.dense.assign(static_cast<std::size_t>(boxCells), ~0u);
+    for (std::size_t cell = 0; cell < k.keys.size(); ++cell) {
+      const std::uint64_t key = k.keys[cell];
+      k.dense[k.denseIndex(coordOf(key, 0), coordOf(key, 1), coordOf(key, 2))] =
+          static_cast<std::uint32_t>(cell);
+    }
+    return;
+  }
+  std::size_t size = 16;
+  unsigned bits = 4;
+  while (size < 2 * k.keys.size()) {
+    size *= 2;
+    ++bits;
+  }
+  k.shift = 64 - bits;
+  k.table.assign(size, {~0ull, 0u});
+  for (std::size_t cell = 0; cell < k.keys.size(); ++cell) {
+    const std::size_t mask = size - 1;
+    std::size_t h = static_cast<std::size_t>((k.keys[cell] * 0x9E3779B97F4A7C15ull) >> k.shift);
+    while (k.table[h].first != ~0ull) h = (h + 1) & mask;
+    k.table[h] = {k.keys[cell], static_cast<std::uint32_t>(cell)};
+  }
+}
+
+void NeighborList::buildCells(const ParticleStore& s) {
+  const std::size_t n = s.size();
+  offsets_.assign(n + 1, 0);
+  indices_.clear();
+  images_.clear();
+  mirrors_.clear();
+  stats_.ghosts = 0;
+  stats_.sizeClasses = 0;
+  if (n == 0) return;
+  const Vec3 origin = makeSizeClasses(s);
+  for (std::size_t c = 0; c < classes_.size(); ++c) {
+    binClass(c, origin);
+    indexCells(classes_[c]);
+  }
+  scanCells(n, origin);
+  assemble(n);
+}
+
+void NeighborList::scanCells(std::size_t n, const Vec3& origin) {
   // Work items: every occupied cell of every class (cells of ghosts alone scan nothing).
   std::vector<std::array<std::uint32_t, 2>> work; // (class, cell)
   for (std::size_t c = 0; c < classes_.size(); ++c)
@@ -417,105 +435,120 @@ void NeighborList::buildCells(const ParticleStore& s) {
 #pragma omp for schedule(dynamic, 64)
     for (std::ptrdiff_t w = 0; w < items; ++w) {
       guard.run([&] {
-        const SizeClass& ka = classes_[work[static_cast<std::size_t>(w)][0]];
-        const std::uint32_t cell = work[static_cast<std::size_t>(w)][1];
-        const std::uint32_t mBegin = ka.start[cell], mEnd = ka.start[cell + 1];
-        // The bounding box of the cell's particles (ghosts are never the scanning side).
-        Vec3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-                std::numeric_limits<double>::infinity()};
-        Vec3 hi = -lo;
-        bool anyOwner = false;
-        for (std::uint32_t m = mBegin; m < mEnd; ++m) {
-          if (ka.points[m].ghost) continue;
-          anyOwner = true;
-          const Vec3& r = ka.points[m].r;
-          lo = {std::min(lo.x, r.x), std::min(lo.y, r.y), std::min(lo.z, r.z)};
-          hi = {std::max(hi.x, r.x), std::max(hi.y, r.y), std::max(hi.z, r.z)};
-        }
-        if (!anyOwner) return;
-        // Candidate cells of every class: those overlapping the box grown by the largest range
-        // of a pair between the two classes (a per-class-pair stencil, as LAMMPS's multi).
-        out.ranges.clear();
-        for (const SizeClass& kb : classes_) {
-          const double reach = rule_.range(ka.rmax, kb.rmax) + skin_;
-          // The stencil, clipped to the class's occupied cells.
-          const std::uint64_t x0 = std::max(cellCoord(lo.x - reach, origin.x, kb.inv), kb.lo[0]),
-                              x1 = std::min(cellCoord(hi.x + reach, origin.x, kb.inv), kb.hi[0]),
-                              y0 = std::max(cellCoord(lo.y - reach, origin.y, kb.inv), kb.lo[1]),
-                              y1 = std::min(cellCoord(hi.y + reach, origin.y, kb.inv), kb.hi[1]),
-                              z0 = std::max(cellCoord(lo.z - reach, origin.z, kb.inv), kb.lo[2]),
-                              z1 = std::min(cellCoord(hi.z + reach, origin.z, kb.inv), kb.hi[2]);
-          const bool empty = x0 > x1 || y0 > y1 || z0 > z1;
-          // A stencil with more rows than the class has occupied cells (a huge sphere among
-          // small ones: its reach spans millions of the small class's cells) scans the occupied
-          // cells instead, so a scan never costs more than the class's cell count.
-          if (!empty && (z1 - z0 + 1) * (y1 - y0 + 1) > kb.keys.size()) {
-            for (std::size_t c = 0; c < kb.keys.size(); ++c) {
-              const std::uint64_t key = kb.keys[c], x = coordOf(key, 0), y = coordOf(key, 1),
-                                  z = coordOf(key, 2);
-              if (x >= x0 && x <= x1 && y >= y0 && y <= y1 && z >= z0 && z <= z1)
-                out.ranges.push_back({kb.start[c], kb.start[c + 1]});
-            }
-          } else if (!empty && !kb.dense.empty()) {
-            for (std::uint64_t z = z0; z <= z1; ++z)
-              for (std::uint64_t y = y0; y <= y1; ++y) {
-                const std::uint32_t* row = kb.dense.data() + kb.denseIndex(x0, y, z);
-                for (std::uint64_t x = 0; x <= x1 - x0; ++x)
-                  if (const std::uint32_t c = row[x]; c != ~0u)
-                    out.ranges.push_back({kb.start[c], kb.start[c + 1]});
-              }
-          } else if (!empty)
-            for (std::uint64_t z = z0; z <= z1; ++z)
-              for (std::uint64_t y = y0; y <= y1; ++y) {
-                if (x1 - x0 < 4) { // a short row: one hash probe per cell
-                  for (std::uint64_t x = x0; x <= x1; ++x) {
-                    const std::uint32_t c = kb.find(cellKey(x, y, z));
-                    if (c != ~0u) out.ranges.push_back({kb.start[c], kb.start[c + 1]});
-                  }
-                  continue;
-                }
-                const std::uint64_t first = cellKey(x0, y, z), last = cellKey(x1, y, z);
-                auto it = std::lower_bound(kb.keys.begin(), kb.keys.end(), first);
-                for (; it != kb.keys.end() && *it <= last; ++it) {
-                  const auto c = static_cast<std::size_t>(it - kb.keys.begin());
-                  out.ranges.push_back({kb.start[c], kb.start[c + 1]});
-                }
-              }
-          // Remember which class the ranges index: tag by storing the class's member array
-          // through its address below (ranges are consumed per class).
-          out.ranges.push_back({std::numeric_limits<std::uint32_t>::max(), 0});
-        }
-        for (std::uint32_t m = mBegin; m < mEnd; ++m) {
-          const Point& pi = ka.points[m];
-          if (pi.ghost) continue;
-          const std::uint32_t i = pi.owner;
-          const double ri = pi.radius;
-          const auto begin = static_cast<std::uint32_t>(out.entries.size());
-          std::size_t cls = 0;
-          for (const auto& range : out.ranges) {
-            if (range[0] == std::numeric_limits<std::uint32_t>::max()) {
-              ++cls;
-              continue;
-            }
-            const std::vector<Point>& points = classes_[cls].points;
-            for (std::uint32_t e = range[0]; e < range[1]; ++e) {
-              const Point& pq = points[e];
-              // Half rows: each pair is tested once, from its lower particle (this skips the
-              // particle itself and its own ghosts too); assemble() mirrors it.
-              if (pq.owner <= i) continue;
-              const double reach = rule_.range(ri, pq.radius) + skin_;
-              if (norm2(pq.r - pi.r) < reach * reach)
-                out.entries.push_back(packEntry(pq.owner, difference(pq.image, pi.image)));
-            }
-          }
-          where_[i] = {thread, static_cast<std::uint32_t>(out.owners.size())};
-          out.owners.push_back({i, begin, static_cast<std::uint32_t>(out.entries.size()) - begin});
-        }
+        const auto& item = work[static_cast<std::size_t>(w)];
+        scanCell(classes_[item[0]], item[1], origin, out, thread);
       });
     }
   }
   guard.rethrow();
-  assemble(n);
+}
+
+void NeighborList::scanCell(const SizeClass& ka, std::uint32_t cell, const Vec3& origin,
+                            ThreadScan& out, std::uint32_t thread) {
+  const std::uint32_t mBegin = ka.start[cell], mEnd = ka.start[cell + 1];
+  // The bounding box of the cell's particles (ghosts are never the scanning side).
+  Vec3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity()};
+  Vec3 hi = -lo;
+  bool anyOwner = false;
+  for (std::uint32_t m = mBegin; m < mEnd; ++m) {
+    if (ka.points[m].ghost) continue;
+    anyOwner = true;
+    const Vec3& r = ka.points[m].r;
+    lo = {std::min(lo.x, r.x), std::min(lo.y, r.y), std::min(lo.z, r.z)};
+    hi = {std::max(hi.x, r.x), std::max(hi.y, r.y), std::max(hi.z, r.z)};
+  }
+  if (!anyOwner) return;
+  // Candidate cells of every class: those overlapping the box grown by the largest range
+  // of a pair between the two classes (a per-class-pair stencil, as LAMMPS's multi).
+  out.ranges.clear();
+  for (const SizeClass& kb : classes_) {
+    const double reach = rule_.range(ka.rmax, kb.rmax) + skin_;
+    // The stencil, clipped to the class's occupied cells.
+    const std::array<std::uint64_t, 3> s0{
+        std::max(cellCoord(lo.x - reach, origin.x, kb.inv), kb.lo[0]),
+        std::max(cellCoord(lo.y - reach, origin.y, kb.inv), kb.lo[1]),
+        std::max(cellCoord(lo.z - reach, origin.z, kb.inv), kb.lo[2])};
+    const std::array<std::uint64_t, 3> s1{
+        std::min(cellCoord(hi.x + reach, origin.x, kb.inv), kb.hi[0]),
+        std::min(cellCoord(hi.y + reach, origin.y, kb.inv), kb.hi[1]),
+        std::min(cellCoord(hi.z + reach, origin.z, kb.inv), kb.hi[2])};
+    if (s0[0] <= s1[0] && s0[1] <= s1[1] && s0[2] <= s1[2]) stencilRanges(kb, s0, s1, out.ranges);
+    // A marker ends each class's ranges: they are consumed class by class below.
+    out.ranges.push_back({std::numeric_limits<std::uint32_t>::max(), 0});
+  }
+  halfRows(ka, mBegin, mEnd, out, thread);
+}
+
+void NeighborList::stencilRanges(const SizeClass& kb, const std::array<std::uint64_t, 3>& s0,
+                                 const std::array<std::uint64_t, 3>& s1,
+                                 std::vector<std::array<std::uint32_t, 2>>& ranges) {
+  const std::uint64_t x0 = s0[0], y0 = s0[1], z0 = s0[2], x1 = s1[0], y1 = s1[1], z1 = s1[2];
+  // A stencil with more rows than the class has occupied cells (a huge sphere among small
+  // ones: its reach spans millions of the small class's cells) scans the occupied cells
+  // instead, so a scan never costs more than the class's cell count.
+  if ((z1 - z0 + 1) * (y1 - y0 + 1) > kb.keys.size()) {
+    for (std::size_t c = 0; c < kb.keys.size(); ++c) {
+      const std::uint64_t key = kb.keys[c], x = coordOf(key, 0), y = coordOf(key, 1),
+                          z = coordOf(key, 2);
+      if (x >= x0 && x <= x1 && y >= y0 && y <= y1 && z >= z0 && z <= z1)
+        ranges.push_back({kb.start[c], kb.start[c + 1]});
+    }
+  } else if (!kb.dense.empty()) {
+    for (std::uint64_t z = z0; z <= z1; ++z)
+      for (std::uint64_t y = y0; y <= y1; ++y) {
+        const std::uint32_t* row = kb.dense.data() + kb.denseIndex(x0, y, z);
+        for (std::uint64_t x = 0; x <= x1 - x0; ++x)
+          if (const std::uint32_t c = row[x]; c != ~0u)
+            ranges.push_back({kb.start[c], kb.start[c + 1]});
+      }
+  } else
+    for (std::uint64_t z = z0; z <= z1; ++z)
+      for (std::uint64_t y = y0; y <= y1; ++y) {
+        if (x1 - x0 < 4) { // a short row: one hash probe per cell
+          for (std::uint64_t x = x0; x <= x1; ++x) {
+            const std::uint32_t c = kb.find(cellKey(x, y, z));
+            if (c != ~0u) ranges.push_back({kb.start[c], kb.start[c + 1]});
+          }
+          continue;
+        }
+        const std::uint64_t first = cellKey(x0, y, z), last = cellKey(x1, y, z);
+        auto it = std::lower_bound(kb.keys.begin(), kb.keys.end(), first);
+        for (; it != kb.keys.end() && *it <= last; ++it) {
+          const auto c = static_cast<std::size_t>(it - kb.keys.begin());
+          ranges.push_back({kb.start[c], kb.start[c + 1]});
+        }
+      }
+}
+
+void NeighborList::halfRows(const SizeClass& ka, std::uint32_t mBegin, std::uint32_t mEnd,
+                            ThreadScan& out, std::uint32_t thread) {
+  for (std::uint32_t m = mBegin; m < mEnd; ++m) {
+    const Point& pi = ka.points[m];
+    if (pi.ghost) continue;
+    const std::uint32_t i = pi.owner;
+    const double ri = pi.radius;
+    const auto begin = static_cast<std::uint32_t>(out.entries.size());
+    std::size_t cls = 0;
+    for (const auto& range : out.ranges) {
+      if (range[0] == std::numeric_limits<std::uint32_t>::max()) {
+        ++cls;
+        continue;
+      }
+      const std::vector<Point>& points = classes_[cls].points;
+      for (std::uint32_t e = range[0]; e < range[1]; ++e) {
+        const Point& pq = points[e];
+        // Half rows: each pair is tested once, from its lower particle (this skips the
+        // particle itself and its own ghosts too); assemble() mirrors it.
+        if (pq.owner <= i) continue;
+        const double reach = rule_.range(ri, pq.radius) + skin_;
+        if (norm2(pq.r - pi.r) < reach * reach)
+          out.entries.push_back(packEntry(pq.owner, difference(pq.image, pi.image)));
+      }
+    }
+    where_[i] = {thread, static_cast<std::uint32_t>(out.owners.size())};
+    out.owners.push_back({i, begin, static_cast<std::uint32_t>(out.entries.size()) - begin});
+  }
 }
 
 void NeighborList::assemble(std::size_t n) {

@@ -200,6 +200,27 @@ private:
     std::vector<std::array<std::uint32_t, 2>> ranges; ///< candidate point ranges of a cell
   };
   std::vector<ThreadScan> scans_;
+  // The steps of buildCells (docs/model.md §9, the interaction lists' rows; BENCHMARKS.md).
+  /// Fills points_ (makePoints) and the size classes: classes_ with their cell edges,
+  /// classOfParticle_ and each point's class. Returns the grid origin (the lowest corner).
+  Vec3 makeSizeClasses(const ParticleStore& s);
+  /// The cell binning of class c: its points sorted by cell key, its occupied cells, bounds.
+  void binClass(std::size_t c, const Vec3& origin);
+  /// The lookup of a class's occupied cells: a dense index of their bounding box, or a hash.
+  static void indexCells(SizeClass& k);
+  /// The half rows of every particle, cell by cell in parallel, into scans_ and where_.
+  void scanCells(std::size_t n, const Vec3& origin);
+  /// The half rows of the particles in cell `cell` of class ka (one work item).
+  void scanCell(const SizeClass& ka, std::uint32_t cell, const Vec3& origin, ThreadScan& out,
+                std::uint32_t thread);
+  /// Appends the point ranges of class kb's occupied cells in the stencil s0 ... s1.
+  static void stencilRanges(const SizeClass& kb, const std::array<std::uint64_t, 3>& s0,
+                            const std::array<std::uint64_t, 3>& s1,
+                            std::vector<std::array<std::uint32_t, 2>>& ranges);
+  /// The pair tests of the cell's particles mBegin ... mEnd - 1 against out.ranges.
+  void halfRows(const SizeClass& ka, std::uint32_t mBegin, std::uint32_t mEnd, ThreadScan& out,
+                std::uint32_t thread);
+
   std::vector<std::array<std::uint32_t, 2>> where_; ///< per particle: thread, index in owners
   std::vector<std::uint32_t> cursor_;               ///< per particle: next entry to fill
   std::vector<std::uint8_t> classOfParticle_;       ///< per particle: its size class
