@@ -68,10 +68,12 @@ set_tests_properties(docs.layering docs.layering_forbidden_include PROPERTIES LA
 
 # Every function in src/ under 150 lines (scripts/check_function_size.sh, clang-tidy's
 # readability-function-size), and the check fails on a long function, naming it.
+add_test(NAME docs.function_size
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_function_size.sh ${PROJECT_BINARY_DIR})
 add_test(NAME docs.function_size_fails
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/function_size_fails.sh ${PROJECT_SOURCE_DIR}
                  ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/function_size_fails)
-set_tests_properties(docs.function_size_fails PROPERTIES LABELS docs)
+set_tests_properties(docs.function_size docs.function_size_fails PROPERTIES LABELS docs)
 
 # Every relative link and image of the Markdown files resolves.
 add_test(NAME docs.links COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/links.py

@@ -860,10 +860,11 @@ std::string stateCounts(const std::vector<SweepRow>& rows) {
                                                             {PointState::Resumable, "resumable"},
                                                             {PointState::NotRun, "not run"}};
   std::string out;
-  for (const auto& [state, name] : kStates) {
-    const auto n = std::count_if(rows.begin(), rows.end(),
-                                 [&](const SweepRow& row) { return row.status.state == state; });
-    if (n > 0) out += (out.empty() ? "" : ", ") + std::to_string(n) + " " + name;
+  for (const auto& entry : kStates) { // no structured binding: clang 14 cannot capture one
+    const auto n = std::count_if(rows.begin(), rows.end(), [&](const SweepRow& row) {
+      return row.status.state == entry.first;
+    });
+    if (n > 0) out += (out.empty() ? "" : ", ") + std::to_string(n) + " " + entry.second;
   }
   return out.empty() ? "no points" : out;
 }
