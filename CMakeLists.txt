@@ -99,7 +99,13 @@ else()
   set(electrodem_toml_target tomlplusplus::tomlplusplus)
 endif()
 add_library(electrodem_io
-  src/io/scenario.cpp
+  src/io/scenario/nesting.cpp
+  src/io/scenario/schema_particles.cpp
+  src/io/scenario/schema_model.cpp
+  src/io/scenario/schema_run.cpp
+  src/io/scenario/reader.cpp
+  src/io/scenario/overrides.cpp
+  src/io/scenario/builder.cpp
   src/io/laws.cpp
   src/io/schema_doc.cpp
   src/io/particle_csv.cpp
