@@ -112,7 +112,10 @@ add_library(electrodem_io
   src/io/field_map_reader.cpp
   src/io/input_file.cpp
   src/io/files.cpp
-  src/io/output.cpp
+  src/io/output/series.cpp
+  src/io/output/vtp.cpp
+  src/io/output/run_record.cpp
+  src/io/output/analysis.cpp
   src/io/tracking_output.cpp
   src/io/checkpoint.cpp
   src/io/output_folder.cpp
