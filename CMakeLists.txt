@@ -99,14 +99,23 @@ else()
   set(electrodem_toml_target tomlplusplus::tomlplusplus)
 endif()
 add_library(electrodem_io
-  src/io/scenario.cpp
+  src/io/scenario/nesting.cpp
+  src/io/scenario/schema_particles.cpp
+  src/io/scenario/schema_model.cpp
+  src/io/scenario/schema_run.cpp
+  src/io/scenario/reader.cpp
+  src/io/scenario/overrides.cpp
+  src/io/scenario/builder.cpp
   src/io/laws.cpp
   src/io/schema_doc.cpp
   src/io/particle_csv.cpp
   src/io/field_map_reader.cpp
   src/io/input_file.cpp
   src/io/files.cpp
-  src/io/output.cpp
+  src/io/output/series.cpp
+  src/io/output/vtp.cpp
+  src/io/output/run_record.cpp
+  src/io/output/analysis.cpp
   src/io/tracking_output.cpp
   src/io/checkpoint.cpp
   src/io/output_folder.cpp
