@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   if (mode == "--check") {
     if (fresh == text.str()) return 0;
     std::cerr << "electrodem_scenario_doc: " << path
-              << "'s key tables differ from the schema (src/io/scenario.cpp, src/io/laws.cpp); "
+              << "'s key tables differ from the schema (src/io/scenario/schema_*.cpp, src/io/laws.cpp); "
                  "regenerate them: electrodem_scenario_doc --write "
               << path << "\n";
     return 1;

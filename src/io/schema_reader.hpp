@@ -2,7 +2,7 @@
 // The scenario schema's machinery, internal to src/io: the TOML table reader with
 // its messages, the TOML writer of the resolved echo, and Field<T>, one key declared once
 // (its reader, its echo and its documentation), with the builders the schema tables use
-// (scenario_schema.cpp, laws.cpp). Option<V> is one registered choice of a law or an option
+// (scenario/schema_*.cpp, laws.cpp). Option<V> is one registered choice of a law or an option
 // (a name, its constructor, its keys); choice() reads one by name.
 #include "electrodem/core/error.hpp"
 #include "electrodem/core/vec3.hpp"

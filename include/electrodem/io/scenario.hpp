@@ -3,7 +3,7 @@
 //
 // parseScenario() reads every key into a Scenario with the defaults filled in (the library's C++
 // defaults, which are the paper's values, docs/model.md §10). Each key is declared once, in the
-// schema (src/io/scenario.cpp, src/io/laws.cpp; io/schema.hpp documents it). Unknown keys at any
+// schema (src/io/scenario/, src/io/laws.cpp; io/schema.hpp documents it). Unknown keys at any
 // level, wrong types, missing required keys, out-of-range values and bad enum strings throw
 // ScenarioError naming the file, the line, the key, the bad value and what is accepted.
 // resolvedToml() writes the Scenario back with every parameter as used; parsing that text gives the

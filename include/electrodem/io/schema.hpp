@@ -1,6 +1,6 @@
 #pragma once
 // The scenario schema: every key of a scenario file, declared once in src/io
-// (scenario_schema.cpp for the sections, laws.cpp for the laws and per-pair parameters).
+// (scenario/schema_*.cpp for the sections, laws.cpp for the laws and per-pair parameters).
 // The reader, its messages, the resolved echo, --set and docs/scenario.md's key tables all
 // come from those declarations; this header exposes the documentation side.
 #include <string>

@@ -194,7 +194,7 @@ void readModel(Reader& top, Scenario& s) {
 }
 
 void readDomain(Reader& top, Scenario& s) {
-  if (!top.has("domain")) return;
+  if (!top.get("domain")) return; // get: [domain] is among the top level's known keys
   Reader r(top.table("domain"), "domain", top);
   DomainBox box;
   readFields(r, box, domainFields());
