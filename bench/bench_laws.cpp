@@ -45,8 +45,9 @@ std::vector<PairSample> samples() {
 template <class Normal, class Friction, DissipationMode Mode>
 void BM_ContactLaw(benchmark::State& state, Normal normal, Friction friction,
                    std::integral_constant<DissipationMode, Mode>) {
-  using Laws = ContactLaws<Normal, Friction, Mode, NoRolling, true>;
-  const Laws laws{normal, friction, NoRolling{}, BondLaw{}};
+  const auto laws =
+      contactLawsOf(normal, friction, FixedDissipation<Mode>{}, NoRolling{}, FixedBonds<true>{});
+  using Laws = std::decay_t<decltype(laws)>;
   const auto pairs = samples();
   SpeciesTable sp;
   sp.add(Species{});

@@ -86,8 +86,7 @@ ContactInput ForceField::wallInput(const ParticleStore& s, std::size_t i, std::s
 
 template <class F>
 void ForceField::withContactLaws(const PairHistory& h, F&& f) const {
-  visitContactLaws(model_.normal, model_.friction, model_.dissipation.mode, model_.rolling,
-                   model_.bond, h.mayHoldBonds(), f);
+  visitContactLaws(model_, h.mayHoldBonds(), f);
 }
 
 template <class Laws>
@@ -580,7 +579,7 @@ void ForceField::forcesOnAll(const ParticleStore& s, const Interactions& lists,
 template <class Laws>
 void ForceField::commitWith(const Laws& laws, const ParticleStore& s, const Interactions& lists,
                             PairHistory& history, double dt, bool afterForces) const {
-  const bool springs = Laws::Friction::kNeedsHistory;
+  const bool springs = Laws::kNeedsHistory;
   const bool bonds = model_.bond.enabled;
   if (!springs && !bonds) return;
   const std::size_t n = s.size();
@@ -761,20 +760,21 @@ void ForceField::commitHistory(const ParticleStore& s, const Interactions& lists
   // the spring), whatever the model; the dissipation enters only a spring that reads the
   // normal damping (Mindlin), so the others are compiled for one mode. Fewer kernels, the
   // same springs.
-  std::visit(
-      [&]<class N, class Fr>(const N& normal, const Fr& friction) {
-        auto commit = [&](auto mode) {
-          commitWith(ContactLaws<N, Fr, decltype(mode)::value, NoRolling, false>{normal, friction,
-                                                                                 NoRolling{},
-                                                                                 model_.bond},
-                     s, lists, history, dt, afterForces);
-        };
-        if constexpr (NeedsNormalDamping<Fr>)
-          visitDissipationMode(model_.dissipation.mode, commit);
-        else
-          commit(std::integral_constant<DissipationMode, DissipationMode::None>{});
-      },
-      model_.normal, model_.friction);
+  const ContactLawsOf<NormalLaw, FrictionLaw, DissipationLaw, NoRolling, BondLaw> springLaws{
+      .normal = model_.normal,
+      .friction = model_.friction,
+      .dissipation = model_.dissipation,
+      .rolling = {},
+      .bond = model_.bond};
+  visitContactLaws(springLaws, std::false_type{}, [&](const auto& laws) {
+    using Laws = std::decay_t<decltype(laws)>;
+    if constexpr (Laws::kNormalDamping || Laws::kDissipation == DissipationMode::None)
+      commitWith(laws, s, lists, history, dt, afterForces);
+    else
+      commitWith(contactLawsOf(laws.normal, laws.friction,
+                               FixedDissipation<DissipationMode::None>{}, laws.rolling, laws.bond),
+                 s, lists, history, dt, afterForces);
+  });
 }
 
 } // namespace electrodem

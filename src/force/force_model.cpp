@@ -25,9 +25,7 @@ void validate(const ForceModel& m, std::size_t speciesCount) {
           "finite and > 0 [K]");
   require(std::isfinite(th.a), "thermal softening rate a", th.a, "finite");
   require(th.kLim >= 0.0 && std::isfinite(th.kLim), "thermal K_lim", th.kLim, "finite and >= 0");
-  if (const auto* cdt = std::get_if<ConstantDirectionalTorque>(&m.rolling))
-    require(std::isfinite(cdt->omegaReg) && cdt->omegaReg > 0.0, "rolling w_reg", cdt->omegaReg,
-            "finite and > 0 [rad/s]");
+  validateLaws(m);
   const auto& nf = m.nearField;
   if (nf.enabled) {
     require(std::isfinite(nf.abar1), "near-field abar1", nf.abar1, "finite");

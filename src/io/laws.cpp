@@ -7,61 +7,109 @@
 //   1. register it under its name in the law's list below (one line; its own keys, if any,
 //      as Field<MyFriction>s, read from and written to its members, defaulting to its
 //      default member initialisers):
-//        alternative<FrictionLaw, MyFriction>(
+//        law<FrictionLaw, MyFriction>(
 //            "my_friction", "one line of what it does",
 //            {number<MyFriction>("my_ratio", mem(&MyFriction::ratio), nonNegative,
 //                                "finite and >= 0", {"-", "what the ratio is"})}),
-//      A law in a new ForceModel member (a rolling-resistance law, say) is one more
-//      choice<ForceModel>("rolling", mem(&ForceModel::rolling), {...}, {...}) in
-//      contactFields(), with its alternatives as above.
+//      A law of the variant that is not in its list fails to compile (everyLaw). A law in a
+//      new family (a new ContactLawSet member) is one more list and one more
+//      choice<ForceModel>("key", mem(&ForceModel::member), {...}, {...}) in contactFields().
 //   2. its per-pair parameter, if it has one: a number<Species> in speciesFields() and a
 //      pairNumber() in pairFields() (the combination rule is SpeciesTable's).
 // Keys are echoed in the order listed here, so append new ones at the end of their list.
 #include "laws.hpp"
 
 #include <cmath>
+#include <cstddef>
+#include <iterator>
+#include <string_view>
+#include <type_traits>
+#include <utility>
+#include <variant>
 
 namespace electrodem::io::schema {
 
 namespace {
 
-const Names<DissipationMode> kDissipation{{"contact_point", DissipationMode::ContactPoint},
-                                          {"centre", DissipationMode::Centre},
-                                          {"normal", DissipationMode::Normal},
-                                          {"linear_dashpot", DissipationMode::LinearDashpot},
-                                          {"none", DissipationMode::None},
-                                          {"tsuji", DissipationMode::Tsuji}};
+/// A law registered under its name: the variant V's alternative Alt (alternative()), with Alt
+/// kept in the type for everyLaw's check.
+template <class V, class Alt>
+struct Registered {
+  Option<V> option;
+};
+
+template <class V, class Alt>
+Registered<V, Alt> law(std::string name, std::string meaning, std::vector<Field<Alt>> keys = {}) {
+  return {alternative<V, Alt>(std::move(name), std::move(meaning), std::move(keys))};
+}
+
+/// How many of Alts are T.
+template <class T, class... Alts>
+constexpr int kCountOf = (0 + ... + (std::is_same_v<T, Alts> ? 1 : 0));
+
+/// Whether Alts are the alternatives of the variant V, each once.
+template <class V, class... Alts>
+constexpr bool isEveryAlternative() {
+  constexpr bool eachOnce = []<std::size_t... I>(std::index_sequence<I...>) {
+    return ((kCountOf<std::variant_alternative_t<I, V>, Alts...> == 1) && ...);
+  }(std::make_index_sequence<std::variant_size_v<V>>{});
+  return eachOnce && sizeof...(Alts) == std::variant_size_v<V>;
+}
+
+/// The list of a law variant's registered laws: it must hold every alternative of V once, so
+/// that a law added to the variant and not registered here does not compile.
+template <class V, class... Alts>
+std::vector<Option<V>> everyLaw(Registered<V, Alts>... laws) {
+  static_assert(isEveryAlternative<V, Alts...>(),
+                "every alternative of the law variant must be registered once, by law<V, Alt>");
+  return {std::move(laws.option)...};
+}
+
+/// Every mode's name, in kDissipationModes' order (checked below, like everyLaw).
+constexpr std::pair<std::string_view, DissipationMode> kDissipationNames[] = {
+    {"contact_point", DissipationMode::ContactPoint},
+    {"centre", DissipationMode::Centre},
+    {"normal", DissipationMode::Normal},
+    {"linear_dashpot", DissipationMode::LinearDashpot},
+    {"none", DissipationMode::None},
+    {"tsuji", DissipationMode::Tsuji}};
+static_assert(
+    [] {
+      if (std::size(kDissipationNames) != std::size(kDissipationModes)) return false;
+      for (std::size_t k = 0; k < std::size(kDissipationModes); ++k)
+        if (kDissipationNames[k].second != kDissipationModes[k]) return false;
+      return true;
+    }(),
+    "every dissipation mode of kDissipationModes must be named once, in its order");
+const Names<DissipationMode> kDissipation(std::begin(kDissipationNames),
+                                          std::end(kDissipationNames));
 
 // ------------------------------------------------------------------ [contact] laws
 
-const std::vector<Option<NormalLaw>> kNormalLaws{
-    alternative<NormalLaw, ZohdiPowerLaw>("zohdi_power", "K_p ε^p_p A (2.3)"),
-    alternative<NormalLaw, HertzLaw>("hertz", "Hertz (4/3)E*√R* δ^1.5"),
-    alternative<NormalLaw, HookeLaw>("hooke", "Hooke K_p δ"),
-};
+const std::vector<Option<NormalLaw>> kNormalLaws =
+    everyLaw<NormalLaw>(law<NormalLaw, ZohdiPowerLaw>("zohdi_power", "K_p ε^p_p A (2.3)"),
+                        law<NormalLaw, HertzLaw>("hertz", "Hertz (4/3)E*√R* δ^1.5"),
+                        law<NormalLaw, HookeLaw>("hooke", "Hooke K_p δ"));
 
-const std::vector<Option<FrictionLaw>> kFrictionLaws{
-    alternative<FrictionLaw, RegularizedStickSlip>("stick_slip",
-                                                   "the paper's regularized stick/slip "
-                                                   "(2.8)-(2.11)"),
-    alternative<FrictionLaw, CundallStrack>("cundall_strack", "Cundall-Strack spring"),
-    alternative<FrictionLaw, NoFriction>("none", "off"),
-    alternative<FrictionLaw, MindlinFriction>(
+const std::vector<Option<FrictionLaw>> kFrictionLaws = everyLaw<FrictionLaw>(
+    law<FrictionLaw, RegularizedStickSlip>("stick_slip", "the paper's regularized stick/slip "
+                                                         "(2.8)-(2.11)"),
+    law<FrictionLaw, CundallStrack>("cundall_strack", "Cundall-Strack spring"),
+    law<FrictionLaw, NoFriction>("none", "off"),
+    law<FrictionLaw, MindlinFriction>(
         "mindlin", "Mindlin spring with damping",
         {number<MindlinFriction>("mindlin_damping", mem(&MindlinFriction::dampingRatio),
                                  nonNegative, "finite and >= 0 (eta_t / eta_n)",
-                                 {"-", "x_γ,t, the tangential damping η_t = x_γ,t η_n"})}),
-};
+                                 {"-", "x_γ,t, the tangential damping η_t = x_γ,t η_n"})}));
 
-const std::vector<Option<RollingLaw>> kRollingLaws{
-    alternative<RollingLaw, NoRolling>("none", "off"),
-    alternative<RollingLaw, ConstantDirectionalTorque>(
+const std::vector<Option<RollingLaw>> kRollingLaws = everyLaw<RollingLaw>(
+    law<RollingLaw, NoRolling>("none", "off"),
+    law<RollingLaw, ConstantDirectionalTorque>(
         "cdt", "constant directional torque μ_r R* |F^n| against the rolling spin (LIGGGHTS cdt)",
         {number<ConstantDirectionalTorque>(
             "rolling_omega_reg", mem(&ConstantDirectionalTorque::omegaReg), positive,
             "finite and > 0 [rad/s]",
-            {"rad/s", "ω_reg: below it the torque is proportional to the rolling spin"})}),
-};
+            {"rad/s", "ω_reg: below it the torque is proportional to the rolling spin"})}));
 
 // ------------------------------------------------------------------ per-pair parameters
 

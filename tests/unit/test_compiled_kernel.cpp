@@ -188,7 +188,12 @@ TEST(CompiledKernel, EqualsTheReferenceBitForBitOnEveryLawCombination) {
   std::size_t combinations = 0, compared = 0;
   for (const Combination& c : everyCombination()) {
     const DissipationLaw dissipation{c.mode};
-    visitContactLaws(c.normal, c.friction, c.mode, c.rolling, bond, c.bonds, [&](const auto& laws) {
+    const ContactLawSet set{.normal = c.normal,
+                            .friction = c.friction,
+                            .dissipation = dissipation,
+                            .rolling = c.rolling,
+                            .bond = bond};
+    visitContactLaws(set, c.bonds, [&](const auto& laws) {
       using Laws = std::decay_t<decltype(laws)>;
       ++combinations;
       for (const EvalPoint at : {EvalPoint::Start, EvalPoint::Trial})

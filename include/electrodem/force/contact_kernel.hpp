@@ -1,17 +1,13 @@
 #pragma once
-// One contact, all contact laws combined: normal repulsion, dissipation, friction and bond
-// (docs/model.md §3-§4, §7). The caller supplies the geometry seen from i; the result is the
-// force on i and the moments on both partners. Compiled for the chosen laws (ContactLaws: normal
-// law, friction law, dissipation mode, rolling law, bonds), chosen once per force evaluation
-// by visitContactLaws, so the pair loops have no variant dispatch and no mode switch, and
-// compute only the inputs the chosen laws read. The rolling law is a pure moment; a contact
-// evaluated only for its spring may leave it out.
+// One contact, all contact laws combined: normal repulsion, dissipation, friction, bond and
+// rolling resistance (docs/model.md §3-§4, §7). The caller supplies the geometry seen from i;
+// the result is the force on i and the moments on both partners. Compiled for the chosen laws
+// (ContactLaws, contact_law_set.hpp: one law type per family), chosen once per force
+// evaluation by visitContactLaws, so the pair loops have no variant dispatch and no mode
+// switch, and compute only the inputs the chosen laws read (LawCapabilities). The rolling law
+// is a pure moment; a contact evaluated only for its spring may leave it out.
 #include "electrodem/core/vec3.hpp"
-#include "electrodem/force/models/bond.hpp"
-#include "electrodem/force/models/dissipation.hpp"
-#include "electrodem/force/models/friction.hpp"
-#include "electrodem/force/models/normal_contact.hpp"
-#include "electrodem/force/models/rolling.hpp"
+#include "electrodem/force/contact_law_set.hpp"
 #include "electrodem/force/pair_history.hpp"
 #include "electrodem/geometry/contact_geometry.hpp"
 #include "electrodem/state/species.hpp"
@@ -34,20 +30,6 @@ struct ContactInput {
   bool wall = false;         ///< the partner is a wall
 };
 
-/// Whether a friction law evaluates contact kinematics with LAMMPS' lever arms instead of the
-/// contact-plane ones (A.1): contact-point velocity from R_i w_i + R_j w_j, moments with lever
-/// R - delta/2 for pairs (pair_granular.cpp) and R for walls (fix_wall_gran.cpp).
-template <class Friction>
-concept UsesLammpsLevers = requires {
-  requires Friction::kLammpsLevers;
-};
-
-/// Whether a friction law reads the normal damping and contact radius (the Mindlin law).
-template <class Friction>
-concept NeedsNormalDamping = requires {
-  requires Friction::kNeedsNormalDamping;
-};
-
 struct ContactOutput {
   Vec3 force;   ///< on i (the partner receives -force)
   Vec3 momentI; ///< on i
@@ -55,94 +37,6 @@ struct ContactOutput {
   Vec3 spring;  ///< tangential displacement to store on acceptance
   double normalRepulsion = 0.0;
 };
-
-/// Whether a law reads the contact area A_ij (A.1) / the effective radius R*: its own
-/// kReadsArea / kReadsEffectiveRadius, true for a law that declares nothing (it then gets
-/// every input, as before the flags).
-template <class Law>
-constexpr bool readsArea() {
-  if constexpr (requires { Law::kReadsArea; })
-    return Law::kReadsArea;
-  else
-    return true;
-}
-template <class Law>
-constexpr bool readsEffectiveRadius() {
-  if constexpr (requires { Law::kReadsEffectiveRadius; })
-    return Law::kReadsEffectiveRadius;
-  else
-    return true;
-}
-
-/// The contact laws of one run as one type: the normal and friction laws, the dissipation
-/// mode, the rolling law and whether bonds may act (Bonds false: the kernel reads no bond
-/// flag, so it must be false only when no history entry is bonded). What the kernel computes
-/// follows from what these laws read (the flags below, from each law's own header).
-template <class NormalT, class FrictionT, DissipationMode Mode, class RollingT, bool Bonds>
-struct ContactLaws {
-  using Normal = NormalT;
-  using Friction = FrictionT;
-  using Rolling = RollingT;
-  static constexpr DissipationMode kDissipation = Mode;
-  static constexpr bool kBonds = Bonds;
-  static constexpr bool kRolling = !std::is_same_v<Rolling, NoRolling>;
-  static constexpr bool kLammpsLevers = UsesLammpsLevers<Friction>;
-  static constexpr bool kNormalDamping = NeedsNormalDamping<Friction>;
-  /// The A.1 construction: the area when a law reads it; the contact-plane lever arms unless
-  /// the friction takes LAMMPS' (they enter the contact-point velocity and the moments).
-  static constexpr bool kReadsArea = readsArea<Normal>() || DissipationLaw::readsArea(Mode) ||
-                                     readsArea<Friction>() || (Bonds && BondLaw::kReadsArea);
-  static constexpr bool kReadsLevers = !kLammpsLevers;
-  /// ContactInput::rStar: read by the normal law, the Mindlin contact radius, the rolling law.
-  static constexpr bool kReadsEffectiveRadius =
-      readsEffectiveRadius<Normal>() || kNormalDamping || readsEffectiveRadius<Rolling>();
-  /// ContactInput::mEff: read by the Tsuji damping only.
-  static constexpr bool kReadsEffectiveMass = DissipationLaw::readsEffectiveMass(Mode);
-
-  Normal normal;
-  Friction friction;
-  Rolling rolling;
-  BondLaw bond;
-
-  /// The pair geometry with the parts these laws read (pairGeometryOf).
-  static ContactGeometry pairGeometry(const Vec3& ri, double Ri, const Vec3& rj, double Rj) {
-    return pairGeometryOf<kReadsArea, kReadsLevers>(ri, Ri, rj, Rj);
-  }
-};
-
-/// Calls f(ContactLaws<...>{...}) for the laws given, with rolling the given law type (a
-/// contact evaluated for its spring alone passes NoRolling{}) and bonds a bool, or a
-/// std::bool_constant when known at compile time (then only that kernel is compiled).
-template <class Rolling, class Bonds, class F>
-void visitContactLawsWith(const NormalLaw& normal, const FrictionLaw& friction,
-                          DissipationMode mode, const Rolling& rolling, const BondLaw& bond,
-                          Bonds bonds, F&& f) {
-  std::visit(
-      [&]<class N, class Fr>(const N& nl, const Fr& fl) {
-        visitDissipationMode(mode, [&](auto m) {
-          constexpr DissipationMode M = decltype(m)::value;
-          if constexpr (std::is_same_v<Bonds, bool>) {
-            if (bonds)
-              f(ContactLaws<N, Fr, M, Rolling, true>{nl, fl, rolling, bond});
-            else
-              f(ContactLaws<N, Fr, M, Rolling, false>{nl, fl, rolling, bond});
-          } else {
-            f(ContactLaws<N, Fr, M, Rolling, Bonds::value>{nl, fl, rolling, bond});
-          }
-        });
-      },
-      normal, friction);
-}
-
-/// Calls f(ContactLaws<...>{...}) once, for the laws given: the one runtime dispatch of a
-/// force evaluation. bonds: whether a contact may be bonded (PairHistory::mayHoldBonds).
-template <class F>
-void visitContactLaws(const NormalLaw& normal, const FrictionLaw& friction, DissipationMode mode,
-                      const RollingLaw& rolling, const BondLaw& bond, bool bonds, F&& f) {
-  std::visit(
-      [&](const auto& rl) { visitContactLawsWith(normal, friction, mode, rl, bond, bonds, f); },
-      rolling);
-}
 
 /// The contact for the laws `laws`: g may leave out what they do not read (their
 /// pairGeometry), `in` likewise (ContactInput's rStar, mEff). Flattened: the laws' functions
@@ -251,17 +145,15 @@ ContactOutput contactForce(const Normal& normal, const Friction& friction,
                            const ContactGeometry& g, const PairParams& p,
                            const ContactHistory* history, const ContactInput& in,
                            const RollingLaw& rolling = NoRolling{}) {
+  const ContactLawsOf<Normal, Friction, DissipationLaw, RollingLaw, BondLaw> set{
+      .normal = normal,
+      .friction = friction,
+      .dissipation = dissipation,
+      .rolling = rolling,
+      .bond = bond};
   ContactOutput out;
-  std::visit(
-      [&]<class Rolling>(const Rolling& rl) {
-        visitDissipationMode(dissipation.mode, [&](auto m) {
-          out = contactForce(
-              ContactLaws<Normal, Friction, decltype(m)::value, Rolling, true>{normal, friction, rl,
-                                                                               bond},
-              g, p, history, in);
-        });
-      },
-      rolling);
+  visitContactLaws(set, std::true_type{},
+                   [&](const auto& laws) { out = contactForce(laws, g, p, history, in); });
   return out;
 }
 

@@ -1,14 +1,10 @@
 #pragma once
 // The choice of force laws and their global parameters: what a scenario selects.
-#include "electrodem/force/models/bond.hpp"
-#include "electrodem/force/models/dissipation.hpp"
+#include "electrodem/force/contact_law_set.hpp"
 #include "electrodem/force/models/drag.hpp"
-#include "electrodem/force/models/friction.hpp"
 #include "electrodem/force/models/gravity.hpp"
 #include "electrodem/force/models/lorentz.hpp"
 #include "electrodem/force/models/near_field.hpp"
-#include "electrodem/force/models/normal_contact.hpp"
-#include "electrodem/force/models/rolling.hpp"
 #include "electrodem/force/models/thermal.hpp"
 #include "electrodem/geometry/contact_geometry.hpp"
 #include "electrodem/geometry/wall.hpp"
@@ -26,13 +22,10 @@ namespace electrodem {
 /// particle at a time and always uses forceOn.
 enum class PairEvaluation { Half, Full };
 
-struct ForceModel {
+/// The contact laws (ContactLawSet: normal, friction, dissipation, rolling, bond; each
+/// variant's first law by default) and the rest of the model.
+struct ForceModel : ContactLawSet {
   bool contacts = true; ///< particle-particle contacts (and bonds)
-  NormalLaw normal = ZohdiPowerLaw{};
-  DissipationLaw dissipation;
-  FrictionLaw friction = RegularizedStickSlip{};
-  BondLaw bond;
-  RollingLaw rolling = NoRolling{}; ///< rolling resistance (off by default, docs/model.md §3)
   ThermalSoftening thermal;
   NearFieldLaw nearField;
   LorentzLaw lorentz;

@@ -8,7 +8,7 @@ namespace electrodem {
 /// Bond activation and bond forces. A bond is made on an accepted state with eps > epsCrit
 /// and persists while the pair stays in contact (delta > 0); it breaks when they separate.
 struct BondLaw {
-  static constexpr bool kReadsArea = true; ///< both forces scale with A (ContactLaws)
+  static constexpr bool kReadsArea = true; ///< both forces scale with A (LawCapabilities)
   bool enabled = true;
   double epsCrit = 0.1; ///< critical strain (not legible in the scan; docs/model.md §4 default)
 
@@ -21,6 +21,17 @@ struct BondLaw {
   Vec3 tangential(const Vec3& dvt, double area, double dt, double ktb) const {
     return (ktb * area * dt) * dvt;
   }
+};
+
+/// BondLaw with whether a contact may be bonded known at compile time, as the contact kernel
+/// takes it (chooseLaw). MayBond false: the kernel reads no bond flag, so it is false only
+/// when no history entry is bonded (PairHistory::mayHoldBonds).
+template <bool MayBond>
+struct FixedBonds : BondLaw {
+  static constexpr bool kMayBond = MayBond;
+  static constexpr bool kReadsArea = MayBond && BondLaw::kReadsArea;
+  static constexpr bool kReadsEffectiveRadius = false;
+  static constexpr bool kNeedsHistory = false; ///< the bond flag is kept whatever the laws
 };
 
 } // namespace electrodem

@@ -113,4 +113,15 @@ struct DissipationLaw {
   bool producesMoment() const { return producesMoment(mode); }
 };
 
+/// A dissipation mode known at compile time: DissipationLaw as the contact kernel takes it
+/// (chooseLaw), with what the mode reads (LawCapabilities).
+template <DissipationMode M>
+struct FixedDissipation {
+  static constexpr DissipationMode kMode = M;
+  static constexpr bool kReadsArea = DissipationLaw::readsArea(M);
+  static constexpr bool kReadsEffectiveMass = DissipationLaw::readsEffectiveMass(M);
+  static constexpr bool kReadsEffectiveRadius = false;
+  static constexpr bool kNeedsHistory = false;
+};
+
 } // namespace electrodem

@@ -13,8 +13,9 @@ namespace electrodem {
 /// Only laws with history (the Cundall-Strack spring) tell the two apart.
 enum class EvalPoint { Start, Trial };
 
-// Besides kNeedsHistory, each law says whether it reads the contact area (kReadsArea), so
-// that the contact kernel skips computing it when no chosen law does (ContactLaws).
+// Each law says whether it keeps the tangential spring (kNeedsHistory) and reads the contact
+// area and R* (kReadsArea, kReadsEffectiveRadius), so that the contact kernel skips what no
+// chosen law needs (LawCapabilities, contact_law_set.hpp).
 
 /// What a friction law may read about one contact (filled by name: `{.dvt = u, ...}`).
 struct FrictionInput {
@@ -47,6 +48,7 @@ struct FrictionOutput {
 struct RegularizedStickSlip {
   static constexpr bool kNeedsHistory = false;
   static constexpr bool kReadsArea = true;
+  static constexpr bool kReadsEffectiveRadius = false;
   FrictionOutput force(const FrictionInput& in) const {
     const double speed = norm(in.dvt);
     if (speed == 0.0) return {};
@@ -63,6 +65,7 @@ struct RegularizedStickSlip {
 struct CundallStrack {
   static constexpr bool kNeedsHistory = true;
   static constexpr bool kReadsArea = false;
+  static constexpr bool kReadsEffectiveRadius = false;
   FrictionOutput force(const FrictionInput& in) const {
     Vec3 xi = in.spring;
     const double len = norm(xi);
@@ -94,6 +97,7 @@ struct CundallStrack {
 struct MindlinFriction {
   static constexpr bool kNeedsHistory = true;
   static constexpr bool kReadsArea = false;
+  static constexpr bool kReadsEffectiveRadius = true; ///< the contact radius sqrt(R* delta)
   static constexpr bool kNeedsNormalDamping = true;
   /// LAMMPS' lever arms: see UsesLammpsLevers (contact_kernel.hpp).
   static constexpr bool kLammpsLevers = true;
@@ -129,6 +133,7 @@ struct MindlinFriction {
 struct NoFriction {
   static constexpr bool kNeedsHistory = false;
   static constexpr bool kReadsArea = false;
+  static constexpr bool kReadsEffectiveRadius = false;
   FrictionOutput force(const FrictionInput&) const { return {}; }
 };
 

@@ -20,12 +20,14 @@ struct NormalInput {
 };
 
 // Each law says which of the inputs that cost a computation it reads (the contact area,
-// the effective radius), so that the contact kernel computes only those (ContactLaws).
+// the effective radius) and that it keeps no history, so that the contact kernel computes
+// only those (LawCapabilities, contact_law_set.hpp).
 
 /// The paper's law (2.3): |F^n| = K_p eps^p_p A.
 struct ZohdiPowerLaw {
   static constexpr bool kReadsArea = true;
   static constexpr bool kReadsEffectiveRadius = false;
+  static constexpr bool kNeedsHistory = false;
   double repulsion(const NormalInput& in) const {
     return in.kp * powExponent(in.eps, in.pp) * in.area;
   }
@@ -36,6 +38,7 @@ struct ZohdiPowerLaw {
 struct HertzLaw {
   static constexpr bool kReadsArea = false;
   static constexpr bool kReadsEffectiveRadius = true;
+  static constexpr bool kNeedsHistory = false;
   double repulsion(const NormalInput& in) const {
     return (4.0 / 3.0) * in.youngsStar * std::sqrt(in.rStar) * in.delta * std::sqrt(in.delta);
   }
@@ -46,6 +49,7 @@ struct HertzLaw {
 struct HookeLaw {
   static constexpr bool kReadsArea = false;
   static constexpr bool kReadsEffectiveRadius = false;
+  static constexpr bool kNeedsHistory = false;
   double repulsion(const NormalInput& in) const { return in.kp * in.delta; }
 };
 

@@ -2,6 +2,7 @@
 // Rolling resistance: a moment opposing the relative rolling of two contacting bodies. The
 // paper mentions it without a law (docs/model.md §3: optional, off by default); the law here is
 // LIGGGHTS' `rolling_friction cdt` (constant directional torque, rolling_model_cdt.h).
+#include "electrodem/core/error.hpp"
 #include "electrodem/core/vec3.hpp"
 
 #include <algorithm>
@@ -22,7 +23,9 @@ struct RollingInput {
 /// No rolling resistance (the default): the kernel adds nothing, so results are those of a
 /// model without the law, bit for bit.
 struct NoRolling {
+  static constexpr bool kReadsArea = false;
   static constexpr bool kReadsEffectiveRadius = false;
+  static constexpr bool kNeedsHistory = false;
   bool moment(const RollingInput&, Vec3&) const { return false; }
 };
 
@@ -42,8 +45,15 @@ struct NoRolling {
 /// w_reg = 0.1 rad/s, phi = 0.5, dt = 2.5e-4 s, mu_r = 0.1 and R = 0.05 m, rho < 1 for
 /// |F^n| < 16 m g. Velocity Verlet needs dt eta_r / I < 2 (half that bound on w_reg).
 struct ConstantDirectionalTorque {
-  static constexpr bool kReadsEffectiveRadius = true; ///< rEff (ContactLaws)
+  static constexpr bool kReadsArea = false;
+  static constexpr bool kReadsEffectiveRadius = true; ///< rEff
+  static constexpr bool kNeedsHistory = false;
   double omegaReg = 0.1; ///< w_reg [rad/s]: below it the torque is proportional to w_r
+  /// Throws InvalidArgument unless w_reg is finite and > 0 (validate(ForceModel)).
+  void validate() const {
+    require(std::isfinite(omegaReg) && omegaReg > 0.0, "rolling w_reg", omegaReg,
+            "finite and > 0 [rad/s]");
+  }
   /// The moment on i into m; false (m untouched) when there is none (mu_r |F^n| = 0 or w_r = 0).
   bool moment(const RollingInput& in, Vec3& m) const {
     const double magnitude = in.muR * in.rEff * in.fn;
