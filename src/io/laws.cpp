@@ -52,7 +52,8 @@ template <class V, class... Alts>
 constexpr bool isEveryAlternative() {
   constexpr bool eachOnce = []<std::size_t... I>(std::index_sequence<I...>) {
     return ((kCountOf<std::variant_alternative_t<I, V>, Alts...> == 1) && ...);
-  }(std::make_index_sequence<std::variant_size_v<V>>{});
+  }
+  (std::make_index_sequence<std::variant_size_v<V>>{});
   return eachOnce && sizeof...(Alts) == std::variant_size_v<V>;
 }
 
@@ -109,7 +110,12 @@ const std::vector<Option<RollingLaw>> kRollingLaws = everyLaw<RollingLaw>(
         {number<ConstantDirectionalTorque>(
             "rolling_omega_reg", mem(&ConstantDirectionalTorque::omegaReg), positive,
             "finite and > 0 [rad/s]",
-            {"rad/s", "ω_reg: below it the torque is proportional to the rolling spin"})}));
+            {"rad/s", "ω_reg: below it the torque is proportional to the rolling spin"})}),
+    law<RollingLaw, ViscousRolling>(
+        "viscous", "viscous rolling damping -η_r R*² ω_r (LAMMPS sds without spring and cap)",
+        {number<ViscousRolling>("rolling_damping", mem(&ViscousRolling::damping), nonNegative,
+                                "finite and >= 0 [N s/m]",
+                                {"N s/m", "η_r: the moment is -η_r R*² times the rolling spin"})}));
 
 // ------------------------------------------------------------------ per-pair parameters
 

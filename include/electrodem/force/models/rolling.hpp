@@ -1,7 +1,8 @@
 #pragma once
 // Rolling resistance: a moment opposing the relative rolling of two contacting bodies. The
-// paper mentions it without a law (docs/model.md §3: optional, off by default); the law here is
-// LIGGGHTS' `rolling_friction cdt` (constant directional torque, rolling_model_cdt.h).
+// paper mentions it without a law (docs/model.md §3: optional, off by default); the laws here
+// are LIGGGHTS' `rolling_friction cdt` (constant directional torque, rolling_model_cdt.h) and a
+// viscous rolling damping (LAMMPS' `rolling sds` without spring and cap).
 #include "electrodem/core/error.hpp"
 #include "electrodem/core/vec3.hpp"
 
@@ -66,6 +67,31 @@ struct ConstantDirectionalTorque {
   }
 };
 
-using RollingLaw = std::variant<NoRolling, ConstantDirectionalTorque>;
+/// Viscous rolling damping: with w_r the relative rolling spin as above, the moment on i is
+///   M_r = -eta_r R_eff^2 w_r          (on the partner: -M_r),
+/// a tangential dashpot of coefficient eta_r on the rolling velocity v_r = R_eff w_r x n at
+/// lever R_eff: LAMMPS' pair_style granular `rolling sds` with k_roll = 0 and no Coulomb cap
+/// (its torque R_eff n x (-gamma_roll v_roll)). It needs no history and no regularisation (it
+/// is linear in w_r); a sphere spinning on a fixed contact decays as exp(-eta_r R_eff^2 t / I).
+/// Velocity Verlet needs dt eta_r R_eff^2 / I < 2, the implicit sweep phi dt eta_r R_eff^2 / I
+/// < 1 (as ConstantDirectionalTorque below w_reg).
+struct ViscousRolling {
+  static constexpr bool kReadsArea = false;
+  static constexpr bool kNeedsHistory = false;
+  double damping = 0.0; ///< eta_r [N s/m]; 0: no torque
+  /// The moment on i into m; false (m untouched) when eta_r = 0.
+  bool moment(const RollingInput& in, Vec3& m) const {
+    if (!(damping > 0.0)) return false;
+    m = (-damping * in.rEff * in.rEff) * tangential(in.wi - in.wj, in.n);
+    return true;
+  }
+  /// Throws InvalidArgument unless eta_r is finite and >= 0 (validate(ForceModel)).
+  void validate() const {
+    require(std::isfinite(damping) && damping >= 0.0, "rolling damping eta_r", damping,
+            "finite and >= 0 [N s/m]");
+  }
+};
+
+using RollingLaw = std::variant<NoRolling, ConstantDirectionalTorque, ViscousRolling>;
 
 } // namespace electrodem
