@@ -1,6 +1,7 @@
 // The viscous rolling resistance (force/models/rolling.hpp, ViscousRolling: LAMMPS' `rolling
 // sds` without its spring and cap): the law against a hand computation, then a sphere spinning
 // on a fixed wall contact, whose spin decays exponentially at the closed-form rate.
+#include "electrodem/core/error.hpp"
 #include "electrodem/force/contact_kernel.hpp"
 #include "electrodem/integrate/velocity_verlet.hpp"
 #include "electrodem/sim/run.hpp"
@@ -111,4 +112,16 @@ TEST(ViscousRolling, SpinOnAFixedContactDecaysExponentiallyAtTheClosedFormRate) 
   EXPECT_LT(std::abs(coarse), 1.2 * bound) << "relative error at dt = " << dt;
   EXPECT_GT(std::abs(coarse), 0.8 * bound) << "the error is the scheme's, not a wrong rate";
   EXPECT_NEAR(coarse / fine, 2.0, 0.05) << "first order in dt";
+}
+
+// validate(ForceModel) calls the chosen law's own check (validateLaws): a model built in code
+// with a negative or NaN eta_r is refused, as the reader refuses the key.
+TEST(ViscousRolling, ValidateRefusesANegativeOrNonFiniteDamping) {
+  ForceModel model;
+  model.rolling = ViscousRolling{.damping = 2.0};
+  EXPECT_NO_THROW(validate(model, 1));
+  for (const double bad : {-1.0, std::nan("")}) {
+    model.rolling = ViscousRolling{.damping = bad};
+    EXPECT_THROW(validate(model, 1), InvalidArgument) << bad;
+  }
 }
