@@ -1,7 +1,9 @@
 #pragma once
 // Rolling resistance: a moment opposing the relative rolling of two contacting bodies. The
-// paper mentions it without a law (docs/model.md §3: optional, off by default); the law here is
-// LIGGGHTS' `rolling_friction cdt` (constant directional torque, rolling_model_cdt.h).
+// paper mentions it without a law (docs/model.md §3: optional, off by default); the laws here
+// are LIGGGHTS' `rolling_friction cdt` (constant directional torque, rolling_model_cdt.h) and a
+// viscous rolling damping (LAMMPS' `rolling sds` without spring and cap).
+#include "electrodem/core/error.hpp"
 #include "electrodem/core/vec3.hpp"
 
 #include <algorithm>
@@ -22,7 +24,9 @@ struct RollingInput {
 /// No rolling resistance (the default): the kernel adds nothing, so results are those of a
 /// model without the law, bit for bit.
 struct NoRolling {
+  static constexpr bool kReadsArea = false;
   static constexpr bool kReadsEffectiveRadius = false;
+  static constexpr bool kNeedsHistory = false;
   bool moment(const RollingInput&, Vec3&) const { return false; }
 };
 
@@ -42,8 +46,15 @@ struct NoRolling {
 /// w_reg = 0.1 rad/s, phi = 0.5, dt = 2.5e-4 s, mu_r = 0.1 and R = 0.05 m, rho < 1 for
 /// |F^n| < 16 m g. Velocity Verlet needs dt eta_r / I < 2 (half that bound on w_reg).
 struct ConstantDirectionalTorque {
-  static constexpr bool kReadsEffectiveRadius = true; ///< rEff (ContactLaws)
+  static constexpr bool kReadsArea = false;
+  static constexpr bool kReadsEffectiveRadius = true; ///< rEff
+  static constexpr bool kNeedsHistory = false;
   double omegaReg = 0.1; ///< w_reg [rad/s]: below it the torque is proportional to w_r
+  /// Throws InvalidArgument unless w_reg is finite and > 0 (validate(ForceModel)).
+  void validate() const {
+    require(std::isfinite(omegaReg) && omegaReg > 0.0, "rolling w_reg", omegaReg,
+            "finite and > 0 [rad/s]");
+  }
   /// The moment on i into m; false (m untouched) when there is none (mu_r |F^n| = 0 or w_r = 0).
   bool moment(const RollingInput& in, Vec3& m) const {
     const double magnitude = in.muR * in.rEff * in.fn;
@@ -56,6 +67,31 @@ struct ConstantDirectionalTorque {
   }
 };
 
-using RollingLaw = std::variant<NoRolling, ConstantDirectionalTorque>;
+/// Viscous rolling damping: with w_r the relative rolling spin as above, the moment on i is
+///   M_r = -eta_r R_eff^2 w_r          (on the partner: -M_r),
+/// a tangential dashpot of coefficient eta_r on the rolling velocity v_r = R_eff w_r x n at
+/// lever R_eff: LAMMPS' pair_style granular `rolling sds` with k_roll = 0 and no Coulomb cap
+/// (its torque R_eff n x (-gamma_roll v_roll)). It needs no history and no regularisation (it
+/// is linear in w_r); a sphere spinning on a fixed contact decays as exp(-eta_r R_eff^2 t / I).
+/// Velocity Verlet needs dt eta_r R_eff^2 / I < 2, the implicit sweep phi dt eta_r R_eff^2 / I
+/// < 1 (as ConstantDirectionalTorque below w_reg).
+struct ViscousRolling {
+  static constexpr bool kReadsArea = false;
+  static constexpr bool kNeedsHistory = false;
+  double damping = 0.0; ///< eta_r [N s/m]; 0: no torque
+  /// The moment on i into m; false (m untouched) when eta_r = 0.
+  bool moment(const RollingInput& in, Vec3& m) const {
+    if (!(damping > 0.0)) return false;
+    m = (-damping * in.rEff * in.rEff) * tangential(in.wi - in.wj, in.n);
+    return true;
+  }
+  /// Throws InvalidArgument unless eta_r is finite and >= 0 (validate(ForceModel)).
+  void validate() const {
+    require(std::isfinite(damping) && damping >= 0.0, "rolling damping eta_r", damping,
+            "finite and >= 0 [N s/m]");
+  }
+};
+
+using RollingLaw = std::variant<NoRolling, ConstantDirectionalTorque, ViscousRolling>;
 
 } // namespace electrodem
