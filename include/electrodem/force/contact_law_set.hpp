@@ -146,6 +146,46 @@ template <class Bonds, class F>
 void chooseLaw(const DissipationLaw& law, const Bonds&, F&& f) {
   visitDissipationMode(law.mode, [&](auto m) { f(FixedDissipation<decltype(m)::value>{}); });
 }
+/// Every rolling law but NoRolling, chosen at run time inside the kernel: a rolling law is a
+/// pure moment added after the contact's forces, so one switch per contact costs little,
+/// while a kernel per rolling law would multiply the compiled kernels (and the binary) by
+/// the number of rolling laws. NoRolling keeps kernels of its own, with nothing compiled for
+/// the moment. What it reads is what any rolling law reads.
+template <class... Laws>
+constexpr LawCapabilities capabilitiesOfAny(const std::variant<Laws...>*) {
+  return (capabilitiesOf<Laws>() | ...);
+}
+struct AnyRolling {
+  RollingLaw law;
+
+  static constexpr LawCapabilities kAny =
+      capabilitiesOfAny(static_cast<const RollingLaw*>(nullptr));
+  static constexpr bool kReadsArea = kAny.readsArea;
+  static constexpr bool kReadsEffectiveRadius = kAny.readsEffectiveRadius;
+  static constexpr bool kNeedsHistory = kAny.needsHistory;
+  static constexpr bool kReadsEffectiveMass = kAny.readsEffectiveMass;
+  static constexpr bool kNeedsNormalDamping = kAny.readsNormalDamping;
+  static constexpr bool kLammpsLevers = kAny.lammpsLevers;
+
+  bool moment(const RollingInput& in, Vec3& m) const {
+    return std::visit([&](const auto& l) { return l.moment(in, m); }, law);
+  }
+  void validate() const {
+    std::visit(
+        [](const auto& l) {
+          if constexpr (requires { l.validate(); }) l.validate();
+        },
+        law);
+  }
+};
+template <class Bonds, class F>
+void chooseLaw(const RollingLaw& law, const Bonds&, F&& f) {
+  if (std::holds_alternative<NoRolling>(law))
+    f(NoRolling{});
+  else
+    f(AnyRolling{law});
+}
+
 /// bonds: whether a contact may be bonded, a bool, or a std::bool_constant when known at
 /// compile time (then only that kernel is compiled).
 template <class Bonds, class F>
