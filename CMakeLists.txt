@@ -140,7 +140,8 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # Plots of the time series: PLplot through pkg-config (Debian's PLplot CMake config is broken:
 # it wants the Tcl bindings). scripts/install-deps.sh installs the pngcairo driver it draws with.
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
-add_library(electrodem_render src/render/frame_render.cpp src/render/plots.cpp)
+add_library(electrodem_render src/render/frame_render.cpp src/render/frame_decor.cpp
+                             src/render/plots.cpp)
 add_library(electrodem::render ALIAS electrodem_render)
 target_include_directories(electrodem_render PUBLIC ${PROJECT_SOURCE_DIR}/include)
 # PNGs go through the output layer's atomic writer (unique temporary names, no partial file).

@@ -4,6 +4,8 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/io/files.hpp"
 
+#include "frame_decor_draw.hpp"
+
 #include <cairo.h>
 
 #include <algorithm>
@@ -177,7 +179,7 @@ std::array<double, 3> speciesColour(std::uint32_t species) {
 
 void writeFramePng(const ParticleStore& s, const std::vector<Wall>& walls, const Camera& cam,
                    double t, const std::string& title, const std::filesystem::path& png,
-                   std::span<const Vec3> nozzles) {
+                   std::span<const Vec3> nozzles, const FrameDecor& decor) {
   if (cam.widthPx <= 0 || cam.heightPx <= 0)
     throw std::invalid_argument("writeFramePng: camera has no pixels");
   SurfacePtr surface(cairo_image_surface_create(CAIRO_FORMAT_RGB24, cam.widthPx, cam.heightPx));
@@ -193,6 +195,8 @@ void writeFramePng(const ParticleStore& s, const std::vector<Wall>& walls, const
   cairo_save(cr);
   cairo_rectangle(cr, 0.0, top, W, H - top);
   cairo_clip(cr);
+
+  detail::drawFieldRegions(cr, cam, decor);
 
   // Walls seen edge-on: the solid side shaded, then the plane as a line.
   const double lw = std::max(2.0, W / 250.0);
@@ -211,7 +215,9 @@ void writeFramePng(const ParticleStore& s, const std::vector<Wall>& walls, const
       cairo_set_line_width(cr, lw);
       cairo_move_to(cr, 0.0, v), cairo_line_to(cr, W, v);
       cairo_stroke(cr);
-      const double band = n.x > 0 ? H - v : v - top, fs = std::min(0.45 * band, 14.0);
+      // Sized with the picture, so that it stays readable in a montage's scaled cells.
+      const double band = n.x > 0 ? H - v : v - top,
+                   fs = std::min(0.45 * band, std::max(12.0, W / 32.0));
       if (fs >= 8.0) { // name the plane inside its band
         char buf[64];
         std::snprintf(buf, sizeof buf, "%s x = %g m", n.x > 0 ? "substrate" : "wall",
@@ -287,17 +293,17 @@ void writeFramePng(const ParticleStore& s, const std::vector<Wall>& walls, const
     cairo_set_line_width(cr, 1.0);
     cairo_stroke(cr);
   }
+  detail::drawOverlays(cr, cam, decor);
   cairo_restore(cr);
 
   // Header: title left, time right, a rule below.
   cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
   const double fs = std::clamp(top * 0.38, 10.0, 28.0);
   const double baseline = top * 0.5 + fs * 0.35;
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "t = %.4f s", t);
-  showText(cr, buf, W - 0.03 * W, baseline, fs, false, 1.0);
+  const std::string time = timeLabel(t);
+  showText(cr, time, W - 0.03 * W, baseline, fs, false, 1.0);
   cairo_text_extents_t e;
-  cairo_text_extents(cr, buf, &e);
+  cairo_text_extents(cr, time.c_str(), &e);
   // Title in the space left of the time (shrunk to fit).
   double tfs = fs;
   cairo_select_font_face(cr, kFont, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
@@ -318,20 +324,20 @@ void writeFramePng(const ParticleStore& s, const std::vector<Wall>& walls, const
 }
 
 std::string timeLabel(double t) {
-  if (std::isfinite(t)) {
-    for (int d = 1; d <= 12; ++d) {
-      const double k = std::round(t * d);
-      if (std::abs(t * d - k) < 1e-6 * d) {
-        const long long ki = std::llround(k);
-        if (d == 1) return "t = " + std::to_string(ki) + " s";
-        if (std::gcd(ki, static_cast<long long>(d)) == 1)
-          return "t = " + std::to_string(ki) + "/" + std::to_string(d) + " s";
-      }
-    }
-  }
   char buf[64];
-  std::snprintf(buf, sizeof buf, "t = %.4g s", t);
-  return buf;
+  if (!std::isfinite(t) || t == 0.0) {
+    std::snprintf(buf, sizeof buf, "t = %g s", t);
+    return buf;
+  }
+  // Four significant digits, fixed: decimals = 3 - floor(log10 |t|), at least 0.
+  const int decimals = std::clamp(3 - static_cast<int>(std::floor(std::log10(std::abs(t)))), 0, 15);
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, t);
+  std::string s = buf;
+  if (s.find('.') != std::string::npos) {
+    s.erase(s.find_last_not_of('0') + 1);
+    if (s.back() == '.') s.pop_back();
+  }
+  return "t = " + s + " s";
 }
 
 void writeMontage(const std::vector<std::filesystem::path>& framePngs,

@@ -284,14 +284,26 @@ LinePoints linePoints(std::span<const double> x, std::span<const Curve> curves, 
 /// Draws one line plot on the stream's next (sub)page: frame, labels, curves, legend.
 void drawLines(plstream& pls, const LinePoints& p, std::span<const Curve> curves,
                const LinePlot& plot) {
-  const double yLo = p.yLo, yHi = p.yHi;
+  double yLo = p.yLo, yHi = p.yHi;
   double xLo = p.xLo, xHi = p.xHi;
   if (plot.markers) { // room for the marks at the ends
     const double xPad = 0.04 * (xHi - xLo);
     xLo -= xPad;
     xHi += xPad;
   }
+  // The legend gets a band of its own above the curves (below them on a log axis, where a
+  // time step sits near the top), so it never covers one.
+  std::size_t labelled = 0;
+  for (std::size_t c = 0; c < curves.size(); ++c) labelled += p.xs[c].empty() ? 0 : 1;
+  const double band = (0.02 + 0.075 * static_cast<double>(labelled)) * (yHi - yLo);
+  (plot.logY ? yLo : yHi) += plot.logY ? -band : band;
   pls.col0(1);
+  // Tick labels with the decimals their spacing needs (about six ticks), so that a narrow
+  // range far from zero does not read 1209 1209 1210.
+  const auto decimals = [](double range) {
+    return std::clamp(static_cast<int>(std::ceil(-std::log10(range / 6.0))), 0, 8);
+  };
+  pls.prec(1, plot.logY ? decimals(xHi - xLo) : std::max(decimals(xHi - xLo), decimals(yHi - yLo)));
   pls.env(xLo, xHi, yLo, yHi, 0, plot.logY ? 20 : 2); // 20: log y with a box; 2: grid
   pls.lab(plot.xLabel.c_str(), plot.yLabel.c_str(), plot.title.c_str());
   for (std::size_t c = 0; c < curves.size(); ++c) {
@@ -303,9 +315,12 @@ void drawLines(plstream& pls, const LinePoints& p, std::span<const Curve> curves
     if (plot.markers) // Hershey symbol 4, an open circle
       pls.poin(static_cast<int>(p.xs[c].size()), p.xs[c].data(), p.ys[c].data(), 4);
     // Legend: a short line and the label at the left, one row per curve.
-    const double row = (0.06 + 0.06 * static_cast<double>(c)) * (yHi - yLo);
-    // At the bottom on a log axis (a time step sits near its top), else at the top.
-    const double lx = xLo + 0.03 * (xHi - xLo), ly = plot.logY ? yLo + row : yHi - row;
+    std::size_t row = 0;
+    for (std::size_t k = 0; k < c; ++k) row += p.xs[k].empty() ? 0 : 1;
+    const double step = 0.075 * (p.yHi - p.yLo), first = 0.055 * (p.yHi - p.yLo);
+    const double lx = xLo + 0.03 * (xHi - xLo);
+    const double ly = plot.logY ? yLo + first + step * static_cast<double>(row)
+                                : yHi - first - step * static_cast<double>(row);
     std::array<double, 2> sx{lx, lx + 0.06 * (xHi - xLo)}, sy{ly, ly};
     pls.line(2, sx.data(), sy.data());
     pls.col0(1);

@@ -164,13 +164,85 @@ TEST_F(FrameRender, MontageOfEightFramesHasGridSize) {
   EXPECT_THROW(writeMontage(frames, {0.0}, out), std::invalid_argument);
 }
 
-TEST(TimeLabel, SimpleFractionsAndDecimals) {
+// One format for every frame and montage: four significant digits, fixed, no trailing zeros
+// (a run's 0.30000000000000004 reads 0.3, not 3/10 beside 0.2571).
+TEST(TimeLabel, OneFormatFourSignificantDigits) {
   EXPECT_EQ(timeLabel(0.0), "t = 0 s");
-  EXPECT_EQ(timeLabel(1.0 / 7.0), "t = 1/7 s");
-  EXPECT_EQ(timeLabel(6.0 / 7.0), "t = 6/7 s");
+  EXPECT_EQ(timeLabel(1.0 / 7.0), "t = 0.1429 s");
+  EXPECT_EQ(timeLabel(6.0 / 7.0), "t = 0.8571 s");
   EXPECT_EQ(timeLabel(7.0 / 7.0), "t = 1 s");
-  EXPECT_EQ(timeLabel(0.5), "t = 1/2 s");
+  EXPECT_EQ(timeLabel(0.5), "t = 0.5 s");
+  EXPECT_EQ(timeLabel(0.1 + 0.2), "t = 0.3 s");
   EXPECT_EQ(timeLabel(0.123456), "t = 0.1235 s");
+  EXPECT_EQ(timeLabel(12.5), "t = 12.5 s");
+  EXPECT_EQ(timeLabel(5e-5), "t = 0.00005 s");
+}
+
+TEST(FrameDecor, ScaleBarIsOneTwoOrFiveTimesAPowerOfTenAtMostAQuarterOfTheView) {
+  EXPECT_DOUBLE_EQ(scaleBarLength(4.0), 1.0);
+  EXPECT_DOUBLE_EQ(scaleBarLength(2.1), 0.5);
+  EXPECT_DOUBLE_EQ(scaleBarLength(1.0), 0.2);
+  EXPECT_DOUBLE_EQ(scaleBarLength(3.9e-4), 5e-5);
+  EXPECT_THROW(scaleBarLength(0.0), std::invalid_argument);
+  EXPECT_EQ(lengthLabel(0.5), "0.5 m");
+  EXPECT_EQ(lengthLabel(2.0), "2 m");
+  EXPECT_EQ(lengthLabel(0.05), "50 mm");
+  EXPECT_EQ(lengthLabel(2e-5), "20 µm");
+  EXPECT_EQ(lengthLabel(2e3), "2 km");
+  EXPECT_EQ(magnitudeLabel(100.0, "N/C"), "100 N/C");
+  EXPECT_EQ(magnitudeLabel(2.5e6, "N/C"), "2.5 MN/C");
+  EXPECT_EQ(magnitudeLabel(5e-3, "T"), "5 mT");
+}
+
+// The decorations where the layout puts them: the scale bar's bar (top right) dark, exactly
+// its length long; a field's half-space tinted and the other side white; the legend's disc
+// in the species' colour.
+TEST_F(FrameRender, DecorShowsScaleFieldRegionAndLegend) {
+  Scene s;
+  s.add({-1.7, 0.0, 0.0}, 0.2, 0);
+  const Camera c = fitCamera(s.store, s.walls, 600);
+  FrameDecor decor;
+  decor.speciesNames = {"binder", "functionalizing"};
+  decor.fields.push_back(FieldOverlay{.symbol = "E",
+                                      .unit = "N/C",
+                                      .value = {-100.0, 0.0, 0.0},
+                                      .where = FieldOverlay::Where::HalfSpace,
+                                      .normal = {0.0, 1.0, 0.0},
+                                      .offset = 0.0,
+                                      .lo = {},
+                                      .hi = {}}); // acts where y < 0
+  const fs::path png = dir / "decor.png";
+  writeFramePng(s.store, s.walls, c, 0.25, "decor", png, {}, decor);
+  const fs::path plain = dir / "plain.png";
+  FrameDecor none;
+  none.scaleBar = none.axes = false;
+  writeFramePng(s.store, s.walls, c, 0.25, "decor", plain, {}, none);
+
+  // The bar: fs = clamp(W / 40, 9, 16) = 15 px, its centre line 0.5 fs + 1.6 fs below the
+  // header, its right end pad + pad = fs px from the right edge.
+  const double fs = 15.0, metres = scaleBarLength(c.yMax - c.yMin);
+  const int barV = static_cast<int>(std::lround(c.headerPx + 0.5 * fs + 1.6 * fs));
+  const int barRight = static_cast<int>(c.widthPx - fs);
+  const int barLeft = static_cast<int>(std::lround(barRight - metres * c.pxPerMetre));
+  EXPECT_LT(pixelAt(png, barRight - 3, barV)[0], 60);
+  EXPECT_LT(pixelAt(png, barLeft + 3, barV)[0], 60);
+  EXPECT_GT(pixelAt(png, barLeft - 6, barV)[0], 150) << "the bar is longer than its length";
+  EXPECT_EQ(pixelAt(plain, barRight - 3, barV)[0], 255) << "no bar without decor";
+
+  // y < 0 is the left half: tinted (less blue than white), the right half white.
+  // Sampled just above the substrate line, beside the sphere.
+  const int lowV = static_cast<int>(c.project({-2.0, 0.0, 0.0}).second) - 8;
+  const auto left = pixelAt(png, 20, lowV);
+  const auto right = pixelAt(png, c.widthPx - 20, lowV);
+  EXPECT_LT(left[2], 245) << "the field's half-space is not tinted";
+  EXPECT_EQ(right[2], 255);
+  EXPECT_EQ(pixelAt(plain, 20, lowV)[2], 255);
+
+  // The legend's first disc, below the axes glyph: binder blue.
+  const int discU = static_cast<int>(std::lround(0.5 * fs + 0.5 * fs + 0.5 * fs));
+  const int discV = static_cast<int>(std::lround(c.headerPx + fs + 2.6 * fs + 0.5 * 1.45 * fs));
+  const auto disc = pixelAt(png, discU, discV);
+  EXPECT_GT(disc[2], disc[0] + 60) << "the legend disc is not the binder's blue";
 }
 
 TEST_F(FrameRender, BadOutputPathThrowsNamingIt) {

@@ -4,6 +4,7 @@
 // (docs/model.md §10).
 #include "electrodem/core/vec3.hpp"
 #include "electrodem/geometry/wall.hpp"
+#include "electrodem/render/frame_decor.hpp"
 #include "electrodem/state/particles.hpp"
 
 #include <array>
@@ -47,12 +48,13 @@ std::array<double, 3> speciesColour(std::uint32_t species);
 
 /// One frame as a PNG of the camera's size: shaded spheres in painter's order (far first),
 /// walls perpendicular to the view as lines with the solid side shaded grey, the title and
-/// "t = ... s" in the header. Written atomically (a temporary file in the same directory,
-/// then renamed). Throws std::runtime_error naming the path and Cairo's status on failure.
+/// timeLabel(t) in the header, and decor's scale bar, axes, legend and fields. Written
+/// atomically (a temporary file in the same directory, then renamed). Throws
+/// std::runtime_error naming the path and Cairo's status on failure.
 /// nozzles: positions drawn as small triangles pointing down the page ([[feed]]).
 void writeFramePng(const ParticleStore& s, const std::vector<Wall>& walls, const Camera& cam,
                    double t, const std::string& title, const std::filesystem::path& png,
-                   std::span<const Vec3> nozzles = {});
+                   std::span<const Vec3> nozzles = {}, const FrameDecor& decor = {});
 
 /// Layout of a montage: cells of the largest frame's size (scaled) plus a label strip of
 /// kMontageLabelPx rows, separated and surrounded by kMontagePadPx pixels.
@@ -60,8 +62,7 @@ inline constexpr int kMontagePadPx = 8;
 inline constexpr int kMontageLabelPx = 30;
 
 /// Tiles the frame PNGs in a grid of `columns` columns (fewer if there are fewer frames),
-/// row by row, with a time label under each ("t = 1/7 s" when t is a simple fraction,
-/// "t = 0.1234 s" otherwise); `scale` resizes the frames. The image is
+/// row by row, with timeLabel(t) under each; `scale` resizes the frames. The image is
 /// cols*w + (cols+1)*pad wide and rows*(h+label) + (rows+1)*pad high, w and h being the
 /// largest frame's scaled size (rounded). Written atomically. Throws std::invalid_argument
 /// when the lists differ in length, are empty, columns < 1 or scale <= 0, and
@@ -70,7 +71,8 @@ void writeMontage(const std::vector<std::filesystem::path>& framePngs,
                   const std::vector<double>& times, const std::filesystem::path& out,
                   int columns = 4, double scale = 1.0);
 
-/// "t = 1/7 s" for simple fractions (denominator <= 12), "t = 0.1234 s" otherwise.
+/// "t = 0.1429 s": four significant digits in fixed notation, trailing zeros dropped
+/// ("t = 0.3 s", "t = 0.00005 s", "t = 0 s"), the one time format of frames and montages.
 std::string timeLabel(double t);
 
 /// Width and height of a PNG file. Throws std::runtime_error naming the path on failure.
