@@ -142,6 +142,10 @@ std::string magnitudeLabel(double value, const std::string& unit) {
 namespace detail {
 
 void drawFieldRegions(cairo_t* cr, const Camera& cam, const FrameDecor& decor) {
+  // A view that overflows (particles 1e308 apart) has no finite corners to cut.
+  if (!std::isfinite(cam.yMax - cam.yMin) || !std::isfinite(cam.xMax - cam.xMin) ||
+      !std::isfinite(cam.pxPerMetre))
+    return;
   for (const FieldOverlay& f : decor.fields) {
     if (f.where == FieldOverlay::Where::Everywhere) continue;
     std::vector<std::pair<double, double>> poly; // world (y, x)
@@ -175,9 +179,12 @@ void drawOverlays(cairo_t* cr, const Camera& cam, const FrameDecor& decor) {
 
   // Top left: the axes, then the species legend.
   double blockW = 0.0;
-  const std::size_t nSpecies = decor.speciesNames.size();
-  for (const std::string& name : decor.speciesNames)
+  std::size_t nSpecies = 0; // those named: an empty name is a species not shown
+  for (const std::string& name : decor.speciesNames) {
+    if (name.empty()) continue;
+    ++nSpecies;
     blockW = std::max(blockW, 1.6 * fs + textWidth(cr, name, fs));
+  }
   if (decor.axes) blockW = std::max(blockW, 4.2 * fs);
   const double blockH = (decor.axes ? 2.6 * fs : 0.0) + row * static_cast<double>(nSpecies);
   if (blockH > 0.0) {
@@ -193,7 +200,8 @@ void drawOverlays(cairo_t* cr, const Camera& cam, const FrameDecor& decor) {
       text(cr, "y", ou + 2.0 * fs, ov + 0.3 * fs, 0.9 * fs);
       v += 2.6 * fs;
     }
-    for (std::size_t k = 0; k < nSpecies; ++k) {
+    for (std::size_t k = 0; k < decor.speciesNames.size(); ++k) {
+      if (decor.speciesNames[k].empty()) continue;
       const auto c = speciesColour(static_cast<std::uint32_t>(k));
       cairo_set_source_rgb(cr, c[0], c[1], c[2]);
       cairo_arc(cr, u0 + pad + 0.5 * fs, v + 0.5 * row, 0.42 * fs, 0.0, 2.0 * std::numbers::pi);
@@ -207,8 +215,11 @@ void drawOverlays(cairo_t* cr, const Camera& cam, const FrameDecor& decor) {
   // Top right: the scale bar, then one row per field.
   double v = top + pad;
   const double right = W - pad;
-  if (decor.scaleBar) {
-    const double metres = scaleBarLength(cam.yMax - cam.yMin);
+  // No bar for a view whose width overflows (particles 1e308 apart): nothing to measure.
+  const double viewWidth = cam.yMax - cam.yMin;
+  if (decor.scaleBar && viewWidth > 0.0 && std::isfinite(viewWidth) &&
+      std::isfinite(cam.pxPerMetre)) {
+    const double metres = scaleBarLength(viewWidth);
     const double px = metres * cam.pxPerMetre;
     const std::string label = lengthLabel(metres);
     const double w = std::max(px, textWidth(cr, label, fs)) + 2.0 * pad;
@@ -229,7 +240,7 @@ void drawOverlays(cairo_t* cr, const Camera& cam, const FrameDecor& decor) {
   for (const FieldOverlay& f : decor.fields) {
     const double mag = norm(f.value);
     std::string label = f.symbol + " " + magnitudeLabel(mag, f.unit);
-    if (f.fromMap) label += mag > 0.0 ? " + map" : " map";
+    if (f.fromMap) label = mag > 0.0 ? label + " + map" : f.symbol + " from a field map";
     if (f.where != FieldOverlay::Where::Everywhere) label += " (tinted)";
     const double aw = 2.2 * fs, w = aw + textWidth(cr, label, fs) + 3.0 * pad;
     backing(cr, right - w, v, w, row + 0.3 * fs);

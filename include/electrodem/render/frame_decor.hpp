@@ -24,7 +24,7 @@ struct FieldOverlay {
 
 /// The decorations of a frame. Defaults: a scale bar and the axes, no legend, no field.
 struct FrameDecor {
-  std::vector<std::string> speciesNames; ///< by species id; empty: no legend
+  std::vector<std::string> speciesNames; ///< by species id ("" leaves one out); none: no legend
   std::vector<FieldOverlay> fields;
   bool scaleBar = true;
   bool axes = true;
