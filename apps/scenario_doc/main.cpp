@@ -33,10 +33,11 @@ int main(int argc, char** argv) {
   }
   if (mode == "--check") {
     if (fresh == text.str()) return 0;
-    std::cerr << "electrodem_scenario_doc: " << path
-              << "'s key tables differ from the schema (src/io/scenario/schema_*.cpp, src/io/laws.cpp); "
-                 "regenerate them: electrodem_scenario_doc --write "
-              << path << "\n";
+    std::cerr
+        << "electrodem_scenario_doc: " << path
+        << "'s key tables differ from the schema (src/io/scenario/schema_*.cpp, src/io/laws.cpp); "
+           "regenerate them: electrodem_scenario_doc --write "
+        << path << "\n";
     return 1;
   }
   std::ofstream out(path, std::ios::binary);
