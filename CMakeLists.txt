@@ -167,14 +167,11 @@ if(NOT electrodem_git_commit)
 endif()
 add_library(electrodem_driver src/driver/run_session.cpp src/driver/analyze.cpp
                               src/driver/sweep.cpp src/driver/threads.cpp)
-# The run's outputs, one file each (src/driver/outputs/output_channel.hpp).
-target_sources(electrodem_driver PRIVATE
-  src/driver/outputs/outputs.cpp src/driver/outputs/series_output.cpp
-  src/driver/outputs/final_state_output.cpp src/driver/outputs/frames_output.cpp
-  src/driver/outputs/deposit_output.cpp src/driver/outputs/line_output.cpp
-  src/driver/outputs/droplets_output.cpp src/driver/outputs/impacts_output.cpp
-  src/driver/outputs/plots_output.cpp src/driver/outputs/pictures_output.cpp
-  src/driver/outputs/run_json_output.cpp)
+# The run's outputs, one file each (src/driver/outputs/output_channel.hpp): every file of the
+# folder, so that a new output is its file and its entry in outputs.cpp, nothing here.
+file(GLOB electrodem_output_sources CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/driver/outputs/*.cpp)
+target_sources(electrodem_driver PRIVATE ${electrodem_output_sources})
 add_library(electrodem::driver ALIAS electrodem_driver)
 target_include_directories(electrodem_driver PUBLIC ${PROJECT_SOURCE_DIR}/include)
 # nlohmann_json: the sweep reads run.json and its manifest back (src/driver/sweep.cpp).

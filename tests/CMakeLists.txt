@@ -142,6 +142,12 @@ if(TARGET electrodem)
                    ${PROJECT_SOURCE_DIR}/scenarios)
   set_tests_properties(cli.seeds PROPERTIES LABELS cli TIMEOUT 300)
 
+  # walls.vtp: the walls for ParaView.
+  add_test(NAME cli.walls
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/walls.sh $<TARGET_FILE:electrodem>
+                   ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/walls)
+  set_tests_properties(cli.walls PROPERTIES LABELS cli TIMEOUT 120)
+
   add_test(NAME cli.byte_identical
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/byte_identical.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/byte_identical)

@@ -13,34 +13,33 @@ namespace electrodem::driver {
 
 namespace fs = std::filesystem;
 
-// One line per output (its file under src/driver/outputs/).
-std::unique_ptr<OutputChannel> makeSeriesOutput(RunView& run);
-std::unique_ptr<OutputChannel> makeFinalStateOutput(RunView& run);
-std::unique_ptr<OutputChannel> makeFramesOutput(RunView& run);
-std::unique_ptr<OutputChannel> makeDepositOutput(RunView& run);
-std::unique_ptr<OutputChannel> makeLineOutput(RunView& run);
-std::unique_ptr<OutputChannel> makeDropletsOutput(RunView& run);
-std::unique_ptr<OutputChannel> makeImpactsOutput(RunView& run);
-std::unique_ptr<OutputChannel> makePlotsOutput(RunView& run);
-std::unique_ptr<OutputChannel> makePicturesOutput(RunView& run);
-std::unique_ptr<OutputChannel> makeRunJsonOutput(RunView& run);
+// The outputs, in the order of their files at each point of the run (which one fails first
+// names the error): the frames before what reads FrameView::vtp, the deposit before the line
+// and the droplets (FrameView::deposit, EndView::deposit) and before the plots
+// (RunView::depositRows), run.json last. A new output is its file in this folder, defining
+// make<Name>Output(RunView&), and its one entry in this list (ARCHITECTURE.md).
+#define ELECTRODEM_OUTPUTS(X)                                                                      \
+  X(Series)     /* timeseries.csv */                                                               \
+  X(FinalState) /* final.csv */                                                                    \
+  X(Frames)     /* frames/ *.vtp, frames.pvd */                                                    \
+  X(Walls)      /* walls.vtp */                                                                    \
+  X(Deposit)    /* deposit.csv, height_map.csv/png */                                              \
+  X(Line)       /* line.csv, line profiles, top view, cross-section */                             \
+  X(Droplets)   /* clusters.csv, cluster_events.csv */                                             \
+  X(Impacts)    /* impacts.csv */                                                                  \
+  X(Plots)      /* deposit.png, timestep.png, energy.png */                                        \
+  X(Pictures)   /* frames/ *.png, montage.png */                                                   \
+  X(RunJson)    /* run.json */
+
+#define ELECTRODEM_DECLARE_OUTPUT(Name) std::unique_ptr<OutputChannel> make##Name##Output(RunView&);
+ELECTRODEM_OUTPUTS(ELECTRODEM_DECLARE_OUTPUT)
+#undef ELECTRODEM_DECLARE_OUTPUT
 
 OutputChannels outputChannels(RunView& run) {
-  // The order is the order of the files at each point of the run (which one fails first
-  // names the error): the frames before what reads FrameView::vtp, the deposit before the
-  // line and the droplets (FrameView::deposit, EndView::deposit) and before the plots
-  // (RunView::depositRows), run.json last.
   OutputChannels c;
-  c.push_back(makeSeriesOutput(run));     // timeseries.csv
-  c.push_back(makeFinalStateOutput(run)); // final.csv
-  c.push_back(makeFramesOutput(run));     // frames/*.vtp, frames.pvd
-  c.push_back(makeDepositOutput(run));    // deposit.csv, height_map.csv/png
-  c.push_back(makeLineOutput(run));       // line.csv, line profiles, top view, cross-section
-  c.push_back(makeDropletsOutput(run));   // clusters.csv, cluster_events.csv
-  c.push_back(makeImpactsOutput(run));    // impacts.csv
-  c.push_back(makePlotsOutput(run));      // deposit.png, timestep.png, energy.png
-  c.push_back(makePicturesOutput(run));   // frames/*.png, montage.png
-  c.push_back(makeRunJsonOutput(run));    // run.json
+#define ELECTRODEM_ADD_OUTPUT(Name) c.push_back(make##Name##Output(run));
+  ELECTRODEM_OUTPUTS(ELECTRODEM_ADD_OUTPUT)
+#undef ELECTRODEM_ADD_OUTPUT
   return c;
 }
 
