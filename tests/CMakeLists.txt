@@ -142,6 +142,11 @@ if(TARGET electrodem)
                    ${PROJECT_SOURCE_DIR}/scenarios)
   set_tests_properties(cli.seeds PROPERTIES LABELS cli TIMEOUT 300)
 
+  # Warnings with their cause and the keys to change.
+  add_test(NAME cli.warnings
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/warnings.sh $<TARGET_FILE:electrodem>
+                   ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/warnings)
+  set_tests_properties(cli.warnings PROPERTIES LABELS cli TIMEOUT 120)
   # walls.vtp: the walls for ParaView.
   add_test(NAME cli.walls
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/walls.sh $<TARGET_FILE:electrodem>

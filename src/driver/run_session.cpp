@@ -288,6 +288,7 @@ private:
   RunResult numericalFailure();
   RunResult stopped();
   RunResult succeeded();
+  void warnOfRestarts(const RunCounters& n);
 
   const RunRequest& o_;
   const RunHooks& hooks_;
@@ -752,6 +753,22 @@ RunResult Session::stopped() {
   return finish(128 + sig, "interrupted", sig == SIGTERM ? "SIGTERM" : "SIGINT");
 }
 
+/// More than 5% of the steps restarted (docs/model.md §9: a step whose sweeps miss the
+/// tolerance is retried with a smaller dt): the run took much longer than it needed to, and
+/// what to change.
+void Session::warnOfRestarts(const RunCounters& n) {
+  if (n.steps == 0 || 20 * n.restarts <= n.steps) return;
+  char msg[400];
+  std::snprintf(msg, sizeof msg,
+                "warning: %zu restarts in %zu steps (%.0f%%): many implicit steps missed "
+                "integrator.tol and were retried with a smaller dt; a smaller integrator.dt_max "
+                "(the step the controller keeps reaching for), more integrator.max_sweeps, or "
+                "integrator.acceleration = \"anderson\" if it is off, would take fewer tries",
+                n.restarts, n.steps, 100.0 * static_cast<double>(n.restarts) / n.steps);
+  std::cerr << "electrodem: " << msg << "\n";
+  log_->line(msg, wall());
+}
+
 RunResult Session::succeeded() {
   RunResult done = finish(kExitOk, "success", "");
   if (done.exitCode != kExitOk) return done;
@@ -765,6 +782,7 @@ RunResult Session::succeeded() {
           << (threads_.count == 1 ? " thread" : " threads") << " (wait " << threads_.waitPolicy
           << ") -> " << out_.string();
   done.summary = summary.str();
+  warnOfRestarts(n);
   try {
     log_->line(done.summary, wall());
   } catch (const OutputError& e) { // the run's files are complete; the log's last line is not
