@@ -12,6 +12,8 @@
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <charconv>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -69,25 +71,35 @@ void installSignalHandlers() {
   std::signal(SIGXFSZ, SIG_IGN);
 }
 
-/// The live progress line on stderr (only when stderr is a terminal).
+/// The progress on stderr: a live line redrawn in place on a terminal; elsewhere (a pipe, a
+/// file, nohup, a batch job) a line every `every` seconds of wall time, so a log shows that
+/// the run is alive and when it will end (docs/running.md).
 class Progress {
 public:
-  Progress(bool enabled, double duration) : enabled_(enabled), duration_(duration) {}
+  enum class Mode { Off, Live, Lines };
+  Progress(Mode mode, double duration, double every)
+      : mode_(mode), duration_(duration), every_(every) {}
   void update(const StepRecord& rec, double wall) {
-    if (!enabled_ || wall - last_ < 0.25) return;
+    if (mode_ == Mode::Off || wall - last_ < (mode_ == Mode::Live ? 0.25 : every_)) return;
     last_ = wall;
     const double frac = duration_ > 0 ? rec.t / duration_ : 1.0;
     const double eta = frac > 0 ? wall * (1.0 - frac) / frac : 0.0;
-    std::fprintf(stderr, "\r  t = %.5g s (%5.1f%%)  dt %.3g  K %d  wall %.1f s  ETA %.0f s   ",
-                 rec.t, 100.0 * frac, rec.dt, rec.sweeps, wall, eta);
+    if (mode_ == Mode::Live)
+      std::fprintf(stderr, "\r  t = %.5g s (%5.1f%%)  dt %.3g  K %d  wall %.1f s  ETA %.0f s   ",
+                   rec.t, 100.0 * frac, rec.dt, rec.sweeps, wall, eta);
+    else
+      std::fprintf(stderr,
+                   "electrodem: progress: t = %.5g s of %.5g s (%.1f%%), dt %.3g s, wall %.3g s, "
+                   "ETA %.3g s\n",
+                   rec.t, duration_, 100.0 * frac, rec.dt, wall, eta);
   }
   void done() {
-    if (enabled_) std::fputc('\n', stderr);
+    if (mode_ == Mode::Live) std::fputc('\n', stderr);
   }
 
 private:
-  bool enabled_;
-  double duration_, last_ = -1.0;
+  Mode mode_;
+  double duration_, every_, last_ = 0.0;
 };
 
 int check(const driver::RunRequest& o) {
@@ -99,12 +111,17 @@ int check(const driver::RunRequest& o) {
   return kExitOk;
 }
 
-int run(const driver::RunRequest& o) {
+int run(const driver::RunRequest& o, double progressEvery) {
   std::optional<Progress> progress;
   driver::RunHooks hooks;
   hooks.started = [&](double duration) {
     gRunning = true; // from here a signal ends the run after its step, with its outputs
-    progress.emplace(!o.quiet && isatty(STDERR_FILENO), duration);
+    using Mode = Progress::Mode;
+    const Mode mode = o.quiet                 ? Mode::Off
+                      : isatty(STDERR_FILENO) ? Mode::Live
+                      : progressEvery > 0.0   ? Mode::Lines
+                                              : Mode::Off;
+    progress.emplace(mode, duration, progressEvery);
   };
   hooks.stopRequested = [] { return gInterrupted.load() != 0; };
   hooks.stopSignal = [] { return gInterrupted.load(); };
@@ -133,12 +150,26 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("electrodem ") + ELECTRODEM_VERSION);
   app.require_subcommand(1);
   driver::RunRequest o;
+  double progressEvery = 10.0; // seconds between progress lines off a terminal
   CLI::App* runCmd = app.add_subcommand("run", "run a scenario");
   runCmd->add_option("scenario", o.scenario, "scenario file (TOML); none with --resume");
   runCmd->add_option("--out", o.out, "output folder (default out/<scenario name>)");
   runCmd->add_option("--set", o.overrides,
                      "override a key, checked like the file: --set integrator.tol=1e-6");
   runCmd->add_flag("-q,--quiet", o.quiet, "no progress line");
+  runCmd
+      ->add_option("--progress-every", progressEvery,
+                   "when stderr is not a terminal: a progress line every this many seconds of "
+                   "wall time (default 10; 0: none)")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            double x = -1.0;
+            const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+            return ec == std::errc{} && end == v.data() + v.size() && x >= 0.0 && std::isfinite(x)
+                       ? std::string()
+                       : "got " + v + "; accepted: a number of seconds >= 0 (0: no lines)";
+          },
+          "SECONDS"));
   runCmd
       ->add_option("--series-every", o.seriesEvery,
                    "write a timeseries.csv row (and check the overlap) every N-th step only; "
@@ -271,7 +302,7 @@ int main(int argc, char** argv) {
       sh.stopSignal = [] { return gInterrupted.load(); };
       return driver::runSweep(sw, sh);
     }
-    return checkCmd->parsed() ? check(o) : run(o);
+    return checkCmd->parsed() ? check(o) : run(o, progressEvery);
   } catch (const std::bad_alloc&) {
     // Past the estimate of build() (docs/failures.md): another process took the memory, or a
     // part the estimate does not model. During a run the driver keeps its outputs and says so.

@@ -79,4 +79,20 @@ env -u OMP_WAIT_POLICY GOMP_SPINCOUNT=1000 "$bin" run "$scenarios/quickstart.tom
   --set scenario.duration=0.02 --out "$out/threads_spin" -q >/dev/null
 grep -qF '"wait_policy": "spin count 1000", "set_by": "environment"' "$out/threads_spin/run.json" ||
   fail "threads, GOMP_SPINCOUNT: run.json says $(threads_of "$out/threads_spin")"
+# Progress off a terminal (stderr a file here): a line every --progress-every seconds of wall
+# time with the time, the fraction and an ETA; none with 0 or -q; a negative value refused.
+"$bin" run "$scenarios/quickstart.toml" --out "$out/progress" --progress-every 0.05 \
+  >/dev/null 2>"$out/progress.err"
+grep -qE '^electrodem: progress: t = [0-9.e-]+ s of 0.5 s \([0-9.]+%\), .*ETA' "$out/progress.err" ||
+  fail "no progress line off a terminal: $(cat "$out/progress.err")"
+for quiet in "--progress-every 0" "-q"; do
+  "$bin" run "$scenarios/quickstart.toml" --out "$out/progress" $quiet >/dev/null 2>"$out/p0.err"
+  ! grep -q "progress" "$out/p0.err" || fail "progress lines with $quiet: $(cat "$out/p0.err")"
+done
+set +e
+msg=$("$bin" run "$scenarios/quickstart.toml" --out "$out/progress" --progress-every -1 2>&1)
+rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -qF "got -1; accepted: a number of seconds >= 0" <<<"$msg" ||
+  fail "--progress-every -1: exit $rc: $msg"
 echo ok
