@@ -194,9 +194,11 @@ complete "$out/fullpng" "file size limit (png)"
 # 5c. impacts.csv, an output a checkpoint also needs, cannot be written at a periodic
 #     checkpoint (between frames: the only frames are the first and the last): an output error
 #     (exit 4) naming it, not "checkpoint not written" and a run that goes on. The file is made
-#     a folder once the first checkpoint is there.
+#     a folder once the first checkpoint is there. The run is long (20 s of simulated time), so
+#     that it cannot end before the swap on a fast machine (at 0.4 s it sometimes did, exit 0);
+#     it stops at the next checkpoint after the swap, so the length costs nothing.
 set +e
-"$bin" run "$scenarios/quickstart.toml" --set scenario.duration=0.4 --set scenario.output_interval=0.4 \
+"$bin" run "$scenarios/quickstart.toml" --set scenario.duration=20 --set scenario.output_interval=20 \
   --checkpoint-every 0.01 --out "$out/impacts" -q 2>"$out/impacts.stderr" >/dev/null &
 pid=$!
 for _ in $(seq 1 600); do
