@@ -99,7 +99,8 @@ if(ELECTRODEM_MPI)
   find_package(Zoltan CONFIG REQUIRED)
   message(STATUS "ELECTRODEM_MPI: ON (MPI ${MPI_CXX_VERSION} and Zoltan found)")
   add_library(electrodem_parallel src/parallel/partition.cpp src/parallel/migrate.cpp
-                                  src/parallel/halo.cpp src/parallel/reduce.cpp)
+                                  src/parallel/halo.cpp src/parallel/reduce.cpp
+                                  src/parallel/decomposition.cpp)
   add_library(electrodem::parallel ALIAS electrodem_parallel)
   target_include_directories(electrodem_parallel PUBLIC ${PROJECT_SOURCE_DIR}/include)
   # Zoltan's headers as system headers: their warnings are not ours.

@@ -7,3 +7,10 @@ target_link_libraries(electrodem_bench PRIVATE electrodem::core benchmark::bench
 add_executable(electrodem_solver_window solver_window.cpp)
 target_link_libraries(electrodem_solver_window PRIVATE electrodem::core electrodem::io
                       electrodem_warnings)
+
+# Strong scaling of a distributed run over MPI ranks (BENCHMARKS.md "MPI").
+if(ELECTRODEM_MPI)
+  add_executable(electrodem_mpi_scaling mpi_scaling.cpp)
+  target_link_libraries(electrodem_mpi_scaling PRIVATE electrodem::parallel electrodem::io
+                        electrodem_warnings)
+endif()

@@ -12,10 +12,11 @@ a rule below says otherwise:
   packing   random sequential addition
   neighbor  interaction lists: never the laws (they take a NearFieldRange, not a law)
   force     the force field, the contact kernel, the contact history, the choice of laws
-  parallel  MPI domain decomposition: partition, migration, halos, reproducible reductions
   system    the System (particles, force field, lists, history, time)
   integrate the integrators: they advance a System and know nothing of runs
   sim       runs, snapshots, analysis and measurements
+  parallel  MPI domain decomposition: partition, migration, halos, reproducible reductions,
+            a System spread over ranks
   io        scenario files and output files
   render    pictures: core, state, geometry and render, and of io only io/files.hpp
   driver    the run driver (a scenario into its output folder)
@@ -29,8 +30,8 @@ import pathlib
 import re
 import sys
 
-ORDER = ["core", "laws", "state", "geometry", "packing", "neighbor", "force", "parallel",
-         "system", "integrate", "sim", "io", "render", "driver", "apps", "python"]
+ORDER = ["core", "laws", "state", "geometry", "packing", "neighbor", "force", "system",
+         "integrate", "sim", "parallel", "io", "render", "driver", "apps", "python"]
 RANK = {name: k for k, name in enumerate(ORDER)}
 
 # Exceptions to "own layer and below".

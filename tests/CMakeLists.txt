@@ -239,7 +239,8 @@ if(ELECTRODEM_MPI)
     get_filename_component(stem ${src} NAME_WE)
     set(target mpi_${stem})
     add_executable(${target} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/support/mpi_main.cpp)
-    target_link_libraries(${target} PRIVATE electrodem::parallel GTest::gtest electrodem_warnings)
+    target_link_libraries(${target} PRIVATE electrodem::parallel electrodem::io GTest::gtest
+                          electrodem_warnings)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     foreach(np 1 2 3 4)
       add_test(NAME mpi.${stem}.np${np}

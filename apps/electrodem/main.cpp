@@ -17,12 +17,14 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <new>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <unistd.h>
 #include <utility>
 #include <vector>
@@ -137,6 +139,31 @@ int run(const driver::RunRequest& o, double progressEvery) {
   const driver::RunResult r = driver::runScenario(o, hooks);
   if (!r.summary.empty()) std::cout << r.summary << "\n";
   return r.exitCode;
+}
+
+} // namespace
+
+namespace {
+
+/// A run or sweep started by an MPI launcher with several ranks would run the whole scenario
+/// once per rank into one folder: refused as bad input until the command line runs
+/// distributed (docs/parallel.md). The launchers' own variables say it: Open MPI's
+/// OMPI_COMM_WORLD_SIZE, MPICH's and Intel MPI's PMI_SIZE.
+void refuseMpiLaunch(const char* command) {
+  for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
+    const char* v = std::getenv(var);
+    if (!v) continue;
+    long ranks = 0;
+    const std::string_view text(v);
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), ranks);
+    if (ec != std::errc{} || end != text.data() + text.size() || ranks <= 1) continue;
+    throw InvalidArgument(std::string("electrodem ") + command + " was started as " +
+                          std::string(text) + " MPI ranks (" + var + "=" + std::string(text) +
+                          "): the command line does not run distributed yet, and each rank "
+                          "would run the whole scenario into the same folder; accepted: one "
+                          "process, with threads (OMP_NUM_THREADS), or `sweep --emit` for many "
+                          "runs on a cluster (docs/parallel.md)");
+  }
 }
 
 } // namespace
@@ -302,6 +329,7 @@ int main(int argc, char** argv) {
       return kExitOk;
     }
     if (sweepCmd->parsed()) {
+      refuseMpiLaunch("sweep");
       if (!emitDir.empty() && !collectDir.empty())
         throw InvalidArgument("sweep: give --emit DIR or --collect DIR, not both");
       if (!sw.sbatch.empty() && emitDir.empty())
@@ -320,6 +348,7 @@ int main(int argc, char** argv) {
       sh.stopSignal = [] { return gInterrupted.load(); };
       return driver::runSweep(sw, sh);
     }
+    if (!checkCmd->parsed()) refuseMpiLaunch("run");
     return checkCmd->parsed() ? check(o, !noEstimate) : run(o, progressEvery);
   } catch (const std::bad_alloc&) {
     // Past the estimate of build() (docs/failures.md): another process took the memory, or a

@@ -76,29 +76,28 @@ ParticleStore rebuild(const std::vector<Wire>& rec, const std::vector<std::size_
 
 } // namespace
 
-void migrate(MPI_Comm comm, ParticleStore& store, const SpeciesTable& species,
-             std::span<const int> owner, Payload* payload) {
+namespace {
+
+// Sends record `index[k]` of `store` (indices may repeat) to rank dest[k], with payload entry
+// k when given, and returns what this rank receives: a store sorted by id (nextId the
+// largest over the ranks) and its payload in the same order. Collective.
+ParticleStore exchangeRecords(MPI_Comm comm, const ParticleStore& store,
+                              const SpeciesTable& species, std::span<const std::size_t> index,
+                              std::span<const int> dest, Payload* payload) {
   int ranks = 1;
   MPI_Comm_size(comm, &ranks);
-  const std::size_t n = store.size();
-  require(owner.size() == n, "number of owner ranks", owner.size(),
-          ::electrodem::detail::concat("one per particle, ", n).c_str());
-  if (payload)
-    require(
-        payload->size() == n && payload->offsets.front() == 0 &&
-            payload->offsets.back() == payload->bytes.size(),
-        "migration payload entries", payload->size(),
-        ::electrodem::detail::concat("one per particle, ", n, ", offsets from 0 to bytes.size()")
-            .c_str());
+  const std::size_t n = index.size();
   const auto R = static_cast<std::size_t>(ranks);
   std::vector<std::size_t> count(R, 0), bytes(R, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    require(owner[i] >= 0 && owner[i] < ranks, "owner rank", owner[i],
+  for (std::size_t k = 0; k < n; ++k) {
+    require(dest[k] >= 0 && dest[k] < ranks, "owner rank", dest[k],
             ::electrodem::detail::concat("a rank of the communicator, 0 to ", ranks - 1).c_str());
-    ++count[static_cast<std::size_t>(owner[i])];
-    if (payload) bytes[static_cast<std::size_t>(owner[i])] += payload->of(i).size();
+    require(index[k] < store.size(), "index of a particle to send", index[k],
+            ::electrodem::detail::concat("< the particle count ", store.size()).c_str());
+    ++count[static_cast<std::size_t>(dest[k])];
+    if (payload) bytes[static_cast<std::size_t>(dest[k])] += payload->of(k).size();
   }
-  // Records and payload grouped by destination, in local order within each.
+  // Records and payload grouped by destination, in the given order within each.
   const detail::Layout sendRec = detail::layoutOf(count, sizeof(Wire));
   const detail::Layout sendPay = detail::layoutOf(bytes, 1);
   std::vector<Wire> out(n);
@@ -108,10 +107,10 @@ void migrate(MPI_Comm comm, ParticleStore& store, const SpeciesTable& species,
     at[r] = static_cast<std::size_t>(sendRec.displs[r]) / sizeof(Wire);
     payAt[r] = static_cast<std::size_t>(sendPay.displs[r]);
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto r = static_cast<std::size_t>(owner[i]);
-    const std::span<const std::byte> b = payload ? payload->of(i) : std::span<const std::byte>{};
-    out[at[r]++] = pack(store, i, b.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto r = static_cast<std::size_t>(dest[k]);
+    const std::span<const std::byte> b = payload ? payload->of(k) : std::span<const std::byte>{};
+    out[at[r]++] = pack(store, index[k], b.size());
     std::copy(b.begin(), b.end(), outPay.begin() + static_cast<std::ptrdiff_t>(payAt[r]));
     payAt[r] += b.size();
   }
@@ -135,8 +134,7 @@ void migrate(MPI_Comm comm, ParticleStore& store, const SpeciesTable& species,
   MPI_Allreduce(MPI_IN_PLACE, agreed, 2, MPI_UINT64_T, MPI_MAX, comm);
   require(agreed[1] == 0, "particle id after migration", agreed[1] - 1,
           "held by one rank once (ids are global and unique)");
-  const std::uint64_t nextId = agreed[0];
-  store = rebuild(in, order, species, nextId);
+  ParticleStore received = rebuild(in, order, species, agreed[0]);
   if (payload) {
     // Received payloads lie in arrival order; put them in id order.
     std::vector<std::size_t> start(in.size() + 1, 0);
@@ -148,6 +146,39 @@ void migrate(MPI_Comm comm, ParticleStore& store, const SpeciesTable& species,
       sorted.append(std::span(inPay).subspan(start[k], start[k + 1] - start[k]));
     *payload = std::move(sorted);
   }
+  return received;
+}
+
+void requirePayload(const Payload* payload, std::size_t n, const char* what) {
+  if (payload)
+    require(
+        payload->size() == n && payload->offsets.front() == 0 &&
+            payload->offsets.back() == payload->bytes.size(),
+        "migration payload entries", payload->size(),
+        ::electrodem::detail::concat("one per ", what, ", ", n, ", offsets from 0 to bytes.size()")
+            .c_str());
+}
+
+} // namespace
+
+void migrate(MPI_Comm comm, ParticleStore& store, const SpeciesTable& species,
+             std::span<const int> owner, Payload* payload) {
+  const std::size_t n = store.size();
+  require(owner.size() == n, "number of owner ranks", owner.size(),
+          ::electrodem::detail::concat("one per particle, ", n).c_str());
+  requirePayload(payload, n, "particle");
+  std::vector<std::size_t> all(n);
+  std::iota(all.begin(), all.end(), std::size_t{0});
+  store = exchangeRecords(comm, store, species, all, owner, payload);
+}
+
+ParticleStore copyToRanks(MPI_Comm comm, const ParticleStore& store, const SpeciesTable& species,
+                          std::span<const std::size_t> index, std::span<const int> rank,
+                          Payload* payload) {
+  require(rank.size() == index.size(), "number of destination ranks", rank.size(),
+          ::electrodem::detail::concat("one per copy, ", index.size()).c_str());
+  requirePayload(payload, index.size(), "copy");
+  return exchangeRecords(comm, store, species, index, rank, payload);
 }
 
 } // namespace electrodem::parallel

@@ -62,6 +62,20 @@ std::size_t ParticleStore::add(const ParticleSpec& p, const SpeciesTable& specie
   return i;
 }
 
+ParticleSpec ParticleStore::spec(std::size_t i) const {
+  ParticleSpec p;
+  p.position = position_[i];
+  p.velocity = velocity_[i];
+  p.angularVelocity = angularVelocity_[i];
+  p.radius = radius_[i];
+  p.species = species_[i];
+  p.charge = charge_[i];
+  p.sign = sign_[i];
+  p.temperature = temperature_[i];
+  p.mass = mass_[i];
+  return p;
+}
+
 void ParticleStore::reserve(std::size_t n) {
   position_.reserve(n);
   velocity_.reserve(n);

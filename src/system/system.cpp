@@ -104,8 +104,27 @@ void System::wrapPeriodic() {
   }
 }
 
+void System::replaceParticles(ParticleStore particles, PairHistory history,
+                              const NeighborListState& contacts,
+                              const NeighborListState& nearField) {
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    require(particles.species(i) < forces_.species().size(),
+            ("particle " + std::to_string(i) + ": species").c_str(), particles.species(i),
+            "an id of the system's species table");
+  for (const NeighborListState* st : {&contacts, &nearField})
+    require(st->reference.empty() || st->reference.size() == particles.size(),
+            "neighbour list reference position count", st->reference.size(),
+            detail::concat("none or one per particle, ", particles.size()).c_str());
+  particles_ = std::move(particles);
+  history_ = std::move(history);
+  ++generation_;
+  forces_.prepare(particles_);
+  restoreLists(contacts, nearField);
+}
+
 void System::computeForces(double dt, EvalPoint at, std::vector<Vec3>& force,
                            std::vector<Vec3>& moment) {
+  if (hook_) hook_->beforeForces(*this);
   updateLists();
   forces_.forcesOnAll(particles_, lists_, history_, dt, at, force, moment);
 }

@@ -13,6 +13,20 @@ rows=$(($(wc -l <"$out/every/timeseries.csv") - 1))
 steps=$(sed -n 's/.*"steps": \([0-9]*\).*/\1/p' "$out/every/run.json")
 [ "$rows" -eq $((steps / 10)) ] || fail "--series-every 10: $rows rows for $steps steps"
 
+# Started by mpirun with several ranks, run and sweep refuse (each rank would run the whole
+# scenario into one folder); one rank runs as usual.
+for var in OMPI_COMM_WORLD_SIZE PMI_SIZE; do
+  set +e
+  msg=$(env "$var=3" "$bin" run "$scenarios/quickstart.toml" --out "$out/mpi" 2>&1)
+  rc=$?
+  set -e
+  [ "$rc" -eq 2 ] || fail "run under $var=3: exit $rc, expected 2"
+  grep -q "3 MPI ranks ($var=3)" <<<"$msg" || fail "run under $var=3: message: $msg"
+  [ ! -e "$out/mpi/run.json" ] || fail "run under $var=3 wrote run.json"
+done
+env OMPI_COMM_WORLD_SIZE=1 "$bin" run "$scenarios/quickstart.toml" --set scenario.duration=0.01 \
+  --out "$out/mpi1" -q >/dev/null || fail "run under OMPI_COMM_WORLD_SIZE=1 failed"
+
 # Bad option values are bad input (exit 2) with a message naming the option.
 for bad in 0 -3 x; do
   set +e

@@ -41,4 +41,14 @@ struct Payload {
 void migrate(MPI_Comm comm, ParticleStore& store, const SpeciesTable& species,
              std::span<const int> owner, Payload* payload = nullptr);
 
+/// Sends a copy of particle index[k] of `store` to rank rank[k] (an index may repeat, for
+/// several ranks), with every per-particle array as migrate() carries it and, when payload
+/// is given, payload entry k (one per copy); `store` is unchanged. Returns the copies this
+/// rank receives, sorted by id, with their payload (replacing *payload) in the same order.
+/// Collective. Throws InvalidArgument as migrate() does, and on every rank when a rank
+/// would receive one id twice.
+ParticleStore copyToRanks(MPI_Comm comm, const ParticleStore& store, const SpeciesTable& species,
+                          std::span<const std::size_t> index, std::span<const int> rank,
+                          Payload* payload = nullptr);
+
 } // namespace electrodem::parallel

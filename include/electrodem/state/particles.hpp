@@ -74,6 +74,8 @@ class ParticleStore {
 public:
   /// Validates the spec (radius > 0, mass > 0, finite state, sign = +-1, species known)
   /// and appends it. Throws InvalidArgument naming the bad value.
+  /// Particle i's record as add() takes it (its mass as held, so add() gives the same bits).
+  ParticleSpec spec(std::size_t i) const;
   std::size_t add(const ParticleSpec& spec, const SpeciesTable& species);
   void reserve(std::size_t n);
   std::size_t size() const { return radius_.size(); }

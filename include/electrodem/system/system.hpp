@@ -8,6 +8,18 @@
 
 namespace electrodem {
 
+class System;
+
+/// A hook run at the start of every force evaluation of all particles (computeForces),
+/// before the lists are brought up to date: a domain decomposition refreshes the copies of
+/// the particles that other processes own there (parallel/decomposition.hpp). One virtual
+/// call per evaluation, none in the loops.
+class ForceHook {
+public:
+  virtual ~ForceHook() = default;
+  virtual void beforeForces(System& sys) = 0;
+};
+
 class System {
 public:
   System(ParticleStore particles, SpeciesTable species, ForceModel model,
@@ -38,6 +50,17 @@ public:
   }
   /// Wraps centres outside [lo, hi] along the periodic axes back into the box.
   void wrapPeriodic();
+  /// Replaces every particle, the contact history and the lists between force evaluations
+  /// (a domain decomposition's redistribution): the store's particles (any ids), the history
+  /// keyed by the new indices, and the lists rebuilt as the builds the states describe did
+  /// (NeighborList::restore; a state's reference positions one per new particle). The time
+  /// stays. A new particleGeneration(). Throws InvalidArgument, leaving the System as it
+  /// was, for a particle whose species is not in the table or a state of the wrong size.
+  void replaceParticles(ParticleStore particles, PairHistory history,
+                        const NeighborListState& contacts, const NeighborListState& nearField);
+  /// The hook computeForces() runs first (null: none); not owned, must outlive its use.
+  void setForceHook(ForceHook* hook) { hook_ = hook; }
+  ForceHook* forceHook() const { return hook_; }
   /// Removes the particles at `indices` (any order; each < the particle count and given once,
   /// else InvalidArgument) between steps: compacts every per-particle array of the store
   /// keeping the others' order (ParticleStore::remove), re-keys the contact history and drops
@@ -113,6 +136,7 @@ private:
   double time_ = 0.0;
   std::uint64_t generation_ = 0;
   std::uint64_t firstAddedId_ = 0;
+  ForceHook* hook_ = nullptr;
 };
 
 } // namespace electrodem

@@ -1,0 +1,156 @@
+// Strong scaling of a distributed run (parallel/decomposition.hpp; BENCHMARKS.md "MPI"):
+// velocity Verlet steps of bench/scenarios/lammps_deposition.toml's laws (Hertz, Tsuji,
+// Mindlin, walls, gravity, the field) on one of two workloads, timed on every rank.
+//
+//   bed      a settled FCC bed of N = 4 k^3 uncharged spheres on the wall x = -2 in a y-z
+//            periodic box k lattice constants wide, every particle in contact (the bed of
+//            bench/lammps/lmp_tools.py, built here)
+//   impact   the N-particle deposition (a cylinder of radius 4 m at N = 32000, periodic 8 m x
+//            8 m as bench/compare_lammps.sh), first stepped on one process to t = 0.018 s,
+//            where the front has reached the wall, then timed
+//
+// Usage: mpiexec -n R electrodem_mpi_scaling WORKLOAD N STEPS [REPS] [--serial]
+// --serial times the plain System without a Decomposition (one rank only): the reference a
+// 1-rank decomposition is compared with. Prints one line per repetition: the wall time per
+// step (after a barrier), and per rank the time in the ghost exchange and the
+// redistributions, the owned and ghost counts.
+#include "electrodem/integrate/velocity_verlet.hpp"
+#include "electrodem/io/scenario.hpp"
+#include "electrodem/parallel/decomposition.hpp"
+#include "electrodem/system/system.hpp"
+
+#include <mpi.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace electrodem;
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string scenarioPath(const char* file) {
+  const char* root = std::getenv("ELECTRODEM_ROOT");
+  return std::string(root ? root : ".") + "/bench/scenarios/" + file;
+}
+
+// The --set options of a y-z periodic box of half width h (x bounded far away), the lists'
+// skin of bench/compare_lammps.sh, and the store in id order (docs/parallel.md).
+std::vector<std::string> periodicBox(double h) {
+  return {"domain.lo=[-3.0," + std::to_string(-h) + "," + std::to_string(-h) + "]",
+          "domain.hi=[1000.0," + std::to_string(h) + "," + std::to_string(h) + "]",
+          "domain.periodic=[\"y\",\"z\"]", "neighbors.skin=0.05", "neighbors.sort_every=0"};
+}
+
+// The bed: as bench/lammps/lmp_tools.py bed (overlap 1e-5 of a diameter, radius 0.05).
+System makeBed(std::size_t n) {
+  const auto k = static_cast<std::size_t>(std::llround(std::cbrt(static_cast<double>(n) / 4.0)));
+  if (4 * k * k * k != n) {
+    std::fprintf(stderr, "bed: N must be 4 k^3, got %zu\n", n);
+    std::exit(2);
+  }
+  const double radius = 0.05, overlap = 1e-5;
+  const double a = 2.0 * std::sqrt(2.0) * radius * (1.0 - overlap);
+  const double width = static_cast<double>(k) * a, h = 0.5 * width;
+  std::vector<std::string> sets = periodicBox(h);
+  sets.push_back("charge.qbar=0.0");
+  io::Scenario sc = io::loadScenario(scenarioPath("lammps_deposition.toml"), sets);
+  io::BuiltScenario b = io::buildModel(sc);
+  const double basis[4][3] = {{0, 0, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5}, {0.5, 0.5, 0}};
+  const double x0 = -2.0 + radius * (1.0 - overlap);
+  ParticleStore s;
+  s.reserve(n);
+  for (std::size_t i = 0; i < k; ++i)
+    for (std::size_t j = 0; j < k; ++j)
+      for (std::size_t l = 0; l < k; ++l)
+        for (const auto& c : basis) {
+          ParticleSpec p;
+          p.position = {x0 + (static_cast<double>(i) + c[0]) * a,
+                        -h + (static_cast<double>(j) + c[1] + 0.25) * a,
+                        -h + (static_cast<double>(l) + c[2] + 0.25) * a};
+          p.radius = radius;
+          p.species = 0;
+          s.add(p, b.species);
+        }
+  return System(std::move(s), b.species, b.model, b.neighbors);
+}
+
+// The deposition at N: bench/compare_lammps.sh's packing (a cylinder of radius 4 m and an
+// 8 m x 8 m box at N = 32000, both scaled as sqrt(N / 2000)), 95 % binder.
+System makeImpact(std::size_t n, double tImpact) {
+  const double h = std::sqrt(static_cast<double>(n) / 2000.0);
+  std::vector<std::string> sets = periodicBox(h);
+  sets.insert(sets.end(),
+              {"particles.rsa.0.radius=" + std::to_string(h),
+               "particles.rsa.0.members.0.count=" + std::to_string(n - n / 20),
+               "particles.rsa.0.members.1.count=" + std::to_string(n / 20), "integrator.dt=1e-5"});
+  io::Scenario sc = io::loadScenario(scenarioPath("lammps_deposition_pack.toml"), sets);
+  io::BuiltScenario b = io::build(sc);
+  System sys(std::move(b.particles), b.species, b.model, b.neighbors);
+  VelocityVerlet vv(1e-5);
+  while (sys.time() < tImpact * (1.0 - 1e-12)) vv.step(sys, tImpact);
+  return sys;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  if (argc < 4) {
+    if (rank == 0)
+      std::fprintf(stderr, "usage: electrodem_mpi_scaling bed|impact N STEPS [REPS] [--serial]\n");
+    MPI_Finalize();
+    return 2;
+  }
+  const std::string workload = argv[1];
+  const auto n = static_cast<std::size_t>(std::stoull(argv[2]));
+  const auto steps = static_cast<std::size_t>(std::stoull(argv[3]));
+  const int reps = argc > 4 ? std::stoi(argv[4]) : 3;
+  const bool serial = argc > 5 && std::string(argv[5]) == "--serial";
+  for (int rep = 0; rep < reps; ++rep) {
+    System sys = workload == "bed" ? makeBed(n) : makeImpact(n, 0.018);
+    const double dt = 1e-5;
+    std::unique_ptr<parallel::Decomposition> dec;
+    if (!serial) dec = std::make_unique<parallel::Decomposition>(MPI_COMM_WORLD, sys);
+    VelocityVerlet vv(dt);
+    const double t0 = sys.time();
+    vv.step(sys, t0 + 1.0); // the first step computes the start forces: not timed
+    MPI_Barrier(MPI_COMM_WORLD);
+    const double start = now();
+    for (std::size_t k = 0; k < steps; ++k) vv.step(sys, t0 + 1.0);
+    const double mine = now() - start;
+    MPI_Barrier(MPI_COMM_WORLD);
+    const double wall = now() - start;
+    double row[4] = {mine, 0, 0, 0};
+    if (dec) {
+      row[1] = static_cast<double>(dec->stats().owned);
+      row[2] = static_cast<double>(dec->stats().ghosts);
+      row[3] = static_cast<double>(dec->stats().redistributions);
+    }
+    std::vector<double> all(4 * static_cast<std::size_t>(ranks));
+    MPI_Gather(row, 4, MPI_DOUBLE, all.data(), 4, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    if (rank == 0) {
+      std::printf("%s N=%zu ranks=%d%s rep=%d: %.3f ms/step", workload.c_str(), n, ranks,
+                  serial ? " serial" : "", rep, 1e3 * wall / static_cast<double>(steps));
+      for (int r = 0; r < ranks; ++r)
+        std::printf(" | rank %d: owned %.0f ghosts %.0f redistributions %.0f", r,
+                    all[4 * static_cast<std::size_t>(r) + 1],
+                    all[4 * static_cast<std::size_t>(r) + 2],
+                    all[4 * static_cast<std::size_t>(r) + 3]);
+      std::printf("\n");
+      std::fflush(stdout);
+    }
+  }
+  MPI_Finalize();
+  return 0;
+}
