@@ -8,12 +8,16 @@
 //   impact   the N-particle deposition (a cylinder of radius 4 m at N = 32000, periodic 8 m x
 //            8 m as bench/compare_lammps.sh), first stepped on one process to t = 0.018 s,
 //            where the front has reached the wall, then timed
+//   flight   the same deposition from t = 0 (N = 2000: bench/compare_lammps.sh's whole run)
+//   example4 scenarios/example4_field_ionization.toml from t = 0 with its implicit scheme,
+//            Jacobi sweeps without Anderson acceleration (what runs distributed); N is the
+//            scenario's (the argument is ignored)
 //
 // Usage: mpiexec -n R electrodem_mpi_scaling WORKLOAD N STEPS [REPS] [--serial]
 // --serial times the plain System without a Decomposition (one rank only): the reference a
 // 1-rank decomposition is compared with. Prints one line per repetition: the wall time per
 // step (after a barrier), and per rank the time in the ghost exchange and the
-// redistributions, the owned and ghost counts.
+// redistributions, the owned and ghost counts, and the resident memory of every rank.
 #include "electrodem/integrate/velocity_verlet.hpp"
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/parallel/decomposition.hpp"
@@ -21,16 +25,24 @@
 
 #include <mpi.h>
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace {
 
 using namespace electrodem;
+
+struct Built {
+  System sys;
+  std::unique_ptr<Integrator> integrator;
+};
 
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -50,7 +62,7 @@ std::vector<std::string> periodicBox(double h) {
 }
 
 // The bed: as bench/lammps/lmp_tools.py bed (overlap 1e-5 of a diameter, radius 0.05).
-System makeBed(std::size_t n) {
+Built makeBed(std::size_t n) {
   const auto k = static_cast<std::size_t>(std::llround(std::cbrt(static_cast<double>(n) / 4.0)));
   if (4 * k * k * k != n) {
     std::fprintf(stderr, "bed: N must be 4 k^3, got %zu\n", n);
@@ -79,12 +91,14 @@ System makeBed(std::size_t n) {
           p.species = 0;
           s.add(p, b.species);
         }
-  return System(std::move(s), b.species, b.model, b.neighbors);
+  return {System(std::move(s), b.species, b.model, b.neighbors),
+          std::make_unique<VelocityVerlet>(1e-5)};
 }
 
 // The deposition at N: bench/compare_lammps.sh's packing (a cylinder of radius 4 m and an
-// 8 m x 8 m box at N = 32000, both scaled as sqrt(N / 2000)), 95 % binder.
-System makeImpact(std::size_t n, double tImpact) {
+// 8 m x 8 m box at N = 32000, both scaled as sqrt(N / 2000)), 95 % binder, stepped on one
+// process to tStart.
+Built makeDeposition(std::size_t n, double tStart) {
   const double h = std::sqrt(static_cast<double>(n) / 2000.0);
   std::vector<std::string> sets = periodicBox(h);
   sets.insert(sets.end(),
@@ -93,10 +107,33 @@ System makeImpact(std::size_t n, double tImpact) {
                "particles.rsa.0.members.1.count=" + std::to_string(n / 20), "integrator.dt=1e-5"});
   io::Scenario sc = io::loadScenario(scenarioPath("lammps_deposition_pack.toml"), sets);
   io::BuiltScenario b = io::build(sc);
-  System sys(std::move(b.particles), b.species, b.model, b.neighbors);
-  VelocityVerlet vv(1e-5);
-  while (sys.time() < tImpact * (1.0 - 1e-12)) vv.step(sys, tImpact);
-  return sys;
+  Built out{System(std::move(b.particles), b.species, b.model, b.neighbors),
+            std::make_unique<VelocityVerlet>(1e-5)};
+  while (out.sys.time() < tStart * (1.0 - 1e-12)) out.integrator->step(out.sys, tStart);
+  return out;
+}
+
+Built makeExample4() {
+  const char* root = std::getenv("ELECTRODEM_ROOT");
+  const std::string path =
+      std::string(root ? root : ".") + "/scenarios/example4_field_ionization.toml";
+  io::Scenario sc = io::loadScenario(
+      path, std::vector<std::string>{"integrator.acceleration=\"none\"",
+                                     "integrator.ordering=\"jacobi\"", "neighbors.sort_every=0"});
+  io::BuiltScenario b = io::build(sc);
+  std::unique_ptr<Integrator> integ = b.makeIntegrator();
+  return {System(std::move(b.particles), b.species, b.model, b.neighbors), std::move(integ)};
+}
+
+// This process's resident memory [bytes] (/proc/self/statm).
+double residentBytes() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  unsigned long pages = 0, resident = 0;
+  if (f) {
+    if (std::fscanf(f, "%lu %lu", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE));
 }
 
 } // namespace
@@ -118,35 +155,45 @@ int main(int argc, char** argv) {
   const int reps = argc > 4 ? std::stoi(argv[4]) : 3;
   const bool serial = argc > 5 && std::string(argv[5]) == "--serial";
   for (int rep = 0; rep < reps; ++rep) {
-    System sys = workload == "bed" ? makeBed(n) : makeImpact(n, 0.018);
-    const double dt = 1e-5;
+    Built b = workload == "bed"      ? makeBed(n)
+              : workload == "impact" ? makeDeposition(n, 0.018)
+              : workload == "flight" ? makeDeposition(n, 0.0)
+                                     : makeExample4();
     std::unique_ptr<parallel::Decomposition> dec;
-    if (!serial) dec = std::make_unique<parallel::Decomposition>(MPI_COMM_WORLD, sys);
-    VelocityVerlet vv(dt);
-    const double t0 = sys.time();
-    vv.step(sys, t0 + 1.0); // the first step computes the start forces: not timed
+    if (!serial)
+      dec = std::make_unique<parallel::Decomposition>(MPI_COMM_WORLD, b.sys, b.integrator.get());
+    const double tEnd = b.sys.time() + 10.0;
+    b.integrator->step(b.sys, tEnd); // the first step computes the start forces: not timed
     MPI_Barrier(MPI_COMM_WORLD);
     const double start = now();
-    for (std::size_t k = 0; k < steps; ++k) vv.step(sys, t0 + 1.0);
+    for (std::size_t k = 0; k < steps; ++k) b.integrator->step(b.sys, tEnd);
     const double mine = now() - start;
     MPI_Barrier(MPI_COMM_WORLD);
     const double wall = now() - start;
-    double row[4] = {mine, 0, 0, 0};
+    double row[5] = {mine, 0, 0, 0, residentBytes()};
     if (dec) {
       row[1] = static_cast<double>(dec->stats().owned);
       row[2] = static_cast<double>(dec->stats().ghosts);
       row[3] = static_cast<double>(dec->stats().redistributions);
     }
-    std::vector<double> all(4 * static_cast<std::size_t>(ranks));
-    MPI_Gather(row, 4, MPI_DOUBLE, all.data(), 4, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    std::vector<double> all(5 * static_cast<std::size_t>(ranks));
+    MPI_Gather(row, 5, MPI_DOUBLE, all.data(), 5, MPI_DOUBLE, 0, MPI_COMM_WORLD);
     if (rank == 0) {
-      std::printf("%s N=%zu ranks=%d%s rep=%d: %.3f ms/step", workload.c_str(), n, ranks,
-                  serial ? " serial" : "", rep, 1e3 * wall / static_cast<double>(steps));
-      for (int r = 0; r < ranks; ++r)
-        std::printf(" | rank %d: owned %.0f ghosts %.0f redistributions %.0f", r,
-                    all[4 * static_cast<std::size_t>(r) + 1],
-                    all[4 * static_cast<std::size_t>(r) + 2],
-                    all[4 * static_cast<std::size_t>(r) + 3]);
+      double rss = 0.0, total = dec ? 0.0 : static_cast<double>(b.sys.particles().size());
+      for (int r = 0; r < ranks; ++r) {
+        rss += all[5 * static_cast<std::size_t>(r) + 4];
+        if (dec) total += all[5 * static_cast<std::size_t>(r) + 1];
+      }
+      std::printf("%s N=%zu ranks=%d%s rep=%d: %.3f ms/step, t=%.6g s, resident %.1f MiB (%.0f "
+                  "B/particle)",
+                  workload.c_str(), static_cast<std::size_t>(total), ranks, serial ? " serial" : "",
+                  rep, 1e3 * wall / static_cast<double>(steps), b.sys.time(), rss / 1048576.0,
+                  rss / total);
+      for (int r = 0; r < ranks; ++r) {
+        const double* x = all.data() + 5 * static_cast<std::size_t>(r);
+        std::printf(" | rank %d: %.3f ms/step, owned %.0f, ghosts %.0f, redistributions %.0f", r,
+                    1e3 * x[0] / static_cast<double>(steps), x[1], x[2], x[3]);
+      }
       std::printf("\n");
       std::fflush(stdout);
     }

@@ -100,15 +100,19 @@ bool ImplicitStaggered::predict(System& sys, double dt) const {
   const bool extrapolate =
       p_.predictor == Predictor::Extrapolated && dtPrev_ > 0.0 && fPrev_.size() == s.size();
   const double ratio = extrapolate ? dt / dtPrev_ : 0.0;
+  bool finite = true;
   for (std::size_t i = 0; i < s.size(); ++i) {
     // (3.1)-(3.2) with F^{L+1} replaced by its estimate.
     const Vec3 f = extrapolate ? f0_[i] + ratio * (f0_[i] - fPrev_[i]) : f0_[i];
     const Vec3 m = extrapolate ? m0_[i] + ratio * (m0_[i] - mPrev_[i]) : m0_[i];
     const PhiUpdate u = phiUpdate(s, i, f, m, dt);
-    if (!u.finite()) return false; // an overflowing force: the sweeps start from r^L instead
+    if (!u.finite() && sys.owns(i)) {
+      finite = false; // an overflowing force: the sweeps start from r^L instead
+      break;
+    }
     u.storeInto(s, i);
   }
-  return true;
+  return sys.allProcesses(finite); // every process starts from r^L, or none
 }
 
 void ImplicitStaggered::pack(const System& sys, std::vector<double>& x) const {
@@ -168,17 +172,23 @@ double ImplicitStaggered::sweepJacobi(System& sys, double dt) {
   auto& s = sys.particles();
   const std::size_t n = s.size();
   sys.computeForces(dt, EvalPoint::Trial, fk_, mk_); // all from the previous iterate (parallel)
-  // The updates are independent; the error sums run serially in index order so that w_K does
-  // not depend on the thread count.
-  double changed = 0.0, moved = 0.0;
+  // The updates are independent; the error sums run in id order (sumInOrder) so that w_K
+  // depends on neither the thread count nor the process count.
+  changed_.resize(n);
+  moved_.resize(n);
+  bool finite = true;
   for (std::size_t i = 0; i < n; ++i) {
     const PhiUpdate u = phiUpdate(s, i, fk_[i], mk_[i], dt);
-    if (!u.finite()) return std::numeric_limits<double>::infinity();
-    changed += norm(u.r - s.position(i));
-    moved += norm(u.r - r0_[i]);
+    if (!u.finite() && sys.owns(i)) {
+      finite = false;
+      break;
+    }
+    changed_[i] = norm(u.r - s.position(i));
+    moved_[i] = norm(u.r - r0_[i]);
     u.storeInto(s, i);
   }
-  return sweepError(changed, moved);
+  if (!sys.allProcesses(finite)) return std::numeric_limits<double>::infinity();
+  return sweepError(sys.sumInOrder(changed_), sys.sumInOrder(moved_));
 }
 
 double ImplicitStaggered::sweepGaussSeidel(System& sys, double dt) {

@@ -78,27 +78,31 @@ StepRecord VelocityVerlet::step(System& sys, double tLimit) {
     s.position(i) += dt * s.velocity(i);
   }
   sys.computeForces(dt, EvalPoint::Trial, f_, m_);
-  // A force hook may have replaced the particles (a domain decomposition's redistribution):
-  // the second half-kick runs over the particles the forces are for.
-  const auto n2 = static_cast<std::ptrdiff_t>(s.size());
   // Store the springs and bonds of exactly this force evaluation (velocities at n + 1/2), as
   // LAMMPS does: storing after the second half-kick would advance the springs with v(n+1),
   // which the force just computed never saw.
   sys.commitHistory(dt, /*afterForces=*/true); // the state computeForces just evaluated
   // The first non-finite particle (lowest index, whatever the threads), reported after.
-  std::ptrdiff_t bad = n2;
+  std::ptrdiff_t bad = n;
 #pragma omp parallel for schedule(static) if (worthThreads(s.size())) reduction(min : bad)
-  for (std::ptrdiff_t ii = 0; ii < n2; ++ii) {
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     s.velocity(i) += (h / s.mass(i)) * f_[i];
     s.angularVelocity(i) += (h / s.inertia(i)) * m_[i];
-    if (!isFinite(s.velocity(i)) || !isFinite(s.position(i))) bad = std::min(bad, ii);
+    if ((!isFinite(s.velocity(i)) || !isFinite(s.position(i))) && sys.owns(i))
+      bad = std::min(bad, ii);
   }
-  if (bad < n2)
+  // Every process stops or none does (a System spread over several: ParallelHook).
+  if (!sys.allProcesses(bad == n)) {
+    if (bad == n)
+      throw SolverError(detail::concat("non-finite state of a particle of another process at t = ",
+                                       t0, " with dt = ", dt),
+                        FailureKind::NonFinite);
     throw SolverError(detail::concat("non-finite state of particle ",
                                      s.id(static_cast<std::size_t>(bad)), " at t = ", t0,
                                      " with dt = ", dt),
                       FailureKind::NonFinite);
+  }
   haveForces_ = true;
   sys.setTime(shortened ? tLimit : t0 + dt);
   StepRecord rec;

@@ -1,8 +1,10 @@
 #include "electrodem/parallel/decomposition.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/integrate/implicit_staggered.hpp"
 #include "electrodem/parallel/halo.hpp"
 #include "electrodem/parallel/migrate.hpp"
+#include "electrodem/parallel/reduce.hpp"
 #include "wire.hpp"
 
 #include <algorithm>
@@ -20,6 +22,7 @@ namespace {
 // orientation, lower id to higher id, which is lower index to higher index on every rank).
 struct PayloadHead {
   Vec3 refContacts, refNear;
+  Vec3 force, moment; ///< the integrator's cached force and moment (zero when none)
   std::uint32_t walls, pairs;
 };
 struct WallRecord {
@@ -83,16 +86,30 @@ std::vector<T> alltoall(MPI_Comm comm, const std::vector<T>& out,
 
 } // namespace
 
-Decomposition::Decomposition(MPI_Comm comm, System& sys, const DecompositionOptions& options)
-    : comm_(comm), sys_(&sys), options_(options) {
+Decomposition::Decomposition(MPI_Comm comm, System& sys, Integrator* integrator,
+                             const DecompositionOptions& options)
+    : comm_(comm), sys_(&sys), integrator_(integrator), options_(options) {
   MPI_Comm_rank(comm_, &rank_);
   MPI_Comm_size(comm_, &ranks_);
   const Interactions& lists = sys.interactions();
   require(!lists.nearFieldAllPairs(), "near-field cut-off ([near_field] cutoff)", "all_pairs",
           "a finite cut-off under MPI: the all-pairs sum (direct or tree) needs every particle "
           "on every rank");
+  if (const auto* implicit = dynamic_cast<const ImplicitStaggered*>(integrator)) {
+    // Gauss-Seidel updates each particle from its predecessors' latest values: across ranks
+    // another iteration; a colouring is of one rank's graph; Anderson's least squares need
+    // dot products over every rank.
+    require(implicit->params().ordering == SweepOrdering::Jacobi,
+            "implicit sweep ordering ([integrator] ordering)",
+            implicit->params().ordering == SweepOrdering::Coloured ? "coloured" : "gauss_seidel",
+            "\"jacobi\" under MPI");
+    require(implicit->params().acceleration == Acceleration::None,
+            "implicit acceleration ([integrator] acceleration)", "anderson", "\"none\" under MPI");
+  }
   require(idsSorted(sys.particles()), "particle order at the start of a distributed run",
           "ids not increasing", "particles in increasing id order (as a scenario builds them)");
+  skin_ = lists.contacts().skin();
+  if (lists.usesNearFieldList()) skin_ = std::min(skin_, lists.nearField().skin());
   // Rank r starts with every particle whose index is r modulo the rank count: a share of
   // the whole, which the first partition and migration put in place.
   const std::size_t n = sys.particles().size();
@@ -100,29 +117,72 @@ Decomposition::Decomposition(MPI_Comm comm, System& sys, const DecompositionOpti
   for (std::size_t i = static_cast<std::size_t>(rank_); i < n;
        i += static_cast<std::size_t>(ranks_))
     owned_[i] = 1;
-  redistribute(sys, false, false);
-  sys.setForceHook(this);
+  redistribute(sys);
+  sys.setParallelHook(this);
 }
 
 Decomposition::~Decomposition() {
-  if (sys_ && sys_->forceHook() == this) sys_->setForceHook(nullptr);
+  if (sys_ && sys_->parallelHook() == this) sys_->setParallelHook(nullptr);
 }
 
-void Decomposition::beforeForces(System& sys) {
+double Decomposition::maxDisplacement(const System& sys) const {
+  const ParticleStore& s = sys.particles();
+  double d2 = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (owned_[i]) d2 = std::max(d2, norm2(s.position(i) - placed_[i]));
+  return std::sqrt(d2);
+}
+
+void Decomposition::beforeStep(System& sys) {
+  // A quarter of the skin: the step that follows may move a particle by another quarter
+  // before the halo (chosen for half the skin) could miss a partner (beforeListUpdate).
+  int move = maxDisplacement(sys) > 0.25 * skin_ ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &move, 1, MPI_INT, MPI_MAX, comm_);
+  if (move) redistribute(sys);
+}
+
+void Decomposition::beforeListUpdate(System& sys) {
   refreshGhosts(sys);
-  // The lists of one process rebuild when any particle has moved more than half the skin:
-  // the same test over the owned particles, agreed over the ranks.
+  // One process's lists rebuild when any particle has moved more than half the skin since
+  // the list's build: the same test over the owned particles, agreed over the ranks.
   const ParticleStore& s = sys.particles();
   const Interactions& lists = sys.interactions();
-  int rebuild[2] = {0, 0};
+  int flags[3] = {0, 0, 0}; // rebuild contacts, rebuild near field, halo exceeded
   for (std::size_t i = 0; i < s.size(); ++i) {
     if (!owned_[i]) continue;
-    if (lists.contacts().movedTooFar(i, s.position(i))) rebuild[0] = 1;
-    if (lists.usesNearFieldList() && lists.nearField().movedTooFar(i, s.position(i)))
-      rebuild[1] = 1;
+    if (lists.contacts().movedTooFar(i, s.position(i))) flags[0] = 1;
+    if (lists.usesNearFieldList() && lists.nearField().movedTooFar(i, s.position(i))) flags[1] = 1;
   }
-  MPI_Allreduce(MPI_IN_PLACE, rebuild, 2, MPI_INT, MPI_MAX, comm_);
-  if (rebuild[0] || rebuild[1]) redistribute(sys, rebuild[0] != 0, rebuild[1] != 0);
+  if (flags[0] || flags[1]) flags[2] = maxDisplacement(sys) > 0.5 * skin_ ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, flags, 3, MPI_INT, MPI_MAX, comm_);
+  if (!flags[0] && !flags[1]) return;
+  if (flags[2])
+    throw SolverError(
+        ::electrodem::detail::concat("distributed run: a particle moved more than half the skin (",
+                                     0.5 * skin_,
+                                     " m) within one step, beyond what the ghosts cover; "
+                                     "accepted: a larger [neighbors] skin or a smaller step"),
+        FailureKind::NonFinite);
+  sys.rebuildLists(flags[0] != 0, flags[1] != 0);
+  ++stats_.listRebuilds;
+}
+
+bool Decomposition::allProcesses(bool mine) {
+  int all = mine ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &all, 1, MPI_INT, MPI_MIN, comm_);
+  return all != 0;
+}
+
+double Decomposition::sumInIdOrder(const System& sys, std::span<const double> values) {
+  const ParticleStore& s = sys.particles();
+  std::vector<std::uint64_t> ids;
+  std::vector<double> mine;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (owned_[i]) {
+      ids.push_back(s.id(i));
+      mine.push_back(values[i]);
+    }
+  return parallel::sumInIdOrder(comm_, ids, mine);
 }
 
 void Decomposition::refreshGhosts(System& sys) {
@@ -147,9 +207,10 @@ void Decomposition::refreshGhosts(System& sys) {
 namespace {
 
 // The owned particles of `sys` (owned[i]) as a store of their own, and each one's payload:
-// list references (the current position for a list that rebuilds), walls, pairs.
+// list references, the integrator's cached force and moment (when caches), walls, pairs.
+// lowerOnly: each pair only with its lower particle (a whole-state gather: each pair once).
 ParticleStore packOwned(const System& sys, std::span<const std::uint8_t> owned,
-                        bool rebuildContacts, bool rebuildNear, Payload& payload) {
+                        const IntegratorState* caches, Payload& payload, bool lowerOnly = false) {
   const ParticleStore& s = sys.particles();
   const Interactions& lists = sys.interactions();
   const PairHistory& history = sys.history();
@@ -157,8 +218,8 @@ ParticleStore packOwned(const System& sys, std::span<const std::uint8_t> owned,
   const bool useNear = lists.usesNearFieldList();
   const NeighborListState contactState = lists.contacts().state();
   const NeighborListState nearState = useNear ? lists.nearField().state() : NeighborListState{};
-  auto reference = [&](const NeighborListState& st, bool rebuild, std::size_t i) {
-    return rebuild || st.reference.empty() ? s.position(i) : st.reference[i];
+  auto reference = [&](const NeighborListState& st, std::size_t i) {
+    return st.reference.empty() ? s.position(i) : st.reference[i];
   };
   // Each owned particle's history: its wall entries and every pair it is part of.
   std::vector<std::vector<WallRecord>> walls(n);
@@ -171,7 +232,7 @@ ParticleStore packOwned(const System& sys, std::span<const std::uint8_t> owned,
     const auto a = static_cast<std::size_t>(key >> 32);
     const auto b = static_cast<std::size_t>(key & 0xffffffffu);
     if (owned[a]) pairs[a].push_back({s.id(b), e.spring, e.bonded});
-    if (owned[b]) pairs[b].push_back({s.id(a), e.spring, e.bonded});
+    if (owned[b] && !lowerOnly) pairs[b].push_back({s.id(a), e.spring, e.bonded});
   });
   ParticleStore mine;
   std::vector<std::byte> bytes;
@@ -181,8 +242,8 @@ ParticleStore packOwned(const System& sys, std::span<const std::uint8_t> owned,
     std::sort(walls[i].begin(), walls[i].end(),
               [](const WallRecord& x, const WallRecord& y) { return x.lowKey < y.lowKey; });
     bytes.clear();
-    put(bytes, PayloadHead{reference(contactState, rebuildContacts, i),
-                           useNear ? reference(nearState, rebuildNear, i) : Vec3{},
+    put(bytes, PayloadHead{reference(contactState, i), useNear ? reference(nearState, i) : Vec3{},
+                           caches ? caches->force[i] : Vec3{}, caches ? caches->moment[i] : Vec3{},
                            static_cast<std::uint32_t>(walls[i].size()),
                            static_cast<std::uint32_t>(pairs[i].size())});
     for (const WallRecord& w : walls[i]) put(bytes, w);
@@ -251,13 +312,18 @@ PairHistory localHistory(const ParticleStore& mine, const Payload& payload,
 
 } // namespace
 
-void Decomposition::redistribute(System& sys, bool rebuildContacts, bool rebuildNear) {
+void Decomposition::redistribute(System& sys) {
   const SpeciesTable& species = sys.forceField().species();
   const bool useNear = sys.interactions().usesNearFieldList();
   const double contactSkin = sys.interactions().contacts().skin();
   const double nearSkin = useNear ? sys.interactions().nearField().skin() : 0.0;
+  // The integrator's per-particle caches travel when every rank has them.
+  IntegratorState st;
+  if (integrator_) st = integrator_->state();
+  const std::size_t n = sys.particles().size();
+  const bool caches = allProcesses(st.force.size() == n && st.moment.size() == n);
   Payload payload;
-  ParticleStore mine = packOwned(sys, owned_, rebuildContacts, rebuildNear, payload);
+  ParticleStore mine = packOwned(sys, owned_, caches ? &st : nullptr, payload);
 
   // Zoltan's boxes for the owned particles where they are now; each to its new owner.
   {
@@ -301,6 +367,18 @@ void Decomposition::redistribute(System& sys, bool rebuildContacts, bool rebuild
   }
   local.setNextId(std::max(local.nextId(), mine.nextId()));
   PairHistory h = localHistory(mine, payload, local, rank_);
+  if (caches) {
+    // The owned particles' caches from their payload; the ghosts' are never read.
+    st.force.assign(local.size(), Vec3{});
+    st.moment.assign(local.size(), Vec3{});
+    for (std::size_t a = 0; a < mine.size(); ++a) {
+      std::size_t at = 0;
+      const auto head = get<PayloadHead>(payload.of(a), at);
+      const std::size_t i = indexOfId(local, mine.id(a));
+      st.force[i] = head.force;
+      st.moment[i] = head.moment;
+    }
+  }
 
   // The ghost exchange of every force evaluation: to each rank, in the order sent here.
   sendCount_.assign(static_cast<std::size_t>(ranks_), 0);
@@ -317,10 +395,79 @@ void Decomposition::redistribute(System& sys, bool rebuildContacts, bool rebuild
     recvIndex_.push_back(indexOfId(local, id));
 
   owned_ = std::move(owned);
+  placed_.assign(local.positions().begin(), local.positions().end());
   stats_.owned = mine.size();
   stats_.ghosts = ghosts.size();
   ++stats_.redistributions;
   sys.replaceParticles(std::move(local), std::move(h), contacts, near);
+  if (integrator_) {
+    // Caches not carried are dropped: they were for the old local particles.
+    if (!caches) st.force.clear(), st.moment.clear();
+    integrator_->restore(st);
+  }
+}
+
+Snapshot Decomposition::capture(const Integrator& integ, int root) const {
+  const System& sys = *sys_;
+  const SpeciesTable& species = sys.forceField().species();
+  IntegratorState st = integ.state();
+  const std::size_t n = sys.particles().size();
+  int caches = st.force.size() == n && st.moment.size() == n ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &caches, 1, MPI_INT, MPI_MIN, comm_);
+  Payload payload;
+  ParticleStore all = packOwned(sys, owned_, caches ? &st : nullptr, payload, true);
+  const std::vector<int> owner(all.size(), root);
+  migrate(comm_, all, species, owner, &payload);
+  Snapshot snap;
+  if (rank_ != root) return snap;
+  // What capture() of one process holding every particle in id order gives.
+  snap.time = sys.time();
+  snap.positions.assign(all.positions().begin(), all.positions().end());
+  snap.velocities.assign(all.velocities().begin(), all.velocities().end());
+  snap.angularVelocities.assign(all.angularVelocities().begin(), all.angularVelocities().end());
+  snap.ids.assign(all.ids().begin(), all.ids().end());
+  snap.images.assign(all.images().begin(), all.images().end());
+  snap.nextId = all.nextId();
+  const bool useNear = sys.interactions().usesNearFieldList();
+  snap.contacts.skin = sys.interactions().contacts().skin();
+  snap.nearField =
+      useNear ? NeighborListState{.skin = sys.interactions().nearField().skin(), .reference = {}}
+              : sys.interactions().nearField().state();
+  if (caches) {
+    st.force.clear();
+    st.moment.clear();
+  }
+  for (std::size_t a = 0; a < all.size(); ++a) {
+    if (all.id(a) >= sys.firstAddedId()) {
+      ParticleSpec p = all.spec(a);
+      p.position = p.velocity = p.angularVelocity = Vec3{};
+      snap.added.push_back(p);
+    }
+    const std::span<const std::byte> b = payload.of(a);
+    std::size_t at = 0;
+    const auto head = get<PayloadHead>(b, at);
+    snap.contacts.reference.push_back(head.refContacts);
+    if (useNear) snap.nearField.reference.push_back(head.refNear);
+    if (caches) {
+      st.force.push_back(head.force);
+      st.moment.push_back(head.moment);
+    }
+    for (std::uint32_t k = 0; k < head.walls; ++k) {
+      const auto w = get<WallRecord>(b, at);
+      snap.walls.push_back(
+          {(static_cast<std::uint64_t>(a) << 32) | w.lowKey, w.bonded != 0, w.spring});
+    }
+    for (std::uint32_t k = 0; k < head.pairs; ++k) {
+      const auto p = get<PairRecord>(b, at);
+      snap.pairs.push_back(
+          {PairHistory::pairKey(a, indexOfId(all, p.partner)), p.bonded != 0, p.spring});
+    }
+  }
+  auto byKey = [](const HistoryEntry& x, const HistoryEntry& y) { return x.key < y.key; };
+  std::sort(snap.pairs.begin(), snap.pairs.end(), byKey);
+  std::sort(snap.walls.begin(), snap.walls.end(), byKey);
+  snap.integrator = std::move(st);
+  return snap;
 }
 
 ParticleStore Decomposition::gather(int root) const {

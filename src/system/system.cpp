@@ -124,7 +124,6 @@ void System::replaceParticles(ParticleStore particles, PairHistory history,
 
 void System::computeForces(double dt, EvalPoint at, std::vector<Vec3>& force,
                            std::vector<Vec3>& moment) {
-  if (hook_) hook_->beforeForces(*this);
   updateLists();
   forces_.forcesOnAll(particles_, lists_, history_, dt, at, force, moment);
 }

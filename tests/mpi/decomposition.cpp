@@ -5,14 +5,16 @@
 // and spring) that one process reaches with the store in id order. Nothing is tolerated:
 // the owned particles' sums are the same sums in the same order (docs/parallel.md).
 #include "electrodem/parallel/decomposition.hpp"
-#include "electrodem/integrate/velocity_verlet.hpp"
+#include "electrodem/io/checkpoint.hpp"
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/system/system.hpp"
 #include "support/particles.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
+#include <memory>
 #include <string>
 
 namespace electrodem {
@@ -23,8 +25,8 @@ using test::commSize;
 
 // Example 4's laws in a slab periodic along y and z: binder and functionalizing particles
 // thrown at the substrate with a sideways velocity (they cross the periodic faces), charged
-// (near field and Lorentz force), bonding on impact. Velocity Verlet at the explicit bench's
-// step; sort_every = 0 keeps one process's store in id order.
+// (near field and Lorentz force), bonding on impact. sort_every = 0 keeps one process's
+// store in id order.
 constexpr const char* kDeposition = R"(
 [scenario]
 name = "mpi_deposition"
@@ -67,16 +69,30 @@ g = [-9.81, 0.0, 0.0]
 lo = [-2.5, -0.6, -0.6]
 hi = [3.0, 0.6, 0.6]
 periodic = ["y", "z"]
-[integrator]
-scheme = "verlet"
-dt = 1e-4
 [neighbors]
 sort_every = 0
 )";
 
-System makeSystem(const std::vector<std::string>& overrides = {}) {
+// Velocity Verlet at the explicit bench's step.
+const std::vector<std::string> kVerlet = {"integrator.scheme=\"verlet\"", "integrator.dt=1e-4"};
+// The implicit scheme's settings that run distributed (the predictor is the default,
+// extrapolated: its start forces travel with the particles).
+std::vector<std::string> implicitWith(const char* ordering, const char* acceleration) {
+  return {"integrator.ordering=\"" + std::string(ordering) + "\"",
+          "integrator.acceleration=\"" + std::string(acceleration) + "\"", "integrator.dt0=1e-4",
+          "integrator.dt_max=2e-4"};
+}
+const std::vector<std::string> kImplicitJacobi = implicitWith("jacobi", "none");
+
+struct Built {
+  System sys;
+  std::unique_ptr<Integrator> integrator;
+};
+
+Built makeSystem(const std::vector<std::string>& overrides = {}) {
   io::BuiltScenario b = io::build(io::parseScenario(kDeposition, "mpi_deposition.toml", overrides));
-  return System(std::move(b.particles), b.species, b.model, b.neighbors);
+  std::unique_ptr<Integrator> integrator = b.makeIntegrator();
+  return {System(std::move(b.particles), b.species, b.model, b.neighbors), std::move(integrator)};
 }
 
 bool sameBits(const Vec3& a, const Vec3& b) {
@@ -105,10 +121,7 @@ struct Serial {
   std::size_t bonds = 0, crossed = 0;
 };
 
-Serial runSerial(std::size_t steps) {
-  System sys = makeSystem();
-  VelocityVerlet vv(1e-4);
-  for (std::size_t k = 0; k < steps; ++k) vv.step(sys, 1.0);
+Serial summary(const System& sys) {
   Serial out;
   const ParticleStore& s = sys.particles();
   sys.history().forEachPair([&](std::uint64_t key, const ContactHistory& e) {
@@ -121,25 +134,13 @@ Serial runSerial(std::size_t steps) {
   return out;
 }
 
-TEST(Decomposition, VelocityVerletDepositionIsBitwiseTheSingleProcessOnAnyRankCount) {
-  constexpr std::size_t kSteps = 1500;
-  const Serial serial = runSerial(kSteps);
-  // The run must exercise what it claims: bonds formed, periodic crossings.
-  ASSERT_GT(serial.bonds, 0u);
-  ASSERT_GT(serial.crossed, 0u);
-
-  System sys = makeSystem();
-  parallel::Decomposition dec(MPI_COMM_WORLD, sys);
-  VelocityVerlet vv(1e-4);
-  for (std::size_t k = 0; k < kSteps; ++k) vv.step(sys, 1.0);
-  EXPECT_GT(dec.stats().redistributions, 2u); // migrations with history mid-run
-  if (commSize() > 1) {
-    EXPECT_GT(dec.stats().ghosts, 0u);
-  }
-
+// The particles and the contact history of a distributed run against one process's, bit
+// for bit, on rank 0 of comm.
+void expectSameState(const parallel::Decomposition& dec, const Serial& serial,
+                     MPI_Comm comm = MPI_COMM_WORLD) {
   const ParticleStore all = dec.gather(0);
   const auto pairs = dec.gatherPairHistory(0);
-  if (commRank() != 0) return;
+  if (commRank(comm) != 0) return;
   expectSameParticles(all, serial.particles);
   ASSERT_EQ(pairs.size(), serial.pairs.size());
   for (std::size_t k = 0; k < pairs.size(); ++k) {
@@ -149,14 +150,109 @@ TEST(Decomposition, VelocityVerletDepositionIsBitwiseTheSingleProcessOnAnyRankCo
   }
 }
 
-TEST(Decomposition, RefusesTheAllPairsNearField) {
-  System sys = makeSystem({"near_field.cutoff=\"all_pairs\"", "domain.periodic=[]"});
-  try {
-    parallel::Decomposition dec(MPI_COMM_WORLD, sys);
-    FAIL() << "an all-pairs near field was accepted";
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("cutoff"), std::string::npos) << e.what();
+std::string checkpointBytes(const Snapshot& state) {
+  Checkpoint c;
+  c.state = state;
+  return encodeCheckpoint(c);
+}
+
+// `steps` steps of the scenario with `overrides` on one process and on every rank of the
+// world, compared bit for bit on rank 0.
+void expectRankIndependent(const std::vector<std::string>& overrides, std::size_t steps) {
+  Built one = makeSystem(overrides);
+  for (std::size_t k = 0; k < steps; ++k) one.integrator->step(one.sys, 1.0);
+  const Serial serial = summary(one.sys);
+  // The run must exercise what it claims: bonds formed, periodic crossings.
+  ASSERT_GT(serial.bonds, 0u);
+  ASSERT_GT(serial.crossed, 0u);
+
+  Built many = makeSystem(overrides);
+  parallel::Decomposition dec(MPI_COMM_WORLD, many.sys, many.integrator.get());
+  for (std::size_t k = 0; k < steps; ++k) many.integrator->step(many.sys, 1.0);
+  EXPECT_GT(dec.stats().redistributions, 2u); // migrations with history mid-run
+  EXPECT_GT(dec.stats().listRebuilds, 2u);
+  if (commSize() > 1) {
+    EXPECT_GT(dec.stats().ghosts, 0u);
   }
+  EXPECT_EQ(many.sys.time(), one.sys.time()); // the adaptive steps agree too
+  expectSameState(dec, serial);
+}
+
+// A checkpoint written from a run on 2 ranks is, byte for byte, the one a single process
+// writes at that step; resumed on 3 ranks it ends where one uninterrupted process ends.
+// (With fewer ranks in the world, 1 or 2 of them take each part.)
+void expectCheckpointResumes(const std::vector<std::string>& overrides, std::size_t first,
+                             std::size_t then) {
+  Built one = makeSystem(overrides);
+  for (std::size_t k = 0; k < first; ++k) one.integrator->step(one.sys, 1.0);
+  const std::string serialBytes = checkpointBytes(capture(one.sys, *one.integrator));
+  for (std::size_t k = 0; k < then; ++k) one.integrator->step(one.sys, 1.0);
+  const Serial serial = summary(one.sys);
+
+  const int rank = commRank(), size = commSize();
+  MPI_Comm before = MPI_COMM_NULL, after = MPI_COMM_NULL;
+  MPI_Comm_split(MPI_COMM_WORLD, rank < std::min(size, 2) ? 0 : MPI_UNDEFINED, rank, &before);
+  MPI_Comm_split(MPI_COMM_WORLD, rank < std::min(size, 3) ? 0 : MPI_UNDEFINED, rank, &after);
+  std::string bytes;
+  if (before != MPI_COMM_NULL) {
+    Built b = makeSystem(overrides);
+    {
+      parallel::Decomposition dec(before, b.sys, b.integrator.get());
+      for (std::size_t k = 0; k < first; ++k) b.integrator->step(b.sys, 1.0);
+      const Snapshot snap = dec.capture(*b.integrator, 0);
+      if (rank == 0) bytes = checkpointBytes(snap);
+    }
+    MPI_Comm_free(&before);
+  }
+  unsigned long long length = bytes.size();
+  MPI_Bcast(&length, 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD);
+  bytes.resize(length);
+  MPI_Bcast(bytes.data(), static_cast<int>(length), MPI_CHAR, 0, MPI_COMM_WORLD);
+  if (rank == 0) {
+    EXPECT_EQ(bytes.size(), serialBytes.size());
+    EXPECT_TRUE(bytes == serialBytes) << "the checkpoints differ";
+  }
+  if (after == MPI_COMM_NULL) return;
+  {
+    Built b = makeSystem(overrides);
+    restore(decodeCheckpoint(bytes, "two ranks").state, b.sys, *b.integrator);
+    parallel::Decomposition dec(after, b.sys, b.integrator.get());
+    for (std::size_t k = 0; k < then; ++k) b.integrator->step(b.sys, 1.0);
+    expectSameState(dec, serial, after);
+  }
+  MPI_Comm_free(&after);
+}
+
+TEST(Decomposition, VelocityVerletCheckpointOfTwoRanksResumesOnThree) {
+  expectCheckpointResumes(kVerlet, 700, 800);
+}
+
+TEST(Decomposition, ImplicitJacobiCheckpointOfTwoRanksResumesOnThree) {
+  expectCheckpointResumes(kImplicitJacobi, 300, 300);
+}
+
+TEST(Decomposition, VelocityVerletDepositionIsBitwiseTheSingleProcessOnAnyRankCount) {
+  expectRankIndependent(kVerlet, 1500);
+}
+
+TEST(Decomposition, ImplicitJacobiDepositionIsBitwiseTheSingleProcessOnAnyRankCount) {
+  expectRankIndependent(kImplicitJacobi, 600);
+}
+
+TEST(Decomposition, RefusesWhatDoesNotRunDistributed) {
+  auto refused = [](const std::vector<std::string>& sets, const char* key) {
+    Built b = makeSystem(sets);
+    try {
+      parallel::Decomposition dec(MPI_COMM_WORLD, b.sys, b.integrator.get());
+      ADD_FAILURE() << key << ": accepted";
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  };
+  refused({"near_field.cutoff=\"all_pairs\"", "domain.periodic=[]"}, "[near_field] cutoff");
+  refused(implicitWith("gauss_seidel", "none"), "[integrator] ordering");
+  refused(implicitWith("coloured", "none"), "[integrator] ordering");
+  refused(implicitWith("jacobi", "anderson"), "[integrator] acceleration");
 }
 
 } // namespace

@@ -30,6 +30,11 @@ public:
   Interactions(const NearFieldRange& nearField, NeighborSettings settings);
   /// Rebuilds whichever list is stale (see NeighborList::update).
   void update(const ParticleStore& s);
+  /// Rebuilds the chosen lists at the current positions (the near field's only when used).
+  void rebuild(const ParticleStore& s, bool contacts, bool nearField) {
+    if (contacts) contacts_.build(s);
+    if (nearField && useNearFieldList_) nearField_.build(s);
+  }
   /// Rebuilds the lists if particle i alone has moved too far: lets a Gauss-Seidel sweep keep
   /// the lists valid after every single-particle update, not only between sweeps.
   void updateAfterMove(const ParticleStore& s, std::size_t i);

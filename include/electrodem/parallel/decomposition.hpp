@@ -2,20 +2,28 @@
 // A System spread over MPI ranks by spatial domain decomposition (docs/parallel.md,
 // "Distributed stepping"). Each rank owns the particles of its Zoltan subdomain and holds,
 // beside them, copies ("ghosts") of the other ranks' particles within the lists' reach of its
-// subdomain, all in one store sorted by global id. Before every force evaluation of all
-// particles (the System's ForceHook) the ghosts get their owners' positions, velocities and
-// spins; when a particle anywhere has moved far enough for a list to rebuild, the particles
-// are partitioned and migrated again, with their contact history, and the lists are rebuilt
-// as one process would rebuild them. An integrator steps the local System as it would the
-// whole one; only the owned particles' results are kept.
+// subdomain, all in one store sorted by global id. As the System's ParallelHook it
+// - refreshes the ghosts' positions, velocities and spins before every list update (every
+//   force evaluation makes one), and rebuilds the lists of all ranks together when one
+//   process's lists would rebuild (some particle anywhere moved more than half the skin);
+// - between steps, when some particle has moved more than a quarter of the skin since the
+//   last redistribution, partitions and migrates the particles again, with their contact
+//   history, their lists' references and the integrator's per-particle caches;
+// - answers the integrators' global questions (is every rank's state finite, the sums of
+//   the implicit sweeps' errors in id order).
+// An integrator steps the local System as it would the whole one; only the owned
+// particles' results are kept.
 //
 // Why the owned particles get the single process's bits: their list rows, partner order and
-// the pair results in them are the single process's, because the local store is in id order
-// and every partner within a row's reach is present (the halo reaches twice the skin beyond
-// the pair range); the sums are then the same sums in the same order. The single process
-// must keep its store in id order too ([neighbors] sort_every = 0): a cell reordering
-// changes the order of its sums.
+// the pair results in them are the single process's, because the local store is in id order,
+// the lists rebuild when one process's would, and every partner within a row's reach is
+// present (the halo reaches twice the skin beyond the pair range, and nothing has moved more
+// than half the skin since the halo was chosen); the sums are then the same sums in the same
+// order. The single process must keep its store in id order too ([neighbors] sort_every =
+// 0): a cell reordering changes the order of its sums.
+#include "electrodem/integrate/integrator.hpp"
 #include "electrodem/parallel/partition.hpp"
+#include "electrodem/sim/snapshot.hpp"
 #include "electrodem/system/system.hpp"
 
 #include <mpi.h>
@@ -32,55 +40,70 @@ struct DecompositionOptions {
 
 struct DecompositionStats {
   std::size_t redistributions = 0;   ///< partitions with migration, the first included
-  std::size_t exchanges = 0;         ///< ghost refreshes (one per force evaluation)
+  std::size_t listRebuilds = 0;      ///< rebuilds of the lists of all ranks together
+  std::size_t exchanges = 0;         ///< ghost refreshes (one per list update)
   std::size_t owned = 0, ghosts = 0; ///< on this rank now
 };
 
-class Decomposition final : public ForceHook {
+class Decomposition final : public ParallelHook {
 public:
   /// Spreads `sys` over the ranks of comm. On entry sys holds the same particles, history and
-  /// lists on every rank (the same scenario built on each); on return it holds this rank's
-  /// particles and their ghosts, and this object is its force hook until destroyed. Collective.
-  /// Throws InvalidArgument on every rank for a system that cannot run distributed: an
-  /// all-pairs near field (`[near_field] cutoff = "all_pairs"`, direct or tree; give a finite
-  /// cut-off) or unsorted ids.
-  Decomposition(MPI_Comm comm, System& sys, const DecompositionOptions& options = {});
+  /// lists on every rank (the same scenario built on each), and `integrator` (may be null:
+  /// no per-particle caches to carry) is the one that will step it; on return sys holds this
+  /// rank's particles and their ghosts, and this object is its parallel hook until destroyed.
+  /// Collective. Throws InvalidArgument on every rank for what cannot run distributed: an
+  /// all-pairs near field (`[near_field] cutoff = "all_pairs"`, direct or tree: give a
+  /// finite cut-off), the implicit scheme's Gauss-Seidel and coloured orderings or Anderson
+  /// acceleration (`[integrator] ordering = "jacobi"`, `acceleration = "none"`), unsorted
+  /// ids.
+  Decomposition(MPI_Comm comm, System& sys, Integrator* integrator = nullptr,
+                const DecompositionOptions& options = {});
   ~Decomposition() override;
   Decomposition(const Decomposition&) = delete;
   Decomposition& operator=(const Decomposition&) = delete;
 
-  /// Refreshes the ghosts; redistributes when a list would rebuild. Collective: every rank
-  /// evaluates its forces together (the integrators call computeForces once per evaluation).
-  void beforeForces(System& sys) override;
+  void beforeStep(System& sys) override;
+  void beforeListUpdate(System& sys) override;
+  bool owns(std::size_t i) const override { return owned_[i] != 0; }
+  bool allProcesses(bool mine) override;
+  double sumInIdOrder(const System& sys, std::span<const double> values) override;
 
-  /// Whether local particle i is owned by this rank (else a ghost).
-  bool owned(std::size_t i) const { return owned_[i] != 0; }
   /// This rank's subdomain boxes (index = rank) from the last partition.
   const std::vector<Box>& boxes() const { return boxes_; }
   const DecompositionStats& stats() const { return stats_; }
+  /// The whole state on rank `root` (an empty Snapshot elsewhere), `integ` being the
+  /// integrator that steps the local System: what capture() (sim/snapshot.hpp) of one
+  /// process holding every particle in id order gives, bit for bit, so that it goes into a
+  /// checkpoint as one process's would and resumes on any rank count (restore() into a
+  /// System built from the scenario, then a Decomposition). Collective.
+  Snapshot capture(const Integrator& integ, int root = 0) const;
   /// Every rank's owned particles, sorted by id, on rank `root` (an empty store elsewhere).
   /// Collective.
   ParticleStore gather(int root = 0) const;
-  /// The owned particles' ids of every rank's contact history as (lower id, higher id) pairs
-  /// with their entries, sorted, on rank `root` (empty elsewhere): what a single process
-  /// holds, for comparison. Collective.
+  /// Every pair of the contact history as (lower id, higher id) with its entry, sorted, on
+  /// rank `root` (empty elsewhere): what a single process holds, for comparison. Collective.
   std::vector<std::pair<std::pair<std::uint64_t, std::uint64_t>, ContactHistory>>
   gatherPairHistory(int root = 0) const;
 
 private:
-  /// Partitions, migrates the owned particles with their history and list references (new
-  /// references at the current positions for a list that rebuilds) and rebuilds the ghosts.
-  void redistribute(System& sys, bool rebuildContacts, bool rebuildNear);
+  /// Partitions and migrates the owned particles with their history, list references and
+  /// the integrator's caches, and chooses and copies the ghosts anew.
+  void redistribute(System& sys);
   void refreshGhosts(System& sys);
+  /// The largest distance an owned particle has moved since the last redistribution.
+  double maxDisplacement(const System& sys) const;
 
   MPI_Comm comm_;
   System* sys_;
+  Integrator* integrator_;
   DecompositionOptions options_;
   int rank_ = 0, ranks_ = 1;
+  double skin_ = 0.0;               ///< the smallest of the lists' skins
   std::vector<std::uint8_t> owned_; ///< per local particle
+  std::vector<Vec3> placed_;        ///< per local particle: its position at the redistribution
   std::vector<Box> boxes_;
-  /// The per-evaluation ghost exchange: local owned indices to send, grouped by rank, with
-  /// counts; the local index of each received ghost in arrival order, with counts.
+  /// The ghost exchange: local owned indices to send, grouped by rank, with counts; the
+  /// local index of each received ghost in arrival order, with counts.
   std::vector<std::size_t> sendIndex_, recvIndex_;
   std::vector<std::size_t> sendCount_, recvCount_;
   DecompositionStats stats_;

@@ -10,14 +10,26 @@ namespace electrodem {
 
 class System;
 
-/// A hook run at the start of every force evaluation of all particles (computeForces),
-/// before the lists are brought up to date: a domain decomposition refreshes the copies of
-/// the particles that other processes own there (parallel/decomposition.hpp). One virtual
-/// call per evaluation, none in the loops.
-class ForceHook {
+/// What a System spread over several processes needs of the steps (a domain decomposition,
+/// parallel/decomposition.hpp): hooks at the start of a step and before every list update
+/// (every force evaluation makes one), which of the local particles this process owns, and
+/// the reductions whose results must be the same on every process. Without a hook the
+/// System answers for itself (one process owns everything). Virtual calls per step or per
+/// evaluation, none in the loops.
+class ParallelHook {
 public:
-  virtual ~ForceHook() = default;
-  virtual void beforeForces(System& sys) = 0;
+  virtual ~ParallelHook() = default;
+  /// At the end of beginStep(): the particles may be redistributed (between two steps).
+  virtual void beforeStep(System& sys) = 0;
+  /// At the start of updateLists(): the copies of other processes' particles are refreshed
+  /// and the lists rebuilt when one process's lists would rebuild.
+  virtual void beforeListUpdate(System& sys) = 0;
+  virtual bool owns(std::size_t i) const = 0;
+  /// Whether `mine` holds on every process (collective).
+  virtual bool allProcesses(bool mine) = 0;
+  /// The sum of values[i] over the owned particles of every process, added left to right
+  /// in increasing id (collective).
+  virtual double sumInIdOrder(const System& sys, std::span<const double> values) = 0;
 };
 
 class System {
@@ -47,6 +59,7 @@ public:
   void beginStep() {
     ensurePrepared();
     wrapPeriodic();
+    if (hook_) hook_->beforeStep(*this);
   }
   /// Wraps centres outside [lo, hi] along the periodic axes back into the box.
   void wrapPeriodic();
@@ -58,9 +71,28 @@ public:
   /// was, for a particle whose species is not in the table or a state of the wrong size.
   void replaceParticles(ParticleStore particles, PairHistory history,
                         const NeighborListState& contacts, const NeighborListState& nearField);
-  /// The hook computeForces() runs first (null: none); not owned, must outlive its use.
-  void setForceHook(ForceHook* hook) { hook_ = hook; }
-  ForceHook* forceHook() const { return hook_; }
+  /// The parallel hook (null: none, a System of one process); not owned, must outlive its use.
+  void setParallelHook(ParallelHook* hook) { hook_ = hook; }
+  ParallelHook* parallelHook() const { return hook_; }
+  /// Whether this process owns local particle i (always, without a hook): the steps' checks
+  /// and sums count the owned particles only.
+  bool owns(std::size_t i) const { return !hook_ || hook_->owns(i); }
+  /// Whether `mine` holds on every process (mine itself without a hook). Collective.
+  bool allProcesses(bool mine) { return hook_ ? hook_->allProcesses(mine) : mine; }
+  /// values[i] (one per local particle) summed over the owned particles of every process
+  /// from 0, left to right in increasing id; without a hook, in index order (the id order
+  /// of a store that was never reordered). Collective.
+  double sumInOrder(std::span<const double> values) {
+    if (hook_) return hook_->sumInIdOrder(*this, values);
+    double sum = 0.0;
+    for (const double v : values) sum += v;
+    return sum;
+  }
+  /// Rebuilds the chosen lists at the current positions (a parallel hook keeps the lists of
+  /// all processes rebuilding together).
+  void rebuildLists(bool contacts, bool nearField) {
+    lists_.rebuild(particles_, contacts, nearField);
+  }
   /// Removes the particles at `indices` (any order; each < the particle count and given once,
   /// else InvalidArgument) between steps: compacts every per-particle array of the store
   /// keeping the others' order (ParticleStore::remove), re-keys the contact history and drops
@@ -97,6 +129,7 @@ public:
   std::uint64_t particleGeneration() const { return generation_; }
   /// Brings the interaction lists up to date with the current positions.
   void updateLists() {
+    if (hook_) hook_->beforeListUpdate(*this);
     lists_.update(particles_);
     lists_.updateTree(particles_, forces_.nearFieldMeasures());
   }
@@ -136,7 +169,7 @@ private:
   double time_ = 0.0;
   std::uint64_t generation_ = 0;
   std::uint64_t firstAddedId_ = 0;
-  ForceHook* hook_ = nullptr;
+  ParallelHook* hook_ = nullptr;
 };
 
 } // namespace electrodem
