@@ -14,6 +14,7 @@
 //            scenario's (the argument is ignored)
 //
 // Usage: mpiexec -n R electrodem_mpi_scaling WORKLOAD N STEPS [REPS] [--serial]
+// HALO_MARGIN=D (metres) sets DecompositionOptions::haloMargin (default: the lists' skin).
 // --serial times the plain System without a Decomposition (one rank only): the reference a
 // 1-rank decomposition is compared with. Prints one line per repetition: the wall time per
 // step (after a barrier), and per rank the time in the ghost exchange and the
@@ -160,8 +161,11 @@ int main(int argc, char** argv) {
               : workload == "flight" ? makeDeposition(n, 0.0)
                                      : makeExample4();
     std::unique_ptr<parallel::Decomposition> dec;
+    parallel::DecompositionOptions options;
+    if (const char* m = std::getenv("HALO_MARGIN")) options.haloMargin = std::stod(m);
     if (!serial)
-      dec = std::make_unique<parallel::Decomposition>(MPI_COMM_WORLD, b.sys, b.integrator.get());
+      dec = std::make_unique<parallel::Decomposition>(MPI_COMM_WORLD, b.sys, b.integrator.get(),
+                                                      options);
     const double tEnd = b.sys.time() + 10.0;
     b.integrator->step(b.sys, tEnd); // the first step computes the start forces: not timed
     MPI_Barrier(MPI_COMM_WORLD);
@@ -170,19 +174,24 @@ int main(int argc, char** argv) {
     const double mine = now() - start;
     MPI_Barrier(MPI_COMM_WORLD);
     const double wall = now() - start;
-    double row[5] = {mine, 0, 0, 0, residentBytes()};
+    constexpr std::size_t kRow = 8;
+    double row[kRow] = {mine, 0, 0, 0, residentBytes(), 0, 0, 0};
     if (dec) {
-      row[1] = static_cast<double>(dec->stats().owned);
-      row[2] = static_cast<double>(dec->stats().ghosts);
-      row[3] = static_cast<double>(dec->stats().redistributions);
+      const parallel::DecompositionStats& st = dec->stats();
+      row[1] = static_cast<double>(st.owned);
+      row[2] = static_cast<double>(st.ghosts);
+      row[3] = static_cast<double>(st.redistributions);
+      row[5] = st.exchangeSeconds;
+      row[6] = st.redistributeSeconds;
+      row[7] = st.listSeconds;
     }
-    std::vector<double> all(5 * static_cast<std::size_t>(ranks));
-    MPI_Gather(row, 5, MPI_DOUBLE, all.data(), 5, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    std::vector<double> all(kRow * static_cast<std::size_t>(ranks));
+    MPI_Gather(row, kRow, MPI_DOUBLE, all.data(), kRow, MPI_DOUBLE, 0, MPI_COMM_WORLD);
     if (rank == 0) {
       double rss = 0.0, total = dec ? 0.0 : static_cast<double>(b.sys.particles().size());
       for (int r = 0; r < ranks; ++r) {
-        rss += all[5 * static_cast<std::size_t>(r) + 4];
-        if (dec) total += all[5 * static_cast<std::size_t>(r) + 1];
+        rss += all[kRow * static_cast<std::size_t>(r) + 4];
+        if (dec) total += all[kRow * static_cast<std::size_t>(r) + 1];
       }
       std::printf("%s N=%zu ranks=%d%s rep=%d: %.3f ms/step, t=%.6g s, resident %.1f MiB (%.0f "
                   "B/particle)",
@@ -190,9 +199,10 @@ int main(int argc, char** argv) {
                   rep, 1e3 * wall / static_cast<double>(steps), b.sys.time(), rss / 1048576.0,
                   rss / total);
       for (int r = 0; r < ranks; ++r) {
-        const double* x = all.data() + 5 * static_cast<std::size_t>(r);
-        std::printf(" | rank %d: %.3f ms/step, owned %.0f, ghosts %.0f, redistributions %.0f", r,
-                    1e3 * x[0] / static_cast<double>(steps), x[1], x[2], x[3]);
+        const double* x = all.data() + kRow * static_cast<std::size_t>(r);
+        std::printf(" | rank %d: %.3f ms/step, owned %.0f, ghosts %.0f, redistributions %.0f "
+                    "(%.1f s, lists %.1f s), exchanges %.2f s (the whole run)",
+                    r, 1e3 * x[0] / static_cast<double>(steps), x[1], x[2], x[3], x[6], x[7], x[5]);
       }
       std::printf("\n");
       std::fflush(stdout);

@@ -428,8 +428,9 @@ void ForceField::nearFieldHalfPairs(std::size_t i, std::span<const Vec3> pos,
 template <class Laws>
 void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
                                  const Interactions& lists, const PairHistory& h, double dt,
-                                 EvalPoint at, std::vector<Vec3>& force,
-                                 std::vector<Vec3>& moment) {
+                                 EvalPoint at, std::vector<Vec3>& force, std::vector<Vec3>& moment,
+                                 std::span<const std::uint8_t> active) {
+  const bool everyone = active.empty();
   const std::size_t n = s.size();
   const bool halfContacts = model_.contacts && model_.contactPairs == PairEvaluation::Half;
   // (The half near-field rows have no periodic images: a periodic list sums in full.)
@@ -499,6 +500,10 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
         for (std::size_t k = 0; k < neighbors.size(); ++k) {
           const std::uint32_t j = neighbors[k];
           if (j <= i) continue;
+          if (!everyone && !active[i] && !active[j]) { // a pair nobody asked for
+            touch[k] = 0;
+            continue;
+          }
           const ContactHistory* hist = nullptr;
           if (useHistory) {
             while (cursor < partners.size() && partners[cursor] < j) ++cursor;
@@ -521,6 +526,11 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
 #pragma omp barrier
     // Phase 2: every particle's sum in forceOn's order, the pairs read from their entries.
     for (std::size_t i = first; i < last; ++i) {
+      if (!everyone && !active[i]) {
+        force[i] = moment[i] = Vec3{};
+        if (halfContacts) wallTouching_[i] = 0;
+        continue;
+      }
       ParticleForce out;
       out.force = bodyForce(i, s);
       if (halfContacts) {
@@ -568,11 +578,14 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
 
 void ForceField::forcesOnAll(const ParticleStore& s, const Interactions& lists,
                              const PairHistory& history, double dt, EvalPoint at,
-                             std::vector<Vec3>& force, std::vector<Vec3>& moment) {
+                             std::vector<Vec3>& force, std::vector<Vec3>& moment,
+                             std::span<const std::uint8_t> active) {
+  require(active.empty() || active.size() == s.size(), "active particle flags", active.size(),
+          "none or one per particle");
   force.resize(s.size());
   moment.resize(s.size());
   withContactLaws(history, [&](const auto& laws) {
-    forcesOnAllWith(laws, s, lists, history, dt, at, force, moment);
+    forcesOnAllWith(laws, s, lists, history, dt, at, force, moment, active);
   });
 }
 

@@ -8,10 +8,15 @@
 #include "wire.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <numeric>
 #include <stdexcept>
 #include <utility>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 namespace electrodem::parallel {
 
@@ -110,6 +115,17 @@ Decomposition::Decomposition(MPI_Comm comm, System& sys, Integrator* integrator,
           "ids not increasing", "particles in increasing id order (as a scenario builds them)");
   skin_ = lists.contacts().skin();
   if (lists.usesNearFieldList()) skin_ = std::min(skin_, lists.nearField().skin());
+  require(std::isfinite(options.haloMargin) && options.haloMargin >= 0.0, "halo margin",
+          options.haloMargin, "finite and >= 0 [m] (0: the lists' skin)");
+  margin_ = options.haloMargin > 0.0 ? options.haloMargin : skin_;
+#if defined(__GLIBC__)
+  // A redistribution builds its stores anew. glibc maps each block over 128 KiB afresh and
+  // unmaps it when freed, so every redistribution page-faulted all of its memory again
+  // (after impact at N = 32000 on 2 ranks: the whole run 2.1x slower). Large blocks stay in
+  // the heap instead (up to glibc's ceiling of 32 MiB), and the heap is not trimmed.
+  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
   // Rank r starts with every particle whose index is r modulo the rank count: a share of
   // the whole, which the first partition and migration put in place.
   const std::size_t n = sys.particles().size();
@@ -134,9 +150,10 @@ double Decomposition::maxDisplacement(const System& sys) const {
 }
 
 void Decomposition::beforeStep(System& sys) {
-  // A quarter of the skin: the step that follows may move a particle by another quarter
-  // before the halo (chosen for half the skin) could miss a partner (beforeListUpdate).
-  int move = maxDisplacement(sys) > 0.25 * skin_ ? 1 : 0;
+  if (ranks_ == 1) return; // nothing to migrate, no ghosts: the placement never goes stale
+  // Half the margin: the step that follows may move a particle by the other half before the
+  // halo (chosen for the margin) could miss a partner (beforeListUpdate).
+  int move = maxDisplacement(sys) > 0.5 * margin_ ? 1 : 0;
   MPI_Allreduce(MPI_IN_PLACE, &move, 1, MPI_INT, MPI_MAX, comm_);
   if (move) redistribute(sys);
 }
@@ -153,16 +170,15 @@ void Decomposition::beforeListUpdate(System& sys) {
     if (lists.contacts().movedTooFar(i, s.position(i))) flags[0] = 1;
     if (lists.usesNearFieldList() && lists.nearField().movedTooFar(i, s.position(i))) flags[1] = 1;
   }
-  if (flags[0] || flags[1]) flags[2] = maxDisplacement(sys) > 0.5 * skin_ ? 1 : 0;
+  if ((flags[0] || flags[1]) && ranks_ > 1) flags[2] = maxDisplacement(sys) > margin_ ? 1 : 0;
   MPI_Allreduce(MPI_IN_PLACE, flags, 3, MPI_INT, MPI_MAX, comm_);
   if (!flags[0] && !flags[1]) return;
   if (flags[2])
-    throw SolverError(
-        ::electrodem::detail::concat("distributed run: a particle moved more than half the skin (",
-                                     0.5 * skin_,
-                                     " m) within one step, beyond what the ghosts cover; "
-                                     "accepted: a larger [neighbors] skin or a smaller step"),
-        FailureKind::NonFinite);
+    throw SolverError(::electrodem::detail::concat(
+                          "distributed run: a particle moved more than the halo margin (", margin_,
+                          " m) within one step, beyond what the ghosts cover; accepted: a larger "
+                          "margin (DecompositionOptions::haloMargin) or a smaller step"),
+                      FailureKind::NonFinite);
   sys.rebuildLists(flags[0] != 0, flags[1] != 0);
   ++stats_.listRebuilds;
 }
@@ -186,6 +202,7 @@ double Decomposition::sumInIdOrder(const System& sys, std::span<const double> va
 }
 
 void Decomposition::refreshGhosts(System& sys) {
+  const double start = MPI_Wtime();
   ParticleStore& s = sys.particles();
   std::vector<Vec3> out;
   out.reserve(3 * sendIndex_.size());
@@ -202,6 +219,7 @@ void Decomposition::refreshGhosts(System& sys) {
     s.angularVelocity(i) = in[3 * k + 2];
   }
   ++stats_.exchanges;
+  stats_.exchangeSeconds += MPI_Wtime() - start;
 }
 
 namespace {
@@ -254,18 +272,20 @@ ParticleStore packOwned(const System& sys, std::span<const std::uint8_t> owned,
   return mine;
 }
 
-// How far beyond a box the halo reaches: a row's partner was within range + skin at the
-// row's references, and both have moved less than half the skin since, so it is within
-// range + 2 skin now. Range is at most 2 R_max (contacts, R_i + R_j) or the near-field
-// cut-off.
-double haloReach(MPI_Comm comm, const System& sys, const ParticleStore& mine) {
+// How far beyond a box the halo reaches. A row built while nothing has moved more than the
+// margin D since the placement holds partners within range + skin then: within range +
+// skin + 2 D of the placed positions. A row restored at its references at a redistribution
+// holds partners within range + skin of the references, both within half the skin of the
+// placed positions: within range + 2 skin. Range is at most 2 R_max (contacts, R_i + R_j)
+// or the near-field cut-off.
+double haloReach(MPI_Comm comm, const System& sys, const ParticleStore& mine, double margin) {
   double rmax = 0.0;
   for (std::size_t i = 0; i < mine.size(); ++i) rmax = std::max(rmax, mine.radius(i));
   MPI_Allreduce(MPI_IN_PLACE, &rmax, 1, MPI_DOUBLE, MPI_MAX, comm);
   const Interactions& lists = sys.interactions();
   auto listReach = [&](const NeighborList& l) {
     const CutoffRule& r = l.rule();
-    return r.radiusFactor * 2.0 * rmax + r.fixed + 2.0 * l.skin();
+    return r.radiusFactor * 2.0 * rmax + r.fixed + l.skin() + std::max(l.skin(), 2.0 * margin);
   };
   double reach = 0.0;
   if (sys.forceField().model().contacts) reach = std::max(reach, listReach(lists.contacts()));
@@ -313,6 +333,7 @@ PairHistory localHistory(const ParticleStore& mine, const Payload& payload,
 } // namespace
 
 void Decomposition::redistribute(System& sys) {
+  const double start = MPI_Wtime();
   const SpeciesTable& species = sys.forceField().species();
   const bool useNear = sys.interactions().usesNearFieldList();
   const double contactSkin = sys.interactions().contacts().skin();
@@ -337,8 +358,8 @@ void Decomposition::redistribute(System& sys) {
   std::vector<std::size_t> copyIndex;
   std::vector<int> copyRank;
   for (const GhostSend& g :
-       selectHalo(rank_, mine.positions(), mine.radii(), boxes_, haloReach(comm_, sys, mine),
-                  sys.interactions().contacts().box())) {
+       selectHalo(rank_, mine.positions(), mine.radii(), boxes_,
+                  haloReach(comm_, sys, mine, margin_), sys.interactions().contacts().box())) {
     if (g.rank == rank_) continue;
     if (!copyIndex.empty() && copyRank.back() == g.rank && copyIndex.back() == g.index) continue;
     copyIndex.push_back(g.index);
@@ -399,7 +420,11 @@ void Decomposition::redistribute(System& sys) {
   stats_.owned = mine.size();
   stats_.ghosts = ghosts.size();
   ++stats_.redistributions;
+  const double placed = MPI_Wtime();
   sys.replaceParticles(std::move(local), std::move(h), contacts, near);
+  sys.setActive(owned_); // the ghosts' forces are never read: their own pairs are skipped
+  stats_.listSeconds += MPI_Wtime() - placed;
+  stats_.redistributeSeconds += MPI_Wtime() - start;
   if (integrator_) {
     // Caches not carried are dropped: they were for the old local particles.
     if (!caches) st.force.clear(), st.moment.clear();

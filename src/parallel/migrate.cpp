@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <memory>
 #include <numeric>
 #include <type_traits>
 
@@ -50,7 +51,7 @@ Wire pack(const ParticleStore& s, std::size_t i, std::uint64_t payloadBytes) {
 }
 
 // A store of the records in `order` (increasing ids): each added with its own id.
-ParticleStore rebuild(const std::vector<Wire>& rec, const std::vector<std::size_t>& order,
+ParticleStore rebuild(std::span<const Wire> rec, const std::vector<std::size_t>& order,
                       const SpeciesTable& species, std::uint64_t nextId) {
   ParticleStore s;
   s.reserve(order.size());
@@ -90,18 +91,23 @@ ParticleStore exchangeRecords(MPI_Comm comm, const ParticleStore& store,
   const auto R = static_cast<std::size_t>(ranks);
   std::vector<std::size_t> count(R, 0), bytes(R, 0);
   for (std::size_t k = 0; k < n; ++k) {
-    require(dest[k] >= 0 && dest[k] < ranks, "owner rank", dest[k],
-            ::electrodem::detail::concat("a rank of the communicator, 0 to ", ranks - 1).c_str());
-    require(index[k] < store.size(), "index of a particle to send", index[k],
-            ::electrodem::detail::concat("< the particle count ", store.size()).c_str());
+    // The messages are built only for a bad entry (a per-particle string costs more than
+    // the rest of the loop).
+    if (dest[k] < 0 || dest[k] >= ranks)
+      require(false, "owner rank", dest[k],
+              ::electrodem::detail::concat("a rank of the communicator, 0 to ", ranks - 1).c_str());
+    if (index[k] >= store.size())
+      require(false, "index of a particle to send", index[k],
+              ::electrodem::detail::concat("< the particle count ", store.size()).c_str());
     ++count[static_cast<std::size_t>(dest[k])];
     if (payload) bytes[static_cast<std::size_t>(dest[k])] += payload->of(k).size();
   }
   // Records and payload grouped by destination, in the given order within each.
   const detail::Layout sendRec = detail::layoutOf(count, sizeof(Wire));
   const detail::Layout sendPay = detail::layoutOf(bytes, 1);
-  std::vector<Wire> out(n);
-  std::vector<std::byte> outPay(sendPay.total);
+  // Every record and byte is written below: no zero-filling first.
+  const auto out = std::make_unique_for_overwrite<Wire[]>(n);
+  const auto outPay = std::make_unique_for_overwrite<std::byte[]>(sendPay.total);
   std::vector<std::size_t> at(R, 0), payAt(R, 0);
   for (std::size_t r = 0; r < R; ++r) {
     at[r] = static_cast<std::size_t>(sendRec.displs[r]) / sizeof(Wire);
@@ -111,16 +117,18 @@ ParticleStore exchangeRecords(MPI_Comm comm, const ParticleStore& store,
     const auto r = static_cast<std::size_t>(dest[k]);
     const std::span<const std::byte> b = payload ? payload->of(k) : std::span<const std::byte>{};
     out[at[r]++] = pack(store, index[k], b.size());
-    std::copy(b.begin(), b.end(), outPay.begin() + static_cast<std::ptrdiff_t>(payAt[r]));
+    std::copy(b.begin(), b.end(), outPay.get() + payAt[r]);
     payAt[r] += b.size();
   }
   const detail::Layout recvRec =
       detail::layoutOf(detail::exchangeCounts(comm, count), sizeof(Wire));
   const detail::Layout recvPay = detail::layoutOf(detail::exchangeCounts(comm, bytes), 1);
-  std::vector<Wire> in(recvRec.total / sizeof(Wire));
-  std::vector<std::byte> inPay(recvPay.total);
-  detail::alltoallvBytes(comm, out.data(), sendRec, in.data(), recvRec);
-  detail::alltoallvBytes(comm, outPay.data(), sendPay, inPay.data(), recvPay);
+  const std::size_t arrived = recvRec.total / sizeof(Wire);
+  const auto inRecords = std::make_unique_for_overwrite<Wire[]>(arrived);
+  const auto inPay = std::make_unique_for_overwrite<std::byte[]>(recvPay.total);
+  detail::alltoallvBytes(comm, out.get(), sendRec, inRecords.get(), recvRec);
+  detail::alltoallvBytes(comm, outPay.get(), sendPay, inPay.get(), recvPay);
+  const std::span<const Wire> in(inRecords.get(), arrived);
 
   std::vector<std::size_t> order(in.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
@@ -135,15 +143,16 @@ ParticleStore exchangeRecords(MPI_Comm comm, const ParticleStore& store,
   require(agreed[1] == 0, "particle id after migration", agreed[1] - 1,
           "held by one rank once (ids are global and unique)");
   ParticleStore received = rebuild(in, order, species, agreed[0]);
+  const std::span<const std::byte> inBytes(inPay.get(), recvPay.total);
   if (payload) {
     // Received payloads lie in arrival order; put them in id order.
     std::vector<std::size_t> start(in.size() + 1, 0);
     for (std::size_t k = 0; k < in.size(); ++k) start[k + 1] = start[k] + in[k].payloadBytes;
     Payload sorted;
-    sorted.bytes.reserve(inPay.size());
+    sorted.bytes.reserve(inBytes.size());
     sorted.offsets.reserve(in.size() + 1);
     for (const std::size_t k : order)
-      sorted.append(std::span(inPay).subspan(start[k], start[k + 1] - start[k]));
+      sorted.append(inBytes.subspan(start[k], start[k + 1] - start[k]));
     *payload = std::move(sorted);
   }
   return received;

@@ -125,7 +125,10 @@ void System::replaceParticles(ParticleStore particles, PairHistory history,
 void System::computeForces(double dt, EvalPoint at, std::vector<Vec3>& force,
                            std::vector<Vec3>& moment) {
   updateLists();
-  forces_.forcesOnAll(particles_, lists_, history_, dt, at, force, moment);
+  const bool someInactive = active_.size() == particles_.size();
+  forces_.forcesOnAll(particles_, lists_, history_, dt, at, force, moment,
+                      someInactive ? std::span<const std::uint8_t>(active_)
+                                   : std::span<const std::uint8_t>{});
 }
 
 } // namespace electrodem

@@ -169,9 +169,9 @@ void expectRankIndependent(const std::vector<std::string>& overrides, std::size_
   Built many = makeSystem(overrides);
   parallel::Decomposition dec(MPI_COMM_WORLD, many.sys, many.integrator.get());
   for (std::size_t k = 0; k < steps; ++k) many.integrator->step(many.sys, 1.0);
-  EXPECT_GT(dec.stats().redistributions, 2u); // migrations with history mid-run
   EXPECT_GT(dec.stats().listRebuilds, 2u);
-  if (commSize() > 1) {
+  if (commSize() > 1) { // one rank never redistributes: there is nowhere to migrate
+    EXPECT_GT(dec.stats().redistributions, 2u); // migrations with history mid-run
     EXPECT_GT(dec.stats().ghosts, 0u);
   }
   EXPECT_EQ(many.sys.time(), one.sys.time()); // the adaptive steps agree too

@@ -9,6 +9,8 @@
 #include "electrodem/state/particles.hpp"
 #include "electrodem/state/species.hpp"
 
+#include <cstdint>
+#include <span>
 #include <vector>
 
 namespace electrodem {
@@ -42,8 +44,14 @@ public:
   /// order forceOn adds it (body forces, contacts in list order, walls, near field), so the
   /// contact part is bitwise forceOn's. Either way the result does not depend on the thread
   /// count. The buffers and the lists' mirror entries are kept and rebuilt only with a list.
+  /// active, when not empty (one flag per particle): only the active particles' forces are
+  /// wanted (a domain decomposition's owned particles; the others are copies that are
+  /// overwritten): a contact pair of two inactive particles is not evaluated (nor committed
+  /// by commitHistory(afterForces)), an inactive particle's force and moment are zero, and
+  /// an active particle's are the same bits as without flags.
   void forcesOnAll(const ParticleStore& s, const Interactions& lists, const PairHistory& history,
-                   double dt, EvalPoint at, std::vector<Vec3>& force, std::vector<Vec3>& moment);
+                   double dt, EvalPoint at, std::vector<Vec3>& force, std::vector<Vec3>& moment,
+                   std::span<const std::uint8_t> active = {});
 
   /// Bonds the contacts of the initial state whose eps is above eps_crit (springs at zero),
   /// so that a pair that starts bonded is bonded in the first step, not only after it (§4).
@@ -97,7 +105,7 @@ private:
   template <class Laws>
   void forcesOnAllWith(const Laws& laws, const ParticleStore& s, const Interactions& lists,
                        const PairHistory& h, double dt, EvalPoint at, std::vector<Vec3>& force,
-                       std::vector<Vec3>& moment);
+                       std::vector<Vec3>& moment, std::span<const std::uint8_t> active);
   /// Half near field, first phase: the force on i from each partner j > i of i's list, at
   /// the entry (the force on j is its negation).
   void nearFieldHalfPairs(std::size_t i, std::span<const Vec3> pos, const NeighborList& list);

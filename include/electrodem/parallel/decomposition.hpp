@@ -6,9 +6,10 @@
 // - refreshes the ghosts' positions, velocities and spins before every list update (every
 //   force evaluation makes one), and rebuilds the lists of all ranks together when one
 //   process's lists would rebuild (some particle anywhere moved more than half the skin);
-// - between steps, when some particle has moved more than a quarter of the skin since the
-//   last redistribution, partitions and migrates the particles again, with their contact
-//   history, their lists' references and the integrator's per-particle caches;
+// - between steps, when some particle has moved more than half the halo margin (the lists'
+//   skin by default) since the last redistribution, partitions and migrates the particles
+//   again, with their contact history, their lists' references and the integrator's
+//   per-particle caches;
 // - answers the integrators' global questions (is every rank's state finite, the sums of
 //   the implicit sweeps' errors in id order).
 // An integrator steps the local System as it would the whole one; only the owned
@@ -17,10 +18,10 @@
 // Why the owned particles get the single process's bits: their list rows, partner order and
 // the pair results in them are the single process's, because the local store is in id order,
 // the lists rebuild when one process's would, and every partner within a row's reach is
-// present (the halo reaches twice the skin beyond the pair range, and nothing has moved more
-// than half the skin since the halo was chosen); the sums are then the same sums in the same
-// order. The single process must keep its store in id order too ([neighbors] sort_every =
-// 0): a cell reordering changes the order of its sums.
+// present (the halo reaches beyond the pair range by the skin and twice the margin, and
+// nothing has moved more than the margin since the halo was chosen); the sums are then the
+// same sums in the same order. The single process must keep its store in id order too
+// ([neighbors] sort_every = 0): a cell reordering changes the order of its sums.
 #include "electrodem/integrate/integrator.hpp"
 #include "electrodem/parallel/partition.hpp"
 #include "electrodem/sim/snapshot.hpp"
@@ -36,6 +37,12 @@ namespace electrodem::parallel {
 
 struct DecompositionOptions {
   PartitionOptions partition;
+  /// D [m]: how far a particle may move between two placements of the particles (0: the
+  /// lists' smallest skin). The halo reaches range + skin + max(skin, 2 D) beyond each box;
+  /// the particles are placed anew (partitioned and migrated) between steps once one has
+  /// moved D / 2, and a particle that moves more than D before that stops the run. A larger
+  /// D means more ghosts and fewer placements.
+  double haloMargin = 0.0;
 };
 
 struct DecompositionStats {
@@ -43,6 +50,9 @@ struct DecompositionStats {
   std::size_t listRebuilds = 0;      ///< rebuilds of the lists of all ranks together
   std::size_t exchanges = 0;         ///< ghost refreshes (one per list update)
   std::size_t owned = 0, ghosts = 0; ///< on this rank now
+  /// Wall seconds on this rank: ghost refreshes (waits included), redistributions, and of
+  /// those the rebuild of the lists at their references (System::replaceParticles).
+  double exchangeSeconds = 0.0, redistributeSeconds = 0.0, listSeconds = 0.0;
 };
 
 class Decomposition final : public ParallelHook {
@@ -99,6 +109,7 @@ private:
   DecompositionOptions options_;
   int rank_ = 0, ranks_ = 1;
   double skin_ = 0.0;               ///< the smallest of the lists' skins
+  double margin_ = 0.0;             ///< D of DecompositionOptions::haloMargin
   std::vector<std::uint8_t> owned_; ///< per local particle
   std::vector<Vec3> placed_;        ///< per local particle: its position at the redistribution
   std::vector<Box> boxes_;

@@ -152,6 +152,10 @@ public:
   bool listsStaleAfterMove(std::size_t i) const {
     return lists_.movedTooFar(i, particles_.position(i));
   }
+  /// The particles whose forces computeForces() must give (one flag per particle; empty, or
+  /// another count than the particles': all): a domain decomposition's owned particles.
+  /// The others' forces are then zero and their pairs among themselves not evaluated.
+  void setActive(std::vector<std::uint8_t> active) { active_ = std::move(active); }
   /// Forces and moments on all particles; updates the lists first.
   void computeForces(double dt, EvalPoint at, std::vector<Vec3>& force, std::vector<Vec3>& moment);
   /// Records bonds and springs of the current (accepted) state.
@@ -170,6 +174,7 @@ private:
   std::uint64_t generation_ = 0;
   std::uint64_t firstAddedId_ = 0;
   ParallelHook* hook_ = nullptr;
+  std::vector<std::uint8_t> active_; ///< setActive()
 };
 
 } // namespace electrodem
