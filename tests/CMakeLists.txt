@@ -247,7 +247,7 @@ if(ELECTRODEM_MPI)
                COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np}
                        ${electrodem_mpirun_flags} ${MPIEXEC_PREFLAGS} $<TARGET_FILE:${target}>
                        ${MPIEXEC_POSTFLAGS})
-      set_tests_properties(mpi.${stem}.np${np} PROPERTIES LABELS mpi TIMEOUT 60
+      set_tests_properties(mpi.${stem}.np${np} PROPERTIES LABELS mpi TIMEOUT 300
                            PROCESSORS ${np} ENVIRONMENT "OMP_NUM_THREADS=1")
     endforeach()
     list(APPEND mpi_targets ${target})

@@ -175,6 +175,16 @@ void expectRankIndependent(const std::vector<std::string>& overrides, std::size_
     EXPECT_GT(dec.stats().ghosts, 0u);
   }
   EXPECT_EQ(many.sys.time(), one.sys.time()); // the adaptive steps agree too
+  // Bonds across a rank boundary: a pair of an owned particle and a ghost, held (the same
+  // entry) by both ranks.
+  unsigned long long split = 0;
+  many.sys.history().forEachPair([&](std::uint64_t key, const ContactHistory& e) {
+    if (e.bonded && dec.owns(key >> 32) != dec.owns(key & 0xffffffffu)) ++split;
+  });
+  MPI_Allreduce(MPI_IN_PLACE, &split, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+  if (commSize() > 1) {
+    EXPECT_GT(split, 0u);
+  }
   expectSameState(dec, serial);
 }
 
