@@ -13,9 +13,11 @@ REPS=${REPS:-3}
 WORKLOADS=${WORKLOADS:-"bed:32000:200 impact:32000:500 flight:2000:2000 example4:0:300"}
 export ELECTRODEM_ROOT=$PWD
 mpi=(mpiexec --allow-run-as-root --oversubscribe)
+table=$(mktemp)
+trap 'rm -f "$table"' EXIT
 median() { sort -g | awk '{v[NR]=$1} END {print (NR % 2) ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'; }
 ms() { sed -n 's/.*: \([0-9.]*\) ms\/step.*/\1/p'; }
-printf '| workload | N | steps | 1 thread | 2 threads | 1 rank | 2 ranks | 2 threads / 1 | 2 ranks / 1 | 2 ranks / 2 threads |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n' >/tmp/mpi_scaling_table.$$
+printf '| workload | N | steps | 1 thread | 2 threads | 1 rank | 2 ranks | 2 threads / 1 | 2 ranks / 1 | 2 ranks / 2 threads |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n' >"$table"
 for w in $WORKLOADS; do
   IFS=: read -r name n steps <<<"$w"
   declare -A t=()
@@ -38,8 +40,7 @@ for w in $WORKLOADS; do
   for config in t1 t2 r1 r2; do t[$config]=$(tr ' ' '\n' <<<"${t[$config]}" | grep . | median); done
   awk -v w="$name" -v n="$nn" -v s="$steps" -v a="${t[t1]}" -v b="${t[t2]}" -v c="${t[r1]}" -v d="${t[r2]}" \
     'BEGIN {printf "| %s | %s | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", w, n, s, a, b, c, d, a/b, a/d, b/d}' \
-    >>/tmp/mpi_scaling_table.$$
+    >>"$table"
   unset t
 done
-cat /tmp/mpi_scaling_table.$$
-rm -f /tmp/mpi_scaling_table.$$
+cat "$table"

@@ -497,10 +497,11 @@ void ForceField::forcesOnAllWith(const Laws& laws, const ParticleStore& s,
         const std::size_t first = cl.entryBegin(i) - contactLowerThrough_[i];
         PairResult* row = contactPairs_.data() + first;
         std::uint8_t* touch = contactTouching_.data() + first;
+        const bool wanted = everyone || active[i]; // then every pair of the row is
         for (std::size_t k = 0; k < neighbors.size(); ++k) {
           const std::uint32_t j = neighbors[k];
           if (j <= i) continue;
-          if (!everyone && !active[i] && !active[j]) { // a pair nobody asked for
+          if (!wanted && !active[j]) { // a pair nobody asked for
             touch[k] = 0;
             continue;
           }

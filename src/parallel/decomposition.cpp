@@ -77,16 +77,14 @@ bool idsSorted(const ParticleStore& s) {
 }
 
 // One MPI_Alltoallv of `per` values of T per entry, entries grouped by rank with `count`
-// entries for each; returns what this rank receives, grouped by source rank.
+// entries for each; `in` becomes what this rank receives, grouped by source rank.
 template <class T>
-std::vector<T> alltoall(MPI_Comm comm, const std::vector<T>& out,
-                        const std::vector<std::size_t>& sendCount,
-                        const std::vector<std::size_t>& recvCount, std::size_t per) {
+void alltoall(MPI_Comm comm, const std::vector<T>& out, const std::vector<std::size_t>& sendCount,
+              const std::vector<std::size_t>& recvCount, std::size_t per, std::vector<T>& in) {
   const detail::Layout send = detail::layoutOf(sendCount, per * sizeof(T));
   const detail::Layout recv = detail::layoutOf(recvCount, per * sizeof(T));
-  std::vector<T> in(recv.total / sizeof(T));
+  in.resize(recv.total / sizeof(T));
   detail::alltoallvBytes(comm, out.data(), send, in.data(), recv);
-  return in;
 }
 
 } // namespace
@@ -204,14 +202,16 @@ double Decomposition::sumInIdOrder(const System& sys, std::span<const double> va
 void Decomposition::refreshGhosts(System& sys) {
   const double start = MPI_Wtime();
   ParticleStore& s = sys.particles();
-  std::vector<Vec3> out;
-  out.reserve(3 * sendIndex_.size());
+  // The buffers are kept: every force evaluation refreshes the ghosts.
+  std::vector<Vec3>& out = sendBuffer_;
+  std::vector<Vec3>& in = recvBuffer_;
+  out.clear();
   for (const std::size_t i : sendIndex_) {
     out.push_back(s.position(i));
     out.push_back(s.velocity(i));
     out.push_back(s.angularVelocity(i));
   }
-  const std::vector<Vec3> in = alltoall(comm_, out, sendCount_, recvCount_, 3);
+  alltoall(comm_, out, sendCount_, recvCount_, 3, in);
   for (std::size_t k = 0; k < recvIndex_.size(); ++k) {
     const std::size_t i = recvIndex_[k];
     s.position(i) = in[3 * k];
@@ -412,8 +412,9 @@ void Decomposition::redistribute(System& sys) {
   }
   recvCount_ = detail::exchangeCounts(comm_, sendCount_);
   recvIndex_.clear();
-  for (const std::uint64_t id : alltoall(comm_, sendIds, sendCount_, recvCount_, 1))
-    recvIndex_.push_back(indexOfId(local, id));
+  std::vector<std::uint64_t> recvIds;
+  alltoall(comm_, sendIds, sendCount_, recvCount_, 1, recvIds);
+  for (const std::uint64_t id : recvIds) recvIndex_.push_back(indexOfId(local, id));
 
   owned_ = std::move(owned);
   placed_.assign(local.positions().begin(), local.positions().end());

@@ -117,6 +117,7 @@ private:
   /// local index of each received ghost in arrival order, with counts.
   std::vector<std::size_t> sendIndex_, recvIndex_;
   std::vector<std::size_t> sendCount_, recvCount_;
+  std::vector<Vec3> sendBuffer_, recvBuffer_; ///< the refresh's x, v, w per ghost (kept)
   DecompositionStats stats_;
 };
 
