@@ -100,7 +100,8 @@ if(ELECTRODEM_MPI)
   message(STATUS "ELECTRODEM_MPI: ON (MPI ${MPI_CXX_VERSION} and Zoltan found)")
   add_library(electrodem_parallel src/parallel/partition.cpp src/parallel/migrate.cpp
                                   src/parallel/halo.cpp src/parallel/reduce.cpp
-                                  src/parallel/decomposition.cpp)
+                                  src/parallel/decomposition.cpp
+                                  src/parallel/distributed_run.cpp)
   add_library(electrodem::parallel ALIAS electrodem_parallel)
   target_include_directories(electrodem_parallel PUBLIC ${PROJECT_SOURCE_DIR}/include)
   # Zoltan's headers as system headers: their warnings are not ours.
@@ -207,6 +208,7 @@ if(NOT electrodem_git_commit)
   set(electrodem_git_commit "unknown")
 endif()
 add_library(electrodem_driver src/driver/run_session.cpp src/driver/analyze.cpp
+                              src/driver/processes.cpp
                               src/driver/sweep.cpp src/driver/threads.cpp
                               src/driver/cost.cpp)
 # The run's outputs, one file each (src/driver/outputs/output_channel.hpp): every file of the
@@ -220,6 +222,12 @@ target_include_directories(electrodem_driver PUBLIC ${PROJECT_SOURCE_DIR}/includ
 find_package(nlohmann_json REQUIRED)
 target_link_libraries(electrodem_driver PUBLIC electrodem::io electrodem::render
                       PRIVATE nlohmann_json::nlohmann_json electrodem_warnings)
+# `mpirun electrodem run` (docs/parallel.md): the driver runs on the decomposition when MPI
+# is built; without it a launch on several ranks is refused.
+if(ELECTRODEM_MPI)
+  target_link_libraries(electrodem_driver PRIVATE electrodem::parallel)
+  target_compile_definitions(electrodem_driver PRIVATE ELECTRODEM_HAVE_MPI=1)
+endif()
 # run.json records them; the CLI's --version shows the version (PUBLIC).
 target_compile_definitions(electrodem_driver PUBLIC ELECTRODEM_VERSION="${PROJECT_VERSION}"
                            PRIVATE ELECTRODEM_GIT_COMMIT="${electrodem_git_commit}")

@@ -8,6 +8,9 @@ target_link_libraries(electrodem_python PRIVATE electrodem::driver electrodem_wa
 # -fno-semantic-interposition keeps the inlining of -fPIE (Debian's default), so the CLI and
 # the tests run the same code as without the module.
 set(electrodem_python_libs electrodem_core electrodem_io electrodem_render electrodem_driver)
+if(TARGET electrodem_parallel) # the driver links it when MPI is built
+  list(APPEND electrodem_python_libs electrodem_parallel)
+endif()
 set_target_properties(${electrodem_python_libs} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   foreach(lib IN LISTS electrodem_python_libs)

@@ -253,6 +253,12 @@ if(ELECTRODEM_MPI)
     list(APPEND mpi_targets ${target})
   endforeach()
   add_custom_target(electrodem_mpi_tests DEPENDS ${mpi_targets})
+  # `mpirun -np N electrodem run`: the files of one process, byte for byte.
+  add_test(NAME mpi.cli_run
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_run.sh $<TARGET_FILE:electrodem>
+                   ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/mpi/cli_run
+                   ${MPIEXEC_EXECUTABLE} ${electrodem_mpirun_flags})
+  set_tests_properties(mpi.cli_run PROPERTIES LABELS mpi TIMEOUT 600 PROCESSORS 2)
 else()
   add_test(NAME mpi.skipped COMMAND ${CMAKE_COMMAND} -E echo
            "ELECTRODEM_MPI is off: the MPI tests are not built")

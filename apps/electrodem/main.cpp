@@ -4,6 +4,7 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/driver/analyze.hpp"
 #include "electrodem/driver/cost.hpp"
+#include "electrodem/driver/processes.hpp"
 #include "electrodem/driver/run_session.hpp"
 #include "electrodem/driver/sweep.hpp"
 #include "electrodem/driver/threads.hpp"
@@ -145,25 +146,18 @@ int run(const driver::RunRequest& o, double progressEvery) {
 
 namespace {
 
-/// A run or sweep started by an MPI launcher with several ranks would run the whole scenario
-/// once per rank into one folder: refused as bad input until the command line runs
-/// distributed (docs/parallel.md). The launchers' own variables say it: Open MPI's
-/// OMPI_COMM_WORLD_SIZE, MPICH's and Intel MPI's PMI_SIZE.
+/// A sweep started by an MPI launcher with several ranks would run every point once per rank
+/// into one folder: refused as bad input (a run is distributed, a sweep's points are separate
+/// runs: `sweep --emit` sends them to a cluster, docs/parallel.md).
 void refuseMpiLaunch(const char* command) {
-  for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
-    const char* v = std::getenv(var);
-    if (!v) continue;
-    long ranks = 0;
-    const std::string_view text(v);
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), ranks);
-    if (ec != std::errc{} || end != text.data() + text.size() || ranks <= 1) continue;
-    throw InvalidArgument(std::string("electrodem ") + command + " was started as " +
-                          std::string(text) + " MPI ranks (" + var + "=" + std::string(text) +
-                          "): the command line does not run distributed yet, and each rank "
-                          "would run the whole scenario into the same folder; accepted: one "
-                          "process, with threads (OMP_NUM_THREADS), or `sweep --emit` for many "
-                          "runs on a cluster (docs/parallel.md)");
-  }
+  const int ranks = driver::launchedRanks();
+  if (ranks <= 1) return;
+  throw InvalidArgument(std::string("electrodem ") + command + " was started as " +
+                        std::to_string(ranks) +
+                        " MPI ranks: a sweep's points are separate runs, and each rank would run "
+                        "every point into the same folder; accepted: one process (each point "
+                        "then runs on its threads), or `sweep --emit` for many runs on a cluster, "
+                        "each of which may be an `mpirun electrodem run` (docs/parallel.md)");
 }
 
 } // namespace
@@ -348,8 +342,13 @@ int main(int argc, char** argv) {
       sh.stopSignal = [] { return gInterrupted.load(); };
       return driver::runSweep(sw, sh);
     }
-    if (!checkCmd->parsed()) refuseMpiLaunch("run");
-    return checkCmd->parsed() ? check(o, !noEstimate) : run(o, progressEvery);
+    if (checkCmd->parsed()) return check(o, !noEstimate);
+    // Started by an MPI launcher with several ranks: one run spread over them
+    // (docs/parallel.md "Running distributed"); a build without MPI refuses.
+    driver::MpiScope mpi(argc, argv);
+    return run(o, progressEvery);
+  } catch (const driver::PeerFailure& e) { // another process of the run reported it
+    return e.exitCode;
   } catch (const std::bad_alloc&) {
     // Past the estimate of build() (docs/failures.md): another process took the memory, or a
     // part the estimate does not model. During a run the driver keeps its outputs and says so.

@@ -7,6 +7,7 @@
 #include "outputs/output_channel.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/driver/processes.hpp"
 #include "electrodem/driver/threads.hpp"
 #include "electrodem/io/checkpoint.hpp"
 #include "electrodem/io/output.hpp"
@@ -257,14 +258,35 @@ io::Scenario newScenario(const RunRequest& o) {
 class Session {
 public:
   Session(const RunRequest& o, const RunHooks& hooks) : o_(o), hooks_(hooks) {
-    readInput();
-    openOutputs();
-    buildRun();
-    makeLoop();
+    // Distributed: every process reads the scenario and builds it; rank 0 alone owns the
+    // folder. What fails on one process is agreed on before the next collective step, so
+    // that none waits for another forever, and reported once (by rank 0 when it failed too).
+    agreed([&] {
+      readInput();
+      buildSystems();
+    });
+    // Before anything is written: what cannot run distributed is refused on every process.
+    if (procs_.count > 1) agreed([&] { distributeRun(); });
+    agreed([&] {
+      if (procs_.root())
+        openOutputs();
+      else
+        log_.emplace("", false);
+      buildRun();
+      noteDistribution();
+      makeLoop();
+    });
   }
   RunResult run();
 
 private:
+  void agreed(const std::function<void()>& part);
+  void distributeRun();
+  void noteDistribution();
+  void buildSystems();
+  RunResult runWithoutOutputs();
+  System& stepped() { return local_ ? *local_ : *sys_; }
+  Integrator& steppedIntegrator() { return localInteg_ ? *localInteg_ : *integ_; }
   void readInput();
   void openOutputs();
   void clearEarlierRun(const std::string& folderOption);
@@ -326,7 +348,65 @@ private:
   std::vector<OutputChannel*> stepping_; ///< the channels called per step
   std::optional<RunLoop> loop_;
   RunResult result_;
+  // Distributed (docs/parallel.md "Running distributed"): on rank 0 sys_ and integ_ are the
+  // whole state the outputs see and local_ the System it steps; elsewhere sys_ is stepped.
+  const Processes procs_ = processes();
+  std::size_t particleCount_ = 0; ///< the scenario's particles (before a resume)
+  std::optional<System> local_;
+  std::unique_ptr<Integrator> localInteg_;
+  std::unique_ptr<RunDistribution> dist_;
 };
+
+// An exception of the part on any process ends the run on every one: the process that threw
+// rethrows (rank 0's report, or another's when rank 0 did not fail), the others end with the
+// worst code silently (PeerFailure).
+void Session::agreed(const std::function<void()>& part) {
+  if (procs_.count == 1) return part();
+  std::exception_ptr error;
+  int code = kExitOk;
+  try {
+    part();
+  } catch (const PeerFailure& e) {
+    error = std::current_exception();
+    code = e.exitCode;
+  } catch (const std::bad_alloc&) {
+    error = std::current_exception();
+    code = kExitOutOfMemory;
+  } catch (const SolverError&) {
+    error = std::current_exception();
+    code = kExitNumerical;
+  } catch (const InvalidArgument&) { // ScenarioError, CheckpointError: bad input
+    error = std::current_exception();
+    code = kExitBadInput;
+  } catch (const std::exception&) { // OutputError, filesystem_error: the folder
+    error = std::current_exception();
+    code = kExitOutputError;
+  }
+  int worst = kExitOk;
+  const int rootCode = agreeOnCodes(code, &worst);
+  if (worst == kExitOk) return;
+  if (error && (procs_.root() || rootCode == kExitOk)) std::rethrow_exception(error);
+  throw PeerFailure(worst);
+}
+
+// The stores stay in id order (a cell reordering would change the sums' order): the
+// distributed run gives one process's result with [neighbors] sort_every = 0.
+void Session::distributeRun() {
+  dist_ = distribute(stepped(), steppedIntegrator(), procs_.root() ? &*sys_ : nullptr,
+                     procs_.root() ? integ_.get() : nullptr, 0.0);
+}
+
+void Session::noteDistribution() {
+  if (procs_.root() && procs_.count > 1 && b_->neighbors.sortEvery > 0) {
+    const std::string note = "a run on " + std::to_string(procs_.count) +
+                             " processes keeps the particles in id order: [neighbors] "
+                             "sort_every = " +
+                             std::to_string(b_->neighbors.sortEvery) +
+                             " is not applied (the result is one process's with sort_every = 0)";
+    if (!o_.quiet) std::cerr << "electrodem: note: " << note << "\n";
+    log_->line(note, wall());
+  }
+}
 
 void Session::readInput() {
   const bool given = !o_.scenario.empty() || o_.parsed.has_value();
@@ -345,14 +425,15 @@ void Session::readInput() {
     if (!fs::is_directory(out_, dec))
       throw InvalidArgument("--resume " + out_.string() +
                             ": not a folder; accepted: the output folder of an earlier run");
-    lock_.emplace(out_, "--resume");
+    if (procs_.root()) lock_.emplace(out_, "--resume");
     res_ = readResume(out_, o_.seriesEvery);
     ck_ = &res_->ck;
   }
   sc_.emplace(resuming_ ? io::loadScenario((out_ / "scenario.resolved.toml").string(), {})
                         : newScenario(o_));
   // A law switched by --set: the keys of the old choice that were dropped (io::Scenario).
-  for (const std::string& w : sc_->warnings) std::cerr << "electrodem: warning: " << w << "\n";
+  if (procs_.root())
+    for (const std::string& w : sc_->warnings) std::cerr << "electrodem: warning: " << w << "\n";
   b_.emplace(io::build(*sc_));
   if (!resuming_) out_ = o_.out.empty() ? fs::path("out") / b_->name : fs::path(o_.out);
   for (const io::InputFileDigest& d : b_->inputFiles)
@@ -387,7 +468,7 @@ void Session::openOutputs() {
                                " at t = " + formatNumber(ck_->state.time) + " s"
                          : "electrodem " + std::string(ELECTRODEM_VERSION) + " run " +
                                scenarioName_ + " -> " + out_.string() + " (" +
-                               std::to_string(b_->particles.size()) + " particles)",
+                               std::to_string(particleCount_) + " particles)",
                wall());
   } catch (const OutputError& e) {
     throw InvalidArgument("--log " + o_.log + ": " + e.what());
@@ -438,11 +519,29 @@ void Session::clearEarlierRun(const std::string& folderOption) {
   log_->line(note, wall());
 }
 
+// The Systems and integrators; distributed, the stepped one is resumed here (the whole one,
+// which the outputs see, after they were made from the initial state).
+void Session::buildSystems() {
+  particleCount_ = b_->particles.size();
+  if (procs_.count > 1 && procs_.root()) { // the stepped copy beside the outputs' whole state
+    local_.emplace(b_->particles, b_->species, b_->model, b_->neighbors);
+    localInteg_ = b_->makeIntegrator();
+  }
+  sys_.emplace(std::move(b_->particles), b_->species, b_->model, b_->neighbors);
+  integ_ = b_->makeIntegrator();
+  if (ck_ && procs_.count > 1) try {
+      restore(ck_->state, stepped(), steppedIntegrator());
+    } catch (const InvalidArgument& e) {
+      throw CheckpointError("checkpoint " + res_->file.string() + ": " + e.what());
+    }
+}
+
 void Session::buildRun() {
   info_.version = ELECTRODEM_VERSION;
   info_.gitCommit = ELECTRODEM_GIT_COMMIT;
   threads_ = threadSettings();
   info_.threads = threads_.count;
+  info_.processes = procs_.count;
   info_.waitPolicy = threads_.waitPolicy;
   info_.waitPolicySetBy = threads_.setBy;
   info_.scenario = ck_ ? ck_->run.scenario : scenarioName_;
@@ -456,8 +555,6 @@ void Session::buildRun() {
   removing_ = domain_ && domain_->removes();
   removingFar_ = domain_ && domain_->removesFar(); // a lost_far count too
   periodic_ = domain_ && domain_->anyPeriodic();
-  sys_.emplace(std::move(b_->particles), b_->species, b_->model, b_->neighbors);
-  integ_ = b_->makeIntegrator();
   for (const FeedParams& p : b_->feeds) feeds_.emplace_back(p, sys_->forceField().species());
   // Deposit metrics (docs/analysis.md): the nozzle axis through the initial centre of mass
   // and the feed per species, from the scenario's particles also when resuming.
@@ -484,7 +581,7 @@ void Session::buildRun() {
                           .frames = nullptr,
                           .depositRows = nullptr,
                           .impacts = nullptr});
-  channels_ = outputChannels(*view_);
+  if (procs_.root()) channels_ = outputChannels(*view_);
   for (const auto& c : channels_)
     if (c->perStep()) stepping_.push_back(c.get());
   if (!ck_) {
@@ -492,7 +589,7 @@ void Session::buildRun() {
     return;
   }
   try {
-    restore(ck_->state, *sys_, *integ_);
+    if (procs_.count == 1 || procs_.root()) restore(ck_->state, *sys_, *integ_);
     if (ck_->feeds.size() != feeds_.size())
       throw InvalidArgument("holds the states of " + std::to_string(ck_->feeds.size()) +
                             " feeds; the scenario has " + std::to_string(feeds_.size()));
@@ -500,7 +597,7 @@ void Session::buildRun() {
   } catch (const InvalidArgument& e) {
     throw CheckpointError("checkpoint " + res_->file.string() + ": " + e.what());
   }
-  if (!o_.quiet)
+  if (!o_.quiet && procs_.root())
     std::cerr << "electrodem: resuming " << out_.string() << " from "
               << res_->file.filename().string() << " at t = " << sys_->time() << " s ("
               << ck_->run.steps << " steps)\n";
@@ -580,8 +677,18 @@ void Session::makeLoop() {
   if (ck_)
     counters = {ck_->run.steps, ck_->run.restarts, ck_->run.seriesRows,         ck_->run.warnedEps,
                 ck_->run.lost,  ck_->run.lostIds,  ck_->run.lostFar.value_or(0)};
-  loop_.emplace(*sys_, *integ_, schedule, observers(), std::move(counters), frames().frames(),
-                frames().frames() > 0 ? frames().entries().back().first : 0.0);
+  // The frames so far: the frame output's on rank 0 (from the checkpoint when resuming).
+  std::size_t framesSoFar = 0;
+  double lastFrame = 0.0;
+  if (view_->frames) {
+    framesSoFar = frames().frames();
+    lastFrame = framesSoFar > 0 ? frames().entries().back().first : 0.0;
+  } else if (ck_ && !ck_->run.frames.empty()) {
+    framesSoFar = ck_->run.frames.size();
+    lastFrame = ck_->run.frames.back().first;
+  }
+  loop_.emplace(stepped(), steppedIntegrator(), schedule, observers(), std::move(counters),
+                framesSoFar, lastFrame, dist_.get());
   view_->loop = &*loop_;
   result_.out = out_;
 }
@@ -653,7 +760,7 @@ RunResult Session::ended(int code) {
   result_.time = sys_->time();
   result_.steps = loop_->counters().steps;
   result_.restarts = loop_->counters().restarts;
-  result_.frames = frames().frames();
+  result_.frames = view_->frames ? frames().frames() : loop_->frames();
   return result_;
 }
 
@@ -818,7 +925,22 @@ RunResult Session::succeeded() {
   return done;
 }
 
+// A process of a distributed run other than rank 0: it steps, rank 0 writes and reports.
+RunResult Session::runWithoutOutputs() {
+  RunLoop::Outcome outcome = RunLoop::Outcome::Finished;
+  try {
+    outcome = loop_->advance();
+  } catch (const PeerAbort&) {
+    return ended(kExitOutputError);
+  }
+  if (outcome == RunLoop::Outcome::Failed) return ended(kExitNumerical);
+  if (outcome == RunLoop::Outcome::Stopped)
+    return ended(128 + (hooks_.stopSignal && hooks_.stopSignal() ? hooks_.stopSignal() : SIGINT));
+  return ended(kExitOk);
+}
+
 RunResult Session::run() {
+  if (!procs_.root()) return runWithoutOutputs();
   if (hooks_.started) hooks_.started(b_->duration); // from here a stop keeps the outputs
   RunLoop::Outcome outcome = RunLoop::Outcome::Finished;
   try {
@@ -845,7 +967,17 @@ std::string checkCheckpointEvery(const std::string& given) {
 
 RunResult runScenario(const RunRequest& o, const RunHooks& hooks) {
   Session session(o, hooks); // bad input throws here, before anything is written
-  return session.run();
+  const Processes procs = processes();
+  if (procs.count == 1) return session.run();
+  try {
+    return session.run();
+  } catch (const std::exception& e) {
+    // Not agreed with the other processes, which may wait for this one: the job ends.
+    std::cerr << "electrodem: process " << procs.rank << " of " << procs.count << ": " << e.what()
+              << "; ending every process of the run\n";
+    abortProcesses(kExitNumerical);
+    throw;
+  }
 }
 
 } // namespace electrodem::driver

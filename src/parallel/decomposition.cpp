@@ -5,6 +5,7 @@
 #include "electrodem/parallel/halo.hpp"
 #include "electrodem/parallel/migrate.hpp"
 #include "electrodem/parallel/reduce.hpp"
+#include "electrodem/sim/run.hpp"
 #include "wire.hpp"
 
 #include <algorithm>
@@ -334,6 +335,14 @@ PairHistory localHistory(const ParticleStore& mine, const Payload& payload,
 
 void Decomposition::redistribute(System& sys) {
   const double start = MPI_Wtime();
+  // The automatic skin (half the smallest radius) is known once the lists were first built
+  // with particles (a print starts with none): the margin follows it until then.
+  if (!(options_.haloMargin > 0.0)) {
+    const Interactions& lists = sys.interactions();
+    skin_ = lists.contacts().skin();
+    if (lists.usesNearFieldList()) skin_ = std::min(skin_, lists.nearField().skin());
+    margin_ = skin_;
+  }
   const SpeciesTable& species = sys.forceField().species();
   const bool useNear = sys.interactions().usesNearFieldList();
   const double contactSkin = sys.interactions().contacts().skin();
@@ -431,6 +440,41 @@ void Decomposition::redistribute(System& sys) {
     if (!caches) st.force.clear(), st.moment.clear();
     integrator_->restore(st);
   }
+}
+
+// One process's removal rebuilt its lists at the present positions (the particle count
+// changed): every rank rebuilds its own there, also one that held none of them, with the hook
+// off (the ghost exchange is for the old store), before the particles are placed anew.
+void Decomposition::removeParticles(Integrator& integ, std::span<const std::uint64_t> ids) {
+  System& sys = *sys_;
+  const ParticleStore& s = sys.particles();
+  std::vector<std::size_t> at;
+  for (const std::uint64_t id : ids) {
+    const auto it = std::lower_bound(s.ids().begin(), s.ids().end(), id);
+    if (it != s.ids().end() && *it == id)
+      at.push_back(static_cast<std::size_t>(it - s.ids().begin()));
+  }
+  sys.setParallelHook(nullptr);
+  const std::vector<std::size_t> removed = electrodem::removeParticles(sys, integ, at);
+  if (removed.empty()) sys.rebuildLists(true, true);
+  sys.setParallelHook(this);
+  eraseIndices(owned_, removed);
+  eraseIndices(placed_, removed);
+  redistribute(sys);
+}
+
+// Appended on every rank through the hook, as one process appends them (the lists insert them
+// unless periodic); not owned while the lists take them in (their rows are not yet listed),
+// then rank 0's, and placed with their owners.
+void Decomposition::addParticles(Integrator& integ, std::span<const ParticleSpec> specs,
+                                 std::span<const std::uint64_t> ids) {
+  System& sys = *sys_;
+  const std::size_t n0 = sys.particles().size();
+  owned_.resize(n0 + specs.size(), 0);
+  for (const ParticleSpec& p : specs) placed_.push_back(p.position);
+  electrodem::addParticles(sys, integ, specs, ids);
+  for (std::size_t i = n0; i < owned_.size(); ++i) owned_[i] = rank_ == 0 ? 1 : 0;
+  redistribute(sys);
 }
 
 Snapshot Decomposition::capture(const Integrator& integ, int root) const {

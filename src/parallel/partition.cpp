@@ -129,6 +129,19 @@ Partition partition(MPI_Comm comm, std::span<const Vec3> positions,
   int ranks = 1, rank = 0;
   MPI_Comm_size(comm, &ranks);
   MPI_Comm_rank(comm, &rank);
+  // Fewer particles than two per rank (a print's first insertions): Zoltan's RCB fails on
+  // none or on fewer than the parts (code -2, with 1 particle on 2 ranks), and there is
+  // nothing to balance: rank 0 owns everything, in a box without bounds; the others' are empty.
+  unsigned long long total = positions.size();
+  MPI_Allreduce(MPI_IN_PLACE, &total, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);
+  if (total < 2 * static_cast<unsigned long long>(ranks)) {
+    const double inf = std::numeric_limits<double>::infinity();
+    Partition out{std::vector<int>(positions.size(), 0),
+                  std::vector<Box>(static_cast<std::size_t>(ranks),
+                                   Box{{inf, inf, inf}, {-inf, -inf, -inf}})};
+    out.boxes.front() = Box{{-inf, -inf, -inf}, {inf, inf, inf}};
+    return out;
+  }
   float version = 0.0f;
   // Zoltan_Initialize only checks the MPI state and records the version: safe to repeat.
   check(Zoltan_Initialize(0, nullptr, &version), "Zoltan_Initialize");

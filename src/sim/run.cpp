@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <exception>
 #include <limits>
 #include <system_error>
 #include <utility>
@@ -102,12 +103,13 @@ struct StopRequested {};
 } // namespace
 
 RunLoop::RunLoop(System& sys, Integrator& integrator, RunSchedule schedule, RunObservers observers,
-                 RunCounters counters, std::size_t framesWritten, double lastFrameTime)
+                 RunCounters counters, std::size_t framesWritten, double lastFrameTime,
+                 RunDistribution* distribution)
     : sys_(sys), integ_(integrator), schedule_(schedule), obs_(std::move(observers)),
       counters_(std::move(counters)), frames_(framesWritten), lastFrameTime_(lastFrameTime),
       removing_(schedule.domain && schedule.domain->onExit == OnExit::Remove),
       farRemoving_(schedule.domain && schedule.domain->removesFar()),
-      wallStart_(std::chrono::steady_clock::now()) {
+      wallStart_(std::chrono::steady_clock::now()), dist_(distribution) {
   require(schedule_.seriesEvery >= 1, "the series interval (steps)", schedule_.seriesEvery, ">= 1");
   require(std::isfinite(schedule_.duration) && schedule_.duration >= 0.0, "the duration",
           schedule_.duration, "finite and >= 0");
@@ -126,10 +128,23 @@ RunLoop::RunLoop(System& sys, Integrator& integrator, RunSchedule schedule, RunO
           farRemoving_ ? schedule_.domain->farEvery : 0, ">= 1");
   if (schedule_.checkpointSimSeconds > 0) nextCkTime_ = nextCheckpointTime(sys_.time());
   lastCkWall_ = wall();
-  if (schedule_.domain || !integ_.keepsStateOnFailure()) keep();
+  if (observing() && (schedule_.domain || !integ_.keepsStateOnFailure())) keep();
   // A resumed state (the scenario's builder checked the initial one; with removal nothing
   // outside is kept).
-  if (schedule_.domain && !removing_) checkDomain(sys_, *schedule_.domain);
+  if (!dist_) {
+    if (schedule_.domain && !removing_) checkDomain(sys_, *schedule_.domain);
+    return;
+  }
+  StepDecision d;
+  if (observing() && schedule_.domain && !removing_) try {
+      checkDomain(target(), *schedule_.domain);
+    } catch (const SolverError& e) {
+      d.failed = true;
+      d.kind = e.kind();
+      d.message = e.what();
+    }
+  dist_->share(d);
+  if (d.failed) throw SolverError(d.message, d.kind);
 }
 
 double RunLoop::wall() const {
@@ -146,7 +161,8 @@ double RunLoop::nextCheckpointTime(double t) const {
 }
 
 void RunLoop::keep() {
-  lastGood_ = Kept{capture(sys_, integ_), counters_, obs_.mark ? obs_.mark() : 0, {}};
+  lastGood_ =
+      Kept{capture(target(), targetIntegrator()), counters_, obs_.mark ? obs_.mark() : 0, {}};
   if (schedule_.feeds)
     for (const Feed& f : *schedule_.feeds) lastGood_->feeds.push_back(f.state());
 }
@@ -154,23 +170,43 @@ void RunLoop::keep() {
 // [[feed]]: after the step [t0, t]; the new particles enter before the step's series row,
 // which counts them. Appending needs no kept copy: restore() removes what it did not hold.
 void RunLoop::feed(double t0) {
-  const double t1 = sys_.time();
+  System& sys = target();
+  const double t1 = sys.time();
   for (Feed& f : *schedule_.feeds) {
-    const FeedBatch b = f.draw(t0, t1, sys_.particles(), sys_.forceField().model().walls,
-                               &sys_.interactions().contacts().box());
-    if (!b.particles.empty()) addParticles(sys_, integ_, b.particles);
+    const FeedBatch b = f.draw(t0, t1, sys.particles(), sys.forceField().model().walls,
+                               &sys.interactions().contacts().box());
+    if (b.particles.empty()) continue;
+    const std::size_t first = addParticles(sys, targetIntegrator(), b.particles);
+    if (!dist_) continue;
+    decision_.added.insert(decision_.added.end(), b.particles.begin(), b.particles.end());
+    for (std::size_t i = first; i < sys.particles().size(); ++i)
+      decision_.addedIds.push_back(sys.particles().id(i));
   }
 }
 
 void RunLoop::frame() {
-  if (obs_.frame) obs_.frame(sys_, frames_);
+  if (!dist_) {
+    if (obs_.frame) obs_.frame(sys_, frames_);
+  } else { // an observer's failure ends the run on every process
+    StepDecision d;
+    std::exception_ptr error;
+    if (observing() && obs_.frame) try {
+        obs_.frame(target(), frames_);
+      } catch (...) {
+        error = std::current_exception();
+        d.abort = true;
+      }
+    dist_->share(d);
+    if (error) std::rethrow_exception(error);
+    if (d.abort) throw PeerAbort("the observing process failed to write a frame");
+  }
   ++frames_;
   lastFrameTime_ = sys_.time();
 }
 
 // on_exit = "remove": the particles outside after an accepted step go, counted as lost.
 bool RunLoop::removeLeavers() {
-  return remove(allOutside(sys_.particles(), *schedule_.domain), false);
+  return remove(allOutside(target().particles(), *schedule_.domain), false);
 }
 
 // [domain] far_distance: particles farther than the distance from
@@ -179,14 +215,15 @@ bool RunLoop::removeLeavers() {
 // farEvery-th step.
 bool RunLoop::removeFar() {
   const DomainBox& d = *schedule_.domain;
+  const System& sys = target();
   std::vector<Vec3> nozzles;
-  for (const Feed& f : *schedule_.feeds) nozzles.push_back(f.nozzlePosition(sys_.time()));
-  const PeriodicBox& box = sys_.interactions().contacts().box();
-  std::vector<std::size_t> gone = allFarFrom(sys_.particles(), nozzles, d.farDistance, &box);
+  for (const Feed& f : *schedule_.feeds) nozzles.push_back(f.nozzlePosition(sys.time()));
+  const PeriodicBox& box = sys.interactions().contacts().box();
+  std::vector<std::size_t> gone = allFarFrom(sys.particles(), nozzles, d.farDistance, &box);
   if (gone.empty()) return false;
   if (d.farRemoves == FarRemoval::InFlight) {
     // In flight: not attached to a wall through contacts and bonds (touching it, gap 0).
-    const std::vector<std::uint8_t> attached = depositFlags(sys_, analyze(sys_), 0.0).attached;
+    const std::vector<std::uint8_t> attached = depositFlags(sys, analyze(sys), 0.0).attached;
     std::erase_if(gone, [&](std::size_t i) { return attached[i] != 0; });
   }
   return remove(std::move(gone), true);
@@ -194,22 +231,24 @@ bool RunLoop::removeFar() {
 
 bool RunLoop::remove(std::vector<std::size_t> gone, bool far) {
   // A non-finite centre is not removed: it is a numerical failure (the next list build says so).
-  std::erase_if(gone, [&](std::size_t i) { return !isFinite(sys_.particles().position(i)); });
+  System& sys = target();
+  std::erase_if(gone, [&](std::size_t i) { return !isFinite(sys.particles().position(i)); });
   if (gone.empty()) return false;
   std::vector<std::uint64_t> ids;
   ids.reserve(gone.size());
   for (const std::size_t i : gone) {
-    ids.push_back(sys_.particles().id(i));
+    ids.push_back(sys.particles().id(i));
     if (counters_.lostIds.size() < kLostIdsKept) counters_.lostIds.push_back(ids.back());
   }
   counters_.lost += gone.size();
   if (far) counters_.lostFar += gone.size();
-  removeParticles(sys_, integ_, gone);
+  removeParticles(sys, targetIntegrator(), gone);
+  if (dist_) decision_.removed.insert(decision_.removed.end(), ids.begin(), ids.end());
   if (obs_.removed) obs_.removed(ids, far);
   return true;
 }
 
-void RunLoop::afterStep(const StepRecord& rec) {
+bool RunLoop::changeParticles(const StepRecord& rec) {
   // Before the step is counted: the last good state, its checkpoint and its series row are
   // those of the previous step. The particles that left go before the step's row, which
   // counts them.
@@ -217,18 +256,76 @@ void RunLoop::afterStep(const StepRecord& rec) {
   if (farRemoving_ && (counters_.steps + 1) % schedule_.domain->farEvery == 0)
     removed = removeFar() || removed;
   if (schedule_.feeds) feed(rec.t - rec.dt);
-  if (schedule_.domain && !removing_) checkDomain(sys_, *schedule_.domain);
+  if (schedule_.domain && !removing_) checkDomain(target(), *schedule_.domain);
+  return removed;
+}
+
+void RunLoop::countStep(const StepRecord& rec) {
+  ++counters_.steps;
+  counters_.restarts += static_cast<std::size_t>(rec.restarts);
+  lastDt_ = rec.dt;
+}
+
+void RunLoop::afterStep(const StepRecord& rec) {
+  if (dist_) return afterDistributedStep(rec);
+  const bool removed = changeParticles(rec);
   // After the run's first step and every sortEvery-th after it: the step's particles, the
   // fed ones included, in cell order; before the series row and the checkpoint, which then
   // hold the new order (a resume continues from it).
   if (schedule_.sortEvery > 0 && counters_.steps % schedule_.sortEvery == 0)
     sortByCell(sys_, integ_);
-  ++counters_.steps;
-  counters_.restarts += static_cast<std::size_t>(rec.restarts);
-  lastDt_ = rec.dt;
-  if (obs_.step) obs_.step(sys_, rec);
+  countStep(rec);
+  observeStep(rec, removed);
+}
+
+// The observing process runs the single process's logic on the whole state, which it has
+// just brought up to date; every process then applies its decision to its local System.
+void RunLoop::afterDistributedStep(const StepRecord& local) {
+  dist_->refresh();
+  // The step's energies are the local store's (ghosts in, other ranks' particles out): those
+  // of the whole state, summed as one process sums them, before the particles change.
+  StepRecord rec = local;
+  if (observing()) {
+    rec.kineticTranslational = translationalKineticEnergy(target().particles());
+    rec.kineticRotational = rotationalKineticEnergy(target().particles());
+  }
+  decision_ = StepDecision{};
+  std::exception_ptr error;
+  if (observing()) {
+    bool removed = false;
+    try {
+      removed = changeParticles(rec);
+    } catch (const SolverError& e) {
+      decision_.failed = true;
+      decision_.kind = e.kind();
+      decision_.message = e.what();
+    }
+    if (!decision_.failed) {
+      countStep(rec);
+      try {
+        observeStep(rec, removed);
+      } catch (const StopRequested&) {
+        decision_.stop = true;
+      } catch (...) {
+        error = std::current_exception();
+        decision_.abort = true;
+      }
+    }
+  }
+  dist_->share(decision_);
+  if (!observing() && !decision_.failed) countStep(rec);
+  if (decision_.changes()) dist_->apply(decision_);
+  if (error) std::rethrow_exception(error);
+  if (decision_.abort) throw PeerAbort("the observing process failed to write an output");
+  if (decision_.failed) throw SolverError(decision_.message, decision_.kind);
+  if (decision_.stop) throw StopRequested{};
+}
+
+void RunLoop::observeStep(const StepRecord& rec, bool removed) {
+  System& sys = target();
+  if (obs_.step) obs_.step(sys, rec);
   if (counters_.steps % schedule_.seriesEvery == 0) { // the observables cost a contact pass
-    const Observables obs = observe(sys_);
+    const Observables obs = observe(sys);
     if (obs_.seriesRow) obs_.seriesRow(counters_.steps, rec, obs, counters_.lost);
     ++counters_.seriesRows;
     // Only overlaps a contact law acts on: with particle_contacts = false spheres pass
@@ -253,18 +350,18 @@ void RunLoop::afterStep(const StepRecord& rec) {
   }
   // After the step's row, so that a checkpoint holds it and the resumed run does not.
   if (obs_.stopRequested && obs_.stopRequested()) throw StopRequested{};
-  const bool simDue = schedule_.checkpointSimSeconds > 0 && sys_.time() >= nextCkTime_;
+  const bool simDue = schedule_.checkpointSimSeconds > 0 && sys.time() >= nextCkTime_;
   const bool wallDue = schedule_.checkpointWallSeconds > 0 &&
                        wall() - lastCkWall_ >= schedule_.checkpointWallSeconds;
   if (simDue || wallDue) {
-    if (obs_.checkpoint) obs_.checkpoint(sys_);
+    if (obs_.checkpoint) obs_.checkpoint(sys);
     lastCkWall_ = wall();
     require(!farRemoving_ || (schedule_.feeds && !schedule_.feeds->empty()), "far_distance",
             schedule_.domain ? schedule_.domain->farDistance : 0.0,
             "infinite (off) without a feed: the distance is measured from the feeds' nozzles");
     require(!farRemoving_ || schedule_.domain->farEvery >= 1, "far_every",
             farRemoving_ ? schedule_.domain->farEvery : 0, ">= 1");
-    if (schedule_.checkpointSimSeconds > 0) nextCkTime_ = nextCheckpointTime(sys_.time());
+    if (schedule_.checkpointSimSeconds > 0) nextCkTime_ = nextCheckpointTime(sys.time());
   }
   if (lastGood_ && (removed || counters_.steps % kKeepEvery == 0)) keep();
 }
@@ -276,24 +373,32 @@ RunLoop::Outcome RunLoop::advance() {
     // Until the frame at the end time is written (a resumed run may stand at the end time
     // with that frame still to write).
     while (lastFrameTime_ < schedule_.duration) {
-      double target = std::min(outputTime(frames_, schedule_.outputInterval), schedule_.duration);
+      double tFrame = std::min(outputTime(frames_, schedule_.outputInterval), schedule_.duration);
       // A frame time a rounding short of the end is the end: 7 * (0.993 / 7) is
       // 0.9929999999999999, which gave a frame there and one 1e-16 s later at 0.993. A
       // scenario's frames are at least duration / 10000 apart, far more than this.
-      if (schedule_.duration - target <=
+      if (schedule_.duration - tFrame <=
           4 * std::numeric_limits<double>::epsilon() * schedule_.duration)
-        target = schedule_.duration;
-      advanceTo(sys_, integ_, target, observer);
+        tFrame = schedule_.duration;
+      advanceTo(sys_, integ_, tFrame, observer);
       frame();
       if (lastGood_) keep(); // never older than the last frame
     }
   } catch (const SolverError& e) {
-    // What the state shows where the failure left it, then back to the kept state.
+    // What the state shows where the failure left it, then back to the kept state. A
+    // distributed failure is every process's (the integrators' checks and the decisions
+    // are agreed): the whole state is gathered where the failure left it; the processes
+    // that do not observe are done.
     const double dt = integ_.currentDt();
-    Failure f{diagnose(sys_, e.kind(), schedule_.domain, dt), {}, false};
+    System& sys = dist_ ? dist_->refresh() : sys_;
+    if (!observing()) {
+      failure_ = Failure{{}, e.what(), false};
+      return Outcome::Failed;
+    }
+    Failure f{diagnose(sys, e.kind(), schedule_.domain, dt), {}, false};
     if (lastGood_) { // back to the kept state, its counters and the observers' mark
-      restore(lastGood_->state, sys_, integ_);
-      rankAtLastGoodState(f.diagnosis, sys_, dt);
+      restore(lastGood_->state, sys, targetIntegrator());
+      rankAtLastGoodState(f.diagnosis, sys, dt);
       counters_ = lastGood_->counters;
       for (std::size_t k = 0; k < lastGood_->feeds.size(); ++k)
         (*schedule_.feeds)[k].restore(lastGood_->feeds[k]);

@@ -13,16 +13,17 @@ rows=$(($(wc -l <"$out/every/timeseries.csv") - 1))
 steps=$(sed -n 's/.*"steps": \([0-9]*\).*/\1/p' "$out/every/run.json")
 [ "$rows" -eq $((steps / 10)) ] || fail "--series-every 10: $rows rows for $steps steps"
 
-# Started by mpirun with several ranks, run and sweep refuse (each rank would run the whole
-# scenario into one folder); one rank runs as usual.
+# Started by mpirun with several ranks, sweep refuses (each rank would run every point into
+# one folder); one rank runs as usual. (`mpirun electrodem run` is tests/mpi/cli_run.sh.)
 for var in OMPI_COMM_WORLD_SIZE PMI_SIZE; do
   set +e
-  msg=$(env "$var=3" "$bin" run "$scenarios/quickstart.toml" --out "$out/mpi" 2>&1)
+  msg=$(env "$var=3" "$bin" sweep "$scenarios/quickstart.toml" --vary scenario.duration=0.01 \
+    --out "$out/mpi" 2>&1)
   rc=$?
   set -e
-  [ "$rc" -eq 2 ] || fail "run under $var=3: exit $rc, expected 2"
-  grep -q "3 MPI ranks ($var=3)" <<<"$msg" || fail "run under $var=3: message: $msg"
-  [ ! -e "$out/mpi/run.json" ] || fail "run under $var=3 wrote run.json"
+  [ "$rc" -eq 2 ] || fail "sweep under $var=3: exit $rc, expected 2"
+  grep -q "started as 3 MPI ranks" <<<"$msg" || fail "sweep under $var=3: message: $msg"
+  [ ! -e "$out/mpi" ] || fail "sweep under $var=3 wrote $out/mpi"
 done
 env OMPI_COMM_WORLD_SIZE=1 "$bin" run "$scenarios/quickstart.toml" --set scenario.duration=0.01 \
   --out "$out/mpi1" -q >/dev/null || fail "run under OMPI_COMM_WORLD_SIZE=1 failed"

@@ -82,9 +82,16 @@ done
 
 # 5. Small address-space limits: a documented code, never a crash (was: libgomp's exit 1,
 #    GLib's abort 133, a segfault in pango 139). An output error keeps run.json and final.csv.
-for kb in 25000 40000 60000; do
+#    Below about 31 MB the dynamic loader cannot map the libraries the program links (MPI's
+#    among them) and nothing of electrodem runs: exit 127 with the loader's message is that,
+#    not a crash; 32 MB is the smallest limit the program starts under.
+for kb in 25000 32000 40000 60000; do
   msg=$( (ulimit -v "$kb" && timeout 60 "$bin" run -q "$quick" --out "lim$kb" "${short[@]}") 2>&1)
   rc=$?
+  if [ "$kb" -lt 32000 ] && [ "$rc" -eq 127 ] && grep -q "error while loading shared libraries" <<<"$msg"; then
+    ok "quickstart under ulimit -v $kb: the loader cannot map the libraries (exit 127)"
+    continue
+  fi
   case $rc in
   0 | 2 | 4 | 6) ok "quickstart under ulimit -v $kb: exit $rc" ;;
   *) fail "quickstart under ulimit -v $kb: exit $rc: $msg" ;;

@@ -155,6 +155,7 @@ struct RunInfo {
   /// who set it ("electrodem", "environment", "" for the runtime's default).
   int threads = 0;
   std::string waitPolicy, waitPolicySetBy;
+  int processes = 1;      ///< MPI ranks the run was spread over (threads per rank above)
   int exitCode = 0;       ///< process exit code (0, 2, 3, 4, 130, 143)
   std::string exitStatus; ///< "success", "numerical failure", "output error", "interrupted"
   std::string message;    ///< error message, empty on success

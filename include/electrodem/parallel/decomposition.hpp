@@ -31,6 +31,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace electrodem::parallel {
@@ -78,6 +79,16 @@ public:
   bool allProcesses(bool mine) override;
   double sumInIdOrder(const System& sys, std::span<const double> values) override;
 
+  /// Removes the particles with these ids (each held by some rank; in any order) between
+  /// steps, as one process's removal does (sim/run.hpp removeParticles: the lists rebuild at
+  /// the present positions, the integrator drops their caches), and places the rest anew.
+  /// The same ids on every rank. Collective.
+  void removeParticles(Integrator& integ, std::span<const std::uint64_t> ids);
+  /// Appends particles between steps with the given ids (above every id held, increasing) as
+  /// one process's insertion does (sim/run.hpp addParticles), and places them with their
+  /// owners. The same particles on every rank. Collective.
+  void addParticles(Integrator& integ, std::span<const ParticleSpec> specs,
+                    std::span<const std::uint64_t> ids);
   /// This rank's subdomain boxes (index = rank) from the last partition.
   const std::vector<Box>& boxes() const { return boxes_; }
   const DecompositionStats& stats() const { return stats_; }

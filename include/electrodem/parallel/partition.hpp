@@ -43,7 +43,8 @@ struct Partition {
 
 /// Partitions the particles that the ranks of `comm` hold (positions and global ids, one
 /// per local particle; weights one per particle, or empty for equal weights) over the ranks
-/// of comm. Collective. Deterministic: the same particles on the same ranks, in the same
+/// of comm (fewer than two per rank in all: every one to rank 0, whose box is unbounded, the
+/// others' empty). Collective. Deterministic: the same particles on the same ranks, in the same
 /// local order, give the same partition. Throws InvalidArgument on spans of unequal
 /// length, a non-finite position or a negative or non-finite weight (on the rank that sees
 /// it, after which the others wait: check inputs before calling in production code), and

@@ -15,6 +15,7 @@
 #include <functional>
 #include <optional>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -112,6 +113,48 @@ struct RunObservers {
   std::function<double()> wall;
 };
 
+/// What the observing process decided after a step of a run spread over processes, for all
+/// of them: the particles removed (ids, in the order the single process removed them) and
+/// added (with their ids), a failure found on the whole state (a particle outside an erroring
+/// [domain]), a stop request, an observer's exception.
+struct StepDecision {
+  std::vector<std::uint64_t> removed;
+  std::vector<ParticleSpec> added;
+  std::vector<std::uint64_t> addedIds;
+  bool failed = false; ///< a SolverError with `kind` and `message`
+  FailureKind kind = FailureKind::NonFinite;
+  std::string message;
+  bool stop = false;  ///< stopRequested() said so
+  bool abort = false; ///< an observer threw on the observing process
+  bool changes() const { return !removed.empty() || !added.empty(); }
+};
+
+/// A run spread over processes (parallel::DistributedRun implements it; docs/parallel.md
+/// "Running distributed"). Every process steps its local System; one process, the observing
+/// one, also holds the whole state, on which the run loop applies the single process's logic
+/// (removal, feeds, the [domain] check, the observers), and passes its decisions on.
+class RunDistribution {
+public:
+  virtual ~RunDistribution() = default;
+  /// Whether this process observes (holds the whole state and calls the observers).
+  virtual bool observes() const = 0;
+  /// Brings the whole state up to date with every process's particles (collective) and
+  /// returns it with its integrator; on a process that does not observe, the local ones.
+  virtual System& refresh() = 0;
+  virtual System& whole() = 0;
+  virtual Integrator& wholeIntegrator() = 0;
+  /// The observing process's decision, on every process (collective).
+  virtual void share(StepDecision& d) = 0;
+  /// Applies a decision's removals and insertions to the local System (collective).
+  virtual void apply(const StepDecision& d) = 0;
+};
+
+/// Thrown on the processes of a distributed run that do not observe when an observer failed
+/// on the observing one: the run ends there, with the observing process's report.
+struct PeerAbort : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 /// The run loop: advances a System frame by frame to the schedule's duration, landing on
 /// every frame time, and calls the observers for frames, series rows and checkpoints.
 ///
@@ -143,8 +186,12 @@ public:
   /// counters, framesWritten and lastFrameTime continue a resumed run (a fresh run: none
   /// written). Takes the first kept copy (observers.mark is called) and checks a resumed
   /// state against an erroring domain (throws SolverError, as a step would).
+  /// distribution (null: one process) spreads the run over processes: sys and integrator
+  /// are then the local ones, the observers run on the observing process only and see the
+  /// whole state, and [neighbors] sort_every is not applied (the stores stay in id order).
   RunLoop(System& sys, Integrator& integrator, RunSchedule schedule, RunObservers observers,
-          RunCounters counters = {}, std::size_t framesWritten = 0, double lastFrameTime = 0.0);
+          RunCounters counters = {}, std::size_t framesWritten = 0, double lastFrameTime = 0.0,
+          RunDistribution* distribution = nullptr);
 
   /// Runs until the frame at the duration is written, a numerical failure (the kept state
   /// restored, failure() says what happened) or a stop request. Exceptions of the observers
@@ -166,6 +213,18 @@ private:
     std::vector<FeedState> feeds;
   };
   void afterStep(const StepRecord& rec);
+  void afterDistributedStep(const StepRecord& local);
+  /// After a step, the single process's changes: removal, feeds, the [domain] check;
+  /// whether particles were removed.
+  bool changeParticles(const StepRecord& rec);
+  void countStep(const StepRecord& rec);
+  /// The observers of a counted step, a stop request (throws StopRequested), a due
+  /// checkpoint and the kept copy.
+  void observeStep(const StepRecord& rec, bool removed);
+  /// The System the run's logic and the observers see: the whole one when distributed.
+  System& target() { return dist_ ? dist_->whole() : sys_; }
+  Integrator& targetIntegrator() { return dist_ ? dist_->wholeIntegrator() : integ_; }
+  bool observing() const { return !dist_ || dist_->observes(); }
   bool removeLeavers();
   bool removeFar();
   bool remove(std::vector<std::size_t> gone, bool far);
@@ -188,6 +247,8 @@ private:
   std::chrono::steady_clock::time_point wallStart_;
   std::optional<Kept> lastGood_;
   std::optional<Failure> failure_;
+  RunDistribution* dist_ = nullptr;
+  StepDecision decision_; ///< distributed: what the observing process decides after a step
 };
 
 } // namespace electrodem

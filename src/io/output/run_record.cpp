@@ -66,6 +66,7 @@ std::string runJson(const RunInfo& r) {
     field("threads", "{\"count\": " + std::to_string(r.threads) +
                          ", \"wait_policy\": " + quotedString(r.waitPolicy) +
                          ", \"set_by\": " + quotedString(r.waitPolicySetBy) + "}");
+  if (r.processes > 1) field("processes", std::to_string(r.processes));
   if (r.removal) {
     field("lost", std::to_string(r.lost));
     std::string ids = "[";

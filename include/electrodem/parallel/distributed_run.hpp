@@ -1,0 +1,47 @@
+#pragma once
+// A run loop spread over MPI ranks (docs/parallel.md, "Running distributed"): the
+// RunDistribution of sim/run.hpp on a Decomposition. Every rank steps its local System;
+// rank 0 also holds the whole state, gathered after every step (Decomposition::capture,
+// bit for bit one process's), on which the run loop applies one process's logic and the
+// observers write the outputs; its decisions (removals, insertions, a failure, a stop)
+// reach every rank and are applied to the local Systems.
+#include "electrodem/parallel/decomposition.hpp"
+#include "electrodem/sim/run.hpp"
+
+#include <mpi.h>
+
+namespace electrodem::parallel {
+
+class DistributedRun final : public RunDistribution {
+public:
+  /// local and integ: this rank's System (built from the scenario on every rank, as
+  /// Decomposition takes it) and the integrator that steps it. whole and wholeIntegrator: on
+  /// rank 0, a second System and integrator of the same scenario in the same state (the
+  /// outputs' view); null elsewhere. Collective; throws InvalidArgument on every rank for
+  /// what cannot run distributed (Decomposition).
+  DistributedRun(MPI_Comm comm, System& local, Integrator& integ, System* whole,
+                 Integrator* wholeIntegrator, const DecompositionOptions& options = {});
+
+  bool observes() const override { return rank_ == 0; }
+  System& refresh() override;
+  System& whole() override { return whole_ ? *whole_ : local_; }
+  Integrator& wholeIntegrator() override { return wholeInteg_ ? *wholeInteg_ : integ_; }
+  void share(StepDecision& d) override;
+  void apply(const StepDecision& d) override;
+
+  const Decomposition& decomposition() const { return decomposition_; }
+  /// Wall seconds of this rank in refresh() (the gather and, on rank 0, the restore).
+  double refreshSeconds() const { return refreshSeconds_; }
+
+private:
+  MPI_Comm comm_;
+  int rank_ = 0;
+  System& local_;
+  Integrator& integ_;
+  System* whole_;
+  Integrator* wholeInteg_;
+  Decomposition decomposition_;
+  double refreshSeconds_ = 0.0;
+};
+
+} // namespace electrodem::parallel

@@ -1,0 +1,98 @@
+// The run loop's distribution over MPI ranks: the whole state on rank 0, decisions to all.
+#include "electrodem/parallel/distributed_run.hpp"
+
+#include "electrodem/core/error.hpp"
+#include "electrodem/sim/snapshot.hpp"
+
+#include <cstring>
+#include <type_traits>
+
+namespace electrodem::parallel {
+
+namespace {
+
+static_assert(std::is_trivially_copyable_v<ParticleSpec>);
+
+template <class T>
+void put(std::vector<char>& out, const T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  const auto* p = reinterpret_cast<const char*>(&v);
+  out.insert(out.end(), p, p + sizeof(T));
+}
+template <class T>
+void putAll(std::vector<char>& out, const std::vector<T>& v) {
+  put(out, static_cast<std::uint64_t>(v.size()));
+  for (const T& x : v) put(out, x);
+}
+template <class T>
+T get(const std::vector<char>& in, std::size_t& at) {
+  T v;
+  require(at + sizeof(T) <= in.size(), "distributed step decision size", in.size(),
+          "the bytes rank 0 sent");
+  std::memcpy(&v, in.data() + at, sizeof(T));
+  at += sizeof(T);
+  return v;
+}
+template <class T>
+void getAll(const std::vector<char>& in, std::size_t& at, std::vector<T>& v) {
+  v.resize(static_cast<std::size_t>(get<std::uint64_t>(in, at)));
+  for (T& x : v) x = get<T>(in, at);
+}
+
+} // namespace
+
+DistributedRun::DistributedRun(MPI_Comm comm, System& local, Integrator& integ, System* whole,
+                               Integrator* wholeIntegrator, const DecompositionOptions& options)
+    : comm_(comm), local_(local), integ_(integ), whole_(whole), wholeInteg_(wholeIntegrator),
+      decomposition_(comm, local, &integ, options) {
+  MPI_Comm_rank(comm_, &rank_);
+  require(rank_ != 0 || (whole_ && wholeInteg_), "the whole state of a distributed run",
+          "none on rank 0", "a System and an integrator of the scenario on rank 0");
+}
+
+// The gathered Snapshot is one process's (Decomposition::capture); restoring it into the
+// whole System gives that process's state, lists and integrator caches.
+System& DistributedRun::refresh() {
+  const double start = MPI_Wtime();
+  const Snapshot snap = decomposition_.capture(integ_, 0);
+  if (rank_ == 0) restore(snap, *whole_, *wholeInteg_);
+  refreshSeconds_ += MPI_Wtime() - start;
+  return whole();
+}
+
+void DistributedRun::share(StepDecision& d) {
+  std::vector<char> bytes;
+  if (rank_ == 0) {
+    putAll(bytes, d.removed);
+    putAll(bytes, d.added);
+    putAll(bytes, d.addedIds);
+    put(bytes, static_cast<std::uint8_t>(d.failed));
+    put(bytes, d.kind);
+    put(bytes, static_cast<std::uint8_t>(d.stop));
+    put(bytes, static_cast<std::uint8_t>(d.abort));
+    bytes.insert(bytes.end(), d.message.begin(), d.message.end());
+  }
+  std::uint64_t size = bytes.size();
+  MPI_Bcast(&size, 1, MPI_UINT64_T, 0, comm_);
+  bytes.resize(static_cast<std::size_t>(size));
+  MPI_Bcast(bytes.data(), static_cast<int>(size), MPI_CHAR, 0, comm_);
+  if (rank_ == 0) return;
+  std::size_t at = 0;
+  getAll(bytes, at, d.removed);
+  getAll(bytes, at, d.added);
+  getAll(bytes, at, d.addedIds);
+  d.failed = get<std::uint8_t>(bytes, at) != 0;
+  d.kind = get<FailureKind>(bytes, at);
+  d.stop = get<std::uint8_t>(bytes, at) != 0;
+  d.abort = get<std::uint8_t>(bytes, at) != 0;
+  d.message.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.end());
+}
+
+// Removals first, then insertions: the order in which one process made them (the removed
+// particles left before the feeds drew against the rest).
+void DistributedRun::apply(const StepDecision& d) {
+  if (!d.removed.empty()) decomposition_.removeParticles(integ_, d.removed);
+  if (!d.added.empty()) decomposition_.addParticles(integ_, d.added, d.addedIds);
+}
+
+} // namespace electrodem::parallel

@@ -1,0 +1,140 @@
+#!/usr/bin/env bash
+# ctest driver (label mpi): `mpirun -np N electrodem run` (docs/parallel.md "Running
+# distributed"). A run spread over 2 and 3 ranks writes the files one process writes, byte for
+# byte (but the wall times in run.json and the "processes" it records): the implicit Jacobi
+# solve of quickstart, velocity Verlet, a print that feeds particles and removes those that
+# leave its [domain], a checkpoint written on 2 ranks resumed on 1, one of 1 resumed on 3, a
+# numerical failure's kept state and diagnosis; what cannot run distributed is refused before anything is
+# written. The single process runs with [neighbors] sort_every = 0, as a distributed run keeps
+# its stores (a cell reordering changes the order of the force sums).
+# Usage: cli_run.sh ELECTRODEM_BINARY SCENARIOS_DIR OUT_DIR MPIEXEC [MPIEXEC_FLAGS...]
+set -uo pipefail
+bin="$1" scenarios="$2" out="$3" mpiexec="$4"
+shift 4
+flags=("$@")
+failures=0
+fail() {
+  echo "FAIL: $*"
+  failures=$((failures + 1))
+}
+ok() { echo "ok: $*"; }
+rm -rf "$out" && mkdir -p "$out"
+cd "$out" || exit 1
+export OMP_NUM_THREADS=1
+
+# The files of two output folders that must be equal byte for byte.
+same_outputs() { # what dirA dirB files...
+  local what=$1 a=$2 b=$3
+  shift 3
+  for f in "$@"; do
+    if [ ! -f "$a/$f" ] || [ ! -f "$b/$f" ]; then
+      fail "$what: $f missing ($a or $b)"
+    elif ! cmp -s "$a/$f" "$b/$f"; then
+      fail "$what: $f differs from one process's ($(cmp "$a/$f" "$b/$f" 2>&1 | head -1))"
+    fi
+  done
+}
+
+serial() { "$bin" run -q "$@" >/dev/null 2>serial.err || fail "one process: $* (exit $?): $(cat serial.err)"; }
+ranks() { # N args...
+  local n=$1
+  shift
+  timeout 300 "$mpiexec" -n "$n" "${flags[@]}" "$bin" run -q "$@" >mpi.out 2>mpi.err
+}
+
+base=(--set neighbors.sort_every=0)
+quick=("${base[@]}" --set integrator.acceleration=none)
+files=(final.csv timeseries.csv deposit.csv impacts.csv clusters.csv height_map.csv
+  frames/frame_0000.vtp frames/frame_0005.vtp frames/frame_0010.vtp frames.pvd)
+
+# 1. The implicit scheme (Jacobi sweeps) and velocity Verlet on quickstart.
+serial "$scenarios/quickstart.toml" "${quick[@]}" --out q1
+verlet=(--set integrator.scheme=verlet --set integrator.dt=2e-4 --set scenario.duration=0.2)
+serial "$scenarios/quickstart.toml" "${base[@]}" "${verlet[@]}" --out v1
+for n in 2 3; do
+  if ranks "$n" "$scenarios/quickstart.toml" "${quick[@]}" --out "q$n"; then
+    same_outputs "quickstart (implicit) on $n ranks" q1 "q$n" "${files[@]}"
+    grep -q "\"processes\": $n" "q$n/run.json" || fail "quickstart on $n ranks: run.json lacks \"processes\": $n"
+  else
+    fail "quickstart on $n ranks: exit $?: $(cat mpi.err)"
+  fi
+  if ranks "$n" "$scenarios/quickstart.toml" "${base[@]}" "${verlet[@]}" --out "v$n"; then
+    same_outputs "quickstart (Verlet) on $n ranks" v1 "v$n" final.csv timeseries.csv deposit.csv
+  else
+    fail "quickstart (Verlet) on $n ranks: exit $?: $(cat mpi.err)"
+  fi
+done
+[ "$failures" -eq 0 ] && ok "quickstart, implicit and Verlet, on 2 and 3 ranks: the same files"
+
+# 2. A print: particles fed from a moving nozzle (the first ones while no rank holds any),
+#    and removed when they leave the [domain].
+before=$failures
+serial "$scenarios/print_line.toml" "${quick[@]}" --out p1
+grep -q '"lost": [1-9]' p1/run.json || fail "print_line: no particle left the domain (the case is not tested)"
+for n in 2 3; do
+  if ranks "$n" "$scenarios/print_line.toml" "${quick[@]}" --out "p$n"; then
+    same_outputs "print_line on $n ranks" p1 "p$n" final.csv timeseries.csv deposit.csv impacts.csv \
+      line.csv frames/frame_0004.vtp frames/frame_0008.vtp
+    diff <(grep '"lost' p1/run.json) <(grep '"lost' "p$n/run.json") >/dev/null ||
+      fail "print_line on $n ranks: the lost particles differ from one process's"
+  else
+    fail "print_line on $n ranks: exit $?: $(cat mpi.err)"
+  fi
+done
+[ "$failures" -eq "$before" ] && ok "print_line (feeds, removal) on 2 and 3 ranks: the same files"
+
+# 3. Checkpoints move between rank counts: one written on 2 ranks resumes on 1, one written by
+#    one process resumes on 3, both to one process's final state (a resume of a finished
+#    folder continues from its newest checkpoint, t = 0.45 s).
+before=$failures
+if ranks 2 "$scenarios/quickstart.toml" "${quick[@]}" --checkpoint-every 0.15s --out c2; then
+  serial --resume c2
+  same_outputs "checkpoint of 2 ranks resumed by one process" q1 c2 final.csv timeseries.csv
+else
+  fail "quickstart on 2 ranks with checkpoints: exit $?: $(cat mpi.err)"
+fi
+serial "$scenarios/quickstart.toml" "${quick[@]}" --checkpoint-every 0.15s --out c1
+if ranks 3 --resume c1; then
+  same_outputs "checkpoint of one process resumed on 3 ranks" q1 c1 final.csv timeseries.csv
+else
+  fail "resume on 3 ranks: exit $?: $(cat mpi.err)"
+fi
+[ "$failures" -eq "$before" ] && ok "checkpoints: 2 ranks -> 1, 1 -> 3 ranks, one process's final state"
+
+# 4. A numerical failure, found on the whole state by rank 0 (a particle leaves a [domain]
+#    with on_exit = "error"): exit 3, one report, and the kept state (final.csv, the series up
+#    to it) and the diagnosis are one process's.
+before=$failures
+leave=(--set 'domain.lo=[-1.9,-5.0,-5.0]' --set 'domain.hi=[5.0,5.0,5.0]' --set 'domain.on_exit="error"')
+"$bin" run -q "$scenarios/quickstart.toml" "${quick[@]}" "${leave[@]}" --out f1 >/dev/null 2>&1
+rc1=$?
+ranks 2 "$scenarios/quickstart.toml" "${quick[@]}" "${leave[@]}" --out f2
+rc2=$?
+[ "$rc1" -eq 3 ] || fail "numerical failure, one process: exit $rc1, expected 3"
+[ "$rc2" -eq 3 ] || fail "numerical failure on 2 ranks: exit $rc2, expected 3: $(tail -3 mpi.err)"
+[ "$(grep -c 'numerical failure:' mpi.err)" -eq 1 ] ||
+  fail "numerical failure on 2 ranks: not reported exactly once: $(cat mpi.err)"
+same_outputs "numerical failure on 2 ranks" f1 f2 final.csv timeseries.csv
+diff <(grep '"message"' f1/run.json | sed 's|f1\b|DIR|g') <(grep '"message"' f2/run.json | sed 's|f2\b|DIR|g') >/dev/null ||
+  fail "numerical failure on 2 ranks: the diagnosis differs from one process's"
+[ "$failures" -eq "$before" ] && ok "numerical failure on 2 ranks: exit 3, one report, one process's kept state"
+
+# 5. Refused before anything is written, once, naming the key: what runs only on one process.
+before=$failures
+for bad in "integrator.ordering=\"gauss_seidel\"" "integrator.acceleration=\"anderson\""; do
+  ranks 2 "$scenarios/quickstart.toml" --set neighbors.sort_every=0 --set "$bad" --out refused
+  rc=$?
+  key=${bad%%=*}
+  [ "$rc" -eq 2 ] || fail "$bad on 2 ranks: exit $rc, expected 2: $(cat mpi.err)"
+  grep -q "\[integrator\] ${key#integrator.}" mpi.err || fail "$bad on 2 ranks: the message does not name the key: $(cat mpi.err)"
+  [ "$(grep -c 'under MPI' mpi.err)" -eq 1 ] || fail "$bad on 2 ranks: not reported exactly once: $(cat mpi.err)"
+  [ ! -e refused ] || fail "$bad on 2 ranks: the refused run wrote its folder"
+  rm -rf refused
+done
+[ "$failures" -eq "$before" ] && ok "refusals on 2 ranks: exit 2, once, naming the key, nothing written"
+
+[ "$failures" -eq 0 ] || {
+  echo "$failures failure(s)"
+  exit 1
+}
+echo "all passed"
