@@ -183,6 +183,12 @@ int main(int argc, char** argv) {
                    "files electrodem writes); without it such a folder is refused");
   runCmd->add_option("--set", o.overrides,
                      "override a key, checked like the file: --set integrator.tol=1e-6");
+  runCmd
+      ->add_option("--halo-margin", o.haloMargin,
+                   "under mpirun: how far [m] a particle may move before the particles are "
+                   "placed over the ranks anew (default: the lists' skin; larger: more ghosts, "
+                   "fewer placements; docs/parallel.md)")
+      ->check(CLI::NonNegativeNumber);
   runCmd->add_flag("-q,--quiet", o.quiet, "no progress line");
   const CLI::Validator seconds(
       [](std::string& v) {

@@ -393,7 +393,7 @@ void Session::agreed(const std::function<void()>& part) {
 // distributed run gives one process's result with [neighbors] sort_every = 0.
 void Session::distributeRun() {
   dist_ = distribute(stepped(), steppedIntegrator(), procs_.root() ? &*sys_ : nullptr,
-                     procs_.root() ? integ_.get() : nullptr, 0.0);
+                     procs_.root() ? integ_.get() : nullptr, o_.haloMargin);
 }
 
 void Session::noteDistribution() {
@@ -914,6 +914,7 @@ RunResult Session::succeeded() {
           << ") -> " << out_.string();
   done.summary = summary.str();
   warnOfRestarts(n);
+  if (dist_) log_->line("distributed: " + dist_->costs(), wall());
   try {
     log_->line(done.summary, wall());
   } catch (const OutputError& e) { // the run's files are complete; the log's last line is not

@@ -304,7 +304,7 @@ StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
     const double dt = shortened ? remaining : dt_;
     startForces(sys, dt);
     if (p_.predictor != Predictor::None && !predict(sys, dt)) restoreStartState(sys);
-    if (anderson) mixer_.reset(6 * sys.particles().size());
+    bool resetMixer = anderson; // at the attempt's first mixing, for the whole state's size
     double w0 = 0.0, wK = 0.0;
     SweepDecision decision = SweepDecision::Continue;
     int K = 0;
@@ -321,13 +321,20 @@ StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
         // iterate instead. w_K above is the plain sweep's error of x_k, so acceptance and
         // (C.5) judge the converged map, whatever the mixing did.
         pack(sys, image_);
-        AndersonMixer::Outcome o = mixer_.next(iterate_, image_);
-        // A mixing step that overflowed (a huge weight on finite images) is not used: the
-        // sweep's own image goes on, as the plain iteration would.
-        if (o != AndersonMixer::Outcome::Plain &&
-            !std::all_of(iterate_.begin(), iterate_.end(),
-                         [](double x) { return std::isfinite(x); }))
-          o = AndersonMixer::Outcome::Plain;
+        // Over the whole state in id order (distributed: on one process, so that the least
+        // squares' dot products are one process's sums; here the local arrays).
+        const auto mix = [&](std::span<double> x, std::span<const double> g) {
+          if (resetMixer) mixer_.reset(x.size());
+          resetMixer = false;
+          AndersonMixer::Outcome o = mixer_.next(x, g);
+          // A mixing step that overflowed (a huge weight on finite images) is not used: the
+          // sweep's own image goes on, as the plain iteration would.
+          if (o != AndersonMixer::Outcome::Plain &&
+              !std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }))
+            o = AndersonMixer::Outcome::Plain;
+          return static_cast<int>(o);
+        };
+        const auto o = static_cast<AndersonMixer::Outcome>(sys.onWhole(iterate_, image_, 6, mix));
         if (o != AndersonMixer::Outcome::Plain) unpack(sys, iterate_, dt);
       }
     }

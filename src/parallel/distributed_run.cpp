@@ -4,6 +4,7 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/sim/snapshot.hpp"
 
+#include <cstdio>
 #include <cstring>
 #include <type_traits>
 
@@ -52,15 +53,19 @@ DistributedRun::DistributedRun(MPI_Comm comm, System& local, Integrator& integ, 
 
 // The gathered Snapshot is one process's (Decomposition::capture); restoring it into the
 // whole System gives that process's state, lists and integrator caches.
-System& DistributedRun::refresh() {
+System& DistributedRun::refresh(bool exact) {
   const double start = MPI_Wtime();
   const Snapshot snap = decomposition_.capture(integ_, 0);
-  if (rank_ == 0) restore(snap, *whole_, *wholeInteg_);
+  // Between exact refreshes the whole System keeps its own lists (a list build per step was
+  // most of a gather's cost: at N = 2000, 3.2 of 3.8 ms).
+  if (rank_ == 0 && (exact || !restoreMotion(snap, *whole_, *wholeInteg_)))
+    restore(snap, *whole_, *wholeInteg_);
   refreshSeconds_ += MPI_Wtime() - start;
   return whole();
 }
 
 void DistributedRun::share(StepDecision& d) {
+  const double start = MPI_Wtime();
   std::vector<char> bytes;
   if (rank_ == 0) {
     putAll(bytes, d.removed);
@@ -70,12 +75,14 @@ void DistributedRun::share(StepDecision& d) {
     put(bytes, d.kind);
     put(bytes, static_cast<std::uint8_t>(d.stop));
     put(bytes, static_cast<std::uint8_t>(d.abort));
+    put(bytes, static_cast<std::uint8_t>(d.exact));
     bytes.insert(bytes.end(), d.message.begin(), d.message.end());
   }
   std::uint64_t size = bytes.size();
   MPI_Bcast(&size, 1, MPI_UINT64_T, 0, comm_);
   bytes.resize(static_cast<std::size_t>(size));
   MPI_Bcast(bytes.data(), static_cast<int>(size), MPI_CHAR, 0, comm_);
+  shareSeconds_ += MPI_Wtime() - start;
   if (rank_ == 0) return;
   std::size_t at = 0;
   getAll(bytes, at, d.removed);
@@ -85,14 +92,30 @@ void DistributedRun::share(StepDecision& d) {
   d.kind = get<FailureKind>(bytes, at);
   d.stop = get<std::uint8_t>(bytes, at) != 0;
   d.abort = get<std::uint8_t>(bytes, at) != 0;
+  d.exact = get<std::uint8_t>(bytes, at) != 0;
   d.message.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.end());
 }
 
 // Removals first, then insertions: the order in which one process made them (the removed
 // particles left before the feeds drew against the rest).
 void DistributedRun::apply(const StepDecision& d) {
+  const double start = MPI_Wtime();
   if (!d.removed.empty()) decomposition_.removeParticles(integ_, d.removed);
   if (!d.added.empty()) decomposition_.addParticles(integ_, d.added, d.addedIds);
+  applySeconds_ += MPI_Wtime() - start;
+}
+
+std::string DistributedRun::costs() const {
+  const DecompositionStats& st = decomposition_.stats();
+  char line[400];
+  std::snprintf(line, sizeof line,
+                "rank %d: %zu owned, %zu ghosts; wall s: whole-state gathers %.3g, decisions "
+                "%.3g (waits included), insertions and removals %.3g, ghost refreshes %.3g "
+                "(%zu), redistributions %.3g (%zu), list rebuilds %zu",
+                rank_, st.owned, st.ghosts, refreshSeconds_, shareSeconds_, applySeconds_,
+                st.exchangeSeconds, st.exchanges, st.redistributeSeconds, st.redistributions,
+                st.listRebuilds);
+  return line;
 }
 
 } // namespace electrodem::parallel

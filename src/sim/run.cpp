@@ -128,7 +128,8 @@ RunLoop::RunLoop(System& sys, Integrator& integrator, RunSchedule schedule, RunO
           farRemoving_ ? schedule_.domain->farEvery : 0, ">= 1");
   if (schedule_.checkpointSimSeconds > 0) nextCkTime_ = nextCheckpointTime(sys_.time());
   lastCkWall_ = wall();
-  if (observing() && (schedule_.domain || !integ_.keepsStateOnFailure())) keep();
+  keepsCopies_ = schedule_.domain || !integ_.keepsStateOnFailure();
+  if (observing() && keepsCopies_) keep();
   // A resumed state (the scenario's builder checked the initial one; with removal nothing
   // outside is kept).
   if (!dist_) {
@@ -281,7 +282,7 @@ void RunLoop::afterStep(const StepRecord& rec) {
 // The observing process runs the single process's logic on the whole state, which it has
 // just brought up to date; every process then applies its decision to its local System.
 void RunLoop::afterDistributedStep(const StepRecord& local) {
-  dist_->refresh();
+  dist_->refresh(false);
   // The step's energies are the local store's (ghosts in, other ranks' particles out): those
   // of the whole state, summed as one process sums them, before the particles change.
   StepRecord rec = local;
@@ -318,7 +319,23 @@ void RunLoop::afterDistributedStep(const StepRecord& local) {
   if (error) std::rethrow_exception(error);
   if (decision_.abort) throw PeerAbort("the observing process failed to write an output");
   if (decision_.failed) throw SolverError(decision_.message, decision_.kind);
+  // A stop writes a checkpoint (the driver's), as the due ones do: of the exact state.
+  if (decision_.exact || decision_.stop) dist_->refresh(true);
   if (decision_.stop) throw StopRequested{};
+  if (!decision_.exact) return;
+  std::exception_ptr late;
+  if (observing()) try {
+      if (checkpointDue_ && obs_.checkpoint) obs_.checkpoint(target());
+      if (keepDue_) keep();
+    } catch (...) {
+      late = std::current_exception();
+    }
+  checkpointDue_ = keepDue_ = false;
+  StepDecision d;
+  d.abort = late != nullptr;
+  dist_->share(d);
+  if (late) std::rethrow_exception(late);
+  if (d.abort) throw PeerAbort("the observing process failed to write a checkpoint");
 }
 
 void RunLoop::observeStep(const StepRecord& rec, bool removed) {
@@ -354,7 +371,11 @@ void RunLoop::observeStep(const StepRecord& rec, bool removed) {
   const bool wallDue = schedule_.checkpointWallSeconds > 0 &&
                        wall() - lastCkWall_ >= schedule_.checkpointWallSeconds;
   if (simDue || wallDue) {
-    if (obs_.checkpoint) obs_.checkpoint(sys);
+    if (dist_) { // written once the whole state is exact (afterDistributedStep)
+      checkpointDue_ = decision_.exact = true;
+    } else if (obs_.checkpoint) {
+      obs_.checkpoint(sys);
+    }
     lastCkWall_ = wall();
     require(!farRemoving_ || (schedule_.feeds && !schedule_.feeds->empty()), "far_distance",
             schedule_.domain ? schedule_.domain->farDistance : 0.0,
@@ -363,7 +384,12 @@ void RunLoop::observeStep(const StepRecord& rec, bool removed) {
             farRemoving_ ? schedule_.domain->farEvery : 0, ">= 1");
     if (schedule_.checkpointSimSeconds > 0) nextCkTime_ = nextCheckpointTime(sys.time());
   }
-  if (lastGood_ && (removed || counters_.steps % kKeepEvery == 0)) keep();
+  if (lastGood_ && (removed || counters_.steps % kKeepEvery == 0)) {
+    if (dist_)
+      keepDue_ = decision_.exact = true;
+    else
+      keep();
+  }
 }
 
 RunLoop::Outcome RunLoop::advance() {
@@ -382,7 +408,10 @@ RunLoop::Outcome RunLoop::advance() {
         tFrame = schedule_.duration;
       advanceTo(sys_, integ_, tFrame, observer);
       frame();
-      if (lastGood_) keep(); // never older than the last frame
+      // Never older than the last frame (distributed: of the exact state, on every process
+      // that keeps copies, as the one that observes does).
+      if (dist_ && keepsCopies_) dist_->refresh(true);
+      if (lastGood_) keep();
     }
   } catch (const SolverError& e) {
     // What the state shows where the failure left it, then back to the kept state. A
@@ -390,7 +419,7 @@ RunLoop::Outcome RunLoop::advance() {
     // are agreed): the whole state is gathered where the failure left it; the processes
     // that do not observe are done.
     const double dt = integ_.currentDt();
-    System& sys = dist_ ? dist_->refresh() : sys_;
+    System& sys = dist_ ? dist_->refresh(true) : sys_;
     if (!observing()) {
       failure_ = Failure{{}, e.what(), false};
       return Outcome::Failed;

@@ -153,6 +153,40 @@ Snapshot capture(const System& sys, const Integrator& integ) {
   return snap;
 }
 
+namespace {
+
+void restoreHistory(const Snapshot& snap, System& sys) {
+  std::vector<std::pair<std::uint64_t, ContactHistory>> pairs;
+  pairs.reserve(snap.pairs.size());
+  for (const HistoryEntry& e : snap.pairs)
+    pairs.emplace_back(e.key, ContactHistory{.bonded = e.bonded, .spring = e.spring});
+  sys.history().assignPairs(pairs); // checks the keys: increasing, a < b
+  fill(sys.history().walls(), snap.walls);
+  sys.history().recheckBonds(); // a run without bonds keeps its kernel without them
+}
+
+} // namespace
+
+bool restoreMotion(const Snapshot& snap, System& sys, Integrator& integ) {
+  ParticleStore& s = sys.particles();
+  const std::size_t n = s.size();
+  if (snap.ids.size() != n || snap.positions.size() != n || snap.velocities.size() != n ||
+      snap.angularVelocities.size() != n || snap.images.size() != n ||
+      !std::equal(snap.ids.begin(), snap.ids.end(), s.ids().begin()))
+    return false;
+  std::copy(snap.positions.begin(), snap.positions.end(), s.positions().begin());
+  std::copy(snap.velocities.begin(), snap.velocities.end(), s.velocities().begin());
+  std::copy(snap.angularVelocities.begin(), snap.angularVelocities.end(),
+            s.angularVelocities().begin());
+  std::copy(snap.images.begin(), snap.images.end(), s.images().begin());
+  sys.setTime(snap.time);
+  restoreHistory(snap, sys);
+  sys.ensurePrepared();
+  sys.updateContactList();
+  integ.restore(snap.integrator);
+  return true;
+}
+
 void restore(const Snapshot& snap, System& sys, Integrator& integ) {
   ParticleStore& s = sys.particles();
   if (snap.idsRecorded) matchParticles(snap, sys, integ);
@@ -175,15 +209,7 @@ void restore(const Snapshot& snap, System& sys, Integrator& integ) {
   else
     std::copy(snap.images.begin(), snap.images.end(), s.images().begin());
   sys.setTime(snap.time);
-  {
-    std::vector<std::pair<std::uint64_t, ContactHistory>> pairs;
-    pairs.reserve(snap.pairs.size());
-    for (const HistoryEntry& e : snap.pairs)
-      pairs.emplace_back(e.key, ContactHistory{.bonded = e.bonded, .spring = e.spring});
-    sys.history().assignPairs(pairs); // checks the keys: increasing, a < b
-  }
-  fill(sys.history().walls(), snap.walls);
-  sys.history().recheckBonds(); // a run without bonds keeps its kernel without them
+  restoreHistory(snap, sys);
   sys.ensurePrepared();
   sys.restoreLists(snap.contacts, snap.nearField);
   integ.restore(snap.integrator);

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # ctest driver (label mpi): `mpirun -np N electrodem run` (docs/parallel.md "Running
 # distributed"). A run spread over 2 and 3 ranks writes the files one process writes, byte for
-# byte (but the wall times in run.json and the "processes" it records): the implicit Jacobi
-# solve of quickstart, velocity Verlet, a print that feeds particles and removes those that
+# byte (but the wall times in run.json and the "processes" it records): the implicit
+# solve of quickstart (Jacobi sweeps, Anderson mixing), velocity Verlet, a print that feeds particles and removes those that
 # leave its [domain], a checkpoint written on 2 ranks resumed on 1, one of 1 resumed on 3, a
 # numerical failure's kept state and diagnosis; what cannot run distributed is refused before anything is
 # written. The single process runs with [neighbors] sort_every = 0, as a distributed run keeps
@@ -43,11 +43,11 @@ ranks() { # N args...
 }
 
 base=(--set neighbors.sort_every=0)
-quick=("${base[@]}" --set integrator.acceleration=none)
+quick=("${base[@]}") # the scenarios' implicit scheme: Jacobi sweeps with Anderson mixing
 files=(final.csv timeseries.csv deposit.csv impacts.csv clusters.csv height_map.csv
   frames/frame_0000.vtp frames/frame_0005.vtp frames/frame_0010.vtp frames.pvd)
 
-# 1. The implicit scheme (Jacobi sweeps) and velocity Verlet on quickstart.
+# 1. The implicit scheme (Jacobi sweeps, Anderson mixing) and velocity Verlet on quickstart.
 serial "$scenarios/quickstart.toml" "${quick[@]}" --out q1
 verlet=(--set integrator.scheme=verlet --set integrator.dt=2e-4 --set scenario.duration=0.2)
 serial "$scenarios/quickstart.toml" "${base[@]}" "${verlet[@]}" --out v1
@@ -121,7 +121,7 @@ diff <(grep '"message"' f1/run.json | sed 's|f1\b|DIR|g') <(grep '"message"' f2/
 
 # 5. Refused before anything is written, once, naming the key: what runs only on one process.
 before=$failures
-for bad in "integrator.ordering=\"gauss_seidel\"" "integrator.acceleration=\"anderson\""; do
+for bad in "integrator.ordering=\"gauss_seidel\"" "integrator.ordering=\"coloured\""; do
   ranks 2 "$scenarios/quickstart.toml" --set neighbors.sort_every=0 --set "$bad" --out refused
   rc=$?
   key=${bad%%=*}

@@ -83,6 +83,7 @@ std::vector<std::string> implicitWith(const char* ordering, const char* accelera
           "integrator.dt_max=2e-4"};
 }
 const std::vector<std::string> kImplicitJacobi = implicitWith("jacobi", "none");
+const std::vector<std::string> kImplicitAnderson = implicitWith("jacobi", "anderson");
 
 struct Built {
   System sys;
@@ -249,6 +250,11 @@ TEST(Decomposition, ImplicitJacobiDepositionIsBitwiseTheSingleProcessOnAnyRankCo
   expectRankIndependent(kImplicitJacobi, 600);
 }
 
+// Anderson mixing over the whole state on rank 0: its least squares are one process's.
+TEST(Decomposition, ImplicitAndersonDepositionIsBitwiseTheSingleProcessOnAnyRankCount) {
+  expectRankIndependent(kImplicitAnderson, 600);
+}
+
 TEST(Decomposition, RefusesWhatDoesNotRunDistributed) {
   auto refused = [](const std::vector<std::string>& sets, const char* key) {
     Built b = makeSystem(sets);
@@ -262,7 +268,6 @@ TEST(Decomposition, RefusesWhatDoesNotRunDistributed) {
   refused({"near_field.cutoff=\"all_pairs\"", "domain.periodic=[]"}, "[near_field] cutoff");
   refused(implicitWith("gauss_seidel", "none"), "[integrator] ordering");
   refused(implicitWith("coloured", "none"), "[integrator] ordering");
-  refused(implicitWith("jacobi", "anderson"), "[integrator] acceleration");
 }
 
 } // namespace

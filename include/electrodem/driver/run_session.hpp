@@ -41,6 +41,9 @@ struct RunRequest {
   /// --overwrite: a folder holding another run's outputs (io::runOutputsIn) has them removed
   /// before the run; without it such a folder is refused (bad input).
   bool overwrite = false;
+  /// --halo-margin D [m]: under MPI, how far a particle may move between two placements of
+  /// the particles over the ranks (DecompositionOptions::haloMargin; 0: the lists' skin).
+  double haloMargin = 0.0;
 };
 
 /// Front-end hooks; each may be empty.

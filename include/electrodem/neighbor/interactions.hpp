@@ -30,6 +30,8 @@ public:
   Interactions(const NearFieldRange& nearField, NeighborSettings settings);
   /// Rebuilds whichever list is stale (see NeighborList::update).
   void update(const ParticleStore& s);
+  /// update() of the contact list alone (what the observables read).
+  void updateContacts(const ParticleStore& s) { contacts_.update(s); }
   /// Rebuilds the chosen lists at the current positions (the near field's only when used).
   void rebuild(const ParticleStore& s, bool contacts, bool nearField) {
     if (contacts) contacts_.build(s);

@@ -64,9 +64,8 @@ public:
   /// rank's particles and their ghosts, and this object is its parallel hook until destroyed.
   /// Collective. Throws InvalidArgument on every rank for what cannot run distributed: an
   /// all-pairs near field (`[near_field] cutoff = "all_pairs"`, direct or tree: give a
-  /// finite cut-off), the implicit scheme's Gauss-Seidel and coloured orderings or Anderson
-  /// acceleration (`[integrator] ordering = "jacobi"`, `acceleration = "none"`), unsorted
-  /// ids.
+  /// finite cut-off), the implicit scheme's Gauss-Seidel and coloured orderings
+  /// (`[integrator] ordering = "jacobi"`), unsorted ids.
   Decomposition(MPI_Comm comm, System& sys, Integrator* integrator = nullptr,
                 const DecompositionOptions& options = {});
   ~Decomposition() override;
@@ -78,6 +77,10 @@ public:
   bool owns(std::size_t i) const override { return owned_[i] != 0; }
   bool allProcesses(bool mine) override;
   double sumInIdOrder(const System& sys, std::span<const double> values) override;
+  /// A gather of the owned values on rank 0 in id order, f there, a scatter back and a
+  /// broadcast of f's result: O(N k) on rank 0 (Anderson mixing, once per sweep).
+  int onWhole(const System& sys, std::span<double> values, std::span<const double> other,
+              std::size_t k, const WholeFunction& f) override;
 
   /// Removes the particles with these ids (each held by some rank; in any order) between
   /// steps, as one process's removal does (sim/run.hpp removeParticles: the lists rebuild at

@@ -23,11 +23,12 @@ public:
                  Integrator* wholeIntegrator, const DecompositionOptions& options = {});
 
   bool observes() const override { return rank_ == 0; }
-  System& refresh() override;
+  System& refresh(bool exact) override;
   System& whole() override { return whole_ ? *whole_ : local_; }
   Integrator& wholeIntegrator() override { return wholeInteg_ ? *wholeInteg_ : integ_; }
   void share(StepDecision& d) override;
   void apply(const StepDecision& d) override;
+  std::string costs() const override;
 
   const Decomposition& decomposition() const { return decomposition_; }
   /// Wall seconds of this rank in refresh() (the gather and, on rank 0, the restore).
@@ -41,7 +42,7 @@ private:
   System* whole_;
   Integrator* wholeInteg_;
   Decomposition decomposition_;
-  double refreshSeconds_ = 0.0;
+  double refreshSeconds_ = 0.0, shareSeconds_ = 0.0, applySeconds_ = 0.0;
 };
 
 } // namespace electrodem::parallel

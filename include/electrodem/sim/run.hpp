@@ -126,6 +126,7 @@ struct StepDecision {
   std::string message;
   bool stop = false;  ///< stopRequested() said so
   bool abort = false; ///< an observer threw on the observing process
+  bool exact = false; ///< a checkpoint or the kept copy is due: the whole state exactly
   bool changes() const { return !removed.empty() || !added.empty(); }
 };
 
@@ -139,14 +140,19 @@ public:
   /// Whether this process observes (holds the whole state and calls the observers).
   virtual bool observes() const = 0;
   /// Brings the whole state up to date with every process's particles (collective) and
-  /// returns it with its integrator; on a process that does not observe, the local ones.
-  virtual System& refresh() = 0;
+  /// returns it; on a process that does not observe, the local System. exact: as one
+  /// process holds it, its lists built as that process's were (what a checkpoint or the kept
+  /// copy captures); otherwise the motion, history and integrator state, with lists valid
+  /// for the positions (restoreMotion: what the observables, frames and metrics read).
+  virtual System& refresh(bool exact) = 0;
   virtual System& whole() = 0;
   virtual Integrator& wholeIntegrator() = 0;
   /// The observing process's decision, on every process (collective).
   virtual void share(StepDecision& d) = 0;
   /// Applies a decision's removals and insertions to the local System (collective).
   virtual void apply(const StepDecision& d) = 0;
+  /// What the distribution cost this process so far, one line (for the log).
+  virtual std::string costs() const = 0;
 };
 
 /// Thrown on the processes of a distributed run that do not observe when an observer failed
@@ -249,6 +255,10 @@ private:
   std::optional<Failure> failure_;
   RunDistribution* dist_ = nullptr;
   StepDecision decision_; ///< distributed: what the observing process decides after a step
+  /// Distributed: the checkpoint and the kept copy that observeStep() found due, taken once
+  /// the whole state is exact (after the step's decision).
+  bool checkpointDue_ = false, keepDue_ = false;
+  bool keepsCopies_ = false; ///< the kept copy is taken (a [domain], or Verlet)
 };
 
 } // namespace electrodem

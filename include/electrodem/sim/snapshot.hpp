@@ -57,5 +57,12 @@ Snapshot capture(const System& sys, const Integrator& integ);
 /// holds beyond those (a feed added them) are appended from `added` with their ids. Throws
 /// InvalidArgument when they are not, when the counts differ or a value is unusable.
 void restore(const Snapshot& snap, System& sys, Integrator& integ);
+/// restore() for a snapshot of the particles sys holds, in its order (the same ids), whose
+/// lists are not rebuilt at the snapshot's references: the motion, images, contact history
+/// and integrator state, and a contact list valid for the positions by its own rule
+/// (NeighborList::update), not necessarily the snapshot's rows; the near-field list is left
+/// as it was (only a force evaluation reads it). For a System that is observed, not stepped.
+/// Returns false, and changes nothing, for a snapshot of other particles.
+bool restoreMotion(const Snapshot& snap, System& sys, Integrator& integ);
 
 } // namespace electrodem

@@ -3,6 +3,7 @@
 #include "electrodem/force/force_field.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -16,6 +17,10 @@ class System;
 /// the reductions whose results must be the same on every process. Without a hook the
 /// System answers for itself (one process owns everything). Virtual calls per step or per
 /// evaluation, none in the loops.
+/// A computation over every particle's values, k per particle in increasing id
+/// (ParallelHook::onWhole): may change values, reads other, returns a result for all.
+using WholeFunction = std::function<int(std::span<double> values, std::span<const double> other)>;
+
 class ParallelHook {
 public:
   virtual ~ParallelHook() = default;
@@ -30,6 +35,12 @@ public:
   /// The sum of values[i] over the owned particles of every process, added left to right
   /// in increasing id (collective).
   virtual double sumInIdOrder(const System& sys, std::span<const double> values) = 0;
+  /// Calls f on the owned particles' values of every process gathered on one process in
+  /// increasing id (k per particle; values and other alike), and sends each particle's
+  /// values, as f left them, back to its owner; returns f's result on every process
+  /// (collective). What a computation over the whole state does without a partial sum.
+  virtual int onWhole(const System& sys, std::span<double> values, std::span<const double> other,
+                      std::size_t k, const WholeFunction& f) = 0;
 };
 
 class System {
@@ -88,6 +99,13 @@ public:
     for (const double v : values) sum += v;
     return sum;
   }
+  /// f(values, other) over every process's owned particles in increasing id, k values per
+  /// local particle (ParallelHook::onWhole); without a hook f on the local arrays, the
+  /// store being in id order or not. Collective.
+  int onWhole(std::span<double> values, std::span<const double> other, std::size_t k,
+              const WholeFunction& f) {
+    return hook_ ? hook_->onWhole(*this, values, other, k, f) : f(values, other);
+  }
   /// Rebuilds the chosen lists at the current positions (a parallel hook keeps the lists of
   /// all processes rebuilding together).
   void rebuildLists(bool contacts, bool nearField) {
@@ -133,6 +151,9 @@ public:
     lists_.update(particles_);
     lists_.updateTree(particles_, forces_.nearFieldMeasures());
   }
+  /// The contact list updated alone, without the parallel hook: a System that is observed,
+  /// never stepped (a distributed run's whole state), needs no other list.
+  void updateContactList() { lists_.updateContacts(particles_); }
   /// Rebuilds the interaction lists as the builds the states describe did (checkpoints) and
   /// the tree at the current positions.
   void restoreLists(const NeighborListState& contacts, const NeighborListState& nearField) {
