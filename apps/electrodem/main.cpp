@@ -279,6 +279,11 @@ int main(int argc, char** argv) {
                        "write one resolved scenario per point, sweep.json and a Slurm job-array "
                        "script sweep.slurm into DIR; run nothing");
   sweepCmd
+      ->add_option("--ranks", sw.ranks,
+                   "with --emit: each point one run over N MPI ranks (#SBATCH --ntasks=N; "
+                   "started by mpirun -np N, or the launcher in $ELECTRODEM_MPIRUN)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 20));
+  sweepCmd
       ->add_option("--sbatch", sw.sbatch,
                    "with --emit: sbatch options for sweep.slurm's #SBATCH lines, e.g. "
                    "--sbatch=\"--time=02:00:00 --mem=4G\" (repeatable)")
@@ -332,6 +337,10 @@ int main(int argc, char** argv) {
       refuseMpiLaunch("sweep");
       if (!emitDir.empty() && !collectDir.empty())
         throw InvalidArgument("sweep: give --emit DIR or --collect DIR, not both");
+      if (sw.ranks > 1 && emitDir.empty())
+        throw InvalidArgument("sweep --ranks " + std::to_string(sw.ranks) +
+                              ": the points of a sweep run here are separate processes; "
+                              "accepted: --ranks with --emit (each point then an mpirun)");
       if (!sw.sbatch.empty() && emitDir.empty())
         throw InvalidArgument("sweep --sbatch: the options go into the script of --emit DIR; "
                               "accepted: --sbatch with --emit");

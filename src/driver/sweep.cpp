@@ -1057,7 +1057,8 @@ int emit(const SweepRequest& r, const Sweep& s) {
             "# A task by hand: SLURM_ARRAY_TASK_ID=3 bash sweep.slurm (task i = point i).\n";
   script += "#SBATCH --job-name=electrodem-sweep\n";
   script += "#SBATCH --array=0-" + std::to_string(n - 1) + "\n";
-  script += "#SBATCH --ntasks=1\n"
+  script += "#SBATCH --ntasks=" + std::to_string(r.ranks) +
+            "\n"
             "# SIGTERM 2 minutes before the time limit: the run checkpoints and stops (exit 143).\n"
             "#SBATCH --signal=B:TERM@120\n";
   script += siteLines;
@@ -1082,6 +1083,16 @@ int emit(const SweepRequest& r, const Sweep& s) {
             "# The threads Slurm gave the task (--cpus-per-task), not every core of the node.\n"
             "if [ -n \"${SLURM_CPUS_PER_TASK:-}\" ]; then export "
             "OMP_NUM_THREADS=\"$SLURM_CPUS_PER_TASK\"; fi\n";
+  // --ranks N: each point one run over N ranks of the allocation (docs/parallel.md).
+  std::string launch;
+  if (r.ranks > 1) {
+    script += "# Each point runs on " + std::to_string(r.ranks) +
+              " MPI ranks: mpirun in the allocation, or the launcher in ELECTRODEM_MPIRUN\n"
+              "# (e.g. ELECTRODEM_MPIRUN=\"srun --mpi=pmix\").\n";
+    script += "read -r -a launcher <<<\"${ELECTRODEM_MPIRUN:-mpirun -np " +
+              std::to_string(r.ranks) + "}\"\n";
+    launch = "\"${launcher[@]}\" ";
+  }
   script += "folders=(\n";
   for (const SweepPoint& p : s.points) script += "  " + shellQuote(p.folder) + "\n";
   script += ")\n";
@@ -1094,10 +1105,10 @@ int emit(const SweepRequest& r, const Sweep& s) {
             "fi\n"
             "exec >>\"$point/run.log\" 2>&1\n"
             "if compgen -G \"$point/checkpoints/checkpoint_*.edc\" >/dev/null; then\n";
-  script += "  exec \"$electrodem\" run --resume \"$point\"" + opts + "\n";
+  script += "  exec " + launch + "\"$electrodem\" run --resume \"$point\"" + opts + "\n";
   script += "fi\n";
-  script += "exec \"$electrodem\" run \"$point/scenario.toml\" --out \"$point\" --overwrite" +
-            opts + series + "\n";
+  script += "exec " + launch + "\"$electrodem\" run \"$point/scenario.toml\" --out \"$point\" " +
+            "--overwrite" + opts + series + "\n";
   writeFileAtomically(s.dir / "sweep.slurm", script);
   writeFileAtomically(s.dir / kManifest, manifestJson(s, nullptr).dump(2) + "\n");
   if (!r.quiet)

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <utility>
@@ -152,7 +153,17 @@ void Decomposition::beforeStep(System& sys) {
   // halo (chosen for the margin) could miss a partner (beforeListUpdate).
   int move = maxDisplacement(sys) > 0.5 * margin_ ? 1 : 0;
   MPI_Allreduce(MPI_IN_PLACE, &move, 1, MPI_INT, MPI_MAX, comm_);
-  if (move) redistribute(sys);
+  ++stepsSincePlacement_;
+  if (!move) return;
+  // The same counts on every rank, so the same margin.
+  if (!(options_.haloMargin > 0.0) && options_.adaptMargin) {
+    if (stepsSincePlacement_ < DecompositionOptions::kShortPlacement)
+      marginSkins_ = std::min(2.0 * marginSkins_, DecompositionOptions::kMaxMarginSkins);
+    else if (stepsSincePlacement_ > DecompositionOptions::kLongPlacement)
+      marginSkins_ = std::max(1.0, 0.5 * marginSkins_);
+  }
+  stepsSincePlacement_ = 0;
+  redistribute(sys);
 }
 
 void Decomposition::beforeListUpdate(System& sys) {
@@ -347,10 +358,16 @@ ParticleStore packOwned(const System& sys, std::span<const std::uint8_t> owned,
 // holds partners within range + skin of the references, both within half the skin of the
 // placed positions: within range + 2 skin. Range is at most 2 R_max (contacts, R_i + R_j)
 // or the near-field cut-off.
-double haloReach(MPI_Comm comm, const System& sys, const ParticleStore& mine, double margin) {
+/// The largest radius over every rank's particles (collective).
+double largestRadius(MPI_Comm comm, const ParticleStore& mine) {
   double rmax = 0.0;
   for (std::size_t i = 0; i < mine.size(); ++i) rmax = std::max(rmax, mine.radius(i));
   MPI_Allreduce(MPI_IN_PLACE, &rmax, 1, MPI_DOUBLE, MPI_MAX, comm);
+  return rmax;
+}
+
+/// How far beyond a box its ghosts reach, rmax the largest radius anywhere.
+double haloReach(const System& sys, double rmax, double margin) {
   const Interactions& lists = sys.interactions();
   auto listReach = [&](const NeighborList& l) {
     const CutoffRule& r = l.rule();
@@ -409,8 +426,9 @@ void Decomposition::redistribute(System& sys) {
     const Interactions& lists = sys.interactions();
     skin_ = lists.contacts().skin();
     if (lists.usesNearFieldList()) skin_ = std::min(skin_, lists.nearField().skin());
-    margin_ = skin_;
+    margin_ = marginSkins_ * skin_;
   }
+  stats_.margin = margin_;
   const SpeciesTable& species = sys.forceField().species();
   const bool useNear = sys.interactions().usesNearFieldList();
   const double contactSkin = sys.interactions().contacts().skin();
@@ -432,11 +450,32 @@ void Decomposition::redistribute(System& sys) {
 
   // The halo. Ghosts go without their periodic shift: the local lists find the images
   // themselves, as one process's lists do, so each particle is held once per rank.
+  // One image per side along a periodic axis (selectHalo): an adapted margin shrinks to fit;
+  // a given one that does not fit is refused on every rank (the largest radius is global).
+  const double rmax = largestRadius(comm_, mine);
+  const PeriodicBox& periodic = sys.interactions().contacts().box();
+  double shortest = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a)
+    if (periodic.axes[static_cast<std::size_t>(a)])
+      shortest = std::min(shortest, periodic.length(a));
+  double reach = haloReach(sys, rmax, margin_);
+  while (!(options_.haloMargin > 0.0) && marginSkins_ > 1.0 && reach + rmax >= shortest) {
+    marginSkins_ = std::max(1.0, 0.5 * marginSkins_);
+    margin_ = marginSkins_ * skin_;
+    reach = haloReach(sys, rmax, margin_);
+  }
+  stats_.margin = margin_;
+  require(reach + rmax < shortest, "halo margin (--halo-margin, DecompositionOptions::haloMargin)",
+          margin_,
+          ::electrodem::detail::concat("small enough that the halo (", reach,
+                                       " m) plus the largest radius stays below the shortest "
+                                       "periodic length ",
+                                       shortest)
+              .c_str());
   std::vector<std::size_t> copyIndex;
   std::vector<int> copyRank;
-  for (const GhostSend& g :
-       selectHalo(rank_, mine.positions(), mine.radii(), boxes_,
-                  haloReach(comm_, sys, mine, margin_), sys.interactions().contacts().box())) {
+  for (const GhostSend& g : selectHalo(rank_, mine.positions(), mine.radii(), boxes_, reach,
+                                       sys.interactions().contacts().box())) {
     if (g.rank == rank_) continue;
     if (!copyIndex.empty() && copyRank.back() == g.rank && copyIndex.back() == g.index) continue;
     copyIndex.push_back(g.index);

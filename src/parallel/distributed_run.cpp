@@ -109,12 +109,13 @@ std::string DistributedRun::costs() const {
   const DecompositionStats& st = decomposition_.stats();
   char line[400];
   std::snprintf(line, sizeof line,
-                "rank %d: %zu owned, %zu ghosts; wall s: whole-state gathers %.3g, decisions "
+                "rank %d: %zu owned, %zu ghosts, halo margin %.3g m; wall s: whole-state "
+                "gathers %.3g, decisions "
                 "%.3g (waits included), insertions and removals %.3g, ghost refreshes %.3g "
                 "(%zu), redistributions %.3g (%zu), list rebuilds %zu",
-                rank_, st.owned, st.ghosts, refreshSeconds_, shareSeconds_, applySeconds_,
-                st.exchangeSeconds, st.exchanges, st.redistributeSeconds, st.redistributions,
-                st.listRebuilds);
+                rank_, st.owned, st.ghosts, st.margin, refreshSeconds_, shareSeconds_,
+                applySeconds_, st.exchangeSeconds, st.exchanges, st.redistributeSeconds,
+                st.redistributions, st.listRebuilds);
   return line;
 }
 

@@ -133,6 +133,23 @@ for bad in "integrator.ordering=\"gauss_seidel\"" "integrator.ordering=\"coloure
 done
 [ "$failures" -eq "$before" ] && ok "refusals on 2 ranks: exit 2, once, naming the key, nothing written"
 
+# 6. sweep --emit --ranks 2: each point's task starts an mpirun of 2 ranks (here the test's
+#    launcher, through ELECTRODEM_MPIRUN) and ends as one process does.
+before=$failures
+"$bin" sweep "$scenarios/quickstart.toml" --vary scenario.duration=0.1,0.2 "${base[@]}" \
+  --ranks 2 --emit emitted -q 2>sweep.err || fail "sweep --emit --ranks 2: exit $?: $(cat sweep.err)"
+grep -q '^#SBATCH --ntasks=2$' emitted/sweep.slurm || fail "sweep --emit --ranks 2: no #SBATCH --ntasks=2"
+point=$(find emitted/points -mindepth 1 -maxdepth 1 -type d | sort | head -1)
+ELECTRODEM_MPIRUN="$mpiexec ${flags[*]} -np 2" SLURM_ARRAY_TASK_ID=0 timeout 300 bash emitted/sweep.slurm ||
+  fail "sweep.slurm task 0 on 2 ranks: exit $?: $(tail -5 "$point/run.log")"
+grep -q '"processes": 2' "$point/run.json" 2>/dev/null || fail "sweep.slurm task 0: run.json lacks \"processes\": 2"
+serial "$point/scenario.toml" --out point1
+same_outputs "sweep point on 2 ranks" point1 "$point" final.csv timeseries.csv
+"$bin" sweep "$scenarios/quickstart.toml" --vary scenario.duration=0.1,0.2 --ranks 2 --out local -q 2>sweep.err
+rc=$?
+[ "$rc" -eq 2 ] && grep -q -- "--ranks with --emit" sweep.err || fail "sweep --ranks without --emit: exit $rc: $(cat sweep.err)"
+[ "$failures" -eq "$before" ] && ok "sweep --emit --ranks 2: the task runs on 2 ranks, one process's result"
+
 [ "$failures" -eq 0 ] || {
   echo "$failures failure(s)"
   exit 1

@@ -188,9 +188,12 @@ struct SweepRequest {
   bool retryFailed = false;           ///< run failed points again (afresh)
   bool emit = false;                  ///< write the points and sweep.slurm into out, run none
   std::vector<std::string> sbatch;    ///< --sbatch: the site's sbatch options for sweep.slurm
-  bool collect = false;               ///< gather out's points into sweep.csv and plots
-  std::filesystem::path program;      ///< the electrodem binary the points run with
-  bool quiet = false;                 ///< no progress bar or lines
+  /// --ranks N (with --emit): each point one run spread over N MPI ranks (#SBATCH
+  /// --ntasks=N, started by mpirun -np N or $ELECTRODEM_MPIRUN); 1: one process
+  std::size_t ranks = 1;
+  bool collect = false;          ///< gather out's points into sweep.csv and plots
+  std::filesystem::path program; ///< the electrodem binary the points run with
+  bool quiet = false;            ///< no progress bar or lines
   /// Off a terminal: a progress line every this many wall seconds (0: none)
   double progressEvery = 10.0;
 };

@@ -44,6 +44,13 @@ struct DecompositionOptions {
   /// moved D / 2, and a particle that moves more than D before that stops the run. A larger
   /// D means more ghosts and fewer placements.
   double haloMargin = 0.0;
+  /// With haloMargin 0: D starts at the skin and doubles (up to 16 skins) while the
+  /// placements that movement forces come within kShortPlacement steps of each other, and
+  /// halves back toward the skin when they are kLongPlacement steps apart (fast particles
+  /// made Example 4 place its particles every other step). The results do not depend on D.
+  bool adaptMargin = true;
+  static constexpr std::size_t kShortPlacement = 8, kLongPlacement = 64;
+  static constexpr double kMaxMarginSkins = 16.0;
 };
 
 struct DecompositionStats {
@@ -51,6 +58,7 @@ struct DecompositionStats {
   std::size_t listRebuilds = 0;      ///< rebuilds of the lists of all ranks together
   std::size_t exchanges = 0;         ///< ghost refreshes (one per list update)
   std::size_t owned = 0, ghosts = 0; ///< on this rank now
+  double margin = 0.0;               ///< D now [m]
   /// Wall seconds on this rank: ghost refreshes (waits included), redistributions, and of
   /// those the rebuild of the lists at their references (System::replaceParticles).
   double exchangeSeconds = 0.0, redistributeSeconds = 0.0, listSeconds = 0.0;
@@ -122,8 +130,10 @@ private:
   Integrator* integrator_;
   DecompositionOptions options_;
   int rank_ = 0, ranks_ = 1;
-  double skin_ = 0.0;               ///< the smallest of the lists' skins
-  double margin_ = 0.0;             ///< D of DecompositionOptions::haloMargin
+  double skin_ = 0.0;        ///< the smallest of the lists' skins
+  double margin_ = 0.0;      ///< D of DecompositionOptions::haloMargin
+  double marginSkins_ = 1.0; ///< automatic D in skins (adaptMargin)
+  std::size_t stepsSincePlacement_ = 0;
   std::vector<std::uint8_t> owned_; ///< per local particle
   std::vector<Vec3> placed_;        ///< per local particle: its position at the redistribution
   std::vector<Box> boxes_;

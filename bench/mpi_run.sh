@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# The whole of `electrodem run` on one process and spread over MPI ranks (BENCHMARKS.md
+# "mpirun electrodem run"): each scenario on 1 thread, 2 threads and 2 ranks of 1 thread,
+# REPS rounds with the configurations alternating; the wall time of the whole run (reading,
+# packing, every output) from /usr/bin/time, medians and same-run ratios. Every run is
+# checked to end where the one-process run of 1 thread ends (final.csv byte for byte).
+# SHARED=1: one busy process per core runs beside them (a shared machine).
+# Usage: bench/mpi_run.sh [BUILD_DIR]
+# Environment: REPS=3, CASES="example4_field_ionization:0.3 print_line:0.8" (scenario:duration)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin="${1:-build/release}/apps/electrodem"
+[ -x "$bin" ] || { echo "no $bin: build the release preset first"; exit 2; }
+REPS=${REPS:-3}
+CASES=${CASES:-"example4_field_ionization:0.3 print_line:0.8"}
+mpi=(mpiexec --allow-run-as-root --oversubscribe)
+work=$(mktemp -d)
+busy=()
+cleanup() {
+  for p in "${busy[@]}"; do kill "$p" 2>/dev/null || true; done
+  rm -rf "$work"
+}
+trap cleanup EXIT
+if [ "${SHARED:-0}" = 1 ]; then
+  for _ in $(seq "$(nproc)"); do
+    (while :; do :; done) &
+    busy+=($!)
+  done
+fi
+median() { sort -g | awk '{v[NR]=$1} END {print (NR % 2) ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'; }
+printf '| scenario (duration) | 1 thread [s] | 2 threads [s] | 2 ranks [s] | 2 threads / 1 | 2 ranks / 1 | 2 ranks / 2 threads |\n|---|---:|---:|---:|---:|---:|---:|\n' >"$work/table"
+for c in $CASES; do
+  IFS=: read -r name duration <<<"$c"
+  scenario=scenarios/$name.toml
+  sets=(--set neighbors.sort_every=0 --set "scenario.duration=$duration")
+  declare -A t=()
+  for ((rep = 0; rep < REPS; rep++)); do
+    for config in t1 t2 r2; do
+      out=$work/$name.$config.$rep
+      case $config in
+        t1) cmd=(env OMP_NUM_THREADS=1 "$bin" run -q "$scenario" "${sets[@]}" --out "$out") ;;
+        t2) cmd=(env OMP_NUM_THREADS=2 "$bin" run -q "$scenario" "${sets[@]}" --out "$out") ;;
+        r2) cmd=(env OMP_NUM_THREADS=1 "${mpi[@]}" -x OMP_NUM_THREADS -n 2 "$bin" run -q "$scenario" "${sets[@]}" --out "$out" --log "$out.log") ;;
+      esac
+      /usr/bin/time -f '%e' "${cmd[@]}" >/dev/null 2>"$work/err"
+      s=$(tail -1 "$work/err")
+      echo "$name $config round $rep: $s s"
+      t[$config]+="$s "
+      if [ "$config" != t1 ]; then
+        cmp -s "$work/$name.t1.$rep/final.csv" "$out/final.csv" || echo "  WARNING: $config final.csv differs from 1 thread's"
+      fi
+      [ "$config" = r2 ] && grep 'distributed:' "$out.log" | sed 's/^/  /'
+    done
+  done
+  for config in t1 t2 r2; do t[$config]=$(tr ' ' '\n' <<<"${t[$config]}" | grep . | median); done
+  awk -v n="$name ($duration s)" -v a="${t[t1]}" -v b="${t[t2]}" -v c="${t[r2]}" \
+    'BEGIN {printf "| %s | %.2f | %.2f | %.2f | %.2fx | %.2fx | %.2fx |\n", n, a, b, c, a/b, a/c, b/c}' >>"$work/table"
+  unset t
+done
+echo
+cat "$work/table"
