@@ -122,6 +122,7 @@ int run(const driver::RunRequest& o, double progressEvery) {
   driver::RunHooks hooks;
   hooks.started = [&](double duration) {
     gRunning = true; // from here a signal ends the run after its step, with its outputs
+    if (!driver::processes().root()) return; // distributed: rank 0 shows the progress
     using Mode = Progress::Mode;
     const Mode mode = o.quiet                 ? Mode::Off
                       : isatty(STDERR_FILENO) ? Mode::Live

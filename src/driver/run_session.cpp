@@ -928,6 +928,9 @@ RunResult Session::succeeded() {
 
 // A process of a distributed run other than rank 0: it steps, rank 0 writes and reports.
 RunResult Session::runWithoutOutputs() {
+  // From here a signal (a launcher forwards it to every rank) waits for rank 0's stop: the
+  // run ends after the step with its outputs, not this process at once.
+  if (hooks_.started) hooks_.started(b_->duration);
   RunLoop::Outcome outcome = RunLoop::Outcome::Finished;
   try {
     outcome = loop_->advance();

@@ -3,7 +3,8 @@
 # distributed"). A run spread over 2 and 3 ranks writes the files one process writes, byte for
 # byte (but the wall times in run.json and the "processes" it records): the implicit
 # solve of quickstart (Jacobi sweeps, Anderson mixing), velocity Verlet, a print that feeds particles and removes those that
-# leave its [domain], a checkpoint written on 2 ranks resumed on 1, one of 1 resumed on 3, a
+# leave its [domain], a checkpoint written on 2 ranks resumed on 1, one of 1 resumed on 3, an
+# interrupted run (SIGINT to the launcher) resumed, a
 # numerical failure's kept state and diagnosis; what cannot run distributed is refused before anything is
 # written. The single process runs with [neighbors] sort_every = 0, as a distributed run keeps
 # its stores (a cell reordering changes the order of the force sums).
@@ -100,6 +101,24 @@ else
   fail "resume on 3 ranks: exit $?: $(cat mpi.err)"
 fi
 [ "$failures" -eq "$before" ] && ok "checkpoints: 2 ranks -> 1, 1 -> 3 ranks, one process's final state"
+
+# 3b. Interrupted: SIGINT to the launcher (which forwards SIGTERM to every rank) ends the run
+#     after its step with its outputs and a checkpoint, as one process does; resumed on 2
+#     ranks it ends where one uninterrupted process ends.
+before=$failures
+ex4=("${base[@]}" --set scenario.duration=0.3)
+serial "$scenarios/example4_field_ionization.toml" "${ex4[@]}" --out x1
+timeout 300 "$mpiexec" -n 2 "${flags[@]}" "$bin" run -q "$scenarios/example4_field_ionization.toml" \
+  "${ex4[@]}" --out x2 >/dev/null 2>x2.err &
+launcher=$!
+for _ in $(seq 100); do [ -s x2/timeseries.csv ] && [ "$(wc -l <x2/timeseries.csv)" -gt 50 ] && break; sleep 0.1; done
+kill -INT "$launcher"
+wait "$launcher"
+grep -q '"exit_status": "interrupted"' x2/run.json 2>/dev/null || fail "interrupted on 2 ranks: run.json does not say so: $(tail -3 x2.err)"
+compgen -G "x2/checkpoints/checkpoint_*.edc" >/dev/null || fail "interrupted on 2 ranks: no checkpoint"
+ranks 2 --resume x2 || fail "resume of the interrupted run on 2 ranks: exit $?: $(cat mpi.err)"
+same_outputs "interrupted on 2 ranks, resumed on 2" x1 x2 final.csv timeseries.csv
+[ "$failures" -eq "$before" ] && ok "interrupted on 2 ranks: outputs and a checkpoint kept; resumed to one process's state"
 
 # 4. A numerical failure, found on the whole state by rank 0 (a particle leaves a [domain]
 #    with on_exit = "error"): exit 3, one report, and the kept state (final.csv, the series up
