@@ -30,10 +30,6 @@ public:
   void apply(const StepDecision& d) override;
   std::string costs() const override;
 
-  const Decomposition& decomposition() const { return decomposition_; }
-  /// Wall seconds of this rank in refresh() (the gather and, on rank 0, the restore).
-  double refreshSeconds() const { return refreshSeconds_; }
-
 private:
   MPI_Comm comm_;
   int rank_ = 0;
