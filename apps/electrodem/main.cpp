@@ -45,9 +45,14 @@ namespace {
 // write in flight leaves are removed by the next run in that folder.
 std::atomic<int> gInterrupted{0};
 std::atomic<bool> gRunning{false};
+// Set once the process has reported how it ended and only waits for the other ranks of a
+// distributed run: a launcher's SIGTERM then (another rank exited with a code other than 0)
+// ends it with that code and no second report.
+std::atomic<int> gEndedWith{-1};
 static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_always_lock_free,
               "the signal handler may only touch lock-free atomics");
 extern "C" void onSignal(int sig) {
+  if (const int ended = gEndedWith.load(); ended >= 0) ::_exit(ended);
   if (!gRunning.load()) {
     // Only async-signal-safe calls here: write(2) and _exit(2).
     const char* msg = sig == SIGTERM
@@ -329,67 +334,76 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? kExitOk : kExitBadInput;
   }
-  try {
-    if (analyzeCmd->parsed()) {
-      std::cout << driver::analyzeRun(analyzeReq).summary << "\n";
-      return kExitOk;
+  // Outlives the reports below: under mpirun no rank ends before rank 0 has written its report.
+  std::optional<driver::MpiScope> mpi;
+  const int code = [&]() -> int {
+    try {
+      if (analyzeCmd->parsed()) {
+        std::cout << driver::analyzeRun(analyzeReq).summary << "\n";
+        return kExitOk;
+      }
+      if (sweepCmd->parsed()) {
+        refuseMpiLaunch("sweep");
+        if (!emitDir.empty() && !collectDir.empty())
+          throw InvalidArgument("sweep: give --emit DIR or --collect DIR, not both");
+        if (sw.ranks > 1 && emitDir.empty())
+          throw InvalidArgument("sweep --ranks " + std::to_string(sw.ranks) +
+                                ": the points of a sweep run here are separate processes; "
+                                "accepted: --ranks with --emit (each point then an mpirun)");
+        if (!sw.sbatch.empty() && emitDir.empty())
+          throw InvalidArgument("sweep --sbatch: the options go into the script of --emit DIR; "
+                                "accepted: --sbatch with --emit");
+        if ((!emitDir.empty() || !collectDir.empty()) && !sw.out.empty())
+          throw InvalidArgument("sweep: --emit and --collect name the sweep folder: give no --out");
+        sw.emit = !emitDir.empty();
+        sw.collect = !collectDir.empty();
+        if (sw.emit) sw.out = emitDir;
+        if (sw.collect) sw.out = collectDir;
+        sw.program = fs::read_symlink("/proc/self/exe"); // the points run with this very program
+        gRunning = true; // a signal is forwarded to the runs, which checkpoint and stop
+        driver::SweepHooks sh;
+        sh.stopRequested = [] { return gInterrupted.load() != 0; };
+        sh.stopSignal = [] { return gInterrupted.load(); };
+        return driver::runSweep(sw, sh);
+      }
+      if (checkCmd->parsed()) return check(o, !noEstimate);
+      // Started by an MPI launcher with several ranks: one run spread over them
+      // (docs/parallel.md "Running distributed"); a build without MPI refuses.
+      mpi.emplace(argc, argv);
+      return run(o, progressEvery);
+    } catch (const driver::PeerFailure& e) { // another process of the run reported it
+      return e.exitCode;
+    } catch (const std::bad_alloc&) {
+      // Past the estimate of build() (docs/failures.md): another process took the memory, or a
+      // part the estimate does not model. During a run the driver keeps its outputs and says so.
+      const char* doing = analyzeCmd->parsed() ? "analyzing the run's frame"
+                          : sweepCmd->parsed() ? "running the sweep"
+                          : checkCmd->parsed()
+                              ? "checking the scenario (reading, packing, the calibration steps)"
+                          : gRunning.load() ? "running the scenario"
+                                            : "reading the scenario, packing or building the "
+                                              "lists, before the run started; nothing was run";
+      std::cerr << "electrodem: out of memory (std::bad_alloc) while " << doing
+                << "; accepted: fewer particles (a member's count, a feed's rate), a smaller "
+                   "near_field.cutoff, or more memory (ulimit -v, the machine)\n";
+      return kExitOutOfMemory;
+    } catch (const InvalidArgument& e) { // ScenarioError and bad parameters: nothing ran
+      std::cerr << "electrodem: " << e.what() << "\n";
+      return kExitBadInput;
+    } catch (const OutputError& e) {
+      std::cerr << "electrodem: output error: " << e.what() << "\n";
+      return kExitOutputError;
+    } catch (const fs::filesystem_error& e) {
+      std::cerr << "electrodem: output error: " << e.what() << "\n";
+      return kExitOutputError;
+    } catch (const std::exception& e) {
+      std::cerr << "electrodem: " << e.what() << "\n";
+      return kExitNumerical;
     }
-    if (sweepCmd->parsed()) {
-      refuseMpiLaunch("sweep");
-      if (!emitDir.empty() && !collectDir.empty())
-        throw InvalidArgument("sweep: give --emit DIR or --collect DIR, not both");
-      if (sw.ranks > 1 && emitDir.empty())
-        throw InvalidArgument("sweep --ranks " + std::to_string(sw.ranks) +
-                              ": the points of a sweep run here are separate processes; "
-                              "accepted: --ranks with --emit (each point then an mpirun)");
-      if (!sw.sbatch.empty() && emitDir.empty())
-        throw InvalidArgument("sweep --sbatch: the options go into the script of --emit DIR; "
-                              "accepted: --sbatch with --emit");
-      if ((!emitDir.empty() || !collectDir.empty()) && !sw.out.empty())
-        throw InvalidArgument("sweep: --emit and --collect name the sweep folder: give no --out");
-      sw.emit = !emitDir.empty();
-      sw.collect = !collectDir.empty();
-      if (sw.emit) sw.out = emitDir;
-      if (sw.collect) sw.out = collectDir;
-      sw.program = fs::read_symlink("/proc/self/exe"); // the points run with this very program
-      gRunning = true; // a signal is forwarded to the runs, which checkpoint and stop
-      driver::SweepHooks sh;
-      sh.stopRequested = [] { return gInterrupted.load() != 0; };
-      sh.stopSignal = [] { return gInterrupted.load(); };
-      return driver::runSweep(sw, sh);
-    }
-    if (checkCmd->parsed()) return check(o, !noEstimate);
-    // Started by an MPI launcher with several ranks: one run spread over them
-    // (docs/parallel.md "Running distributed"); a build without MPI refuses.
-    driver::MpiScope mpi(argc, argv);
-    return run(o, progressEvery);
-  } catch (const driver::PeerFailure& e) { // another process of the run reported it
-    return e.exitCode;
-  } catch (const std::bad_alloc&) {
-    // Past the estimate of build() (docs/failures.md): another process took the memory, or a
-    // part the estimate does not model. During a run the driver keeps its outputs and says so.
-    const char* doing = analyzeCmd->parsed() ? "analyzing the run's frame"
-                        : sweepCmd->parsed() ? "running the sweep"
-                        : checkCmd->parsed()
-                            ? "checking the scenario (reading, packing, the calibration steps)"
-                        : gRunning.load() ? "running the scenario"
-                                          : "reading the scenario, packing or building the "
-                                            "lists, before the run started; nothing was run";
-    std::cerr << "electrodem: out of memory (std::bad_alloc) while " << doing
-              << "; accepted: fewer particles (a member's count, a feed's rate), a smaller "
-                 "near_field.cutoff, or more memory (ulimit -v, the machine)\n";
-    return kExitOutOfMemory;
-  } catch (const InvalidArgument& e) { // ScenarioError and bad parameters: nothing ran
-    std::cerr << "electrodem: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const OutputError& e) {
-    std::cerr << "electrodem: output error: " << e.what() << "\n";
-    return kExitOutputError;
-  } catch (const fs::filesystem_error& e) {
-    std::cerr << "electrodem: output error: " << e.what() << "\n";
-    return kExitOutputError;
-  } catch (const std::exception& e) {
-    std::cerr << "electrodem: " << e.what() << "\n";
-    return kExitNumerical;
+  }();
+  if (mpi) {
+    gEndedWith = code;
+    mpi->end();
   }
+  return code;
 }

@@ -46,7 +46,14 @@ MpiScope::MpiScope(int& argc, char**& argv) {
 }
 
 MpiScope::~MpiScope() {
-  if (active_) MPI_Finalize();
+  end();
+}
+
+void MpiScope::end() {
+  if (!active_) return;
+  active_ = false;
+  MPI_Barrier(MPI_COMM_WORLD);
+  MPI_Finalize();
 }
 
 Processes processes() {
@@ -103,6 +110,8 @@ MpiScope::MpiScope(int&, char**&) {
 }
 
 MpiScope::~MpiScope() = default;
+
+void MpiScope::end() {}
 
 Processes processes() {
   return {};

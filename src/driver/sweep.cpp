@@ -1091,6 +1091,11 @@ int emit(const SweepRequest& r, const Sweep& s) {
               "# (e.g. ELECTRODEM_MPIRUN=\"srun --mpi=pmix\").\n";
     script += "read -r -a launcher <<<\"${ELECTRODEM_MPIRUN:-mpirun -np " +
               std::to_string(r.ranks) + "}\"\n";
+    script +=
+        "# Open MPI kills the ranks ~2 s after it forwards the SIGTERM: time for the step and\n"
+        "# the checkpoint (docs/parallel.md, \"Interrupting\").\n"
+        "export OMPI_MCA_odls_base_sigkill_timeout=\"${OMPI_MCA_odls_base_sigkill_timeout:-60}"
+        "\"\n";
     launch = "\"${launcher[@]}\" ";
   }
   script += "folders=(\n";

@@ -102,9 +102,11 @@ else
 fi
 [ "$failures" -eq "$before" ] && ok "checkpoints: 2 ranks -> 1, 1 -> 3 ranks, one process's final state"
 
-# 3b. Interrupted: SIGINT to the launcher (which forwards SIGTERM to every rank) ends the run
-#     after its step with its outputs and a checkpoint, as one process does; resumed on 2
-#     ranks it ends where one uninterrupted process ends.
+# 3b. Interrupted: a SIGTERM to the ranks ends the run after its step with its outputs and a
+#     checkpoint, as one process does; resumed on 2 ranks it ends where one uninterrupted
+#     process ends. The ranks are signalled themselves: Open MPI's mpirun, signalled, passes a
+#     SIGTERM on after 1 s and kills 1 s later (docs/parallel.md, "Interrupting"), and on a
+#     loaded machine the step and the checkpoint can take longer than that.
 before=$failures
 ex4=("${base[@]}" --set scenario.duration=0.3)
 serial "$scenarios/example4_field_ionization.toml" "${ex4[@]}" --out x1
@@ -112,7 +114,10 @@ timeout 300 "$mpiexec" -n 2 "${flags[@]}" "$bin" run -q "$scenarios/example4_fie
   "${ex4[@]}" --out x2 >/dev/null 2>x2.err &
 launcher=$!
 for _ in $(seq 100); do [ -s x2/timeseries.csv ] && [ "$(wc -l <x2/timeseries.csv)" -gt 50 ] && break; sleep 0.1; done
-kill -INT "$launcher"
+# timeout -> mpiexec -> the ranks
+mapfile -t rankpids < <(pgrep -P "$(pgrep -P "$launcher" | head -1)")
+[ "${#rankpids[@]}" -eq 2 ] || fail "interrupted on 2 ranks: found ${#rankpids[@]} rank processes"
+kill -TERM "${rankpids[@]}"
 wait "$launcher"
 grep -q '"exit_status": "interrupted"' x2/run.json 2>/dev/null || fail "interrupted on 2 ranks: run.json does not say so: $(tail -3 x2.err)"
 compgen -G "x2/checkpoints/checkpoint_*.edc" >/dev/null || fail "interrupted on 2 ranks: no checkpoint"
@@ -158,6 +163,8 @@ before=$failures
 "$bin" sweep "$scenarios/quickstart.toml" --vary scenario.duration=0.1,0.2 "${base[@]}" \
   --ranks 2 --emit emitted -q 2>sweep.err || fail "sweep --emit --ranks 2: exit $?: $(cat sweep.err)"
 grep -q '^#SBATCH --ntasks=2$' emitted/sweep.slurm || fail "sweep --emit --ranks 2: no #SBATCH --ntasks=2"
+grep -q '^export OMPI_MCA_odls_base_sigkill_timeout=' emitted/sweep.slurm ||
+  fail "sweep --emit --ranks 2: the script leaves Open MPI's 2 s between SIGTERM and SIGKILL"
 point=$(find emitted/points -mindepth 1 -maxdepth 1 -type d | sort | head -1)
 ELECTRODEM_MPIRUN="$mpiexec ${flags[*]} -np 2" SLURM_ARRAY_TASK_ID=0 timeout 300 bash emitted/sweep.slurm ||
   fail "sweep.slurm task 0 on 2 ranks: exit $?: $(tail -5 "$point/run.log")"

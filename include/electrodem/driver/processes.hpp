@@ -27,6 +27,10 @@ class MpiScope {
 public:
   MpiScope(int& argc, char**& argv);
   ~MpiScope();
+  /// Collective: waits for every process, then finalizes. Called after this process has
+  /// reported how it ended: a launcher ends the job once one process exits with a code other
+  /// than 0, so no process may exit before rank 0 has written its report.
+  void end();
   MpiScope(const MpiScope&) = delete;
   MpiScope& operator=(const MpiScope&) = delete;
   bool active() const { return active_; }
