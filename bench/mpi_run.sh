@@ -14,20 +14,8 @@ bin="${1:-build/release}/apps/electrodem"
 REPS=${REPS:-3}
 CASES=${CASES:-"example4_field_ionization:0.3 print_line:0.8"}
 mpi=(mpiexec --allow-run-as-root --oversubscribe)
-work=$(mktemp -d)
-busy=()
-cleanup() {
-  for p in "${busy[@]}"; do kill "$p" 2>/dev/null || true; done
-  rm -rf "$work"
-}
-trap cleanup EXIT
-if [ "${SHARED:-0}" = 1 ]; then
-  for _ in $(seq "$(nproc)"); do
-    (while :; do :; done) &
-    busy+=($!)
-  done
-fi
-median() { sort -g | awk '{v[NR]=$1} END {print (NR % 2) ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'; }
+# shellcheck source=bench/common.sh
+source bench/common.sh
 printf '| scenario (duration) | 1 thread [s] | 2 threads [s] | 2 ranks [s] | 2 threads / 1 | 2 ranks / 1 | 2 ranks / 2 threads |\n|---|---:|---:|---:|---:|---:|---:|\n' >"$work/table"
 for c in $CASES; do
   IFS=: read -r name duration <<<"$c"

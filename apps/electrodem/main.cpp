@@ -195,6 +195,20 @@ int main(int argc, char** argv) {
                    "placed over the ranks anew (default: the lists' skin; larger: more ghosts, "
                    "fewer placements; docs/parallel.md)")
       ->check(CLI::NonNegativeNumber);
+  runCmd
+      ->add_option("--rebalance-threshold", o.rebalanceThreshold,
+                   "under mpirun: partition the particles anew at a placement when the ranks' "
+                   "busy time was out of balance by more than this (max / mean; default 1.03; "
+                   "1: at every placement; docs/parallel.md)")
+      ->check(CLI::Range(1.0, 1e300));
+  runCmd
+      ->add_option("--balance-weight", o.balanceWeight,
+                   "under mpirun: what the partition balances: pairs (each particle 1 plus its "
+                   "partners in the lists; default) or count")
+      ->check(CLI::IsMember({"pairs", "count"}));
+  runCmd->add_flag("--equal-shares", o.equalShares,
+                   "under mpirun: partition into equal shares of the weight (default: shares "
+                   "by each rank's measured speed, so a slower core gets less)");
   runCmd->add_flag("-q,--quiet", o.quiet, "no progress line");
   const CLI::Validator seconds(
       [](std::string& v) {

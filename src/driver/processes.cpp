@@ -1,5 +1,6 @@
 // The processes of a run started by an MPI launcher (driver/processes.hpp).
 #include "electrodem/driver/processes.hpp"
+#include "electrodem/driver/run_session.hpp"
 
 #include "electrodem/core/error.hpp"
 
@@ -83,9 +84,13 @@ int agreeOnCodes(int myCode, int* worst) {
 }
 
 std::unique_ptr<RunDistribution> distribute(System& local, Integrator& integ, System* whole,
-                                            Integrator* wholeIntegrator, double haloMargin) {
+                                            Integrator* wholeIntegrator, const RunRequest& o) {
   parallel::DecompositionOptions options;
-  options.haloMargin = haloMargin;
+  options.haloMargin = o.haloMargin;
+  options.rebalanceThreshold = o.rebalanceThreshold;
+  options.speedShares = !o.equalShares;
+  options.weight = o.balanceWeight == "count" ? parallel::DecompositionOptions::Weight::Count
+                                              : parallel::DecompositionOptions::Weight::Pairs;
   return std::make_unique<parallel::DistributedRun>(MPI_COMM_WORLD, local, integ, whole,
                                                     wholeIntegrator, options);
 }
@@ -122,7 +127,8 @@ int agreeOnCodes(int myCode, int* worst) {
   return myCode;
 }
 
-std::unique_ptr<RunDistribution> distribute(System&, Integrator&, System*, Integrator*, double) {
+std::unique_ptr<RunDistribution> distribute(System&, Integrator&, System*, Integrator*,
+                                            const RunRequest&) {
   throw InvalidArgument("distributed run: this build has no MPI (ELECTRODEM_MPI off)");
 }
 

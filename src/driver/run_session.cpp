@@ -10,6 +10,7 @@
 #include "electrodem/driver/processes.hpp"
 #include "electrodem/driver/threads.hpp"
 #include "electrodem/io/checkpoint.hpp"
+#include "electrodem/io/files.hpp"
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/output_folder.hpp"
 #include "electrodem/sim/observables.hpp"
@@ -393,7 +394,7 @@ void Session::agreed(const std::function<void()>& part) {
 // distributed run gives one process's result with [neighbors] sort_every = 0.
 void Session::distributeRun() {
   dist_ = distribute(stepped(), steppedIntegrator(), procs_.root() ? &*sys_ : nullptr,
-                     procs_.root() ? integ_.get() : nullptr, o_.haloMargin);
+                     procs_.root() ? integ_.get() : nullptr, o_);
 }
 
 void Session::noteDistribution() {
@@ -782,6 +783,10 @@ RunResult Session::finish(int code, std::string status, std::string message) {
     }
   };
   for (const auto& c : channels_) end.attempt([&] { c->finish(end); });
+  // Under mpirun: how the work was spread (docs/parallel.md, "Load balance").
+  if (dist_ && procs_.root())
+    if (const std::string table = dist_->balanceTable(); !table.empty())
+      end.attempt([&] { writeFileAtomically(out_ / "balance.csv", table); });
   if (!failed.empty()) {
     if (code == kExitOk) {
       code = kExitOutputError;

@@ -221,7 +221,7 @@ namespace {
 
 // The files a run and `analyze` write directly in the output folder (src/driver/outputs/,
 // src/driver/analyze.cpp), the ones a message names first at the front.
-constexpr std::array<std::string_view, 28> kRunFiles = {"run.json",
+constexpr std::array<std::string_view, 29> kRunFiles = {"run.json",
                                                         "frames.pvd",
                                                         "timeseries.csv",
                                                         "scenario.resolved.toml",
@@ -244,6 +244,7 @@ constexpr std::array<std::string_view, 28> kRunFiles = {"run.json",
                                                         "clusters.csv",
                                                         "cluster_events.csv",
                                                         "impacts.csv",
+                                                        "balance.csv",
                                                         "timestep.png",
                                                         "energy.png",
                                                         "montage.png",

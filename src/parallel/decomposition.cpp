@@ -116,6 +116,9 @@ Decomposition::Decomposition(MPI_Comm comm, System& sys, Integrator* integrator,
   require(std::isfinite(options.haloMargin) && options.haloMargin >= 0.0, "halo margin",
           options.haloMargin, "finite and >= 0 [m] (0: the lists' skin)");
   margin_ = options.haloMargin > 0.0 ? options.haloMargin : skin_;
+  require(std::isfinite(options.rebalanceThreshold) && options.rebalanceThreshold >= 1.0,
+          "rebalance threshold", options.rebalanceThreshold,
+          "finite and >= 1 (max / mean busy time; 1: partition at every placement)");
 #if defined(__GLIBC__)
   // A redistribution builds its stores anew. glibc maps each block over 128 KiB afresh and
   // unmaps it when freed, so every redistribution page-faulted all of its memory again
@@ -147,14 +150,126 @@ double Decomposition::maxDisplacement(const System& sys) const {
   return std::sqrt(d2);
 }
 
+Decomposition::WaitClock::WaitClock(Decomposition& dec) : d(dec), start(MPI_Wtime()) {}
+
+Decomposition::WaitClock::~WaitClock() {
+  const double w = MPI_Wtime() - start;
+  d.stats_.waitSeconds += w;
+  if (d.inStep_) d.stepWait_ += w;
+}
+
+void Decomposition::startStep() {
+  inStep_ = true;
+  stepStart_ = MPI_Wtime();
+  stepWait_ = 0.0;
+}
+
+void Decomposition::endStep() {
+  if (!inStep_) return;
+  inStep_ = false;
+  const double busy = std::max(0.0, MPI_Wtime() - stepStart_ - stepWait_);
+  intervalBusy_ += busy;
+  ++intervalSteps_;
+  stats_.busySeconds += busy;
+  ++stats_.steps;
+}
+
+// Every rank's busy time and owned count over the interval, on every rank: the same
+// decision everywhere.
+bool Decomposition::closeInterval(const System& sys) {
+  BalanceInterval b;
+  b.firstStep = intervalFirst_;
+  b.steps = intervalSteps_;
+  b.time = sys.time();
+  double weight = static_cast<double>(stats_.owned);
+  if (options_.weight == DecompositionOptions::Weight::Pairs) {
+    weight = 0.0;
+    for (const double w : ownedWeights(sys)) weight += w;
+  }
+  const double mine[3] = {intervalBusy_, static_cast<double>(stats_.owned), weight};
+  const std::size_t n = static_cast<std::size_t>(ranks_);
+  std::vector<double> all(3 * n);
+  MPI_Allgather(mine, 3, MPI_DOUBLE, all.data(), 3, MPI_DOUBLE, comm_);
+  workSince_.resize(n, 0.0);
+  busySince_.resize(n, 0.0);
+  double sum = 0.0, most = 0.0;
+  for (std::size_t r = 0; r < n; ++r) {
+    b.busy.push_back(all[3 * r]);
+    b.owned.push_back(all[3 * r + 1]);
+    workSince_[r] += all[3 * r + 2] * static_cast<double>(b.steps);
+    busySince_[r] += all[3 * r];
+    sum += b.busy.back();
+    most = std::max(most, b.busy.back());
+  }
+  b.imbalance = sum > 0.0 ? most * ranks_ / sum : 1.0;
+  b.repartitioned = b.imbalance > options_.rebalanceThreshold;
+  if (b.repartitioned) {
+    chooseShares();
+    b.shares = shares_.empty() ? std::vector<double>(n, 1.0 / ranks_) : shares_;
+  }
+  balance_.push_back(b);
+  intervalFirst_ += intervalSteps_;
+  intervalBusy_ = 0.0;
+  intervalSteps_ = 0;
+  return b.repartitioned;
+}
+
+// Speeds from everything since the last partition (one interval is a few steps: noisy).
+void Decomposition::chooseShares() {
+  const std::size_t n = static_cast<std::size_t>(ranks_);
+  shares_.clear();
+  std::vector<double> speed(n);
+  double total = 0.0;
+  for (std::size_t r = 0; r < n; ++r) {
+    speed[r] = busySince_[r] > 0.0 ? workSince_[r] / busySince_[r] : 0.0;
+    total += speed[r];
+  }
+  const bool measured =
+      options_.speedShares && total > 0.0 &&
+      std::all_of(speed.begin(), speed.end(), [](double v) { return std::isfinite(v) && v > 0.0; });
+  if (measured) {
+    // Shares in proportion to speed, each within [lo, hi], summing to 1: the ones past a
+    // bound are held there and the rest scaled to the remainder, until none passes.
+    const double lo = 0.5 / ranks_, hi = 2.0 / ranks_;
+    for (const double v : speed) shares_.push_back(v / total);
+    std::vector<std::uint8_t> held(n, 0);
+    for (int pass = 0; pass < ranks_; ++pass) {
+      double heldSum = 0.0, freeSum = 0.0;
+      for (std::size_t r = 0; r < n; ++r) (held[r] ? heldSum : freeSum) += shares_[r];
+      if (!(freeSum > 0.0)) break;
+      bool changed = false;
+      for (std::size_t r = 0; r < n; ++r) {
+        if (held[r]) continue;
+        shares_[r] *= (1.0 - heldSum) / freeSum;
+        if (shares_[r] < lo || shares_[r] > hi) {
+          shares_[r] = std::clamp(shares_[r], lo, hi);
+          held[r] = 1;
+          changed = true;
+        }
+      }
+      if (!changed) break;
+    }
+  }
+  std::fill(workSince_.begin(), workSince_.end(), 0.0);
+  std::fill(busySince_.begin(), busySince_.end(), 0.0);
+}
+
 void Decomposition::beforeStep(System& sys) {
   if (ranks_ == 1) return; // nothing to migrate, no ghosts: the placement never goes stale
+  endStep();
   // Half the margin: the step that follows may move a particle by the other half before the
   // halo (chosen for the margin) could miss a partner (beforeListUpdate).
   int move = maxDisplacement(sys) > 0.5 * margin_ ? 1 : 0;
-  MPI_Allreduce(MPI_IN_PLACE, &move, 1, MPI_INT, MPI_MAX, comm_);
+  {
+    const WaitClock wait(*this);
+    MPI_Allreduce(MPI_IN_PLACE, &move, 1, MPI_INT, MPI_MAX, comm_);
+  }
   ++stepsSincePlacement_;
-  if (!move) return;
+  if (move) place(sys);
+  startStep();
+}
+
+void Decomposition::place(System& sys) {
   // The same counts on every rank, so the same margin.
   if (!(options_.haloMargin > 0.0) && options_.adaptMargin) {
     if (stepsSincePlacement_ < DecompositionOptions::kShortPlacement)
@@ -163,11 +278,14 @@ void Decomposition::beforeStep(System& sys) {
       marginSkins_ = std::max(1.0, 0.5 * marginSkins_);
   }
   stepsSincePlacement_ = 0;
-  redistribute(sys);
+  redistribute(sys, closeInterval(sys));
 }
 
 void Decomposition::beforeListUpdate(System& sys) {
-  refreshGhosts(sys);
+  {
+    const WaitClock wait(*this);
+    refreshGhosts(sys);
+  }
   // One process's lists rebuild when any particle has moved more than half the skin since
   // the list's build: the same test over the owned particles, agreed over the ranks.
   const ParticleStore& s = sys.particles();
@@ -179,7 +297,10 @@ void Decomposition::beforeListUpdate(System& sys) {
     if (lists.usesNearFieldList() && lists.nearField().movedTooFar(i, s.position(i))) flags[1] = 1;
   }
   if ((flags[0] || flags[1]) && ranks_ > 1) flags[2] = maxDisplacement(sys) > margin_ ? 1 : 0;
-  MPI_Allreduce(MPI_IN_PLACE, flags, 3, MPI_INT, MPI_MAX, comm_);
+  {
+    const WaitClock wait(*this);
+    MPI_Allreduce(MPI_IN_PLACE, flags, 3, MPI_INT, MPI_MAX, comm_);
+  }
   if (!flags[0] && !flags[1]) return;
   if (flags[2])
     throw SolverError(::electrodem::detail::concat(
@@ -192,6 +313,7 @@ void Decomposition::beforeListUpdate(System& sys) {
 }
 
 bool Decomposition::allProcesses(bool mine) {
+  const WaitClock wait(*this);
   int all = mine ? 1 : 0;
   MPI_Allreduce(MPI_IN_PLACE, &all, 1, MPI_INT, MPI_MIN, comm_);
   return all != 0;
@@ -206,11 +328,13 @@ double Decomposition::sumInIdOrder(const System& sys, std::span<const double> va
       ids.push_back(s.id(i));
       mine.push_back(values[i]);
     }
+  const WaitClock wait(*this);
   return parallel::sumInIdOrder(comm_, ids, mine);
 }
 
 int Decomposition::onWhole(const System& sys, std::span<double> values,
                            std::span<const double> other, std::size_t k, const WholeFunction& f) {
+  const WaitClock wait(*this); // rank 0's work on the whole counts as the others' wait
   const ParticleStore& s = sys.particles();
   require(values.size() == k * s.size() && other.size() == k * s.size(), "values per particle",
           values.size(), "k per local particle, for values and other alike");
@@ -418,7 +542,23 @@ PairHistory localHistory(const ParticleStore& mine, const Payload& payload,
 
 } // namespace
 
-void Decomposition::redistribute(System& sys) {
+// Each local particle's partners in the lists (full rows: every pair in both), the work of
+// the pair loops it brings (DecompositionOptions::Weight::Pairs).
+std::vector<double> Decomposition::ownedWeights(const System& sys) const {
+  std::vector<double> w;
+  if (options_.weight == DecompositionOptions::Weight::Count) return w;
+  const Interactions& lists = sys.interactions();
+  for (std::size_t i = 0; i < owned_.size(); ++i) {
+    if (!owned_[i]) continue;
+    double partners = static_cast<double>(lists.contacts().neighbors(i).size());
+    if (lists.usesNearFieldList())
+      partners += static_cast<double>(lists.nearField().neighbors(i).size());
+    w.push_back(1.0 + partners);
+  }
+  return w;
+}
+
+void Decomposition::redistribute(System& sys, bool repartition) {
   const double start = MPI_Wtime();
   // The automatic skin (half the smallest radius) is known once the lists were first built
   // with particles (a print starts with none): the margin follows it until then.
@@ -431,20 +571,33 @@ void Decomposition::redistribute(System& sys) {
   stats_.margin = margin_;
   const SpeciesTable& species = sys.forceField().species();
   const bool useNear = sys.interactions().usesNearFieldList();
-  const double contactSkin = sys.interactions().contacts().skin();
-  const double nearSkin = useNear ? sys.interactions().nearField().skin() : 0.0;
+  // The lists' skins, agreed: an automatic skin comes from the particles of the first
+  // build, and a rank that held none then (a print's first particles, the cuts kept) has 0.
+  double skins[2] = {sys.interactions().contacts().skin(),
+                     useNear ? sys.interactions().nearField().skin() : 0.0};
+  MPI_Allreduce(MPI_IN_PLACE, skins, 2, MPI_DOUBLE, MPI_MAX, comm_);
+  const double contactSkin = skins[0], nearSkin = skins[1];
   // The integrator's per-particle caches travel when every rank has them.
   IntegratorState st;
   if (integrator_) st = integrator_->state();
   const std::size_t n = sys.particles().size();
   const bool caches = allProcesses(st.force.size() == n && st.moment.size() == n);
   Payload payload;
+  // Before the packing: the lists are still of the local store the weights read.
+  const std::vector<double> weights = ownedWeights(sys);
   ParticleStore mine = packOwned(sys, owned_, caches ? &st : nullptr, payload);
 
-  // Zoltan's boxes for the owned particles where they are now; each to its new owner.
+  // Zoltan's boxes for the owned particles where they are now, or the last cuts kept; each
+  // to its new owner. (The same choice on every rank: cells_ and the method are.)
   {
-    const Partition part = partition(comm_, mine.positions(), mine.ids(), {}, options_.partition);
+    repartition =
+        repartition || cells_.empty() || options_.partition.method != PartitionMethod::Rcb;
+    const Partition part = repartition ? partition(comm_, mine.positions(), mine.ids(), weights,
+                                                   options_.partition, shares_)
+                                       : assignToCells(comm_, mine.positions(), cells_);
+    if (repartition) ++stats_.partitions;
     boxes_ = part.boxes;
+    cells_ = part.cells;
     migrate(comm_, mine, species, part.owner, &payload);
   }
 
@@ -567,7 +720,7 @@ void Decomposition::removeParticles(Integrator& integ, std::span<const std::uint
   sys.setParallelHook(this);
   eraseIndices(owned_, removed);
   eraseIndices(placed_, removed);
-  redistribute(sys);
+  redistribute(sys, false); // the cuts stay: the new balance is measured
 }
 
 // Appended on every rank through the hook, as one process appends them (the lists insert them
@@ -581,7 +734,7 @@ void Decomposition::addParticles(Integrator& integ, std::span<const ParticleSpec
   for (const ParticleSpec& p : specs) placed_.push_back(p.position);
   electrodem::addParticles(sys, integ, specs, ids);
   for (std::size_t i = n0; i < owned_.size(); ++i) owned_[i] = rank_ == 0 ? 1 : 0;
-  redistribute(sys);
+  redistribute(sys, false); // the cuts stay: the new balance is measured
 }
 
 Snapshot Decomposition::capture(const Integrator& integ, int root) const {

@@ -54,6 +54,7 @@ DistributedRun::DistributedRun(MPI_Comm comm, System& local, Integrator& integ, 
 // The gathered Snapshot is one process's (Decomposition::capture); restoring it into the
 // whole System gives that process's state, lists and integrator caches.
 System& DistributedRun::refresh(bool exact) {
+  decomposition_.endStep(); // the step's busy time ends here: the outputs' work is not in it
   const double start = MPI_Wtime();
   const Snapshot snap = decomposition_.capture(integ_, 0);
   // Between exact refreshes the whole System keeps its own lists (a list build per step was
@@ -107,16 +108,50 @@ void DistributedRun::apply(const StepDecision& d) {
 
 std::string DistributedRun::costs() const {
   const DecompositionStats& st = decomposition_.stats();
-  char line[400];
+  char line[600];
   std::snprintf(line, sizeof line,
-                "rank %d: %zu owned, %zu ghosts, halo margin %.3g m; wall s: whole-state "
-                "gathers %.3g, decisions "
+                "rank %d: %zu owned, %zu ghosts, halo margin %.3g m; wall s: steps busy %.3g "
+                "(%zu steps) and waiting %.3g, whole-state gathers %.3g, decisions "
                 "%.3g (waits included), insertions and removals %.3g, ghost refreshes %.3g "
-                "(%zu), redistributions %.3g (%zu), list rebuilds %zu",
-                rank_, st.owned, st.ghosts, st.margin, refreshSeconds_, shareSeconds_,
-                applySeconds_, st.exchangeSeconds, st.exchanges, st.redistributeSeconds,
-                st.redistributions, st.listRebuilds);
+                "(%zu), redistributions %.3g (%zu, %zu partitioned), list rebuilds %zu",
+                rank_, st.owned, st.ghosts, st.margin, st.busySeconds, st.steps, st.waitSeconds,
+                refreshSeconds_, shareSeconds_, applySeconds_, st.exchangeSeconds, st.exchanges,
+                st.redistributeSeconds, st.redistributions, st.partitions, st.listRebuilds);
   return line;
+}
+
+std::string DistributedRun::balanceTable() const {
+  const std::vector<BalanceInterval>& rows = decomposition_.balance();
+  if (rank_ != 0 || rows.empty()) return {};
+  const std::size_t ranks = rows.front().busy.size();
+  std::string csv = "first_step,steps,t,imbalance,partitioned";
+  for (std::size_t r = 0; r < ranks; ++r) csv += ",busy_ms_per_step_" + std::to_string(r);
+  for (std::size_t r = 0; r < ranks; ++r) csv += ",owned_" + std::to_string(r);
+  for (std::size_t r = 0; r < ranks; ++r) csv += ",share_" + std::to_string(r);
+  csv += "\n";
+  char cell[64];
+  for (const BalanceInterval& b : rows) {
+    std::snprintf(cell, sizeof cell, "%zu,%zu,%.9g,%.6f,%d", b.firstStep, b.steps, b.time,
+                  b.imbalance, b.repartitioned ? 1 : 0);
+    csv += cell;
+    for (const double s : b.busy) {
+      std::snprintf(cell, sizeof cell, ",%.4f",
+                    b.steps ? 1e3 * s / static_cast<double>(b.steps) : 0.0);
+      csv += cell;
+    }
+    for (const double n : b.owned) {
+      std::snprintf(cell, sizeof cell, ",%.0f", n);
+      csv += cell;
+    }
+    for (std::size_t r = 0; r < ranks; ++r) {
+      cell[0] = '\0';
+      if (!b.shares.empty()) std::snprintf(cell, sizeof cell, "%.4f", b.shares[r]);
+      csv += ",";
+      csv += cell;
+    }
+    csv += "\n";
+  }
+  return csv;
 }
 
 } // namespace electrodem::parallel

@@ -11,6 +11,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace electrodem::parallel {
 
@@ -103,6 +104,18 @@ std::vector<Box> globalBounds(MPI_Comm comm, std::span<const Box> local) {
   return out;
 }
 
+Box clipped(const Box& cell, const Box& all) {
+  return {
+      {std::max(cell.lo.x, all.lo.x), std::max(cell.lo.y, all.lo.y), std::max(cell.lo.z, all.lo.z)},
+      {std::min(cell.hi.x, all.hi.x), std::min(cell.hi.y, all.hi.y),
+       std::min(cell.hi.z, all.hi.z)}};
+}
+
+Box globalBox(MPI_Comm comm, std::span<const Vec3> positions) {
+  const Box local = boundsOf(positions, {}, -1);
+  return globalBounds(comm, std::span(&local, 1))[0];
+}
+
 void validateInput(std::span<const Vec3> positions, std::span<const std::uint64_t> ids,
                    std::span<const double> weights) {
   require(ids.size() == positions.size(), "number of particle ids", ids.size(),
@@ -124,11 +137,17 @@ void validateInput(std::span<const Vec3> positions, std::span<const std::uint64_
 
 Partition partition(MPI_Comm comm, std::span<const Vec3> positions,
                     std::span<const std::uint64_t> ids, std::span<const double> weights,
-                    const PartitionOptions& options) {
+                    const PartitionOptions& options, std::span<const double> partSizes) {
   validateInput(positions, ids, weights);
+
   int ranks = 1, rank = 0;
   MPI_Comm_size(comm, &ranks);
   MPI_Comm_rank(comm, &rank);
+  // The same sizes on every rank: a bad one is refused on all of them.
+  require(partSizes.empty() || partSizes.size() == static_cast<std::size_t>(ranks),
+          "number of part sizes", partSizes.size(), "0 or one per rank");
+  for (const double f : partSizes)
+    require(std::isfinite(f) && f > 0.0, "part size", f, "finite and > 0");
   // Fewer particles than two per rank (a print's first insertions): Zoltan's RCB fails on
   // none or on fewer than the parts (code -2, with 1 particle on 2 ranks), and there is
   // nothing to balance: rank 0 owns everything, in a box without bounds; the others' are empty.
@@ -136,10 +155,12 @@ Partition partition(MPI_Comm comm, std::span<const Vec3> positions,
   MPI_Allreduce(MPI_IN_PLACE, &total, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);
   if (total < 2 * static_cast<unsigned long long>(ranks)) {
     const double inf = std::numeric_limits<double>::infinity();
-    Partition out{std::vector<int>(positions.size(), 0),
-                  std::vector<Box>(static_cast<std::size_t>(ranks),
-                                   Box{{inf, inf, inf}, {-inf, -inf, -inf}})};
+    Partition out{
+        std::vector<int>(positions.size(), 0),
+        std::vector<Box>(static_cast<std::size_t>(ranks), Box{{inf, inf, inf}, {-inf, -inf, -inf}}),
+        {}};
     out.boxes.front() = Box{{-inf, -inf, -inf}, {inf, inf, inf}};
+    out.cells = out.boxes;
     return out;
   }
   float version = 0.0f;
@@ -151,7 +172,7 @@ Partition partition(MPI_Comm comm, std::span<const Vec3> positions,
   const std::string tol = std::to_string(options.imbalanceTolerance);
   const std::string gidWords = std::to_string(kGidWords);
   // Every rank must pass the same parameters: whether weights are used is agreed on.
-  int anyWeights = weights.empty() ? 0 : 1;
+  int anyWeights = weights.empty() && partSizes.empty() ? 0 : 1;
   MPI_Allreduce(MPI_IN_PLACE, &anyWeights, 1, MPI_INT, MPI_MAX, comm);
   std::vector<double> ones;
   if (anyWeights && weights.empty()) {
@@ -166,6 +187,17 @@ Partition partition(MPI_Comm comm, std::span<const Vec3> positions,
       {"DETERMINISTIC", "1"},       {"KEEP_CUTS", rcb ? "1" : "0"},
   };
   for (const auto& [key, value] : params) check(Zoltan_Set_Param(zz.get(), key, value), key);
+  if (!partSizes.empty() && rank == 0) { // one rank gives every part's size
+    std::vector<int> parts(partSizes.size()), index(partSizes.size(), 0);
+    std::vector<float> sizes(partSizes.size());
+    for (std::size_t r = 0; r < parts.size(); ++r) {
+      parts[r] = static_cast<int>(r);
+      sizes[r] = static_cast<float>(partSizes[r]);
+    }
+    check(Zoltan_LB_Set_Part_Sizes(zz.get(), 1, static_cast<int>(parts.size()), parts.data(),
+                                   index.data(), sizes.data()),
+          "Zoltan_LB_Set_Part_Sizes");
+  }
   Input in{positions, ids, weights};
   check(Zoltan_Set_Num_Obj_Fn(zz.get(), numObjects, &in), "Zoltan_Set_Num_Obj_Fn");
   check(Zoltan_Set_Obj_List_Fn(zz.get(), objectList, &in), "Zoltan_Set_Obj_List_Fn");
@@ -190,23 +222,44 @@ Partition partition(MPI_Comm comm, std::span<const Vec3> positions,
 
   out.boxes.resize(static_cast<std::size_t>(ranks));
   if (rcb) {
-    const Box local = boundsOf(positions, {}, -1);
-    const Box all = globalBounds(comm, std::span(&local, 1))[0];
-    // Zoltan makes no cuts for one part, and then has no box for it: the whole set is.
-    if (ranks == 1) out.boxes[0] = all;
+    const Box all = globalBox(comm, positions);
+    // Zoltan makes no cuts for one part, and then has no box for it: all space is its cell.
+    const double inf = std::numeric_limits<double>::infinity();
+    out.cells.assign(static_cast<std::size_t>(ranks), Box{{-inf, -inf, -inf}, {inf, inf, inf}});
     for (int r = 0; ranks > 1 && r < ranks; ++r) {
       int dim = 0;
-      Box& b = out.boxes[static_cast<std::size_t>(r)];
+      Box& b = out.cells[static_cast<std::size_t>(r)];
       check(Zoltan_RCB_Box(zz.get(), r, &dim, &b.lo.x, &b.lo.y, &b.lo.z, &b.hi.x, &b.hi.y, &b.hi.z),
             "Zoltan_RCB_Box");
-      b.lo = {std::max(b.lo.x, all.lo.x), std::max(b.lo.y, all.lo.y), std::max(b.lo.z, all.lo.z)};
-      b.hi = {std::min(b.hi.x, all.hi.x), std::min(b.hi.y, all.hi.y), std::min(b.hi.z, all.hi.z)};
     }
+    for (int r = 0; r < ranks; ++r)
+      out.boxes[static_cast<std::size_t>(r)] = clipped(out.cells[static_cast<std::size_t>(r)], all);
   } else {
     for (int r = 0; r < ranks; ++r)
       out.boxes[static_cast<std::size_t>(r)] = boundsOf(positions, out.owner, r);
     out.boxes = globalBounds(comm, out.boxes);
   }
+  return out;
+}
+
+Partition assignToCells(MPI_Comm comm, std::span<const Vec3> positions,
+                        std::span<const Box> cells) {
+  Partition out;
+  out.owner.resize(positions.size());
+  int outside = 0; // agreed on before anyone throws: the others would wait
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    const auto at = std::find_if(cells.begin(), cells.end(),
+                                 [&](const Box& c) { return c.contains(positions[i]); });
+    if (at == cells.end()) outside = 1;
+    out.owner[i] = at == cells.end() ? 0 : static_cast<int>(at - cells.begin());
+  }
+  MPI_Allreduce(MPI_IN_PLACE, &outside, 1, MPI_INT, MPI_MAX, comm);
+  if (outside)
+    throw InvalidArgument(detail::concat("partition: a particle lies in none of the ", cells.size(),
+                                         " cells (a non-finite position?)"));
+  const Box all = globalBox(comm, positions);
+  out.cells.assign(cells.begin(), cells.end());
+  for (const Box& c : cells) out.boxes.push_back(clipped(c, all));
   return out;
 }
 

@@ -37,6 +37,17 @@ for bad in 0 -3 x; do
   [ "$rc" -eq 2 ] || fail "--series-every $bad: exit $rc, expected 2"
   grep -q -- "--series-every" <<<"$msg" || fail "--series-every $bad: message lacks the option: $msg"
 done
+# The distribution's options, checked in every build (they act under mpirun).
+for bad in "--rebalance-threshold 0.5" "--rebalance-threshold x" "--balance-weight volume"; do
+  set +e
+  # shellcheck disable=SC2086 # the option and its value are two words
+  msg=$("$bin" run "$scenarios/quickstart.toml" $bad --out "$out/bad" 2>&1)
+  rc=$?
+  set -e
+  [ "$rc" -eq 2 ] || fail "$bad: exit $rc, expected 2"
+  grep -q -- "${bad%% *}" <<<"$msg" || fail "$bad: message lacks the option: $msg"
+  [ ! -e "$out/bad" ] || fail "$bad wrote $out/bad"
+done
 # An unwritable log is found before anything is written.
 set +e
 msg=$("$bin" run "$scenarios/quickstart.toml" --log "$out/no/such/dir/run.log" --out "$out/nolog" 2>&1)

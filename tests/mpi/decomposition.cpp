@@ -12,6 +12,11 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cstdio>
+
+#include <thread>
+
 #include <algorithm>
 #include <cstring>
 #include <memory>
@@ -157,9 +162,62 @@ std::string checkpointBytes(const Snapshot& state) {
   return encodeCheckpoint(c);
 }
 
+// The balance the placements recorded: one interval per placement that movement forced,
+// consecutive, the steps measured, busy times that are times, and Zoltan called at the
+// first placement and then as the threshold says (1: always; beyond any imbalance: never,
+// the cuts kept).
+void expectBalanceRecorded(const parallel::Decomposition& dec, std::size_t steps,
+                           const parallel::DecompositionOptions& options, std::size_t particles) {
+  const parallel::DecompositionStats& st = dec.stats();
+  if (commSize() == 1) return;    // no placements, nothing measured
+  EXPECT_GE(st.steps + 1, steps); // the last step is ended by the next one (a retried step
+                                  // of the implicit scheme starts again)
+  const std::vector<parallel::BalanceInterval>& rows = dec.balance();
+  ASSERT_EQ(rows.size() + 1, st.redistributions); // the first placement ends no interval
+  std::size_t next = 0, partitioned = 1;
+  for (const parallel::BalanceInterval& b : rows) {
+    EXPECT_EQ(b.firstStep, next);
+    next += b.steps;
+    ASSERT_EQ(b.busy.size(), static_cast<std::size_t>(commSize()));
+    double sum = 0.0, most = 0.0, owned = 0.0;
+    for (std::size_t r = 0; r < b.busy.size(); ++r) {
+      EXPECT_GE(b.busy[r], 0.0);
+      sum += b.busy[r];
+      most = std::max(most, b.busy[r]);
+      owned += b.owned[r];
+    }
+    EXPECT_EQ(owned, static_cast<double>(particles));
+    if (sum > 0.0) {
+      EXPECT_DOUBLE_EQ(b.imbalance, most * commSize() / sum);
+    }
+    EXPECT_EQ(b.repartitioned, b.imbalance > options.rebalanceThreshold);
+    if (b.repartitioned) {
+      ++partitioned;
+      // Shares of the weight: one per rank, within half and twice an equal one, summing to 1.
+      ASSERT_EQ(b.shares.size(), b.busy.size());
+      double total = 0.0;
+      for (const double f : b.shares) {
+        EXPECT_GE(f, 0.5 / commSize() * (1 - 1e-12));
+        EXPECT_LE(f, 2.0 / commSize() * (1 + 1e-12));
+        total += f;
+      }
+      EXPECT_NEAR(total, 1.0, 1e-12);
+    }
+  }
+  EXPECT_LE(next, st.steps);
+  EXPECT_EQ(st.partitions, partitioned);
+  if (options.rebalanceThreshold == 1.0) {
+    EXPECT_EQ(st.partitions, st.redistributions);
+  }
+  if (options.rebalanceThreshold > 1e100) {
+    EXPECT_EQ(st.partitions, 1u);
+  }
+}
+
 // `steps` steps of the scenario with `overrides` on one process and on every rank of the
 // world, compared bit for bit on rank 0.
-void expectRankIndependent(const std::vector<std::string>& overrides, std::size_t steps) {
+void expectRankIndependent(const std::vector<std::string>& overrides, std::size_t steps,
+                           const parallel::DecompositionOptions& options = {}) {
   Built one = makeSystem(overrides);
   for (std::size_t k = 0; k < steps; ++k) one.integrator->step(one.sys, 1.0);
   const Serial serial = summary(one.sys);
@@ -168,9 +226,10 @@ void expectRankIndependent(const std::vector<std::string>& overrides, std::size_
   ASSERT_GT(serial.crossed, 0u);
 
   Built many = makeSystem(overrides);
-  parallel::Decomposition dec(MPI_COMM_WORLD, many.sys, many.integrator.get());
+  parallel::Decomposition dec(MPI_COMM_WORLD, many.sys, many.integrator.get(), options);
   for (std::size_t k = 0; k < steps; ++k) many.integrator->step(many.sys, 1.0);
   EXPECT_GT(dec.stats().listRebuilds, 2u);
+  expectBalanceRecorded(dec, steps, options, one.sys.particles().size());
   if (commSize() > 1) { // one rank never redistributes: there is nowhere to migrate
     EXPECT_GT(dec.stats().redistributions, 2u); // migrations with history mid-run
     EXPECT_GT(dec.stats().ghosts, 0u);
@@ -248,6 +307,49 @@ TEST(Decomposition, VelocityVerletDepositionIsBitwiseTheSingleProcessOnAnyRankCo
 
 TEST(Decomposition, ImplicitJacobiDepositionIsBitwiseTheSingleProcessOnAnyRankCount) {
   expectRankIndependent(kImplicitJacobi, 600);
+}
+
+// Who owns what does not change the bits: the cuts never moved after the first partition
+// (particles migrate across them), or Zoltan at every placement balancing the count.
+TEST(Decomposition, KeptCutsAndCountWeightsAreBitwiseTheSingleProcess) {
+  parallel::DecompositionOptions kept;
+  kept.rebalanceThreshold = 1e300;
+  expectRankIndependent(kVerlet, 1500, kept);
+  parallel::DecompositionOptions count;
+  count.weight = parallel::DecompositionOptions::Weight::Count;
+  count.rebalanceThreshold = 1.0;
+  expectRankIndependent(kVerlet, 1500, count);
+}
+
+// A rank on a slower core: rank 1 sleeps 2 ms after each of its steps (counted as its busy
+// time, as a core shared with another job would make it), several times the step's work.
+// With shares by speed Zoltan gives it less of the weight, so it ends owning fewer particles
+// than an equal share; with equal shares the count stays near an equal share (Zoltan's
+// tolerance 1.05 and the pair weights). The results stay bitwise.
+TEST(Decomposition, ASlowerRankGetsASmallerShare) {
+  if (commSize() == 1) GTEST_SKIP() << "one rank: nothing to share";
+  auto ownedBySlowRank = [](bool speedShares) {
+    parallel::DecompositionOptions o;
+    o.speedShares = speedShares;
+    Built b = makeSystem(kVerlet);
+    parallel::Decomposition dec(MPI_COMM_WORLD, b.sys, b.integrator.get(), o);
+    for (std::size_t k = 0; k < 600; ++k) {
+      b.integrator->step(b.sys, 1.0);
+      if (commRank() == 1) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    EXPECT_GT(dec.stats().partitions, 1u); // the imbalance called Zoltan again
+    double owned = static_cast<double>(dec.stats().owned), total = owned;
+    MPI_Allreduce(MPI_IN_PLACE, &total, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+    MPI_Bcast(&owned, 1, MPI_DOUBLE, 1, MPI_COMM_WORLD);
+    return owned / (total / commSize()); // rank 1's owned over an equal share
+  };
+  const double bySpeed = ownedBySlowRank(true), equal = ownedBySlowRank(false);
+  if (commRank() == 0)
+    std::printf("%d ranks: the slow rank owns %.2f of an equal share by speed, %.2f by equal "
+                "shares\n",
+                commSize(), bySpeed, equal);
+  EXPECT_LT(bySpeed, 0.75);
+  EXPECT_GT(equal, 0.8);
 }
 
 // Anderson mixing over the whole state on rank 0: its least squares are one process's.

@@ -83,6 +83,52 @@ INSTANTIATE_TEST_SUITE_P(Methods, Partition,
                            return info.param == PartitionMethod::Rcb ? "Rcb" : "Hsfc";
                          });
 
+// The bisection's cells tile space: kept, they give each particle the owner Zoltan gave it,
+// and a particle anywhere (far outside every particle's box) an owner whose box then holds it.
+TEST(PartitionCells, KeptCutsGiveZoltansOwnersAndTileSpace) {
+  const SpeciesTable species = testSpecies();
+  const int rank = commRank(), ranks = commSize();
+  const ParticleStore s = localShare(4000, Layout::Deposit, species);
+  const parallel::Partition p =
+      parallel::partition(MPI_COMM_WORLD, s.positions(), s.ids(), {}, {PartitionMethod::Rcb, 1.05});
+  ASSERT_EQ(p.cells.size(), static_cast<std::size_t>(ranks));
+  const parallel::Partition kept = parallel::assignToCells(MPI_COMM_WORLD, s.positions(), p.cells);
+  // Zoltan may send a particle that lies on a cut to either side; the kept cuts send it to
+  // the first cell holding it. Any other difference is a wrong cell.
+  ASSERT_EQ(kept.owner.size(), p.owner.size());
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (kept.owner[i] != p.owner[i]) {
+      EXPECT_TRUE(p.cells[static_cast<std::size_t>(p.owner[i])].contains(s.position(i)) &&
+                  p.cells[static_cast<std::size_t>(kept.owner[i])].contains(s.position(i)))
+          << "id " << s.id(i) << ": Zoltan's rank " << p.owner[i] << ", kept cuts' "
+          << kept.owner[i];
+    }
+  for (std::size_t r = 0; r < p.boxes.size(); ++r)
+    EXPECT_EQ(std::memcmp(&kept.boxes[r], &p.boxes[r], sizeof(parallel::Box)), 0) << "box " << r;
+  // Moved: every particle 100 m along x on rank 0, and one far below on every rank.
+  std::vector<Vec3> moved(s.positions().begin(), s.positions().end());
+  for (Vec3& x : moved)
+    if (rank == 0) x.x += 100.0;
+  moved.push_back({-50.0, 3.0, -80.0});
+  const parallel::Partition after = parallel::assignToCells(MPI_COMM_WORLD, moved, p.cells);
+  for (std::size_t i = 0; i < moved.size(); ++i) {
+    const int o = after.owner[i];
+    ASSERT_TRUE(o >= 0 && o < ranks);
+    EXPECT_TRUE(p.cells[static_cast<std::size_t>(o)].contains(moved[i]));
+    EXPECT_TRUE(after.boxes[static_cast<std::size_t>(o)].contains(moved[i]));
+  }
+}
+
+TEST(PartitionCells, RejectsAParticleInNoCellOnEveryRank) {
+  const SpeciesTable species = testSpecies();
+  const ParticleStore s = localShare(400, Layout::Uniform, species);
+  const parallel::Partition p =
+      parallel::partition(MPI_COMM_WORLD, s.positions(), s.ids(), {}, {PartitionMethod::Rcb, 1.05});
+  std::vector<Vec3> bad(s.positions().begin(), s.positions().end());
+  if (commRank() == commSize() - 1) bad.push_back({std::nan(""), 0.0, 0.0});
+  EXPECT_THROW(parallel::assignToCells(MPI_COMM_WORLD, bad, p.cells), InvalidArgument);
+}
+
 TEST(PartitionInput, RejectsMismatchedSpans) {
   const std::vector<Vec3> x(3);
   const std::vector<std::uint64_t> ids(2);

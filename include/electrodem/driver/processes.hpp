@@ -13,6 +13,7 @@ class System;
 } // namespace electrodem
 
 namespace electrodem::driver {
+struct RunRequest;
 
 /// The ranks an MPI launcher started this program as, from the launchers' own variables
 /// (Open MPI's OMPI_COMM_WORLD_SIZE, MPICH's and Intel MPI's PMI_SIZE); 1 without one.
@@ -61,9 +62,10 @@ int agreeOnCodes(int myCode, int* worst);
 /// The run loop's distribution over the processes (parallel::DistributedRun): local and
 /// integ step on every process, whole and wholeIntegrator (rank 0 only) are the outputs'
 /// view. Collective; throws InvalidArgument on every process for what cannot run
-/// distributed. haloMargin: DecompositionOptions::haloMargin.
+/// distributed. The request's haloMargin, rebalanceThreshold and balanceWeight set the
+/// DecompositionOptions.
 std::unique_ptr<RunDistribution> distribute(System& local, Integrator& integ, System* whole,
-                                            Integrator* wholeIntegrator, double haloMargin);
+                                            Integrator* wholeIntegrator, const RunRequest& o);
 
 /// Ends every process of the job (MPI_Abort) after an error this process could not share
 /// with the others, which may wait for it forever; returns without MPI.

@@ -44,6 +44,13 @@ struct RunRequest {
   /// --halo-margin D [m]: under MPI, how far a particle may move between two placements of
   /// the particles over the ranks (DecompositionOptions::haloMargin; 0: the lists' skin).
   double haloMargin = 0.0;
+  /// --rebalance-threshold: under MPI, the busy-time imbalance (max / mean over the ranks)
+  /// above which a placement partitions anew (DecompositionOptions::rebalanceThreshold).
+  double rebalanceThreshold = 1.03;
+  /// --balance-weight: "pairs" (each particle 1 plus its list partners) or "count".
+  std::string balanceWeight = "pairs";
+  /// --equal-shares: every rank the same share of the weight (not by measured speed).
+  bool equalShares = false;
 };
 
 /// Front-end hooks; each may be empty.

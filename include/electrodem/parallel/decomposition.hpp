@@ -51,6 +51,33 @@ struct DecompositionOptions {
   bool adaptMargin = true;
   static constexpr std::size_t kShortPlacement = 8, kLongPlacement = 64;
   static constexpr double kMaxMarginSkins = 16.0;
+  /// What Zoltan balances: each particle's weight 1 (Count), or 1 plus its partners in the
+  /// lists (Pairs: the pair loops' work it brings, counted once per partner).
+  enum class Weight { Count, Pairs };
+  Weight weight = Weight::Pairs;
+  /// A placement calls Zoltan again when the ranks' busy time since the last one was out of
+  /// balance, (max over the ranks) / (mean) > rebalanceThreshold, and otherwise keeps the
+  /// bisection's cuts, each particle going to the rank whose cell holds it (Rcb only; Hsfc
+  /// always partitions). 1: every placement partitions. Insertions and removals keep the cuts.
+  double rebalanceThreshold = 1.03;
+  /// Each rank's share of the weight in a new partition follows its measured speed (weight
+  /// stepped per busy second since the last partition; within 1/2 and 2 times an equal
+  /// share): a rank on a slower or busier core gets less. false: equal shares.
+  bool speedShares = true;
+};
+
+/// The balance over one interval between two placements (Decomposition::balance()): the
+/// steps, each rank's busy wall seconds (the step less its waits in the decomposition's
+/// exchanges and reductions) and owned particles at its end, and what the placement did.
+struct BalanceInterval {
+  std::size_t firstStep = 0, steps = 0;
+  double time = 0.0;          ///< the System's time at the placement that ended it [s]
+  std::vector<double> busy;   ///< per rank, over the interval [s]
+  std::vector<double> owned;  ///< per rank, at the interval's end
+  double imbalance = 1.0;     ///< max / mean of busy
+  bool repartitioned = false; ///< the placement after it called Zoltan
+  /// With repartitioned: each rank's share of the weight asked of Zoltan (sum 1).
+  std::vector<double> shares;
 };
 
 struct DecompositionStats {
@@ -62,6 +89,10 @@ struct DecompositionStats {
   /// Wall seconds on this rank: ghost refreshes (waits included), redistributions, and of
   /// those the rebuild of the lists at their references (System::replaceParticles).
   double exchangeSeconds = 0.0, redistributeSeconds = 0.0, listSeconds = 0.0;
+  std::size_t partitions = 0; ///< placements that called Zoltan (the rest kept the cuts)
+  std::size_t steps = 0;      ///< steps measured
+  double busySeconds = 0.0;   ///< this rank's busy seconds over them (BalanceInterval)
+  double waitSeconds = 0.0;   ///< and its waits in the exchanges and reductions
 };
 
 class Decomposition final : public ParallelHook {
@@ -103,6 +134,12 @@ public:
   /// This rank's subdomain boxes (index = rank) from the last partition.
   const std::vector<Box>& boxes() const { return boxes_; }
   const DecompositionStats& stats() const { return stats_; }
+  /// One entry per placement that movement forced (the same on every rank).
+  const std::vector<BalanceInterval>& balance() const { return balance_; }
+  /// Ends the present step's busy time: what follows until the next step (the run loop's
+  /// outputs) is not counted. Called by the run loop's distribution; beginStep() ends it
+  /// otherwise.
+  void endStep();
   /// The whole state on rank `root` (an empty Snapshot elsewhere), `integ` being the
   /// integrator that steps the local System: what capture() (sim/snapshot.hpp) of one
   /// process holding every particle in id order gives, bit for bit, so that it goes into a
@@ -120,7 +157,26 @@ public:
 private:
   /// Partitions and migrates the owned particles with their history, list references and
   /// the integrator's caches, and chooses and copies the ghosts anew.
-  void redistribute(System& sys);
+  /// repartition: call Zoltan (else keep the last cuts where they hold).
+  void redistribute(System& sys, bool repartition = true);
+  /// Closes the interval since the last placement (collective) and says whether the next
+  /// placement repartitions.
+  bool closeInterval(const System& sys);
+  /// A placement that movement forces: the margin adapts, the interval closes, the particles
+  /// are partitioned (or keep the cuts) and migrate.
+  void place(System& sys);
+  /// Zoltan's weight per owned particle in local order (empty: equal weights).
+  std::vector<double> ownedWeights(const System& sys) const;
+  void startStep();
+  /// The next partition's shares from the speeds measured since the last one.
+  void chooseShares();
+  /// A wait in an exchange or reduction: not busy time.
+  struct WaitClock {
+    Decomposition& d;
+    double start;
+    explicit WaitClock(Decomposition& dec);
+    ~WaitClock();
+  };
   void refreshGhosts(System& sys);
   /// The largest distance an owned particle has moved since the last redistribution.
   double maxDisplacement(const System& sys) const;
@@ -137,6 +193,15 @@ private:
   std::vector<std::uint8_t> owned_; ///< per local particle
   std::vector<Vec3> placed_;        ///< per local particle: its position at the redistribution
   std::vector<Box> boxes_;
+  std::vector<Box> cells_; ///< the last bisection's cells, unclipped (Partition::cells)
+  bool inStep_ = false;
+  double stepStart_ = 0.0, stepWait_ = 0.0;
+  double intervalBusy_ = 0.0;
+  std::size_t intervalSteps_ = 0, intervalFirst_ = 0;
+  std::vector<BalanceInterval> balance_;
+  /// Per rank since the last partition: weight times steps, and busy seconds (speedShares).
+  std::vector<double> workSince_, busySince_;
+  std::vector<double> shares_; ///< the next partition's part sizes (empty: equal)
   /// The ghost exchange: local owned indices to send, grouped by rank, with counts; the
   /// local index of each received ghost in arrival order, with counts.
   std::vector<std::size_t> sendIndex_, recvIndex_;

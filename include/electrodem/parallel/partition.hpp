@@ -39,6 +39,9 @@ struct Partition {
   /// its owner's box. Rcb: the bisection cell clipped to the particles' global bounding box
   /// (its outer faces are infinite otherwise); Hsfc: the bounding box of the owned particles.
   std::vector<Box> boxes;
+  /// Rcb: each rank's bisection cell, unclipped (outer faces infinite): the cells tile space,
+  /// so assignToCells() can place particles by them later. Hsfc: empty.
+  std::vector<Box> cells;
 };
 
 /// Partitions the particles that the ranks of `comm` hold (positions and global ids, one
@@ -49,8 +52,16 @@ struct Partition {
 /// length, a non-finite position or a negative or non-finite weight (on the rank that sees
 /// it, after which the others wait: check inputs before calling in production code), and
 /// std::runtime_error when Zoltan fails.
+/// partSizes: each rank's share of the total weight (index = rank, the same on every rank;
+/// relative, any positive scale), or empty for equal shares: a slower rank gets less.
 Partition partition(MPI_Comm comm, std::span<const Vec3> positions,
                     std::span<const std::uint64_t> ids, std::span<const double> weights = {},
-                    const PartitionOptions& options = {});
+                    const PartitionOptions& options = {}, std::span<const double> partSizes = {});
+
+/// The partition that keeps the given cells (Partition::cells of an earlier one): each local
+/// particle to the first rank whose cell holds it, the boxes those cells clipped to the
+/// particles' global bounding box (as partition() clips them). Collective. Throws
+/// InvalidArgument for a particle in no cell (the cells must tile space).
+Partition assignToCells(MPI_Comm comm, std::span<const Vec3> positions, std::span<const Box> cells);
 
 } // namespace electrodem::parallel

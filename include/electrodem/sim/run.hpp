@@ -153,6 +153,9 @@ public:
   virtual void apply(const StepDecision& d) = 0;
   /// What the distribution cost this process so far, one line (for the log).
   virtual std::string costs() const = 0;
+  /// The load balance over the run so far as CSV text (balance.csv), on the observing
+  /// process; empty when there is nothing to tell.
+  virtual std::string balanceTable() const { return {}; }
 };
 
 /// Thrown on the processes of a distributed run that do not observe when an observer failed
