@@ -10,15 +10,15 @@
 # pinned to core 0 (mpirun binds rank 0 there: one rank's core shared).
 # Usage: bench/mpi_balance.sh [BUILD_DIR]
 # Environment: REPS=3, CASES="example4_field_ionization:0.3 print_line:0.8",
-#   CONFIGS="count:1:equal pairs:1:equal pairs:1.03:equal pairs:1.03" (weight:threshold[:equal]; equal:
-#   --equal-shares; count:1:equal is Zoltan by count at every placement, the earlier behaviour)
+#   CONFIGS="count:1 pairs:1 pairs:1.03 pairs:1.03:speed" (weight:threshold[:speed]; speed:
+#   --speed-shares; count:1 is Zoltan by count at every placement, the earlier behaviour)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin="${1:-build/release}/apps/electrodem"
 [ -x "$bin" ] || { echo "no $bin: build the release preset first"; exit 2; }
 REPS=${REPS:-3}
 CASES=${CASES:-"example4_field_ionization:0.3 print_line:0.8"}
-CONFIGS=${CONFIGS:-"count:1:equal pairs:1:equal pairs:1.03:equal pairs:1.03"}
+CONFIGS=${CONFIGS:-"count:1 pairs:1 pairs:1.03 pairs:1.03:speed"}
 mpi=(mpiexec --allow-run-as-root --oversubscribe -x OMP_NUM_THREADS -n 2)
 # shellcheck source=bench/common.sh
 source bench/common.sh
@@ -37,10 +37,10 @@ for c in $CASES; do
   for ((rep = 0; rep < REPS; rep++)); do
     first=""
     for config in $CONFIGS; do
-      IFS=: read -r weight threshold equal <<<"$config"
+      IFS=: read -r weight threshold speed <<<"$config"
       shares=()
-      [ "$equal" = equal ] && shares=(--equal-shares)
-      out=$work/$name.$weight.$threshold.$equal.$rep
+      [ "$speed" = speed ] && shares=(--speed-shares)
+      out=$work/$name.$weight.$threshold.$speed.$rep
       /usr/bin/time -f '%e' env OMP_NUM_THREADS=1 "${mpi[@]}" "$bin" run -q "scenarios/$name.toml" \
         "${sets[@]}" --balance-weight "$weight" --rebalance-threshold "$threshold" "${shares[@]}" --out "$out" \
         --log "$out.log" >/dev/null 2>"$work/err"
@@ -59,10 +59,10 @@ for c in $CASES; do
     done
   done
   for config in $CONFIGS; do
-    IFS=: read -r weight threshold equal <<<"$config"
+    IFS=: read -r weight threshold speed <<<"$config"
     m() { tr ' ' '\n' <<<"$1" | grep . | median; }
     printf '| %s (%s s) | %s | %s | %s | %.2f | %.3f | %s / %s | %.3f |\n' "$name" "$duration" "$weight" \
-      "$threshold" "${equal:-by speed}" "$(m "${wall[$config]}")" "$(m "${imb[$config]}")" "$(m "${calls[$config]}")" \
+      "$threshold" "${speed:-equal}" "$(m "${wall[$config]}")" "$(m "${imb[$config]}")" "$(m "${calls[$config]}")" \
       "$(m "${placed[$config]}")" "$(m "${seconds[$config]}")" >>"$work/table"
   done
   unset wall imb calls placed seconds

@@ -206,9 +206,10 @@ int main(int argc, char** argv) {
                    "under mpirun: what the partition balances: pairs (each particle 1 plus its "
                    "partners in the lists; default) or count")
       ->check(CLI::IsMember({"pairs", "count"}));
-  runCmd->add_flag("--equal-shares", o.equalShares,
-                   "under mpirun: partition into equal shares of the weight (default: shares "
-                   "by each rank's measured speed, so a slower core gets less)");
+  runCmd->add_flag("--speed-shares", o.speedShares,
+                   "under mpirun: give each rank a share of the weight in proportion to its "
+                   "measured speed, so a slower or shared core gets less (default: equal "
+                   "shares; docs/parallel.md)");
   runCmd->add_flag("-q,--quiet", o.quiet, "no progress line");
   const CLI::Validator seconds(
       [](std::string& v) {

@@ -88,7 +88,7 @@ std::unique_ptr<RunDistribution> distribute(System& local, Integrator& integ, Sy
   parallel::DecompositionOptions options;
   options.haloMargin = o.haloMargin;
   options.rebalanceThreshold = o.rebalanceThreshold;
-  options.speedShares = !o.equalShares;
+  options.speedShares = o.speedShares;
   options.weight = o.balanceWeight == "count" ? parallel::DecompositionOptions::Weight::Count
                                               : parallel::DecompositionOptions::Weight::Pairs;
   return std::make_unique<parallel::DistributedRun>(MPI_COMM_WORLD, local, integ, whole,

@@ -49,8 +49,8 @@ struct RunRequest {
   double rebalanceThreshold = 1.03;
   /// --balance-weight: "pairs" (each particle 1 plus its list partners) or "count".
   std::string balanceWeight = "pairs";
-  /// --equal-shares: every rank the same share of the weight (not by measured speed).
-  bool equalShares = false;
+  /// --speed-shares: each rank's share of the weight by its measured speed (default: equal).
+  bool speedShares = false;
 };
 
 /// Front-end hooks; each may be empty.

@@ -62,8 +62,10 @@ struct DecompositionOptions {
   double rebalanceThreshold = 1.03;
   /// Each rank's share of the weight in a new partition follows its measured speed (weight
   /// stepped per busy second since the last partition; within 1/2 and 2 times an equal
-  /// share): a rank on a slower or busier core gets less. false: equal shares.
-  bool speedShares = true;
+  /// share): a rank on a slower or busier core gets less. Off by default: with rank 0's core
+  /// shared it lowered the steps' imbalance (1.35 to 1.14 on Example 4) but not the whole
+  /// run's time (BENCHMARKS.md, "load balance").
+  bool speedShares = false;
 };
 
 /// The balance over one interval between two placements (Decomposition::balance()): the
