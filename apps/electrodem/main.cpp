@@ -152,18 +152,15 @@ int run(const driver::RunRequest& o, double progressEvery) {
 
 namespace {
 
-/// A sweep started by an MPI launcher with several ranks would run every point once per rank
-/// into one folder: refused as bad input (a run is distributed, a sweep's points are separate
-/// runs: `sweep --emit` sends them to a cluster, docs/parallel.md).
-void refuseMpiLaunch(const char* command) {
+/// Only `run` is distributed: another command started by an MPI launcher with several ranks
+/// would do its whole work once per rank (a sweep every point into one folder, a check or
+/// an analysis the same report N times): refused as bad input, saying why and what to do.
+void refuseMpiLaunch(const char* command, const char* why, const char* accepted) {
   const int ranks = driver::launchedRanks();
   if (ranks <= 1) return;
   throw InvalidArgument(std::string("electrodem ") + command + " was started as " +
-                        std::to_string(ranks) +
-                        " MPI ranks: a sweep's points are separate runs, and each rank would run "
-                        "every point into the same folder; accepted: one process (each point "
-                        "then runs on its threads), or `sweep --emit` for many runs on a cluster, "
-                        "each of which may be an `mpirun electrodem run` (docs/parallel.md)");
+                        std::to_string(ranks) + " MPI ranks: " + why + "; accepted: " + accepted +
+                        " (docs/parallel.md)");
 }
 
 } // namespace
@@ -354,11 +351,17 @@ int main(int argc, char** argv) {
   const int code = [&]() -> int {
     try {
       if (analyzeCmd->parsed()) {
+        refuseMpiLaunch("analyze", "an analysis is one process's work, and each rank would do it",
+                        "electrodem analyze without mpirun (on a folder a distributed run wrote)");
         std::cout << driver::analyzeRun(analyzeReq).summary << "\n";
         return kExitOk;
       }
       if (sweepCmd->parsed()) {
-        refuseMpiLaunch("sweep");
+        refuseMpiLaunch("sweep",
+                        "a sweep's points are separate runs, and each rank would run every point "
+                        "into the same folder",
+                        "one process (each point then runs on its threads), or `sweep --emit` for "
+                        "many runs on a cluster, each of which may be an `mpirun electrodem run`");
         if (!emitDir.empty() && !collectDir.empty())
           throw InvalidArgument("sweep: give --emit DIR or --collect DIR, not both");
         if (sw.ranks > 1 && emitDir.empty())
@@ -381,7 +384,12 @@ int main(int argc, char** argv) {
         sh.stopSignal = [] { return gInterrupted.load(); };
         return driver::runSweep(sw, sh);
       }
-      if (checkCmd->parsed()) return check(o, !noEstimate);
+      if (checkCmd->parsed()) {
+        refuseMpiLaunch("check", "a check is one process's work, and each rank would do it",
+                        "electrodem check without mpirun (its estimate is for the scenario, "
+                        "whatever the rank count)");
+        return check(o, !noEstimate);
+      }
       // Started by an MPI launcher with several ranks: one run spread over them
       // (docs/parallel.md "Running distributed"); a build without MPI refuses.
       mpi.emplace(argc, argv);

@@ -25,6 +25,20 @@ for var in OMPI_COMM_WORLD_SIZE PMI_SIZE; do
   grep -q "started as 3 MPI ranks" <<<"$msg" || fail "sweep under $var=3: message: $msg"
   [ ! -e "$out/mpi" ] || fail "sweep under $var=3 wrote $out/mpi"
 done
+# check and analyze too: each rank would do the whole work (and print it).
+for cmd in check analyze; do
+  set +e
+  if [ "$cmd" = check ]; then
+    msg=$(env OMPI_COMM_WORLD_SIZE=2 "$bin" check "$scenarios/quickstart.toml" 2>&1)
+  else
+    msg=$(env OMPI_COMM_WORLD_SIZE=2 "$bin" analyze "$out/every" 2>&1)
+  fi
+  rc=$?
+  set -e
+  [ "$rc" -eq 2 ] || fail "$cmd under OMPI_COMM_WORLD_SIZE=2: exit $rc, expected 2: $msg"
+  grep -q "electrodem $cmd was started as 2 MPI ranks" <<<"$msg" || fail "$cmd under mpirun: message: $msg"
+done
+[ ! -e "$out/every/analysis.json" ] || fail "analyze under mpirun wrote analysis.json"
 env OMPI_COMM_WORLD_SIZE=1 "$bin" run "$scenarios/quickstart.toml" --set scenario.duration=0.01 \
   --out "$out/mpi1" -q >/dev/null || fail "run under OMPI_COMM_WORLD_SIZE=1 failed"
 
