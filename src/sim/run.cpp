@@ -13,10 +13,33 @@
 #include <cstdio>
 #include <exception>
 #include <limits>
+#include <string>
 #include <system_error>
 #include <utility>
 
 namespace electrodem {
+
+namespace {
+
+// An observer's work on the observing process of a distributed run, agreed on: its failure
+// ends the run on every process (rethrown there, PeerAbort on the others, which wait for
+// the decision).
+template <class Work>
+void observedEverywhere(RunDistribution& dist, bool observing, const char* what, Work&& work) {
+  StepDecision d;
+  std::exception_ptr error;
+  if (observing) try {
+      work();
+    } catch (...) {
+      error = std::current_exception();
+      d.abort = true;
+    }
+  dist.share(d);
+  if (error) std::rethrow_exception(error);
+  if (d.abort) throw PeerAbort(std::string("the observing process failed to write ") + what);
+}
+
+} // namespace
 
 std::vector<std::size_t> removeParticles(System& sys, Integrator& integrator,
                                          std::span<const std::size_t> indices) {
@@ -188,18 +211,10 @@ void RunLoop::feed(double t0) {
 void RunLoop::frame() {
   if (!dist_) {
     if (obs_.frame) obs_.frame(sys_, frames_);
-  } else { // an observer's failure ends the run on every process
-    StepDecision d;
-    std::exception_ptr error;
-    if (observing() && obs_.frame) try {
-        obs_.frame(target(), frames_);
-      } catch (...) {
-        error = std::current_exception();
-        d.abort = true;
-      }
-    dist_->share(d);
-    if (error) std::rethrow_exception(error);
-    if (d.abort) throw PeerAbort("the observing process failed to write a frame");
+  } else {
+    observedEverywhere(*dist_, observing(), "a frame", [&] {
+      if (obs_.frame) obs_.frame(target(), frames_);
+    });
   }
   ++frames_;
   lastFrameTime_ = sys_.time();
@@ -323,19 +338,12 @@ void RunLoop::afterDistributedStep(const StepRecord& local) {
   if (decision_.exact || decision_.stop) dist_->refresh(true);
   if (decision_.stop) throw StopRequested{};
   if (!decision_.exact) return;
-  std::exception_ptr late;
-  if (observing()) try {
-      if (checkpointDue_ && obs_.checkpoint) obs_.checkpoint(target());
-      if (keepDue_) keep();
-    } catch (...) {
-      late = std::current_exception();
-    }
+  const bool checkpoint = checkpointDue_, copy = keepDue_;
   checkpointDue_ = keepDue_ = false;
-  StepDecision d;
-  d.abort = late != nullptr;
-  dist_->share(d);
-  if (late) std::rethrow_exception(late);
-  if (d.abort) throw PeerAbort("the observing process failed to write a checkpoint");
+  observedEverywhere(*dist_, observing(), "a checkpoint", [&] {
+    if (checkpoint && obs_.checkpoint) obs_.checkpoint(target());
+    if (copy) keep();
+  });
 }
 
 void RunLoop::observeStep(const StepRecord& rec, bool removed) {
