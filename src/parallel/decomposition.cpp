@@ -181,8 +181,9 @@ bool Decomposition::closeInterval(const System& sys) {
   b.firstStep = intervalFirst_;
   b.steps = intervalSteps_;
   b.time = sys.time();
+  // The weight stepped, for the speeds: only shares by speed read it.
   double weight = static_cast<double>(stats_.owned);
-  if (options_.weight == DecompositionOptions::Weight::Pairs) {
+  if (options_.speedShares && options_.weight == DecompositionOptions::Weight::Pairs) {
     weight = 0.0;
     for (const double w : ownedWeights(sys)) weight += w;
   }
