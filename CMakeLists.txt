@@ -20,6 +20,7 @@ target_compile_options(electrodem_warnings INTERFACE -Wall -Wextra -Wpedantic
 # Eigen (header-only), for the small least-squares solve of Anderson acceleration and the
 # sparse conjugate gradients of the conductivity analysis.
 add_library(electrodem_core
+  src/core/exact_sum.cpp
   src/geometry/shapes.cpp
   src/state/species.cpp
   src/state/particles.cpp

@@ -72,6 +72,13 @@ double sweepError(double changed, double moved) {
   return changed / moved;
 }
 
+// (3.5) from the per-particle terms, summed exactly over the owned particles.
+double sweepError(System& sys, std::span<const double> changed, std::span<const double> moved) {
+  std::array<double, 2> sums{};
+  sys.sumOwned({changed, moved}, sums);
+  return sweepError(sums[0], sums[1]);
+}
+
 } // namespace
 
 void ImplicitStaggered::PhiUpdate::storeInto(ParticleStore& s, std::size_t i) const {
@@ -172,8 +179,8 @@ double ImplicitStaggered::sweepJacobi(System& sys, double dt) {
   auto& s = sys.particles();
   const std::size_t n = s.size();
   sys.computeForces(dt, EvalPoint::Trial, fk_, mk_); // all from the previous iterate (parallel)
-  // The updates are independent; the error sums run in id order (sumInOrder) so that w_K
-  // depends on neither the thread count nor the process count.
+  // The updates are independent; the error sums are exact (sumOwned), so that w_K depends
+  // on neither the particles' order, nor the thread count, nor the process count.
   changed_.resize(n);
   moved_.resize(n);
   bool finite = true;
@@ -188,7 +195,7 @@ double ImplicitStaggered::sweepJacobi(System& sys, double dt) {
     u.storeInto(s, i);
   }
   if (!sys.allProcesses(finite)) return std::numeric_limits<double>::infinity();
-  return sweepError(sys.sumInOrder(changed_), sys.sumInOrder(moved_));
+  return sweepError(sys, changed_, moved_);
 }
 
 double ImplicitStaggered::sweepGaussSeidel(System& sys, double dt) {
@@ -281,13 +288,33 @@ double ImplicitStaggered::sweepColoured(System& sys, double dt) {
     for (std::size_t i = 0; i < n; ++i) sys.updateListsAfterMove(i); // serial, index order
     updateColouring(sys);
   }
-  // (3.5) summed serially in index order: w_K does not depend on the thread count.
-  double changed = 0.0, moved = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    changed += changed_[i];
-    moved += moved_[i];
+  // (3.5) summed exactly: w_K does not depend on the thread count (as Jacobi's).
+  return sweepError(sys, changed_, moved_);
+}
+
+// The Anderson step from x_k (iterate_) and G(x_k) (image_): the state becomes the mixed
+// iterate, or stays G(x_k). Each process mixes its own particles (ghosts too: they are
+// overwritten before they are read); the dot products count the owned ones, exactly, and are
+// reduced over the processes, so the weights and the outcome are one process's.
+void ImplicitStaggered::mix(System& sys, double dt, bool reset) {
+  const std::size_t n = sys.particles().size();
+  if (reset) mixer_.reset(iterate_.size(), 6);
+  AndersonReduction reduction;
+  if (sys.parallelHook()) {
+    counted_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) counted_[i] = sys.owns(i) ? 1 : 0;
+    reduction.counted = counted_;
+    reduction.reduce = [&](std::span<ExactSum> sums) { sys.reduceSums(sums); };
   }
-  return sweepError(changed, moved);
+  AndersonMixer::Outcome o = mixer_.next(iterate_, image_, reduction);
+  if (o == AndersonMixer::Outcome::Plain) return;
+  // A mixing step that overflowed (a huge weight on finite images) is not used on any
+  // process: the sweep's own image goes on, as the plain iteration would.
+  bool finite = true;
+  for (std::size_t i = 0; i < n && finite; ++i)
+    if (sys.owns(i))
+      for (std::size_t c = 0; c < 6; ++c) finite = finite && std::isfinite(iterate_[6 * i + c]);
+  if (sys.allProcesses(finite)) unpack(sys, iterate_, dt);
 }
 
 StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
@@ -321,21 +348,8 @@ StepRecord ImplicitStaggered::step(System& sys, double tLimit) {
         // iterate instead. w_K above is the plain sweep's error of x_k, so acceptance and
         // (C.5) judge the converged map, whatever the mixing did.
         pack(sys, image_);
-        // Over the whole state in id order (distributed: on one process, so that the least
-        // squares' dot products are one process's sums; here the local arrays).
-        const auto mix = [&](std::span<double> x, std::span<const double> g) {
-          if (resetMixer) mixer_.reset(x.size());
-          resetMixer = false;
-          AndersonMixer::Outcome o = mixer_.next(x, g);
-          // A mixing step that overflowed (a huge weight on finite images) is not used: the
-          // sweep's own image goes on, as the plain iteration would.
-          if (o != AndersonMixer::Outcome::Plain &&
-              !std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }))
-            o = AndersonMixer::Outcome::Plain;
-          return static_cast<int>(o);
-        };
-        const auto o = static_cast<AndersonMixer::Outcome>(sys.onWhole(iterate_, image_, 6, mix));
-        if (o != AndersonMixer::Outcome::Plain) unpack(sys, iterate_, dt);
+        mix(sys, dt, resetMixer);
+        resetMixer = false;
       }
     }
     if (decision == SweepDecision::Accept) {

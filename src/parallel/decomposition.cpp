@@ -102,8 +102,8 @@ Decomposition::Decomposition(MPI_Comm comm, System& sys, Integrator* integrator,
           "on every rank");
   if (const auto* implicit = dynamic_cast<const ImplicitStaggered*>(integrator)) {
     // Gauss-Seidel updates each particle from its predecessors' latest values: across ranks
-    // another iteration; a colouring is of one rank's graph. (Anderson mixes on rank 0,
-    // onWhole.)
+    // another iteration; a colouring is of one rank's graph. (Anderson mixes on every
+    // rank, with exact dot products: AndersonReduction.)
     require(implicit->params().ordering == SweepOrdering::Jacobi,
             "implicit sweep ordering ([integrator] ordering)",
             implicit->params().ordering == SweepOrdering::Coloured ? "coloured" : "gauss_seidel",
@@ -320,88 +320,9 @@ bool Decomposition::allProcesses(bool mine) {
   return all != 0;
 }
 
-double Decomposition::sumInIdOrder(const System& sys, std::span<const double> values) {
-  const ParticleStore& s = sys.particles();
-  std::vector<std::uint64_t> ids;
-  std::vector<double> mine;
-  for (std::size_t i = 0; i < s.size(); ++i)
-    if (owned_[i]) {
-      ids.push_back(s.id(i));
-      mine.push_back(values[i]);
-    }
+void Decomposition::reduceSums(std::span<ExactSum> sums) {
   const WaitClock wait(*this);
-  return parallel::sumInIdOrder(comm_, ids, mine);
-}
-
-int Decomposition::onWhole(const System& sys, std::span<double> values,
-                           std::span<const double> other, std::size_t k, const WholeFunction& f) {
-  const WaitClock wait(*this); // rank 0's work on the whole counts as the others' wait
-  const ParticleStore& s = sys.particles();
-  require(values.size() == k * s.size() && other.size() == k * s.size(), "values per particle",
-          values.size(), "k per local particle, for values and other alike");
-  // Each rank's owned particles in its (id) order: ids, then values and other, 2k each.
-  std::vector<std::uint64_t> ids;
-  std::vector<double> mine;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (!owned_[i]) continue;
-    ids.push_back(s.id(i));
-    mine.insert(mine.end(), values.begin() + static_cast<std::ptrdiff_t>(k * i),
-                values.begin() + static_cast<std::ptrdiff_t>(k * (i + 1)));
-    mine.insert(mine.end(), other.begin() + static_cast<std::ptrdiff_t>(k * i),
-                other.begin() + static_cast<std::ptrdiff_t>(k * (i + 1)));
-  }
-  const auto ranks = static_cast<std::size_t>(ranks_);
-  std::vector<int> counts(ranks), displs(ranks), vcounts(ranks), vdispls(ranks);
-  const int n = static_cast<int>(ids.size());
-  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
-  std::size_t total = 0;
-  for (std::size_t r = 0; r < ranks; ++r) {
-    displs[r] = static_cast<int>(total);
-    vcounts[r] = static_cast<int>(2 * k) * counts[r];
-    vdispls[r] = static_cast<int>(2 * k * total);
-    total += static_cast<std::size_t>(counts[r]);
-  }
-  std::vector<std::uint64_t> allIds(rank_ == 0 ? total : 0);
-  std::vector<double> all(rank_ == 0 ? 2 * k * total : 0);
-  MPI_Gatherv(ids.data(), n, MPI_UINT64_T, allIds.data(), counts.data(), displs.data(),
-              MPI_UINT64_T, 0, comm_);
-  MPI_Gatherv(mine.data(), static_cast<int>(mine.size()), MPI_DOUBLE, all.data(), vcounts.data(),
-              vdispls.data(), MPI_DOUBLE, 0, comm_);
-  int result = 0;
-  std::vector<double> back(rank_ == 0 ? k * total : 0);
-  if (rank_ == 0) {
-    std::vector<std::size_t> order(total); // arrival index of the k-th smallest id
-    std::iota(order.begin(), order.end(), std::size_t{0});
-    std::sort(order.begin(), order.end(),
-              [&](std::size_t a, std::size_t b) { return allIds[a] < allIds[b]; });
-    std::vector<double> x(k * total), g(k * total);
-    for (std::size_t m = 0; m < total; ++m) {
-      const double* src = all.data() + 2 * k * order[m];
-      std::copy(src, src + k, x.begin() + static_cast<std::ptrdiff_t>(k * m));
-      std::copy(src + k, src + 2 * k, g.begin() + static_cast<std::ptrdiff_t>(k * m));
-    }
-    result = f(x, g);
-    for (std::size_t m = 0; m < total; ++m)
-      std::copy(x.begin() + static_cast<std::ptrdiff_t>(k * m),
-                x.begin() + static_cast<std::ptrdiff_t>(k * (m + 1)),
-                back.begin() + static_cast<std::ptrdiff_t>(k * order[m]));
-  }
-  for (std::size_t r = 0; r < ranks; ++r) {
-    vcounts[r] = static_cast<int>(k) * counts[r];
-    vdispls[r] = static_cast<int>(k) * displs[r];
-  }
-  std::vector<double> mineBack(k * ids.size());
-  MPI_Scatterv(back.data(), vcounts.data(), vdispls.data(), MPI_DOUBLE, mineBack.data(),
-               static_cast<int>(mineBack.size()), MPI_DOUBLE, 0, comm_);
-  MPI_Bcast(&result, 1, MPI_INT, 0, comm_);
-  for (std::size_t i = 0, a = 0; i < s.size(); ++i) {
-    if (!owned_[i]) continue;
-    std::copy(mineBack.begin() + static_cast<std::ptrdiff_t>(k * a),
-              mineBack.begin() + static_cast<std::ptrdiff_t>(k * (a + 1)),
-              values.begin() + static_cast<std::ptrdiff_t>(k * i));
-    ++a;
-  }
-  return result;
+  parallel::allreduce(comm_, sums);
 }
 
 void Decomposition::refreshGhosts(System& sys) {

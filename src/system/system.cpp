@@ -81,6 +81,23 @@ std::size_t System::addParticles(std::span<const ParticleSpec> specs,
   return first;
 }
 
+void System::sumOwned(std::initializer_list<std::span<const double>> values,
+                      std::span<double> sums) {
+  require(sums.size() == values.size(), "number of sums", sums.size(),
+          detail::concat("one per values span, ", values.size()).c_str());
+  std::vector<ExactSum> exact(values.size());
+  std::size_t k = 0;
+  for (const std::span<const double> v : values) {
+    require(v.size() == particles_.size(), "values to sum", v.size(),
+            detail::concat("one per local particle, ", particles_.size()).c_str());
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (owns(i)) exact[k].add(v[i]);
+    ++k;
+  }
+  if (hook_) hook_->reduceSums(exact);
+  for (k = 0; k < exact.size(); ++k) sums[k] = exact[k].value();
+}
+
 void System::wrapPeriodic() {
   const PeriodicBox& box = lists_.contacts().box();
   if (!box.any()) return;

@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <random>
 #include <vector>
@@ -167,4 +169,64 @@ TEST(Anderson, RefusesBadParameters) {
   p = {};
   p.maxCondition = 1.0;
   EXPECT_THROW(validate(p), InvalidArgument);
+}
+
+// The dot products add each block's products in order and the blocks exactly: mixing the
+// same vector with its blocks permuted gives the permuted iterates bit for bit (a plain
+// running sum over the entries would not), and a block left out of the count (a ghost of a
+// distributed run) changes nothing but is mixed with the same weights.
+TEST(Anderson, MixesTheSameWhateverTheOrderOfTheBlocks) {
+  const std::size_t block = 6, blocks = 10, n = block * blocks;
+  const Map G = linearContraction(n);
+  std::vector<std::size_t> perm(blocks); // block b of the permuted vector is block perm[b]
+  for (std::size_t b = 0; b < blocks; ++b) perm[b] = (7 * b + 3) % blocks;
+  auto permute = [&](const std::vector<double>& v) {
+    std::vector<double> p(n);
+    for (std::size_t b = 0; b < blocks; ++b)
+      for (std::size_t c = 0; c < block; ++c) p[b * block + c] = v[perm[b] * block + c];
+    return p;
+  };
+  auto unpermute = [&](const std::vector<double>& p) {
+    std::vector<double> v(n);
+    for (std::size_t b = 0; b < blocks; ++b)
+      for (std::size_t c = 0; c < block; ++c) v[perm[b] * block + c] = p[b * block + c];
+    return v;
+  };
+  AndersonMixer plain, permuted, withGhost;
+  plain.reset(n, block);
+  permuted.reset(n, block);
+  withGhost.reset(n + block, block); // one more block, not counted
+  std::vector<std::uint8_t> counted(blocks + 1, 1);
+  counted[blocks] = 0;
+  std::vector<double> x(n, 0.0), g(n), xp(n, 0.0), xg(n + block, 0.0), gg(n + block);
+  for (int k = 0; k < 12; ++k) {
+    G(x, g);
+    plain.next(x, g);
+    std::vector<double> gp(n);
+    G(unpermute(xp), gp);
+    const std::vector<double> gpp = permute(gp);
+    permuted.next(xp, gpp);
+    // The ghost block: any values (here huge), and its image the same.
+    std::vector<double> head(xg.begin(), xg.begin() + static_cast<std::ptrdiff_t>(n)), gh(n);
+    G(head, gh);
+    std::copy(gh.begin(), gh.end(), gg.begin());
+    for (std::size_t c = 0; c < block; ++c) gg[n + c] = 1e200 * static_cast<double>(k + 1);
+    withGhost.next(xg, gg, {counted, {}});
+    const std::vector<double> back = unpermute(xp);
+    for (std::size_t i = 0; i < n; ++i) {
+      ASSERT_EQ(back[i], x[i]) << "iteration " << k << ", entry " << i;
+      ASSERT_EQ(xg[i], x[i]) << "iteration " << k << ", entry " << i;
+    }
+  }
+  EXPECT_GT(plain.columns(), 1); // it did mix
+}
+
+TEST(Anderson, RefusesBlocksThatDoNotTileTheVector) {
+  AndersonMixer m;
+  EXPECT_THROW(m.reset(10, 6), InvalidArgument);
+  EXPECT_THROW(m.reset(12, 0), InvalidArgument);
+  m.reset(12, 6);
+  std::vector<double> x(12, 0.0), g(12, 1.0);
+  const std::vector<std::uint8_t> wrong(3, 1); // 2 blocks, 3 flags
+  EXPECT_THROW(m.next(x, g, {wrong, {}}), InvalidArgument);
 }

@@ -112,6 +112,7 @@ private:
   /// least squares weighs spin and translation alike), and back (r from (3.2)).
   void pack(const System& sys, std::vector<double>& x) const;
   void unpack(System& sys, const std::vector<double>& x, double dt) const;
+  void mix(System& sys, double dt, bool reset);
   double sweepColoured(System& sys, double dt);
   /// Coloured: recolours if the lists were rebuilt since the last colouring.
   void updateColouring(const System& sys);
@@ -123,6 +124,7 @@ private:
   std::vector<Vec3> fk_, mk_;                ///< Jacobi: forces at the previous iterate
   AndersonMixer mixer_;
   std::vector<double> iterate_, image_; ///< Anderson: x_k and G(x_k), packed
+  std::vector<std::uint8_t> counted_;   ///< Anderson: the particles this process owns
   double previousError_ = 0.0;          ///< e_{n-1} of the PI rule (0: none)
   std::vector<Vec3> fPrev_, mPrev_;     ///< Extrapolated: start forces of the last step
   double dtPrev_ = 0.0;                 ///< and its size (0: none)

@@ -117,11 +117,7 @@ public:
   void beforeListUpdate(System& sys) override;
   bool owns(std::size_t i) const override { return owned_[i] != 0; }
   bool allProcesses(bool mine) override;
-  double sumInIdOrder(const System& sys, std::span<const double> values) override;
-  /// A gather of the owned values on rank 0 in id order, f there, a scatter back and a
-  /// broadcast of f's result: O(N k) on rank 0 (Anderson mixing, once per sweep).
-  int onWhole(const System& sys, std::span<double> values, std::span<const double> other,
-              std::size_t k, const WholeFunction& f) override;
+  void reduceSums(std::span<ExactSum> sums) override;
 
   /// Removes the particles with these ids (each held by some rank; in any order) between
   /// steps, as one process's removal does (sim/run.hpp removeParticles: the lists rebuild at

@@ -1,9 +1,11 @@
 #pragma once
 // The simulated system: particles, force field, interaction lists, contact history, time.
+#include "electrodem/core/exact_sum.hpp"
 #include "electrodem/force/force_field.hpp"
 
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
 #include <span>
 #include <vector>
 
@@ -17,9 +19,6 @@ class System;
 /// the reductions whose results must be the same on every process. Without a hook the
 /// System answers for itself (one process owns everything). Virtual calls per step or per
 /// evaluation, none in the loops.
-/// A computation over every particle's values, k per particle in increasing id
-/// (ParallelHook::onWhole): may change values, reads other, returns a result for all.
-using WholeFunction = std::function<int(std::span<double> values, std::span<const double> other)>;
 
 class ParallelHook {
 public:
@@ -32,15 +31,8 @@ public:
   virtual bool owns(std::size_t i) const = 0;
   /// Whether `mine` holds on every process (collective).
   virtual bool allProcesses(bool mine) = 0;
-  /// The sum of values[i] over the owned particles of every process, added left to right
-  /// in increasing id (collective).
-  virtual double sumInIdOrder(const System& sys, std::span<const double> values) = 0;
-  /// Calls f on the owned particles' values of every process gathered on one process in
-  /// increasing id (k per particle; values and other alike), and sends each particle's
-  /// values, as f left them, back to its owner; returns f's result on every process
-  /// (collective). What a computation over the whole state does without a partial sum.
-  virtual int onWhole(const System& sys, std::span<double> values, std::span<const double> other,
-                      std::size_t k, const WholeFunction& f) = 0;
+  /// Every process's sums[k] becomes the sum of sums[k] over the processes (collective).
+  virtual void reduceSums(std::span<ExactSum> sums) = 0;
 };
 
 class System {
@@ -90,21 +82,15 @@ public:
   bool owns(std::size_t i) const { return !hook_ || hook_->owns(i); }
   /// Whether `mine` holds on every process (mine itself without a hook). Collective.
   bool allProcesses(bool mine) { return hook_ ? hook_->allProcesses(mine) : mine; }
-  /// values[i] (one per local particle) summed over the owned particles of every process
-  /// from 0, left to right in increasing id; without a hook, in index order (the id order
-  /// of a store that was never reordered). Collective.
-  double sumInOrder(std::span<const double> values) {
-    if (hook_) return hook_->sumInIdOrder(*this, values);
-    double sum = 0.0;
-    for (const double v : values) sum += v;
-    return sum;
-  }
-  /// f(values, other) over every process's owned particles in increasing id, k values per
-  /// local particle (ParallelHook::onWhole); without a hook f on the local arrays, the
-  /// store being in id order or not. Collective.
-  int onWhole(std::span<double> values, std::span<const double> other, std::size_t k,
-              const WholeFunction& f) {
-    return hook_ ? hook_->onWhole(*this, values, other, k, f) : f(values, other);
+  /// For each k, values[k][i] (one per local particle) summed over the owned particles of
+  /// every process into sums[k], exactly and rounded once (core/exact_sum.hpp): the bits do
+  /// not depend on the particles' order, the thread count or the process count.
+  /// Collective: one reduction for all k.
+  void sumOwned(std::initializer_list<std::span<const double>> values, std::span<double> sums);
+  /// Every process's sums[k] becomes their sum over the processes (nothing without a
+  /// hook). Collective.
+  void reduceSums(std::span<ExactSum> sums) {
+    if (hook_) hook_->reduceSums(sums);
   }
   /// Rebuilds the chosen lists at the current positions (a parallel hook keeps the lists of
   /// all processes rebuilding together).
