@@ -51,6 +51,7 @@
 #   NF_CHECK_STEPS=2000  steps of the near-field physics check (cut-off 0.5 m; 0 skips it)
 #   ELECTRODEM=path   use this electrodem binary instead of building build/release
 #   OUT=out/compare_lammps
+#   PREPARE="pack_2000 bed_32000 impact_32000"  make only these states in OUT, then stop
 # Quick check: RUNS=1 WHOLE_STEPS=2000 IMPACT_STEPS=200 BED_STEPS=20 BED_STEPS_BIG=5
 #   NF_CUTOFFS= bench/compare_lammps.sh. The table of BENCHMARKS.md: bench/compare_lammps.sh
 set -euo pipefail
@@ -191,6 +192,20 @@ plain() {
 bedsets() { # the bed: uncharged (no field force), resting in initial contact
   E_EXTRA=(--set charge.qbar=0.0 --set particles.allow_overlap=true)
 }
+
+# PREPARE="pack_N bed_N impact_N ...": only make these states in $OUT, then stop (what
+# bench/mpi_scaling.sh's LAMMPS columns read).
+if [ -n "${PREPARE:-}" ]; then
+  for what in $PREPARE; do
+    case $what in
+      pack_*) pack "${what#pack_}" ;;
+      bed_*) bed "${what#bed_}" ;;
+      impact_*) pack "${what#impact_}" && impact "${what#impact_}" ;;
+      *) echo "PREPARE: $what is not pack_N, bed_N or impact_N" >&2; exit 2 ;;
+    esac
+  done
+  exit 0
+fi
 
 pack 2000
 for n in $FREE_SIZES; do pack "$n"; done

@@ -9,8 +9,8 @@
 //            8 m as bench/compare_lammps.sh), first stepped on one process to t = 0.018 s,
 //            where the front has reached the wall, then timed
 //   flight   the same deposition from t = 0 (N = 2000: bench/compare_lammps.sh's whole run)
-//   example4 scenarios/example4_field_ionization.toml from t = 0 with its implicit scheme,
-//            Jacobi sweeps without Anderson acceleration (what runs distributed); N is the
+//   example4 scenarios/example4_field_ionization.toml from t = 0 with its implicit scheme as
+//            shipped (Jacobi sweeps, Anderson acceleration); N is the
 //            scenario's (the argument is ignored)
 //
 // Usage: mpiexec -n R electrodem_mpi_scaling WORKLOAD N STEPS [REPS] [--serial]
@@ -119,8 +119,7 @@ Built makeExample4() {
   const std::string path =
       std::string(root ? root : ".") + "/scenarios/example4_field_ionization.toml";
   io::Scenario sc = io::loadScenario(
-      path, std::vector<std::string>{"integrator.acceleration=\"none\"",
-                                     "integrator.ordering=\"jacobi\"", "neighbors.sort_every=0"});
+      path, std::vector<std::string>{"integrator.ordering=\"jacobi\"", "neighbors.sort_every=0"});
   io::BuiltScenario b = io::build(sc);
   std::unique_ptr<Integrator> integ = b.makeIntegrator();
   return {System(std::move(b.particles), b.species, b.model, b.neighbors), std::move(integ)};
