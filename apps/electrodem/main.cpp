@@ -203,6 +203,12 @@ int main(int argc, char** argv) {
                    "under mpirun: what the partition balances: pairs (each particle 1 plus its "
                    "partners in the lists; default) or count")
       ->check(CLI::IsMember({"pairs", "count"}));
+  runCmd
+      ->add_option("--balance-every", o.balanceEvery,
+                   "under mpirun: after this many steps without a placement, compare the "
+                   "ranks' busy time and place the particles anew if out of balance (default "
+                   "500; 0: only when movement forces a placement)")
+      ->check(CLI::NonNegativeNumber);
   runCmd->add_flag("--speed-shares", o.speedShares,
                    "under mpirun: give each rank a share of the weight in proportion to its "
                    "measured speed, so a slower or shared core gets less (default: equal "

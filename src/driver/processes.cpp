@@ -89,6 +89,7 @@ std::unique_ptr<RunDistribution> distribute(System& local, Integrator& integ, Sy
   options.haloMargin = o.haloMargin;
   options.rebalanceThreshold = o.rebalanceThreshold;
   options.speedShares = o.speedShares;
+  options.balanceEvery = o.balanceEvery;
   options.weight = o.balanceWeight == "count" ? parallel::DecompositionOptions::Weight::Count
                                               : parallel::DecompositionOptions::Weight::Pairs;
   return std::make_unique<parallel::DistributedRun>(MPI_COMM_WORLD, local, integ, whole,

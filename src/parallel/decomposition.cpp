@@ -266,7 +266,14 @@ void Decomposition::beforeStep(System& sys) {
     MPI_Allreduce(MPI_IN_PLACE, &move, 1, MPI_INT, MPI_MAX, comm_);
   }
   ++stepsSincePlacement_;
-  if (move) place(sys);
+  ++stepsSinceBalance_; // the same count on every rank: the same decision
+  if (move)
+    place(sys);
+  else if (options_.balanceEvery > 0 && stepsSinceBalance_ >= options_.balanceEvery) {
+    // For balance alone: no movement to adapt the margin to.
+    stepsSinceBalance_ = 0;
+    if (closeInterval(sys)) redistribute(sys, true);
+  }
   startStep();
 }
 
@@ -278,7 +285,7 @@ void Decomposition::place(System& sys) {
     else if (stepsSincePlacement_ > DecompositionOptions::kLongPlacement)
       marginSkins_ = std::max(1.0, 0.5 * marginSkins_);
   }
-  stepsSincePlacement_ = 0;
+  stepsSincePlacement_ = stepsSinceBalance_ = 0;
   redistribute(sys, closeInterval(sys));
 }
 

@@ -52,7 +52,7 @@ for bad in 0 -3 x; do
   grep -q -- "--series-every" <<<"$msg" || fail "--series-every $bad: message lacks the option: $msg"
 done
 # The distribution's options, checked in every build (they act under mpirun).
-for bad in "--rebalance-threshold 0.5" "--rebalance-threshold x" "--balance-weight volume"; do
+for bad in "--rebalance-threshold 0.5" "--rebalance-threshold x" "--balance-weight volume" "--balance-every -3" "--balance-every 1.5"; do
   set +e
   # shellcheck disable=SC2086 # the option and its value are two words
   msg=$("$bin" run "$scenarios/quickstart.toml" $bad --out "$out/bad" 2>&1)

@@ -16,6 +16,7 @@
 #include <cstdio>
 
 #include <thread>
+#include <utility>
 
 #include <algorithm>
 #include <cstring>
@@ -321,6 +322,19 @@ TEST(Decomposition, KeptCutsAndCountWeightsAreBitwiseTheSingleProcess) {
   expectRankIndependent(kVerlet, 1500, count);
 }
 
+// `steps` steps with rank 1 sleeping `sleepMs` after each (a slower or shared core); returns
+// rank 1's owned particles over an equal share, on every rank.
+double slowRankShare(Built& b, const parallel::Decomposition& dec, std::size_t steps, int sleepMs) {
+  for (std::size_t k = 0; k < steps; ++k) {
+    b.integrator->step(b.sys, 1.0);
+    if (commRank() == 1) std::this_thread::sleep_for(std::chrono::milliseconds(sleepMs));
+  }
+  double owned = static_cast<double>(dec.stats().owned), total = owned;
+  MPI_Allreduce(MPI_IN_PLACE, &total, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  MPI_Bcast(&owned, 1, MPI_DOUBLE, 1, MPI_COMM_WORLD);
+  return owned / (total / commSize());
+}
+
 // A rank on a slower core: rank 1 sleeps 2 ms after each of its steps (counted as its busy
 // time, as a core shared with another job would make it), several times the step's work.
 // With shares by speed Zoltan gives it less of the weight, so it ends owning fewer particles
@@ -333,15 +347,9 @@ TEST(Decomposition, ASlowerRankGetsASmallerShare) {
     o.speedShares = speedShares;
     Built b = makeSystem(kVerlet);
     parallel::Decomposition dec(MPI_COMM_WORLD, b.sys, b.integrator.get(), o);
-    for (std::size_t k = 0; k < 600; ++k) {
-      b.integrator->step(b.sys, 1.0);
-      if (commRank() == 1) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
+    const double share = slowRankShare(b, dec, 600, 2);
     EXPECT_GT(dec.stats().partitions, 1u); // the imbalance called Zoltan again
-    double owned = static_cast<double>(dec.stats().owned), total = owned;
-    MPI_Allreduce(MPI_IN_PLACE, &total, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
-    MPI_Bcast(&owned, 1, MPI_DOUBLE, 1, MPI_COMM_WORLD);
-    return owned / (total / commSize()); // rank 1's owned over an equal share
+    return share;
   };
   const double bySpeed = ownedBySlowRank(true), equal = ownedBySlowRank(false);
   if (commRank() == 0)
@@ -352,7 +360,43 @@ TEST(Decomposition, ASlowerRankGetsASmallerShare) {
   EXPECT_GT(equal, 0.8);
 }
 
-// Anderson mixing over the whole state on rank 0: its least squares are one process's.
+// Placements for balance alone (a check every few steps, each partitioning): still bitwise.
+TEST(Decomposition, PlacementsForBalanceAloneAreBitwiseTheSingleProcess) {
+  parallel::DecompositionOptions often;
+  often.balanceEvery = 3;
+  often.rebalanceThreshold = 1.0;
+  expectRankIndependent(kVerlet, 1500, often);
+}
+
+// A drift at constant velocity that never moves a particle half the margin: no placement is
+// forced, so only the balance checks can give the slow rank (as in ASlowerRankGetsASmallerShare)
+// a smaller share. Without them it keeps its first, equal share.
+TEST(Decomposition, ABalanceCheckMovesWorkOffASlowRankWhenNothingMoves) {
+  if (commSize() == 1) GTEST_SKIP() << "one rank: nothing to share";
+  const std::vector<std::string> drift = {"integrator.scheme=\"verlet\"", "integrator.dt=1e-4",
+                                          "electric.E=[0.0, 0.0, 0.0]", "gravity.g=[0.0, 0.0, 0.0]",
+                                          "near_field.enabled=false"};
+  auto ownedBySlowRank = [&](std::size_t balanceEvery) {
+    parallel::DecompositionOptions o;
+    o.speedShares = true;
+    o.haloMargin = 0.3; // 1.8 m/s for 0.04 s: 0.07 m, below half of it
+    o.balanceEvery = balanceEvery;
+    Built b = makeSystem(drift);
+    parallel::Decomposition dec(MPI_COMM_WORLD, b.sys, b.integrator.get(), o);
+    const double share = slowRankShare(b, dec, 400, 1);
+    EXPECT_EQ(dec.stats().redistributions, dec.stats().partitions); // none kept the cuts
+    return std::pair{share, dec.stats().redistributions};
+  };
+  const auto [checked, checkedPlacements] = ownedBySlowRank(100);
+  const auto [unchecked, uncheckedPlacements] = ownedBySlowRank(0);
+  EXPECT_EQ(uncheckedPlacements, 1u); // the first distribution only: nothing moved enough
+  EXPECT_GT(checkedPlacements, 1u);
+  EXPECT_LT(checked, 0.75);
+  EXPECT_GT(unchecked, 0.8);
+}
+
+// Anderson mixing on every rank, its dot products exact and reduced: its least squares are
+// one process's.
 TEST(Decomposition, ImplicitAndersonDepositionIsBitwiseTheSingleProcessOnAnyRankCount) {
   expectRankIndependent(kImplicitAnderson, 600);
 }

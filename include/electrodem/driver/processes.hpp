@@ -62,8 +62,8 @@ int agreeOnCodes(int myCode, int* worst);
 /// The run loop's distribution over the processes (parallel::DistributedRun): local and
 /// integ step on every process, whole and wholeIntegrator (rank 0 only) are the outputs'
 /// view. Collective; throws InvalidArgument on every process for what cannot run
-/// distributed. The request's haloMargin, rebalanceThreshold and balanceWeight set the
-/// DecompositionOptions.
+/// distributed. The request's haloMargin, rebalanceThreshold, balanceWeight, speedShares and
+/// balanceEvery set the DecompositionOptions.
 std::unique_ptr<RunDistribution> distribute(System& local, Integrator& integ, System* whole,
                                             Integrator* wholeIntegrator, const RunRequest& o);
 

@@ -51,6 +51,9 @@ struct RunRequest {
   std::string balanceWeight = "pairs";
   /// --speed-shares: each rank's share of the weight by its measured speed (default: equal).
   bool speedShares = false;
+  /// --balance-every N: under MPI, steps without a placement after which the ranks compare
+  /// their busy time (DecompositionOptions::balanceEvery; 0: only at placements).
+  std::size_t balanceEvery = 500;
 };
 
 /// Front-end hooks; each may be empty.

@@ -66,6 +66,10 @@ struct DecompositionOptions {
   /// shared it lowered the steps' imbalance (1.35 to 1.14 on Example 4) but not the whole
   /// run's time (BENCHMARKS.md, "load balance").
   bool speedShares = false;
+  /// After this many steps without a placement (a settled bed may never need one), the ranks
+  /// compare their busy time as a placement does, and place the particles anew when the
+  /// imbalance passes rebalanceThreshold. 0: only at the placements movement forces.
+  std::size_t balanceEvery = 500;
 };
 
 /// The balance over one interval between two placements (Decomposition::balance()): the
@@ -188,8 +192,9 @@ private:
   double margin_ = 0.0;      ///< D of DecompositionOptions::haloMargin
   double marginSkins_ = 1.0; ///< automatic D in skins (adaptMargin)
   std::size_t stepsSincePlacement_ = 0;
-  std::vector<std::uint8_t> owned_; ///< per local particle
-  std::vector<Vec3> placed_;        ///< per local particle: its position at the redistribution
+  std::size_t stepsSinceBalance_ = 0; ///< since the last placement or balance check
+  std::vector<std::uint8_t> owned_;   ///< per local particle
+  std::vector<Vec3> placed_;          ///< per local particle: its position at the redistribution
   std::vector<Box> boxes_;
   std::vector<Box> cells_; ///< the last bisection's cells, unclipped (Partition::cells)
   bool inStep_ = false;
