@@ -174,9 +174,50 @@ void Decomposition::endStep() {
   ++stats_.steps;
 }
 
+namespace {
+
+// The slowest rank's busy time over the mean (1 when nothing was measured).
+double imbalanceOf(const std::vector<double>& busy) {
+  double sum = 0.0, most = 0.0;
+  for (const double b : busy) {
+    sum += b;
+    most = std::max(most, b);
+  }
+  return sum > 0.0 ? most * static_cast<double>(busy.size()) / sum : 1.0;
+}
+
+} // namespace
+
+// Past balanceRows, adjacent rows merge in pairs: the table keeps the whole run, at half the
+// resolution each time it fills.
+void Decomposition::record(BalanceInterval b) {
+  balance_.push_back(std::move(b));
+  if (balance_.size() <= std::max<std::size_t>(options_.balanceRows, 2)) return;
+  std::vector<BalanceInterval> merged;
+  for (std::size_t k = 0; k < balance_.size(); k += 2) {
+    if (k + 1 == balance_.size()) {
+      merged.push_back(std::move(balance_[k]));
+      break;
+    }
+    BalanceInterval m = std::move(balance_[k]);
+    const BalanceInterval& next = balance_[k + 1];
+    m.steps += next.steps;
+    m.time = next.time;
+    m.owned = next.owned;
+    for (std::size_t r = 0; r < m.busy.size(); ++r) m.busy[r] += next.busy[r];
+    m.imbalance = imbalanceOf(m.busy);
+    m.placements += next.placements;
+    m.partitions += next.partitions;
+    if (!next.shares.empty()) m.shares = next.shares;
+    merged.push_back(std::move(m));
+  }
+  balance_ = std::move(merged);
+}
+
 // Every rank's busy time and owned count over the interval, on every rank: the same
-// decision everywhere.
-bool Decomposition::closeInterval(const System& sys) {
+// decision everywhere. forced: movement forces a placement (else a balance check, which
+// places only when the imbalance passes the threshold). Returns whether Zoltan partitions.
+bool Decomposition::closeInterval(const System& sys, bool forced) {
   BalanceInterval b;
   b.firstStep = intervalFirst_;
   b.steps = intervalSteps_;
@@ -193,26 +234,25 @@ bool Decomposition::closeInterval(const System& sys) {
   MPI_Allgather(mine, 3, MPI_DOUBLE, all.data(), 3, MPI_DOUBLE, comm_);
   workSince_.resize(n, 0.0);
   busySince_.resize(n, 0.0);
-  double sum = 0.0, most = 0.0;
   for (std::size_t r = 0; r < n; ++r) {
     b.busy.push_back(all[3 * r]);
     b.owned.push_back(all[3 * r + 1]);
     workSince_[r] += all[3 * r + 2] * static_cast<double>(b.steps);
     busySince_[r] += all[3 * r];
-    sum += b.busy.back();
-    most = std::max(most, b.busy.back());
   }
-  b.imbalance = sum > 0.0 ? most * ranks_ / sum : 1.0;
-  b.repartitioned = b.imbalance > options_.rebalanceThreshold;
-  if (b.repartitioned) {
+  b.imbalance = imbalanceOf(b.busy);
+  const bool repartition = b.imbalance > options_.rebalanceThreshold;
+  b.placements = forced || repartition ? 1 : 0;
+  b.partitions = repartition ? 1 : 0;
+  if (repartition) {
     chooseShares();
     b.shares = shares_.empty() ? std::vector<double>(n, 1.0 / ranks_) : shares_;
   }
-  balance_.push_back(b);
+  if (rank_ == 0) record(std::move(b));
   intervalFirst_ += intervalSteps_;
   intervalBusy_ = 0.0;
   intervalSteps_ = 0;
-  return b.repartitioned;
+  return repartition;
 }
 
 // Speeds from everything since the last partition (one interval is a few steps: noisy).
@@ -272,7 +312,7 @@ void Decomposition::beforeStep(System& sys) {
   else if (options_.balanceEvery > 0 && stepsSinceBalance_ >= options_.balanceEvery) {
     // For balance alone: no movement to adapt the margin to.
     stepsSinceBalance_ = 0;
-    if (closeInterval(sys)) redistribute(sys, true);
+    if (closeInterval(sys, false)) redistribute(sys, true);
   }
   startStep();
 }
@@ -286,7 +326,7 @@ void Decomposition::place(System& sys) {
       marginSkins_ = std::max(1.0, 0.5 * marginSkins_);
   }
   stepsSincePlacement_ = stepsSinceBalance_ = 0;
-  redistribute(sys, closeInterval(sys));
+  redistribute(sys, closeInterval(sys, true));
 }
 
 void Decomposition::beforeListUpdate(System& sys) {

@@ -124,15 +124,15 @@ std::string DistributedRun::balanceTable() const {
   const std::vector<BalanceInterval>& rows = decomposition_.balance();
   if (rank_ != 0 || rows.empty()) return {};
   const std::size_t ranks = rows.front().busy.size();
-  std::string csv = "first_step,steps,t,imbalance,partitioned";
+  std::string csv = "first_step,steps,t,imbalance,placements,partitioned";
   for (std::size_t r = 0; r < ranks; ++r) csv += ",busy_ms_per_step_" + std::to_string(r);
   for (std::size_t r = 0; r < ranks; ++r) csv += ",owned_" + std::to_string(r);
   for (std::size_t r = 0; r < ranks; ++r) csv += ",share_" + std::to_string(r);
   csv += "\n";
   char cell[64];
   for (const BalanceInterval& b : rows) {
-    std::snprintf(cell, sizeof cell, "%zu,%zu,%.9g,%.6f,%d", b.firstStep, b.steps, b.time,
-                  b.imbalance, b.repartitioned ? 1 : 0);
+    std::snprintf(cell, sizeof cell, "%zu,%zu,%.9g,%.6f,%zu,%zu", b.firstStep, b.steps, b.time,
+                  b.imbalance, b.placements, b.partitions);
     csv += cell;
     for (const double s : b.busy) {
       std::snprintf(cell, sizeof cell, ",%.4f",

@@ -16,7 +16,8 @@ times() { sed -n 's/.*<DataSet timestep="\([^"]*\)".*/\1/p' "$1" | tr '\n' ' '; 
 [ "$(times q/frames.pvd)" = "0 0.1 0.2 0.3 0.35 " ] ||
   fail "quickstart, output_interval 0.1: frames.pvd times $(times q/frames.pvd)"
 # The step that lands on a frame ends at its time (the steps between add dt in binary).
-cut -d, -f2 q/timeseries.csv | grep -qx 0.3 || fail "timeseries.csv has no row at t = 0.3"
+# grep without -q reads to the end: an early exit would SIGPIPE cut, which pipefail reports.
+cut -d, -f2 q/timeseries.csv | grep -x 0.3 >/dev/null || fail "timeseries.csv has no row at t = 0.3"
 "$bin" run "$scenarios/print_line.toml" -q --out p --set scenario.output_interval=0.05 \
   --set scenario.duration=0.2 >/dev/null 2>&1 || fail "print_line: exit $?"
 [ "$(cut -d, -f1 p/line.csv | tail -n +2 | tr '\n' ' ')" = "0 0.05 0.1 0.15 0.2 " ] ||

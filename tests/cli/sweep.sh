@@ -139,7 +139,7 @@ sweeps --collect "$out/emit" -q
 for i in 0 1 2 3; do
   SLURM_ARRAY_TASK_ID=$i ELECTRODEM="$bin" bash "$out/emit/sweep.slurm" || fail "task $i"
 done
-SLURM_ARRAY_TASK_ID=0 ELECTRODEM="$bin" bash "$out/emit/sweep.slurm" | grep -q "ran already" ||
+SLURM_ARRAY_TASK_ID=0 ELECTRODEM="$bin" bash "$out/emit/sweep.slurm" | grep "ran already" >/dev/null ||
   fail "task 0 again"
 sweeps --collect "$out/emit" -q
 [ "$rc" -eq 0 ] || fail "collect: exit $rc: $msg"

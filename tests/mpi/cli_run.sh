@@ -123,13 +123,13 @@ grep -q '"exit_status": "interrupted"' x2/run.json 2>/dev/null || fail "interrup
 compgen -G "x2/checkpoints/checkpoint_*.edc" >/dev/null || fail "interrupted on 2 ranks: no checkpoint"
 ranks 2 --resume x2 || fail "resume of the interrupted run on 2 ranks: exit $?: $(cat mpi.err)"
 same_outputs "interrupted on 2 ranks, resumed on 2" x1 x2 final.csv timeseries.csv
-# The balance of the resumed part: one row per placement, both ranks' busy time and owned
+# The balance of the resumed part: one row per placement or check, both ranks' busy time and owned
 # particles (every particle owned once), Zoltan called where the imbalance passed 1.03.
 [ ! -e x1/balance.csv ] || fail "one process wrote balance.csv"
-head -1 x2/balance.csv | grep -qx 'first_step,steps,t,imbalance,partitioned,busy_ms_per_step_0,busy_ms_per_step_1,owned_0,owned_1,share_0,share_1' ||
+head -1 x2/balance.csv | grep -qx 'first_step,steps,t,imbalance,placements,partitioned,busy_ms_per_step_0,busy_ms_per_step_1,owned_0,owned_1,share_0,share_1' ||
   fail "balance.csv on 2 ranks: header $(head -1 x2/balance.csv 2>&1)"
 n=$(($(wc -l <x1/final.csv) - 1))
-awk -F, -v n="$n" 'NR > 1 { rows++; if ($8 + $9 != n || $6 < 0 || $7 < 0 || $4 < 1 || ($5 == 1 && $4 < 1.0299) || ($5 == 0 && $4 > 1.0301)) bad++ }
+awk -F, -v n="$n" 'NR > 1 { rows++; if ($9 + $10 != n || $7 < 0 || $8 < 0 || $4 < 1 || $6 > $5 || ($6 == 1 && $4 < 1.0299) || ($6 == 0 && $4 > 1.0301)) bad++ }
   END { exit !(rows > 0 && bad == 0) }' x2/balance.csv || fail "balance.csv on 2 ranks: rows $(head -4 x2/balance.csv)"
 [ "$failures" -eq "$before" ] && ok "interrupted on 2 ranks: outputs and a checkpoint kept; resumed to one process's state"
 

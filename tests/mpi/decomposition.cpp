@@ -163,10 +163,11 @@ std::string checkpointBytes(const Snapshot& state) {
   return encodeCheckpoint(c);
 }
 
-// The balance the placements recorded: one interval per placement that movement forced,
-// consecutive, the steps measured, busy times that are times, and Zoltan called at the
-// first placement and then as the threshold says (1: always; beyond any imbalance: never,
-// the cuts kept).
+// The balance the placements recorded (on rank 0; the other ranks keep none): consecutive
+// intervals, each ended by a placement or a balance check, the steps measured, busy times
+// that are times, and Zoltan called at the first placement and then as the threshold says
+// (1: always; beyond any imbalance: never, the cuts kept). Past balanceRows the rows are
+// merged in pairs: fewer rows, the same steps and counts in all.
 void expectBalanceRecorded(const parallel::Decomposition& dec, std::size_t steps,
                            const parallel::DecompositionOptions& options, std::size_t particles) {
   const parallel::DecompositionStats& st = dec.stats();
@@ -174,8 +175,13 @@ void expectBalanceRecorded(const parallel::Decomposition& dec, std::size_t steps
   EXPECT_GE(st.steps + 1, steps); // the last step is ended by the next one (a retried step
                                   // of the implicit scheme starts again)
   const std::vector<parallel::BalanceInterval>& rows = dec.balance();
-  ASSERT_EQ(rows.size() + 1, st.redistributions); // the first placement ends no interval
-  std::size_t next = 0, partitioned = 1;
+  if (commRank() != 0) {
+    EXPECT_TRUE(rows.empty());
+    return;
+  }
+  EXPECT_LE(rows.size(), std::max<std::size_t>(options.balanceRows, 2));
+  const bool merged = options.balanceRows < 64;          // a test's small table: rows merged
+  std::size_t next = 0, placements = 1, partitioned = 1; // the first placement ends no row
   for (const parallel::BalanceInterval& b : rows) {
     EXPECT_EQ(b.firstStep, next);
     next += b.steps;
@@ -191,9 +197,13 @@ void expectBalanceRecorded(const parallel::Decomposition& dec, std::size_t steps
     if (sum > 0.0) {
       EXPECT_DOUBLE_EQ(b.imbalance, most * commSize() / sum);
     }
-    EXPECT_EQ(b.repartitioned, b.imbalance > options.rebalanceThreshold);
-    if (b.repartitioned) {
-      ++partitioned;
+    EXPECT_LE(b.partitions, b.placements);
+    if (!merged) {
+      EXPECT_EQ(b.partitions == 1, b.imbalance > options.rebalanceThreshold);
+    }
+    placements += b.placements;
+    partitioned += b.partitions;
+    if (b.partitions > 0) {
       // Shares of the weight: one per rank, within half and twice an equal one, summing to 1.
       ASSERT_EQ(b.shares.size(), b.busy.size());
       double total = 0.0;
@@ -206,6 +216,7 @@ void expectBalanceRecorded(const parallel::Decomposition& dec, std::size_t steps
     }
   }
   EXPECT_LE(next, st.steps);
+  EXPECT_EQ(st.redistributions, placements);
   EXPECT_EQ(st.partitions, partitioned);
   if (options.rebalanceThreshold == 1.0) {
     EXPECT_EQ(st.partitions, st.redistributions);
@@ -366,6 +377,10 @@ TEST(Decomposition, PlacementsForBalanceAloneAreBitwiseTheSingleProcess) {
   often.balanceEvery = 3;
   often.rebalanceThreshold = 1.0;
   expectRankIndependent(kVerlet, 1500, often);
+  // A table of at most 4 rows: merged again and again, the whole run still in it.
+  parallel::DecompositionOptions few;
+  few.balanceRows = 4;
+  expectRankIndependent(kVerlet, 1500, few);
 }
 
 // A drift at constant velocity that never moves a particle half the margin: no placement is

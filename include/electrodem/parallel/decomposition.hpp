@@ -70,19 +70,27 @@ struct DecompositionOptions {
   /// compare their busy time as a placement does, and place the particles anew when the
   /// imbalance passes rebalanceThreshold. 0: only at the placements movement forces.
   std::size_t balanceEvery = 500;
+  /// The most rows Decomposition::balance() keeps (on rank 0; the others keep none): beyond
+  /// it adjacent rows are merged in pairs, so the table spans the whole run in bounded
+  /// memory. At least 2.
+  std::size_t balanceRows = 1024;
 };
 
-/// The balance over one interval between two placements (Decomposition::balance()): the
-/// steps, each rank's busy wall seconds (the step less its waits in the decomposition's
-/// exchanges and reductions) and owned particles at its end, and what the placement did.
+/// The balance over one interval between two placements or balance checks
+/// (Decomposition::balance()): the steps, each rank's busy wall seconds (the step less its
+/// waits in the decomposition's exchanges and reductions) and owned particles at its end,
+/// and what closed it. A long run's rows are merged in pairs (balanceRows): a merged row
+/// spans both, its counts summed.
 struct BalanceInterval {
   std::size_t firstStep = 0, steps = 0;
-  double time = 0.0;          ///< the System's time at the placement that ended it [s]
-  std::vector<double> busy;   ///< per rank, over the interval [s]
-  std::vector<double> owned;  ///< per rank, at the interval's end
-  double imbalance = 1.0;     ///< max / mean of busy
-  bool repartitioned = false; ///< the placement after it called Zoltan
-  /// With repartitioned: each rank's share of the weight asked of Zoltan (sum 1).
+  double time = 0.0;         ///< the System's time at the placement or check that ended it [s]
+  std::vector<double> busy;  ///< per rank, over the interval [s]
+  std::vector<double> owned; ///< per rank, at the interval's end
+  double imbalance = 1.0;    ///< max / mean of busy
+  /// Placements that ended it (1; 0: a balance check that kept everything where it was),
+  /// and of those the ones that called Zoltan.
+  std::size_t placements = 1, partitions = 0;
+  /// With partitions: each rank's share of the weight asked of Zoltan (sum 1), the last.
   std::vector<double> shares;
 };
 
@@ -137,6 +145,7 @@ public:
   const std::vector<Box>& boxes() const { return boxes_; }
   const DecompositionStats& stats() const { return stats_; }
   /// One entry per placement that movement forced (the same on every rank).
+  /// On rank 0; empty on the others.
   const std::vector<BalanceInterval>& balance() const { return balance_; }
   /// Ends the present step's busy time: what follows until the next step (the run loop's
   /// outputs) is not counted. Called by the run loop's distribution; beginStep() ends it
@@ -163,7 +172,8 @@ private:
   void redistribute(System& sys, bool repartition = true);
   /// Closes the interval since the last placement (collective) and says whether the next
   /// placement repartitions.
-  bool closeInterval(const System& sys);
+  bool closeInterval(const System& sys, bool forced);
+  void record(BalanceInterval b);
   /// A placement that movement forces: the margin adapts, the interval closes, the particles
   /// are partitioned (or keep the cuts) and migrate.
   void place(System& sys);

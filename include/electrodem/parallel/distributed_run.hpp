@@ -29,9 +29,10 @@ public:
   void share(StepDecision& d) override;
   void apply(const StepDecision& d) override;
   std::string costs() const override;
-  /// One row per placement interval (Decomposition::balance()): the steps, the time, the
-  /// imbalance, whether Zoltan partitioned after it, each rank's busy milliseconds per step,
-  /// owned particles and, where Zoltan partitioned, share of the weight asked.
+  /// One row per interval between placements and balance checks (Decomposition::balance(),
+  /// merged in pairs past its row limit): the steps, the time, the imbalance, the placements
+  /// and Zoltan partitions that ended it, each rank's busy milliseconds per step, owned
+  /// particles and, where Zoltan partitioned, the last share of the weight asked.
   std::string balanceTable() const override;
 
 private:
