@@ -21,3 +21,5 @@ case "${SHARED:-0}" in
     ;;
 esac
 median() { sort -g | awk '{v[NR]=$1} END {print (NR % 2) ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'; }
+# A markdown table's header line and its separator (the first column left, the rest right).
+table_header() { printf '%s\n|%s\n' "$1" "$(sed 's/[^|]*|/---:|/g; s/^---:|/---|/' <<<"${1#|}")"; }

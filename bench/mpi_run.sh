@@ -25,7 +25,7 @@ if [ -n "${BASELINE:-}" ]; then
   configs="t1 t2 r2 b1 b2"
   header+=' base 1 thread [s] | base 2 ranks [s] | base / this, 1 thread | base / this, 2 ranks |'
 fi
-printf '%s\n|%s\n' "$header" "$(sed 's/[^|]*|/---:|/g; s/^---:|/---|/' <<<"${header#|}")" >"$work/table"
+table_header "$header" >"$work/table"
 for c in $CASES; do
   IFS=: read -r name duration <<<"$c"
   scenario=scenarios/$name.toml

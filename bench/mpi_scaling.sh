@@ -9,7 +9,8 @@
 # run over the steps, the same timed window as electrodem's (no set-up, no output at the end).
 # Usage: bench/mpi_scaling.sh [BUILD_DIR]   (a build with -DELECTRODEM_BUILD_BENCH=ON)
 # Environment: REPS=3, WORKLOADS="bed:32000:200 impact:32000:500 flight:2000:2000 example4:0:300",
-#   LAMMPS=0, LAMMPS_OUT=out/compare_lammps (where the prepared states go), L_SKIN=0.1
+#   LAMMPS=0, LAMMPS_OUT=out/compare_lammps (where the prepared states go), L_SKIN=0.1,
+#   SHARED=1 or core0 (busy processes beside the runs: bench/common.sh)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin="${1:-build/release}/bench/electrodem_mpi_scaling"
@@ -18,9 +19,9 @@ REPS=${REPS:-3}
 WORKLOADS=${WORKLOADS:-"bed:32000:200 impact:32000:500 flight:2000:2000 example4:0:300"}
 export ELECTRODEM_ROOT=$PWD
 mpi=(mpiexec --allow-run-as-root --oversubscribe)
-table=$(mktemp)
-trap 'rm -f "$table"' EXIT
-median() { sort -g | awk '{v[NR]=$1} END {print (NR % 2) ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'; }
+# shellcheck source=bench/common.sh
+source bench/common.sh
+table=$work/table
 ms() { sed -n 's/.*: \([0-9.]*\) ms\/step.*/\1/p'; }
 LAMMPS=${LAMMPS:-0}
 LAMMPS_OUT=${LAMMPS_OUT:-out/compare_lammps}
@@ -56,7 +57,7 @@ lammps_ms() { # LOG STEPS -> ms per step from LAMMPS's "Loop time of T on P proc
 }
 header='| workload | N | steps | 1 thread | 2 threads | 1 rank | 2 ranks | 2 threads / 1 | 2 ranks / 1 | 2 ranks / 2 threads |'
 [ "$LAMMPS" = 1 ] && header+=' LAMMPS 1 rank | LAMMPS 2 ranks | LAMMPS 2 / 1 |'
-printf '%s\n|%s\n' "$header" "$(sed 's/[^|]*|/---:|/g; s/^---:|/---|/' <<<"${header#|}")" >"$table"
+table_header "$header" >"$table"
 for w in $WORKLOADS; do
   IFS=: read -r name n steps <<<"$w"
   declare -A t=()
@@ -72,13 +73,12 @@ for w in $WORKLOADS; do
     for config in $configs; do
       case $config in
         l1 | l2)
-          log=$(mktemp)
+          log=$work/lammps.log
           env OMP_NUM_THREADS=1 "${mpi[@]}" -x OMP_NUM_THREADS -n "${config#l}" lmp \
             -in bench/lammps/in.deposition -log none -screen "$log" -var data "$data" \
             -var steps "$steps" -var thermo "$steps" -var pairs bench/lammps/pair.granular \
             -var by p -var bz p -var skin "$L_SKIN" >/dev/null
           v=$(lammps_ms "$log" "$steps")
-          rm -f "$log"
           echo "LAMMPS $name N=$n ${config#l} rank(s): $v ms/step"
           t[$config]+="$v "
           continue
