@@ -173,8 +173,8 @@ int main(int argc, char** argv) {
     const double mine = now() - start;
     MPI_Barrier(MPI_COMM_WORLD);
     const double wall = now() - start;
-    constexpr std::size_t kRow = 8;
-    double row[kRow] = {mine, 0, 0, 0, residentBytes(), 0, 0, 0};
+    constexpr std::size_t kRow = 9;
+    double row[kRow] = {mine, 0, 0, 0, residentBytes(), 0, 0, 0, 0};
     if (dec) {
       const parallel::DecompositionStats& st = dec->stats();
       row[1] = static_cast<double>(st.owned);
@@ -183,6 +183,7 @@ int main(int argc, char** argv) {
       row[5] = st.exchangeSeconds;
       row[6] = st.redistributeSeconds;
       row[7] = st.listSeconds;
+      row[8] = st.margin;
     }
     std::vector<double> all(kRow * static_cast<std::size_t>(ranks));
     MPI_Gather(row, kRow, MPI_DOUBLE, all.data(), kRow, MPI_DOUBLE, 0, MPI_COMM_WORLD);
@@ -200,8 +201,9 @@ int main(int argc, char** argv) {
       for (int r = 0; r < ranks; ++r) {
         const double* x = all.data() + kRow * static_cast<std::size_t>(r);
         std::printf(" | rank %d: %.3f ms/step, owned %.0f, ghosts %.0f, redistributions %.0f "
-                    "(%.1f s, lists %.1f s), exchanges %.2f s (the whole run)",
-                    r, 1e3 * x[0] / static_cast<double>(steps), x[1], x[2], x[3], x[6], x[7], x[5]);
+                    "(%.1f s, lists %.1f s), halo margin %.3g m, exchanges %.2f s (the whole run)",
+                    r, 1e3 * x[0] / static_cast<double>(steps), x[1], x[2], x[3], x[6], x[7], x[8],
+                    x[5]);
       }
       std::printf("\n");
       std::fflush(stdout);

@@ -58,6 +58,19 @@ T get(std::span<const std::byte> in, std::size_t& at) {
   return v;
 }
 
+// Particle i's centre with its periodic crossings undone (its image counts times the periods):
+// a wrap moves nothing, so the displacement a placement is measured by ignores it. The
+// ghosts follow a wrapped particle as they are (sent without a shift, found by the lists at
+// whichever image is near), and its partners stay within the halo of its owner's box.
+Vec3 unwrapped(const ParticleStore& s, std::size_t i, const PeriodicBox& box) {
+  Vec3 r = s.position(i);
+  const ImageCount& m = s.image(i);
+  if (box.axes[0]) r.x += m[0] * box.length(0);
+  if (box.axes[1]) r.y += m[1] * box.length(1);
+  if (box.axes[2]) r.z += m[2] * box.length(2);
+  return r;
+}
+
 // Appends particle i of `from` to `to` with its id and image count (ids increasing).
 void appendCopy(ParticleStore& to, const ParticleStore& from, std::size_t i,
                 const SpeciesTable& species) {
@@ -144,9 +157,10 @@ Decomposition::~Decomposition() {
 
 double Decomposition::maxDisplacement(const System& sys) const {
   const ParticleStore& s = sys.particles();
+  const PeriodicBox& box = sys.interactions().contacts().box();
   double d2 = 0.0;
   for (std::size_t i = 0; i < s.size(); ++i)
-    if (owned_[i]) d2 = std::max(d2, norm2(s.position(i) - placed_[i]));
+    if (owned_[i]) d2 = std::max(d2, norm2(unwrapped(s, i, box) - placed_[i]));
   return std::sqrt(d2);
 }
 
@@ -655,7 +669,8 @@ void Decomposition::redistribute(System& sys, bool repartition) {
   for (const std::uint64_t id : recvIds) recvIndex_.push_back(indexOfId(local, id));
 
   owned_ = std::move(owned);
-  placed_.assign(local.positions().begin(), local.positions().end());
+  placed_.resize(local.size());
+  for (std::size_t i = 0; i < local.size(); ++i) placed_[i] = unwrapped(local, i, periodic);
   stats_.owned = mine.size();
   stats_.ghosts = ghosts.size();
   ++stats_.redistributions;

@@ -410,6 +410,30 @@ TEST(Decomposition, ABalanceCheckMovesWorkOffASlowRankWhenNothingMoves) {
   EXPECT_GT(unchecked, 0.8);
 }
 
+// A crossing of a periodic face moves nothing: a drift that carries particles across the
+// y and z faces but never moves one half the margin forces no placement after the first,
+// and the state stays bitwise the single process's. (Measured by the wrapped centres, every
+// crossing looked like a move of a whole period and forced one.)
+TEST(Decomposition, APeriodicCrossingForcesNoPlacement) {
+  const std::vector<std::string> drift = {"integrator.scheme=\"verlet\"", "integrator.dt=1e-4",
+                                          "electric.E=[0.0, 0.0, 0.0]", "gravity.g=[0.0, 0.0, 0.0]",
+                                          "near_field.enabled=false"};
+  const std::size_t steps = 800; // 0.08 s at 1.8 m/s: 0.14 m, below half the margin
+  Built one = makeSystem(drift);
+  for (std::size_t k = 0; k < steps; ++k) one.integrator->step(one.sys, 1.0);
+  const Serial serial = summary(one.sys);
+  ASSERT_GT(serial.crossed, 0u); // y moves 0.064 m: the particles within it of a face cross
+
+  parallel::DecompositionOptions o;
+  o.haloMargin = 0.3;
+  o.balanceEvery = 0; // only the placements that movement forces
+  Built many = makeSystem(drift);
+  parallel::Decomposition dec(MPI_COMM_WORLD, many.sys, many.integrator.get(), o);
+  for (std::size_t k = 0; k < steps; ++k) many.integrator->step(many.sys, 1.0);
+  EXPECT_EQ(dec.stats().redistributions, 1u); // the first placement, at the start
+  expectSameState(dec, serial);
+}
+
 // Anderson mixing on every rank, its dot products exact and reduced: its least squares are
 // one process's.
 TEST(Decomposition, ImplicitAndersonDepositionIsBitwiseTheSingleProcessOnAnyRankCount) {

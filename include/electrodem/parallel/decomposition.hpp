@@ -204,7 +204,7 @@ private:
   std::size_t stepsSincePlacement_ = 0;
   std::size_t stepsSinceBalance_ = 0; ///< since the last placement or balance check
   std::vector<std::uint8_t> owned_;   ///< per local particle
-  std::vector<Vec3> placed_;          ///< per local particle: its position at the redistribution
+  std::vector<Vec3> placed_; ///< per local particle: its unwrapped centre at the redistribution
   std::vector<Box> boxes_;
   std::vector<Box> cells_; ///< the last bisection's cells, unclipped (Partition::cells)
   bool inStep_ = false;
