@@ -20,11 +20,15 @@
 // step (after a barrier), and per rank the time in the ghost exchange and the
 // redistributions, the owned and ghost counts, and the resident memory of every rank.
 #include "electrodem/integrate/velocity_verlet.hpp"
+#include "electrodem/io/checkpoint.hpp"
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/parallel/decomposition.hpp"
+#include "electrodem/sim/snapshot.hpp"
 #include "electrodem/system/system.hpp"
 
 #include <mpi.h>
+
+#include <filesystem>
 
 #include <unistd.h>
 
@@ -62,8 +66,10 @@ std::vector<std::string> periodicBox(double h) {
           "domain.periodic=[\"y\",\"z\"]", "neighbors.skin=0.05", "neighbors.sort_every=0"};
 }
 
-// The bed: as bench/lammps/lmp_tools.py bed (overlap 1e-5 of a diameter, radius 0.05).
-Built makeBed(std::size_t n) {
+// The bed: as bench/lammps/lmp_tools.py bed (overlap 1e-5 of a diameter, radius 0.05). Rank
+// `rank` of `ranks` generates only its slab of the lattice's x planes, the ids those of the
+// whole lattice (a set up that never holds the whole bed: DecompositionOptions::Start).
+Built makeBed(std::size_t n, int rank = 0, int ranks = 1) {
   const auto k = static_cast<std::size_t>(std::llround(std::cbrt(static_cast<double>(n) / 4.0)));
   if (4 * k * k * k != n) {
     std::fprintf(stderr, "bed: N must be 4 k^3, got %zu\n", n);
@@ -79,11 +85,15 @@ Built makeBed(std::size_t n) {
   const double basis[4][3] = {{0, 0, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5}, {0.5, 0.5, 0}};
   const double x0 = -2.0 + radius * (1.0 - overlap);
   ParticleStore s;
-  s.reserve(n);
-  for (std::size_t i = 0; i < k; ++i)
+  const std::size_t i0 = k * static_cast<std::size_t>(rank) / static_cast<std::size_t>(ranks);
+  const std::size_t i1 = k * static_cast<std::size_t>(rank + 1) / static_cast<std::size_t>(ranks);
+  s.reserve(n / k * (i1 - i0));
+  for (std::size_t i = i0; i < i1; ++i)
     for (std::size_t j = 0; j < k; ++j)
       for (std::size_t l = 0; l < k; ++l)
-        for (const auto& c : basis) {
+        for (std::size_t q = 0; q < 4; ++q) {
+          const double* c = basis[q];
+          s.setNextId(4 * ((i * k + j) * k + l) + q); // the whole lattice's order
           ParticleSpec p;
           p.position = {x0 + (static_cast<double>(i) + c[0]) * a,
                         -h + (static_cast<double>(j) + c[1] + 0.25) * a,
@@ -155,13 +165,16 @@ int main(int argc, char** argv) {
   const int reps = argc > 4 ? std::stoi(argv[4]) : 3;
   const bool serial = argc > 5 && std::string(argv[5]) == "--serial";
   for (int rep = 0; rep < reps; ++rep) {
-    Built b = workload == "bed"      ? makeBed(n)
+    // The bed is set up disjoint (each rank its slab) when distributed; the rest replicated.
+    const bool disjoint = workload == "bed" && !serial && ranks > 1;
+    Built b = workload == "bed"      ? makeBed(n, disjoint ? rank : 0, disjoint ? ranks : 1)
               : workload == "impact" ? makeDeposition(n, 0.018)
               : workload == "flight" ? makeDeposition(n, 0.0)
                                      : makeExample4();
     std::unique_ptr<parallel::Decomposition> dec;
     parallel::DecompositionOptions options;
     if (const char* m = std::getenv("HALO_MARGIN")) options.haloMargin = std::stod(m);
+    if (disjoint) options.start = parallel::DecompositionOptions::Start::Disjoint;
     if (!serial)
       dec = std::make_unique<parallel::Decomposition>(MPI_COMM_WORLD, b.sys, b.integrator.get(),
                                                       options);
@@ -185,6 +198,20 @@ int main(int argc, char** argv) {
       row[7] = st.listSeconds;
       row[8] = st.margin;
     }
+    // CHECKPOINT=path: the state after the steps gathered and written as one process's
+    // checkpoint (Decomposition::capture), the seconds and the size reported.
+    double ckSeconds = -1.0, ckBytes = 0.0;
+    if (const char* ck = std::getenv("CHECKPOINT"); ck && rep == reps - 1) {
+      const double t0 = now();
+      Checkpoint c;
+      c.state = dec ? dec->capture(*b.integrator, 0) : capture(b.sys, *b.integrator);
+      if (rank == 0) {
+        writeCheckpoint(ck, c);
+        ckBytes = static_cast<double>(std::filesystem::file_size(ck));
+      }
+      MPI_Barrier(MPI_COMM_WORLD);
+      ckSeconds = now() - t0;
+    }
     std::vector<double> all(kRow * static_cast<std::size_t>(ranks));
     MPI_Gather(row, kRow, MPI_DOUBLE, all.data(), kRow, MPI_DOUBLE, 0, MPI_COMM_WORLD);
     if (rank == 0) {
@@ -205,6 +232,9 @@ int main(int argc, char** argv) {
                     r, 1e3 * x[0] / static_cast<double>(steps), x[1], x[2], x[3], x[6], x[7], x[8],
                     x[5]);
       }
+      if (ckSeconds >= 0.0)
+        std::printf(" | checkpoint %.1f MiB in %.2f s, resident after it %.1f MiB (rank 0)",
+                    ckBytes / 1048576.0, ckSeconds, residentBytes() / 1048576.0);
       std::printf("\n");
       std::fflush(stdout);
     }

@@ -140,13 +140,22 @@ Decomposition::Decomposition(MPI_Comm comm, System& sys, Integrator* integrator,
   mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
 #endif
-  // Rank r starts with every particle whose index is r modulo the rank count: a share of
-  // the whole, which the first partition and migration put in place.
+  // Rank r starts with every particle whose index is r modulo the rank count (replicated),
+  // or with all it holds (disjoint): a share of the whole, which the first partition and
+  // migration put in place.
   const std::size_t n = sys.particles().size();
   owned_.assign(n, 0);
-  for (std::size_t i = static_cast<std::size_t>(rank_); i < n;
-       i += static_cast<std::size_t>(ranks_))
-    owned_[i] = 1;
+  if (options.start == DecompositionOptions::Start::Disjoint) {
+    std::fill(owned_.begin(), owned_.end(), std::uint8_t{1});
+    // The ids a feed gives next: above every rank's (one process's nextId).
+    unsigned long long next = sys.particles().nextId();
+    MPI_Allreduce(MPI_IN_PLACE, &next, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, comm_);
+    sys.particles().setNextId(next);
+  } else {
+    for (std::size_t i = static_cast<std::size_t>(rank_); i < n;
+         i += static_cast<std::size_t>(ranks_))
+      owned_[i] = 1;
+  }
   redistribute(sys);
   sys.setParallelHook(this);
 }
@@ -473,16 +482,19 @@ double largestRadius(MPI_Comm comm, const ParticleStore& mine) {
   return rmax;
 }
 
-/// How far beyond a box its ghosts reach, rmax the largest radius anywhere.
-double haloReach(const System& sys, double rmax, double margin) {
+/// How far beyond a box its ghosts reach, rmax the largest radius anywhere, the lists' skins
+/// those agreed over the ranks.
+double haloReach(const System& sys, double rmax, double margin, double contactSkin,
+                 double nearSkin) {
   const Interactions& lists = sys.interactions();
-  auto listReach = [&](const NeighborList& l) {
+  auto listReach = [&](const NeighborList& l, double skin) {
     const CutoffRule& r = l.rule();
-    return r.radiusFactor * 2.0 * rmax + r.fixed + l.skin() + std::max(l.skin(), 2.0 * margin);
+    return r.radiusFactor * 2.0 * rmax + r.fixed + skin + std::max(skin, 2.0 * margin);
   };
   double reach = 0.0;
-  if (sys.forceField().model().contacts) reach = std::max(reach, listReach(lists.contacts()));
-  if (lists.usesNearFieldList()) reach = std::max(reach, listReach(lists.nearField()));
+  if (sys.forceField().model().contacts)
+    reach = std::max(reach, listReach(lists.contacts(), contactSkin));
+  if (lists.usesNearFieldList()) reach = std::max(reach, listReach(lists.nearField(), nearSkin));
   return reach;
 }
 
@@ -543,23 +555,26 @@ std::vector<double> Decomposition::ownedWeights(const System& sys) const {
 
 void Decomposition::redistribute(System& sys, bool repartition) {
   const double start = MPI_Wtime();
-  // The automatic skin (half the smallest radius) is known once the lists were first built
-  // with particles (a print starts with none): the margin follows it until then.
+  const SpeciesTable& species = sys.forceField().species();
+  const bool useNear = sys.interactions().usesNearFieldList();
+  // The lists' skins, agreed: an automatic skin (half the smallest radius) comes from the
+  // particles of the first build, so the smallest over the ranks is one process's (a
+  // disjoint start built each rank's lists over its share), and a rank that held none then
+  // (a print's first particles, the cuts kept) has 0 and is left out.
+  const double inf = std::numeric_limits<double>::infinity();
+  auto held = [&](double skin) { return skin > 0.0 ? skin : inf; };
+  double skins[2] = {held(sys.interactions().contacts().skin()),
+                     held(useNear ? sys.interactions().nearField().skin() : 0.0)};
+  MPI_Allreduce(MPI_IN_PLACE, skins, 2, MPI_DOUBLE, MPI_MIN, comm_);
+  const double contactSkin = skins[0] < inf ? skins[0] : 0.0;
+  const double nearSkin = skins[1] < inf ? skins[1] : 0.0;
+  // The automatic skin is known once the lists were first built with particles (a print
+  // starts with none): the margin follows it until then.
   if (!(options_.haloMargin > 0.0)) {
-    const Interactions& lists = sys.interactions();
-    skin_ = lists.contacts().skin();
-    if (lists.usesNearFieldList()) skin_ = std::min(skin_, lists.nearField().skin());
+    skin_ = useNear && nearSkin > 0.0 ? std::min(contactSkin, nearSkin) : contactSkin;
     margin_ = marginSkins_ * skin_;
   }
   stats_.margin = margin_;
-  const SpeciesTable& species = sys.forceField().species();
-  const bool useNear = sys.interactions().usesNearFieldList();
-  // The lists' skins, agreed: an automatic skin comes from the particles of the first
-  // build, and a rank that held none then (a print's first particles, the cuts kept) has 0.
-  double skins[2] = {sys.interactions().contacts().skin(),
-                     useNear ? sys.interactions().nearField().skin() : 0.0};
-  MPI_Allreduce(MPI_IN_PLACE, skins, 2, MPI_DOUBLE, MPI_MAX, comm_);
-  const double contactSkin = skins[0], nearSkin = skins[1];
   // The integrator's per-particle caches travel when every rank has them.
   IntegratorState st;
   if (integrator_) st = integrator_->state();
@@ -594,11 +609,11 @@ void Decomposition::redistribute(System& sys, bool repartition) {
   for (int a = 0; a < 3; ++a)
     if (periodic.axes[static_cast<std::size_t>(a)])
       shortest = std::min(shortest, periodic.length(a));
-  double reach = haloReach(sys, rmax, margin_);
+  double reach = haloReach(sys, rmax, margin_, contactSkin, nearSkin);
   while (!(options_.haloMargin > 0.0) && marginSkins_ > 1.0 && reach + rmax >= shortest) {
     marginSkins_ = std::max(1.0, 0.5 * marginSkins_);
     margin_ = marginSkins_ * skin_;
-    reach = haloReach(sys, rmax, margin_);
+    reach = haloReach(sys, rmax, margin_, contactSkin, nearSkin);
   }
   stats_.margin = margin_;
   require(reach + rmax < shortest, "halo margin (--halo-margin, DecompositionOptions::haloMargin)",

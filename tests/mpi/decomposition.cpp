@@ -434,6 +434,40 @@ TEST(Decomposition, APeriodicCrossingForcesNoPlacement) {
   expectSameState(dec, serial);
 }
 
+// A set up that never holds the whole: each rank keeps only its share of the scenario's
+// particles before the first step, and the run ends bitwise where one process's does, as
+// from the replicated start. The shares are lopsided: the large particles on rank 1 alone
+// (its lists' automatic skin, half its smallest radius, is 3x one process's), the small ones
+// on ranks 0 and 1, ranks 2 and 3 with none.
+TEST(Decomposition, ADisjointStartIsBitwiseTheSingleProcess) {
+  const std::size_t steps = 1500;
+  Built one = makeSystem(kVerlet);
+  for (std::size_t k = 0; k < steps; ++k) one.integrator->step(one.sys, 1.0);
+  const Serial serial = summary(one.sys);
+
+  // The System built over the share alone, as a set up that generates it would.
+  io::BuiltScenario b = io::build(io::parseScenario(kDeposition, "mpi_deposition.toml", kVerlet));
+  const std::size_t small = commSize() >= 4 ? 2 : 1, large = commSize() >= 2 ? 1 : 0;
+  std::vector<std::size_t> others;
+  for (std::size_t i = 0; i < b.particles.size(); ++i)
+    if ((b.particles.radius(i) > 0.1 ? large : i % small) != static_cast<std::size_t>(commRank()))
+      others.push_back(i);
+  b.particles.remove(others);
+  Built many{System(std::move(b.particles), b.species, b.model, b.neighbors), b.makeIntegrator()};
+  parallel::DecompositionOptions o;
+  o.start = parallel::DecompositionOptions::Start::Disjoint;
+  parallel::Decomposition dec(MPI_COMM_WORLD, many.sys, many.integrator.get(), o);
+  unsigned long long owned = dec.stats().owned;
+  MPI_Allreduce(MPI_IN_PLACE, &owned, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+  EXPECT_EQ(owned, one.sys.particles().size()); // each particle owned once
+  // The lists' skin is one process's on every rank (the bits would not show a larger one:
+  // the extra partners in a row are out of range and add nothing).
+  EXPECT_EQ(many.sys.interactions().contacts().skin(), one.sys.interactions().contacts().skin());
+  for (std::size_t k = 0; k < steps; ++k) many.integrator->step(many.sys, 1.0);
+  EXPECT_EQ(many.sys.time(), one.sys.time());
+  expectSameState(dec, serial);
+}
+
 // Anderson mixing on every rank, its dot products exact and reduced: its least squares are
 // one process's.
 TEST(Decomposition, ImplicitAndersonDepositionIsBitwiseTheSingleProcessOnAnyRankCount) {

@@ -74,6 +74,15 @@ struct DecompositionOptions {
   /// it adjacent rows are merged in pairs, so the table spans the whole run in bounded
   /// memory. At least 2.
   std::size_t balanceRows = 1024;
+  /// How the particles are held on entry. Replicated: every rank holds the whole set (the
+  /// same scenario built on each). Disjoint: each rank holds only its own share, a set up
+  /// that never holds the whole (a bed too large for one process): ids unique over the
+  /// ranks and increasing on each, the union the whole set, no contact history between
+  /// particles of different ranks (a fresh state, or one process's split by the pairs), and
+  /// the lists built over each rank's share at the present positions. Either start gives the
+  /// same bits.
+  enum class Start { Replicated, Disjoint };
+  Start start = Start::Replicated;
 };
 
 /// The balance over one interval between two placements or balance checks
@@ -112,7 +121,8 @@ struct DecompositionStats {
 class Decomposition final : public ParallelHook {
 public:
   /// Spreads `sys` over the ranks of comm. On entry sys holds the same particles, history and
-  /// lists on every rank (the same scenario built on each), and `integrator` (may be null:
+  /// lists on every rank (the same scenario built on each), or with Start::Disjoint each
+  /// rank's own share of them, and `integrator` (may be null:
   /// no per-particle caches to carry) is the one that will step it; on return sys holds this
   /// rank's particles and their ghosts, and this object is its parallel hook until destroyed.
   /// Collective. Throws InvalidArgument on every rank for what cannot run distributed: an
