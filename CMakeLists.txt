@@ -101,7 +101,7 @@ if(ELECTRODEM_MPI)
   message(STATUS "ELECTRODEM_MPI: ON (MPI ${MPI_CXX_VERSION} and Zoltan found)")
   add_library(electrodem_parallel src/parallel/partition.cpp src/parallel/migrate.cpp
                                   src/parallel/halo.cpp src/parallel/reduce.cpp
-                                  src/parallel/decomposition.cpp
+                                  src/parallel/decomposition.cpp src/parallel/observe.cpp
                                   src/parallel/distributed_run.cpp)
   add_library(electrodem::parallel ALIAS electrodem_parallel)
   target_include_directories(electrodem_parallel PUBLIC ${PROJECT_SOURCE_DIR}/include)

@@ -610,8 +610,12 @@ RunObservers Session::observers() {
   RunObservers obs;
   obs.wall = [this] { return wall(); };
   obs.step = [this](const System& s, const StepRecord& rec) {
-    for (OutputChannel* c : stepping_) c->step(s);
+    if (loop_->stateCurrent())
+      for (OutputChannel* c : stepping_) c->step(s);
     if (hooks_.progress) hooks_.progress(rec, wall());
+  };
+  obs.impacts = [this](std::span<const Impact> found) {
+    for (OutputChannel* c : stepping_) c->impacts(found);
   };
   obs.seriesRow = [this](std::size_t step, const StepRecord& rec, const Observables& o,
                          std::uint64_t lost) {

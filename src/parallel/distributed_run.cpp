@@ -4,6 +4,7 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/sim/snapshot.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <type_traits>
@@ -13,6 +14,7 @@ namespace electrodem::parallel {
 namespace {
 
 static_assert(std::is_trivially_copyable_v<ParticleSpec>);
+static_assert(std::is_trivially_copyable_v<Impact>);
 
 template <class T>
 void put(std::vector<char>& out, const T& v) {
@@ -45,7 +47,7 @@ void getAll(const std::vector<char>& in, std::size_t& at, std::vector<T>& v) {
 DistributedRun::DistributedRun(MPI_Comm comm, System& local, Integrator& integ, System* whole,
                                Integrator* wholeIntegrator, const DecompositionOptions& options)
     : comm_(comm), local_(local), integ_(integ), whole_(whole), wholeInteg_(wholeIntegrator),
-      decomposition_(comm, local, &integ, options) {
+      reported_(local), decomposition_(comm, local, &integ, options) {
   MPI_Comm_rank(comm_, &rank_);
   require(rank_ != 0 || (whole_ && wholeInteg_), "the whole state of a distributed run",
           "none on rank 0", "a System and an integrator of the scenario on rank 0");
@@ -63,6 +65,46 @@ System& DistributedRun::refresh(bool exact) {
     restore(snap, *whole_, *wholeInteg_);
   refreshSeconds_ += MPI_Wtime() - start;
   return whole();
+}
+
+std::pair<double, double> DistributedRun::kineticEnergies() {
+  const double start = MPI_Wtime();
+  const std::pair<double, double> e = decomposition_.kineticEnergies();
+  reducedSeconds_ += MPI_Wtime() - start;
+  return e;
+}
+
+Observables DistributedRun::observe() {
+  const double start = MPI_Wtime();
+  const Observables o = decomposition_.observe(0);
+  reducedSeconds_ += MPI_Wtime() - start;
+  return o;
+}
+
+// Each rank's new wall contacts among its own particles, on rank 0 in id order: the order
+// in which one process, its store in id order, records them.
+std::vector<Impact> DistributedRun::impacts() {
+  const double start = MPI_Wtime();
+  const std::vector<Impact> mine = reported_.observe(local_, decomposition_.ownedMask());
+  int ranks = 1;
+  MPI_Comm_size(comm_, &ranks);
+  const int bytes = static_cast<int>(mine.size() * sizeof(Impact));
+  std::vector<int> counts(static_cast<std::size_t>(ranks)), displs(counts.size());
+  MPI_Gather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
+  std::vector<Impact> all;
+  if (rank_ == 0) {
+    int total = 0;
+    for (std::size_t r = 0; r < counts.size(); ++r) {
+      displs[r] = total;
+      total += counts[r];
+    }
+    all.resize(static_cast<std::size_t>(total) / sizeof(Impact));
+  }
+  MPI_Gatherv(mine.data(), bytes, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, 0,
+              comm_);
+  std::sort(all.begin(), all.end(), [](const Impact& a, const Impact& b) { return a.id < b.id; });
+  reducedSeconds_ += MPI_Wtime() - start;
+  return all;
 }
 
 void DistributedRun::share(StepDecision& d) {
@@ -111,12 +153,14 @@ std::string DistributedRun::costs() const {
   char line[600];
   std::snprintf(line, sizeof line,
                 "rank %d: %zu owned, %zu ghosts, halo margin %.3g m; wall s: steps busy %.3g "
-                "(%zu steps) and waiting %.3g, whole-state gathers %.3g, decisions "
+                "(%zu steps) and waiting %.3g, whole-state gathers %.3g, reduced observables "
+                "%.3g, decisions "
                 "%.3g (waits included), insertions and removals %.3g, ghost refreshes %.3g "
                 "(%zu), redistributions %.3g (%zu, %zu partitioned), list rebuilds %zu",
                 rank_, st.owned, st.ghosts, st.margin, st.busySeconds, st.steps, st.waitSeconds,
-                refreshSeconds_, shareSeconds_, applySeconds_, st.exchangeSeconds, st.exchanges,
-                st.redistributeSeconds, st.redistributions, st.partitions, st.listRebuilds);
+                refreshSeconds_, reducedSeconds_, shareSeconds_, applySeconds_, st.exchangeSeconds,
+                st.exchanges, st.redistributeSeconds, st.redistributions, st.partitions,
+                st.listRebuilds);
   return line;
 }
 

@@ -26,10 +26,25 @@ void ImpactRecorder::mark(std::uint64_t id) {
 }
 
 void ImpactRecorder::observe(const System& sys) {
+  observe(sys, {});
+}
+
+void ImpactRecorder::record(std::span<const Impact> found) {
+  for (const Impact& e : found) {
+    if (e.id < done_.size() && done_[e.id]) continue;
+    impacts_.push_back(e);
+    mark(e.id);
+  }
+}
+
+std::vector<Impact> ImpactRecorder::observe(const System& sys,
+                                            std::span<const std::uint8_t> counted) {
   const ParticleStore& s = sys.particles();
   const auto& walls = sys.forceField().model().walls;
-  if (walls.empty()) return;
+  const std::size_t first = impacts_.size();
+  if (walls.empty()) return {};
   for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!counted.empty() && !counted[i]) continue;
     const std::uint64_t id = s.id(i);
     if (id < done_.size() && done_[id]) continue;
     for (const Wall& w : walls) {
@@ -53,6 +68,7 @@ void ImpactRecorder::observe(const System& sys) {
       break;
     }
   }
+  return {impacts_.begin() + static_cast<std::ptrdiff_t>(first), impacts_.end()};
 }
 
 void ImpactRecorder::resume(std::vector<Impact> earlier) {

@@ -1,5 +1,6 @@
 #include "electrodem/sim/observables.hpp"
 
+#include "electrodem/core/disjoint_sets.hpp"
 #include "electrodem/geometry/contact_geometry.hpp"
 #include "electrodem/system/system.hpp"
 
@@ -11,32 +12,6 @@ namespace electrodem {
 
 namespace {
 
-/// Union-find with path halving and union by size.
-class DisjointSets {
-public:
-  explicit DisjointSets(std::size_t n) : parent_(n), size_(n, 1) {
-    std::iota(parent_.begin(), parent_.end(), std::size_t{0});
-  }
-  std::size_t find(std::size_t i) {
-    while (parent_[i] != i) {
-      parent_[i] = parent_[parent_[i]];
-      i = parent_[i];
-    }
-    return i;
-  }
-  void unite(std::size_t a, std::size_t b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return;
-    if (size_[a] < size_[b]) std::swap(a, b);
-    parent_[b] = a;
-    size_[a] += size_[b];
-  }
-
-private:
-  std::vector<std::size_t> parent_, size_;
-};
-
 /// True when the list covers every pair with d < R_i + R_j at the current positions.
 bool listIsCurrent(const NeighborList& list, const ParticleStore& s) {
   for (std::size_t i = 0; i < s.size(); ++i)
@@ -46,14 +21,21 @@ bool listIsCurrent(const NeighborList& list, const ParticleStore& s) {
 
 } // namespace
 
-StateAnalysis analyze(const System& sys) {
+namespace {
+
+// The counting pass of analyze() and observeShare() over the particles with counted[i] != 0
+// (all when empty): each pair and pair bond from its lower particle, the wall contacts and
+// wall bonds of each counted particle; every edge (contact or bond) into `sets`; the counts
+// per particle when asked.
+void countPass(const System& sys, std::span<const std::uint8_t> counted, Observables& obs,
+               DisjointSets& sets, std::vector<std::uint32_t>* contactCount,
+               std::vector<std::uint32_t>* bondCount) {
   const ParticleStore& s = sys.particles();
   const std::size_t n = s.size();
-  StateAnalysis a;
-  Observables& obs = a.summary;
-  a.contactCount.assign(n, 0);
-  a.bondCount.assign(n, 0);
-  DisjointSets sets(n);
+  auto isCounted = [&](std::size_t i) { return counted.empty() || counted[i] != 0; };
+  auto add = [](std::vector<std::uint32_t>* c, std::size_t i) {
+    if (c) ++(*c)[i];
+  };
 
   // Particle-particle contacts from the contact list (range R_i + R_j plus skin).
   const NeighborList* list = &sys.interactions().contacts();
@@ -67,6 +49,7 @@ StateAnalysis analyze(const System& sys) {
   }
   const bool contactsAct = sys.forceField().model().contacts;
   for (std::size_t i = 0; i < n; ++i) {
+    if (!isCounted(i)) continue;
     const auto partners = list->neighbors(i);
     for (std::size_t k = 0; k < partners.size(); ++k) {
       const std::uint32_t j = partners[k];
@@ -79,8 +62,8 @@ StateAnalysis analyze(const System& sys) {
       const ContactGeometry g = pairGeometry(s.position(i), s.radius(i), rj, s.radius(j));
       if (!(g.delta > 0.0)) continue;
       ++obs.contacts;
-      ++a.contactCount[i];
-      ++a.contactCount[j];
+      add(contactCount, i);
+      add(contactCount, j);
       obs.largestEps = std::max(obs.largestEps, g.eps);
       if (contactsAct) obs.largestActingEps = std::max(obs.largestActingEps, g.eps);
       sets.unite(i, j);
@@ -90,11 +73,12 @@ StateAnalysis analyze(const System& sys) {
   // Walls.
   const auto& walls = sys.forceField().model().walls;
   for (std::size_t i = 0; i < n; ++i) {
+    if (!isCounted(i)) continue;
     bool onWall = false;
     for (const Wall& w : walls)
       forEachWallContact(s.position(i), s.radius(i), w, [&](const WallContact& c) {
         ++obs.wallContacts;
-        ++a.contactCount[i];
+        add(contactCount, i);
         obs.largestEps = std::max(obs.largestEps, c.g.eps);
         obs.largestActingEps = std::max(obs.largestActingEps, c.g.eps);
         onWall = true;
@@ -102,28 +86,49 @@ StateAnalysis analyze(const System& sys) {
     if (onWall) ++obs.substrateContacts;
   }
 
-  // Bonds from the history.
+  // Bonds from the history (a pair's entry is in its lower particle's row).
   const PairHistory& h = sys.history();
   if (h.mayHoldBonds())
     for (std::size_t i = 0; i < std::min(n, h.rowCount()); ++i) {
+      if (!isCounted(i)) continue;
       const auto partners = h.partners(i);
       const auto entries = h.entries(i);
       for (std::size_t e = 0; e < partners.size(); ++e) {
         const std::size_t j = partners[e];
         if (!entries[e].bonded || j >= n) continue;
         ++obs.bonds;
-        ++a.bondCount[i];
-        ++a.bondCount[j];
+        add(bondCount, i);
+        add(bondCount, j);
         sets.unite(i, j);
       }
     }
   for (const auto& [key, entry] : h.walls()) {
     if (!entry.bonded) continue;
     const auto i = static_cast<std::size_t>(key >> 32);
-    if (i >= n) continue;
+    if (i >= n || !isCounted(i)) continue;
     ++obs.bonds;
-    ++a.bondCount[i];
+    add(bondCount, i);
   }
+}
+
+} // namespace
+
+Observables observeShare(const System& sys, std::span<const std::uint8_t> counted,
+                         DisjointSets& sets) {
+  Observables obs;
+  countPass(sys, counted, obs, sets, nullptr, nullptr);
+  return obs;
+}
+
+StateAnalysis analyze(const System& sys) {
+  const ParticleStore& s = sys.particles();
+  const std::size_t n = s.size();
+  StateAnalysis a;
+  Observables& obs = a.summary;
+  a.contactCount.assign(n, 0);
+  a.bondCount.assign(n, 0);
+  DisjointSets sets(n);
+  countPass(sys, {}, obs, sets, &a.contactCount, &a.bondCount);
 
   // Label clusters in order of their lowest particle id (the lowest index unless the store
   // was sorted by cell), so labels do not depend on the store's order.

@@ -15,6 +15,7 @@
 #include <limits>
 #include <string>
 #include <system_error>
+#include <tuple>
 #include <utility>
 
 namespace electrodem {
@@ -294,10 +295,21 @@ void RunLoop::afterStep(const StepRecord& rec) {
   observeStep(rec, removed);
 }
 
+bool RunLoop::needsWholeState() const {
+  const bool feeds = schedule_.feeds && !schedule_.feeds->empty();
+  return feeds || schedule_.domain || !obs_.impacts;
+}
+
+void RunLoop::refreshWhole(bool exact) {
+  dist_->refresh(exact);
+  wholeCurrent_ = true;
+}
+
 // The observing process runs the single process's logic on the whole state, which it has
 // just brought up to date; every process then applies its decision to its local System.
 void RunLoop::afterDistributedStep(const StepRecord& local) {
-  dist_->refresh(false);
+  if (!needsWholeState()) return afterReducedStep(local);
+  refreshWhole(false);
   // The step's energies are the local store's (ghosts in, other ranks' particles out): those
   // of the whole state, summed as one process sums them, before the particles change.
   StepRecord rec = local;
@@ -318,24 +330,56 @@ void RunLoop::afterDistributedStep(const StepRecord& local) {
     }
     if (!decision_.failed) {
       countStep(rec);
-      try {
-        observeStep(rec, removed);
-      } catch (const StopRequested&) {
-        decision_.stop = true;
-      } catch (...) {
-        error = std::current_exception();
-        decision_.abort = true;
-      }
+      error = observeForAll([&] { observeStep(rec, removed); });
     }
   }
   dist_->share(decision_);
   if (!observing() && !decision_.failed) countStep(rec);
   if (decision_.changes()) dist_->apply(decision_);
+  finishDistributedStep(error);
+}
+
+// No particle changes and no observer reads the whole state: what a series row and the
+// impacts need is reduced over the processes (bit for bit one process's), and the whole state
+// is gathered only for the outputs that read it (frames, checkpoints, the kept copy).
+void RunLoop::afterReducedStep(const StepRecord& local) {
+  dist_->skipRefresh();
+  wholeCurrent_ = false;
+  StepRecord rec = local;
+  std::tie(rec.kineticTranslational, rec.kineticRotational) = dist_->kineticEnergies();
+  countStep(rec);
+  std::optional<Observables> reduced;
+  if (counters_.steps % schedule_.seriesEvery == 0) reduced = dist_->observe();
+  const std::vector<Impact> impacts = dist_->impacts();
+  decision_ = StepDecision{};
+  std::exception_ptr error;
+  if (observing())
+    error = observeForAll([&] {
+      obs_.impacts(impacts);
+      observeStep(rec, false, reduced ? &*reduced : nullptr);
+    });
+  dist_->share(decision_);
+  finishDistributedStep(error);
+}
+
+std::exception_ptr RunLoop::observeForAll(const std::function<void()>& observers) {
+  try {
+    observers();
+  } catch (const StopRequested&) {
+    decision_.stop = true;
+  } catch (...) {
+    decision_.abort = true;
+    return std::current_exception();
+  }
+  return {};
+}
+
+void RunLoop::finishDistributedStep(std::exception_ptr error) {
   if (error) std::rethrow_exception(error);
   if (decision_.abort) throw PeerAbort("the observing process failed to write an output");
   if (decision_.failed) throw SolverError(decision_.message, decision_.kind);
   // A stop writes a checkpoint (the driver's), as the due ones do: of the exact state.
-  if (decision_.exact || decision_.stop) dist_->refresh(true);
+  if (decision_.exact || decision_.stop) refreshWhole(true);
   if (decision_.stop) throw StopRequested{};
   if (!decision_.exact) return;
   const bool checkpoint = checkpointDue_, copy = keepDue_;
@@ -346,11 +390,11 @@ void RunLoop::afterDistributedStep(const StepRecord& local) {
   });
 }
 
-void RunLoop::observeStep(const StepRecord& rec, bool removed) {
+void RunLoop::observeStep(const StepRecord& rec, bool removed, const Observables* reduced) {
   System& sys = target();
   if (obs_.step) obs_.step(sys, rec);
   if (counters_.steps % schedule_.seriesEvery == 0) { // the observables cost a contact pass
-    const Observables obs = observe(sys);
+    const Observables obs = reduced ? *reduced : observe(sys);
     if (obs_.seriesRow) obs_.seriesRow(counters_.steps, rec, obs, counters_.lost);
     ++counters_.seriesRows;
     // Only overlaps a contact law acts on: with particle_contacts = false spheres pass
@@ -375,7 +419,7 @@ void RunLoop::observeStep(const StepRecord& rec, bool removed) {
   }
   // After the step's row, so that a checkpoint holds it and the resumed run does not.
   if (obs_.stopRequested && obs_.stopRequested()) throw StopRequested{};
-  const bool simDue = schedule_.checkpointSimSeconds > 0 && sys.time() >= nextCkTime_;
+  const bool simDue = schedule_.checkpointSimSeconds > 0 && sys_.time() >= nextCkTime_;
   const bool wallDue = schedule_.checkpointWallSeconds > 0 &&
                        wall() - lastCkWall_ >= schedule_.checkpointWallSeconds;
   if (simDue || wallDue) {
@@ -390,7 +434,7 @@ void RunLoop::observeStep(const StepRecord& rec, bool removed) {
             "infinite (off) without a feed: the distance is measured from the feeds' nozzles");
     require(!farRemoving_ || schedule_.domain->farEvery >= 1, "far_every",
             farRemoving_ ? schedule_.domain->farEvery : 0, ">= 1");
-    if (schedule_.checkpointSimSeconds > 0) nextCkTime_ = nextCheckpointTime(sys.time());
+    if (schedule_.checkpointSimSeconds > 0) nextCkTime_ = nextCheckpointTime(sys_.time());
   }
   if (lastGood_ && (removed || counters_.steps % kKeepEvery == 0)) {
     if (dist_)
@@ -415,10 +459,11 @@ RunLoop::Outcome RunLoop::advance() {
           4 * std::numeric_limits<double>::epsilon() * schedule_.duration)
         tFrame = schedule_.duration;
       advanceTo(sys_, integ_, tFrame, observer);
+      if (dist_ && !wholeCurrent_) refreshWhole(false); // the frame reads the whole state
       frame();
       // Never older than the last frame (distributed: of the exact state, on every process
       // that keeps copies, as the one that observes does).
-      if (dist_ && keepsCopies_) dist_->refresh(true);
+      if (dist_ && keepsCopies_) refreshWhole(true);
       if (lastGood_) keep();
     }
   } catch (const SolverError& e) {
@@ -427,7 +472,8 @@ RunLoop::Outcome RunLoop::advance() {
     // are agreed): the whole state is gathered where the failure left it; the processes
     // that do not observe are done.
     const double dt = integ_.currentDt();
-    System& sys = dist_ ? dist_->refresh(true) : sys_;
+    if (dist_) refreshWhole(true);
+    System& sys = target();
     if (!observing()) {
       failure_ = Failure{{}, e.what(), false};
       return Outcome::Failed;

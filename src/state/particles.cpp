@@ -238,16 +238,26 @@ void assignCharges(ParticleStore& s, const std::vector<ChargeLaw>& laws, std::ui
   }
 }
 
+void addKineticEnergies(const ParticleStore& s, std::span<const std::uint8_t> counted,
+                        ExactSum& translational, ExactSum& rotational) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!counted.empty() && !counted[i]) continue;
+    translational.add(0.5 * s.mass(i) * norm2(s.velocity(i)));
+    rotational.add(0.5 * s.inertia(i) * norm2(s.angularVelocity(i)));
+  }
+}
+
 double translationalKineticEnergy(const ParticleStore& s) {
-  double e = 0.0;
-  for (std::size_t i = 0; i < s.size(); ++i) e += 0.5 * s.mass(i) * norm2(s.velocity(i));
-  return e;
+  ExactSum e;
+  for (std::size_t i = 0; i < s.size(); ++i) e.add(0.5 * s.mass(i) * norm2(s.velocity(i)));
+  return e.value();
 }
 
 double rotationalKineticEnergy(const ParticleStore& s) {
-  double e = 0.0;
-  for (std::size_t i = 0; i < s.size(); ++i) e += 0.5 * s.inertia(i) * norm2(s.angularVelocity(i));
-  return e;
+  ExactSum e;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    e.add(0.5 * s.inertia(i) * norm2(s.angularVelocity(i)));
+  return e.value();
 }
 
 Vec3 linearMomentum(const ParticleStore& s) {

@@ -7,6 +7,7 @@
 #include "electrodem/parallel/decomposition.hpp"
 #include "electrodem/io/checkpoint.hpp"
 #include "electrodem/io/scenario.hpp"
+#include "electrodem/sim/observables.hpp"
 #include "electrodem/system/system.hpp"
 #include "support/particles.hpp"
 
@@ -466,6 +467,43 @@ TEST(Decomposition, ADisjointStartIsBitwiseTheSingleProcess) {
   for (std::size_t k = 0; k < steps; ++k) many.integrator->step(many.sys, 1.0);
   EXPECT_EQ(many.sys.time(), one.sys.time());
   expectSameState(dec, serial);
+}
+
+// The observables of the whole state without gathering it: every count, the clusters
+// joined over the ranks and the largest overlaps, and the kinetic energies (exact sums)
+// are one process's, bit for bit, along the deposition as its clusters grow across the cuts.
+TEST(Decomposition, ObservablesAndEnergiesReducedAreTheSingleProcess) {
+  Built one = makeSystem(kVerlet);
+  Built many = makeSystem(kVerlet);
+  parallel::Decomposition dec(MPI_COMM_WORLD, many.sys, many.integrator.get());
+  std::size_t largest = 0;
+  for (int round = 0; round < 5; ++round) {
+    for (std::size_t k = 0; k < 300; ++k) {
+      one.integrator->step(one.sys, 1.0);
+      many.integrator->step(many.sys, 1.0);
+    }
+    const Observables want = observe(one.sys);
+    const Observables got = dec.observe(0);
+    const auto [et, er] = dec.kineticEnergies();
+    EXPECT_EQ(et, translationalKineticEnergy(one.sys.particles())) << "round " << round;
+    EXPECT_EQ(er, rotationalKineticEnergy(one.sys.particles())) << "round " << round;
+    if (commRank() != 0) continue;
+    EXPECT_EQ(got.contacts, want.contacts) << "round " << round;
+    EXPECT_EQ(got.wallContacts, want.wallContacts);
+    EXPECT_EQ(got.bonds, want.bonds);
+    EXPECT_EQ(got.clusters, want.clusters) << "round " << round;
+    EXPECT_EQ(got.clustersAtLeast20, want.clustersAtLeast20);
+    EXPECT_EQ(got.largestCluster, want.largestCluster) << "round " << round;
+    EXPECT_EQ(got.substrateContacts, want.substrateContacts);
+    EXPECT_EQ(got.largestEps, want.largestEps);
+    EXPECT_EQ(got.largestActingEps, want.largestActingEps);
+    largest = want.largestCluster;
+  }
+  // The run must exercise the join: a cluster larger than any rank's share of the particles
+  // spans several ranks.
+  if (commRank() == 0 && commSize() > 1) {
+    EXPECT_GT(largest, one.sys.particles().size() / static_cast<std::size_t>(commSize()));
+  }
 }
 
 // Anderson mixing on every rank, its dot products exact and reduced: its least squares are

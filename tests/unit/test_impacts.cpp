@@ -114,3 +114,29 @@ TEST(Impacts, ResumeAndRewindKeepFirstContactsOnly) {
   later.observe(fresh);
   EXPECT_EQ(later.impacts().size(), 2u);
 }
+
+// A share of the particles (a process's own) records only its own; impacts found elsewhere
+// are recorded in the order given, except for particles already done.
+TEST(Impacts, ASharedObservationAndRecordGiveTheWholeOnesImpacts) {
+  System sys = dropSystem({1.0, 1.0, 1.0}, {0.0, 0.0, 0.0});
+  ImpactRecorder whole(sys), left(sys), right(sys), merged(sys);
+  for (std::size_t i = 0; i < 3; ++i) sys.particles().position(i).z = 0.5 * kR; // all touch
+  sys.setTime(0.25);
+  whole.observe(sys);
+  const std::vector<std::uint8_t> mine{1, 0, 1}, theirs{0, 1, 0};
+  const std::vector<Impact> a = left.observe(sys, mine), b = right.observe(sys, theirs);
+  ASSERT_EQ(a.size(), 2u);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(a[0].id, 0u);
+  EXPECT_EQ(a[1].id, 2u);
+  EXPECT_EQ(b[0].id, 1u);
+  EXPECT_TRUE(left.observe(sys, mine).empty()); // reported once
+  std::vector<Impact> found{a[0], b[0], a[1]};
+  merged.record(found);
+  merged.record(found); // again: all done
+  ASSERT_EQ(merged.impacts().size(), whole.impacts().size());
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(merged.impacts()[k].id, whole.impacts()[k].id);
+    EXPECT_EQ(merged.impacts()[k].speed, whole.impacts()[k].speed);
+  }
+}

@@ -1,10 +1,12 @@
 // Unit tests of the state observables: contacts, bonds, clusters, wall contacts,
 // largest overlap, on hand-built configurations.
+#include "electrodem/core/disjoint_sets.hpp"
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/system/system.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <vector>
 
 using namespace electrodem;
@@ -160,3 +162,29 @@ TEST(Observables, StaleListIsNotTrusted) {
 }
 
 } // namespace
+
+// A share of the particles counts the pairs whose lower particle it holds, the wall contacts
+// of its own, and gives every such edge to the caller's sets: two complementary shares add
+// up to the whole, each pair counted once.
+TEST(Observables, TwoSharesAddUpToTheWhole) {
+  // Particles 0-1 and 1-2 touch; 3 is alone; 4 touches the wall.
+  System sys = makeSystem({{0, 0, 1}, {0.09, 0, 1}, {0.18, 0, 1}, {3, 0, 1}, {5, 0, 0.04}}, true);
+  const Observables whole = observe(sys);
+  const std::vector<std::uint8_t> first{1, 0, 0, 1, 0}, second{0, 1, 1, 0, 1};
+  DisjointSets a(5), b(5);
+  const Observables oa = observeShare(sys, first, a), ob = observeShare(sys, second, b);
+  EXPECT_EQ(oa.contacts, 1u); // 0-1, from particle 0
+  EXPECT_EQ(ob.contacts, 1u); // 1-2, from particle 1
+  EXPECT_EQ(oa.contacts + ob.contacts, whole.contacts);
+  EXPECT_EQ(oa.wallContacts + ob.wallContacts, whole.wallContacts);
+  EXPECT_EQ(ob.substrateContacts, 1u);
+  EXPECT_EQ(std::max(oa.largestEps, ob.largestEps), whole.largestEps);
+  EXPECT_EQ(a.find(0), a.find(1)); // each share's edges
+  EXPECT_NE(a.find(1), a.find(2));
+  EXPECT_EQ(b.find(1), b.find(2));
+  EXPECT_EQ(oa.clusters, 0u); // left to the caller
+  DisjointSets all(5);
+  const Observables oall = observeShare(sys, {}, all);
+  EXPECT_EQ(oall.contacts, whole.contacts);
+  EXPECT_EQ(all.find(0), all.find(2));
+}

@@ -233,6 +233,15 @@ TEST(ParticleStore, EnergyAndMomentumHelpers) {
   EXPECT_NEAR(translationalKineticEnergy(s), 4.75, 4.75 * kRel);
   EXPECT_NEAR(rotationalKineticEnergy(s), 0.5 * (ia * 9 + ib), 0.04 * kRel);
   EXPECT_NEAR(rotationalKineticEnergy(s), 0.04, 0.04 * kRel);
+  // The energies are exact sums: shares in either order give the same bits.
+  ExactSum ta, ra, tb, rb;
+  addKineticEnergies(s, std::vector<std::uint8_t>{0, 1}, ta, ra);
+  addKineticEnergies(s, std::vector<std::uint8_t>{1, 0}, ta, ra);
+  addKineticEnergies(s, {}, tb, rb);
+  EXPECT_EQ(ta.value(), translationalKineticEnergy(s));
+  EXPECT_EQ(tb.value(), translationalKineticEnergy(s));
+  EXPECT_EQ(ra.value(), rotationalKineticEnergy(s));
+  EXPECT_EQ(rb.value(), rotationalKineticEnergy(s));
   // p = 2 (0, 2, 0) + 0.5 (1, -1, 1) = (0.5, 3.5, 0.5).
   const Vec3 p = linearMomentum(s);
   EXPECT_NEAR(p.x, 0.5, kRel);

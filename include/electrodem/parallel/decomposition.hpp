@@ -24,6 +24,7 @@
 // ([neighbors] sort_every = 0): a cell reordering changes the order of its sums.
 #include "electrodem/integrate/integrator.hpp"
 #include "electrodem/parallel/partition.hpp"
+#include "electrodem/sim/observables.hpp"
 #include "electrodem/sim/snapshot.hpp"
 #include "electrodem/system/system.hpp"
 
@@ -32,6 +33,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace electrodem::parallel {
@@ -170,6 +172,16 @@ public:
   /// Every rank's owned particles, sorted by id, on rank `root` (an empty store elsewhere).
   /// Collective.
   ParticleStore gather(int root = 0) const;
+  /// The whole state's Observables (sim/observables.hpp observe() of one process holding
+  /// every particle, bit for bit: counts and maxima) on rank `root`, each rank counting its
+  /// own share and the clusters joined through the particles two ranks hold; a default
+  /// Observables elsewhere. Collective; no gather of the state.
+  Observables observe(int root = 0) const;
+  /// The whole state's kinetic energies (translational, rotational) on every rank, summed
+  /// exactly as one process sums them (translationalKineticEnergy). Collective.
+  std::pair<double, double> kineticEnergies() const;
+  /// Per local particle: owned by this rank (1) or a ghost (0).
+  std::span<const std::uint8_t> ownedMask() const { return owned_; }
   /// Every pair of the contact history as (lower id, higher id) with its entry, sorted, on
   /// rank `root` (empty elsewhere): what a single process holds, for comparison. Collective.
   std::vector<std::pair<std::pair<std::uint64_t, std::uint64_t>, ContactHistory>>

@@ -6,6 +6,7 @@
 // observers write the outputs; its decisions (removals, insertions, a failure, a stop)
 // reach every rank and are applied to the local Systems.
 #include "electrodem/parallel/decomposition.hpp"
+#include "electrodem/sim/impacts.hpp"
 #include "electrodem/sim/run.hpp"
 
 #include <mpi.h>
@@ -26,6 +27,10 @@ public:
   System& refresh(bool exact) override;
   System& whole() override { return whole_ ? *whole_ : local_; }
   Integrator& wholeIntegrator() override { return wholeInteg_ ? *wholeInteg_ : integ_; }
+  void skipRefresh() override { decomposition_.endStep(); }
+  std::pair<double, double> kineticEnergies() override;
+  Observables observe() override;
+  std::vector<Impact> impacts() override;
   void share(StepDecision& d) override;
   void apply(const StepDecision& d) override;
   std::string costs() const override;
@@ -42,8 +47,14 @@ private:
   Integrator& integ_;
   System* whole_;
   Integrator* wholeInteg_;
+  /// The wall contacts this rank has reported (impacts()): made from the state before the
+  /// decomposition, which every rank holds whole, so that a particle touching a wall there
+  /// is never reported; a particle that migrates is reported again by its new owner, and the
+  /// observing process drops it (ImpactRecorder::record).
+  ImpactRecorder reported_;
   Decomposition decomposition_;
   double refreshSeconds_ = 0.0, shareSeconds_ = 0.0, applySeconds_ = 0.0;
+  double reducedSeconds_ = 0.0; ///< the energies, observables and impacts reduced
 };
 
 } // namespace electrodem::parallel

@@ -29,6 +29,12 @@ public:
   /// After an accepted step: every particle without an earlier contact that touches a wall
   /// (delta > 0, docs/model.md §7) now gets its impact, with the first such wall's normal.
   void observe(const System& sys);
+  /// observe() over the particles with counted[i] != 0 alone (a process's own share of a
+  /// distributed run; all when empty), returning the impacts it recorded, in index order.
+  std::vector<Impact> observe(const System& sys, std::span<const std::uint8_t> counted);
+  /// Records the impacts found elsewhere (each process's share of a step's, merged in id
+  /// order), in the order given, except those of particles already done.
+  void record(std::span<const Impact> found);
   /// The impacts so far, in the order they happened (by time, then particle index).
   std::span<const Impact> impacts() const { return impacts_; }
   /// Continues an interrupted run: its impacts up to the checkpoint (those particles are done).

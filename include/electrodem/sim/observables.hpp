@@ -3,9 +3,12 @@
 // (timeseries.csv and the VTK point data). Pure computation, no I/O.
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace electrodem {
+
+class DisjointSets;
 
 class System;
 
@@ -53,6 +56,13 @@ struct StateAnalysis {
 StateAnalysis analyze(const System& sys);
 /// analyze(sys).summary.
 Observables observe(const System& sys);
+/// What analyze() counts over a share of the particles (counted[i] != 0): the pairs and pair
+/// bonds whose lower-index particle is counted, the wall contacts and wall bonds of the
+/// counted particles, and the largest overlaps among them. The clusters are left to the
+/// caller: `sets` (sized to the store) gets every edge, contact or bond, with a counted lower
+/// end. A distributed run adds the shares up (parallel::Decomposition::observe).
+Observables observeShare(const System& sys, std::span<const std::uint8_t> counted,
+                         DisjointSets& sets);
 /// analyze(sys).clusters.
 ClusterInfo clusterIds(const System& sys);
 

@@ -6,12 +6,14 @@
 #include "electrodem/integrate/integrator.hpp"
 #include "electrodem/sim/diagnose.hpp"
 #include "electrodem/sim/feed.hpp"
+#include "electrodem/sim/impacts.hpp"
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/sim/snapshot.hpp"
 #include "electrodem/system/system.hpp"
 
 #include <chrono>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <optional>
 #include <span>
@@ -87,8 +89,13 @@ struct RunCounters {
 /// The observers of a RunLoop. Each is called at most once per step (none in the force loops);
 /// any may be empty. An exception thrown by one (an output error) ends advance() with it.
 struct RunObservers {
-  /// After every accepted step, once the counters count it (a progress line).
+  /// After every accepted step, once the counters count it (a progress line). Distributed,
+  /// the System is older than the step unless RunLoop::stateCurrent() (a step that changes
+  /// no particle brings the whole state up to date only when an output needs it).
   std::function<void(const System&, const StepRecord&)> step;
+  /// Distributed, at a step that did not bring the whole state up to date: the step's impacts,
+  /// found by the processes (RunDistribution::impacts), for ImpactRecorder::record().
+  std::function<void(std::span<const Impact>)> impacts;
   /// Every seriesEvery-th step: the step's number, record and observables, the lost count.
   std::function<void(std::size_t step, const StepRecord&, const Observables&, std::uint64_t lost)>
       seriesRow;
@@ -147,6 +154,20 @@ public:
   virtual System& refresh(bool exact) = 0;
   virtual System& whole() = 0;
   virtual Integrator& wholeIntegrator() = 0;
+  /// Ends this process's step without bringing the whole state up to date: a step that
+  /// changes no particle and whose observers need only what the processes reduce below.
+  virtual void skipRefresh() = 0;
+  /// The whole state's kinetic energies (translational, rotational), summed exactly as one
+  /// process sums them, on every process. Collective.
+  virtual std::pair<double, double> kineticEnergies() = 0;
+  /// The whole state's observables (observe() of one process, bit for bit) on the observing
+  /// process. Collective.
+  virtual Observables observe() = 0;
+  /// The wall contacts of the step among every process's own particles that it had not
+  /// reported before, as impacts (ImpactRecorder::observe), on the observing process in id
+  /// order: one process's impacts of the step once ImpactRecorder::record() drops those
+  /// already recorded. Collective.
+  virtual std::vector<Impact> impacts() = 0;
   /// The observing process's decision, on every process (collective).
   virtual void share(StepDecision& d) = 0;
   /// Applies a decision's removals and insertions to the local System (collective).
@@ -213,6 +234,9 @@ public:
   bool keepsCopies() const { return lastGood_.has_value(); }
   const std::optional<Failure>& failure() const { return failure_; }
   const RunSchedule& schedule() const { return schedule_; }
+  /// Whether the System the observers see holds the present state: always on one process;
+  /// distributed, after a step that brought the whole state up to date (RunObservers::step).
+  bool stateCurrent() const { return wholeCurrent_; }
 
 private:
   struct Kept {
@@ -223,13 +247,27 @@ private:
   };
   void afterStep(const StepRecord& rec);
   void afterDistributedStep(const StepRecord& local);
+  /// Distributed, a step that changes no particle: the energies, observables and impacts
+  /// reduced over the processes, the whole state left as it was.
+  void afterReducedStep(const StepRecord& local);
+  /// Whether the step's run logic reads every particle (feeds, removal, the [domain] check),
+  /// or an observer does (no distributed impacts): the same on every process.
+  bool needsWholeState() const;
+  /// The end of a distributed step once its decision is shared: failures rethrown, the
+  /// whole state made exact for a checkpoint, the kept copy or a stop.
+  void finishDistributedStep(std::exception_ptr error);
+  /// The observing process's observers of a distributed step: a stop request or an
+  /// observer's exception (returned, to rethrow once shared) goes into the step's decision.
+  std::exception_ptr observeForAll(const std::function<void()>& observers);
+  /// Distributed: the whole state up to date (collective), before an output that reads it.
+  void refreshWhole(bool exact);
   /// After a step, the single process's changes: removal, feeds, the [domain] check;
   /// whether particles were removed.
   bool changeParticles(const StepRecord& rec);
   void countStep(const StepRecord& rec);
   /// The observers of a counted step, a stop request (throws StopRequested), a due
   /// checkpoint and the kept copy.
-  void observeStep(const StepRecord& rec, bool removed);
+  void observeStep(const StepRecord& rec, bool removed, const Observables* reduced = nullptr);
   /// The System the run's logic and the observers see: the whole one when distributed.
   System& target() { return dist_ ? dist_->whole() : sys_; }
   Integrator& targetIntegrator() { return dist_ ? dist_->wholeIntegrator() : integ_; }
@@ -262,6 +300,7 @@ private:
   /// the whole state is exact (after the step's decision).
   bool checkpointDue_ = false, keepDue_ = false;
   bool keepsCopies_ = false; ///< the kept copy is taken (a [domain], or Verlet)
+  bool wholeCurrent_ = true; ///< distributed: the whole state is the present one
 };
 
 } // namespace electrodem

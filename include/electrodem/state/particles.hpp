@@ -1,5 +1,6 @@
 #pragma once
 // Structure-of-arrays particle storage (docs/model.md §1).
+#include "electrodem/core/exact_sum.hpp"
 #include "electrodem/core/vec3.hpp"
 
 #include <algorithm>
@@ -189,9 +190,16 @@ double counterUniform(std::uint64_t seed, std::uint64_t id, unsigned k);
 /// counterUniform(seed, id(i), 0 and 1).
 void assignCharges(ParticleStore& store, const std::vector<ChargeLaw>& laws, std::uint64_t seed);
 
-/// Total kinetic energies and momenta: the observables the tests and records use.
+/// Total kinetic energies and momenta: the observables the tests and records use. The
+/// energies are exact sums of the particles' 1/2 m v^2 and 1/2 I w^2, rounded once
+/// (ExactSum): the same bits in any order of the particles, so that a run spread over
+/// processes sums them as one process does (addKineticEnergies).
 double translationalKineticEnergy(const ParticleStore& s);
 double rotationalKineticEnergy(const ParticleStore& s);
+/// Adds the kinetic energies of the particles with counted[i] != 0 (all of them when
+/// counted is empty) to the sums: a share of the whole, merged exactly with the others'.
+void addKineticEnergies(const ParticleStore& s, std::span<const std::uint8_t> counted,
+                        ExactSum& translational, ExactSum& rotational);
 Vec3 linearMomentum(const ParticleStore& s);
 /// Total angular momentum about the origin: sum r x m v + I w.
 Vec3 angularMomentum(const ParticleStore& s);

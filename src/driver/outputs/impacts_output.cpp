@@ -26,6 +26,7 @@ public:
   }
   bool perStep() const override { return true; }
   void step(const System& s) override { impacts_.observe(s); } // first wall contacts: O(N W)
+  void impacts(std::span<const Impact> found) override { impacts_.record(found); }
   void frame(FrameView&) override { write(); }
   void flush() override { write(); }
   void rewound(std::size_t, const RunCounters&) override { impacts_.rewindTo(run_.sys.time()); }

@@ -19,6 +19,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -81,8 +82,10 @@ public:
   virtual void resume(const ResumeView&) {}
   /// True: step() and row() are called (per step: keep them cheap).
   virtual bool perStep() const { return false; }
-  /// After every accepted step.
+  /// After every accepted step (distributed: a step that brought the whole state up to date).
   virtual void step(const System&) {}
+  /// Distributed, instead of step() at a step that did not: the impacts the processes found.
+  virtual void impacts(std::span<const Impact>) {}
   /// A timeseries row, every seriesEvery-th step.
   virtual void row(std::size_t, const StepRecord&, const Observables&, std::uint64_t) {}
   /// A frame is due.
