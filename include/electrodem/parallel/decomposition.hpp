@@ -49,9 +49,12 @@ struct DecompositionOptions {
   /// With haloMargin 0: D starts at the skin and doubles (up to 16 skins) while the
   /// placements that movement forces come within kShortPlacement steps of each other, and
   /// halves back toward the skin when they are kLongPlacement steps apart (fast particles
-  /// made Example 4 place its particles every other step). The results do not depend on D.
+  /// made Example 4 place its particles every other step). The thresholds are measured: a
+  /// placement costs about 25 ms per rank after impact at N = 32000, and the best fixed D
+  /// there and on Example 4 placed every 30 to 40 steps (BENCHMARKS.md). The results do not
+  /// depend on D.
   bool adaptMargin = true;
-  static constexpr std::size_t kShortPlacement = 8, kLongPlacement = 64;
+  static constexpr std::size_t kShortPlacement = 32, kLongPlacement = 128;
   static constexpr double kMaxMarginSkins = 16.0;
   /// What Zoltan balances: each particle's weight 1 (Count), or 1 plus its partners in the
   /// lists (Pairs: the pair loops' work it brings, counted once per partner).
