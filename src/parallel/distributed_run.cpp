@@ -1,4 +1,5 @@
-// The run loop's distribution over MPI ranks: the whole state on rank 0, decisions to all.
+// The run loop's distribution over MPI ranks: the whole state on rank 0 when it is needed,
+// reductions otherwise, decisions to all.
 #include "electrodem/parallel/distributed_run.hpp"
 
 #include "electrodem/core/error.hpp"

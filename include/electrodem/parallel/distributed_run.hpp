@@ -1,10 +1,12 @@
 #pragma once
 // A run loop spread over MPI ranks (docs/parallel.md, "Running distributed"): the
 // RunDistribution of sim/run.hpp on a Decomposition. Every rank steps its local System;
-// rank 0 also holds the whole state, gathered after every step (Decomposition::capture,
-// bit for bit one process's), on which the run loop applies one process's logic and the
-// observers write the outputs; its decisions (removals, insertions, a failure, a stop)
-// reach every rank and are applied to the local Systems.
+// rank 0 also holds the whole state, gathered (Decomposition::capture, bit for bit one
+// process's) after every step of a run whose steps change or check particles, and otherwise
+// only for the outputs that read it, the energies, observables and impacts being reduced
+// over the ranks; on it the run loop applies one process's logic and the observers write the
+// outputs; its decisions (removals, insertions, a failure, a stop) reach every rank and are
+// applied to the local Systems.
 #include "electrodem/parallel/decomposition.hpp"
 #include "electrodem/sim/impacts.hpp"
 #include "electrodem/sim/run.hpp"
