@@ -108,6 +108,18 @@ std::vector<Impact> DistributedRun::impacts() {
   return all;
 }
 
+bool DistributedRun::anyOutside(const DomainBox& box) {
+  const double start = MPI_Wtime();
+  const ParticleStore& s = local_.particles();
+  const std::span<const std::uint8_t> owned = decomposition_.ownedMask();
+  int outside = 0;
+  for (std::size_t i = 0; i < s.size() && !outside; ++i)
+    if (owned[i] && !box.contains(s.position(i))) outside = 1;
+  MPI_Allreduce(MPI_IN_PLACE, &outside, 1, MPI_INT, MPI_MAX, comm_);
+  reducedSeconds_ += MPI_Wtime() - start;
+  return outside != 0;
+}
+
 void DistributedRun::share(StepDecision& d) {
   const double start = MPI_Wtime();
   std::vector<char> bytes;

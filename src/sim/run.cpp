@@ -295,9 +295,11 @@ void RunLoop::afterStep(const StepRecord& rec) {
   observeStep(rec, removed);
 }
 
-bool RunLoop::needsWholeState() const {
+bool RunLoop::needsWholeState() {
   const bool feeds = schedule_.feeds && !schedule_.feeds->empty();
-  return feeds || schedule_.domain || !obs_.impacts;
+  if (feeds || !obs_.impacts) return true;
+  // With every particle inside, a [domain] removes nothing and fails nothing.
+  return schedule_.domain && dist_->anyOutside(*schedule_.domain);
 }
 
 void RunLoop::refreshWhole(bool exact) {

@@ -5,7 +5,8 @@
 # solve of quickstart (Jacobi sweeps, Anderson mixing), velocity Verlet, a print that feeds particles and removes those that
 # leave its [domain], a checkpoint written on 2 ranks resumed on 1, one of 1 resumed on 3, an
 # interrupted run (SIGINT to the launcher) resumed, a
-# numerical failure's kept state and diagnosis; what cannot run distributed is refused before anything is
+# numerical failure's kept state and diagnosis, quickstart removing the particles that leave a
+# [domain] without feeds; what cannot run distributed is refused before anything is
 # written. The single process runs with [neighbors] sort_every = 0, as a distributed run keeps
 # its stores (a cell reordering changes the order of the force sums).
 # Usage: cli_run.sh ELECTRODEM_BINARY SCENARIOS_DIR OUT_DIR MPIEXEC [MPIEXEC_FLAGS...]
@@ -150,6 +151,22 @@ same_outputs "numerical failure on 2 ranks" f1 f2 final.csv timeseries.csv
 diff <(grep '"message"' f1/run.json | sed 's|f1\b|DIR|g') <(grep '"message"' f2/run.json | sed 's|f2\b|DIR|g') >/dev/null ||
   fail "numerical failure on 2 ranks: the diagnosis differs from one process's"
 [ "$failures" -eq "$before" ] && ok "numerical failure on 2 ranks: exit 3, one report, one process's kept state"
+
+# 4b. A [domain] without feeds: the steps with every particle inside are reduced over the
+#     ranks (no gather), the ones where a particle left it gather the whole state and remove
+#     it as one process does: the same files, the same lost count.
+before=$failures
+gone=(--set 'domain.lo=[-1.9,-5.0,-5.0]' --set 'domain.hi=[5.0,5.0,5.0]' --set 'domain.on_exit="remove"')
+serial "$scenarios/quickstart.toml" "${quick[@]}" "${gone[@]}" --out d1
+grep -q '"lost": [1-9]' d1/run.json || fail "quickstart with removal: no particle left the domain (the case is not tested)"
+if ranks 2 "$scenarios/quickstart.toml" "${quick[@]}" "${gone[@]}" --out d2; then
+  same_outputs "quickstart with removal on 2 ranks" d1 d2 final.csv timeseries.csv impacts.csv deposit.csv
+  diff <(grep '"lost' d1/run.json) <(grep '"lost' d2/run.json) >/dev/null ||
+    fail "quickstart with removal on 2 ranks: the lost counts differ from one process's"
+else
+  fail "quickstart with removal on 2 ranks: exit $?: $(cat mpi.err)"
+fi
+[ "$failures" -eq "$before" ] && ok "a [domain] without feeds on 2 ranks: one process's files and losses"
 
 # 5. Refused before anything is written, once, naming the key: what runs only on one process.
 before=$failures

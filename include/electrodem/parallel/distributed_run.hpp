@@ -33,6 +33,7 @@ public:
   std::pair<double, double> kineticEnergies() override;
   Observables observe() override;
   std::vector<Impact> impacts() override;
+  bool anyOutside(const DomainBox& box) override;
   void share(StepDecision& d) override;
   void apply(const StepDecision& d) override;
   std::string costs() const override;

@@ -168,6 +168,9 @@ public:
   /// order: one process's impacts of the step once ImpactRecorder::record() drops those
   /// already recorded. Collective.
   virtual std::vector<Impact> impacts() = 0;
+  /// Whether the centre of some process's own particle is outside box (DomainBox::contains),
+  /// on every process. Collective.
+  virtual bool anyOutside(const DomainBox& box) = 0;
   /// The observing process's decision, on every process (collective).
   virtual void share(StepDecision& d) = 0;
   /// Applies a decision's removals and insertions to the local System (collective).
@@ -250,9 +253,10 @@ private:
   /// Distributed, a step that changes no particle: the energies, observables and impacts
   /// reduced over the processes, the whole state left as it was.
   void afterReducedStep(const StepRecord& local);
-  /// Whether the step's run logic reads every particle (feeds, removal, the [domain] check),
-  /// or an observer does (no distributed impacts): the same on every process.
-  bool needsWholeState() const;
+  /// Whether the step's run logic reads every particle (feeds; a [domain] that some particle
+  /// has left: its removal or failure), or an observer does (no distributed impacts): the
+  /// same on every process (collective).
+  bool needsWholeState();
   /// The end of a distributed step once its decision is shared: failures rethrown, the
   /// whole state made exact for a checkpoint, the kept copy or a stop.
   void finishDistributedStep(std::exception_ptr error);
