@@ -4,6 +4,7 @@
 
 #include "electrodem/core/error.hpp"
 #include "electrodem/sim/snapshot.hpp"
+#include "wire.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -87,22 +88,7 @@ Observables DistributedRun::observe() {
 std::vector<Impact> DistributedRun::impacts() {
   const double start = MPI_Wtime();
   const std::vector<Impact> mine = reported_.observe(local_, decomposition_.ownedMask());
-  int ranks = 1;
-  MPI_Comm_size(comm_, &ranks);
-  const int bytes = static_cast<int>(mine.size() * sizeof(Impact));
-  std::vector<int> counts(static_cast<std::size_t>(ranks)), displs(counts.size());
-  MPI_Gather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
-  std::vector<Impact> all;
-  if (rank_ == 0) {
-    int total = 0;
-    for (std::size_t r = 0; r < counts.size(); ++r) {
-      displs[r] = total;
-      total += counts[r];
-    }
-    all.resize(static_cast<std::size_t>(total) / sizeof(Impact));
-  }
-  MPI_Gatherv(mine.data(), bytes, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, 0,
-              comm_);
+  std::vector<Impact> all = detail::gatherToRoot(comm_, mine, 0);
   std::sort(all.begin(), all.end(), [](const Impact& a, const Impact& b) { return a.id < b.id; });
   reducedSeconds_ += MPI_Wtime() - start;
   return all;

@@ -8,6 +8,7 @@
 #include "electrodem/parallel/decomposition.hpp"
 #include "electrodem/parallel/reduce.hpp"
 #include "electrodem/sim/observables.hpp"
+#include "wire.hpp"
 
 #include <algorithm>
 #include <array>
@@ -19,28 +20,14 @@ namespace {
 // Every rank's words, one vector per rank, on `root` (empty elsewhere).
 std::vector<std::vector<std::uint64_t>>
 gatherWords(MPI_Comm comm, const std::vector<std::uint64_t>& mine, int root) {
-  int rank = 0, ranks = 1;
-  MPI_Comm_rank(comm, &rank);
-  MPI_Comm_size(comm, &ranks);
-  const int count = static_cast<int>(mine.size());
-  std::vector<int> counts(static_cast<std::size_t>(ranks)), displs(counts.size());
-  MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, root, comm);
-  std::vector<std::uint64_t> all;
-  if (rank == root) {
-    std::size_t total = 0;
-    for (std::size_t r = 0; r < counts.size(); ++r) {
-      displs[r] = static_cast<int>(total);
-      total += static_cast<std::size_t>(counts[r]);
-    }
-    all.resize(total);
-  }
-  MPI_Gatherv(mine.data(), count, MPI_UINT64_T, all.data(), counts.data(), displs.data(),
-              MPI_UINT64_T, root, comm);
+  std::vector<std::size_t> counts;
+  const std::vector<std::uint64_t> all = detail::gatherToRoot(comm, mine, root, &counts);
   std::vector<std::vector<std::uint64_t>> out;
-  if (rank != root) return out;
-  for (std::size_t r = 0; r < counts.size(); ++r) {
-    const auto* b = all.data() + displs[r];
-    out.emplace_back(b, b + counts[r]);
+  std::size_t at = 0;
+  for (const std::size_t c : counts) {
+    out.emplace_back(all.begin() + static_cast<std::ptrdiff_t>(at),
+                     all.begin() + static_cast<std::ptrdiff_t>(at + c));
+    at += c;
   }
   return out;
 }

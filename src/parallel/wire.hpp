@@ -46,4 +46,32 @@ inline void alltoallvBytes(MPI_Comm comm, const void* sendBuf, const Layout& sen
                 recv.counts.data(), recv.displs.data(), MPI_BYTE, comm);
 }
 
+/// Every rank's `mine` (trivially copyable), concatenated in rank order, on `root` (empty
+/// elsewhere); with `counts`, on root each rank's element count.
+template <class T>
+std::vector<T> gatherToRoot(MPI_Comm comm, const std::vector<T>& mine, int root,
+                            std::vector<std::size_t>* counts = nullptr) {
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &ranks);
+  require(mine.size() * sizeof(T) <= static_cast<std::size_t>(std::numeric_limits<int>::max()),
+          "bytes gathered from a rank", mine.size() * sizeof(T), "below 2^31");
+  const int bytes = static_cast<int>(mine.size() * sizeof(T));
+  std::vector<int> sizes(static_cast<std::size_t>(ranks)), displs(sizes.size());
+  MPI_Gather(&bytes, 1, MPI_INT, sizes.data(), 1, MPI_INT, root, comm);
+  std::vector<T> all;
+  if (rank == root) {
+    std::vector<std::size_t> n(sizes.size());
+    for (std::size_t r = 0; r < sizes.size(); ++r)
+      n[r] = static_cast<std::size_t>(sizes[r]) / sizeof(T);
+    const Layout l = layoutOf(n, sizeof(T));
+    displs = l.displs;
+    all.resize(l.total / sizeof(T));
+    if (counts) *counts = std::move(n);
+  }
+  MPI_Gatherv(mine.data(), bytes, MPI_BYTE, all.data(), sizes.data(), displs.data(), MPI_BYTE, root,
+              comm);
+  return all;
+}
+
 } // namespace electrodem::parallel::detail
