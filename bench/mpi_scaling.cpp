@@ -21,6 +21,7 @@
 // redistributions, the owned and ghost counts, and the resident memory of every rank.
 #include "electrodem/integrate/velocity_verlet.hpp"
 #include "electrodem/io/checkpoint.hpp"
+#include "electrodem/io/files.hpp"
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/parallel/decomposition.hpp"
 #include "electrodem/sim/snapshot.hpp"
@@ -199,15 +200,38 @@ int main(int argc, char** argv) {
       row[8] = st.margin;
     }
     // CHECKPOINT=path: the state after the steps gathered and written as one process's
-    // checkpoint (Decomposition::capture), the seconds and the size reported.
+    // checkpoint (Decomposition::capture), the seconds and the size reported. With PIECES=1
+    // every rank writes its piece beside it instead (Decomposition::capturePiece, no gather)
+    // and rank 0 the checkpoint that lists them; the size is the pieces' and its.
     double ckSeconds = -1.0, ckBytes = 0.0;
     if (const char* ck = std::getenv("CHECKPOINT"); ck && rep == reps - 1) {
       const double t0 = now();
       Checkpoint c;
-      c.state = dec ? dec->capture(*b.integrator, 0) : capture(b.sys, *b.integrator);
-      if (rank == 0) {
-        writeCheckpoint(ck, c);
-        ckBytes = static_cast<double>(std::filesystem::file_size(ck));
+      if (dec && std::getenv("PIECES")) {
+        const std::filesystem::path file = ck;
+        const std::string bytes = encodeCheckpointPiece(dec->capturePiece(*b.integrator, c.state));
+        const std::string name = checkpointPieceName(file.filename().string(), rank);
+        writeFileAtomically(file.parent_path() / name, bytes);
+        unsigned long long digest[2] = {bytes.size(), fnv1a64(bytes)};
+        std::vector<unsigned long long> all(2 * static_cast<std::size_t>(ranks));
+        MPI_Gather(digest, 2, MPI_UNSIGNED_LONG_LONG, all.data(), 2, MPI_UNSIGNED_LONG_LONG, 0,
+                   MPI_COMM_WORLD);
+        if (rank == 0) {
+          for (int r = 0; r < ranks; ++r) {
+            c.pieces.push_back({checkpointPieceName(file.filename().string(), r),
+                                all[2 * static_cast<std::size_t>(r)],
+                                all[2 * static_cast<std::size_t>(r) + 1]});
+            ckBytes += static_cast<double>(all[2 * static_cast<std::size_t>(r)]);
+          }
+          writeCheckpoint(ck, c);
+          ckBytes += static_cast<double>(std::filesystem::file_size(ck));
+        }
+      } else {
+        c.state = dec ? dec->capture(*b.integrator, 0) : capture(b.sys, *b.integrator);
+        if (rank == 0) {
+          writeCheckpoint(ck, c);
+          ckBytes = static_cast<double>(std::filesystem::file_size(ck));
+        }
       }
       MPI_Barrier(MPI_COMM_WORLD);
       ckSeconds = now() - t0;

@@ -303,7 +303,12 @@ private:
   }
   const FrameSeriesWriter& frames() const { return *view_->frames; }
   void writeFrame();
-  fs::path writeCheckpointNow(bool flushed = false);
+  fs::path writeCheckpointNow(bool flushed = false, const Snapshot* head = nullptr,
+                              std::span<const PieceDigest> digests = {});
+  /// A periodic checkpoint's writing: the outputs flushed, a failure a warning.
+  void checkpointObserved(double time, const std::function<fs::path()>& write);
+  PieceDigest writePiece(const SnapshotPiece& piece);
+  static std::string checkpointName(std::size_t steps);
   void record(int code, const std::string& status, const std::string& message);
   RunResult ended(int code);
   RunResult finish(int code, std::string status, std::string message);
@@ -647,19 +652,20 @@ RunObservers Session::observers() {
     log_->line(msg, wall());
   };
   obs.checkpoint = [this](const System& s) {
-    // The outputs first, outside the try: a timeseries.csv or impacts.csv that cannot be
-    // written is an output error (exit 4), not "checkpoint not written".
-    for (const auto& c : channels_) c->flush();
-    try {
-      const fs::path file = writeCheckpointNow(true);
-      log_->line("checkpoint " + file.filename().string() + " at t = " + formatNumber(s.time()) +
-                     " s",
-                 wall());
-    } catch (const std::exception& e) { // a failed checkpoint need not end the run
-      std::cerr << "\nelectrodem: warning: checkpoint not written: " << e.what() << "\n";
-      log_->line(std::string("warning: checkpoint not written: ") + e.what(), wall());
-    }
+    checkpointObserved(s.time(), [&] { return writeCheckpointNow(true); });
   };
+  if (procs_.count > 1) { // periodic checkpoints in pieces (docs/checkpoint.md)
+    obs.checkpointPiece = [this](const SnapshotPiece& piece) { return writePiece(piece); };
+    obs.checkpointPieces = [this](const Snapshot& head, std::span<const PieceDigest> digests) {
+      checkpointObserved(head.time, [&] {
+        for (std::size_t r = 0; r < digests.size(); ++r)
+          if (!digests[r].written)
+            throw OutputError("process " + std::to_string(r) +
+                              " could not write its piece (its message says why)");
+        return writeCheckpointNow(true, &head, digests);
+      });
+    };
+  }
   obs.stopRequested = hooks_.stopRequested;
   obs.mark = [this] { return view_->series ? view_->series->content().size() : 0; };
   obs.rewound = [this](std::size_t bytes, const RunCounters& n) {
@@ -705,8 +711,62 @@ void Session::writeFrame() {
   if (hooks_.frame) hooks_.frame(*sys_, f.index);
 }
 
-// Checkpoints: the complete state after an accepted step, the last two kept.
-fs::path Session::writeCheckpointNow(bool flushed) {
+void Session::checkpointObserved(double time, const std::function<fs::path()>& write) {
+  // The outputs first, outside the try: a timeseries.csv or impacts.csv that cannot be
+  // written is an output error (exit 4), not "checkpoint not written".
+  for (const auto& c : channels_) c->flush();
+  try {
+    const fs::path file = write();
+    log_->line("checkpoint " + file.filename().string() + " at t = " + formatNumber(time) + " s",
+               wall());
+  } catch (const std::exception& e) { // a failed checkpoint need not end the run
+    std::cerr << "\nelectrodem: warning: checkpoint not written: " << e.what() << "\n";
+    log_->line(std::string("warning: checkpoint not written: ") + e.what(), wall());
+  }
+}
+
+// Every process of a distributed run writes its piece of a periodic checkpoint into the
+// checkpoints folder (a shared file system), atomically.
+PieceDigest Session::writePiece(const SnapshotPiece& piece) {
+  try {
+    const fs::path dir = out_ / "checkpoints";
+    fs::create_directories(dir);
+    const std::string bytes = encodeCheckpointPiece(piece);
+    writeFileAtomically(
+        dir / checkpointPieceName(checkpointName(loop_->counters().steps), procs_.rank), bytes);
+    return {bytes.size(), fnv1a64(bytes), 1};
+  } catch (const std::exception& e) {
+    std::cerr << "\nelectrodem: warning: process " << procs_.rank
+              << " could not write its piece of a checkpoint: " << e.what() << "\n";
+    return {};
+  }
+}
+
+std::string Session::checkpointName(std::size_t steps) {
+  char name[64];
+  std::snprintf(name, sizeof name, "%s%012zu%s", kCheckpointPrefix, steps, kCheckpointSuffix);
+  return name;
+}
+
+// The pieces beside checkpoint `file` (all, or those of ranks >= from: left by a run on more
+// ranks that wrote the same step) go.
+void removePieces(const fs::path& file, std::size_t from = 0) {
+  const std::string prefix = checkpointPieceName(file.filename().string(), 0);
+  const std::string stem = prefix.substr(0, prefix.size() - 1); // "<name>.piece-"
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(file.parent_path(), ec)) {
+    const std::string name = e.path().filename().string();
+    if (!name.starts_with(stem)) continue;
+    const std::string rank = name.substr(stem.size());
+    if (rank.empty() || rank.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (std::stoull(rank) >= from) fs::remove(e.path(), ec);
+  }
+}
+
+// Checkpoints: the complete state after an accepted step, the last two kept. With head, the
+// whole state's scalars of a checkpoint in pieces, whose digests (in rank order) it lists.
+fs::path Session::writeCheckpointNow(bool flushed, const Snapshot* head,
+                                     std::span<const PieceDigest> digests) {
   // What a resume needs beyond the state goes before the checkpoint that points to it.
   if (!flushed)
     for (const auto& c : channels_) c->flush();
@@ -726,18 +786,22 @@ fs::path Session::writeCheckpointNow(bool flushed) {
   c.run.lost = n.lost;
   c.run.lostIds = n.lostIds;
   if (removingFar_) c.run.lostFar = n.lostFar;
-  c.state = capture(*sys_, *integ_);
+  c.state = head ? *head : capture(*sys_, *integ_);
   for (const Feed& f : feeds_) c.feeds.push_back(f.state());
   const fs::path dir = out_ / "checkpoints";
   fs::create_directories(dir);
-  char name[64];
-  std::snprintf(name, sizeof name, "%s%012zu%s", kCheckpointPrefix, n.steps, kCheckpointSuffix);
+  const std::string name = checkpointName(n.steps);
+  for (std::size_t r = 0; r < digests.size(); ++r)
+    c.pieces.push_back(
+        {checkpointPieceName(name, static_cast<int>(r)), digests[r].bytes, digests[r].hash});
   const fs::path file = dir / name;
   for (const auto& ch : channels_) ch->checkpoint(c, file); // and what goes beside it
   writeCheckpoint(file, c);
+  removePieces(file, c.pieces.size());
   const std::vector<fs::path> all = checkpointFiles(dir);
   for (std::size_t i = 0; i + 2 < all.size(); ++i) {
     fs::remove(all[i]);
+    removePieces(all[i]);
     for (const auto& ch : channels_) ch->pruned(all[i]);
   }
   return file;

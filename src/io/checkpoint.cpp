@@ -63,6 +63,19 @@ public:
     for (const ImageCount& c : v)
       for (const std::int32_t x : c) u32(static_cast<std::uint32_t>(x));
   }
+  /// Fed particles' data (Snapshot::added): radius, species, charge, sign (1: +1), temperature,
+  /// mass.
+  void added(const std::vector<ParticleSpec>& v) {
+    u64(v.size());
+    for (const ParticleSpec& a : v) {
+      f64(a.radius);
+      u32(a.species);
+      f64(a.charge);
+      u8(a.sign > 0 ? 1 : 0);
+      f64(a.temperature);
+      f64(a.mass);
+    }
+  }
   std::string& bytes() { return out_; }
 
 private:
@@ -136,6 +149,18 @@ public:
       for (std::int32_t& x : c) x = static_cast<std::int32_t>(u32());
     return v;
   }
+  std::vector<ParticleSpec> added() {
+    std::vector<ParticleSpec> v(count(37));
+    for (ParticleSpec& a : v) {
+      a.radius = f64();
+      a.species = u32();
+      a.charge = f64();
+      a.sign = flag() ? 1 : -1;
+      a.temperature = f64();
+      a.mass = f64();
+    }
+    return v;
+  }
   void skip(std::size_t n) { take(n); }
   bool atEnd() const { return pos_ == in_.size(); }
   [[noreturn]] void fail(const std::string& what) const {
@@ -153,6 +178,50 @@ private:
   std::size_t pos_ = 0;
   const std::string& name_;
 };
+
+constexpr char kPieceMagic[8] = {'E', 'D', 'E', 'M', 'C', 'K', 'P', 'C'};
+constexpr std::uint32_t kPieceVersion = 1;
+
+// The header (magic, version, payload length, checksum) and the payload.
+std::string framed(const char (&magic)[8], std::uint32_t version, const std::string& payload) {
+  Writer h;
+  h.bytes().append(magic, sizeof magic);
+  h.u32(version);
+  h.u64(payload.size());
+  h.u64(fnv1a64(payload));
+  return h.bytes() + payload;
+}
+
+// The payload of framed bytes and their version, checked against `magic` and versions 1 to
+// `newest`; throws CheckpointError naming `name`.
+std::pair<std::uint32_t, std::string_view> unframed(std::string_view bytes, const std::string& name,
+                                                    const char (&magic)[8], const char* what,
+                                                    std::uint32_t newest) {
+  Reader hr(bytes, name);
+  const std::size_t prefix = std::min(bytes.size(), sizeof magic);
+  if (prefix > 0 && std::memcmp(bytes.data(), magic, prefix) != 0)
+    hr.fail(std::string("not an electrodem ") + what + " (wrong magic number; expected \"" +
+            std::string(magic, sizeof magic) + "\")");
+  if (bytes.size() < kHeaderBytes)
+    hr.fail("truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the " +
+            std::to_string(kHeaderBytes) + "-byte header");
+  hr.skip(sizeof magic);
+  const std::uint32_t version = hr.u32();
+  if (version < 1 || version > newest)
+    hr.fail("format version " + std::to_string(version) + "; this electrodem reads versions 1 to " +
+            std::to_string(newest));
+  const std::uint64_t length = hr.u64();
+  const std::uint64_t checksum = hr.u64();
+  const std::uint64_t have = bytes.size() - kHeaderBytes;
+  if (have < length)
+    hr.fail("truncated: the header announces " + std::to_string(length) +
+            " payload bytes, the file holds " + std::to_string(have));
+  if (have > length)
+    hr.fail(std::to_string(have - length) + " unexpected bytes after the payload (corrupt file)");
+  const std::string_view payload = bytes.substr(kHeaderBytes);
+  if (fnv1a64(payload) != checksum) hr.fail("checksum mismatch (corrupt file)");
+  return {version, payload};
+}
 
 } // namespace
 
@@ -211,18 +280,11 @@ std::string encodeCheckpoint(const Checkpoint& c) {
   p.u64(r.lost);
   p.u64s(r.lostIds);
   const bool far = r.lostFar.has_value();
-  const bool feeds = far || !c.feeds.empty() || !s.added.empty();
+  const bool pieces = !c.pieces.empty();
+  const bool feeds = pieces || far || !c.feeds.empty() || !s.added.empty();
   if (feeds) { // version 5
     p.u64(s.nextId);
-    p.u64(s.added.size());
-    for (const ParticleSpec& a : s.added) {
-      p.f64(a.radius);
-      p.u32(a.species);
-      p.f64(a.charge);
-      p.u8(a.sign > 0 ? 1 : 0);
-      p.f64(a.temperature);
-      p.f64(a.mass);
-    }
+    p.added(s.added);
     p.u64(c.feeds.size());
     for (const FeedState& f : c.feeds) {
       p.u64(f.rng);
@@ -234,40 +296,23 @@ std::string encodeCheckpoint(const Checkpoint& c) {
       p.u64s(f.insertedBy);
     }
   }
-  if (far) p.u64(*r.lostFar); // version 6
-
-  Writer h;
-  h.bytes().append(kMagic, sizeof kMagic);
-  h.u32(far ? 6u : feeds ? 5u : 4u);
-  h.u64(p.bytes().size());
-  h.u64(fnv1a64(p.bytes()));
-  return h.bytes() + p.bytes();
+  if (pieces) { // version 7
+    p.u8(far ? 1 : 0);
+    if (far) p.u64(*r.lostFar);
+    p.u64(c.pieces.size());
+    for (const CheckpointPiece& q : c.pieces) {
+      p.str(q.file);
+      p.u64(q.bytes);
+      p.u64(q.hash);
+    }
+  } else if (far) {
+    p.u64(*r.lostFar); // version 6
+  }
+  return framed(kMagic, pieces ? 7u : far ? 6u : feeds ? 5u : 4u, p.bytes());
 }
 
 Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name) {
-  Reader hr(bytes, name);
-  const std::size_t prefix = std::min(bytes.size(), sizeof kMagic);
-  if (prefix > 0 && std::memcmp(bytes.data(), kMagic, prefix) != 0)
-    hr.fail("not an electrodem checkpoint (wrong magic number; expected \"EDEMCKPT\")");
-  if (bytes.size() < kHeaderBytes)
-    hr.fail("truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the " +
-            std::to_string(kHeaderBytes) + "-byte header");
-  hr.skip(sizeof kMagic);
-  const std::uint32_t version = hr.u32();
-  if (version < 1 || version > kCheckpointVersion)
-    hr.fail("format version " + std::to_string(version) + "; this electrodem reads versions 1 to " +
-            std::to_string(kCheckpointVersion));
-  const std::uint64_t length = hr.u64();
-  const std::uint64_t checksum = hr.u64();
-  const std::uint64_t have = bytes.size() - kHeaderBytes;
-  if (have < length)
-    hr.fail("truncated: the header announces " + std::to_string(length) +
-            " payload bytes, the file holds " + std::to_string(have));
-  if (have > length)
-    hr.fail(std::to_string(have - length) + " unexpected bytes after the payload (corrupt file)");
-  const std::string_view payload = bytes.substr(kHeaderBytes);
-  if (fnv1a64(payload) != checksum) hr.fail("checksum mismatch (corrupt file)");
-
+  const auto [version, payload] = unframed(bytes, name, kMagic, "checkpoint", kCheckpointVersion);
   Reader p(payload, name);
   Checkpoint c;
   RunProgress& r = c.run;
@@ -329,15 +374,7 @@ Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name) {
   }
   if (version >= 5) {
     s.nextId = p.u64();
-    s.added.resize(p.count(37));
-    for (ParticleSpec& a : s.added) {
-      a.radius = p.f64();
-      a.species = p.u32();
-      a.charge = p.f64();
-      a.sign = p.flag() ? 1 : -1;
-      a.temperature = p.f64();
-      a.mass = p.f64();
-    }
+    s.added = p.added();
     c.feeds.resize(p.count(48));
     for (FeedState& f : c.feeds) {
       f.rng = p.u64();
@@ -352,7 +389,23 @@ Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name) {
       p.fail("holds " + std::to_string(s.added.size()) + " added particles for " +
              std::to_string(s.ids.size()) + " particles (corrupt file)");
   }
-  if (version >= 6) r.lostFar = p.u64();
+  if (version == 6) r.lostFar = p.u64();
+  if (version >= 7) {
+    if (p.flag()) r.lostFar = p.u64();
+    c.pieces.resize(p.count(24));
+    for (CheckpointPiece& q : c.pieces) {
+      q.file = p.str();
+      q.bytes = p.u64();
+      q.hash = p.u64();
+      // A name, not a path: a piece lies beside its checkpoint.
+      if (q.file.empty() || q.file.find('/') != std::string::npos || q.file == "." ||
+          q.file == "..")
+        p.fail("a piece's file name \"" + q.file + "\" is not a plain file name (corrupt file)");
+    }
+    if (!s.positions.empty())
+      p.fail("holds particles besides its " + std::to_string(c.pieces.size()) +
+             " pieces (corrupt file)");
+  }
   if (!p.atEnd()) p.fail("unexpected bytes after the last field (corrupt file)");
   return c;
 }
@@ -361,13 +414,110 @@ void writeCheckpoint(const fs::path& path, const Checkpoint& c) {
   writeFileAtomically(path, encodeCheckpoint(c));
 }
 
-Checkpoint readCheckpoint(const fs::path& path) {
+namespace {
+
+std::string readBytes(const fs::path& path, const char* what) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw CheckpointError("checkpoint " + path.string() + ": cannot open for reading");
+  if (!in)
+    throw CheckpointError(std::string(what) + " " + path.string() + ": cannot open for reading");
   std::ostringstream buf;
   buf << in.rdbuf();
-  if (in.bad()) throw CheckpointError("checkpoint " + path.string() + ": read error");
-  return decodeCheckpoint(buf.str(), path.string());
+  if (in.bad()) throw CheckpointError(std::string(what) + " " + path.string() + ": read error");
+  return buf.str();
+}
+
+} // namespace
+
+Checkpoint readCheckpoint(const fs::path& path) {
+  Checkpoint c = decodeCheckpoint(readBytes(path, "checkpoint"), path.string());
+  if (c.pieces.empty()) return c;
+  std::vector<SnapshotPiece> pieces;
+  for (const CheckpointPiece& q : c.pieces) {
+    const fs::path file = path.parent_path() / q.file;
+    const std::string bytes = readBytes(file, "checkpoint piece");
+    if (bytes.size() != q.bytes || fnv1a64(bytes) != q.hash)
+      throw CheckpointError("checkpoint " + path.string() + ": its piece " + file.string() +
+                            " is not the one it was written with (" + std::to_string(bytes.size()) +
+                            " bytes, the checkpoint records " + std::to_string(q.bytes) +
+                            (bytes.size() == q.bytes ? "; hash differs" : "") + ")");
+    pieces.push_back(decodeCheckpointPiece(bytes, file.string()));
+  }
+  try {
+    c.state = mergePieces(std::move(c.state), pieces);
+    c.pieces.clear(); // a checkpoint of the whole state now
+  } catch (const InvalidArgument& e) {
+    throw CheckpointError("checkpoint " + path.string() +
+                          ": its pieces do not fit together: " + e.what());
+  }
+  return c;
+}
+
+std::string checkpointPieceName(const std::string& checkpointName, int rank) {
+  return checkpointName + ".piece-" + std::to_string(rank);
+}
+
+std::string encodeCheckpointPiece(const SnapshotPiece& q) {
+  Writer p;
+  p.u64s(q.ids);
+  p.vecs(q.positions);
+  p.vecs(q.velocities);
+  p.vecs(q.angularVelocities);
+  p.images(q.images);
+  p.vecs(q.contactReferences);
+  p.vecs(q.nearReferences);
+  p.vecs(q.forces);
+  p.vecs(q.moments);
+  p.u64s(q.addedIds);
+  p.added(q.added); // as a checkpoint's added particles
+  p.u64(q.pairs.size());
+  for (const SnapshotPiece::Pair& e : q.pairs) {
+    p.u64(e.lowId);
+    p.u64(e.highId);
+    p.u8(e.bonded ? 1 : 0);
+    p.vec(e.spring);
+  }
+  p.u64(q.walls.size());
+  for (const SnapshotPiece::WallEntry& w : q.walls) {
+    p.u64(w.id);
+    p.u32(w.lowKey);
+    p.u8(w.bonded ? 1 : 0);
+    p.vec(w.spring);
+  }
+  return framed(kPieceMagic, kPieceVersion, p.bytes());
+}
+
+SnapshotPiece decodeCheckpointPiece(std::string_view bytes, const std::string& name) {
+  const std::string_view payload =
+      unframed(bytes, name, kPieceMagic, "checkpoint piece", kPieceVersion).second;
+  Reader p(payload, name);
+  SnapshotPiece q;
+  q.ids = p.u64s();
+  q.positions = p.vecs();
+  q.velocities = p.vecs();
+  q.angularVelocities = p.vecs();
+  q.images = p.images();
+  q.contactReferences = p.vecs();
+  q.nearReferences = p.vecs();
+  q.forces = p.vecs();
+  q.moments = p.vecs();
+  q.addedIds = p.u64s();
+  q.added = p.added();
+  q.pairs.resize(p.count(41));
+  for (SnapshotPiece::Pair& e : q.pairs) {
+    e.lowId = p.u64();
+    e.highId = p.u64();
+    e.bonded = p.flag();
+    e.spring = p.vec();
+  }
+  q.walls.resize(p.count(37));
+  for (SnapshotPiece::WallEntry& w : q.walls) {
+    w.id = p.u64();
+    w.lowKey = p.u32();
+    w.bonded = p.flag();
+    w.spring = p.vec();
+  }
+  if (!p.atEnd()) p.fail("unexpected bytes after the last field (corrupt file)");
+  return q;
 }
 
 } // namespace electrodem

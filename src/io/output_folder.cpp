@@ -268,8 +268,14 @@ bool isRunOutputName(std::string_view sub, std::string_view name) {
   if (sub == "frames")
     return numberedName(name, "frame_", {".vtp", ".png"}) || numberedName(name, "top_", {".png"});
   if (sub == "nozzle") return numberedName(name, "nozzle_", {".vtp"});
-  if (sub == "checkpoints")
+  if (sub == "checkpoints") {
+    // checkpoint_N.edc.piece-R: a rank's piece of a checkpoint written in pieces.
+    const std::size_t piece = name.rfind(".piece-");
+    if (piece != std::string_view::npos && piece + 7 < name.size() &&
+        name.find_first_not_of("0123456789", piece + 7) == std::string_view::npos)
+      return numberedName(name.substr(0, piece), "checkpoint_", {".edc"});
     return numberedName(name, "checkpoint_", {".edc", ".edc.corrupt", ".clusters"});
+  }
   // analyze --frame K: analysis_frame_0003.json (or the stem of the frame file given)
   if (name.starts_with("analysis_") && name.ends_with(".json") && name.size() > 14) return true;
   return std::find(kRunFiles.begin(), kRunFiles.end(), name) != kRunFiles.end();

@@ -736,67 +736,92 @@ void Decomposition::addParticles(Integrator& integ, std::span<const ParticleSpec
   redistribute(sys, false); // the cuts stay: the new balance is measured
 }
 
-Snapshot Decomposition::capture(const Integrator& integ, int root) const {
+namespace {
+
+// The piece of the particles of `all` (sorted by id) with their payload as packOwned packs
+// it, each pair once (lowerOnly).
+SnapshotPiece pieceOf(const ParticleStore& all, const Payload& payload, std::uint64_t firstAdded,
+                      bool useNear, bool caches) {
+  SnapshotPiece q;
+  q.ids.assign(all.ids().begin(), all.ids().end());
+  q.positions.assign(all.positions().begin(), all.positions().end());
+  q.velocities.assign(all.velocities().begin(), all.velocities().end());
+  q.angularVelocities.assign(all.angularVelocities().begin(), all.angularVelocities().end());
+  q.images.assign(all.images().begin(), all.images().end());
+  for (std::size_t a = 0; a < all.size(); ++a) {
+    if (all.id(a) >= firstAdded) {
+      ParticleSpec p = all.spec(a);
+      p.position = p.velocity = p.angularVelocity = Vec3{};
+      q.addedIds.push_back(all.id(a));
+      q.added.push_back(p);
+    }
+    const std::span<const std::byte> b = payload.of(a);
+    std::size_t at = 0;
+    const auto head = get<PayloadHead>(b, at);
+    q.contactReferences.push_back(head.refContacts);
+    if (useNear) q.nearReferences.push_back(head.refNear);
+    if (caches) {
+      q.forces.push_back(head.force);
+      q.moments.push_back(head.moment);
+    }
+    for (std::uint32_t k = 0; k < head.walls; ++k) {
+      const auto w = get<WallRecord>(b, at);
+      q.walls.push_back({all.id(a), static_cast<std::uint32_t>(w.lowKey), w.bonded != 0, w.spring});
+    }
+    for (std::uint32_t k = 0; k < head.pairs; ++k) {
+      const auto p = get<PairRecord>(b, at);
+      q.pairs.push_back({all.id(a), p.partner, p.bonded != 0, p.spring});
+    }
+  }
+  return q;
+}
+
+} // namespace
+
+SnapshotPiece Decomposition::packPiece(const Integrator& integ, Snapshot& head, int root,
+                                       bool toRoot) const {
   const System& sys = *sys_;
-  const SpeciesTable& species = sys.forceField().species();
   IntegratorState st = integ.state();
   const std::size_t n = sys.particles().size();
   int caches = st.force.size() == n && st.moment.size() == n ? 1 : 0;
   MPI_Allreduce(MPI_IN_PLACE, &caches, 1, MPI_INT, MPI_MIN, comm_);
   Payload payload;
   ParticleStore all = packOwned(sys, owned_, caches ? &st : nullptr, payload, true);
-  const std::vector<int> owner(all.size(), root);
-  migrate(comm_, all, species, owner, &payload);
-  Snapshot snap;
-  if (rank_ != root) return snap;
-  // What capture() of one process holding every particle in id order gives.
-  snap.time = sys.time();
-  snap.positions.assign(all.positions().begin(), all.positions().end());
-  snap.velocities.assign(all.velocities().begin(), all.velocities().end());
-  snap.angularVelocities.assign(all.angularVelocities().begin(), all.angularVelocities().end());
-  snap.ids.assign(all.ids().begin(), all.ids().end());
-  snap.images.assign(all.images().begin(), all.images().end());
-  snap.nextId = all.nextId();
+  if (toRoot) {
+    const std::vector<int> owner(all.size(), root);
+    migrate(comm_, all, sys.forceField().species(), owner, &payload);
+  } else {
+    // The next id of the whole state: the largest over the ranks (as migrate agrees it).
+    std::uint64_t next = all.nextId();
+    MPI_Allreduce(MPI_IN_PLACE, &next, 1, MPI_UINT64_T, MPI_MAX, comm_);
+    all.setNextId(next);
+  }
+  // What capture() of one process holding every particle in id order gives, but the
+  // particles: the time, the next id, the lists' skins (and the near field's whole state
+  // when it keeps no list), the integrator's state without its caches.
   const bool useNear = sys.interactions().usesNearFieldList();
-  snap.contacts.skin = sys.interactions().contacts().skin();
-  snap.nearField =
+  head = Snapshot{};
+  head.time = sys.time();
+  head.nextId = all.nextId();
+  head.contacts.skin = sys.interactions().contacts().skin();
+  head.nearField =
       useNear ? NeighborListState{.skin = sys.interactions().nearField().skin(), .reference = {}}
               : sys.interactions().nearField().state();
-  if (caches) {
-    st.force.clear();
-    st.moment.clear();
-  }
-  for (std::size_t a = 0; a < all.size(); ++a) {
-    if (all.id(a) >= sys.firstAddedId()) {
-      ParticleSpec p = all.spec(a);
-      p.position = p.velocity = p.angularVelocity = Vec3{};
-      snap.added.push_back(p);
-    }
-    const std::span<const std::byte> b = payload.of(a);
-    std::size_t at = 0;
-    const auto head = get<PayloadHead>(b, at);
-    snap.contacts.reference.push_back(head.refContacts);
-    if (useNear) snap.nearField.reference.push_back(head.refNear);
-    if (caches) {
-      st.force.push_back(head.force);
-      st.moment.push_back(head.moment);
-    }
-    for (std::uint32_t k = 0; k < head.walls; ++k) {
-      const auto w = get<WallRecord>(b, at);
-      snap.walls.push_back(
-          {(static_cast<std::uint64_t>(a) << 32) | w.lowKey, w.bonded != 0, w.spring});
-    }
-    for (std::uint32_t k = 0; k < head.pairs; ++k) {
-      const auto p = get<PairRecord>(b, at);
-      snap.pairs.push_back(
-          {PairHistory::pairKey(a, indexOfId(all, p.partner)), p.bonded != 0, p.spring});
-    }
-  }
-  auto byKey = [](const HistoryEntry& x, const HistoryEntry& y) { return x.key < y.key; };
-  std::sort(snap.pairs.begin(), snap.pairs.end(), byKey);
-  std::sort(snap.walls.begin(), snap.walls.end(), byKey);
-  snap.integrator = std::move(st);
-  return snap;
+  st.force.clear();
+  st.moment.clear();
+  head.integrator = std::move(st);
+  return pieceOf(all, payload, sys.firstAddedId(), useNear, caches != 0);
+}
+
+Snapshot Decomposition::capture(const Integrator& integ, int root) const {
+  Snapshot head;
+  const SnapshotPiece whole = packPiece(integ, head, root, true);
+  if (rank_ != root) return {};
+  return mergePieces(std::move(head), std::span(&whole, 1));
+}
+
+SnapshotPiece Decomposition::capturePiece(const Integrator& integ, Snapshot& head) const {
+  return packPiece(integ, head, 0, false);
 }
 
 ParticleStore Decomposition::gather(int root) const {

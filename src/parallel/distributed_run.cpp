@@ -17,6 +17,7 @@ namespace {
 
 static_assert(std::is_trivially_copyable_v<ParticleSpec>);
 static_assert(std::is_trivially_copyable_v<Impact>);
+static_assert(std::is_trivially_copyable_v<PieceDigest>);
 
 template <class T>
 void put(std::vector<char>& out, const T& v) {
@@ -94,16 +95,61 @@ std::vector<Impact> DistributedRun::impacts() {
   return all;
 }
 
-bool DistributedRun::anyOutside(const DomainBox& box) {
+bool DistributedRun::anyOwned(const std::function<bool(const Vec3&)>& test) {
   const double start = MPI_Wtime();
   const ParticleStore& s = local_.particles();
   const std::span<const std::uint8_t> owned = decomposition_.ownedMask();
-  int outside = 0;
-  for (std::size_t i = 0; i < s.size() && !outside; ++i)
-    if (owned[i] && !box.contains(s.position(i))) outside = 1;
-  MPI_Allreduce(MPI_IN_PLACE, &outside, 1, MPI_INT, MPI_MAX, comm_);
+  int any = 0;
+  for (std::size_t i = 0; i < s.size() && !any; ++i)
+    if (owned[i] && test(s.position(i))) any = 1;
+  MPI_Allreduce(MPI_IN_PLACE, &any, 1, MPI_INT, MPI_MAX, comm_);
   reducedSeconds_ += MPI_Wtime() - start;
-  return outside != 0;
+  return any != 0;
+}
+
+bool DistributedRun::anyFarRemovable(std::span<const Vec3> nozzles, double distance,
+                                     bool inFlightOnly) {
+  const double start = MPI_Wtime();
+  const bool any = decomposition_.anyFarRemovable(nozzles, distance, inFlightOnly);
+  reducedSeconds_ += MPI_Wtime() - start;
+  return any;
+}
+
+void DistributedRun::gatherOwned(const std::function<bool(const Vec3&, double)>& keep,
+                                 std::vector<Vec3>& centres, std::vector<double>& radii) {
+  const double start = MPI_Wtime();
+  struct Kept {
+    std::uint64_t id;
+    Vec3 centre;
+    double radius;
+  };
+  const ParticleStore& s = local_.particles();
+  const std::span<const std::uint8_t> owned = decomposition_.ownedMask();
+  std::vector<Kept> mine;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (owned[i] && keep(s.position(i), s.radius(i)))
+      mine.push_back({s.id(i), s.position(i), s.radius(i)});
+  std::vector<Kept> all = detail::gatherToRoot(comm_, mine, 0);
+  std::sort(all.begin(), all.end(), [](const Kept& a, const Kept& b) { return a.id < b.id; });
+  centres.clear();
+  radii.clear();
+  for (const Kept& k : all) {
+    centres.push_back(k.centre);
+    radii.push_back(k.radius);
+  }
+  reducedSeconds_ += MPI_Wtime() - start;
+}
+
+SnapshotPiece DistributedRun::capturePiece(Snapshot& head) {
+  decomposition_.endStep();
+  const double start = MPI_Wtime();
+  SnapshotPiece piece = decomposition_.capturePiece(integ_, head);
+  pieceSeconds_ += MPI_Wtime() - start;
+  return piece;
+}
+
+std::vector<PieceDigest> DistributedRun::gatherDigests(const PieceDigest& mine) {
+  return detail::gatherToRoot(comm_, std::vector<PieceDigest>{mine}, 0);
 }
 
 void DistributedRun::share(StepDecision& d) {
@@ -117,7 +163,8 @@ void DistributedRun::share(StepDecision& d) {
     put(bytes, d.kind);
     put(bytes, static_cast<std::uint8_t>(d.stop));
     put(bytes, static_cast<std::uint8_t>(d.abort));
-    put(bytes, static_cast<std::uint8_t>(d.exact));
+    put(bytes, static_cast<std::uint8_t>(d.checkpoint));
+    put(bytes, static_cast<std::uint8_t>(d.keep));
     bytes.insert(bytes.end(), d.message.begin(), d.message.end());
   }
   std::uint64_t size = bytes.size();
@@ -134,7 +181,8 @@ void DistributedRun::share(StepDecision& d) {
   d.kind = get<FailureKind>(bytes, at);
   d.stop = get<std::uint8_t>(bytes, at) != 0;
   d.abort = get<std::uint8_t>(bytes, at) != 0;
-  d.exact = get<std::uint8_t>(bytes, at) != 0;
+  d.checkpoint = get<std::uint8_t>(bytes, at) != 0;
+  d.keep = get<std::uint8_t>(bytes, at) != 0;
   d.message.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.end());
 }
 
@@ -152,14 +200,14 @@ std::string DistributedRun::costs() const {
   char line[600];
   std::snprintf(line, sizeof line,
                 "rank %d: %zu owned, %zu ghosts, halo margin %.3g m; wall s: steps busy %.3g "
-                "(%zu steps) and waiting %.3g, whole-state gathers %.3g, reduced observables "
-                "%.3g, decisions "
+                "(%zu steps) and waiting %.3g, whole-state gathers %.3g, checkpoint pieces %.3g, "
+                "reduced observables %.3g, decisions "
                 "%.3g (waits included), insertions and removals %.3g, ghost refreshes %.3g "
                 "(%zu), redistributions %.3g (%zu, %zu partitioned), list rebuilds %zu",
                 rank_, st.owned, st.ghosts, st.margin, st.busySeconds, st.steps, st.waitSeconds,
-                refreshSeconds_, reducedSeconds_, shareSeconds_, applySeconds_, st.exchangeSeconds,
-                st.exchanges, st.redistributeSeconds, st.redistributions, st.partitions,
-                st.listRebuilds);
+                refreshSeconds_, pieceSeconds_, reducedSeconds_, shareSeconds_, applySeconds_,
+                st.exchangeSeconds, st.exchanges, st.redistributeSeconds, st.redistributions,
+                st.partitions, st.listRebuilds);
   return line;
 }
 

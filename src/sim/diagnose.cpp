@@ -339,13 +339,16 @@ double stepOr(double dt) {
 } // namespace
 
 void checkDomain(const System& sys, const DomainBox& box) {
-  const auto i = firstOutside(sys.particles(), box);
+  checkDomain(sys.particles(), sys.time(), box);
+}
+
+void checkDomain(const ParticleStore& s, double time, const DomainBox& box) {
+  const auto i = firstOutside(s, box);
   if (!i) return;
-  const ParticleStore& s = sys.particles();
   throw SolverError(detail::concat("particle ", s.id(*i), " left the domain lo = ", vec(box.lo),
-                                   ", hi = ", vec(box.hi), " at t = ", num(sys.time()),
-                                   " s: position ", vec(s.position(*i)), " m, velocity ",
-                                   vec(s.velocity(*i)), " m/s"),
+                                   ", hi = ", vec(box.hi), " at t = ", num(time), " s: position ",
+                                   vec(s.position(*i)), " m, velocity ", vec(s.velocity(*i)),
+                                   " m/s"),
                     FailureKind::LeftDomain);
 }
 

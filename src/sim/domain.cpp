@@ -18,22 +18,21 @@ std::vector<std::size_t> allOutside(const ParticleStore& particles, const Domain
   return out;
 }
 
+bool farFromAll(const Vec3& r, std::span<const Vec3> points, double distance,
+                const PeriodicBox* box) {
+  const double d2 = distance * distance;
+  for (const Vec3& p : points) {
+    const Vec3 q = box && box->any() ? p + box->shift(box->nearest(r, p)) : p;
+    if (norm2(r - q) <= d2) return false;
+  }
+  return true;
+}
+
 std::vector<std::size_t> allFarFrom(const ParticleStore& particles, std::span<const Vec3> points,
                                     double distance, const PeriodicBox* box) {
   std::vector<std::size_t> out;
-  const double d2 = distance * distance;
-  for (std::size_t i = 0; i < particles.size(); ++i) {
-    const Vec3& r = particles.position(i);
-    bool far = true;
-    for (const Vec3& p : points) {
-      const Vec3 q = box && box->any() ? p + box->shift(box->nearest(r, p)) : p;
-      if (norm2(r - q) <= d2) {
-        far = false;
-        break;
-      }
-    }
-    if (far) out.push_back(i);
-  }
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    if (farFromAll(particles.position(i), points, distance, box)) out.push_back(i);
   return out;
 }
 

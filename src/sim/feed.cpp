@@ -140,13 +140,42 @@ double Feed::exitCapacity(std::size_t m) const {
   return std::max(1.0, std::floor(area / (std::numbers::pi * r * r)));
 }
 
+namespace {
+
+// The separation of a from b: by the nearest image along the periodic axes of box (null or
+// none periodic: a - b).
+Vec3 separation(const Vec3& a, const Vec3& b, const PeriodicBox* box) {
+  return box && box->any() ? a - (b + box->shift(box->nearest(a, b))) : a - b;
+}
+
+} // namespace
+
+double Feed::reach() const {
+  const FeedParams& p = params_;
+  double rNewMax = 0.0;
+  for (const FeedMember& m : p.members) rNewMax = std::max(rNewMax, m.radius);
+  const double extent =
+      p.exit == FeedParams::Exit::Disk ? p.exitRadius : 0.5 * std::hypot(p.exitSizeA, p.exitSizeB);
+  return extent + rNewMax;
+}
+
+bool Feed::mayBlock(double t1, const Vec3& x, double r, const PeriodicBox* box) const {
+  const double within = reach() + r;
+  return norm2(separation(x, params_.path.position(t1), box)) < within * within;
+}
+
 FeedBatch Feed::draw(double t0, double t1, const ParticleStore& existing,
                      std::span<const Wall> walls, const PeriodicBox* box) {
+  return draw(t0, t1, existing.positions(), existing.radii(), walls, box);
+}
+
+FeedBatch Feed::draw(double t0, double t1, std::span<const Vec3> positions,
+                     std::span<const double> radii, std::span<const Wall> walls,
+                     const PeriodicBox* box) {
+  require(positions.size() == radii.size(), "feed draw: radii given", radii.size(),
+          detail::concat("one per centre (", positions.size(), ")").c_str());
   const bool periodic = box && box->any();
-  // The separation of a from b: by the nearest image along the periodic axes.
-  const auto sep = [&](const Vec3& a, const Vec3& b) {
-    return periodic ? a - (b + box->shift(box->nearest(a, b))) : a - b;
-  };
+  const auto sep = [&](const Vec3& a, const Vec3& b) { return separation(a, b, box); };
   FeedBatch out;
   const FeedParams& p = params_;
   const double open = std::max(0.0, std::min(t1, p.stop) - std::max(t0, p.start));
@@ -168,19 +197,16 @@ FeedBatch Feed::draw(double t0, double t1, const ParticleStore& existing,
 
   const Vec3 centre = p.path.position(t1);
   // Only particles near the exit can block it: those within its extent plus both radii.
-  double rNewMax = 0.0;
-  for (const FeedMember& m : p.members) rNewMax = std::max(rNewMax, m.radius);
-  const double extent =
-      p.exit == FeedParams::Exit::Disk ? p.exitRadius : 0.5 * std::hypot(p.exitSizeA, p.exitSizeB);
+  const double reachNew = reach();
   std::vector<std::size_t> near;
-  for (std::size_t j = 0; j < existing.size(); ++j) {
-    const double reach = extent + rNewMax + existing.radius(j);
-    if (norm2(sep(existing.position(j), centre)) < reach * reach) near.push_back(j);
+  for (std::size_t j = 0; j < positions.size(); ++j) {
+    const double within = reachNew + radii[j];
+    if (norm2(sep(positions[j], centre)) < within * within) near.push_back(j);
   }
   const auto blocked = [&](const Vec3& r, double R) {
     for (const std::size_t j : near) {
-      const double d = R + existing.radius(j);
-      if (norm2(sep(existing.position(j), r)) < d * d) return true;
+      const double d = R + radii[j];
+      if (norm2(sep(positions[j], r)) < d * d) return true;
     }
     for (const ParticleSpec& q : out.particles) {
       const double d = R + q.radius;

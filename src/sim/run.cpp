@@ -5,6 +5,7 @@
 #include "electrodem/core/error.hpp"
 #include "electrodem/neighbor/cell_order.hpp"
 #include "electrodem/sim/deposit.hpp"
+#include "electrodem/sim/domain.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -296,10 +297,67 @@ void RunLoop::afterStep(const StepRecord& rec) {
 }
 
 bool RunLoop::needsWholeState() {
-  const bool feeds = schedule_.feeds && !schedule_.feeds->empty();
-  if (feeds || !obs_.impacts) return true;
-  // With every particle inside, a [domain] removes nothing and fails nothing.
-  return schedule_.domain && dist_->anyOutside(*schedule_.domain);
+  if (!obs_.impacts) return true;
+  const DomainBox* d = schedule_.domain;
+  if (!d) return false;
+  // With every particle inside, a [domain] removes nothing and fails nothing; far from the
+  // print, only on the steps that look (removeFar) and find a particle to remove (a far one
+  // deposited, or attached to the deposit, stays).
+  if (farRemoving_ && (counters_.steps + 1) % d->farEvery == 0) {
+    std::vector<Vec3> nozzles;
+    for (const Feed& f : *schedule_.feeds) nozzles.push_back(f.nozzlePosition(sys_.time()));
+    if (dist_->anyFarRemovable(nozzles, d->farDistance, d->farRemoves == FarRemoval::InFlight))
+      return true;
+  }
+  return dist_->anyOwned([&](const Vec3& r) { return !d->contains(r); });
+}
+
+// [[feed]] on a distributed step that removed nothing: the feeds draw on the observing
+// process against the particles that may block their exits, gathered from their owners (a
+// draw reads no other: Feed::mayBlock), in the order one process draws, each feed against
+// the particles inserted before it too; the ids are those one process gives. Every process
+// then inserts them.
+void RunLoop::feedReduced(double t0) {
+  const double t1 = sys_.time();
+  const PeriodicBox& box = sys_.interactions().contacts().box();
+  std::vector<Vec3> centres;
+  std::vector<double> radii;
+  dist_->gatherOwned(
+      [&](const Vec3& r, double radius) {
+        for (const Feed& f : *schedule_.feeds)
+          if (f.mayBlock(t1, r, radius, &box)) return true;
+        return false;
+      },
+      centres, radii);
+  decision_ = StepDecision{};
+  if (observing()) {
+    std::uint64_t next = dist_->nextId();
+    for (Feed& f : *schedule_.feeds) {
+      const FeedBatch b = f.draw(t0, t1, centres, radii, sys_.forceField().model().walls, &box);
+      for (const ParticleSpec& p : b.particles) {
+        centres.push_back(p.position);
+        radii.push_back(p.radius);
+        decision_.added.push_back(p);
+        decision_.addedIds.push_back(next++);
+      }
+    }
+    // The rest was inside: only the new particles can have left an erroring [domain].
+    if (schedule_.domain && !removing_ && !decision_.added.empty()) try {
+        ParticleStore added;
+        for (std::size_t k = 0; k < decision_.added.size(); ++k) {
+          added.setNextId(decision_.addedIds[k]);
+          added.add(decision_.added[k], sys_.forceField().species());
+        }
+        checkDomain(added, t1, *schedule_.domain);
+      } catch (const SolverError& e) {
+        decision_.failed = true;
+        decision_.kind = e.kind();
+        decision_.message = e.what();
+      }
+  }
+  dist_->share(decision_);
+  if (decision_.changes()) dist_->apply(decision_);
+  if (decision_.failed) throw SolverError(decision_.message, decision_.kind);
 }
 
 void RunLoop::refreshWhole(bool exact) {
@@ -348,7 +406,9 @@ void RunLoop::afterReducedStep(const StepRecord& local) {
   dist_->skipRefresh();
   wholeCurrent_ = false;
   StepRecord rec = local;
+  // Before the feeds insert, as one process sums them.
   std::tie(rec.kineticTranslational, rec.kineticRotational) = dist_->kineticEnergies();
+  if (schedule_.feeds && !schedule_.feeds->empty()) feedReduced(rec.t - rec.dt);
   countStep(rec);
   std::optional<Observables> reduced;
   if (counters_.steps % schedule_.seriesEvery == 0) reduced = dist_->observe();
@@ -380,16 +440,35 @@ void RunLoop::finishDistributedStep(std::exception_ptr error) {
   if (error) std::rethrow_exception(error);
   if (decision_.abort) throw PeerAbort("the observing process failed to write an output");
   if (decision_.failed) throw SolverError(decision_.message, decision_.kind);
-  // A stop writes a checkpoint (the driver's), as the due ones do: of the exact state.
-  if (decision_.exact || decision_.stop) refreshWhole(true);
+  // A due checkpoint is written in pieces by every process where the observers can
+  // (RunObservers::checkpointPiece), from the processes' shares; the kept copy and a stop's
+  // checkpoint (the driver's) read the exact whole state.
+  const bool pieces = decision_.checkpoint && obs_.checkpointPiece && obs_.checkpointPieces;
+  const bool whole = decision_.checkpoint && !pieces;
+  if (decision_.keep || whole || decision_.stop) refreshWhole(true);
   if (decision_.stop) throw StopRequested{};
-  if (!decision_.exact) return;
-  const bool checkpoint = checkpointDue_, copy = keepDue_;
-  checkpointDue_ = keepDue_ = false;
+  if (pieces) checkpointInPieces();
+  if (!decision_.keep && !whole) return;
   observedEverywhere(*dist_, observing(), "a checkpoint", [&] {
-    if (checkpoint && obs_.checkpoint) obs_.checkpoint(target());
-    if (copy) keep();
+    if (whole && obs_.checkpoint) obs_.checkpoint(target());
+    if (decision_.keep) keep();
   });
+}
+
+// Every process writes its piece; the observing process then writes the checkpoint that
+// lists them, once it knows each was written.
+void RunLoop::checkpointInPieces() {
+  Snapshot head;
+  const SnapshotPiece piece = dist_->capturePiece(head);
+  PieceDigest mine;
+  try {
+    mine = obs_.checkpointPiece(piece);
+  } catch (const std::exception& e) { // reported by the observing process: not written
+    mine = PieceDigest{};
+  }
+  const std::vector<PieceDigest> all = dist_->gatherDigests(mine);
+  observedEverywhere(*dist_, observing(), "a checkpoint",
+                     [&] { obs_.checkpointPieces(head, all); });
 }
 
 void RunLoop::observeStep(const StepRecord& rec, bool removed, const Observables* reduced) {
@@ -426,7 +505,7 @@ void RunLoop::observeStep(const StepRecord& rec, bool removed, const Observables
                        wall() - lastCkWall_ >= schedule_.checkpointWallSeconds;
   if (simDue || wallDue) {
     if (dist_) { // written once the whole state is exact (afterDistributedStep)
-      checkpointDue_ = decision_.exact = true;
+      decision_.checkpoint = true;
     } else if (obs_.checkpoint) {
       obs_.checkpoint(sys);
     }
@@ -440,7 +519,7 @@ void RunLoop::observeStep(const StepRecord& rec, bool removed, const Observables
   }
   if (lastGood_ && (removed || counters_.steps % kKeepEvery == 0)) {
     if (dist_)
-      keepDue_ = decision_.exact = true;
+      decision_.keep = true;
     else
       keep();
   }

@@ -123,6 +123,93 @@ void matchParticles(const Snapshot& snap, System& sys, Integrator& integ) {
 
 } // namespace
 
+Snapshot mergePieces(Snapshot head, std::span<const SnapshotPiece> pieces) {
+  // The particles of every piece, in id order: (id, piece, index in it).
+  struct At {
+    std::uint64_t id;
+    std::size_t piece, k;
+  };
+  std::vector<At> order;
+  bool nearRefs = false, caches = false;
+  for (std::size_t p = 0; p < pieces.size(); ++p) {
+    const SnapshotPiece& q = pieces[p];
+    const std::size_t n = q.ids.size();
+    const bool near = !q.nearReferences.empty(), cached = !q.forces.empty();
+    require(q.positions.size() == n && q.velocities.size() == n &&
+                q.angularVelocities.size() == n && q.images.size() == n &&
+                q.contactReferences.size() == n && q.nearReferences.size() == (near ? n : 0) &&
+                q.forces.size() == (cached ? n : 0) && q.moments.size() == (cached ? n : 0) &&
+                q.added.size() == q.addedIds.size(),
+            "checkpoint piece arrays", p, "one entry per particle of the piece in each");
+    if (n == 0) continue;
+    if (order.empty()) { // the first piece with particles decides for the others
+      nearRefs = near;
+      caches = cached;
+    }
+    require(near == nearRefs && cached == caches, "checkpoint piece", p,
+            "near-field references and integrator caches in every piece or in none");
+    for (std::size_t k = 0; k < n; ++k) order.push_back({q.ids[k], p, k});
+  }
+  std::sort(order.begin(), order.end(), [](const At& a, const At& b) { return a.id < b.id; });
+  for (std::size_t k = 1; k < order.size(); ++k)
+    require(order[k].id != order[k - 1].id, "particle id in checkpoint pieces", order[k].id,
+            "held by one piece once");
+  const auto indexOf = [&](std::uint64_t id) {
+    const auto it = std::lower_bound(order.begin(), order.end(), id,
+                                     [](const At& a, std::uint64_t v) { return a.id < v; });
+    require(it != order.end() && it->id == id, "particle id of a checkpoint piece's history", id,
+            "an id one of the pieces holds");
+    return static_cast<std::size_t>(it - order.begin());
+  };
+  Snapshot s = std::move(head);
+  s.positions.clear();
+  s.velocities.clear();
+  s.angularVelocities.clear();
+  s.ids.clear();
+  s.images.clear();
+  s.added.clear();
+  s.pairs.clear();
+  s.walls.clear();
+  s.contacts.reference.clear();
+  if (nearRefs) s.nearField.reference.clear();
+  s.integrator.force.clear();
+  s.integrator.moment.clear();
+  for (const At& a : order) {
+    const SnapshotPiece& q = pieces[a.piece];
+    s.ids.push_back(a.id);
+    s.positions.push_back(q.positions[a.k]);
+    s.velocities.push_back(q.velocities[a.k]);
+    s.angularVelocities.push_back(q.angularVelocities[a.k]);
+    s.images.push_back(q.images[a.k]);
+    s.contacts.reference.push_back(q.contactReferences[a.k]);
+    if (nearRefs) s.nearField.reference.push_back(q.nearReferences[a.k]);
+    if (caches) {
+      s.integrator.force.push_back(q.forces[a.k]);
+      s.integrator.moment.push_back(q.moments[a.k]);
+    }
+  }
+  std::vector<std::pair<std::uint64_t, ParticleSpec>> added;
+  for (const SnapshotPiece& q : pieces) {
+    for (std::size_t k = 0; k < q.added.size(); ++k) added.emplace_back(q.addedIds[k], q.added[k]);
+    for (const SnapshotPiece::Pair& e : q.pairs)
+      s.pairs.push_back(
+          {PairHistory::pairKey(indexOf(e.lowId), indexOf(e.highId)), e.bonded, e.spring});
+    for (const SnapshotPiece::WallEntry& w : q.walls)
+      s.walls.push_back(
+          {(static_cast<std::uint64_t>(indexOf(w.id)) << 32) | w.lowKey, w.bonded, w.spring});
+  }
+  std::sort(added.begin(), added.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [id, spec] : added) s.added.push_back(spec);
+  const auto byKey = [](const HistoryEntry& x, const HistoryEntry& y) { return x.key < y.key; };
+  std::sort(s.pairs.begin(), s.pairs.end(), byKey);
+  std::sort(s.walls.begin(), s.walls.end(), byKey);
+  for (std::size_t k = 1; k < s.pairs.size(); ++k)
+    require(s.pairs[k].key != s.pairs[k - 1].key, "pair key in checkpoint pieces", s.pairs[k].key,
+            "each pair in one piece once");
+  return s;
+}
+
 Snapshot capture(const System& sys, const Integrator& integ) {
   Snapshot snap;
   const ParticleStore& s = sys.particles();

@@ -85,13 +85,34 @@ for n in 2 3; do
 done
 [ "$failures" -eq "$before" ] && ok "print_line (feeds, removal) on 2 and 3 ranks: the same files"
 
-# 3. Checkpoints move between rank counts: one written on 2 ranks resumes on 1, one written by
-#    one process resumes on 3, both to one process's final state (a resume of a finished
-#    folder continues from its newest checkpoint, t = 0.45 s).
+# 3. Checkpoints move between rank counts: one written on 2 ranks (in pieces, one per rank)
+#    resumes on 1 and on 3, one written by one process resumes on 3, each to one process's
+#    final state (a resume of a finished folder continues from its newest checkpoint, t =
+#    0.45 s).
 before=$failures
 if ranks 2 "$scenarios/quickstart.toml" "${quick[@]}" --checkpoint-every 0.15s --out c2; then
+  mains=$(compgen -G "c2/checkpoints/checkpoint_*.edc" | wc -l)
+  pieces=$(compgen -G "c2/checkpoints/checkpoint_*.edc.piece-*" | wc -l)
+  [ "$mains" -eq 2 ] && [ "$pieces" -eq 4 ] ||
+    fail "checkpoints of 2 ranks: $mains checkpoints and $pieces pieces (2 kept, a piece per rank each)"
+  cp -r c2 c2b
+  cp -r c2 c2c
   serial --resume c2
   same_outputs "checkpoint of 2 ranks resumed by one process" q1 c2 final.csv timeseries.csv
+  if ranks 3 --resume c2b; then
+    same_outputs "checkpoint of 2 ranks resumed on 3" q1 c2b final.csv timeseries.csv
+  else
+    fail "resume of 2 ranks' checkpoint on 3 ranks: exit $?: $(cat mpi.err)"
+  fi
+  # The pieces are the run's outputs: --overwrite removes them with the rest.
+  serial "$scenarios/quickstart.toml" "${quick[@]}" --out c2b --overwrite
+  ! compgen -G "c2b/checkpoints/*.piece-*" >/dev/null || fail "--overwrite left the pieces of checkpoints"
+  # A piece gone: the newest checkpoint is refused, naming the piece, and the older one used.
+  newest=$(compgen -G "c2c/checkpoints/checkpoint_*.edc" | sort | tail -1)
+  rm "$newest.piece-1"
+  "$bin" run -q --resume c2c >/dev/null 2>serial.err || fail "resume with a piece gone: exit $?: $(cat serial.err)"
+  grep -q "$newest.piece-1: cannot open" serial.err || fail "a piece gone: the warning does not name it: $(cat serial.err)"
+  same_outputs "a piece gone, the older checkpoint resumed" q1 c2c final.csv timeseries.csv
 else
   fail "quickstart on 2 ranks with checkpoints: exit $?: $(cat mpi.err)"
 fi
@@ -101,7 +122,7 @@ if ranks 3 --resume c1; then
 else
   fail "resume on 3 ranks: exit $?: $(cat mpi.err)"
 fi
-[ "$failures" -eq "$before" ] && ok "checkpoints: 2 ranks -> 1, 1 -> 3 ranks, one process's final state"
+[ "$failures" -eq "$before" ] && ok "checkpoints: 2 ranks (in pieces) -> 1 and 3, 1 -> 3 ranks, one process's final state"
 
 # 3b. Interrupted: a SIGTERM to the ranks ends the run after its step with its outputs and a
 #     checkpoint, as one process does; resumed on 2 ranks it ends where one uninterrupted

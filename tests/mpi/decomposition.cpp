@@ -7,6 +7,8 @@
 #include "electrodem/parallel/decomposition.hpp"
 #include "electrodem/io/checkpoint.hpp"
 #include "electrodem/io/scenario.hpp"
+#include "electrodem/sim/deposit.hpp"
+#include "electrodem/sim/domain.hpp"
 #include "electrodem/sim/observables.hpp"
 #include "electrodem/system/system.hpp"
 #include "support/particles.hpp"
@@ -262,7 +264,8 @@ void expectRankIndependent(const std::vector<std::string>& overrides, std::size_
 }
 
 // A checkpoint written from a run on 2 ranks is, byte for byte, the one a single process
-// writes at that step; resumed on 3 ranks it ends where one uninterrupted process ends.
+// writes at that step, gathered or merged from every rank's piece; resumed on 3 ranks it ends
+// where one uninterrupted process ends.
 // (With fewer ranks in the world, 1 or 2 of them take each part.)
 void expectCheckpointResumes(const std::vector<std::string>& overrides, std::size_t first,
                              std::size_t then) {
@@ -284,6 +287,27 @@ void expectCheckpointResumes(const std::vector<std::string>& overrides, std::siz
       for (std::size_t k = 0; k < first; ++k) b.integrator->step(b.sys, 1.0);
       const Snapshot snap = dec.capture(*b.integrator, 0);
       if (rank == 0) bytes = checkpointBytes(snap);
+      // Written in pieces by every rank instead, with no gather: merged, the same state.
+      Snapshot head;
+      const std::string piece = encodeCheckpointPiece(dec.capturePiece(*b.integrator, head));
+      int n = static_cast<int>(piece.size()), ranks = 0;
+      MPI_Comm_size(before, &ranks);
+      std::vector<int> sizes(static_cast<std::size_t>(ranks)), displs(sizes.size(), 0);
+      MPI_Gather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, before);
+      for (std::size_t r = 1; r < sizes.size(); ++r) displs[r] = displs[r - 1] + sizes[r - 1];
+      std::string all(rank == 0 ? static_cast<std::size_t>(displs.back() + sizes.back()) : 0, '\0');
+      MPI_Gatherv(piece.data(), n, MPI_CHAR, all.data(), sizes.data(), displs.data(), MPI_CHAR, 0,
+                  before);
+      if (rank == 0) {
+        std::vector<SnapshotPiece> pieces;
+        for (std::size_t r = 0; r < sizes.size(); ++r)
+          pieces.push_back(decodeCheckpointPiece(
+              std::string_view(all).substr(static_cast<std::size_t>(displs[r]),
+                                           static_cast<std::size_t>(sizes[r])),
+              "piece " + std::to_string(r)));
+        EXPECT_TRUE(checkpointBytes(mergePieces(head, pieces)) == bytes)
+            << "the pieces merged differ from the gathered state";
+      }
     }
     MPI_Comm_free(&before);
   }
@@ -304,6 +328,36 @@ void expectCheckpointResumes(const std::vector<std::string>& overrides, std::siz
     expectSameState(dec, serial, after);
   }
   MPI_Comm_free(&after);
+}
+
+// The far removal's question ([domain] far_distance: is some particle far from every nozzle,
+// and with far_removes = "in_flight" also not attached to the deposit?) answered by the ranks
+// without a gather, their groups of contacts and bonds joined over them, is one process's,
+// for every distance from the deposit's far side to the flight: cases where only attached
+// particles are far (the join decides) and cases with far ones in flight.
+TEST(Decomposition, FarRemovalAnswersAsOneProcess) {
+  Built one = makeSystem(kVerlet);
+  for (std::size_t k = 0; k < 700; ++k) one.integrator->step(one.sys, 1.0);
+  Built b = makeSystem(kVerlet);
+  parallel::Decomposition dec(MPI_COMM_WORLD, b.sys, b.integrator.get());
+  for (std::size_t k = 0; k < 700; ++k) b.integrator->step(b.sys, 1.0);
+  const std::vector<Vec3> nozzles{{3.0, 0.0, 0.0}};
+  const PeriodicBox& box = one.sys.interactions().contacts().box();
+  const std::vector<std::uint8_t> attached = depositFlags(one.sys, analyze(one.sys), 0.0).attached;
+  std::size_t onlyAttached = 0, inFlight = 0;
+  for (int k = 0; k <= 104; ++k) {
+    const double d = 0.05 * k;
+    const std::vector<std::size_t> far = allFarFrom(one.sys.particles(), nozzles, d, &box);
+    const bool any = !far.empty();
+    const bool loose =
+        std::any_of(far.begin(), far.end(), [&](std::size_t i) { return !attached[i]; });
+    EXPECT_EQ(dec.anyFarRemovable(nozzles, d, false), any) << "distance " << d;
+    EXPECT_EQ(dec.anyFarRemovable(nozzles, d, true), loose) << "distance " << d << " (in flight)";
+    onlyAttached += any && !loose ? 1 : 0;
+    inFlight += loose ? 1 : 0;
+  }
+  EXPECT_GT(onlyAttached, 0u);
+  EXPECT_GT(inFlight, 0u);
 }
 
 TEST(Decomposition, VelocityVerletCheckpointOfTwoRanksResumesOnThree) {

@@ -422,3 +422,158 @@ TEST(CheckpointFile, FormatSixCarriesTheFarRemovedCount) {
   ASSERT_EQ(d.feeds.size(), 1u);
   EXPECT_EQ(d.feeds[0].rng, 3u);
 }
+
+// ------------------------------------------------------------ checkpoints in pieces
+
+namespace {
+
+/// The pieces of `s` with particle i in piece owner[i] (each pair in its lower particle's
+/// piece), as the processes of a distributed run write them; `firstAdded`: the id from which
+/// particles are a feed's (their data is Snapshot::added, in id order).
+std::vector<SnapshotPiece> splitIntoPieces(const Snapshot& s, const std::vector<int>& owner,
+                                           std::size_t count, std::uint64_t firstAdded) {
+  std::vector<SnapshotPiece> out(count);
+  const std::size_t n = s.ids.size();
+  const std::size_t addedFrom = n - s.added.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    SnapshotPiece& q = out[static_cast<std::size_t>(owner[i])];
+    q.ids.push_back(s.ids[i]);
+    q.positions.push_back(s.positions[i]);
+    q.velocities.push_back(s.velocities[i]);
+    q.angularVelocities.push_back(s.angularVelocities[i]);
+    q.images.push_back(s.images[i]);
+    q.contactReferences.push_back(s.contacts.reference[i]);
+    if (s.nearField.reference.size() == n) q.nearReferences.push_back(s.nearField.reference[i]);
+    if (s.integrator.force.size() == n) {
+      q.forces.push_back(s.integrator.force[i]);
+      q.moments.push_back(s.integrator.moment[i]);
+    }
+    if (s.ids[i] >= firstAdded) {
+      q.addedIds.push_back(s.ids[i]);
+      q.added.push_back(s.added[i - addedFrom]);
+    }
+  }
+  for (const HistoryEntry& e : s.pairs) {
+    const auto a = static_cast<std::size_t>(e.key >> 32), b = e.key & 0xffffffffu;
+    out[static_cast<std::size_t>(owner[a])].pairs.push_back(
+        {s.ids[a], s.ids[b], e.bonded, e.spring});
+  }
+  for (const HistoryEntry& e : s.walls) {
+    const auto i = static_cast<std::size_t>(e.key >> 32);
+    out[static_cast<std::size_t>(owner[i])].walls.push_back(
+        {s.ids[i], static_cast<std::uint32_t>(e.key & 0xffffffffu), e.bonded, e.spring});
+  }
+  return out;
+}
+
+/// Writes c's state as pieces (owner as splitIntoPieces) and the checkpoint listing them into
+/// dir; returns the checkpoint's file.
+fs::path writeInPieces(const fs::path& dir, const Checkpoint& c, const std::vector<int>& owner,
+                       std::size_t count, std::uint64_t firstAdded) {
+  const std::string name = "checkpoint_000000000020.edc";
+  Checkpoint head = c;
+  head.state.positions.clear();
+  head.state.velocities.clear();
+  head.state.angularVelocities.clear();
+  head.state.ids.clear();
+  head.state.images.clear();
+  head.state.added.clear();
+  head.state.pairs.clear();
+  head.state.walls.clear();
+  head.state.contacts.reference.clear();
+  head.state.nearField.reference.clear();
+  head.state.integrator.force.clear();
+  head.state.integrator.moment.clear();
+  const std::vector<SnapshotPiece> pieces = splitIntoPieces(c.state, owner, count, firstAdded);
+  for (std::size_t r = 0; r < count; ++r) {
+    const std::string bytes = encodeCheckpointPiece(pieces[r]);
+    const std::string file = checkpointPieceName(name, static_cast<int>(r));
+    std::ofstream(dir / file, std::ios::binary) << bytes;
+    head.pieces.push_back({file, bytes.size(), fnv1a64(bytes)});
+  }
+  writeCheckpoint(dir / name, head);
+  return dir / name;
+}
+
+fs::path freshDir() {
+  std::string tmpl = (fs::temp_directory_path() / "electrodem_pieces_XXXXXX").string();
+  EXPECT_NE(::mkdtemp(tmpl.data()), nullptr);
+  return tmpl;
+}
+
+void expectRefusedFile(const fs::path& file, std::initializer_list<std::string> parts) {
+  try {
+    readCheckpoint(file);
+    ADD_FAILURE() << "accepted";
+  } catch (const CheckpointError& e) {
+    for (const auto& p : parts)
+      EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+  }
+}
+
+} // namespace
+
+// A checkpoint in pieces (each process's particles in its own file) reads back as the state
+// one file holds: the same bytes once encoded, whichever particles each piece holds, with
+// empty pieces, a bond, a wall contact, the integrator's caches and a fed particle. A piece
+// changed, missing or held twice is refused, naming the file.
+TEST(CheckpointFile, PiecesMergeIntoTheWholeState) {
+  Checkpoint c = sampleCheckpoint();
+  ASSERT_GT(c.state.pairs.size(), 0u);
+  ASSERT_GT(c.state.walls.size(), 0u);
+  ASSERT_EQ(c.state.integrator.force.size(), 3u);
+  ParticleSpec fed; // particle 2 as if a feed had added it
+  fed.radius = 0.05;
+  fed.mass = 0.5;
+  fed.charge = 2e-3;
+  c.state.added = {fed};
+  c.state.nextId = 3;
+  c.feeds = {FeedState{.rng = 5, .remainder = {0.5}, .insertedBy = {1}}};
+  const std::string whole = encodeCheckpoint(c);
+  const fs::path dir = freshDir();
+  for (const auto& [owner, count] : {std::pair{std::vector<int>{0, 1, 0}, std::size_t{2}},
+                                     std::pair{std::vector<int>{1, 0, 1}, std::size_t{2}},
+                                     std::pair{std::vector<int>{2, 2, 2}, std::size_t{3}},
+                                     std::pair{std::vector<int>{0, 1, 2}, std::size_t{4}}}) {
+    const fs::path file = writeInPieces(dir, c, owner, count, 2);
+    const Checkpoint d = readCheckpoint(file);
+    EXPECT_TRUE(d.pieces.empty()); // merged into the state
+    EXPECT_TRUE(encodeCheckpoint(d) == whole) << count << " pieces: another state";
+  }
+  const fs::path file = writeInPieces(dir, c, {0, 1, 0}, 2, 2);
+  EXPECT_EQ(static_cast<unsigned char>(encodeCheckpoint(readCheckpoint(file))[8]), 5u);
+  const fs::path piece = dir / checkpointPieceName(file.filename().string(), 1);
+  {
+    std::fstream f(piece, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(40);
+    f.put('\x7f');
+  }
+  expectRefusedFile(file, {piece.string(), "is not the one it was written with"});
+  fs::remove(piece);
+  expectRefusedFile(file, {piece.string(), "cannot open"});
+  // Both pieces list piece 0: its particles twice.
+  Checkpoint twice = decodeCheckpoint(
+      [&] {
+        std::ifstream in(file, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+      }(),
+      "main");
+  twice.pieces[1] = twice.pieces[0];
+  writeCheckpoint(file, twice);
+  expectRefusedFile(file, {file.string(), "do not fit together", "held by one piece once"});
+  fs::remove_all(dir);
+}
+
+TEST(CheckpointFile, APieceRefusesCorruptBytes) {
+  SnapshotPiece q;
+  q.ids = {4};
+  q.positions = q.velocities = q.angularVelocities = q.contactReferences = {Vec3{1.0, 2.0, 3.0}};
+  q.images = {ImageCount{}};
+  const std::string bytes = encodeCheckpointPiece(q);
+  EXPECT_EQ(decodeCheckpointPiece(bytes, "p").ids, q.ids);
+  std::string bad = bytes;
+  bad.back() = static_cast<char>(bad.back() ^ 1);
+  EXPECT_THROW(decodeCheckpointPiece(bad, "p"), CheckpointError);
+  EXPECT_THROW(decodeCheckpointPiece(encodeCheckpoint(sampleCheckpoint()), "p"), CheckpointError);
+  EXPECT_THROW(decodeCheckpoint(bytes, "p"), CheckpointError); // a piece is no checkpoint
+}

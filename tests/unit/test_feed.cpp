@@ -485,12 +485,22 @@ TEST(LongPrint, FarFromEveryNozzleByTheMinimumImage) {
   EXPECT_TRUE(allFarFrom(s, {}, 1.0).size() == s.size()); // no nozzle: everything is far
 }
 
-TEST(LongPrint, APeriodicFeedWrapsAndSeesImages) {
-  const SpeciesTable sp = twoSpecies();
+namespace {
+
+/// The cube [-1, 1]^3, periodic along x.
+PeriodicBox periodicAlongX() {
   PeriodicBox box;
   box.axes = {true, false, false};
   box.lo = {-1.0, -1.0, -1.0};
   box.hi = {1.0, 1.0, 1.0};
+  return box;
+}
+
+} // namespace
+
+TEST(LongPrint, APeriodicFeedWrapsAndSeesImages) {
+  const SpeciesTable sp = twoSpecies();
+  const PeriodicBox box = periodicAlongX();
   // The nozzle 0.5 periods beyond hi (x = 1.1): its particles land wrapped near x = -0.9.
   FeedParams p = baseParams();
   p.path.origin = {1.1, 0.0, 0.5};
@@ -527,6 +537,65 @@ TEST(LongPrint, APeriodicFeedWrapsAndSeesImages) {
   EXPECT_EQ(bb.shortfall, bb.requested);
   const FeedBatch ob = open.draw(0.0, 0.01, layer, {});
   EXPECT_EQ(ob.shortfall, 0u);
+}
+
+// A draw reads only the particles that may block its exit (Feed::mayBlock): against those
+// alone, in another order, it gives the bits of a draw against every particle (what a run
+// spread over processes gathers), by the nearest image too, step after step as the exit moves.
+TEST(LongPrint, ADrawAgainstTheParticlesThatMayBlockIsTheDrawAgainstAll) {
+  const SpeciesTable sp = twoSpecies();
+  const PeriodicBox box = periodicAlongX();
+  FeedParams p = baseParams();
+  p.path.origin = {0.9, 0.0, 0.5}; // the exit straddles the periodic face x = 1
+  p.path.kind = NozzlePath::Kind::Line;
+  p.path.direction = {0.0, 1.0, 0.0};
+  p.path.speed = 5.0;
+  p.maxAttempts = 3; // some candidates blocked, some shortfall
+  // A layer of mixed radii under the exit's path and beyond the face.
+  ParticleStore layer;
+  for (int x = -25; x < 25; ++x)
+    for (int y = -12; y <= 12; ++y)
+      layer.add({{0.04 * x, 0.04 * y, 0.5 + 0.004 * ((x + y) % 3)},
+                 {},
+                 {},
+                 (x + y) % 2 ? 0.006 : 0.009,
+                 0},
+                sp);
+  Feed all(p, sp), some(p, sp);
+  std::size_t kept = 0, blockedSome = 0, placed = 0;
+  double t = 0.0;
+  for (std::size_t k = 0; k < 8; ++k) {
+    const double dt = stepSize(k);
+    std::vector<Vec3> centres;
+    std::vector<double> radii;
+    for (std::size_t i = layer.size(); i-- > 0;) // reversed: the order does not matter
+      if (some.mayBlock(t + dt, layer.position(i), layer.radius(i), &box)) {
+        centres.push_back(layer.position(i));
+        radii.push_back(layer.radius(i));
+      }
+    kept += centres.size();
+    const FeedBatch a = all.draw(t, t + dt, layer, {}, &box);
+    const FeedBatch b = some.draw(t, t + dt, centres, radii, {}, &box);
+    ASSERT_EQ(a.particles.size(), b.particles.size());
+    EXPECT_EQ(a.attempts, b.attempts);
+    EXPECT_EQ(a.shortfall, b.shortfall);
+    blockedSome += a.attempts > a.particles.size() ? 1 : 0;
+    placed += a.particles.size();
+    for (std::size_t i = 0; i < a.particles.size(); ++i) {
+      EXPECT_TRUE(sameBits(a.particles[i].position, b.particles[i].position));
+      EXPECT_TRUE(sameBits(a.particles[i].velocity, b.particles[i].velocity));
+    }
+    EXPECT_EQ(all.state().rng, some.state().rng);
+    t += dt;
+  }
+  // The case is tested: the exit was blocked at some steps and open at others, and far fewer
+  // particles than the layer's were kept.
+  EXPECT_GT(blockedSome, 0u);
+  EXPECT_GT(placed, 0u);
+  EXPECT_LT(kept, layer.size());
+  EXPECT_GT(kept, 0u);
+  EXPECT_THROW(some.draw(t, t + 1e-3, std::vector<Vec3>(2), std::vector<double>(1), {}, &box),
+               InvalidArgument);
 }
 
 namespace {

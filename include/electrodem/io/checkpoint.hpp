@@ -60,10 +60,23 @@ struct RunProgress {
   std::optional<std::uint64_t> lostFar;
 };
 
+/// A piece of a checkpoint that every process of a distributed run wrote (format 7,
+/// docs/checkpoint.md "Checkpoints in pieces"): its file, in the checkpoint's folder, with
+/// its length and FNV-1a hash.
+struct CheckpointPiece {
+  std::string file;
+  std::uint64_t bytes = 0, hash = 0;
+  bool operator==(const CheckpointPiece&) const = default;
+};
+
 struct Checkpoint {
   RunProgress run;
   Snapshot state;
   std::vector<FeedState> feeds; ///< one per [[feed]] (format 5)
+  /// Format 7: the state's particles are in these pieces, one per process in rank order;
+  /// readCheckpoint() merges them into state and leaves this empty (decodeCheckpoint()
+  /// leaves state without them).
+  std::vector<CheckpointPiece> pieces;
 };
 
 /// The format written. Version 2 adds the input files' digests after the frames;
@@ -74,7 +87,9 @@ struct Checkpoint {
 /// is written only for a run with [[feed]] (or added particles), every other run still
 /// writes version 4, byte for byte as before. Version 6 is version
 /// 5 and the far-removed count after it, written only when RunProgress::lostFar is set.
-inline constexpr std::uint32_t kCheckpointVersion = 6;
+/// Version 7 is version 5, the far-removed count when there is one, and the pieces
+/// (Checkpoint::pieces), written only for a checkpoint in pieces.
+inline constexpr std::uint32_t kCheckpointVersion = 7;
 
 /// The file content: header (magic, version, payload length, checksum) and payload.
 std::string encodeCheckpoint(const Checkpoint& c);
@@ -83,7 +98,18 @@ Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name);
 
 /// Writes atomically (writeFileAtomically).
 void writeCheckpoint(const std::filesystem::path& path, const Checkpoint& c);
-/// Reads and decodes; throws CheckpointError.
+/// Reads and decodes; with pieces, reads each from the checkpoint's folder, checks its length
+/// and hash against the checkpoint's record and merges them into state (mergePieces). Throws
+/// CheckpointError naming the file and the problem (a piece missing, changed or corrupt).
 Checkpoint readCheckpoint(const std::filesystem::path& path);
+
+/// The file name of process `rank`'s piece of the checkpoint file `checkpointName`:
+/// "<checkpointName>.piece-<rank>".
+std::string checkpointPieceName(const std::string& checkpointName, int rank);
+/// A piece's file content: header (magic "EDEMCKPC", version 1, payload length, checksum)
+/// and the piece (little-endian, as the checkpoint).
+std::string encodeCheckpointPiece(const SnapshotPiece& piece);
+/// Decodes a piece's file content; throws CheckpointError naming `name` and the problem.
+SnapshotPiece decodeCheckpointPiece(std::string_view bytes, const std::string& name);
 
 } // namespace electrodem

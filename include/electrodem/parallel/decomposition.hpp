@@ -172,6 +172,11 @@ public:
   /// checkpoint as one process's would and resumes on any rank count (restore() into a
   /// System built from the scenario, then a Decomposition). Collective.
   Snapshot capture(const Integrator& integ, int root = 0) const;
+  /// This rank's own particles as a piece of the whole state (sim/snapshot.hpp), and in head
+  /// the whole state's scalars (the same on every rank): mergePieces(head, every rank's
+  /// piece) is capture()'s Snapshot, bit for bit, with no gather (a checkpoint written by
+  /// every rank, docs/checkpoint.md "Checkpoints in pieces"). Collective.
+  SnapshotPiece capturePiece(const Integrator& integ, Snapshot& head) const;
   /// Every rank's owned particles, sorted by id, on rank `root` (an empty store elsewhere).
   /// Collective.
   ParticleStore gather(int root = 0) const;
@@ -180,6 +185,13 @@ public:
   /// own share and the clusters joined through the particles two ranks hold; a default
   /// Observables elsewhere. Collective; no gather of the state.
   Observables observe(int root = 0) const;
+  /// Whether one process's far removal ([domain] far_distance, sim/run.hpp) would remove a
+  /// particle now, on every rank: one whose centre is farther than `distance` from each of
+  /// `nozzles` (farFromAll of sim/domain.hpp), and with inFlightOnly not attached to a wall
+  /// (depositFlags with gap 0 of sim/deposit.hpp: no particle of its group of contacts and
+  /// bonds touches or is bonded to one; the groups joined over the ranks as observe() joins
+  /// them). Collective; no gather of the state.
+  bool anyFarRemovable(std::span<const Vec3> nozzles, double distance, bool inFlightOnly) const;
   /// The whole state's kinetic energies (translational, rotational) on every rank, summed
   /// exactly as one process sums them (translationalKineticEnergy). Collective.
   std::pair<double, double> kineticEnergies() const;
@@ -191,6 +203,9 @@ public:
   gatherPairHistory(int root = 0) const;
 
 private:
+  /// capture() and capturePiece(): this rank's piece, moved to root when toRoot (then
+  /// root's piece is the whole state's, the others' empty). Collective.
+  SnapshotPiece packPiece(const Integrator& integ, Snapshot& head, int root, bool toRoot) const;
   /// Partitions and migrates the owned particles with their history, list references and
   /// the integrator's caches, and chooses and copies the ghosts anew.
   /// repartition: call Zoltan (else keep the last cuts where they hold).

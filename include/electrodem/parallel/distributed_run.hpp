@@ -33,7 +33,13 @@ public:
   std::pair<double, double> kineticEnergies() override;
   Observables observe() override;
   std::vector<Impact> impacts() override;
-  bool anyOutside(const DomainBox& box) override;
+  bool anyOwned(const std::function<bool(const Vec3&)>& test) override;
+  bool anyFarRemovable(std::span<const Vec3> nozzles, double distance, bool inFlightOnly) override;
+  void gatherOwned(const std::function<bool(const Vec3&, double)>& keep, std::vector<Vec3>& centres,
+                   std::vector<double>& radii) override;
+  std::uint64_t nextId() const override { return local_.particles().nextId(); }
+  SnapshotPiece capturePiece(Snapshot& head) override;
+  std::vector<PieceDigest> gatherDigests(const PieceDigest& mine) override;
   void share(StepDecision& d) override;
   void apply(const StepDecision& d) override;
   std::string costs() const override;
@@ -58,6 +64,7 @@ private:
   Decomposition decomposition_;
   double refreshSeconds_ = 0.0, shareSeconds_ = 0.0, applySeconds_ = 0.0;
   double reducedSeconds_ = 0.0; ///< the energies, observables and impacts reduced
+  double pieceSeconds_ = 0.0;   ///< this rank's pieces of checkpoints captured
 };
 
 } // namespace electrodem::parallel

@@ -21,6 +21,8 @@ class ParticleStore;
 /// Throws SolverError (FailureKind::LeftDomain) naming (by id) the first particle outside box, its
 /// position, velocity and the time; does nothing when every centre is inside.
 void checkDomain(const System& sys, const DomainBox& box);
+/// checkDomain() of particles at `time` (particles inserted between steps, checked alone).
+void checkDomain(const ParticleStore& particles, double time, const DomainBox& box);
 
 // The fields below hold particle indices (into the store as diagnosed); the texts name the
 // particles by their ids (ParticleStore::id).

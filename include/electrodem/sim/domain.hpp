@@ -63,6 +63,10 @@ inline constexpr std::size_t kLostIdsKept = 10;
 std::optional<std::size_t> firstOutside(const ParticleStore& particles, const DomainBox& box);
 /// The indices of every particle whose centre is outside box, increasing.
 std::vector<std::size_t> allOutside(const ParticleStore& particles, const DomainBox& box);
+/// Whether r is farther than `distance` from each of `points` (none: true), by the minimum
+/// image along the periodic axes of `box` (null: none).
+bool farFromAll(const Vec3& r, std::span<const Vec3> points, double distance,
+                const PeriodicBox* box = nullptr);
 /// The indices, increasing, of every particle whose centre is farther than `distance` from
 /// each of `points` (none: every particle), by the minimum image along the periodic axes of
 /// `box` (null: none).

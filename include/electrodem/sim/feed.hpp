@@ -95,6 +95,17 @@ public:
   /// against the nearest image of every particle (a long print on a periodic substrate).
   FeedBatch draw(double t0, double t1, const ParticleStore& existing, std::span<const Wall> walls,
                  const PeriodicBox* box = nullptr);
+  /// draw() against the particles given by their centres and radii alone (the same length):
+  /// every particle that may block the exit at t1 (mayBlock()) must be among them, the
+  /// others and the order do not matter. A run spread over processes gathers only those.
+  FeedBatch draw(double t0, double t1, std::span<const Vec3> positions,
+                 std::span<const double> radii, std::span<const Wall> walls,
+                 const PeriodicBox* box = nullptr);
+  /// Whether a particle centred at x with radius r may block a candidate of the draw whose
+  /// step ends at t1: its centre within the exit's extent plus both radii of the exit's
+  /// centre (by the nearest image along the periodic axes of box; null: none). A draw tests
+  /// only those.
+  bool mayBlock(double t1, const Vec3& x, double r, const PeriodicBox* box = nullptr) const;
 
   const FeedParams& params() const { return params_; }
   const FeedState& state() const { return state_; }
@@ -109,6 +120,9 @@ public:
   double exitCapacity(std::size_t m) const;
 
 private:
+  /// The exit's extent plus the largest member's radius [m]: a particle of radius r blocks
+  /// no candidate beyond reach() + r of the exit's centre.
+  double reach() const;
   double uniform(); ///< [0, 1), portable (splitmix64)
   Vec3 exitPoint();
   Vec3 exitVelocity(double t);

@@ -86,6 +86,12 @@ struct RunCounters {
   std::uint64_t lostFar = 0;
 };
 
+/// What a process reports of the piece of a checkpoint it wrote (RunObservers::checkpointPiece).
+struct PieceDigest {
+  std::uint64_t bytes = 0, hash = 0; ///< the file's length and FNV-1a hash
+  std::uint8_t written = 0;          ///< 0: it could not be written
+};
+
 /// The observers of a RunLoop. Each is called at most once per step (none in the force loops);
 /// any may be empty. An exception thrown by one (an output error) ends advance() with it.
 struct RunObservers {
@@ -104,6 +110,13 @@ struct RunObservers {
   /// A periodic checkpoint is due (after the step's series row, so that the checkpoint
   /// holds it). Failing to write one need not end the run: the observer decides.
   std::function<void(const System&)> checkpoint;
+  /// Distributed, a periodic checkpoint written in pieces (when both are set, on every
+  /// process): checkpointPiece writes this process's piece of the state after the counted
+  /// step and returns its digest (throws, or written = 0: not written; it says why);
+  /// checkpointPieces, on the observing process, then writes the checkpoint of the whole
+  /// state's scalars (head) that lists every process's piece (digests in rank order).
+  std::function<PieceDigest(const SnapshotPiece&)> checkpointPiece;
+  std::function<void(const Snapshot& head, std::span<const PieceDigest>)> checkpointPieces;
   /// A warning (the largest acting overlap above 0.5), once per run.
   std::function<void(const std::string&)> warning;
   /// Particles were removed: they left the domain (on_exit = "remove"; far = false) or were
@@ -131,9 +144,10 @@ struct StepDecision {
   bool failed = false; ///< a SolverError with `kind` and `message`
   FailureKind kind = FailureKind::NonFinite;
   std::string message;
-  bool stop = false;  ///< stopRequested() said so
-  bool abort = false; ///< an observer threw on the observing process
-  bool exact = false; ///< a checkpoint or the kept copy is due: the whole state exactly
+  bool stop = false;       ///< stopRequested() said so
+  bool abort = false;      ///< an observer threw on the observing process
+  bool checkpoint = false; ///< a periodic checkpoint is due
+  bool keep = false;       ///< the kept copy is due (the whole state exactly)
   bool changes() const { return !removed.empty() || !added.empty(); }
 };
 
@@ -168,9 +182,26 @@ public:
   /// order: one process's impacts of the step once ImpactRecorder::record() drops those
   /// already recorded. Collective.
   virtual std::vector<Impact> impacts() = 0;
-  /// Whether the centre of some process's own particle is outside box (DomainBox::contains),
-  /// on every process. Collective.
-  virtual bool anyOutside(const DomainBox& box) = 0;
+  /// Whether test(centre) holds for the centre of some process's own particle, on every
+  /// process. Collective.
+  virtual bool anyOwned(const std::function<bool(const Vec3&)>& test) = 0;
+  /// Whether the far removal would remove a particle of some process now
+  /// (Decomposition::anyFarRemovable), on every process. Collective.
+  virtual bool anyFarRemovable(std::span<const Vec3> nozzles, double distance,
+                               bool inFlightOnly) = 0;
+  /// The centres and radii of every process's own particles for which keep(centre, radius)
+  /// holds, in id order, on the observing process (empty elsewhere). Collective.
+  virtual void gatherOwned(const std::function<bool(const Vec3&, double)>& keep,
+                           std::vector<Vec3>& centres, std::vector<double>& radii) = 0;
+  /// The id one process holding the whole state gives its next particle
+  /// (ParticleStore::nextId), on every process.
+  virtual std::uint64_t nextId() const = 0;
+  /// This process's own particles as a piece of the whole state, and in head the whole
+  /// state's scalars (Decomposition::capturePiece). Collective.
+  virtual SnapshotPiece capturePiece(Snapshot& head) = 0;
+  /// Every process's digest, in rank order, on the observing process (empty elsewhere).
+  /// Collective.
+  virtual std::vector<PieceDigest> gatherDigests(const PieceDigest& mine) = 0;
   /// The observing process's decision, on every process (collective).
   virtual void share(StepDecision& d) = 0;
   /// Applies a decision's removals and insertions to the local System (collective).
@@ -250,19 +281,24 @@ private:
   };
   void afterStep(const StepRecord& rec);
   void afterDistributedStep(const StepRecord& local);
-  /// Distributed, a step that changes no particle: the energies, observables and impacts
-  /// reduced over the processes, the whole state left as it was.
+  /// Distributed, a step that removes no particle: the energies, observables and impacts
+  /// reduced over the processes, the feeds drawn against the particles near their exits, the
+  /// whole state left as it was.
   void afterReducedStep(const StepRecord& local);
-  /// Whether the step's run logic reads every particle (feeds; a [domain] that some particle
-  /// has left: its removal or failure), or an observer does (no distributed impacts): the
-  /// same on every process (collective).
+  /// Whether the step's run logic reads every particle (a [domain] that some particle has
+  /// left: its removal or failure; a far_distance step that removes a particle), or an
+  /// observer does (no distributed impacts): the same on every process (collective).
   bool needsWholeState();
+  /// Distributed, a step that removed nothing: the feeds' insertions (collective).
+  void feedReduced(double t0);
   /// The end of a distributed step once its decision is shared: failures rethrown, the
   /// whole state made exact for a checkpoint, the kept copy or a stop.
   void finishDistributedStep(std::exception_ptr error);
   /// The observing process's observers of a distributed step: a stop request or an
   /// observer's exception (returned, to rethrow once shared) goes into the step's decision.
   std::exception_ptr observeForAll(const std::function<void()>& observers);
+  /// Distributed: a due checkpoint written in pieces by every process (collective).
+  void checkpointInPieces();
   /// Distributed: the whole state up to date (collective), before an output that reads it.
   void refreshWhole(bool exact);
   /// After a step, the single process's changes: removal, feeds, the [domain] check;
@@ -302,7 +338,6 @@ private:
   StepDecision decision_; ///< distributed: what the observing process decides after a step
   /// Distributed: the checkpoint and the kept copy that observeStep() found due, taken once
   /// the whole state is exact (after the step's decision).
-  bool checkpointDue_ = false, keepDue_ = false;
   bool keepsCopies_ = false; ///< the kept copy is taken (a [domain], or Verlet)
   bool wholeCurrent_ = true; ///< distributed: the whole state is the present one
 };

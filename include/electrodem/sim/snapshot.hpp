@@ -9,6 +9,7 @@
 #include "electrodem/state/particles.hpp"
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace electrodem {
@@ -45,6 +46,47 @@ struct Snapshot {
   NeighborListState contacts, nearField;
   IntegratorState integrator;
 };
+
+/// One process's share of a state spread over processes (a checkpoint written in pieces,
+/// docs/checkpoint.md "Checkpoints in pieces"): its own particles in id order, with what a
+/// Snapshot holds per particle and their history keyed by particle ids, so that the pieces
+/// of every process merge (mergePieces) into the Snapshot one process holding every particle
+/// in id order captures.
+struct SnapshotPiece {
+  std::vector<std::uint64_t> ids; ///< increasing
+  std::vector<Vec3> positions, velocities, angularVelocities;
+  std::vector<ImageCount> images;
+  /// The interaction lists' reference positions (nearReferences empty: the near field keeps
+  /// no list) and the integrator's cached forces and moments (empty: none), per particle.
+  std::vector<Vec3> contactReferences, nearReferences, forces, moments;
+  /// The particles a feed added (Snapshot::added) among them, with their ids.
+  std::vector<std::uint64_t> addedIds;
+  std::vector<ParticleSpec> added;
+  /// Each pair once (in the piece of its lower id's owner) and each wall entry of the
+  /// piece's particles, by ids: the wall key's low 32 bits as PairHistory::wallKey.
+  struct Pair {
+    std::uint64_t lowId = 0, highId = 0;
+    bool bonded = false;
+    Vec3 spring;
+  };
+  struct WallEntry {
+    std::uint64_t id = 0;
+    std::uint32_t lowKey = 0;
+    bool bonded = false;
+    Vec3 spring;
+  };
+  std::vector<Pair> pairs;
+  std::vector<WallEntry> walls;
+};
+
+/// The Snapshot of the pieces' particles together: head's scalars (time, next id, the lists'
+/// skins, the integrator's state but its per-particle caches, and the near-field list's
+/// state when the pieces keep no references for it) and the pieces' particles in id order,
+/// their pairs and wall entries keyed by index and sorted, as capture() of one process
+/// holding them all in id order gives. Throws InvalidArgument for pieces that do not fit
+/// together (an id in two pieces, a pair naming an id no piece holds, arrays of unequal
+/// lengths, some pieces with caches or references and others without).
+Snapshot mergePieces(Snapshot head, std::span<const SnapshotPiece> pieces);
 
 /// The state of sys and integ now (between steps).
 Snapshot capture(const System& sys, const Integrator& integ);
