@@ -154,7 +154,7 @@ RunLoop::RunLoop(System& sys, Integrator& integrator, RunSchedule schedule, RunO
   if (schedule_.checkpointSimSeconds > 0) nextCkTime_ = nextCheckpointTime(sys_.time());
   lastCkWall_ = wall();
   keepsCopies_ = schedule_.domain || !integ_.keepsStateOnFailure();
-  if (observing() && keepsCopies_) keep();
+  if (keepsCopies_) keep();
   // A resumed state (the scenario's builder checked the initial one; with removal nothing
   // outside is kept).
   if (!dist_) {
@@ -186,9 +186,16 @@ double RunLoop::nextCheckpointTime(double t) const {
   return next;
 }
 
+// Distributed, the copy is every process's piece of the state (no gather; collective), put
+// together only when a failure restores it.
 void RunLoop::keep() {
-  lastGood_ =
-      Kept{capture(target(), targetIntegrator()), counters_, obs_.mark ? obs_.mark() : 0, {}};
+  Snapshot state;
+  if (dist_)
+    keptPiece_ = dist_->capturePiece(state); // state: the scalars
+  else
+    state = capture(sys_, integ_);
+  if (!observing()) return;
+  lastGood_ = Kept{std::move(state), counters_, obs_.mark ? obs_.mark() : 0, {}};
   if (schedule_.feeds)
     for (const Feed& f : *schedule_.feeds) lastGood_->feeds.push_back(f.state());
 }
@@ -441,17 +448,17 @@ void RunLoop::finishDistributedStep(std::exception_ptr error) {
   if (decision_.abort) throw PeerAbort("the observing process failed to write an output");
   if (decision_.failed) throw SolverError(decision_.message, decision_.kind);
   // A due checkpoint is written in pieces by every process where the observers can
-  // (RunObservers::checkpointPiece), from the processes' shares; the kept copy and a stop's
-  // checkpoint (the driver's) read the exact whole state.
+  // (RunObservers::checkpointPiece), and the kept copy is kept in pieces, from the processes'
+  // shares; a stop's checkpoint (the driver's) reads the exact whole state.
   const bool pieces = decision_.checkpoint && obs_.checkpointPiece && obs_.checkpointPieces;
   const bool whole = decision_.checkpoint && !pieces;
-  if (decision_.keep || whole || decision_.stop) refreshWhole(true);
+  if (whole || decision_.stop) refreshWhole(true);
   if (decision_.stop) throw StopRequested{};
   if (pieces) checkpointInPieces();
-  if (!decision_.keep && !whole) return;
+  if (decision_.keep) keep();
+  if (!whole) return;
   observedEverywhere(*dist_, observing(), "a checkpoint", [&] {
-    if (whole && obs_.checkpoint) obs_.checkpoint(target());
-    if (decision_.keep) keep();
+    if (obs_.checkpoint) obs_.checkpoint(target());
   });
 }
 
@@ -542,10 +549,8 @@ RunLoop::Outcome RunLoop::advance() {
       advanceTo(sys_, integ_, tFrame, observer);
       if (dist_ && !wholeCurrent_) refreshWhole(false); // the frame reads the whole state
       frame();
-      // Never older than the last frame (distributed: of the exact state, on every process
-      // that keeps copies, as the one that observes does).
-      if (dist_ && keepsCopies_) refreshWhole(true);
-      if (lastGood_) keep();
+      // Never older than the last frame (distributed: every process keeps its piece).
+      if (keepsCopies_) keep();
     }
   } catch (const SolverError& e) {
     // What the state shows where the failure left it, then back to the kept state. A
@@ -554,6 +559,11 @@ RunLoop::Outcome RunLoop::advance() {
     // that do not observe are done.
     const double dt = integ_.currentDt();
     if (dist_) refreshWhole(true);
+    // The kept pieces put together on the observing process (collective).
+    if (dist_ && keepsCopies_) {
+      Snapshot whole = dist_->gatherPieces(keptPiece_, lastGood_ ? lastGood_->state : Snapshot{});
+      if (lastGood_) lastGood_->state = std::move(whole);
+    }
     System& sys = target();
     if (!observing()) {
       failure_ = Failure{{}, e.what(), false};

@@ -40,6 +40,7 @@ public:
   std::uint64_t nextId() const override { return local_.particles().nextId(); }
   SnapshotPiece capturePiece(Snapshot& head) override;
   std::vector<PieceDigest> gatherDigests(const PieceDigest& mine) override;
+  Snapshot gatherPieces(const SnapshotPiece& mine, Snapshot head) override;
   void share(StepDecision& d) override;
   void apply(const StepDecision& d) override;
   std::string costs() const override;

@@ -147,7 +147,7 @@ struct StepDecision {
   bool stop = false;       ///< stopRequested() said so
   bool abort = false;      ///< an observer threw on the observing process
   bool checkpoint = false; ///< a periodic checkpoint is due
-  bool keep = false;       ///< the kept copy is due (the whole state exactly)
+  bool keep = false;       ///< the kept copy is due (every process's piece)
   bool changes() const { return !removed.empty() || !added.empty(); }
 };
 
@@ -199,6 +199,9 @@ public:
   /// This process's own particles as a piece of the whole state, and in head the whole
   /// state's scalars (Decomposition::capturePiece). Collective.
   virtual SnapshotPiece capturePiece(Snapshot& head) = 0;
+  /// The Snapshot of every process's piece (mergePieces with head's scalars) on the observing
+  /// process (empty elsewhere). Collective.
+  virtual Snapshot gatherPieces(const SnapshotPiece& mine, Snapshot head) = 0;
   /// Every process's digest, in rank order, on the observing process (empty elsewhere).
   /// Collective.
   virtual std::vector<PieceDigest> gatherDigests(const PieceDigest& mine) = 0;
@@ -228,7 +231,8 @@ struct PeerAbort : std::runtime_error {
 /// state (with the counters and the observers' mark) is kept every kKeepEvery steps, at
 /// every frame and after every removal (restore() cannot bring removed particles back), and
 /// restored on a numerical failure. A copy costs a small fraction of kKeepEvery steps (a
-/// capture copies the state and sorts the contact history).
+/// capture copies the state and sorts the contact history). Distributed, each process keeps
+/// its piece (RunDistribution::capturePiece), put together only when a failure restores it.
 ///
 /// After each accepted step [t0, t1], in this order: particles outside a removing domain go
 /// (and `removed` is called), every farEvery-th step those far from every nozzle
@@ -339,6 +343,8 @@ private:
   /// Distributed: the checkpoint and the kept copy that observeStep() found due, taken once
   /// the whole state is exact (after the step's decision).
   bool keepsCopies_ = false; ///< the kept copy is taken (a [domain], or Verlet)
+  /// Distributed: this process's piece of the kept copy (lastGood_ holds the scalars).
+  SnapshotPiece keptPiece_;
   bool wholeCurrent_ = true; ///< distributed: the whole state is the present one
 };
 
