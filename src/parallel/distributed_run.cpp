@@ -152,27 +152,11 @@ std::vector<PieceDigest> DistributedRun::gatherDigests(const PieceDigest& mine) 
   return detail::gatherToRoot(comm_, std::vector<PieceDigest>{mine}, 0);
 }
 
-// Each array of the pieces gathered on rank 0, one vector per rank.
-template <class T>
-std::vector<std::vector<T>> gatherArrays(MPI_Comm comm, const std::vector<T>& mine) {
-  static_assert(std::is_trivially_copyable_v<T>);
-  std::vector<std::size_t> counts;
-  const std::vector<T> all = detail::gatherToRoot(comm, mine, 0, &counts);
-  std::vector<std::vector<T>> out;
-  std::size_t at = 0;
-  for (const std::size_t c : counts) {
-    out.emplace_back(all.begin() + static_cast<std::ptrdiff_t>(at),
-                     all.begin() + static_cast<std::ptrdiff_t>(at + c));
-    at += c;
-  }
-  return out;
-}
-
 Snapshot DistributedRun::gatherPieces(const SnapshotPiece& mine, Snapshot head) {
   const double start = MPI_Wtime();
   std::vector<SnapshotPiece> pieces;
   const auto field = [&](auto member) {
-    auto all = gatherArrays(comm_, mine.*member);
+    auto all = detail::gatherPerRank(comm_, mine.*member, 0);
     if (rank_ != 0) return;
     pieces.resize(all.size());
     for (std::size_t r = 0; r < all.size(); ++r) pieces[r].*member = std::move(all[r]);

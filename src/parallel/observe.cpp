@@ -19,21 +19,6 @@ namespace electrodem::parallel {
 
 namespace {
 
-// Every rank's words, one vector per rank, on `root` (empty elsewhere).
-std::vector<std::vector<std::uint64_t>>
-gatherWords(MPI_Comm comm, const std::vector<std::uint64_t>& mine, int root) {
-  std::vector<std::size_t> counts;
-  const std::vector<std::uint64_t> all = detail::gatherToRoot(comm, mine, root, &counts);
-  std::vector<std::vector<std::uint64_t>> out;
-  std::size_t at = 0;
-  for (const std::size_t c : counts) {
-    out.emplace_back(all.begin() + static_cast<std::ptrdiff_t>(at),
-                     all.begin() + static_cast<std::ptrdiff_t>(at + c));
-    at += c;
-  }
-  return out;
-}
-
 // The words a rank sends: its counts, then per connected group of its particles that holds a
 // particle another rank also holds (an open group): its owned particles, the number of those
 // shared particles and their ids. Groups without one are whole on this rank: only counted.
@@ -173,7 +158,7 @@ Observables Decomposition::observe(int root) const {
   std::array<double, 2> eps{obs.largestEps, obs.largestActingEps};
   MPI_Reduce(rank_ == root ? MPI_IN_PLACE : eps.data(), eps.data(), 2, MPI_DOUBLE, MPI_MAX, root,
              comm_);
-  const std::vector<std::vector<std::uint64_t>> all = gatherWords(comm_, words, root);
+  const std::vector<std::vector<std::uint64_t>> all = detail::gatherPerRank(comm_, words, root);
   if (rank_ != root) return {};
 
   Observables out;
@@ -239,7 +224,7 @@ bool Decomposition::anyFarRemovable(std::span<const Vec3> nozzles, double distan
   putOpenGroups(g, words, [&](std::size_t r) {
     return std::uint64_t{held[r]} | (std::uint64_t{candidate[r]} << 1);
   });
-  const std::vector<std::vector<std::uint64_t>> all = gatherWords(comm_, words, 0);
+  const std::vector<std::vector<std::uint64_t>> all = detail::gatherPerRank(comm_, words, 0);
   if (rank_ == 0) {
     const Joined j = joinOpenGroups(all, 1);
     std::vector<std::uint64_t> flags(j.count, 0);

@@ -74,4 +74,19 @@ std::vector<T> gatherToRoot(MPI_Comm comm, const std::vector<T>& mine, int root,
   return all;
 }
 
+/// gatherToRoot() split by rank: one vector per rank on `root` (empty elsewhere).
+template <class T>
+std::vector<std::vector<T>> gatherPerRank(MPI_Comm comm, const std::vector<T>& mine, int root) {
+  std::vector<std::size_t> counts;
+  const std::vector<T> all = gatherToRoot(comm, mine, root, &counts);
+  std::vector<std::vector<T>> out;
+  std::size_t at = 0;
+  for (const std::size_t c : counts) {
+    out.emplace_back(all.begin() + static_cast<std::ptrdiff_t>(at),
+                     all.begin() + static_cast<std::ptrdiff_t>(at + c));
+    at += c;
+  }
+  return out;
+}
+
 } // namespace electrodem::parallel::detail
