@@ -150,18 +150,18 @@ Vec3 separation(const Vec3& a, const Vec3& b, const PeriodicBox* box) {
 
 } // namespace
 
-double Feed::reach() const {
+ExitReach Feed::exitReach(double t1) const {
   const FeedParams& p = params_;
   double rNewMax = 0.0;
   for (const FeedMember& m : p.members) rNewMax = std::max(rNewMax, m.radius);
   const double extent =
       p.exit == FeedParams::Exit::Disk ? p.exitRadius : 0.5 * std::hypot(p.exitSizeA, p.exitSizeB);
-  return extent + rNewMax;
+  return {p.path.position(t1), extent + rNewMax};
 }
 
-bool Feed::mayBlock(double t1, const Vec3& x, double r, const PeriodicBox* box) const {
-  const double within = reach() + r;
-  return norm2(separation(x, params_.path.position(t1), box)) < within * within;
+bool ExitReach::mayBlock(const Vec3& x, double r, const PeriodicBox* box) const {
+  const double within = reach + r;
+  return norm2(separation(x, centre, box)) < within * within;
 }
 
 FeedBatch Feed::draw(double t0, double t1, const ParticleStore& existing,
@@ -195,14 +195,12 @@ FeedBatch Feed::draw(double t0, double t1, std::span<const Vec3> positions,
   }
   if (out.requested == 0) return out;
 
-  const Vec3 centre = p.path.position(t1);
   // Only particles near the exit can block it: those within its extent plus both radii.
-  const double reachNew = reach();
+  const ExitReach exit = exitReach(t1);
+  const Vec3 centre = exit.centre;
   std::vector<std::size_t> near;
-  for (std::size_t j = 0; j < positions.size(); ++j) {
-    const double within = reachNew + radii[j];
-    if (norm2(sep(positions[j], centre)) < within * within) near.push_back(j);
-  }
+  for (std::size_t j = 0; j < positions.size(); ++j)
+    if (exit.mayBlock(positions[j], radii[j], box)) near.push_back(j);
   const auto blocked = [&](const Vec3& r, double R) {
     for (const std::size_t j : near) {
       const double d = R + radii[j];

@@ -321,18 +321,20 @@ bool RunLoop::needsWholeState() {
 
 // [[feed]] on a distributed step that removed nothing: the feeds draw on the observing
 // process against the particles that may block their exits, gathered from their owners (a
-// draw reads no other: Feed::mayBlock), in the order one process draws, each feed against
+// draw reads no other: ExitReach::mayBlock), in the order one process draws, each feed against
 // the particles inserted before it too; the ids are those one process gives. Every process
 // then inserts them.
 void RunLoop::feedReduced(double t0) {
   const double t1 = sys_.time();
   const PeriodicBox& box = sys_.interactions().contacts().box();
+  std::vector<ExitReach> exits;
+  for (const Feed& f : *schedule_.feeds) exits.push_back(f.exitReach(t1));
   std::vector<Vec3> centres;
   std::vector<double> radii;
   dist_->gatherOwned(
       [&](const Vec3& r, double radius) {
-        for (const Feed& f : *schedule_.feeds)
-          if (f.mayBlock(t1, r, radius, &box)) return true;
+        for (const ExitReach& e : exits)
+          if (e.mayBlock(r, radius, &box)) return true;
         return false;
       },
       centres, radii);

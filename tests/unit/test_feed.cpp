@@ -539,7 +539,7 @@ TEST(LongPrint, APeriodicFeedWrapsAndSeesImages) {
   EXPECT_EQ(ob.shortfall, 0u);
 }
 
-// A draw reads only the particles that may block its exit (Feed::mayBlock): against those
+// A draw reads only the particles that may block its exit (ExitReach::mayBlock): against those
 // alone, in another order, it gives the bits of a draw against every particle (what a run
 // spread over processes gathers), by the nearest image too, step after step as the exit moves.
 TEST(LongPrint, ADrawAgainstTheParticlesThatMayBlockIsTheDrawAgainstAll) {
@@ -568,8 +568,9 @@ TEST(LongPrint, ADrawAgainstTheParticlesThatMayBlockIsTheDrawAgainstAll) {
     const double dt = stepSize(k);
     std::vector<Vec3> centres;
     std::vector<double> radii;
+    const ExitReach exit = some.exitReach(t + dt);
     for (std::size_t i = layer.size(); i-- > 0;) // reversed: the order does not matter
-      if (some.mayBlock(t + dt, layer.position(i), layer.radius(i), &box)) {
+      if (exit.mayBlock(layer.position(i), layer.radius(i), &box)) {
         centres.push_back(layer.position(i));
         radii.push_back(layer.radius(i));
       }

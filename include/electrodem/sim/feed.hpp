@@ -84,6 +84,17 @@ struct FeedBatch {
   std::uint64_t attempts = 0; ///< candidate draws in all
 };
 
+/// The exit of a draw: its centre at the step's end and its reach, the exit's extent plus
+/// the largest member's radius [m].
+struct ExitReach {
+  Vec3 centre;
+  double reach = 0.0;
+  /// Whether a particle centred at x with radius r may block a candidate: its centre within
+  /// reach + r of the exit's centre (by the nearest image along the periodic axes of box;
+  /// null: none).
+  bool mayBlock(const Vec3& x, double r, const PeriodicBox* box = nullptr) const;
+};
+
 class Feed {
 public:
   /// Validates the parameters against the species (InvalidArgument naming the bad value).
@@ -96,16 +107,14 @@ public:
   FeedBatch draw(double t0, double t1, const ParticleStore& existing, std::span<const Wall> walls,
                  const PeriodicBox* box = nullptr);
   /// draw() against the particles given by their centres and radii alone (the same length):
-  /// every particle that may block the exit at t1 (mayBlock()) must be among them, the
-  /// others and the order do not matter. A run spread over processes gathers only those.
+  /// every particle that may block the exit at t1 (exitReach(t1).mayBlock()) must be among
+  /// them, the others and the order do not matter. A run spread over processes gathers only
+  /// those.
   FeedBatch draw(double t0, double t1, std::span<const Vec3> positions,
                  std::span<const double> radii, std::span<const Wall> walls,
                  const PeriodicBox* box = nullptr);
-  /// Whether a particle centred at x with radius r may block a candidate of the draw whose
-  /// step ends at t1: its centre within the exit's extent plus both radii of the exit's
-  /// centre (by the nearest image along the periodic axes of box; null: none). A draw tests
-  /// only those.
-  bool mayBlock(double t1, const Vec3& x, double r, const PeriodicBox* box = nullptr) const;
+  /// Where the draw whose step ends at t1 can be blocked (a draw tests only those particles).
+  ExitReach exitReach(double t1) const;
 
   const FeedParams& params() const { return params_; }
   const FeedState& state() const { return state_; }
@@ -120,9 +129,6 @@ public:
   double exitCapacity(std::size_t m) const;
 
 private:
-  /// The exit's extent plus the largest member's radius [m]: a particle of radius r blocks
-  /// no candidate beyond reach() + r of the exit's centre.
-  double reach() const;
   double uniform(); ///< [0, 1), portable (splitmix64)
   Vec3 exitPoint();
   Vec3 exitVelocity(double t);
