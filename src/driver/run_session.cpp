@@ -751,15 +751,11 @@ std::string Session::checkpointName(std::size_t steps) {
 // The pieces beside checkpoint `file` (all, or those of ranks >= from: left by a run on more
 // ranks that wrote the same step) go.
 void removePieces(const fs::path& file, std::size_t from = 0) {
-  const std::string prefix = checkpointPieceName(file.filename().string(), 0);
-  const std::string stem = prefix.substr(0, prefix.size() - 1); // "<name>.piece-"
+  const std::string name = file.filename().string();
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(file.parent_path(), ec)) {
-    const std::string name = e.path().filename().string();
-    if (!name.starts_with(stem)) continue;
-    const std::string rank = name.substr(stem.size());
-    if (rank.empty() || rank.find_first_not_of("0123456789") != std::string::npos) continue;
-    if (std::stoull(rank) >= from) fs::remove(e.path(), ec);
+    const std::optional<std::size_t> rank = checkpointPieceRank(name, e.path().filename().string());
+    if (rank && *rank >= from) fs::remove(e.path(), ec);
   }
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <charconv>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -452,8 +453,25 @@ Checkpoint readCheckpoint(const fs::path& path) {
   return c;
 }
 
+namespace {
+constexpr std::string_view kPieceInfix = ".piece-";
+}
+
 std::string checkpointPieceName(const std::string& checkpointName, int rank) {
-  return checkpointName + ".piece-" + std::to_string(rank);
+  return checkpointName + std::string(kPieceInfix) + std::to_string(rank);
+}
+
+std::optional<std::size_t> checkpointPieceRank(std::string_view checkpointName,
+                                               std::string_view fileName) {
+  const std::size_t head = checkpointName.size() + kPieceInfix.size();
+  if (!fileName.starts_with(checkpointName) || fileName.size() <= head ||
+      fileName.substr(checkpointName.size(), kPieceInfix.size()) != kPieceInfix)
+    return std::nullopt;
+  std::size_t rank = 0;
+  const auto [end, ec] =
+      std::from_chars(fileName.data() + head, fileName.data() + fileName.size(), rank);
+  if (ec != std::errc() || end != fileName.data() + fileName.size()) return std::nullopt;
+  return rank;
 }
 
 std::string encodeCheckpointPiece(const SnapshotPiece& q) {

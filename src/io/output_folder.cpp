@@ -1,6 +1,7 @@
 #include "electrodem/io/output_folder.hpp"
 
 #include "electrodem/core/error.hpp"
+#include "electrodem/io/checkpoint.hpp"
 #include "electrodem/io/output.hpp"
 #include "electrodem/io/saved_run.hpp"
 
@@ -271,8 +272,7 @@ bool isRunOutputName(std::string_view sub, std::string_view name) {
   if (sub == "checkpoints") {
     // checkpoint_N.edc.piece-R: a rank's piece of a checkpoint written in pieces.
     const std::size_t piece = name.rfind(".piece-");
-    if (piece != std::string_view::npos && piece + 7 < name.size() &&
-        name.find_first_not_of("0123456789", piece + 7) == std::string_view::npos)
+    if (piece != std::string_view::npos && checkpointPieceRank(name.substr(0, piece), name))
       return numberedName(name.substr(0, piece), "checkpoint_", {".edc"});
     return numberedName(name, "checkpoint_", {".edc", ".edc.corrupt", ".clusters"});
   }

@@ -95,13 +95,13 @@ std::vector<Impact> DistributedRun::impacts() {
   return all;
 }
 
-bool DistributedRun::anyOwned(const std::function<bool(const Vec3&)>& test) {
+bool DistributedRun::anyOutside(const DomainBox& box) {
   const double start = MPI_Wtime();
   const ParticleStore& s = local_.particles();
   const std::span<const std::uint8_t> owned = decomposition_.ownedMask();
   int any = 0;
   for (std::size_t i = 0; i < s.size() && !any; ++i)
-    if (owned[i] && test(s.position(i))) any = 1;
+    if (owned[i] && !box.contains(s.position(i))) any = 1;
   MPI_Allreduce(MPI_IN_PLACE, &any, 1, MPI_INT, MPI_MAX, comm_);
   reducedSeconds_ += MPI_Wtime() - start;
   return any != 0;
@@ -115,8 +115,8 @@ bool DistributedRun::anyFarRemovable(std::span<const Vec3> nozzles, double dista
   return any;
 }
 
-void DistributedRun::gatherOwned(const std::function<bool(const Vec3&, double)>& keep,
-                                 std::vector<Vec3>& centres, std::vector<double>& radii) {
+void DistributedRun::gatherNearExits(std::span<const ExitReach> exits, const PeriodicBox& box,
+                                     std::vector<Vec3>& centres, std::vector<double>& radii) {
   const double start = MPI_Wtime();
   struct Kept {
     std::uint64_t id;
@@ -127,7 +127,9 @@ void DistributedRun::gatherOwned(const std::function<bool(const Vec3&, double)>&
   const std::span<const std::uint8_t> owned = decomposition_.ownedMask();
   std::vector<Kept> mine;
   for (std::size_t i = 0; i < s.size(); ++i)
-    if (owned[i] && keep(s.position(i), s.radius(i)))
+    if (owned[i] && std::any_of(exits.begin(), exits.end(), [&](const ExitReach& e) {
+          return e.mayBlock(s.position(i), s.radius(i), &box);
+        }))
       mine.push_back({s.id(i), s.position(i), s.radius(i)});
   std::vector<Kept> all = detail::gatherToRoot(comm_, mine, 0);
   std::sort(all.begin(), all.end(), [](const Kept& a, const Kept& b) { return a.id < b.id; });

@@ -5,9 +5,9 @@
 // joined over the ranks through the particles that two ranks both hold. Integers and maxima:
 // one process's observables, bit for bit.
 #include "electrodem/core/disjoint_sets.hpp"
-#include "electrodem/geometry/wall.hpp"
 #include "electrodem/parallel/decomposition.hpp"
 #include "electrodem/parallel/reduce.hpp"
+#include "electrodem/sim/deposit.hpp"
 #include "electrodem/sim/domain.hpp"
 #include "electrodem/sim/observables.hpp"
 #include "wire.hpp"
@@ -201,15 +201,10 @@ bool Decomposition::anyFarRemovable(std::span<const Vec3> nozzles, double distan
   // (touching a wall or bonded to one: depositFlags with gap 0, sim/deposit.hpp), the groups
   // joined over the ranks; each rank knows whether its own particles are deposited.
   ShareGroups g = shareGroups(sys, owned_, sendIndex_);
-  std::vector<std::uint8_t> deposited(n, 0);
-  for (const auto& [key, entry] : sys.history().walls())
-    if (entry.bonded && (key >> 32) < n) deposited[static_cast<std::size_t>(key >> 32)] = 1;
-  const auto& walls = sys.forceField().model().walls;
+  const std::vector<std::uint8_t> deposited = depositedFlags(sys, 0.0, owned_);
   std::vector<std::uint8_t> held(n, 0), candidate(n, 0); // per group root
   for (std::size_t i = 0; i < n; ++i) {
     if (!owned_[i]) continue;
-    for (std::size_t w = 0; w < walls.size() && !deposited[i]; ++w)
-      deposited[i] = touchesWall(s.position(i), s.radius(i), walls[w]) ? 1 : 0;
     const std::size_t r = g.sets.find(i);
     if (deposited[i]) held[r] = 1;
     if (far[i]) candidate[r] = 1;

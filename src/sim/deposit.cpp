@@ -99,25 +99,37 @@ double DepositMetrics::attachedFraction() const {
                    : std::numeric_limits<double>::quiet_NaN();
 }
 
-DepositFlags depositFlags(const System& sys, const StateAnalysis& analysis, double gap) {
+std::vector<std::uint8_t> depositedFlags(const System& sys, double gap,
+                                         std::span<const std::uint8_t> counted) {
   const ParticleStore& s = sys.particles();
   const std::size_t n = s.size();
   const auto& walls = sys.forceField().model().walls;
+  const auto counts = [&](std::size_t i) { return counted.empty() || counted[i] != 0; };
   // Deposited: resting on a wall, i.e. the surface within gap * R of it (the sphere grown by
   // that much touches it, docs/model.md §7; any wall shape of docs/substrates.md), or bonded to
-  // one (a bond on any feature of a mesh too). Attached: a cluster of analyze() (contacts and
-  // bonds, walls excluded) that holds a deposited particle.
-  DepositFlags f;
-  f.deposited.assign(n, 0);
+  // one (a bond on any feature of a mesh too).
+  std::vector<std::uint8_t> deposited(n, 0);
   for (const auto& [key, entry] : sys.history().walls())
-    if (entry.bonded && (key >> 32) < n) f.deposited[static_cast<std::size_t>(key >> 32)] = 1;
-  std::vector<std::uint8_t> heldCluster(analysis.clusters.sizes.size(), 0);
+    if (entry.bonded && (key >> 32) < n && counts(static_cast<std::size_t>(key >> 32)))
+      deposited[static_cast<std::size_t>(key >> 32)] = 1;
   for (std::size_t i = 0; i < n; ++i) {
+    if (!counts(i)) continue;
     const double grown = s.radius(i) * (1.0 + gap);
-    for (std::size_t w = 0; w < walls.size() && !f.deposited[i]; ++w)
-      f.deposited[i] = touchesWall(s.position(i), grown, walls[w]) ? 1 : 0;
-    if (f.deposited[i]) heldCluster[analysis.clusters.id[i]] = 1;
+    for (std::size_t w = 0; w < walls.size() && !deposited[i]; ++w)
+      deposited[i] = touchesWall(s.position(i), grown, walls[w]) ? 1 : 0;
   }
+  return deposited;
+}
+
+DepositFlags depositFlags(const System& sys, const StateAnalysis& analysis, double gap) {
+  const std::size_t n = sys.particles().size();
+  // Attached: a cluster of analyze() (contacts and bonds, walls excluded) that holds a
+  // deposited particle.
+  DepositFlags f;
+  f.deposited = depositedFlags(sys, gap);
+  std::vector<std::uint8_t> heldCluster(analysis.clusters.sizes.size(), 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (f.deposited[i]) heldCluster[analysis.clusters.id[i]] = 1;
   f.attached.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) f.attached[i] = heldCluster[analysis.clusters.id[i]];
   return f;

@@ -316,7 +316,7 @@ bool RunLoop::needsWholeState() {
     if (dist_->anyFarRemovable(nozzles, d->farDistance, d->farRemoves == FarRemoval::InFlight))
       return true;
   }
-  return dist_->anyOwned([&](const Vec3& r) { return !d->contains(r); });
+  return dist_->anyOutside(*d);
 }
 
 // [[feed]] on a distributed step that removed nothing: the feeds draw on the observing
@@ -331,13 +331,7 @@ void RunLoop::feedReduced(double t0) {
   for (const Feed& f : *schedule_.feeds) exits.push_back(f.exitReach(t1));
   std::vector<Vec3> centres;
   std::vector<double> radii;
-  dist_->gatherOwned(
-      [&](const Vec3& r, double radius) {
-        for (const ExitReach& e : exits)
-          if (e.mayBlock(r, radius, &box)) return true;
-        return false;
-      },
-      centres, radii);
+  dist_->gatherNearExits(exits, box, centres, radii);
   decision_ = StepDecision{};
   if (observing()) {
     std::uint64_t next = dist_->nextId();

@@ -106,6 +106,10 @@ Checkpoint readCheckpoint(const std::filesystem::path& path);
 /// The file name of process `rank`'s piece of the checkpoint file `checkpointName`:
 /// "<checkpointName>.piece-<rank>".
 std::string checkpointPieceName(const std::string& checkpointName, int rank);
+/// The rank R of a file named "<checkpointName>.piece-<R>" (checkpointPieceName()); nothing
+/// for any other name.
+std::optional<std::size_t> checkpointPieceRank(std::string_view checkpointName,
+                                               std::string_view fileName);
 /// A piece's file content: header (magic "EDEMCKPC", version 1, payload length, checksum)
 /// and the piece (little-endian, as the checkpoint).
 std::string encodeCheckpointPiece(const SnapshotPiece& piece);

@@ -33,10 +33,10 @@ public:
   std::pair<double, double> kineticEnergies() override;
   Observables observe() override;
   std::vector<Impact> impacts() override;
-  bool anyOwned(const std::function<bool(const Vec3&)>& test) override;
+  bool anyOutside(const DomainBox& box) override;
   bool anyFarRemovable(std::span<const Vec3> nozzles, double distance, bool inFlightOnly) override;
-  void gatherOwned(const std::function<bool(const Vec3&, double)>& keep, std::vector<Vec3>& centres,
-                   std::vector<double>& radii) override;
+  void gatherNearExits(std::span<const ExitReach> exits, const PeriodicBox& box,
+                       std::vector<Vec3>& centres, std::vector<double>& radii) override;
   std::uint64_t nextId() const override { return local_.particles().nextId(); }
   SnapshotPiece capturePiece(Snapshot& head) override;
   std::vector<PieceDigest> gatherDigests(const PieceDigest& mine) override;

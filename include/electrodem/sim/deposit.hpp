@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace electrodem {
@@ -121,6 +122,10 @@ struct DepositFlags {
   std::vector<std::uint8_t> deposited, attached;
 };
 DepositFlags depositFlags(const System& sys, const StateAnalysis& analysis, double gap);
+/// depositFlags()'s deposited flags alone, of the particles with counted[i] != 0 (all when
+/// empty; the others 0): what a process of a distributed run knows of its own particles.
+std::vector<std::uint8_t> depositedFlags(const System& sys, double gap,
+                                         std::span<const std::uint8_t> counted = {});
 
 /// The metrics of the state, from analyze(sys) (contacts and bonds) already computed.
 DepositMetrics computeDeposit(const System& sys, const StateAnalysis& analysis,

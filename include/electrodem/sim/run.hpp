@@ -182,17 +182,18 @@ public:
   /// order: one process's impacts of the step once ImpactRecorder::record() drops those
   /// already recorded. Collective.
   virtual std::vector<Impact> impacts() = 0;
-  /// Whether test(centre) holds for the centre of some process's own particle, on every
-  /// process. Collective.
-  virtual bool anyOwned(const std::function<bool(const Vec3&)>& test) = 0;
+  /// Whether the centre of some process's own particle is outside box (DomainBox::contains),
+  /// on every process. Collective.
+  virtual bool anyOutside(const DomainBox& box) = 0;
   /// Whether the far removal would remove a particle of some process now
   /// (Decomposition::anyFarRemovable), on every process. Collective.
   virtual bool anyFarRemovable(std::span<const Vec3> nozzles, double distance,
                                bool inFlightOnly) = 0;
-  /// The centres and radii of every process's own particles for which keep(centre, radius)
-  /// holds, in id order, on the observing process (empty elsewhere). Collective.
-  virtual void gatherOwned(const std::function<bool(const Vec3&, double)>& keep,
-                           std::vector<Vec3>& centres, std::vector<double>& radii) = 0;
+  /// The centres and radii of every process's own particles that may block one of the exits
+  /// (ExitReach::mayBlock, by the nearest image along the periodic axes of box), in id order,
+  /// on the observing process (empty elsewhere). Collective.
+  virtual void gatherNearExits(std::span<const ExitReach> exits, const PeriodicBox& box,
+                               std::vector<Vec3>& centres, std::vector<double>& radii) = 0;
   /// The id one process holding the whole state gives its next particle
   /// (ParticleStore::nextId), on every process.
   virtual std::uint64_t nextId() const = 0;
