@@ -20,6 +20,11 @@
 
 namespace electrodem::driver {
 
+std::pair<std::size_t, std::size_t> startShare(std::size_t n, const Processes& p) {
+  const auto count = static_cast<std::size_t>(p.count), rank = static_cast<std::size_t>(p.rank);
+  return {n * rank / count, n * (rank + 1) / count};
+}
+
 int launchedRanks() {
   for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
     const char* v = std::getenv(var);
@@ -83,9 +88,18 @@ int agreeOnCodes(int myCode, int* worst) {
   return codes.front();
 }
 
+bool rootDecides(bool mine) {
+  if (processes().count == 1) return mine;
+  int flag = mine ? 1 : 0;
+  MPI_Bcast(&flag, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  return flag != 0;
+}
+
 std::unique_ptr<RunDistribution> distribute(System& local, Integrator& integ, System* whole,
-                                            Integrator* wholeIntegrator, const RunRequest& o) {
+                                            Integrator* wholeIntegrator, const RunRequest& o,
+                                            bool disjoint) {
   parallel::DecompositionOptions options;
+  if (disjoint) options.start = parallel::DecompositionOptions::Start::Disjoint;
   options.haloMargin = o.haloMargin;
   options.rebalanceThreshold = o.rebalanceThreshold;
   options.speedShares = o.speedShares;
@@ -128,8 +142,12 @@ int agreeOnCodes(int myCode, int* worst) {
   return myCode;
 }
 
+bool rootDecides(bool mine) {
+  return mine;
+}
+
 std::unique_ptr<RunDistribution> distribute(System&, Integrator&, System*, Integrator*,
-                                            const RunRequest&) {
+                                            const RunRequest&, bool) {
   throw InvalidArgument("distributed run: this build has no MPI (ELECTRODEM_MPI off)");
 }
 

@@ -259,15 +259,21 @@ io::Scenario newScenario(const RunRequest& o) {
 class Session {
 public:
   Session(const RunRequest& o, const RunHooks& hooks) : o_(o), hooks_(hooks) {
-    // Distributed: every process reads the scenario and builds it; rank 0 alone owns the
-    // folder. What fails on one process is agreed on before the next collective step, so
-    // that none waits for another forever, and reported once (by rank 0 when it failed too).
+    // Distributed: every process reads the scenario; rank 0 builds the whole System the
+    // outputs see, and each process the System it steps, from its share of the particles
+    // where it can (buildStepped); rank 0 alone owns the folder. What fails on one process is
+    // agreed on before the next collective step, so that none waits for another forever, and
+    // reported once (by rank 0 when it failed too).
     agreed([&] {
       readInput();
-      buildSystems();
+      buildWhole();
     });
-    // Before anything is written: what cannot run distributed is refused on every process.
-    if (procs_.count > 1) agreed([&] { distributeRun(); });
+    if (procs_.count > 1) {
+      disjoint_ = rootDecides(disjoint_);
+      agreed([&] { buildStepped(); });
+      // Before anything is written: what cannot run distributed is refused on every process.
+      agreed([&] { distributeRun(); });
+    }
     agreed([&] {
       if (procs_.root())
         openOutputs();
@@ -284,7 +290,8 @@ private:
   void agreed(const std::function<void()>& part);
   void distributeRun();
   void noteDistribution();
-  void buildSystems();
+  void buildWhole();
+  void buildStepped();
   RunResult runWithoutOutputs();
   System& stepped() { return local_ ? *local_ : *sys_; }
   Integrator& steppedIntegrator() { return localInteg_ ? *localInteg_ : *integ_; }
@@ -361,6 +368,8 @@ private:
   std::optional<System> local_;
   std::unique_ptr<Integrator> localInteg_;
   std::unique_ptr<RunDistribution> dist_;
+  /// Each process's stepped System is built from its startShare() alone (rank 0 decides).
+  bool disjoint_ = false;
 };
 
 // An exception of the part on any process ends the run on every one: the process that threw
@@ -399,11 +408,23 @@ void Session::agreed(const std::function<void()>& part) {
 // distributed run gives one process's result with [neighbors] sort_every = 0.
 void Session::distributeRun() {
   dist_ = distribute(stepped(), steppedIntegrator(), procs_.root() ? &*sys_ : nullptr,
-                     procs_.root() ? integ_.get() : nullptr, o_);
+                     procs_.root() ? integ_.get() : nullptr, o_, disjoint_);
 }
 
 void Session::noteDistribution() {
-  if (procs_.root() && procs_.count > 1 && b_->neighbors.sortEvery > 0) {
+  if (!procs_.root() || procs_.count == 1) return;
+  std::string start =
+      "distributed start: each of the " + std::to_string(procs_.count) + " processes ";
+  const std::string n = std::to_string(particleCount_);
+  if (disjoint_)
+    start += "built the System of its share of the " + n + " particles";
+  else if (ck_)
+    start += "restored the whole checkpoint";
+  else
+    start += "built the System of all " + n +
+             " particles (particles bonded from the first step lie in two processes' shares)";
+  log_->line(start, wall());
+  if (b_->neighbors.sortEvery > 0) {
     const std::string note = "a run on " + std::to_string(procs_.count) +
                              " processes keeps the particles in id order: [neighbors] "
                              "sort_every = " +
@@ -525,18 +546,58 @@ void Session::clearEarlierRun(const std::string& folderOption) {
   log_->line(note, wall());
 }
 
-// The Systems and integrators; distributed, the stepped one is resumed here (the whole one,
-// which the outputs see, after they were made from the initial state).
-void Session::buildSystems() {
-  particleCount_ = b_->particles.size();
-  if (procs_.count > 1 && procs_.root()) { // the stepped copy beside the outputs' whole state
-    local_.emplace(b_->particles, b_->species, b_->model, b_->neighbors);
-    localInteg_ = b_->makeIntegrator();
+namespace {
+
+// Whether a System of the whole scenario holds a pair of two particles that startShare()
+// puts on different processes: pairs bonded from the first step (System's initial overlaps),
+// which Systems built from the shares alone would not find.
+bool historyCrossesShares(const System& whole, int processes) {
+  const std::size_t n = whole.particles().size();
+  std::vector<std::size_t> owner(n);
+  for (int r = 0; r < processes; ++r) {
+    const auto [first, last] = startShare(n, {r, processes});
+    std::fill(owner.begin() + static_cast<std::ptrdiff_t>(first),
+              owner.begin() + static_cast<std::ptrdiff_t>(last), static_cast<std::size_t>(r));
   }
-  sys_.emplace(std::move(b_->particles), b_->species, b_->model, b_->neighbors);
+  bool crosses = false;
+  whole.history().forEachPair([&](std::uint64_t key, const ContactHistory&) {
+    crosses = crosses || owner[key >> 32] != owner[key & 0xffffffffu];
+  });
+  return crosses;
+}
+
+} // namespace
+
+// The whole System and its integrator: the one stepped by one process, on rank 0 of a
+// distributed run the state the outputs see.
+void Session::buildWhole() {
+  particleCount_ = b_->particles.size();
+  if (procs_.count > 1 && !procs_.root()) return;
+  sys_.emplace(procs_.count > 1 ? b_->particles : std::move(b_->particles), b_->species, b_->model,
+               b_->neighbors);
   integ_ = b_->makeIntegrator();
-  if (ck_ && procs_.count > 1) try {
-      restore(ck_->state, stepped(), steppedIntegrator());
+  // A fresh run starts disjoint unless that would lose a bond (resumed: the checkpoint's
+  // whole state is restored into the stepped System).
+  if (procs_.count > 1) disjoint_ = !ck_ && !historyCrossesShares(*sys_, procs_.count);
+}
+
+// Distributed: the System each process steps, from its share of the scenario's particles
+// (disjoint) or from all of them; a resumed run restores the checkpoint into it here (the
+// whole one, which the outputs see, after they were made from the initial state).
+void Session::buildStepped() {
+  ParticleStore mine;
+  if (disjoint_) {
+    const auto [first, last] = startShare(b_->particles.size(), procs_);
+    mine = b_->particles.copyRange(first, last, b_->species);
+  } else {
+    mine = std::move(b_->particles);
+  }
+  b_->particles = ParticleStore();
+  std::optional<System>& stepped = procs_.root() ? local_ : sys_;
+  stepped.emplace(std::move(mine), b_->species, b_->model, b_->neighbors);
+  (procs_.root() ? localInteg_ : integ_) = b_->makeIntegrator();
+  if (ck_) try {
+      restore(ck_->state, *stepped, steppedIntegrator());
     } catch (const InvalidArgument& e) {
       throw CheckpointError("checkpoint " + res_->file.string() + ": " + e.what());
     }

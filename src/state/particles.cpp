@@ -4,6 +4,7 @@
 #include "electrodem/core/splitmix.hpp"
 #include "electrodem/state/species.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -74,6 +75,22 @@ ParticleSpec ParticleStore::spec(std::size_t i) const {
   p.temperature = temperature_[i];
   p.mass = mass_[i];
   return p;
+}
+
+ParticleStore ParticleStore::copyRange(std::size_t begin, std::size_t end,
+                                       const SpeciesTable& species) const {
+  const std::string held = "within the " + std::to_string(size()) + " particles held";
+  require(begin <= end && end <= size(), "particle range",
+          std::to_string(begin) + ".." + std::to_string(end), held.c_str());
+  ParticleStore out;
+  out.reserve(end - begin);
+  for (std::size_t i = begin; i < end; ++i) {
+    out.setNextId(id_[i]); // ids increase over the range (InvalidArgument otherwise)
+    const std::size_t k = out.add(spec(i), species);
+    out.image_[k] = image_[i];
+  }
+  out.setNextId(std::max(out.nextId(), nextId_));
+  return out;
 }
 
 void ParticleStore::reserve(std::size_t n) {

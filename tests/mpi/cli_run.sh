@@ -85,6 +85,57 @@ for n in 2 3; do
 done
 [ "$failures" -eq "$before" ] && ok "print_line (feeds, removal) on 2 and 3 ranks: the same files"
 
+# 2b. A fresh run starts disjoint: each rank builds the System of its share of the particles
+#     alone (contiguous blocks of ids) and the first placement sends them to their owners;
+#     but pairs bonded from the first step (overlapping above eps_crit) across two shares
+#     would be lost, so such a scenario starts with every rank building all of them.
+#     Particles 1 and 2 are bonded and in different shares on 2 ranks.
+before=$failures
+cat >bonded.toml <<'EOF_TOML'
+[scenario]
+name = "bonded_across_shares"
+duration = 0.05
+output_interval = 0.01
+[[species]]
+name = "binder"
+density = 2000.0
+[particles]
+allow_overlap = true
+[[particles.inline]]
+position = [0.0, -1.0, 0.0]
+radius = 0.1
+species = "binder"
+[[particles.inline]]
+position = [0.0, -0.07, 0.0]
+velocity = [0.0, -2.0, 0.0]
+radius = 0.1
+species = "binder"
+[[particles.inline]]
+position = [0.0, 0.07, 0.0]
+velocity = [0.0, 2.0, 0.0]
+radius = 0.1
+species = "binder"
+[[particles.inline]]
+position = [0.0, 1.0, 0.0]
+radius = 0.1
+species = "binder"
+EOF_TOML
+serial bonded.toml "${base[@]}" --out b1
+if ranks 2 bonded.toml "${base[@]}" --out b2 --log b2.log; then
+  same_outputs "particles bonded across the start shares on 2 ranks" b1 b2 final.csv timeseries.csv
+  grep -q "built the System of all 4 particles (particles bonded from the first step" b2.log ||
+    fail "bonded across the shares: the start is not the replicated one: $(grep 'distributed start' b2.log)"
+else
+  fail "bonded across the shares on 2 ranks: exit $?: $(cat mpi.err)"
+fi
+if ranks 3 "$scenarios/quickstart.toml" "${quick[@]}" --out q3s --log q3s.log; then
+  grep -q "each of the 3 processes built the System of its share of the 44 particles" q3s.log ||
+    fail "quickstart on 3 ranks did not start disjoint: $(grep 'distributed start' q3s.log)"
+else
+  fail "quickstart on 3 ranks with a log: exit $?: $(cat mpi.err)"
+fi
+[ "$failures" -eq "$before" ] && ok "disjoint start, and the whole start where a bond crosses the shares"
+
 # 3. Checkpoints move between rank counts: one written on 2 ranks (in pieces, one per rank)
 #    resumes on 1 and on 3, one written by one process resumes on 3, each to one process's
 #    final state (a resume of a finished folder continues from its newest checkpoint, t =

@@ -368,3 +368,50 @@ TEST(ParticleOrder, SetNextIdStaysAboveEveryIdHeld) {
   EXPECT_THROW(s.setNextId(8), InvalidArgument);
   EXPECT_NO_THROW(s.setNextId(21));
 }
+
+// copyRange (a process's share of a scenario): every field of the particles in the range,
+// bit for bit, with their ids and image counts, and the whole store's next id, so that the
+// shares' union is the store; a range outside it is refused.
+TEST(ParticleOrder, CopyRangeKeepsEveryFieldTheIdsAndTheNextId) {
+  SpeciesTable species;
+  species.add(Species{});
+  species.add(Species{.name = "heavy", .density = 5000.0});
+  ParticleStore s;
+  for (std::uint64_t k = 0; k < 6; ++k) {
+    ParticleSpec p;
+    p.position = {0.1 * static_cast<double>(k), std::sqrt(2.0 + static_cast<double>(k)), -1.0};
+    p.velocity = {1.0 / 3.0, -static_cast<double>(k), 0.5};
+    p.angularVelocity = {0.0, 1.0 / 7.0, static_cast<double>(k)};
+    p.radius = 1e-3 * (1.0 + static_cast<double>(k % 3));
+    p.species = static_cast<std::uint32_t>(k % 2);
+    p.charge = -1e-9 * static_cast<double>(k);
+    p.sign = k % 2 == 0 ? 1 : -1;
+    p.temperature = 300.0 + static_cast<double>(k);
+    s.setNextId(10 + 3 * k);
+    s.add(p, species);
+    s.image(k) = {static_cast<std::int32_t>(k), -1, 2};
+  }
+  s.setNextId(40);
+  for (const auto& [first, last] : {std::pair<std::size_t, std::size_t>{0, 2}, {2, 6}, {3, 3}}) {
+    const ParticleStore c = s.copyRange(first, last, species);
+    ASSERT_EQ(c.size(), last - first);
+    EXPECT_EQ(c.nextId(), 40u);
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      const std::size_t i = first + k;
+      EXPECT_EQ(c.id(k), s.id(i));
+      EXPECT_EQ(c.image(k), s.image(i));
+      EXPECT_TRUE(sameBits(c.position(k), s.position(i)));
+      EXPECT_TRUE(sameBits(c.velocity(k), s.velocity(i)));
+      EXPECT_TRUE(sameBits(c.angularVelocity(k), s.angularVelocity(i)));
+      EXPECT_TRUE(sameBits(c.radius(k), s.radius(i)));
+      EXPECT_TRUE(sameBits(c.mass(k), s.mass(i)));
+      EXPECT_TRUE(sameBits(c.inertia(k), s.inertia(i)));
+      EXPECT_TRUE(sameBits(c.charge(k), s.charge(i)));
+      EXPECT_TRUE(sameBits(c.temperature(k), s.temperature(i)));
+      EXPECT_EQ(c.sign(k), s.sign(i));
+      EXPECT_EQ(c.species(k), s.species(i));
+    }
+  }
+  EXPECT_THROW((void)s.copyRange(4, 3, species), InvalidArgument);
+  EXPECT_THROW((void)s.copyRange(2, 7, species), InvalidArgument);
+}

@@ -2,9 +2,11 @@
 // The processes of a run started by an MPI launcher (`mpirun -np N electrodem run`,
 // docs/parallel.md "Running distributed"). Without a launcher, or in a build without MPI
 // (ELECTRODEM_MPI off), a run is one process and nothing here touches MPI.
+#include <cstddef>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace electrodem {
 class Integrator;
@@ -59,13 +61,24 @@ struct PeerFailure : std::runtime_error {
 /// to the largest. One process: myCode.
 int agreeOnCodes(int myCode, int* worst);
 
+/// Rank 0's `mine` on every process (one process: mine). Collective.
+bool rootDecides(bool mine);
+
+/// The indices [first, second) of a scenario's n particles that process p builds its System
+/// from when a fresh distributed run starts disjoint (docs/parallel.md "Running
+/// distributed"): contiguous blocks, in id order, of n / p.count particles each; the first
+/// placement sends every particle to its owner. No MPI.
+std::pair<std::size_t, std::size_t> startShare(std::size_t n, const Processes& p);
+
 /// The run loop's distribution over the processes (parallel::DistributedRun): local and
 /// integ step on every process, whole and wholeIntegrator (rank 0 only) are the outputs'
 /// view. Collective; throws InvalidArgument on every process for what cannot run
 /// distributed. The request's haloMargin, rebalanceThreshold, balanceWeight, speedShares and
-/// balanceEvery set the DecompositionOptions.
+/// balanceEvery set the DecompositionOptions. disjoint: each process's local System holds
+/// its startShare() alone (DecompositionOptions::Start::Disjoint), else the whole scenario.
 std::unique_ptr<RunDistribution> distribute(System& local, Integrator& integ, System* whole,
-                                            Integrator* wholeIntegrator, const RunRequest& o);
+                                            Integrator* wholeIntegrator, const RunRequest& o,
+                                            bool disjoint);
 
 /// Ends every process of the job (MPI_Abort) after an error this process could not share
 /// with the others, which may wait for it forever; returns without MPI.

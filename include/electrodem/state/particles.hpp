@@ -138,6 +138,10 @@ public:
   /// The indices in increasing id order: what outputs, which report by id, iterate over.
   /// The identity while idsIncrease(); else kept from the last permute() (O(N) here).
   std::vector<std::size_t> idOrder() const;
+  /// The particles of indices [begin, end) as a store of their own, with their ids, image
+  /// counts and this store's next id (a process's share of a scenario, docs/parallel.md);
+  /// the ids must increase over the range.
+  ParticleStore copyRange(std::size_t begin, std::size_t end, const SpeciesTable& species) const;
   /// Periodic image counts (all 0 unless a periodic domain wrapped the particle).
   ImageCount& image(std::size_t i) { return image_[i]; }
   const ImageCount& image(std::size_t i) const { return image_[i]; }
