@@ -78,7 +78,14 @@ void Feed::restore(const FeedState& st) {
               st.insertedBy.size() == params_.members.size(),
           "feed state member count", st.remainder.size(),
           detail::concat("the feed's ", params_.members.size()).c_str());
+  for (const double rem : st.remainder)
+    require(rem >= 0.0 && rem < 1.0, "feed state carried fraction", rem,
+            "in [0, 1) (what a draw carries to the next step)");
   state_ = st;
+}
+
+bool Feed::drawsNothing(double t0, double t1) const {
+  return !(std::min(t1, params_.stop) > std::max(t0, params_.start));
 }
 
 double Feed::uniform() {

@@ -411,7 +411,11 @@ void RunLoop::afterReducedStep(const StepRecord& local) {
   StepRecord rec = local;
   // Before the feeds insert, as one process sums them.
   std::tie(rec.kineticTranslational, rec.kineticRotational) = dist_->kineticEnergies();
-  if (schedule_.feeds && !schedule_.feeds->empty()) feedReduced(rec.t - rec.dt);
+  // Once no feed draws (past their stop), no process needs the exits' neighbourhoods.
+  const double t0 = rec.t - rec.dt, t1 = sys_.time();
+  if (schedule_.feeds && std::any_of(schedule_.feeds->begin(), schedule_.feeds->end(),
+                                     [&](const Feed& f) { return !f.drawsNothing(t0, t1); }))
+    feedReduced(t0);
   countStep(rec);
   std::optional<Observables> reduced;
   if (counters_.steps % schedule_.seriesEvery == 0) reduced = dist_->observe();

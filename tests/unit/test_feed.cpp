@@ -251,6 +251,55 @@ TEST(Feed, ReproducibleAndResumable) {
   EXPECT_THROW(c.restore(bad), InvalidArgument);
 }
 
+// drawsNothing (a distributed run skips the draw's exchanges then) is true exactly where a
+// draw requests nothing and leaves the state as it was, bit for bit: steps before start,
+// across no part of [start, stop), and after stop, with fractions carried from the steps
+// that drew. A draw over a step that overlaps [start, stop) by a sliver is not skipped.
+TEST(Feed, DrawsNothingOutsideItsIntervalAndOnlyThere) {
+  const SpeciesTable sp = twoSpecies();
+  FeedParams p = baseParams();
+  p.start = 0.01;
+  p.stop = 0.02;
+  Feed feed(p, sp);
+  ParticleStore store;
+  std::size_t skipped = 0, drawn = 0;
+  double t = 0.0;
+  for (std::size_t k = 0; t < 0.03; ++k) {
+    const double dt = stepSize(k);
+    const bool nothing = feed.drawsNothing(t, t + dt);
+    const FeedState before = feed.state();
+    const FeedBatch b = feed.draw(t, t + dt, store, {});
+    for (const ParticleSpec& q : b.particles) store.add(q, sp);
+    if (nothing) {
+      ++skipped;
+      EXPECT_EQ(b.requested, 0u) << k;
+      EXPECT_EQ(feed.state().rng, before.rng) << k;
+      for (std::size_t m = 0; m < before.remainder.size(); ++m)
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(feed.state().remainder[m]),
+                  std::bit_cast<std::uint64_t>(before.remainder[m]))
+            << k;
+      EXPECT_EQ(feed.state().requested, before.requested) << k;
+    } else {
+      ++drawn;
+      EXPECT_TRUE(std::min(t + dt, p.stop) > std::max(t, p.start)) << k;
+    }
+    t += dt;
+  }
+  EXPECT_GT(skipped, 5u);
+  EXPECT_GT(drawn, 3u);
+  EXPECT_GT(store.size(), 0u);
+  EXPECT_FALSE(feed.drawsNothing(0.0199999, 0.5)); // a sliver of the interval
+  EXPECT_FALSE(feed.drawsNothing(0.0, 0.0100001));
+  EXPECT_TRUE(feed.drawsNothing(0.0, 0.01));
+  EXPECT_TRUE(feed.drawsNothing(0.02, 0.5));
+  // The fractions carried are below 1 between steps: a state that says otherwise is refused.
+  FeedState bad = feed.state();
+  bad.remainder.front() = 1.0;
+  EXPECT_THROW(feed.restore(bad), InvalidArgument);
+  bad.remainder.front() = -0.5;
+  EXPECT_THROW(feed.restore(bad), InvalidArgument);
+}
+
 TEST(Feed, BadParametersAreRejected) {
   const SpeciesTable sp = twoSpecies();
   FeedParams p = baseParams();

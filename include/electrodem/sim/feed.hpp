@@ -115,6 +115,10 @@ public:
                  const PeriodicBox* box = nullptr);
   /// Where the draw whose step ends at t1 can be blocked (a draw tests only those particles).
   ExitReach exitReach(double t1) const;
+  /// True when draw(t0, t1, ...) requests no particle and changes no state: [t0, t1) is
+  /// outside [start, stop) (the carried fractions are below 1 between steps). A run spread
+  /// over processes skips the draw's exchanges then.
+  bool drawsNothing(double t0, double t1) const;
 
   const FeedParams& params() const { return params_; }
   const FeedState& state() const { return state_; }
