@@ -116,6 +116,7 @@ int check(const driver::RunRequest& o, bool estimate) {
   const io::Scenario sc = io::loadScenario(o.scenario, o.overrides);
   for (const std::string& w : sc.warnings) std::cerr << "electrodem: warning: " << w << "\n";
   io::BuiltScenario b = io::build(sc);
+  for (const std::string& w : b.warnings) std::cerr << "electrodem: warning: " << w << "\n";
   std::cout << o.scenario << ": valid (" << b.particles.size() << " particles, " << b.species.size()
             << " species, duration " << b.duration << " s)\n";
   if (estimate) std::cout << driver::describeCost(driver::estimateCost(std::move(b))) << std::flush;

@@ -462,6 +462,8 @@ void Session::readInput() {
   if (procs_.root())
     for (const std::string& w : sc_->warnings) std::cerr << "electrodem: warning: " << w << "\n";
   b_.emplace(io::build(*sc_));
+  if (procs_.root())
+    for (const std::string& w : b_->warnings) std::cerr << "electrodem: warning: " << w << "\n";
   if (!resuming_) out_ = o_.out.empty() ? fs::path("out") / b_->name : fs::path(o_.out);
   for (const io::InputFileDigest& d : b_->inputFiles)
     inputs_.push_back({d.role, d.path, d.bytes, d.fnv1a64});

@@ -51,7 +51,9 @@ files=(final.csv timeseries.csv deposit.csv impacts.csv clusters.csv height_map.
 
 # 1. The implicit scheme (Jacobi sweeps, Anderson mixing) and velocity Verlet on quickstart.
 serial "$scenarios/quickstart.toml" "${quick[@]}" --out q1
-verlet=(--set integrator.scheme=verlet --set integrator.dt=2e-4 --set scenario.duration=0.2)
+# With a magnetic field: the Boris rotation of velocity Verlet, per particle on every rank.
+verlet=(--set integrator.scheme=verlet --set integrator.dt=2e-4 --set scenario.duration=0.2
+  --set "electric.B=[0.0, 0.0, 0.5]")
 serial "$scenarios/quickstart.toml" "${base[@]}" "${verlet[@]}" --out v1
 for n in 2 3; do
   if ranks "$n" "$scenarios/quickstart.toml" "${quick[@]}" --out "q$n"; then

@@ -827,3 +827,20 @@ TEST(ScenarioFeed, BadKeysAreRefused) {
   expectHas(errorOf(kFeed, {"feed[0].path=\"line\""}), {"feed[0].origin", "missing"});
   expectHas(errorOf(kFeed, {"feed[0].radius=0.1"}), {"feed[0].radius", "exit = \"disk\""});
 }
+
+// Velocity Verlet with a magnetic field that its step does not resolve (omega dt > 1 for the
+// fastest gyration) is run with a warning naming the particle, omega dt and the step that
+// would resolve it; a resolved one, or the implicit scheme, gets none. The particle: R = 0.1,
+// rho = 2000 (m = 8.378 kg), q = 100 x 4 pi R^2 = 12.57 C: omega = 1.5 B.
+TEST(Scenario, AnUnresolvedGyrationUnderVerletIsWarnedOf) {
+  const std::string verlet = kMinimal + "\n[integrator]\nscheme = \"verlet\"\ndt = 0.01\n";
+  const BuiltScenario fast =
+      build(parseScenario(verlet + "\n[electric]\nB = [0.0, 0.0, 100.0]\n", "in.toml"));
+  ASSERT_EQ(fast.warnings.size(), 1u);
+  expectHas(fast.warnings[0], {"[integrator] dt = 0.01 s", "particles.inline[0]", "omega dt = 1.5",
+                               "dt <= 0.00667 s"});
+  EXPECT_TRUE(build(parseScenario(verlet + "\n[electric]\nB = [0.0, 0.0, 10.0]\n", "in.toml"))
+                  .warnings.empty());
+  EXPECT_TRUE(build(parseScenario(kMinimal + "\n[electric]\nB = [0.0, 0.0, 100.0]\n", "in.toml"))
+                  .warnings.empty());
+}

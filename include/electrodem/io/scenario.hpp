@@ -277,6 +277,9 @@ struct BuiltScenario {
   /// Every file build() read, with a digest of exactly the bytes it used (today only
   /// particles.csv, role "particles.csv"): a resumed run compares them.
   std::vector<InputFileDigest> inputFiles;
+  /// What build() found legal but worth saying before a run (a gyration that velocity
+  /// Verlet's step does not resolve): printed and logged by `electrodem run`.
+  std::vector<std::string> warnings;
 
   /// ImplicitStaggered or VelocityVerlet as the scenario says.
   std::unique_ptr<Integrator> makeIntegrator() const;

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <numbers>
@@ -451,6 +452,49 @@ void buildFeeds(const Scenario& s, BuiltScenario& b) {
 
 } // namespace
 
+namespace {
+
+// Velocity Verlet turns a gyration by 4 atan(omega dt / 4) per step (docs/model.md §5,
+// "Velocity Verlet and B"): stable and speed-keeping at any dt, but 2 % short of omega dt
+// at omega dt = 1 and more beyond. Said for the scenario's fastest gyration (|q| |B| / m with
+// |B| the uniform field's plus the map's largest value); feeds' particles come later.
+void warnUnresolvedGyration(BuiltScenario& b, const std::vector<SourceRange>& sources) {
+  const LorentzLaw& l = b.model.lorentz;
+  if (b.implicit || !l.magneticActive()) return;
+  double bMax = norm(l.magnetic);
+  if (l.magneticMap) {
+    double most = 0.0;
+    for (const Vec3& v : l.magneticMap->values) most = std::max(most, norm(v));
+    bMax += most;
+  }
+  const ParticleStore& ps = b.particles;
+  double omega = 0.0;
+  std::size_t fastest = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (const double w = std::abs(ps.charge(i)) * bMax / ps.mass(i); w > omega) {
+      omega = w;
+      fastest = i;
+    }
+  const double turn = omega * b.verletDt;
+  if (!(turn > 1.0)) return;
+  const auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", v);
+    return std::string(buf);
+  };
+  const double shortfall = 1.0 - 4.0 * std::atan(0.25 * turn) / turn;
+  b.warnings.push_back(
+      "[integrator] dt = " + num(b.verletDt) +
+      " s with a magnetic field: " + sourceOf(sources, fastest) +
+      " gyrates at |q| |B| / m = " + num(omega) + " rad/s, omega dt = " + num(turn) +
+      "; velocity Verlet's Boris rotation stays stable and keeps |v|, but "
+      "turns " +
+      num(100.0 * shortfall) + " % less than omega dt per step; a resolved gyration needs dt <= " +
+      num(1.0 / omega) + " s (omega dt <= 1: under 2 %) or the implicit scheme");
+}
+
+} // namespace
+
 BuiltScenario build(const Scenario& s) {
   BuiltScenario b = buildModel(s);
   const SpeciesIds names = speciesIds(s);
@@ -582,6 +626,7 @@ BuiltScenario build(const Scenario& s) {
   }
   if (b.neighbors.periodic.any()) checkPeriodicRanges(s, b);
   if (!s.allowOverlap) checkNoInitialOverlap(s, b, sources);
+  warnUnresolvedGyration(b, sources);
   b.domain = s.domain;
   if (b.domain)
     if (const auto i = firstOutside(b.particles, *b.domain)) {

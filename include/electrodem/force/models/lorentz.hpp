@@ -87,6 +87,13 @@ struct LorentzLaw {
   Vec3 magneticAt(const Vec3& r) const {
     return magneticMap ? magnetic + magneticMap->at(r) : magnetic;
   }
+  /// Whether a magnetic field is set (uniform or a map).
+  bool magneticActive() const { return !(magnetic == Vec3{}) || magneticMap != nullptr; }
+  /// B where it acts on a particle centred at r (force()'s region test), else 0.
+  Vec3 magneticActing(const Vec3& r) const {
+    const FieldRegion& region = separateRegions ? magneticRegion : electricRegion;
+    return region.contains(r) ? magneticAt(r) : Vec3{};
+  }
   Vec3 force(double q, const Vec3& r, const Vec3& v) const {
     if (q == 0.0) return {};
     if (!separateRegions) { // the one test and the one expression of before: the same bits
@@ -101,5 +108,17 @@ struct LorentzLaw {
     return {};
   }
 };
+
+/// The Boris rotation (Boris 1970; Birdsall & Langdon, Plasma Physics via Computer
+/// Simulation, Sec. 4-3): v after a step dt of dv/dt = v x omega alone, omega = (q / m) B,
+/// by the implicit midpoint rule (v+ - v-) / dt = (v+ + v-) / 2 x omega solved exactly. |v|
+/// is kept to round-off at any dt; the angle turned is 2 atan(|omega| dt / 2), |omega| dt to
+/// third order (docs/model.md §5, "Velocity Verlet and B").
+inline Vec3 borisRotation(const Vec3& v, const Vec3& omega, double dt) {
+  const Vec3 t = (0.5 * dt) * omega;
+  const Vec3 s = (2.0 / (1.0 + dot(t, t))) * t;
+  const Vec3 w = v + cross(v, t);
+  return v + cross(w, s);
+}
 
 } // namespace electrodem
