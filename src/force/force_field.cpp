@@ -398,7 +398,8 @@ Vec3 ForceField::bodyForce(std::size_t i, const ParticleStore& s) const {
   const Vec3& v = s.velocity(i);
   Vec3 f = model_.gravity.force(s.mass(i));
   f += model_.lorentz.force(s.charge(i), r, v); // (2.14), external part
-  f += model_.drag.force(s.radius(i), v);       // (2.16)
+  if (model_.coulomb.enabled) f += model_.coulomb.force(i, s.positions(), s.charges());
+  f += model_.drag.force(s.radius(i), v); // (2.16)
   return f;
 }
 

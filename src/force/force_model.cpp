@@ -18,6 +18,13 @@ void validate(const ForceModel& m, std::size_t speciesCount) {
   finiteVec(m.gravity.g, "gravity");
   finiteVec(m.lorentz.electric, "electric field E");
   finiteVec(m.lorentz.magnetic, "magnetic field B");
+  require(std::isfinite(m.coulomb.relativePermittivity) && m.coulomb.relativePermittivity > 0.0,
+          "Coulomb relative permittivity eps_r", m.coulomb.relativePermittivity, "finite and > 0");
+  if (const auto& p = m.coulomb.groundedPlane) {
+    finiteVec(p->point, "grounded plane point");
+    require(std::abs(norm(p->normal) - 1.0) < 1e-12, "grounded plane normal length",
+            norm(p->normal), "1 (a unit normal)");
+  }
   require(m.bond.epsCrit >= 0.0 && std::isfinite(m.bond.epsCrit), "bond critical strain eps_crit",
           m.bond.epsCrit, "finite and >= 0");
   const auto& th = m.thermal;

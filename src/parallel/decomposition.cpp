@@ -113,6 +113,9 @@ Decomposition::Decomposition(MPI_Comm comm, System& sys, Integrator* integrator,
   require(!lists.nearFieldAllPairs(), "near-field cut-off ([near_field] cutoff)", "all_pairs",
           "a finite cut-off under MPI: the all-pairs sum (direct or tree) needs every particle "
           "on every rank");
+  require(!sys.forceField().model().coulomb.enabled, "Coulomb forces ([coulomb] enabled)", "true",
+          "false under MPI: the sum over all charges (and their images) needs every particle "
+          "on every rank");
   if (const auto* implicit = dynamic_cast<const ImplicitStaggered*>(integrator)) {
     // Gauss-Seidel updates each particle from its predecessors' latest values: across ranks
     // another iteration; a colouring is of one rank's graph. (Anderson mixes on every

@@ -254,6 +254,13 @@ for bad in "integrator.ordering=\"gauss_seidel\"" "integrator.ordering=\"coloure
   [ ! -e refused ] || fail "$bad on 2 ranks: the refused run wrote its folder"
   rm -rf refused
 done
+# The Coulomb sum over all charges needs every particle on every rank.
+ranks 2 "$scenarios/quickstart.toml" --set neighbors.sort_every=0 --set coulomb.enabled=true --out refused
+rc=$?
+[ "$rc" -eq 2 ] || fail "coulomb.enabled=true on 2 ranks: exit $rc, expected 2: $(cat mpi.err)"
+grep -q "\[coulomb\] enabled" mpi.err || fail "coulomb on 2 ranks: the message does not name the key: $(cat mpi.err)"
+[ ! -e refused ] || fail "coulomb on 2 ranks: the refused run wrote its folder"
+rm -rf refused
 [ "$failures" -eq "$before" ] && ok "refusals on 2 ranks: exit 2, once, naming the key, nothing written"
 
 # 6. sweep --emit --ranks 2: each point's task starts an mpirun of 2 ranks (here the test's

@@ -1,6 +1,7 @@
 #pragma once
 // The choice of force laws and their global parameters: what a scenario selects.
 #include "electrodem/force/contact_law_set.hpp"
+#include "electrodem/force/models/coulomb.hpp"
 #include "electrodem/force/models/drag.hpp"
 #include "electrodem/force/models/gravity.hpp"
 #include "electrodem/force/models/lorentz.hpp"
@@ -29,7 +30,8 @@ struct ForceModel : ContactLawSet {
   ThermalSoftening thermal;
   NearFieldLaw nearField;
   LorentzLaw lorentz;
-  DragLaw drag; ///< chow by default (docs/model.md §6)
+  CoulombLaw coulomb; ///< off by default (docs/model.md §5)
+  DragLaw drag;       ///< chow by default (docs/model.md §6)
   GravityLaw gravity;
   std::vector<Wall> walls;
   /// Contact pairs in an all-particle evaluation: Half gives forces bitwise equal to Full's.

@@ -194,8 +194,13 @@ struct Scenario {
   FieldMapSpec electricMap, magneticMap;
   // [[walls]]
   std::vector<WallSpec> walls;
-  // [contact] [bond] [thermal] [near_field] [electric] [drag] [gravity]; walls empty here
+  // [contact] [bond] [thermal] [near_field] [electric] [coulomb] [drag] [gravity]; walls
+  // empty here, and the Coulomb law's grounded plane unset (build() sets it)
   ForceModel model;
+  /// [coulomb] images = "grounded_substrate": the [analysis] substrate_wall plane is a
+  /// grounded conductor, its images act.
+  bool coulombImages = false;
+  int coulombLine = 0;                ///< of the [coulomb] table (build-time messages; 0: none)
   double particleTemperature = 300.0; ///< [thermal].temperature
   // [integrator]
   bool implicit = true;

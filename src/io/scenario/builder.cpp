@@ -314,6 +314,29 @@ std::optional<LineTrack> lineTrack(const Scenario& s, const Vec3& substrateNorma
   return track;
 }
 
+namespace {
+
+// [coulomb] images = "grounded_substrate": the substrate wall's plane (checked a plane above
+// when there are walls). The open-space sum has no periodic images: refused with a periodic
+// [domain].
+void setGroundedPlane(const Scenario& s, BuiltScenario& b) {
+  if (!b.model.coulomb.enabled) return;
+  const std::string where = whereIn(s.fileName, s.coulombLine, "coulomb");
+  if (s.domain && s.domain->anyPeriodic())
+    throw ScenarioError(where + "enabled = true with a periodic [domain]: the sum over all charges "
+                                "is of open space, not of a periodic array; accepted: a [domain] "
+                                "without periodic axes, or [coulomb] enabled = false");
+  if (!s.coulombImages) return;
+  if (s.walls.empty())
+    throw ScenarioError(where + "images = \"grounded_substrate\" without a wall; accepted: a "
+                                "[[walls]] plane as the substrate ([analysis] substrate_wall), "
+                                "or images = \"none\"");
+  const Plane& plane = b.model.walls[s.analysis.substrateWall].plane;
+  b.model.coulomb.groundedPlane = GroundedPlane{.point = plane.point, .normal = plane.normal};
+}
+
+} // namespace
+
 BuiltScenario buildModel(const Scenario& s) {
   BuiltScenario b;
   b.name = s.name;
@@ -353,6 +376,7 @@ BuiltScenario buildModel(const Scenario& s) {
                           "; accepted: the index of a wall with shape = \"plane\" (the "
                           "substrate of the height map; docs/substrates.md)");
   }
+  setGroundedPlane(s, b);
   b.neighbors = s.neighbors;
   if (s.domain && s.domain->anyPeriodic()) {
     b.neighbors.periodic.axes = s.domain->periodic;

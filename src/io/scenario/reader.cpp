@@ -188,6 +188,12 @@ void readModel(Reader& top, Scenario& s) {
   readSection(top, "thermal", s, thermalFields());
   readSection(top, "near_field", s, nearFieldFields());
   readSection(top, "electric", s, electricFields());
+  {
+    Reader r(top.table("coulomb"), "coulomb", top);
+    readFields(r, s, coulombFields());
+    s.coulombLine = r.fileLine();
+    r.finish();
+  }
   readSection(top, "drag", s, dragFields());
   readSection(top, "gravity", s, gravityFields());
   coreCheck(top, "model", [&] { validate(s.model, s.species.size()); });

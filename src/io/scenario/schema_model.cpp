@@ -1,5 +1,5 @@
 // The scenario schema, the model sections: [contact], [bond], [thermal], [near_field], [electric],
-// [drag], [gravity]. Keys: docs/scenario.md.
+// [coulomb], [drag], [gravity]. Keys: docs/scenario.md.
 #include "scenario_internal.hpp"
 
 #include "../laws.hpp"
@@ -332,6 +332,23 @@ const std::vector<Field<Scenario>>& dragFields() {
       number<Scenario>("mu_gas", AT(model.drag.muGas), positive, "finite and > 0 [Pa s]",
                        {"Pa s", "gas viscosity μ_g"}),
       vec<Scenario>("gas_velocity", AT(model.drag.gasVelocity), {"m/s", "gas velocity v_g"}),
+  };
+  return f;
+}
+
+const std::vector<Field<Scenario>>& coulombFields() {
+  static const Names<bool> images{{"none", false}, {"grounded_substrate", true}};
+  static const std::vector<Field<Scenario>> f{
+      boolean<Scenario>("enabled", AT(model.coulomb.enabled),
+                        {"-", "Coulomb forces between all particle charges (point charges at the "
+                              "centres, summed over all pairs: O(N²), one process), beside the "
+                              "near-field law; docs/model.md §5"}),
+      number<Scenario>("relative_permittivity", AT(model.coulomb.relativePermittivity), positive,
+                       "finite and > 0", {"-", "ε_r of the medium: k = 1 / (4π ε_r ε0)"}),
+      named<Scenario>("images", AT(coulombImages), images,
+                      {"-", "`grounded_substrate`: the `[analysis] substrate_wall` plane is a "
+                            "grounded conductor, each charge feels every charge's image (its "
+                            "own: q² / (16π ε h²) towards it); `none`: open space"}),
   };
   return f;
 }

@@ -1,0 +1,166 @@
+// Coulomb forces between the particle charges and the images of a grounded plane
+// (docs/model.md §5, "Coulomb forces and a grounded substrate"): closed forms for one charge
+// over the plane, two charges in open space and over it; Newton's third law in open space;
+// the law in a System's forces; the scenario keys and what they refuse.
+#include "electrodem/force/models/coulomb.hpp"
+#include "electrodem/io/scenario.hpp"
+#include "electrodem/system/system.hpp"
+#include "support/scenario_text.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+using namespace electrodem;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kEps0 = 8.8541878128e-12;
+// Each force is a sum of a few terms of a dozen roundings each: 1e-14 relative is round-off.
+constexpr double kRel = 1e-14;
+
+void expectNear(const Vec3& a, const Vec3& b) {
+  const double scale = std::max(norm(a), norm(b));
+  EXPECT_LE(norm(a - b), kRel * scale) << "(" << a.x << ", " << a.y << ", " << a.z << ") vs ("
+                                       << b.x << ", " << b.y << ", " << b.z << ")";
+}
+
+CoulombLaw overPlane(double epsR = 1.0) {
+  CoulombLaw law;
+  law.enabled = true;
+  law.relativePermittivity = epsR;
+  law.groundedPlane = GroundedPlane{.point = {0.0, 0.0, -1.0}, .normal = {0.0, 0.0, 1.0}};
+  return law;
+}
+
+} // namespace
+
+// One charge q at height h over a grounded plane feels its image -q at depth h:
+// F = q^2 / (16 pi eps h^2) towards the plane, whatever the medium's eps = eps_r eps0.
+TEST(Coulomb, OneChargeIsPulledByItsImage) {
+  for (const double epsR : {1.0, 3.5}) {
+    const CoulombLaw law = overPlane(epsR);
+    const double q = 2e-9, h = 0.25;
+    const std::vector<Vec3> pos{{0.3, -0.1, -1.0 + h}};
+    const std::vector<double> charge{q};
+    const double f = q * q / (16.0 * kPi * epsR * kEps0 * h * h);
+    expectNear(law.force(0, pos, charge), Vec3{0.0, 0.0, -f});
+  }
+}
+
+// Two charges in open space: F_12 = k q1 q2 (r1 - r2) / |r1 - r2|^3 (like charges repel),
+// and F_21 = -F_12 bit for bit (the same products of the same numbers).
+TEST(Coulomb, TwoChargesInOpenSpaceObeyCoulombAndNewton) {
+  CoulombLaw law;
+  law.enabled = true;
+  const std::vector<Vec3> pos{{0.1, 0.2, 0.3}, {-0.4, 0.5, 1.1}};
+  const std::vector<double> q{3e-9, -1.5e-9};
+  const Vec3 d = pos[0] - pos[1];
+  const double k = 1.0 / (4.0 * kPi * kEps0);
+  const Vec3 f12 = (k * q[0] * q[1] / std::pow(norm(d), 3)) * d;
+  expectNear(law.force(0, pos, q), f12);
+  expectNear(law.force(1, pos, q), -1.0 * f12);
+  EXPECT_LT(dot(law.force(0, pos, q), d), 0.0); // unlike charges attract
+  // No charge, no force; a neutral partner adds nothing.
+  EXPECT_EQ(law.force(0, pos, std::vector<double>{0.0, 1e-9}), Vec3{});
+}
+
+// Two charges over the plane: each feels the other, its own image and the other's image,
+// against the sum written out over the four point charges of the image problem.
+TEST(Coulomb, TwoChargesOverAPlaneFeelEveryImage) {
+  const CoulombLaw law = overPlane(2.0);
+  const std::vector<Vec3> pos{{0.0, 0.0, -0.8}, {0.3, 0.1, -0.5}};
+  const std::vector<double> q{1e-9, 4e-9};
+  const double k = 1.0 / (4.0 * kPi * 2.0 * kEps0);
+  const auto mirror = [](const Vec3& r) { return Vec3{r.x, r.y, -2.0 - r.z}; };
+  const auto coulomb = [&](const Vec3& at, const Vec3& from, double qa, double qb) {
+    const Vec3 d = at - from;
+    return (k * qa * qb / std::pow(norm(d), 3)) * d;
+  };
+  for (std::size_t i = 0; i < 2; ++i) {
+    const std::size_t j = 1 - i;
+    const Vec3 expected = coulomb(pos[i], pos[j], q[i], q[j]) +
+                          coulomb(pos[i], mirror(pos[i]), q[i], -q[i]) +
+                          coulomb(pos[i], mirror(pos[j]), q[i], -q[j]);
+    expectNear(law.force(i, pos, q), expected);
+  }
+  // The plane is the same all along itself: the pair's tangential forces cancel (the
+  // image forces of the two mirror each other), its normal ones do not (the plane takes
+  // normal momentum: both are pulled towards it).
+  const Vec3 total = law.force(0, pos, q) + law.force(1, pos, q);
+  EXPECT_LE(std::abs(total.x) + std::abs(total.y), kRel * norm(law.force(1, pos, q)));
+  EXPECT_LT(total.z, -0.1 * norm(law.force(1, pos, q)));
+}
+
+// In a System the law is a body force: the force on a charged particle over a wall with the
+// grounded substrate is the image force plus gravity, with no contact (the particle is
+// above the wall).
+TEST(Coulomb, ASystemAddsTheImageForceToTheBodyForces) {
+  SpeciesTable sp;
+  sp.add(Species{});
+  ParticleStore ps;
+  ParticleSpec p;
+  p.position = {0.0, 0.0, 0.5};
+  p.radius = 0.05;
+  p.charge = 1e-6;
+  ps.add(p, sp);
+  ForceModel m;
+  m.gravity.g = {};
+  m.drag.model = DragModel::None;
+  m.walls.push_back(Wall{.plane = Plane{.point = {0.0, 0.0, 0.0}, .normal = {0.0, 0.0, 1.0}}});
+  m.coulomb.enabled = true;
+  m.coulomb.groundedPlane = GroundedPlane{.point = {0.0, 0.0, 0.0}, .normal = {0.0, 0.0, 1.0}};
+  System sys(std::move(ps), sp, m);
+  std::vector<Vec3> f, mo;
+  sys.computeForces(1e-6, EvalPoint::Trial, f, mo);
+  const double expected = 1e-12 / (16.0 * kPi * kEps0 * 0.25);
+  expectNear(f[0], Vec3{0.0, 0.0, -expected});
+}
+
+// [coulomb]: read and echoed; images of the substrate wall; refused with a periodic
+// [domain], without walls, and a permittivity that is not > 0.
+TEST(Coulomb, ScenarioKeysBuildTheLawAndRefuseWhatCannotWork) {
+  using namespace io;
+  const std::string& base = test_support::kMinimalScenario;
+  const std::string wall =
+      "\n[[walls]]\npoint = [0.0, 0.0, -1.0]\nnormal = [0.0, 0.0, 1.0]\nspecies = \"a\"\n";
+  const std::string on = "\n[coulomb]\nenabled = true\nrelative_permittivity = 2.5\n"
+                         "images = \"grounded_substrate\"\n";
+  const BuiltScenario b = build(parseScenario(base + wall + on, "in.toml"));
+  ASSERT_TRUE(b.model.coulomb.enabled);
+  EXPECT_EQ(b.model.coulomb.relativePermittivity, 2.5);
+  ASSERT_TRUE(b.model.coulomb.groundedPlane.has_value());
+  EXPECT_EQ(b.model.coulomb.groundedPlane->point, (Vec3{0.0, 0.0, -1.0}));
+  const std::string echoed = resolvedToml(parseScenario(base + wall + on, "in.toml"));
+  EXPECT_NE(echoed.find("[coulomb]\nenabled = true\nrelative_permittivity = 2.5\n"
+                        "images = \"grounded_substrate\""),
+            std::string::npos)
+      << echoed;
+  const auto buildError = [](const std::string& text) {
+    try {
+      build(parseScenario(text, "in.toml"));
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "no ScenarioError for:\n" << text;
+    return std::string();
+  };
+  const std::string noWall = buildError(base + on);
+  EXPECT_NE(noWall.find("in.toml:"), std::string::npos) << noWall;
+  EXPECT_NE(noWall.find("coulomb: images = \"grounded_substrate\" without a wall"),
+            std::string::npos)
+      << noWall;
+  const std::string periodic =
+      buildError(base + "\n[coulomb]\nenabled = true\n" +
+                 "\n[domain]\nlo = [-1.0, -1.0, -1.0]\nhi = [1.0, 1.0, 1.0]\n"
+                 "periodic = [\"x\"]\n");
+  EXPECT_NE(periodic.find("coulomb: enabled = true with a periodic [domain]"), std::string::npos)
+      << periodic;
+  const std::string bad =
+      test_support::scenarioErrorOf(base + "\n[coulomb]\nrelative_permittivity = 0.0\n");
+  EXPECT_NE(bad.find("relative_permittivity"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("finite and > 0"), std::string::npos) << bad;
+}
