@@ -212,6 +212,13 @@ std::optional<BodyForce> excessiveBodyForce(const System& sys, double step) {
     }
     consider(i, i, Source::Drag, safeNorm(m.drag.force(s.radius(i), v)));
   }
+  // The Coulomb sum where every particle is usable (a non-finite one is named elsewhere).
+  if (m.coulomb.enabled) {
+    bool all = true;
+    for (std::size_t i = 0; i < s.size() && all; ++i) all = usable(i);
+    for (std::size_t i = 0; all && i < s.size(); ++i)
+      consider(i, i, Source::Coulomb, safeNorm(m.coulomb.force(i, s.positions(), s.charges())));
+  }
   const auto& nf = m.nearField;
   const auto measures = sys.forceField().nearFieldMeasures();
   if (nf.enabled && measures.size() == s.size())
@@ -263,6 +270,15 @@ std::pair<std::string, std::string> describe(const BodyForce& b, const System& s
                 num(norm(s.velocity(b.i))) + " m/s)",
             "the gas (drag.rho_gas, drag.mu_gas, drag.gas_velocity) or the density of the "
             "species is extreme for this scenario"};
+  case BodyForce::Source::Coulomb:
+    return {
+        "the Coulomb forces of the other charges" +
+            std::string(m.coulomb.groundedPlane ? " and of the grounded substrate's images" : "") +
+            " (relative permittivity " + num(m.coulomb.relativePermittivity) + ") on " + on +
+            charge + ")",
+        "the charges (charge.qbar, charge.rule) are extreme for Coulomb forces (the paper's "
+        "qbar = 100 per unit area gives coulombs per particle): give physical charges, or "
+        "coulomb.enabled = false"};
   case BodyForce::Source::NearField: {
     const auto measures = sys.forceField().nearFieldMeasures();
     return {detail::concat("the near field of particle ", s.id(b.j), " at a centre distance of ",

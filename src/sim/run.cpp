@@ -492,16 +492,18 @@ void RunLoop::observeStep(const StepRecord& rec, bool removed, const Observables
       // With the likely cause and what to change: the overlap eps grows as the impact
       // energy over the contact's stiffness (docs/model.md §2), so a stiffer contact or a
       // slower impact keeps it small.
-      char msg[400];
+      char msg[480];
       std::snprintf(msg, sizeof msg,
                     "warning: largest overlap eps = %.4g exceeds 0.5 at t = %.4g s: particles "
                     "interpenetrate, the contact law is being overwhelmed; the impacts are too "
                     "fast for the contact stiffness: raise the species' stiffness "
                     "(species.kp0, or species.youngs for Hertz), or slow the impacts (a weaker "
-                    "[electric] E or "
-                    "near field, more [drag]); with velocity Verlet, also a smaller "
-                    "integrator.dt",
-                    obs.largestEps, rec.t);
+                    "[electric] E or near field, more [drag]%s); with velocity Verlet, also a "
+                    "smaller integrator.dt",
+                    obs.largestEps, rec.t,
+                    sys_.forceField().model().coulomb.enabled
+                        ? ", smaller charges under [coulomb]: the paper's qbar gives coulombs"
+                        : "");
       if (obs_.warning) obs_.warning(msg);
     }
   }

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <numbers>
 #include <string>
 #include <utility>
 #include <vector>
@@ -68,6 +69,29 @@ TEST(DiagnoseBodyForce, AnExtremeChargeInAModestField) {
   ASSERT_TRUE(d.bodyForce);
   EXPECT_EQ(d.bodyForce->source, BodyForce::Source::Electric);
   EXPECT_TRUE(has(d.cause, "charge -1e+30 C")) << d.cause;
+}
+
+// Coulomb forces between charges of a few coulombs each (the paper's qbar = 100 per unit area
+// gives such) are named, with what to change, not the contact about to form: at a step of
+// 1e-6 s, 1.5e11 m/s^2 moves a sphere of radius 0.1 m by more than its radius.
+TEST(DiagnoseBodyForce, ExtremeChargesUnderCoulombAreTheCause) {
+  ForceModel m;
+  m.gravity.g = {};
+  m.coulomb.enabled = true;
+  const System sys = closingPair(m, 3.0);
+  const Diagnosis d = diagnose(sys, FailureKind::StepFloor, nullptr, 1e-6);
+  ASSERT_TRUE(d.bodyForce);
+  EXPECT_EQ(d.bodyForce->source, BodyForce::Source::Coulomb);
+  // k q^2 / d^2 at d = 0.25 m: 1.29e12 N.
+  const double k = 1.0 / (4.0 * std::numbers::pi * 8.8541878128e-12);
+  EXPECT_NEAR(d.bodyForce->force, k * 9.0 / 0.0625, 1e-12 * k * 9.0 / 0.0625);
+  EXPECT_TRUE(has(d.cause, "the Coulomb forces of the other charges (relative permittivity 1)"))
+      << d.cause;
+  EXPECT_TRUE(has(d.cause, "give physical charges, or coulomb.enabled = false")) << d.cause;
+  // The same pair without the law: nothing extreme, the contact diagnosis as before.
+  ForceModel off;
+  off.gravity.g = {};
+  EXPECT_FALSE(diagnose(closingPair(off, 3.0), FailureKind::StepFloor, nullptr, 1e-6).bodyForce);
 }
 
 TEST(DiagnoseBodyForce, AForceThatOverflowsIsNamedAsNotFinite) {

@@ -56,7 +56,14 @@ struct Approach {
 struct BodyForce {
   std::size_t i = 0; ///< the particle
   std::size_t j = 0; ///< the near field's partner (source == NearField)
-  enum class Source { Gravity, Electric, Magnetic, Drag, NearField } source = Source::Gravity;
+  enum class Source {
+    Gravity,
+    Electric,
+    Magnetic,
+    Drag,
+    NearField,
+    Coulomb ///< [coulomb]: the other charges and the grounded substrate's images
+  } source = Source::Gravity;
   double force = 0.0;        ///< |F| [N] (inf or NaN: not finite)
   double acceleration = 0.0; ///< |F| / m_i [m/s^2]
   /// The particle is outside the field's region: the force it would feel where the field
