@@ -71,14 +71,6 @@ Vec3 unwrapped(const ParticleStore& s, std::size_t i, const PeriodicBox& box) {
   return r;
 }
 
-// Appends particle i of `from` to `to` with its id and image count (ids increasing).
-void appendCopy(ParticleStore& to, const ParticleStore& from, std::size_t i,
-                const SpeciesTable& species) {
-  to.setNextId(from.id(i));
-  const std::size_t k = to.add(from.spec(i), species);
-  to.image(k) = from.image(i);
-}
-
 // The local index of id in the id-sorted store, or size() when absent.
 std::size_t indexOfId(const ParticleStore& s, std::uint64_t id) {
   const auto ids = s.ids();
@@ -455,7 +447,7 @@ ParticleStore packOwned(const System& sys, std::span<const std::uint8_t> owned,
   std::vector<std::byte> bytes;
   for (std::size_t i = 0; i < n; ++i) {
     if (!owned[i]) continue;
-    appendCopy(mine, s, i, sys.forceField().species());
+    mine.append(s, i, sys.forceField().species());
     std::sort(walls[i].begin(), walls[i].end(),
               [](const WallRecord& x, const WallRecord& y) { return x.lowKey < y.lowKey; });
     bytes.clear();
@@ -651,7 +643,7 @@ void Decomposition::redistribute(System& sys, bool repartition) {
     const std::span<const std::byte> b = takeOwned ? payload.of(a) : ghostPayload.of(g);
     std::size_t at = 0;
     const Vec3 rc = get<Vec3>(b, at), rn = get<Vec3>(b, at);
-    appendCopy(local, takeOwned ? mine : ghosts, takeOwned ? a++ : g++, species);
+    local.append(takeOwned ? mine : ghosts, takeOwned ? a++ : g++, species);
     owned.push_back(takeOwned ? 1 : 0);
     contacts.reference.push_back(rc);
     if (useNear) near.reference.push_back(rn);
@@ -831,7 +823,7 @@ ParticleStore Decomposition::gather(int root) const {
   const ParticleStore& s = sys_->particles();
   ParticleStore mine;
   for (std::size_t i = 0; i < s.size(); ++i)
-    if (owned_[i]) appendCopy(mine, s, i, sys_->forceField().species());
+    if (owned_[i]) mine.append(s, i, sys_->forceField().species());
   const std::vector<int> owner(mine.size(), root);
   migrate(comm_, mine, sys_->forceField().species(), owner);
   return mine;

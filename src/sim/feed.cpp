@@ -84,8 +84,12 @@ void Feed::restore(const FeedState& st) {
   state_ = st;
 }
 
+double Feed::openDuring(double t0, double t1) const {
+  return std::max(0.0, std::min(t1, params_.stop) - std::max(t0, params_.start));
+}
+
 bool Feed::drawsNothing(double t0, double t1) const {
-  return !(std::min(t1, params_.stop) > std::max(t0, params_.start));
+  return openDuring(t0, t1) == 0.0;
 }
 
 double Feed::uniform() {
@@ -185,7 +189,7 @@ FeedBatch Feed::draw(double t0, double t1, std::span<const Vec3> positions,
   const auto sep = [&](const Vec3& a, const Vec3& b) { return separation(a, b, box); };
   FeedBatch out;
   const FeedParams& p = params_;
-  const double open = std::max(0.0, std::min(t1, p.stop) - std::max(t0, p.start));
+  const double open = openDuring(t0, t1);
   std::vector<std::size_t> counts(p.members.size(), 0);
   for (std::size_t m = 0; m < p.members.size(); ++m) {
     double& rem = state_.remainder[m];

@@ -77,6 +77,14 @@ ParticleSpec ParticleStore::spec(std::size_t i) const {
   return p;
 }
 
+std::size_t ParticleStore::append(const ParticleStore& from, std::size_t i,
+                                  const SpeciesTable& species) {
+  setNextId(from.id(i)); // InvalidArgument unless above every id held
+  const std::size_t k = add(from.spec(i), species);
+  image_[k] = from.image(i);
+  return k;
+}
+
 ParticleStore ParticleStore::copyRange(std::size_t begin, std::size_t end,
                                        const SpeciesTable& species) const {
   const std::string held = "within the " + std::to_string(size()) + " particles held";
@@ -84,11 +92,7 @@ ParticleStore ParticleStore::copyRange(std::size_t begin, std::size_t end,
           std::to_string(begin) + ".." + std::to_string(end), held.c_str());
   ParticleStore out;
   out.reserve(end - begin);
-  for (std::size_t i = begin; i < end; ++i) {
-    out.setNextId(id_[i]); // ids increase over the range (InvalidArgument otherwise)
-    const std::size_t k = out.add(spec(i), species);
-    out.image_[k] = image_[i];
-  }
+  for (std::size_t i = begin; i < end; ++i) out.append(*this, i, species);
   out.setNextId(std::max(out.nextId(), nextId_));
   return out;
 }

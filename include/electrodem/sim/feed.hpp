@@ -133,6 +133,8 @@ public:
   double exitCapacity(std::size_t m) const;
 
 private:
+  /// The part of [t0, t1) inside [start, stop) [s].
+  double openDuring(double t0, double t1) const;
   double uniform(); ///< [0, 1), portable (splitmix64)
   Vec3 exitPoint();
   Vec3 exitVelocity(double t);

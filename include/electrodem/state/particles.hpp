@@ -138,6 +138,8 @@ public:
   /// The indices in increasing id order: what outputs, which report by id, iterate over.
   /// The identity while idsIncrease(); else kept from the last permute() (O(N) here).
   std::vector<std::size_t> idOrder() const;
+  /// Appends particle i of `from` with its id and image count (its id above every id held).
+  std::size_t append(const ParticleStore& from, std::size_t i, const SpeciesTable& species);
   /// The particles of indices [begin, end) as a store of their own, with their ids, image
   /// counts and this store's next id (a process's share of a scenario, docs/parallel.md);
   /// the ids must increase over the range.
