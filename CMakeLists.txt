@@ -33,7 +33,7 @@ add_library(electrodem_core
   src/neighbor/interactions.cpp
   src/neighbor/colouring.cpp
   src/neighbor/mirror_entries.cpp
-  src/neighbor/near_field_tree.cpp
+  src/neighbor/multipole_tree.cpp
   src/integrate/step_controller.cpp
   src/integrate/implicit_staggered.cpp
   src/integrate/anderson.cpp

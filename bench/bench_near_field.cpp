@@ -2,12 +2,13 @@
 // the tree's relative RMS force error against the direct sum as a counter.
 #include "electrodem/system/system.hpp"
 
+#include "column.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <limits>
 #include <map>
-#include <random>
 
 using namespace electrodem;
 
@@ -18,21 +19,7 @@ namespace {
 System columnSystem(std::size_t n, NearFieldSum sum, double theta) {
   SpeciesTable sp;
   sp.add(Species{});
-  const double scale = std::cbrt(static_cast<double>(n) / 2000.0);
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  ParticleStore ps;
-  for (std::size_t i = 0; i < n; ++i) {
-    double y, z;
-    do {
-      y = u(rng);
-      z = u(rng);
-    } while (y * y + z * z > 1.0);
-    ParticleSpec p;
-    p.position = scale * Vec3{4.0 * u(rng), y, z};
-    p.radius = i % 20 == 0 ? 0.2 : 0.05;
-    ps.add(p, sp);
-  }
+  ParticleStore ps = bench::columnParticles(n, sp, [](double) { return 0.0; });
   ForceModel m;
   m.contacts = false;
   m.drag.model = DragModel::None;

@@ -376,10 +376,10 @@ void ForceField::addNearField(std::size_t i, std::span<const Vec3> pos, const In
       out.force = nearFieldListSum(pos[i], nfMeasure_[i], partners, pos, nfMeasure_,
                                    NearFieldPair(nf, AnyExponents{&nf}), out.force, images, box);
   };
-  if (const NearFieldTree* tree = lists.nearFieldTree()) {
+  if (const MultipoleTree* tree = lists.nearFieldTree()) {
     // Leaves near i are summed pair by pair; a distant group acts through its moments.
     const Vec3& ri = pos[i];
-    tree->visit(i, ri, sumOver, [&](const NearFieldTree::Node& node) {
+    tree->visit(i, ri, sumOver, [&](const MultipoleTree::Node& node) {
       const Vec3 x = node.centre - ri;
       if (norm2(x) == 0.0) return;
       out.force += nf.groupForce(x, nfMeasure_[i], node.measure, node.dipole, node.quad);
@@ -393,12 +393,84 @@ void ForceField::addNearField(std::size_t i, std::span<const Vec3> pos, const In
   }
 }
 
+void ForceField::updateCoulombTree(const ParticleStore& s) {
+  const CoulombLaw& law = model_.coulomb;
+  if (!law.enabled || law.sum != CoulombSum::Tree) return;
+  const std::size_t n = s.size();
+  coulombParticle_.clear();
+  coulombSlot_.assign(n, -1);
+  for (std::size_t i = 0; i < n; ++i)
+    if (s.charge(i) != 0.0) {
+      coulombSlot_[i] = static_cast<std::int64_t>(coulombParticle_.size());
+      coulombParticle_.push_back(static_cast<std::uint32_t>(i));
+    }
+  const std::size_t m = coulombParticle_.size(), images = law.groundedPlane ? m : 0;
+  coulombSources_.resize(m + images);
+  coulombCharges_.resize(m + images);
+  for (std::size_t t = 0; t < m; ++t) {
+    const std::size_t i = coulombParticle_[t];
+    coulombSources_[t] = s.position(i);
+    coulombCharges_[t] = s.charge(i);
+    if (images > 0) {
+      coulombSources_[m + t] = law.image(s.position(i));
+      coulombCharges_[m + t] = -s.charge(i);
+    }
+  }
+  if (coulombTree_.theta() != law.theta || coulombTree_.opening() != MultipoleTree::Opening::Reach)
+    coulombTree_ = MultipoleTree(law.theta, 8, MultipoleTree::Opening::Reach);
+  coulombTree_.build(coulombSources_, coulombCharges_);
+}
+
+Vec3 ForceField::coulombForce(std::size_t i, const ParticleStore& s) const {
+  const CoulombLaw& law = model_.coulomb;
+  if (law.sum != CoulombSum::Tree) return law.force(i, s.positions(), s.charges());
+  const double qi = s.charge(i);
+  if (qi == 0.0) return {};
+  require(coulombSlot_.size() == s.size() && coulombSlot_[i] >= 0, "Coulomb tree slot of particle",
+          i, "a tree built at the current particles (ForceField::updateCoulombTree)");
+  const Vec3& ri = s.position(i);
+  const std::size_t m = coulombParticle_.size();
+  // Leaves are summed pair by pair at the latest positions (an image at the latest mirror
+  // point); a source at r_i itself (i) adds nothing.
+  Vec3 near, far;
+  const auto leaf = [&](std::span<const std::uint32_t> sources) {
+    for (const std::uint32_t t : sources) {
+      const Vec3 rj =
+          t < m ? s.position(coulombParticle_[t]) : law.image(s.position(coulombParticle_[t - m]));
+      const Vec3 d = ri - rj;
+      const double d2 = dot(d, d);
+      if (d2 > 0.0) near += (coulombCharges_[t] / (d2 * std::sqrt(d2))) * d;
+    }
+  };
+  coulombTree_.visit(
+      static_cast<std::size_t>(coulombSlot_[i]), ri, leaf, [&](const MultipoleTree::Node& node) {
+        far += law.groupForce(node.centre - ri, qi, node.measure, node.dipole, node.quad);
+      });
+  return (law.k() * qi) * near + far;
+}
+
+double ForceField::coulombErrorBound(std::size_t i, const ParticleStore& s) const {
+  const CoulombLaw& law = model_.coulomb;
+  if (!law.enabled || law.sum != CoulombSum::Tree || s.charge(i) == 0.0) return 0.0;
+  require(coulombSlot_.size() == s.size() && coulombSlot_[i] >= 0, "Coulomb tree slot of particle",
+          i, "a tree built at the current particles (ForceField::updateCoulombTree)");
+  const Vec3& ri = s.position(i);
+  double bound = 0.0;
+  coulombTree_.visit(
+      static_cast<std::size_t>(coulombSlot_[i]), ri, [](std::span<const std::uint32_t>) {},
+      [&](const MultipoleTree::Node& node) {
+        bound +=
+            law.groupErrorBound(norm(node.centre - ri), s.charge(i), node.absMeasure, node.reach);
+      });
+  return bound;
+}
+
 Vec3 ForceField::bodyForce(std::size_t i, const ParticleStore& s) const {
   const Vec3& r = s.position(i);
   const Vec3& v = s.velocity(i);
   Vec3 f = model_.gravity.force(s.mass(i));
   f += model_.lorentz.force(s.charge(i), r, v); // (2.14), external part
-  if (model_.coulomb.enabled) f += model_.coulomb.force(i, s.positions(), s.charges());
+  if (model_.coulomb.enabled) f += coulombForce(i, s);
   f += model_.drag.force(s.radius(i), v); // (2.16)
   return f;
 }

@@ -20,6 +20,8 @@ void validate(const ForceModel& m, std::size_t speciesCount) {
   finiteVec(m.lorentz.magnetic, "magnetic field B");
   require(std::isfinite(m.coulomb.relativePermittivity) && m.coulomb.relativePermittivity > 0.0,
           "Coulomb relative permittivity eps_r", m.coulomb.relativePermittivity, "finite and > 0");
+  require(m.coulomb.theta >= 0.0 && m.coulomb.theta < 1.0, "Coulomb tree theta", m.coulomb.theta,
+          "in [0, 1)");
   if (const auto& p = m.coulomb.groundedPlane) {
     finiteVec(p->point, "grounded plane point");
     require(std::abs(norm(p->normal) - 1.0) < 1e-12, "grounded plane normal length",

@@ -18,7 +18,7 @@ Interactions::Interactions(const NearFieldRange& nf, NeighborSettings settings)
     if (useNearFieldList_)
       nearField_ = NeighborList(CutoffRule{.radiusFactor = 0.0, .fixed = nf.cutoff}, settings);
     useTree_ = nearFieldAllPairs_ && nf.tree;
-    if (useTree_) tree_ = NearFieldTree(nf.theta);
+    if (useTree_) tree_ = MultipoleTree(nf.theta);
   }
 }
 

@@ -3,7 +3,9 @@
 // defined, so configurations built with them would differ between standard libraries).
 #include "electrodem/core/vec3.hpp"
 
+#include <cmath>
 #include <cstdint>
+#include <vector>
 
 namespace electrodem::test_support {
 
@@ -19,6 +21,25 @@ struct Rng {
   }
   double uniform(double a, double b) { return a + (b - a) * uniform(); }
   Vec3 inBox(double h) { return {uniform(-h, h), uniform(-h, h), uniform(-h, h)}; }
+  /// A point of the examples' column: radius 1 about the x axis, x in [x0, x0 + 8).
+  Vec3 inColumn(double x0) {
+    double y, z;
+    do {
+      y = uniform(-1, 1);
+      z = uniform(-1, 1);
+    } while (y * y + z * z > 1.0);
+    return {uniform(x0, x0 + 8.0), y, z};
+  }
 };
+
+/// sqrt(sum |approx_i - exact_i|^2 / sum |exact_i|^2): a sum's relative RMS error.
+inline double relativeRms(const std::vector<Vec3>& approx, const std::vector<Vec3>& exact) {
+  double num = 0.0, den = 0.0;
+  for (std::size_t i = 0; i < exact.size(); ++i) {
+    num += norm2(approx[i] - exact[i]);
+    den += norm2(exact[i]);
+  }
+  return std::sqrt(num / den);
+}
 
 } // namespace electrodem::test_support

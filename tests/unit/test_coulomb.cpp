@@ -5,6 +5,7 @@
 #include "electrodem/force/models/coulomb.hpp"
 #include "electrodem/io/scenario.hpp"
 #include "electrodem/system/system.hpp"
+#include "support/random.hpp"
 #include "support/scenario_text.hpp"
 
 #include <gtest/gtest.h>
@@ -163,4 +164,103 @@ TEST(Coulomb, ScenarioKeysBuildTheLawAndRefuseWhatCannotWork) {
       test_support::scenarioErrorOf(base + "\n[coulomb]\nrelative_permittivity = 0.0\n");
   EXPECT_NE(bad.find("relative_permittivity"), std::string::npos) << bad;
   EXPECT_NE(bad.find("finite and > 0"), std::string::npos) << bad;
+}
+
+namespace {
+
+/// n charges of both signs scattered in a column like the examples' (radius 1, length 8 along
+/// x) above a grounded plane at x = -1.2 (or in open space), one in five neutral, with the
+/// Coulomb sum chosen; the forces of one evaluation and, for the tree, each particle's bound.
+struct CoulombRun {
+  std::vector<Vec3> force;
+  std::vector<double> bound;
+};
+CoulombRun coulombRun(std::size_t n, CoulombSum sum, double theta, bool plane) {
+  SpeciesTable sp;
+  sp.add(Species{});
+  ParticleStore ps;
+  test_support::Rng rng{7};
+  for (std::size_t i = 0; i < n; ++i) {
+    ParticleSpec p;
+    p.position = rng.inColumn(-1.0);
+    p.radius = 0.02;
+    p.charge = i % 5 == 0 ? 0.0 : (i % 3 == 0 ? -2e-9 : 1e-9) * rng.uniform(0.5, 1.5);
+    ps.add(p, sp);
+  }
+  ForceModel m;
+  m.gravity.g = {};
+  m.contacts = false;
+  m.drag.model = DragModel::None;
+  m.coulomb.enabled = true;
+  m.coulomb.sum = sum;
+  m.coulomb.theta = theta;
+  if (plane)
+    m.coulomb.groundedPlane = GroundedPlane{.point = {-1.2, 0.0, 0.0}, .normal = {1.0, 0.0, 0.0}};
+  System sys(std::move(ps), sp, m);
+  CoulombRun run;
+  std::vector<Vec3> mo;
+  sys.computeForces(1e-6, EvalPoint::Trial, run.force, mo);
+  for (std::size_t i = 0; i < n; ++i)
+    run.bound.push_back(sys.forceField().coulombErrorBound(i, sys.particles()));
+  return run;
+}
+
+} // namespace
+
+// theta = 0 accepts no group: the tree sums every pair and image, in another order than the
+// direct sum, so they agree to the round-off of a sum of ~2n terms (1e-12 relative is
+// generous for n = 600 and terms of both signs), and the bound is 0.
+TEST(CoulombTree, ThetaZeroIsTheDirectSum) {
+  for (const bool plane : {false, true}) {
+    const CoulombRun direct = coulombRun(600, CoulombSum::Direct, 0.0, plane);
+    const CoulombRun tree = coulombRun(600, CoulombSum::Tree, 0.0, plane);
+    for (std::size_t i = 0; i < direct.force.size(); ++i) {
+      EXPECT_LE(norm(tree.force[i] - direct.force[i]), 1e-12 * norm(direct.force[i]) + 1e-300)
+          << "particle " << i << (plane ? " over the plane" : " in open space");
+      EXPECT_EQ(tree.bound[i], 0.0);
+    }
+  }
+}
+
+// Each particle's error against the direct sum stays within the truncation bound the tree
+// reports (CoulombLaw::groupErrorBound: the Legendre series' remainder beyond the quadrupole),
+// at every opening angle, with images and mixed signs; the bound is not vacuous (it is
+// reached within a factor of 1000 somewhere), and the RMS error falls with theta.
+TEST(CoulombTree, TheErrorStaysWithinItsBoundAndFallsWithTheta) {
+  for (const bool plane : {false, true}) {
+    const CoulombRun direct = coulombRun(3000, CoulombSum::Direct, 0.0, plane);
+    double previous = 0.0, previousTheta = 0.0;
+    for (const double theta : {0.6, 0.35, 0.2}) {
+      const CoulombRun tree = coulombRun(3000, CoulombSum::Tree, theta, plane);
+      double tightest = 0.0;
+      for (std::size_t i = 0; i < direct.force.size(); ++i) {
+        const double err = norm(tree.force[i] - direct.force[i]);
+        // Round-off of the two sums besides the truncation: 1e-12 of the force.
+        EXPECT_LE(err, tree.bound[i] + 1e-12 * norm(direct.force[i]))
+            << "particle " << i << ", theta " << theta;
+        if (tree.bound[i] > 0.0) tightest = std::max(tightest, err / tree.bound[i]);
+      }
+      EXPECT_GT(tightest, 1e-2) << "theta " << theta;
+      const double rms = test_support::relativeRms(tree.force, direct.force);
+      if (previousTheta > 0.0) {
+        EXPECT_GT(previous / rms, std::pow(previousTheta / theta, 2.5)) << "theta " << theta;
+      }
+      previous = rms;
+      previousTheta = theta;
+    }
+  }
+}
+
+// [coulomb] sum and theta: read, echoed, and theta outside [0, 1) refused.
+TEST(CoulombTree, ScenarioKeysChooseTheTree) {
+  using namespace io;
+  const std::string& base = test_support::kMinimalScenario;
+  const BuiltScenario b = build(parseScenario(
+      base + "\n[coulomb]\nenabled = true\nsum = \"tree\"\ntheta = 0.3\n", "in.toml"));
+  EXPECT_EQ(b.model.coulomb.sum, CoulombSum::Tree);
+  EXPECT_EQ(b.model.coulomb.theta, 0.3);
+  const std::string bad =
+      test_support::scenarioErrorOf(base + "\n[coulomb]\nenabled = true\ntheta = 1.0\n");
+  EXPECT_NE(bad.find("theta"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("in [0, 1)"), std::string::npos) << bad;
 }

@@ -6,6 +6,7 @@
 #include "electrodem/force/pair_history.hpp"
 #include "electrodem/neighbor/interactions.hpp"
 #include "electrodem/neighbor/mirror_entries.hpp"
+#include "electrodem/neighbor/multipole_tree.hpp"
 #include "electrodem/state/particles.hpp"
 #include "electrodem/state/species.hpp"
 
@@ -36,6 +37,18 @@ public:
   ParticleForce forceOn(std::size_t i, const ParticleStore& s, const Interactions& lists,
                         const PairHistory& history, double dt, EvalPoint at,
                         std::span<const Vec3> nearFieldPositions = {}) const;
+
+  /// Rebuilds the Coulomb tree, when [coulomb] sums by one, over the charged particles and,
+  /// with a grounded plane, their images, at the current positions and charges (with the
+  /// lists: System::updateLists). Within a Gauss-Seidel sweep the groups keep the sweep's
+  /// start while the pairs summed directly see the latest positions, as the near field's.
+  void updateCoulombTree(const ParticleStore& s);
+  /// The Coulomb force on particle i ([coulomb]: CoulombLaw::force, or the tree's sum).
+  Vec3 coulombForce(std::size_t i, const ParticleStore& s) const;
+  /// A bound on |coulombForce(i) - the direct sum| from the tree's truncation (round-off
+  /// aside): CoulombLaw::groupErrorBound over the groups particle i takes by their moments.
+  /// 0 for the direct sum.
+  double coulombErrorBound(std::size_t i, const ParticleStore& s) const;
 
   /// Forces and moments on all particles 0 ... n - 1 (arguments as forceOn's; force and moment
   /// are resized to n). The model's contactPairs and nearFieldPairs choose how the pairs of
@@ -157,6 +170,13 @@ private:
   SpeciesTable species_;
   std::vector<double> kp_, kpWall_, nfMeasure_;
   std::vector<std::uint32_t> everyIndex_; ///< 0 ... n - 1: the all-pairs near field's "list"
+  /// The Coulomb tree's sources: the m charged particles (tree index t < m is particle
+  /// coulombParticle_[t]), then their images (t >= m: particle coulombParticle_[t - m]'s).
+  MultipoleTree coulombTree_;
+  std::vector<Vec3> coulombSources_;
+  std::vector<double> coulombCharges_;
+  std::vector<std::uint32_t> coulombParticle_;
+  std::vector<std::int64_t> coulombSlot_; ///< per particle: its tree index, -1 if uncharged
   std::size_t prepared_ = 0;
 };
 

@@ -1,7 +1,7 @@
 #pragma once
 // The two interaction lists a force evaluation walks (docs/model.md §10): contacts and near field,
 // plus the Barnes-Hut tree when the near field sums all pairs.
-#include "electrodem/neighbor/near_field_tree.hpp"
+#include "electrodem/neighbor/multipole_tree.hpp"
 #include "electrodem/neighbor/neighbor_list.hpp"
 #include "electrodem/state/particles.hpp"
 
@@ -54,7 +54,7 @@ public:
   /// Whether the near field is summed over nearField() (a cut-off list is in use).
   bool usesNearFieldList() const { return useNearFieldList_; }
   /// The Barnes-Hut tree, when the all-pairs near field is summed by one; else null.
-  const NearFieldTree* nearFieldTree() const { return useTree_ ? &tree_ : nullptr; }
+  const MultipoleTree* nearFieldTree() const { return useTree_ ? &tree_ : nullptr; }
   /// Rebuilds the tree (if used) at the current positions with the signed measures s_i c_i.
   /// Within a Gauss-Seidel sweep the tree's groups keep the sweep's start positions while
   /// the pairs summed directly see the latest ones; at the fixed point the two agree.
@@ -62,7 +62,7 @@ public:
 
 private:
   NeighborList contacts_, nearField_;
-  NearFieldTree tree_;
+  MultipoleTree tree_;
   bool useNearFieldList_ = false, nearFieldAllPairs_ = false, useTree_ = false;
 };
 

@@ -136,6 +136,7 @@ public:
     if (hook_) hook_->beforeListUpdate(*this);
     lists_.update(particles_);
     lists_.updateTree(particles_, forces_.nearFieldMeasures());
+    forces_.updateCoulombTree(particles_);
   }
   /// The contact list updated alone, without the parallel hook: a System that is observed,
   /// never stepped (a distributed run's whole state), needs no other list.
@@ -145,6 +146,7 @@ public:
   void restoreLists(const NeighborListState& contacts, const NeighborListState& nearField) {
     lists_.restore(particles_, contacts, nearField);
     lists_.updateTree(particles_, forces_.nearFieldMeasures());
+    forces_.updateCoulombTree(particles_);
   }
   /// Keeps the lists valid after particle i alone was moved (see Interactions).
   void updateListsAfterMove(std::size_t i) { lists_.updateAfterMove(particles_, i); }

@@ -25,6 +25,7 @@ const Names<NearFieldBasis> kBases{{"charge", NearFieldBasis::Charge},
 const Names<DragModel> kDragModels{
     {"chow", DragModel::Chow}, {"stokes", DragModel::Stokes}, {"none", DragModel::None}};
 
+const Names<CoulombSum> kCoulombSums{{"direct", CoulombSum::Direct}, {"tree", CoulombSum::Tree}};
 const Names<NearFieldSum> kNearFieldSums{{"direct", NearFieldSum::Direct},
                                          {"tree", NearFieldSum::Tree}};
 
@@ -341,14 +342,25 @@ const std::vector<Field<Scenario>>& coulombFields() {
   static const std::vector<Field<Scenario>> f{
       boolean<Scenario>("enabled", AT(model.coulomb.enabled),
                         {"-", "Coulomb forces between all particle charges (point charges at the "
-                              "centres, summed over all pairs: O(N²), one process), beside the "
-                              "near-field law; docs/model.md §5"}),
+                              "centres, over all pairs, one process), beside the near-field "
+                              "law; docs/model.md §5"}),
       number<Scenario>("relative_permittivity", AT(model.coulomb.relativePermittivity), positive,
                        "finite and > 0", {"-", "ε_r of the medium: k = 1 / (4π ε_r ε0)"}),
       named<Scenario>("images", AT(coulombImages), images,
                       {"-", "`grounded_substrate`: the `[analysis] substrate_wall` plane is a "
                             "grounded conductor, each charge feels every charge's image (its "
                             "own: q² / (16π ε h²) towards it); `none`: open space"}),
+      named<Scenario>("sum", AT(model.coulomb.sum), kCoulombSums,
+                      {"-", "`direct`: every pair and image, exact, O(N²); `tree`: a Barnes-Hut "
+                            "octree over the charges and images, O(N log N): a group whose "
+                            "reach b is below theta times its distance acts through its "
+                            "moments to the quadrupole"}),
+      number<Scenario>(
+          "theta", AT(model.coulomb.theta), [](double v) { return v >= 0.0 && v < 1.0; },
+          "in [0, 1) (0 = every pair)",
+          {"-", "the tree's opening angle b / d; the force error is bounded by t³(4 - 3t)/(1 - "
+                "t)² of each group's |charge| / d² (t = b/d <= theta); 0.35: about 1e-3 RMS "
+                "relative (BENCHMARKS.md)"}),
   };
   return f;
 }

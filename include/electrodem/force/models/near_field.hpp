@@ -3,6 +3,7 @@
 //   F^nf_ij = (alpha1_ij d^-beta1 - alpha2_ij d^-beta2) n_ij
 // positive along n_ij = attraction of i towards j.
 #include "electrodem/core/vec3.hpp"
+#include "electrodem/force/models/multipole.hpp"
 #include "electrodem/force/models/power.hpp"
 
 #include <array>
@@ -16,7 +17,7 @@ namespace electrodem {
 enum class NearFieldBasis { Charge, SurfaceArea, Volume, Mass };
 
 /// How the all-pairs sum is evaluated: every pair (exact, O(N^2)) or by a Barnes-Hut tree
-/// with opening angle theta (O(N log N); NearFieldTree).
+/// with opening angle theta (O(N log N); MultipoleTree).
 enum class NearFieldSum { Direct, Tree };
 
 struct NearFieldLaw {
@@ -72,14 +73,11 @@ struct NearFieldLaw {
   }
 
   /// Force on a particle of signed measure si from a group with moments (S, D, Q) about a
-  /// centre at x from the particle (x = c - r_i): the Taylor expansion to second order of
-  /// sum_j si s_j K(x + y_j), K(x) = h(|x|) x, h(d) = magnitude(d, 1, 1) / d:
-  ///   si [S h x + h D + A (x.D) x + A Q x + (A tr Q / 2) x + (B x.Q.x / 2) x],
-  /// A = h'/d, B = (h'' - h'/d) / d^2. Q is symmetric, given as xx, yy, zz, xy, xz, yz.
+  /// centre at x from the particle (x = c - r_i): multipoleForce with
+  /// h(d) = magnitude(d, 1, 1) / d and its derivatives.
   Vec3 groupForce(const Vec3& x, double si, double S, const Vec3& D,
                   const std::array<double, 6>& Q) const {
-    const double d2 = norm2(x);
-    const double d = std::sqrt(d2), inv = 1.0 / d;
+    const double d = std::sqrt(norm2(x)), inv = 1.0 / d;
     const double p1 = powExponent(inv, beta1), p2 = powExponent(inv, beta2);
     // h = a1 d^-(b1+1) - a2 d^-(b2+1) and its derivatives.
     const double h = (abar1 * p1 - abar2 * p2) * inv;
@@ -87,12 +85,7 @@ struct NearFieldLaw {
     const double h2 =
         ((beta1 + 1.0) * (beta1 + 2.0) * abar1 * p1 - (beta2 + 1.0) * (beta2 + 2.0) * abar2 * p2) *
         inv * inv * inv;
-    const double A = h1 * inv, B = (h2 - h1 * inv) * inv * inv;
-    const Vec3 Qx{Q[0] * x.x + Q[3] * x.y + Q[4] * x.z, Q[3] * x.x + Q[1] * x.y + Q[5] * x.z,
-                  Q[4] * x.x + Q[5] * x.y + Q[2] * x.z};
-    const double trQ = Q[0] + Q[1] + Q[2], xQx = dot(x, Qx);
-    const double along = S * h + A * dot(x, D) + 0.5 * A * trQ + 0.5 * B * xQx;
-    return si * (along * x + h * D + A * Qx);
+    return multipoleForce(x, si, S, D, Q, d, h, h1, h2);
   }
 
   /// The distance where the force changes sign: d* = (alpha2/alpha1)^(1/(beta2-beta1)).

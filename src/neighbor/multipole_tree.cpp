@@ -1,4 +1,4 @@
-#include "electrodem/neighbor/near_field_tree.hpp"
+#include "electrodem/neighbor/multipole_tree.hpp"
 
 #include "electrodem/core/error.hpp"
 
@@ -7,7 +7,7 @@
 
 namespace electrodem {
 
-void NearFieldTree::build(std::span<const Vec3> positions, std::span<const double> measures) {
+void MultipoleTree::build(std::span<const Vec3> positions, std::span<const double> measures) {
   require(positions.size() == measures.size(), "near-field tree measures", measures.size(),
           detail::concat("one per particle (", positions.size(), ")").c_str());
   require(std::isfinite(theta_) && theta_ >= 0.0, "near-field tree theta", theta_,
@@ -36,7 +36,7 @@ void NearFieldTree::build(std::span<const Vec3> positions, std::span<const doubl
   for (std::size_t k = 0; k < n; ++k) slot_[order_[k]] = static_cast<std::uint32_t>(k);
 }
 
-std::int32_t NearFieldTree::buildNode(std::uint32_t first, std::uint32_t count, const Vec3& lo,
+std::int32_t MultipoleTree::buildNode(std::uint32_t first, std::uint32_t count, const Vec3& lo,
                                       double size, int depth) {
   const auto id = static_cast<std::int32_t>(nodes_.size());
   nodes_.emplace_back();
@@ -56,10 +56,12 @@ std::int32_t NearFieldTree::buildNode(std::uint32_t first, std::uint32_t count, 
   }
   Vec3 D;
   std::array<double, 6> Q{};
+  double reach2 = 0.0;
   for (std::uint32_t k = first; k < first + count; ++k) {
     const std::uint32_t j = order_[k];
     const Vec3 y = pos_[j] - c;
     const double sj = s_[j];
+    reach2 = std::max(reach2, norm2(y));
     D += sj * y;
     Q[0] += sj * y.x * y.x;
     Q[1] += sj * y.y * y.y;
@@ -72,6 +74,8 @@ std::int32_t NearFieldTree::buildNode(std::uint32_t first, std::uint32_t count, 
     Node& node = nodes_[static_cast<std::size_t>(id)];
     node.centre = c;
     node.measure = S;
+    node.absMeasure = W;
+    node.reach = std::sqrt(reach2);
     node.dipole = D;
     node.quad = Q;
     node.size = size;

@@ -1,6 +1,6 @@
 // The Barnes-Hut near-field sum against the direct all-pairs sum: exact at
 // theta = 0, and with moments to the quadrupole an error that falls as theta^3.
-#include "electrodem/neighbor/near_field_tree.hpp"
+#include "electrodem/neighbor/multipole_tree.hpp"
 #include "electrodem/system/system.hpp"
 
 #include "support/random.hpp"
@@ -12,6 +12,7 @@
 #include <vector>
 
 using namespace electrodem;
+using test_support::relativeRms;
 
 namespace {
 
@@ -25,12 +26,7 @@ std::vector<Vec3> nearFieldForces(std::size_t n, NearFieldSum sum, double theta,
   ParticleStore ps;
   for (std::size_t i = 0; i < n; ++i) {
     ParticleSpec p;
-    double y, z;
-    do {
-      y = rng.uniform(-1, 1);
-      z = rng.uniform(-1, 1);
-    } while (y * y + z * z > 1.0);
-    p.position = {rng.uniform(-0.5, 7.5), y, z};
+    p.position = rng.inColumn(-0.5);
     p.radius = i % 20 == 0 ? 0.2 : 0.05;
     p.sign = mixedSigns && i % 3 == 0 ? -1 : 1;
     ps.add(p, sp);
@@ -50,18 +46,9 @@ std::vector<Vec3> nearFieldForces(std::size_t n, NearFieldSum sum, double theta,
   return f;
 }
 
-double relativeRms(const std::vector<Vec3>& approx, const std::vector<Vec3>& exact) {
-  double num = 0.0, den = 0.0;
-  for (std::size_t i = 0; i < exact.size(); ++i) {
-    num += norm2(approx[i] - exact[i]);
-    den += norm2(exact[i]);
-  }
-  return std::sqrt(num / den);
-}
-
 } // namespace
 
-TEST(NearFieldTree, ThetaZeroIsTheDirectSum) {
+TEST(MultipoleTree, ThetaZeroIsTheDirectSum) {
   // theta = 0 opens every node: the same pairs as the direct sum, in another order, so they
   // agree to rounding (a few ulps of the largest terms, 1e-12 relative is generous).
   const auto exact = nearFieldForces(600, NearFieldSum::Direct, 0.0);
@@ -69,7 +56,7 @@ TEST(NearFieldTree, ThetaZeroIsTheDirectSum) {
   EXPECT_LT(relativeRms(tree, exact), 1e-12);
 }
 
-TEST(NearFieldTree, QuadrupoleErrorFallsAsThetaCubed) {
+TEST(MultipoleTree, QuadrupoleErrorFallsAsThetaCubed) {
   const auto exact = nearFieldForces(2000, NearFieldSum::Direct, 0.0);
   const double e50 = relativeRms(nearFieldForces(2000, NearFieldSum::Tree, 0.5), exact);
   const double e25 = relativeRms(nearFieldForces(2000, NearFieldSum::Tree, 0.25), exact);
@@ -81,7 +68,7 @@ TEST(NearFieldTree, QuadrupoleErrorFallsAsThetaCubed) {
   EXPECT_LT(e25, e50 / 5.0) << "theta 0.5: " << e50 << ", theta 0.25: " << e25;
 }
 
-TEST(NearFieldTree, MixedSignsConvergeToo) {
+TEST(MultipoleTree, MixedSignsConvergeToo) {
   // With both signs c_i the |s|-weighted centre leaves a dipole moment, which the expansion
   // carries; the error still falls at least as theta^2 (x16 for theta / 4).
   const auto exact = nearFieldForces(1000, NearFieldSum::Direct, 0.0, true);
@@ -90,7 +77,7 @@ TEST(NearFieldTree, MixedSignsConvergeToo) {
   EXPECT_LT(e12, e50 / 16.0) << e50 << " " << e12;
 }
 
-TEST(NearFieldTree, EveryParticleIsSummedOnceAtThetaZero) {
+TEST(MultipoleTree, EveryParticleIsSummedOnceAtThetaZero) {
   // Unit measures and a counting "force": the leaves and groups together hold every other
   // particle exactly once.
   test_support::Rng rng{3};
@@ -99,7 +86,7 @@ TEST(NearFieldTree, EveryParticleIsSummedOnceAtThetaZero) {
   pos[7] = pos[8]; // coincident particles must not break the build
   const std::vector<double> s(pos.size(), 1.0);
   for (double theta : {0.0, 0.7}) {
-    NearFieldTree tree(theta, 4);
+    MultipoleTree tree(theta, 4);
     tree.build(pos, s);
     for (std::size_t i = 0; i < pos.size(); ++i) {
       double seen = 0.0;
@@ -108,7 +95,7 @@ TEST(NearFieldTree, EveryParticleIsSummedOnceAtThetaZero) {
           [&](std::span<const std::uint32_t> leaf) {
             for (const std::uint32_t j : leaf) seen += j == i ? 0.0 : 1.0;
           },
-          [&](const NearFieldTree::Node& node) { seen += node.measure; });
+          [&](const MultipoleTree::Node& node) { seen += node.measure; });
       ASSERT_EQ(seen, static_cast<double>(pos.size() - 1)) << "theta " << theta << " i " << i;
     }
   }

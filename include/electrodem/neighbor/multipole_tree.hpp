@@ -1,13 +1,18 @@
 #pragma once
-// Barnes-Hut octree for the near-field sum over all pairs: O(N log N) instead of
-// O(N^2), with one accuracy parameter theta. The near-field force (2.15) between i and j is
-// f(d) s_i s_j along the centre line, linear in s_j, so a distant group of particles is
-// replaced by its multipole moments about the group's centre c: the measure S = sum s_j, the
-// dipole D = sum s_j y_j and the quadrupole Q = sum s_j y_j y_j^T (y_j = r_j - c), which
-// NearFieldLaw::groupForce turns into the Taylor expansion of the pair force to second
-// order. A node is accepted when size / distance < theta (theta = 0: exact, the direct sum).
-// The centre is weighted by |s_j|: for the paper's same-sign measures it is the centre of
-// mass, D vanishes and the error falls as theta^3 (theta^2 with mixed signs).
+// Barnes-Hut octree for a sum over all pairs of a central pair force f(d) s_i s_j (the
+// near-field law (2.15), Coulomb): O(N log N) instead of O(N^2), with one accuracy
+// parameter theta. The force is linear in s_j, so a distant group of sources is replaced by
+// its multipole moments about the group's centre c: the measure S = sum s_j, the dipole
+// D = sum s_j y_j and the quadrupole Q = sum s_j y_j y_j^T (y_j = r_j - c), which
+// multipoleForce (force/models/multipole.hpp) turns into the Taylor expansion of the pair
+// force to second order. theta = 0: exact, the direct sum. The centre is weighted by |s_j|:
+// for same-sign measures it is the centre of mass, D vanishes and the error falls as theta^3
+// (theta^2 with mixed signs).
+//
+// Two opening rules: a node is accepted when its cube's edge / distance < theta (CubeSize,
+// the near field's), or when its reach b = max |y_j| / distance < theta (Reach, Salmon &
+// Warren's b_max rule): every accepted group then has t = b / d <= theta < 1, which bounds
+// the truncation error of each group (the Coulomb law's error bound).
 #include "electrodem/core/vec3.hpp"
 
 #include <array>
@@ -18,11 +23,13 @@
 
 namespace electrodem {
 
-class NearFieldTree {
+class MultipoleTree {
 public:
   struct Node {
     Vec3 centre;                        ///< |s|-weighted centre of the node's particles
     double measure = 0;                 ///< S = sum of the signed measures
+    double absMeasure = 0;              ///< sum of |s_j|
+    double reach = 0;                   ///< b = max |r_j - c| over the node's particles
     Vec3 dipole;                        ///< D = sum s_j (r_j - c)
     std::array<double, 6> quad{};       ///< Q = sum s_j y y^T: xx, yy, zz, xy, xz, yz
     double size = 0;                    ///< edge of the node's cube
@@ -31,8 +38,11 @@ public:
     bool leaf = true;
   };
 
-  explicit NearFieldTree(double theta = 0.5, std::uint32_t leafSize = 8)
-      : theta_(theta), leafSize_(leafSize) {}
+  enum class Opening { CubeSize, Reach };
+
+  explicit MultipoleTree(double theta = 0.5, std::uint32_t leafSize = 8,
+                         Opening opening = Opening::CubeSize)
+      : theta_(theta), leafSize_(leafSize), opening_(opening) {}
 
   /// Builds the tree over positions with signed measures s_i c_i (allocation-free once the
   /// capacity has grown to the particle count).
@@ -54,7 +64,8 @@ public:
       if (node.measure == 0.0 && node.count == 0) continue;
       const double d2 = norm2(node.centre - ri);
       // Accept: the node is small seen from i and i is not inside it (its own cube).
-      if (node.size * node.size < theta2 * d2 && !contains(node, i)) {
+      const double extent = opening_ == Opening::Reach ? node.reach : node.size;
+      if (extent * extent < theta2 * d2 && !contains(node, i)) {
         group(node);
         continue;
       }
@@ -68,6 +79,7 @@ public:
   }
 
   double theta() const { return theta_; }
+  Opening opening() const { return opening_; }
   std::size_t nodeCount() const { return nodes_.size(); }
 
 private:
@@ -79,6 +91,7 @@ private:
 
   double theta_;
   std::uint32_t leafSize_;
+  Opening opening_;
   std::vector<Node> nodes_;
   std::vector<std::uint32_t> order_, slot_, scratch_; ///< particle order, its inverse
   std::span<const Vec3> pos_;
