@@ -52,6 +52,7 @@ add_library(electrodem_core
   src/sim/impacts.cpp
   src/sim/snapshot.cpp
   src/sim/diagnose.cpp
+  src/sim/charging.cpp
   src/packing/rsa_packing.cpp)
 add_library(electrodem::core ALIAS electrodem_core)
 # The layering rules of ARCHITECTURE.md, checked before the core compiles: a forbidden

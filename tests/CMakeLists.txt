@@ -100,6 +100,11 @@ if(TARGET electrodem)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/checkpoint.sh $<TARGET_FILE:electrodem>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/checkpoint)
   set_tests_properties(cli.checkpoint PROPERTIES LABELS cli TIMEOUT 300)
+  # Induction charging: the lift-off fields of the closed forms, with and without images.
+  add_test(NAME cli.liftoff
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/liftoff.sh $<TARGET_FILE:electrodem>
+                   ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli/liftoff)
+  set_tests_properties(cli.liftoff PROPERTIES LABELS cli TIMEOUT 300)
   # [[feed]]: the feed's columns and counts, --resume bit for bit, a bad key.
   add_test(NAME cli.feed
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/feed.sh $<TARGET_FILE:electrodem>

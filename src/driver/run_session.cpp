@@ -407,6 +407,12 @@ void Session::agreed(const std::function<void()>& part) {
 // The stores stay in id order (a cell reordering would change the sums' order): the
 // distributed run gives one process's result with [neighbors] sort_every = 0.
 void Session::distributeRun() {
+  if (chargesEvolve(b_->charging, stepped()))
+    throw InvalidArgument(
+        "charging ([charging] field, contact or induction, or a [[walls]] grounded = true with a "
+        "species' "
+        "finite charge_relaxation_time) cannot run under MPI: the charges of other processes' "
+        "particles are not exchanged; run it on one process");
   dist_ = distribute(stepped(), steppedIntegrator(), procs_.root() ? &*sys_ : nullptr,
                      procs_.root() ? integ_.get() : nullptr, o_, disjoint_);
 }
@@ -644,6 +650,7 @@ void Session::buildRun() {
                           .removing = removing_,
                           .removingFar = removingFar_,
                           .periodic = periodic_,
+                          .charging = chargesEvolve(b_->charging, *sys_),
                           .info = info_,
                           .loop = nullptr,
                           .series = nullptr,
@@ -747,6 +754,7 @@ void Session::makeLoop() {
   schedule.checkpointWallSeconds = every_.wallSeconds;
   schedule.domain = domain_;
   schedule.feeds = feeds_.empty() ? nullptr : &feeds_;
+  schedule.charging = chargesEvolve(b_->charging, *sys_) ? &b_->charging : nullptr;
   RunCounters counters;
   if (ck_)
     counters = {ck_->run.steps, ck_->run.restarts, ck_->run.seriesRows,         ck_->run.warnedEps,
@@ -845,7 +853,8 @@ fs::path Session::writeCheckpointNow(bool flushed, const Snapshot* head,
   c.run.lost = n.lost;
   c.run.lostIds = n.lostIds;
   if (removingFar_) c.run.lostFar = n.lostFar;
-  c.state = head ? *head : capture(*sys_, *integ_);
+  // Charges are saved only where they change: every other checkpoint keeps its format.
+  c.state = head ? *head : capture(*sys_, *integ_, chargesEvolve(b_->charging, *sys_));
   for (const Feed& f : feeds_) c.feeds.push_back(f.state());
   const fs::path dir = out_ / "checkpoints";
   fs::create_directories(dir);

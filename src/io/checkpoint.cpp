@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <bit>
 #include <charconv>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -281,7 +282,8 @@ std::string encodeCheckpoint(const Checkpoint& c) {
   p.u64(r.lost);
   p.u64s(r.lostIds);
   const bool far = r.lostFar.has_value();
-  const bool pieces = !c.pieces.empty();
+  const bool charges = !s.charges.empty();
+  const bool pieces = charges || !c.pieces.empty();
   const bool feeds = pieces || far || !c.feeds.empty() || !s.added.empty();
   if (feeds) { // version 5
     p.u64(s.nextId);
@@ -309,7 +311,11 @@ std::string encodeCheckpoint(const Checkpoint& c) {
   } else if (far) {
     p.u64(*r.lostFar); // version 6
   }
-  return framed(kMagic, pieces ? 7u : far ? 6u : feeds ? 5u : 4u, p.bytes());
+  if (charges) { // version 8
+    p.u64(s.charges.size());
+    for (const double q : s.charges) p.f64(q);
+  }
+  return framed(kMagic, charges ? 8u : pieces ? 7u : far ? 6u : feeds ? 5u : 4u, p.bytes());
 }
 
 Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name) {
@@ -403,9 +409,18 @@ Checkpoint decodeCheckpoint(std::string_view bytes, const std::string& name) {
           q.file == "..")
         p.fail("a piece's file name \"" + q.file + "\" is not a plain file name (corrupt file)");
     }
-    if (!s.positions.empty())
+    if (!c.pieces.empty() && !s.positions.empty())
       p.fail("holds particles besides its " + std::to_string(c.pieces.size()) +
              " pieces (corrupt file)");
+  }
+  if (version >= 8) {
+    s.charges.resize(p.count(8));
+    for (double& q : s.charges) q = p.f64();
+    if (s.charges.size() != s.positions.size())
+      p.fail("holds " + std::to_string(s.charges.size()) + " charges for " +
+             std::to_string(s.positions.size()) + " particles (corrupt file)");
+    for (const double q : s.charges)
+      if (!std::isfinite(q)) p.fail("holds a charge that is not finite (corrupt file)");
   }
   if (!p.atEnd()) p.fail("unexpected bytes after the last field (corrupt file)");
   return c;

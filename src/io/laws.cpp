@@ -187,6 +187,18 @@ const std::vector<Field<Species>>& speciesFields() {
       number<Species>("conductivity", mem(&Species::conductivity), positive, "finite and > 0 [S/m]",
                       {"S/m", "electrical conductivity σ, used only by the conductivity "
                               "analysis (`[analysis]`, docs/analysis.md)"}),
+      number<Species>("relative_permittivity", mem(&Species::relativePermittivity),
+                      [](double v) { return std::isfinite(v) && v >= 1.0; }, "finite and >= 1",
+                      {"-", "ε_r: field charging's Pauthenier factor 3ε_r / (ε_r + 2) "
+                            "(`[charging]`; 1e6 for a conductor)"}),
+      number<Species>("work_function", mem(&Species::workFunction),
+                      [](double v) { return std::isfinite(v); }, "finite [V]",
+                      {"V", "work function φ (contact charging, `[charging]`: only differences "
+                            "between species matter; the higher one charges negatively)"}),
+      number<Species>("charge_relaxation_time", mem(&Species::chargeRelaxationTime),
+                      [](double v) { return v > 0.0; }, "> 0 [s] (inf: keeps its charge)",
+                      {"s", "time constant of the charge's decay while touching a grounded wall "
+                            "(`grounded = true`); inf: an insulator keeps it"}),
   };
   return fields;
 }

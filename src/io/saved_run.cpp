@@ -20,14 +20,15 @@ namespace {
 constexpr std::string_view kBlanks = " \t\r\n";
 constexpr std::string_view kFinalHeader = "id,species,radius,x,y,z,vx,vy,vz,wx,wy,wz";
 constexpr std::string_view kImageColumns = ",ix,iy,iz";
+constexpr std::string_view kChargeColumn = ",charge";
 // The size bounds of a frame of n points (vtpDeclaredPoints): at least 17 numbers of one
 // character and a separator each per point; at most 21 numbers (id and image included) of
 // at most 24 characters ("-2.2250738585072014e-308") and a separator, beyond the tags.
 constexpr std::uint64_t kVtpMinBytesPerPoint = 32;
 constexpr std::uint64_t kVtpMaxBytesPerPoint = 640;
 constexpr std::uint64_t kVtpTagBytes = 8192;
-// A final.csv row: at most 15 cells of at most 24 characters and a comma.
-constexpr std::uint64_t kFinalRowBytes = 15 * 25 + 1;
+// A final.csv row: at most 16 cells of at most 24 characters and a comma.
+constexpr std::uint64_t kFinalRowBytes = 16 * 25 + 1;
 constexpr std::uint64_t kMaxRunJsonBytes = 1ull << 26;
 
 [[noreturn]] void fail(std::string_view file, const std::string& problem) {
@@ -137,7 +138,7 @@ RunRecord readRunRecord(const fs::path& path) {
 // ---------------------------------------------------------------- final.csv
 
 std::uint64_t maxFinalCsvBytes(std::uint64_t n) {
-  return kFinalHeader.size() + kImageColumns.size() + 1 + n * kFinalRowBytes;
+  return kFinalHeader.size() + kImageColumns.size() + kChargeColumn.size() + 1 + n * kFinalRowBytes;
 }
 
 ParticleStore parseFinalCsv(std::string_view text, std::string_view fileName,
@@ -151,9 +152,10 @@ ParticleStore parseFinalCsv(std::string_view text, std::string_view fileName,
     fail(file + ":" + std::to_string(lineAt(text, text.size())),
          "the file ends inside a row (no newline after its last line: it was cut)" + accepted);
   ParticleStore out;
-  std::size_t lineNo = 0, columns = 0;
+  std::size_t lineNo = 0, columns = 0, images = 0;
+  bool charges = false;
   std::uint64_t rows = 0, lastId = 0;
-  std::array<std::string_view, 15> cells{};
+  std::array<std::string_view, 16> cells{};
   while (!text.empty()) {
     const auto nl = text.find('\n');
     std::string_view line = text.substr(0, nl);
@@ -162,14 +164,19 @@ ParticleStore parseFinalCsv(std::string_view text, std::string_view fileName,
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1); // CRLF
     const std::string at = file + ":" + std::to_string(lineNo);
     if (lineNo == 1) {
-      if (line == kFinalHeader)
-        columns = 12;
-      else if (line.substr(0, kFinalHeader.size()) == kFinalHeader &&
-               line.substr(kFinalHeader.size()) == kImageColumns)
-        columns = 15;
-      else
+      std::string_view rest = line.substr(0, kFinalHeader.size()) == kFinalHeader
+                                  ? line.substr(kFinalHeader.size())
+                                  : std::string_view("?");
+      if (rest.substr(0, kImageColumns.size()) == kImageColumns) {
+        images = 3;
+        rest.remove_prefix(kImageColumns.size());
+      }
+      charges = rest == kChargeColumn;
+      if (!rest.empty() && !charges)
         fail(at, "header \"" + echoed(line) + "\"; accepted: " + std::string(kFinalHeader) +
-                     ", optionally followed by " + std::string(kImageColumns) + " (final.csv's)");
+                     ", optionally followed by " + std::string(kImageColumns) + " and by " +
+                     std::string(kChargeColumn) + " (final.csv's)");
+      columns = 12 + images + (charges ? 1 : 0);
       continue;
     }
     if (expectedRows && rows == *expectedRows)
@@ -205,19 +212,27 @@ ParticleStore parseFinalCsv(std::string_view text, std::string_view fileName,
                      echoed(cells[2 + c]) + "\"");
       v[c] = *x;
     }
-    for (std::size_t c = 12; c < columns; ++c)
+    for (std::size_t c = 12; c < 12 + images; ++c)
       if (!exactNumber<std::int32_t>(cells[c]))
         fail(at, "column " +
                      std::string(c == 12   ? "ix"
                                  : c == 13 ? "iy"
                                            : "iz") +
                      ": not an image count; got \"" + echoed(cells[c]) + "\"");
+    double charge = 0.0;
+    if (charges) {
+      const auto q = exactNumber<double>(cells[columns - 1]);
+      if (!q)
+        fail(at, "column charge: not a finite number; got \"" + echoed(cells[columns - 1]) + "\"");
+      charge = *q;
+    }
     try {
       out.add({.position = {v[1], v[2], v[3]},
                .velocity = {v[4], v[5], v[6]},
                .angularVelocity = {v[7], v[8], v[9]},
                .radius = v[0],
                .species = *sp,
+               .charge = charge,
                .temperature = temperature},
               species);
     } catch (const InvalidArgument& e) {

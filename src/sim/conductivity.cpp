@@ -2,6 +2,8 @@
 // conductivity"; paper Sec. 5, Eq. (5.1)).
 #include "electrodem/sim/conductivity.hpp"
 
+#include "electrodem/sim/touching_pairs.hpp"
+
 #include "electrodem/core/error.hpp"
 #include "electrodem/geometry/contact_geometry.hpp"
 #include "electrodem/sim/deposit.hpp"
@@ -40,16 +42,9 @@ std::vector<Contact> touchingPairs(const System& sys) {
   st.periodic = sys.interactions().contacts().box();
   NeighborList list(CutoffRule{.radiusFactor = 1.0, .fixed = 0.0}, st);
   list.build(s);
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const auto partners = list.neighbors(i);
-    for (std::size_t k = 0; k < partners.size(); ++k) {
-      const std::uint32_t j = partners[k];
-      if (j <= i) continue;
-      const Vec3 rj = s.position(j) + list.partnerShift(list.entryBegin(i) + k);
-      const ContactGeometry g = pairGeometry(s.position(i), s.radius(i), rj, s.radius(j));
-      if (g.touching) out.push_back({static_cast<std::uint32_t>(i), j, radiusOf(g)});
-    }
-  }
+  forEachTouchingPair(list, s, [&](std::size_t i, std::size_t j, const ContactGeometry& g) {
+    out.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), radiusOf(g)});
+  });
   return out;
 }
 

@@ -193,7 +193,7 @@ void RunLoop::keep() {
   if (dist_)
     keptPiece_ = dist_->capturePiece(state); // state: the scalars
   else
-    state = capture(sys_, integ_);
+    state = capture(sys_, integ_, schedule_.charging != nullptr);
   if (!observing()) return;
   lastGood_ = Kept{std::move(state), counters_, obs_.mark ? obs_.mark() : 0, {}};
   if (schedule_.feeds)
@@ -293,6 +293,8 @@ void RunLoop::countStep(const StepRecord& rec) {
 
 void RunLoop::afterStep(const StepRecord& rec) {
   if (dist_) return afterDistributedStep(rec);
+  // The step's charging, over the particles that took the step (before a feed adds any).
+  if (schedule_.charging) advanceCharges(*schedule_.charging, sys_, rec.dt);
   const bool removed = changeParticles(rec);
   // After the run's first step and every sortEvery-th after it: the step's particles, the
   // fed ones included, in cell order; before the series row and the checkpoint, which then

@@ -210,7 +210,7 @@ Snapshot mergePieces(Snapshot head, std::span<const SnapshotPiece> pieces) {
   return s;
 }
 
-Snapshot capture(const System& sys, const Integrator& integ) {
+Snapshot capture(const System& sys, const Integrator& integ, bool charges) {
   Snapshot snap;
   const ParticleStore& s = sys.particles();
   snap.time = sys.time();
@@ -232,6 +232,7 @@ Snapshot capture(const System& sys, const Integrator& integ) {
     p.mass = s.mass(i);
     snap.added.push_back(p);
   }
+  if (charges) snap.charges.assign(s.charges().begin(), s.charges().end());
   snap.pairs = pairEntries(sys.history());
   snap.walls = sortedEntries(sys.history().walls());
   snap.contacts = sys.interactions().contacts().state();
@@ -266,8 +267,12 @@ bool restoreMotion(const Snapshot& snap, System& sys, Integrator& integ) {
   std::copy(snap.angularVelocities.begin(), snap.angularVelocities.end(),
             s.angularVelocities().begin());
   std::copy(snap.images.begin(), snap.images.end(), s.images().begin());
+  const bool charges = snap.charges.size() == n;
+  if (charges)
+    for (std::size_t i = 0; i < n; ++i) s.setCharge(i, snap.charges[i]);
   sys.setTime(snap.time);
   restoreHistory(snap, sys);
+  if (charges) sys.refreshLawData();
   sys.ensurePrepared();
   sys.updateContactList();
   integ.restore(snap.integrator);
@@ -295,6 +300,12 @@ void restore(const Snapshot& snap, System& sys, Integrator& integ) {
     std::fill(s.images().begin(), s.images().end(), ImageCount{0, 0, 0});
   else
     std::copy(snap.images.begin(), snap.images.end(), s.images().begin());
+  if (!snap.charges.empty()) {
+    require(snap.charges.size() == n, "snapshot charge count", snap.charges.size(),
+            detail::concat("none or one per particle, ", n).c_str());
+    for (std::size_t i = 0; i < n; ++i) s.setCharge(i, snap.charges[i]);
+    sys.refreshLawData();
+  }
   sys.setTime(snap.time);
   restoreHistory(snap, sys);
   sys.ensurePrepared();

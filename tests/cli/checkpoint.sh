@@ -66,6 +66,21 @@ rm "$out/vold/checkpoints/$(ls "$out/vold/checkpoints" | tail -n 1)"
 "$bin" run --resume "$out/vold" -q >/dev/null || fail "--resume (verlet) failed"
 same "$out/vref" "$out/vold" "verlet --resume"
 
+# Charges that evolve ([charging] field charging, a grounded substrate where the binder's
+# charge decays) are part of the state: checkpoint format 8 saves them, the resume from the
+# older checkpoint ends in the same files, and the charges did change.
+charging=("${verlet[@]}" --set charging.field=true --set charging.ion_density=1e13
+  --set walls.0.grounded=true --set species.0.charge_relaxation_time=0.05 --checkpoint-every 0.07)
+"$bin" run "${charging[@]}" --out "$out/cref" >/dev/null || fail "the charging run failed"
+head -c 12 "$out/cref/checkpoints/$(ls "$out/cref/checkpoints" | tail -n 1)" | tail -c 4 | od -An -tu4 |
+  grep -qw 8 || fail "charging: the checkpoint is not of format 8"
+cp -r "$out/cref" "$out/cold"
+rm "$out/cold/checkpoints/$(ls "$out/cold/checkpoints" | tail -n 1)"
+"$bin" run --resume "$out/cold" -q >/dev/null || fail "--resume (charging) failed"
+same "$out/cref" "$out/cold" "charging --resume"
+"$bin" run "${verlet[@]}" --checkpoint-every 0.07 --out "$out/cnone" >/dev/null
+cmp -s "$out/cref/final.csv" "$out/cnone/final.csv" && fail "charging: the charges did not change"
+
 # A store sorted by cell every 13 steps ([neighbors] sort_every): a checkpoint holds the
 # sorted order, the resume continues from it bit for bit, and final.csv still lists the
 # particles by id, as the unsorted run does.

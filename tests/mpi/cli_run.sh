@@ -261,6 +261,13 @@ rc=$?
 grep -q "\[coulomb\] enabled" mpi.err || fail "coulomb on 2 ranks: the message does not name the key: $(cat mpi.err)"
 [ ! -e refused ] || fail "coulomb on 2 ranks: the refused run wrote its folder"
 rm -rf refused
+# Charging changes charges that other ranks' copies do not see.
+ranks 2 "$scenarios/quickstart.toml" --set neighbors.sort_every=0 --set charging.field=true --out refused
+rc=$?
+[ "$rc" -eq 2 ] || fail "charging.field=true on 2 ranks: exit $rc, expected 2: $(cat mpi.err)"
+grep -q "\[charging\] field" mpi.err || fail "charging on 2 ranks: the message does not name the key: $(cat mpi.err)"
+[ ! -e refused ] || fail "charging on 2 ranks: the refused run wrote its folder"
+rm -rf refused
 [ "$failures" -eq "$before" ] && ok "refusals on 2 ranks: exit 2, once, naming the key, nothing written"
 
 # 6. sweep --emit --ranks 2: each point's task starts an mpirun of 2 ranks (here the test's

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -421,6 +422,39 @@ TEST(CheckpointFile, FormatSixCarriesTheFarRemovedCount) {
   EXPECT_EQ(d.run.lost, 9u);
   ASSERT_EQ(d.feeds.size(), 1u);
   EXPECT_EQ(d.feeds[0].rng, 3u);
+}
+
+// Format 8 is format 7 without pieces and every particle's charge after it, written only when
+// the state carries charges (a run whose charges evolve); a charge count that is not the
+// particle count, or a charge that is not finite, is a corrupt file.
+TEST(CheckpointFile, FormatEightCarriesTheCharges) {
+  Checkpoint c = sampleCheckpoint();
+  const std::size_t n = c.state.positions.size();
+  ASSERT_GT(n, 0u);
+  EXPECT_NE(static_cast<unsigned char>(encodeCheckpoint(c)[8]), 8u);
+  for (std::size_t i = 0; i < n; ++i)
+    c.state.charges.push_back(-1e-15 * static_cast<double>(i + 1));
+  const std::string eight = encodeCheckpoint(c);
+  EXPECT_EQ(static_cast<unsigned char>(eight[8]), 8u);
+  const Checkpoint d = decodeCheckpoint(eight, "ck.edc");
+  EXPECT_EQ(d.state.charges, c.state.charges);
+  EXPECT_EQ(encodeCheckpoint(d), eight); // what was read is written back bit for bit
+  const auto refusal = [&](const Checkpoint& bad) {
+    try {
+      decodeCheckpoint(encodeCheckpoint(bad), "ck.edc");
+    } catch (const CheckpointError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no CheckpointError");
+  };
+  Checkpoint shorter = c;
+  shorter.state.charges.pop_back();
+  EXPECT_NE(refusal(shorter).find("charges for " + std::to_string(n) + " particles"),
+            std::string::npos)
+      << refusal(shorter);
+  Checkpoint nan = c;
+  nan.state.charges[0] = std::nan("");
+  EXPECT_NE(refusal(nan).find("not finite"), std::string::npos) << refusal(nan);
 }
 
 // ------------------------------------------------------------ checkpoints in pieces

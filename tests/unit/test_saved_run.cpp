@@ -114,6 +114,33 @@ TEST(FinalCsv, WhatTheRunWritesReadsBackBitForBit) {
   }
 }
 
+// A run whose charges evolve writes a charge column last (after the image counts): read back
+// bit for bit; a charge that is not a number is refused naming the column.
+TEST(FinalCsv, TheChargeColumnReadsBackBitForBit) {
+  System sys = sampleSystem();
+  for (std::size_t i = 0; i < sys.particles().size(); ++i)
+    sys.particles().setCharge(i, -1.2345678901234567e-14 * static_cast<double>(i + 1));
+  const SpeciesTable& sp = sys.forceField().species();
+  for (const bool images : {false, true}) {
+    const std::string text = finalCsv(sys.particles(), images, true);
+    EXPECT_NE(text.find(images ? "ix,iy,iz,charge\n" : "wz,charge\n"), std::string::npos) << text;
+    const ParticleStore got = io::parseFinalCsv(text, "final.csv", sp, 300.0, 3);
+    expectSameState(got, sys.particles());
+    for (std::size_t i = 0; i < got.size(); ++i)
+      EXPECT_EQ(got.charge(i), sys.particles().charge(i));
+    EXPECT_LE(text.size(), io::maxFinalCsvBytes(3));
+  }
+  const std::string text = finalCsv(sys.particles(), false, true);
+  const std::string bad = replaced(text, "-1.2345678901234567e-14\n", "inf\n");
+  const std::string msg = refusal([&] { io::parseFinalCsv(bad, "f.csv", sp, 300.0, 3); });
+  EXPECT_NE(msg.find("f.csv:2: column charge: not a finite number; got \"inf\""), std::string::npos)
+      << msg;
+  const std::string header = refusal(
+      [&] { io::parseFinalCsv(replaced(text, ",charge\n", ",q\n"), "f.csv", sp, 300.0, 3); });
+  EXPECT_NE(header.find("optionally followed by ,ix,iy,iz and by ,charge"), std::string::npos)
+      << header;
+}
+
 TEST(FinalCsv, CutPaddedOrMiscountedFilesAreRefusedNamingTheLine) {
   const System sys = sampleSystem();
   const SpeciesTable& sp = sys.forceField().species();

@@ -19,6 +19,8 @@ struct Wall {
   Plane plane;
   std::uint32_t species = 0;
   double temperature = 300.0;
+  /// A grounded conductor: a touching particle's charge decays (sim/charging.hpp).
+  bool grounded = false;
   WallShape shape = WallShape::Plane;
   Box box{};
   std::shared_ptr<const TriangleMesh> mesh{}; ///< shared: copies of a model share the mesh

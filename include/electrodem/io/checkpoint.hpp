@@ -88,8 +88,10 @@ struct Checkpoint {
 /// writes version 4, byte for byte as before. Version 6 is version
 /// 5 and the far-removed count after it, written only when RunProgress::lostFar is set.
 /// Version 7 is version 5, the far-removed count when there is one, and the pieces
-/// (Checkpoint::pieces), written only for a checkpoint in pieces.
-inline constexpr std::uint32_t kCheckpointVersion = 7;
+/// (Checkpoint::pieces), written only for a checkpoint in pieces. Version 8 is version 7 (no
+/// piece) and every particle's charge (Snapshot::charges), written only for a run whose
+/// charges evolve.
+inline constexpr std::uint32_t kCheckpointVersion = 8;
 
 /// The file content: header (magic, version, payload length, checksum) and payload.
 std::string encodeCheckpoint(const Checkpoint& c);

@@ -139,7 +139,7 @@ private:
 /// persistent id (ParticleStore::id: the index while no particle was removed). With images
 /// (a periodic [domain]) the columns ix,iy,iz follow: the image counts, so that the unwrapped
 /// position is x + ix (hi.x - lo.x), and so on; x,y,z stay the wrapped position.
-std::string finalCsv(const ParticleStore& particles, bool images = false);
+std::string finalCsv(const ParticleStore& particles, bool images = false, bool charges = false);
 
 /// What run.json records.
 struct RunInfo {

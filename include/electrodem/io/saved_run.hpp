@@ -44,11 +44,12 @@ RunRecord parseRunRecord(std::string_view text, std::string_view fileName);
 std::uint64_t maxFinalCsvBytes(std::uint64_t n);
 
 /// final.csv's text (finalCsv): its header (id,species,radius,x,y,z,vx,vy,vz,wx,wy,wz, with
-/// ix,iy,iz or without), then one row per particle of one cell per column, each row ending
-/// in a newline (a file cut inside a row is refused), ids strictly increasing, the species an
-/// index below species.size(), every number finite; exactly expectedRows rows when given (the
-/// run's particle count). The particles get `temperature`; the image counts are not kept
-/// (analysis finds pairs across periodic faces by minimum image).
+/// ix,iy,iz or without, then with charge or without), then one row per particle of one cell per
+/// column, each row ending in a newline (a file cut inside a row is refused), ids strictly
+/// increasing, the species an index below species.size(), every number finite; exactly expectedRows
+/// rows when given (the run's particle count). The particles get `temperature` and the charge
+/// column's charges (0 without it); the image counts are not kept (analysis finds pairs across
+/// periodic faces by minimum image).
 ParticleStore parseFinalCsv(std::string_view text, std::string_view fileName,
                             const SpeciesTable& species, double temperature,
                             std::optional<std::uint64_t> expectedRows);

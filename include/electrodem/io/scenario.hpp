@@ -17,6 +17,7 @@
 #include "electrodem/io/input_file.hpp" // ScenarioError, InputFileDigest
 #include "electrodem/io/vtk_xml.hpp"
 #include "electrodem/neighbor/neighbor_list.hpp"
+#include "electrodem/sim/charging.hpp"
 #include "electrodem/sim/conductivity.hpp"
 #include "electrodem/sim/deposit.hpp"
 #include "electrodem/sim/diagnose.hpp"
@@ -128,6 +129,7 @@ struct WallSpec {
   Vec3 translate{};
   std::string species;
   double temperature = 300.0;
+  bool grounded = false;
   int line = 0; ///< of the [[walls]] table (messages)
 };
 
@@ -201,6 +203,7 @@ struct Scenario {
   /// grounded conductor, its images act.
   bool coulombImages = false;
   int coulombLine = 0;                ///< of the [coulomb] table (build-time messages; 0: none)
+  ChargingModel charging;             ///< [charging]
   double particleTemperature = 300.0; ///< [thermal].temperature
   // [integrator]
   bool implicit = true;
@@ -277,6 +280,7 @@ struct BuiltScenario {
   double outputInterval = 0.0;
   std::vector<double> rsaVolumeFractions; ///< one per [[particles.rsa]]
   std::optional<DomainBox> domain;        ///< [domain] (none: no bound)
+  ChargingModel charging;                 ///< [charging]
   /// [[feed]]: the particle sources, species and [charge] rule resolved (Feed's parameters).
   std::vector<FeedParams> feeds;
   /// Every file build() read, with a digest of exactly the bytes it used (today only

@@ -4,6 +4,7 @@
 // the [domain] checks and removal, the last good state and what a numerical failure leaves.
 // No I/O: what is written, and where, is the observers' business (electrodem/driver).
 #include "electrodem/integrate/integrator.hpp"
+#include "electrodem/sim/charging.hpp"
 #include "electrodem/sim/diagnose.hpp"
 #include "electrodem/sim/feed.hpp"
 #include "electrodem/sim/impacts.hpp"
@@ -69,6 +70,9 @@ struct RunSchedule {
   /// [[feed]]: the particle sources (none: null); must outlive the RunLoop, which draws from
   /// them after every accepted step (their states are its to advance and rewind).
   std::vector<Feed>* feeds = nullptr;
+  /// [charging] and the grounded walls' decay: the charges advanced after every accepted
+  /// step (none: null, or charges that never change); must outlive the RunLoop.
+  const ChargingModel* charging = nullptr;
 };
 
 /// The run's counters: what a checkpoint saves beside the state, and what a numerical

@@ -39,6 +39,9 @@ struct Snapshot {
   /// the next one gets (0: not recorded, a checkpoint of format 4 or before).
   std::vector<ParticleSpec> added;
   std::uint64_t nextId = 0;
+  /// Every particle's charge, in store order, when charges evolve during the run ([charging]
+  /// or a grounded wall's decay); empty: the scenario's and the feeds' own (not recorded).
+  std::vector<double> charges;
   /// The contact history, sorted by key (so equal states give equal files).
   std::vector<HistoryEntry> pairs, walls;
   /// The interaction lists: forces are summed in list order, which depends on the positions
@@ -88,8 +91,9 @@ struct SnapshotPiece {
 /// lengths, some pieces with caches or references and others without).
 Snapshot mergePieces(Snapshot head, std::span<const SnapshotPiece> pieces);
 
-/// The state of sys and integ now (between steps).
-Snapshot capture(const System& sys, const Integrator& integ);
+/// The state of sys and integ now (between steps); with charges, every particle's charge too
+/// (Snapshot::charges: a run whose charges evolve).
+Snapshot capture(const System& sys, const Integrator& integ, bool charges = false);
 
 /// Puts a captured state into sys (built from the same scenario: radii, masses, charges and
 /// the force model are not part of a snapshot) and integ (built with the same parameters).

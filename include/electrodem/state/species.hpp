@@ -2,6 +2,7 @@
 // Species (materials) and the rule that combines two species into pair parameters.
 // docs/model.md §3, §4, §8, §10; paper Sec. 2.1-2.2, Sec. 4.
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,6 +33,13 @@ struct Species {
   /// Electrical conductivity sigma [S/m], used only by the conductivity analysis
   /// (sim/conductivity.hpp, docs/analysis.md); no force law reads it.
   double conductivity = 1.0;
+  /// Charging (sim/charging.hpp, docs/model.md §5 "Charging and charge decay"), read by no
+  /// force law: the relative permittivity eps_r (Pauthenier's factor 3 eps_r / (eps_r + 2)),
+  /// the work function phi [V] (contact transfer: only differences matter), and the time
+  /// constant of the charge's decay on a grounded wall [s] (infinity: an insulator keeps it).
+  double relativePermittivity = 3.0;
+  double workFunction = 0.0;
+  double chargeRelaxationTime = std::numeric_limits<double>::infinity();
 };
 
 /// Parameters of one species pair, as the force laws read them. Fill it by name

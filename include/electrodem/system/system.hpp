@@ -52,6 +52,9 @@ public:
   /// Call after changing particle data other than the integrated state (temperatures,
   /// charges, adding particles): re-derives per-particle law data.
   void refresh();
+  /// The laws' per-particle data alone re-derived (charges or temperatures changed, the
+  /// particles and positions did not): the lists stay.
+  void refreshLawData() { forces_.prepare(particles_); }
   /// refresh() if particles were added since the last one (integrators call this per step).
   void ensurePrepared() {
     if (forces_.preparedCount() != particles_.size()) refresh();

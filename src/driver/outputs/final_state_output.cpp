@@ -11,7 +11,8 @@ public:
   explicit FinalStateOutput(RunView& run) : run_(run) {}
   bool keptOnOutputError() const override { return true; }
   void finish(EndView&) override {
-    writeFileAtomically(run_.out / "final.csv", finalCsv(run_.sys.particles(), run_.periodic));
+    writeFileAtomically(run_.out / "final.csv",
+                        finalCsv(run_.sys.particles(), run_.periodic, run_.charging));
   }
 
 private:

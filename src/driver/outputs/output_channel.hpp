@@ -39,7 +39,8 @@ struct RunView {
   const std::vector<std::string>& species; ///< species names
   const DepositSetup& deposit;             ///< from the initial state, also when resuming
   bool removing = false, removingFar = false, periodic = false; ///< [domain] on_exit, images
-  RunInfo& info;                                                ///< what run.json records
+  bool charging = false;                     ///< the charges evolve: final.csv has a charge column
+  RunInfo& info;                             ///< what run.json records
   const RunLoop* loop = nullptr;             ///< the run loop's counters; set once it exists
   const TimeSeriesWriter* series = nullptr;  ///< timeseries.csv (series_output.cpp)
   const FrameSeriesWriter* frames = nullptr; ///< the frames so far (frames_output.cpp)

@@ -8,9 +8,10 @@ namespace electrodem {
 
 using namespace io::internal;
 
-std::string finalCsv(const ParticleStore& s, bool images) {
-  std::string out = images ? "id,species,radius,x,y,z,vx,vy,vz,wx,wy,wz,ix,iy,iz\n"
-                           : "id,species,radius,x,y,z,vx,vy,vz,wx,wy,wz\n";
+std::string finalCsv(const ParticleStore& s, bool images, bool charges) {
+  std::string out = images ? "id,species,radius,x,y,z,vx,vy,vz,wx,wy,wz,ix,iy,iz"
+                           : "id,species,radius,x,y,z,vx,vy,vz,wx,wy,wz";
+  out += charges ? ",charge\n" : "\n";
   out.reserve(out.size() + s.size() * 260);
   for (const std::size_t i : s.idOrder()) { // by id, whatever the store's order
     putInt(out, s.id(i));
@@ -31,6 +32,10 @@ std::string finalCsv(const ParticleStore& s, bool images) {
         out += ',';
         putInt(out, c);
       }
+    if (charges) {
+      out += ',';
+      putNumber(out, s.charge(i));
+    }
     out += '\n';
   }
   return out;

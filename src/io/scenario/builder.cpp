@@ -359,6 +359,7 @@ BuiltScenario buildModel(const Scenario& s) {
     Wall wall{.plane = Plane{.point = w.point, .normal = w.normal},
               .species = speciesId(s, names, w.species),
               .temperature = w.temperature,
+              .grounded = w.grounded,
               .shape = w.shape,
               .box = Box{w.lo, w.hi}};
     if (w.shape == WallShape::Mesh) wall.mesh = readMesh(s, k, b);
@@ -652,6 +653,7 @@ BuiltScenario build(const Scenario& s) {
   if (!s.allowOverlap) checkNoInitialOverlap(s, b, sources);
   warnUnresolvedGyration(b, sources);
   b.domain = s.domain;
+  b.charging = s.charging;
   if (b.domain)
     if (const auto i = firstOutside(b.particles, *b.domain)) {
       const Vec3 r = b.particles.position(*i);

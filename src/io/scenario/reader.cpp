@@ -194,6 +194,7 @@ void readModel(Reader& top, Scenario& s) {
     s.coulombLine = r.fileLine();
     r.finish();
   }
+  readSection(top, "charging", s, chargingFields());
   readSection(top, "drag", s, dragFields());
   readSection(top, "gravity", s, gravityFields());
   coreCheck(top, "model", [&] { validate(s.model, s.species.size()); });

@@ -112,6 +112,7 @@ const std::vector<schema::Field<Scenario>>& thermalFields();
 const std::vector<schema::Field<Scenario>>& nearFieldFields();
 const std::vector<schema::Field<Scenario>>& electricFields();
 const std::vector<schema::Field<Scenario>>& coulombFields();
+const std::vector<schema::Field<Scenario>>& chargingFields();
 const std::vector<schema::Field<Scenario>>& dragFields();
 const std::vector<schema::Field<Scenario>>& gravityFields();
 

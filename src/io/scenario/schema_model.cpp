@@ -365,6 +365,41 @@ const std::vector<Field<Scenario>>& coulombFields() {
   return f;
 }
 
+const std::vector<Field<Scenario>>& chargingFields() {
+  static const Names<int> polarities{{"negative", -1}, {"positive", 1}};
+  static const std::vector<Option<FieldRegion>> regions = fieldRegions();
+  static const std::vector<Field<Scenario>> f{
+      boolean<Scenario>("field", AT(charging.field),
+                        {"-", "field (Pauthenier) charging in the corona: q → q_s = 4π ε0 "
+                              "(3ε_r/(ε_r+2)) a² |E| at the rate (q_s/τ)(1 - q/q_s)², τ = 4ε0 / "
+                              "(N_i e μ_i); docs/model.md §5"}),
+      number<Scenario>("ion_density", AT(charging.ionDensity), positive, "finite and > 0 [1/m^3]",
+                       {"1/m³", "ion density N_i in the corona"}),
+      number<Scenario>("ion_mobility", AT(charging.ionMobility), positive,
+                       "finite and > 0 [m^2/(V s)]", {"m²/(V s)", "ion mobility μ_i"}),
+      named<Scenario>("ion_polarity", AT(charging.ionSign), polarities,
+                      {"-", "the ions' sign: the sign of the saturation charge"}),
+      choice<Scenario>("corona", AT(charging.corona), regions,
+                       {"-", "where the ions are (tested at the particle centre; E must act "
+                             "there too)"}),
+      boolean<Scenario>("contact", AT(charging.contact),
+                        {"-", "contact charging (condenser model): touching particles exchange "
+                              "charge through their contact area A at dq_i/dt = g A [(φ_j - φ_i) "
+                              "- (q_i/C_i - q_j/C_j)], C = 4π ε0 a; the total charge is kept"}),
+      number<Scenario>("contact_conductance", AT(charging.contactConductance), positive,
+                       "finite and > 0 [S/m^2]", {"S/m²", "g: contact conductance per area"}),
+      boolean<Scenario>("induction", AT(charging.induction),
+                        {"-", "induction charging: on a grounded wall a particle's charge relaxes "
+                              "(its species' charge_relaxation_time) towards (2π³/3) ε0 a² E_n, a "
+                              "conducting sphere's on a plane in the normal field E_n, not to 0"}),
+      number<Scenario>("max_surface_charge", AT(charging.maxSurfaceCharge), positive,
+                       "finite and > 0 [C/m^2]",
+                       {"C/m²", "the cap of contact charging: no exchange raises |q| above this "
+                                "times 4π a² (2.66e-5: air breaks down at 3 MV/m)"}),
+  };
+  return f;
+}
+
 const std::vector<Field<Scenario>>& gravityFields() {
   static const std::vector<Field<Scenario>> f{
       vec<Scenario>("g", AT(model.gravity.g), {"m/s²", "gravitational acceleration"}),

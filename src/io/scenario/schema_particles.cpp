@@ -653,6 +653,9 @@ const std::vector<Field<WallSpec>>& wallFields() {
                        {"-", "the wall's species (its stiffness, friction, ...)"}, true),
       number<WallSpec>("temperature", mem(&WallSpec::temperature), positive, "finite and > 0 [K]",
                        {"K", "wall temperature (thermal softening)"}),
+      boolean<WallSpec>("grounded", mem(&WallSpec::grounded),
+                        {"-", "a grounded conductor: a touching particle's charge decays with its "
+                              "species' `charge_relaxation_time` ([charging], docs/model.md §5)"}),
   };
   return f;
 }
