@@ -28,6 +28,7 @@ add_library(electrodem_core
   src/force/field_map.cpp
   src/force/force_field.cpp
   src/force/pair_history.cpp
+  src/force/ewald_slab.cpp
   src/neighbor/cell_order.cpp
   src/neighbor/neighbor_list.cpp
   src/neighbor/interactions.cpp

@@ -14,3 +14,7 @@ if(ELECTRODEM_MPI)
   target_link_libraries(electrodem_mpi_scaling PRIVATE electrodem::parallel electrodem::io
                         electrodem_warnings)
 endif()
+
+# The Ewald slab sum on a random slab, for bench/ewald_lammps.sh (BENCHMARKS.md).
+add_executable(electrodem_ewald_slab ewald_slab.cpp)
+target_link_libraries(electrodem_ewald_slab PRIVATE electrodem::core electrodem_warnings)

@@ -393,9 +393,9 @@ void ForceField::addNearField(std::size_t i, std::span<const Vec3> pos, const In
   }
 }
 
-void ForceField::updateCoulombTree(const ParticleStore& s) {
+void ForceField::updateCoulombTree(const ParticleStore& s, const PeriodicBox& box) {
   const CoulombLaw& law = model_.coulomb;
-  if (!law.enabled || law.sum != CoulombSum::Tree) return;
+  if (!law.enabled || law.sum == CoulombSum::Direct) return;
   const std::size_t n = s.size();
   coulombParticle_.clear();
   coulombSlot_.assign(n, -1);
@@ -416,6 +416,10 @@ void ForceField::updateCoulombTree(const ParticleStore& s) {
       coulombCharges_[m + t] = -s.charge(i);
     }
   }
+  if (law.sum == CoulombSum::EwaldSlab) {
+    ewald_.prepare(box, coulombSources_, coulombCharges_, law.ewaldAccuracy, law.slabFactor);
+    return;
+  }
   if (coulombTree_.theta() != law.theta || coulombTree_.opening() != MultipoleTree::Opening::Reach)
     coulombTree_ = MultipoleTree(law.theta, 8, MultipoleTree::Opening::Reach);
   coulombTree_.build(coulombSources_, coulombCharges_);
@@ -423,12 +427,13 @@ void ForceField::updateCoulombTree(const ParticleStore& s) {
 
 Vec3 ForceField::coulombForce(std::size_t i, const ParticleStore& s) const {
   const CoulombLaw& law = model_.coulomb;
-  if (law.sum != CoulombSum::Tree) return law.force(i, s.positions(), s.charges());
+  if (law.sum == CoulombSum::Direct) return law.force(i, s.positions(), s.charges());
   const double qi = s.charge(i);
   if (qi == 0.0) return {};
   require(coulombSlot_.size() == s.size() && coulombSlot_[i] >= 0, "Coulomb tree slot of particle",
           i, "a tree built at the current particles (ForceField::updateCoulombTree)");
   const Vec3& ri = s.position(i);
+  if (law.sum == CoulombSum::EwaldSlab) return (law.k() * qi) * ewald_.field(ri, coulombSlot_[i]);
   const std::size_t m = coulombParticle_.size();
   // Leaves are summed pair by pair at the latest positions (an image at the latest mirror
   // point); a source at r_i itself (i) adds nothing.
@@ -465,12 +470,22 @@ double ForceField::coulombErrorBound(std::size_t i, const ParticleStore& s) cons
   return bound;
 }
 
+Vec3 ForceField::dielectrophoreticForce(std::size_t i, const ParticleStore& s) const {
+  const LorentzLaw& law = model_.lorentz;
+  const Vec3& r = s.position(i);
+  if (!law.electricMap || !law.electricRegion.contains(r)) return {};
+  const FieldMap::Gradient g = law.electricMap->gradientAt(r);
+  return model_.dielectrophoresis.force(s.radius(i), species_[s.species(i)].relativePermittivity,
+                                        law.electric + g.value, g.ddx, g.ddy, g.ddz);
+}
+
 Vec3 ForceField::bodyForce(std::size_t i, const ParticleStore& s) const {
   const Vec3& r = s.position(i);
   const Vec3& v = s.velocity(i);
   Vec3 f = model_.gravity.force(s.mass(i));
   f += model_.lorentz.force(s.charge(i), r, v); // (2.14), external part
   if (model_.coulomb.enabled) f += coulombForce(i, s);
+  if (model_.dielectrophoresis.enabled) f += dielectrophoreticForce(i, s);
   f += model_.drag.force(s.radius(i), v); // (2.16)
   return f;
 }

@@ -22,6 +22,14 @@ void validate(const ForceModel& m, std::size_t speciesCount) {
           "Coulomb relative permittivity eps_r", m.coulomb.relativePermittivity, "finite and > 0");
   require(m.coulomb.theta >= 0.0 && m.coulomb.theta < 1.0, "Coulomb tree theta", m.coulomb.theta,
           "in [0, 1)");
+  require(std::isfinite(m.dielectrophoresis.mediumPermittivity) &&
+              m.dielectrophoresis.mediumPermittivity >= 1.0,
+          "dielectrophoresis medium permittivity eps_m", m.dielectrophoresis.mediumPermittivity,
+          "finite and >= 1");
+  require(m.coulomb.ewaldAccuracy > 0.0 && m.coulomb.ewaldAccuracy < 1.0, "Ewald accuracy",
+          m.coulomb.ewaldAccuracy, "in (0, 1)");
+  require(std::isfinite(m.coulomb.slabFactor) && m.coulomb.slabFactor >= 2.0, "Ewald slab factor",
+          m.coulomb.slabFactor, "finite and >= 2");
   if (const auto& p = m.coulomb.groundedPlane) {
     finiteVec(p->point, "grounded plane point");
     require(std::abs(norm(p->normal) - 1.0) < 1e-12, "grounded plane normal length",

@@ -264,3 +264,45 @@ TEST(CoulombTree, ScenarioKeysChooseTheTree) {
   EXPECT_NE(bad.find("theta"), std::string::npos) << bad;
   EXPECT_NE(bad.find("in [0, 1)"), std::string::npos) << bad;
 }
+
+// [coulomb] sum = "ewald_slab": built with a [domain] periodic along two axes and the
+// substrate's images; refused, naming what is accepted, with other periodic axes, without
+// images, and with the substrate's normal along a periodic axis (as any plane wall is).
+TEST(CoulombEwaldSlab, ScenarioKeysBuildTheSlabAndRefuseWhatCannotWork) {
+  using namespace io;
+  const std::string& base = test_support::kMinimalScenario;
+  const auto wall = [](const std::string& normal) {
+    return "\n[[walls]]\npoint = [-1.0, 0.0, 0.0]\nnormal = " + normal + "\nspecies = \"a\"\n";
+  };
+  const auto domain = [](const std::string& axes) {
+    return "\n[domain]\nlo = [-1.0, -1.0, -1.0]\nhi = [1.0, 1.0, 1.0]\nperiodic = " + axes + "\n";
+  };
+  const std::string slab = "\n[coulomb]\nenabled = true\nsum = \"ewald_slab\"\n"
+                           "ewald_accuracy = 1e-6\nslab_factor = 4.0\n";
+  const std::string images = "images = \"grounded_substrate\"\n";
+  const BuiltScenario b = build(parseScenario(
+      base + wall("[1.0, 0.0, 0.0]") + domain("[\"y\", \"z\"]") + slab + images, "in.toml"));
+  EXPECT_EQ(b.model.coulomb.sum, CoulombSum::EwaldSlab);
+  EXPECT_EQ(b.model.coulomb.ewaldAccuracy, 1e-6);
+  EXPECT_EQ(b.model.coulomb.slabFactor, 4.0);
+  const auto buildError = [](const std::string& text) {
+    try {
+      build(parseScenario(text, "in.toml"));
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no ScenarioError");
+  };
+  const std::string one =
+      buildError(base + wall("[1.0, 0.0, 0.0]") + domain("[\"y\"]") + slab + images);
+  EXPECT_NE(one.find("sum = \"ewald_slab\" with 1 periodic axes"), std::string::npos) << one;
+  const std::string none =
+      buildError(base + wall("[1.0, 0.0, 0.0]") + domain("[\"y\", \"z\"]") + slab);
+  EXPECT_NE(none.find("accepted: images = \"grounded_substrate\""), std::string::npos) << none;
+  const std::string normal =
+      buildError(base + wall("[0.0, 1.0, 0.0]") + domain("[\"y\", \"z\"]") + slab + images);
+  EXPECT_NE(normal.find("a wall cannot cut the periodic axis y"), std::string::npos) << normal;
+  const std::string tree = buildError(base + wall("[1.0, 0.0, 0.0]") + domain("[\"y\", \"z\"]") +
+                                      "\n[coulomb]\nenabled = true\nsum = \"tree\"\n");
+  EXPECT_NE(tree.find("accepted: sum = \"ewald_slab\""), std::string::npos) << tree;
+}

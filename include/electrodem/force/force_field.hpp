@@ -2,6 +2,7 @@
 // Evaluates the total force and moment on one particle from the current state (docs/model.md §1,
 // (2.1)). Per-particle evaluation is what the staggered Gauss-Seidel sweep needs (§9, §12.1).
 #include "electrodem/force/contact_kernel.hpp"
+#include "electrodem/force/ewald_slab.hpp"
 #include "electrodem/force/force_model.hpp"
 #include "electrodem/force/pair_history.hpp"
 #include "electrodem/neighbor/interactions.hpp"
@@ -38,17 +39,21 @@ public:
                         const PairHistory& history, double dt, EvalPoint at,
                         std::span<const Vec3> nearFieldPositions = {}) const;
 
-  /// Rebuilds the Coulomb tree, when [coulomb] sums by one, over the charged particles and,
-  /// with a grounded plane, their images, at the current positions and charges (with the
-  /// lists: System::updateLists). Within a Gauss-Seidel sweep the groups keep the sweep's
-  /// start while the pairs summed directly see the latest positions, as the near field's.
-  void updateCoulombTree(const ParticleStore& s);
+  /// Rebuilds the Coulomb tree (or the Ewald slab's structure factors in the periodic box),
+  /// when [coulomb] sums by one, over the charged particles and, with a grounded plane, their
+  /// images, at the current positions and charges (with the lists: System::updateLists). Within a
+  /// Gauss-Seidel sweep the groups keep the sweep's start while the pairs summed directly see the
+  /// latest positions, as the near field's.
+  void updateCoulombTree(const ParticleStore& s, const PeriodicBox& box = {});
   /// The Coulomb force on particle i ([coulomb]: CoulombLaw::force, or the tree's sum).
   Vec3 coulombForce(std::size_t i, const ParticleStore& s) const;
   /// A bound on |coulombForce(i) - the direct sum| from the tree's truncation (round-off
   /// aside): CoulombLaw::groupErrorBound over the groups particle i takes by their moments.
   /// 0 for the direct sum.
   double coulombErrorBound(std::size_t i, const ParticleStore& s) const;
+  /// The dielectrophoretic force on particle i ([dielectrophoresis]): from the field map's
+  /// gradient where E acts (a uniform field alone gives none).
+  Vec3 dielectrophoreticForce(std::size_t i, const ParticleStore& s) const;
 
   /// Forces and moments on all particles 0 ... n - 1 (arguments as forceOn's; force and moment
   /// are resized to n). The model's contactPairs and nearFieldPairs choose how the pairs of
@@ -173,6 +178,7 @@ private:
   /// The Coulomb tree's sources: the m charged particles (tree index t < m is particle
   /// coulombParticle_[t]), then their images (t >= m: particle coulombParticle_[t - m]'s).
   MultipoleTree coulombTree_;
+  EwaldSlab ewald_; ///< the same sources, when [coulomb] sums the periodic slab
   std::vector<Vec3> coulombSources_;
   std::vector<double> coulombCharges_;
   std::vector<std::uint32_t> coulombParticle_;

@@ -2,6 +2,7 @@
 // The choice of force laws and their global parameters: what a scenario selects.
 #include "electrodem/force/contact_law_set.hpp"
 #include "electrodem/force/models/coulomb.hpp"
+#include "electrodem/force/models/dielectrophoresis.hpp"
 #include "electrodem/force/models/drag.hpp"
 #include "electrodem/force/models/gravity.hpp"
 #include "electrodem/force/models/lorentz.hpp"
@@ -30,8 +31,9 @@ struct ForceModel : ContactLawSet {
   ThermalSoftening thermal;
   NearFieldLaw nearField;
   LorentzLaw lorentz;
-  CoulombLaw coulomb; ///< off by default (docs/model.md §5)
-  DragLaw drag;       ///< chow by default (docs/model.md §6)
+  CoulombLaw coulomb;                     ///< off by default (docs/model.md §5)
+  DielectrophoresisLaw dielectrophoresis; ///< off by default (docs/model.md §5)
+  DragLaw drag;                           ///< chow by default (docs/model.md §6)
   GravityLaw gravity;
   std::vector<Wall> walls;
   /// Contact pairs in an all-particle evaluation: Half gives forces bitwise equal to Full's.

@@ -139,7 +139,7 @@ public:
     if (hook_) hook_->beforeListUpdate(*this);
     lists_.update(particles_);
     lists_.updateTree(particles_, forces_.nearFieldMeasures());
-    forces_.updateCoulombTree(particles_);
+    forces_.updateCoulombTree(particles_, lists_.contacts().box());
   }
   /// The contact list updated alone, without the parallel hook: a System that is observed,
   /// never stepped (a distributed run's whole state), needs no other list.
@@ -149,7 +149,7 @@ public:
   void restoreLists(const NeighborListState& contacts, const NeighborListState& nearField) {
     lists_.restore(particles_, contacts, nearField);
     lists_.updateTree(particles_, forces_.nearFieldMeasures());
-    forces_.updateCoulombTree(particles_);
+    forces_.updateCoulombTree(particles_, lists_.contacts().box());
   }
   /// Keeps the lists valid after particle i alone was moved (see Interactions).
   void updateListsAfterMove(std::size_t i) { lists_.updateAfterMove(particles_, i); }

@@ -322,16 +322,31 @@ namespace {
 void setGroundedPlane(const Scenario& s, BuiltScenario& b) {
   if (!b.model.coulomb.enabled) return;
   const std::string where = whereIn(s.fileName, s.coulombLine, "coulomb");
-  if (s.domain && s.domain->anyPeriodic())
-    throw ScenarioError(where + "enabled = true with a periodic [domain]: the sum over all charges "
-                                "is of open space, not of a periodic array; accepted: a [domain] "
+  const bool slab = b.model.coulomb.sum == CoulombSum::EwaldSlab;
+  const int periodic =
+      s.domain
+          ? static_cast<int>(std::count(s.domain->periodic.begin(), s.domain->periodic.end(), true))
+          : 0;
+  if (!slab && periodic > 0)
+    throw ScenarioError(where + "enabled = true with a periodic [domain]: the direct and tree sums "
+                                "over all charges are of open space, not of a periodic array; "
+                                "accepted: sum = \"ewald_slab\" (two periodic axes), a [domain] "
                                 "without periodic axes, or [coulomb] enabled = false");
+  if (slab && periodic != 2)
+    throw ScenarioError(where + "sum = \"ewald_slab\" with " + std::to_string(periodic) +
+                        " periodic axes; accepted: a [domain] periodic along exactly two axes "
+                        "(the third is the slab's, normal to the substrate)");
+  if (slab && !s.coulombImages)
+    throw ScenarioError(where + "sum = \"ewald_slab\" with images = \"none\": the slab sum needs "
+                                "neutral sources; accepted: images = \"grounded_substrate\"");
   if (!s.coulombImages) return;
   if (s.walls.empty())
     throw ScenarioError(where + "images = \"grounded_substrate\" without a wall; accepted: a "
                                 "[[walls]] plane as the substrate ([analysis] substrate_wall), "
                                 "or images = \"none\"");
   const Plane& plane = b.model.walls[s.analysis.substrateWall].plane;
+  // A plane cannot cut a periodic axis ([[walls]] refuses it): under "ewald_slab" its normal
+  // is the non-periodic axis, the slab's.
   b.model.coulomb.groundedPlane = GroundedPlane{.point = plane.point, .normal = plane.normal};
 }
 

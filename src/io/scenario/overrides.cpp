@@ -321,11 +321,17 @@ std::string resolvedToml(const Scenario& s) {
   }
   static const std::vector<Field<Scenario>> contact = contactSection();
   const std::pair<const char*, const std::vector<Field<Scenario>>*> model[] = {
-      {"[contact]", &contact},           {"[bond]", &bondFields()},
-      {"[thermal]", &thermalFields()},   {"[near_field]", &nearFieldFields()},
-      {"[electric]", &electricFields()}, {"[coulomb]", &coulombFields()},
-      {"[charging]", &chargingFields()}, {"[drag]", &dragFields()},
-      {"[gravity]", &gravityFields()},   {"[integrator]", &integratorFields()},
+      {"[contact]", &contact},
+      {"[bond]", &bondFields()},
+      {"[thermal]", &thermalFields()},
+      {"[near_field]", &nearFieldFields()},
+      {"[electric]", &electricFields()},
+      {"[coulomb]", &coulombFields()},
+      {"[charging]", &chargingFields()},
+      {"[dielectrophoresis]", &dielectrophoresisFields()},
+      {"[drag]", &dragFields()},
+      {"[gravity]", &gravityFields()},
+      {"[integrator]", &integratorFields()},
       {"[neighbors]", &neighborFields()}};
   for (const auto& [header, fields] : model) {
     w.section(header);
@@ -372,6 +378,7 @@ std::vector<SectionDoc> scenarioSchema() {
       {"[electric]", docsOf(electricFields())},
       {"[coulomb]", docsOf(coulombFields())},
       {"[charging]", docsOf(chargingFields())},
+      {"[dielectrophoresis]", docsOf(dielectrophoresisFields())},
       {"[drag]", docsOf(dragFields())},
       {"[gravity]", docsOf(gravityFields())},
       {"[integrator]", docsOf(integratorFields())},

@@ -195,6 +195,7 @@ void readModel(Reader& top, Scenario& s) {
     r.finish();
   }
   readSection(top, "charging", s, chargingFields());
+  readSection(top, "dielectrophoresis", s, dielectrophoresisFields());
   readSection(top, "drag", s, dragFields());
   readSection(top, "gravity", s, gravityFields());
   coreCheck(top, "model", [&] { validate(s.model, s.species.size()); });

@@ -113,6 +113,7 @@ const std::vector<schema::Field<Scenario>>& nearFieldFields();
 const std::vector<schema::Field<Scenario>>& electricFields();
 const std::vector<schema::Field<Scenario>>& coulombFields();
 const std::vector<schema::Field<Scenario>>& chargingFields();
+const std::vector<schema::Field<Scenario>>& dielectrophoresisFields();
 const std::vector<schema::Field<Scenario>>& dragFields();
 const std::vector<schema::Field<Scenario>>& gravityFields();
 

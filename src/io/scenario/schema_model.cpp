@@ -25,7 +25,9 @@ const Names<NearFieldBasis> kBases{{"charge", NearFieldBasis::Charge},
 const Names<DragModel> kDragModels{
     {"chow", DragModel::Chow}, {"stokes", DragModel::Stokes}, {"none", DragModel::None}};
 
-const Names<CoulombSum> kCoulombSums{{"direct", CoulombSum::Direct}, {"tree", CoulombSum::Tree}};
+const Names<CoulombSum> kCoulombSums{{"direct", CoulombSum::Direct},
+                                     {"tree", CoulombSum::Tree},
+                                     {"ewald_slab", CoulombSum::EwaldSlab}};
 const Names<NearFieldSum> kNearFieldSums{{"direct", NearFieldSum::Direct},
                                          {"tree", NearFieldSum::Tree}};
 
@@ -354,13 +356,38 @@ const std::vector<Field<Scenario>>& coulombFields() {
                       {"-", "`direct`: every pair and image, exact, O(N²); `tree`: a Barnes-Hut "
                             "octree over the charges and images, O(N log N): a group whose "
                             "reach b is below theta times its distance acts through its "
-                            "moments to the quadrupole"}),
+                            "moments to the quadrupole; `ewald_slab`: the Ewald sum of a slab "
+                            "periodic along two axes, with the Yeh-Berkowitz correction (a "
+                            "[domain] periodic along two axes, images = \"grounded_substrate\")"}),
       number<Scenario>(
           "theta", AT(model.coulomb.theta), [](double v) { return v >= 0.0 && v < 1.0; },
           "in [0, 1) (0 = every pair)",
           {"-", "the tree's opening angle b / d; the force error is bounded by t³(4 - 3t)/(1 - "
                 "t)² of each group's |charge| / d² (t = b/d <= theta); 0.35: about 1e-3 RMS "
                 "relative (BENCHMARKS.md)"}),
+      number<Scenario>(
+          "ewald_accuracy", AT(model.coulomb.ewaldAccuracy),
+          [](double v) { return v > 0.0 && v < 1.0; }, "in (0, 1)",
+          {"-", "`ewald_slab`: the relative accuracy of each truncation, exp(-(α r_c)²) (r_c "
+                "half the smaller period)"}),
+      number<Scenario>(
+          "slab_factor", AT(model.coulomb.slabFactor),
+          [](double v) { return std::isfinite(v) && v >= 2.0; }, "finite and >= 2",
+          {"-", "`ewald_slab`: the cell's length along the slab axis over the charges' extent "
+                "(LAMMPS' kspace_modify slab)"}),
+  };
+  return f;
+}
+
+const std::vector<Field<Scenario>>& dielectrophoresisFields() {
+  static const std::vector<Field<Scenario>> f{
+      boolean<Scenario>("enabled", AT(model.dielectrophoresis.enabled),
+                        {"-", "dielectrophoresis: F = 2π ε0 ε_m a³ K ∇|E|², K = (ε_p - ε_m) / "
+                              "(ε_p + 2ε_m) with the species' relative_permittivity ε_p, from "
+                              "the E map's gradient where E acts; docs/model.md §5"}),
+      number<Scenario>("medium_permittivity", AT(model.dielectrophoresis.mediumPermittivity),
+                       [](double v) { return std::isfinite(v) && v >= 1.0; }, "finite and >= 1",
+                       {"-", "ε_m of the gas"}),
   };
   return f;
 }

@@ -26,9 +26,10 @@ struct GroundedPlane {
   Vec3 normal{1.0, 0.0, 0.0};
 };
 
-/// How the sum over all charges is evaluated: every pair, or a Barnes-Hut tree (MultipoleTree
-/// with the Reach opening rule) of opening angle theta.
-enum class CoulombSum { Direct, Tree };
+/// How the sum over all charges is evaluated: every pair, a Barnes-Hut tree (MultipoleTree
+/// with the Reach opening rule) of opening angle theta, or the Ewald sum of a slab periodic
+/// along two axes (EwaldSlab: a periodic [domain] with the grounded substrate's images).
+enum class CoulombSum { Direct, Tree, EwaldSlab };
 
 struct CoulombLaw {
   bool enabled = false;
@@ -38,6 +39,10 @@ struct CoulombLaw {
   /// below theta, in [0, 1) (0: every pair). 0.35 gives about 1e-3 RMS relative force error
   /// on a column like the examples' (BENCHMARKS.md).
   double theta = 0.35;
+  /// The Ewald slab sum's relative accuracy (each truncation about this) and its cell's
+  /// stretch along the slab axis (LAMMPS' `kspace_modify slab`, 3 by its advice).
+  double ewaldAccuracy = 1e-5;
+  double slabFactor = 3.0;
   /// A grounded conducting plane (unit normal): each charge q at r has an image -q at r's
   /// mirror point, and every charge feels every image, its own included. None: open space.
   std::optional<GroundedPlane> groundedPlane;
