@@ -138,8 +138,9 @@ Vec3 EwaldSlab::field(const Vec3& r, std::ptrdiff_t self) const {
     const double g = std::erfc(a * dist) + twoOverSqrtPi * a * dist * std::exp(-a * a * d2);
     e += (q_[j] * g / (d2 * dist)) * d;
   }
-  // Reciprocal space: sum_k w_k k [sin(k.r) C_k - cos(k.r) S_k].
-  std::array<std::vector<std::complex<double>>, 3> ph;
+  // Reciprocal space: sum_k w_k k [sin(k.r) C_k - cos(k.r) S_k]. The phase tables are kept
+  // per thread: field() runs once per particle and evaluation, without allocating.
+  thread_local std::array<std::vector<std::complex<double>>, 3> ph;
   for (int ax = 0; ax < 3; ++ax)
     phases(2.0 * kPi * comp(r, ax) / p_.length[static_cast<std::size_t>(ax)],
            p_.nmax[static_cast<std::size_t>(ax)], ph[static_cast<std::size_t>(ax)]);
